@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(sparsemorph VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "GPU-driven sparse blend shapes (morph targets) on Vulkan")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SPARSEMORPH_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(SPARSEMORPH_BUILD_APPS "Build the command-line tools" ${PROJECT_IS_TOP_LEVEL})
+option(SPARSEMORPH_BUILD_BENCHMARKS "Build the micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(SPARSEMORPH_INSTALL "Generate install and export rules" ${PROJECT_IS_TOP_LEVEL})
+
+# Every dependency is a Debian 12 package listed in packages.txt.
+find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+find_package(glm REQUIRED)
+find_package(glfw3 REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(Threads REQUIRED)
+
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(SPARSEMORPH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+      -Wno-missing-field-initializers)  # Vulkan structs are brace-initialized with just sType
+endif()
+
+include(cmake/EmbedShaders.cmake)
+add_subdirectory(shaders)
+add_subdirectory(engine)
+if(SPARSEMORPH_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(SPARSEMORPH_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(SPARSEMORPH_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,163 @@
+// morphdemo: morphs a procedural face-sized mesh on the GPU with the sparse evaluator, checks the
+// result against the CPU reference and prints what it did. Exit code 0 when within the stated
+// precision, 1 when not, 2 on bad arguments or set-up errors.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <sparsemorph/sparsemorph.h>
+
+namespace {
+
+struct Args {
+  sparsemorph::ProceduralParams mesh{};
+  std::uint32_t active = 8;
+  std::uint32_t frames = 20;
+  sparsemorph::ContextOptions context{};
+  bool listDevices = false;
+};
+
+void usage() {
+  std::puts(
+      "usage: morphdemo [--vertices N] [--targets T] [--density D] [--active K] [--seed S]\n"
+      "                 [--frames F] [--device NAME|INDEX] [--validation] [--list-devices]\n"
+      "Morphs a procedural mesh (default 25000 vertices, 50 targets, 8% density, 8 active) on the\n"
+      "GPU (lavapipe unless --device or SPARSEMORPH_DEVICE says otherwise) and checks it against\n"
+      "the CPU reference.");
+}
+
+template <typename T>
+bool parseNumber(const char* text, T& out) {
+  char* end = nullptr;
+  if constexpr (std::is_floating_point_v<T>) {
+    out = static_cast<T>(std::strtod(text, &end));
+  } else {
+    const long long v = std::strtoll(text, &end, 10);
+    if (v < 0) return false;
+    out = static_cast<T>(v);
+  }
+  return end && *end == '\0' && end != text;
+}
+
+bool parse(int argc, char** argv, Args& args) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const char* value = i + 1 < argc ? argv[i + 1] : nullptr;
+    auto need = [&](auto& out) {
+      if (!value || !parseNumber(value, out)) {
+        std::fprintf(stderr, "morphdemo: %s needs a number\n", a.c_str());
+        return false;
+      }
+      ++i;
+      return true;
+    };
+    if (a == "--vertices") { if (!need(args.mesh.vertices)) return false; }
+    else if (a == "--targets") { if (!need(args.mesh.targets)) return false; }
+    else if (a == "--density") { if (!need(args.mesh.density)) return false; }
+    else if (a == "--active") { if (!need(args.active)) return false; }
+    else if (a == "--seed") { if (!need(args.mesh.seed)) return false; }
+    else if (a == "--frames") { if (!need(args.frames)) return false; }
+    else if (a == "--validation") { args.context.validation = sparsemorph::Validation::On; }
+    else if (a == "--list-devices") { args.listDevices = true; }
+    else if (a == "--device") {
+      if (!value) { std::fprintf(stderr, "morphdemo: --device needs a name or index\n"); return false; }
+      int index = 0;
+      if (parseNumber(value, index)) args.context.deviceIndex = index; else args.context.deviceName = value;
+      ++i;
+    } else if (a == "--help" || a == "-h") { usage(); std::exit(0); }
+    else { std::fprintf(stderr, "morphdemo: unknown argument '%s'\n", a.c_str()); usage(); return false; }
+  }
+  return true;
+}
+
+double mib(std::uint64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); }
+
+int run(const Args& args) {
+  using namespace sparsemorph;
+  if (args.listDevices) {
+    for (const auto& d : Context::listDevices()) std::puts(d.c_str());
+    return 0;
+  }
+  const MorphMesh mesh = makeProceduralMesh(args.mesh);
+  const std::vector<float> weights = makeRandomWeights(mesh.targetCount(), args.active, args.mesh.seed + 1);
+  Context context(args.context);
+  MorphEvaluator evaluator(context.device(), mesh);
+  MorphInstance instance = evaluator.createInstance();
+
+  std::printf("device      %s (%s)%s\n", context.deviceName().c_str(), context.driverDescription().c_str(),
+              context.validationEnabled() ? ", validation on" : "");
+  std::printf("mesh        %s\n", mesh.name.c_str());
+  std::printf("            %u vertices, %u targets, %llu sparse deltas\n", mesh.vertexCount(),
+              mesh.targetCount(), static_cast<unsigned long long>(mesh.totalDeltaCount()));
+  const EvaluatorMemory memory = evaluator.memory();
+  const std::uint64_t dense = std::uint64_t(mesh.vertexCount()) * mesh.targetCount() * 24;
+  std::printf("storage     sparse deltas %.2f MiB in %u binding(s); dense fp32 position+normal would be %.2f MiB (%.1fx)\n",
+              mib(memory.deltaBytes), memory.segments, mib(dense),
+              memory.deltaBytes ? static_cast<double>(dense) / static_cast<double>(memory.deltaBytes) : 0.0);
+
+  // 1. All weights zero: the output must be the base, bit for bit.
+  instance.setWeights(std::vector<float>(mesh.targetCount(), 0.0f));
+  context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd); });
+  const auto rest = instance.readOutput();
+  bool restExact = true;
+  for (std::uint32_t v = 0; v < mesh.vertexCount() && restExact; ++v) {
+    restExact = std::memcmp(rest[v].position, &mesh.positions[v], 12) == 0 &&
+                std::memcmp(rest[v].normal, &mesh.normals[v], 12) == 0;
+  }
+  std::printf("zero pose   %s\n", restExact ? "output equals the base exactly" : "OUTPUT DIFFERS FROM THE BASE");
+
+  // 2. A pose with `active` targets at random weights in [-0.5, 1.5].
+  instance.setWeights(weights);
+  std::vector<double> frameMs;
+  for (std::uint32_t f = 0; f < std::max(args.frames, 1u); ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd); });
+    frameMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(frameMs.begin(), frameMs.end());
+  const MorphStateInfo state = instance.readState();
+  const auto out = instance.readOutput();
+  const ReferencePose ref = evaluateReference(mesh, weights);
+  const PrecisionBound bound = precisionBound(mesh, weights);
+  double maxPosition = 0.0;
+  double maxNormal = 0.0;
+  bool within = true;
+  for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+    for (int c = 0; c < 3; ++c) {
+      const double dp = std::fabs(out[v].position[c] - ref.positions[v][c]);
+      maxPosition = std::max(maxPosition, dp);
+      within = within && dp <= bound.position + std::ldexp(std::fabs(ref.positions[v][c]), -23);
+      maxNormal = std::max(maxNormal, std::fabs(out[v].normal[c] - ref.normals[v][c]));
+    }
+  }
+  std::printf("pose        %u active targets (GPU compaction found %u), %u active deltas, %u workgroups\n",
+              args.active, state.activeCount, state.activeDeltaCount, state.workgroupCount);
+  std::printf("accuracy    max |position - reference| %.3g (guaranteed <= %.3g), max |normal - reference| %.3g\n",
+              maxPosition, bound.position, maxNormal);
+  std::printf("time        %.3f ms median wall time per evaluation incl. submit+wait (%zu runs; see morphbench for GPU timings)\n",
+              frameMs[frameMs.size() / 2], frameMs.size());
+  const bool ok = restExact && within && state.activeCount == std::min(args.active, mesh.targetCount());
+  if (context.validationEnabled()) {
+    std::printf("validation  %u errors, %u warnings\n", context.validationErrors(), context.validationWarnings());
+  }
+  std::printf("result      %s\n", ok ? "PASS: GPU matches the CPU reference within the stated precision" : "FAIL");
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  if (!parse(argc, argv, args)) return 2;
+  try {
+    return run(args);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "morphdemo: %s\n", e.what());
+    return 2;
+  }
+}

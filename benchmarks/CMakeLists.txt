@@ -1,0 +1,1 @@
+# benchmarks arrive with issue 5

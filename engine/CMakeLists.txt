@@ -1,0 +1,53 @@
+# The sparsemorph library. Explicit source lists, no globbing.
+add_library(sparsemorph
+  src/delta_encoding.cpp
+  src/device_requirements.cpp
+  src/gpu_buffer.cpp
+  src/morph_evaluator.cpp
+  src/morph_interface_checks.cpp
+  src/morph_mesh.cpp
+  src/procedural_mesh.cpp
+  src/reference_evaluator.cpp
+  src/sparse_builder.cpp
+  src/vk_check.cpp
+  src/vulkan_context.cpp)
+add_library(sparsemorph::sparsemorph ALIAS sparsemorph)
+
+target_include_directories(sparsemorph
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/src
+    ${PROJECT_SOURCE_DIR}/shaders)
+target_link_libraries(sparsemorph
+  PUBLIC Vulkan::Vulkan glm::glm
+  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders>)
+target_compile_options(sparsemorph PRIVATE ${SPARSEMORPH_WARNINGS})
+set_target_properties(sparsemorph PROPERTIES POSITION_INDEPENDENT_CODE ON
+                                             VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+# Internal headers for white-box tests of the encoder and the GPU plumbing.
+add_library(sparsemorph_internal INTERFACE)
+target_include_directories(sparsemorph_internal INTERFACE src ${PROJECT_SOURCE_DIR}/shaders)
+target_link_libraries(sparsemorph_internal INTERFACE sparsemorph)
+
+if(SPARSEMORPH_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS sparsemorph EXPORT sparsemorphTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY include/sparsemorph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT sparsemorphTargets NAMESPACE sparsemorph::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sparsemorph)
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sparsemorphConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sparsemorph)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sparsemorph)
+endif()

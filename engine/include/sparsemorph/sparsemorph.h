@@ -1,0 +1,8 @@
+#pragma once
+// Umbrella header: the whole public API of sparsemorph.
+#include "sparsemorph/error.h"
+#include "sparsemorph/morph_evaluator.h"
+#include "sparsemorph/morph_mesh.h"
+#include "sparsemorph/procedural_mesh.h"
+#include "sparsemorph/reference_evaluator.h"
+#include "sparsemorph/vulkan_context.h"

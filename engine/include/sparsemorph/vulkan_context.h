@@ -1,0 +1,78 @@
+#pragma once
+// Vulkan set-up: the handles the evaluator needs from any device (GpuDevice), the features it
+// needs, and a headless Context that makes such a device (lavapipe by default) for tools and tests.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace sparsemorph {
+
+// What the library needs from a device it does not own. An engine passes its own handles; the
+// queue is used only for one-time uploads and for the blocking read-back helpers, never per frame.
+struct GpuDevice {
+  VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
+  VkDevice device = VK_NULL_HANDLE;
+  VkQueue queue = VK_NULL_HANDLE;
+  std::uint32_t queueFamilyIndex = 0;
+};
+
+// The evaluator needs these features enabled on the VkDevice (Vulkan 1.2):
+//   shaderInt64, shaderStorageBufferArrayDynamicIndexing (core), shaderBufferInt64Atomics (1.2).
+// missingDeviceFeatures() names those a physical device lacks (empty: all supported);
+// enableRequiredFeatures() sets them in the structs an engine passes to vkCreateDevice.
+std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice);
+void enableRequiredFeatures(VkPhysicalDeviceFeatures& core, VkPhysicalDeviceVulkan12Features& v12);
+
+enum class Validation {
+  FromEnvironment,  // on when SPARSEMORPH_VALIDATION=1
+  Off,
+  On,
+};
+
+struct ContextOptions {
+  // Device choice: a substring of the device name, or an index in vkEnumeratePhysicalDevices
+  // order. Empty / -1: SPARSEMORPH_DEVICE (name or index) if set, else the first CPU device
+  // (lavapipe), else the first device.
+  std::string deviceName;
+  int deviceIndex = -1;
+  Validation validation = Validation::FromEnvironment;
+  bool synchronizationValidation = true;  // applies when validation is on
+  bool printMessages = true;              // echo validation messages to stderr
+};
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const GpuDevice& device() const;
+  VkInstance instance() const;
+  const VkPhysicalDeviceProperties& properties() const;
+  std::string deviceName() const;
+  std::string driverDescription() const;  // driver name and info, e.g. "llvmpipe Mesa 22.3.6 ..."
+
+  bool validationEnabled() const;
+  // Counts of validation-layer messages of severity error / warning since the last clear.
+  std::uint32_t validationErrors() const;
+  std::uint32_t validationWarnings() const;
+  std::vector<std::string> validationMessages() const;
+  void clearValidationMessages();
+
+  // Records into a fresh primary command buffer, submits it on the context's queue and waits.
+  void submitAndWait(const std::function<void(VkCommandBuffer)>& record);
+
+  // "index: name (type)" for every physical device, for --list-devices style output.
+  static std::vector<std::string> listDevices();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sparsemorph

@@ -1,0 +1,94 @@
+#include "delta_encoding.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gpu_buffer.h"
+#include "sparsemorph/error.h"
+
+namespace sparsemorph::detail {
+namespace {
+
+struct Quantizer {
+  float step = 0.0f;
+  float bound = 0.0f;  // >= |q| * step for every |q| <= SM_QUANT_MAX
+
+  explicit Quantizer(float maxAbs) {
+    if (maxAbs > 0.0f) {
+      step = maxAbs / SM_QUANT_MAX;
+      bound = std::nextafter(static_cast<float>(static_cast<double>(step) * SM_QUANT_MAX), INFINITY);
+    }
+  }
+  std::uint32_t quantize(float value) const {
+    if (step == 0.0f) return 0;
+    // nearbyint rounds to nearest, ties to even (the default floating-point environment).
+    const float q = std::clamp(std::nearbyint(value / step), float(-SM_QUANT_MAX), float(SM_QUANT_MAX));
+    return static_cast<std::uint16_t>(static_cast<std::int16_t>(q));
+  }
+};
+
+std::uint32_t pack16(std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); }
+
+}  // namespace
+
+EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentRecords, std::uint32_t maxSegments) {
+  const std::string where = mesh.name.empty() ? std::string("mesh") : mesh.name;
+  EncodedDeltas out;
+  out.targets.resize(mesh.targets.size());
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    const MorphTarget& target = mesh.targets[t];
+    const std::uint64_t count = target.deltas.size();
+    if (count > maxSegmentRecords) {
+      throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " +
+                  std::to_string(count) + " deltas (" + vk::formatBytes(count * 16) +
+                  "), more than one storage-buffer binding holds (" +
+                  vk::formatBytes(maxSegmentRecords * 16) + ", maxStorageBufferRange)");
+    }
+    if (out.segments.empty() || out.segments.back().size() + count > maxSegmentRecords) {
+      if (out.segments.size() == maxSegments) {
+        throw Error(where + ": the sparse deltas (" + vk::formatBytes(mesh.totalDeltaCount() * 16) +
+                    ") need more than " + std::to_string(maxSegments) + " storage-buffer bindings of " +
+                    vk::formatBytes(maxSegmentRecords * 16) + " each; the limit is " +
+                    vk::formatBytes(maxSegmentRecords * 16 * maxSegments));
+      }
+      out.segments.emplace_back();
+    }
+    float maxPosition = 0.0f;
+    float maxNormal = 0.0f;
+    for (const SparseDelta& d : target.deltas) {
+      for (int c = 0; c < 3; ++c) {
+        maxPosition = std::max(maxPosition, std::fabs(d.position[c]));
+        maxNormal = std::max(maxNormal, std::fabs(d.normal[c]));
+      }
+    }
+    const Quantizer qp(maxPosition);
+    const Quantizer qn(maxNormal);
+    std::vector<DeltaRecord>& segment = out.segments.back();
+    gpu::TargetInfo& info = out.targets[t];
+    info.segment = static_cast<std::uint32_t>(out.segments.size() - 1);
+    info.firstDelta = static_cast<std::uint32_t>(segment.size());
+    info.deltaCount = static_cast<std::uint32_t>(count);
+    info.positionStep = qp.step;
+    info.normalStep = qn.step;
+    info.positionBound = qp.bound;
+    info.normalBound = qn.bound;
+    for (const SparseDelta& d : target.deltas) {
+      segment.push_back({d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
+                         pack16(qp.quantize(d.position.z), qn.quantize(d.normal.x)),
+                         pack16(qn.quantize(d.normal.y), qn.quantize(d.normal.z))});
+    }
+  }
+  return out;
+}
+
+SparseDelta decodeRecord(const DeltaRecord& r, const gpu::TargetInfo& info) {
+  SparseDelta d;
+  d.vertex = r[0];
+  d.position = glm::vec3(gpu::sm_unpack_lo16(r[1]), gpu::sm_unpack_hi16(r[1]), gpu::sm_unpack_lo16(r[2])) *
+               info.positionStep;
+  d.normal = glm::vec3(gpu::sm_unpack_hi16(r[2]), gpu::sm_unpack_lo16(r[3]), gpu::sm_unpack_hi16(r[3])) *
+             info.normalStep;
+  return d;
+}
+
+}  // namespace sparsemorph::detail

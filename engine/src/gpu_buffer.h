@@ -1,0 +1,55 @@
+#pragma once
+// A VkBuffer with its own memory allocation, plus upload and read-back through a one-shot submit.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sparsemorph/vulkan_context.h"
+#include "vk_handles.h"
+
+namespace sparsemorph::vk {
+
+enum class MemoryUse {
+  DeviceLocal,  // GPU-only data; host-visible only where the device offers it (lavapipe, ReBAR)
+  HostVisible,  // written by the host every frame (weights)
+};
+
+class GpuBuffer {
+ public:
+  GpuBuffer() = default;
+  // `label` names the buffer in out-of-memory errors. Throws Error when no heap can hold `size`.
+  GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use,
+            const std::string& label);
+  ~GpuBuffer();
+  GpuBuffer(GpuBuffer&&) noexcept;
+  GpuBuffer& operator=(GpuBuffer&&) noexcept;
+
+  VkBuffer get() const { return buffer_.get(); }
+  VkDeviceSize size() const { return size_; }
+  bool hostVisible() const { return mapped_ != nullptr; }
+  void* mapped() const { return mapped_; }
+
+  // Copies `bytes` to the start of the buffer: a memcpy when host-visible (and not forced),
+  // else a staging buffer and a copy on the device's queue. Needs TRANSFER_DST usage for staging.
+  void upload(std::span<const std::byte> bytes, bool forceStaging = false);
+  // Reads the first `size` bytes back (TRANSFER_SRC usage needed unless host-visible).
+  std::vector<std::byte> download(VkDeviceSize size) const;
+
+ private:
+  GpuDevice device_{};
+  VkDeviceSize size_ = 0;
+  DeviceMemory memory_;
+  Buffer buffer_;
+  void* mapped_ = nullptr;
+  bool coherent_ = true;
+};
+
+// Records with `record` into a one-time command buffer on the device's queue, submits, waits.
+void submitOneShot(const GpuDevice& device, const std::function<void(VkCommandBuffer)>& record);
+
+std::string formatBytes(VkDeviceSize bytes);
+
+}  // namespace sparsemorph::vk

@@ -1,0 +1,94 @@
+// The CPU reference evaluator (double accumulation) and the GPU precision bound.
+#include "sparsemorph/reference_evaluator.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+
+#include "sparsemorph/error.h"
+#include "weights_check.h"
+
+namespace sparsemorph {
+
+bool isActiveWeight(float weight, float threshold) {
+  return std::isfinite(weight) && std::fabs(weight) > threshold;
+}
+
+void validateWeights(const MorphMesh& mesh, std::span<const float> weights, const char* what) {
+  detail::checkWeights((mesh.name.empty() ? std::string("mesh") : mesh.name) + ": " + what,
+                       mesh.targets.size(), weights, [&](std::size_t i) { return mesh.targets[i].name; });
+}
+
+namespace detail {
+
+void checkWeights(const std::string& where, std::size_t targetCount, std::span<const float> weights,
+                  const std::function<std::string(std::size_t)>& targetName) {
+  if (weights.size() != targetCount) {
+    throw Error(where + ": got " + std::to_string(weights.size()) + " weights for " +
+                std::to_string(targetCount) + " targets");
+  }
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    if (!std::isfinite(weights[i]) || std::fabs(weights[i]) > MeshLimits::maxAbsWeight) {
+      std::ostringstream s;
+      s << where << ": weight " << i << " ('" << targetName(i) << "') is " << weights[i]
+        << "; weights must be finite with |w| <= " << MeshLimits::maxAbsWeight;
+      throw Error(s.str());
+    }
+  }
+}
+
+}  // namespace detail
+
+ReferencePose evaluateReference(const MorphMesh& mesh, std::span<const float> weights, float threshold) {
+  validateWeights(mesh, weights, "reference evaluation");
+  const std::size_t n = mesh.positions.size();
+  ReferencePose pose;
+  pose.positionDeltas.assign(n, glm::dvec3(0.0));
+  pose.normalDeltas.assign(n, glm::dvec3(0.0));
+  pose.normalTouched.assign(n, 0);
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    if (!isActiveWeight(weights[t], threshold)) continue;
+    const double w = weights[t];
+    for (const SparseDelta& d : mesh.targets[t].deltas) {
+      pose.positionDeltas[d.vertex] += w * glm::dvec3(d.position);
+      pose.normalDeltas[d.vertex] += w * glm::dvec3(d.normal);
+      if (d.normal != glm::vec3(0.0f)) pose.normalTouched[d.vertex] = 1;
+    }
+  }
+  pose.positions.resize(n);
+  pose.normals.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    pose.positions[v] = glm::dvec3(mesh.positions[v]) + pose.positionDeltas[v];
+    const glm::dvec3 base(mesh.normals[v]);
+    const glm::dvec3 m = base + pose.normalDeltas[v];
+    const double len2 = glm::dot(m, m);
+    pose.normals[v] = (pose.normalTouched[v] && len2 > 0.0) ? m / std::sqrt(len2) : base;
+  }
+  return pose;
+}
+
+PrecisionBound precisionBound(const MorphMesh& mesh, std::span<const float> weights, float threshold) {
+  validateWeights(mesh, weights, "precision bound");
+  double boundPosition = 0.0;
+  double boundNormal = 0.0;
+  double active = 0.0;
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    if (!isActiveWeight(weights[t], threshold) || mesh.targets[t].deltas.empty()) continue;
+    float maxPosition = 0.0f;
+    float maxNormal = 0.0f;
+    for (const SparseDelta& d : mesh.targets[t].deltas) {
+      for (int c = 0; c < 3; ++c) {
+        maxPosition = std::fmax(maxPosition, std::fabs(d.position[c]));
+        maxNormal = std::fmax(maxNormal, std::fabs(d.normal[c]));
+      }
+    }
+    boundPosition += std::fabs(weights[t]) * maxPosition;
+    boundNormal += std::fabs(weights[t]) * maxNormal;
+    active += 1.0;
+  }
+  const double factor = std::ldexp(1.0, -15) + (active + 1.0) * std::ldexp(1.0, -19);
+  return {boundPosition * factor, boundNormal * factor};
+}
+
+}  // namespace sparsemorph

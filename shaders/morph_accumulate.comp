@@ -1,0 +1,50 @@
+#version 460
+// Pass 2, dispatched indirectly with the arguments compact wrote: every workgroup takes
+// SM_DELTAS_PER_WORKGROUP consecutive deltas of one active target and adds them into the packed
+// fixed-point accumulator. Per delta: one 16-byte load and at most two 64-bit atomics, the fewest
+// storage-buffer accesses we found for a deterministic scatter (../shared/docs/LAVAPIPE.md).
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
+#include "morph_interface.h"
+
+layout(local_size_x = SM_ACCUMULATE_WG_SIZE) in;
+
+layout(set = 0, binding = SM_BINDING_ACTIVE, std430) readonly buffer Active { ActiveTarget activeTargets[]; };
+layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState state; };
+layout(set = 0, binding = SM_BINDING_ACCUM, std430) buffer Accum { uint64_t accum[]; };
+layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_MAX_SEGMENTS];
+
+// Rounds to the nearest step; roundEven is exactly defined, so every device rounds alike.
+int64_t toSteps(int q, float factor) { return int64_t(roundEven(float(q) * factor)); }
+
+void main() {
+  const uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+  const uint groupCount = state.workgroupCount;
+  if (group >= groupCount) return;
+
+  // The active target that owns this workgroup: the last entry whose firstWorkgroup <= group.
+  uint lo = 0u;
+  uint hi = state.activeCount;
+  while (hi - lo > 1u) {
+    const uint mid = (lo + hi) >> 1;
+    if (activeTargets[mid].firstWorkgroup <= group) lo = mid; else hi = mid;
+  }
+  const ActiveTarget entry = activeTargets[lo];
+  const uint begin = (group - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
+
+  for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
+    const uint j = begin + k * SM_ACCUMULATE_WG_SIZE;
+    if (j >= entry.deltaCount) break;
+    // entry.segment is the same for the whole workgroup: a dynamically uniform index.
+    const uvec4 r = deltas[entry.segment].records[entry.firstDelta + j];
+    const uint64_t p = sm_pack_accum(toSteps(sm_unpack_lo16(r.y), entry.positionFactor),
+                                     toSteps(sm_unpack_hi16(r.y), entry.positionFactor),
+                                     toSteps(sm_unpack_lo16(r.z), entry.positionFactor));
+    const uint64_t nrm = sm_pack_accum(toSteps(sm_unpack_hi16(r.z), entry.normalFactor),
+                                       toSteps(sm_unpack_lo16(r.w), entry.normalFactor),
+                                       toSteps(sm_unpack_hi16(r.w), entry.normalFactor));
+    if (p != 0ul) atomicAdd(accum[2u * r.x], p);
+    if (nrm != 0ul) atomicAdd(accum[2u * r.x + 1u], nrm);
+  }
+}

@@ -1,0 +1,46 @@
+#version 460
+// Optional pass 3: base + decoded accumulator -> morphed vertex buffer (position, renormalized
+// normal) that any pipeline can bind. The only pass that walks every vertex; renderers that add
+// the accumulator in their vertex shader skip it.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#include "morph_interface.h"
+
+layout(local_size_x = SM_FINALIZE_WG_SIZE) in;
+
+layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState state; };
+layout(set = 0, binding = SM_BINDING_ACCUM, std430) readonly buffer Accum { uint64_t accum[]; };
+layout(set = 0, binding = SM_BINDING_BASE, std430) readonly buffer Base { float base[]; };
+layout(set = 0, binding = SM_BINDING_OUTPUT, std430) writeonly buffer Output { float outputs[]; };
+layout(push_constant) uniform Push { FinalizeParams params; };
+
+vec3 decode(uint64_t sum, float unit) {
+  return vec3(float(sm_accum_field(sum, 0u)), float(sm_accum_field(sum, 1u)),
+              float(sm_accum_field(sum, 2u))) * unit;
+}
+
+void finalizeVertex(uint v) {
+  vec3 position = vec3(base[6u * v + 0u], base[6u * v + 1u], base[6u * v + 2u]);
+  vec3 normal = vec3(base[6u * v + 3u], base[6u * v + 4u], base[6u * v + 5u]);
+  const uint64_t p = accum[2u * v];
+  const uint64_t n = accum[2u * v + 1u];
+  // Untouched vertices keep their base values bit for bit (all weights zero: output == base).
+  if (p != 0ul) position += decode(p, state.positionUnit);
+  if (n != 0ul) {
+    const vec3 m = normal + decode(n, state.normalUnit);
+    const float len2 = dot(m, m);
+    if (len2 > 0.0) normal = m * inversesqrt(len2);  // a zero-length result keeps the base normal
+  }
+  outputs[6u * v + 0u] = position.x;
+  outputs[6u * v + 1u] = position.y;
+  outputs[6u * v + 2u] = position.z;
+  outputs[6u * v + 3u] = normal.x;
+  outputs[6u * v + 4u] = normal.y;
+  outputs[6u * v + 5u] = normal.z;
+}
+
+void main() {
+  // Grid-stride loop: the host dispatches at most maxComputeWorkGroupCount[0] workgroups.
+  const uint stride = gl_NumWorkGroups.x * SM_FINALIZE_WG_SIZE;
+  for (uint v = gl_GlobalInvocationID.x; v < params.vertexCount; v += stride) finalizeVertex(v);
+}

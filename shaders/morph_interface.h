@@ -1,0 +1,129 @@
+// The one definition of every struct, constant and bit-level helper shared by the C++ engine and
+// the GLSL shaders. It is valid C++20 and valid GLSL 4.60 (with the int64 extensions); the engine
+// checks sizes and offsets with static_asserts in engine/src/morph_interface_checks.cpp.
+//
+// Data flow of one evaluation (see docs in README.md, "How the sparse path works"):
+//   weights[T] --compact--> ActiveTarget list + MorphState (holds the VkDispatchIndirectCommand)
+//   ActiveTarget list + delta records --accumulate (indirect)--> packed fixed-point accumulator
+//   accumulator + base --finalize (optional)--> morphed vertices (position, renormalized normal)
+#ifndef SPARSEMORPH_MORPH_INTERFACE_H
+#define SPARSEMORPH_MORPH_INTERFACE_H
+
+#ifdef __cplusplus
+#include <cstdint>
+namespace sparsemorph::gpu {
+using uint = std::uint32_t;
+using std::int64_t;
+using std::uint64_t;
+#define SM_INLINE constexpr
+#else
+#define SM_INLINE
+#endif
+
+// ---- workgroup shapes ------------------------------------------------------------------------
+#define SM_COMPACT_WG_SIZE 256
+#define SM_ACCUMULATE_WG_SIZE 64
+#define SM_DELTAS_PER_THREAD 4
+#define SM_DELTAS_PER_WORKGROUP (SM_ACCUMULATE_WG_SIZE * SM_DELTAS_PER_THREAD)
+#define SM_FINALIZE_WG_SIZE 64
+
+// Delta records may be split over this many storage-buffer bindings ("segments"), so a delta set
+// larger than maxStorageBufferRange (128 MiB on lavapipe) still works. No target straddles two.
+#define SM_MAX_SEGMENTS 8
+
+// ---- descriptor set 0 ------------------------------------------------------------------------
+#define SM_BINDING_WEIGHTS 0  // float[targetCount], written by the host
+#define SM_BINDING_TARGETS 1  // TargetInfo[targetCount]
+#define SM_BINDING_ACTIVE 2   // ActiveTarget[targetCount], written by compact
+#define SM_BINDING_STATE 3    // MorphState, written by compact; also the indirect-dispatch buffer
+#define SM_BINDING_ACCUM 4    // uint64_t[2 * vertexCount]: packed position sum, packed normal sum
+#define SM_BINDING_BASE 5     // float[6 * vertexCount]: base position xyz, base normal xyz
+#define SM_BINDING_OUTPUT 6   // float[6 * vertexCount]: morphed position xyz, normal xyz
+#define SM_BINDING_DELTAS 7   // uvec4 records[], an array of SM_MAX_SEGMENTS bindings
+#define SM_BINDING_COUNT 8
+
+// ---- delta record: 16 bytes, one uvec4 load per delta -----------------------------------------
+// x: vertex index
+// y: position delta x (low 16 bits), y (high 16 bits)   each a signed 16-bit multiple of
+// z: position delta z (low),         normal delta x (high)   TargetInfo.positionStep or
+// w: normal delta y (low),           normal delta z (high)   TargetInfo.normalStep
+#define SM_QUANT_MAX 32767
+
+// ---- accumulator: three 21-bit two's-complement fields in one uint64 -------------------------
+// Integer addition is associative, so the sum is the same whatever order the atomics land in:
+// evaluation is deterministic bit for bit. Fields 0 and 1 must stay within +-(2^20 - 1), field 2
+// within +-(2^21 - 1); compact picks the unit so that they do (see MorphState.positionUnit).
+#define SM_ACCUM_FIELD_BITS 21
+#define SM_ACCUM_RANGE 1048576.0
+
+struct TargetInfo {
+  uint segment;         // which delta binding holds this target's records
+  uint firstDelta;      // first record within that segment
+  uint deltaCount;      // number of records (vertices this target moves)
+  uint pad0;
+  float positionStep;   // position delta = quantized value * positionStep
+  float normalStep;     // normal delta = quantized value * normalStep
+  float positionBound;  // >= largest |position delta component| of this target
+  float normalBound;    // >= largest |normal delta component| of this target
+};
+
+struct ActiveTarget {
+  uint segment;
+  uint firstDelta;
+  uint deltaCount;
+  uint firstWorkgroup;   // exclusive prefix sum of the workgroups of earlier active targets
+  float positionFactor;  // weight * positionStep / positionUnit
+  float normalFactor;    // weight * normalStep / normalUnit
+  uint target;           // index into the target table, for debugging and tools
+  uint pad0;
+};
+
+struct MorphState {
+  uint dispatchX;        // VkDispatchIndirectCommand for the accumulate pass (offset 0)
+  uint dispatchY;
+  uint dispatchZ;
+  uint activeCount;      // targets with |weight| > threshold and at least one delta
+  uint workgroupCount;   // accumulate workgroups that carry work (dispatchX * dispatchY >= this)
+  float positionUnit;    // value of one accumulator step for positions
+  float normalUnit;      // value of one accumulator step for normals
+  uint activeDeltaCount; // deltas the accumulate pass touches
+};
+
+struct CompactParams {   // push constants of morph_compact.comp
+  uint targetCount;
+  float threshold;       // a target is active when |weight| > threshold
+  uint maxGroupsX;       // maxComputeWorkGroupCount[0] of the device
+  uint pad0;
+};
+
+struct FinalizeParams {  // push constants of morph_finalize.comp
+  uint vertexCount;
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+
+// ---- bit helpers, identical in both languages --------------------------------------------------
+// Signed 16-bit halves of a 32-bit word.
+SM_INLINE int sm_unpack_lo16(uint v) { return int(v << 16) >> 16; }
+SM_INLINE int sm_unpack_hi16(uint v) { return int(v) >> 16; }
+
+// Three signed fixed-point values packed into one uint64 so that packed sums stay exact sums.
+SM_INLINE uint64_t sm_pack_accum(int64_t c0, int64_t c1, int64_t c2) {
+  return uint64_t(c0) + (uint64_t(c1) << 21) + (uint64_t(c2) << 42);
+}
+SM_INLINE int64_t sm_sign_extend21(uint64_t v) { return int64_t(v << 43) >> 43; }
+// Field k (0, 1, 2) of a packed sum.
+SM_INLINE int64_t sm_accum_field(uint64_t sum, uint k) {
+  int64_t f0 = sm_sign_extend21(sum);
+  if (k == 0) return f0;
+  int64_t rest = (int64_t(sum) - f0) >> 21;
+  int64_t f1 = sm_sign_extend21(uint64_t(rest));
+  if (k == 1) return f1;
+  return (rest - f1) >> 21;
+}
+
+#ifdef __cplusplus
+}  // namespace sparsemorph::gpu
+#endif
+#endif  // SPARSEMORPH_MORPH_INTERFACE_H
