@@ -47,7 +47,9 @@ MemoryChoice chooseMemory(VkPhysicalDevice physical, std::uint32_t allowedTypes,
 
 std::string formatBytes(VkDeviceSize bytes) {
   char text[64];
-  if (bytes >= (1ull << 30)) {
+  if (bytes >= (1ull << 40)) {
+    std::snprintf(text, sizeof text, "%.2f TiB", static_cast<double>(bytes) / (1ull << 40));
+  } else if (bytes >= (1ull << 30)) {
     std::snprintf(text, sizeof text, "%.2f GiB", static_cast<double>(bytes) / (1ull << 30));
   } else if (bytes >= (1ull << 20)) {
     std::snprintf(text, sizeof text, "%.2f MiB", static_cast<double>(bytes) / (1ull << 20));
@@ -67,7 +69,12 @@ GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFl
   info.usage = usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   VkBuffer buffer = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateBuffer(device.device, &info, nullptr, &buffer));
+  const VkResult created = vkCreateBuffer(device.device, &info, nullptr, &buffer);
+  if (created == VK_ERROR_OUT_OF_DEVICE_MEMORY || created == VK_ERROR_OUT_OF_HOST_MEMORY) {
+    throw Error("cannot create a buffer of " + formatBytes(size_) + " for " + label +
+                ": too little device memory (" + resultName(created) + ")");
+  }
+  VK_CHECK(created);
   buffer_ = Buffer(device.device, buffer);
 
   VkMemoryRequirements req;

@@ -305,8 +305,9 @@ void MorphInstance::record(VkCommandBuffer cmd, const RecordOptions& options) co
   vkCmdFillBuffer(cmd, d.accumulator.get(), 0, VK_WHOLE_SIZE, 0);
 
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &d.set, 0, nullptr);
-  const gpu::CompactParams compactParams{shared.targetCount(), shared.options.weightThreshold,
-                                         shared.limits.maxComputeWorkGroupCount[0], 0};
+  const std::uint32_t deviceMaxX = shared.limits.maxComputeWorkGroupCount[0];
+  const std::uint32_t maxX = shared.options.maxWorkgroupsX ? std::min(shared.options.maxWorkgroupsX, deviceMaxX) : deviceMaxX;
+  const gpu::CompactParams compactParams{shared.targetCount(), shared.options.weightThreshold, maxX, 0};
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, shared.compact.get());
   vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof compactParams, &compactParams);
   vkCmdDispatch(cmd, 1, 1, 1);

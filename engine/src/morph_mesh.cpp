@@ -51,14 +51,28 @@ std::uint64_t MorphMesh::totalDeltaCount() const {
   return total;
 }
 
-void validate(const MorphMesh& mesh) {
-  const std::string where = label(mesh);
-  const std::size_t vertices = mesh.positions.size();
+void checkMeshCounts(std::string_view source, std::uint64_t vertices, std::uint64_t targets,
+                     std::uint64_t totalDeltas) {
+  const std::string where = source.empty() ? std::string("mesh") : std::string(source);
   if (vertices == 0) throw Error(where + ": the base mesh has no vertices");
   if (vertices > MeshLimits::maxVertices) {
     throw Error(where + ": " + std::to_string(vertices) + " vertices exceed the limit of " +
                 std::to_string(MeshLimits::maxVertices));
   }
+  if (targets > MeshLimits::maxTargets) {
+    throw Error(where + ": " + std::to_string(targets) + " targets exceed the limit of " +
+                std::to_string(MeshLimits::maxTargets));
+  }
+  if (totalDeltas > MeshLimits::maxTotalDeltas) {
+    throw Error(where + ": " + std::to_string(totalDeltas) + " deltas in all exceed the limit of " +
+                std::to_string(MeshLimits::maxTotalDeltas) + " (16-byte records indexed in 32 bits)");
+  }
+}
+
+void validate(const MorphMesh& mesh) {
+  const std::string where = label(mesh);
+  const std::size_t vertices = mesh.positions.size();
+  checkMeshCounts(where, vertices, mesh.targets.size(), mesh.totalDeltaCount());
   if (mesh.normals.size() != vertices) {
     throw Error(where + ": the base mesh has " + std::to_string(vertices) + " positions but " +
                 std::to_string(mesh.normals.size()) + " normals");
@@ -79,15 +93,6 @@ void validate(const MorphMesh& mesh) {
       throw Error(where + ": index " + std::to_string(i) + " is " + std::to_string(mesh.indices[i]) +
                   ", but the mesh has " + std::to_string(vertices) + " vertices");
     }
-  }
-  if (mesh.targets.size() > MeshLimits::maxTargets) {
-    throw Error(where + ": " + std::to_string(mesh.targets.size()) + " targets exceed the limit of " +
-                std::to_string(MeshLimits::maxTargets));
-  }
-  const std::uint64_t total = mesh.totalDeltaCount();
-  if (total > MeshLimits::maxTotalDeltas) {
-    throw Error(where + ": " + std::to_string(total) + " deltas in all exceed the limit of " +
-                std::to_string(MeshLimits::maxTotalDeltas) + " (16-byte records indexed in 32 bits)");
   }
   for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
     const auto& deltas = mesh.targets[t].deltas;

@@ -26,6 +26,9 @@ struct EvaluatorOptions {
   float weightThreshold = 0.0f;        // a target is active when |weight| > threshold
   VkDeviceSize maxSegmentBytes = 0;    // per delta binding; 0: the device's maxStorageBufferRange
   bool uploadThroughStaging = false;   // use a staging copy even where memory is host-visible
+  // Workgroups per dispatch row of the accumulate pass; more spill into Y. 0: the device's
+  // maxComputeWorkGroupCount[0]. Lower it only to exercise the spill path in tests.
+  std::uint32_t maxWorkgroupsX = 0;
 };
 
 // Layout of the base and finalized vertex buffers: 24 bytes, bind as two R32G32B32_SFLOAT.

@@ -51,6 +51,11 @@ struct MorphMesh {
 // duplicated or unsorted, NaN/Inf or absurdly large values, counts past MeshLimits.
 void validate(const MorphMesh& mesh);
 
+// The count checks of validate() on their own, for loaders to call with the counts a file header
+// claims before allocating anything: throws Error naming `source` and the limit exceeded.
+void checkMeshCounts(std::string_view source, std::uint64_t vertices, std::uint64_t targets,
+                     std::uint64_t totalDeltas);
+
 // ---- building targets from dense data -----------------------------------------------------------
 struct SparseBuildOptions {
   // A vertex is kept when any component of its position or normal delta has |value| > threshold.

@@ -1,0 +1,90 @@
+// Quantization and segment packing of delta records (white box: engine/src/delta_encoding.h).
+#include <cmath>
+#include <random>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sparsemorph/error.h>
+#include <sparsemorph/procedural_mesh.h>
+
+#include "delta_encoding.h"
+#include "morph_interface.h"
+
+namespace sparsemorph {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(DeltaEncoding, RoundTripErrorIsAtMostHalfAStep) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 12, .density = 0.3, .seed = 5});
+  const detail::EncodedDeltas enc = detail::encodeDeltas(mesh, 1u << 20, SM_MAX_SEGMENTS);
+  ASSERT_EQ(enc.segments.size(), 1u);
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    const gpu::TargetInfo& info = enc.targets[t];
+    ASSERT_EQ(info.deltaCount, mesh.targets[t].deltas.size());
+    float maxAbs = 0.0f;
+    for (std::size_t d = 0; d < mesh.targets[t].deltas.size(); ++d) {
+      const SparseDelta& want = mesh.targets[t].deltas[d];
+      const SparseDelta got = detail::decodeRecord(enc.segments[0][info.firstDelta + d], info);
+      EXPECT_EQ(got.vertex, want.vertex);
+      for (int c = 0; c < 3; ++c) {
+        // Half a step, plus the fp32 rounding of q * step in decodeRecord.
+        EXPECT_LE(std::fabs(got.position[c] - want.position[c]),
+                  info.positionStep * 0.5f + std::ldexp(std::fabs(want.position[c]), -23));
+        EXPECT_LE(std::fabs(got.normal[c] - want.normal[c]),
+                  info.normalStep * 0.5f + std::ldexp(std::fabs(want.normal[c]), -23));
+        maxAbs = std::max(maxAbs, std::fabs(want.position[c]));
+      }
+    }
+    EXPECT_GE(info.positionBound, maxAbs);  // the compact pass relies on it
+    EXPECT_NEAR(info.positionStep, maxAbs / SM_QUANT_MAX, maxAbs * 1e-7);
+  }
+}
+
+TEST(DeltaEncoding, PacksWholeTargetsIntoSegments) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 1000, .targets = 10, .density = 0.1, .seed = 2});
+  // 100 deltas per target, 250 per segment: two targets a segment, five segments.
+  const detail::EncodedDeltas enc = detail::encodeDeltas(mesh, 250, SM_MAX_SEGMENTS);
+  ASSERT_EQ(enc.segments.size(), 5u);
+  for (std::size_t t = 0; t < 10; ++t) {
+    EXPECT_EQ(enc.targets[t].segment, t / 2);
+    EXPECT_EQ(enc.targets[t].firstDelta, (t % 2) * 100);
+  }
+}
+
+TEST(DeltaEncoding, RefusesATargetLargerThanOneBinding) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 1000, .targets = 2, .density = 0.5, .seed = 2});
+  EXPECT_THAT([&] { detail::encodeDeltas(mesh, 100, SM_MAX_SEGMENTS); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("more than one storage-buffer binding holds")));
+}
+
+TEST(DeltaEncoding, RefusesMoreSegmentsThanBindings) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 1000, .targets = 9, .density = 0.1, .seed = 2});
+  EXPECT_THAT([&] { detail::encodeDeltas(mesh, 100, 8); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("need more than 8 storage-buffer bindings")));
+}
+
+TEST(AccumulatorPacking, PackedSumsDecodeToExactSums) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> value(-40000, 40000);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::uint64_t sum = 0;
+    std::int64_t want[3] = {0, 0, 0};
+    for (int k = 0; k < 25; ++k) {  // 25 * 40000 < 2^20: every field stays in range
+      const int c[3] = {value(rng), value(rng), value(rng)};
+      sum += gpu::sm_pack_accum(c[0], c[1], c[2]);
+      for (int i = 0; i < 3; ++i) want[i] += c[i];
+    }
+    for (unsigned i = 0; i < 3; ++i) ASSERT_EQ(gpu::sm_accum_field(sum, i), want[i]) << "trial " << trial;
+  }
+}
+
+TEST(AccumulatorPacking, ExtremesOfTheRange) {
+  const std::int64_t hi = (1 << 20) - 1;
+  EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(hi, -hi, hi), 0), hi);
+  EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(hi, -hi, hi), 1), -hi);
+  EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(-hi, hi, -(2 * hi)), 2), -(2 * hi));
+}
+
+}  // namespace
+}  // namespace sparsemorph

@@ -1,0 +1,98 @@
+// The test harness itself: validation messages are counted (so GPU tests can fail on them), and
+// VK_CHECK names the call, the place and the result.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "gpu_test_support.h"
+#include "vk_check.h"
+
+namespace sparsemorph::test {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+TEST(ValidationHarness, CountsAnErrorTheLayerReports) {
+  Context& context = gpuContext();
+  ASSERT_TRUE(context.validationEnabled());
+  context.clearValidationMessages();
+  // A buffer of size 0 breaks VUID-VkBufferCreateInfo-size-00912.
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = 0;
+  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  VkBuffer buffer = VK_NULL_HANDLE;
+  if (vkCreateBuffer(context.device().device, &info, nullptr, &buffer) == VK_SUCCESS && buffer) {
+    vkDestroyBuffer(context.device().device, buffer, nullptr);
+  }
+  EXPECT_GE(context.validationErrors(), 1u);
+  bool named = false;
+  for (const auto& m : context.validationMessages()) named = named || m.find("00912") != std::string::npos;
+  EXPECT_TRUE(named);
+  context.clearValidationMessages();
+  EXPECT_EQ(context.validationErrors(), 0u);
+}
+
+TEST(ValidationHarness, SynchronizationValidationIsOn) {
+  Context& context = gpuContext();
+  context.clearValidationMessages();
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = 256;
+  info.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  VkBuffer buffer = VK_NULL_HANDLE;
+  ASSERT_EQ(vkCreateBuffer(context.device().device, &info, nullptr, &buffer), VK_SUCCESS);
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(context.device().device, buffer, &req);
+  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = static_cast<std::uint32_t>(__builtin_ctz(req.memoryTypeBits));
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  ASSERT_EQ(vkAllocateMemory(context.device().device, &alloc, nullptr, &memory), VK_SUCCESS);
+  ASSERT_EQ(vkBindBufferMemory(context.device().device, buffer, memory, 0), VK_SUCCESS);
+  // Two writes of the same bytes with no barrier between them: a write-after-write hazard.
+  context.submitAndWait([&](VkCommandBuffer cmd) {
+    vkCmdFillBuffer(cmd, buffer, 0, VK_WHOLE_SIZE, 1);
+    vkCmdFillBuffer(cmd, buffer, 0, VK_WHOLE_SIZE, 2);
+  });
+  vkDestroyBuffer(context.device().device, buffer, nullptr);
+  vkFreeMemory(context.device().device, memory, nullptr);
+  bool hazard = false;
+  for (const auto& m : context.validationMessages()) hazard = hazard || m.find("WRITE_AFTER_WRITE") != std::string::npos;
+  EXPECT_TRUE(hazard) << "synchronization validation did not report the hazard";
+  context.clearValidationMessages();
+}
+
+TEST(VkCheck, NamesTheCallFileLineAndResult) {
+  auto failing = [] { return VK_ERROR_OUT_OF_DEVICE_MEMORY; };
+  try {
+    VK_CHECK(failing());
+    FAIL() << "VK_CHECK did not throw";
+  } catch (const Error& e) {
+    EXPECT_THAT(std::string(e.what()), AllOf(HasSubstr("failing()"), HasSubstr("VK_ERROR_OUT_OF_DEVICE_MEMORY"),
+                                             HasSubstr("gpu_harness_test.cpp:")));
+  }
+}
+
+TEST(DeviceChoice, UnknownDeviceNameListsTheDevices) {
+  ContextOptions options;
+  options.deviceName = "no such device";
+  options.validation = Validation::Off;
+  EXPECT_THAT([&] { Context c(options); },
+              ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("no such device"), HasSubstr("llvmpipe"))));
+}
+
+TEST(DeviceChoice, ByIndexAndByName) {
+  ContextOptions byIndex;
+  byIndex.deviceIndex = 0;
+  byIndex.validation = Validation::Off;
+  Context a(byIndex);
+  ContextOptions byName;
+  byName.deviceName = a.deviceName().substr(0, 4);
+  byName.validation = Validation::Off;
+  Context b(byName);
+  EXPECT_FALSE(a.deviceName().empty());
+  EXPECT_TRUE(missingDeviceFeatures(a.device().physicalDevice).empty());
+  EXPECT_FALSE(Context::listDevices().empty());
+}
+
+}  // namespace
+}  // namespace sparsemorph::test

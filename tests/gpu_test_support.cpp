@@ -1,0 +1,108 @@
+#include "gpu_test_support.h"
+
+#include <cmath>
+#include <memory>
+
+namespace sparsemorph::test {
+namespace {
+
+std::unique_ptr<Context>& contextSlot() {
+  static std::unique_ptr<Context> context;
+  return context;
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
+}
+
+}  // namespace
+
+Context& gpuContext() {
+  auto& slot = contextSlot();
+  if (!slot) {
+    ContextOptions options;
+    options.validation = Validation::On;  // not optional in tests
+    options.synchronizationValidation = true;
+    slot = std::make_unique<Context>(options);
+  }
+  return *slot;
+}
+
+void GpuTest::SetUp() { context().clearValidationMessages(); }
+
+void GpuTest::TearDown() {
+  EXPECT_EQ(context().validationErrors(), 0u) << joined(context().validationMessages());
+  EXPECT_EQ(context().validationWarnings(), 0u) << joined(context().validationMessages());
+}
+
+void GpuTest::evaluate(const MorphInstance& instance, const RecordOptions& options) {
+  context().submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd, options); });
+}
+
+Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance,
+                                  std::span<const float> weights, float threshold) {
+  const ReferencePose ref = evaluateReference(mesh, weights, threshold);
+  const PrecisionBound bound = precisionBound(mesh, weights, threshold);
+  const MorphStateInfo state = instance.readState();
+  const std::vector<MorphVertex> out = instance.readOutput();
+  const std::vector<std::uint64_t> accum = instance.readAccumulator();
+
+  std::uint32_t active = 0;
+  std::uint32_t activeDeltas = 0;
+  std::uint32_t groups = 0;
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    const auto n = static_cast<std::uint32_t>(mesh.targets[t].deltas.size());
+    if (isActiveWeight(weights[t], threshold) && n > 0) {
+      ++active;
+      activeDeltas += n;
+      groups += (n + 255) / 256;
+    }
+  }
+  EXPECT_EQ(state.activeCount, active);
+  EXPECT_EQ(state.activeDeltaCount, activeDeltas);
+  EXPECT_EQ(state.workgroupCount, groups);
+  EXPECT_GE(std::uint64_t(state.dispatch[0]) * state.dispatch[1], groups);
+
+  Comparison c;
+  std::size_t failures = 0;
+  for (std::uint32_t v = 0; v < mesh.vertexCount() && failures < 10; ++v) {
+    const glm::dvec3 dp = decodeAccumulated(accum[2 * v], state.positionUnit);
+    const glm::dvec3 dn = decodeAccumulated(accum[2 * v + 1], state.normalUnit);
+    for (int k = 0; k < 3; ++k) {
+      const double ePos = std::fabs(out[v].position[k] - ref.positions[v][k]);
+      const double eDp = std::fabs(dp[k] - ref.positionDeltas[v][k]);
+      const double eDn = std::fabs(dn[k] - ref.normalDeltas[v][k]);
+      c.maxPositionError = std::max(c.maxPositionError, ePos);
+      c.maxPositionDeltaError = std::max(c.maxPositionDeltaError, eDp);
+      c.maxNormalDeltaError = std::max(c.maxNormalDeltaError, eDn);
+      // The bound on the sums, plus fp32 rounding of decode (sum * unit) and of base + delta.
+      const double posTol = bound.position + std::ldexp(std::fabs(ref.positions[v][k]), -23) +
+                            std::ldexp(std::fabs(ref.positionDeltas[v][k]), -23);
+      const bool ok = ePos <= posTol && eDp <= bound.position + std::ldexp(std::fabs(dp[k]), -22) &&
+                      eDn <= bound.normal + std::ldexp(std::fabs(dn[k]), -22);
+      if (!ok) {
+        ++failures;
+        ADD_FAILURE() << "vertex " << v << " component " << k << ": position error " << ePos << " (tolerance "
+                      << posTol << "), position-delta error " << eDp << ", normal-delta error " << eDn
+                      << " (bounds " << bound.position << ", " << bound.normal << ")";
+      }
+    }
+    // Renormalization divides the unnormalized error by the length of the morphed normal.
+    const glm::dvec3 m = glm::dvec3(mesh.normals[v]) + ref.normalDeltas[v];
+    const double len = std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
+    const double nTol = len > 1e-3 ? 4.0 * bound.normal / len + 1e-6 : 2.0;
+    for (int k = 0; k < 3; ++k) {
+      const double eN = std::fabs(out[v].normal[k] - ref.normals[v][k]);
+      c.maxNormalError = std::max(c.maxNormalError, eN);
+      if (eN > nTol && failures < 10) {
+        ++failures;
+        ADD_FAILURE() << "vertex " << v << " normal component " << k << ": error " << eN << " > " << nTol;
+      }
+    }
+  }
+  return c;
+}
+
+}  // namespace sparsemorph::test
