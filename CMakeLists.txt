@@ -13,6 +13,12 @@ option(SPARSEMORPH_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEV
 option(SPARSEMORPH_BUILD_APPS "Build the command-line tools" ${PROJECT_IS_TOP_LEVEL})
 option(SPARSEMORPH_BUILD_BENCHMARKS "Build the micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(SPARSEMORPH_INSTALL "Generate install and export rules" ${PROJECT_IS_TOP_LEVEL})
+option(SPARSEMORPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(SPARSEMORPH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Every dependency is a Debian 12 package listed in packages.txt.
 find_package(Vulkan REQUIRED COMPONENTS glslangValidator)

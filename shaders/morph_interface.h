@@ -57,9 +57,9 @@ using std::uint64_t;
 #define SM_ACCUM_RANGE 1048576.0
 
 struct TargetInfo {
-  uint segment;         // which delta binding holds this target's records
-  uint firstDelta;      // first record within that segment
-  uint deltaCount;      // number of records (vertices this target moves)
+  uint segment;     // which delta binding holds this target's records
+  uint firstDelta;  // first record within that segment
+  uint deltaCount;  // number of records (vertices this target moves)
   uint pad0;
   float positionStep;   // position delta = quantized value * positionStep
   float normalStep;     // normal delta = quantized value * normalStep
@@ -79,20 +79,20 @@ struct ActiveTarget {
 };
 
 struct MorphState {
-  uint dispatchX;        // VkDispatchIndirectCommand for the accumulate pass (offset 0)
+  uint dispatchX;  // VkDispatchIndirectCommand for the accumulate pass (offset 0)
   uint dispatchY;
   uint dispatchZ;
-  uint activeCount;      // targets with |weight| > threshold and at least one delta
-  uint workgroupCount;   // accumulate workgroups that carry work (dispatchX * dispatchY >= this)
-  float positionUnit;    // value of one accumulator step for positions
-  float normalUnit;      // value of one accumulator step for normals
-  uint activeDeltaCount; // deltas the accumulate pass touches
+  uint activeCount;       // targets with |weight| > threshold and at least one delta
+  uint workgroupCount;    // accumulate workgroups that carry work (dispatchX * dispatchY >= this)
+  float positionUnit;     // value of one accumulator step for positions
+  float normalUnit;       // value of one accumulator step for normals
+  uint activeDeltaCount;  // deltas the accumulate pass touches
 };
 
-struct CompactParams {   // push constants of morph_compact.comp
+struct CompactParams {  // push constants of morph_compact.comp
   uint targetCount;
-  float threshold;       // a target is active when |weight| > threshold
-  uint maxGroupsX;       // maxComputeWorkGroupCount[0] of the device
+  float threshold;  // a target is active when |weight| > threshold
+  uint maxGroupsX;  // maxComputeWorkGroupCount[0] of the device
   uint pad0;
 };
 

@@ -1,16 +1,32 @@
 # GoogleTest suites, run by ctest. GPU suites run on lavapipe under the validation layer.
 include(GoogleTest)
 
+set(SPARSEMORPH_TEST_ENVIRONMENT "")
+set(SPARSEMORPH_TEST_SOURCES "")
+if(SPARSEMORPH_SANITIZE)
+  # Preload the validation layer so it stays mapped until exit: its own leaks (lsan.supp) keep
+  # their module name. Sanitizer options are compiled into the test programs.
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+  find_file(SPARSEMORPH_VALIDATION_LAYER_LIB libVkLayer_khronos_validation.so
+            PATHS /usr/lib/x86_64-linux-gnu /usr/lib64 /usr/lib REQUIRED)
+  set(SPARSEMORPH_TEST_ENVIRONMENT "LD_PRELOAD=${asan_runtime} ${SPARSEMORPH_VALIDATION_LAYER_LIB}")
+  set(SPARSEMORPH_TEST_SOURCES sanitizer_options.cpp)
+  set_source_files_properties(sanitizer_options.cpp PROPERTIES COMPILE_DEFINITIONS
+    SPARSEMORPH_LSAN_SUPPRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+endif()
+
 add_executable(cpu_tests
   delta_encoding_test.cpp
   mesh_validation_test.cpp
   procedural_mesh_test.cpp
   reference_evaluator_test.cpp
-  sparse_builder_test.cpp)
+  sparse_builder_test.cpp
+  ${SPARSEMORPH_TEST_SOURCES})
 target_link_libraries(cpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock)
-gtest_discover_tests(cpu_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
 
-add_executable(determinism_helper determinism_helper.cpp)
+add_executable(determinism_helper determinism_helper.cpp ${SPARSEMORPH_TEST_SOURCES})
 target_link_libraries(determinism_helper PRIVATE sparsemorph)
 
 add_executable(gpu_tests
@@ -18,17 +34,23 @@ add_executable(gpu_tests
   gpu_embedding_test.cpp
   gpu_evaluator_test.cpp
   gpu_harness_test.cpp
-  gpu_test_support.cpp)
+  gpu_test_support.cpp
+  ${SPARSEMORPH_TEST_SOURCES})
 target_link_libraries(gpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock)
 target_compile_definitions(gpu_tests PRIVATE
   SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>")
 add_dependencies(gpu_tests determinism_helper)
 # One process per test: each starts from a fresh instance and device.
-gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gpu)
+gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 LABELS gpu ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
+if(SPARSEMORPH_SANITIZE)
+  set_tests_properties(morphdemo_runs PROPERTIES ENVIRONMENT
+    "${SPARSEMORPH_TEST_ENVIRONMENT};LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+endif()
 
-if(SPARSEMORPH_INSTALL)
+if(SPARSEMORPH_INSTALL AND NOT SPARSEMORPH_SANITIZE)
   add_test(NAME install_and_consume
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)

@@ -36,8 +36,8 @@ TEST_F(GpuTest, RepeatedEvaluationsAreBitIdentical) {
 }
 
 TEST_F(GpuTest, SeparateProcessesGiveBitIdenticalBuffers) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("sparsemorph-determinism-" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sparsemorph-determinism-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string helper = SPARSEMORPH_DETERMINISM_HELPER;
   for (int i = 0; i < 2; ++i) {

@@ -33,8 +33,8 @@ class RandomMeshes : public GpuTest, public ::testing::WithParamInterface<Worklo
 
 TEST_P(RandomMeshes, MatchReferenceWithinStatedPrecision) {
   const Workload w = GetParam();
-  const MorphMesh mesh = makeProceduralMesh({.vertices = w.vertices, .targets = w.targets,
-                                             .density = w.density, .seed = w.vertices + w.targets});
+  const MorphMesh mesh = makeProceduralMesh(
+      {.vertices = w.vertices, .targets = w.targets, .density = w.density, .seed = w.vertices + w.targets});
   const auto weights = makeRandomWeights(w.targets, w.active, w.vertices * 31 + w.active, w.minWeight, w.maxWeight);
   MorphEvaluator evaluator(context().device(), mesh);
   MorphInstance instance = evaluator.createInstance();
@@ -46,24 +46,23 @@ TEST_P(RandomMeshes, MatchReferenceWithinStatedPrecision) {
 
 // Vertex counts 1 to 200k, target counts 1 to 300, densities 0.1% to 100%, negative weights and
 // weights above 1 (the default range is [-0.5, 1.5]).
-INSTANTIATE_TEST_SUITE_P(
-    Workloads, RandomMeshes,
-    ::testing::Values(Workload{1, 1, 1.0, 1, -0.5f, 1.5f},
-                      Workload{7, 3, 1.0, 3, -0.5f, 1.5f},
-                      Workload{1000, 300, 0.05, 300, -0.5f, 1.5f},   // every one of 300 active
-                      Workload{1000, 300, 0.001, 40, -0.5f, 1.5f},   // one vertex per target
-                      Workload{5000, 20, 1.0, 20, -0.5f, 1.5f},      // dense targets
-                      Workload{25000, 50, 0.08, 8, -0.5f, 1.5f},     // a face
-                      Workload{30000, 64, 0.1, 64, -3.0f, 5.0f},     // 64 active, large weights
-                      Workload{200000, 8, 0.02, 8, -0.5f, 1.5f},
-                      Workload{200000, 4, 0.001, 2, -2.0f, -1.0f}),  // 0.1%, negative only
-    [](const ::testing::TestParamInfo<Workload>& info) {
-      std::ostringstream s;
-      PrintTo(info.param, &s);
-      std::string name = s.str();
-      for (char& ch : name) if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(Workloads, RandomMeshes,
+                         ::testing::Values(Workload{1, 1, 1.0, 1, -0.5f, 1.5f}, Workload{7, 3, 1.0, 3, -0.5f, 1.5f},
+                                           Workload{1000, 300, 0.05, 300, -0.5f, 1.5f},  // every one of 300 active
+                                           Workload{1000, 300, 0.001, 40, -0.5f, 1.5f},  // one vertex per target
+                                           Workload{5000, 20, 1.0, 20, -0.5f, 1.5f},     // dense targets
+                                           Workload{25000, 50, 0.08, 8, -0.5f, 1.5f},    // a face
+                                           Workload{30000, 64, 0.1, 64, -3.0f, 5.0f},    // 64 active, large weights
+                                           Workload{200000, 8, 0.02, 8, -0.5f, 1.5f},
+                                           Workload{200000, 4, 0.001, 2, -2.0f, -1.0f}),  // 0.1%, negative only
+                         [](const ::testing::TestParamInfo<Workload>& info) {
+                           std::ostringstream s;
+                           PrintTo(info.param, &s);
+                           std::string name = s.str();
+                           for (char& ch : name)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return name;
+                         });
 
 TEST_F(GpuTest, AllWeightsZeroGiveTheBaseExactly) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 5000, .targets = 30, .density = 0.2, .seed = 1});
@@ -159,8 +158,8 @@ TEST_F(GpuTest, DeltaSetSplitOverSeveralBindingsWithStagingUploads) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 20000, .targets = 30, .density = 0.01, .seed = 6});
   // 200 deltas (3,200 bytes) per target, at most 4 KiB per binding: 30 segments would be needed...
   EXPECT_THAT([&] { MorphEvaluator(context().device(), mesh, {.maxSegmentBytes = 4096}); },
-              ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("need more than 8 storage-buffer bindings"),
-                                                    HasSubstr("the limit is 32.00 KiB"))));
+              ::testing::ThrowsMessage<Error>(
+                  AllOf(HasSubstr("need more than 8 storage-buffer bindings"), HasSubstr("the limit is 32.00 KiB"))));
   // ...and 16 KiB bindings hold 5 targets each: 6 segments.
   MorphEvaluator evaluator(context().device(), mesh, {.maxSegmentBytes = 16384, .uploadThroughStaging = true});
   EXPECT_EQ(evaluator.memory().segments, 6u);
@@ -173,8 +172,8 @@ TEST_F(GpuTest, DeltaSetSplitOverSeveralBindingsWithStagingUploads) {
 
 TEST_F(GpuTest, DeltaSetLargerThanOneStorageBufferBinding) {
   // 9 targets x 1M deltas x 16 bytes = 144 MB, more than lavapipe's 128 MiB maxStorageBufferRange.
-  const MorphMesh mesh = makeProceduralMesh({.vertices = 1000000, .targets = 9, .density = 1.0, .seed = 2,
-                                             .normalDeltas = false});
+  const MorphMesh mesh =
+      makeProceduralMesh({.vertices = 1000000, .targets = 9, .density = 1.0, .seed = 2, .normalDeltas = false});
   MorphEvaluator evaluator(context().device(), mesh);
   const VkDeviceSize limit = context().properties().limits.maxStorageBufferRange;
   EXPECT_GT(evaluator.memory().deltaBytes, limit);
@@ -204,8 +203,9 @@ TEST_F(GpuTest, SetWeightsRefusesBadWeights) {
   const MorphMesh mesh = makeTriangleMesh();
   MorphEvaluator evaluator(context().device(), mesh);
   MorphInstance instance = evaluator.createInstance();
-  EXPECT_THAT([&] { instance.setWeights(std::vector<float>{1.0f}); },
-              ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("triangle.test"), HasSubstr("got 1 weights for 2 targets"))));
+  EXPECT_THAT(
+      [&] { instance.setWeights(std::vector<float>{1.0f}); },
+      ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("triangle.test"), HasSubstr("got 1 weights for 2 targets"))));
   const std::vector<float> inf = {std::numeric_limits<float>::infinity(), 0.0f};
   EXPECT_THAT([&] { instance.setWeights(inf); },
               ::testing::ThrowsMessage<Error>(HasSubstr("weight 0 ('lift') is inf")));
@@ -219,11 +219,13 @@ TEST_F(GpuTest, InvalidMeshIsRefusedBeforeAnyUpload) {
 }
 
 TEST_F(GpuTest, TooLittleDeviceMemoryIsAClearError) {
-  EXPECT_THAT([&] {
-    vk::GpuBuffer(context().device(), 1ull << 46, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
-                  "huge.glb delta segment 0");
-  }, ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("huge.glb delta segment 0"), HasSubstr("64.00 TiB") ,
-                                           HasSubstr("too little device memory"))));
+  EXPECT_THAT(
+      [&] {
+        vk::GpuBuffer(context().device(), 1ull << 46, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                      "huge.glb delta segment 0");
+      },
+      ::testing::ThrowsMessage<Error>(
+          AllOf(HasSubstr("huge.glb delta segment 0"), HasSubstr("64.00 TiB"), HasSubstr("too little device memory"))));
 }
 
 }  // namespace

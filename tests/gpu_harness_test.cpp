@@ -56,7 +56,8 @@ TEST(ValidationHarness, SynchronizationValidationIsOn) {
   vkDestroyBuffer(context.device().device, buffer, nullptr);
   vkFreeMemory(context.device().device, memory, nullptr);
   bool hazard = false;
-  for (const auto& m : context.validationMessages()) hazard = hazard || m.find("WRITE_AFTER_WRITE") != std::string::npos;
+  for (const auto& m : context.validationMessages())
+    hazard = hazard || m.find("WRITE_AFTER_WRITE") != std::string::npos;
   EXPECT_TRUE(hazard) << "synchronization validation did not report the hazard";
   context.clearValidationMessages();
 }

@@ -41,8 +41,8 @@ void GpuTest::evaluate(const MorphInstance& instance, const RecordOptions& optio
   context().submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd, options); });
 }
 
-Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance,
-                                  std::span<const float> weights, float threshold) {
+Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance, std::span<const float> weights,
+                                  float threshold) {
   const ReferencePose ref = evaluateReference(mesh, weights, threshold);
   const PrecisionBound bound = precisionBound(mesh, weights, threshold);
   const MorphStateInfo state = instance.readState();
@@ -84,9 +84,9 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
                       eDn <= bound.normal + std::ldexp(std::fabs(dn[k]), -22);
       if (!ok) {
         ++failures;
-        ADD_FAILURE() << "vertex " << v << " component " << k << ": position error " << ePos << " (tolerance "
-                      << posTol << "), position-delta error " << eDp << ", normal-delta error " << eDn
-                      << " (bounds " << bound.position << ", " << bound.normal << ")";
+        ADD_FAILURE() << "vertex " << v << " component " << k << ": position error " << ePos << " (tolerance " << posTol
+                      << "), position-delta error " << eDp << ", normal-delta error " << eDn << " (bounds "
+                      << bound.position << ", " << bound.normal << ")";
       }
     }
     // Renormalization divides the unnormalized error by the length of the morphed normal.

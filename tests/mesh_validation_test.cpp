@@ -71,8 +71,8 @@ TEST(MeshValidation, IndicesNotWholeTriangles) {
 TEST(MeshValidation, DeltaVertexOutOfRange) {
   MorphMesh mesh = test::makeTriangleMesh();
   mesh.targets[1].deltas[0].vertex = 3;
-  EXPECT_THAT(errorOf(mesh), AllOf(HasSubstr("target 1 'push'"), HasSubstr("vertex index 3"),
-                                   HasSubstr("base mesh has 3 vertices")));
+  EXPECT_THAT(errorOf(mesh),
+              AllOf(HasSubstr("target 1 'push'"), HasSubstr("vertex index 3"), HasSubstr("base mesh has 3 vertices")));
 }
 
 TEST(MeshValidation, DuplicatedVertexInTarget) {
@@ -96,7 +96,8 @@ TEST(MeshValidation, MoreDeltasThanVertices) {
 TEST(MeshValidation, NanInPositionDelta) {
   MorphMesh mesh = test::makeTriangleMesh();
   mesh.targets[0].deltas[1].position.x = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_THAT(errorOf(mesh), AllOf(HasSubstr("'lift'"), HasSubstr("delta 1 (vertex 2)"), HasSubstr("position component 0")));
+  EXPECT_THAT(errorOf(mesh),
+              AllOf(HasSubstr("'lift'"), HasSubstr("delta 1 (vertex 2)"), HasSubstr("position component 0")));
 }
 
 TEST(MeshValidation, InfInNormalDelta) {
@@ -119,8 +120,8 @@ TEST(MeshValidation, TooManyTargets) {
 
 TEST(MeshCounts, VertexCountPastTheLimit) {
   EXPECT_THAT([] { checkMeshCounts("huge.glb", 1ull << 32, 1, 1); },
-              ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("huge.glb"), HasSubstr("4294967296 vertices"),
-                                                    HasSubstr("limit of 16777216"))));
+              ::testing::ThrowsMessage<Error>(
+                  AllOf(HasSubstr("huge.glb"), HasSubstr("4294967296 vertices"), HasSubstr("limit of 16777216"))));
 }
 
 TEST(MeshCounts, DeltaCountThatWouldOverflow32BitSizes) {

@@ -56,21 +56,41 @@ bool parse(int argc, char** argv, Args& args) {
       ++i;
       return true;
     };
-    if (a == "--vertices") { if (!need(args.mesh.vertices)) return false; }
-    else if (a == "--targets") { if (!need(args.mesh.targets)) return false; }
-    else if (a == "--density") { if (!need(args.mesh.density)) return false; }
-    else if (a == "--active") { if (!need(args.active)) return false; }
-    else if (a == "--seed") { if (!need(args.mesh.seed)) return false; }
-    else if (a == "--frames") { if (!need(args.frames)) return false; }
-    else if (a == "--validation") { args.context.validation = sparsemorph::Validation::On; }
-    else if (a == "--list-devices") { args.listDevices = true; }
-    else if (a == "--device") {
-      if (!value) { std::fprintf(stderr, "morphdemo: --device needs a name or index\n"); return false; }
+    if (a == "--vertices") {
+      if (!need(args.mesh.vertices)) return false;
+    } else if (a == "--targets") {
+      if (!need(args.mesh.targets)) return false;
+    } else if (a == "--density") {
+      if (!need(args.mesh.density)) return false;
+    } else if (a == "--active") {
+      if (!need(args.active)) return false;
+    } else if (a == "--seed") {
+      if (!need(args.mesh.seed)) return false;
+    } else if (a == "--frames") {
+      if (!need(args.frames)) return false;
+    } else if (a == "--validation") {
+      args.context.validation = sparsemorph::Validation::On;
+    } else if (a == "--list-devices") {
+      args.listDevices = true;
+    } else if (a == "--device") {
+      if (!value) {
+        std::fprintf(stderr, "morphdemo: --device needs a name or index\n");
+        return false;
+      }
       int index = 0;
-      if (parseNumber(value, index)) args.context.deviceIndex = index; else args.context.deviceName = value;
+      if (parseNumber(value, index))
+        args.context.deviceIndex = index;
+      else
+        args.context.deviceName = value;
       ++i;
-    } else if (a == "--help" || a == "-h") { usage(); std::exit(0); }
-    else { std::fprintf(stderr, "morphdemo: unknown argument '%s'\n", a.c_str()); usage(); return false; }
+    } else if (a == "--help" || a == "-h") {
+      usage();
+      std::exit(0);
+    } else {
+      std::fprintf(stderr, "morphdemo: unknown argument '%s'\n", a.c_str());
+      usage();
+      return false;
+    }
   }
   return true;
 }
@@ -92,13 +112,14 @@ int run(const Args& args) {
   std::printf("device      %s (%s)%s\n", context.deviceName().c_str(), context.driverDescription().c_str(),
               context.validationEnabled() ? ", validation on" : "");
   std::printf("mesh        %s\n", mesh.name.c_str());
-  std::printf("            %u vertices, %u targets, %llu sparse deltas\n", mesh.vertexCount(),
-              mesh.targetCount(), static_cast<unsigned long long>(mesh.totalDeltaCount()));
+  std::printf("            %u vertices, %u targets, %llu sparse deltas\n", mesh.vertexCount(), mesh.targetCount(),
+              static_cast<unsigned long long>(mesh.totalDeltaCount()));
   const EvaluatorMemory memory = evaluator.memory();
   const std::uint64_t dense = std::uint64_t(mesh.vertexCount()) * mesh.targetCount() * 24;
-  std::printf("storage     sparse deltas %.2f MiB in %u binding(s); dense fp32 position+normal would be %.2f MiB (%.1fx)\n",
-              mib(memory.deltaBytes), memory.segments, mib(dense),
-              memory.deltaBytes ? static_cast<double>(dense) / static_cast<double>(memory.deltaBytes) : 0.0);
+  std::printf(
+      "storage     sparse deltas %.2f MiB in %u binding(s); dense fp32 position+normal would be %.2f MiB (%.1fx)\n",
+      mib(memory.deltaBytes), memory.segments, mib(dense),
+      memory.deltaBytes ? static_cast<double>(dense) / static_cast<double>(memory.deltaBytes) : 0.0);
 
   // 1. All weights zero: the output must be the base, bit for bit.
   instance.setWeights(std::vector<float>(mesh.targetCount(), 0.0f));
@@ -135,12 +156,14 @@ int run(const Args& args) {
       maxNormal = std::max(maxNormal, std::fabs(out[v].normal[c] - ref.normals[v][c]));
     }
   }
-  std::printf("pose        %u active targets (GPU compaction found %u), %u active deltas, %u workgroups\n",
-              args.active, state.activeCount, state.activeDeltaCount, state.workgroupCount);
+  std::printf("pose        %u active targets (GPU compaction found %u), %u active deltas, %u workgroups\n", args.active,
+              state.activeCount, state.activeDeltaCount, state.workgroupCount);
   std::printf("accuracy    max |position - reference| %.3g (guaranteed <= %.3g), max |normal - reference| %.3g\n",
               maxPosition, bound.position, maxNormal);
-  std::printf("time        %.3f ms median wall time per evaluation incl. submit+wait (%zu runs; see morphbench for GPU timings)\n",
-              frameMs[frameMs.size() / 2], frameMs.size());
+  std::printf(
+      "time        %.3f ms median wall time per evaluation incl. submit+wait (%zu runs; see morphbench for GPU "
+      "timings)\n",
+      frameMs[frameMs.size() / 2], frameMs.size());
   const bool ok = restExact && within && state.activeCount == std::min(args.active, mesh.targetCount());
   if (context.validationEnabled()) {
     std::printf("validation  %u errors, %u warnings\n", context.validationErrors(), context.validationWarnings());

@@ -39,9 +39,8 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentRecord
     const MorphTarget& target = mesh.targets[t];
     const std::uint64_t count = target.deltas.size();
     if (count > maxSegmentRecords) {
-      throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " +
-                  std::to_string(count) + " deltas (" + vk::formatBytes(count * 16) +
-                  "), more than one storage-buffer binding holds (" +
+      throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " + std::to_string(count) +
+                  " deltas (" + vk::formatBytes(count * 16) + "), more than one storage-buffer binding holds (" +
                   vk::formatBytes(maxSegmentRecords * 16) + ", maxStorageBufferRange)");
     }
     if (out.segments.empty() || out.segments.back().size() + count > maxSegmentRecords) {
@@ -84,10 +83,10 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentRecord
 SparseDelta decodeRecord(const DeltaRecord& r, const gpu::TargetInfo& info) {
   SparseDelta d;
   d.vertex = r[0];
-  d.position = glm::vec3(gpu::sm_unpack_lo16(r[1]), gpu::sm_unpack_hi16(r[1]), gpu::sm_unpack_lo16(r[2])) *
-               info.positionStep;
-  d.normal = glm::vec3(gpu::sm_unpack_hi16(r[2]), gpu::sm_unpack_lo16(r[3]), gpu::sm_unpack_hi16(r[3])) *
-             info.normalStep;
+  d.position =
+      glm::vec3(gpu::sm_unpack_lo16(r[1]), gpu::sm_unpack_hi16(r[1]), gpu::sm_unpack_lo16(r[2])) * info.positionStep;
+  d.normal =
+      glm::vec3(gpu::sm_unpack_hi16(r[2]), gpu::sm_unpack_lo16(r[3]), gpu::sm_unpack_hi16(r[3])) * info.normalStep;
   return d;
 }
 

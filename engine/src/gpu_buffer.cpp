@@ -22,15 +22,14 @@ struct MemoryChoice {
 MemoryChoice chooseMemory(VkPhysicalDevice physical, std::uint32_t allowedTypes, MemoryUse use) {
   VkPhysicalDeviceMemoryProperties props;
   vkGetPhysicalDeviceMemoryProperties(physical, &props);
-  const VkMemoryPropertyFlags hostFlags =
-      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  const VkMemoryPropertyFlags hostFlags = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
   // Preference lists, best first. Drivers list memory types in order of performance.
   std::vector<std::pair<VkMemoryPropertyFlags, VkMemoryPropertyFlags>> wanted;  // (required, avoid)
   if (use == MemoryUse::DeviceLocal) {
     wanted = {{VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0}, {0, 0}};
   } else {
-    wanted = {{hostFlags | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0}, {hostFlags, 0},
-              {VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, 0}};
+    wanted = {
+        {hostFlags | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0}, {hostFlags, 0}, {VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, 0}};
   }
   for (const auto& [required, avoid] : wanted) {
     for (std::uint32_t i = 0; i < props.memoryTypeCount; ++i) {
@@ -61,8 +60,8 @@ std::string formatBytes(VkDeviceSize bytes) {
   return text;
 }
 
-GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFlags usage,
-                     MemoryUse use, const std::string& label)
+GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use,
+                     const std::string& label)
     : device_(device), size_(std::max<VkDeviceSize>(size, 16)) {
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.size = size_;
@@ -71,8 +70,8 @@ GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFl
   VkBuffer buffer = VK_NULL_HANDLE;
   const VkResult created = vkCreateBuffer(device.device, &info, nullptr, &buffer);
   if (created == VK_ERROR_OUT_OF_DEVICE_MEMORY || created == VK_ERROR_OUT_OF_HOST_MEMORY) {
-    throw Error("cannot create a buffer of " + formatBytes(size_) + " for " + label +
-                ": too little device memory (" + resultName(created) + ")");
+    throw Error("cannot create a buffer of " + formatBytes(size_) + " for " + label + ": too little device memory (" +
+                resultName(created) + ")");
   }
   VK_CHECK(created);
   buffer_ = Buffer(device.device, buffer);
@@ -88,9 +87,9 @@ GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFl
   VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &m3};
   vkGetPhysicalDeviceProperties2(device.physicalDevice, &props2);
   if (req.size > choice.heapSize || req.size > m3.maxMemoryAllocationSize) {
-    throw Error("cannot allocate " + formatBytes(req.size) + " for " + label +
-                ": too little device memory (heap of " + formatBytes(choice.heapSize) +
-                ", largest single allocation " + formatBytes(m3.maxMemoryAllocationSize) + ")");
+    throw Error("cannot allocate " + formatBytes(req.size) + " for " + label + ": too little device memory (heap of " +
+                formatBytes(choice.heapSize) + ", largest single allocation " +
+                formatBytes(m3.maxMemoryAllocationSize) + ")");
   }
   VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   alloc.allocationSize = req.size;
@@ -98,8 +97,8 @@ GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFl
   VkDeviceMemory memory = VK_NULL_HANDLE;
   const VkResult result = vkAllocateMemory(device.device, &alloc, nullptr, &memory);
   if (result == VK_ERROR_OUT_OF_DEVICE_MEMORY || result == VK_ERROR_OUT_OF_HOST_MEMORY) {
-    throw Error("cannot allocate " + formatBytes(req.size) + " for " + label + ": " +
-                resultName(result) + " (heap of " + formatBytes(choice.heapSize) + ")");
+    throw Error("cannot allocate " + formatBytes(req.size) + " for " + label + ": " + resultName(result) +
+                " (heap of " + formatBytes(choice.heapSize) + ")");
   }
   VK_CHECK(result);
   memory_ = DeviceMemory(device.device, memory);
@@ -149,8 +148,8 @@ void GpuBuffer::upload(std::span<const std::byte> bytes, bool forceStaging) {
     vkCmdCopyBuffer(cmd, staging.get(), buffer_.get(), 1, &region);
     VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT,
                             VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT};
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0,
-                         1, &barrier, 0, nullptr, 0, nullptr);
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 1, &barrier, 0,
+                         nullptr, 0, nullptr);
   });
 }
 
@@ -162,22 +161,21 @@ std::vector<std::byte> GpuBuffer::download(VkDeviceSize size) const {
   // a fence wait alone does not make them visible (Vulkan spec, "Host Write Ordering Guarantees").
   GpuBuffer staging;
   if (!mapped_) {
-    staging = GpuBuffer(device_, size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::HostVisible,
-                        "a read-back buffer");
+    staging = GpuBuffer(device_, size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::HostVisible, "a read-back buffer");
   }
   submitOneShot(device_, [&](VkCommandBuffer cmd) {
     VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_MEMORY_WRITE_BIT,
                            VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_HOST_READ_BIT};
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
-                         VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &before,
-                         0, nullptr, 0, nullptr);
+                         VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &before, 0, nullptr, 0,
+                         nullptr);
     if (!mapped_) {
       const VkBufferCopy region{0, 0, size};
       vkCmdCopyBuffer(cmd, buffer_.get(), staging.get(), 1, &region);
       VkMemoryBarrier after{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT,
                             VK_ACCESS_HOST_READ_BIT};
-      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
-                           &after, 0, nullptr, 0, nullptr);
+      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &after, 0, nullptr, 0,
+                           nullptr);
     }
   });
   const GpuBuffer& source = mapped_ ? *this : staging;

@@ -21,8 +21,7 @@ namespace {
 
 constexpr std::uint32_t kStorageBindings = SM_BINDING_COUNT - 1 + SM_MAX_SEGMENTS;
 
-vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout,
-                                   std::span<const std::uint32_t> spirv) {
+vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv) {
   VkShaderModuleCreateInfo moduleInfo{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   moduleInfo.codeSize = spirv.size_bytes();
   moduleInfo.pCode = spirv.data();
@@ -88,17 +87,17 @@ struct MorphEvaluator::Shared {
     if (limits.maxPerStageDescriptorStorageBuffers < kStorageBindings ||
         limits.maxDescriptorSetStorageBuffers < kStorageBindings) {
       throw Error(where + ": the evaluator binds " + std::to_string(kStorageBindings) +
-                  " storage buffers, the device allows " +
-                  std::to_string(limits.maxPerStageDescriptorStorageBuffers) + " per stage");
+                  " storage buffers, the device allows " + std::to_string(limits.maxPerStageDescriptorStorageBuffers) +
+                  " per stage");
     }
     // The largest per-vertex binding is the finalized output (24 bytes a vertex).
     const std::uint64_t perVertex = std::uint64_t(mesh.vertexCount()) * sizeof(MorphVertex);
     if (perVertex > limits.maxStorageBufferRange) {
-      throw Error(where + ": " + std::to_string(mesh.vertexCount()) + " vertices need " +
-                  vk::formatBytes(perVertex) + " in one storage-buffer binding; the device's "
-                  "maxStorageBufferRange is " + vk::formatBytes(limits.maxStorageBufferRange) +
-                  " (at most " + std::to_string(limits.maxStorageBufferRange / sizeof(MorphVertex)) +
-                  " vertices)");
+      throw Error(where + ": " + std::to_string(mesh.vertexCount()) + " vertices need " + vk::formatBytes(perVertex) +
+                  " in one storage-buffer binding; the device's "
+                  "maxStorageBufferRange is " +
+                  vk::formatBytes(limits.maxStorageBufferRange) + " (at most " +
+                  std::to_string(limits.maxStorageBufferRange / sizeof(MorphVertex)) + " vertices)");
     }
   }
 
@@ -113,8 +112,8 @@ struct MorphEvaluator::Shared {
     const bool staging = options.uploadThroughStaging;
     std::vector<gpu::TargetInfo> table = encoded.targets;
     if (table.empty()) table.emplace_back();  // no zero-sized bindings
-    targetTable = vk::GpuBuffer(device, table.size() * sizeof(gpu::TargetInfo), storage,
-                                vk::MemoryUse::DeviceLocal, name + " target table");
+    targetTable = vk::GpuBuffer(device, table.size() * sizeof(gpu::TargetInfo), storage, vk::MemoryUse::DeviceLocal,
+                                name + " target table");
     targetTable.upload(bytesOf(table), staging);
 
     std::vector<MorphVertex> base(mesh.vertexCount());
@@ -129,8 +128,8 @@ struct MorphEvaluator::Shared {
 
     for (std::size_t s = 0; s < encoded.segments.size(); ++s) {
       const auto& records = encoded.segments[s];
-      segments.emplace_back(device, records.size() * sizeof(detail::DeltaRecord), storage,
-                            vk::MemoryUse::DeviceLocal, name + " delta segment " + std::to_string(s));
+      segments.emplace_back(device, records.size() * sizeof(detail::DeltaRecord), storage, vk::MemoryUse::DeviceLocal,
+                            name + " delta segment " + std::to_string(s));
       segments.back().upload(bytesOf(records), staging);
       memory.deltaBytes += records.size() * sizeof(detail::DeltaRecord);
     }
@@ -150,8 +149,8 @@ struct MorphEvaluator::Shared {
     std::vector<VkDescriptorSetLayoutBinding> bindings;
     for (std::uint32_t b = 0; b < SM_BINDING_COUNT; ++b) {
       bindings.push_back({b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                          b == SM_BINDING_DELTAS ? std::uint32_t(SM_MAX_SEGMENTS) : 1u,
-                          VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+                          b == SM_BINDING_DELTAS ? std::uint32_t(SM_MAX_SEGMENTS) : 1u, VK_SHADER_STAGE_COMPUTE_BIT,
+                          nullptr});
     }
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     setInfo.bindingCount = static_cast<std::uint32_t>(bindings.size());
@@ -221,7 +220,7 @@ struct MorphInstance::Impl {
     allocInfo.pSetLayouts = &layout;
     VK_CHECK(vkAllocateDescriptorSets(device.device, &allocInfo, &set));
 
-    const vk::GpuBuffer* single[SM_BINDING_COUNT - 1] = {&weights, &shared->targetTable, &active, &state,
+    const vk::GpuBuffer* single[SM_BINDING_COUNT - 1] = {&weights,     &shared->targetTable,  &active, &state,
                                                          &accumulator, &shared->baseVertices, &output};
     std::vector<VkDescriptorBufferInfo> infos;
     infos.reserve(kStorageBindings);
@@ -306,7 +305,8 @@ void MorphInstance::record(VkCommandBuffer cmd, const RecordOptions& options) co
 
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &d.set, 0, nullptr);
   const std::uint32_t deviceMaxX = shared.limits.maxComputeWorkGroupCount[0];
-  const std::uint32_t maxX = shared.options.maxWorkgroupsX ? std::min(shared.options.maxWorkgroupsX, deviceMaxX) : deviceMaxX;
+  const std::uint32_t maxX =
+      shared.options.maxWorkgroupsX ? std::min(shared.options.maxWorkgroupsX, deviceMaxX) : deviceMaxX;
   const gpu::CompactParams compactParams{shared.targetCount(), shared.options.weightThreshold, maxX, 0};
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, shared.compact.get());
   vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof compactParams, &compactParams);
@@ -325,13 +325,13 @@ void MorphInstance::record(VkCommandBuffer cmd, const RecordOptions& options) co
     const gpu::FinalizeParams finalizeParams{shared.vertexCount, 0, 0, 0};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, shared.finalize.get());
     vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof finalizeParams, &finalizeParams);
-    const std::uint32_t groups = std::clamp<std::uint32_t>(
-        (shared.vertexCount + SM_FINALIZE_WG_SIZE - 1) / SM_FINALIZE_WG_SIZE, 1,
-        shared.limits.maxComputeWorkGroupCount[0]);
+    const std::uint32_t groups =
+        std::clamp<std::uint32_t>((shared.vertexCount + SM_FINALIZE_WG_SIZE - 1) / SM_FINALIZE_WG_SIZE, 1,
+                                  shared.limits.maxComputeWorkGroupCount[0]);
     vkCmdDispatch(cmd, groups, 1, 1);
   }
-  memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                options.dstStageMask, options.dstAccessMask);
+  memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, options.dstStageMask,
+                options.dstAccessMask);
 }
 
 VkBuffer MorphInstance::outputVertexBuffer() const { return impl_->output.get(); }
@@ -371,7 +371,8 @@ MorphStateInfo MorphInstance::readState() const {
 glm::dvec3 decodeAccumulated(std::uint64_t packed, float unit) {
   return glm::dvec3(static_cast<double>(gpu::sm_accum_field(packed, 0)),
                     static_cast<double>(gpu::sm_accum_field(packed, 1)),
-                    static_cast<double>(gpu::sm_accum_field(packed, 2))) * static_cast<double>(unit);
+                    static_cast<double>(gpu::sm_accum_field(packed, 2))) *
+         static_cast<double>(unit);
 }
 
 }  // namespace sparsemorph

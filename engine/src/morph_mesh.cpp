@@ -23,8 +23,8 @@ void checkValues(const std::vector<Vec>& values, const std::string& where, const
     for (int c = 0; c < Vec::length(); ++c) {
       if (!usable(values[i][c])) {
         std::ostringstream s;
-        s << where << ": " << what << " of vertex " << i << " has component " << c << " = "
-          << values[i][c] << " (NaN, Inf and |value| > " << MeshLimits::maxAbsValue << " are refused)";
+        s << where << ": " << what << " of vertex " << i << " has component " << c << " = " << values[i][c]
+          << " (NaN, Inf and |value| > " << MeshLimits::maxAbsValue << " are refused)";
         throw Error(s.str());
       }
     }
@@ -35,9 +35,9 @@ void checkDelta(const MorphMesh& mesh, std::size_t t, std::size_t d, const glm::
   for (int c = 0; c < 3; ++c) {
     if (!usable(v[c])) {
       std::ostringstream s;
-      s << targetLabel(mesh, t) << ": delta " << d << " (vertex " << mesh.targets[t].deltas[d].vertex
-        << ") has " << what << " component " << c << " = " << v[c]
-        << " (NaN, Inf and |value| > " << MeshLimits::maxAbsValue << " are refused)";
+      s << targetLabel(mesh, t) << ": delta " << d << " (vertex " << mesh.targets[t].deltas[d].vertex << ") has "
+        << what << " component " << c << " = " << v[c] << " (NaN, Inf and |value| > " << MeshLimits::maxAbsValue
+        << " are refused)";
       throw Error(s.str());
     }
   }
@@ -85,8 +85,7 @@ void validate(const MorphMesh& mesh) {
   checkValues(mesh.normals, where, "normal");
   checkValues(mesh.uvs, where, "uv");
   if (mesh.indices.size() % 3 != 0) {
-    throw Error(where + ": " + std::to_string(mesh.indices.size()) +
-                " indices is not a whole number of triangles");
+    throw Error(where + ": " + std::to_string(mesh.indices.size()) + " indices is not a whole number of triangles");
   }
   for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
     if (mesh.indices[i] >= vertices) {
@@ -97,23 +96,22 @@ void validate(const MorphMesh& mesh) {
   for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
     const auto& deltas = mesh.targets[t].deltas;
     if (deltas.size() > vertices) {
-      throw Error(targetLabel(mesh, t) + ": " + std::to_string(deltas.size()) +
-                  " deltas but the base mesh has only " + std::to_string(vertices) + " vertices");
+      throw Error(targetLabel(mesh, t) + ": " + std::to_string(deltas.size()) + " deltas but the base mesh has only " +
+                  std::to_string(vertices) + " vertices");
     }
     for (std::size_t d = 0; d < deltas.size(); ++d) {
       const std::uint32_t v = deltas[d].vertex;
       if (v >= vertices) {
-        throw Error(targetLabel(mesh, t) + ": delta " + std::to_string(d) + " has vertex index " +
-                    std::to_string(v) + ", but the base mesh has " + std::to_string(vertices) + " vertices");
+        throw Error(targetLabel(mesh, t) + ": delta " + std::to_string(d) + " has vertex index " + std::to_string(v) +
+                    ", but the base mesh has " + std::to_string(vertices) + " vertices");
       }
       if (d > 0 && v == deltas[d - 1].vertex) {
-        throw Error(targetLabel(mesh, t) + ": vertex " + std::to_string(v) +
-                    " appears twice (deltas " + std::to_string(d - 1) + " and " + std::to_string(d) + ")");
+        throw Error(targetLabel(mesh, t) + ": vertex " + std::to_string(v) + " appears twice (deltas " +
+                    std::to_string(d - 1) + " and " + std::to_string(d) + ")");
       }
       if (d > 0 && v < deltas[d - 1].vertex) {
-        throw Error(targetLabel(mesh, t) + ": deltas are not sorted by vertex index (delta " +
-                    std::to_string(d) + " has vertex " + std::to_string(v) + " after vertex " +
-                    std::to_string(deltas[d - 1].vertex) + ")");
+        throw Error(targetLabel(mesh, t) + ": deltas are not sorted by vertex index (delta " + std::to_string(d) +
+                    " has vertex " + std::to_string(v) + " after vertex " + std::to_string(deltas[d - 1].vertex) + ")");
       }
       checkDelta(mesh, t, d, deltas[d].position, "position");
       checkDelta(mesh, t, d, deltas[d].normal, "normal");

@@ -40,8 +40,8 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params) {
     throw Error("procedural mesh: density must be in (0, 1]");
   }
   const std::uint32_t n = params.vertices;
-  const auto perTarget = static_cast<std::uint32_t>(
-      std::clamp<double>(std::round(params.density * n), 1.0, static_cast<double>(n)));
+  const auto perTarget =
+      static_cast<std::uint32_t>(std::clamp<double>(std::round(params.density * n), 1.0, static_cast<double>(n)));
   if (static_cast<std::uint64_t>(perTarget) * params.targets > MeshLimits::maxTotalDeltas) {
     throw Error("procedural mesh: targets x density x vertices exceeds the delta limit of " +
                 std::to_string(MeshLimits::maxTotalDeltas));
@@ -63,7 +63,8 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params) {
     const glm::dvec3 p(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
     mesh.positions[v] = glm::vec3(p);
     mesh.normals[v] = glm::vec3(glm::normalize(p));
-    mesh.uvs[v] = glm::vec2(static_cast<float>(c) / static_cast<float>(cols), static_cast<float>(r) / static_cast<float>(std::max(rows, 1u)));
+    mesh.uvs[v] = glm::vec2(static_cast<float>(c) / static_cast<float>(cols),
+                            static_cast<float>(r) / static_cast<float>(std::max(rows, 1u)));
   }
   for (std::uint32_t r = 0; r + 1 < rows; ++r) {
     for (std::uint32_t c = 0; c < cols; ++c) {
@@ -109,8 +110,8 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params) {
   return mesh;
 }
 
-std::vector<float> makeRandomWeights(std::uint32_t targetCount, std::uint32_t active,
-                                     std::uint64_t seed, float minWeight, float maxWeight) {
+std::vector<float> makeRandomWeights(std::uint32_t targetCount, std::uint32_t active, std::uint64_t seed,
+                                     float minWeight, float maxWeight) {
   std::vector<float> weights(targetCount, 0.0f);
   active = std::min(active, targetCount);
   Random rng{seed * 0x9E3779B97F4A7C15ull + 3};

@@ -11,13 +11,11 @@
 
 namespace sparsemorph {
 
-bool isActiveWeight(float weight, float threshold) {
-  return std::isfinite(weight) && std::fabs(weight) > threshold;
-}
+bool isActiveWeight(float weight, float threshold) { return std::isfinite(weight) && std::fabs(weight) > threshold; }
 
 void validateWeights(const MorphMesh& mesh, std::span<const float> weights, const char* what) {
-  detail::checkWeights((mesh.name.empty() ? std::string("mesh") : mesh.name) + ": " + what,
-                       mesh.targets.size(), weights, [&](std::size_t i) { return mesh.targets[i].name; });
+  detail::checkWeights((mesh.name.empty() ? std::string("mesh") : mesh.name) + ": " + what, mesh.targets.size(),
+                       weights, [&](std::size_t i) { return mesh.targets[i].name; });
 }
 
 namespace detail {
@@ -25,8 +23,8 @@ namespace detail {
 void checkWeights(const std::string& where, std::size_t targetCount, std::span<const float> weights,
                   const std::function<std::string(std::size_t)>& targetName) {
   if (weights.size() != targetCount) {
-    throw Error(where + ": got " + std::to_string(weights.size()) + " weights for " +
-                std::to_string(targetCount) + " targets");
+    throw Error(where + ": got " + std::to_string(weights.size()) + " weights for " + std::to_string(targetCount) +
+                " targets");
   }
   for (std::size_t i = 0; i < weights.size(); ++i) {
     if (!std::isfinite(weights[i]) || std::fabs(weights[i]) > MeshLimits::maxAbsWeight) {

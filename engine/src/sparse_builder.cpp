@@ -29,17 +29,16 @@ bool moves(const glm::vec3& v, float threshold) {
 }  // namespace
 
 MorphTarget sparseTargetFromDeltas(std::string name, std::uint32_t baseVertexCount,
-                                   std::span<const glm::vec3> positionDeltas,
-                                   std::span<const glm::vec3> normalDeltas,
+                                   std::span<const glm::vec3> positionDeltas, std::span<const glm::vec3> normalDeltas,
                                    const SparseBuildOptions& options) {
   const std::string where = targetWhere(options, name);
   if (positionDeltas.size() != baseVertexCount) {
-    throw Error(where + " has " + std::to_string(positionDeltas.size()) +
-                " vertices but the base mesh has " + std::to_string(baseVertexCount));
+    throw Error(where + " has " + std::to_string(positionDeltas.size()) + " vertices but the base mesh has " +
+                std::to_string(baseVertexCount));
   }
   if (!normalDeltas.empty() && normalDeltas.size() != baseVertexCount) {
-    throw Error(where + " has " + std::to_string(normalDeltas.size()) +
-                " normals but the base mesh has " + std::to_string(baseVertexCount) + " vertices");
+    throw Error(where + " has " + std::to_string(normalDeltas.size()) + " normals but the base mesh has " +
+                std::to_string(baseVertexCount) + " vertices");
   }
   if (!(options.threshold >= 0.0f)) throw Error(where + ": the threshold must be >= 0");
   MorphTarget target;
@@ -56,15 +55,13 @@ MorphTarget sparseTargetFromDeltas(std::string name, std::uint32_t baseVertexCou
   return target;
 }
 
-MorphTarget sparseTargetFromShape(std::string name, const MorphMesh& base,
-                                  std::span<const glm::vec3> targetPositions,
-                                  std::span<const glm::vec3> targetNormals,
-                                  const SparseBuildOptions& options) {
+MorphTarget sparseTargetFromShape(std::string name, const MorphMesh& base, std::span<const glm::vec3> targetPositions,
+                                  std::span<const glm::vec3> targetNormals, const SparseBuildOptions& options) {
   const std::uint32_t count = base.vertexCount();
   const std::string where = targetWhere(options, name);
   if (targetPositions.size() != count) {
-    throw Error(where + " has " + std::to_string(targetPositions.size()) +
-                " vertices but the base mesh has " + std::to_string(count));
+    throw Error(where + " has " + std::to_string(targetPositions.size()) + " vertices but the base mesh has " +
+                std::to_string(count));
   }
   if (!targetNormals.empty() && (targetNormals.size() != count || base.normals.size() != count)) {
     throw Error(where + " has " + std::to_string(targetNormals.size()) + " normals but the base mesh has " +

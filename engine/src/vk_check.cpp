@@ -49,9 +49,8 @@ const char* resultName(VkResult result) {
 }
 
 void throwVkError(VkResult result, const char* call, const char* file, int line) {
-  throw Error(std::string("Vulkan call failed: ") + call + " returned " + resultName(result) +
-              " (" + std::to_string(static_cast<int>(result)) + ") at " + file + ":" +
-              std::to_string(line));
+  throw Error(std::string("Vulkan call failed: ") + call + " returned " + resultName(result) + " (" +
+              std::to_string(static_cast<int>(result)) + ") at " + file + ":" + std::to_string(line));
 }
 
 }  // namespace sparsemorph::vk

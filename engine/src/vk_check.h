@@ -9,9 +9,8 @@ const char* resultName(VkResult result);
 
 }  // namespace sparsemorph::vk
 
-#define VK_CHECK(call)                                                           \
-  do {                                                                           \
-    const VkResult vk_check_result_ = (call);                                    \
-    if (vk_check_result_ != VK_SUCCESS)                                          \
-      ::sparsemorph::vk::throwVkError(vk_check_result_, #call, __FILE__, __LINE__); \
+#define VK_CHECK(call)                                                                                                \
+  do {                                                                                                                \
+    const VkResult vk_check_result_ = (call);                                                                         \
+    if (vk_check_result_ != VK_SUCCESS) ::sparsemorph::vk::throwVkError(vk_check_result_, #call, __FILE__, __LINE__); \
   } while (0)

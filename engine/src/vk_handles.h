@@ -45,7 +45,7 @@ using Pipeline = DeviceObject<VkPipeline, vkDestroyPipeline>;
 using PipelineLayout = DeviceObject<VkPipelineLayout, vkDestroyPipelineLayout>;
 using DescriptorSetLayout = DeviceObject<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout>;
 using DescriptorPool = DeviceObject<VkDescriptorPool, vkDestroyDescriptorPool>;  // owns its sets
-using CommandPool = DeviceObject<VkCommandPool, vkDestroyCommandPool>;  // owns its buffers
+using CommandPool = DeviceObject<VkCommandPool, vkDestroyCommandPool>;           // owns its buffers
 using Fence = DeviceObject<VkFence, vkDestroyFence>;
 
 }  // namespace sparsemorph::vk

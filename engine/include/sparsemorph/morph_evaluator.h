@@ -14,8 +14,8 @@
 #include <span>
 #include <vector>
 
-#include <glm/vec3.hpp>
 #include <vulkan/vulkan.h>
+#include <glm/vec3.hpp>
 
 #include "sparsemorph/morph_mesh.h"
 #include "sparsemorph/vulkan_context.h"
@@ -23,9 +23,9 @@
 namespace sparsemorph {
 
 struct EvaluatorOptions {
-  float weightThreshold = 0.0f;        // a target is active when |weight| > threshold
-  VkDeviceSize maxSegmentBytes = 0;    // per delta binding; 0: the device's maxStorageBufferRange
-  bool uploadThroughStaging = false;   // use a staging copy even where memory is host-visible
+  float weightThreshold = 0.0f;       // a target is active when |weight| > threshold
+  VkDeviceSize maxSegmentBytes = 0;   // per delta binding; 0: the device's maxStorageBufferRange
+  bool uploadThroughStaging = false;  // use a staging copy even where memory is host-visible
   // Workgroups per dispatch row of the accumulate pass; more spill into Y. 0: the device's
   // maxComputeWorkGroupCount[0]. Lower it only to exercise the spill path in tests.
   std::uint32_t maxWorkgroupsX = 0;
@@ -50,21 +50,19 @@ struct MorphStateInfo {
 struct RecordOptions {
   bool finalize = true;  // write outputVertexBuffer(); off when a vertex shader adds the deltas
   // Who reads the results after record(); a barrier from the morph passes to these is recorded.
-  VkPipelineStageFlags dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT |
-                                      VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
-                                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
-                                      VK_PIPELINE_STAGE_TRANSFER_BIT;
-  VkAccessFlags dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT |
-                                VK_ACCESS_TRANSFER_READ_BIT;
+  VkPipelineStageFlags dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
+                                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+  VkAccessFlags dstAccessMask =
+      VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
 };
 
 struct EvaluatorMemory {
-  VkDeviceSize deltaBytes = 0;        // all delta records (16 bytes each)
+  VkDeviceSize deltaBytes = 0;  // all delta records (16 bytes each)
   VkDeviceSize targetTableBytes = 0;
   VkDeviceSize baseBytes = 0;
-  VkDeviceSize instanceBytes = 0;     // per instance: weights, active list, state, accumulator, output
-  std::uint32_t segments = 0;         // delta bindings in use
-  VkDeviceSize segmentLimit = 0;      // bytes per binding
+  VkDeviceSize instanceBytes = 0;  // per instance: weights, active list, state, accumulator, output
+  std::uint32_t segments = 0;      // delta bindings in use
+  VkDeviceSize segmentLimit = 0;   // bytes per binding
 };
 
 class MorphInstance;

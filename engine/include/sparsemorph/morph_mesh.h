@@ -14,10 +14,10 @@ namespace sparsemorph {
 // Hard limits. They keep every 32-bit size and index computation on the host and the GPU from
 // overflowing; validate() refuses meshes past them with a message that names the limit.
 struct MeshLimits {
-  static constexpr std::uint32_t maxVertices = 1u << 24;      // 16 Mi vertices
-  static constexpr std::uint32_t maxTargets = 1u << 18;       // 262,144 targets
-  static constexpr std::uint64_t maxTotalDeltas = 1ull << 28; // 16 bytes each: 4 GiB of records
-  static constexpr float maxAbsValue = 1e15f;                 // positions, normals, deltas
+  static constexpr std::uint32_t maxVertices = 1u << 24;       // 16 Mi vertices
+  static constexpr std::uint32_t maxTargets = 1u << 18;        // 262,144 targets
+  static constexpr std::uint64_t maxTotalDeltas = 1ull << 28;  // 16 bytes each: 4 GiB of records
+  static constexpr float maxAbsValue = 1e15f;                  // positions, normals, deltas
   static constexpr float maxAbsWeight = 1e6f;
 };
 
@@ -34,10 +34,10 @@ struct MorphTarget {
 };
 
 struct MorphMesh {
-  std::string name;                  // file path or label; every error message starts with it
-  std::vector<glm::vec3> positions;  // the base mesh
-  std::vector<glm::vec3> normals;    // one per position
-  std::vector<glm::vec2> uvs;        // empty, or one per position
+  std::string name;                    // file path or label; every error message starts with it
+  std::vector<glm::vec3> positions;    // the base mesh
+  std::vector<glm::vec3> normals;      // one per position
+  std::vector<glm::vec2> uvs;          // empty, or one per position
   std::vector<std::uint32_t> indices;  // empty (non-indexed), or triangles
   std::vector<MorphTarget> targets;
 
@@ -53,8 +53,7 @@ void validate(const MorphMesh& mesh);
 
 // The count checks of validate() on their own, for loaders to call with the counts a file header
 // claims before allocating anything: throws Error naming `source` and the limit exceeded.
-void checkMeshCounts(std::string_view source, std::uint64_t vertices, std::uint64_t targets,
-                     std::uint64_t totalDeltas);
+void checkMeshCounts(std::string_view source, std::uint64_t vertices, std::uint64_t targets, std::uint64_t totalDeltas);
 
 // ---- building targets from dense data -----------------------------------------------------------
 struct SparseBuildOptions {
@@ -68,15 +67,12 @@ struct SparseBuildOptions {
 // Throws when a span's size differs from baseVertexCount (naming the target and both counts) or a
 // value is NaN/Inf.
 MorphTarget sparseTargetFromDeltas(std::string name, std::uint32_t baseVertexCount,
-                                   std::span<const glm::vec3> positionDeltas,
-                                   std::span<const glm::vec3> normalDeltas,
+                                   std::span<const glm::vec3> positionDeltas, std::span<const glm::vec3> normalDeltas,
                                    const SparseBuildOptions& options = {});
 
 // From an absolute target shape with the base's vertex count and order (targetNormals may be
 // empty: the normal deltas are then zero).
-MorphTarget sparseTargetFromShape(std::string name, const MorphMesh& base,
-                                  std::span<const glm::vec3> targetPositions,
-                                  std::span<const glm::vec3> targetNormals,
-                                  const SparseBuildOptions& options = {});
+MorphTarget sparseTargetFromShape(std::string name, const MorphMesh& base, std::span<const glm::vec3> targetPositions,
+                                  std::span<const glm::vec3> targetNormals, const SparseBuildOptions& options = {});
 
 }  // namespace sparsemorph

@@ -10,7 +10,7 @@ namespace sparsemorph {
 struct ProceduralParams {
   std::uint32_t vertices = 25000;
   std::uint32_t targets = 50;
-  double density = 0.08;   // fraction of vertices each target moves, (0, 1]
+  double density = 0.08;  // fraction of vertices each target moves, (0, 1]
   std::uint64_t seed = 1;
   bool normalDeltas = true;
 };
@@ -23,8 +23,7 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params);
 
 // `active` distinct targets get weights drawn uniformly from [minWeight, maxWeight] (values whose
 // magnitude is below 1e-3 are pushed away from zero so they stay active); the rest are zero.
-std::vector<float> makeRandomWeights(std::uint32_t targetCount, std::uint32_t active,
-                                     std::uint64_t seed, float minWeight = -0.5f,
-                                     float maxWeight = 1.5f);
+std::vector<float> makeRandomWeights(std::uint32_t targetCount, std::uint32_t active, std::uint64_t seed,
+                                     float minWeight = -0.5f, float maxWeight = 1.5f);
 
 }  // namespace sparsemorph

@@ -18,18 +18,17 @@ bool isActiveWeight(float weight, float threshold);
 void validateWeights(const MorphMesh& mesh, std::span<const float> weights, const char* what);
 
 struct ReferencePose {
-  std::vector<glm::dvec3> positionDeltas;  // sum_i w_i * dp_i, per vertex
-  std::vector<glm::dvec3> normalDeltas;    // sum_i w_i * dn_i, per vertex
-  std::vector<glm::dvec3> positions;       // base + positionDeltas
-  std::vector<glm::dvec3> normals;         // normalize(base + normalDeltas), see below
-  std::vector<std::uint8_t> normalTouched; // 1 where some active target has a normal delta
+  std::vector<glm::dvec3> positionDeltas;   // sum_i w_i * dp_i, per vertex
+  std::vector<glm::dvec3> normalDeltas;     // sum_i w_i * dn_i, per vertex
+  std::vector<glm::dvec3> positions;        // base + positionDeltas
+  std::vector<glm::dvec3> normals;          // normalize(base + normalDeltas), see below
+  std::vector<std::uint8_t> normalTouched;  // 1 where some active target has a normal delta
 };
 
 // final_v = base_v + sum_i w_i * delta_i,v, accumulated in double. A vertex that no active target
 // moves keeps its base normal as given; any other normal is renormalized, and a zero-length result
 // keeps the base normal (the GPU does the same).
-ReferencePose evaluateReference(const MorphMesh& mesh, std::span<const float> weights,
-                                float threshold = 0.0f);
+ReferencePose evaluateReference(const MorphMesh& mesh, std::span<const float> weights, float threshold = 0.0f);
 
 // The precision the GPU evaluator guarantees, per vertex and component, for these weights:
 //   |gpu delta - reference delta| <= B * (2^-15 + (K + 1) * 2^-19)
@@ -42,7 +41,6 @@ struct PrecisionBound {
   double position = 0.0;
   double normal = 0.0;
 };
-PrecisionBound precisionBound(const MorphMesh& mesh, std::span<const float> weights,
-                              float threshold = 0.0f);
+PrecisionBound precisionBound(const MorphMesh& mesh, std::span<const float> weights, float threshold = 0.0f);
 
 }  // namespace sparsemorph
