@@ -199,6 +199,21 @@ TEST_F(GpuTest, WorkgroupsBeyondOneDispatchRowSpillIntoY) {
   expectMatchesReference(mesh, instance, w);
 }
 
+TEST_F(GpuTest, MappedWeightsSkipTheHostCheckAndTheGpuIgnoresNonFiniteOnes) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 6, .density = 0.2, .seed = 14});
+  MorphEvaluator evaluator(context().device(), mesh);
+  MorphInstance instance = evaluator.createInstance();
+  std::span<float> mapped = instance.mappedWeights();
+  ASSERT_EQ(mapped.size(), 6u);
+  const std::vector<float> w = {0.7f, 0.0f, -1.2f, 0.0f, 0.0f, 2.0f};
+  std::copy(w.begin(), w.end(), mapped.begin());
+  mapped[1] = std::numeric_limits<float>::quiet_NaN();
+  mapped[3] = std::numeric_limits<float>::infinity();
+  evaluate(instance);
+  expectMatchesReference(mesh, instance, w);  // as if the NaN/Inf weights were zero
+  EXPECT_EQ(instance.readState().activeCount, 3u);
+}
+
 TEST_F(GpuTest, SetWeightsRefusesBadWeights) {
   const MorphMesh mesh = makeTriangleMesh();
   MorphEvaluator evaluator(context().device(), mesh);

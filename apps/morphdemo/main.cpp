@@ -121,8 +121,21 @@ int run(const Args& args) {
       mib(memory.deltaBytes), memory.segments, mib(dense),
       memory.deltaBytes ? static_cast<double>(dense) / static_cast<double>(memory.deltaBytes) : 0.0);
 
+  // Wall time of one evaluation including submit + wait, median of `frames` runs.
+  auto medianEvaluationMs = [&](const RecordOptions& options) {
+    std::vector<double> ms;
+    for (std::uint32_t f = 0; f < std::max(args.frames, 1u); ++f) {
+      const auto t0 = std::chrono::steady_clock::now();
+      context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd, options); });
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    return ms[ms.size() / 2];
+  };
+
   // 1. All weights zero: the output must be the base, bit for bit.
   instance.setWeights(std::vector<float>(mesh.targetCount(), 0.0f));
+  const double zeroMs = medianEvaluationMs({.finalize = false});
   context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd); });
   const auto rest = instance.readOutput();
   bool restExact = true;
@@ -134,13 +147,9 @@ int run(const Args& args) {
 
   // 2. A pose with `active` targets at random weights in [-0.5, 1.5].
   instance.setWeights(weights);
-  std::vector<double> frameMs;
-  for (std::uint32_t f = 0; f < std::max(args.frames, 1u); ++f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd); });
-    frameMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(frameMs.begin(), frameMs.end());
+  const double poseMs = medianEvaluationMs({.finalize = false});
+  const double poseFinalizedMs = medianEvaluationMs({});
+  context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd); });
   const MorphStateInfo state = instance.readState();
   const auto out = instance.readOutput();
   const ReferencePose ref = evaluateReference(mesh, weights);
@@ -160,10 +169,9 @@ int run(const Args& args) {
               state.activeCount, state.activeDeltaCount, state.workgroupCount);
   std::printf("accuracy    max |position - reference| %.3g (guaranteed <= %.3g), max |normal - reference| %.3g\n",
               maxPosition, bound.position, maxNormal);
-  std::printf(
-      "time        %.3f ms median wall time per evaluation incl. submit+wait (%zu runs; see morphbench for GPU "
-      "timings)\n",
-      frameMs[frameMs.size() / 2], frameMs.size());
+  std::printf("time        median wall ms per evaluation incl. submit+wait (%u runs): accumulate %.3f,\n"
+              "            accumulate + finalize %.3f, all weights zero %.3f (morphbench gives GPU timestamps)\n",
+              std::max(args.frames, 1u), poseMs, poseFinalizedMs, zeroMs);
   const bool ok = restExact && within && state.activeCount == std::min(args.active, mesh.targetCount());
   if (context.validationEnabled()) {
     std::printf("validation  %u errors, %u warnings\n", context.validationErrors(), context.validationWarnings());

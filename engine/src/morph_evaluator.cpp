@@ -291,6 +291,10 @@ void MorphInstance::setWeights(std::span<const float> weights) {
   if (!weights.empty()) std::memcpy(impl_->weights.mapped(), weights.data(), weights.size_bytes());
 }
 
+std::span<float> MorphInstance::mappedWeights() {
+  return {static_cast<float*>(impl_->weights.mapped()), impl_->shared->targetCount()};
+}
+
 void MorphInstance::record(VkCommandBuffer cmd, const RecordOptions& options) const {
   const Impl& d = *impl_;
   const auto& shared = *d.shared;

@@ -100,6 +100,11 @@ class MorphInstance {
   // NaN/Inf. The previous evaluation of this instance must have finished on the GPU.
   void setWeights(std::span<const float> weights);
 
+  // The instance's weight buffer itself (host-visible, coherent), for engines that write weights
+  // straight from their animation system with no per-target CPU pass. Unchecked: the compact pass
+  // treats NaN/Inf as zero. Same rule as setWeights about the previous evaluation.
+  std::span<float> mappedWeights();
+
   // Records one evaluation. Everything it writes is made visible to options.dstStageMask.
   void record(VkCommandBuffer cmd, const RecordOptions& options = {}) const;
 
