@@ -33,6 +33,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
       -Wno-missing-field-initializers)  # Vulkan structs are brace-initialized with just sType
 endif()
 
+include(GNUInstallDirs)  # before any target uses CMAKE_INSTALL_INCLUDEDIR
 include(cmake/EmbedShaders.cmake)
 add_subdirectory(shaders)
 add_subdirectory(engine)

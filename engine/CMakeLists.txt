@@ -33,7 +33,6 @@ target_include_directories(sparsemorph_internal INTERFACE src ${PROJECT_SOURCE_D
 target_link_libraries(sparsemorph_internal INTERFACE sparsemorph)
 
 if(SPARSEMORPH_INSTALL)
-  include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
   install(TARGETS sparsemorph EXPORT sparsemorphTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -6,8 +6,8 @@ build_dir=$1
 source_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/install_consumer
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
-cmake --install "$build_dir" --prefix "$scratch/prefix" >/dev/null
+cmake --install "$build_dir" --prefix "$scratch/prefix"
 cmake -S "$source_dir" -B "$scratch/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-      -DCMAKE_PREFIX_PATH="$scratch/prefix" >/dev/null
-cmake --build "$scratch/build" >/dev/null
+      -DCMAKE_PREFIX_PATH="$scratch/prefix"
+cmake --build "$scratch/build"
 "$scratch/build/consumer"
