@@ -2,15 +2,18 @@
 add_library(sparsemorph
   src/delta_encoding.cpp
   src/device_requirements.cpp
+  src/gltf_loader.cpp
   src/gpu_buffer.cpp
   src/morph_evaluator.cpp
   src/morph_interface_checks.cpp
+  src/mesh_normals.cpp
   src/morph_mesh.cpp
   src/procedural_mesh.cpp
   src/reference_evaluator.cpp
   src/sparse_builder.cpp
   src/vk_check.cpp
-  src/vulkan_context.cpp)
+  src/vulkan_context.cpp
+  src/weight_animation.cpp)
 add_library(sparsemorph::sparsemorph ALIAS sparsemorph)
 
 target_include_directories(sparsemorph
@@ -22,7 +25,7 @@ target_include_directories(sparsemorph
     ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(sparsemorph
   PUBLIC Vulkan::Vulkan glm::glm
-  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders>)
+  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> TinyGLTF::TinyGLTF)
 target_compile_options(sparsemorph PRIVATE ${SPARSEMORPH_WARNINGS})
 set_target_properties(sparsemorph PROPERTIES POSITION_INDEPENDENT_CODE ON
                                              VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -18,12 +18,16 @@ endif()
 
 add_executable(cpu_tests
   delta_encoding_test.cpp
+  gltf_samples_test.cpp
   mesh_validation_test.cpp
   procedural_mesh_test.cpp
   reference_evaluator_test.cpp
   sparse_builder_test.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 target_link_libraries(cpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock)
+# Third-party samples stay in ../shared (never copied here); tests skip where it is absent.
+target_compile_definitions(cpu_tests PRIVATE
+  SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
 gtest_discover_tests(cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
 
 add_executable(determinism_helper determinism_helper.cpp ${SPARSEMORPH_TEST_SOURCES})

@@ -1,6 +1,7 @@
 #pragma once
 // Umbrella header: the whole public API of sparsemorph.
 #include "sparsemorph/error.h"
+#include "sparsemorph/morph_asset.h"
 #include "sparsemorph/morph_evaluator.h"
 #include "sparsemorph/morph_mesh.h"
 #include "sparsemorph/procedural_mesh.h"
