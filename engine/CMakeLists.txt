@@ -1,10 +1,12 @@
 # The sparsemorph library. Explicit source lists, no globbing.
 add_library(sparsemorph
+  src/asset_pose.cpp
   src/delta_encoding.cpp
   src/device_requirements.cpp
   src/gltf_loader.cpp
   src/gpu_buffer.cpp
   src/morph_evaluator.cpp
+  src/obj_loader.cpp
   src/morph_interface_checks.cpp
   src/mesh_normals.cpp
   src/morph_mesh.cpp

@@ -18,8 +18,10 @@ endif()
 
 add_executable(cpu_tests
   delta_encoding_test.cpp
+  gltf_corpus_test.cpp
   gltf_samples_test.cpp
   mesh_validation_test.cpp
+  obj_target_set_test.cpp
   procedural_mesh_test.cpp
   reference_evaluator_test.cpp
   sparse_builder_test.cpp
@@ -34,6 +36,7 @@ add_executable(determinism_helper determinism_helper.cpp ${SPARSEMORPH_TEST_SOUR
 target_link_libraries(determinism_helper PRIVATE sparsemorph)
 
 add_executable(gpu_tests
+  gpu_asset_test.cpp
   gpu_determinism_test.cpp
   gpu_embedding_test.cpp
   gpu_evaluator_test.cpp
@@ -42,8 +45,10 @@ add_executable(gpu_tests
   ${SPARSEMORPH_TEST_SOURCES})
 target_link_libraries(gpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock)
 target_compile_definitions(gpu_tests PRIVATE
-  SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>")
-add_dependencies(gpu_tests determinism_helper)
+  SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>"
+  SPARSEMORPH_MORPHRENDER="$<TARGET_FILE:morphrender>"
+  SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
+add_dependencies(gpu_tests determinism_helper morphrender)
 # One process per test: each starts from a fresh instance and device.
 gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 LABELS gpu ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")

@@ -20,6 +20,10 @@ struct AssetPrimitive {
   bool normalsComputed = false; // the file had no normals: smooth normals were computed
   std::vector<std::uint8_t> normalDeltasDerived;  // per target: no NORMAL deltas in the file, derived
   std::vector<glm::vec4> tangents;                // base tangents (xyz, w = handedness), or empty
+  // OBJ sets: the `v` line (0-based) each vertex comes from. Vertices split at uv seams share
+  // one, and with it one morphed position. Empty for glTF.
+  std::vector<std::uint32_t> sourcePositions;
+  std::uint32_t sourcePositionCount = 0;
 };
 
 struct AssetMesh {
@@ -69,6 +73,19 @@ struct MorphAsset {
 // Loads .gltf or .glb (by content: binary glTF starts with "glTF"). Throws Error naming the file
 // and the offending object, e.g. "f.gltf: accessor 12 (mesh 0 primitive 1 target 3 NORMAL): ...".
 MorphAsset loadGltf(const std::filesystem::path& path);
+
+// An OBJ target set: a base OBJ plus one OBJ per target (the target's name is its file stem).
+// Every target must have exactly the base's `v` lines in the same order: anything else is an
+// error naming the file, the expected and the found count. Faces may be polygons (fan-
+// triangulated). Normals are computed (smooth, per `v`) for the base where it has none and for
+// every target; the difference of the computed normals is the normal delta.
+MorphAsset loadObjTargetSet(const std::filesystem::path& base, std::span<const std::filesystem::path> targets);
+// Every other .obj file in `directory`, in name order, is a target.
+MorphAsset loadObjTargetSet(const std::filesystem::path& base, const std::filesystem::path& directory);
+
+// Picks the loader by extension: .gltf / .glb, or .obj (then `targets` are its OBJ targets, or a
+// single directory of them).
+MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::filesystem::path> objTargets = {});
 
 // The weights of one track at time t (clamped to the keyframe range).
 std::vector<float> sampleWeights(const WeightTrack& track, float time);

@@ -1,5 +1,6 @@
 #pragma once
 // Umbrella header: the whole public API of sparsemorph.
+#include "sparsemorph/asset_pose.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/morph_asset.h"
 #include "sparsemorph/morph_evaluator.h"

@@ -1,0 +1,191 @@
+#include "sparsemorph/asset_pose.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "gpu_buffer.h"
+#include "sparsemorph/error.h"
+
+namespace sparsemorph {
+namespace {
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char text[128];
+  std::snprintf(text, sizeof text, format, a, b, c);
+  return text;
+}
+
+}  // namespace
+
+std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, const PoseRequest& request) {
+  std::vector<std::vector<float>> weights(asset.meshes.size());
+  std::vector<int> nodeOf(asset.meshes.size(), -1);
+  for (std::size_t m = 0; m < asset.meshes.size(); ++m) weights[m] = asset.meshes[m].defaultWeights;
+  for (std::size_t n = asset.nodes.size(); n-- > 0;) nodeOf[asset.nodes[n].mesh] = static_cast<int>(n);
+  for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+    if (nodeOf[m] >= 0) weights[m] = asset.nodes[static_cast<std::size_t>(nodeOf[m])].weights;
+  }
+  if (request.time) {
+    if (asset.animations.empty()) throw Error(asset.source + ": --time given but the asset has no weight animation");
+    std::size_t chosen = 0;
+    if (!request.animation.empty()) {
+      std::string names;
+      chosen = asset.animations.size();
+      for (std::size_t a = 0; a < asset.animations.size(); ++a) {
+        if (asset.animations[a].name == request.animation) chosen = a;
+        names += (names.empty() ? "" : ", ") + asset.animations[a].name;
+      }
+      if (chosen == asset.animations.size()) {
+        throw Error(asset.source + ": no animation named '" + request.animation + "'; animations: " + names);
+      }
+    }
+    if (!std::isfinite(*request.time)) throw Error(asset.source + ": the time must be finite");
+    const auto perNode = sampleAnimation(asset, chosen, *request.time);
+    for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+      if (nodeOf[m] >= 0) weights[m] = perNode[static_cast<std::size_t>(nodeOf[m])];
+    }
+  }
+  for (const auto& [name, value] : request.namedWeights) {
+    if (!std::isfinite(value)) throw Error(asset.source + ": weight for '" + name + "' is not finite");
+    bool found = false;
+    for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+      const auto& names = asset.meshes[m].targetNames;
+      for (std::size_t t = 0; t < names.size(); ++t) {
+        if (names[t] == name) {
+          weights[m][t] = value;
+          found = true;
+        }
+      }
+    }
+    if (!found) {
+      std::string valid;
+      for (const auto& mesh : asset.meshes) {
+        for (const auto& n : mesh.targetNames) valid += (valid.empty() ? "" : ", ") + n;
+      }
+      throw Error(asset.source + ": no target named '" + name + "'; targets: " + (valid.empty() ? "(none)" : valid));
+    }
+  }
+  for (const auto& [index, value] : request.indexedWeights) {
+    if (!std::isfinite(value)) throw Error(asset.source + ": weight for index " + std::to_string(index) + " is not finite");
+    bool found = false;
+    for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+      if (index < weights[m].size()) {
+        weights[m][index] = value;
+        found = true;
+      }
+    }
+    if (!found) throw Error(asset.source + ": no mesh has a target with index " + std::to_string(index));
+  }
+  return weights;
+}
+
+std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device, const MorphAsset& asset,
+                                                        const std::vector<std::vector<float>>& meshWeights) {
+  std::vector<std::vector<MorphVertex>> pose;
+  for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+    for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
+      MorphEvaluator evaluator(device, prim.geometry);
+      MorphInstance instance = evaluator.createInstance();
+      instance.setWeights(meshWeights.at(m));
+      vk::submitOneShot(device, [&](VkCommandBuffer cmd) { instance.record(cmd); });
+      pose.push_back(instance.readOutput());
+    }
+  }
+  return pose;
+}
+
+void writePoseObj(const MorphAsset& asset, const std::vector<std::vector<MorphVertex>>& pose, std::ostream& out) {
+  out << "# baked by sparsemorph from " << asset.source << "\n";
+  char line[160];
+  std::size_t offset = 1;  // OBJ indices are 1-based and global
+  std::size_t p = 0;
+  for (const AssetMesh& mesh : asset.meshes) {
+    for (const AssetPrimitive& prim : mesh.primitives) {
+      const std::vector<MorphVertex>& verts = pose.at(p++);
+      const MorphMesh& g = prim.geometry;
+      out << "o mesh" << prim.mesh << "_prim" << prim.primitive << "\n";
+      // glTF: the primitive's own vertices. OBJ set: one vertex per base `v` line (the first
+      // vertex made from it; every vertex split from one `v` has the same morphed position).
+      std::vector<std::uint32_t> order;
+      std::vector<std::uint32_t> remap(verts.size());
+      if (prim.sourcePositions.empty()) {
+        for (std::uint32_t v = 0; v < verts.size(); ++v) order.push_back(remap[v] = v);
+      } else {
+        order.assign(prim.sourcePositionCount, UINT32_MAX);
+        for (std::uint32_t r = 0; r < verts.size(); ++r) {
+          const std::uint32_t v = prim.sourcePositions[r];
+          if (order[v] == UINT32_MAX) order[v] = r;
+          remap[r] = v;
+        }
+      }
+      for (std::uint32_t r : order) {
+        std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", verts[r].position[0], verts[r].position[1], verts[r].position[2]);
+        out << line;
+      }
+      for (std::uint32_t r : order) {
+        std::snprintf(line, sizeof line, "vn %.9g %.9g %.9g\n", verts[r].normal[0], verts[r].normal[1], verts[r].normal[2]);
+        out << line;
+      }
+      const std::size_t corners = g.indices.empty() ? verts.size() / 3 * 3 : g.indices.size();
+      for (std::size_t i = 0; i + 2 < corners; i += 3) {
+        out << "f";
+        for (int k = 0; k < 3; ++k) {
+          const std::size_t r = g.indices.empty() ? i + k : g.indices[i + k];
+          const std::size_t index = remap[r] + offset;
+          out << ' ' << index << "//" << index;
+        }
+        out << "\n";
+      }
+      offset += order.size();
+    }
+  }
+}
+
+std::string describeAsset(const MorphAsset& asset) {
+  std::ostringstream s;
+  s << asset.source << "\n";
+  std::uint64_t sparseBytes = 0;
+  std::uint64_t denseBytes = 0;
+  for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+    const AssetMesh& mesh = asset.meshes[m];
+    s << "mesh " << m << " '" << mesh.name << "': " << mesh.primitives.size() << " primitive(s), "
+      << mesh.targetNames.size() << " target(s)\n";
+    for (const AssetPrimitive& prim : mesh.primitives) {
+      const MorphMesh& g = prim.geometry;
+      s << "  primitive " << prim.primitive << ": " << g.vertexCount() << " vertices, "
+        << (g.indices.empty() ? std::string("non-indexed") : std::to_string(g.indices.size() / 3) + " triangles")
+        << (prim.normalsComputed ? ", normals computed" : "") << (prim.tangents.empty() ? "" : ", tangents") << "\n";
+      for (std::size_t t = 0; t < g.targets.size(); ++t) {
+        const std::size_t n = g.targets[t].deltas.size();
+        s << "    target " << t << " '" << g.targets[t].name << "': " << n << " deltas ("
+          << fmt("%.1f%%", 100.0 * static_cast<double>(n) / g.vertexCount()) << ")"
+          << (prim.normalDeltasDerived.size() > t && prim.normalDeltasDerived[t] ? ", normal deltas derived" : "")
+          << "\n";
+      }
+      sparseBytes += g.totalDeltaCount() * 16;
+      denseBytes += std::uint64_t(g.vertexCount()) * g.targets.size() * 24;
+    }
+    if (!mesh.defaultWeights.empty()) {
+      s << "  default weights:";
+      for (float w : mesh.defaultWeights) s << ' ' << w;
+      s << "\n";
+    }
+  }
+  for (const WeightAnimation& a : asset.animations) {
+    s << "animation '" << a.name << "': " << fmt("%.3g s to %.3g s", a.start, a.end) << ", " << a.tracks.size()
+      << " weights track(s)";
+    for (const WeightTrack& t : a.tracks) {
+      s << (t.interpolation == Interpolation::Step ? " STEP" : t.interpolation == Interpolation::Linear ? " LINEAR" : " CUBICSPLINE")
+        << " (" << t.times.size() << " keys)";
+    }
+    s << "\n";
+  }
+  s << "memory: sparse deltas " << vk::formatBytes(sparseBytes) << " (16 bytes each), dense fp32 position+normal "
+    << vk::formatBytes(denseBytes);
+  if (sparseBytes) s << fmt(" (%.1fx)", static_cast<double>(denseBytes) / static_cast<double>(sparseBytes));
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace sparsemorph

@@ -1,0 +1,262 @@
+// A corpus of glTF files made here, by mutating one small valid file: every legal accessor form
+// we must read, and every kind of bad input, each an error that names the file and the object.
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <limits>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sparsemorph/error.h>
+#include <sparsemorph/morph_asset.h>
+
+#include "temp_dir.h"
+
+namespace sparsemorph {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using json = nlohmann::json;
+
+std::string base64(const std::vector<unsigned char>& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::uint32_t n = (std::uint32_t(bytes[i]) << 16) | (i + 1 < bytes.size() ? bytes[i + 1] << 8 : 0) |
+                            (i + 2 < bytes.size() ? bytes[i + 2] : 0);
+    out += table[(n >> 18) & 63];
+    out += table[(n >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(n >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? table[n & 63] : '=';
+  }
+  return out;
+}
+
+// One triangle, one target ("lift"), a LINEAR weights animation, plus spare accessors for the
+// legal forms tests switch in. Buffer layout (bytes):
+//   0 positions | 36 normals | 72 target deltas | 108 indices (u16) | 116 times | 124 values
+//   132 bad sparse index (7) | 136 normalized shorts, stride 8 | 160 sparse index (1) | 164 sparse value
+struct Corpus {
+  std::vector<unsigned char> buffer;
+  json gltf;
+
+  Corpus() {
+    auto putFloats = [&](std::initializer_list<float> values) {
+      for (float f : values) {
+        unsigned char b[4];
+        std::memcpy(b, &f, 4);
+        buffer.insert(buffer.end(), b, b + 4);
+      }
+    };
+    auto putU16 = [&](std::initializer_list<std::uint16_t> values) {
+      for (std::uint16_t v : values) buffer.insert(buffer.end(), {static_cast<unsigned char>(v & 0xFF), static_cast<unsigned char>(v >> 8)});
+    };
+    putFloats({0, 0, 0, 1, 0, 0, 0, 1, 0});
+    putFloats({0, 0, 1, 0, 0, 1, 0, 0, 1});
+    putFloats({0, 0, 0.1f, 0, 0, 0.2f, 0, 0, 0.3f});
+    putU16({0, 1, 2, 0});
+    putFloats({0, 1});
+    putFloats({0, 1});
+    putU16({7, 0});
+    for (auto e : {std::array<std::int16_t, 3>{32767, 0, 0}, {0, -32767, 0}, {0, 0, 16384}}) {
+      for (std::int16_t v : e) putU16({static_cast<std::uint16_t>(v)});
+      putU16({0});
+    }
+    putU16({1, 0});
+    putFloats({0, 0, -1});
+    gltf = {
+        {"asset", {{"version", "2.0"}}},
+        {"scene", 0},
+        {"scenes", {{{"nodes", {0}}}}},
+        {"nodes", {{{"mesh", 0}}}},
+        {"meshes",
+         {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}}, {"indices", 3}, {"targets", {{{"POSITION", 2}}}}}}},
+           {"weights", {0.5}},
+           {"extras", {{"targetNames", {"lift"}}}}}}},
+        {"animations",
+         {{{"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}}},
+           {"samplers", {{{"input", 4}, {"output", 5}, {"interpolation", "LINEAR"}}}}}}},
+        {"bufferViews",
+         {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
+          {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 36}},
+          {{"buffer", 0}, {"byteOffset", 72}, {"byteLength", 36}},
+          {{"buffer", 0}, {"byteOffset", 108}, {"byteLength", 6}},
+          {{"buffer", 0}, {"byteOffset", 116}, {"byteLength", 8}},
+          {{"buffer", 0}, {"byteOffset", 124}, {"byteLength", 8}},
+          {{"buffer", 0}, {"byteOffset", 132}, {"byteLength", 2}},
+          {{"buffer", 0}, {"byteOffset", 136}, {"byteLength", 24}, {"byteStride", 8}},
+          {{"buffer", 0}, {"byteOffset", 160}, {"byteLength", 2}},
+          {{"buffer", 0}, {"byteOffset", 164}, {"byteLength", 12}}}},
+        {"accessors",
+         {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 0}}},
+          {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+          {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+          {{"bufferView", 3}, {"componentType", 5123}, {"count", 3}, {"type", "SCALAR"}},
+          {{"bufferView", 4}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0}}, {"max", {1}}},
+          {{"bufferView", 5}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}},
+          // 6: KHR_mesh_quantization style normalized SHORT deltas in a strided view
+          {{"bufferView", 7}, {"componentType", 5122}, {"normalized", true}, {"count", 3}, {"type", "VEC3"}},
+          // 7: dense deltas with one sparse override (element 1 -> (0, 0, -1))
+          {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+           {"sparse", {{"count", 1}, {"indices", {{"bufferView", 8}, {"componentType", 5123}}}, {"values", {{"bufferView", 9}}}}}}}},
+    };
+  }
+
+  std::filesystem::path write(const test::TempDir& dir, const std::string& name) {
+    if (!gltf.contains("buffers")) {
+      gltf["buffers"] = {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + base64(buffer)}}};
+    }
+    return dir.write(name + ".gltf", gltf.dump());
+  }
+  void setFloat(std::size_t offset, float value) { std::memcpy(buffer.data() + offset, &value, 4); }
+  json& targetPosition() { return gltf["meshes"][0]["primitives"][0]["targets"][0]["POSITION"]; }
+};
+
+TEST(GltfCorpus, TheValidFileLoads) {
+  test::TempDir dir;
+  Corpus c;
+  const MorphAsset a = loadGltf(c.write(dir, "valid"));
+  const MorphMesh& g = a.meshes.at(0).primitives.at(0).geometry;
+  ASSERT_EQ(g.targetCount(), 1u);
+  EXPECT_EQ(g.targets[0].name, "lift");
+  ASSERT_EQ(g.targets[0].deltas.size(), 3u);
+  EXPECT_EQ(g.targets[0].deltas[2].position, glm::vec3(0, 0, 0.3f));
+  EXPECT_EQ(a.nodes.at(0).weights, (std::vector<float>{0.5f}));
+  EXPECT_NEAR(sampleWeights(a.animations.at(0).tracks.at(0), 0.25f)[0], 0.25f, 1e-6f);
+}
+
+TEST(GltfCorpus, NormalizedShortDeltasInAStridedView) {
+  test::TempDir dir;
+  Corpus c;
+  c.targetPosition() = 6;
+  const MorphAsset a = loadGltf(c.write(dir, "quantized"));
+  const MorphMesh& g = a.meshes.at(0).primitives.at(0).geometry;
+  ASSERT_EQ(g.targets.at(0).deltas.size(), 3u);
+  EXPECT_EQ(g.targets[0].deltas[0].position, glm::vec3(1, 0, 0));
+  EXPECT_EQ(g.targets[0].deltas[1].position, glm::vec3(0, -1, 0));
+  EXPECT_FLOAT_EQ(g.targets[0].deltas[2].position.z, 16384.0f / 32767.0f);
+}
+
+TEST(GltfCorpus, SparseAccessorOverABufferView) {
+  test::TempDir dir;
+  Corpus c;
+  c.targetPosition() = 7;
+  const MorphAsset a = loadGltf(c.write(dir, "sparse"));
+  const MorphMesh& g = a.meshes.at(0).primitives.at(0).geometry;
+  ASSERT_EQ(g.targets.at(0).deltas.size(), 3u);
+  EXPECT_EQ(g.targets[0].deltas[0].position, glm::vec3(0, 0, 0.1f));
+  EXPECT_EQ(g.targets[0].deltas[1].position, glm::vec3(0, 0, -1));
+  EXPECT_EQ(g.targets[0].deltas[2].position, glm::vec3(0, 0, 0.3f));
+}
+
+TEST(GltfCorpus, MissingNormalsAreComputedAndTargetNormalDeltasDerived) {
+  test::TempDir dir;
+  Corpus c;
+  c.gltf["meshes"][0]["primitives"][0]["attributes"].erase("NORMAL");
+  const MorphAsset a = loadGltf(c.write(dir, "no_normals"));
+  const AssetPrimitive& p = a.meshes.at(0).primitives.at(0);
+  EXPECT_TRUE(p.normalsComputed);
+  EXPECT_NEAR(p.geometry.normals[0].z, 1.0f, 1e-6f);
+  EXPECT_EQ(p.normalDeltasDerived, (std::vector<std::uint8_t>{1}));
+  // The lifted triangle tilts: its normal changes.
+  EXPECT_NE(p.geometry.targets[0].deltas[0].normal, glm::vec3(0.0f));
+}
+
+struct BadCase {
+  const char* name;
+  std::function<void(Corpus&)> mutate;
+  std::vector<const char*> message;
+  const char* rawText = nullptr;  // written as is instead of the corpus
+  const char* extension = ".gltf";
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class BadGltf : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadGltf, IsAClearErrorNamingTheFile) {
+  test::TempDir dir;
+  const BadCase& bad = GetParam();
+  std::filesystem::path file;
+  if (bad.rawText) {
+    file = dir.write(std::string(bad.name) + bad.extension, bad.rawText);
+  } else {
+    Corpus c;
+    bad.mutate(c);
+    file = c.write(dir, bad.name);
+  }
+  try {
+    loadGltf(file);
+    FAIL() << "loaded without an error";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_THAT(message, HasSubstr(file.string()));
+    for (const char* part : bad.message) EXPECT_THAT(message, HasSubstr(part));
+  }
+}
+
+const BadCase kBadCases[] = {
+    {"json_syntax_error", nullptr, {"not a valid glTF file"}, "{ \"asset\": { \"version\": \"2.0\" "},
+    {"truncated_glb", nullptr, {"not a valid glTF file"}, "glTF\x02\0\0\0\xff\0\0\0", ".glb"},
+    {"wrong_magic_glb", nullptr, {"not a valid glTF file"}, "gLTF\x02\0\0\0\x0c\0\0\0", ".glb"},
+    {"accessor_past_buffer_view", [](Corpus& c) { c.gltf["accessors"][2]["byteOffset"] = 12; },
+     {"accessor 2 (mesh 0 primitive 0 target 0 POSITION)", "reads bytes 12 to 48 of bufferView 2, which has 36"}},
+    {"buffer_view_past_buffer", [](Corpus& c) { c.gltf["bufferViews"][2]["byteLength"] = 400; },
+     {"bufferView 2"}},
+    {"sparse_index_past_count",
+     [](Corpus& c) {
+       c.targetPosition() = 7;
+       c.gltf["accessors"][7]["sparse"]["indices"]["bufferView"] = 6;
+     },
+     {"accessor 7 (mesh 0 primitive 0 target 0 POSITION)", "sparse index 0 is 7, past the 3 elements"}},
+    {"missing_buffer", [](Corpus& c) { c.gltf["buffers"] = {{{"byteLength", 176}, {"uri", "missing.bin"}}}; },
+     {"not a valid glTF file"}},
+    {"nan_delta", [](Corpus& c) { c.setFloat(72 + 12, std::numeric_limits<float>::quiet_NaN()); },
+     {"accessor 2 (mesh 0 primitive 0 target 0 POSITION)", "element 1 component 0 is nan"}},
+    {"inf_position", [](Corpus& c) { c.setFloat(4, std::numeric_limits<float>::infinity()); },
+     {"accessor 0 (mesh 0 primitive 0 POSITION)", "element 0 component 1 is inf"}},
+    {"targets_differ_between_primitives",
+     [](Corpus& c) {
+       json second = c.gltf["meshes"][0]["primitives"][0];
+       second.erase("targets");
+       c.gltf["meshes"][0]["primitives"].push_back(second);
+     },
+     {"mesh 0 primitive 1 has 0 targets but primitive 0 has 1"}},
+    {"unsupported_component_type", [](Corpus& c) { c.gltf["accessors"][2]["componentType"] = 5125; },
+     {"accessor 2 (mesh 0 primitive 0 target 0 POSITION)", "unsupported component type 5125"}},
+    {"target_vertex_count_differs", [](Corpus& c) { c.gltf["accessors"][2]["count"] = 2; },
+     {"accessor 2 (mesh 0 primitive 0 target 0 POSITION) has 2 elements but the primitive has 3 vertices"}},
+    {"accessor_does_not_exist", [](Corpus& c) { c.targetPosition() = 42; },
+     {"accessor 42 (mesh 0 primitive 0 target 0 POSITION) does not exist"}},
+    {"byte_stride_too_small", [](Corpus& c) { c.gltf["bufferViews"][2]["byteStride"] = 8; },
+     {"accessor 2", "byteStride 8 is smaller than an element (12 bytes)"}},
+    {"index_out_of_range", [](Corpus& c) { c.buffer[110] = 5; },
+     {"accessor 3 (mesh 0 primitive 0 indices) holds index 5 but the primitive has 3 vertices"}},
+    {"node_weights_count", [](Corpus& c) { c.gltf["nodes"][0]["weights"] = {1.0, 2.0}; },
+     {"node 0 has 2 weights but mesh 0 has 1 targets"}},
+    {"mesh_weights_count", [](Corpus& c) { c.gltf["meshes"][0]["weights"] = {1.0, 2.0, 3.0}; },
+     {"mesh 0 has 3 default weights but 1 targets"}},
+    {"animation_output_count", [](Corpus& c) { c.gltf["accessors"][5]["count"] = 1; },
+     {"accessor 5 (animation 0", "has 1 values; 2 keyframes x 1 expected"}},
+    {"animation_times_decrease", [](Corpus& c) { c.setFloat(116 + 4, -1.0f); },
+     {"keyframe times must strictly increase"}},
+    {"absurd_count", [](Corpus& c) { c.gltf["accessors"][0]["count"] = 4000000000u; },
+     {"accessor 0 (mesh 0 primitive 0 POSITION) claims 4000000000 elements"}},
+    {"missing_position", [](Corpus& c) { c.gltf["meshes"][0]["primitives"][0]["attributes"].erase("POSITION"); },
+     {"mesh 0 primitive 0 has no POSITION attribute"}},
+    {"wrong_accessor_type", [](Corpus& c) { c.gltf["accessors"][2]["type"] = "VEC2"; },
+     {"accessor 2 (mesh 0 primitive 0 target 0 POSITION) has type VEC2, expected VEC3"}},
+};
+
+INSTANTIATE_TEST_SUITE_P(Corpus, BadGltf, ::testing::ValuesIn(kBadCases),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(GltfCorpus, MissingFile) {
+  EXPECT_THAT([] { loadGltf("/nonexistent/head.glb"); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("/nonexistent/head.glb: cannot open")));
+}
+
+}  // namespace
+}  // namespace sparsemorph

@@ -1,0 +1,174 @@
+// Loaded assets on the GPU: every sample primitive posed and checked against the reference, the
+// baked OBJ of a pose used as a target of the same rig, and morphrender's exit codes and output.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "gpu_test_support.h"
+#include "temp_dir.h"
+
+namespace sparsemorph::test {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::filesystem::path kSamples = SPARSEMORPH_GLTF_SAMPLES;
+
+#define REQUIRE_SAMPLES()                                                                              \
+  if (!std::filesystem::is_directory(kSamples)) GTEST_SKIP() << kSamples << " is absent: sample tests skipped"
+
+const char* kSampleFiles[] = {
+    "SimpleMorph/glTF/SimpleMorph.gltf",
+    "SparseMorphCube_tinygltf280/singleBlendshapeCube_sparse.glb",
+    "MorphPrimitivesTest/glTF/MorphPrimitivesTest.gltf",
+    "AnimatedMorphCube/glTF/AnimatedMorphCube.gltf",
+    "AnimatedMorphSphere/glTF/AnimatedMorphSphere.gltf",
+    "BlenderIO_01_cs_morph/01_cs_morph.gltf",
+    "BlenderIO_01_morphed_cube/01_morphed_cube.gltf",
+};
+
+TEST_F(GpuTest, EverySamplePrimitiveMatchesTheReference) {
+  REQUIRE_SAMPLES();
+  for (const char* file : kSampleFiles) {
+    SCOPED_TRACE(file);
+    const MorphAsset asset = loadGltf(kSamples / file);
+    std::vector<PoseRequest> poses(1);  // default weights
+    for (const auto& a : asset.animations) {
+      for (float s : {0.3f, 0.7f}) {
+        PoseRequest r;
+        r.animation = a.name;
+        r.time = a.start + s * (a.end - a.start);
+        poses.push_back(r);
+      }
+    }
+    for (const PoseRequest& request : poses) {
+      const auto weights = resolveMeshWeights(asset, request);
+      for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+        for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
+          MorphEvaluator evaluator(context().device(), prim.geometry);
+          MorphInstance instance = evaluator.createInstance();
+          instance.setWeights(weights[m]);
+          evaluate(instance);
+          expectMatchesReference(prim.geometry, instance, weights[m]);
+        }
+      }
+    }
+  }
+}
+
+const char* kGrid =
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
+    "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0\nvt 0.5 1\n"
+    "f 1/1 2/2 3/3 4/4\nf 2/5 5/2 6/3 3/6\n";
+
+TEST_F(GpuTest, BakedObjPoseIsAValidTargetOfTheSameRig) {
+  TempDir dir;
+  const auto base = dir.write("rig/base.obj", kGrid);
+  dir.write("rig/lift.obj", "v 0 0 0\nv 1 0 0.25\nv 1 1 0.5\nv 0 1 0\nv 2 0 0\nv 2 1 0\n");
+  dir.write("rig/slide.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2.5 0 0\nv 2 1 0\n");
+  const MorphAsset rig = loadObjTargetSet(base, dir.path() / "rig");
+  PoseRequest request;
+  request.namedWeights = {{"lift", 1.0f}, {"slide", 0.0f}};
+  const auto weights = resolveMeshWeights(rig, request);
+  const auto pose = evaluateAssetPose(context().device(), rig, weights);
+  std::ostringstream obj;
+  writePoseObj(rig, pose, obj);
+  EXPECT_THAT(obj.str(), HasSubstr("o mesh0_prim0\n"));
+  const auto baked = dir.write("baked/lift_again.obj", obj.str());
+
+  // Loaded back as a target of the same base, the baked pose reproduces the "lift" target.
+  const MorphAsset again = loadObjTargetSet(base, std::vector<std::filesystem::path>{baked});
+  const MorphMesh& original = rig.meshes[0].primitives[0].geometry;
+  const MorphMesh& reloaded = again.meshes[0].primitives[0].geometry;
+  ASSERT_EQ(reloaded.vertexCount(), original.vertexCount());
+  std::vector<glm::vec3> want(original.vertexCount(), glm::vec3(0.0f));
+  std::vector<glm::vec3> got(original.vertexCount(), glm::vec3(0.0f));
+  for (const auto& d : original.targets[0].deltas) want[d.vertex] = d.position;
+  for (const auto& d : reloaded.targets[0].deltas) got[d.vertex] = d.position;
+  const double tolerance = precisionBound(original, weights[0]).position + 1e-6;
+  for (std::size_t v = 0; v < want.size(); ++v) {
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[v][c], want[v][c], tolerance) << "vertex " << v;
+  }
+}
+
+struct CommandResult {
+  int exitCode = -1;
+  std::string output;
+};
+
+CommandResult runCommand(const std::string& command) {
+  CommandResult r;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
+  const int status = ::pclose(pipe);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const std::string kMorphrender = SPARSEMORPH_MORPHRENDER;
+
+TEST(Morphrender, ExportsOneGroupPerPrimitiveInFileOrder) {
+  REQUIRE_SAMPLES();
+  TempDir dir;
+  const auto out = dir.path() / "pose.obj";
+  const auto r = runCommand("'" + kMorphrender + "' '" + (kSamples / "MorphPrimitivesTest/glTF/MorphPrimitivesTest.gltf").string() +
+                            "' --weight-index 0=1 --validation --export-obj '" + out.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  std::ifstream in(out);
+  std::string line;
+  std::vector<std::string> groups;
+  std::vector<int> vertices;
+  while (std::getline(in, line)) {
+    if (line.rfind("o ", 0) == 0) {
+      groups.push_back(line.substr(2));
+      vertices.push_back(0);
+    } else if (line.rfind("v ", 0) == 0) {
+      ++vertices.back();
+    }
+  }
+  EXPECT_EQ(groups, (std::vector<std::string>{"mesh0_prim0", "mesh0_prim1"}));
+  EXPECT_EQ(vertices, (std::vector<int>{21, 9}));
+}
+
+TEST(Morphrender, InfoListsTargetsAndMemory) {
+  REQUIRE_SAMPLES();
+  const auto r = runCommand("'" + kMorphrender + "' '" + (kSamples / "AnimatedMorphCube/glTF/AnimatedMorphCube.gltf").string() + "' --info");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("24 vertices"));
+  EXPECT_THAT(r.output, HasSubstr("target 1 'target_1'"));
+  EXPECT_THAT(r.output, HasSubstr("LINEAR"));
+  EXPECT_THAT(r.output, HasSubstr("memory: sparse deltas"));
+}
+
+TEST(Morphrender, UnknownTargetNameListsTheValidOnesAndFails) {
+  TempDir dir;
+  const auto base = dir.write("base.obj", kGrid);
+  dir.write("t/blink.obj", "v 0 0 0\nv 1 0 0\nv 1 1 1\nv 0 1 0\nv 2 0 0\nv 2 1 0\n");
+  const auto r = runCommand("'" + kMorphrender + "' '" + base.string() + "' --targets '" + (dir.path() / "t").string() +
+                            "' --weight smile=1 --export-obj '" + (dir.path() / "out.obj").string() + "'");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_THAT(r.output, HasSubstr("no target named 'smile'; targets: blink"));
+}
+
+TEST(Morphrender, BadFileFailsWithItsName) {
+  TempDir dir;
+  const auto bad = dir.write("broken.gltf", "{ nope");
+  const auto r = runCommand("'" + kMorphrender + "' '" + bad.string() + "' --info");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_THAT(r.output, HasSubstr(bad.string() + ": not a valid glTF file"));
+}
+
+TEST(Morphrender, BadArgumentsExitWithTwo) {
+  EXPECT_EQ(runCommand("'" + kMorphrender + "' --frobnicate").exitCode, 2);
+  EXPECT_EQ(runCommand("'" + kMorphrender + "' a.gltf --weight nonumber --info").exitCode, 2);
+}
+
+}  // namespace
+}  // namespace sparsemorph::test
