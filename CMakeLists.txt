@@ -37,6 +37,7 @@ include(GNUInstallDirs)  # before any target uses CMAKE_INSTALL_INCLUDEDIR
 include(cmake/EmbedShaders.cmake)
 add_subdirectory(shaders)
 add_subdirectory(engine)
+add_subdirectory(assets/generator)
 if(SPARSEMORPH_BUILD_APPS)
   add_subdirectory(apps)
 endif()

@@ -17,6 +17,7 @@ if(SPARSEMORPH_SANITIZE)
 endif()
 
 add_executable(cpu_tests
+  bundled_asset_test.cpp
   delta_encoding_test.cpp
   gltf_corpus_test.cpp
   gltf_samples_test.cpp
@@ -29,7 +30,10 @@ add_executable(cpu_tests
 target_link_libraries(cpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock)
 # Third-party samples stay in ../shared (never copied here); tests skip where it is absent.
 target_compile_definitions(cpu_tests PRIVATE
-  SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
+  SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples"
+  SPARSEMORPH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+  SPARSEMORPH_HEAD_GENERATOR="$<TARGET_FILE:make_head_asset>")
+add_dependencies(cpu_tests make_head_asset)
 gtest_discover_tests(cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
 
 add_executable(determinism_helper determinism_helper.cpp ${SPARSEMORPH_TEST_SOURCES})
