@@ -9,6 +9,7 @@
 #include "morph_interface.h"
 
 layout(local_size_x = SM_ACCUMULATE_WG_SIZE) in;
+layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
 
 layout(set = 0, binding = SM_BINDING_ACTIVE, std430) readonly buffer Active { ActiveTarget activeTargets[]; };
 layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState state; };
@@ -37,14 +38,23 @@ void main() {
     const uint j = begin + k * SM_ACCUMULATE_WG_SIZE;
     if (j >= entry.deltaCount) break;
     // entry.segment is the same for the whole workgroup: a dynamically uniform index.
-    const uvec4 r = deltas[entry.segment].records[entry.firstDelta + j];
+    const uint record = kTangents ? 2u * (entry.firstDelta + j) : entry.firstDelta + j;
+    const uvec4 r = deltas[entry.segment].records[record];
+    const uint slot = (kTangents ? 3u : 2u) * r.x;
     const uint64_t p = sm_pack_accum(toSteps(sm_unpack_lo16(r.y), entry.positionFactor),
                                      toSteps(sm_unpack_hi16(r.y), entry.positionFactor),
                                      toSteps(sm_unpack_lo16(r.z), entry.positionFactor));
     const uint64_t nrm = sm_pack_accum(toSteps(sm_unpack_hi16(r.z), entry.normalFactor),
                                        toSteps(sm_unpack_lo16(r.w), entry.normalFactor),
                                        toSteps(sm_unpack_hi16(r.w), entry.normalFactor));
-    if (p != 0ul) atomicAdd(accum[2u * r.x], p);
-    if (nrm != 0ul) atomicAdd(accum[2u * r.x + 1u], nrm);
+    if (p != 0ul) atomicAdd(accum[slot], p);
+    if (nrm != 0ul) atomicAdd(accum[slot + 1u], nrm);
+    if (kTangents) {
+      const uvec4 t = deltas[entry.segment].records[record + 1u];
+      const uint64_t tan = sm_pack_accum(toSteps(sm_unpack_lo16(t.x), entry.tangentFactor),
+                                         toSteps(sm_unpack_hi16(t.x), entry.tangentFactor),
+                                         toSteps(sm_unpack_lo16(t.y), entry.tangentFactor));
+      if (tan != 0ul) atomicAdd(accum[slot + 2u], tan);
+    }
   }
 }

@@ -18,6 +18,7 @@ layout(push_constant) uniform Push { CompactParams params; };
 
 shared float sPosition[SM_COMPACT_WG_SIZE];
 shared float sNormal[SM_COMPACT_WG_SIZE];
+shared float sTangent[SM_COMPACT_WG_SIZE];
 shared uint sCount[SM_COMPACT_WG_SIZE];
 shared uint sWork[SM_COMPACT_WG_SIZE];
 
@@ -34,6 +35,7 @@ void main() {
   // Phase 1: bounds of the accumulated sums, active count and active delta count.
   float boundPosition = 0.0;
   float boundNormal = 0.0;
+  float boundTangent = 0.0;
   uint count = 0u;
   uint deltas = 0u;
   for (uint t = lid; t < n; t += SM_COMPACT_WG_SIZE) {
@@ -41,12 +43,14 @@ void main() {
     if (activeWeight(t, w)) {
       boundPosition += abs(w) * targets[t].positionBound;
       boundNormal += abs(w) * targets[t].normalBound;
+      boundTangent += abs(w) * targets[t].tangentBound;
       count += 1u;
       deltas += targets[t].deltaCount;
     }
   }
   sPosition[lid] = boundPosition;
   sNormal[lid] = boundNormal;
+  sTangent[lid] = boundTangent;
   sCount[lid] = count;
   sWork[lid] = deltas;
   barrier();
@@ -54,6 +58,7 @@ void main() {
     if (lid < stride) {
       sPosition[lid] += sPosition[lid + stride];
       sNormal[lid] += sNormal[lid + stride];
+      sTangent[lid] += sTangent[lid + stride];
       sCount[lid] += sCount[lid + stride];
       sWork[lid] += sWork[lid + stride];
     }
@@ -66,6 +71,7 @@ void main() {
   const float steps = float(SM_ACCUM_RANGE) - float(activeCount) - 2.0;
   const float positionUnit = sPosition[0] > 0.0 ? sPosition[0] / steps : 1.0;
   const float normalUnit = sNormal[0] > 0.0 ? sNormal[0] / steps : 1.0;
+  const float tangentUnit = sTangent[0] > 0.0 ? sTangent[0] / steps : 1.0;
   barrier();
 
   // Phase 2: stream compaction in chunks of one workgroup, inclusive scans in shared memory.
@@ -97,7 +103,7 @@ void main() {
       entry.positionFactor = w * info.positionStep / positionUnit;
       entry.normalFactor = w * info.normalStep / normalUnit;
       entry.target = t;
-      entry.pad0 = 0u;
+      entry.tangentFactor = w * info.tangentStep / tangentUnit;
       activeTargets[activeBase + sCount[lid] - 1u] = entry;
     }
     activeBase += sCount[SM_COMPACT_WG_SIZE - 1];
@@ -116,5 +122,9 @@ void main() {
     state.positionUnit = positionUnit;
     state.normalUnit = normalUnit;
     state.activeDeltaCount = activeDeltas;
+    state.tangentUnit = tangentUnit;
+    state.pad0 = 0u;
+    state.pad1 = 0u;
+    state.pad2 = 0u;
   }
 }

@@ -7,11 +7,14 @@
 #include "morph_interface.h"
 
 layout(local_size_x = SM_FINALIZE_WG_SIZE) in;
+layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
 
 layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState state; };
 layout(set = 0, binding = SM_BINDING_ACCUM, std430) readonly buffer Accum { uint64_t accum[]; };
 layout(set = 0, binding = SM_BINDING_BASE, std430) readonly buffer Base { float base[]; };
 layout(set = 0, binding = SM_BINDING_OUTPUT, std430) writeonly buffer Output { float outputs[]; };
+layout(set = 0, binding = SM_BINDING_BASE_TANGENTS, std430) readonly buffer BaseTangents { vec4 baseTangents[]; };
+layout(set = 0, binding = SM_BINDING_OUTPUT_TANGENTS, std430) writeonly buffer OutputTangents { vec4 outputTangents[]; };
 layout(push_constant) uniform Push { FinalizeParams params; };
 
 vec3 decode(uint64_t sum, float unit) {
@@ -22,8 +25,9 @@ vec3 decode(uint64_t sum, float unit) {
 void finalizeVertex(uint v) {
   vec3 position = vec3(base[6u * v + 0u], base[6u * v + 1u], base[6u * v + 2u]);
   vec3 normal = vec3(base[6u * v + 3u], base[6u * v + 4u], base[6u * v + 5u]);
-  const uint64_t p = accum[2u * v];
-  const uint64_t n = accum[2u * v + 1u];
+  const uint stride = kTangents ? 3u : 2u;
+  const uint64_t p = accum[stride * v];
+  const uint64_t n = accum[stride * v + 1u];
   // Untouched vertices keep their base values bit for bit (all weights zero: output == base).
   if (p != 0ul) position += decode(p, state.positionUnit);
   if (n != 0ul) {
@@ -37,6 +41,17 @@ void finalizeVertex(uint v) {
   outputs[6u * v + 3u] = normal.x;
   outputs[6u * v + 4u] = normal.y;
   outputs[6u * v + 5u] = normal.z;
+  if (kTangents) {
+    // Tangent xyz is morphed and renormalized like the normal; w (handedness) is kept.
+    vec4 tangent = baseTangents[v];
+    const uint64_t t = accum[stride * v + 2u];
+    if (t != 0ul) {
+      const vec3 m = tangent.xyz + decode(t, state.tangentUnit);
+      const float len2 = dot(m, m);
+      if (len2 > 0.0) tangent.xyz = m * inversesqrt(len2);
+    }
+    outputTangents[v] = tangent;
+  }
 }
 
 void main() {

@@ -32,21 +32,29 @@ using std::uint64_t;
 #define SM_MAX_SEGMENTS 8
 
 // ---- descriptor set 0 ------------------------------------------------------------------------
-#define SM_BINDING_WEIGHTS 0  // float[targetCount], written by the host
-#define SM_BINDING_TARGETS 1  // TargetInfo[targetCount]
-#define SM_BINDING_ACTIVE 2   // ActiveTarget[targetCount], written by compact
-#define SM_BINDING_STATE 3    // MorphState, written by compact; also the indirect-dispatch buffer
-#define SM_BINDING_ACCUM 4    // uint64_t[2 * vertexCount]: packed position sum, packed normal sum
-#define SM_BINDING_BASE 5     // float[6 * vertexCount]: base position xyz, base normal xyz
-#define SM_BINDING_OUTPUT 6   // float[6 * vertexCount]: morphed position xyz, normal xyz
-#define SM_BINDING_DELTAS 7   // uvec4 records[], an array of SM_MAX_SEGMENTS bindings
-#define SM_BINDING_COUNT 8
+#define SM_BINDING_WEIGHTS 0          // float[targetCount], written by the host
+#define SM_BINDING_TARGETS 1          // TargetInfo[targetCount]
+#define SM_BINDING_ACTIVE 2           // ActiveTarget[targetCount], written by compact
+#define SM_BINDING_STATE 3            // MorphState, written by compact; also the indirect-dispatch buffer
+#define SM_BINDING_ACCUM 4            // uint64_t[stride * vertexCount]: packed position, normal (, tangent) sums
+#define SM_BINDING_BASE 5             // float[6 * vertexCount]: base position xyz, base normal xyz
+#define SM_BINDING_OUTPUT 6           // float[6 * vertexCount]: morphed position xyz, normal xyz
+#define SM_BINDING_BASE_TANGENTS 7    // vec4[vertexCount]: base tangent xyz, handedness w (tangent meshes)
+#define SM_BINDING_OUTPUT_TANGENTS 8  // vec4[vertexCount]: morphed tangent (tangent meshes)
+#define SM_BINDING_DELTAS 9           // uvec4 records[], an array of SM_MAX_SEGMENTS bindings
+#define SM_BINDING_COUNT 10
 
-// ---- delta record: 16 bytes, one uvec4 load per delta -----------------------------------------
+// Specialization constant 0 of accumulate and finalize: the mesh has tangents. Then each delta
+// record is two uvec4 and the accumulator has three uint64 per vertex instead of two.
+#define SM_SPEC_TANGENTS 0
+
+// ---- delta record: 16 bytes (32 with tangents), one uvec4 load (two) per delta ----------------
 // x: vertex index
 // y: position delta x (low 16 bits), y (high 16 bits)   each a signed 16-bit multiple of
-// z: position delta z (low),         normal delta x (high)   TargetInfo.positionStep or
-// w: normal delta y (low),           normal delta z (high)   TargetInfo.normalStep
+// z: position delta z (low),         normal delta x (high)   TargetInfo.positionStep,
+// w: normal delta y (low),           normal delta z (high)   normalStep or tangentStep
+// tangent meshes only, second uvec4:
+// x: tangent delta x (low), y (high);  y: tangent delta z (low);  z, w: zero
 #define SM_QUANT_MAX 32767
 
 // ---- accumulator: three 21-bit two's-complement fields in one uint64 -------------------------
@@ -65,6 +73,10 @@ struct TargetInfo {
   float normalStep;     // normal delta = quantized value * normalStep
   float positionBound;  // >= largest |position delta component| of this target
   float normalBound;    // >= largest |normal delta component| of this target
+  float tangentStep;    // tangent delta = quantized value * tangentStep (0 without tangents)
+  float tangentBound;
+  uint pad1;
+  uint pad2;
 };
 
 struct ActiveTarget {
@@ -75,7 +87,7 @@ struct ActiveTarget {
   float positionFactor;  // weight * positionStep / positionUnit
   float normalFactor;    // weight * normalStep / normalUnit
   uint target;           // index into the target table, for debugging and tools
-  uint pad0;
+  float tangentFactor;   // weight * tangentStep / tangentUnit
 };
 
 struct MorphState {
@@ -87,6 +99,10 @@ struct MorphState {
   float positionUnit;     // value of one accumulator step for positions
   float normalUnit;       // value of one accumulator step for normals
   uint activeDeltaCount;  // deltas the accumulate pass touches
+  float tangentUnit;      // value of one accumulator step for tangents
+  uint pad0;
+  uint pad1;
+  uint pad2;
 };
 
 struct CompactParams {  // push constants of morph_compact.comp

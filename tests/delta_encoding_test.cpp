@@ -17,7 +17,7 @@ using ::testing::HasSubstr;
 
 TEST(DeltaEncoding, RoundTripErrorIsAtMostHalfAStep) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 12, .density = 0.3, .seed = 5});
-  const detail::EncodedDeltas enc = detail::encodeDeltas(mesh, 1u << 20, SM_MAX_SEGMENTS);
+  const detail::EncodedDeltas enc = detail::encodeDeltas(mesh, 1u << 24, SM_MAX_SEGMENTS);
   ASSERT_EQ(enc.segments.size(), 1u);
   for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
     const gpu::TargetInfo& info = enc.targets[t];
@@ -25,7 +25,7 @@ TEST(DeltaEncoding, RoundTripErrorIsAtMostHalfAStep) {
     float maxAbs = 0.0f;
     for (std::size_t d = 0; d < mesh.targets[t].deltas.size(); ++d) {
       const SparseDelta& want = mesh.targets[t].deltas[d];
-      const SparseDelta got = detail::decodeRecord(enc.segments[0][info.firstDelta + d], info);
+      const SparseDelta got = detail::decodeRecord(enc, 0, info.firstDelta + d, info);
       EXPECT_EQ(got.vertex, want.vertex);
       for (int c = 0; c < 3; ++c) {
         // Half a step, plus the fp32 rounding of q * step in decodeRecord.
@@ -43,8 +43,8 @@ TEST(DeltaEncoding, RoundTripErrorIsAtMostHalfAStep) {
 
 TEST(DeltaEncoding, PacksWholeTargetsIntoSegments) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 1000, .targets = 10, .density = 0.1, .seed = 2});
-  // 100 deltas per target, 250 per segment: two targets a segment, five segments.
-  const detail::EncodedDeltas enc = detail::encodeDeltas(mesh, 250, SM_MAX_SEGMENTS);
+  // 100 deltas per target, 250 (of 16 bytes) per segment: two targets a segment, five segments.
+  const detail::EncodedDeltas enc = detail::encodeDeltas(mesh, 250 * 16, SM_MAX_SEGMENTS);
   ASSERT_EQ(enc.segments.size(), 5u);
   for (std::size_t t = 0; t < 10; ++t) {
     EXPECT_EQ(enc.targets[t].segment, t / 2);
@@ -54,14 +54,34 @@ TEST(DeltaEncoding, PacksWholeTargetsIntoSegments) {
 
 TEST(DeltaEncoding, RefusesATargetLargerThanOneBinding) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 1000, .targets = 2, .density = 0.5, .seed = 2});
-  EXPECT_THAT([&] { detail::encodeDeltas(mesh, 100, SM_MAX_SEGMENTS); },
+  EXPECT_THAT([&] { detail::encodeDeltas(mesh, 100 * 16, SM_MAX_SEGMENTS); },
               ::testing::ThrowsMessage<Error>(HasSubstr("more than one storage-buffer binding holds")));
 }
 
 TEST(DeltaEncoding, RefusesMoreSegmentsThanBindings) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 1000, .targets = 9, .density = 0.1, .seed = 2});
-  EXPECT_THAT([&] { detail::encodeDeltas(mesh, 100, 8); },
+  EXPECT_THAT([&] { detail::encodeDeltas(mesh, 100 * 16, 8); },
               ::testing::ThrowsMessage<Error>(HasSubstr("need more than 8 storage-buffer bindings")));
+}
+
+TEST(DeltaEncoding, TangentMeshesGet32ByteRecords) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 4, .density = 0.2, .seed = 3, .tangents = true});
+  ASSERT_EQ(mesh.tangents.size(), 2000u);
+  const detail::EncodedDeltas enc = detail::encodeDeltas(mesh, 1u << 24, SM_MAX_SEGMENTS);
+  EXPECT_EQ(enc.recordWords, 8u);
+  EXPECT_EQ(enc.segments[0].size(), mesh.totalDeltaCount() * 8);
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    const gpu::TargetInfo& info = enc.targets[t];
+    EXPECT_GT(info.tangentStep, 0.0f);
+    for (std::size_t d = 0; d < mesh.targets[t].deltas.size(); ++d) {
+      const SparseDelta got = detail::decodeRecord(enc, 0, info.firstDelta + static_cast<std::uint32_t>(d), info);
+      const SparseDelta& want = mesh.targets[t].deltas[d];
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_LE(std::fabs(got.tangent[c] - want.tangent[c]),
+                  info.tangentStep * 0.5f + std::ldexp(std::fabs(want.tangent[c]), -23));
+      }
+    }
+  }
 }
 
 TEST(AccumulatorPacking, PackedSumsDecodeToExactSums) {

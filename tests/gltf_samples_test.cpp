@@ -69,7 +69,11 @@ TEST(GltfSamples, AnimatedMorphCube) {
   EXPECT_EQ(movedVertices(p.geometry.targets[1]), 6u);
   EXPECT_FALSE(p.normalsComputed);
   EXPECT_EQ(p.normalDeltasDerived, (std::vector<std::uint8_t>{0, 0}));  // the file has NORMAL deltas
-  EXPECT_EQ(p.tangents.size(), 24u);
+  EXPECT_EQ(p.geometry.tangents.size(), 24u);
+  // The file has TANGENT target accessors, but every value in them is (-)0.
+  for (const auto& t : p.geometry.targets) {
+    for (const auto& d : t.deltas) EXPECT_EQ(d.tangent, glm::vec3(0.0f));
+  }
   ASSERT_EQ(a.animations.size(), 1u);
   const WeightTrack& track = a.animations[0].tracks.at(0);
   EXPECT_EQ(track.interpolation, Interpolation::Linear);
@@ -82,6 +86,19 @@ TEST(GltfSamples, AnimatedMorphCube) {
   // Clamped outside the range.
   EXPECT_EQ(sampleWeights(track, track.times.front() - 10.0f), sampleWeights(track, track.times.front()));
   EXPECT_EQ(sampleWeights(track, track.times.back() + 10.0f), sampleWeights(track, track.times.back()));
+}
+
+TEST(GltfSamples, BlenderCubeHasTangentDeltas) {
+  REQUIRE_SAMPLES();
+  const MorphAsset a = loadGltf(sample("BlenderIO_01_morphed_cube/01_morphed_cube.gltf"));
+  const MorphMesh& g = a.meshes.at(0).primitives.at(0).geometry;
+  EXPECT_EQ(g.tangents.size(), g.vertexCount());
+  ASSERT_EQ(g.targetCount(), 2u);
+  for (const auto& t : g.targets) {
+    std::size_t moved = 0;
+    for (const auto& d : t.deltas) moved += d.tangent != glm::vec3(0.0f);
+    EXPECT_GT(moved, 0u) << t.name;
+  }
 }
 
 TEST(GltfSamples, AnimatedMorphSphere) {

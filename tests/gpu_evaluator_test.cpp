@@ -214,6 +214,23 @@ TEST_F(GpuTest, MappedWeightsSkipTheHostCheckAndTheGpuIgnoresNonFiniteOnes) {
   EXPECT_EQ(instance.readState().activeCount, 3u);
 }
 
+TEST_F(GpuTest, TangentsAreMorphedRenormalizedAndKeepTheirHandedness) {
+  for (const std::uint32_t vertices : {3000u, 60000u}) {
+    SCOPED_TRACE(vertices);
+    const MorphMesh mesh = makeProceduralMesh({.vertices = vertices, .targets = 12, .density = 0.15, .seed = vertices,
+                                               .tangents = true});
+    // Tangent records are 32 bytes: with 1 MiB bindings the larger mesh spreads over 4 segments.
+    MorphEvaluator evaluator(context().device(), mesh, {.maxSegmentBytes = vertices > 10000 ? 1u << 20 : 0u});
+    MorphInstance instance = evaluator.createInstance();
+    const auto w = makeRandomWeights(12, 7, vertices + 1, -1.0f, 2.0f);
+    instance.setWeights(w);
+    evaluate(instance);
+    const Comparison c = expectMatchesReference(mesh, instance, w);
+    EXPECT_GT(c.maxTangentError, 0.0);  // tangents did move (and were compared)
+    EXPECT_LT(c.maxTangentError, 1e-3);
+  }
+}
+
 TEST_F(GpuTest, SetWeightsRefusesBadWeights) {
   const MorphMesh mesh = makeTriangleMesh();
   MorphEvaluator evaluator(context().device(), mesh);

@@ -68,8 +68,9 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
   Comparison c;
   std::size_t failures = 0;
   for (std::uint32_t v = 0; v < mesh.vertexCount() && failures < 10; ++v) {
-    const glm::dvec3 dp = decodeAccumulated(accum[2 * v], state.positionUnit);
-    const glm::dvec3 dn = decodeAccumulated(accum[2 * v + 1], state.normalUnit);
+    const std::uint32_t stride = instance.accumulatorStride();
+    const glm::dvec3 dp = decodeAccumulated(accum[stride * v], state.positionUnit);
+    const glm::dvec3 dn = decodeAccumulated(accum[stride * v + 1], state.normalUnit);
     for (int k = 0; k < 3; ++k) {
       const double ePos = std::fabs(out[v].position[k] - ref.positions[v][k]);
       const double eDp = std::fabs(dp[k] - ref.positionDeltas[v][k]);
@@ -101,6 +102,35 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
         ADD_FAILURE() << "vertex " << v << " normal component " << k << ": error " << eN << " > " << nTol;
       }
     }
+  }
+  if (!mesh.tangents.empty()) {
+    EXPECT_EQ(instance.accumulatorStride(), 3u);
+    const std::vector<glm::vec4> tangents = instance.readOutputTangents();
+    EXPECT_EQ(tangents.size(), mesh.vertexCount());
+    std::size_t tangentFailures = 0;
+    for (std::uint32_t v = 0; v < mesh.vertexCount() && v < tangents.size() && tangentFailures < 10; ++v) {
+      const glm::dvec3 dt = decodeAccumulated(accum[3 * v + 2], state.tangentUnit);
+      const glm::dvec3 m = glm::dvec3(glm::vec3(mesh.tangents[v])) + ref.tangentDeltas[v];
+      const double len = std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
+      const double tTol = len > 1e-3 ? 4.0 * bound.tangent / len + 1e-6 : 2.0;
+      for (int k = 0; k < 3; ++k) {
+        const double eDt = std::fabs(dt[k] - ref.tangentDeltas[v][k]);
+        const double eT = std::fabs(tangents[v][k] - ref.tangents[v][k]);
+        c.maxTangentError = std::max(c.maxTangentError, eT);
+        if (eDt > bound.tangent + std::ldexp(std::fabs(dt[k]), -22) || eT > tTol) {
+          ++tangentFailures;
+          ADD_FAILURE() << "vertex " << v << " tangent component " << k << ": delta error " << eDt << " (bound "
+                        << bound.tangent << "), tangent error " << eT << " (tolerance " << tTol << ")";
+        }
+      }
+      if (tangents[v].w != mesh.tangents[v].w) {
+        ++tangentFailures;
+        ADD_FAILURE() << "vertex " << v << ": tangent handedness changed";
+      }
+    }
+  } else {
+    EXPECT_EQ(instance.accumulatorStride(), 2u);
+    EXPECT_TRUE(instance.readOutputTangents().empty());
   }
   return c;
 }

@@ -26,6 +26,7 @@ struct Comparison {
   double maxPositionDeltaError = 0.0;
   double maxNormalDeltaError = 0.0;
   double maxNormalError = 0.0;
+  double maxTangentError = 0.0;
 };
 
 // Checks the finalized output, the decoded accumulator and the compaction state of `instance`

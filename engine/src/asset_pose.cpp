@@ -155,7 +155,7 @@ std::string describeAsset(const MorphAsset& asset) {
       const MorphMesh& g = prim.geometry;
       s << "  primitive " << prim.primitive << ": " << g.vertexCount() << " vertices, "
         << (g.indices.empty() ? std::string("non-indexed") : std::to_string(g.indices.size() / 3) + " triangles")
-        << (prim.normalsComputed ? ", normals computed" : "") << (prim.tangents.empty() ? "" : ", tangents") << "\n";
+        << (prim.normalsComputed ? ", normals computed" : "") << (g.tangents.empty() ? "" : ", tangents") << "\n";
       for (std::size_t t = 0; t < g.targets.size(); ++t) {
         const std::size_t n = g.targets[t].deltas.size();
         s << "    target " << t << " '" << g.targets[t].name << "': " << n << " deltas ("

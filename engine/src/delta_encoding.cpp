@@ -29,64 +29,81 @@ struct Quantizer {
 
 std::uint32_t pack16(std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); }
 
+float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member) {
+  float m = 0.0f;
+  for (const SparseDelta& d : target.deltas) {
+    for (int c = 0; c < 3; ++c) m = std::max(m, std::fabs((d.*member)[c]));
+  }
+  return m;
+}
+
 }  // namespace
 
-EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentRecords, std::uint32_t maxSegments) {
+EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments) {
   const std::string where = mesh.name.empty() ? std::string("mesh") : mesh.name;
   EncodedDeltas out;
+  const bool tangents = !mesh.tangents.empty();
+  out.recordWords = tangents ? 8 : 4;
+  const std::uint64_t recordBytes = out.recordWords * 4ull;
+  const std::uint64_t perSegment = maxSegmentBytes / recordBytes;
   out.targets.resize(mesh.targets.size());
   for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
     const MorphTarget& target = mesh.targets[t];
     const std::uint64_t count = target.deltas.size();
-    if (count > maxSegmentRecords) {
+    if (count > perSegment) {
       throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " + std::to_string(count) +
-                  " deltas (" + vk::formatBytes(count * 16) + "), more than one storage-buffer binding holds (" +
-                  vk::formatBytes(maxSegmentRecords * 16) + ", maxStorageBufferRange)");
+                  " deltas (" + vk::formatBytes(count * recordBytes) + "), more than one storage-buffer binding holds (" +
+                  vk::formatBytes(maxSegmentBytes) + ", maxStorageBufferRange)");
     }
-    if (out.segments.empty() || out.segments.back().size() + count > maxSegmentRecords) {
+    if (out.segments.empty() || out.segments.back().size() / out.recordWords + count > perSegment) {
       if (out.segments.size() == maxSegments) {
-        throw Error(where + ": the sparse deltas (" + vk::formatBytes(mesh.totalDeltaCount() * 16) +
+        throw Error(where + ": the sparse deltas (" + vk::formatBytes(mesh.totalDeltaCount() * recordBytes) +
                     ") need more than " + std::to_string(maxSegments) + " storage-buffer bindings of " +
-                    vk::formatBytes(maxSegmentRecords * 16) + " each; the limit is " +
-                    vk::formatBytes(maxSegmentRecords * 16 * maxSegments));
+                    vk::formatBytes(perSegment * recordBytes) + " each; the limit is " +
+                    vk::formatBytes(perSegment * recordBytes * maxSegments));
       }
       out.segments.emplace_back();
     }
-    float maxPosition = 0.0f;
-    float maxNormal = 0.0f;
-    for (const SparseDelta& d : target.deltas) {
-      for (int c = 0; c < 3; ++c) {
-        maxPosition = std::max(maxPosition, std::fabs(d.position[c]));
-        maxNormal = std::max(maxNormal, std::fabs(d.normal[c]));
-      }
-    }
-    const Quantizer qp(maxPosition);
-    const Quantizer qn(maxNormal);
-    std::vector<DeltaRecord>& segment = out.segments.back();
+    const Quantizer qp(maxAbsComponent(target, &SparseDelta::position));
+    const Quantizer qn(maxAbsComponent(target, &SparseDelta::normal));
+    const Quantizer qt(tangents ? maxAbsComponent(target, &SparseDelta::tangent) : 0.0f);
+    std::vector<std::uint32_t>& segment = out.segments.back();
     gpu::TargetInfo& info = out.targets[t];
     info.segment = static_cast<std::uint32_t>(out.segments.size() - 1);
-    info.firstDelta = static_cast<std::uint32_t>(segment.size());
+    info.firstDelta = static_cast<std::uint32_t>(segment.size() / out.recordWords);
     info.deltaCount = static_cast<std::uint32_t>(count);
     info.positionStep = qp.step;
     info.normalStep = qn.step;
     info.positionBound = qp.bound;
     info.normalBound = qn.bound;
+    info.tangentStep = qt.step;
+    info.tangentBound = qt.bound;
     for (const SparseDelta& d : target.deltas) {
-      segment.push_back({d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
-                         pack16(qp.quantize(d.position.z), qn.quantize(d.normal.x)),
-                         pack16(qn.quantize(d.normal.y), qn.quantize(d.normal.z))});
+      segment.insert(segment.end(), {d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
+                                     pack16(qp.quantize(d.position.z), qn.quantize(d.normal.x)),
+                                     pack16(qn.quantize(d.normal.y), qn.quantize(d.normal.z))});
+      if (tangents) {
+        segment.insert(segment.end(), {pack16(qt.quantize(d.tangent.x), qt.quantize(d.tangent.y)),
+                                       pack16(qt.quantize(d.tangent.z), 0), 0u, 0u});
+      }
     }
   }
   return out;
 }
 
-SparseDelta decodeRecord(const DeltaRecord& r, const gpu::TargetInfo& info) {
+SparseDelta decodeRecord(const EncodedDeltas& encoded, std::uint32_t segment, std::uint32_t index,
+                         const gpu::TargetInfo& info) {
+  const std::uint32_t* r = encoded.segments.at(segment).data() + std::size_t(index) * encoded.recordWords;
   SparseDelta d;
   d.vertex = r[0];
-  d.position =
-      glm::vec3(gpu::sm_unpack_lo16(r[1]), gpu::sm_unpack_hi16(r[1]), gpu::sm_unpack_lo16(r[2])) * info.positionStep;
-  d.normal =
-      glm::vec3(gpu::sm_unpack_hi16(r[2]), gpu::sm_unpack_lo16(r[3]), gpu::sm_unpack_hi16(r[3])) * info.normalStep;
+  d.position = glm::vec3(gpu::sm_unpack_lo16(r[1]), gpu::sm_unpack_hi16(r[1]), gpu::sm_unpack_lo16(r[2])) *
+               info.positionStep;
+  d.normal = glm::vec3(gpu::sm_unpack_hi16(r[2]), gpu::sm_unpack_lo16(r[3]), gpu::sm_unpack_hi16(r[3])) *
+             info.normalStep;
+  if (encoded.recordWords == 8) {
+    d.tangent = glm::vec3(gpu::sm_unpack_lo16(r[4]), gpu::sm_unpack_hi16(r[4]), gpu::sm_unpack_lo16(r[5])) *
+                info.tangentStep;
+  }
   return d;
 }
 

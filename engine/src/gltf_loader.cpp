@@ -325,8 +325,8 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const std::string& file, 
   if (const int t = attribute(prim.attributes, "TANGENT"); t >= 0) {
     checkCount(t, where + " TANGENT");
     const auto f = reader.readFloats(t, TINYGLTF_TYPE_VEC4, where + " TANGENT");
-    out.tangents.resize(vertices);
-    std::memcpy(out.tangents.data(), f.data(), f.size() * sizeof(float));
+    mesh.tangents.resize(vertices);
+    std::memcpy(mesh.tangents.data(), f.data(), f.size() * sizeof(float));
   }
   if (const int uv = attribute(prim.attributes, "TEXCOORD_0"); uv >= 0) {
     checkCount(uv, where + " TEXCOORD_0");
@@ -375,14 +375,17 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const std::string& file, 
       for (std::size_t v = 0; v < vertices; ++v) dn[v] = after[v] - before[v];
       out.normalDeltasDerived[t] = 1;
     }
+    // Tangent deltas are VEC3 (spec, "Morph Targets"); they apply when the base has tangents.
+    std::vector<glm::vec3> dt;
     if (const int ti = attribute(prim.targets[t], "TANGENT"); ti >= 0) {
       checkCount(ti, role + " TANGENT");
-      reader.readFloats(ti, TINYGLTF_TYPE_VEC3, role + " TANGENT");  // checked; morphing tangents is open
+      const auto f = reader.readFloats(ti, TINYGLTF_TYPE_VEC3, role + " TANGENT");
+      if (!mesh.tangents.empty()) dt = toVec3(f);
     }
     SparseBuildOptions options;
     options.source = mesh.name;
     mesh.targets.push_back(sparseTargetFromDeltas(t < targetNames.size() ? targetNames[t] : "target_" + std::to_string(t),
-                                                  static_cast<std::uint32_t>(vertices), dp, dn, options));
+                                                  static_cast<std::uint32_t>(vertices), dp, dn, options, dt));
   }
   validate(mesh);
   return out;

@@ -21,7 +21,9 @@ namespace {
 
 constexpr std::uint32_t kStorageBindings = SM_BINDING_COUNT - 1 + SM_MAX_SEGMENTS;
 
-vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv) {
+// `tangents` sets specialization constant SM_SPEC_TANGENTS (shaders that do not declare it ignore it).
+vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
+                                   bool tangents) {
   VkShaderModuleCreateInfo moduleInfo{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   moduleInfo.codeSize = spirv.size_bytes();
   moduleInfo.pCode = spirv.data();
@@ -34,6 +36,10 @@ vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
   info.stage.module = rawModule;
   info.stage.pName = "main";
+  const VkBool32 value = tangents ? VK_TRUE : VK_FALSE;
+  const VkSpecializationMapEntry entry{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)};
+  const VkSpecializationInfo specialization{1, &entry, sizeof value, &value};
+  info.stage.pSpecializationInfo = &specialization;
   info.layout = layout;
   VkPipeline pipeline = VK_NULL_HANDLE;
   VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
@@ -59,11 +65,13 @@ struct MorphEvaluator::Shared {
   std::string name;
   std::vector<std::string> targetNames;
   std::uint32_t vertexCount = 0;
+  bool tangents = false;  // the mesh has tangents: 32-byte records, three accumulator words
   VkPhysicalDeviceLimits limits{};
   EvaluatorMemory memory{};
 
   vk::GpuBuffer targetTable;
   vk::GpuBuffer baseVertices;
+  vk::GpuBuffer baseTangents;  // vec4 per vertex, or a 16-byte placeholder
   std::vector<vk::GpuBuffer> segments;  // at least one (a dummy when the mesh has no deltas)
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout pipelineLayout;
@@ -72,6 +80,7 @@ struct MorphEvaluator::Shared {
   vk::Pipeline finalize;
 
   std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }
+  std::uint32_t accumulatorStride() const { return tangents ? 3u : 2u; }
 
   void checkDevice(const MorphMesh& mesh) {
     VkPhysicalDeviceProperties props;
@@ -104,9 +113,9 @@ struct MorphEvaluator::Shared {
   void upload(const MorphMesh& mesh) {
     VkDeviceSize segmentBytes = limits.maxStorageBufferRange;
     if (options.maxSegmentBytes) segmentBytes = std::min(segmentBytes, options.maxSegmentBytes);
-    segmentBytes -= segmentBytes % 16;
-    if (segmentBytes < 16) throw Error(name + ": maxSegmentBytes must be at least 16");
-    const detail::EncodedDeltas encoded = detail::encodeDeltas(mesh, segmentBytes / 16, SM_MAX_SEGMENTS);
+    segmentBytes -= segmentBytes % 32;
+    if (segmentBytes < 32) throw Error(name + ": maxSegmentBytes must be at least 32");
+    const detail::EncodedDeltas encoded = detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS);
 
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
     const bool staging = options.uploadThroughStaging;
@@ -125,24 +134,28 @@ struct MorphEvaluator::Shared {
                                  storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                  vk::MemoryUse::DeviceLocal, name + " base vertices");
     baseVertices.upload(bytesOf(base), staging);
+    baseTangents = vk::GpuBuffer(device, tangents ? mesh.tangents.size() * sizeof(glm::vec4) : 16, storage,
+                                 vk::MemoryUse::DeviceLocal, name + " base tangents");
+    if (tangents) baseTangents.upload(bytesOf(mesh.tangents), staging);
 
     for (std::size_t s = 0; s < encoded.segments.size(); ++s) {
-      const auto& records = encoded.segments[s];
-      segments.emplace_back(device, records.size() * sizeof(detail::DeltaRecord), storage, vk::MemoryUse::DeviceLocal,
+      const auto& words = encoded.segments[s];
+      segments.emplace_back(device, words.size() * sizeof(std::uint32_t), storage, vk::MemoryUse::DeviceLocal,
                             name + " delta segment " + std::to_string(s));
-      segments.back().upload(bytesOf(records), staging);
-      memory.deltaBytes += records.size() * sizeof(detail::DeltaRecord);
+      segments.back().upload(bytesOf(words), staging);
+      memory.deltaBytes += words.size() * sizeof(std::uint32_t);
     }
     if (segments.empty()) {
       segments.emplace_back(device, 16, storage, vk::MemoryUse::DeviceLocal, name + " empty delta segment");
     }
     memory.targetTableBytes = targetTable.size();
-    memory.baseBytes = baseVertices.size();
+    memory.baseBytes = baseVertices.size() + (tangents ? baseTangents.size() : 0);
     memory.segments = static_cast<std::uint32_t>(encoded.segments.size());
     memory.segmentLimit = segmentBytes;
     const std::uint64_t t = std::max<std::uint32_t>(targetCount(), 1);
     memory.instanceBytes = t * sizeof(float) + t * sizeof(gpu::ActiveTarget) + sizeof(gpu::MorphState) +
-                           std::uint64_t(vertexCount) * (2 * sizeof(std::uint64_t) + sizeof(MorphVertex));
+                           std::uint64_t(vertexCount) * (accumulatorStride() * sizeof(std::uint64_t) + sizeof(MorphVertex) +
+                                                         (tangents ? sizeof(glm::vec4) : 0));
   }
 
   void createPipelines() {
@@ -170,9 +183,9 @@ struct MorphEvaluator::Shared {
     VK_CHECK(vkCreatePipelineLayout(device.device, &layoutInfo, nullptr, &rawLayout));
     pipelineLayout = vk::PipelineLayout(device.device, rawLayout);
 
-    compact = createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv);
-    accumulate = createComputePipeline(device.device, rawLayout, k_morph_accumulate_comp_spv);
-    finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv);
+    compact = createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, tangents);
+    accumulate = createComputePipeline(device.device, rawLayout, k_morph_accumulate_comp_spv, tangents);
+    finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv, tangents);
   }
 };
 
@@ -183,6 +196,7 @@ struct MorphInstance::Impl {
   vk::GpuBuffer state;
   vk::GpuBuffer accumulator;
   vk::GpuBuffer output;
+  vk::GpuBuffer outputTangents;  // vec4 per vertex, or a 16-byte placeholder
   vk::DescriptorPool pool;
   VkDescriptorSet set = VK_NULL_HANDLE;
 
@@ -199,11 +213,14 @@ struct MorphInstance::Impl {
                            name + " active-target list");
     state = vk::GpuBuffer(device, sizeof(gpu::MorphState), storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
                           vk::MemoryUse::DeviceLocal, name + " morph state");
-    accumulator = vk::GpuBuffer(device, vertices * 2 * sizeof(std::uint64_t),
+    accumulator = vk::GpuBuffer(device, vertices * shared->accumulatorStride() * sizeof(std::uint64_t),
                                 storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                                 vk::MemoryUse::DeviceLocal, name + " accumulator");
     output = vk::GpuBuffer(device, vertices * sizeof(MorphVertex), storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                            vk::MemoryUse::DeviceLocal, name + " finalized vertices");
+    outputTangents = vk::GpuBuffer(device, shared->tangents ? vertices * sizeof(glm::vec4) : 16,
+                                   storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                                   name + " finalized tangents");
 
     const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kStorageBindings};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -220,8 +237,11 @@ struct MorphInstance::Impl {
     allocInfo.pSetLayouts = &layout;
     VK_CHECK(vkAllocateDescriptorSets(device.device, &allocInfo, &set));
 
-    const vk::GpuBuffer* single[SM_BINDING_COUNT - 1] = {&weights,     &shared->targetTable,  &active, &state,
-                                                         &accumulator, &shared->baseVertices, &output};
+    // In binding order (morph_interface.h); the delta array is the last binding.
+    static_assert(SM_BINDING_DELTAS == SM_BINDING_COUNT - 1 && SM_BINDING_OUTPUT_TANGENTS == SM_BINDING_DELTAS - 1);
+    const vk::GpuBuffer* single[SM_BINDING_COUNT - 1] = {
+        &weights, &shared->targetTable, &active, &state, &accumulator, &shared->baseVertices, &output,
+        &shared->baseTangents, &outputTangents};
     std::vector<VkDescriptorBufferInfo> infos;
     infos.reserve(kStorageBindings);
     for (const vk::GpuBuffer* b : single) infos.push_back({b->get(), 0, VK_WHOLE_SIZE});
@@ -237,7 +257,7 @@ struct MorphInstance::Impl {
       w.dstBinding = b;
       w.descriptorCount = b == SM_BINDING_DELTAS ? std::uint32_t(SM_MAX_SEGMENTS) : 1u;
       w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      w.pBufferInfo = &infos[b];  // the delta array's infos follow binding 6's
+      w.pBufferInfo = &infos[b];  // the delta array's infos follow those of the single bindings
       writes.push_back(w);
     }
     vkUpdateDescriptorSets(device.device, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
@@ -258,6 +278,7 @@ MorphEvaluator::MorphEvaluator(const GpuDevice& device, const MorphMesh& mesh, c
   s.options = options;
   s.name = mesh.name.empty() ? std::string("mesh") : mesh.name;
   s.vertexCount = mesh.vertexCount();
+  s.tangents = !mesh.tangents.empty();
   s.targetNames.reserve(mesh.targets.size());
   for (const auto& t : mesh.targets) s.targetNames.push_back(t.name);
   s.checkDevice(mesh);
@@ -350,11 +371,25 @@ std::vector<MorphVertex> MorphInstance::readOutput() const {
 }
 
 std::vector<std::uint64_t> MorphInstance::readAccumulator() const {
-  const auto bytes = impl_->accumulator.download(std::uint64_t(impl_->shared->vertexCount) * 16);
-  std::vector<std::uint64_t> out(2 * std::size_t(impl_->shared->vertexCount));
+  const std::size_t words = std::size_t(impl_->shared->vertexCount) * impl_->shared->accumulatorStride();
+  const auto bytes = impl_->accumulator.download(words * sizeof(std::uint64_t));
+  std::vector<std::uint64_t> out(words);
   std::memcpy(out.data(), bytes.data(), bytes.size());
   return out;
 }
+
+std::vector<glm::vec4> MorphInstance::readOutputTangents() const {
+  if (!impl_->shared->tangents) return {};
+  const auto bytes = impl_->outputTangents.download(std::uint64_t(impl_->shared->vertexCount) * sizeof(glm::vec4));
+  std::vector<glm::vec4> out(impl_->shared->vertexCount);
+  std::memcpy(out.data(), bytes.data(), bytes.size());
+  return out;
+}
+
+VkBuffer MorphInstance::outputTangentBuffer() const {
+  return impl_->shared->tangents ? impl_->outputTangents.get() : VK_NULL_HANDLE;
+}
+std::uint32_t MorphInstance::accumulatorStride() const { return impl_->shared->accumulatorStride(); }
 
 MorphStateInfo MorphInstance::readState() const {
   const auto bytes = impl_->state.download(sizeof(gpu::MorphState));
@@ -369,6 +404,7 @@ MorphStateInfo MorphInstance::readState() const {
   info.activeDeltaCount = s.activeDeltaCount;
   info.positionUnit = s.positionUnit;
   info.normalUnit = s.normalUnit;
+  info.tangentUnit = s.tangentUnit;
   return info;
 }
 

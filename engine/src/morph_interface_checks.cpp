@@ -5,13 +5,15 @@
 
 namespace sparsemorph::gpu {
 
-static_assert(sizeof(TargetInfo) == 32 && offsetof(TargetInfo, positionStep) == 16 &&
-              offsetof(TargetInfo, normalBound) == 28);
+static_assert(sizeof(TargetInfo) == 48 && offsetof(TargetInfo, positionStep) == 16 &&
+              offsetof(TargetInfo, normalBound) == 28 && offsetof(TargetInfo, tangentBound) == 36);
 static_assert(sizeof(ActiveTarget) == 32 && offsetof(ActiveTarget, firstWorkgroup) == 12 &&
-              offsetof(ActiveTarget, positionFactor) == 16 && offsetof(ActiveTarget, target) == 24);
+              offsetof(ActiveTarget, positionFactor) == 16 && offsetof(ActiveTarget, target) == 24 &&
+              offsetof(ActiveTarget, tangentFactor) == 28);
 // dispatchX..Z first: the state buffer doubles as the VkDispatchIndirectCommand.
-static_assert(sizeof(MorphState) == 32 && offsetof(MorphState, dispatchX) == 0 &&
-              offsetof(MorphState, dispatchZ) == 8 && offsetof(MorphState, positionUnit) == 20);
+static_assert(sizeof(MorphState) == 48 && offsetof(MorphState, dispatchX) == 0 &&
+              offsetof(MorphState, dispatchZ) == 8 && offsetof(MorphState, positionUnit) == 20 &&
+              offsetof(MorphState, tangentUnit) == 32);
 static_assert(sizeof(CompactParams) == 16 && sizeof(FinalizeParams) == 16);
 static_assert(SM_DELTAS_PER_WORKGROUP % SM_ACCUMULATE_WG_SIZE == 0);
 static_assert((SM_COMPACT_WG_SIZE & (SM_COMPACT_WG_SIZE - 1)) == 0, "the scan needs a power of two");

@@ -81,7 +81,12 @@ void validate(const MorphMesh& mesh) {
     throw Error(where + ": the base mesh has " + std::to_string(vertices) + " positions but " +
                 std::to_string(mesh.uvs.size()) + " uvs");
   }
+  if (!mesh.tangents.empty() && mesh.tangents.size() != vertices) {
+    throw Error(where + ": the base mesh has " + std::to_string(vertices) + " positions but " +
+                std::to_string(mesh.tangents.size()) + " tangents");
+  }
   checkValues(mesh.positions, where, "position");
+  checkValues(mesh.tangents, where, "tangent");
   checkValues(mesh.normals, where, "normal");
   checkValues(mesh.uvs, where, "uv");
   if (mesh.indices.size() % 3 != 0) {
@@ -115,6 +120,7 @@ void validate(const MorphMesh& mesh) {
       }
       checkDelta(mesh, t, d, deltas[d].position, "position");
       checkDelta(mesh, t, d, deltas[d].normal, "normal");
+      checkDelta(mesh, t, d, deltas[d].tangent, "tangent");
     }
   }
 }

@@ -66,6 +66,16 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params) {
     mesh.uvs[v] = glm::vec2(static_cast<float>(c) / static_cast<float>(cols),
                             static_cast<float>(r) / static_cast<float>(std::max(rows, 1u)));
   }
+  // Tangents along the parallels (d/d phi), w = +1.
+  auto tangentOf = [](const glm::dvec3& normal) {
+    const glm::dvec3 t(-normal.z, 0.0, normal.x);
+    const double len = std::sqrt(t.x * t.x + t.z * t.z);
+    return len > 1e-9 ? t / len : glm::dvec3(1.0, 0.0, 0.0);
+  };
+  if (params.tangents) {
+    mesh.tangents.resize(n);
+    for (std::uint32_t v = 0; v < n; ++v) mesh.tangents[v] = glm::vec4(glm::vec3(tangentOf(glm::dvec3(mesh.normals[v]))), 1.0f);
+  }
   for (std::uint32_t r = 0; r + 1 < rows; ++r) {
     for (std::uint32_t c = 0; c < cols; ++c) {
       const std::uint32_t a = r * cols + c;
@@ -99,6 +109,10 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params) {
       if (params.normalDeltas) {
         const glm::dvec3 tilted = glm::normalize(normal + 0.5 * bump * drift);
         delta.normal = glm::vec3(tilted - normal);
+      }
+      if (params.tangents) {
+        const glm::dvec3 tangent(mesh.tangents[v]);
+        delta.tangent = glm::vec3(glm::normalize(tangent + 0.4 * bump * drift) - tangent);
       }
       target.deltas.push_back(delta);
     }

@@ -30,7 +30,7 @@ bool moves(const glm::vec3& v, float threshold) {
 
 MorphTarget sparseTargetFromDeltas(std::string name, std::uint32_t baseVertexCount,
                                    std::span<const glm::vec3> positionDeltas, std::span<const glm::vec3> normalDeltas,
-                                   const SparseBuildOptions& options) {
+                                   const SparseBuildOptions& options, std::span<const glm::vec3> tangentDeltas) {
   const std::string where = targetWhere(options, name);
   if (positionDeltas.size() != baseVertexCount) {
     throw Error(where + " has " + std::to_string(positionDeltas.size()) + " vertices but the base mesh has " +
@@ -40,6 +40,10 @@ MorphTarget sparseTargetFromDeltas(std::string name, std::uint32_t baseVertexCou
     throw Error(where + " has " + std::to_string(normalDeltas.size()) + " normals but the base mesh has " +
                 std::to_string(baseVertexCount) + " vertices");
   }
+  if (!tangentDeltas.empty() && tangentDeltas.size() != baseVertexCount) {
+    throw Error(where + " has " + std::to_string(tangentDeltas.size()) + " tangents but the base mesh has " +
+                std::to_string(baseVertexCount) + " vertices");
+  }
   if (!(options.threshold >= 0.0f)) throw Error(where + ": the threshold must be >= 0");
   MorphTarget target;
   target.name = std::move(name);
@@ -47,9 +51,11 @@ MorphTarget sparseTargetFromDeltas(std::string name, std::uint32_t baseVertexCou
     const glm::vec3 dp = positionDeltas[v];
     const glm::vec3 dn = normalDeltas.empty() ? glm::vec3(0.0f) : normalDeltas[v];
     checkFinite(dp, where, "position delta", v);
+    const glm::vec3 dt = tangentDeltas.empty() ? glm::vec3(0.0f) : tangentDeltas[v];
     checkFinite(dn, where, "normal delta", v);
-    if (moves(dp, options.threshold) || moves(dn, options.threshold)) {
-      target.deltas.push_back({v, dp, dn});
+    checkFinite(dt, where, "tangent delta", v);
+    if (moves(dp, options.threshold) || moves(dn, options.threshold) || moves(dt, options.threshold)) {
+      target.deltas.push_back({v, dp, dn, dt});
     }
   }
   return target;

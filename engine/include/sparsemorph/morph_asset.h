@@ -19,7 +19,6 @@ struct AssetPrimitive {
   MorphMesh geometry;           // name: "<file>: mesh M primitive P"; targets named as the mesh's
   bool normalsComputed = false; // the file had no normals: smooth normals were computed
   std::vector<std::uint8_t> normalDeltasDerived;  // per target: no NORMAL deltas in the file, derived
-  std::vector<glm::vec4> tangents;                // base tangents (xyz, w = handedness), or empty
   // OBJ sets: the `v` line (0-based) each vertex comes from. Vertices split at uv seams share
   // one, and with it one morphed position. Empty for glTF.
   std::vector<std::uint32_t> sourcePositions;

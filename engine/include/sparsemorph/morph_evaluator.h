@@ -16,6 +16,7 @@
 
 #include <vulkan/vulkan.h>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "sparsemorph/morph_mesh.h"
 #include "sparsemorph/vulkan_context.h"
@@ -45,6 +46,7 @@ struct MorphStateInfo {
   std::uint32_t activeDeltaCount = 0;
   float positionUnit = 0.0f;
   float normalUnit = 0.0f;
+  float tangentUnit = 0.0f;
 };
 
 struct RecordOptions {
@@ -109,13 +111,18 @@ class MorphInstance {
   void record(VkCommandBuffer cmd, const RecordOptions& options = {}) const;
 
   VkBuffer outputVertexBuffer() const;  // MorphVertex[vertexCount], after a finalizing record()
-  VkBuffer accumulatorBuffer() const;   // uint64[2 * vertexCount]: packed position, normal sums
+  // uint64[stride * vertexCount]: packed position, normal (and, for meshes with tangents, tangent) sums
+  VkBuffer accumulatorBuffer() const;
+  std::uint32_t accumulatorStride() const;  // 2, or 3 for meshes with tangents
+  // vec4[vertexCount]: morphed tangent (xyz renormalized, w kept); VK_NULL_HANDLE without tangents
+  VkBuffer outputTangentBuffer() const;
   VkBuffer stateBuffer() const;         // MorphState: positionUnit/normalUnit decode the sums
 
   // Blocking read-backs through GpuDevice::queue, for tests and tools. The evaluation must have
   // completed (e.g. after Context::submitAndWait).
   std::vector<MorphVertex> readOutput() const;
   std::vector<std::uint64_t> readAccumulator() const;
+  std::vector<glm::vec4> readOutputTangents() const;  // empty for meshes without tangents
   MorphStateInfo readState() const;
 
  private:

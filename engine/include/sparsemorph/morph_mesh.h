@@ -8,6 +8,7 @@
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 namespace sparsemorph {
 
@@ -26,6 +27,7 @@ struct SparseDelta {
   std::uint32_t vertex = 0;
   glm::vec3 position{0.0f};
   glm::vec3 normal{0.0f};
+  glm::vec3 tangent{0.0f};  // used when the mesh has tangents (glTF tangent deltas are VEC3)
 };
 
 struct MorphTarget {
@@ -38,6 +40,7 @@ struct MorphMesh {
   std::vector<glm::vec3> positions;    // the base mesh
   std::vector<glm::vec3> normals;      // one per position
   std::vector<glm::vec2> uvs;          // empty, or one per position
+  std::vector<glm::vec4> tangents;  // empty, or one per position: xyz, w = handedness (+-1)
   std::vector<std::uint32_t> indices;  // empty (non-indexed), or triangles
   std::vector<MorphTarget> targets;
 
@@ -63,12 +66,13 @@ struct SparseBuildOptions {
   std::string_view source;  // file or mesh name for error messages
 };
 
-// From dense offsets: positionDeltas[v] (and normalDeltas[v], or empty for none) for every vertex.
-// Throws when a span's size differs from baseVertexCount (naming the target and both counts) or a
-// value is NaN/Inf.
+// From dense offsets: positionDeltas[v] (and normalDeltas[v] / tangentDeltas[v], or empty for
+// none) for every vertex. Throws when a span's size differs from baseVertexCount (naming the
+// target and both counts) or a value is NaN/Inf.
 MorphTarget sparseTargetFromDeltas(std::string name, std::uint32_t baseVertexCount,
                                    std::span<const glm::vec3> positionDeltas, std::span<const glm::vec3> normalDeltas,
-                                   const SparseBuildOptions& options = {});
+                                   const SparseBuildOptions& options = {},
+                                   std::span<const glm::vec3> tangentDeltas = {});
 
 // From an absolute target shape with the base's vertex count and order (targetNormals may be
 // empty: the normal deltas are then zero).

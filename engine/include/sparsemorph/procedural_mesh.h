@@ -13,6 +13,7 @@ struct ProceduralParams {
   double density = 0.08;  // fraction of vertices each target moves, (0, 1]
   std::uint64_t seed = 1;
   bool normalDeltas = true;
+  bool tangents = false;  // base tangents (w = +1) and tangent deltas that follow the normal's tilt
 };
 
 // A lat-long sphere of exactly `vertices` vertices (triangulated where the grid is complete).

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include "sparsemorph/morph_mesh.h"
 
@@ -23,6 +24,10 @@ struct ReferencePose {
   std::vector<glm::dvec3> positions;        // base + positionDeltas
   std::vector<glm::dvec3> normals;          // normalize(base + normalDeltas), see below
   std::vector<std::uint8_t> normalTouched;  // 1 where some active target has a normal delta
+  // Meshes with tangents: xyz morphed and renormalized like the normal, w kept.
+  std::vector<glm::dvec3> tangentDeltas;
+  std::vector<glm::dvec4> tangents;
+  std::vector<std::uint8_t> tangentTouched;
 };
 
 // final_v = base_v + sum_i w_i * delta_i,v, accumulated in double. A vertex that no active target
@@ -40,6 +45,7 @@ ReferencePose evaluateReference(const MorphMesh& mesh, std::span<const float> we
 struct PrecisionBound {
   double position = 0.0;
   double normal = 0.0;
+  double tangent = 0.0;
 };
 PrecisionBound precisionBound(const MorphMesh& mesh, std::span<const float> weights, float threshold = 0.0f);
 
