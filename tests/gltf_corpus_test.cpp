@@ -66,6 +66,7 @@ struct Corpus {
     }
     putU16({1, 0});
     putFloats({0, 0, -1});
+    buffer.insert(buffer.end(), {0, 255, 0, 0});  // 176: normalized UNSIGNED_BYTE weights 0 and 1
     gltf = {
         {"asset", {{"version", "2.0"}}},
         {"scene", 0},
@@ -88,7 +89,8 @@ struct Corpus {
           {{"buffer", 0}, {"byteOffset", 132}, {"byteLength", 2}},
           {{"buffer", 0}, {"byteOffset", 136}, {"byteLength", 24}, {"byteStride", 8}},
           {{"buffer", 0}, {"byteOffset", 160}, {"byteLength", 2}},
-          {{"buffer", 0}, {"byteOffset", 164}, {"byteLength", 12}}}},
+          {{"buffer", 0}, {"byteOffset", 164}, {"byteLength", 12}},
+          {{"buffer", 0}, {"byteOffset", 176}, {"byteLength", 2}}}},
         {"accessors",
          {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 0}}},
           {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
@@ -100,7 +102,9 @@ struct Corpus {
           {{"bufferView", 7}, {"componentType", 5122}, {"normalized", true}, {"count", 3}, {"type", "VEC3"}},
           // 7: dense deltas with one sparse override (element 1 -> (0, 0, -1))
           {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
-           {"sparse", {{"count", 1}, {"indices", {{"bufferView", 8}, {"componentType", 5123}}}, {"values", {{"bufferView", 9}}}}}}}},
+           {"sparse", {{"count", 1}, {"indices", {{"bufferView", 8}, {"componentType", 5123}}}, {"values", {{"bufferView", 9}}}}}},
+          // 8: animation output as normalized UNSIGNED_BYTE
+          {{"bufferView", 10}, {"componentType", 5121}, {"normalized", true}, {"count", 2}, {"type", "SCALAR"}}}},
     };
   }
 
@@ -164,6 +168,52 @@ TEST(GltfCorpus, MissingNormalsAreComputedAndTargetNormalDeltasDerived) {
   EXPECT_NE(p.geometry.targets[0].deltas[0].normal, glm::vec3(0.0f));
 }
 
+TEST(GltfCorpus, NodeTransformsAndHierarchy) {
+  test::TempDir dir;
+  Corpus c;
+  // Node 1 (translated, scaled) is the parent of node 0 (rotated 90 degrees about z); a second
+  // root, node 2, draws the mesh through a matrix.
+  c.gltf["nodes"] = {{{"mesh", 0}, {"rotation", {0.0, 0.0, 0.70710678, 0.70710678}}},
+                     {{"children", {0}}, {"translation", {1.0, 2.0, 3.0}}, {"scale", {2.0, 2.0, 2.0}}},
+                     {{"mesh", 0}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 6, 7, 1}}, {"weights", {0.25}}}};
+  c.gltf["scenes"][0]["nodes"] = {1, 2};
+  c.gltf["animations"][0]["channels"][0]["target"]["node"] = 0;
+  const MorphAsset a = loadGltf(c.write(dir, "nodes"));
+  ASSERT_EQ(a.nodes.size(), 2u);
+  EXPECT_EQ(a.nodes[0].node, 0u);
+  // (1, 0, 0) -> rotate -> (0, 1, 0) -> scale 2 -> (0, 2, 0) -> translate -> (1, 4, 3)
+  const glm::vec4 p = a.nodes[0].world * glm::vec4(1, 0, 0, 1);
+  EXPECT_NEAR(p.x, 1.0f, 1e-5f);
+  EXPECT_NEAR(p.y, 4.0f, 1e-5f);
+  EXPECT_NEAR(p.z, 3.0f, 1e-5f);
+  EXPECT_EQ(a.nodes[0].weights, (std::vector<float>{0.5f}));   // mesh.weights
+  EXPECT_EQ(a.nodes[1].weights, (std::vector<float>{0.25f}));  // node.weights win
+  EXPECT_EQ(glm::vec3(a.nodes[1].world[3]), glm::vec3(5, 6, 7));
+}
+
+TEST(GltfCorpus, NonIndexedPrimitive) {
+  test::TempDir dir;
+  Corpus c;
+  c.gltf["meshes"][0]["primitives"][0].erase("indices");
+  const MorphAsset a = loadGltf(c.write(dir, "non_indexed"));
+  EXPECT_TRUE(a.meshes[0].primitives[0].geometry.indices.empty());
+  EXPECT_EQ(a.meshes[0].primitives[0].geometry.vertexCount(), 3u);
+}
+
+TEST(GltfCorpus, NormalizedAnimationOutputAndStepInterpolation) {
+  test::TempDir dir;
+  Corpus c;
+  c.gltf["animations"][0]["samplers"][0]["output"] = 8;
+  const MorphAsset linear = loadGltf(c.write(dir, "normalized_output"));
+  EXPECT_FLOAT_EQ(sampleWeights(linear.animations[0].tracks[0], 1.0f)[0], 1.0f);  // 255 -> 1
+  EXPECT_FLOAT_EQ(sampleWeights(linear.animations[0].tracks[0], 0.5f)[0], 0.5f);
+  c.gltf["animations"][0]["samplers"][0]["interpolation"] = "STEP";
+  const MorphAsset step = loadGltf(c.write(dir, "step"));
+  EXPECT_EQ(step.animations[0].tracks[0].interpolation, Interpolation::Step);
+  EXPECT_FLOAT_EQ(sampleWeights(step.animations[0].tracks[0], 0.99f)[0], 0.0f);
+  EXPECT_FLOAT_EQ(sampleWeights(step.animations[0].tracks[0], 1.0f)[0], 1.0f);
+}
+
 struct BadCase {
   const char* name;
   std::function<void(Corpus&)> mutate;
@@ -211,7 +261,7 @@ const BadCase kBadCases[] = {
        c.gltf["accessors"][7]["sparse"]["indices"]["bufferView"] = 6;
      },
      {"accessor 7 (mesh 0 primitive 0 target 0 POSITION)", "sparse index 0 is 7, past the 3 elements"}},
-    {"missing_buffer", [](Corpus& c) { c.gltf["buffers"] = {{{"byteLength", 176}, {"uri", "missing.bin"}}}; },
+    {"missing_buffer", [](Corpus& c) { c.gltf["buffers"] = {{{"byteLength", 180}, {"uri", "missing.bin"}}}; },
      {"not a valid glTF file"}},
     {"nan_delta", [](Corpus& c) { c.setFloat(72 + 12, std::numeric_limits<float>::quiet_NaN()); },
      {"accessor 2 (mesh 0 primitive 0 target 0 POSITION)", "element 1 component 0 is nan"}},
