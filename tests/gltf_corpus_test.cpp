@@ -104,7 +104,9 @@ struct Corpus {
           {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
            {"sparse", {{"count", 1}, {"indices", {{"bufferView", 8}, {"componentType", 5123}}}, {"values", {{"bufferView", 9}}}}}},
           // 8: animation output as normalized UNSIGNED_BYTE
-          {{"bufferView", 10}, {"componentType", 5121}, {"normalized", true}, {"count", 2}, {"type", "SCALAR"}}}},
+          {{"bufferView", 10}, {"componentType", 5121}, {"normalized", true}, {"count", 2}, {"type", "SCALAR"}},
+          // 9: the shorts of accessor 6, unnormalized (KHR_mesh_quantization allows it for deltas)
+          {{"bufferView", 7}, {"componentType", 5122}, {"count", 3}, {"type", "VEC3"}}}},
     };
   }
 
@@ -141,6 +143,18 @@ TEST(GltfCorpus, NormalizedShortDeltasInAStridedView) {
   EXPECT_EQ(g.targets[0].deltas[0].position, glm::vec3(1, 0, 0));
   EXPECT_EQ(g.targets[0].deltas[1].position, glm::vec3(0, -1, 0));
   EXPECT_FLOAT_EQ(g.targets[0].deltas[2].position.z, 16384.0f / 32767.0f);
+}
+
+TEST(GltfCorpus, UnnormalizedShortDeltas) {
+  test::TempDir dir;
+  Corpus c;
+  c.targetPosition() = 9;
+  const MorphAsset a = loadGltf(c.write(dir, "unnormalized"));
+  const MorphMesh& g = a.meshes.at(0).primitives.at(0).geometry;
+  ASSERT_EQ(g.targets.at(0).deltas.size(), 3u);
+  EXPECT_EQ(g.targets[0].deltas[0].position, glm::vec3(32767, 0, 0));
+  EXPECT_EQ(g.targets[0].deltas[1].position, glm::vec3(0, -32767, 0));
+  EXPECT_EQ(g.targets[0].deltas[2].position, glm::vec3(0, 0, 16384));
 }
 
 TEST(GltfCorpus, SparseAccessorOverABufferView) {
