@@ -6,15 +6,12 @@
 #include <gtest/gtest.h>
 #include <sparsemorph/morph_asset.h>
 
+#include "sample_files.h"
+
 namespace sparsemorph {
 namespace {
 
-const std::filesystem::path kSamples = SPARSEMORPH_GLTF_SAMPLES;
-
-std::filesystem::path sample(const char* relative) { return kSamples / relative; }
-
-#define REQUIRE_SAMPLES()                                                                              \
-  if (!std::filesystem::is_directory(kSamples)) GTEST_SKIP() << kSamples << " is absent: sample tests skipped"
+std::filesystem::path sample(const char* relative) { return test::kSamples / relative; }
 
 std::size_t movedVertices(const MorphTarget& t) {
   std::size_t n = 0;

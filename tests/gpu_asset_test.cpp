@@ -10,17 +10,13 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test_support.h"
+#include "sample_files.h"
 #include "temp_dir.h"
 
 namespace sparsemorph::test {
 namespace {
 
 using ::testing::HasSubstr;
-
-const std::filesystem::path kSamples = SPARSEMORPH_GLTF_SAMPLES;
-
-#define REQUIRE_SAMPLES()                                                                              \
-  if (!std::filesystem::is_directory(kSamples)) GTEST_SKIP() << kSamples << " is absent: sample tests skipped"
 
 const char* kSampleFiles[] = {
     "SimpleMorph/glTF/SimpleMorph.gltf",

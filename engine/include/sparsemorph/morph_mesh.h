@@ -63,7 +63,7 @@ struct SparseBuildOptions {
   // A vertex is kept when any component of its position or normal delta has |value| > threshold.
   // The default keeps every vertex that moves at all.
   float threshold = 0.0f;
-  std::string_view source;  // file or mesh name for error messages
+  std::string source;  // file or mesh name for error messages (owned: callers often pass temporaries)
 };
 
 // From dense offsets: positionDeltas[v] (and normalDeltas[v] / tangentDeltas[v], or empty for
