@@ -26,6 +26,10 @@ find_package(glm REQUIRED)
 find_package(glfw3 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(OpenImageIO REQUIRED)
+include(cmake/FixImportedIncludes.cmake)
+# Debian's OpenImageIO target lists /usr/include/opencv4, which exists only with OpenCV's -dev
+# package (hundreds of MB we do not use); CMake refuses imported targets with missing paths.
+sparsemorph_drop_missing_include_dirs(OpenImageIO::OpenImageIO)
 find_package(Threads REQUIRED)
 
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -4,6 +4,7 @@ add_library(sparsemorph
   src/delta_encoding.cpp
   src/device_requirements.cpp
   src/gltf_loader.cpp
+  src/image_io.cpp
   src/gpu_buffer.cpp
   src/morph_evaluator.cpp
   src/obj_loader.cpp
@@ -12,6 +13,7 @@ add_library(sparsemorph
   src/morph_mesh.cpp
   src/procedural_mesh.cpp
   src/reference_evaluator.cpp
+  src/renderer.cpp
   src/sparse_builder.cpp
   src/vk_check.cpp
   src/vulkan_context.cpp
@@ -27,7 +29,7 @@ target_include_directories(sparsemorph
     ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(sparsemorph
   PUBLIC Vulkan::Vulkan glm::glm
-  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> TinyGLTF::TinyGLTF)
+  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO)
 target_compile_options(sparsemorph PRIVATE ${SPARSEMORPH_WARNINGS})
 set_target_properties(sparsemorph PROPERTIES POSITION_INDEPENDENT_CODE ON
                                              VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
@@ -53,5 +55,6 @@ if(SPARSEMORPH_INSTALL)
     COMPATIBILITY SameMinorVersion)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfig.cmake
                 ${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfigVersion.cmake
+                ${PROJECT_SOURCE_DIR}/cmake/FixImportedIncludes.cmake
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sparsemorph)
 endif()

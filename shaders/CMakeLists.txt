@@ -6,4 +6,7 @@ sparsemorph_embed_shaders(
   SOURCES
     morph_compact.comp
     morph_accumulate.comp
-    morph_finalize.comp)
+    morph_finalize.comp
+    mesh_fused.vert
+    mesh_finalized.vert
+    mesh.frag)

@@ -5,6 +5,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "morph_interface.h"
+#include "morph_decode.glsl"
 
 layout(local_size_x = SM_FINALIZE_WG_SIZE) in;
 layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
@@ -17,11 +18,6 @@ layout(set = 0, binding = SM_BINDING_BASE_TANGENTS, std430) readonly buffer Base
 layout(set = 0, binding = SM_BINDING_OUTPUT_TANGENTS, std430) writeonly buffer OutputTangents { vec4 outputTangents[]; };
 layout(push_constant) uniform Push { FinalizeParams params; };
 
-vec3 decode(uint64_t sum, float unit) {
-  return vec3(float(sm_accum_field(sum, 0u)), float(sm_accum_field(sum, 1u)),
-              float(sm_accum_field(sum, 2u))) * unit;
-}
-
 void finalizeVertex(uint v) {
   vec3 position = vec3(base[6u * v + 0u], base[6u * v + 1u], base[6u * v + 2u]);
   vec3 normal = vec3(base[6u * v + 3u], base[6u * v + 4u], base[6u * v + 5u]);
@@ -29,12 +25,8 @@ void finalizeVertex(uint v) {
   const uint64_t p = accum[stride * v];
   const uint64_t n = accum[stride * v + 1u];
   // Untouched vertices keep their base values bit for bit (all weights zero: output == base).
-  if (p != 0ul) position += decode(p, state.positionUnit);
-  if (n != 0ul) {
-    const vec3 m = normal + decode(n, state.normalUnit);
-    const float len2 = dot(m, m);
-    if (len2 > 0.0) normal = m * inversesqrt(len2);  // a zero-length result keeps the base normal
-  }
+  position = sm_morph_position(position, p, state.positionUnit);
+  normal = sm_morph_direction(normal, n, state.normalUnit);
   outputs[6u * v + 0u] = position.x;
   outputs[6u * v + 1u] = position.y;
   outputs[6u * v + 2u] = position.z;
@@ -44,12 +36,7 @@ void finalizeVertex(uint v) {
   if (kTangents) {
     // Tangent xyz is morphed and renormalized like the normal; w (handedness) is kept.
     vec4 tangent = baseTangents[v];
-    const uint64_t t = accum[stride * v + 2u];
-    if (t != 0ul) {
-      const vec3 m = tangent.xyz + decode(t, state.tangentUnit);
-      const float len2 = dot(m, m);
-      if (len2 > 0.0) tangent.xyz = m * inversesqrt(len2);
-    }
+    tangent.xyz = sm_morph_direction(tangent.xyz, accum[stride * v + 2u], state.tangentUnit);
     outputTangents[v] = tangent;
   }
 }

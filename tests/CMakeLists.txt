@@ -45,12 +45,14 @@ add_executable(gpu_tests
   gpu_embedding_test.cpp
   gpu_evaluator_test.cpp
   gpu_harness_test.cpp
+  gpu_render_test.cpp
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 target_link_libraries(gpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock)
 target_compile_definitions(gpu_tests PRIVATE
   SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>"
   SPARSEMORPH_MORPHRENDER="$<TARGET_FILE:morphrender>"
+  SPARSEMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
 add_dependencies(gpu_tests determinism_helper morphrender)
 # One process per test: each starts from a fresh instance and device.
@@ -68,3 +70,9 @@ if(SPARSEMORPH_INSTALL AND NOT SPARSEMORPH_SANITIZE)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
 endif()
+
+add_custom_target(update_goldens
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/update_goldens.sh ${PROJECT_BINARY_DIR}
+  DEPENDS morphrender
+  COMMENT "Re-rendering tests/golden/*.png (look at every change before committing)"
+  VERBATIM)

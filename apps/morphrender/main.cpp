@@ -1,9 +1,9 @@
-// morphrender: loads a glTF or OBJ target set, poses it on the GPU and exports the pose as OBJ,
-// or prints what the asset holds. Rendering to images arrives with issue 4.
+// morphrender: loads a glTF or OBJ target set, poses it on the GPU, and renders it to an image,
+// compares the render with a golden image, exports the pose as OBJ, or prints what the asset holds.
 //
 //   morphrender ASSET [--targets DIR | --targets A.obj B.obj ...] [--weight NAME=VALUE]...
-//               [--weight-index I=VALUE]... [--time T [--animation NAME]] --export-obj OUT.obj
-//   morphrender ASSET [--targets ...] --info
+//               [--weight-index I=VALUE]... [--time T [--animation NAME]]
+//               [--out IMAGE] [--compare GOLDEN] [--export-obj OUT.obj] [--info]
 //
 // Exit codes: 0 success, 1 bad input or failure (the message names the file), 2 bad arguments.
 #include <cstdio>
@@ -23,6 +23,12 @@ struct Args {
   sparsemorph::PoseRequest pose;
   std::string exportObj;
   bool info = false;
+  std::string out;      // rendered image
+  std::string compare;  // golden image
+  std::string reportDir;
+  std::string method = "sparse";
+  sparsemorph::RenderSettings render;
+  sparsemorph::CompareSettings compareSettings;
   sparsemorph::ContextOptions context;
 };
 
@@ -30,9 +36,15 @@ void usage(FILE* to) {
   std::fputs(
       "usage: morphrender ASSET [--targets DIR | --targets A.obj B.obj ...]\n"
       "                   [--weight NAME=VALUE]... [--weight-index I=VALUE]...\n"
-      "                   [--time T [--animation NAME]] (--export-obj OUT.obj | --info)\n"
-      "                   [--device NAME|INDEX] [--validation]\n"
-      "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets.\n",
+      "                   [--time T [--animation NAME]]\n"
+      "                   [--out IMAGE] [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
+      "                   [--export-obj OUT.obj] [--info]\n"
+      "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
+      "                   [--shading lit|normals] [--path fused|finalized] [--background R,G,B]\n"
+      "                   [--method sparse|dense-compute|dense-attribute] [--device NAME|INDEX] [--validation]\n"
+      "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
+      "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
+      "from GOLDEN and writes <golden>.actual.png and <golden>.diff.png into --report (default: .).\n",
       to);
 }
 
@@ -106,6 +118,58 @@ int parse(int argc, char** argv, Args& args) {
       args.exportObj = v;
     } else if (a == "--info") {
       args.info = true;
+    } else if (a == "--out" || a == "--compare" || a == "--report" || a == "--method") {
+      const char* v = next("a value");
+      if (!v) return 2;
+      (a == "--out" ? args.out : a == "--compare" ? args.compare : a == "--report" ? args.reportDir : args.method) = v;
+    } else if (a == "--size") {
+      const char* v = next("WxH");
+      unsigned w = 0, h = 0;
+      char tail = 0;
+      if (!v || std::sscanf(v, "%ux%u%c", &w, &h, &tail) != 2) {
+        std::fprintf(stderr, "morphrender: --size takes WxH, e.g. 512x512\n");
+        return 2;
+      }
+      args.render.width = w;
+      args.render.height = h;
+    } else if (a == "--samples") {
+      const char* v = next("a sample count");
+      if (!v) return 2;
+      args.render.samples = static_cast<std::uint32_t>(std::strtoul(v, nullptr, 10));
+    } else if (a == "--camera") {
+      const char* v = next("YAW,PITCH[,DISTANCE[,FOV]]");
+      sparsemorph::Camera& c = args.render.camera;
+      if (!v || std::sscanf(v, "%f,%f,%f,%f", &c.yawDegrees, &c.pitchDegrees, &c.distance, &c.fovDegrees) < 2) {
+        std::fprintf(stderr, "morphrender: --camera takes YAW,PITCH[,DISTANCE[,FOV]] in degrees (distance 0: frame)\n");
+        return 2;
+      }
+    } else if (a == "--background") {
+      const char* v = next("R,G,B");
+      glm::vec4& b = args.render.background;
+      if (!v || std::sscanf(v, "%f,%f,%f", &b.r, &b.g, &b.b) != 3) {
+        std::fprintf(stderr, "morphrender: --background takes R,G,B (linear, 0 to 1)\n");
+        return 2;
+      }
+    } else if (a == "--shading" || a == "--path") {
+      const char* v = next("a mode");
+      if (!v) return 2;
+      const std::string mode = v;
+      if (a == "--shading" && (mode == "lit" || mode == "normals")) {
+        args.render.shading = mode == "lit" ? sparsemorph::Shading::Lit : sparsemorph::Shading::Normals;
+      } else if (a == "--path" && (mode == "fused" || mode == "finalized")) {
+        args.render.fused = mode == "fused";
+      } else {
+        std::fprintf(stderr, "morphrender: %s does not know '%s'\n", a.c_str(), v);
+        return 2;
+      }
+    } else if (a == "--threshold" || a == "--fail-fraction") {
+      const char* v = next("a number");
+      float x = 0.0f;
+      if (!v || !parseFloat(v, x) || !(x >= 0.0f)) {
+        std::fprintf(stderr, "morphrender: %s takes a number >= 0\n", a.c_str());
+        return 2;
+      }
+      if (a == "--threshold") args.compareSettings.threshold = x; else args.compareSettings.failFraction = x;
     } else if (a == "--validation") {
       args.context.validation = sparsemorph::Validation::On;
     } else if (a == "--device") {
@@ -125,7 +189,12 @@ int parse(int argc, char** argv, Args& args) {
       return 2;
     }
   }
-  if (args.asset.empty() || (!args.info && args.exportObj.empty())) {
+  if (args.method != "sparse" && args.method != "dense-compute" && args.method != "dense-attribute") {
+    std::fprintf(stderr, "morphrender: unknown --method '%s' (sparse, dense-compute, dense-attribute)\n",
+                 args.method.c_str());
+    return 2;
+  }
+  if (args.asset.empty() || (!args.info && args.exportObj.empty() && args.out.empty() && args.compare.empty())) {
     usage(stderr);
     return 2;
   }
@@ -139,26 +208,54 @@ int parse(int argc, char** argv, Args& args) {
 int run(const Args& args) {
   using namespace sparsemorph;
   const MorphAsset asset = loadAsset(args.asset, args.targets);
-  if (args.info) {
-    std::fputs(describeAsset(asset).c_str(), stdout);
-    if (args.exportObj.empty()) return 0;
+  if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
+  if (args.exportObj.empty() && args.out.empty() && args.compare.empty()) return 0;
+  if (args.method != "sparse") {
+    throw Error("--method " + args.method + " is not implemented yet: the dense baselines arrive with morphbench");
   }
   const auto weights = resolveMeshWeights(asset, args.pose);
   Context context(args.context);
-  const auto pose = evaluateAssetPose(context.device(), asset, weights);
-  std::ofstream out(args.exportObj, std::ios::binary);
-  if (!out) throw Error(args.exportObj + ": cannot be written");
-  writePoseObj(asset, pose, out);
-  out.close();
-  if (!out) throw Error(args.exportObj + ": writing failed");
+  if (!args.exportObj.empty()) {
+    const auto pose = evaluateAssetPose(context.device(), asset, weights);
+    std::ofstream out(args.exportObj, std::ios::binary);
+    if (!out) throw Error(args.exportObj + ": cannot be written");
+    writePoseObj(asset, pose, out);
+    out.close();
+    if (!out) throw Error(args.exportObj + ": writing failed");
+    std::fprintf(stderr, "morphrender: %zu primitive(s) posed on %s, written to %s\n", pose.size(),
+                 context.deviceName().c_str(), args.exportObj.c_str());
+  }
+  int status = 0;
+  if (!args.out.empty() || !args.compare.empty()) {
+    const Image image = renderAssetPose(context.device(), asset, weights, args.render);
+    if (!args.out.empty()) {
+      saveImage(image, args.out);
+      std::fprintf(stderr, "morphrender: %ux%u image written to %s\n", image.width, image.height, args.out.c_str());
+    }
+    if (!args.compare.empty()) {
+      const Image golden = loadImage(args.compare);
+      const CompareResult result = compareImages(image, golden, args.compareSettings);
+      std::printf("compare %s: %s\n", args.compare.c_str(), result.summary.c_str());
+      if (!result.pass) {
+        const std::filesystem::path dir = args.reportDir.empty() ? std::filesystem::path(".") : std::filesystem::path(args.reportDir);
+        std::filesystem::create_directories(dir);
+        const std::string stem = std::filesystem::path(args.compare).stem().string();
+        saveImage(image, dir / (stem + ".actual.png"));
+        if (golden.width == image.width && golden.height == image.height) {
+          saveImage(diffImage(image, golden, args.compareSettings), dir / (stem + ".diff.png"));
+        }
+        std::printf("compare %s: wrote %s and %s\n", args.compare.c_str(), (dir / (stem + ".actual.png")).string().c_str(),
+                    (dir / (stem + ".diff.png")).string().c_str());
+        status = 1;
+      }
+    }
+  }
   if (context.validationEnabled() && context.validationErrors() + context.validationWarnings() > 0) {
     std::fprintf(stderr, "morphrender: the validation layer reported %u errors and %u warnings\n",
                  context.validationErrors(), context.validationWarnings());
     return 1;
   }
-  std::fprintf(stderr, "morphrender: %zu primitive(s) posed on %s, written to %s\n", pose.size(),
-               context.deviceName().c_str(), args.exportObj.c_str());
-  return 0;
+  return status;
 }
 
 }  // namespace

@@ -95,6 +95,44 @@ std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device,
   return pose;
 }
 
+Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
+                      const RenderSettings& settings) {
+  std::vector<AssetNode> nodes = asset.nodes;
+  if (nodes.empty()) {
+    for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
+      AssetNode n;
+      n.mesh = m;
+      nodes.push_back(n);
+    }
+  }
+  // One evaluator per primitive, one instance per (node, primitive): nodes may share meshes.
+  std::vector<std::vector<MorphEvaluator>> evaluators(asset.meshes.size());
+  for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+    for (const AssetPrimitive& prim : asset.meshes[m].primitives) evaluators[m].emplace_back(device, prim.geometry);
+  }
+  std::vector<MorphInstance> instances;
+  std::vector<DrawItem> items;
+  Bounds framing;
+  instances.reserve(nodes.size() * 4);
+  for (const AssetNode& node : nodes) {
+    const AssetMesh& mesh = asset.meshes.at(node.mesh);
+    for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+      instances.push_back(evaluators[node.mesh][p].createInstance());
+      instances.back().setWeights(meshWeights.at(node.mesh));
+      framing.add(conservativeBounds(mesh.primitives[p].geometry, meshWeights[node.mesh]).transformed(node.world));
+    }
+  }
+  std::size_t next = 0;
+  for (const AssetNode& node : nodes) {
+    const AssetMesh& mesh = asset.meshes[node.mesh];
+    for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+      items.push_back({&evaluators[node.mesh][p], &instances[next++], node.world, mesh.primitives[p].baseColor});
+    }
+  }
+  OffscreenRenderer renderer(device, settings);
+  return renderer.render(items, framing);
+}
+
 void writePoseObj(const MorphAsset& asset, const std::vector<std::vector<MorphVertex>>& pose, std::ostream& out) {
   out << "# baked by sparsemorph from " << asset.source << "\n";
   char line[160];

@@ -289,7 +289,8 @@ std::vector<std::string> targetNamesOf(const tinygltf::Mesh& mesh, std::size_t c
   return names;
 }
 
-AssetPrimitive loadPrimitive(const GltfReader& reader, const std::string& file, const tinygltf::Primitive& prim,
+AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& model, const std::string& file,
+                             const tinygltf::Primitive& prim,
                              std::uint32_t m, std::uint32_t p, const std::vector<std::string>& targetNames) {
   const std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p);
   if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
@@ -305,6 +306,10 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const std::string& file, 
   AssetPrimitive out;
   out.mesh = m;
   out.primitive = p;
+  if (prim.material >= 0 && static_cast<std::size_t>(prim.material) < model.materials.size()) {
+    const auto& factor = model.materials[static_cast<std::size_t>(prim.material)].pbrMetallicRoughness.baseColorFactor;
+    if (factor.size() == 4) out.baseColor = glm::vec4(factor[0], factor[1], factor[2], factor[3]);
+  }
   MorphMesh& mesh = out.geometry;
   mesh.name = file + ": " + where;
   mesh.positions = toVec3(reader.readFloats(positionIndex, TINYGLTF_TYPE_VEC3, where + " POSITION"));
@@ -544,7 +549,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
                     std::to_string(gm.primitives[p].targets.size()) + " targets but primitive 0 has " +
                     std::to_string(targets) + " (all primitives of a mesh must have the same targets)");
       }
-      mesh.primitives.push_back(loadPrimitive(reader, file, gm.primitives[p], static_cast<std::uint32_t>(m),
+      mesh.primitives.push_back(loadPrimitive(reader, model, file, gm.primitives[p], static_cast<std::uint32_t>(m),
                                               static_cast<std::uint32_t>(p), mesh.targetNames));
     }
     asset.meshes.push_back(std::move(mesh));

@@ -72,6 +72,8 @@ struct MorphEvaluator::Shared {
   vk::GpuBuffer targetTable;
   vk::GpuBuffer baseVertices;
   vk::GpuBuffer baseTangents;  // vec4 per vertex, or a 16-byte placeholder
+  vk::GpuBuffer indices;       // for renderers; empty for non-indexed meshes
+  std::uint32_t indexCount = 0;
   std::vector<vk::GpuBuffer> segments;  // at least one (a dummy when the mesh has no deltas)
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout pipelineLayout;
@@ -137,6 +139,13 @@ struct MorphEvaluator::Shared {
     baseTangents = vk::GpuBuffer(device, tangents ? mesh.tangents.size() * sizeof(glm::vec4) : 16, storage,
                                  vk::MemoryUse::DeviceLocal, name + " base tangents");
     if (tangents) baseTangents.upload(bytesOf(mesh.tangents), staging);
+    if (!mesh.indices.empty()) {
+      indexCount = static_cast<std::uint32_t>(mesh.indices.size());
+      indices = vk::GpuBuffer(device, mesh.indices.size() * sizeof(std::uint32_t),
+                              VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                              vk::MemoryUse::DeviceLocal, name + " indices");
+      indices.upload(bytesOf(mesh.indices), staging);
+    }
 
     for (std::size_t s = 0; s < encoded.segments.size(); ++s) {
       const auto& words = encoded.segments[s];
@@ -296,6 +305,8 @@ MorphInstance MorphEvaluator::createInstance() const {
 std::uint32_t MorphEvaluator::vertexCount() const { return shared_->vertexCount; }
 std::uint32_t MorphEvaluator::targetCount() const { return shared_->targetCount(); }
 VkBuffer MorphEvaluator::baseVertexBuffer() const { return shared_->baseVertices.get(); }
+VkBuffer MorphEvaluator::indexBuffer() const { return shared_->indexCount ? shared_->indices.get() : VK_NULL_HANDLE; }
+std::uint32_t MorphEvaluator::indexCount() const { return shared_->indexCount; }
 EvaluatorMemory MorphEvaluator::memory() const { return shared_->memory; }
 
 // ---- MorphInstance ----------------------------------------------------------------------------

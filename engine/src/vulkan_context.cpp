@@ -114,7 +114,7 @@ struct Context::Impl {
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.pApplicationName = "sparsemorph";
     app.pEngineName = "sparsemorph";
-    app.apiVersion = VK_API_VERSION_1_2;
+    app.apiVersion = VK_API_VERSION_1_3;
 
     std::vector<const char*> layers;
     std::vector<const char*> extensions;
@@ -231,7 +231,14 @@ struct Context::Impl {
     queueInfo.queueCount = 1;
     queueInfo.pQueuePriorities = &priority;
 
+    // The renderer (OffscreenRenderer) needs Vulkan 1.3 dynamic rendering; enable it where offered.
+    VkPhysicalDeviceVulkan13Features supported13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &supported13};
+    if (properties.apiVersion >= VK_API_VERSION_1_3) vkGetPhysicalDeviceFeatures2(physical, &query);
+    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    v13.dynamicRendering = supported13.dynamicRendering;
     VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    if (properties.apiVersion >= VK_API_VERSION_1_3) v12.pNext = &v13;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
     enableRequiredFeatures(features.features, v12);
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};

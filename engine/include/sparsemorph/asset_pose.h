@@ -10,6 +10,7 @@
 
 #include "sparsemorph/morph_asset.h"
 #include "sparsemorph/morph_evaluator.h"
+#include "sparsemorph/renderer.h"
 
 namespace sparsemorph {
 
@@ -32,6 +33,12 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
 // has a validation layer, are the caller's to check.
 std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device, const MorphAsset& asset,
                                                         const std::vector<std::vector<float>>& meshWeights);
+
+// Renders the posed asset: every node draws its mesh's primitives with the node's world transform
+// and the material's base colour, framed on the conservative bounds of the posed meshes. An asset
+// without nodes draws each mesh once, untransformed.
+Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
+                      const RenderSettings& settings);
 
 // The baked pose as OBJ. glTF: one `o mesh<M>_prim<P>` group per primitive in file order, `v`
 // lines in the primitive's vertex order in mesh-local coordinates, then `vn`, then faces. An OBJ

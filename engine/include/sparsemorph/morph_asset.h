@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
 
 #include "sparsemorph/morph_mesh.h"
 
@@ -23,6 +24,7 @@ struct AssetPrimitive {
   // one, and with it one morphed position. Empty for glTF.
   std::vector<std::uint32_t> sourcePositions;
   std::uint32_t sourcePositionCount = 0;
+  glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};  // glTF material baseColorFactor (linear)
 };
 
 struct AssetMesh {

@@ -83,6 +83,8 @@ class MorphEvaluator {
   std::uint32_t vertexCount() const;
   std::uint32_t targetCount() const;
   VkBuffer baseVertexBuffer() const;  // MorphVertex[vertexCount], vertex + storage usage
+  VkBuffer indexBuffer() const;       // uint32 triangle indices, or VK_NULL_HANDLE (non-indexed)
+  std::uint32_t indexCount() const;   // 0 for a non-indexed mesh
   EvaluatorMemory memory() const;
 
   struct Shared;

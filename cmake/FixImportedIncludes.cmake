@@ -1,0 +1,17 @@
+# sparsemorph_drop_missing_include_dirs(<imported target>): removes include directories that do
+# not exist from an imported target, so a distribution's over-eager config does not break us.
+function(sparsemorph_drop_missing_include_dirs target)
+  foreach(property INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+    get_target_property(dirs ${target} ${property})
+    if(NOT dirs)
+      continue()
+    endif()
+    set(kept)
+    foreach(dir IN LISTS dirs)
+      if(EXISTS "${dir}" OR dir MATCHES "^\\$<")
+        list(APPEND kept "${dir}")
+      endif()
+    endforeach()
+    set_target_properties(${target} PROPERTIES ${property} "${kept}")
+  endforeach()
+endfunction()

@@ -1,0 +1,462 @@
+#include "sparsemorph/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <tuple>
+
+#include <glm/gtc/matrix_access.hpp>
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/packing.hpp>
+
+#include "gpu_buffer.h"
+#include "morph_interface.h"
+#include "render_interface.h"
+#include "sparsemorph/error.h"
+#include "vk_check.h"
+
+#include "mesh.frag.spv.h"
+#include "mesh_finalized.vert.spv.h"
+#include "mesh_fused.vert.spv.h"
+
+namespace sparsemorph {
+
+static_assert(sizeof(gpu::RenderPush) == 128 && offsetof(gpu::RenderPush, viewNormalRow0) == 64 &&
+              offsetof(gpu::RenderPush, baseColor) == 112);
+
+void Bounds::add(const glm::vec3& p) {
+  min = glm::min(min, p);
+  max = glm::max(max, p);
+}
+void Bounds::add(const Bounds& b) {
+  if (b.empty()) return;
+  add(b.min);
+  add(b.max);
+}
+Bounds Bounds::transformed(const glm::mat4& m) const {
+  Bounds out;
+  if (empty()) return out;
+  for (int i = 0; i < 8; ++i) {
+    const glm::vec3 corner((i & 1) ? max.x : min.x, (i & 2) ? max.y : min.y, (i & 4) ? max.z : min.z);
+    out.add(glm::vec3(m * glm::vec4(corner, 1.0f)));
+  }
+  return out;
+}
+
+Bounds conservativeBounds(const MorphMesh& mesh, std::span<const float> weights) {
+  Bounds base;
+  for (const glm::vec3& p : mesh.positions) base.add(p);
+  glm::vec3 grow(0.0f);
+  glm::vec3 shrink(0.0f);
+  for (std::size_t t = 0; t < mesh.targets.size() && t < weights.size(); ++t) {
+    const float w = weights[t];
+    if (!std::isfinite(w) || w == 0.0f || mesh.targets[t].deltas.empty()) continue;
+    glm::vec3 lo(0.0f), hi(0.0f);
+    for (const SparseDelta& d : mesh.targets[t].deltas) {
+      lo = glm::min(lo, d.position);
+      hi = glm::max(hi, d.position);
+    }
+    grow += glm::max(lo * w, hi * w);
+    shrink += glm::min(lo * w, hi * w);
+  }
+  if (!base.empty()) {
+    base.min += shrink;
+    base.max += grow;
+  }
+  return base;
+}
+
+CameraMatrices frameCamera(const Camera& camera, const Bounds& framing, float aspect) {
+  const glm::vec3 center = framing.empty() ? glm::vec3(0.0f) : 0.5f * (framing.min + framing.max);
+  const float radius = framing.empty() ? 1.0f : std::max(0.5f * glm::length(framing.max - framing.min), 1e-6f);
+  const float fov = glm::radians(std::clamp(camera.fovDegrees, 1.0f, 170.0f));
+  // The bounding sphere fits the narrower of the two fields of view.
+  const float halfFov = std::min(fov * 0.5f, std::atan(std::tan(fov * 0.5f) * aspect));
+  const float distance = camera.distance > 0.0f ? camera.distance : radius / std::sin(halfFov) * 1.02f;
+  const float yaw = glm::radians(camera.yawDegrees);
+  const float pitch = glm::radians(camera.pitchDegrees);
+  const glm::vec3 dir(std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch));
+  CameraMatrices m;
+  m.view = glm::lookAtRH(center + dir * distance, center, glm::vec3(0.0f, 1.0f, 0.0f));
+  const float nearPlane = std::max(distance - radius * 1.5f, distance * 1e-3f);
+  const float farPlane = distance + radius * 1.5f;
+  m.projection = glm::perspectiveRH_ZO(fov, aspect, nearPlane, farPlane);
+  m.projection[1][1] *= -1.0f;  // Vulkan's y points down
+  return m;
+}
+
+namespace {
+
+constexpr VkFormat kColorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // linear, enough for EXR
+constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+
+struct GpuImage {
+  vk::Image image;
+  vk::DeviceMemory memory;
+  vk::ImageView view;
+};
+
+GpuImage createImage(const GpuDevice& device, VkFormat format, VkImageUsageFlags usage, VkSampleCountFlagBits samples,
+                     std::uint32_t width, std::uint32_t height, VkImageAspectFlags aspect, const char* label) {
+  VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  info.imageType = VK_IMAGE_TYPE_2D;
+  info.format = format;
+  info.extent = {width, height, 1};
+  info.mipLevels = 1;
+  info.arrayLayers = 1;
+  info.samples = samples;
+  info.tiling = VK_IMAGE_TILING_OPTIMAL;
+  info.usage = usage;
+  info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+  VkImage raw = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateImage(device.device, &info, nullptr, &raw));
+  GpuImage out;
+  out.image = vk::Image(device.device, raw);
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(device.device, raw, &req);
+  VkPhysicalDeviceMemoryProperties props;
+  vkGetPhysicalDeviceMemoryProperties(device.physicalDevice, &props);
+  std::uint32_t type = UINT32_MAX;
+  for (std::uint32_t i = 0; i < props.memoryTypeCount && type == UINT32_MAX; ++i) {
+    if ((req.memoryTypeBits & (1u << i)) && (props.memoryTypes[i].propertyFlags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)) type = i;
+  }
+  for (std::uint32_t i = 0; i < props.memoryTypeCount && type == UINT32_MAX; ++i) {
+    if (req.memoryTypeBits & (1u << i)) type = i;
+  }
+  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = type;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  const VkResult result = vkAllocateMemory(device.device, &alloc, nullptr, &memory);
+  if (result != VK_SUCCESS) {
+    throw Error(std::string("cannot allocate ") + vk::formatBytes(req.size) + " for the " + label + " (" +
+                std::to_string(width) + "x" + std::to_string(height) + "): " + vk::resultName(result));
+  }
+  out.memory = vk::DeviceMemory(device.device, memory);
+  VK_CHECK(vkBindImageMemory(device.device, raw, memory, 0));
+  VkImageViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  viewInfo.image = raw;
+  viewInfo.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  viewInfo.format = format;
+  viewInfo.subresourceRange = {aspect, 0, 1, 0, 1};
+  VkImageView view = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateImageView(device.device, &viewInfo, nullptr, &view));
+  out.view = vk::ImageView(device.device, view);
+  return out;
+}
+
+vk::ShaderModule createModule(VkDevice device, std::span<const std::uint32_t> spirv) {
+  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  info.codeSize = spirv.size_bytes();
+  info.pCode = spirv.data();
+  VkShaderModule module = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateShaderModule(device, &info, nullptr, &module));
+  return vk::ShaderModule(device, module);
+}
+
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                  VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
+                  VkAccessFlags dstAccess) {
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = srcAccess;
+  b.dstAccessMask = dstAccess;
+  b.oldLayout = from;
+  b.newLayout = to;
+  b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {aspect, 0, 1, 0, 1};
+  vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 0, nullptr, 0, nullptr, 1, &b);
+}
+
+}  // namespace
+
+struct OffscreenRenderer::Impl {
+  GpuDevice device;
+  RenderSettings settings;
+  VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
+  GpuImage color;     // resolved (or only) colour image
+  GpuImage msaa;      // multisampled colour, when samples > 1
+  GpuImage depth;
+  vk::GpuBuffer readback;
+  vk::DescriptorSetLayout setLayout;
+  vk::PipelineLayout layout;
+  vk::ShaderModule fusedVertexShader;
+  vk::ShaderModule finalizedVertexShader;
+  vk::ShaderModule fragmentShader;
+  std::map<std::tuple<bool, std::uint32_t>, vk::Pipeline> pipelines;  // (fused, accumulator stride)
+
+  Impl(const GpuDevice& d, const RenderSettings& s) : device(d), settings(s) {
+    if (s.width == 0 || s.height == 0 || s.width > 16384 || s.height > 16384) {
+      throw Error("render size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                  " is out of range (1 to 16384 each way)");
+    }
+    VkPhysicalDeviceProperties props;
+    vkGetPhysicalDeviceProperties(d.physicalDevice, &props);
+    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
+    if (props.apiVersion >= VK_API_VERSION_1_3) vkGetPhysicalDeviceFeatures2(d.physicalDevice, &features);
+    if (!v13.dynamicRendering) {
+      throw Error(std::string("device '") + props.deviceName + "' lacks Vulkan 1.3 dynamicRendering, which the renderer needs");
+    }
+    const VkSampleCountFlags supported =
+        props.limits.framebufferColorSampleCounts & props.limits.framebufferDepthSampleCounts;
+    if (s.samples != 1 && s.samples != 2 && s.samples != 4 && s.samples != 8) {
+      throw Error("MSAA sample count " + std::to_string(s.samples) + " is not 1, 2, 4 or 8");
+    }
+    samples = static_cast<VkSampleCountFlagBits>(s.samples);
+    if (!(supported & samples)) {
+      throw Error(std::string("device '") + props.deviceName + "' does not support " + std::to_string(s.samples) + "x MSAA");
+    }
+    color = createImage(d, kColorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                        VK_SAMPLE_COUNT_1_BIT, s.width, s.height, VK_IMAGE_ASPECT_COLOR_BIT, "colour target");
+    if (s.samples > 1) {
+      msaa = createImage(d, kColorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT,
+                         samples, s.width, s.height, VK_IMAGE_ASPECT_COLOR_BIT, "multisampled colour target");
+    }
+    depth = createImage(d, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, samples, s.width, s.height,
+                        VK_IMAGE_ASPECT_DEPTH_BIT, "depth target");
+    readback = vk::GpuBuffer(d, std::uint64_t(s.width) * s.height * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                             vk::MemoryUse::HostVisible, "the image read-back buffer");
+
+    const VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    setInfo.bindingCount = 1;
+    setInfo.pBindings = &binding;
+    VkDescriptorSetLayout rawSet = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorSetLayout(d.device, &setInfo, nullptr, &rawSet));
+    setLayout = vk::DescriptorSetLayout(d.device, rawSet);
+    const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::RenderPush)};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &rawSet;
+    layoutInfo.pushConstantRangeCount = 1;
+    layoutInfo.pPushConstantRanges = &push;
+    VkPipelineLayout rawLayout = VK_NULL_HANDLE;
+    VK_CHECK(vkCreatePipelineLayout(d.device, &layoutInfo, nullptr, &rawLayout));
+    layout = vk::PipelineLayout(d.device, rawLayout);
+    fusedVertexShader = createModule(d.device, k_mesh_fused_vert_spv);
+    finalizedVertexShader = createModule(d.device, k_mesh_finalized_vert_spv);
+    fragmentShader = createModule(d.device, k_mesh_frag_spv);
+  }
+
+  VkPipeline pipeline(bool fused, std::uint32_t accumulatorStride) {
+    const auto key = std::make_tuple(fused, fused ? accumulatorStride : 0u);
+    if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
+    const std::int32_t shading = settings.shading == Shading::Normals ? SM_SHADING_NORMALS : SM_SHADING_LIT;
+    const VkSpecializationMapEntry fragmentEntry{SM_RENDER_SPEC_SHADING, 0, sizeof(std::int32_t)};
+    const VkSpecializationInfo fragmentSpec{1, &fragmentEntry, sizeof shading, &shading};
+    VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
+                                                 {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
+    stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+    stages[0].module = fused ? fusedVertexShader.get() : finalizedVertexShader.get();
+    stages[0].pName = "main";
+    stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+    stages[1].module = fragmentShader.get();
+    stages[1].pName = "main";
+    stages[1].pSpecializationInfo = &fragmentSpec;
+
+    // Binding 0: MorphVertex (base or finalized). Binding 1 (fused): the accumulator words.
+    std::vector<VkVertexInputBindingDescription> bindings = {{0, sizeof(MorphVertex), VK_VERTEX_INPUT_RATE_VERTEX}};
+    std::vector<VkVertexInputAttributeDescription> attributes = {
+        {SM_RENDER_LOCATION_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MorphVertex, position)},
+        {SM_RENDER_LOCATION_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(MorphVertex, normal)}};
+    if (fused) {
+      bindings.push_back({1, accumulatorStride * 8u, VK_VERTEX_INPUT_RATE_VERTEX});
+      attributes.push_back({SM_RENDER_LOCATION_ACCUM, 1, VK_FORMAT_R32G32B32A32_UINT, 0});
+    }
+    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vertexInput.vertexBindingDescriptionCount = static_cast<std::uint32_t>(bindings.size());
+    vertexInput.pVertexBindingDescriptions = bindings.data();
+    vertexInput.vertexAttributeDescriptionCount = static_cast<std::uint32_t>(attributes.size());
+    vertexInput.pVertexAttributeDescriptions = attributes.data();
+    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    viewport.viewportCount = 1;
+    viewport.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.cullMode = VK_CULL_MODE_NONE;  // open meshes and either winding show both sides
+    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    raster.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    multisample.rasterizationSamples = samples;
+    VkPipelineDepthStencilStateCreateInfo depthState{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depthState.depthTestEnable = VK_TRUE;
+    depthState.depthWriteEnable = VK_TRUE;
+    depthState.depthCompareOp = VK_COMPARE_OP_LESS;
+    VkPipelineColorBlendAttachmentState blendAttachment{};
+    blendAttachment.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
+                                     VK_COLOR_COMPONENT_A_BIT;
+    VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    blend.attachmentCount = 1;
+    blend.pAttachments = &blendAttachment;
+    const VkDynamicState dynamicStates[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dynamic.dynamicStateCount = 2;
+    dynamic.pDynamicStates = dynamicStates;
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = 1;
+    rendering.pColorAttachmentFormats = &kColorFormat;
+    rendering.depthAttachmentFormat = kDepthFormat;
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+    info.stageCount = 2;
+    info.pStages = stages;
+    info.pVertexInputState = &vertexInput;
+    info.pInputAssemblyState = &assembly;
+    info.pViewportState = &viewport;
+    info.pRasterizationState = &raster;
+    info.pMultisampleState = &multisample;
+    info.pDepthStencilState = &depthState;
+    info.pColorBlendState = &blend;
+    info.pDynamicState = &dynamic;
+    info.layout = layout.get();
+    VkPipeline raw = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateGraphicsPipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &raw));
+    return pipelines.emplace(key, vk::Pipeline(device.device, raw)).first->second.get();
+  }
+
+  Image render(std::span<const DrawItem> items, const Bounds& framing) {
+    const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
+    const CameraMatrices camera = frameCamera(settings.camera, framing, aspect);
+    for (const DrawItem& item : items) {
+      if (!item.evaluator || !item.instance) throw Error("render: a draw item has no evaluator or instance");
+      pipeline(settings.fused, item.instance->accumulatorStride());  // created before recording
+    }
+    // One descriptor set per item: the instance's MorphState (units for decoding).
+    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1))};
+    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    poolInfo.maxSets = size.descriptorCount;
+    poolInfo.poolSizeCount = 1;
+    poolInfo.pPoolSizes = &size;
+    VkDescriptorPool rawPool = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDescriptorPool(device.device, &poolInfo, nullptr, &rawPool));
+    const vk::DescriptorPool pool(device.device, rawPool);
+    std::vector<VkDescriptorSet> sets(items.size());
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      VkDescriptorSetLayout l = setLayout.get();
+      VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+      alloc.descriptorPool = rawPool;
+      alloc.descriptorSetCount = 1;
+      alloc.pSetLayouts = &l;
+      VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &sets[i]));
+      const VkDescriptorBufferInfo bufferInfo{items[i].instance->stateBuffer(), 0, VK_WHOLE_SIZE};
+      VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      write.dstSet = sets[i];
+      write.descriptorCount = 1;
+      write.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      write.pBufferInfo = &bufferInfo;
+      vkUpdateDescriptorSets(device.device, 1, &write, 0, nullptr);
+    }
+
+    vk::submitOneShot(device, [&](VkCommandBuffer cmd) {
+      RecordOptions morph;
+      morph.finalize = !settings.fused;
+      morph.dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
+      morph.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
+      for (const DrawItem& item : items) item.instance->record(cmd, morph);  // ends in the compute -> vertex barrier
+
+      const VkImage target = settings.samples > 1 ? msaa.image.get() : color.image.get();
+      imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                   VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                   VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+      if (settings.samples > 1) {
+        imageBarrier(cmd, color.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                     VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
+                     VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+      }
+      imageBarrier(cmd, depth.image.get(), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                   VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                   VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                   VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                   VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+
+      VkRenderingAttachmentInfo colorAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+      colorAttachment.imageView = settings.samples > 1 ? msaa.view.get() : color.view.get();
+      colorAttachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+      colorAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+      colorAttachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+      std::memcpy(colorAttachment.clearValue.color.float32, &settings.background, sizeof(float) * 4);
+      if (settings.samples > 1) {
+        colorAttachment.resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;
+        colorAttachment.resolveImageView = color.view.get();
+        colorAttachment.resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+      }
+      VkRenderingAttachmentInfo depthAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+      depthAttachment.imageView = depth.view.get();
+      depthAttachment.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+      depthAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+      depthAttachment.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+      depthAttachment.clearValue.depthStencil = {1.0f, 0};
+      VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+      rendering.renderArea = {{0, 0}, {settings.width, settings.height}};
+      rendering.layerCount = 1;
+      rendering.colorAttachmentCount = 1;
+      rendering.pColorAttachments = &colorAttachment;
+      rendering.pDepthAttachment = &depthAttachment;
+      vkCmdBeginRendering(cmd, &rendering);
+      const VkViewport vp{0.0f, 0.0f, static_cast<float>(settings.width), static_cast<float>(settings.height), 0.0f, 1.0f};
+      const VkRect2D scissor{{0, 0}, {settings.width, settings.height}};
+      vkCmdSetViewport(cmd, 0, 1, &vp);
+      vkCmdSetScissor(cmd, 0, 1, &scissor);
+      for (std::size_t i = 0; i < items.size(); ++i) {
+        const DrawItem& item = items[i];
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(settings.fused, item.instance->accumulatorStride()));
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &sets[i], 0, nullptr);
+        gpu::RenderPush push;
+        push.clipFromModel = camera.projection * camera.view * item.model;
+        const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(camera.view * item.model));
+        push.viewNormalRow0 = glm::vec4(glm::row(normalMatrix, 0), 0.0f);
+        push.viewNormalRow1 = glm::vec4(glm::row(normalMatrix, 1), 0.0f);
+        push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
+        push.baseColor = item.baseColor;
+        vkCmdPushConstants(cmd, layout.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
+        const VkBuffer vertex = settings.fused ? item.evaluator->baseVertexBuffer() : item.instance->outputVertexBuffer();
+        const VkBuffer buffers[2] = {vertex, item.instance->accumulatorBuffer()};
+        const VkDeviceSize offsets[2] = {0, 0};
+        vkCmdBindVertexBuffers(cmd, 0, settings.fused ? 2 : 1, buffers, offsets);
+        if (item.evaluator->indexCount() > 0) {
+          vkCmdBindIndexBuffer(cmd, item.evaluator->indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
+          vkCmdDrawIndexed(cmd, item.evaluator->indexCount(), 1, 0, 0, 0);
+        } else {
+          vkCmdDraw(cmd, item.evaluator->vertexCount() / 3 * 3, 1, 0, 0);
+        }
+      }
+      vkCmdEndRendering(cmd);
+
+      imageBarrier(cmd, color.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                   VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                   VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+      VkBufferImageCopy region{};
+      region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      region.imageExtent = {settings.width, settings.height, 1};
+      vkCmdCopyImageToBuffer(cmd, color.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.get(), 1, &region);
+      VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT};
+      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr, 0,
+                           nullptr);
+    });
+
+    Image image;
+    image.width = settings.width;
+    image.height = settings.height;
+    const std::size_t values = std::size_t(settings.width) * settings.height * 4;
+    image.rgba.resize(values);
+    std::vector<std::uint16_t> halves(values);
+    std::memcpy(halves.data(), readback.mapped(), values * sizeof(std::uint16_t));
+    for (std::size_t i = 0; i < values; ++i) image.rgba[i] = glm::unpackHalf1x16(halves[i]);
+    return image;
+  }
+};
+
+OffscreenRenderer::OffscreenRenderer(const GpuDevice& device, const RenderSettings& settings)
+    : impl_(std::make_unique<Impl>(device, settings)) {}
+OffscreenRenderer::~OffscreenRenderer() = default;
+Image OffscreenRenderer::render(std::span<const DrawItem> items, const Bounds& framing) {
+  return impl_->render(items, framing);
+}
+const RenderSettings& OffscreenRenderer::settings() const { return impl_->settings; }
+
+}  // namespace sparsemorph

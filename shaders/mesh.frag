@@ -1,0 +1,26 @@
+#version 460
+// Shading that shows shape: Lambert + Blinn-Phong with a key and a fill light fixed in view space,
+// or the normal as colour. Output is linear; the host encodes sRGB when it writes 8-bit files.
+#extension GL_GOOGLE_include_directive : require
+#include "render_interface.h"
+
+layout(constant_id = SM_RENDER_SPEC_SHADING) const int kShading = SM_SHADING_LIT;
+
+layout(push_constant) uniform Push { RenderPush push; };
+layout(location = 0) in vec3 vNormal;
+layout(location = 0) out vec4 outColor;
+
+void main() {
+  vec3 n = normalize(vNormal);
+  if (!gl_FrontFacing) n = -n;
+  if (kShading == SM_SHADING_NORMALS) {
+    outColor = vec4(n * 0.5 + 0.5, 1.0);
+    return;
+  }
+  const vec3 key = normalize(vec3(-0.45, 0.55, 0.70));
+  const vec3 fill = normalize(vec3(0.65, -0.15, 0.45));
+  const vec3 toViewer = vec3(0.0, 0.0, 1.0);
+  const float diffuse = 0.06 + 0.85 * max(dot(n, key), 0.0) + 0.30 * max(dot(n, fill), 0.0);
+  const float specular = 0.22 * pow(max(dot(n, normalize(key + toViewer)), 0.0), 48.0);
+  outColor = vec4(push.baseColor.rgb * diffuse + vec3(specular), push.baseColor.a);
+}

@@ -1,0 +1,33 @@
+// The body of the renderer's two vertex shaders (mesh_fused.vert, mesh_finalized.vert), which
+// define SM_FUSED before including it. Fused: the base vertices plus the evaluator's accumulator,
+// decoded here (no compute pass over all vertices). Finalized: the finalized vertex buffer as is.
+// Two shaders rather than a specialization constant, so the finalized one declares no accumulator
+// input that its pipeline would not provide.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#include "morph_interface.h"
+#include "morph_decode.glsl"
+#include "render_interface.h"
+
+layout(location = SM_RENDER_LOCATION_POSITION) in vec3 inPosition;
+layout(location = SM_RENDER_LOCATION_NORMAL) in vec3 inNormal;
+#if SM_FUSED
+layout(location = SM_RENDER_LOCATION_ACCUM) in uvec4 inAccum;  // the first 16 bytes of the vertex's sums
+#endif
+
+layout(set = 0, binding = 0, std430) readonly buffer State { MorphState state; };
+layout(push_constant) uniform Push { RenderPush push; };
+
+layout(location = 0) out vec3 vNormal;  // view space
+
+void main() {
+  vec3 position = inPosition;
+  vec3 normal = inNormal;
+#if SM_FUSED
+  position = sm_morph_position(position, packUint2x32(inAccum.xy), state.positionUnit);
+  normal = sm_morph_direction(normal, packUint2x32(inAccum.zw), state.normalUnit);
+#endif
+  gl_Position = push.clipFromModel * vec4(position, 1.0);
+  vNormal = vec3(dot(push.viewNormalRow0.xyz, normal), dot(push.viewNormalRow1.xyz, normal),
+                 dot(push.viewNormalRow2.xyz, normal));
+}

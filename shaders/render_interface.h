@@ -1,0 +1,36 @@
+// Structs and constants shared by the renderer (engine/src/renderer.cpp) and its shaders
+// (mesh.vert, mesh.frag). Valid C++20 and GLSL 4.60; checked by static_asserts in renderer.cpp.
+#ifndef SPARSEMORPH_RENDER_INTERFACE_H
+#define SPARSEMORPH_RENDER_INTERFACE_H
+
+#ifdef __cplusplus
+#include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
+namespace sparsemorph::gpu {
+using mat4 = glm::mat4;
+using vec4 = glm::vec4;
+#endif
+
+// Vertex inputs
+#define SM_RENDER_LOCATION_POSITION 0
+#define SM_RENDER_LOCATION_NORMAL 1
+#define SM_RENDER_LOCATION_ACCUM 2     // fused path: the first 16 bytes of a vertex's accumulator words
+
+// Specialization constants
+#define SM_RENDER_SPEC_SHADING 1       // 0: lit, 1: normals as colour
+
+#define SM_SHADING_LIT 0
+#define SM_SHADING_NORMALS 1
+
+struct RenderPush {  // 128 bytes: the guaranteed push-constant minimum
+  mat4 clipFromModel;
+  vec4 viewNormalRow0;  // rows of the view-space normal matrix (xyz)
+  vec4 viewNormalRow1;
+  vec4 viewNormalRow2;
+  vec4 baseColor;       // linear RGBA (glTF baseColorFactor)
+};
+
+#ifdef __cplusplus
+}  // namespace sparsemorph::gpu
+#endif
+#endif

@@ -1,0 +1,226 @@
+// Headless rendering and image regression, on lavapipe under validation: the golden images in
+// tests/golden (through morphrender, as asset pipelines use it), the fused and finalized paths,
+// reproducibility, a pose against its baked OBJ export, MSAA, image files and the compare step.
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "gpu_test_support.h"
+#include "sample_files.h"
+#include "temp_dir.h"
+
+namespace sparsemorph::test {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::filesystem::path kRoot = SPARSEMORPH_SOURCE_DIR;
+const std::string kMorphrender = SPARSEMORPH_MORPHRENDER;
+
+struct Golden {
+  std::string name;
+  std::string asset;
+  std::string args;
+};
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t");
+  const auto b = s.find_last_not_of(" \t\r");
+  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+
+std::vector<Golden> readManifest() {
+  std::vector<Golden> out;
+  std::ifstream in(kRoot / "tests/golden/goldens.txt");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (trim(line).empty() || trim(line)[0] == '#') continue;
+    std::istringstream s(line);
+    std::string name, asset, args;
+    std::getline(s, name, '|');
+    std::getline(s, asset, '|');
+    std::getline(s, args);
+    out.push_back({trim(name), trim(asset), trim(args)});
+  }
+  return out;
+}
+
+int run(const std::string& command, std::string* output = nullptr) {
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return -1;
+  char buffer[4096];
+  std::string text;
+  while (std::fgets(buffer, sizeof buffer, pipe)) text += buffer;
+  const int status = ::pclose(pipe);
+  if (output) *output = text;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class GoldenImage : public ::testing::TestWithParam<Golden> {};
+
+TEST_P(GoldenImage, RenderMatchesTheGolden) {
+  const Golden& g = GetParam();
+  std::string asset = g.asset;
+  if (asset.rfind("samples:", 0) == 0) {
+    REQUIRE_SAMPLES();
+    asset = (kSamples / asset.substr(8)).string();
+  } else {
+    asset = (kRoot / asset).string();
+  }
+  TempDir report;
+  std::string output;
+  const std::string command = "cd '" + kRoot.string() + "' && '" + kMorphrender + "' '" + asset + "' " + g.args +
+                              " --size 256x256 --validation --compare 'tests/golden/" + g.name + ".png' --report '" +
+                              report.path().string() + "'";
+  EXPECT_EQ(run(command, &output), 0) << command << "\n" << output;
+  EXPECT_THAT(output, HasSubstr("PASS"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Goldens, GoldenImage, ::testing::ValuesIn(readManifest()),
+                         [](const auto& info) { return info.param.name; });
+
+struct HeadScene {
+  MorphAsset asset = loadGltf(kRoot / "assets/head/head.glb");
+  const MorphMesh& mesh() const { return asset.meshes[0].primitives[0].geometry; }
+  std::vector<float> pose() const {
+    std::vector<float> w(mesh().targetCount(), 0.0f);
+    w[23] = 1.0f;   // jaw_open
+    w[15] = 0.7f;   // smile_L
+    w[8] = -0.5f;   // brow_down_L, negative
+    return w;
+  }
+};
+
+Image renderMesh(Context& context, const MorphMesh& mesh, const std::vector<float>& weights, RenderSettings settings,
+                 const Bounds* framing = nullptr) {
+  MorphEvaluator evaluator(context.device(), mesh);
+  MorphInstance instance = evaluator.createInstance();
+  instance.setWeights(weights);
+  OffscreenRenderer renderer(context.device(), settings);
+  const DrawItem item{&evaluator, &instance, glm::mat4(1.0f), glm::vec4(0.8f, 0.78f, 0.75f, 1.0f)};
+  return renderer.render(std::span<const DrawItem>(&item, 1), framing ? *framing : conservativeBounds(mesh, weights));
+}
+
+TEST_F(GpuTest, FusedAndFinalizedPathsGiveTheSameImage) {
+  const HeadScene scene;
+  RenderSettings settings;
+  settings.width = settings.height = 192;
+  const Image fused = renderMesh(context(), scene.mesh(), scene.pose(), settings);
+  settings.fused = false;
+  const Image finalized = renderMesh(context(), scene.mesh(), scene.pose(), settings);
+  // The vertex shader and the finalize pass share one decode (shaders/morph_decode.glsl).
+  EXPECT_EQ(fused.rgba, finalized.rgba);
+  const Image rest = renderMesh(context(), scene.mesh(), std::vector<float>(scene.mesh().targetCount(), 0.0f), settings);
+  EXPECT_NE(rest.rgba, fused.rgba);  // and the pose is visible at all
+}
+
+TEST_F(GpuTest, SameInputsGiveTheSamePixels) {
+  const HeadScene scene;
+  RenderSettings settings;
+  settings.width = 160;
+  settings.height = 120;
+  settings.samples = 4;
+  EXPECT_EQ(renderMesh(context(), scene.mesh(), scene.pose(), settings).rgba,
+            renderMesh(context(), scene.mesh(), scene.pose(), settings).rgba);
+}
+
+TEST_F(GpuTest, PoseRenderMatchesTheRenderOfItsBakedObj) {
+  const HeadScene scene;
+  PoseRequest request;
+  request.namedWeights = {{"jaw_open", 1.0f}, {"smile_L", 0.7f}, {"brow_down_L", -0.5f}};
+  const auto weights = resolveMeshWeights(scene.asset, request);
+  std::ostringstream obj;
+  writePoseObj(scene.asset, evaluateAssetPose(context().device(), scene.asset, weights), obj);
+  TempDir dir;
+  const auto baked = dir.write("baked.obj", obj.str());
+  const MorphAsset bakedAsset = loadObjTargetSet(baked, std::vector<std::filesystem::path>{});
+  RenderSettings settings;
+  settings.width = settings.height = 192;
+  const Bounds framing = conservativeBounds(scene.mesh(), weights[0]);  // one camera for both
+  const Image posed = renderMesh(context(), scene.mesh(), weights[0], settings, &framing);
+  const Image bakedImage = renderMesh(context(), bakedAsset.meshes[0].primitives[0].geometry, {}, settings, &framing);
+  const CompareResult r = compareImages(bakedImage, posed, {.threshold = 3.0f / 255.0f, .failFraction = 0.002});
+  EXPECT_TRUE(r.pass) << r.summary;
+}
+
+TEST_F(GpuTest, MultisamplingSmoothsEdgesOnly) {
+  const HeadScene scene;
+  RenderSettings settings;
+  settings.width = settings.height = 128;
+  const Image single = renderMesh(context(), scene.mesh(), scene.pose(), settings);
+  settings.samples = 4;
+  const Image msaa = renderMesh(context(), scene.mesh(), scene.pose(), settings);
+  EXPECT_NE(single.rgba, msaa.rgba);
+  const CompareResult r = compareImages(msaa, single, {.threshold = 2.0f / 255.0f, .failFraction = 0.08});
+  EXPECT_TRUE(r.pass) << r.summary;  // differences stay on silhouettes
+}
+
+TEST(ImageFiles, PngRoundTripsWithinQuantizationAndExrKeepsLinearFloats) {
+  Image image;
+  image.width = 3;
+  image.height = 2;
+  image.rgba = {0.0f, 0.5f, 1.0f, 1.0f, 0.25f, 0.002f, 0.75f, 1.0f, 0.1f, 0.2f, 0.3f, 0.5f,
+                2.5f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.9f, 0.8f, 0.7f, 1.0f};
+  TempDir dir;
+  saveImage(image, dir.path() / "a.png");
+  saveImage(image, dir.path() / "a.exr");
+  saveImage(image, dir.path() / "a.tif");
+  saveImage(image, dir.path() / "a.jpg");
+  const Image png = loadImage(dir.path() / "a.png");
+  ASSERT_EQ(png.width, 3u);
+  ASSERT_EQ(png.height, 2u);
+  EXPECT_TRUE(compareImages(png, image, {.threshold = 1.0f / 255.0f, .failFraction = 0.0}).pass);
+  const Image exr = loadImage(dir.path() / "a.exr");
+  EXPECT_NEAR(exr.rgba[12], 2.5f, 2e-3f);  // beyond 1: only a float format keeps it
+  EXPECT_NEAR(exr.rgba[5], 0.002f, 1e-5f);
+  EXPECT_TRUE(compareImages(loadImage(dir.path() / "a.tif"), image, {.threshold = 1.0f / 255.0f, .failFraction = 0.0}).pass);
+  EXPECT_EQ(loadImage(dir.path() / "a.jpg").width, 3u);
+  EXPECT_THAT([&] { saveImage(image, dir.path() / "a.nope"); }, ::testing::ThrowsMessage<Error>(HasSubstr("a.nope")));
+  EXPECT_THAT([&] { loadImage(dir.path() / "missing.png"); }, ::testing::ThrowsMessage<Error>(HasSubstr("missing.png")));
+}
+
+TEST(ImageCompare, CatchesChangesAndSizeMismatches) {
+  Image a;
+  a.width = a.height = 10;
+  a.rgba.assign(400, 0.5f);
+  Image b = a;
+  EXPECT_TRUE(compareImages(a, b).pass);
+  b.rgba[4 * 42] = 0.9f;  // one pixel of 100 changes
+  const CompareResult one = compareImages(a, b, {.threshold = 0.01f, .failFraction = 0.0});
+  EXPECT_FALSE(one.pass);
+  EXPECT_EQ(one.failingPixels, 1u);
+  EXPECT_TRUE(compareImages(a, b, {.threshold = 0.01f, .failFraction = 0.02}).pass);
+  Image c = a;
+  c.width = 5;
+  c.rgba.resize(200);
+  const CompareResult size = compareImages(c, a);
+  EXPECT_FALSE(size.pass);
+  EXPECT_THAT(size.summary, HasSubstr("size 5x10, golden 10x10"));
+}
+
+TEST(Morphrender, CompareFailureWritesActualAndDiffAndExitsOne) {
+  TempDir report;
+  std::string output;
+  const std::string command = "cd '" + kRoot.string() + "' && '" + kMorphrender +
+                              "' assets/head/head.glb --weight jaw_open=1 --size 256x256 --compare tests/golden/head_base.png"
+                              " --report '" + report.path().string() + "'";
+  EXPECT_EQ(run(command, &output), 1) << output;
+  EXPECT_THAT(output, HasSubstr("FAIL"));
+  EXPECT_TRUE(std::filesystem::exists(report.path() / "head_base.actual.png"));
+  EXPECT_TRUE(std::filesystem::exists(report.path() / "head_base.diff.png"));
+}
+
+TEST(Morphrender, RenderErrorsAreClear) {
+  std::string output;
+  EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --size 0x10 --out /tmp/x.png", &output), 1);
+  EXPECT_THAT(output, HasSubstr("render size 0x10 is out of range"));
+  EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --method dense-attribute --out /tmp/x.png", &output), 1);
+  EXPECT_THAT(output, HasSubstr("not implemented yet"));
+  EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --method magic --out /tmp/x.png", &output), 2);
+}
+
+}  // namespace
+}  // namespace sparsemorph::test
