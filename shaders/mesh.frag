@@ -13,6 +13,10 @@ layout(location = 0) out vec4 outColor;
 void main() {
   vec3 n = normalize(vNormal);
   if (!gl_FrontFacing) n = -n;
+  if (kShading == SM_SHADING_WIRE) {
+    outColor = vec4(0.02, 0.025, 0.03, 1.0);
+    return;
+  }
   if (kShading == SM_SHADING_NORMALS) {
     outColor = vec4(n * 0.5 + 0.5, 1.0);
     return;

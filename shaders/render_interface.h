@@ -21,6 +21,7 @@ using vec4 = glm::vec4;
 
 #define SM_SHADING_LIT 0
 #define SM_SHADING_NORMALS 1
+#define SM_SHADING_WIRE 2              // the wireframe overlay pass: a flat dark line colour
 
 struct RenderPush {  // 128 bytes: the guaranteed push-constant minimum
   mat4 clipFromModel;

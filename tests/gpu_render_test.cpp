@@ -72,8 +72,8 @@ TEST_P(GoldenImage, RenderMatchesTheGolden) {
   }
   TempDir report;
   std::string output;
-  const std::string command = "cd '" + kRoot.string() + "' && '" + kMorphrender + "' '" + asset + "' " + g.args +
-                              " --size 256x256 --validation --compare 'tests/golden/" + g.name + ".png' --report '" +
+  const std::string command = "cd '" + kRoot.string() + "' && '" + kMorphrender + "' '" + asset + "' --size 256x256 " +
+                              g.args + " --validation --compare 'tests/golden/" + g.name + ".png' --report '" +
                               report.path().string() + "'";
   EXPECT_EQ(run(command, &output), 0) << command << "\n" << output;
   EXPECT_THAT(output, HasSubstr("PASS"));
@@ -156,6 +156,57 @@ TEST_F(GpuTest, MultisamplingSmoothsEdgesOnly) {
   EXPECT_NE(single.rgba, msaa.rgba);
   const CompareResult r = compareImages(msaa, single, {.threshold = 2.0f / 255.0f, .failFraction = 0.08});
   EXPECT_TRUE(r.pass) << r.summary;  // differences stay on silhouettes
+}
+
+TEST_F(GpuTest, ContactSheetHasALabelledTilePerTargetPlusTheBase) {
+  TempDir dir;
+  const auto base = dir.write("rig/base.obj",
+                              "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  dir.write("rig/lift.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0.8\nv 0 1 0\n");
+  dir.write("rig/push.obj", "v 0 0 0\nv 1.5 0 0\nv 1 1 0\nv 0 1 0\n");
+  const MorphAsset rig = loadObjTargetSet(base, dir.path() / "rig");
+  RenderSettings tile;
+  tile.width = 120;
+  tile.height = 90;
+  const Image sheet = renderContactSheet(context().device(), rig, tile);
+  ASSERT_EQ(sheet.width, 240u);   // 3 tiles: 2 columns, 2 rows
+  ASSERT_EQ(sheet.height, 180u);
+  auto pixel = [&](std::uint32_t x, std::uint32_t y, int c) { return sheet.rgba[(std::size_t(y) * sheet.width + x) * 4 + c]; };
+  auto tileDiffers = [&](std::uint32_t a, std::uint32_t b) {
+    for (std::uint32_t y = 20; y < tile.height; ++y) {  // below the labels
+      for (std::uint32_t x = 0; x < tile.width; ++x) {
+        if (pixel((a % 2) * tile.width + x, (a / 2) * tile.height + y, 0) != pixel((b % 2) * tile.width + x, (b / 2) * tile.height + y, 0)) return true;
+      }
+    }
+    return false;
+  };
+  EXPECT_TRUE(tileDiffers(0, 1));  // base vs lift
+  EXPECT_TRUE(tileDiffers(1, 2));  // lift vs push
+  // Each used tile carries a white label in its top-left corner; the unused fourth tile is empty.
+  for (std::uint32_t t = 0; t < 4; ++t) {
+    bool white = false;
+    for (std::uint32_t y = 0; y < 16; ++y) {
+      for (std::uint32_t x = 0; x < 60; ++x) white = white || pixel((t % 2) * tile.width + x, (t / 2) * tile.height + y, 1) > 0.9f;
+    }
+    EXPECT_EQ(white, t < 3) << "tile " << t;
+  }
+}
+
+TEST_F(GpuTest, WireframeOverlayDrawsDarkEdges) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 400, .targets = 2, .density = 0.3, .seed = 2});
+  const auto w = makeRandomWeights(2, 2, 1);
+  RenderSettings settings;
+  settings.width = settings.height = 128;
+  const Image plain = renderMesh(context(), mesh, w, settings);
+  settings.wireframe = true;
+  const Image wire = renderMesh(context(), mesh, w, settings);
+  std::size_t dark = 0;
+  std::size_t darkBefore = 0;
+  for (std::size_t p = 0; p < wire.rgba.size(); p += 4) {
+    dark += wire.rgba[p] < 0.05f && wire.rgba[p + 1] < 0.05f;
+    darkBefore += plain.rgba[p] < 0.05f && plain.rgba[p + 1] < 0.05f;
+  }
+  EXPECT_GT(dark, darkBefore + 200);
 }
 
 TEST(ImageFiles, PngRoundTripsWithinQuantizationAndExrKeepsLinearFloats) {

@@ -27,6 +27,8 @@ struct Args {
   std::string compare;  // golden image
   std::string reportDir;
   std::string method = "sparse";
+  std::string contactSheet;  // "-": render it for --compare without writing a file
+  std::uint32_t columns = 0;
   sparsemorph::RenderSettings render;
   sparsemorph::CompareSettings compareSettings;
   sparsemorph::ContextOptions context;
@@ -38,13 +40,15 @@ void usage(FILE* to) {
       "                   [--weight NAME=VALUE]... [--weight-index I=VALUE]...\n"
       "                   [--time T [--animation NAME]]\n"
       "                   [--out IMAGE] [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
-      "                   [--export-obj OUT.obj] [--info]\n"
+      "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
-      "                   [--shading lit|normals] [--path fused|finalized] [--background R,G,B]\n"
+      "                   [--shading lit|normals] [--wireframe] [--path fused|finalized] [--background R,G,B]\n"
       "                   [--method sparse|dense-compute|dense-attribute] [--device NAME|INDEX] [--validation]\n"
       "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
       "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
-      "from GOLDEN and writes <golden>.actual.png and <golden>.diff.png into --report (default: .).\n",
+      "from GOLDEN and writes <golden>.actual.png and <golden>.diff.png into --report (default: .).\n"
+      "--contact-sheet renders one labelled tile per target at weight 1, plus the base; --size is the tile\n"
+      "size, and --compare then compares the sheet.\n",
       to);
 }
 
@@ -118,10 +122,17 @@ int parse(int argc, char** argv, Args& args) {
       args.exportObj = v;
     } else if (a == "--info") {
       args.info = true;
-    } else if (a == "--out" || a == "--compare" || a == "--report" || a == "--method") {
+    } else if (a == "--out" || a == "--compare" || a == "--report" || a == "--method" || a == "--contact-sheet") {
       const char* v = next("a value");
       if (!v) return 2;
-      (a == "--out" ? args.out : a == "--compare" ? args.compare : a == "--report" ? args.reportDir : args.method) = v;
+      (a == "--out" ? args.out : a == "--compare" ? args.compare : a == "--report" ? args.reportDir
+       : a == "--method" ? args.method : args.contactSheet) = v;
+    } else if (a == "--columns") {
+      const char* v = next("a count");
+      if (!v) return 2;
+      args.columns = static_cast<std::uint32_t>(std::strtoul(v, nullptr, 10));
+    } else if (a == "--wireframe") {
+      args.render.wireframe = true;
     } else if (a == "--size") {
       const char* v = next("WxH");
       unsigned w = 0, h = 0;
@@ -194,7 +205,8 @@ int parse(int argc, char** argv, Args& args) {
                  args.method.c_str());
     return 2;
   }
-  if (args.asset.empty() || (!args.info && args.exportObj.empty() && args.out.empty() && args.compare.empty())) {
+  if (args.asset.empty() ||
+      (!args.info && args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty())) {
     usage(stderr);
     return 2;
   }
@@ -209,7 +221,7 @@ int run(const Args& args) {
   using namespace sparsemorph;
   const MorphAsset asset = loadAsset(args.asset, args.targets);
   if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
-  if (args.exportObj.empty() && args.out.empty() && args.compare.empty()) return 0;
+  if (args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty()) return 0;
   if (args.method != "sparse") {
     throw Error("--method " + args.method + " is not implemented yet: the dense baselines arrive with morphbench");
   }
@@ -226,8 +238,15 @@ int run(const Args& args) {
                  context.deviceName().c_str(), args.exportObj.c_str());
   }
   int status = 0;
-  if (!args.out.empty() || !args.compare.empty()) {
-    const Image image = renderAssetPose(context.device(), asset, weights, args.render);
+  if (!args.out.empty() || !args.compare.empty() || !args.contactSheet.empty()) {
+    const bool sheet = !args.contactSheet.empty();
+    const Image image = sheet ? renderContactSheet(context.device(), asset, args.render, args.columns)
+                              : renderAssetPose(context.device(), asset, weights, args.render);
+    if (sheet && args.contactSheet != "-") {
+      saveImage(image, args.contactSheet);
+      std::fprintf(stderr, "morphrender: %ux%u contact sheet written to %s\n", image.width, image.height,
+                   args.contactSheet.c_str());
+    }
     if (!args.out.empty()) {
       saveImage(image, args.out);
       std::fprintf(stderr, "morphrender: %ux%u image written to %s\n", image.width, image.height, args.out.c_str());

@@ -1,8 +1,14 @@
 #include "sparsemorph/asset_pose.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <cstdio>
 #include <sstream>
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 
 #include "gpu_buffer.h"
 #include "sparsemorph/error.h"
@@ -95,42 +101,142 @@ std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device,
   return pose;
 }
 
+namespace {
+
+// Everything needed to render an asset in any pose: an evaluator per primitive, an instance per
+// (node, primitive) (nodes may share meshes), and one renderer.
+class PosedScene {
+ public:
+  PosedScene(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& settings)
+      : asset_(asset), renderer_(device, settings) {
+    nodes_ = asset.nodes;
+    if (nodes_.empty()) {
+      for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
+        AssetNode n;
+        n.mesh = m;
+        nodes_.push_back(n);
+      }
+    }
+    evaluators_.resize(asset.meshes.size());
+    for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+      for (const AssetPrimitive& prim : asset.meshes[m].primitives) evaluators_[m].emplace_back(device, prim.geometry);
+    }
+    for (const AssetNode& node : nodes_) {
+      for (std::size_t p = 0; p < asset.meshes.at(node.mesh).primitives.size(); ++p) {
+        instances_.push_back(evaluators_[node.mesh][p].createInstance());
+      }
+    }
+    std::size_t next = 0;
+    for (const AssetNode& node : nodes_) {
+      const AssetMesh& mesh = asset.meshes[node.mesh];
+      for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+        items_.push_back({&evaluators_[node.mesh][p], &instances_[next++], node.world, mesh.primitives[p].baseColor});
+      }
+    }
+  }
+
+  // Bounds of the scene posed with these per-mesh weights (conservative, world space).
+  Bounds bounds(const std::vector<std::vector<float>>& meshWeights) const {
+    Bounds b;
+    for (const AssetNode& node : nodes_) {
+      for (const AssetPrimitive& prim : asset_.meshes[node.mesh].primitives) {
+        b.add(conservativeBounds(prim.geometry, meshWeights.at(node.mesh)).transformed(node.world));
+      }
+    }
+    return b;
+  }
+
+  Image render(const std::vector<std::vector<float>>& meshWeights, const Bounds& framing) {
+    std::size_t next = 0;
+    for (const AssetNode& node : nodes_) {
+      for (std::size_t p = 0; p < asset_.meshes[node.mesh].primitives.size(); ++p) {
+        instances_[next++].setWeights(meshWeights.at(node.mesh));
+      }
+    }
+    return renderer_.render(items_, framing);
+  }
+
+ private:
+  const MorphAsset& asset_;
+  OffscreenRenderer renderer_;
+  std::vector<AssetNode> nodes_;
+  std::vector<std::vector<MorphEvaluator>> evaluators_;
+  std::vector<MorphInstance> instances_;
+  std::vector<DrawItem> items_;
+};
+
+const char* findLabelFont() {
+  for (const char* path : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/TTF/DejaVuSans.ttf",
+                           "/usr/share/fonts/dejavu/DejaVuSans.ttf"}) {
+    if (std::filesystem::exists(path)) return path;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
                       const RenderSettings& settings) {
-  std::vector<AssetNode> nodes = asset.nodes;
-  if (nodes.empty()) {
-    for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
-      AssetNode n;
-      n.mesh = m;
-      nodes.push_back(n);
-    }
-  }
-  // One evaluator per primitive, one instance per (node, primitive): nodes may share meshes.
-  std::vector<std::vector<MorphEvaluator>> evaluators(asset.meshes.size());
+  PosedScene scene(device, asset, settings);
+  return scene.render(meshWeights, scene.bounds(meshWeights));
+}
+
+Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& tile, std::uint32_t columns) {
+  // The tiles: the base (all weights zero), then every target of every mesh at weight 1.
+  std::vector<std::vector<float>> zero;
+  for (const AssetMesh& mesh : asset.meshes) zero.emplace_back(mesh.targetNames.size(), 0.0f);
+  std::vector<std::pair<std::string, std::vector<std::vector<float>>>> tiles = {{"base", zero}};
   for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
-    for (const AssetPrimitive& prim : asset.meshes[m].primitives) evaluators[m].emplace_back(device, prim.geometry);
-  }
-  std::vector<MorphInstance> instances;
-  std::vector<DrawItem> items;
-  Bounds framing;
-  instances.reserve(nodes.size() * 4);
-  for (const AssetNode& node : nodes) {
-    const AssetMesh& mesh = asset.meshes.at(node.mesh);
-    for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-      instances.push_back(evaluators[node.mesh][p].createInstance());
-      instances.back().setWeights(meshWeights.at(node.mesh));
-      framing.add(conservativeBounds(mesh.primitives[p].geometry, meshWeights[node.mesh]).transformed(node.world));
+    for (std::size_t t = 0; t < asset.meshes[m].targetNames.size(); ++t) {
+      auto weights = zero;
+      weights[m][t] = 1.0f;
+      const std::string& name = asset.meshes[m].targetNames[t];
+      tiles.emplace_back(asset.meshes.size() > 1 ? asset.meshes[m].name + ": " + name : name, std::move(weights));
     }
   }
-  std::size_t next = 0;
-  for (const AssetNode& node : nodes) {
-    const AssetMesh& mesh = asset.meshes[node.mesh];
-    for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-      items.push_back({&evaluators[node.mesh][p], &instances[next++], node.world, mesh.primitives[p].baseColor});
+  const auto count = static_cast<std::uint32_t>(tiles.size());
+  if (columns == 0) columns = static_cast<std::uint32_t>(std::ceil(std::sqrt(static_cast<double>(count))));
+  const std::uint32_t rows = (count + columns - 1) / columns;
+  if (std::uint64_t(columns) * tile.width > 16384 || std::uint64_t(rows) * tile.height > 16384) {
+    throw Error(asset.source + ": a contact sheet of " + std::to_string(count) + " tiles of " + std::to_string(tile.width) +
+                "x" + std::to_string(tile.height) + " exceeds 16384 pixels; use a smaller --size");
+  }
+  const char* font = findLabelFont();
+  if (!font) throw Error("the contact sheet labels need DejaVu Sans (Debian package fonts-dejavu-core)");
+
+  PosedScene scene(device, asset, tile);
+  Bounds framing;  // one camera for every tile, so that tiles compare
+  for (const auto& [label, weights] : tiles) framing.add(scene.bounds(weights));
+  Image sheet;
+  sheet.width = columns * tile.width;
+  sheet.height = rows * tile.height;
+  sheet.rgba.resize(std::size_t(sheet.width) * sheet.height * 4);
+  for (std::size_t p = 0; p < std::size_t(sheet.width) * sheet.height; ++p) {
+    std::memcpy(&sheet.rgba[p * 4], &tile.background, sizeof(float) * 4);
+  }
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const Image image = scene.render(tiles[i].second, framing);
+    const std::uint32_t x0 = (i % columns) * tile.width;
+    const std::uint32_t y0 = (i / columns) * tile.height;
+    for (std::uint32_t y = 0; y < tile.height; ++y) {
+      std::memcpy(&sheet.rgba[((std::size_t(y0) + y) * sheet.width + x0) * 4], &image.rgba[std::size_t(y) * tile.width * 4],
+                  std::size_t(tile.width) * 4 * sizeof(float));
     }
   }
-  OffscreenRenderer renderer(device, settings);
-  return renderer.render(items, framing);
+  // Labels: white text with a shadow at the top left of each tile (OpenImageIO render_text).
+  OIIO::ImageBuf buf(OIIO::ImageSpec(static_cast<int>(sheet.width), static_cast<int>(sheet.height), 4, OIIO::TypeDesc::FLOAT),
+                     sheet.rgba.data());
+  const int fontSize = std::clamp(static_cast<int>(tile.height / 12), 9, 28);
+  const float white[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const int x = static_cast<int>((i % columns) * tile.width) + fontSize / 3;
+    const int y = static_cast<int>((i / columns) * tile.height) + fontSize + fontSize / 4;
+    if (!OIIO::ImageBufAlgo::render_text(buf, x, y, tiles[i].first, fontSize, font, white,
+                                         OIIO::ImageBufAlgo::TextAlignX::Left, OIIO::ImageBufAlgo::TextAlignY::Baseline, 1)) {
+      throw Error("rendering the label '" + tiles[i].first + "' failed: " + buf.geterror());
+    }
+  }
+  return sheet;
 }
 
 void writePoseObj(const MorphAsset& asset, const std::vector<std::vector<MorphVertex>>& pose, std::ostream& out) {

@@ -186,7 +186,7 @@ struct OffscreenRenderer::Impl {
   vk::ShaderModule fusedVertexShader;
   vk::ShaderModule finalizedVertexShader;
   vk::ShaderModule fragmentShader;
-  std::map<std::tuple<bool, std::uint32_t>, vk::Pipeline> pipelines;  // (fused, accumulator stride)
+  std::map<std::tuple<bool, std::uint32_t, bool>, vk::Pipeline> pipelines;  // (fused, accumulator stride, wire)
 
   Impl(const GpuDevice& d, const RenderSettings& s) : device(d), settings(s) {
     if (s.width == 0 || s.height == 0 || s.width > 16384 || s.height > 16384) {
@@ -207,6 +207,11 @@ struct OffscreenRenderer::Impl {
       throw Error("MSAA sample count " + std::to_string(s.samples) + " is not 1, 2, 4 or 8");
     }
     samples = static_cast<VkSampleCountFlagBits>(s.samples);
+    VkPhysicalDeviceFeatures core;
+    vkGetPhysicalDeviceFeatures(d.physicalDevice, &core);
+    if (s.wireframe && !core.fillModeNonSolid) {
+      throw Error(std::string("device '") + props.deviceName + "' lacks fillModeNonSolid, which the wireframe overlay needs");
+    }
     if (!(supported & samples)) {
       throw Error(std::string("device '") + props.deviceName + "' does not support " + std::to_string(s.samples) + "x MSAA");
     }
@@ -242,10 +247,11 @@ struct OffscreenRenderer::Impl {
     fragmentShader = createModule(d.device, k_mesh_frag_spv);
   }
 
-  VkPipeline pipeline(bool fused, std::uint32_t accumulatorStride) {
-    const auto key = std::make_tuple(fused, fused ? accumulatorStride : 0u);
+  VkPipeline pipeline(bool fused, std::uint32_t accumulatorStride, bool wire = false) {
+    const auto key = std::make_tuple(fused, fused ? accumulatorStride : 0u, wire);
     if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
-    const std::int32_t shading = settings.shading == Shading::Normals ? SM_SHADING_NORMALS : SM_SHADING_LIT;
+    const std::int32_t shading =
+        wire ? SM_SHADING_WIRE : settings.shading == Shading::Normals ? SM_SHADING_NORMALS : SM_SHADING_LIT;
     const VkSpecializationMapEntry fragmentEntry{SM_RENDER_SPEC_SHADING, 0, sizeof(std::int32_t)};
     const VkSpecializationInfo fragmentSpec{1, &fragmentEntry, sizeof shading, &shading};
     VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
@@ -278,7 +284,11 @@ struct OffscreenRenderer::Impl {
     viewport.viewportCount = 1;
     viewport.scissorCount = 1;
     VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.polygonMode = wire ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL;
+    // Lines pulled towards the camera so that they win the depth test against their own faces.
+    raster.depthBiasEnable = wire ? VK_TRUE : VK_FALSE;
+    raster.depthBiasConstantFactor = -2.0f;
+    raster.depthBiasSlopeFactor = -1.0f;
     raster.cullMode = VK_CULL_MODE_NONE;  // open meshes and either winding show both sides
     raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     raster.lineWidth = 1.0f;
@@ -319,12 +329,36 @@ struct OffscreenRenderer::Impl {
     return pipelines.emplace(key, vk::Pipeline(device.device, raw)).first->second.get();
   }
 
+  void drawItem(VkCommandBuffer cmd, const DrawItem& item, VkDescriptorSet set, const CameraMatrices& camera, bool wire) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(settings.fused, item.instance->accumulatorStride(), wire));
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &set, 0, nullptr);
+    gpu::RenderPush push;
+    push.clipFromModel = camera.projection * camera.view * item.model;
+    const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(camera.view * item.model));
+    push.viewNormalRow0 = glm::vec4(glm::row(normalMatrix, 0), 0.0f);
+    push.viewNormalRow1 = glm::vec4(glm::row(normalMatrix, 1), 0.0f);
+    push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
+    push.baseColor = item.baseColor;
+    vkCmdPushConstants(cmd, layout.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
+    const VkBuffer vertex = settings.fused ? item.evaluator->baseVertexBuffer() : item.instance->outputVertexBuffer();
+    const VkBuffer buffers[2] = {vertex, item.instance->accumulatorBuffer()};
+    const VkDeviceSize offsets[2] = {0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, settings.fused ? 2 : 1, buffers, offsets);
+    if (item.evaluator->indexCount() > 0) {
+      vkCmdBindIndexBuffer(cmd, item.evaluator->indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
+      vkCmdDrawIndexed(cmd, item.evaluator->indexCount(), 1, 0, 0, 0);
+    } else {
+      vkCmdDraw(cmd, item.evaluator->vertexCount() / 3 * 3, 1, 0, 0);
+    }
+  }
+
   Image render(std::span<const DrawItem> items, const Bounds& framing) {
     const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
     const CameraMatrices camera = frameCamera(settings.camera, framing, aspect);
     for (const DrawItem& item : items) {
       if (!item.evaluator || !item.instance) throw Error("render: a draw item has no evaluator or instance");
       pipeline(settings.fused, item.instance->accumulatorStride());  // created before recording
+      if (settings.wireframe) pipeline(settings.fused, item.instance->accumulatorStride(), true);
     }
     // One descriptor set per item: the instance's MorphState (units for decoding).
     const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1))};
@@ -402,28 +436,9 @@ struct OffscreenRenderer::Impl {
       const VkRect2D scissor{{0, 0}, {settings.width, settings.height}};
       vkCmdSetViewport(cmd, 0, 1, &vp);
       vkCmdSetScissor(cmd, 0, 1, &scissor);
-      for (std::size_t i = 0; i < items.size(); ++i) {
-        const DrawItem& item = items[i];
-        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(settings.fused, item.instance->accumulatorStride()));
-        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &sets[i], 0, nullptr);
-        gpu::RenderPush push;
-        push.clipFromModel = camera.projection * camera.view * item.model;
-        const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(camera.view * item.model));
-        push.viewNormalRow0 = glm::vec4(glm::row(normalMatrix, 0), 0.0f);
-        push.viewNormalRow1 = glm::vec4(glm::row(normalMatrix, 1), 0.0f);
-        push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
-        push.baseColor = item.baseColor;
-        vkCmdPushConstants(cmd, layout.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
-        const VkBuffer vertex = settings.fused ? item.evaluator->baseVertexBuffer() : item.instance->outputVertexBuffer();
-        const VkBuffer buffers[2] = {vertex, item.instance->accumulatorBuffer()};
-        const VkDeviceSize offsets[2] = {0, 0};
-        vkCmdBindVertexBuffers(cmd, 0, settings.fused ? 2 : 1, buffers, offsets);
-        if (item.evaluator->indexCount() > 0) {
-          vkCmdBindIndexBuffer(cmd, item.evaluator->indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
-          vkCmdDrawIndexed(cmd, item.evaluator->indexCount(), 1, 0, 0, 0);
-        } else {
-          vkCmdDraw(cmd, item.evaluator->vertexCount() / 3 * 3, 1, 0, 0);
-        }
+      for (const bool wire : {false, true}) {
+        if (wire && !settings.wireframe) break;
+        for (std::size_t i = 0; i < items.size(); ++i) drawItem(cmd, items[i], sets[i], camera, wire);
       }
       vkCmdEndRendering(cmd);
 

@@ -241,6 +241,9 @@ struct Context::Impl {
     if (properties.apiVersion >= VK_API_VERSION_1_3) v12.pNext = &v13;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
     enableRequiredFeatures(features.features, v12);
+    VkPhysicalDeviceFeatures core;
+    vkGetPhysicalDeviceFeatures(physical, &core);
+    features.features.fillModeNonSolid = core.fillModeNonSolid;  // the renderer's wireframe overlay
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queueInfo;

@@ -21,5 +21,5 @@ while IFS='|' read -r name asset args; do
     asset="$root/$asset"
   fi
   # shellcheck disable=SC2086  # the arguments are meant to split
-  (cd "$root" && "$morphrender" "$asset" $args --size 256x256 --validation --out "$root/tests/golden/$name.png")
+  (cd "$root" && "$morphrender" "$asset" --size 256x256 $args --validation --out "$root/tests/golden/$name.png")
 done < "$root/tests/golden/goldens.txt"

@@ -40,6 +40,12 @@ std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device,
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
                       const RenderSettings& settings);
 
+// A contact sheet for reviewing a rig: one tile per target at weight 1 (the others zero), after a
+// first tile with the base, in a grid of `columns` (0: about square), each labelled with the
+// target's name. Every tile uses one camera, framed on all the poses.
+Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& tile,
+                         std::uint32_t columns = 0);
+
 // The baked pose as OBJ. glTF: one `o mesh<M>_prim<P>` group per primitive in file order, `v`
 // lines in the primitive's vertex order in mesh-local coordinates, then `vn`, then faces. An OBJ
 // set: one group whose `v` lines follow the base OBJ's `v` lines, so the result is itself a valid

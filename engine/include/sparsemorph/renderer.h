@@ -46,6 +46,7 @@ struct RenderSettings {
   std::uint32_t samples = 1;  // MSAA sample count (1, 2, 4, 8), resolved before read-back
   glm::vec4 background{0.16f, 0.17f, 0.19f, 1.0f};  // linear
   Shading shading = Shading::Lit;
+  bool wireframe = false;  // dark triangle edges drawn over the shading (needs fillModeNonSolid)
   // Fused: the vertex shader adds the accumulator to the base (no pass over all vertices).
   // Otherwise the evaluator's finalize pass runs and the finalized buffer is drawn.
   bool fused = true;
