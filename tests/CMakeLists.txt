@@ -4,13 +4,16 @@ include(GoogleTest)
 set(SPARSEMORPH_TEST_ENVIRONMENT "")
 set(SPARSEMORPH_TEST_SOURCES "")
 if(SPARSEMORPH_SANITIZE)
-  # Preload the validation layer so it stays mapped until exit: its own leaks (lsan.supp) keep
-  # their module name. Sanitizer options are compiled into the test programs.
+  # Preload the validation layer and the driver so they stay mapped until exit: their own leaks
+  # (lsan.supp) keep their module names. Sanitizer options are compiled into the test programs.
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
   find_file(SPARSEMORPH_VALIDATION_LAYER_LIB libVkLayer_khronos_validation.so
             PATHS /usr/lib/x86_64-linux-gnu /usr/lib64 /usr/lib REQUIRED)
-  set(SPARSEMORPH_TEST_ENVIRONMENT "LD_PRELOAD=${asan_runtime} ${SPARSEMORPH_VALIDATION_LAYER_LIB}")
+  # lavapipe too: its graphics-pipeline state looks leaked once the loader has unloaded it.
+  find_file(SPARSEMORPH_LAVAPIPE_LIB libvulkan_lvp.so PATHS /usr/lib/x86_64-linux-gnu /usr/lib64 /usr/lib REQUIRED)
+  set(SPARSEMORPH_TEST_ENVIRONMENT
+      "LD_PRELOAD=${asan_runtime} ${SPARSEMORPH_VALIDATION_LAYER_LIB} ${SPARSEMORPH_LAVAPIPE_LIB}")
   set(SPARSEMORPH_TEST_SOURCES sanitizer_options.cpp)
   set_source_files_properties(sanitizer_options.cpp PROPERTIES COMPILE_DEFINITIONS
     SPARSEMORPH_LSAN_SUPPRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")

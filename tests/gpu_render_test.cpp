@@ -26,6 +26,8 @@ struct Golden {
   std::string args;
 };
 
+void PrintTo(const Golden& g, std::ostream* os) { *os << g.name; }
+
 std::string trim(const std::string& s) {
   const auto a = s.find_first_not_of(" \t");
   const auto b = s.find_last_not_of(" \t\r");
