@@ -7,7 +7,9 @@
 layout(constant_id = SM_RENDER_SPEC_SHADING) const int kShading = SM_SHADING_LIT;
 
 layout(push_constant) uniform Push { RenderPush push; };
+layout(set = 0, binding = 1) uniform sampler2D baseColorTexture;  // sRGB; white where there is none
 layout(location = 0) in vec3 vNormal;
+layout(location = 1) in vec2 vUv;
 layout(location = 0) out vec4 outColor;
 
 void main() {
@@ -26,5 +28,6 @@ void main() {
   const vec3 toViewer = vec3(0.0, 0.0, 1.0);
   const float diffuse = 0.06 + 0.85 * max(dot(n, key), 0.0) + 0.30 * max(dot(n, fill), 0.0);
   const float specular = 0.22 * pow(max(dot(n, normalize(key + toViewer)), 0.0), 48.0);
-  outColor = vec4(push.baseColor.rgb * diffuse + vec3(specular), push.baseColor.a);
+  const vec4 albedo = push.baseColor * texture(baseColorTexture, vUv);  // glTF: factor x texture
+  outColor = vec4(albedo.rgb * diffuse + vec3(specular), albedo.a);
 }

@@ -11,6 +11,7 @@
 
 layout(location = SM_RENDER_LOCATION_POSITION) in vec3 inPosition;
 layout(location = SM_RENDER_LOCATION_NORMAL) in vec3 inNormal;
+layout(location = SM_RENDER_LOCATION_UV) in vec2 inUv;
 #if SM_FUSED
 layout(location = SM_RENDER_LOCATION_ACCUM) in uvec4 inAccum;  // the first 16 bytes of the vertex's sums
 #endif
@@ -19,6 +20,7 @@ layout(set = 0, binding = 0, std430) readonly buffer State { MorphState state; }
 layout(push_constant) uniform Push { RenderPush push; };
 
 layout(location = 0) out vec3 vNormal;  // view space
+layout(location = 1) out vec2 vUv;
 
 void main() {
   vec3 position = inPosition;
@@ -28,6 +30,7 @@ void main() {
   normal = sm_morph_direction(normal, packUint2x32(inAccum.zw), state.normalUnit);
 #endif
   gl_Position = push.clipFromModel * vec4(position, 1.0);
+  vUv = inUv;
   vNormal = vec3(dot(push.viewNormalRow0.xyz, normal), dot(push.viewNormalRow1.xyz, normal),
                  dot(push.viewNormalRow2.xyz, normal));
 }

@@ -15,6 +15,7 @@ using vec4 = glm::vec4;
 #define SM_RENDER_LOCATION_POSITION 0
 #define SM_RENDER_LOCATION_NORMAL 1
 #define SM_RENDER_LOCATION_ACCUM 2     // fused path: the first 16 bytes of a vertex's accumulator words
+#define SM_RENDER_LOCATION_UV 3        // TEXCOORD_0 (a single zero uv for meshes without uvs)
 
 // Specialization constants
 #define SM_RENDER_SPEC_SHADING 1       // 0: lit, 1: normals as colour

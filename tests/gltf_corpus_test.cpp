@@ -182,6 +182,20 @@ TEST(GltfCorpus, MissingNormalsAreComputedAndTargetNormalDeltasDerived) {
   EXPECT_NE(p.geometry.targets[0].deltas[0].normal, glm::vec3(0.0f));
 }
 
+TEST(GltfCorpus, MissingTextureKeepsAnErrorButTheGeometryLoads) {
+  test::TempDir dir;
+  Corpus c;
+  c.gltf["images"] = {{{"uri", "missing_albedo.png"}}};
+  c.gltf["textures"] = {{{"source", 0}}};
+  c.gltf["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"baseColorFactor", {0.5, 0.5, 0.5, 1}}}}}};
+  c.gltf["meshes"][0]["primitives"][0]["material"] = 0;
+  const MorphAsset a = loadGltf(c.write(dir, "missing_texture"));
+  ASSERT_EQ(a.textures.size(), 1u);
+  EXPECT_THAT(a.textures[0].error, HasSubstr("missing_texture.gltf: texture 0 (image 0) cannot be read"));
+  EXPECT_EQ(a.meshes[0].primitives[0].baseColorTexture, 0);
+  EXPECT_EQ(a.meshes[0].primitives[0].baseColor, glm::vec4(0.5f, 0.5f, 0.5f, 1.0f));
+}
+
 TEST(GltfCorpus, NodeTransformsAndHierarchy) {
   test::TempDir dir;
   Corpus c;

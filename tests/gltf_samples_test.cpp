@@ -54,6 +54,14 @@ TEST(GltfSamples, TwoPrimitivesShareOneWeightsArray) {
   EXPECT_EQ(m.primitives[0].geometry.targetCount(), 1u);
   EXPECT_EQ(m.primitives[1].geometry.targetCount(), 1u);
   EXPECT_EQ(m.defaultWeights, (std::vector<float>{0.5f}));
+  // Both materials use the base-colour texture uv_texture.jpg, decoded to RGBA8.
+  ASSERT_EQ(a.textures.size(), 1u);
+  EXPECT_TRUE(a.textures[0].error.empty()) << a.textures[0].error;
+  EXPECT_GT(a.textures[0].width, 0u);
+  EXPECT_EQ(a.textures[0].rgba.size(), std::size_t(a.textures[0].width) * a.textures[0].height * 4);
+  EXPECT_EQ(m.primitives[0].baseColorTexture, 0);
+  EXPECT_EQ(m.primitives[0].baseColor, glm::vec4(1, 0, 0, 1));
+  EXPECT_EQ(m.primitives[1].baseColor, glm::vec4(0, 1, 0, 1));
 }
 
 TEST(GltfSamples, AnimatedMorphCube) {

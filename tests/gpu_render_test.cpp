@@ -211,6 +211,34 @@ TEST_F(GpuTest, WireframeOverlayDrawsDarkEdges) {
   EXPECT_GT(dark, darkBefore + 200);
 }
 
+TEST_F(GpuTest, BaseColourTextureIsSampledAndAMissingOneIsAClearError) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 900, .targets = 1, .density = 0.5, .seed = 5});
+  MorphEvaluator evaluator(context().device(), mesh);
+  MorphInstance instance = evaluator.createInstance();
+  instance.setWeights(std::vector<float>{1.0f});
+  TextureImage checker;
+  checker.source = "checker";
+  checker.width = checker.height = 8;
+  for (std::uint32_t i = 0; i < 64; ++i) {
+    const std::uint8_t v = ((i % 8) + (i / 8)) % 2 ? 255 : 20;
+    checker.rgba.insert(checker.rgba.end(), {v, v, v, 255});
+  }
+  RenderSettings settings;
+  settings.width = settings.height = 96;
+  OffscreenRenderer renderer(context().device(), settings);
+  DrawItem item{&evaluator, &instance, glm::mat4(1.0f), glm::vec4(1.0f), nullptr};
+  const Bounds framing = conservativeBounds(mesh, std::vector<float>{1.0f});
+  const Image plain = renderer.render(std::span<const DrawItem>(&item, 1), framing);
+  item.baseColorTexture = &checker;
+  const Image textured = renderer.render(std::span<const DrawItem>(&item, 1), framing);
+  EXPECT_NE(plain.rgba, textured.rgba);
+  TextureImage broken;
+  broken.error = "head.glb: texture 3 (image 1) cannot be read";
+  item.baseColorTexture = &broken;
+  EXPECT_THAT([&] { renderer.render(std::span<const DrawItem>(&item, 1), framing); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("texture 3 (image 1) cannot be read")));
+}
+
 TEST(ImageFiles, PngRoundTripsWithinQuantizationAndExrKeepsLinearFloats) {
   Image image;
   image.width = 3;

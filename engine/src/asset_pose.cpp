@@ -130,7 +130,9 @@ class PosedScene {
     for (const AssetNode& node : nodes_) {
       const AssetMesh& mesh = asset.meshes[node.mesh];
       for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-        items_.push_back({&evaluators_[node.mesh][p], &instances_[next++], node.world, mesh.primitives[p].baseColor});
+        const int texture = mesh.primitives[p].baseColorTexture;
+        items_.push_back({&evaluators_[node.mesh][p], &instances_[next++], node.world, mesh.primitives[p].baseColor,
+                          texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr});
       }
     }
   }

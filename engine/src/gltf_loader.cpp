@@ -12,6 +12,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
 #include <tiny_gltf.h>
 
 #include "sparsemorph/error.h"
@@ -309,6 +311,8 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   if (prim.material >= 0 && static_cast<std::size_t>(prim.material) < model.materials.size()) {
     const auto& factor = model.materials[static_cast<std::size_t>(prim.material)].pbrMetallicRoughness.baseColorFactor;
     if (factor.size() == 4) out.baseColor = glm::vec4(factor[0], factor[1], factor[2], factor[3]);
+    const int texture = model.materials[static_cast<std::size_t>(prim.material)].pbrMetallicRoughness.baseColorTexture.index;
+    if (texture >= 0 && static_cast<std::size_t>(texture) < model.textures.size()) out.baseColorTexture = texture;
   }
   MorphMesh& mesh = out.geometry;
   mesh.name = file + ": " + where;
@@ -499,6 +503,62 @@ void loadNodes(const GltfReader& reader, const tinygltf::Model& model, MorphAsse
   for (int root : roots) visit(root, glm::mat4(1.0f), 0);
 }
 
+// Decodes the image of glTF texture `t` (a file next to the asset, or a bufferView) with
+// OpenImageIO into sRGB RGBA8.
+TextureImage loadTexture(const tinygltf::Model& model, const std::filesystem::path& path, std::size_t t) {
+  TextureImage out;
+  const int source = model.textures[t].source;
+  out.source = path.string() + ": texture " + std::to_string(t) + " (image " + std::to_string(source) + ")";
+  if (source < 0 || static_cast<std::size_t>(source) >= model.images.size()) {
+    out.error = out.source + " does not exist";
+    return out;
+  }
+  const tinygltf::Image& image = model.images[static_cast<std::size_t>(source)];
+  std::unique_ptr<OIIO::ImageInput> in;
+  std::vector<unsigned char> bytes;
+  std::unique_ptr<OIIO::Filesystem::IOMemReader> memory;
+  if (image.bufferView >= 0 && static_cast<std::size_t>(image.bufferView) < model.bufferViews.size()) {
+    const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(image.bufferView)];
+    if (view.buffer >= 0 && static_cast<std::size_t>(view.buffer) < model.buffers.size() &&
+        view.byteOffset + view.byteLength <= model.buffers[static_cast<std::size_t>(view.buffer)].data.size()) {
+      const auto& data = model.buffers[static_cast<std::size_t>(view.buffer)].data;
+      bytes.assign(data.begin() + static_cast<std::ptrdiff_t>(view.byteOffset),
+                   data.begin() + static_cast<std::ptrdiff_t>(view.byteOffset + view.byteLength));
+      memory = std::make_unique<OIIO::Filesystem::IOMemReader>(bytes.data(), bytes.size());
+      const std::string hint = image.mimeType == "image/png" ? "embedded.png" : "embedded.jpg";
+      in = OIIO::ImageInput::open(hint, nullptr, memory.get());
+    }
+  } else if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0) {
+    in = OIIO::ImageInput::open((path.parent_path() / image.uri).string());
+  } else {
+    out.error = out.source + ": data-URI images are not supported yet";
+    return out;
+  }
+  if (!in) {
+    out.error = out.source + " cannot be read: " + OIIO::geterror();
+    return out;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.width > 16384 || spec.height > 16384 || spec.nchannels <= 0) {
+    out.error = out.source + " has an unusable size";
+    return out;
+  }
+  std::vector<std::uint8_t> pixels(std::size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, pixels.data())) {
+    out.error = out.source + " cannot be decoded: " + in->geterror();
+    return out;
+  }
+  out.width = static_cast<std::uint32_t>(spec.width);
+  out.height = static_cast<std::uint32_t>(spec.height);
+  out.rgba.resize(std::size_t(out.width) * out.height * 4);
+  for (std::size_t p = 0; p < std::size_t(out.width) * out.height; ++p) {
+    for (int c = 0; c < 4; ++c) {
+      out.rgba[p * 4 + c] = c < spec.nchannels ? pixels[p * spec.nchannels + c] : (c == 3 ? 255 : pixels[p * spec.nchannels]);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::size_t MorphAsset::primitiveCount() const {
@@ -556,6 +616,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   }
   loadNodes(reader, model, asset);
   loadAnimations(reader, model, asset);
+  for (std::size_t t = 0; t < model.textures.size(); ++t) asset.textures.push_back(loadTexture(model, path, t));
   return asset;
 }
 

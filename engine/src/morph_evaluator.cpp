@@ -73,6 +73,7 @@ struct MorphEvaluator::Shared {
   vk::GpuBuffer baseVertices;
   vk::GpuBuffer baseTangents;  // vec4 per vertex, or a 16-byte placeholder
   vk::GpuBuffer indices;       // for renderers; empty for non-indexed meshes
+  vk::GpuBuffer uvs;           // for renderers; empty without uvs
   std::uint32_t indexCount = 0;
   std::vector<vk::GpuBuffer> segments;  // at least one (a dummy when the mesh has no deltas)
   vk::DescriptorSetLayout setLayout;
@@ -139,6 +140,11 @@ struct MorphEvaluator::Shared {
     baseTangents = vk::GpuBuffer(device, tangents ? mesh.tangents.size() * sizeof(glm::vec4) : 16, storage,
                                  vk::MemoryUse::DeviceLocal, name + " base tangents");
     if (tangents) baseTangents.upload(bytesOf(mesh.tangents), staging);
+    if (!mesh.uvs.empty()) {
+      uvs = vk::GpuBuffer(device, mesh.uvs.size() * sizeof(glm::vec2), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                          vk::MemoryUse::DeviceLocal, name + " uvs");
+      uvs.upload(bytesOf(mesh.uvs), staging);
+    }
     if (!mesh.indices.empty()) {
       indexCount = static_cast<std::uint32_t>(mesh.indices.size());
       indices = vk::GpuBuffer(device, mesh.indices.size() * sizeof(std::uint32_t),
@@ -307,6 +313,7 @@ std::uint32_t MorphEvaluator::targetCount() const { return shared_->targetCount(
 VkBuffer MorphEvaluator::baseVertexBuffer() const { return shared_->baseVertices.get(); }
 VkBuffer MorphEvaluator::indexBuffer() const { return shared_->indexCount ? shared_->indices.get() : VK_NULL_HANDLE; }
 std::uint32_t MorphEvaluator::indexCount() const { return shared_->indexCount; }
+VkBuffer MorphEvaluator::uvBuffer() const { return shared_->uvs.get(); }  // null when never created
 EvaluatorMemory MorphEvaluator::memory() const { return shared_->memory; }
 
 // ---- MorphInstance ----------------------------------------------------------------------------

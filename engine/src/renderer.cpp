@@ -173,6 +173,10 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
 
 }  // namespace
 
+struct GpuTexture {
+  GpuImage image;
+};
+
 struct OffscreenRenderer::Impl {
   GpuDevice device;
   RenderSettings settings;
@@ -186,7 +190,12 @@ struct OffscreenRenderer::Impl {
   vk::ShaderModule fusedVertexShader;
   vk::ShaderModule finalizedVertexShader;
   vk::ShaderModule fragmentShader;
-  std::map<std::tuple<bool, std::uint32_t, bool>, vk::Pipeline> pipelines;  // (fused, accumulator stride, wire)
+  // (fused, accumulator stride, wire, has uvs)
+  std::map<std::tuple<bool, std::uint32_t, bool, bool>, vk::Pipeline> pipelines;
+  vk::DeviceObject<VkSampler, vkDestroySampler> sampler;
+  vk::GpuBuffer zeroUv;  // bound with stride 0 for meshes without uvs
+  std::map<const TextureImage*, GpuImage> textures;  // uploaded once per TextureImage
+  GpuImage white;        // for items without a texture
 
   Impl(const GpuDevice& d, const RenderSettings& s) : device(d), settings(s) {
     if (s.width == 0 || s.height == 0 || s.width > 16384 || s.height > 16384) {
@@ -226,10 +235,12 @@ struct OffscreenRenderer::Impl {
     readback = vk::GpuBuffer(d, std::uint64_t(s.width) * s.height * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                              vk::MemoryUse::HostVisible, "the image read-back buffer");
 
-    const VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr};
+    const VkDescriptorSetLayoutBinding bindings[2] = {
+        {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
     VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = 1;
-    setInfo.pBindings = &binding;
+    setInfo.bindingCount = 2;
+    setInfo.pBindings = bindings;
     VkDescriptorSetLayout rawSet = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorSetLayout(d.device, &setInfo, nullptr, &rawSet));
     setLayout = vk::DescriptorSetLayout(d.device, rawSet);
@@ -242,13 +253,64 @@ struct OffscreenRenderer::Impl {
     VkPipelineLayout rawLayout = VK_NULL_HANDLE;
     VK_CHECK(vkCreatePipelineLayout(d.device, &layoutInfo, nullptr, &rawLayout));
     layout = vk::PipelineLayout(d.device, rawLayout);
+    VkSamplerCreateInfo samplerInfo{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    samplerInfo.magFilter = VK_FILTER_LINEAR;
+    samplerInfo.minFilter = VK_FILTER_LINEAR;
+    samplerInfo.addressModeU = VK_SAMPLER_ADDRESS_MODE_REPEAT;  // glTF's default wrap
+    samplerInfo.addressModeV = VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    samplerInfo.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    samplerInfo.maxLod = 0.0f;
+    VkSampler rawSampler = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateSampler(d.device, &samplerInfo, nullptr, &rawSampler));
+    sampler = vk::DeviceObject<VkSampler, vkDestroySampler>(d.device, rawSampler);
+    zeroUv = vk::GpuBuffer(d, 16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                           vk::MemoryUse::DeviceLocal, "the zero-uv buffer");
+    const std::vector<std::byte> zeros(16, std::byte{0});
+    zeroUv.upload(zeros);
+    TextureImage whitePixel;
+    whitePixel.width = whitePixel.height = 1;
+    whitePixel.rgba = {255, 255, 255, 255};
+    white = uploadTexture(whitePixel);
     fusedVertexShader = createModule(d.device, k_mesh_fused_vert_spv);
     finalizedVertexShader = createModule(d.device, k_mesh_finalized_vert_spv);
     fragmentShader = createModule(d.device, k_mesh_frag_spv);
   }
 
-  VkPipeline pipeline(bool fused, std::uint32_t accumulatorStride, bool wire = false) {
-    const auto key = std::make_tuple(fused, fused ? accumulatorStride : 0u, wire);
+  GpuImage uploadTexture(const TextureImage& texture) {
+    if (!texture.error.empty()) throw Error(texture.error);
+    if (texture.width == 0 || texture.height == 0 || texture.rgba.size() != std::size_t(texture.width) * texture.height * 4) {
+      throw Error(texture.source + ": texture has no pixels");
+    }
+    GpuImage image = createImage(device, VK_FORMAT_R8G8B8A8_SRGB, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                 VK_SAMPLE_COUNT_1_BIT, texture.width, texture.height, VK_IMAGE_ASPECT_COLOR_BIT,
+                                 "base-colour texture");
+    vk::GpuBuffer staging(device, texture.rgba.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryUse::HostVisible,
+                          "a texture staging buffer");
+    staging.upload(std::as_bytes(std::span<const std::uint8_t>(texture.rgba)));
+    vk::submitOneShot(device, [&](VkCommandBuffer cmd) {
+      imageBarrier(cmd, image.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                   VK_ACCESS_TRANSFER_WRITE_BIT);
+      VkBufferImageCopy region{};
+      region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      region.imageExtent = {texture.width, texture.height, 1};
+      vkCmdCopyBufferToImage(cmd, staging.get(), image.image.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+      imageBarrier(cmd, image.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                   VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    });
+    return image;
+  }
+
+  VkImageView textureView(const TextureImage* texture) {
+    if (!texture) return white.view.get();
+    auto it = textures.find(texture);
+    if (it == textures.end()) it = textures.emplace(texture, uploadTexture(*texture)).first;
+    return it->second.view.get();
+  }
+
+  VkPipeline pipeline(bool fused, std::uint32_t accumulatorStride, bool wire, bool uvs) {
+    const auto key = std::make_tuple(fused, fused ? accumulatorStride : 0u, wire, uvs);
     if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
     const std::int32_t shading =
         wire ? SM_SHADING_WIRE : settings.shading == Shading::Normals ? SM_SHADING_NORMALS : SM_SHADING_LIT;
@@ -273,6 +335,9 @@ struct OffscreenRenderer::Impl {
       bindings.push_back({1, accumulatorStride * 8u, VK_VERTEX_INPUT_RATE_VERTEX});
       attributes.push_back({SM_RENDER_LOCATION_ACCUM, 1, VK_FORMAT_R32G32B32A32_UINT, 0});
     }
+    // Binding 2: uvs, or one zero uv for every vertex (stride 0).
+    bindings.push_back({2, uvs ? std::uint32_t(sizeof(glm::vec2)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX});
+    attributes.push_back({SM_RENDER_LOCATION_UV, 2, VK_FORMAT_R32G32_SFLOAT, 0});
     VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     vertexInput.vertexBindingDescriptionCount = static_cast<std::uint32_t>(bindings.size());
     vertexInput.pVertexBindingDescriptions = bindings.data();
@@ -330,7 +395,9 @@ struct OffscreenRenderer::Impl {
   }
 
   void drawItem(VkCommandBuffer cmd, const DrawItem& item, VkDescriptorSet set, const CameraMatrices& camera, bool wire) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(settings.fused, item.instance->accumulatorStride(), wire));
+    const VkBuffer uv = item.evaluator->uvBuffer();
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
+                      pipeline(settings.fused, item.instance->accumulatorStride(), wire, uv != VK_NULL_HANDLE));
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &set, 0, nullptr);
     gpu::RenderPush push;
     push.clipFromModel = camera.projection * camera.view * item.model;
@@ -344,6 +411,9 @@ struct OffscreenRenderer::Impl {
     const VkBuffer buffers[2] = {vertex, item.instance->accumulatorBuffer()};
     const VkDeviceSize offsets[2] = {0, 0};
     vkCmdBindVertexBuffers(cmd, 0, settings.fused ? 2 : 1, buffers, offsets);
+    const VkBuffer uvBuffer = uv != VK_NULL_HANDLE ? uv : zeroUv.get();
+    const VkDeviceSize zero = 0;
+    vkCmdBindVertexBuffers(cmd, 2, 1, &uvBuffer, &zero);
     if (item.evaluator->indexCount() > 0) {
       vkCmdBindIndexBuffer(cmd, item.evaluator->indexBuffer(), 0, VK_INDEX_TYPE_UINT32);
       vkCmdDrawIndexed(cmd, item.evaluator->indexCount(), 1, 0, 0, 0);
@@ -357,15 +427,18 @@ struct OffscreenRenderer::Impl {
     const CameraMatrices camera = frameCamera(settings.camera, framing, aspect);
     for (const DrawItem& item : items) {
       if (!item.evaluator || !item.instance) throw Error("render: a draw item has no evaluator or instance");
-      pipeline(settings.fused, item.instance->accumulatorStride());  // created before recording
-      if (settings.wireframe) pipeline(settings.fused, item.instance->accumulatorStride(), true);
+      const bool uvs = item.evaluator->uvBuffer() != VK_NULL_HANDLE;
+      pipeline(settings.fused, item.instance->accumulatorStride(), false, uvs);  // created before recording
+      if (settings.wireframe) pipeline(settings.fused, item.instance->accumulatorStride(), true, uvs);
     }
     // One descriptor set per item: the instance's MorphState (units for decoding).
-    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1))};
+    const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1));
+    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, setCount},
+                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount}};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = size.descriptorCount;
-    poolInfo.poolSizeCount = 1;
-    poolInfo.pPoolSizes = &size;
+    poolInfo.maxSets = setCount;
+    poolInfo.poolSizeCount = 2;
+    poolInfo.pPoolSizes = sizes;
     VkDescriptorPool rawPool = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorPool(device.device, &poolInfo, nullptr, &rawPool));
     const vk::DescriptorPool pool(device.device, rawPool);
@@ -378,12 +451,19 @@ struct OffscreenRenderer::Impl {
       alloc.pSetLayouts = &l;
       VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &sets[i]));
       const VkDescriptorBufferInfo bufferInfo{items[i].instance->stateBuffer(), 0, VK_WHOLE_SIZE};
-      VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-      write.dstSet = sets[i];
-      write.descriptorCount = 1;
-      write.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      write.pBufferInfo = &bufferInfo;
-      vkUpdateDescriptorSets(device.device, 1, &write, 0, nullptr);
+      const VkDescriptorImageInfo imageInfo{sampler.get(), textureView(items[i].baseColorTexture),
+                                            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+      VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+      writes[0].dstSet = sets[i];
+      writes[0].descriptorCount = 1;
+      writes[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[0].pBufferInfo = &bufferInfo;
+      writes[1].dstSet = sets[i];
+      writes[1].dstBinding = 1;
+      writes[1].descriptorCount = 1;
+      writes[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+      writes[1].pImageInfo = &imageInfo;
+      vkUpdateDescriptorSets(device.device, 2, writes, 0, nullptr);
     }
 
     vk::submitOneShot(device, [&](VkCommandBuffer cmd) {

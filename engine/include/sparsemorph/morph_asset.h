@@ -14,6 +14,17 @@
 
 namespace sparsemorph {
 
+// A decoded base-colour texture: sRGB RGBA8, row 0 at the top. A texture that could not be read
+// keeps `error` (naming the file and the image) instead of failing the load: geometry tools do
+// not need it, and the renderer reports the error when it does.
+struct TextureImage {
+  std::string source;
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::vector<std::uint8_t> rgba;
+  std::string error;
+};
+
 struct AssetPrimitive {
   std::uint32_t mesh = 0;       // glTF mesh index
   std::uint32_t primitive = 0;  // index within the mesh
@@ -25,6 +36,7 @@ struct AssetPrimitive {
   std::vector<std::uint32_t> sourcePositions;
   std::uint32_t sourcePositionCount = 0;
   glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};  // glTF material baseColorFactor (linear)
+  int baseColorTexture = -1;  // index into MorphAsset::textures, sampled with TEXCOORD_0
 };
 
 struct AssetMesh {
@@ -67,6 +79,7 @@ struct MorphAsset {
   std::vector<AssetMesh> meshes;
   std::vector<AssetNode> nodes;
   std::vector<WeightAnimation> animations;
+  std::vector<TextureImage> textures;  // one per glTF texture
 
   std::size_t primitiveCount() const;
 };

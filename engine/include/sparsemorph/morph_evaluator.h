@@ -85,6 +85,7 @@ class MorphEvaluator {
   VkBuffer baseVertexBuffer() const;  // MorphVertex[vertexCount], vertex + storage usage
   VkBuffer indexBuffer() const;       // uint32 triangle indices, or VK_NULL_HANDLE (non-indexed)
   std::uint32_t indexCount() const;   // 0 for a non-indexed mesh
+  VkBuffer uvBuffer() const;          // vec2 per vertex (TEXCOORD_0), or VK_NULL_HANDLE
   EvaluatorMemory memory() const;
 
   struct Shared;

@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "sparsemorph/morph_asset.h"
 #include "sparsemorph/morph_evaluator.h"
 #include "sparsemorph/morph_mesh.h"
 
@@ -58,6 +59,7 @@ struct DrawItem {
   const MorphInstance* instance = nullptr;  // weights already set
   glm::mat4 model{1.0f};                    // node transform
   glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};  // linear, glTF baseColorFactor
+  const TextureImage* baseColorTexture = nullptr;  // sampled with the mesh's uvs; must outlive render()
 };
 
 // Linear RGBA floats, row 0 at the top.
