@@ -16,6 +16,7 @@ add_library(sparsemorph
   src/renderer.cpp
   src/sparse_builder.cpp
   src/vk_check.cpp
+  src/vk_objects.cpp
   src/vulkan_context.cpp
   src/weight_animation.cpp)
 add_library(sparsemorph::sparsemorph ALIAS sparsemorph)

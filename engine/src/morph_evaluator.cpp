@@ -9,6 +9,7 @@
 #include "morph_interface.h"
 #include "sparsemorph/error.h"
 #include "vk_check.h"
+#include "vk_objects.h"
 #include "weights_check.h"
 
 // SPIR-V compiled from shaders/ at build time (cmake/EmbedShaders.cmake).
@@ -24,17 +25,12 @@ constexpr std::uint32_t kStorageBindings = SM_BINDING_COUNT - 1 + SM_MAX_SEGMENT
 // `tangents` sets specialization constant SM_SPEC_TANGENTS (shaders that do not declare it ignore it).
 vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                    bool tangents) {
-  VkShaderModuleCreateInfo moduleInfo{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  moduleInfo.codeSize = spirv.size_bytes();
-  moduleInfo.pCode = spirv.data();
-  VkShaderModule rawModule = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(device, &moduleInfo, nullptr, &rawModule));
-  const vk::ShaderModule module(device, rawModule);
+  const vk::ShaderModule module = vk::createShaderModule(device, spirv);
 
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  info.stage.module = rawModule;
+  info.stage.module = module.get();
   info.stage.pName = "main";
   const VkBool32 value = tangents ? VK_TRUE : VK_FALSE;
   const VkSpecializationMapEntry entry{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)};
@@ -180,23 +176,11 @@ struct MorphEvaluator::Shared {
                           b == SM_BINDING_DELTAS ? std::uint32_t(SM_MAX_SEGMENTS) : 1u, VK_SHADER_STAGE_COMPUTE_BIT,
                           nullptr});
     }
-    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = static_cast<std::uint32_t>(bindings.size());
-    setInfo.pBindings = bindings.data();
-    VkDescriptorSetLayout rawSetLayout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorSetLayout(device.device, &setInfo, nullptr, &rawSetLayout));
-    setLayout = vk::DescriptorSetLayout(device.device, rawSetLayout);
-
+    setLayout = vk::createDescriptorSetLayout(device.device, bindings);
     const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::CompactParams)};
     static_assert(sizeof(gpu::CompactParams) == sizeof(gpu::FinalizeParams));
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = &rawSetLayout;
-    layoutInfo.pushConstantRangeCount = 1;
-    layoutInfo.pPushConstantRanges = &push;
-    VkPipelineLayout rawLayout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(device.device, &layoutInfo, nullptr, &rawLayout));
-    pipelineLayout = vk::PipelineLayout(device.device, rawLayout);
+    pipelineLayout = vk::createPipelineLayout(device.device, setLayout.get(), push);
+    const VkPipelineLayout rawLayout = pipelineLayout.get();
 
     compact = createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, tangents);
     accumulate = createComputePipeline(device.device, rawLayout, k_morph_accumulate_comp_spv, tangents);

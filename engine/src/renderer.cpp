@@ -16,6 +16,7 @@
 #include "render_interface.h"
 #include "sparsemorph/error.h"
 #include "vk_check.h"
+#include "vk_objects.h"
 
 #include "mesh.frag.spv.h"
 #include "mesh_finalized.vert.spv.h"
@@ -147,15 +148,6 @@ GpuImage createImage(const GpuDevice& device, VkFormat format, VkImageUsageFlags
   return out;
 }
 
-vk::ShaderModule createModule(VkDevice device, std::span<const std::uint32_t> spirv) {
-  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-  info.codeSize = spirv.size_bytes();
-  info.pCode = spirv.data();
-  VkShaderModule module = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(device, &info, nullptr, &module));
-  return vk::ShaderModule(device, module);
-}
-
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
                   VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
                   VkAccessFlags dstAccess) {
@@ -238,21 +230,9 @@ struct OffscreenRenderer::Impl {
     const VkDescriptorSetLayoutBinding bindings[2] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
         {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
-    VkDescriptorSetLayoutCreateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    setInfo.bindingCount = 2;
-    setInfo.pBindings = bindings;
-    VkDescriptorSetLayout rawSet = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorSetLayout(d.device, &setInfo, nullptr, &rawSet));
-    setLayout = vk::DescriptorSetLayout(d.device, rawSet);
+    setLayout = vk::createDescriptorSetLayout(d.device, bindings);
     const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::RenderPush)};
-    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layoutInfo.setLayoutCount = 1;
-    layoutInfo.pSetLayouts = &rawSet;
-    layoutInfo.pushConstantRangeCount = 1;
-    layoutInfo.pPushConstantRanges = &push;
-    VkPipelineLayout rawLayout = VK_NULL_HANDLE;
-    VK_CHECK(vkCreatePipelineLayout(d.device, &layoutInfo, nullptr, &rawLayout));
-    layout = vk::PipelineLayout(d.device, rawLayout);
+    layout = vk::createPipelineLayout(d.device, setLayout.get(), push);
     VkSamplerCreateInfo samplerInfo{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     samplerInfo.magFilter = VK_FILTER_LINEAR;
     samplerInfo.minFilter = VK_FILTER_LINEAR;
@@ -271,9 +251,9 @@ struct OffscreenRenderer::Impl {
     whitePixel.width = whitePixel.height = 1;
     whitePixel.rgba = {255, 255, 255, 255};
     white = uploadTexture(whitePixel);
-    fusedVertexShader = createModule(d.device, k_mesh_fused_vert_spv);
-    finalizedVertexShader = createModule(d.device, k_mesh_finalized_vert_spv);
-    fragmentShader = createModule(d.device, k_mesh_frag_spv);
+    fusedVertexShader = vk::createShaderModule(d.device, k_mesh_fused_vert_spv);
+    finalizedVertexShader = vk::createShaderModule(d.device, k_mesh_finalized_vert_spv);
+    fragmentShader = vk::createShaderModule(d.device, k_mesh_frag_spv);
   }
 
   GpuImage uploadTexture(const TextureImage& texture) {
