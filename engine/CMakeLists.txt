@@ -2,6 +2,7 @@
 add_library(sparsemorph
   src/asset_pose.cpp
   src/delta_encoding.cpp
+  src/dense_morph.cpp
   src/device_requirements.cpp
   src/gltf_loader.cpp
   src/image_io.cpp

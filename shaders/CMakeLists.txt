@@ -9,4 +9,6 @@ sparsemorph_embed_shaders(
     morph_finalize.comp
     mesh_fused.vert
     mesh_finalized.vert
-    mesh.frag)
+    mesh.frag
+    dense_compute.comp
+    mesh_dense_attribute.vert)

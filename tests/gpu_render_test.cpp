@@ -15,6 +15,7 @@
 namespace sparsemorph::test {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 const std::filesystem::path kRoot = SPARSEMORPH_SOURCE_DIR;
@@ -239,6 +240,51 @@ TEST_F(GpuTest, BaseColourTextureIsSampledAndAMissingOneIsAClearError) {
               ::testing::ThrowsMessage<Error>(HasSubstr("texture 3 (image 1) cannot be read")));
 }
 
+TEST_F(GpuTest, SparseAndDenseMethodsRenderTheSamePose) {
+  const HeadScene scene;
+  PoseRequest request;
+  request.namedWeights = {{"jaw_open", 1.0f}, {"smile_L", 0.7f}, {"brow_down_L", -0.5f}, {"cheek_puff_R", 1.3f}};
+  const auto weights = resolveMeshWeights(scene.asset, request);
+  RenderSettings settings;
+  settings.width = settings.height = 192;
+  std::uint32_t dropped = 99;
+  const Image sparse = renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::Sparse);
+  const Image denseCompute = renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::DenseCompute);
+  const Image denseAttribute =
+      renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::DenseAttribute, &dropped);
+  EXPECT_EQ(dropped, 0u);
+  // The dense methods use the fp32 deltas, sparse its 16-bit ones: a few silhouette pixels at most.
+  const CompareSettings tight{.threshold = 1.0f / 255.0f, .failFraction = 0.001};
+  const CompareResult a = compareImages(denseCompute, sparse, tight);
+  const CompareResult b = compareImages(denseAttribute, sparse, tight);
+  EXPECT_TRUE(a.pass) << "dense-compute: " << a.summary;
+  EXPECT_TRUE(b.pass) << "dense-attribute: " << b.summary;
+  EXPECT_NE(sparse.rgba, renderAssetPose(context().device(), scene.asset, resolveMeshWeights(scene.asset, {}), settings).rgba);
+}
+
+TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 20, .density = 0.1, .seed = 9});
+  DenseMorphTargets dense(context().device(), mesh);
+  std::vector<float> w(20);
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = (i % 2 ? -1.0f : 1.0f) * static_cast<float>(i + 1) / 20.0f;
+  dense.setWeights(w);
+  EXPECT_EQ(dense.droppedTargets(), 6u);
+  const auto slots = dense.attributeSlots();
+  ASSERT_EQ(slots.size(), static_cast<std::size_t>(kDenseAttributeSlots));
+  EXPECT_EQ(slots[0].first, 19u);  // |w| = 1 first
+  EXPECT_EQ(slots.back().first, 6u);
+  EXPECT_EQ(parseMorphMethod("dense-attribute"), MorphMethod::DenseAttribute);
+  EXPECT_FALSE(parseMorphMethod("magic").has_value());
+}
+
+TEST_F(GpuTest, DenseStorageThatCannotFitOneBindingIsRefusedUpFront) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 1000000, .targets = 6, .density = 0.0001, .seed = 3,
+                                             .normalDeltas = false});
+  EXPECT_THAT([&] { DenseMorphTargets dense(context().device(), mesh); },
+              ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("dense storage of 6 targets x 1000000 vertices"),
+                                                    HasSubstr("the dense baselines cannot run this workload"))));
+}
+
 TEST(ImageFiles, PngRoundTripsWithinQuantizationAndExrKeepsLinearFloats) {
   Image image;
   image.width = 3;
@@ -298,8 +344,11 @@ TEST(Morphrender, RenderErrorsAreClear) {
   std::string output;
   EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --size 0x10 --out /tmp/x.png", &output), 1);
   EXPECT_THAT(output, HasSubstr("render size 0x10 is out of range"));
-  EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --method dense-attribute --out /tmp/x.png", &output), 1);
-  EXPECT_THAT(output, HasSubstr("not implemented yet"));
+  TempDir dir;
+  const std::string out = (dir.path() / "dense.png").string();
+  EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() +
+                "' --time 1 --size 64x64 --method dense-attribute --validation --out '" + out + "'", &output), 0) << output;
+  EXPECT_TRUE(std::filesystem::exists(out));
   EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --method magic --out /tmp/x.png", &output), 2);
 }
 

@@ -200,7 +200,7 @@ int parse(int argc, char** argv, Args& args) {
       return 2;
     }
   }
-  if (args.method != "sparse" && args.method != "dense-compute" && args.method != "dense-attribute") {
+  if (!sparsemorph::parseMorphMethod(args.method)) {
     std::fprintf(stderr, "morphrender: unknown --method '%s' (sparse, dense-compute, dense-attribute)\n",
                  args.method.c_str());
     return 2;
@@ -222,9 +222,7 @@ int run(const Args& args) {
   const MorphAsset asset = loadAsset(args.asset, args.targets);
   if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
   if (args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty()) return 0;
-  if (args.method != "sparse") {
-    throw Error("--method " + args.method + " is not implemented yet: the dense baselines arrive with morphbench");
-  }
+  const MorphMethod method = *parseMorphMethod(args.method);  // checked by parse()
   const auto weights = resolveMeshWeights(asset, args.pose);
   Context context(args.context);
   if (!args.exportObj.empty()) {
@@ -240,8 +238,13 @@ int run(const Args& args) {
   int status = 0;
   if (!args.out.empty() || !args.compare.empty() || !args.contactSheet.empty()) {
     const bool sheet = !args.contactSheet.empty();
+    std::uint32_t dropped = 0;
     const Image image = sheet ? renderContactSheet(context.device(), asset, args.render, args.columns)
-                              : renderAssetPose(context.device(), asset, weights, args.render);
+                              : renderAssetPose(context.device(), asset, weights, args.render, method, &dropped);
+    if (dropped > 0) {
+      std::fprintf(stderr, "morphrender: dense-attribute binds %d targets; %u more active ones were left out (largest |w| kept)\n",
+                   sparsemorph::kDenseAttributeSlots, dropped);
+    }
     if (sheet && args.contactSheet != "-") {
       saveImage(image, args.contactSheet);
       std::fprintf(stderr, "morphrender: %ux%u contact sheet written to %s\n", image.width, image.height,

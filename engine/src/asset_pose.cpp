@@ -107,8 +107,9 @@ namespace {
 // (node, primitive) (nodes may share meshes), and one renderer.
 class PosedScene {
  public:
-  PosedScene(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& settings)
-      : asset_(asset), renderer_(device, settings) {
+  PosedScene(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& settings,
+             MorphMethod method = MorphMethod::Sparse)
+      : asset_(asset), renderer_(device, settings), method_(method) {
     nodes_ = asset.nodes;
     if (nodes_.empty()) {
       for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
@@ -121,6 +122,14 @@ class PosedScene {
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       for (const AssetPrimitive& prim : asset.meshes[m].primitives) evaluators_[m].emplace_back(device, prim.geometry);
     }
+    if (method != MorphMethod::Sparse) {
+      dense_.resize(asset.meshes.size());
+      for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+        for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
+          dense_[m].push_back(std::make_unique<DenseMorphTargets>(device, prim.geometry));
+        }
+      }
+    }
     for (const AssetNode& node : nodes_) {
       for (std::size_t p = 0; p < asset.meshes.at(node.mesh).primitives.size(); ++p) {
         instances_.push_back(evaluators_[node.mesh][p].createInstance());
@@ -132,7 +141,8 @@ class PosedScene {
       for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
         const int texture = mesh.primitives[p].baseColorTexture;
         items_.push_back({&evaluators_[node.mesh][p], &instances_[next++], node.world, mesh.primitives[p].baseColor,
-                          texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr});
+                          texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr, method,
+                          method != MorphMethod::Sparse ? dense_[node.mesh][p].get() : nullptr});
       }
     }
   }
@@ -148,15 +158,23 @@ class PosedScene {
     return b;
   }
 
+  // Renders each node in turn when dense targets are shared by nodes with different weights.
   Image render(const std::vector<std::vector<float>>& meshWeights, const Bounds& framing) {
     std::size_t next = 0;
+    dropped_ = 0;
     for (const AssetNode& node : nodes_) {
       for (std::size_t p = 0; p < asset_.meshes[node.mesh].primitives.size(); ++p) {
         instances_[next++].setWeights(meshWeights.at(node.mesh));
+        if (method_ != MorphMethod::Sparse) {
+          dense_[node.mesh][p]->setWeights(meshWeights.at(node.mesh));
+          dropped_ = std::max(dropped_, dense_[node.mesh][p]->droppedTargets());
+        }
       }
     }
     return renderer_.render(items_, framing);
   }
+
+  std::uint32_t droppedTargets() const { return dropped_; }
 
  private:
   const MorphAsset& asset_;
@@ -165,6 +183,9 @@ class PosedScene {
   std::vector<std::vector<MorphEvaluator>> evaluators_;
   std::vector<MorphInstance> instances_;
   std::vector<DrawItem> items_;
+  MorphMethod method_;
+  std::vector<std::vector<std::unique_ptr<DenseMorphTargets>>> dense_;  // per mesh and primitive (dense methods)
+  std::uint32_t dropped_ = 0;
 };
 
 const char* findLabelFont() {
@@ -178,9 +199,11 @@ const char* findLabelFont() {
 }  // namespace
 
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
-                      const RenderSettings& settings) {
-  PosedScene scene(device, asset, settings);
-  return scene.render(meshWeights, scene.bounds(meshWeights));
+                      const RenderSettings& settings, MorphMethod method, std::uint32_t* droppedTargets) {
+  PosedScene scene(device, asset, settings, method);
+  Image image = scene.render(meshWeights, scene.bounds(meshWeights));
+  if (droppedTargets) *droppedTargets = scene.droppedTargets();
+  return image;
 }
 
 Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& tile, std::uint32_t columns) {

@@ -19,6 +19,8 @@
 #include "vk_objects.h"
 
 #include "mesh.frag.spv.h"
+#include "dense_interface.h"
+#include "mesh_dense_attribute.vert.spv.h"
 #include "mesh_finalized.vert.spv.h"
 #include "mesh_fused.vert.spv.h"
 
@@ -182,8 +184,11 @@ struct OffscreenRenderer::Impl {
   vk::ShaderModule fusedVertexShader;
   vk::ShaderModule finalizedVertexShader;
   vk::ShaderModule fragmentShader;
-  // (fused, accumulator stride, wire, has uvs)
-  std::map<std::tuple<bool, std::uint32_t, bool, bool>, vk::Pipeline> pipelines;
+  // (vertex variant, accumulator stride or attribute slots, wire, has uvs); variants below
+  std::map<std::tuple<int, std::uint32_t, bool, bool>, vk::Pipeline> pipelines;
+  vk::ShaderModule denseAttributeShader;
+  vk::GpuBuffer placeholderState;  // binding 0 for items without a sparse instance
+  VkDeviceSize uniformAlignment = 256;
   vk::DeviceObject<VkSampler, vkDestroySampler> sampler;
   vk::GpuBuffer zeroUv;  // bound with stride 0 for meshes without uvs
   std::map<const TextureImage*, GpuImage> textures;  // uploaded once per TextureImage
@@ -227,9 +232,13 @@ struct OffscreenRenderer::Impl {
     readback = vk::GpuBuffer(d, std::uint64_t(s.width) * s.height * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                              vk::MemoryUse::HostVisible, "the image read-back buffer");
 
-    const VkDescriptorSetLayoutBinding bindings[2] = {
+    const VkDescriptorSetLayoutBinding bindings[3] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
-        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
+        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+        {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};  // dense slot weights
+    uniformAlignment = std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, sizeof(gpu::DenseSlotWeights));
+    placeholderState = vk::GpuBuffer(d, 64, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                                     "the placeholder morph state");
     setLayout = vk::createDescriptorSetLayout(d.device, bindings);
     const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::RenderPush)};
     layout = vk::createPipelineLayout(d.device, setLayout.get(), push);
@@ -252,6 +261,7 @@ struct OffscreenRenderer::Impl {
     whitePixel.rgba = {255, 255, 255, 255};
     white = uploadTexture(whitePixel);
     fusedVertexShader = vk::createShaderModule(d.device, k_mesh_fused_vert_spv);
+    denseAttributeShader = vk::createShaderModule(d.device, k_mesh_dense_attribute_vert_spv);
     finalizedVertexShader = vk::createShaderModule(d.device, k_mesh_finalized_vert_spv);
     fragmentShader = vk::createShaderModule(d.device, k_mesh_frag_spv);
   }
@@ -289,8 +299,14 @@ struct OffscreenRenderer::Impl {
     return it->second.view.get();
   }
 
-  VkPipeline pipeline(bool fused, std::uint32_t accumulatorStride, bool wire, bool uvs) {
-    const auto key = std::make_tuple(fused, fused ? accumulatorStride : 0u, wire, uvs);
+  // Vertex variants: 0 finalized / dense-compute output, 1 fused (parameter: accumulator stride),
+  // 2 dense-attribute (parameter: bound slots).
+  enum Variant { kFinalized = 0, kFused = 1, kDenseAttribute = 2 };
+
+  VkPipeline pipeline(int variant, std::uint32_t parameter, bool wire, bool uvs) {
+    const bool fused = variant == kFused;
+    const auto key = std::make_tuple(variant, variant == kFinalized ? 0u : parameter, wire, uvs);
+    const std::uint32_t accumulatorStride = parameter;
     if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
     const std::int32_t shading =
         wire ? SM_SHADING_WIRE : settings.shading == Shading::Normals ? SM_SHADING_NORMALS : SM_SHADING_LIT;
@@ -299,7 +315,8 @@ struct OffscreenRenderer::Impl {
     VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
                                                  {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
     stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-    stages[0].module = fused ? fusedVertexShader.get() : finalizedVertexShader.get();
+    stages[0].module = variant == kFused ? fusedVertexShader.get()
+                       : variant == kDenseAttribute ? denseAttributeShader.get() : finalizedVertexShader.get();
     stages[0].pName = "main";
     stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
     stages[1].module = fragmentShader.get();
@@ -318,6 +335,16 @@ struct OffscreenRenderer::Impl {
     // Binding 2: uvs, or one zero uv for every vertex (stride 0).
     bindings.push_back({2, uvs ? std::uint32_t(sizeof(glm::vec2)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX});
     attributes.push_back({SM_RENDER_LOCATION_UV, 2, VK_FORMAT_R32G32_SFLOAT, 0});
+    if (variant == kDenseAttribute) {
+      // Bindings 3.. : one per slot, the target's dense deltas (delta position, delta normal); the
+      // slots past `parameter` read one zero delta (stride 0).
+      for (std::uint32_t i = 0; i < SM_DENSE_ATTRIBUTE_SLOTS; ++i) {
+        bindings.push_back({3 + i, i < parameter ? 24u : 0u, VK_VERTEX_INPUT_RATE_VERTEX});
+        attributes.push_back({SM_DENSE_ATTRIBUTE_FIRST_LOCATION + i, 3 + i, VK_FORMAT_R32G32B32_SFLOAT, 0});
+        attributes.push_back({SM_DENSE_ATTRIBUTE_FIRST_LOCATION + SM_DENSE_ATTRIBUTE_SLOTS + i, 3 + i,
+                              VK_FORMAT_R32G32B32_SFLOAT, 12});
+      }
+    }
     VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     vertexInput.vertexBindingDescriptionCount = static_cast<std::uint32_t>(bindings.size());
     vertexInput.pVertexBindingDescriptions = bindings.data();
@@ -374,10 +401,21 @@ struct OffscreenRenderer::Impl {
     return pipelines.emplace(key, vk::Pipeline(device.device, raw)).first->second.get();
   }
 
+  std::pair<int, std::uint32_t> variantOf(const DrawItem& item) const {
+    switch (item.method) {
+      case MorphMethod::Sparse:
+        return settings.fused ? std::make_pair(int(kFused), item.instance->accumulatorStride()) : std::make_pair(int(kFinalized), 0u);
+      case MorphMethod::DenseCompute: return {kFinalized, 0u};
+      case MorphMethod::DenseAttribute:
+        return {kDenseAttribute, static_cast<std::uint32_t>(item.dense->attributeSlots().size())};
+    }
+    return {kFinalized, 0u};
+  }
+
   void drawItem(VkCommandBuffer cmd, const DrawItem& item, VkDescriptorSet set, const CameraMatrices& camera, bool wire) {
     const VkBuffer uv = item.evaluator->uvBuffer();
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS,
-                      pipeline(settings.fused, item.instance->accumulatorStride(), wire, uv != VK_NULL_HANDLE));
+    const auto [variant, parameter] = variantOf(item);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(variant, parameter, wire, uv != VK_NULL_HANDLE));
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &set, 0, nullptr);
     gpu::RenderPush push;
     push.clipFromModel = camera.projection * camera.view * item.model;
@@ -387,10 +425,26 @@ struct OffscreenRenderer::Impl {
     push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
     push.baseColor = item.baseColor;
     vkCmdPushConstants(cmd, layout.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
-    const VkBuffer vertex = settings.fused ? item.evaluator->baseVertexBuffer() : item.instance->outputVertexBuffer();
-    const VkBuffer buffers[2] = {vertex, item.instance->accumulatorBuffer()};
-    const VkDeviceSize offsets[2] = {0, 0};
-    vkCmdBindVertexBuffers(cmd, 0, settings.fused ? 2 : 1, buffers, offsets);
+    VkBuffer vertex = item.evaluator->baseVertexBuffer();  // fused and dense-attribute add to the base
+    if (variant == kFinalized) {
+      vertex = item.method == MorphMethod::Sparse ? item.instance->outputVertexBuffer() : item.dense->outputVertexBuffer();
+    }
+    const VkDeviceSize zeroOffset = 0;
+    vkCmdBindVertexBuffers(cmd, 0, 1, &vertex, &zeroOffset);
+    if (variant == kFused) {
+      const VkBuffer accumulator = item.instance->accumulatorBuffer();
+      vkCmdBindVertexBuffers(cmd, 1, 1, &accumulator, &zeroOffset);
+    }
+    if (variant == kDenseAttribute) {
+      VkBuffer slotBuffers[SM_DENSE_ATTRIBUTE_SLOTS];
+      VkDeviceSize slotOffsets[SM_DENSE_ATTRIBUTE_SLOTS];
+      const auto slots = item.dense->attributeSlots();
+      for (std::uint32_t i = 0; i < SM_DENSE_ATTRIBUTE_SLOTS; ++i) {
+        slotBuffers[i] = i < slots.size() ? item.dense->deltaBuffer() : item.dense->zeroBuffer();
+        slotOffsets[i] = i < slots.size() ? item.dense->targetOffset(slots[i].first) : 0;
+      }
+      vkCmdBindVertexBuffers(cmd, 3, SM_DENSE_ATTRIBUTE_SLOTS, slotBuffers, slotOffsets);
+    }
     const VkBuffer uvBuffer = uv != VK_NULL_HANDLE ? uv : zeroUv.get();
     const VkDeviceSize zero = 0;
     vkCmdBindVertexBuffers(cmd, 2, 1, &uvBuffer, &zero);
@@ -406,18 +460,35 @@ struct OffscreenRenderer::Impl {
     const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
     const CameraMatrices camera = frameCamera(settings.camera, framing, aspect);
     for (const DrawItem& item : items) {
-      if (!item.evaluator || !item.instance) throw Error("render: a draw item has no evaluator or instance");
+      if (!item.evaluator) throw Error("render: a draw item has no evaluator");
+      if (item.method == MorphMethod::Sparse && !item.instance) throw Error("render: a sparse draw item has no instance");
+      if (item.method != MorphMethod::Sparse && !item.dense) {
+        throw Error(std::string("render: a ") + methodName(item.method) + " draw item has no dense targets");
+      }
       const bool uvs = item.evaluator->uvBuffer() != VK_NULL_HANDLE;
-      pipeline(settings.fused, item.instance->accumulatorStride(), false, uvs);  // created before recording
-      if (settings.wireframe) pipeline(settings.fused, item.instance->accumulatorStride(), true, uvs);
+      const auto [variant, parameter] = variantOf(item);
+      pipeline(variant, parameter, false, uvs);  // created before recording
+      if (settings.wireframe) pipeline(variant, parameter, true, uvs);
+    }
+    // Per-item dense-attribute slot weights (a zero block for the other methods).
+    vk::GpuBuffer slotWeights(device, uniformAlignment * std::max<std::size_t>(items.size(), 1),
+                              VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::HostVisible, "the slot-weight buffer");
+    std::memset(slotWeights.mapped(), 0, slotWeights.size());
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      if (items[i].method != MorphMethod::DenseAttribute) continue;
+      gpu::DenseSlotWeights w{};
+      const auto slots = items[i].dense->attributeSlots();
+      for (std::size_t k = 0; k < slots.size(); ++k) w.weight[k] = slots[k].second;
+      std::memcpy(static_cast<char*>(slotWeights.mapped()) + i * uniformAlignment, &w, sizeof w);
     }
     // One descriptor set per item: the instance's MorphState (units for decoding).
     const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1));
-    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, setCount},
-                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount}};
+    const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, setCount},
+                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
+                                           {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, setCount}};
     VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     poolInfo.maxSets = setCount;
-    poolInfo.poolSizeCount = 2;
+    poolInfo.poolSizeCount = 3;
     poolInfo.pPoolSizes = sizes;
     VkDescriptorPool rawPool = VK_NULL_HANDLE;
     VK_CHECK(vkCreateDescriptorPool(device.device, &poolInfo, nullptr, &rawPool));
@@ -430,10 +501,13 @@ struct OffscreenRenderer::Impl {
       alloc.descriptorSetCount = 1;
       alloc.pSetLayouts = &l;
       VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &sets[i]));
-      const VkDescriptorBufferInfo bufferInfo{items[i].instance->stateBuffer(), 0, VK_WHOLE_SIZE};
+      const VkDescriptorBufferInfo bufferInfo{items[i].instance ? items[i].instance->stateBuffer() : placeholderState.get(), 0,
+                                              VK_WHOLE_SIZE};
+      const VkDescriptorBufferInfo uniformInfo{slotWeights.get(), i * uniformAlignment, sizeof(gpu::DenseSlotWeights)};
       const VkDescriptorImageInfo imageInfo{sampler.get(), textureView(items[i].baseColorTexture),
                                             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-      VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+      VkWriteDescriptorSet writes[3] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET},
+                                        {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
       writes[0].dstSet = sets[i];
       writes[0].descriptorCount = 1;
       writes[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
@@ -443,7 +517,12 @@ struct OffscreenRenderer::Impl {
       writes[1].descriptorCount = 1;
       writes[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
       writes[1].pImageInfo = &imageInfo;
-      vkUpdateDescriptorSets(device.device, 2, writes, 0, nullptr);
+      writes[2].dstSet = sets[i];
+      writes[2].dstBinding = 2;
+      writes[2].descriptorCount = 1;
+      writes[2].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+      writes[2].pBufferInfo = &uniformInfo;
+      vkUpdateDescriptorSets(device.device, 3, writes, 0, nullptr);
     }
 
     vk::submitOneShot(device, [&](VkCommandBuffer cmd) {
@@ -451,7 +530,10 @@ struct OffscreenRenderer::Impl {
       morph.finalize = !settings.fused;
       morph.dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
       morph.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
-      for (const DrawItem& item : items) item.instance->record(cmd, morph);  // ends in the compute -> vertex barrier
+      for (const DrawItem& item : items) {  // each ends in a compute -> vertex barrier
+        if (item.method == MorphMethod::Sparse) item.instance->record(cmd, morph);
+        if (item.method == MorphMethod::DenseCompute) item.dense->recordCompute(cmd);
+      }
 
       const VkImage target = settings.samples > 1 ? msaa.image.get() : color.image.get();
       imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,

@@ -37,8 +37,11 @@ std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device,
 // Renders the posed asset: every node draws its mesh's primitives with the node's world transform
 // and the material's base colour, framed on the conservative bounds of the posed meshes. An asset
 // without nodes draws each mesh once, untransformed.
+// `method` picks the morph evaluation (sparse, or a dense baseline). With dense-attribute,
+// `droppedTargets` (optional) receives how many active targets did not fit the attribute slots.
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
-                      const RenderSettings& settings);
+                      const RenderSettings& settings, MorphMethod method = MorphMethod::Sparse,
+                      std::uint32_t* droppedTargets = nullptr);
 
 // A contact sheet for reviewing a rig: one tile per target at weight 1 (the others zero), after a
 // first tile with the base, in a grid of `columns` (0: about square), each labelled with the

@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "sparsemorph/dense_morph.h"
 #include "sparsemorph/morph_asset.h"
 #include "sparsemorph/morph_evaluator.h"
 #include "sparsemorph/morph_mesh.h"
@@ -55,11 +56,14 @@ struct RenderSettings {
 };
 
 struct DrawItem {
+  // The mesh's base, index and uv buffers come from the evaluator whatever the method.
   const MorphEvaluator* evaluator = nullptr;
-  const MorphInstance* instance = nullptr;  // weights already set
+  const MorphInstance* instance = nullptr;  // weights already set (sparse)
   glm::mat4 model{1.0f};                    // node transform
   glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};  // linear, glTF baseColorFactor
   const TextureImage* baseColorTexture = nullptr;  // sampled with the mesh's uvs; must outlive render()
+  MorphMethod method = MorphMethod::Sparse;
+  const DenseMorphTargets* dense = nullptr;        // weights already set (dense methods)
 };
 
 // Linear RGBA floats, row 0 at the top.

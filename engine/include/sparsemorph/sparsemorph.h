@@ -1,6 +1,7 @@
 #pragma once
 // Umbrella header: the whole public API of sparsemorph.
 #include "sparsemorph/asset_pose.h"
+#include "sparsemorph/dense_morph.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/image_io.h"
 #include "sparsemorph/morph_asset.h"
