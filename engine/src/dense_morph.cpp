@@ -106,31 +106,11 @@ DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& m
   d.setLayout = vk::createDescriptorSetLayout(device.device, bindings);
   d.layout = vk::createPipelineLayout(device.device, d.setLayout.get(),
                                       {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::DenseParams)});
-  const vk::ShaderModule module = vk::createShaderModule(device.device, k_dense_compute_comp_spv);
-  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  info.stage.module = module.get();
-  info.stage.pName = "main";
-  info.layout = d.layout.get();
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateComputePipelines(device.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
-  d.pipeline = vk::Pipeline(device.device, pipeline);
-
+  d.pipeline = vk::createComputePipeline(device.device, d.layout.get(), k_dense_compute_comp_spv);
   const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4};
-  VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-  poolInfo.maxSets = 1;
-  poolInfo.poolSizeCount = 1;
-  poolInfo.pPoolSizes = &size;
-  VkDescriptorPool pool = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateDescriptorPool(device.device, &poolInfo, nullptr, &pool));
-  d.pool = vk::DescriptorPool(device.device, pool);
-  VkDescriptorSetLayout setLayout = d.setLayout.get();
-  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  alloc.descriptorPool = pool;
-  alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &setLayout;
-  VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &d.set));
+  vk::SingleDescriptorSet single = vk::allocateSingleSet(device.device, d.setLayout.get(), {&size, 1});
+  d.pool = std::move(single.pool);
+  d.set = single.set;
   const vk::GpuBuffer* buffers[4] = {&d.base, &d.deltas, &d.active, &d.output};
   VkDescriptorBufferInfo infos[4];
   VkWriteDescriptorSet writes[4];

@@ -25,21 +25,10 @@ constexpr std::uint32_t kStorageBindings = SM_BINDING_COUNT - 1 + SM_MAX_SEGMENT
 // `tangents` sets specialization constant SM_SPEC_TANGENTS (shaders that do not declare it ignore it).
 vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                    bool tangents) {
-  const vk::ShaderModule module = vk::createShaderModule(device, spirv);
-
-  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-  info.stage.module = module.get();
-  info.stage.pName = "main";
   const VkBool32 value = tangents ? VK_TRUE : VK_FALSE;
   const VkSpecializationMapEntry entry{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)};
   const VkSpecializationInfo specialization{1, &entry, sizeof value, &value};
-  info.stage.pSpecializationInfo = &specialization;
-  info.layout = layout;
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
-  return vk::Pipeline(device, pipeline);
+  return vk::createComputePipeline(device, layout, spirv, &specialization);
 }
 
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
@@ -222,19 +211,9 @@ struct MorphInstance::Impl {
                                    name + " finalized tangents");
 
     const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kStorageBindings};
-    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = 1;
-    poolInfo.poolSizeCount = 1;
-    poolInfo.pPoolSizes = &size;
-    VkDescriptorPool rawPool = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorPool(device.device, &poolInfo, nullptr, &rawPool));
-    pool = vk::DescriptorPool(device.device, rawPool);
-    VkDescriptorSetLayout layout = shared->setLayout.get();
-    VkDescriptorSetAllocateInfo allocInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    allocInfo.descriptorPool = rawPool;
-    allocInfo.descriptorSetCount = 1;
-    allocInfo.pSetLayouts = &layout;
-    VK_CHECK(vkAllocateDescriptorSets(device.device, &allocInfo, &set));
+    vk::SingleDescriptorSet allocated = vk::allocateSingleSet(device.device, shared->setLayout.get(), {&size, 1});
+    pool = std::move(allocated.pool);
+    set = allocated.set;
 
     // In binding order (morph_interface.h); the delta array is the last binding.
     static_assert(SM_BINDING_DELTAS == SM_BINDING_COUNT - 1 && SM_BINDING_OUTPUT_TANGENTS == SM_BINDING_DELTAS - 1);
