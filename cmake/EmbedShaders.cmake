@@ -4,6 +4,8 @@
 # sparsemorph_embed_shaders(TARGET <name> OUTPUT_DIR <dir> INCLUDE_DIRS <dirs...> SOURCES <files...>)
 # creates an INTERFACE target <name> whose include directory holds <file-name>.spv.h per source,
 # each defining `k_<stem>_<stage>_spv` (for example morph_compact.comp -> k_morph_compact_comp_spv).
+# A source written `<file>@<NAME>=<VALUE>` is compiled with -D<NAME>=<VALUE> into
+# <file-name>.<VALUE>.spv.h, symbol `k_<stem>_<stage>_<VALUE>_spv` (one module per variant).
 function(sparsemorph_embed_shaders)
   cmake_parse_arguments(ARG "" "TARGET;OUTPUT_DIR" "INCLUDE_DIRS;SOURCES" ${ARGN})
   set(headers)
@@ -11,14 +13,22 @@ function(sparsemorph_embed_shaders)
   foreach(dir IN LISTS ARG_INCLUDE_DIRS)
     list(APPEND include_flags "-I${dir}")
   endforeach()
-  foreach(src IN LISTS ARG_SOURCES)
+  foreach(entry IN LISTS ARG_SOURCES)
+    set(define_flags)
+    set(suffix "")
+    set(src "${entry}")
+    if(entry MATCHES "^([^@]+)@([A-Za-z_][A-Za-z0-9_]*)=([A-Za-z0-9_]+)$")
+      set(src "${CMAKE_MATCH_1}")
+      set(define_flags "-D${CMAKE_MATCH_2}=${CMAKE_MATCH_3}")
+      set(suffix ".${CMAKE_MATCH_3}")
+    endif()
     get_filename_component(src_abs "${src}" ABSOLUTE)
     get_filename_component(name "${src}" NAME)
-    string(REPLACE "." "_" symbol "k_${name}_spv")
-    set(out "${ARG_OUTPUT_DIR}/${name}.spv.h")
+    string(REPLACE "." "_" symbol "k_${name}${suffix}_spv")
+    set(out "${ARG_OUTPUT_DIR}/${name}${suffix}.spv.h")
     add_custom_command(
       OUTPUT "${out}"
-      COMMAND "${Vulkan_GLSLANG_VALIDATOR_EXECUTABLE}" --target-env vulkan1.2 ${include_flags}
+      COMMAND "${Vulkan_GLSLANG_VALIDATOR_EXECUTABLE}" --target-env vulkan1.2 ${include_flags} ${define_flags}
               --vn "${symbol}" --depfile "${out}.d" -o "${out}" "${src_abs}"
       DEPENDS "${src_abs}"
       DEPFILE "${out}.d"

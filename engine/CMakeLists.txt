@@ -1,6 +1,7 @@
 # The sparsemorph library. Explicit source lists, no globbing.
 add_library(sparsemorph
   src/asset_pose.cpp
+  src/cpu_morph.cpp
   src/delta_encoding.cpp
   src/dense_morph.cpp
   src/device_requirements.cpp
@@ -8,6 +9,7 @@ add_library(sparsemorph
   src/image_io.cpp
   src/gpu_buffer.cpp
   src/morph_evaluator.cpp
+  src/morph_method.cpp
   src/obj_loader.cpp
   src/morph_interface_checks.cpp
   src/mesh_normals.cpp
@@ -30,7 +32,7 @@ target_include_directories(sparsemorph
     ${CMAKE_CURRENT_SOURCE_DIR}/src
     ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(sparsemorph
-  PUBLIC Vulkan::Vulkan glm::glm
+  PUBLIC Vulkan::Vulkan glm::glm Threads::Threads
   PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO)
 target_compile_options(sparsemorph PRIVATE ${SPARSEMORPH_WARNINGS})
 set_target_properties(sparsemorph PROPERTIES POSITION_INDEPENDENT_CODE ON

@@ -1,27 +1,34 @@
 #version 460
 // The dense-compute baseline: every vertex loops over the active targets (a list the host builds,
-// as engines with dense storage do) and sums their dense fp32 deltas. No atomics; fixed order.
+// as engines with dense storage do) and sums their dense deltas, one 16-byte load per vertex and
+// target (dense_interface.h). No atomics; fixed order.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "dense_interface.h"
+#include "morph_interface.h"
 
 layout(local_size_x = SM_DENSE_WG_SIZE) in;
 
-layout(set = 0, binding = SM_DENSE_BINDING_BASE, std430) readonly buffer Base { float base[]; };
-layout(set = 0, binding = SM_DENSE_BINDING_DELTAS, std430) readonly buffer Deltas { float deltas[]; };
-layout(set = 0, binding = SM_DENSE_BINDING_ACTIVE, std430) readonly buffer Active { DenseActiveList activeList; };
-layout(set = 0, binding = SM_DENSE_BINDING_OUTPUT, std430) writeonly buffer Output { float outputs[]; };
+layout(set = 0, binding = SM_DENSE_BINDING_BASE, std430) readonly buffer Base { vec2 base[]; };
+layout(set = 0, binding = SM_DENSE_BINDING_ACTIVE, std140) uniform Active { DenseActiveList activeList; };
+layout(set = 0, binding = SM_DENSE_BINDING_OUTPUT, std430) writeonly buffer Output { vec2 outputs[]; };
+layout(set = 0, binding = SM_DENSE_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_DENSE_MAX_SEGMENTS];
 layout(push_constant) uniform Push { DenseParams params; };
 
 void morphVertex(uint v) {
-  vec3 position = vec3(base[6u * v], base[6u * v + 1u], base[6u * v + 2u]);
-  vec3 normal = vec3(base[6u * v + 3u], base[6u * v + 4u], base[6u * v + 5u]);
+  // MorphVertex (24 bytes) as three vec2: fewer, wider accesses than six floats.
+  const vec2 a = base[3u * v];
+  const vec2 b = base[3u * v + 1u];
+  const vec2 c = base[3u * v + 2u];
+  vec3 position = vec3(a, b.x);
+  vec3 normal = vec3(b.y, c);
   vec3 dp = vec3(0.0);
   vec3 dn = vec3(0.0);
-  for (uint i = 0u; i < activeList.count; ++i) {
-    const float w = activeList.entries[i].weight;
-    const uint o = 6u * (activeList.entries[i].target * params.vertexCount + v);
-    dp += w * vec3(deltas[o], deltas[o + 1u], deltas[o + 2u]);
-    dn += w * vec3(deltas[o + 3u], deltas[o + 4u], deltas[o + 5u]);
+  for (uint i = 0u; i < params.activeCount; ++i) {
+    const DenseActiveEntry e = activeList.entries[i];
+    const uvec4 r = deltas[e.segment].records[e.firstRecord + v];
+    dp += e.positionScale * vec3(sm_unpack_lo16(r.x), sm_unpack_hi16(r.x), sm_unpack_lo16(r.y));
+    dn += e.normalScale * vec3(sm_unpack_lo16(r.z), sm_unpack_hi16(r.z), sm_unpack_lo16(r.w));
   }
   position += dp;
   if (dn != vec3(0.0)) {
@@ -29,12 +36,9 @@ void morphVertex(uint v) {
     const float len2 = dot(m, m);
     if (len2 > 0.0) normal = m * inversesqrt(len2);
   }
-  outputs[6u * v] = position.x;
-  outputs[6u * v + 1u] = position.y;
-  outputs[6u * v + 2u] = position.z;
-  outputs[6u * v + 3u] = normal.x;
-  outputs[6u * v + 4u] = normal.y;
-  outputs[6u * v + 5u] = normal.z;
+  outputs[3u * v] = position.xy;
+  outputs[3u * v + 1u] = vec2(position.z, normal.x);
+  outputs[3u * v + 2u] = normal.yz;
 }
 
 void main() {

@@ -1,5 +1,15 @@
 // Structs and constants shared by the dense baselines (engine/src/dense_morph.cpp) and their
 // shaders (dense_compute.comp, mesh_dense_attribute.vert). Valid C++20 and GLSL 4.60.
+//
+// Both baselines read one dense record per (vertex, target): 16 bytes holding the delta position
+// and delta normal as 16-bit multiples of the target's own steps, the same quantization the
+// sparse records use (morph_interface.h), so every method is exactly as precise and the dense
+// ones read as few bytes as they can (one 16-byte load per vertex and target, the cheapest form
+// on lavapipe, ../shared/docs/LAVAPIPE.md):
+//   x: position x (low 16), y (high 16)   y: position z (low 16), 0
+//   z: normal x (low 16), y (high 16)     w: normal z (low 16), 0
+// As vertex attributes these are two R16G16B16A16_SNORM values at offsets 0 and 8 (w unused);
+// snorm16 decodes q to q / 32767, so a slot's weight is w * step * 32767.
 #ifndef SPARSEMORPH_DENSE_INTERFACE_H
 #define SPARSEMORPH_DENSE_INTERFACE_H
 
@@ -10,36 +20,38 @@ using uint = std::uint32_t;
 #endif
 
 #define SM_DENSE_WG_SIZE 64
-#define SM_DENSE_BINDING_BASE 0    // float[6 * vertexCount]
-#define SM_DENSE_BINDING_DELTAS 1  // float[6 * vertexCount * targetCount], target-major
-#define SM_DENSE_BINDING_ACTIVE 2  // DenseActiveList
-#define SM_DENSE_BINDING_OUTPUT 3  // float[6 * vertexCount]
-#define SM_DENSE_MAX_ACTIVE 4096   // entries the host may list per evaluation
+#define SM_DENSE_RECORD_BYTES 16
+#define SM_DENSE_BINDING_BASE 0    // vec2[3 * vertexCount]: MorphVertex
+#define SM_DENSE_BINDING_ACTIVE 1  // uniform DenseActiveList
+#define SM_DENSE_BINDING_OUTPUT 2  // vec2[3 * vertexCount]: MorphVertex
+#define SM_DENSE_BINDING_DELTAS 3  // uvec4 records[], an array of SM_DENSE_MAX_SEGMENTS bindings, whole targets each
+#define SM_DENSE_MAX_SEGMENTS 8
+#define SM_DENSE_MAX_ACTIVE 1024   // entries the host may list per evaluation (16 KiB uniform block)
 
 // dense-attribute: target slots bound as vertex attribute pairs after position, normal and uv.
 #define SM_DENSE_ATTRIBUTE_SLOTS 14
 #define SM_DENSE_ATTRIBUTE_FIRST_LOCATION 4
 
 struct DenseActiveEntry {
-  uint target;
-  float weight;
+  uint segment;         // binding holding the target's records
+  uint firstRecord;     // the target's record for vertex 0 within it
+  float positionScale;  // weight * positionStep
+  float normalScale;    // weight * normalStep
 };
 
 struct DenseActiveList {
-  uint count;
-  uint pad0;
   DenseActiveEntry entries[SM_DENSE_MAX_ACTIVE];
 };
 
-struct DenseParams {
+struct DenseParams {  // push constants of dense_compute.comp
   uint vertexCount;
+  uint activeCount;
   uint pad0;
   uint pad1;
-  uint pad2;
 };
 
 struct DenseSlotWeights {  // uniform block of the dense-attribute vertex shader
-  float weight[16];        // SM_DENSE_ATTRIBUTE_SLOTS used; a vec4-aligned size
+  float weight[32];        // slot i: position scale at [2i], normal scale at [2i + 1]
 };
 
 #ifdef __cplusplus

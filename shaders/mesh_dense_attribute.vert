@@ -1,18 +1,22 @@
 #version 460
-// The dense-attribute baseline, the classic renderer's way: each of up to 14 targets' dense delta
-// position and delta normal are vertex attributes, summed here with their weights. Unused slots
-// read a zero buffer with weight 0.
+// The dense-attribute baseline, the classic renderer's way: each bound target's dense delta
+// position and delta normal are vertex attributes, summed here with their weights. Compiled once
+// per slot count (SM_DENSE_SLOTS, 1..14) so that a pipeline fetches only the targets it binds.
 #extension GL_GOOGLE_include_directive : require
 #include "dense_interface.h"
 #include "render_interface.h"
 
+#ifndef SM_DENSE_SLOTS
+#error "SM_DENSE_SLOTS must be defined (the build compiles one module per slot count)"
+#endif
+
 layout(location = SM_RENDER_LOCATION_POSITION) in vec3 inPosition;
 layout(location = SM_RENDER_LOCATION_NORMAL) in vec3 inNormal;
 layout(location = SM_RENDER_LOCATION_UV) in vec2 inUv;
-layout(location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION) in vec3 inDeltaPosition[SM_DENSE_ATTRIBUTE_SLOTS];
-layout(location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION + SM_DENSE_ATTRIBUTE_SLOTS) in vec3 inDeltaNormal[SM_DENSE_ATTRIBUTE_SLOTS];
+// Slot i: delta position at location FIRST + 2i, delta normal at FIRST + 2i + 1 (snorm16, xyz used).
+layout(location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION) in vec4 inDelta[2 * SM_DENSE_SLOTS];
 
-layout(set = 0, binding = 2, std140) uniform Slots { vec4 slotWeights[4]; };
+layout(set = 0, binding = 2, std140) uniform Slots { vec4 slotWeights[8]; };
 layout(push_constant) uniform Push { RenderPush push; };
 
 layout(location = 0) out vec3 vNormal;
@@ -21,10 +25,10 @@ layout(location = 1) out vec2 vUv;
 void main() {
   vec3 dp = vec3(0.0);
   vec3 dn = vec3(0.0);
-  for (int i = 0; i < SM_DENSE_ATTRIBUTE_SLOTS; ++i) {
-    const float w = slotWeights[i / 4][i % 4];
-    dp += w * inDeltaPosition[i];
-    dn += w * inDeltaNormal[i];
+  for (int i = 0; i < SM_DENSE_SLOTS; ++i) {
+    const vec2 w = (i % 2 == 0) ? slotWeights[i / 2].xy : slotWeights[i / 2].zw;
+    dp += w.x * inDelta[2 * i].xyz;
+    dn += w.y * inDelta[2 * i + 1].xyz;
   }
   const vec3 position = inPosition + dp;
   vec3 normal = inNormal;

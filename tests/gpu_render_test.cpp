@@ -253,13 +253,70 @@ TEST_F(GpuTest, SparseAndDenseMethodsRenderTheSamePose) {
   const Image denseAttribute =
       renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::DenseAttribute, &dropped);
   EXPECT_EQ(dropped, 0u);
-  // The dense methods use the fp32 deltas, sparse its 16-bit ones: a few silhouette pixels at most.
+  // Every method quantizes alike, but sums in its own order and precision: a few pixels at most.
   const CompareSettings tight{.threshold = 1.0f / 255.0f, .failFraction = 0.001};
   const CompareResult a = compareImages(denseCompute, sparse, tight);
   const CompareResult b = compareImages(denseAttribute, sparse, tight);
   EXPECT_TRUE(a.pass) << "dense-compute: " << a.summary;
   EXPECT_TRUE(b.pass) << "dense-attribute: " << b.summary;
+  const Image cpu = renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::Cpu);
+  const CompareResult c = compareImages(cpu, sparse, tight);
+  EXPECT_TRUE(c.pass) << "cpu: " << c.summary;
+  EXPECT_FALSE(compareImages(renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::None),
+                             sparse, tight)
+                   .pass);
   EXPECT_NE(sparse.rgba, renderAssetPose(context().device(), scene.asset, resolveMeshWeights(scene.asset, {}), settings).rgba);
+}
+
+TEST_F(GpuTest, NoneDrawsTheBaseWhateverTheWeights) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 3, .density = 0.3, .seed = 4});
+  MorphEvaluator evaluator(context().device(), mesh);
+  MorphInstance rest = evaluator.createInstance();
+  rest.setWeights(std::vector<float>(3, 0.0f));
+  MorphInstance posed = evaluator.createInstance();
+  posed.setWeights(std::vector<float>{1.0f, -0.5f, 0.8f});
+  RenderSettings settings;
+  settings.width = settings.height = 96;
+  OffscreenRenderer renderer(context().device(), settings);
+  const Bounds framing = conservativeBounds(mesh, std::vector<float>{1.0f, -0.5f, 0.8f});
+  DrawItem item{&evaluator, &rest};
+  const Image atRest = renderer.render(std::span<const DrawItem>(&item, 1), framing);
+  item.instance = &posed;
+  const Image morphed = renderer.render(std::span<const DrawItem>(&item, 1), framing);
+  item.method = MorphMethod::None;
+  const Image none = renderer.render(std::span<const DrawItem>(&item, 1), framing);
+  EXPECT_EQ(none.rgba, atRest.rgba);
+  EXPECT_NE(none.rgba, morphed.rgba);
+  const FrameTimings t = renderer.drawFrame(std::span<const DrawItem>(&item, 1), framing);
+  EXPECT_TRUE(t.gpuTimestamps);  // lavapipe's queue has timestamps
+  EXPECT_GT(t.drawMs, 0.0);
+  EXPECT_GE(t.wallMs, t.drawMs);
+}
+
+TEST_F(GpuTest, DenseAttributeBindsEveryTargetOrOnlyTheActiveOnes) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 6, .density = 0.1, .seed = 9});
+  const std::vector<float> w = {0.0f, 0.5f, 0.0f, -1.0f, 0.0f, 0.0f};
+  DenseMorphTargets all(context().device(), mesh);
+  all.setWeights(w);
+  ASSERT_EQ(all.attributeSlots().size(), 6u);  // the classic renderer: every target, in order
+  EXPECT_EQ(all.attributeSlots()[3].target, 3u);
+  EXPECT_EQ(all.attributeSlots()[0].positionScale, 0.0f);
+  DenseMorphTargets active(context().device(), mesh, {.binding = AttributeBinding::ActiveTargets});
+  active.setWeights(w);
+  ASSERT_EQ(active.attributeSlots().size(), 2u);
+  EXPECT_EQ(active.attributeSlots()[0].target, 3u);  // largest |w| first
+  EXPECT_EQ(active.activeCount(), 2u);
+  // Both bindings draw the same pose.
+  MorphEvaluator evaluator(context().device(), mesh);
+  RenderSettings settings;
+  settings.width = settings.height = 96;
+  OffscreenRenderer renderer(context().device(), settings);
+  const Bounds framing = conservativeBounds(mesh, w);
+  DrawItem item{&evaluator, nullptr, glm::mat4(1.0f), glm::vec4(0.8f), nullptr, MorphMethod::DenseAttribute, &all};
+  const Image a = renderer.render(std::span<const DrawItem>(&item, 1), framing);
+  item.dense = &active;
+  const Image b = renderer.render(std::span<const DrawItem>(&item, 1), framing);
+  EXPECT_TRUE(compareImages(a, b, {.threshold = 1.0f / 255.0f, .failFraction = 0.001}).pass);
 }
 
 TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
@@ -271,18 +328,24 @@ TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
   EXPECT_EQ(dense.droppedTargets(), 6u);
   const auto slots = dense.attributeSlots();
   ASSERT_EQ(slots.size(), static_cast<std::size_t>(kDenseAttributeSlots));
-  EXPECT_EQ(slots[0].first, 19u);  // |w| = 1 first
-  EXPECT_EQ(slots.back().first, 6u);
+  EXPECT_EQ(slots[0].target, 19u);  // |w| = 1 first
+  EXPECT_EQ(slots.back().target, 6u);
   EXPECT_EQ(parseMorphMethod("dense-attribute"), MorphMethod::DenseAttribute);
   EXPECT_FALSE(parseMorphMethod("magic").has_value());
 }
 
-TEST_F(GpuTest, DenseStorageThatCannotFitOneBindingIsRefusedUpFront) {
-  const MorphMesh mesh = makeProceduralMesh({.vertices = 1000000, .targets = 6, .density = 0.0001, .seed = 3,
+TEST_F(GpuTest, DenseStorageBeyondItsBindingsIsRefusedUpFront) {
+  // 70 targets x 1M vertices x 16 bytes = 1.12 GB: more than 8 bindings of 128 MiB on lavapipe.
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 1000000, .targets = 70, .density = 0.0001, .seed = 3,
                                              .normalDeltas = false});
-  EXPECT_THAT([&] { DenseMorphTargets dense(context().device(), mesh); },
-              ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("dense storage of 6 targets x 1000000 vertices"),
-                                                    HasSubstr("the dense baselines cannot run this workload"))));
+  const auto refused = AllOf(HasSubstr("dense storage of 70 targets x 1000000 vertices needs"),
+                             HasSubstr("the dense baselines cannot run this workload"));
+  EXPECT_THAT(DenseMorphTargets::refusal(context().device(), mesh), refused);
+  EXPECT_THAT([&] { DenseMorphTargets dense(context().device(), mesh); }, ::testing::ThrowsMessage<Error>(refused));
+  // Six targets fit (in one binding).
+  MorphMesh six = mesh;
+  six.targets.resize(6);
+  EXPECT_EQ(DenseMorphTargets::refusal(context().device(), six), "");
 }
 
 TEST(ImageFiles, PngRoundTripsWithinQuantizationAndExrKeepsLinearFloats) {

@@ -43,7 +43,7 @@ void usage(FILE* to) {
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
       "                   [--shading lit|normals] [--wireframe] [--path fused|finalized] [--background R,G,B]\n"
-      "                   [--method sparse|dense-compute|dense-attribute] [--device NAME|INDEX] [--validation]\n"
+      "                   [--method none|sparse|dense-compute|dense-attribute|cpu] [--device NAME|INDEX] [--validation]\n"
       "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
       "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
       "from GOLDEN and writes <golden>.actual.png and <golden>.diff.png into --report (default: .).\n"
@@ -201,7 +201,7 @@ int parse(int argc, char** argv, Args& args) {
     }
   }
   if (!sparsemorph::parseMorphMethod(args.method)) {
-    std::fprintf(stderr, "morphrender: unknown --method '%s' (sparse, dense-compute, dense-attribute)\n",
+    std::fprintf(stderr, "morphrender: unknown --method '%s' (none, sparse, dense-compute, dense-attribute, cpu)\n",
                  args.method.c_str());
     return 2;
   }

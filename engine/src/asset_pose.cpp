@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <cstdio>
 #include <sstream>
 
 #include <OpenImageIO/imagebuf.h>
@@ -73,7 +73,8 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
     }
   }
   for (const auto& [index, value] : request.indexedWeights) {
-    if (!std::isfinite(value)) throw Error(asset.source + ": weight for index " + std::to_string(index) + " is not finite");
+    if (!std::isfinite(value))
+      throw Error(asset.source + ": weight for index " + std::to_string(index) + " is not finite");
     bool found = false;
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       if (index < weights[m].size()) {
@@ -122,12 +123,13 @@ class PosedScene {
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       for (const AssetPrimitive& prim : asset.meshes[m].primitives) evaluators_[m].emplace_back(device, prim.geometry);
     }
-    if (method != MorphMethod::Sparse) {
-      dense_.resize(asset.meshes.size());
-      for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
-        for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
-          dense_[m].push_back(std::make_unique<DenseMorphTargets>(device, prim.geometry));
-        }
+    dense_.resize(asset.meshes.size());
+    cpu_.resize(asset.meshes.size());
+    for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+      for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
+        dense_[m].push_back(usesDense() ? std::make_unique<DenseMorphTargets>(device, prim.geometry) : nullptr);
+        cpu_[m].push_back(method == MorphMethod::Cpu ? std::make_unique<CpuMorphTargets>(device, prim.geometry)
+                                                     : nullptr);
       }
     }
     for (const AssetNode& node : nodes_) {
@@ -142,7 +144,7 @@ class PosedScene {
         const int texture = mesh.primitives[p].baseColorTexture;
         items_.push_back({&evaluators_[node.mesh][p], &instances_[next++], node.world, mesh.primitives[p].baseColor,
                           texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr, method,
-                          method != MorphMethod::Sparse ? dense_[node.mesh][p].get() : nullptr});
+                          dense_[node.mesh][p].get(), cpu_[node.mesh][p].get()});
       }
     }
   }
@@ -165,10 +167,11 @@ class PosedScene {
     for (const AssetNode& node : nodes_) {
       for (std::size_t p = 0; p < asset_.meshes[node.mesh].primitives.size(); ++p) {
         instances_[next++].setWeights(meshWeights.at(node.mesh));
-        if (method_ != MorphMethod::Sparse) {
+        if (usesDense()) {
           dense_[node.mesh][p]->setWeights(meshWeights.at(node.mesh));
           dropped_ = std::max(dropped_, dense_[node.mesh][p]->droppedTargets());
         }
+        if (method_ == MorphMethod::Cpu) cpu_[node.mesh][p]->setWeights(meshWeights.at(node.mesh));
       }
     }
     return renderer_.render(items_, framing);
@@ -177,6 +180,8 @@ class PosedScene {
   std::uint32_t droppedTargets() const { return dropped_; }
 
  private:
+  bool usesDense() const { return method_ == MorphMethod::DenseCompute || method_ == MorphMethod::DenseAttribute; }
+
   const MorphAsset& asset_;
   OffscreenRenderer renderer_;
   std::vector<AssetNode> nodes_;
@@ -184,7 +189,9 @@ class PosedScene {
   std::vector<MorphInstance> instances_;
   std::vector<DrawItem> items_;
   MorphMethod method_;
-  std::vector<std::vector<std::unique_ptr<DenseMorphTargets>>> dense_;  // per mesh and primitive (dense methods)
+  // Per mesh and primitive, for the methods that need them (else null).
+  std::vector<std::vector<std::unique_ptr<DenseMorphTargets>>> dense_;
+  std::vector<std::vector<std::unique_ptr<CpuMorphTargets>>> cpu_;
   std::uint32_t dropped_ = 0;
 };
 
@@ -198,15 +205,17 @@ const char* findLabelFont() {
 
 }  // namespace
 
-Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
-                      const RenderSettings& settings, MorphMethod method, std::uint32_t* droppedTargets) {
+Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset,
+                      const std::vector<std::vector<float>>& meshWeights, const RenderSettings& settings,
+                      MorphMethod method, std::uint32_t* droppedTargets) {
   PosedScene scene(device, asset, settings, method);
   Image image = scene.render(meshWeights, scene.bounds(meshWeights));
   if (droppedTargets) *droppedTargets = scene.droppedTargets();
   return image;
 }
 
-Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& tile, std::uint32_t columns) {
+Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& tile,
+                         std::uint32_t columns) {
   // The tiles: the base (all weights zero), then every target of every mesh at weight 1.
   std::vector<std::vector<float>> zero;
   for (const AssetMesh& mesh : asset.meshes) zero.emplace_back(mesh.targetNames.size(), 0.0f);
@@ -223,8 +232,9 @@ Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const
   if (columns == 0) columns = static_cast<std::uint32_t>(std::ceil(std::sqrt(static_cast<double>(count))));
   const std::uint32_t rows = (count + columns - 1) / columns;
   if (std::uint64_t(columns) * tile.width > 16384 || std::uint64_t(rows) * tile.height > 16384) {
-    throw Error(asset.source + ": a contact sheet of " + std::to_string(count) + " tiles of " + std::to_string(tile.width) +
-                "x" + std::to_string(tile.height) + " exceeds 16384 pixels; use a smaller --size");
+    throw Error(asset.source + ": a contact sheet of " + std::to_string(count) + " tiles of " +
+                std::to_string(tile.width) + "x" + std::to_string(tile.height) +
+                " exceeds 16384 pixels; use a smaller --size");
   }
   const char* font = findLabelFont();
   if (!font) throw Error("the contact sheet labels need DejaVu Sans (Debian package fonts-dejavu-core)");
@@ -244,20 +254,22 @@ Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const
     const std::uint32_t x0 = (i % columns) * tile.width;
     const std::uint32_t y0 = (i / columns) * tile.height;
     for (std::uint32_t y = 0; y < tile.height; ++y) {
-      std::memcpy(&sheet.rgba[((std::size_t(y0) + y) * sheet.width + x0) * 4], &image.rgba[std::size_t(y) * tile.width * 4],
-                  std::size_t(tile.width) * 4 * sizeof(float));
+      std::memcpy(&sheet.rgba[((std::size_t(y0) + y) * sheet.width + x0) * 4],
+                  &image.rgba[std::size_t(y) * tile.width * 4], std::size_t(tile.width) * 4 * sizeof(float));
     }
   }
   // Labels: white text with a shadow at the top left of each tile (OpenImageIO render_text).
-  OIIO::ImageBuf buf(OIIO::ImageSpec(static_cast<int>(sheet.width), static_cast<int>(sheet.height), 4, OIIO::TypeDesc::FLOAT),
-                     sheet.rgba.data());
+  OIIO::ImageBuf buf(
+      OIIO::ImageSpec(static_cast<int>(sheet.width), static_cast<int>(sheet.height), 4, OIIO::TypeDesc::FLOAT),
+      sheet.rgba.data());
   const int fontSize = std::clamp(static_cast<int>(tile.height / 12), 9, 28);
   const float white[4] = {1.0f, 1.0f, 1.0f, 1.0f};
   for (std::uint32_t i = 0; i < count; ++i) {
     const int x = static_cast<int>((i % columns) * tile.width) + fontSize / 3;
     const int y = static_cast<int>((i / columns) * tile.height) + fontSize + fontSize / 4;
     if (!OIIO::ImageBufAlgo::render_text(buf, x, y, tiles[i].first, fontSize, font, white,
-                                         OIIO::ImageBufAlgo::TextAlignX::Left, OIIO::ImageBufAlgo::TextAlignY::Baseline, 1)) {
+                                         OIIO::ImageBufAlgo::TextAlignX::Left, OIIO::ImageBufAlgo::TextAlignY::Baseline,
+                                         1)) {
       throw Error("rendering the label '" + tiles[i].first + "' failed: " + buf.geterror());
     }
   }
@@ -289,11 +301,13 @@ void writePoseObj(const MorphAsset& asset, const std::vector<std::vector<MorphVe
         }
       }
       for (std::uint32_t r : order) {
-        std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", verts[r].position[0], verts[r].position[1], verts[r].position[2]);
+        std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", verts[r].position[0], verts[r].position[1],
+                      verts[r].position[2]);
         out << line;
       }
       for (std::uint32_t r : order) {
-        std::snprintf(line, sizeof line, "vn %.9g %.9g %.9g\n", verts[r].normal[0], verts[r].normal[1], verts[r].normal[2]);
+        std::snprintf(line, sizeof line, "vn %.9g %.9g %.9g\n", verts[r].normal[0], verts[r].normal[1],
+                      verts[r].normal[2]);
         out << line;
       }
       const std::size_t corners = g.indices.empty() ? verts.size() / 3 * 3 : g.indices.size();
@@ -345,7 +359,9 @@ std::string describeAsset(const MorphAsset& asset) {
     s << "animation '" << a.name << "': " << fmt("%.3g s to %.3g s", a.start, a.end) << ", " << a.tracks.size()
       << " weights track(s)";
     for (const WeightTrack& t : a.tracks) {
-      s << (t.interpolation == Interpolation::Step ? " STEP" : t.interpolation == Interpolation::Linear ? " LINEAR" : " CUBICSPLINE")
+      s << (t.interpolation == Interpolation::Step     ? " STEP"
+            : t.interpolation == Interpolation::Linear ? " LINEAR"
+                                                       : " CUBICSPLINE")
         << " (" << t.times.size() << " keys)";
     }
     s << "\n";

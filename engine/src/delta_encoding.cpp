@@ -9,25 +9,23 @@
 namespace sparsemorph::detail {
 namespace {
 
-struct Quantizer {
-  float step = 0.0f;
-  float bound = 0.0f;  // >= |q| * step for every |q| <= SM_QUANT_MAX
-
-  explicit Quantizer(float maxAbs) {
-    if (maxAbs > 0.0f) {
-      step = maxAbs / SM_QUANT_MAX;
-      bound = std::nextafter(static_cast<float>(static_cast<double>(step) * SM_QUANT_MAX), INFINITY);
-    }
-  }
-  std::uint32_t quantize(float value) const {
-    if (step == 0.0f) return 0;
-    // nearbyint rounds to nearest, ties to even (the default floating-point environment).
-    const float q = std::clamp(std::nearbyint(value / step), float(-SM_QUANT_MAX), float(SM_QUANT_MAX));
-    return static_cast<std::uint16_t>(static_cast<std::int16_t>(q));
-  }
-};
-
 std::uint32_t pack16(std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); }
+
+}  // namespace
+
+Quantizer::Quantizer(float maxAbs) {
+  if (maxAbs > 0.0f) {
+    step = maxAbs / SM_QUANT_MAX;
+    bound = std::nextafter(static_cast<float>(static_cast<double>(step) * SM_QUANT_MAX), INFINITY);
+  }
+}
+
+std::uint32_t Quantizer::quantize(float value) const {
+  if (step == 0.0f) return 0;
+  // nearbyint rounds to nearest, ties to even (the default floating-point environment).
+  const float q = std::clamp(std::nearbyint(value / step), float(-SM_QUANT_MAX), float(SM_QUANT_MAX));
+  return static_cast<std::uint16_t>(static_cast<std::int16_t>(q));
+}
 
 float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member) {
   float m = 0.0f;
@@ -36,8 +34,6 @@ float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member)
   }
   return m;
 }
-
-}  // namespace
 
 EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments) {
   const std::string where = mesh.name.empty() ? std::string("mesh") : mesh.name;
@@ -52,8 +48,9 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
     const std::uint64_t count = target.deltas.size();
     if (count > perSegment) {
       throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " + std::to_string(count) +
-                  " deltas (" + vk::formatBytes(count * recordBytes) + "), more than one storage-buffer binding holds (" +
-                  vk::formatBytes(maxSegmentBytes) + ", maxStorageBufferRange)");
+                  " deltas (" + vk::formatBytes(count * recordBytes) +
+                  "), more than one storage-buffer binding holds (" + vk::formatBytes(maxSegmentBytes) +
+                  ", maxStorageBufferRange)");
     }
     if (out.segments.empty() || out.segments.back().size() / out.recordWords + count > perSegment) {
       if (out.segments.size() == maxSegments) {
@@ -96,13 +93,13 @@ SparseDelta decodeRecord(const EncodedDeltas& encoded, std::uint32_t segment, st
   const std::uint32_t* r = encoded.segments.at(segment).data() + std::size_t(index) * encoded.recordWords;
   SparseDelta d;
   d.vertex = r[0];
-  d.position = glm::vec3(gpu::sm_unpack_lo16(r[1]), gpu::sm_unpack_hi16(r[1]), gpu::sm_unpack_lo16(r[2])) *
-               info.positionStep;
-  d.normal = glm::vec3(gpu::sm_unpack_hi16(r[2]), gpu::sm_unpack_lo16(r[3]), gpu::sm_unpack_hi16(r[3])) *
-             info.normalStep;
+  d.position =
+      glm::vec3(gpu::sm_unpack_lo16(r[1]), gpu::sm_unpack_hi16(r[1]), gpu::sm_unpack_lo16(r[2])) * info.positionStep;
+  d.normal =
+      glm::vec3(gpu::sm_unpack_hi16(r[2]), gpu::sm_unpack_lo16(r[3]), gpu::sm_unpack_hi16(r[3])) * info.normalStep;
   if (encoded.recordWords == 8) {
-    d.tangent = glm::vec3(gpu::sm_unpack_lo16(r[4]), gpu::sm_unpack_hi16(r[4]), gpu::sm_unpack_lo16(r[5])) *
-                info.tangentStep;
+    d.tangent =
+        glm::vec3(gpu::sm_unpack_lo16(r[4]), gpu::sm_unpack_hi16(r[4]), gpu::sm_unpack_lo16(r[5])) * info.tangentStep;
   }
   return d;
 }

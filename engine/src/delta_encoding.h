@@ -10,9 +10,21 @@
 
 namespace sparsemorph::detail {
 
+// 16-bit quantization of one target's components: value ~= q * step with |q| <= SM_QUANT_MAX.
+struct Quantizer {
+  float step = 0.0f;
+  float bound = 0.0f;  // >= |q| * step for every |q| <= SM_QUANT_MAX
+
+  explicit Quantizer(float maxAbs);
+  std::uint32_t quantize(float value) const;  // the 16-bit two's-complement pattern of q
+};
+
+// The largest |component| of one member (position, normal, tangent) over a target's deltas.
+float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member);
+
 struct EncodedDeltas {
-  std::uint32_t recordWords = 4;                   // uint32 words per delta: 4, or 8 with tangents
-  std::vector<gpu::TargetInfo> targets;            // one per mesh target
+  std::uint32_t recordWords = 4;                     // uint32 words per delta: 4, or 8 with tangents
+  std::vector<gpu::TargetInfo> targets;              // one per mesh target
   std::vector<std::vector<std::uint32_t>> segments;  // each fits one binding
 };
 

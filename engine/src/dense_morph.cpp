@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "delta_encoding.h"
 #include "dense_interface.h"
 #include "gpu_buffer.h"
 #include "sparsemorph/error.h"
@@ -18,109 +19,176 @@ namespace sparsemorph {
 
 static_assert(kDenseAttributeSlots == SM_DENSE_ATTRIBUTE_SLOTS);
 
-const char* methodName(MorphMethod method) {
-  switch (method) {
-    case MorphMethod::Sparse: return "sparse";
-    case MorphMethod::DenseCompute: return "dense-compute";
-    case MorphMethod::DenseAttribute: return "dense-attribute";
+namespace {
+
+struct DenseLayout {
+  std::uint64_t recordsPerTarget = 0;  // = vertex count
+  std::uint32_t targetsPerSegment = 0;
+  std::uint32_t segments = 0;
+  std::uint64_t bytes = 0;
+  std::string refusal;  // empty: fits
+};
+
+DenseLayout planDense(const GpuDevice& device, const MorphMesh& mesh) {
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
+  const std::string name = mesh.name.empty() ? std::string("mesh") : mesh.name;
+  DenseLayout out;
+  out.recordsPerTarget = mesh.vertexCount();
+  const std::uint64_t targetBytes = std::max<std::uint64_t>(out.recordsPerTarget, 1) * SM_DENSE_RECORD_BYTES;
+  const std::uint64_t targets = std::max<std::size_t>(mesh.targets.size(), 1);
+  out.bytes = targetBytes * mesh.targets.size();
+  const std::uint64_t range = props.limits.maxStorageBufferRange;
+  const std::uint64_t perSegment = std::min<std::uint64_t>(range / targetBytes, targets);
+  const std::string what = name + ": dense storage of " + std::to_string(mesh.targets.size()) + " targets x " +
+                           std::to_string(mesh.vertexCount()) + " vertices needs " + vk::formatBytes(out.bytes);
+  if (perSegment == 0) {
+    out.refusal = what + "; one target (" + vk::formatBytes(targetBytes) +
+                  ") is more than one storage-buffer binding holds (" + vk::formatBytes(range) +
+                  "); the dense baselines cannot run this workload";
+    return out;
   }
-  return "?";
+  out.targetsPerSegment = static_cast<std::uint32_t>(perSegment);
+  out.segments = static_cast<std::uint32_t>((targets + perSegment - 1) / perSegment);
+  if (out.segments > SM_DENSE_MAX_SEGMENTS) {
+    out.refusal = what + ", more than " + std::to_string(SM_DENSE_MAX_SEGMENTS) + " storage-buffer bindings of " +
+                  vk::formatBytes(range) + " hold; the dense baselines cannot run this workload";
+  }
+  return out;
 }
 
-std::optional<MorphMethod> parseMorphMethod(std::string_view name) {
-  for (MorphMethod m : {MorphMethod::Sparse, MorphMethod::DenseCompute, MorphMethod::DenseAttribute}) {
-    if (name == methodName(m)) return m;
-  }
-  return std::nullopt;
-}
+}  // namespace
 
 struct DenseMorphTargets::Impl {
   GpuDevice device;
+  DenseOptions options;
   std::string name;
   std::vector<std::string> targetNames;
+  std::vector<float> positionSteps;
+  std::vector<float> normalSteps;
   std::uint32_t vertexCount = 0;
   std::uint32_t maxGroupsX = 65535;
+  DenseLayout plan;
   vk::GpuBuffer base;
-  vk::GpuBuffer deltas;
-  vk::GpuBuffer active;  // host-visible DenseActiveList
+  std::vector<vk::GpuBuffer> segments;
+  vk::GpuBuffer active;  // host-visible uniform DenseActiveList
   vk::GpuBuffer output;
-  vk::GpuBuffer zero;
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout layout;
   vk::Pipeline pipeline;
   vk::DescriptorPool pool;
   VkDescriptorSet set = VK_NULL_HANDLE;
-  std::vector<std::pair<std::uint32_t, float>> slots;
+  std::uint32_t activeCount = 0;
+  std::vector<AttributeSlot> slots;
   std::uint32_t dropped = 0;
+
+  AttributeSlot slot(std::uint32_t target, float weight) const {
+    AttributeSlot s;
+    s.target = target;
+    s.weight = weight;
+    s.buffer = segments[target / plan.targetsPerSegment].get();
+    s.offset = VkDeviceSize(target % plan.targetsPerSegment) * plan.recordsPerTarget * SM_DENSE_RECORD_BYTES;
+    s.positionScale = weight * positionSteps[target] * float(SM_QUANT_MAX);
+    s.normalScale = weight * normalSteps[target] * float(SM_QUANT_MAX);
+    return s;
+  }
 };
 
-DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& mesh) : impl_(std::make_unique<Impl>()) {
+std::string DenseMorphTargets::refusal(const GpuDevice& device, const MorphMesh& mesh) {
+  return planDense(device, mesh).refusal;
+}
+
+DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& mesh, const DenseOptions& options)
+    : impl_(std::make_unique<Impl>()) {
   validate(mesh);
   Impl& d = *impl_;
   d.device = device;
+  d.options = options;
   d.name = mesh.name.empty() ? std::string("mesh") : mesh.name;
   d.vertexCount = mesh.vertexCount();
-  for (const auto& t : mesh.targets) d.targetNames.push_back(t.name);
+  d.plan = planDense(device, mesh);
+  if (!d.plan.refusal.empty()) throw Error(d.plan.refusal);
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
   d.maxGroupsX = props.limits.maxComputeWorkGroupCount[0];
-  const std::uint64_t bytes = std::uint64_t(d.vertexCount) * std::max<std::size_t>(mesh.targets.size(), 1) * 24;
-  if (bytes > props.limits.maxStorageBufferRange) {
-    throw Error(d.name + ": dense storage of " + std::to_string(mesh.targets.size()) + " targets x " +
-                std::to_string(d.vertexCount) + " vertices needs " + vk::formatBytes(bytes) +
-                ", more than one storage-buffer binding holds (" + vk::formatBytes(props.limits.maxStorageBufferRange) +
-                "); the dense baselines cannot run this workload");
-  }
-  std::vector<float> dense(bytes / 4, 0.0f);
-  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
-    for (const SparseDelta& delta : mesh.targets[t].deltas) {
-      float* o = &dense[(t * d.vertexCount + delta.vertex) * 6];
-      std::memcpy(o, &delta.position, 12);
-      std::memcpy(o + 3, &delta.normal, 12);
+
+  const VkBufferUsageFlags usage =
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  const std::size_t targetWords = std::size_t(d.plan.recordsPerTarget) * 4;
+  for (std::uint32_t seg = 0; seg < d.plan.segments; ++seg) {
+    const std::uint32_t first = seg * d.plan.targetsPerSegment;
+    const std::uint32_t last = std::min<std::uint32_t>(first + d.plan.targetsPerSegment, mesh.targetCount());
+    // At least one record, so that an empty target set still has a valid binding.
+    std::vector<std::uint32_t> words(std::max<std::size_t>(targetWords * (last - first), 4), 0u);
+    for (std::uint32_t t = first; t < last; ++t) {
+      const MorphTarget& target = mesh.targets[t];
+      const detail::Quantizer qp(detail::maxAbsComponent(target, &SparseDelta::position));
+      const detail::Quantizer qn(detail::maxAbsComponent(target, &SparseDelta::normal));
+      d.targetNames.push_back(target.name);
+      d.positionSteps.push_back(qp.step);
+      d.normalSteps.push_back(qn.step);
+      std::uint32_t* records = words.data() + std::size_t(t - first) * targetWords;
+      for (const SparseDelta& delta : target.deltas) {
+        std::uint32_t* r = records + std::size_t(delta.vertex) * 4;
+        r[0] = (qp.quantize(delta.position.x) & 0xFFFFu) | (qp.quantize(delta.position.y) << 16);
+        r[1] = qp.quantize(delta.position.z) & 0xFFFFu;
+        r[2] = (qn.quantize(delta.normal.x) & 0xFFFFu) | (qn.quantize(delta.normal.y) << 16);
+        r[3] = qn.quantize(delta.normal.z) & 0xFFFFu;
+      }
     }
+    d.segments.emplace_back(device, words.size() * 4, usage, vk::MemoryUse::DeviceLocal,
+                            d.name + " dense records (binding " + std::to_string(seg) + ")");
+    d.segments.back().upload(std::as_bytes(std::span<const std::uint32_t>(words)));
   }
+
   std::vector<float> baseData(std::size_t(d.vertexCount) * 6);
   for (std::uint32_t v = 0; v < d.vertexCount; ++v) {
     std::memcpy(&baseData[v * 6], &mesh.positions[v], 12);
     std::memcpy(&baseData[v * 6 + 3], &mesh.normals[v], 12);
   }
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  d.base = vk::GpuBuffer(device, baseData.size() * 4, storage, vk::MemoryUse::DeviceLocal, d.name + " dense base");
+  d.base = vk::GpuBuffer(device, std::max<std::size_t>(baseData.size(), 6) * 4, storage, vk::MemoryUse::DeviceLocal,
+                         d.name + " dense base");
   d.base.upload(std::as_bytes(std::span<const float>(baseData)));
-  d.deltas = vk::GpuBuffer(device, bytes, storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
-                           d.name + " dense deltas");
-  d.deltas.upload(std::as_bytes(std::span<const float>(dense)));
-  d.active = vk::GpuBuffer(device, sizeof(gpu::DenseActiveList), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+  d.active = vk::GpuBuffer(device, sizeof(gpu::DenseActiveList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                            vk::MemoryUse::HostVisible, d.name + " dense active list");
   std::memset(d.active.mapped(), 0, d.active.size());
-  d.output = vk::GpuBuffer(device, std::uint64_t(d.vertexCount) * 24,
-                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                           vk::MemoryUse::DeviceLocal, d.name + " dense output");
-  d.zero = vk::GpuBuffer(device, 32, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                         vk::MemoryUse::DeviceLocal, "the zero-delta buffer");
-  const std::vector<std::byte> zeros(32, std::byte{0});
-  d.zero.upload(zeros);
+  d.output = vk::GpuBuffer(
+      device, std::max<std::uint64_t>(d.vertexCount, 1) * 24,
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+      vk::MemoryUse::DeviceLocal, d.name + " dense output");
 
-  std::vector<VkDescriptorSetLayoutBinding> bindings;
-  for (std::uint32_t b = 0; b < 4; ++b) bindings.push_back({b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+  const VkDescriptorSetLayoutBinding bindings[4] = {
+      {SM_DENSE_BINDING_BASE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+      {SM_DENSE_BINDING_ACTIVE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+      {SM_DENSE_BINDING_OUTPUT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+      {SM_DENSE_BINDING_DELTAS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, SM_DENSE_MAX_SEGMENTS, VK_SHADER_STAGE_COMPUTE_BIT,
+       nullptr}};
   d.setLayout = vk::createDescriptorSetLayout(device.device, bindings);
   d.layout = vk::createPipelineLayout(device.device, d.setLayout.get(),
                                       {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::DenseParams)});
   d.pipeline = vk::createComputePipeline(device.device, d.layout.get(), k_dense_compute_comp_spv);
-  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4};
-  vk::SingleDescriptorSet single = vk::allocateSingleSet(device.device, d.setLayout.get(), {&size, 1});
+  const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + SM_DENSE_MAX_SEGMENTS},
+                                         {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}};
+  vk::SingleDescriptorSet single = vk::allocateSingleSet(device.device, d.setLayout.get(), sizes);
   d.pool = std::move(single.pool);
   d.set = single.set;
-  const vk::GpuBuffer* buffers[4] = {&d.base, &d.deltas, &d.active, &d.output};
-  VkDescriptorBufferInfo infos[4];
+  VkDescriptorBufferInfo infos[3 + SM_DENSE_MAX_SEGMENTS];
+  infos[0] = {d.base.get(), 0, VK_WHOLE_SIZE};
+  infos[1] = {d.active.get(), 0, VK_WHOLE_SIZE};
+  infos[2] = {d.output.get(), 0, VK_WHOLE_SIZE};
+  for (std::uint32_t i = 0; i < SM_DENSE_MAX_SEGMENTS; ++i) {  // unused array elements repeat segment 0
+    infos[3 + i] = {d.segments[i < d.segments.size() ? i : 0].get(), 0, VK_WHOLE_SIZE};
+  }
   VkWriteDescriptorSet writes[4];
+  const std::uint32_t bindingOf[4] = {SM_DENSE_BINDING_BASE, SM_DENSE_BINDING_ACTIVE, SM_DENSE_BINDING_OUTPUT,
+                                      SM_DENSE_BINDING_DELTAS};
   for (std::uint32_t b = 0; b < 4; ++b) {
-    infos[b] = {buffers[b]->get(), 0, VK_WHOLE_SIZE};
     writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[b].dstSet = d.set;
-    writes[b].dstBinding = b;
-    writes[b].descriptorCount = 1;
-    writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[b].dstBinding = bindingOf[b];
+    writes[b].descriptorCount = b == 3 ? SM_DENSE_MAX_SEGMENTS : 1;
+    writes[b].descriptorType = b == 1 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     writes[b].pBufferInfo = &infos[b];
   }
   vkUpdateDescriptorSets(device.device, 4, writes, 0, nullptr);
@@ -141,42 +209,58 @@ void DenseMorphTargets::setWeights(std::span<const float> weights) {
     throw Error(d.name + ": " + std::to_string(active.size()) + " active targets exceed the dense baseline's list of " +
                 std::to_string(SM_DENSE_MAX_ACTIVE));
   }
-  list->count = static_cast<std::uint32_t>(active.size());
-  for (std::size_t i = 0; i < active.size(); ++i) list->entries[i] = {active[i].first, active[i].second};
-  // dense-attribute: the largest |w| (ties by index, so the choice is deterministic).
+  d.activeCount = static_cast<std::uint32_t>(active.size());
+  for (std::size_t i = 0; i < active.size(); ++i) {
+    const AttributeSlot s = d.slot(active[i].first, active[i].second);
+    const auto [t, w] = active[i];
+    list->entries[i] = {t / d.plan.targetsPerSegment, static_cast<std::uint32_t>(s.offset / SM_DENSE_RECORD_BYTES),
+                        w * d.positionSteps[t], w * d.normalSteps[t]};
+  }
+  d.slots.clear();
+  d.dropped = 0;
+  if (d.options.binding == AttributeBinding::AllTargets && weights.size() <= SM_DENSE_ATTRIBUTE_SLOTS) {
+    for (std::uint32_t t = 0; t < weights.size(); ++t) d.slots.push_back(d.slot(t, weights[t]));
+    return;
+  }
+  // The largest |w| (ties by index, so the choice is deterministic).
   std::stable_sort(active.begin(), active.end(),
                    [](const auto& a, const auto& b) { return std::fabs(a.second) > std::fabs(b.second); });
-  d.dropped = active.size() > SM_DENSE_ATTRIBUTE_SLOTS ? static_cast<std::uint32_t>(active.size() - SM_DENSE_ATTRIBUTE_SLOTS) : 0;
-  active.resize(std::min<std::size_t>(active.size(), SM_DENSE_ATTRIBUTE_SLOTS));
-  d.slots = std::move(active);
+  if (active.size() > SM_DENSE_ATTRIBUTE_SLOTS) {
+    d.dropped = static_cast<std::uint32_t>(active.size() - SM_DENSE_ATTRIBUTE_SLOTS);
+    active.resize(SM_DENSE_ATTRIBUTE_SLOTS);
+  }
+  for (const auto& [t, w] : active) d.slots.push_back(d.slot(t, w));
 }
 
 void DenseMorphTargets::recordCompute(VkCommandBuffer cmd) const {
   const Impl& d = *impl_;
-  VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT,
-                         VK_ACCESS_SHADER_WRITE_BIT};
+  VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr,
+                         VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT};
   vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &before, 0,
                        nullptr, 0, nullptr);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.pipeline.get());
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.layout.get(), 0, 1, &d.set, 0, nullptr);
-  const gpu::DenseParams params{d.vertexCount, 0, 0, 0};
+  const gpu::DenseParams params{d.vertexCount, d.activeCount, 0, 0};
   vkCmdPushConstants(cmd, d.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof params, &params);
-  vkCmdDispatch(cmd, std::clamp<std::uint32_t>((d.vertexCount + SM_DENSE_WG_SIZE - 1) / SM_DENSE_WG_SIZE, 1, d.maxGroupsX), 1, 1);
+  vkCmdDispatch(
+      cmd, std::clamp<std::uint32_t>((d.vertexCount + SM_DENSE_WG_SIZE - 1) / SM_DENSE_WG_SIZE, 1, d.maxGroupsX), 1, 1);
   VkMemoryBarrier after{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_SHADER_WRITE_BIT,
                         VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT};
   vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                       VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &after, 0, nullptr, 0, nullptr);
+                       VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &after, 0, nullptr, 0,
+                       nullptr);
 }
 
 VkBuffer DenseMorphTargets::outputVertexBuffer() const { return impl_->output.get(); }
-std::span<const std::pair<std::uint32_t, float>> DenseMorphTargets::attributeSlots() const { return impl_->slots; }
+std::uint32_t DenseMorphTargets::activeCount() const { return impl_->activeCount; }
+std::span<const AttributeSlot> DenseMorphTargets::attributeSlots() const { return impl_->slots; }
 std::uint32_t DenseMorphTargets::droppedTargets() const { return impl_->dropped; }
-VkBuffer DenseMorphTargets::deltaBuffer() const { return impl_->deltas.get(); }
-VkDeviceSize DenseMorphTargets::targetOffset(std::uint32_t target) const {
-  return VkDeviceSize(target) * impl_->vertexCount * 24;
-}
-VkBuffer DenseMorphTargets::zeroBuffer() const { return impl_->zero.get(); }
 std::uint32_t DenseMorphTargets::vertexCount() const { return impl_->vertexCount; }
-std::uint64_t DenseMorphTargets::deviceBytes() const { return impl_->deltas.size() + impl_->base.size() + impl_->output.size(); }
+std::uint64_t DenseMorphTargets::deltaBytes() const { return impl_->plan.bytes; }
+std::uint64_t DenseMorphTargets::deviceBytes() const {
+  std::uint64_t bytes = impl_->base.size() + impl_->output.size() + impl_->active.size();
+  for (const auto& s : impl_->segments) bytes += s.size();
+  return bytes;
+}
 
 }  // namespace sparsemorph

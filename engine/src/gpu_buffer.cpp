@@ -187,6 +187,40 @@ std::vector<std::byte> GpuBuffer::download(VkDeviceSize size) const {
   return out;
 }
 
+CommandRunner::CommandRunner(const GpuDevice& device) : device_(device) {
+  VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  poolInfo.queueFamilyIndex = device.queueFamilyIndex;
+  VkCommandPool rawPool = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateCommandPool(device.device, &poolInfo, nullptr, &rawPool));
+  pool_ = CommandPool(device.device, rawPool);
+  VkCommandBufferAllocateInfo allocInfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  allocInfo.commandPool = rawPool;
+  allocInfo.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  allocInfo.commandBufferCount = 1;
+  VK_CHECK(vkAllocateCommandBuffers(device.device, &allocInfo, &cmd_));
+  VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence rawFence = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateFence(device.device, &fenceInfo, nullptr, &rawFence));
+  fence_ = Fence(device.device, rawFence);
+}
+
+void CommandRunner::run(const std::function<void(VkCommandBuffer)>& record) {
+  VK_CHECK(vkResetCommandBuffer(cmd_, 0));
+  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VK_CHECK(vkBeginCommandBuffer(cmd_, &begin));
+  record(cmd_);
+  VK_CHECK(vkEndCommandBuffer(cmd_));
+  VkFence fence = fence_.get();
+  VK_CHECK(vkResetFences(device_.device, 1, &fence));
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &cmd_;
+  VK_CHECK(vkQueueSubmit(device_.queue, 1, &submit, fence));
+  VK_CHECK(vkWaitForFences(device_.device, 1, &fence, VK_TRUE, kFenceTimeoutNs));
+}
+
 void submitOneShot(const GpuDevice& device, const std::function<void(VkCommandBuffer)>& record) {
   VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   poolInfo.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;

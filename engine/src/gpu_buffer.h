@@ -50,6 +50,22 @@ class GpuBuffer {
 // Records with `record` into a one-time command buffer on the device's queue, submits, waits.
 void submitOneShot(const GpuDevice& device, const std::function<void(VkCommandBuffer)>& record);
 
+// One command buffer and fence kept for repeated blocking submits (a render or benchmark loop):
+// no pool, buffer or fence is created per frame, unlike submitOneShot.
+class CommandRunner {
+ public:
+  CommandRunner() = default;
+  explicit CommandRunner(const GpuDevice& device);
+  // Resets the buffer, records with `record`, submits on the device's queue and waits.
+  void run(const std::function<void(VkCommandBuffer)>& record);
+
+ private:
+  GpuDevice device_{};
+  CommandPool pool_;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+  Fence fence_;
+};
+
 std::string formatBytes(VkDeviceSize bytes);
 
 }  // namespace sparsemorph::vk

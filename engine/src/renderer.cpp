@@ -1,6 +1,7 @@
 #include "sparsemorph/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -18,9 +19,9 @@
 #include "vk_check.h"
 #include "vk_objects.h"
 
-#include "mesh.frag.spv.h"
+#include "dense_attribute_variants.h"
 #include "dense_interface.h"
-#include "mesh_dense_attribute.vert.spv.h"
+#include "mesh.frag.spv.h"
 #include "mesh_finalized.vert.spv.h"
 #include "mesh_fused.vert.spv.h"
 
@@ -123,7 +124,8 @@ GpuImage createImage(const GpuDevice& device, VkFormat format, VkImageUsageFlags
   vkGetPhysicalDeviceMemoryProperties(device.physicalDevice, &props);
   std::uint32_t type = UINT32_MAX;
   for (std::uint32_t i = 0; i < props.memoryTypeCount && type == UINT32_MAX; ++i) {
-    if ((req.memoryTypeBits & (1u << i)) && (props.memoryTypes[i].propertyFlags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)) type = i;
+    if ((req.memoryTypeBits & (1u << i)) && (props.memoryTypes[i].propertyFlags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT))
+      type = i;
   }
   for (std::uint32_t i = 0; i < props.memoryTypeCount && type == UINT32_MAX; ++i) {
     if (req.memoryTypeBits & (1u << i)) type = i;
@@ -175,10 +177,10 @@ struct OffscreenRenderer::Impl {
   GpuDevice device;
   RenderSettings settings;
   VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
-  GpuImage color;     // resolved (or only) colour image
-  GpuImage msaa;      // multisampled colour, when samples > 1
+  GpuImage color;  // resolved (or only) colour image
+  GpuImage msaa;   // multisampled colour, when samples > 1
   GpuImage depth;
-  vk::GpuBuffer readback;
+  vk::GpuBuffer readbackBuffer;
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout layout;
   vk::ShaderModule fusedVertexShader;
@@ -186,13 +188,20 @@ struct OffscreenRenderer::Impl {
   vk::ShaderModule fragmentShader;
   // (vertex variant, accumulator stride or attribute slots, wire, has uvs); variants below
   std::map<std::tuple<int, std::uint32_t, bool, bool>, vk::Pipeline> pipelines;
-  vk::ShaderModule denseAttributeShader;
-  vk::GpuBuffer placeholderState;  // binding 0 for items without a sparse instance
+  std::vector<vk::ShaderModule> denseAttributeShaders;  // index: bound slots - 1
+  vk::GpuBuffer placeholderState;                       // binding 0 for items without a sparse instance
   VkDeviceSize uniformAlignment = 256;
   vk::DeviceObject<VkSampler, vkDestroySampler> sampler;
-  vk::GpuBuffer zeroUv;  // bound with stride 0 for meshes without uvs
+  vk::GpuBuffer zeroUv;                              // bound with stride 0 for meshes without uvs
   std::map<const TextureImage*, GpuImage> textures;  // uploaded once per TextureImage
-  GpuImage white;        // for items without a texture
+  GpuImage white;                                    // for items without a texture
+  vk::CommandRunner commands;
+  vk::QueryPool timestamps;        // 3 per frame: start, morphed, drawn
+  double timestampPeriodNs = 0.0;  // 0: no timestamps on this queue
+  // Per-frame resources, kept and grown: the slot-weight uniforms and the descriptor sets.
+  vk::GpuBuffer slotWeights;
+  vk::DescriptorPool pool;
+  std::uint32_t poolSets = 0;
 
   Impl(const GpuDevice& d, const RenderSettings& s) : device(d), settings(s) {
     if (s.width == 0 || s.height == 0 || s.width > 16384 || s.height > 16384) {
@@ -205,7 +214,8 @@ struct OffscreenRenderer::Impl {
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
     if (props.apiVersion >= VK_API_VERSION_1_3) vkGetPhysicalDeviceFeatures2(d.physicalDevice, &features);
     if (!v13.dynamicRendering) {
-      throw Error(std::string("device '") + props.deviceName + "' lacks Vulkan 1.3 dynamicRendering, which the renderer needs");
+      throw Error(std::string("device '") + props.deviceName +
+                  "' lacks Vulkan 1.3 dynamicRendering, which the renderer needs");
     }
     const VkSampleCountFlags supported =
         props.limits.framebufferColorSampleCounts & props.limits.framebufferDepthSampleCounts;
@@ -216,10 +226,12 @@ struct OffscreenRenderer::Impl {
     VkPhysicalDeviceFeatures core;
     vkGetPhysicalDeviceFeatures(d.physicalDevice, &core);
     if (s.wireframe && !core.fillModeNonSolid) {
-      throw Error(std::string("device '") + props.deviceName + "' lacks fillModeNonSolid, which the wireframe overlay needs");
+      throw Error(std::string("device '") + props.deviceName +
+                  "' lacks fillModeNonSolid, which the wireframe overlay needs");
     }
     if (!(supported & samples)) {
-      throw Error(std::string("device '") + props.deviceName + "' does not support " + std::to_string(s.samples) + "x MSAA");
+      throw Error(std::string("device '") + props.deviceName + "' does not support " + std::to_string(s.samples) +
+                  "x MSAA");
     }
     color = createImage(d, kColorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                         VK_SAMPLE_COUNT_1_BIT, s.width, s.height, VK_IMAGE_ASPECT_COLOR_BIT, "colour target");
@@ -229,18 +241,20 @@ struct OffscreenRenderer::Impl {
     }
     depth = createImage(d, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, samples, s.width, s.height,
                         VK_IMAGE_ASPECT_DEPTH_BIT, "depth target");
-    readback = vk::GpuBuffer(d, std::uint64_t(s.width) * s.height * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                             vk::MemoryUse::HostVisible, "the image read-back buffer");
+    readbackBuffer = vk::GpuBuffer(d, std::uint64_t(s.width) * s.height * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                   vk::MemoryUse::HostVisible, "the image read-back buffer");
 
     const VkDescriptorSetLayoutBinding bindings[3] = {
         {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
         {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
         {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};  // dense slot weights
-    uniformAlignment = std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, sizeof(gpu::DenseSlotWeights));
+    uniformAlignment =
+        std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, sizeof(gpu::DenseSlotWeights));
     placeholderState = vk::GpuBuffer(d, 64, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
                                      "the placeholder morph state");
     setLayout = vk::createDescriptorSetLayout(d.device, bindings);
-    const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(gpu::RenderPush)};
+    const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                   sizeof(gpu::RenderPush)};
     layout = vk::createPipelineLayout(d.device, setLayout.get(), push);
     VkSamplerCreateInfo samplerInfo{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     samplerInfo.magFilter = VK_FILTER_LINEAR;
@@ -261,33 +275,50 @@ struct OffscreenRenderer::Impl {
     whitePixel.rgba = {255, 255, 255, 255};
     white = uploadTexture(whitePixel);
     fusedVertexShader = vk::createShaderModule(d.device, k_mesh_fused_vert_spv);
-    denseAttributeShader = vk::createShaderModule(d.device, k_mesh_dense_attribute_vert_spv);
+    for (std::span<const std::uint32_t> code : kDenseAttributeVertexShaders) {
+      denseAttributeShaders.push_back(vk::createShaderModule(d.device, code));
+    }
+    commands = vk::CommandRunner(d);
+    std::uint32_t families = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(d.physicalDevice, &families, nullptr);
+    std::vector<VkQueueFamilyProperties> familyProps(families);
+    vkGetPhysicalDeviceQueueFamilyProperties(d.physicalDevice, &families, familyProps.data());
+    if (d.queueFamilyIndex < families && familyProps[d.queueFamilyIndex].timestampValidBits > 0) {
+      timestampPeriodNs = props.limits.timestampPeriod;
+      VkQueryPoolCreateInfo queryInfo{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+      queryInfo.queryType = VK_QUERY_TYPE_TIMESTAMP;
+      queryInfo.queryCount = 3;
+      VkQueryPool rawQueries = VK_NULL_HANDLE;
+      VK_CHECK(vkCreateQueryPool(d.device, &queryInfo, nullptr, &rawQueries));
+      timestamps = vk::QueryPool(d.device, rawQueries);
+    }
     finalizedVertexShader = vk::createShaderModule(d.device, k_mesh_finalized_vert_spv);
     fragmentShader = vk::createShaderModule(d.device, k_mesh_frag_spv);
   }
 
   GpuImage uploadTexture(const TextureImage& texture) {
     if (!texture.error.empty()) throw Error(texture.error);
-    if (texture.width == 0 || texture.height == 0 || texture.rgba.size() != std::size_t(texture.width) * texture.height * 4) {
+    if (texture.width == 0 || texture.height == 0 ||
+        texture.rgba.size() != std::size_t(texture.width) * texture.height * 4) {
       throw Error(texture.source + ": texture has no pixels");
     }
-    GpuImage image = createImage(device, VK_FORMAT_R8G8B8A8_SRGB, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                                 VK_SAMPLE_COUNT_1_BIT, texture.width, texture.height, VK_IMAGE_ASPECT_COLOR_BIT,
-                                 "base-colour texture");
+    GpuImage image = createImage(device, VK_FORMAT_R8G8B8A8_SRGB,
+                                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT, VK_SAMPLE_COUNT_1_BIT,
+                                 texture.width, texture.height, VK_IMAGE_ASPECT_COLOR_BIT, "base-colour texture");
     vk::GpuBuffer staging(device, texture.rgba.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, vk::MemoryUse::HostVisible,
                           "a texture staging buffer");
     staging.upload(std::as_bytes(std::span<const std::uint8_t>(texture.rgba)));
     vk::submitOneShot(device, [&](VkCommandBuffer cmd) {
       imageBarrier(cmd, image.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                   VK_ACCESS_TRANSFER_WRITE_BIT);
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0,
+                   VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
       VkBufferImageCopy region{};
       region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       region.imageExtent = {texture.width, texture.height, 1};
       vkCmdCopyBufferToImage(cmd, staging.get(), image.image.get(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
       imageBarrier(cmd, image.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                   VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                   VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     });
     return image;
   }
@@ -308,15 +339,17 @@ struct OffscreenRenderer::Impl {
     const auto key = std::make_tuple(variant, variant == kFinalized ? 0u : parameter, wire, uvs);
     const std::uint32_t accumulatorStride = parameter;
     if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
-    const std::int32_t shading =
-        wire ? SM_SHADING_WIRE : settings.shading == Shading::Normals ? SM_SHADING_NORMALS : SM_SHADING_LIT;
+    const std::int32_t shading = wire                                   ? SM_SHADING_WIRE
+                                 : settings.shading == Shading::Normals ? SM_SHADING_NORMALS
+                                                                        : SM_SHADING_LIT;
     const VkSpecializationMapEntry fragmentEntry{SM_RENDER_SPEC_SHADING, 0, sizeof(std::int32_t)};
     const VkSpecializationInfo fragmentSpec{1, &fragmentEntry, sizeof shading, &shading};
     VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
                                                  {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
     stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
-    stages[0].module = variant == kFused ? fusedVertexShader.get()
-                       : variant == kDenseAttribute ? denseAttributeShader.get() : finalizedVertexShader.get();
+    stages[0].module = variant == kFused            ? fusedVertexShader.get()
+                       : variant == kDenseAttribute ? denseAttributeShaders.at(parameter - 1).get()
+                                                    : finalizedVertexShader.get();
     stages[0].pName = "main";
     stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
     stages[1].module = fragmentShader.get();
@@ -336,13 +369,12 @@ struct OffscreenRenderer::Impl {
     bindings.push_back({2, uvs ? std::uint32_t(sizeof(glm::vec2)) : 0u, VK_VERTEX_INPUT_RATE_VERTEX});
     attributes.push_back({SM_RENDER_LOCATION_UV, 2, VK_FORMAT_R32G32_SFLOAT, 0});
     if (variant == kDenseAttribute) {
-      // Bindings 3.. : one per slot, the target's dense deltas (delta position, delta normal); the
-      // slots past `parameter` read one zero delta (stride 0).
-      for (std::uint32_t i = 0; i < SM_DENSE_ATTRIBUTE_SLOTS; ++i) {
-        bindings.push_back({3 + i, i < parameter ? 24u : 0u, VK_VERTEX_INPUT_RATE_VERTEX});
-        attributes.push_back({SM_DENSE_ATTRIBUTE_FIRST_LOCATION + i, 3 + i, VK_FORMAT_R32G32B32_SFLOAT, 0});
-        attributes.push_back({SM_DENSE_ATTRIBUTE_FIRST_LOCATION + SM_DENSE_ATTRIBUTE_SLOTS + i, 3 + i,
-                              VK_FORMAT_R32G32B32_SFLOAT, 12});
+      // Bindings 3.. : one per bound slot, the target's dense records (dense_interface.h): delta
+      // position and delta normal as two snorm16 vec4s. Only `parameter` slots are declared.
+      for (std::uint32_t i = 0; i < parameter; ++i) {
+        bindings.push_back({3 + i, SM_DENSE_RECORD_BYTES, VK_VERTEX_INPUT_RATE_VERTEX});
+        attributes.push_back({SM_DENSE_ATTRIBUTE_FIRST_LOCATION + 2 * i, 3 + i, VK_FORMAT_R16G16B16A16_SNORM, 0});
+        attributes.push_back({SM_DENSE_ATTRIBUTE_FIRST_LOCATION + 2 * i + 1, 3 + i, VK_FORMAT_R16G16B16A16_SNORM, 8});
       }
     }
     VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
@@ -371,8 +403,8 @@ struct OffscreenRenderer::Impl {
     depthState.depthWriteEnable = VK_TRUE;
     depthState.depthCompareOp = VK_COMPARE_OP_LESS;
     VkPipelineColorBlendAttachmentState blendAttachment{};
-    blendAttachment.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT |
-                                     VK_COLOR_COMPONENT_A_BIT;
+    blendAttachment.colorWriteMask =
+        VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
     VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     blend.attachmentCount = 1;
     blend.pAttachments = &blendAttachment;
@@ -404,15 +436,41 @@ struct OffscreenRenderer::Impl {
   std::pair<int, std::uint32_t> variantOf(const DrawItem& item) const {
     switch (item.method) {
       case MorphMethod::Sparse:
-        return settings.fused ? std::make_pair(int(kFused), item.instance->accumulatorStride()) : std::make_pair(int(kFinalized), 0u);
-      case MorphMethod::DenseCompute: return {kFinalized, 0u};
-      case MorphMethod::DenseAttribute:
-        return {kDenseAttribute, static_cast<std::uint32_t>(item.dense->attributeSlots().size())};
+        return settings.fused ? std::make_pair(int(kFused), item.instance->accumulatorStride())
+                              : std::make_pair(int(kFinalized), 0u);
+      case MorphMethod::DenseAttribute: {
+        const auto slots = static_cast<std::uint32_t>(item.dense->attributeSlots().size());
+        if (slots > 0) return {kDenseAttribute, slots};  // no slots: the base as it is
+        return {kFinalized, 0u};
+      }
+      case MorphMethod::None:
+      case MorphMethod::DenseCompute:
+      case MorphMethod::Cpu:
+        return {kFinalized, 0u};
     }
     return {kFinalized, 0u};
   }
 
-  void drawItem(VkCommandBuffer cmd, const DrawItem& item, VkDescriptorSet set, const CameraMatrices& camera, bool wire) {
+  // The vertex buffer at binding 0: the base (fused and dense-attribute add to it, none draws it
+  // as it is) or a method's morphed vertices.
+  static VkBuffer vertexBufferOf(const DrawItem& item, int variant) {
+    if (variant != kFinalized) return item.evaluator->baseVertexBuffer();
+    switch (item.method) {
+      case MorphMethod::Sparse:
+        return item.instance->outputVertexBuffer();
+      case MorphMethod::DenseCompute:
+        return item.dense->outputVertexBuffer();
+      case MorphMethod::Cpu:
+        return item.cpu->outputVertexBuffer();
+      case MorphMethod::None:
+      case MorphMethod::DenseAttribute:
+        return item.evaluator->baseVertexBuffer();
+    }
+    return item.evaluator->baseVertexBuffer();
+  }
+
+  void drawItem(VkCommandBuffer cmd, const DrawItem& item, VkDescriptorSet set, const CameraMatrices& camera,
+                bool wire) {
     const VkBuffer uv = item.evaluator->uvBuffer();
     const auto [variant, parameter] = variantOf(item);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(variant, parameter, wire, uv != VK_NULL_HANDLE));
@@ -424,11 +482,9 @@ struct OffscreenRenderer::Impl {
     push.viewNormalRow1 = glm::vec4(glm::row(normalMatrix, 1), 0.0f);
     push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
     push.baseColor = item.baseColor;
-    vkCmdPushConstants(cmd, layout.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
-    VkBuffer vertex = item.evaluator->baseVertexBuffer();  // fused and dense-attribute add to the base
-    if (variant == kFinalized) {
-      vertex = item.method == MorphMethod::Sparse ? item.instance->outputVertexBuffer() : item.dense->outputVertexBuffer();
-    }
+    vkCmdPushConstants(cmd, layout.get(), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push,
+                       &push);
+    const VkBuffer vertex = vertexBufferOf(item, variant);
     const VkDeviceSize zeroOffset = 0;
     vkCmdBindVertexBuffers(cmd, 0, 1, &vertex, &zeroOffset);
     if (variant == kFused) {
@@ -439,11 +495,11 @@ struct OffscreenRenderer::Impl {
       VkBuffer slotBuffers[SM_DENSE_ATTRIBUTE_SLOTS];
       VkDeviceSize slotOffsets[SM_DENSE_ATTRIBUTE_SLOTS];
       const auto slots = item.dense->attributeSlots();
-      for (std::uint32_t i = 0; i < SM_DENSE_ATTRIBUTE_SLOTS; ++i) {
-        slotBuffers[i] = i < slots.size() ? item.dense->deltaBuffer() : item.dense->zeroBuffer();
-        slotOffsets[i] = i < slots.size() ? item.dense->targetOffset(slots[i].first) : 0;
+      for (std::uint32_t i = 0; i < parameter; ++i) {
+        slotBuffers[i] = slots[i].buffer;
+        slotOffsets[i] = slots[i].offset;
       }
-      vkCmdBindVertexBuffers(cmd, 3, SM_DENSE_ATTRIBUTE_SLOTS, slotBuffers, slotOffsets);
+      vkCmdBindVertexBuffers(cmd, 3, parameter, slotBuffers, slotOffsets);
     }
     const VkBuffer uvBuffer = uv != VK_NULL_HANDLE ? uv : zeroUv.get();
     const VkDeviceSize zero = 0;
@@ -456,43 +512,58 @@ struct OffscreenRenderer::Impl {
     }
   }
 
-  Image render(std::span<const DrawItem> items, const Bounds& framing) {
+  // Records, submits and waits for one frame; with `readback` the colour image ends in `readback`.
+  FrameTimings frame(std::span<const DrawItem> items, const Bounds& framing, bool readback) {
+    const auto wallStart = std::chrono::steady_clock::now();
     const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
     const CameraMatrices camera = frameCamera(settings.camera, framing, aspect);
     for (const DrawItem& item : items) {
       if (!item.evaluator) throw Error("render: a draw item has no evaluator");
-      if (item.method == MorphMethod::Sparse && !item.instance) throw Error("render: a sparse draw item has no instance");
-      if (item.method != MorphMethod::Sparse && !item.dense) {
+      if (item.method == MorphMethod::Sparse && !item.instance)
+        throw Error("render: a sparse draw item has no instance");
+      if ((item.method == MorphMethod::DenseCompute || item.method == MorphMethod::DenseAttribute) && !item.dense) {
         throw Error(std::string("render: a ") + methodName(item.method) + " draw item has no dense targets");
       }
+      if (item.method == MorphMethod::Cpu && !item.cpu) throw Error("render: a cpu draw item has no CPU targets");
       const bool uvs = item.evaluator->uvBuffer() != VK_NULL_HANDLE;
       const auto [variant, parameter] = variantOf(item);
       pipeline(variant, parameter, false, uvs);  // created before recording
       if (settings.wireframe) pipeline(variant, parameter, true, uvs);
     }
-    // Per-item dense-attribute slot weights (a zero block for the other methods).
-    vk::GpuBuffer slotWeights(device, uniformAlignment * std::max<std::size_t>(items.size(), 1),
-                              VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::HostVisible, "the slot-weight buffer");
+    // Per-item dense-attribute slot weights (a zero block for the other methods). The buffer and
+    // the descriptor pool are kept between frames and grown when there are more items.
+    const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1));
+    if (slotWeights.size() < uniformAlignment * setCount) {
+      slotWeights = vk::GpuBuffer(device, uniformAlignment * setCount, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                                  vk::MemoryUse::HostVisible, "the slot-weight buffer");
+    }
     std::memset(slotWeights.mapped(), 0, slotWeights.size());
     for (std::size_t i = 0; i < items.size(); ++i) {
       if (items[i].method != MorphMethod::DenseAttribute) continue;
       gpu::DenseSlotWeights w{};
       const auto slots = items[i].dense->attributeSlots();
-      for (std::size_t k = 0; k < slots.size(); ++k) w.weight[k] = slots[k].second;
+      for (std::size_t k = 0; k < slots.size(); ++k) {
+        w.weight[2 * k] = slots[k].positionScale;
+        w.weight[2 * k + 1] = slots[k].normalScale;
+      }
       std::memcpy(static_cast<char*>(slotWeights.mapped()) + i * uniformAlignment, &w, sizeof w);
     }
     // One descriptor set per item: the instance's MorphState (units for decoding).
-    const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1));
-    const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, setCount},
-                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
-                                           {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, setCount}};
-    VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    poolInfo.maxSets = setCount;
-    poolInfo.poolSizeCount = 3;
-    poolInfo.pPoolSizes = sizes;
-    VkDescriptorPool rawPool = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateDescriptorPool(device.device, &poolInfo, nullptr, &rawPool));
-    const vk::DescriptorPool pool(device.device, rawPool);
+    if (poolSets < setCount) {
+      const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, setCount},
+                                             {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
+                                             {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, setCount}};
+      VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+      poolInfo.maxSets = setCount;
+      poolInfo.poolSizeCount = 3;
+      poolInfo.pPoolSizes = sizes;
+      VkDescriptorPool created = VK_NULL_HANDLE;
+      VK_CHECK(vkCreateDescriptorPool(device.device, &poolInfo, nullptr, &created));
+      pool = vk::DescriptorPool(device.device, created);
+      poolSets = setCount;
+    }
+    VK_CHECK(vkResetDescriptorPool(device.device, pool.get(), 0));
+    const VkDescriptorPool rawPool = pool.get();
     std::vector<VkDescriptorSet> sets(items.size());
     for (std::size_t i = 0; i < items.size(); ++i) {
       VkDescriptorSetLayout l = setLayout.get();
@@ -501,12 +572,13 @@ struct OffscreenRenderer::Impl {
       alloc.descriptorSetCount = 1;
       alloc.pSetLayouts = &l;
       VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &sets[i]));
-      const VkDescriptorBufferInfo bufferInfo{items[i].instance ? items[i].instance->stateBuffer() : placeholderState.get(), 0,
-                                              VK_WHOLE_SIZE};
+      const VkDescriptorBufferInfo bufferInfo{
+          items[i].instance ? items[i].instance->stateBuffer() : placeholderState.get(), 0, VK_WHOLE_SIZE};
       const VkDescriptorBufferInfo uniformInfo{slotWeights.get(), i * uniformAlignment, sizeof(gpu::DenseSlotWeights)};
       const VkDescriptorImageInfo imageInfo{sampler.get(), textureView(items[i].baseColorTexture),
                                             VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-      VkWriteDescriptorSet writes[3] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET},
+      VkWriteDescriptorSet writes[3] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET},
+                                        {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET},
                                         {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
       writes[0].dstSet = sets[i];
       writes[0].descriptorCount = 1;
@@ -525,7 +597,12 @@ struct OffscreenRenderer::Impl {
       vkUpdateDescriptorSets(device.device, 3, writes, 0, nullptr);
     }
 
-    vk::submitOneShot(device, [&](VkCommandBuffer cmd) {
+    const bool timed = timestamps.get() != VK_NULL_HANDLE;
+    commands.run([&](VkCommandBuffer cmd) {
+      if (timed) {
+        vkCmdResetQueryPool(cmd, timestamps.get(), 0, 3);
+        vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps.get(), 0);
+      }
       RecordOptions morph;
       morph.finalize = !settings.fused;
       morph.dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
@@ -534,11 +611,12 @@ struct OffscreenRenderer::Impl {
         if (item.method == MorphMethod::Sparse) item.instance->record(cmd, morph);
         if (item.method == MorphMethod::DenseCompute) item.dense->recordCompute(cmd);
       }
+      if (timed) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps.get(), 1);
 
       const VkImage target = settings.samples > 1 ? msaa.image.get() : color.image.get();
-      imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                   VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
-                   VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+      imageBarrier(cmd, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                   VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
+                   VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
       if (settings.samples > 1) {
         imageBarrier(cmd, color.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                      VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
@@ -574,7 +652,8 @@ struct OffscreenRenderer::Impl {
       rendering.pColorAttachments = &colorAttachment;
       rendering.pDepthAttachment = &depthAttachment;
       vkCmdBeginRendering(cmd, &rendering);
-      const VkViewport vp{0.0f, 0.0f, static_cast<float>(settings.width), static_cast<float>(settings.height), 0.0f, 1.0f};
+      const VkViewport vp{0.0f, 0.0f, static_cast<float>(settings.width), static_cast<float>(settings.height),
+                          0.0f, 1.0f};
       const VkRect2D scissor{{0, 0}, {settings.width, settings.height}};
       vkCmdSetViewport(cmd, 0, 1, &vp);
       vkCmdSetScissor(cmd, 0, 1, &scissor);
@@ -583,6 +662,8 @@ struct OffscreenRenderer::Impl {
         for (std::size_t i = 0; i < items.size(); ++i) drawItem(cmd, items[i], sets[i], camera, wire);
       }
       vkCmdEndRendering(cmd);
+      if (timed) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps.get(), 2);
+      if (!readback) return;
 
       imageBarrier(cmd, color.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                    VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
@@ -590,19 +671,36 @@ struct OffscreenRenderer::Impl {
       VkBufferImageCopy region{};
       region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       region.imageExtent = {settings.width, settings.height, 1};
-      vkCmdCopyImageToBuffer(cmd, color.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.get(), 1, &region);
-      VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT};
-      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr, 0,
-                           nullptr);
+      vkCmdCopyImageToBuffer(cmd, color.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readbackBuffer.get(), 1,
+                             &region);
+      VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT,
+                             VK_ACCESS_HOST_READ_BIT};
+      vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr,
+                           0, nullptr);
     });
+    FrameTimings timings;
+    timings.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wallStart).count();
+    if (timed) {
+      std::uint64_t ticks[3] = {};
+      VK_CHECK(vkGetQueryPoolResults(device.device, timestamps.get(), 0, 3, sizeof ticks, ticks, sizeof(std::uint64_t),
+                                     VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+      const double toMs = timestampPeriodNs * 1e-6;
+      timings.morphMs = static_cast<double>(ticks[1] - ticks[0]) * toMs;
+      timings.drawMs = static_cast<double>(ticks[2] - ticks[1]) * toMs;
+      timings.gpuTimestamps = true;
+    }
+    return timings;
+  }
 
+  Image render(std::span<const DrawItem> items, const Bounds& framing) {
+    frame(items, framing, true);
     Image image;
     image.width = settings.width;
     image.height = settings.height;
     const std::size_t values = std::size_t(settings.width) * settings.height * 4;
     image.rgba.resize(values);
     std::vector<std::uint16_t> halves(values);
-    std::memcpy(halves.data(), readback.mapped(), values * sizeof(std::uint16_t));
+    std::memcpy(halves.data(), readbackBuffer.mapped(), values * sizeof(std::uint16_t));
     for (std::size_t i = 0; i < values; ++i) image.rgba[i] = glm::unpackHalf1x16(halves[i]);
     return image;
   }
@@ -613,6 +711,9 @@ OffscreenRenderer::OffscreenRenderer(const GpuDevice& device, const RenderSettin
 OffscreenRenderer::~OffscreenRenderer() = default;
 Image OffscreenRenderer::render(std::span<const DrawItem> items, const Bounds& framing) {
   return impl_->render(items, framing);
+}
+FrameTimings OffscreenRenderer::drawFrame(std::span<const DrawItem> items, const Bounds& framing) {
+  return impl_->frame(items, framing, false);
 }
 const RenderSettings& OffscreenRenderer::settings() const { return impl_->settings; }
 

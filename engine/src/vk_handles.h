@@ -47,6 +47,7 @@ using DescriptorSetLayout = DeviceObject<VkDescriptorSetLayout, vkDestroyDescrip
 using DescriptorPool = DeviceObject<VkDescriptorPool, vkDestroyDescriptorPool>;  // owns its sets
 using CommandPool = DeviceObject<VkCommandPool, vkDestroyCommandPool>;           // owns its buffers
 using Fence = DeviceObject<VkFence, vkDestroyFence>;
+using QueryPool = DeviceObject<VkQueryPool, vkDestroyQueryPool>;
 using Image = DeviceObject<VkImage, vkDestroyImage>;
 using ImageView = DeviceObject<VkImageView, vkDestroyImageView>;
 

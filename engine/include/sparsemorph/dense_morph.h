@@ -1,11 +1,13 @@
 #pragma once
-// The dense baselines the sparse evaluator is measured against (names shared by morphrender and
-// the benchmark):
-//   dense-compute:   dense fp32 per-target deltas in a storage buffer; a compute pass over every
-//                    vertex loops over the active targets (a list the host builds).
+// The dense baselines the sparse evaluator is measured against (names in morph_method.h):
+//   dense-compute:   dense per-target deltas in storage buffers; a compute pass over every vertex
+//                    loops over the active targets (a list the host builds, as such engines do).
 //   dense-attribute: the classic renderer's way; up to SM_DENSE_ATTRIBUTE_SLOTS (14) targets' dense
 //                    deltas bound as vertex attributes and summed in the vertex shader. With more
-//                    active targets it keeps the largest |w| (as three.js does) and says so.
+//                    targets than slots it binds the largest |w| (as three.js does) and says so.
+// Both read one 16-byte record per (vertex, target), quantized like the sparse records
+// (shaders/dense_interface.h): the strongest dense forms we found on lavapipe, and exactly as
+// precise as the sparse path.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -18,23 +20,42 @@
 #include <vulkan/vulkan.h>
 
 #include "sparsemorph/morph_mesh.h"
+#include "sparsemorph/morph_method.h"
 #include "sparsemorph/vulkan_context.h"
 
 namespace sparsemorph {
-
-enum class MorphMethod { Sparse, DenseCompute, DenseAttribute };
-const char* methodName(MorphMethod method);
-std::optional<MorphMethod> parseMorphMethod(std::string_view name);
 
 // Attribute slots of dense-attribute: 2 attributes per target beside position, normal and uv fit
 // the guaranteed-on-lavapipe 32 vertex attributes (shaders/dense_interface.h, SM_DENSE_ATTRIBUTE_SLOTS).
 inline constexpr int kDenseAttributeSlots = 14;
 
+enum class AttributeBinding {
+  // The classic renderer: every target is bound, whatever its weight, when they all fit the slots.
+  AllTargets,
+  // Only targets with a nonzero weight are bound (three.js's choice): fewer fetches per vertex.
+  ActiveTargets,
+};
+
+struct DenseOptions {
+  AttributeBinding binding = AttributeBinding::AllTargets;
+};
+
+// One dense-attribute slot: which target, its weight, and where its records are.
+struct AttributeSlot {
+  std::uint32_t target = 0;
+  float weight = 0.0f;
+  VkBuffer buffer = VK_NULL_HANDLE;  // vertex buffer holding the target's records
+  VkDeviceSize offset = 0;           // of the target's record for vertex 0
+  float positionScale = 0.0f;        // weight * step * 32767: the snorm16 attribute's factor
+  float normalScale = 0.0f;
+};
+
 class DenseMorphTargets {
  public:
-  // Uploads V x T dense deltas (24 bytes each). Throws Error naming the mesh and the limit when
-  // they do not fit one storage-buffer binding or the device's memory.
-  DenseMorphTargets(const GpuDevice& device, const MorphMesh& mesh);
+  // Uploads V x T dense records (16 bytes each) in up to SM_DENSE_MAX_SEGMENTS storage bindings of
+  // whole targets. Throws Error naming the mesh, the bytes and the limit when they do not fit, or
+  // when the device's memory cannot hold them.
+  DenseMorphTargets(const GpuDevice& device, const MorphMesh& mesh, const DenseOptions& options = {});
   ~DenseMorphTargets();
   DenseMorphTargets(const DenseMorphTargets&) = delete;
   DenseMorphTargets& operator=(const DenseMorphTargets&) = delete;
@@ -46,17 +67,20 @@ class DenseMorphTargets {
   // dense-compute: writes outputVertexBuffer() (MorphVertex) and makes it visible to vertex input.
   void recordCompute(VkCommandBuffer cmd) const;
   VkBuffer outputVertexBuffer() const;
+  std::uint32_t activeCount() const;  // targets the last setWeights found active
 
-  // dense-attribute: the targets bound this frame, largest |w| first, and how many active ones
-  // did not fit the vertex-input limit.
-  std::span<const std::pair<std::uint32_t, float>> attributeSlots() const;
+  // dense-attribute: the targets bound this frame (largest |w| first, or every target in order for
+  // AllTargets when they fit), and how many active ones did not fit the vertex-input limit.
+  std::span<const AttributeSlot> attributeSlots() const;
   std::uint32_t droppedTargets() const;
-  VkBuffer deltaBuffer() const;                        // vertex buffer of all targets' deltas
-  VkDeviceSize targetOffset(std::uint32_t target) const;  // offset of a target's deltas in it
-  VkBuffer zeroBuffer() const;                         // bound with stride 0 for unused slots
 
   std::uint32_t vertexCount() const;
-  std::uint64_t deviceBytes() const;
+  std::uint64_t deltaBytes() const;   // the dense records
+  std::uint64_t deviceBytes() const;  // records, base, output and active list
+
+  // What the dense records of this mesh would take, and whether the device can hold them: empty
+  // when it can, else the reason (the constructor throws it).
+  static std::string refusal(const GpuDevice& device, const MorphMesh& mesh);
 
  private:
   struct Impl;

@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "sparsemorph/cpu_morph.h"
 #include "sparsemorph/dense_morph.h"
 #include "sparsemorph/morph_asset.h"
 #include "sparsemorph/morph_evaluator.h"
@@ -34,10 +35,10 @@ struct Bounds {
 Bounds conservativeBounds(const MorphMesh& mesh, std::span<const float> weights);
 
 struct Camera {
-  float yawDegrees = 20.0f;    // around +y; 0 looks at the +z side
-  float pitchDegrees = 8.0f;   // above the horizon
-  float distance = 0.0f;       // 0: frame the bounds
-  float fovDegrees = 30.0f;    // vertical field of view
+  float yawDegrees = 20.0f;   // around +y; 0 looks at the +z side
+  float pitchDegrees = 8.0f;  // above the horizon
+  float distance = 0.0f;      // 0: frame the bounds
+  float fovDegrees = 30.0f;   // vertical field of view
 };
 
 enum class Shading { Lit, Normals };
@@ -45,7 +46,7 @@ enum class Shading { Lit, Normals };
 struct RenderSettings {
   std::uint32_t width = 512;
   std::uint32_t height = 512;
-  std::uint32_t samples = 1;  // MSAA sample count (1, 2, 4, 8), resolved before read-back
+  std::uint32_t samples = 1;                        // MSAA sample count (1, 2, 4, 8), resolved before read-back
   glm::vec4 background{0.16f, 0.17f, 0.19f, 1.0f};  // linear
   Shading shading = Shading::Lit;
   bool wireframe = false;  // dark triangle edges drawn over the shading (needs fillModeNonSolid)
@@ -56,14 +57,25 @@ struct RenderSettings {
 };
 
 struct DrawItem {
-  // The mesh's base, index and uv buffers come from the evaluator whatever the method.
+  // The mesh's base, index and uv buffers come from the evaluator whatever the method; `none`
+  // draws the base as it is.
   const MorphEvaluator* evaluator = nullptr;
-  const MorphInstance* instance = nullptr;  // weights already set (sparse)
-  glm::mat4 model{1.0f};                    // node transform
-  glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};  // linear, glTF baseColorFactor
+  const MorphInstance* instance = nullptr;         // weights already set (sparse)
+  glm::mat4 model{1.0f};                           // node transform
+  glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};   // linear, glTF baseColorFactor
   const TextureImage* baseColorTexture = nullptr;  // sampled with the mesh's uvs; must outlive render()
   MorphMethod method = MorphMethod::Sparse;
-  const DenseMorphTargets* dense = nullptr;        // weights already set (dense methods)
+  const DenseMorphTargets* dense = nullptr;  // weights already set (dense methods)
+  const CpuMorphTargets* cpu = nullptr;      // weights already set (cpu)
+};
+
+// What one frame cost. GPU figures come from timestamp queries written before the morph passes,
+// between them and the draw, and after the draw; gpuTimestamps is false where the queue has none.
+struct FrameTimings {
+  double morphMs = 0.0;  // GPU: the compute passes (0 for methods that morph in the vertex shader)
+  double drawMs = 0.0;   // GPU: the rendering, vertex shader morphs included
+  double wallMs = 0.0;   // host: record + submit + wait
+  bool gpuTimestamps = false;
 };
 
 // Linear RGBA floats, row 0 at the top.
@@ -90,6 +102,10 @@ class OffscreenRenderer {
   // Evaluates every item's instance, draws them all and reads the image back (blocking, on
   // GpuDevice::queue). The same inputs give the same pixels on the same device.
   Image render(std::span<const DrawItem> items, const Bounds& framing);
+
+  // The same frame without the read-back, timed: for benchmarks and render loops. Nothing is
+  // created per call once the items' pipelines exist.
+  FrameTimings drawFrame(std::span<const DrawItem> items, const Bounds& framing);
 
   const RenderSettings& settings() const;
 
