@@ -11,7 +11,7 @@ endif()
 
 option(SPARSEMORPH_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(SPARSEMORPH_BUILD_APPS "Build the command-line tools" ${PROJECT_IS_TOP_LEVEL})
-option(SPARSEMORPH_BUILD_BENCHMARKS "Build the micro-benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(SPARSEMORPH_BUILD_BENCHMARKS "Build morphbench" ${PROJECT_IS_TOP_LEVEL})
 option(SPARSEMORPH_INSTALL "Generate install and export rules" ${PROJECT_IS_TOP_LEVEL})
 option(SPARSEMORPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 

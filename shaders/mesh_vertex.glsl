@@ -16,7 +16,8 @@ layout(location = SM_RENDER_LOCATION_UV) in vec2 inUv;
 layout(location = SM_RENDER_LOCATION_ACCUM) in uvec4 inAccum;  // the first 16 bytes of the vertex's sums
 #endif
 
-layout(set = 0, binding = 0, std430) readonly buffer State { MorphState state; };
+// std140 gives MorphState (scalars only) the same layout as the compact pass's std430 writes.
+layout(set = 0, binding = 0, std140) uniform State { MorphState state; };
 layout(push_constant) uniform Push { RenderPush push; };
 
 layout(location = 0) out vec3 vNormal;  // view space
@@ -26,8 +27,10 @@ void main() {
   vec3 position = inPosition;
   vec3 normal = inNormal;
 #if SM_FUSED
-  position = sm_morph_position(position, packUint2x32(inAccum.xy), state.positionUnit);
-  normal = sm_morph_direction(normal, packUint2x32(inAccum.zw), state.normalUnit);
+  if (state.activeCount != 0u) {  // uniform: with all weights zero the base is drawn as it is
+    position = sm_morph_position(position, packUint2x32(inAccum.xy), state.positionUnit);
+    normal = sm_morph_direction(normal, packUint2x32(inAccum.zw), state.normalUnit);
+  }
 #endif
   gl_Position = push.clipFromModel * vec4(position, 1.0);
   vUv = inUv;

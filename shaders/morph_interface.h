@@ -21,7 +21,7 @@ using std::uint64_t;
 #endif
 
 // ---- workgroup shapes ------------------------------------------------------------------------
-#define SM_COMPACT_WG_SIZE 256
+#define SM_COMPACT_WG_SIZE 64
 #define SM_ACCUMULATE_WG_SIZE 64
 #define SM_DELTAS_PER_THREAD 4
 #define SM_DELTAS_PER_WORKGROUP (SM_ACCUMULATE_WG_SIZE * SM_DELTAS_PER_THREAD)

@@ -48,19 +48,32 @@ add_executable(gpu_tests
   gpu_embedding_test.cpp
   gpu_evaluator_test.cpp
   gpu_harness_test.cpp
+  gpu_methods_test.cpp
   gpu_render_test.cpp
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})
-target_link_libraries(gpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock)
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(gpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(gpu_tests PRIVATE
   SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>"
   SPARSEMORPH_MORPHRENDER="$<TARGET_FILE:morphrender>"
+  SPARSEMORPH_MORPHBENCH="$<TARGET_FILE:morphbench>"
   SPARSEMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
-add_dependencies(gpu_tests determinism_helper morphrender)
+add_dependencies(gpu_tests determinism_helper morphrender morphbench)
 # One process per test: each starts from a fresh instance and device.
 gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 LABELS gpu ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
+
+# The plot script on real morphbench output: it must write every chart the sweep calls for.
+find_program(SPARSEMORPH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SPARSEMORPH_SYSTEM_PYTHON)
+  find_program(SPARSEMORPH_SYSTEM_PYTHON python3 REQUIRED)
+endif()
+add_test(NAME plot_results_writes_charts
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_results_test.sh $<TARGET_FILE:morphbench>
+                 ${SPARSEMORPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/benchmarks/plot_results.py)
+set_tests_properties(plot_results_writes_charts PROPERTIES TIMEOUT 300 ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
 if(SPARSEMORPH_SANITIZE)

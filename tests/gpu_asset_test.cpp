@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test_support.h"
+#include "run_command.h"
 #include "sample_files.h"
 #include "temp_dir.h"
 
@@ -90,22 +91,6 @@ TEST_F(GpuTest, BakedObjPoseIsAValidTargetOfTheSameRig) {
   for (std::size_t v = 0; v < want.size(); ++v) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[v][c], want[v][c], tolerance) << "vertex " << v;
   }
-}
-
-struct CommandResult {
-  int exitCode = -1;
-  std::string output;
-};
-
-CommandResult runCommand(const std::string& command) {
-  CommandResult r;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
-  const int status = ::pclose(pipe);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
 }
 
 const std::string kMorphrender = SPARSEMORPH_MORPHRENDER;

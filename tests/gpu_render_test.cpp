@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test_support.h"
+#include "run_command.h"
 #include "sample_files.h"
 #include "temp_dir.h"
 
@@ -52,14 +53,9 @@ std::vector<Golden> readManifest() {
 }
 
 int run(const std::string& command, std::string* output = nullptr) {
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return -1;
-  char buffer[4096];
-  std::string text;
-  while (std::fgets(buffer, sizeof buffer, pipe)) text += buffer;
-  const int status = ::pclose(pipe);
-  if (output) *output = text;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const CommandResult r = runCommand(command);
+  if (output) *output = r.output;
+  return r.exitCode;
 }
 
 class GoldenImage : public ::testing::TestWithParam<Golden> {};

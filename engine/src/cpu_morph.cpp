@@ -176,6 +176,10 @@ void CpuMorphTargets::setWeights(std::span<const float> weights) {
 }
 
 VkBuffer CpuMorphTargets::outputVertexBuffer() const { return impl_->output.get(); }
+std::vector<MorphVertex> CpuMorphTargets::readOutput() const {
+  const auto* mapped = static_cast<const MorphVertex*>(impl_->output.mapped());
+  return std::vector<MorphVertex>(mapped, mapped + impl_->vertexCount);
+}
 std::uint32_t CpuMorphTargets::vertexCount() const { return impl_->vertexCount; }
 unsigned CpuMorphTargets::threads() const { return impl_->pool.size(); }
 std::uint64_t CpuMorphTargets::hostBytes() const {

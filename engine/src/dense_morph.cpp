@@ -252,6 +252,12 @@ void DenseMorphTargets::recordCompute(VkCommandBuffer cmd) const {
 }
 
 VkBuffer DenseMorphTargets::outputVertexBuffer() const { return impl_->output.get(); }
+std::vector<MorphVertex> DenseMorphTargets::readOutput() const {
+  const auto bytes = impl_->output.download(std::uint64_t(impl_->vertexCount) * sizeof(MorphVertex));
+  std::vector<MorphVertex> out(impl_->vertexCount);
+  std::memcpy(out.data(), bytes.data(), bytes.size());
+  return out;
+}
 std::uint32_t DenseMorphTargets::activeCount() const { return impl_->activeCount; }
 std::span<const AttributeSlot> DenseMorphTargets::attributeSlots() const { return impl_->slots; }
 std::uint32_t DenseMorphTargets::droppedTargets() const { return impl_->dropped; }

@@ -199,7 +199,10 @@ struct MorphInstance::Impl {
     std::memset(weights.mapped(), 0, weights.size());
     active = vk::GpuBuffer(device, targets * sizeof(gpu::ActiveTarget), storage, vk::MemoryUse::DeviceLocal,
                            name + " active-target list");
-    state = vk::GpuBuffer(device, sizeof(gpu::MorphState), storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT,
+    // Uniform usage too: the renderer's vertex shader reads the units as a uniform block, which
+    // lavapipe reads far more cheaply per vertex than a storage buffer.
+    state = vk::GpuBuffer(device, sizeof(gpu::MorphState),
+                          storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                           vk::MemoryUse::DeviceLocal, name + " morph state");
     accumulator = vk::GpuBuffer(device, vertices * shared->accumulatorStride() * sizeof(std::uint64_t),
                                 storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,

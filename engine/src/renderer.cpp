@@ -245,12 +245,12 @@ struct OffscreenRenderer::Impl {
                                    vk::MemoryUse::HostVisible, "the image read-back buffer");
 
     const VkDescriptorSetLayoutBinding bindings[3] = {
-        {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+        {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},  // MorphState
         {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
         {2, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};  // dense slot weights
     uniformAlignment =
         std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, sizeof(gpu::DenseSlotWeights));
-    placeholderState = vk::GpuBuffer(d, 64, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+    placeholderState = vk::GpuBuffer(d, 64, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
                                      "the placeholder morph state");
     setLayout = vk::createDescriptorSetLayout(d.device, bindings);
     const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
@@ -550,12 +550,11 @@ struct OffscreenRenderer::Impl {
     }
     // One descriptor set per item: the instance's MorphState (units for decoding).
     if (poolSets < setCount) {
-      const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, setCount},
-                                             {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
-                                             {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, setCount}};
+      const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
+                                             {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * setCount}};
       VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
       poolInfo.maxSets = setCount;
-      poolInfo.poolSizeCount = 3;
+      poolInfo.poolSizeCount = 2;
       poolInfo.pPoolSizes = sizes;
       VkDescriptorPool created = VK_NULL_HANDLE;
       VK_CHECK(vkCreateDescriptorPool(device.device, &poolInfo, nullptr, &created));
@@ -582,7 +581,7 @@ struct OffscreenRenderer::Impl {
                                         {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
       writes[0].dstSet = sets[i];
       writes[0].descriptorCount = 1;
-      writes[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
       writes[0].pBufferInfo = &bufferInfo;
       writes[1].dstSet = sets[i];
       writes[1].dstBinding = 1;

@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include <vulkan/vulkan.h>
 
+#include "sparsemorph/morph_evaluator.h"
 #include "sparsemorph/morph_mesh.h"
 #include "sparsemorph/vulkan_context.h"
 
@@ -27,6 +29,7 @@ class CpuMorphTargets {
   void setWeights(std::span<const float> weights);
 
   VkBuffer outputVertexBuffer() const;  // MorphVertex[vertexCount], host-visible
+  std::vector<MorphVertex> readOutput() const;  // what the last setWeights wrote
   std::uint32_t vertexCount() const;
   unsigned threads() const;
   std::uint64_t hostBytes() const;    // the deltas the CPU reads

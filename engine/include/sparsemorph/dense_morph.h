@@ -20,6 +20,7 @@
 #include <vulkan/vulkan.h>
 
 #include "sparsemorph/morph_mesh.h"
+#include "sparsemorph/morph_evaluator.h"
 #include "sparsemorph/morph_method.h"
 #include "sparsemorph/vulkan_context.h"
 
@@ -67,6 +68,8 @@ class DenseMorphTargets {
   // dense-compute: writes outputVertexBuffer() (MorphVertex) and makes it visible to vertex input.
   void recordCompute(VkCommandBuffer cmd) const;
   VkBuffer outputVertexBuffer() const;
+  // Blocking read-back of outputVertexBuffer() (tests and tools); the evaluation must have completed.
+  std::vector<MorphVertex> readOutput() const;
   std::uint32_t activeCount() const;  // targets the last setWeights found active
 
   // dense-attribute: the targets bound this frame (largest |w| first, or every target in order for

@@ -1,0 +1,80 @@
+#pragma once
+// Runs every method on one workload: warm-up frames, then measured frames interleaved across the
+// methods (frame f of every method runs before frame f + 1 of any, so drift in a shared machine's
+// speed hits all methods alike), then one correctness check per method against the CPU reference.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <sparsemorph/sparsemorph.h>
+
+#include "reference_probe.h"
+#include "workload.h"
+
+namespace morphbench {
+
+struct RunOptions {
+  std::vector<sparsemorph::MorphMethod> methods;
+  std::uint32_t warmup = 10;
+  std::uint32_t frames = 100;
+  sparsemorph::RenderSettings render;
+  sparsemorph::AttributeBinding binding = sparsemorph::AttributeBinding::AllTargets;
+  unsigned cpuThreads = 0;  // 0: every core
+  bool progress = true;     // on stderr
+};
+
+struct Stats {
+  double median = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+};
+Stats statsOf(std::vector<double> samples);
+
+struct MethodResult {
+  sparsemorph::MorphMethod method = sparsemorph::MorphMethod::None;
+  std::string skipped;  // why the method could not run this workload (then nothing else is set)
+  Stats morph;          // GPU timestamps of the compute passes; host time for cpu
+  Stats draw;           // GPU timestamps of the rendering
+  Stats frame;          // morph + draw
+  Stats wall;           // host: weights set + record + submit + wait
+  bool morphOnHost = false;
+  // Median over frames of (this frame - none's frame of the same round): the morph's whole cost,
+  // vertex-shader work included. 0 when none did not run.
+  double morphCostMs = 0.0;
+  // The morph passes alone, back to back: 20 evaluations recorded in one command buffer, wall
+  // time / 20, median of 7. lavapipe's timestamps are taken by its rasterizer threads, out of
+  // step with its compute work, so this is the figure for compute throughput there.
+  double morphBatchedMs = 0.0;
+  std::uint64_t deviceBytes = 0;   // device memory the method needs beyond the shared base mesh
+  std::uint64_t hostBytes = 0;     // host memory it reads per frame (cpu)
+  std::uint64_t bytesPerFrame = 0; // bytes the morph touches per frame (model, see RESULTS.md)
+  std::uint32_t boundTargets = 0;  // dense-attribute: targets bound as attributes
+  std::uint32_t droppedTargets = 0;
+  double maxPositionError = 0.0;   // against the CPU reference, last measured frame's pose
+  double maxNormalError = 0.0;
+  double positionBound = 0.0;      // the stated precision for that pose
+  bool withinBound = false;
+  std::string note;
+};
+
+struct WorkloadResult {
+  std::string name;
+  std::string description;
+  std::uint32_t vertices = 0;
+  std::uint32_t targets = 0;
+  std::uint32_t activeTargets = 0;
+  std::uint64_t activeDeltas = 0;
+  double density = 0.0;
+  std::vector<MethodResult> methods;
+  ReferenceResult reference;
+};
+
+// Wall time per repetition of `record` recorded `batch` times into one command buffer (median
+// over `repeats` submissions, after one warm-up).
+double batchedMs(sparsemorph::Context& context, const std::function<void(VkCommandBuffer)>& record, std::uint32_t batch,
+                 std::uint32_t repeats);
+
+WorkloadResult runWorkload(sparsemorph::Context& context, const Workload& workload, const RunOptions& options);
+
+}  // namespace morphbench

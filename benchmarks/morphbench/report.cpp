@@ -1,0 +1,252 @@
+#include "report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace morphbench {
+
+namespace sm = sparsemorph;
+using sm::MorphMethod;
+
+namespace {
+
+std::string format(const char* fmt, double a) {
+  char text[64];
+  std::snprintf(text, sizeof text, fmt, a);
+  return text;
+}
+
+std::string mib(std::uint64_t bytes) { return format("%.2f", static_cast<double>(bytes) / (1024.0 * 1024.0)); }
+
+const MethodResult* find(const WorkloadResult& r, MorphMethod method) {
+  for (const MethodResult& m : r.methods) {
+    if (m.method == method && m.skipped.empty()) return &m;
+  }
+  return nullptr;
+}
+
+// A morph cost this close to zero is noise; ratios against it mean nothing.
+constexpr double kNoiseMs = 0.005;
+
+std::optional<double> speedupVsDenseAttribute(const WorkloadResult& r, const MethodResult& m) {
+  const MethodResult* dense = find(r, MorphMethod::DenseAttribute);
+  if (!dense || m.method == MorphMethod::None || dense->morphCostMs <= kNoiseMs || m.morphCostMs <= kNoiseMs) {
+    return std::nullopt;
+  }
+  return dense->morphCostMs / m.morphCostMs;
+}
+
+double perSecond(std::uint64_t deltas, double ms) { return ms > kNoiseMs ? static_cast<double>(deltas) / (ms * 1e-3) : 0.0; }
+
+}  // namespace
+
+void printTable(std::ostream& out, const WorkloadResult& r) {
+  out << "\n== " << r.name << ": " << r.description << "\n";
+  out << "   " << r.vertices << " vertices, " << r.targets << " targets (" << format("%.1f", r.density * 100.0)
+      << "% mean density), " << r.activeTargets << " active, " << r.activeDeltas << " active deltas\n";
+  char line[512];
+  std::snprintf(line, sizeof line, "   %-16s %9s %9s %9s %9s %17s %9s %9s %10s %10s %11s\n", "method", "morph ms",
+                "batched", "draw ms", "frame ms", "(min - max)", "cost ms", "vs d-attr", "Mdeltas/s", "device MiB",
+                "max error");
+  out << line;
+  for (const MethodResult& m : r.methods) {
+    if (!m.skipped.empty()) {
+      out << "   " << sm::methodName(m.method) << ": skipped, " << m.skipped << "\n";
+      continue;
+    }
+    const auto speedup = speedupVsDenseAttribute(r, m);
+    const double rate = perSecond(r.activeDeltas, m.morphCostMs) / 1e6;
+    std::snprintf(line, sizeof line, "   %-16s %9.3f %9s %9.3f %9.3f %8.3f - %6.3f %9s %9s %10s %10s %11.3g%s\n",
+                  sm::methodName(m.method), m.morph.median,
+                  m.morphBatchedMs > 0.0 ? format("%.3f", m.morphBatchedMs).c_str() : "-", m.draw.median,
+                  m.frame.median, m.frame.min, m.frame.max,
+                  m.method == MorphMethod::None ? "-" : format("%.3f", m.morphCostMs).c_str(),
+                  speedup ? format("%.2fx", *speedup).c_str() : "-",
+                  m.method == MorphMethod::None || rate == 0.0 ? "-" : format("%.1f", rate).c_str(),
+                  mib(m.deviceBytes).c_str(), m.maxPositionError,
+                  m.method == MorphMethod::None || m.withinBound ? "" : "  (outside the bound)");
+    out << line;
+    if (!m.note.empty()) out << "      " << sm::methodName(m.method) << ": " << m.note << "\n";
+  }
+  out << "   morph: GPU timestamps (host time for cpu); batched: the morph passes alone, back to back; cost: median\n"
+         "   of (frame - none's frame) per round; vs d-attr: dense-attribute's cost / this cost; Mdeltas/s: active\n"
+         "   deltas / cost\n";
+  const MethodResult* sparse = find(r, MorphMethod::Sparse);
+  if (sparse && r.reference.copyShaderMs > 0.0) {
+    const double bytes = static_cast<double>(r.reference.bytes);
+    out << "   reference, the sparse accumulate's " << mib(r.reference.bytes) << " MiB (48 B per active delta): copy shader "
+        << format("%.3f", r.reference.copyShaderMs) << " ms (" << format("%.2f", bytes / (r.reference.copyShaderMs * 1e6))
+        << " GB/s), memcpy " << format("%.3f", r.reference.memcpyMs) << " ms ("
+        << format("%.2f", r.reference.memcpyMs > 0 ? bytes / (r.reference.memcpyMs * 1e6) : 0.0) << " GB/s)\n";
+    out << "   sparse morph pass (batched): " << format("%.1f", perSecond(r.activeDeltas, sparse->morphBatchedMs) / 1e6)
+        << " M active deltas/s, " << format("%.0f", 100.0 * r.reference.copyShaderMs / sparse->morphBatchedMs)
+        << "% of the copy shader's speed, " << format("%.1f", 100.0 * r.reference.memcpyMs / sparse->morphBatchedMs)
+        << "% of memcpy's\n";
+  }
+}
+
+void printSweepSummary(std::ostream& out, const std::vector<WorkloadResult>& results, const std::string& key) {
+  if (results.size() < 2) return;
+  out << "\n== sweep over " << key << "\n";
+  if (key == "density") {
+    // The crossover: where sparse's cost reaches dense-attribute's (linear between sweep points).
+    std::optional<double> previousDiff, previousDensity;
+    bool found = false;
+    for (const WorkloadResult& r : results) {
+      const MethodResult* s = find(r, MorphMethod::Sparse);
+      const MethodResult* d = find(r, MorphMethod::DenseAttribute);
+      if (!s || !d) continue;
+      const double diff = s->morphCostMs - d->morphCostMs;
+      out << "   density " << format("%.3f", r.density) << ": sparse " << format("%.3f", s->morphCostMs)
+          << " ms, dense-attribute " << format("%.3f", d->morphCostMs) << " ms (" << d->boundTargets << " bound)\n";
+      if (!found && diff >= 0.0) {
+        found = true;
+        if (previousDiff) {
+          const double t = -*previousDiff / (diff - *previousDiff);
+          out << "   crossover: sparse stops beating dense-attribute at about "
+              << format("%.1f", 100.0 * (*previousDensity + t * (r.density - *previousDensity))) << "% density\n";
+        } else {
+          out << "   crossover: at or below " << format("%.1f", 100.0 * r.density) << "% density\n";
+        }
+      }
+      previousDiff = diff;
+      previousDensity = r.density;
+    }
+    if (!found) out << "   crossover: not reached; sparse beats dense-attribute at every density swept\n";
+  }
+  if (key == "active") {
+    // Least squares cost = a + b * deltas over the points with active targets.
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const WorkloadResult* eight = nullptr;
+    for (const WorkloadResult& r : results) {
+      const MethodResult* s = find(r, MorphMethod::Sparse);
+      if (!s) continue;
+      out << "   active " << r.activeTargets << " (" << r.activeDeltas << " deltas): sparse cost "
+          << format("%.3f", s->morphCostMs) << " ms, morph pass batched " << format("%.3f", s->morphBatchedMs)
+          << " ms, frame " << format("%.3f", s->frame.median) << " ms\n";
+      if (r.activeTargets == 0) {
+        out << "   all weights zero: sparse cost is " << format("%.2f", 100.0 * s->morphCostMs / s->frame.median)
+            << "% of the frame (morph pass batched " << format("%.3f", s->morphBatchedMs) << " ms)\n";
+        continue;
+      }
+      if (r.activeTargets == 8) eight = &r;
+      const double x = static_cast<double>(r.activeDeltas);
+      n += 1;
+      sx += x;
+      sy += s->morphCostMs;
+      sxx += x * x;
+      sxy += x * s->morphCostMs;
+    }
+    if (n >= 2 && n * sxx - sx * sx > 0) {
+      const double b = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+      const double a = (sy - b * sx) / n;
+      out << "   fit: sparse cost = " << format("%.4f", a) << " ms + " << format("%.2f", b * 1e6) << " ns x active deltas";
+      if (eight) {
+        const MethodResult* s = find(*eight, MorphMethod::Sparse);
+        out << "; fixed part = " << format("%.1f", 100.0 * a / s->morphCostMs) << "% of the 8-active cost";
+      }
+      out << "\n";
+    }
+  }
+}
+
+namespace {
+
+nlohmann::json statsJson(const std::string& prefix, const Stats& s, nlohmann::json& record) {
+  record[prefix + "_median"] = s.median;
+  record[prefix + "_min"] = s.min;
+  record[prefix + "_max"] = s.max;
+  return record;
+}
+
+std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<WorkloadResult>& results) {
+  std::vector<nlohmann::json> out;
+  for (const WorkloadResult& r : results) {
+    for (const MethodResult& m : r.methods) {
+      nlohmann::json j;
+      j["method"] = sm::methodName(m.method);
+      j["workload"] = r.name;
+      j["description"] = r.description;
+      j["vertices"] = r.vertices;
+      j["targets"] = r.targets;
+      j["active"] = r.activeTargets;
+      j["deltas"] = r.activeDeltas;
+      j["density"] = r.density;
+      j["skipped"] = m.skipped;
+      statsJson("morph_ms", m.morph, j);
+      statsJson("draw_ms", m.draw, j);
+      statsJson("frame_ms", m.frame, j);
+      statsJson("wall_ms", m.wall, j);
+      j["morph_on_host"] = m.morphOnHost;
+      j["morph_cost_ms"] = m.morphCostMs;
+      const auto speedup = speedupVsDenseAttribute(r, m);
+      j["speedup_vs_dense_attribute"] = speedup ? nlohmann::json(*speedup) : nlohmann::json(nullptr);
+      j["bytes"] = m.deviceBytes;
+      j["host_bytes"] = m.hostBytes;
+      j["bytes_per_frame"] = m.bytesPerFrame;
+      j["bytes_per_second"] = m.morphCostMs > kNoiseMs ? static_cast<double>(m.bytesPerFrame) / (m.morphCostMs * 1e-3) : 0.0;
+      j["deltas_per_second"] = m.method == MorphMethod::None ? 0.0 : perSecond(r.activeDeltas, m.morphCostMs);
+      j["morph_batched_ms"] = m.morphBatchedMs;
+      j["pass_deltas_per_second"] = m.method == MorphMethod::None ? 0.0 : perSecond(r.activeDeltas, m.morphBatchedMs);
+      j["bound_targets"] = m.boundTargets;
+      j["dropped_targets"] = m.droppedTargets;
+      j["max_position_error"] = m.maxPositionError;
+      j["max_normal_error"] = m.maxNormalError;
+      j["position_bound"] = m.positionBound;
+      j["within_bound"] = m.withinBound;
+      j["note"] = m.note;
+      j["reference_bytes"] = r.reference.bytes;
+      j["copy_shader_ms"] = r.reference.copyShaderMs;
+      j["memcpy_ms"] = r.reference.memcpyMs;
+      j["device"] = info.device;
+      j["driver"] = info.driver;
+      j["frames"] = info.options.frames;
+      j["warmup"] = info.options.warmup;
+      j["width"] = info.options.render.width;
+      j["height"] = info.options.render.height;
+      out.push_back(std::move(j));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string toJson(const RunInfo& info, const std::vector<WorkloadResult>& results) {
+  nlohmann::json root;
+  root["tool"] = "morphbench";
+  root["device"] = info.device;
+  root["driver"] = info.driver;
+  root["command"] = info.command;
+  root["records"] = records(info, results);
+  return root.dump(2) + "\n";
+}
+
+std::string toCsv(const RunInfo& info, const std::vector<WorkloadResult>& results) {
+  const auto rows = records(info, results);
+  std::ostringstream out;
+  if (rows.empty()) return "";
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : rows.front().items()) keys.push_back(key);
+  for (std::size_t i = 0; i < keys.size(); ++i) out << (i ? "," : "") << keys[i];
+  out << "\n";
+  for (const auto& row : rows) {
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const auto& v = row.at(keys[i]);
+      std::string cell = v.is_string() ? v.get<std::string>() : v.is_null() ? "" : v.dump();
+      if (cell.find_first_of(",\"\n") != std::string::npos) {
+        std::string quoted = "\"";
+        for (char c : cell) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+        cell = quoted + "\"";
+      }
+      out << (i ? "," : "") << cell;
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace morphbench

@@ -1,0 +1,232 @@
+#include "workload.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace morphbench {
+
+using sparsemorph::Error;
+
+namespace {
+
+template <typename T>
+T parseValue(const std::string& key, const std::string& value) {
+  char* end = nullptr;
+  if constexpr (std::is_floating_point_v<T>) {
+    const double v = std::strtod(value.c_str(), &end);
+    if (end == value.c_str() || *end != '\0' || !std::isfinite(v)) {
+      throw Error("--procedural: " + key + "=" + value + " is not a number");
+    }
+    return static_cast<T>(v);
+  } else {
+    const long long v = std::strtoll(value.c_str(), &end, 10);
+    if (end == value.c_str() || *end != '\0' || v < 0) {
+      throw Error("--procedural: " + key + "=" + value + " is not a non-negative integer");
+    }
+    return static_cast<T>(v);
+  }
+}
+
+}  // namespace
+
+ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw Error("--procedural: '" + item + "' is not KEY=VALUE");
+    const std::string key = item.substr(0, eq);
+    const std::string value = item.substr(eq + 1);
+    if (key == "vertices") {
+      spec.vertices = parseValue<std::uint32_t>(key, value);
+    } else if (key == "targets") {
+      spec.targets = parseValue<std::uint32_t>(key, value);
+    } else if (key == "density") {
+      spec.density = parseValue<double>(key, value);
+    } else if (key == "active") {
+      spec.active = parseValue<std::uint32_t>(key, value);
+    } else if (key == "seed") {
+      spec.seed = parseValue<std::uint64_t>(key, value);
+    } else {
+      throw Error("--procedural: unknown key '" + key + "' (vertices, targets, density, active, seed)");
+    }
+  }
+  if (spec.vertices < 3 || spec.vertices > sparsemorph::MeshLimits::maxVertices) {
+    throw Error("--procedural: vertices=" + std::to_string(spec.vertices) + " is out of range (3 to " +
+                std::to_string(sparsemorph::MeshLimits::maxVertices) + ")");
+  }
+  if (spec.targets > sparsemorph::MeshLimits::maxTargets) {
+    throw Error("--procedural: targets=" + std::to_string(spec.targets) + " is past the limit of " +
+                std::to_string(sparsemorph::MeshLimits::maxTargets));
+  }
+  if (!(spec.density > 0.0 && spec.density <= 1.0)) {
+    std::ostringstream d;
+    d << spec.density;
+    throw Error("--procedural: density=" + d.str() + " is not in (0, 1]");
+  }
+  if (spec.active > spec.targets) {
+    throw Error("--procedural: active=" + std::to_string(spec.active) + " is more than targets=" +
+                std::to_string(spec.targets));
+  }
+  const double deltas = std::round(spec.density * spec.vertices) * spec.targets;
+  if (deltas > static_cast<double>(sparsemorph::MeshLimits::maxTotalDeltas)) {
+    throw Error("--procedural: " + std::to_string(static_cast<unsigned long long>(deltas)) +
+                " deltas are past the limit of " + std::to_string(sparsemorph::MeshLimits::maxTotalDeltas));
+  }
+  return spec;
+}
+
+std::optional<ProceduralSpec> presetSpec(const std::string& name) {
+  // Issue 5's workloads: a face whose 14 targets all fit dense-attribute's slots, a face with 50,
+  // a crowd-scale mesh, and a large one whose deltas need several storage-buffer bindings.
+  if (name == "face-14") return ProceduralSpec{25000, 14, 0.08, 4, 1};
+  if (name == "face-50") return ProceduralSpec{25000, 50, 0.08, 8, 1};
+  if (name == "crowd") return ProceduralSpec{250000, 256, 0.02, 16, 1};
+  if (name == "large") return ProceduralSpec{1000000, 1000, 0.01, 64, 1};
+  return std::nullopt;
+}
+
+std::vector<std::string> presetNames() { return {"face-14", "face-50", "crowd", "large"}; }
+
+std::unique_ptr<Workload> Workload::procedural(const std::string& name, const ProceduralSpec& spec) {
+  auto w = std::make_unique<Workload>();
+  w->name_ = name;
+  std::ostringstream d;
+  d << "procedural vertices=" << spec.vertices << ",targets=" << spec.targets << ",density=" << spec.density
+    << ",active=" << spec.active << ",seed=" << spec.seed;
+  w->description_ = d.str();
+  sparsemorph::ProceduralParams params;
+  params.vertices = spec.vertices;
+  params.targets = spec.targets;
+  params.density = spec.density;
+  params.seed = spec.seed;
+  w->ownedMeshes_.push_back(std::make_unique<sparsemorph::MorphMesh>(sparsemorph::makeProceduralMesh(params)));
+  w->parts_.push_back({w->ownedMeshes_.back().get()});
+  const std::vector<float> weights = sparsemorph::makeRandomWeights(spec.targets, spec.active, spec.seed + 1);
+  w->weights_ = [weights](std::uint32_t) { return std::vector<std::vector<float>>{weights}; };
+  return w;
+}
+
+std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSpec& spec) {
+  auto w = std::make_unique<Workload>();
+  w->name_ = name;
+  w->asset_ = std::make_unique<sparsemorph::MorphAsset>(sparsemorph::loadAsset(spec.path, spec.objTargets));
+  const sparsemorph::MorphAsset& asset = *w->asset_;
+  std::vector<sparsemorph::AssetNode> nodes = asset.nodes;
+  const bool hasNodes = !nodes.empty();
+  if (!hasNodes) {
+    for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
+      sparsemorph::AssetNode n;
+      n.mesh = m;
+      nodes.push_back(n);
+    }
+  }
+  for (std::uint32_t n = 0; n < nodes.size(); ++n) {
+    const sparsemorph::AssetMesh& mesh = asset.meshes.at(nodes[n].mesh);
+    for (const sparsemorph::AssetPrimitive& prim : mesh.primitives) {
+      const int texture = prim.baseColorTexture;
+      w->parts_.push_back({&prim.geometry, nodes[n].world, prim.baseColor,
+                           texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr});
+      w->partNode_.push_back(n);
+    }
+  }
+  if (w->parts_.empty()) throw Error(spec.path.string() + ": the asset has no primitives to morph");
+  std::vector<std::uint32_t> partMesh;
+  for (std::uint32_t n : w->partNode_) partMesh.push_back(nodes[n].mesh);
+
+  const std::vector<std::vector<float>> meshWeights = sparsemorph::resolveMeshWeights(asset, spec.pose);
+  std::string pose = "weights from the file and --weight";
+  if (spec.active) {
+    // K random targets per mesh, seeded: the same pose on every run.
+    std::vector<std::vector<float>> random;
+    for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
+      const auto count = static_cast<std::uint32_t>(asset.meshes[m].targetNames.size());
+      random.push_back(sparsemorph::makeRandomWeights(count, std::min(*spec.active, count), spec.seed + 1 + m));
+    }
+    pose = "active=" + std::to_string(*spec.active) + " random weights (seed " + std::to_string(spec.seed) + ")";
+    w->weights_ = [random, partMesh](std::uint32_t) {
+      std::vector<std::vector<float>> out;
+      for (std::uint32_t m : partMesh) out.push_back(random[m]);
+      return out;
+    };
+  } else if (spec.animate && !asset.animations.empty()) {
+    std::size_t animation = 0;
+    for (std::size_t a = 0; a < asset.animations.size(); ++a) {
+      if (asset.animations[a].name == spec.pose.animation) animation = a;
+    }
+    const sparsemorph::MorphAsset* source = w->asset_.get();
+    const auto partNode = w->partNode_;
+    const float start = spec.pose.time.value_or(0.0f);
+    w->animated_ = hasNodes;
+    pose = "animation '" + asset.animations[animation].name + "' at 30 frames per second";
+    w->weights_ = [source, animation, partNode, partMesh, meshWeights, start, hasNodes](std::uint32_t frame) {
+      std::vector<std::vector<float>> out;
+      if (!hasNodes) {
+        for (std::uint32_t m : partMesh) out.push_back(meshWeights[m]);
+        return out;
+      }
+      const auto nodeWeights = sparsemorph::sampleAnimation(*source, animation, start + static_cast<float>(frame) / 30.0f);
+      for (std::uint32_t n : partNode) out.push_back(nodeWeights[n]);
+      return out;
+    };
+  } else {
+    if (spec.pose.time) pose = "animation at t=" + std::to_string(*spec.pose.time) + " s and --weight";
+    w->weights_ = [meshWeights, partMesh](std::uint32_t) {
+      std::vector<std::vector<float>> out;
+      for (std::uint32_t m : partMesh) out.push_back(meshWeights[m]);
+      return out;
+    };
+  }
+  w->description_ = spec.path.filename().string() + ", " + pose;
+  return w;
+}
+
+std::vector<std::vector<float>> Workload::weightsAt(std::uint32_t frame) const { return weights_(frame); }
+
+std::uint32_t Workload::vertices() const {
+  std::uint32_t v = 0;
+  for (const Part& p : parts_) v += p.mesh->vertexCount();
+  return v;
+}
+
+std::uint32_t Workload::targets() const {
+  std::uint32_t t = 0;
+  for (const Part& p : parts_) t += p.mesh->targetCount();
+  return t;
+}
+
+std::uint32_t Workload::activeTargets(std::uint32_t frame) const {
+  const auto weights = weightsAt(frame);
+  std::uint32_t n = 0;
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    for (std::size_t t = 0; t < weights[p].size(); ++t) n += weights[p][t] != 0.0f && !parts_[p].mesh->targets[t].deltas.empty();
+  }
+  return n;
+}
+
+std::uint64_t Workload::activeDeltas(std::uint32_t frame) const {
+  const auto weights = weightsAt(frame);
+  std::uint64_t n = 0;
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    for (std::size_t t = 0; t < weights[p].size(); ++t) {
+      if (weights[p][t] != 0.0f) n += parts_[p].mesh->targets[t].deltas.size();
+    }
+  }
+  return n;
+}
+
+double Workload::density() const {
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (const Part& p : parts_) {
+    for (const auto& t : p.mesh->targets) {
+      sum += static_cast<double>(t.deltas.size()) / std::max<std::uint32_t>(p.mesh->vertexCount(), 1);
+      ++count;
+    }
+  }
+  return count ? sum / static_cast<double>(count) : 0.0;
+}
+
+}  // namespace morphbench

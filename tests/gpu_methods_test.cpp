@@ -1,0 +1,159 @@
+// Every morph method against the CPU reference, through the library (gpu_methods_test) and
+// through morphbench, whose JSON and CSV output is checked field by field. No timing assertions.
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "gpu_test_support.h"
+#include "run_command.h"
+#include "temp_dir.h"
+
+namespace sparsemorph::test {
+namespace {
+
+using ::testing::HasSubstr;
+
+void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, const std::vector<MorphVertex>& got,
+                       const char* what) {
+  const ReferencePose ref = evaluateReference(mesh, weights);
+  const PrecisionBound bound = precisionBound(mesh, weights);
+  ASSERT_EQ(got.size(), mesh.vertexCount()) << what;
+  double worst = 0.0;
+  for (std::size_t v = 0; v < got.size(); ++v) {
+    for (int c = 0; c < 3; ++c) {
+      const double e = std::fabs(double(got[v].position[c]) - ref.positions[v][c]);
+      worst = std::max(worst, e);
+      ASSERT_LE(e, bound.position + std::ldexp(std::fabs(ref.positions[v][c]), -23)) << what << " vertex " << v;
+      ASSERT_NEAR(got[v].normal[c], ref.normals[v][c], bound.normal * 4 + 1e-6) << what << " vertex " << v;
+    }
+  }
+  EXPECT_GT(worst, 0.0) << what << ": every vertex exact is suspicious for a quantized method";
+}
+
+TEST_F(GpuTest, DenseComputeAndCpuMatchTheReference) {
+  // 3001 vertices: the CPU split into 1, 2 and 3 threads leaves uneven ranges.
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 3001, .targets = 12, .density = 0.2, .seed = 21});
+  const std::vector<float> weights = makeRandomWeights(12, 7, 5, -1.5f, 2.0f);
+  DenseMorphTargets dense(context().device(), mesh);
+  dense.setWeights(weights);
+  EXPECT_EQ(dense.activeCount(), 7u);
+  context().submitAndWait([&](VkCommandBuffer cmd) { dense.recordCompute(cmd); });
+  expectWithinBound(mesh, weights, dense.readOutput(), "dense-compute");
+  for (unsigned threads : {1u, 2u, 3u}) {
+    CpuMorphTargets cpu(context().device(), mesh, threads);
+    EXPECT_EQ(cpu.threads(), threads);
+    cpu.setWeights(weights);
+    expectWithinBound(mesh, weights, cpu.readOutput(), "cpu");
+    // Back to rest: exactly the base.
+    cpu.setWeights(std::vector<float>(12, 0.0f));
+    const auto rest = cpu.readOutput();
+    for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) ASSERT_EQ(rest[v].position[0], mesh.positions[v].x);
+  }
+  CpuMorphTargets cpu(context().device(), mesh);
+  EXPECT_THAT([&] { cpu.setWeights(std::vector<float>(11, 0.0f)); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("setWeights")));
+}
+
+const std::string kMorphbench = SPARSEMORPH_MORPHBENCH;
+
+nlohmann::json readJson(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
+}
+
+TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
+  TempDir dir;
+  const auto json = dir.path() / "out.json";
+  const auto csv = dir.path() / "out.csv";
+  // Two workloads: 10 targets (all fit dense-attribute's slots) and 20 with 16 active (2 do not).
+  const auto r = runCommand("'" + kMorphbench +
+                            "' --procedural vertices=3000,targets=10,density=0.1,active=4 --procedural "
+                            "vertices=2000,targets=20,density=0.1,active=16 --frames 3 --warmup 1 --size 64x64 --quiet "
+                            "--validation --json '" + json.string() + "' --csv '" + csv.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("dense-attribute: bound the 14 largest-|w| targets, 2 active ones did not fit"));
+  const nlohmann::json root = readJson(json);
+  EXPECT_THAT(root.at("device").get<std::string>(), HasSubstr("llvmpipe"));
+  const auto& records = root.at("records");
+  ASSERT_EQ(records.size(), 10u);  // 5 methods x 2 workloads
+  const std::vector<std::string> fields = {
+      "method", "workload", "vertices", "targets", "active", "deltas", "morph_ms_median", "morph_ms_min",
+      "morph_ms_max", "draw_ms_median", "draw_ms_min", "draw_ms_max", "frame_ms_median", "frame_ms_min",
+      "frame_ms_max", "wall_ms_median", "morph_cost_ms", "morph_batched_ms", "bytes", "bytes_per_frame",
+      "deltas_per_second", "max_position_error", "position_bound", "within_bound", "dropped_targets",
+      "copy_shader_ms", "memcpy_ms", "device", "driver"};
+  std::set<std::string> methods;
+  for (const auto& rec : records) {
+    for (const std::string& f : fields) ASSERT_TRUE(rec.contains(f)) << "missing " << f << " in " << rec.dump();
+    const std::string method = rec.at("method");
+    methods.insert(method);
+    EXPECT_EQ(rec.at("skipped"), "") << method;
+    EXPECT_GT(rec.at("frame_ms_median").get<double>(), 0.0) << method;
+    EXPECT_LE(rec.at("frame_ms_min").get<double>(), rec.at("frame_ms_median").get<double>());
+    EXPECT_LE(rec.at("frame_ms_median").get<double>(), rec.at("frame_ms_max").get<double>());
+    const bool dropped = rec.at("dropped_targets").get<int>() > 0;
+    if (method == "none") {
+      EXPECT_GT(rec.at("max_position_error").get<double>(), rec.at("position_bound").get<double>());  // unmorphed
+    } else if (!dropped) {
+      EXPECT_TRUE(rec.at("within_bound").get<bool>()) << rec.dump();
+      EXPECT_LE(rec.at("max_position_error").get<double>(), rec.at("position_bound").get<double>() * 1.001 + 1e-6);
+      EXPECT_GT(rec.at("bytes").get<double>(), 0.0) << method;
+    }
+    if (method == "dense-attribute") {
+      EXPECT_EQ(rec.at("dropped_targets").get<int>(), rec.at("targets").get<int>() == 10 ? 0 : 2);
+      EXPECT_EQ(rec.at("bound_targets").get<int>(), rec.at("targets").get<int>() == 10 ? 10 : 14);
+    }
+    if (method == "sparse") EXPECT_GT(rec.at("morph_batched_ms").get<double>(), 0.0);
+  }
+  EXPECT_EQ(methods, (std::set<std::string>{"none", "sparse", "dense-compute", "dense-attribute", "cpu"}));
+  // The CSV holds the same records under the same names.
+  std::ifstream in(csv);
+  std::string header, line;
+  std::getline(in, header);
+  for (const std::string& f : fields) EXPECT_THAT(header, HasSubstr(f));
+  int rows = 0;
+  while (std::getline(in, line)) rows += !line.empty();
+  EXPECT_EQ(rows, 10);
+}
+
+TEST(Morphbench, SweepsMakeOneWorkloadPerValueAndSummarizeThem) {
+  TempDir dir;
+  const auto json = dir.path() / "sweep.json";
+  const auto r = runCommand("'" + kMorphbench + "' --procedural vertices=2000,targets=8,active=8 --sweep "
+                            "density=0.05,0.2 --methods none,sparse,dense-attribute --frames 3 --warmup 1 --size 32x32 "
+                            "--quiet --json '" + json.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("== sweep over density"));
+  EXPECT_THAT(r.output, HasSubstr("crossover"));
+  const auto records = readJson(json).at("records");
+  ASSERT_EQ(records.size(), 6u);
+  EXPECT_LT(records[1].at("deltas").get<double>(), records[4].at("deltas").get<double>());  // 5% then 20%
+}
+
+TEST(Morphbench, BadArgumentsAndFilesGetClearErrors) {
+  auto expectError = [](const std::string& args, const std::string& message) {
+    const auto r = runCommand("'" + kMorphbench + "' " + args);
+    EXPECT_EQ(r.exitCode, 2) << args << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(message)) << args;
+  };
+  expectError("--procedural vertices=abc", "vertices=abc is not a non-negative integer");
+  expectError("--procedural colour=3", "unknown key 'colour'");
+  expectError("--procedural density=1.5", "density=1.5 is not in (0, 1]");
+  expectError("--procedural targets=4,active=9", "active=9 is more than targets=4");
+  expectError("--preset huge", "unknown --preset 'huge'");
+  expectError("--methods sparse,magic", "unknown method 'magic'");
+  expectError("--asset /nonexistent/x.glb", "/nonexistent/x.glb");
+  expectError("--asset a.glb --sweep density=0.1", "needs a procedural workload");
+  expectError("--active 3", "applies to an --asset");
+  expectError("--frames 0", "--frames must be 1 to 100000");
+}
+
+}  // namespace
+}  // namespace sparsemorph::test
