@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <random>
 
 namespace morphbench {
 
@@ -135,9 +136,19 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
   result.description = workload.description();
   result.vertices = workload.vertices();
   result.targets = workload.targets();
-  const std::uint32_t lastFrame = total - 1;
-  result.activeTargets = workload.activeTargets(lastFrame);
-  result.activeDeltas = workload.activeDeltas(lastFrame);
+  // An animated workload's active set changes per frame: its figures are the means over the
+  // measured frames (rounded), which is what the throughput divides by.
+  {
+    std::uint64_t targets = 0, deltas = 0;
+    for (std::uint32_t f = options.warmup; f < total; ++f) {
+      targets += workload.activeTargets(f);
+      deltas += workload.activeDeltas(f);
+      if (!workload.animated()) break;
+    }
+    const std::uint64_t n = workload.animated() ? options.frames : 1;
+    result.activeTargets = static_cast<std::uint32_t>((targets + n / 2) / n);
+    result.activeDeltas = (deltas + n / 2) / n;
+  }
   result.density = workload.density();
 
   progress("uploading");
@@ -186,9 +197,16 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
   }
   auto lastReport = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> weights;
+  // Each round runs the methods in a new order (seeded, so runs repeat): a method never always
+  // follows the same one, whose leftovers (caches, sleeping threads) would bias it.
+  std::vector<std::size_t> order(states.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::mt19937 shuffle(12345);
   for (std::uint32_t f = 0; f < total; ++f) {
     weights = workload.weightsAt(f);
-    for (MethodState& m : states) {
+    std::shuffle(order.begin(), order.end(), shuffle);
+    for (std::size_t index : order) {
+      MethodState& m = states[index];
       if (!m.skipped.empty()) continue;
       const auto t0 = std::chrono::steady_clock::now();
       setWeights(m, weights);
@@ -286,9 +304,19 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
       r.positionBound = std::max(r.positionBound, bounds[p].position);
     }
     r.withinBound = within;
-    if (m.method == MorphMethod::DenseAttribute && r.droppedTargets > 0) {
-      r.note = "bound the " + std::to_string(r.boundTargets) + " largest-|w| targets, " +
-               std::to_string(r.droppedTargets) + " active ones did not fit (error shown is of that subset)";
+    if (m.method == MorphMethod::DenseAttribute) {
+      std::uint32_t unbindable = 0;  // parts with more targets than attribute slots
+      for (const Part& part : parts) unbindable += part.mesh->targetCount() > sm::kDenseAttributeSlots;
+      if (r.droppedTargets > 0) {
+        r.note = "bound the " + std::to_string(r.boundTargets) + " largest-|w| targets, " +
+                 std::to_string(r.droppedTargets) + " active ones did not fit (error shown is of that subset)";
+      } else if (unbindable > 0) {
+        r.note = "cannot bind all " + std::to_string(workload.targets()) + " targets (" +
+                 std::to_string(sm::kDenseAttributeSlots) + " attribute slots); bound the " +
+                 std::to_string(r.boundTargets) + " active ones instead, largest |w| first";
+      } else if (options.binding == sm::AttributeBinding::ActiveTargets) {
+        r.note = "bound only the " + std::to_string(r.boundTargets) + " active targets (--dense-binding active)";
+      }
     }
     if (m.method == MorphMethod::None) r.note = "the base, unmorphed (error = the whole morph)";
     result.methods.push_back(r);

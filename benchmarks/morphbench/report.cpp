@@ -67,7 +67,9 @@ void printTable(std::ostream& out, const WorkloadResult& r) {
                   speedup ? format("%.2fx", *speedup).c_str() : "-",
                   m.method == MorphMethod::None || rate == 0.0 ? "-" : format("%.1f", rate).c_str(),
                   mib(m.deviceBytes).c_str(), m.maxPositionError,
-                  m.method == MorphMethod::None || m.withinBound ? "" : "  (outside the bound)");
+                  m.method == MorphMethod::None || m.withinBound ? ""
+                  : m.droppedTargets > 0                         ? "  (a subset)"
+                                                                 : "  (outside the bound)");
     out << line;
     if (!m.note.empty()) out << "      " << sm::methodName(m.method) << ": " << m.note << "\n";
   }

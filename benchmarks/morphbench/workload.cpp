@@ -159,15 +159,22 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     const sparsemorph::MorphAsset* source = w->asset_.get();
     const auto partNode = w->partNode_;
     const float start = spec.pose.time.value_or(0.0f);
+    const sparsemorph::WeightAnimation& anim = asset.animations[animation];
+    const float first = anim.start;
+    const float length = anim.end - anim.start;
     w->animated_ = hasNodes;
-    pose = "animation '" + asset.animations[animation].name + "' at 30 frames per second";
-    w->weights_ = [source, animation, partNode, partMesh, meshWeights, start, hasNodes](std::uint32_t frame) {
+    pose = "animation '" + anim.name + "' looped at 30 frames per second";
+    w->weights_ = [source, animation, partNode, partMesh, meshWeights, start, first, length,
+                   hasNodes](std::uint32_t frame) {
       std::vector<std::vector<float>> out;
       if (!hasNodes) {
         for (std::uint32_t m : partMesh) out.push_back(meshWeights[m]);
         return out;
       }
-      const auto nodeWeights = sparsemorph::sampleAnimation(*source, animation, start + static_cast<float>(frame) / 30.0f);
+      // Looped, as a game plays it: past the last keyframe the time wraps to the first.
+      float t = start + static_cast<float>(frame) / 30.0f;
+      if (length > 0.0f) t = first + std::fmod(std::max(t - first, 0.0f), length);
+      const auto nodeWeights = sparsemorph::sampleAnimation(*source, animation, t);
       for (std::uint32_t n : partNode) out.push_back(nodeWeights[n]);
       return out;
     };

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The runs behind benchmarks/RESULTS.md: the bundled asset, the four presets, the sweeps over
+# active targets and density, and dense-attribute binding only active targets. Writes one JSON
+# per run and the charts into OUTDIR (default benchmarks/results). About 8 minutes on lavapipe
+# with 2 cores. Extra arguments (e.g. --device 0) go to every morphbench run.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bench=${MORPHBENCH:-${SPARSEMORPH_BUILD_DIR:-$root/build}/benchmarks/morphbench}
+out=${OUTDIR:-$root/benchmarks/results}
+mkdir -p "$out"
+run() {  # NAME ARGS...
+  local name=$1
+  shift
+  echo "== morphbench $* --json $out/$name.json" | tee "$out/$name.txt"
+  "$bench" "$@" "${extra[@]}" --quiet --json "$out/$name.json" | tee -a "$out/$name.txt"
+}
+extra=("$@")
+run head --frames 300
+run faces --preset face-14 --preset face-50 --frames 300
+run face14_active_binding --preset face-14 --dense-binding active --frames 300
+run crowd_large --preset crowd --preset large --frames 40 --warmup 5
+run sweep_active --procedural vertices=25000,targets=64,density=0.08 --sweep active=0,1,2,4,8,16,32,64 \
+  --frames 300
+run sweep_density --procedural vertices=25000,targets=8,active=8 --sweep density=0.02,0.05,0.1,0.15,0.2,0.3,0.5 \
+  --methods none,sparse,dense-compute,dense-attribute --frames 300
+/usr/bin/python3 "$root/benchmarks/plot_results.py" "$out"/sweep_active.json "$out"/sweep_density.json "$out"/faces.json \
+  --out "$out"
