@@ -73,11 +73,12 @@ endif()
 add_test(NAME plot_results_writes_charts
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_results_test.sh $<TARGET_FILE:morphbench>
                  ${SPARSEMORPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/benchmarks/plot_results.py)
-set_tests_properties(plot_results_writes_charts PROPERTIES TIMEOUT 300 ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
+set_tests_properties(plot_results_writes_charts PROPERTIES TIMEOUT 300)
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
 if(SPARSEMORPH_SANITIZE)
-  set_tests_properties(morphdemo_runs PROPERTIES ENVIRONMENT
+  # Tools run straight by ctest get the leak suppressions from the environment.
+  set_tests_properties(morphdemo_runs plot_results_writes_charts PROPERTIES ENVIRONMENT
     "${SPARSEMORPH_TEST_ENVIRONMENT};LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
 

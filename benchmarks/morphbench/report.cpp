@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -120,9 +121,22 @@ void printSweepSummary(std::ostream& out, const std::vector<WorkloadResult>& res
     if (!found) out << "   crossover: not reached; sparse beats dense-attribute at every density swept\n";
   }
   if (key == "active") {
-    // Least squares cost = a + b * deltas over the points with active targets.
-    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
-    const WorkloadResult* eight = nullptr;
+    // Least squares y = a + b * deltas over the points with active targets, for the cost (frame
+    // - none's frame) and for the batched morph pass.
+    struct Fit {
+      double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+      void add(double x, double y) {
+        n += 1;
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+      }
+      bool valid() const { return n >= 2 && n * sxx - sx * sx > 0; }
+      double slope() const { return (n * sxy - sx * sy) / (n * sxx - sx * sx); }
+      double intercept() const { return (sy - slope() * sx) / n; }
+    } cost, pass;
+    const MethodResult* eight = nullptr;
     for (const WorkloadResult& r : results) {
       const MethodResult* s = find(r, MorphMethod::Sparse);
       if (!s) continue;
@@ -134,21 +148,18 @@ void printSweepSummary(std::ostream& out, const std::vector<WorkloadResult>& res
             << "% of the frame (morph pass batched " << format("%.3f", s->morphBatchedMs) << " ms)\n";
         continue;
       }
-      if (r.activeTargets == 8) eight = &r;
-      const double x = static_cast<double>(r.activeDeltas);
-      n += 1;
-      sx += x;
-      sy += s->morphCostMs;
-      sxx += x * x;
-      sxy += x * s->morphCostMs;
+      if (r.activeTargets == 8) eight = s;
+      cost.add(static_cast<double>(r.activeDeltas), s->morphCostMs);
+      pass.add(static_cast<double>(r.activeDeltas), s->morphBatchedMs);
     }
-    if (n >= 2 && n * sxx - sx * sx > 0) {
-      const double b = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-      const double a = (sy - b * sx) / n;
-      out << "   fit: sparse cost = " << format("%.4f", a) << " ms + " << format("%.2f", b * 1e6) << " ns x active deltas";
-      if (eight) {
-        const MethodResult* s = find(*eight, MorphMethod::Sparse);
-        out << "; fixed part = " << format("%.1f", 100.0 * a / s->morphCostMs) << "% of the 8-active cost";
+    for (const auto& [fit, what, eightValue] :
+         {std::tuple{&cost, "sparse cost", eight ? eight->morphCostMs : 0.0},
+          std::tuple{&pass, "sparse morph pass (batched)", eight ? eight->morphBatchedMs : 0.0}}) {
+      if (!fit->valid()) continue;
+      out << "   fit: " << what << " = " << format("%.4f", fit->intercept()) << " ms + "
+          << format("%.2f", fit->slope() * 1e6) << " ns x active deltas";
+      if (eightValue > 0.0) {
+        out << "; fixed part = " << format("%.1f", 100.0 * fit->intercept() / eightValue) << "% of the 8-active figure";
       }
       out << "\n";
     }
