@@ -19,6 +19,6 @@ if [[ "${SPARSEMORPH_SKIP_SANITIZE:-0}" != 1 ]]; then
   sanitize="$build-sanitize"
   echo "== pass 2: ASan + UBSan build in $sanitize"
   SPARSEMORPH_BUILD_DIR=$sanitize bash "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DSPARSEMORPH_SANITIZE=ON -DSPARSEMORPH_BUILD_BENCHMARKS=OFF
+    -DSPARSEMORPH_SANITIZE=ON
   ctest --test-dir "$sanitize" --output-on-failure --timeout 900 -j "$jobs"
 fi

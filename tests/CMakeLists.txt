@@ -57,10 +57,14 @@ target_link_libraries(gpu_tests PRIVATE sparsemorph_internal GTest::gtest_main G
 target_compile_definitions(gpu_tests PRIVATE
   SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>"
   SPARSEMORPH_MORPHRENDER="$<TARGET_FILE:morphrender>"
-  SPARSEMORPH_MORPHBENCH="$<TARGET_FILE:morphbench>"
   SPARSEMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
-add_dependencies(gpu_tests determinism_helper morphrender morphbench)
+add_dependencies(gpu_tests determinism_helper morphrender)
+# morphbench's own tests (gpu_methods_test.cpp) skip, saying so, when it is not built.
+if(TARGET morphbench)
+  target_compile_definitions(gpu_tests PRIVATE SPARSEMORPH_MORPHBENCH="$<TARGET_FILE:morphbench>")
+  add_dependencies(gpu_tests morphbench)
+endif()
 # One process per test: each starts from a fresh instance and device.
 gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 LABELS gpu ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
@@ -70,15 +74,19 @@ find_program(SPARSEMORPH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT SPARSEMORPH_SYSTEM_PYTHON)
   find_program(SPARSEMORPH_SYSTEM_PYTHON python3 REQUIRED)
 endif()
-add_test(NAME plot_results_writes_charts
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_results_test.sh $<TARGET_FILE:morphbench>
-                 ${SPARSEMORPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/benchmarks/plot_results.py)
-set_tests_properties(plot_results_writes_charts PROPERTIES TIMEOUT 300)
+set(tool_tests morphdemo_runs)
+if(TARGET morphbench)
+  add_test(NAME plot_results_writes_charts
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_results_test.sh $<TARGET_FILE:morphbench>
+                   ${SPARSEMORPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/benchmarks/plot_results.py)
+  set_tests_properties(plot_results_writes_charts PROPERTIES TIMEOUT 300)
+  list(APPEND tool_tests plot_results_writes_charts)
+endif()
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
 if(SPARSEMORPH_SANITIZE)
   # Tools run straight by ctest get the leak suppressions from the environment.
-  set_tests_properties(morphdemo_runs plot_results_writes_charts PROPERTIES ENVIRONMENT
+  set_tests_properties(${tool_tests} PROPERTIES ENVIRONMENT
     "${SPARSEMORPH_TEST_ENVIRONMENT};LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
 

@@ -61,7 +61,13 @@ TEST_F(GpuTest, DenseComputeAndCpuMatchTheReference) {
               ::testing::ThrowsMessage<Error>(HasSubstr("setWeights")));
 }
 
+#ifdef SPARSEMORPH_MORPHBENCH
 const std::string kMorphbench = SPARSEMORPH_MORPHBENCH;
+#define REQUIRE_MORPHBENCH() (void)0
+#else
+const std::string kMorphbench;
+#define REQUIRE_MORPHBENCH() GTEST_SKIP() << "morphbench is not built (SPARSEMORPH_BUILD_BENCHMARKS=OFF)"
+#endif
 
 nlohmann::json readJson(const std::filesystem::path& file) {
   std::ifstream in(file);
@@ -69,6 +75,7 @@ nlohmann::json readJson(const std::filesystem::path& file) {
 }
 
 TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
+  REQUIRE_MORPHBENCH();
   TempDir dir;
   const auto json = dir.path() / "out.json";
   const auto csv = dir.path() / "out.csv";
@@ -124,6 +131,7 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
 }
 
 TEST(Morphbench, SweepsMakeOneWorkloadPerValueAndSummarizeThem) {
+  REQUIRE_MORPHBENCH();
   TempDir dir;
   const auto json = dir.path() / "sweep.json";
   const auto r = runCommand("'" + kMorphbench + "' --procedural vertices=2000,targets=8,active=8 --sweep "
@@ -138,6 +146,7 @@ TEST(Morphbench, SweepsMakeOneWorkloadPerValueAndSummarizeThem) {
 }
 
 TEST(Morphbench, BadArgumentsAndFilesGetClearErrors) {
+  REQUIRE_MORPHBENCH();
   auto expectError = [](const std::string& args, const std::string& message) {
     const auto r = runCommand("'" + kMorphbench + "' " + args);
     EXPECT_EQ(r.exitCode, 2) << args << "\n" << r.output;
