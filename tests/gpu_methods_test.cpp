@@ -19,6 +19,7 @@ namespace sparsemorph::test {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, const std::vector<MorphVertex>& got,
                        const char* what) {
@@ -83,19 +84,44 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   const auto r = runCommand("'" + kMorphbench +
                             "' --procedural vertices=3000,targets=10,density=0.1,active=4 --procedural "
                             "vertices=2000,targets=20,density=0.1,active=16 --frames 3 --warmup 1 --size 64x64 --quiet "
-                            "--validation --json '" + json.string() + "' --csv '" + csv.string() + "'");
+                            "--validation --json '" +
+                            json.string() + "' --csv '" + csv.string() + "'");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("dense-attribute: bound the 14 largest-|w| targets, 2 active ones did not fit"));
+  EXPECT_THAT(r.output, Not(HasSubstr("cannot bind all 10 targets")));
   const nlohmann::json root = readJson(json);
   EXPECT_THAT(root.at("device").get<std::string>(), HasSubstr("llvmpipe"));
   const auto& records = root.at("records");
   ASSERT_EQ(records.size(), 10u);  // 5 methods x 2 workloads
-  const std::vector<std::string> fields = {
-      "method", "workload", "vertices", "targets", "active", "deltas", "morph_ms_median", "morph_ms_min",
-      "morph_ms_max", "draw_ms_median", "draw_ms_min", "draw_ms_max", "frame_ms_median", "frame_ms_min",
-      "frame_ms_max", "wall_ms_median", "morph_cost_ms", "morph_batched_ms", "bytes", "bytes_per_frame",
-      "deltas_per_second", "max_position_error", "position_bound", "within_bound", "dropped_targets",
-      "copy_shader_ms", "memcpy_ms", "device", "driver"};
+  const std::vector<std::string> fields = {"method",
+                                           "workload",
+                                           "vertices",
+                                           "targets",
+                                           "active",
+                                           "deltas",
+                                           "morph_ms_median",
+                                           "morph_ms_min",
+                                           "morph_ms_max",
+                                           "draw_ms_median",
+                                           "draw_ms_min",
+                                           "draw_ms_max",
+                                           "frame_ms_median",
+                                           "frame_ms_min",
+                                           "frame_ms_max",
+                                           "wall_ms_median",
+                                           "morph_cost_ms",
+                                           "morph_batched_ms",
+                                           "bytes",
+                                           "bytes_per_frame",
+                                           "deltas_per_second",
+                                           "max_position_error",
+                                           "position_bound",
+                                           "within_bound",
+                                           "dropped_targets",
+                                           "copy_shader_ms",
+                                           "memcpy_ms",
+                                           "device",
+                                           "driver"};
   std::set<std::string> methods;
   for (const auto& rec : records) {
     for (const std::string& f : fields) ASSERT_TRUE(rec.contains(f)) << "missing " << f << " in " << rec.dump();
@@ -134,15 +160,35 @@ TEST(Morphbench, SweepsMakeOneWorkloadPerValueAndSummarizeThem) {
   REQUIRE_MORPHBENCH();
   TempDir dir;
   const auto json = dir.path() / "sweep.json";
-  const auto r = runCommand("'" + kMorphbench + "' --procedural vertices=2000,targets=8,active=8 --sweep "
+  const auto r = runCommand("'" + kMorphbench +
+                            "' --procedural vertices=2000,targets=8,active=8 --sweep "
                             "density=0.05,0.2 --methods none,sparse,dense-attribute --frames 3 --warmup 1 --size 32x32 "
-                            "--quiet --json '" + json.string() + "'");
+                            "--quiet --json '" +
+                            json.string() + "'");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("== sweep over density"));
   EXPECT_THAT(r.output, HasSubstr("crossover"));
   const auto records = readJson(json).at("records");
   ASSERT_EQ(records.size(), 6u);
   EXPECT_LT(records[1].at("deltas").get<double>(), records[4].at("deltas").get<double>());  // 5% then 20%
+}
+
+TEST(Morphbench, AnAssetPosedByActiveTargetsAtAGivenWeight) {
+  REQUIRE_MORPHBENCH();
+  TempDir dir;
+  const auto json = dir.path() / "head.json";
+  const std::string head = std::string(SPARSEMORPH_SOURCE_DIR) + "/assets/head/head.glb";
+  const auto r = runCommand("'" + kMorphbench + "' --asset '" + head + "' --active 3 --active-weight 0.75 --methods "
+                            "none,sparse,cpu --frames 2 --warmup 1 --size 32x32 --quiet --json '" + json.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("active=3 random targets (seed 1) at weight 0.75"));
+  const auto records = readJson(json).at("records");
+  ASSERT_EQ(records.size(), 3u);
+  for (const auto& rec : records) {
+    EXPECT_EQ(rec.at("vertices"), 24152);
+    EXPECT_EQ(rec.at("active"), 3);
+    if (rec.at("method") != "none") EXPECT_TRUE(rec.at("within_bound").get<bool>()) << rec.dump();
+  }
 }
 
 TEST(Morphbench, BadArgumentsAndFilesGetClearErrors) {
@@ -162,6 +208,8 @@ TEST(Morphbench, BadArgumentsAndFilesGetClearErrors) {
   expectError("--asset a.glb --sweep density=0.1", "needs a procedural workload");
   expectError("--active 3", "applies to an --asset");
   expectError("--frames 0", "--frames must be 1 to 100000");
+  expectError("--asset a.glb --active 2 --active-weight 0", "--active-weight needs a finite, nonzero number");
+  expectError("--procedural weight=0", "weight=0 must be nonzero");
 }
 
 }  // namespace

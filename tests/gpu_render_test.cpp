@@ -322,6 +322,7 @@ TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = (i % 2 ? -1.0f : 1.0f) * static_cast<float>(i + 1) / 20.0f;
   dense.setWeights(w);
   EXPECT_EQ(dense.droppedTargets(), 6u);
+  EXPECT_EQ(dense.attributeSlotLimit(), static_cast<std::uint32_t>(kDenseAttributeSlots));  // lavapipe: 32 attributes
   const auto slots = dense.attributeSlots();
   ASSERT_EQ(slots.size(), static_cast<std::size_t>(kDenseAttributeSlots));
   EXPECT_EQ(slots[0].target, 19u);  // |w| = 1 first

@@ -3,11 +3,16 @@
 # morphbench output is refused with its name. Arguments: MORPHBENCH PYTHON PLOT_SCRIPT
 set -euo pipefail
 morphbench=$1 python=$2 script=$3
+# The sanitizer pass preloads ASan and the driver for the programs it tests; only morphbench is
+# one of those, not mktemp, od or python.
+preload=${LD_PRELOAD:-}
+unset LD_PRELOAD
+bench() { LD_PRELOAD=$preload "$morphbench" "$@"; }
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-"$morphbench" --procedural vertices=2000,targets=16,density=0.05 --sweep active=1,4 --frames 3 --warmup 1 \
+bench --procedural vertices=2000,targets=16,density=0.05 --sweep active=1,4 --frames 3 --warmup 1 \
   --size 32x32 --quiet --json "$dir/active.json" > /dev/null
-"$morphbench" --procedural vertices=2000,targets=8,active=8 --sweep density=0.05,0.2 --frames 3 --warmup 1 \
+bench --procedural vertices=2000,targets=8,active=8 --sweep density=0.05,0.2 --frames 3 --warmup 1 \
   --size 32x32 --quiet --json "$dir/density.json" > /dev/null
 "$python" "$script" "$dir/active.json" "$dir/density.json" --out "$dir/png" > "$dir/written.txt"
 for chart in frame_vs_active cost_vs_active frame_vs_density cost_vs_density cost_by_workload; do

@@ -5,6 +5,7 @@
 // reported something, 2 bad arguments or set-up errors.
 #include <malloc.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -49,9 +50,11 @@ void usage(std::FILE* out) {
       "usage: morphbench [WORKLOAD]... [--sweep KEY=V1,V2,...] [--methods LIST] [options]\n"
       "Workloads (run in order; none given: the bundled asset, animated):\n"
       "  --asset FILE [--targets DIR | A.obj ...]  a .gltf/.glb, or a base .obj and its targets; pose by\n"
-      "        [--active K] [--seed S] [--weight NAME=W]... [--weight-index I=W]... [--time T]\n"
-      "        [--animate] [--animation NAME] (these apply to the last --asset)\n"
-      "  --procedural vertices=N,targets=T,density=D,active=K,seed=S   (any subset; face-50 for the rest)\n"
+      "        [--active K [--active-weight W]] [--seed S] [--weight NAME=W]... [--weight-index I=W]...\n"
+      "        [--time T]"
+      " [--animate] [--animation NAME] (these apply to the last --asset)\n"
+      "  --procedural vertices=N,targets=T,density=D,active=K,seed=S,weight=W  (any subset; face-50 for\n"
+      "        the rest; without weight=, the active targets get random weights in [-0.5, 1.5])\n"
       "  --preset face-14|face-50|crowd|large|all\n"
       "  --sweep active=0,1,2,4,...|density=0.02,0.05,...|vertices=...  copies of the last workload\n"
       "        (active also works on an asset; density and vertices need a procedural one)\n"
@@ -133,8 +136,18 @@ int parse(int argc, char** argv, Args& args) {
       std::uint32_t n = 0;
       if (!v || !parseUnsigned(v, n)) return fail(a + " needs a non-negative integer");
       if (!needAsset()) return 2;
-      if (a == "--active") asset->active = n;
-      else asset->seed = n;
+      if (a == "--active")
+        asset->active = n;
+      else
+        asset->seed = n;
+    } else if (a == "--active-weight") {
+      const char* v = need("a weight");
+      float w = 0.0f;
+      if (!v || !parseFloat(v, w) || !std::isfinite(w) || w == 0.0f) {
+        return fail("--active-weight needs a finite, nonzero number (--active 0 sets every weight to zero)");
+      }
+      if (!needAsset()) return 2;
+      asset->activeWeight = w;
     } else if (a == "--weight" || a == "--weight-index") {
       const char* v = need("NAME=VALUE");
       if (!v) return 2;
@@ -208,9 +221,12 @@ int parse(int argc, char** argv, Args& args) {
       const char* v = need("all or active");
       if (!v) return 2;
       const std::string b = v;
-      if (b == "all") args.run.binding = sm::AttributeBinding::AllTargets;
-      else if (b == "active") args.run.binding = sm::AttributeBinding::ActiveTargets;
-      else return fail("--dense-binding takes all or active, not '" + b + "'");
+      if (b == "all")
+        args.run.binding = sm::AttributeBinding::AllTargets;
+      else if (b == "active")
+        args.run.binding = sm::AttributeBinding::ActiveTargets;
+      else
+        return fail("--dense-binding takes all or active, not '" + b + "'");
     } else if (a == "--threads" || a == "--frames" || a == "--warmup") {
       const char* v = need("a count");
       std::uint32_t n = 0;
@@ -247,8 +263,10 @@ int parse(int argc, char** argv, Args& args) {
       const char* v = need("a name or index");
       if (!v) return 2;
       std::uint32_t index = 0;
-      if (parseUnsigned(v, index)) args.context.deviceIndex = static_cast<int>(index);
-      else args.context.deviceName = v;
+      if (parseUnsigned(v, index))
+        args.context.deviceIndex = static_cast<int>(index);
+      else
+        args.context.deviceName = v;
     } else {
       std::fprintf(stderr, "morphbench: unknown argument '%s'\n", a.c_str());
       usage(stderr);
@@ -276,7 +294,8 @@ int parse(int argc, char** argv, Args& args) {
       w.name = base.name + " " + args.sweepKey + "=" + value;
       if (w.asset) {
         std::uint32_t n = 0;
-        if (args.sweepKey != "active") return fail("--sweep " + args.sweepKey + " needs a procedural workload, not an asset");
+        if (args.sweepKey != "active")
+          return fail("--sweep " + args.sweepKey + " needs a procedural workload, not an asset");
         if (!parseUnsigned(value.c_str(), n)) return fail("--sweep active: '" + value + "' is not a count");
         w.asset->active = n;
       } else {
@@ -297,8 +316,9 @@ int run(const Args& args, const std::string& command) {
   RunInfo info{context.deviceName(), context.driverDescription(), command, args.run};
   std::cout << "morphbench on " << info.device << " (" << info.driver << ")"
             << (context.validationEnabled() ? ", validation on" : "") << "\n"
-            << "   " << args.run.warmup << " warm-up + " << args.run.frames << " measured frames per method, interleaved; "
-            << args.run.render.width << "x" << args.run.render.height << "; medians of GPU timestamps\n";
+            << "   " << args.run.warmup << " warm-up + " << args.run.frames
+            << " measured frames per method, interleaved; " << args.run.render.width << "x" << args.run.render.height
+            << "; medians of GPU timestamps\n";
   std::vector<WorkloadResult> results;
   int status = 0;
   for (const WorkloadArg& w : args.workloads) {
@@ -307,7 +327,8 @@ int run(const Args& args, const std::string& command) {
     printTable(std::cout, results.back());
     std::cout.flush();
     for (const MethodResult& m : results.back().methods) {
-      const bool expected = m.method == sm::MorphMethod::None || (m.method == sm::MorphMethod::DenseAttribute && m.droppedTargets > 0);
+      const bool expected =
+          m.method == sm::MorphMethod::None || (m.method == sm::MorphMethod::DenseAttribute && m.droppedTargets > 0);
       if (m.skipped.empty() && !m.withinBound && !expected) status = 1;
     }
   }
@@ -321,8 +342,8 @@ int run(const Args& args, const std::string& command) {
     if (!std::ifstream(args.csv)) throw sm::Error(args.csv + ": cannot write the CSV file");
   }
   if (context.validationEnabled() && (context.validationErrors() > 0 || context.validationWarnings() > 0)) {
-    std::fprintf(stderr, "morphbench: the validation layer reported %u errors and %u warnings\n", context.validationErrors(),
-                 context.validationWarnings());
+    std::fprintf(stderr, "morphbench: the validation layer reported %u errors and %u warnings\n",
+                 context.validationErrors(), context.validationWarnings());
     status = 1;
   }
   if (status == 1) std::fprintf(stderr, "morphbench: a result fell outside the stated precision (see the table)\n");

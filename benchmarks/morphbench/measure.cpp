@@ -33,9 +33,9 @@ double msSince(std::chrono::steady_clock::time_point start) {
 struct MethodState {
   MorphMethod method = MorphMethod::None;
   std::string skipped;
-  std::vector<sm::MorphInstance> instances;                     // sparse
-  std::vector<std::unique_ptr<sm::DenseMorphTargets>> dense;    // dense-compute, dense-attribute
-  std::vector<std::unique_ptr<sm::CpuMorphTargets>> cpu;        // cpu
+  std::vector<sm::MorphInstance> instances;                   // sparse
+  std::vector<std::unique_ptr<sm::DenseMorphTargets>> dense;  // dense-compute, dense-attribute
+  std::vector<std::unique_ptr<sm::CpuMorphTargets>> cpu;      // cpu
   std::vector<sm::DrawItem> items;
   std::vector<double> morph, draw, frame, wall;
   std::vector<double> cost;  // frame - none's frame, per round
@@ -44,17 +44,25 @@ struct MethodState {
 void setWeights(MethodState& m, const std::vector<std::vector<float>>& weights) {
   for (std::size_t p = 0; p < weights.size(); ++p) {
     switch (m.method) {
-      case MorphMethod::None: break;
-      case MorphMethod::Sparse: m.instances[p].setWeights(weights[p]); break;
+      case MorphMethod::None:
+        break;
+      case MorphMethod::Sparse:
+        m.instances[p].setWeights(weights[p]);
+        break;
       case MorphMethod::DenseCompute:
-      case MorphMethod::DenseAttribute: m.dense[p]->setWeights(weights[p]); break;
-      case MorphMethod::Cpu: m.cpu[p]->setWeights(weights[p]); break;
+      case MorphMethod::DenseAttribute:
+        m.dense[p]->setWeights(weights[p]);
+        break;
+      case MorphMethod::Cpu:
+        m.cpu[p]->setWeights(weights[p]);
+        break;
     }
   }
 }
 
 // The method's morphed vertices of every part for the weights last set, read back.
-std::vector<std::vector<sm::MorphVertex>> morphedVertices(sm::Context& context, MethodState& m, const Workload& workload,
+std::vector<std::vector<sm::MorphVertex>> morphedVertices(sm::Context& context, MethodState& m,
+                                                          const Workload& workload,
                                                           const std::vector<std::vector<float>>& weights) {
   std::vector<std::vector<sm::MorphVertex>> out;
   for (std::size_t p = 0; p < workload.parts().size(); ++p) {
@@ -88,7 +96,9 @@ std::vector<std::vector<sm::MorphVertex>> morphedVertices(sm::Context& context, 
         m.dense[p]->setWeights(weights[p]);
         break;
       }
-      case MorphMethod::Cpu: out.push_back(m.cpu[p]->readOutput()); break;
+      case MorphMethod::Cpu:
+        out.push_back(m.cpu[p]->readOutput());
+        break;
     }
   }
   return out;
@@ -98,11 +108,16 @@ std::uint64_t bytesPerFrame(MorphMethod method, std::uint64_t vertices, std::uin
                             std::uint64_t slots) {
   // What the morph reads and writes per frame (a model; RESULTS.md explains it).
   switch (method) {
-    case MorphMethod::None: return 0;
-    case MorphMethod::Sparse: return deltas * 48 + vertices * 16 * 2;  // records + atomics, clear + fused fetch
-    case MorphMethod::DenseCompute: return vertices * (active * 16 + 48);
-    case MorphMethod::DenseAttribute: return vertices * slots * 16;
-    case MorphMethod::Cpu: return deltas * 76 + vertices * 96;
+    case MorphMethod::None:
+      return 0;
+    case MorphMethod::Sparse:
+      return deltas * 48 + vertices * 16 * 2;  // records + atomics, clear + fused fetch
+    case MorphMethod::DenseCompute:
+      return vertices * (active * 16 + 48);
+    case MorphMethod::DenseAttribute:
+      return vertices * slots * 16;
+    case MorphMethod::Cpu:
+      return deltas * 76 + vertices * 96;
   }
   return 0;
 }
@@ -128,7 +143,9 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
   const std::uint32_t total = options.warmup + options.frames;
   const auto started = std::chrono::steady_clock::now();
   auto progress = [&](const std::string& what) {
-    if (options.progress) std::fprintf(stderr, "[morphbench %6.1f s] %s: %s\n", msSince(started) / 1000.0, workload.name().c_str(), what.c_str());
+    if (options.progress)
+      std::fprintf(stderr, "[morphbench %6.1f s] %s: %s\n", msSince(started) / 1000.0, workload.name().c_str(),
+                   what.c_str());
   };
 
   WorkloadResult result;
@@ -256,14 +273,20 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
     r.morphOnHost = m.method == MorphMethod::Cpu;
     r.morphCostMs = statsOf(m.cost).median;
     if (m.method == MorphMethod::Sparse) {
-      r.morphBatchedMs = batchedMs(context, [&](VkCommandBuffer cmd) {
-        for (const sm::MorphInstance& instance : m.instances) instance.record(cmd, {.finalize = false});
-      }, 20, 7);
+      r.morphBatchedMs = batchedMs(
+          context,
+          [&](VkCommandBuffer cmd) {
+            for (const sm::MorphInstance& instance : m.instances) instance.record(cmd, {.finalize = false});
+          },
+          20, 7);
     }
     if (m.method == MorphMethod::DenseCompute) {
-      r.morphBatchedMs = batchedMs(context, [&](VkCommandBuffer cmd) {
-        for (const auto& dense : m.dense) dense->recordCompute(cmd);
-      }, 20, 7);
+      r.morphBatchedMs = batchedMs(
+          context,
+          [&](VkCommandBuffer cmd) {
+            for (const auto& dense : m.dense) dense->recordCompute(cmd);
+          },
+          20, 7);
     }
     if (m.method == MorphMethod::Cpu) r.morphBatchedMs = r.morph.median;
     std::uint64_t slots = 0;
@@ -298,7 +321,8 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
           const double tolerance = bounds[p].position + std::ldexp(std::fabs(ref.positions[i][c]), -23);
           r.maxPositionError = std::max(r.maxPositionError, e);
           if (!(e <= tolerance)) within = false;
-          r.maxNormalError = std::max(r.maxNormalError, std::fabs(static_cast<double>(gv.normal[c]) - ref.normals[i][c]));
+          r.maxNormalError =
+              std::max(r.maxNormalError, std::fabs(static_cast<double>(gv.normal[c]) - ref.normals[i][c]));
         }
       }
       r.positionBound = std::max(r.positionBound, bounds[p].position);
@@ -306,13 +330,14 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
     r.withinBound = within;
     if (m.method == MorphMethod::DenseAttribute) {
       std::uint32_t unbindable = 0;  // parts with more targets than attribute slots
-      for (const Part& part : parts) unbindable += part.mesh->targetCount() > sm::kDenseAttributeSlots;
+      const std::uint32_t slotLimit = m.dense.front()->attributeSlotLimit();
+      for (const Part& part : parts) unbindable += part.mesh->targetCount() > slotLimit;
       if (r.droppedTargets > 0) {
         r.note = "bound the " + std::to_string(r.boundTargets) + " largest-|w| targets, " +
                  std::to_string(r.droppedTargets) + " active ones did not fit (error shown is of that subset)";
       } else if (unbindable > 0) {
         r.note = "cannot bind all " + std::to_string(workload.targets()) + " targets (" +
-                 std::to_string(sm::kDenseAttributeSlots) + " attribute slots); bound the " +
+                 std::to_string(slotLimit) + " attribute slots on this device); bound the " +
                  std::to_string(r.boundTargets) + " active ones instead, largest |w| first";
       } else if (options.binding == sm::AttributeBinding::ActiveTargets) {
         r.note = "bound only the " + std::to_string(r.boundTargets) + " active targets (--dense-binding active)";

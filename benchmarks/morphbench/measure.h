@@ -46,14 +46,14 @@ struct MethodResult {
   // time / 20, median of 7. lavapipe's timestamps are taken by its rasterizer threads, out of
   // step with its compute work, so this is the figure for compute throughput there.
   double morphBatchedMs = 0.0;
-  std::uint64_t deviceBytes = 0;   // device memory the method needs beyond the shared base mesh
-  std::uint64_t hostBytes = 0;     // host memory it reads per frame (cpu)
-  std::uint64_t bytesPerFrame = 0; // bytes the morph touches per frame (model, see RESULTS.md)
-  std::uint32_t boundTargets = 0;  // dense-attribute: targets bound as attributes
+  std::uint64_t deviceBytes = 0;    // device memory the method needs beyond the shared base mesh
+  std::uint64_t hostBytes = 0;      // host memory it reads per frame (cpu)
+  std::uint64_t bytesPerFrame = 0;  // bytes the morph touches per frame (model, see RESULTS.md)
+  std::uint32_t boundTargets = 0;   // dense-attribute: targets bound as attributes
   std::uint32_t droppedTargets = 0;
-  double maxPositionError = 0.0;   // against the CPU reference, last measured frame's pose
+  double maxPositionError = 0.0;  // against the CPU reference, last measured frame's pose
   double maxNormalError = 0.0;
-  double positionBound = 0.0;      // the stated precision for that pose
+  double positionBound = 0.0;  // the stated precision for that pose
   bool withinBound = false;
   std::string note;
 };

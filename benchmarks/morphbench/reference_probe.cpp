@@ -55,8 +55,8 @@ ReferenceResult measureReference(const sm::GpuDevice& device, std::uint64_t acti
   vkUpdateDescriptorSets(device.device, 1, &write, 0, nullptr);
   sm::vk::CommandRunner commands(device);
   const auto count = static_cast<std::uint32_t>(elements);
-  const std::uint32_t groups =
-      static_cast<std::uint32_t>(std::min<std::uint64_t>((elements + 63) / 64, props.limits.maxComputeWorkGroupCount[0]));
+  const std::uint32_t groups = static_cast<std::uint32_t>(
+      std::min<std::uint64_t>((elements + 63) / 64, props.limits.maxComputeWorkGroupCount[0]));
   // Timed like the methods' morph passes (measure.h, batchedMs): kBatch copies back to back in
   // one command buffer, wall time / kBatch. lavapipe's timestamps do not bracket compute work.
   constexpr std::uint32_t kBatch = 20;

@@ -9,7 +9,7 @@
 namespace morphbench {
 
 struct ReferenceResult {
-  std::uint64_t bytes = 0;  // read + written by the sparse accumulate (48 per active delta)
+  std::uint64_t bytes = 0;    // read + written by the sparse accumulate (48 per active delta)
   double copyShaderMs = 0.0;  // per copy, batched wall time (see measure.h), median
   double memcpyMs = 0.0;      // host, median
 };
@@ -17,6 +17,7 @@ struct ReferenceResult {
 // Per active delta the accumulate reads a 16-byte record and does two 64-bit atomics (read and
 // write 8 bytes each): 48 bytes and three accesses. The copy shader moves uvec4s (two accesses,
 // 32 bytes each), 1.5 per delta: the same bytes and accesses.
-ReferenceResult measureReference(const sparsemorph::GpuDevice& device, std::uint64_t activeDeltas, std::uint32_t repeats);
+ReferenceResult measureReference(const sparsemorph::GpuDevice& device, std::uint64_t activeDeltas,
+                                 std::uint32_t repeats);
 
 }  // namespace morphbench

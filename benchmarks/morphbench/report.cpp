@@ -40,7 +40,9 @@ std::optional<double> speedupVsDenseAttribute(const WorkloadResult& r, const Met
   return dense->morphCostMs / m.morphCostMs;
 }
 
-double perSecond(std::uint64_t deltas, double ms) { return ms > kNoiseMs ? static_cast<double>(deltas) / (ms * 1e-3) : 0.0; }
+double perSecond(std::uint64_t deltas, double ms) {
+  return ms > kNoiseMs ? static_cast<double>(deltas) / (ms * 1e-3) : 0.0;
+}
 
 }  // namespace
 
@@ -80,9 +82,10 @@ void printTable(std::ostream& out, const WorkloadResult& r) {
   const MethodResult* sparse = find(r, MorphMethod::Sparse);
   if (sparse && r.reference.copyShaderMs > 0.0) {
     const double bytes = static_cast<double>(r.reference.bytes);
-    out << "   reference, the sparse accumulate's " << mib(r.reference.bytes) << " MiB (48 B per active delta): copy shader "
-        << format("%.3f", r.reference.copyShaderMs) << " ms (" << format("%.2f", bytes / (r.reference.copyShaderMs * 1e6))
-        << " GB/s), memcpy " << format("%.3f", r.reference.memcpyMs) << " ms ("
+    out << "   reference, the sparse accumulate's " << mib(r.reference.bytes)
+        << " MiB (48 B per active delta): copy shader " << format("%.3f", r.reference.copyShaderMs) << " ms ("
+        << format("%.2f", bytes / (r.reference.copyShaderMs * 1e6)) << " GB/s), memcpy "
+        << format("%.3f", r.reference.memcpyMs) << " ms ("
         << format("%.2f", r.reference.memcpyMs > 0 ? bytes / (r.reference.memcpyMs * 1e6) : 0.0) << " GB/s)\n";
     out << "   sparse morph pass (batched): " << format("%.1f", perSecond(r.activeDeltas, sparse->morphBatchedMs) / 1e6)
         << " M active deltas/s, " << format("%.0f", 100.0 * r.reference.copyShaderMs / sparse->morphBatchedMs)
@@ -200,7 +203,8 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       j["bytes"] = m.deviceBytes;
       j["host_bytes"] = m.hostBytes;
       j["bytes_per_frame"] = m.bytesPerFrame;
-      j["bytes_per_second"] = m.morphCostMs > kNoiseMs ? static_cast<double>(m.bytesPerFrame) / (m.morphCostMs * 1e-3) : 0.0;
+      j["bytes_per_second"] =
+          m.morphCostMs > kNoiseMs ? static_cast<double>(m.bytesPerFrame) / (m.morphCostMs * 1e-3) : 0.0;
       j["deltas_per_second"] = m.method == MorphMethod::None ? 0.0 : perSecond(r.activeDeltas, m.morphCostMs);
       j["morph_batched_ms"] = m.morphBatchedMs;
       j["pass_deltas_per_second"] = m.method == MorphMethod::None ? 0.0 : perSecond(r.activeDeltas, m.morphBatchedMs);

@@ -49,8 +49,14 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
       spec.active = parseValue<std::uint32_t>(key, value);
     } else if (key == "seed") {
       spec.seed = parseValue<std::uint64_t>(key, value);
+    } else if (key == "weight") {
+      const float w = parseValue<float>(key, value);
+      if (w == 0.0f || std::fabs(w) > sparsemorph::MeshLimits::maxAbsWeight) {
+        throw Error("--procedural: weight=" + value + " must be nonzero and at most 1e6 in magnitude (active=0 for none)");
+      }
+      spec.weight = w;
     } else {
-      throw Error("--procedural: unknown key '" + key + "' (vertices, targets, density, active, seed)");
+      throw Error("--procedural: unknown key '" + key + "' (vertices, targets, density, active, seed, weight)");
     }
   }
   if (spec.vertices < 3 || spec.vertices > sparsemorph::MeshLimits::maxVertices) {
@@ -67,8 +73,8 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
     throw Error("--procedural: density=" + d.str() + " is not in (0, 1]");
   }
   if (spec.active > spec.targets) {
-    throw Error("--procedural: active=" + std::to_string(spec.active) + " is more than targets=" +
-                std::to_string(spec.targets));
+    throw Error("--procedural: active=" + std::to_string(spec.active) +
+                " is more than targets=" + std::to_string(spec.targets));
   }
   const double deltas = std::round(spec.density * spec.vertices) * spec.targets;
   if (deltas > static_cast<double>(sparsemorph::MeshLimits::maxTotalDeltas)) {
@@ -104,7 +110,9 @@ std::unique_ptr<Workload> Workload::procedural(const std::string& name, const Pr
   params.seed = spec.seed;
   w->ownedMeshes_.push_back(std::make_unique<sparsemorph::MorphMesh>(sparsemorph::makeProceduralMesh(params)));
   w->parts_.push_back({w->ownedMeshes_.back().get()});
-  const std::vector<float> weights = sparsemorph::makeRandomWeights(spec.targets, spec.active, spec.seed + 1);
+  const std::vector<float> weights =
+      spec.weight ? sparsemorph::makeRandomWeights(spec.targets, spec.active, spec.seed + 1, *spec.weight, *spec.weight)
+                  : sparsemorph::makeRandomWeights(spec.targets, spec.active, spec.seed + 1);
   w->weights_ = [weights](std::uint32_t) { return std::vector<std::vector<float>>{weights}; };
   return w;
 }
@@ -143,9 +151,13 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     std::vector<std::vector<float>> random;
     for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
       const auto count = static_cast<std::uint32_t>(asset.meshes[m].targetNames.size());
-      random.push_back(sparsemorph::makeRandomWeights(count, std::min(*spec.active, count), spec.seed + 1 + m));
+      const std::uint32_t k = std::min(*spec.active, count);
+      random.push_back(spec.activeWeight
+                           ? sparsemorph::makeRandomWeights(count, k, spec.seed + 1 + m, *spec.activeWeight, *spec.activeWeight)
+                           : sparsemorph::makeRandomWeights(count, k, spec.seed + 1 + m));
     }
-    pose = "active=" + std::to_string(*spec.active) + " random weights (seed " + std::to_string(spec.seed) + ")";
+    pose = "active=" + std::to_string(*spec.active) + " random targets (seed " + std::to_string(spec.seed) + ") at " +
+           (spec.activeWeight ? "weight " + (std::ostringstream() << *spec.activeWeight).str() : std::string("random weights"));
     w->weights_ = [random, partMesh](std::uint32_t) {
       std::vector<std::vector<float>> out;
       for (std::uint32_t m : partMesh) out.push_back(random[m]);
@@ -208,7 +220,8 @@ std::uint32_t Workload::activeTargets(std::uint32_t frame) const {
   const auto weights = weightsAt(frame);
   std::uint32_t n = 0;
   for (std::size_t p = 0; p < parts_.size(); ++p) {
-    for (std::size_t t = 0; t < weights[p].size(); ++t) n += weights[p][t] != 0.0f && !parts_[p].mesh->targets[t].deltas.empty();
+    for (std::size_t t = 0; t < weights[p].size(); ++t)
+      n += weights[p][t] != 0.0f && !parts_[p].mesh->targets[t].deltas.empty();
   }
   return n;
 }

@@ -22,9 +22,10 @@ struct ProceduralSpec {
   double density = 0.08;
   std::uint32_t active = 8;
   std::uint64_t seed = 1;
+  std::optional<float> weight;  // every active target at this weight; else random in [-0.5, 1.5]
 };
 
-// Parses "vertices=N,targets=T,density=D,active=K,seed=S" (any subset, any order) over `into`.
+// Parses "vertices=N,targets=T,density=D,active=K,seed=S,weight=W" (any subset, any order) over `into`.
 // Throws sparsemorph::Error naming the bad key or value.
 ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec into = {});
 
@@ -35,8 +36,9 @@ std::vector<std::string> presetNames();
 struct AssetSpec {
   std::filesystem::path path;
   std::vector<std::filesystem::path> objTargets;
-  sparsemorph::PoseRequest pose;  // --weight / --weight-index / --time / --animation
+  sparsemorph::PoseRequest pose;        // --weight / --weight-index / --time / --animation
   std::optional<std::uint32_t> active;  // --active K: K random targets per mesh (seeded)
+  std::optional<float> activeWeight;    // --active-weight W: at this weight, else random
   bool animate = false;                 // sample the animation at 30 fps, one step per frame
   std::uint64_t seed = 1;
 };

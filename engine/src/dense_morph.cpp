@@ -81,6 +81,7 @@ struct DenseMorphTargets::Impl {
   std::uint32_t activeCount = 0;
   std::vector<AttributeSlot> slots;
   std::uint32_t dropped = 0;
+  std::uint32_t slotLimit = SM_DENSE_ATTRIBUTE_SLOTS;
 
   AttributeSlot slot(std::uint32_t target, float weight) const {
     AttributeSlot s;
@@ -111,6 +112,14 @@ DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& m
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
   d.maxGroupsX = props.limits.maxComputeWorkGroupCount[0];
+  // Two attributes and one binding per slot after position, normal, uv (and the fused path's
+  // accumulator): 14 on lavapipe's 32 attributes, fewer on a device with fewer.
+  const std::uint32_t attributes = props.limits.maxVertexInputAttributes;
+  const std::uint32_t bindingsLimit = props.limits.maxVertexInputBindings;
+  d.slotLimit = std::min<std::uint32_t>(
+      {SM_DENSE_ATTRIBUTE_SLOTS,
+       attributes > SM_DENSE_ATTRIBUTE_FIRST_LOCATION ? (attributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / 2 : 0u,
+       bindingsLimit > 3 ? bindingsLimit - 3 : 0u});
 
   const VkBufferUsageFlags usage =
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
@@ -218,16 +227,16 @@ void DenseMorphTargets::setWeights(std::span<const float> weights) {
   }
   d.slots.clear();
   d.dropped = 0;
-  if (d.options.binding == AttributeBinding::AllTargets && weights.size() <= SM_DENSE_ATTRIBUTE_SLOTS) {
+  if (d.options.binding == AttributeBinding::AllTargets && weights.size() <= d.slotLimit) {
     for (std::uint32_t t = 0; t < weights.size(); ++t) d.slots.push_back(d.slot(t, weights[t]));
     return;
   }
   // The largest |w| (ties by index, so the choice is deterministic).
   std::stable_sort(active.begin(), active.end(),
                    [](const auto& a, const auto& b) { return std::fabs(a.second) > std::fabs(b.second); });
-  if (active.size() > SM_DENSE_ATTRIBUTE_SLOTS) {
-    d.dropped = static_cast<std::uint32_t>(active.size() - SM_DENSE_ATTRIBUTE_SLOTS);
-    active.resize(SM_DENSE_ATTRIBUTE_SLOTS);
+  if (active.size() > d.slotLimit) {
+    d.dropped = static_cast<std::uint32_t>(active.size() - d.slotLimit);
+    active.resize(d.slotLimit);
   }
   for (const auto& [t, w] : active) d.slots.push_back(d.slot(t, w));
 }
@@ -261,6 +270,7 @@ std::vector<MorphVertex> DenseMorphTargets::readOutput() const {
 std::uint32_t DenseMorphTargets::activeCount() const { return impl_->activeCount; }
 std::span<const AttributeSlot> DenseMorphTargets::attributeSlots() const { return impl_->slots; }
 std::uint32_t DenseMorphTargets::droppedTargets() const { return impl_->dropped; }
+std::uint32_t DenseMorphTargets::attributeSlotLimit() const { return impl_->slotLimit; }
 std::uint32_t DenseMorphTargets::vertexCount() const { return impl_->vertexCount; }
 std::uint64_t DenseMorphTargets::deltaBytes() const { return impl_->plan.bytes; }
 std::uint64_t DenseMorphTargets::deviceBytes() const {

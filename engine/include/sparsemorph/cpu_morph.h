@@ -28,7 +28,7 @@ class CpuMorphTargets {
   // buffer before returning. The previous draw reading outputVertexBuffer() must have finished.
   void setWeights(std::span<const float> weights);
 
-  VkBuffer outputVertexBuffer() const;  // MorphVertex[vertexCount], host-visible
+  VkBuffer outputVertexBuffer() const;          // MorphVertex[vertexCount], host-visible
   std::vector<MorphVertex> readOutput() const;  // what the last setWeights wrote
   std::uint32_t vertexCount() const;
   unsigned threads() const;

@@ -19,8 +19,8 @@
 
 #include <vulkan/vulkan.h>
 
-#include "sparsemorph/morph_mesh.h"
 #include "sparsemorph/morph_evaluator.h"
+#include "sparsemorph/morph_mesh.h"
 #include "sparsemorph/morph_method.h"
 #include "sparsemorph/vulkan_context.h"
 
@@ -76,6 +76,9 @@ class DenseMorphTargets {
   // AllTargets when they fit), and how many active ones did not fit the vertex-input limit.
   std::span<const AttributeSlot> attributeSlots() const;
   std::uint32_t droppedTargets() const;
+  // Slots this device can bind: kDenseAttributeSlots, or fewer where maxVertexInputAttributes or
+  // maxVertexInputBindings are smaller than lavapipe's 32.
+  std::uint32_t attributeSlotLimit() const;
 
   std::uint32_t vertexCount() const;
   std::uint64_t deltaBytes() const;   // the dense records
