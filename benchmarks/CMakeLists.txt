@@ -16,3 +16,9 @@ add_executable(morphbench
 target_link_libraries(morphbench PRIVATE sparsemorph_internal morphbench_shaders nlohmann_json::nlohmann_json)
 target_compile_options(morphbench PRIVATE ${SPARSEMORPH_WARNINGS})
 target_compile_definitions(morphbench PRIVATE SPARSEMORPH_BUNDLED_ASSET="${PROJECT_SOURCE_DIR}/assets/head/head.glb")
+
+# Google Benchmark micro-benchmarks of the host-side paths (benchmarks/micro/).
+find_package(benchmark REQUIRED)
+add_executable(micro_benchmarks micro/cpu_paths.cpp)
+target_link_libraries(micro_benchmarks PRIVATE sparsemorph_internal benchmark::benchmark)
+target_compile_options(micro_benchmarks PRIVATE ${SPARSEMORPH_WARNINGS})
