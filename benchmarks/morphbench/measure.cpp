@@ -12,17 +12,6 @@ namespace morphbench {
 namespace sm = sparsemorph;
 using sm::MorphMethod;
 
-Stats statsOf(std::vector<double> samples) {
-  Stats s;
-  if (samples.empty()) return s;
-  std::sort(samples.begin(), samples.end());
-  const std::size_t n = samples.size();
-  s.median = n % 2 ? samples[n / 2] : 0.5 * (samples[n / 2 - 1] + samples[n / 2]);
-  s.min = samples.front();
-  s.max = samples.back();
-  return s;
-}
-
 namespace {
 
 double msSince(std::chrono::steady_clock::time_point start) {

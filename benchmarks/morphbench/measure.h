@@ -10,6 +10,7 @@
 #include <sparsemorph/sparsemorph.h>
 
 #include "reference_probe.h"
+#include "stats.h"
 #include "workload.h"
 
 namespace morphbench {
@@ -24,12 +25,6 @@ struct RunOptions {
   bool progress = true;     // on stderr
 };
 
-struct Stats {
-  double median = 0.0;
-  double min = 0.0;
-  double max = 0.0;
-};
-Stats statsOf(std::vector<double> samples);
 
 struct MethodResult {
   sparsemorph::MorphMethod method = sparsemorph::MorphMethod::None;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "gpu_buffer.h"
+#include "stats.h"
 #include "vk_check.h"
 #include "vk_objects.h"
 
@@ -14,16 +15,6 @@
 namespace morphbench {
 
 namespace sm = sparsemorph;
-
-namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
-}  // namespace
 
 ReferenceResult measureReference(const sm::GpuDevice& device, std::uint64_t activeDeltas, std::uint32_t repeats) {
   ReferenceResult out;
@@ -79,7 +70,7 @@ ReferenceResult measureReference(const sm::GpuDevice& device, std::uint64_t acti
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (r >= 1) gpu.push_back(ms / kBatch);
   }
-  out.copyShaderMs = median(gpu);
+  out.copyShaderMs = statsOf(gpu).median;
 
   // memcpy of half the bytes: it reads and writes each once, so it touches as many as the pass.
   std::vector<std::byte> from(out.bytes / 2 + 1, std::byte{1});
@@ -93,7 +84,7 @@ ReferenceResult measureReference(const sm::GpuDevice& device, std::uint64_t acti
     if (to[static_cast<std::size_t>(r) % to.size()] != std::byte{1}) return out;
     if (r >= 2) host.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
   }
-  out.memcpyMs = median(host);
+  out.memcpyMs = statsOf(host).median;
   return out;
 }
 

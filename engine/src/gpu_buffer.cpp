@@ -222,35 +222,7 @@ void CommandRunner::run(const std::function<void(VkCommandBuffer)>& record) {
 }
 
 void submitOneShot(const GpuDevice& device, const std::function<void(VkCommandBuffer)>& record) {
-  VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  poolInfo.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
-  poolInfo.queueFamilyIndex = device.queueFamilyIndex;
-  VkCommandPool rawPool = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateCommandPool(device.device, &poolInfo, nullptr, &rawPool));
-  CommandPool pool(device.device, rawPool);
-
-  VkCommandBufferAllocateInfo allocInfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  allocInfo.commandPool = rawPool;
-  allocInfo.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  allocInfo.commandBufferCount = 1;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateCommandBuffers(device.device, &allocInfo, &cmd));
-
-  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
-  record(cmd);
-  VK_CHECK(vkEndCommandBuffer(cmd));
-
-  VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-  VkFence rawFence = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateFence(device.device, &fenceInfo, nullptr, &rawFence));
-  Fence fence(device.device, rawFence);
-  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &cmd;
-  VK_CHECK(vkQueueSubmit(device.queue, 1, &submit, rawFence));
-  VK_CHECK(vkWaitForFences(device.device, 1, &rawFence, VK_TRUE, kFenceTimeoutNs));
+  CommandRunner(device).run(record);  // a pool, buffer and fence of its own, gone afterwards
 }
 
 }  // namespace sparsemorph::vk
