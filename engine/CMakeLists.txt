@@ -1,27 +1,44 @@
 # The sparsemorph library. Explicit source lists, no globbing.
+# One folder per layer (docs/ARCHITECTURE.md); each uses only the layers listed before it.
 add_library(sparsemorph
-  src/asset_pose.cpp
-  src/cpu_morph.cpp
-  src/delta_encoding.cpp
-  src/dense_morph.cpp
-  src/device_requirements.cpp
-  src/gltf_loader.cpp
-  src/image_io.cpp
-  src/gpu_buffer.cpp
-  src/morph_evaluator.cpp
-  src/morph_method.cpp
-  src/obj_loader.cpp
-  src/morph_interface_checks.cpp
-  src/mesh_normals.cpp
-  src/morph_mesh.cpp
-  src/procedural_mesh.cpp
-  src/reference_evaluator.cpp
-  src/renderer.cpp
-  src/sparse_builder.cpp
-  src/vk_check.cpp
-  src/vk_objects.cpp
-  src/vulkan_context.cpp
-  src/weight_animation.cpp)
+  src/assets/gltf_loader.cpp
+  src/assets/load_asset.cpp
+  src/assets/mesh_normals.cpp
+  src/assets/obj_loader.cpp
+  src/assets/pose_obj.cpp
+  src/assets/weight_animation.cpp
+  src/methods/cpu_method.cpp
+  src/methods/cpu_morph.cpp
+  src/methods/dense_attribute_method.cpp
+  src/methods/dense_compute_method.cpp
+  src/methods/dense_morph.cpp
+  src/methods/method_registry.cpp
+  src/methods/none_method.cpp
+  src/methods/sparse_method.cpp
+  src/morph/delta_encoding.cpp
+  src/morph/morph_evaluator.cpp
+  src/morph/morph_interface_checks.cpp
+  src/morph/morph_mesh.cpp
+  src/morph/reference_evaluator.cpp
+  src/morph/sparse_builder.cpp
+  src/morph/weights_check.cpp
+  src/render/camera.cpp
+  src/render/image_io.cpp
+  src/render/mesh_renderer.cpp
+  src/render/offscreen_renderer.cpp
+  src/render/render_pipelines.cpp
+  src/scene/posed_scene.cpp
+  src/tools/asset_summary.cpp
+  src/tools/contact_sheet.cpp
+  src/tools/copy_probe.cpp
+  src/tools/procedural_mesh.cpp
+  src/util/text_format.cpp
+  src/vulkan/device_requirements.cpp
+  src/vulkan/gpu_buffer.cpp
+  src/vulkan/gpu_image.cpp
+  src/vulkan/vk_check.cpp
+  src/vulkan/vk_objects.cpp
+  src/vulkan/vulkan_context.cpp)
 add_library(sparsemorph::sparsemorph ALIAS sparsemorph)
 
 target_include_directories(sparsemorph

@@ -1,8 +1,14 @@
 # The GLSL side of the library. morph_interface.h is shared with C++ (engine/src includes it).
 # dense-attribute: one vertex module per bound slot count (1..SM_DENSE_ATTRIBUTE_SLOTS), so that a
 # pipeline declares and fetches only the attributes of the targets it binds.
+# The slot count is read from dense_interface.h, its one definition (C++ and GLSL include it too).
+file(STRINGS dense_interface.h slot_line REGEX "^#define SM_DENSE_ATTRIBUTE_SLOTS [0-9]+")
+string(REGEX MATCH "[0-9]+$" SM_DENSE_ATTRIBUTE_SLOTS "${slot_line}")
+if(NOT SM_DENSE_ATTRIBUTE_SLOTS)
+  message(FATAL_ERROR "shaders/dense_interface.h defines no SM_DENSE_ATTRIBUTE_SLOTS")
+endif()
 set(dense_attribute_variants)
-foreach(slots RANGE 1 14)
+foreach(slots RANGE 1 ${SM_DENSE_ATTRIBUTE_SLOTS})
   list(APPEND dense_attribute_variants "mesh_dense_attribute.vert@SM_DENSE_SLOTS=${slots}")
 endforeach()
 sparsemorph_embed_shaders(
@@ -17,12 +23,13 @@ sparsemorph_embed_shaders(
     mesh_finalized.vert
     mesh.frag
     dense_compute.comp
+    copy_probe.comp
     ${dense_attribute_variants})
 
 # One header listing the dense-attribute modules by slot count, for the renderer.
 set(variant_includes "")
 set(variant_symbols "")
-foreach(slots RANGE 1 14)
+foreach(slots RANGE 1 ${SM_DENSE_ATTRIBUTE_SLOTS})
   string(APPEND variant_includes "#include \"mesh_dense_attribute.vert.${slots}.spv.h\"\n")
   string(APPEND variant_symbols "    k_mesh_dense_attribute_vert_${slots}_spv,\n")
 endforeach()

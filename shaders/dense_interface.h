@@ -15,8 +15,10 @@
 
 #ifdef __cplusplus
 #include <cstdint>
+#include <glm/vec4.hpp>
 namespace sparsemorph::gpu {
 using uint = std::uint32_t;
+using vec4 = glm::vec4;
 #endif
 
 #define SM_DENSE_WG_SIZE 64
@@ -50,8 +52,11 @@ struct DenseParams {  // push constants of dense_compute.comp
   uint pad1;
 };
 
-struct DenseSlotWeights {  // uniform block of the dense-attribute vertex shader
-  float weight[32];        // slot i: position scale at [2i], normal scale at [2i + 1]
+// Uniform block of the dense-attribute vertex shader: slot i's (position, normal) scale pair is
+// weight[i / 2].xy for even i, .zw for odd i.
+#define SM_DENSE_SLOT_WEIGHT_VEC4S ((SM_DENSE_ATTRIBUTE_SLOTS + 1) / 2)
+struct DenseSlotWeights {
+  vec4 weight[SM_DENSE_SLOT_WEIGHT_VEC4S];
 };
 
 #ifdef __cplusplus

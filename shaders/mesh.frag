@@ -7,7 +7,7 @@
 layout(constant_id = SM_RENDER_SPEC_SHADING) const int kShading = SM_SHADING_LIT;
 
 layout(push_constant) uniform Push { RenderPush push; };
-layout(set = 0, binding = 1) uniform sampler2D baseColorTexture;  // sRGB; white where there is none
+layout(set = 0, binding = SM_RENDER_SET_TEXTURE) uniform sampler2D baseColorTexture;  // sRGB; white where there is none
 layout(location = 0) in vec3 vNormal;
 layout(location = 1) in vec2 vUv;
 layout(location = 0) out vec4 outColor;

@@ -1,7 +1,7 @@
 #version 460
 // The dense-attribute baseline, the classic renderer's way: each bound target's dense delta
 // position and delta normal are vertex attributes, summed here with their weights. Compiled once
-// per slot count (SM_DENSE_SLOTS, 1..14) so that a pipeline fetches only the targets it binds.
+// per slot count (SM_DENSE_SLOTS, 1..SM_DENSE_ATTRIBUTE_SLOTS) so that a pipeline fetches only the targets it binds.
 #extension GL_GOOGLE_include_directive : require
 #include "dense_interface.h"
 #include "render_interface.h"
@@ -16,7 +16,7 @@ layout(location = SM_RENDER_LOCATION_UV) in vec2 inUv;
 // Slot i: delta position at location FIRST + 2i, delta normal at FIRST + 2i + 1 (snorm16, xyz used).
 layout(location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION) in vec4 inDelta[2 * SM_DENSE_SLOTS];
 
-layout(set = 0, binding = 2, std140) uniform Slots { vec4 slotWeights[8]; };
+layout(set = 0, binding = SM_RENDER_SET_SLOT_WEIGHTS, std140) uniform Slots { DenseSlotWeights slots; };
 layout(push_constant) uniform Push { RenderPush push; };
 
 layout(location = 0) out vec3 vNormal;
@@ -26,7 +26,7 @@ void main() {
   vec3 dp = vec3(0.0);
   vec3 dn = vec3(0.0);
   for (int i = 0; i < SM_DENSE_SLOTS; ++i) {
-    const vec2 w = (i % 2 == 0) ? slotWeights[i / 2].xy : slotWeights[i / 2].zw;
+    const vec2 w = (i % 2 == 0) ? slots.weight[i / 2].xy : slots.weight[i / 2].zw;
     dp += w.x * inDelta[2 * i].xyz;
     dn += w.y * inDelta[2 * i + 1].xyz;
   }

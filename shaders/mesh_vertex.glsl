@@ -17,7 +17,7 @@ layout(location = SM_RENDER_LOCATION_ACCUM) in uvec4 inAccum;  // the first 16 b
 #endif
 
 // std140 gives MorphState (scalars only) the same layout as the compact pass's std430 writes.
-layout(set = 0, binding = 0, std140) uniform State { MorphState state; };
+layout(set = 0, binding = SM_RENDER_SET_STATE, std140) uniform State { MorphState state; };
 layout(push_constant) uniform Push { RenderPush push; };
 
 layout(location = 0) out vec3 vNormal;  // view space

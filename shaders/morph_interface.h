@@ -56,6 +56,8 @@ using std::uint64_t;
 // tangent meshes only, second uvec4:
 // x: tangent delta x (low), y (high);  y: tangent delta z (low);  z, w: zero
 #define SM_QUANT_MAX 32767
+#define SM_RECORD_BYTES 16          // a delta record
+#define SM_TANGENT_RECORD_BYTES 32  // a delta record of a mesh with tangents
 
 // ---- accumulator: three 21-bit two's-complement fields in one uint64 -------------------------
 // Integer addition is associative, so the sum is the same whatever order the atomics land in:

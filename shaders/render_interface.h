@@ -1,5 +1,5 @@
-// Structs and constants shared by the renderer (engine/src/renderer.cpp) and its shaders
-// (mesh.vert, mesh.frag). Valid C++20 and GLSL 4.60; checked by static_asserts in renderer.cpp.
+// Structs and constants shared by the renderer (engine/src/render/) and its shaders (mesh_*.vert,
+// mesh.frag). Valid C++20 and GLSL 4.60; checked by static_asserts in render/render_pipelines.cpp.
 #ifndef SPARSEMORPH_RENDER_INTERFACE_H
 #define SPARSEMORPH_RENDER_INTERFACE_H
 
@@ -16,6 +16,17 @@ using vec4 = glm::vec4;
 #define SM_RENDER_LOCATION_NORMAL 1
 #define SM_RENDER_LOCATION_ACCUM 2     // fused path: the first 16 bytes of a vertex's accumulator words
 #define SM_RENDER_LOCATION_UV 3        // TEXCOORD_0 (a single zero uv for meshes without uvs)
+
+// Vertex buffer bindings
+#define SM_RENDER_BINDING_VERTICES 0    // MorphVertex: the base, or a method's morphed vertices
+#define SM_RENDER_BINDING_ACCUM 1       // fused path: the accumulator words
+#define SM_RENDER_BINDING_UV 2          // vec2 uvs (stride 0 over one zero uv without them)
+#define SM_RENDER_BINDING_FIRST_SLOT 3  // dense-attribute: slot i's records at FIRST_SLOT + i
+
+// Descriptor set 0
+#define SM_RENDER_SET_STATE 0         // uniform MorphState (fused path; a placeholder otherwise)
+#define SM_RENDER_SET_TEXTURE 1       // sampler2D base colour (white without a texture)
+#define SM_RENDER_SET_SLOT_WEIGHTS 2  // uniform DenseSlotWeights (dense-attribute; zeros otherwise)
 
 // Specialization constants
 #define SM_RENDER_SPEC_SHADING 1       // 0: lit, 1: normals as colour

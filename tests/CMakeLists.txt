@@ -49,6 +49,7 @@ add_executable(gpu_tests
   gpu_evaluator_test.cpp
   gpu_harness_test.cpp
   gpu_methods_test.cpp
+  gpu_recording_test.cpp
   gpu_render_test.cpp
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})

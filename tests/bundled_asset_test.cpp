@@ -9,7 +9,7 @@
 #include <iterator>
 
 #include <gtest/gtest.h>
-#include <sparsemorph/morph_asset.h>
+#include <sparsemorph/assets/morph_asset.h>
 
 #include "temp_dir.h"
 

@@ -5,9 +5,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sparsemorph/error.h>
-#include <sparsemorph/procedural_mesh.h>
+#include <sparsemorph/tools/procedural_mesh.h>
 
-#include "delta_encoding.h"
+#include "morph/delta_encoding.h"
 #include "morph_interface.h"
 
 namespace sparsemorph {

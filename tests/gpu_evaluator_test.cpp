@@ -6,7 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "gpu_buffer.h"
+#include "vulkan/gpu_buffer.h"
 #include "gpu_test_support.h"
 #include "test_meshes.h"
 

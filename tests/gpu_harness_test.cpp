@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test_support.h"
-#include "vk_check.h"
+#include "vulkan/vk_check.h"
 
 namespace sparsemorph::test {
 namespace {

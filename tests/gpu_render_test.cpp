@@ -94,12 +94,12 @@ struct HeadScene {
 };
 
 Image renderMesh(Context& context, const MorphMesh& mesh, const std::vector<float>& weights, RenderSettings settings,
-                 const Bounds* framing = nullptr) {
+                 const Bounds* framing = nullptr, MethodOptions options = {}) {
   MorphEvaluator evaluator(context.device(), mesh);
-  MorphInstance instance = evaluator.createInstance();
-  instance.setWeights(weights);
+  const auto morph = createMorph("sparse", {context.device(), mesh, evaluator, options});
+  morph->setWeights(weights);
   OffscreenRenderer renderer(context.device(), settings);
-  const DrawItem item{&evaluator, &instance, glm::mat4(1.0f), glm::vec4(0.8f, 0.78f, 0.75f, 1.0f)};
+  const DrawItem item{morph.get(), glm::mat4(1.0f), glm::vec4(0.8f, 0.78f, 0.75f, 1.0f)};
   return renderer.render(std::span<const DrawItem>(&item, 1), framing ? *framing : conservativeBounds(mesh, weights));
 }
 
@@ -108,8 +108,7 @@ TEST_F(GpuTest, FusedAndFinalizedPathsGiveTheSameImage) {
   RenderSettings settings;
   settings.width = settings.height = 192;
   const Image fused = renderMesh(context(), scene.mesh(), scene.pose(), settings);
-  settings.fused = false;
-  const Image finalized = renderMesh(context(), scene.mesh(), scene.pose(), settings);
+  const Image finalized = renderMesh(context(), scene.mesh(), scene.pose(), settings, nullptr, {.fused = false});
   // The vertex shader and the finalize pass share one decode (shaders/morph_decode.glsl).
   EXPECT_EQ(fused.rgba, finalized.rgba);
   const Image rest = renderMesh(context(), scene.mesh(), std::vector<float>(scene.mesh().targetCount(), 0.0f), settings);
@@ -211,8 +210,8 @@ TEST_F(GpuTest, WireframeOverlayDrawsDarkEdges) {
 TEST_F(GpuTest, BaseColourTextureIsSampledAndAMissingOneIsAClearError) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 900, .targets = 1, .density = 0.5, .seed = 5});
   MorphEvaluator evaluator(context().device(), mesh);
-  MorphInstance instance = evaluator.createInstance();
-  instance.setWeights(std::vector<float>{1.0f});
+  const auto morph = createMorph("sparse", {context().device(), mesh, evaluator});
+  morph->setWeights(std::vector<float>{1.0f});
   TextureImage checker;
   checker.source = "checker";
   checker.width = checker.height = 8;
@@ -223,7 +222,7 @@ TEST_F(GpuTest, BaseColourTextureIsSampledAndAMissingOneIsAClearError) {
   RenderSettings settings;
   settings.width = settings.height = 96;
   OffscreenRenderer renderer(context().device(), settings);
-  DrawItem item{&evaluator, &instance, glm::mat4(1.0f), glm::vec4(1.0f), nullptr};
+  DrawItem item{morph.get(), glm::mat4(1.0f), glm::vec4(1.0f), nullptr};
   const Bounds framing = conservativeBounds(mesh, std::vector<float>{1.0f});
   const Image plain = renderer.render(std::span<const DrawItem>(&item, 1), framing);
   item.baseColorTexture = &checker;
@@ -244,10 +243,10 @@ TEST_F(GpuTest, SparseAndDenseMethodsRenderTheSamePose) {
   RenderSettings settings;
   settings.width = settings.height = 192;
   std::uint32_t dropped = 99;
-  const Image sparse = renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::Sparse);
-  const Image denseCompute = renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::DenseCompute);
+  const Image sparse = renderAssetPose(context().device(), scene.asset, weights, settings, {"sparse"});
+  const Image denseCompute = renderAssetPose(context().device(), scene.asset, weights, settings, {"dense-compute"});
   const Image denseAttribute =
-      renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::DenseAttribute, &dropped);
+      renderAssetPose(context().device(), scene.asset, weights, settings, {"dense-attribute"}, &dropped);
   EXPECT_EQ(dropped, 0u);
   // Every method quantizes alike, but sums in its own order and precision: a few pixels at most.
   const CompareSettings tight{.threshold = 1.0f / 255.0f, .failFraction = 0.001};
@@ -255,10 +254,10 @@ TEST_F(GpuTest, SparseAndDenseMethodsRenderTheSamePose) {
   const CompareResult b = compareImages(denseAttribute, sparse, tight);
   EXPECT_TRUE(a.pass) << "dense-compute: " << a.summary;
   EXPECT_TRUE(b.pass) << "dense-attribute: " << b.summary;
-  const Image cpu = renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::Cpu);
+  const Image cpu = renderAssetPose(context().device(), scene.asset, weights, settings, {"cpu"});
   const CompareResult c = compareImages(cpu, sparse, tight);
   EXPECT_TRUE(c.pass) << "cpu: " << c.summary;
-  EXPECT_FALSE(compareImages(renderAssetPose(context().device(), scene.asset, weights, settings, MorphMethod::None),
+  EXPECT_FALSE(compareImages(renderAssetPose(context().device(), scene.asset, weights, settings, {"none"}),
                              sparse, tight)
                    .pass);
   EXPECT_NE(sparse.rgba, renderAssetPose(context().device(), scene.asset, resolveMeshWeights(scene.asset, {}), settings).rgba);
@@ -267,22 +266,24 @@ TEST_F(GpuTest, SparseAndDenseMethodsRenderTheSamePose) {
 TEST_F(GpuTest, NoneDrawsTheBaseWhateverTheWeights) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 3, .density = 0.3, .seed = 4});
   MorphEvaluator evaluator(context().device(), mesh);
-  MorphInstance rest = evaluator.createInstance();
-  rest.setWeights(std::vector<float>(3, 0.0f));
-  MorphInstance posed = evaluator.createInstance();
-  posed.setWeights(std::vector<float>{1.0f, -0.5f, 0.8f});
+  const auto rest = createMorph("sparse", {context().device(), mesh, evaluator});
+  rest->setWeights(std::vector<float>(3, 0.0f));
+  const auto posed = createMorph("sparse", {context().device(), mesh, evaluator});
+  posed->setWeights(std::vector<float>{1.0f, -0.5f, 0.8f});
+  const auto none = createMorph("none", {context().device(), mesh, evaluator});
+  none->setWeights(std::vector<float>{1.0f, -0.5f, 0.8f});
   RenderSettings settings;
   settings.width = settings.height = 96;
   OffscreenRenderer renderer(context().device(), settings);
   const Bounds framing = conservativeBounds(mesh, std::vector<float>{1.0f, -0.5f, 0.8f});
-  DrawItem item{&evaluator, &rest};
+  DrawItem item{rest.get()};
   const Image atRest = renderer.render(std::span<const DrawItem>(&item, 1), framing);
-  item.instance = &posed;
+  item.morph = posed.get();
   const Image morphed = renderer.render(std::span<const DrawItem>(&item, 1), framing);
-  item.method = MorphMethod::None;
-  const Image none = renderer.render(std::span<const DrawItem>(&item, 1), framing);
-  EXPECT_EQ(none.rgba, atRest.rgba);
-  EXPECT_NE(none.rgba, morphed.rgba);
+  item.morph = none.get();
+  const Image base = renderer.render(std::span<const DrawItem>(&item, 1), framing);
+  EXPECT_EQ(base.rgba, atRest.rgba);
+  EXPECT_NE(base.rgba, morphed.rgba);
   const FrameTimings t = renderer.drawFrame(std::span<const DrawItem>(&item, 1), framing);
   EXPECT_TRUE(t.gpuTimestamps);  // lavapipe's queue has timestamps
   EXPECT_GT(t.drawMs, 0.0);
@@ -308,9 +309,16 @@ TEST_F(GpuTest, DenseAttributeBindsEveryTargetOrOnlyTheActiveOnes) {
   settings.width = settings.height = 96;
   OffscreenRenderer renderer(context().device(), settings);
   const Bounds framing = conservativeBounds(mesh, w);
-  DrawItem item{&evaluator, nullptr, glm::mat4(1.0f), glm::vec4(0.8f), nullptr, MorphMethod::DenseAttribute, &all};
+  const auto allMorph = createMorph("dense-attribute", {context().device(), mesh, evaluator});
+  const auto activeMorph =
+      createMorph("dense-attribute", {context().device(), mesh, evaluator, {.binding = AttributeBinding::ActiveTargets}});
+  allMorph->setWeights(w);
+  activeMorph->setWeights(w);
+  EXPECT_EQ(allMorph->report().boundTargets, 6u);
+  EXPECT_EQ(activeMorph->report().boundTargets, 2u);
+  DrawItem item{allMorph.get(), glm::mat4(1.0f), glm::vec4(0.8f), nullptr};
   const Image a = renderer.render(std::span<const DrawItem>(&item, 1), framing);
-  item.dense = &active;
+  item.morph = activeMorph.get();
   const Image b = renderer.render(std::span<const DrawItem>(&item, 1), framing);
   EXPECT_TRUE(compareImages(a, b, {.threshold = 1.0f / 255.0f, .failFraction = 0.001}).pass);
 }
@@ -327,8 +335,9 @@ TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
   ASSERT_EQ(slots.size(), static_cast<std::size_t>(kDenseAttributeSlots));
   EXPECT_EQ(slots[0].target, 19u);  // |w| = 1 first
   EXPECT_EQ(slots.back().target, 6u);
-  EXPECT_EQ(parseMorphMethod("dense-attribute"), MorphMethod::DenseAttribute);
-  EXPECT_FALSE(parseMorphMethod("magic").has_value());
+  ASSERT_NE(findMorphMethod("dense-attribute"), nullptr);
+  EXPECT_EQ(findMorphMethod("dense-attribute")->name, "dense-attribute");
+  EXPECT_EQ(findMorphMethod("magic"), nullptr);
 }
 
 TEST_F(GpuTest, DenseStorageBeyondItsBindingsIsRefusedUpFront) {
@@ -398,12 +407,23 @@ TEST(Morphrender, CompareFailureWritesActualAndDiffAndExitsOne) {
   EXPECT_THAT(output, HasSubstr("FAIL"));
   EXPECT_TRUE(std::filesystem::exists(report.path() / "head_base.actual.png"));
   EXPECT_TRUE(std::filesystem::exists(report.path() / "head_base.diff.png"));
+  // Without --report nothing is written: not into the current directory, nor anywhere else.
+  TempDir cwd;
+  const std::string bare = "cd '" + cwd.path().string() + "' && '" + kMorphrender + "' '" +
+                           (kRoot / "assets/head/head.glb").string() + "' --weight jaw_open=1 --size 256x256 --compare '" +
+                           (kRoot / "tests/golden/head_base.png").string() + "'";
+  EXPECT_EQ(run(bare, &output), 1) << output;
+  EXPECT_THAT(output, HasSubstr("give --report DIR"));
+  EXPECT_TRUE(std::filesystem::is_empty(cwd.path()));
 }
 
 TEST(Morphrender, RenderErrorsAreClear) {
   std::string output;
-  EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --size 0x10 --out /tmp/x.png", &output), 1);
-  EXPECT_THAT(output, HasSubstr("render size 0x10 is out of range"));
+  // A size out of range is a bad argument (exit 2); the library refuses it too, naming it.
+  EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --size 0x10 --out /tmp/x.png", &output), 2);
+  EXPECT_THAT(output, HasSubstr("--size takes WxH, each 1 to 16384, not '0x10'"));
+  EXPECT_THAT([&] { OffscreenRenderer(gpuContext().device(), RenderSettings{.width = 0, .height = 10}); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("render size 0x10 is out of range")));
   TempDir dir;
   const std::string out = (dir.path() / "dense.png").string();
   EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() +

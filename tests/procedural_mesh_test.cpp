@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
-#include <sparsemorph/morph_mesh.h>
-#include <sparsemorph/procedural_mesh.h>
+#include <sparsemorph/morph/morph_mesh.h>
+#include <sparsemorph/tools/procedural_mesh.h>
 
 namespace sparsemorph {
 namespace {

@@ -5,7 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sparsemorph/error.h>
-#include <sparsemorph/reference_evaluator.h>
+#include <sparsemorph/morph/reference_evaluator.h>
 
 #include "test_meshes.h"
 

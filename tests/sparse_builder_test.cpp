@@ -5,7 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sparsemorph/error.h>
-#include <sparsemorph/morph_mesh.h>
+#include <sparsemorph/morph/morph_mesh.h>
 
 #include "test_meshes.h"
 

@@ -1,6 +1,6 @@
 #pragma once
 // Small hand-made meshes shared by the tests.
-#include <sparsemorph/morph_mesh.h>
+#include <sparsemorph/morph/morph_mesh.h>
 
 namespace sparsemorph::test {
 

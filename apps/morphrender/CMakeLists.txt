@@ -1,3 +1,3 @@
 add_executable(morphrender main.cpp)
-target_link_libraries(morphrender PRIVATE sparsemorph::sparsemorph)
+target_link_libraries(morphrender PRIVATE sparsemorph::sparsemorph sparsemorph_cli)
 target_compile_options(morphrender PRIVATE ${SPARSEMORPH_WARNINGS})

@@ -15,6 +15,8 @@
 
 #include <sparsemorph/sparsemorph.h>
 
+#include "cli_options.h"
+
 namespace {
 
 struct Args {
@@ -30,6 +32,7 @@ struct Args {
   std::string contactSheet;  // "-": render it for --compare without writing a file
   std::uint32_t columns = 0;
   sparsemorph::RenderSettings render;
+  sparsemorph::SceneOptions scene;
   sparsemorph::CompareSettings compareSettings;
   sparsemorph::ContextOptions context;
 };
@@ -43,178 +46,129 @@ void usage(FILE* to) {
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
       "                   [--shading lit|normals] [--wireframe] [--path fused|finalized] [--background R,G,B]\n"
-      "                   [--method none|sparse|dense-compute|dense-attribute|cpu] [--device NAME|INDEX] [--validation]\n"
+      "                   [--method METHOD] [--device NAME|INDEX] [--validation]\n"
       "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
       "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
-      "from GOLDEN and writes <golden>.actual.png and <golden>.diff.png into --report (default: .).\n"
+      "from GOLDEN; with --report DIR it writes <golden>.actual.png and <golden>.diff.png there.\n"
       "--contact-sheet renders one labelled tile per target at weight 1, plus the base; --size is the tile\n"
       "size, and --compare then compares the sheet.\n",
       to);
+  std::fprintf(to, "METHOD: %s (default sparse)\n", sparsemorph::morphMethodNames(", ").c_str());
 }
 
-bool parseFloat(const std::string& text, float& out) {
-  char* end = nullptr;
-  out = std::strtof(text.c_str(), &end);
-  return !text.empty() && end && *end == '\0';
+using sparsemorph::cli::ArgumentList;
+using sparsemorph::cli::UsageError;
+
+// The options only morphrender takes (the shared ones are in apps/common/cli_options.h).
+bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
+  if (a == "--targets") {
+    for (const std::string& t : list.values(a, "a directory or OBJ files")) args.targets.emplace_back(t);
+  } else if (a == "--export-obj") {
+    args.exportObj = list.value(a, "a file");
+  } else if (a == "--info") {
+    args.info = true;
+  } else if (a == "--out" || a == "--compare" || a == "--report" || a == "--method" || a == "--contact-sheet") {
+    (a == "--out" ? args.out : a == "--compare" ? args.compare : a == "--report" ? args.reportDir
+     : a == "--method" ? args.method : args.contactSheet) = list.value(a, "a value");
+  } else if (a == "--columns") {
+    args.columns = sparsemorph::cli::parseCount(a, list.value(a, "a count"));
+  } else if (a == "--wireframe") {
+    args.render.wireframe = true;
+  } else if (a == "--samples") {
+    args.render.samples = sparsemorph::cli::parseCount(a, list.value(a, "a sample count"));
+  } else if (a == "--background") {
+    const std::string v = list.value(a, "R,G,B");
+    glm::vec4& b = args.render.background;
+    if (std::sscanf(v.c_str(), "%f,%f,%f", &b.r, &b.g, &b.b) != 3) throw UsageError("--background takes R,G,B (linear, 0 to 1)");
+  } else if (a == "--shading" || a == "--path") {
+    const std::string mode = list.value(a, "a mode");
+    if (a == "--shading" && (mode == "lit" || mode == "normals")) {
+      args.render.shading = mode == "lit" ? sparsemorph::Shading::Lit : sparsemorph::Shading::Normals;
+    } else if (a == "--path" && (mode == "fused" || mode == "finalized")) {
+      args.scene.methodOptions.fused = mode == "fused";
+    } else {
+      throw UsageError(a + " does not know '" + mode + "'");
+    }
+  } else if (a == "--threshold" || a == "--fail-fraction") {
+    const float x = sparsemorph::cli::parseFloat(a, list.value(a, "a number"), "a number >= 0");
+    if (!(x >= 0.0f)) throw UsageError(a + " takes a number >= 0");
+    if (a == "--threshold") {
+      args.compareSettings.threshold = x;
+    } else {
+      args.compareSettings.failFraction = x;
+    }
+  } else {
+    return false;
+  }
+  return true;
 }
 
-// "NAME=VALUE" split at the last '='.
-bool splitAssignment(const std::string& text, std::string& name, float& value) {
-  const auto eq = text.rfind('=');
-  if (eq == std::string::npos || eq == 0) return false;
-  name = text.substr(0, eq);
-  return parseFloat(text.substr(eq + 1), value);
-}
-
-int parse(int argc, char** argv, Args& args) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "morphrender: %s needs %s\n", a.c_str(), what);
-        return nullptr;
-      }
-      return argv[++i];
-    };
+// Throws UsageError for anything the tool cannot run.
+void parse(int argc, char** argv, Args& args) {
+  ArgumentList list(argc, argv);
+  const sparsemorph::cli::SharedTargets shared{&args.pose, &args.render, &args.context};
+  while (!list.empty()) {
+    const std::string a = list.take();
     if (a == "--help" || a == "-h") {
       usage(stdout);
       std::exit(0);
-    } else if (a == "--targets") {
-      while (i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0) args.targets.emplace_back(argv[++i]);
-      if (args.targets.empty()) {
-        std::fprintf(stderr, "morphrender: --targets needs a directory or OBJ files\n");
-        return 2;
-      }
-    } else if (a == "--weight") {
-      const char* v = next("NAME=VALUE");
-      std::string name;
-      float value = 0.0f;
-      if (!v || !splitAssignment(v, name, value)) {
-        std::fprintf(stderr, "morphrender: --weight takes NAME=VALUE\n");
-        return 2;
-      }
-      args.pose.namedWeights.emplace_back(name, value);
-    } else if (a == "--weight-index") {
-      const char* v = next("I=VALUE");
-      std::string index;
-      float value = 0.0f;
-      char* end = nullptr;
-      if (!v || !splitAssignment(v, index, value) || (std::strtoul(index.c_str(), &end, 10), *end != '\0')) {
-        std::fprintf(stderr, "morphrender: --weight-index takes I=VALUE\n");
-        return 2;
-      }
-      args.pose.indexedWeights.emplace_back(static_cast<std::uint32_t>(std::strtoul(index.c_str(), nullptr, 10)), value);
-    } else if (a == "--time") {
-      const char* v = next("seconds");
-      float t = 0.0f;
-      if (!v || !parseFloat(v, t)) {
-        std::fprintf(stderr, "morphrender: --time takes seconds\n");
-        return 2;
-      }
-      args.pose.time = t;
-    } else if (a == "--animation") {
-      const char* v = next("a name");
-      if (!v) return 2;
-      args.pose.animation = v;
-    } else if (a == "--export-obj") {
-      const char* v = next("a file");
-      if (!v) return 2;
-      args.exportObj = v;
-    } else if (a == "--info") {
-      args.info = true;
-    } else if (a == "--out" || a == "--compare" || a == "--report" || a == "--method" || a == "--contact-sheet") {
-      const char* v = next("a value");
-      if (!v) return 2;
-      (a == "--out" ? args.out : a == "--compare" ? args.compare : a == "--report" ? args.reportDir
-       : a == "--method" ? args.method : args.contactSheet) = v;
-    } else if (a == "--columns") {
-      const char* v = next("a count");
-      if (!v) return 2;
-      args.columns = static_cast<std::uint32_t>(std::strtoul(v, nullptr, 10));
-    } else if (a == "--wireframe") {
-      args.render.wireframe = true;
-    } else if (a == "--size") {
-      const char* v = next("WxH");
-      unsigned w = 0, h = 0;
-      char tail = 0;
-      if (!v || std::sscanf(v, "%ux%u%c", &w, &h, &tail) != 2) {
-        std::fprintf(stderr, "morphrender: --size takes WxH, e.g. 512x512\n");
-        return 2;
-      }
-      args.render.width = w;
-      args.render.height = h;
-    } else if (a == "--samples") {
-      const char* v = next("a sample count");
-      if (!v) return 2;
-      args.render.samples = static_cast<std::uint32_t>(std::strtoul(v, nullptr, 10));
-    } else if (a == "--camera") {
-      const char* v = next("YAW,PITCH[,DISTANCE[,FOV]]");
-      sparsemorph::Camera& c = args.render.camera;
-      if (!v || std::sscanf(v, "%f,%f,%f,%f", &c.yawDegrees, &c.pitchDegrees, &c.distance, &c.fovDegrees) < 2) {
-        std::fprintf(stderr, "morphrender: --camera takes YAW,PITCH[,DISTANCE[,FOV]] in degrees (distance 0: frame)\n");
-        return 2;
-      }
-    } else if (a == "--background") {
-      const char* v = next("R,G,B");
-      glm::vec4& b = args.render.background;
-      if (!v || std::sscanf(v, "%f,%f,%f", &b.r, &b.g, &b.b) != 3) {
-        std::fprintf(stderr, "morphrender: --background takes R,G,B (linear, 0 to 1)\n");
-        return 2;
-      }
-    } else if (a == "--shading" || a == "--path") {
-      const char* v = next("a mode");
-      if (!v) return 2;
-      const std::string mode = v;
-      if (a == "--shading" && (mode == "lit" || mode == "normals")) {
-        args.render.shading = mode == "lit" ? sparsemorph::Shading::Lit : sparsemorph::Shading::Normals;
-      } else if (a == "--path" && (mode == "fused" || mode == "finalized")) {
-        args.render.fused = mode == "fused";
-      } else {
-        std::fprintf(stderr, "morphrender: %s does not know '%s'\n", a.c_str(), v);
-        return 2;
-      }
-    } else if (a == "--threshold" || a == "--fail-fraction") {
-      const char* v = next("a number");
-      float x = 0.0f;
-      if (!v || !parseFloat(v, x) || !(x >= 0.0f)) {
-        std::fprintf(stderr, "morphrender: %s takes a number >= 0\n", a.c_str());
-        return 2;
-      }
-      if (a == "--threshold") args.compareSettings.threshold = x; else args.compareSettings.failFraction = x;
-    } else if (a == "--validation") {
-      args.context.validation = sparsemorph::Validation::On;
-    } else if (a == "--device") {
-      const char* v = next("a name or index");
-      if (!v) return 2;
-      char* end = nullptr;
-      const long index = std::strtol(v, &end, 10);
-      if (*end == '\0') args.context.deviceIndex = static_cast<int>(index); else args.context.deviceName = v;
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "morphrender: unknown option '%s'\n", a.c_str());
-      usage(stderr);
-      return 2;
-    } else if (args.asset.empty()) {
-      args.asset = a;
-    } else {
-      std::fprintf(stderr, "morphrender: more than one asset given ('%s')\n", a.c_str());
-      return 2;
     }
+    if (sparsemorph::cli::parseSharedOption(a, list, shared) || parseOwnOption(a, list, args)) continue;
+    if (!a.empty() && a[0] == '-') {
+      usage(stderr);
+      throw UsageError("unknown option '" + a + "'");
+    }
+    if (!args.asset.empty()) throw UsageError("more than one asset given ('" + a + "')");
+    args.asset = a;
   }
-  if (!sparsemorph::parseMorphMethod(args.method)) {
-    std::fprintf(stderr, "morphrender: unknown --method '%s' (none, sparse, dense-compute, dense-attribute, cpu)\n",
-                 args.method.c_str());
-    return 2;
+  if (!sparsemorph::findMorphMethod(args.method)) {
+    throw UsageError("unknown --method '" + args.method + "' (" + sparsemorph::morphMethodNames() + ")");
   }
+  args.scene.method = args.method;
   if (args.asset.empty() ||
       (!args.info && args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty())) {
     usage(stderr);
-    return 2;
+    throw UsageError("nothing to do: give an asset and --out, --compare, --export-obj, --contact-sheet or --info");
   }
-  if (!args.pose.animation.empty() && !args.pose.time) {
-    std::fprintf(stderr, "morphrender: --animation goes with --time\n");
-    return 2;
+  if (!args.pose.animation.empty() && !args.pose.time) throw UsageError("--animation goes with --time");
+}
+
+// Compares with the golden image; 1 when they differ. Report images go to --report only: a
+// directory nobody named is never written to.
+int compareWithGolden(const sparsemorph::Image& image, const Args& args) {
+  using namespace sparsemorph;
+  const Image golden = loadImage(args.compare);
+  const CompareResult result = compareImages(image, golden, args.compareSettings);
+  std::printf("compare %s: %s\n", args.compare.c_str(), result.summary.c_str());
+  if (result.pass) return 0;
+  if (args.reportDir.empty()) {
+    std::printf("compare %s: give --report DIR to keep the render and a difference image\n", args.compare.c_str());
+    return 1;
   }
-  return 0;
+  const std::filesystem::path dir(args.reportDir);
+  std::filesystem::create_directories(dir);
+  const std::string stem = std::filesystem::path(args.compare).stem().string();
+  saveImage(image, dir / (stem + ".actual.png"));
+  std::string wrote = (dir / (stem + ".actual.png")).string();
+  if (golden.width == image.width && golden.height == image.height) {
+    saveImage(diffImage(image, golden, args.compareSettings), dir / (stem + ".diff.png"));
+    wrote += " and " + (dir / (stem + ".diff.png")).string();
+  }
+  std::printf("compare %s: wrote %s\n", args.compare.c_str(), wrote.c_str());
+  return 1;
+}
+
+void exportObj(const sparsemorph::Context& context, const sparsemorph::MorphAsset& asset,
+               const std::vector<std::vector<float>>& weights, const std::string& path) {
+  using namespace sparsemorph;
+  const auto pose = evaluateAssetPose(context.device(), asset, weights);
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(path + ": cannot be written");
+  writePoseObj(asset, pose, out);
+  out.close();
+  if (!out) throw Error(path + ": writing failed");
+  std::fprintf(stderr, "morphrender: %zu primitive(s) posed on %s, written to %s\n", pose.size(),
+               context.deviceName().c_str(), path.c_str());
 }
 
 int run(const Args& args) {
@@ -222,28 +176,18 @@ int run(const Args& args) {
   const MorphAsset asset = loadAsset(args.asset, args.targets);
   if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
   if (args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty()) return 0;
-  const MorphMethod method = *parseMorphMethod(args.method);  // checked by parse()
   const auto weights = resolveMeshWeights(asset, args.pose);
   Context context(args.context);
-  if (!args.exportObj.empty()) {
-    const auto pose = evaluateAssetPose(context.device(), asset, weights);
-    std::ofstream out(args.exportObj, std::ios::binary);
-    if (!out) throw Error(args.exportObj + ": cannot be written");
-    writePoseObj(asset, pose, out);
-    out.close();
-    if (!out) throw Error(args.exportObj + ": writing failed");
-    std::fprintf(stderr, "morphrender: %zu primitive(s) posed on %s, written to %s\n", pose.size(),
-                 context.deviceName().c_str(), args.exportObj.c_str());
-  }
+  if (!args.exportObj.empty()) exportObj(context, asset, weights, args.exportObj);
   int status = 0;
   if (!args.out.empty() || !args.compare.empty() || !args.contactSheet.empty()) {
     const bool sheet = !args.contactSheet.empty();
     std::uint32_t dropped = 0;
     const Image image = sheet ? renderContactSheet(context.device(), asset, args.render, args.columns)
-                              : renderAssetPose(context.device(), asset, weights, args.render, method, &dropped);
+                              : renderAssetPose(context.device(), asset, weights, args.render, args.scene, &dropped);
     if (dropped > 0) {
-      std::fprintf(stderr, "morphrender: dense-attribute binds %d targets; %u more active ones were left out (largest |w| kept)\n",
-                   sparsemorph::kDenseAttributeSlots, dropped);
+      std::fprintf(stderr, "morphrender: %s left %u active targets out (largest |w| kept)\n", args.method.c_str(),
+                   dropped);
     }
     if (sheet && args.contactSheet != "-") {
       saveImage(image, args.contactSheet);
@@ -254,23 +198,7 @@ int run(const Args& args) {
       saveImage(image, args.out);
       std::fprintf(stderr, "morphrender: %ux%u image written to %s\n", image.width, image.height, args.out.c_str());
     }
-    if (!args.compare.empty()) {
-      const Image golden = loadImage(args.compare);
-      const CompareResult result = compareImages(image, golden, args.compareSettings);
-      std::printf("compare %s: %s\n", args.compare.c_str(), result.summary.c_str());
-      if (!result.pass) {
-        const std::filesystem::path dir = args.reportDir.empty() ? std::filesystem::path(".") : std::filesystem::path(args.reportDir);
-        std::filesystem::create_directories(dir);
-        const std::string stem = std::filesystem::path(args.compare).stem().string();
-        saveImage(image, dir / (stem + ".actual.png"));
-        if (golden.width == image.width && golden.height == image.height) {
-          saveImage(diffImage(image, golden, args.compareSettings), dir / (stem + ".diff.png"));
-        }
-        std::printf("compare %s: wrote %s and %s\n", args.compare.c_str(), (dir / (stem + ".actual.png")).string().c_str(),
-                    (dir / (stem + ".diff.png")).string().c_str());
-        status = 1;
-      }
-    }
+    if (!args.compare.empty()) status = compareWithGolden(image, args);
   }
   if (context.validationEnabled() && context.validationErrors() + context.validationWarnings() > 0) {
     std::fprintf(stderr, "morphrender: the validation layer reported %u errors and %u warnings\n",
@@ -284,7 +212,12 @@ int run(const Args& args) {
 
 int main(int argc, char** argv) {
   Args args;
-  if (const int rc = parse(argc, argv, args); rc != 0) return rc;
+  try {
+    parse(argc, argv, args);
+  } catch (const sparsemorph::cli::UsageError& e) {
+    std::fprintf(stderr, "morphrender: %s\n", e.what());
+    return 2;
+  }
   try {
     return run(args);
   } catch (const std::exception& e) {

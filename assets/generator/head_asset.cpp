@@ -10,7 +10,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <sparsemorph/error.h>
-#include <sparsemorph/morph_asset.h>
+#include <sparsemorph/assets/morph_asset.h>
 
 namespace sparsemorph::assets {
 namespace {

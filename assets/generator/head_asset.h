@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include <sparsemorph/morph_mesh.h>
+#include <sparsemorph/morph/morph_mesh.h>
 
 namespace sparsemorph::assets {
 

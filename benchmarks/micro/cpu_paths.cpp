@@ -1,14 +1,12 @@
 // Google Benchmark micro-benchmarks of the host-side paths that morphbench's frames include or
-// that loading pays once: the cpu method's threaded accumulate, the reference evaluator, delta
-// quantization and the dense record build. Run: build/benchmarks/micro_benchmarks. GPU work is
+// that loading pays once: the cpu method's threaded accumulate, the reference evaluator, sparse
+// and dense uploads. Run: build/benchmarks/micro_benchmarks. GPU work is
 // morphbench's, not measured here.
 #include <benchmark/benchmark.h>
 
 #include <memory>
 
 #include <sparsemorph/sparsemorph.h>
-
-#include "delta_encoding.h"
 
 namespace {
 
@@ -41,11 +39,12 @@ void referenceEvaluate(benchmark::State& state) {
 }
 BENCHMARK(referenceEvaluate)->Unit(benchmark::kMicrosecond);
 
-void encodeDeltas(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(sm::detail::encodeDeltas(faceMesh(), 128ull << 20, 8));
+// Validation, quantization, segment packing, upload and pipelines: what a sparse mesh pays once.
+void sparseUpload(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(std::make_unique<sm::MorphEvaluator>(context().device(), faceMesh()));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(faceMesh().totalDeltaCount()));
 }
-BENCHMARK(encodeDeltas)->Unit(benchmark::kMicrosecond);
+BENCHMARK(sparseUpload)->Unit(benchmark::kMillisecond);
 
 void denseUpload(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(std::make_unique<sm::DenseMorphTargets>(context().device(), faceMesh()));

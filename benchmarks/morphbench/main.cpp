@@ -19,6 +19,7 @@
 
 #include <sparsemorph/sparsemorph.h>
 
+#include "cli_options.h"
 #include "measure.h"
 #include "report.h"
 #include "workload.h"
@@ -68,19 +69,8 @@ void usage(std::FILE* out) {
       out);
 }
 
-bool parseUnsigned(const char* text, std::uint32_t& out) {
-  char* end = nullptr;
-  const long long v = std::strtoll(text, &end, 10);
-  if (end == text || *end != '\0' || v < 0 || v > 0xFFFFFFFFll) return false;
-  out = static_cast<std::uint32_t>(v);
-  return true;
-}
-
-bool parseFloat(const char* text, float& out) {
-  char* end = nullptr;
-  out = std::strtof(text, &end);
-  return end != text && *end == '\0';
-}
+using sm::cli::ArgumentList;
+using sm::cli::UsageError;
 
 std::vector<std::string> splitList(const std::string& text) {
   std::vector<std::string> out;
@@ -92,190 +82,107 @@ std::vector<std::string> splitList(const std::string& text) {
   return out;
 }
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "morphbench: %s\n", message.c_str());
-  return 2;
+// Options that pose the last --asset: the shared pose options, --targets, --active and friends.
+bool parseAssetOption(const std::string& a, ArgumentList& list, AssetSpec* asset) {
+  const bool poseOption = a == "--weight" || a == "--weight-index" || a == "--time" || a == "--animation";
+  const bool own = a == "--targets" || a == "--active" || a == "--seed" || a == "--active-weight" || a == "--animate";
+  if (!poseOption && !own) return false;
+  if (!asset) throw UsageError(a + " applies to an --asset, and none came before it");
+  if (poseOption) return sm::cli::parseSharedOption(a, list, {&asset->pose, nullptr, nullptr});
+  if (a == "--targets") {
+    for (const std::string& t : list.values(a, "a directory or OBJ files")) asset->objTargets.emplace_back(t);
+  } else if (a == "--active" || a == "--seed") {
+    const std::uint32_t n = sm::cli::parseCount(a, list.value(a, "a count"));
+    if (a == "--active") {
+      asset->active = n;
+    } else {
+      asset->seed = n;
+    }
+  } else if (a == "--active-weight") {
+    const std::string v = list.value(a, "a weight");
+    char* end = nullptr;
+    const float w = std::strtof(v.c_str(), &end);
+    if (v.empty() || *end != '\0' || !std::isfinite(w) || w == 0.0f) {
+      throw UsageError("--active-weight needs a finite, nonzero number (--active 0 sets every weight to zero)");
+    }
+    asset->activeWeight = w;
+  } else {
+    asset->animate = true;
+  }
+  return true;
 }
 
-int parse(int argc, char** argv, Args& args) {
-  AssetSpec* asset = nullptr;  // the last --asset, which pose options apply to
-  bool methodsGiven = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const char* value = i + 1 < argc ? argv[i + 1] : nullptr;
-    auto need = [&](const char* what) -> const char* {
-      if (!value) {
-        std::fprintf(stderr, "morphbench: %s needs %s\n", a.c_str(), what);
-        return nullptr;
-      }
-      ++i;
-      return value;
-    };
-    auto needAsset = [&]() {
-      if (!asset) std::fprintf(stderr, "morphbench: %s applies to an --asset, and none came before it\n", a.c_str());
-      return asset != nullptr;
-    };
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      std::exit(0);
-    } else if (a == "--asset") {
-      const char* v = need("a file");
-      if (!v) return 2;
-      WorkloadArg w;
-      w.asset = AssetSpec{};
-      w.asset->path = v;
-      w.name = std::filesystem::path(v).filename().string();
-      args.workloads.push_back(std::move(w));
-      asset = &*args.workloads.back().asset;
-    } else if (a == "--targets") {
-      if (!needAsset()) return 2;
-      while (i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0) asset->objTargets.emplace_back(argv[++i]);
-      if (asset->objTargets.empty()) return fail("--targets needs a directory or OBJ files");
-    } else if (a == "--active" || a == "--seed") {
-      const char* v = need("a count");
-      std::uint32_t n = 0;
-      if (!v || !parseUnsigned(v, n)) return fail(a + " needs a non-negative integer");
-      if (!needAsset()) return 2;
-      if (a == "--active")
-        asset->active = n;
-      else
-        asset->seed = n;
-    } else if (a == "--active-weight") {
-      const char* v = need("a weight");
-      float w = 0.0f;
-      if (!v || !parseFloat(v, w) || !std::isfinite(w) || w == 0.0f) {
-        return fail("--active-weight needs a finite, nonzero number (--active 0 sets every weight to zero)");
-      }
-      if (!needAsset()) return 2;
-      asset->activeWeight = w;
-    } else if (a == "--weight" || a == "--weight-index") {
-      const char* v = need("NAME=VALUE");
-      if (!v) return 2;
-      if (!needAsset()) return 2;
-      const std::string text = v;
-      const auto eq = text.rfind('=');
-      float w = 0.0f;
-      if (eq == std::string::npos || eq == 0 || !parseFloat(text.c_str() + eq + 1, w)) {
-        return fail(a + " takes NAME=VALUE, not '" + text + "'");
-      }
-      if (a == "--weight") {
-        asset->pose.namedWeights.emplace_back(text.substr(0, eq), w);
-      } else {
-        std::uint32_t index = 0;
-        if (!parseUnsigned(text.substr(0, eq).c_str(), index)) return fail("--weight-index takes I=VALUE");
-        asset->pose.indexedWeights.emplace_back(index, w);
-      }
-    } else if (a == "--time") {
-      const char* v = need("seconds");
-      float t = 0.0f;
-      if (!v || !parseFloat(v, t)) return fail("--time takes seconds");
-      if (!needAsset()) return 2;
-      asset->pose.time = t;
-    } else if (a == "--animate") {
-      if (!needAsset()) return 2;
-      asset->animate = true;
-    } else if (a == "--animation") {
-      const char* v = need("a name");
-      if (!v || !needAsset()) return 2;
-      asset->pose.animation = v;
-    } else if (a == "--procedural") {
-      const char* v = need("a spec");
-      if (!v) return 2;
-      WorkloadArg w;
-      w.procedural = parseProcedural(v, *presetSpec("face-50"));
-      w.name = "procedural";
-      args.workloads.push_back(std::move(w));
-    } else if (a == "--preset") {
-      const char* v = need("a name");
-      if (!v) return 2;
-      const std::string name = v;
-      std::vector<std::string> names = name == "all" ? presetNames() : std::vector<std::string>{name};
-      for (const std::string& n : names) {
-        const auto spec = presetSpec(n);
-        if (!spec) return fail("unknown --preset '" + n + "' (face-14, face-50, crowd, large, all)");
-        args.workloads.push_back({n, spec, std::nullopt});
-      }
-    } else if (a == "--sweep") {
-      const char* v = need("KEY=V1,V2,...");
-      if (!v) return 2;
-      const std::string text = v;
-      const auto eq = text.find('=');
-      if (eq == std::string::npos) return fail("--sweep takes KEY=V1,V2,...");
-      args.sweepKey = text.substr(0, eq);
-      args.sweepValues = splitList(text.substr(eq + 1));
-      if (args.sweepKey != "active" && args.sweepKey != "density" && args.sweepKey != "vertices") {
-        return fail("--sweep: unknown key '" + args.sweepKey + "' (active, density, vertices)");
-      }
-      if (args.sweepValues.empty()) return fail("--sweep " + args.sweepKey + " has no values");
-    } else if (a == "--methods") {
-      const char* v = need("a list");
-      if (!v) return 2;
-      args.run.methods.clear();
-      for (const std::string& name : splitList(v)) {
-        const auto m = sm::parseMorphMethod(name);
-        if (!m) return fail("unknown method '" + name + "' (none, sparse, dense-compute, dense-attribute, cpu)");
-        args.run.methods.push_back(*m);
-      }
-      methodsGiven = true;
-    } else if (a == "--dense-binding") {
-      const char* v = need("all or active");
-      if (!v) return 2;
-      const std::string b = v;
-      if (b == "all")
-        args.run.binding = sm::AttributeBinding::AllTargets;
-      else if (b == "active")
-        args.run.binding = sm::AttributeBinding::ActiveTargets;
-      else
-        return fail("--dense-binding takes all or active, not '" + b + "'");
-    } else if (a == "--threads" || a == "--frames" || a == "--warmup") {
-      const char* v = need("a count");
-      std::uint32_t n = 0;
-      if (!v || !parseUnsigned(v, n)) return fail(a + " needs a non-negative integer");
-      if (a == "--threads") args.run.cpuThreads = n;
-      if (a == "--frames") {
-        if (n == 0 || n > 100000) return fail("--frames must be 1 to 100000");
-        args.run.frames = n;
-      }
-      if (a == "--warmup") {
-        if (n > 100000) return fail("--warmup must be at most 100000");
-        args.run.warmup = n;
-      }
-    } else if (a == "--size") {
-      const char* v = need("WxH");
-      unsigned w = 0, h = 0;
-      char tail = 0;
-      if (!v || std::sscanf(v, "%ux%u%c", &w, &h, &tail) != 2 || w == 0 || h == 0 || w > 16384 || h > 16384) {
-        return fail("--size takes WxH, each 1 to 16384");
-      }
-      args.run.render.width = w;
-      args.run.render.height = h;
-    } else if (a == "--json" || a == "--csv") {
-      const char* v = need("a file");
-      if (!v) return 2;
-      (a == "--json" ? args.json : args.csv) = v;
-    } else if (a == "--quiet") {
-      args.run.progress = false;
-    } else if (a == "--validation") {
-      args.context.validation = sm::Validation::On;
-    } else if (a == "--list-devices") {
-      args.listDevices = true;
-    } else if (a == "--device") {
-      const char* v = need("a name or index");
-      if (!v) return 2;
-      std::uint32_t index = 0;
-      if (parseUnsigned(v, index))
-        args.context.deviceIndex = static_cast<int>(index);
-      else
-        args.context.deviceName = v;
-    } else {
-      std::fprintf(stderr, "morphbench: unknown argument '%s'\n", a.c_str());
-      usage(stderr);
-      return 2;
+// Workload options: --asset, --procedural, --preset, --sweep. `asset` follows the last --asset.
+bool parseWorkloadOption(const std::string& a, ArgumentList& list, Args& args, AssetSpec*& asset) {
+  if (a == "--asset") {
+    const std::string v = list.value(a, "a file");
+    WorkloadArg w;
+    w.asset = AssetSpec{};
+    w.asset->path = v;
+    w.name = std::filesystem::path(v).filename().string();
+    args.workloads.push_back(std::move(w));
+    asset = &*args.workloads.back().asset;
+  } else if (a == "--procedural") {
+    WorkloadArg w;
+    w.procedural = parseProcedural(list.value(a, "a spec"), *presetSpec("face-50"));
+    w.name = "procedural";
+    args.workloads.push_back(std::move(w));
+  } else if (a == "--preset") {
+    const std::string name = list.value(a, "a name");
+    for (const std::string& n : name == "all" ? presetNames() : std::vector<std::string>{name}) {
+      const auto spec = presetSpec(n);
+      if (!spec) throw UsageError("unknown --preset '" + n + "' (face-14, face-50, crowd, large, all)");
+      args.workloads.push_back({n, spec, std::nullopt});
     }
+  } else if (a == "--sweep") {
+    const std::string text = list.value(a, "KEY=V1,V2,...");
+    const auto eq = text.find('=');
+    if (eq == std::string::npos) throw UsageError("--sweep takes KEY=V1,V2,...");
+    args.sweepKey = text.substr(0, eq);
+    args.sweepValues = splitList(text.substr(eq + 1));
+    if (args.sweepKey != "active" && args.sweepKey != "density" && args.sweepKey != "vertices") {
+      throw UsageError("--sweep: unknown key '" + args.sweepKey + "' (active, density, vertices)");
+    }
+    if (args.sweepValues.empty()) throw UsageError("--sweep " + args.sweepKey + " has no values");
+  } else {
+    return parseAssetOption(a, list, asset);
   }
-  if (!methodsGiven) {
-    const auto all = sm::allMorphMethods();
-    args.run.methods.assign(all.begin(), all.end());
+  return true;
+}
+
+// Methods, measurement and output options.
+bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
+  if (a == "--methods") {
+    args.run.methods.clear();
+    for (const std::string& name : splitList(list.value(a, "a list"))) {
+      if (!sm::findMorphMethod(name)) throw UsageError("unknown method '" + name + "' (" + sm::morphMethodNames() + ")");
+      args.run.methods.push_back(name);
+    }
+  } else if (a == "--dense-binding") {
+    const std::string b = list.value(a, "all or active");
+    if (b != "all" && b != "active") throw UsageError("--dense-binding takes all or active, not '" + b + "'");
+    args.run.binding = b == "all" ? sm::AttributeBinding::AllTargets : sm::AttributeBinding::ActiveTargets;
+  } else if (a == "--threads" || a == "--frames" || a == "--warmup") {
+    const std::uint32_t n = sm::cli::parseCount(a, list.value(a, "a count"));
+    if (a == "--frames" && (n == 0 || n > 100000)) throw UsageError("--frames must be 1 to 100000");
+    if (a == "--warmup" && n > 100000) throw UsageError("--warmup must be at most 100000");
+    (a == "--threads" ? args.run.cpuThreads : a == "--frames" ? args.run.frames : args.run.warmup) = n;
+  } else if (a == "--json" || a == "--csv") {
+    (a == "--json" ? args.json : args.csv) = list.value(a, "a file");
+  } else if (a == "--quiet") {
+    args.run.progress = false;
+  } else if (a == "--list-devices") {
+    args.listDevices = true;
+  } else {
+    return sm::cli::parseSharedOption(a, list, {nullptr, &args.run.render, &args.context});
+  }
+  return true;
+}
+
+// The defaults (every method; the bundled asset, animated) and the sweep's copies of the last workload.
+void finishArgs(Args& args) {
+  if (args.run.methods.empty()) {
+    for (const sm::MethodInfo& m : sm::morphMethods()) args.run.methods.emplace_back(m.name);
   }
   if (args.workloads.empty()) {
     WorkloadArg w;
@@ -285,26 +192,37 @@ int parse(int argc, char** argv, Args& args) {
     w.name = "head";
     args.workloads.push_back(std::move(w));
   }
-  if (!args.sweepKey.empty()) {
-    // The sweep replaces the last workload by one copy per value.
-    const WorkloadArg base = args.workloads.back();
-    args.workloads.pop_back();
-    for (const std::string& value : args.sweepValues) {
-      WorkloadArg w = base;
-      w.name = base.name + " " + args.sweepKey + "=" + value;
-      if (w.asset) {
-        std::uint32_t n = 0;
-        if (args.sweepKey != "active")
-          return fail("--sweep " + args.sweepKey + " needs a procedural workload, not an asset");
-        if (!parseUnsigned(value.c_str(), n)) return fail("--sweep active: '" + value + "' is not a count");
-        w.asset->active = n;
-      } else {
-        w.procedural = parseProcedural(args.sweepKey + "=" + value, *w.procedural);
-      }
-      args.workloads.push_back(std::move(w));
+  if (args.sweepKey.empty()) return;
+  const WorkloadArg base = args.workloads.back();
+  args.workloads.pop_back();
+  for (const std::string& value : args.sweepValues) {
+    WorkloadArg w = base;
+    w.name = base.name + " " + args.sweepKey + "=" + value;
+    if (w.asset) {
+      if (args.sweepKey != "active") throw UsageError("--sweep " + args.sweepKey + " needs a procedural workload, not an asset");
+      w.asset->active = sm::cli::parseCount("--sweep active", value, "a count");
+    } else {
+      w.procedural = parseProcedural(args.sweepKey + "=" + value, *w.procedural);
     }
+    args.workloads.push_back(std::move(w));
   }
-  return 0;
+}
+
+// Throws UsageError (or sparsemorph::Error from a procedural spec) for bad arguments.
+void parse(int argc, char** argv, Args& args) {
+  ArgumentList list(argc, argv);
+  AssetSpec* asset = nullptr;  // the last --asset, which pose options apply to
+  while (!list.empty()) {
+    const std::string a = list.take();
+    if (a == "--help" || a == "-h") {
+      usage(stdout);
+      std::exit(0);
+    }
+    if (parseWorkloadOption(a, list, args, asset) || parseRunOption(a, list, args)) continue;
+    usage(stderr);
+    throw UsageError("unknown argument '" + a + "'");
+  }
+  finishArgs(args);
 }
 
 int run(const Args& args, const std::string& command) {
@@ -327,8 +245,8 @@ int run(const Args& args, const std::string& command) {
     printTable(std::cout, results.back());
     std::cout.flush();
     for (const MethodResult& m : results.back().methods) {
-      const bool expected =
-          m.method == sm::MorphMethod::None || (m.method == sm::MorphMethod::DenseAttribute && m.droppedTargets > 0);
+      // The floor draws no morph at all, and an attribute method that left targets out drew a subset.
+      const bool expected = m.method == kFloorMethod || m.droppedTargets > 0;
       if (m.skipped.empty() && !m.withinBound && !expected) status = 1;
     }
   }
@@ -366,7 +284,7 @@ int main(int argc, char** argv) {
   keepFreedMemory();
   Args args;
   try {
-    if (const int rc = parse(argc, argv, args); rc != 0) return rc;
+    parse(argc, argv, args);
     std::string command = "morphbench";
     for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
     return run(args, command);

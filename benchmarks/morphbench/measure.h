@@ -15,8 +15,14 @@
 
 namespace morphbench {
 
+// The methods morphbench's report gives a role: the floor every cost is measured from, the
+// classic baseline the ratios are against, and the method this project is about.
+inline constexpr const char* kFloorMethod = "none";
+inline constexpr const char* kBaselineMethod = "dense-attribute";
+inline constexpr const char* kSparseMethod = "sparse";
+
 struct RunOptions {
-  std::vector<sparsemorph::MorphMethod> methods;
+  std::vector<std::string> methods;  // names from sparsemorph::morphMethods()
   std::uint32_t warmup = 10;
   std::uint32_t frames = 100;
   sparsemorph::RenderSettings render;
@@ -27,7 +33,7 @@ struct RunOptions {
 
 
 struct MethodResult {
-  sparsemorph::MorphMethod method = sparsemorph::MorphMethod::None;
+  std::string method;
   std::string skipped;  // why the method could not run this workload (then nothing else is set)
   Stats morph;          // GPU timestamps of the compute passes; host time for cpu
   Stats draw;           // GPU timestamps of the rendering

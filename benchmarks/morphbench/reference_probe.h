@@ -4,7 +4,7 @@
 // They say how close the sparse pass comes to what the device (and the machine) can stream.
 #include <cstdint>
 
-#include <sparsemorph/vulkan_context.h>
+#include <sparsemorph/vulkan/context.h>
 
 namespace morphbench {
 

@@ -10,7 +10,7 @@
 namespace morphbench {
 
 namespace sm = sparsemorph;
-using sm::MorphMethod;
+
 
 namespace {
 
@@ -22,7 +22,7 @@ std::string format(const char* fmt, double a) {
 
 std::string mib(std::uint64_t bytes) { return format("%.2f", static_cast<double>(bytes) / (1024.0 * 1024.0)); }
 
-const MethodResult* find(const WorkloadResult& r, MorphMethod method) {
+const MethodResult* find(const WorkloadResult& r, const std::string& method) {
   for (const MethodResult& m : r.methods) {
     if (m.method == method && m.skipped.empty()) return &m;
   }
@@ -33,8 +33,8 @@ const MethodResult* find(const WorkloadResult& r, MorphMethod method) {
 constexpr double kNoiseMs = 0.005;
 
 std::optional<double> speedupVsDenseAttribute(const WorkloadResult& r, const MethodResult& m) {
-  const MethodResult* dense = find(r, MorphMethod::DenseAttribute);
-  if (!dense || m.method == MorphMethod::None || dense->morphCostMs <= kNoiseMs || m.morphCostMs <= kNoiseMs) {
+  const MethodResult* dense = find(r, kBaselineMethod);
+  if (!dense || m.method == kFloorMethod || dense->morphCostMs <= kNoiseMs || m.morphCostMs <= kNoiseMs) {
     return std::nullopt;
   }
   return dense->morphCostMs / m.morphCostMs;
@@ -57,29 +57,29 @@ void printTable(std::ostream& out, const WorkloadResult& r) {
   out << line;
   for (const MethodResult& m : r.methods) {
     if (!m.skipped.empty()) {
-      out << "   " << sm::methodName(m.method) << ": skipped, " << m.skipped << "\n";
+      out << "   " << m.method.c_str() << ": skipped, " << m.skipped << "\n";
       continue;
     }
     const auto speedup = speedupVsDenseAttribute(r, m);
     const double rate = perSecond(r.activeDeltas, m.morphCostMs) / 1e6;
     std::snprintf(line, sizeof line, "   %-16s %9.3f %9s %9.3f %9.3f %8.3f - %6.3f %9s %9s %10s %10s %11.3g%s\n",
-                  sm::methodName(m.method), m.morph.median,
+                  m.method.c_str(), m.morph.median,
                   m.morphBatchedMs > 0.0 ? format("%.3f", m.morphBatchedMs).c_str() : "-", m.draw.median,
                   m.frame.median, m.frame.min, m.frame.max,
-                  m.method == MorphMethod::None ? "-" : format("%.3f", m.morphCostMs).c_str(),
+                  m.method == kFloorMethod ? "-" : format("%.3f", m.morphCostMs).c_str(),
                   speedup ? format("%.2fx", *speedup).c_str() : "-",
-                  m.method == MorphMethod::None || rate == 0.0 ? "-" : format("%.1f", rate).c_str(),
+                  m.method == kFloorMethod || rate == 0.0 ? "-" : format("%.1f", rate).c_str(),
                   mib(m.deviceBytes).c_str(), m.maxPositionError,
-                  m.method == MorphMethod::None || m.withinBound ? ""
+                  m.method == kFloorMethod || m.withinBound ? ""
                   : m.droppedTargets > 0                         ? "  (a subset)"
                                                                  : "  (outside the bound)");
     out << line;
-    if (!m.note.empty()) out << "      " << sm::methodName(m.method) << ": " << m.note << "\n";
+    if (!m.note.empty()) out << "      " << m.method.c_str() << ": " << m.note << "\n";
   }
   out << "   morph: GPU timestamps (host time for cpu); batched: the morph passes alone, back to back; cost: median\n"
          "   of (frame - none's frame) per round; vs d-attr: dense-attribute's cost / this cost; Mdeltas/s: active\n"
          "   deltas / cost\n";
-  const MethodResult* sparse = find(r, MorphMethod::Sparse);
+  const MethodResult* sparse = find(r, kSparseMethod);
   if (sparse && r.reference.copyShaderMs > 0.0) {
     const double bytes = static_cast<double>(r.reference.bytes);
     out << "   reference, the sparse accumulate's " << mib(r.reference.bytes)
@@ -102,8 +102,8 @@ void printSweepSummary(std::ostream& out, const std::vector<WorkloadResult>& res
     std::optional<double> previousDiff, previousDensity;
     bool found = false;
     for (const WorkloadResult& r : results) {
-      const MethodResult* s = find(r, MorphMethod::Sparse);
-      const MethodResult* d = find(r, MorphMethod::DenseAttribute);
+      const MethodResult* s = find(r, kSparseMethod);
+      const MethodResult* d = find(r, kBaselineMethod);
       if (!s || !d) continue;
       const double diff = s->morphCostMs - d->morphCostMs;
       out << "   density " << format("%.3f", r.density) << ": sparse " << format("%.3f", s->morphCostMs)
@@ -141,7 +141,7 @@ void printSweepSummary(std::ostream& out, const std::vector<WorkloadResult>& res
     } cost, pass;
     const MethodResult* eight = nullptr;
     for (const WorkloadResult& r : results) {
-      const MethodResult* s = find(r, MorphMethod::Sparse);
+      const MethodResult* s = find(r, kSparseMethod);
       if (!s) continue;
       out << "   active " << r.activeTargets << " (" << r.activeDeltas << " deltas): sparse cost "
           << format("%.3f", s->morphCostMs) << " ms, morph pass batched " << format("%.3f", s->morphBatchedMs)
@@ -183,7 +183,7 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
   for (const WorkloadResult& r : results) {
     for (const MethodResult& m : r.methods) {
       nlohmann::json j;
-      j["method"] = sm::methodName(m.method);
+      j["method"] = m.method.c_str();
       j["workload"] = r.name;
       j["description"] = r.description;
       j["vertices"] = r.vertices;
@@ -205,9 +205,9 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       j["bytes_per_frame"] = m.bytesPerFrame;
       j["bytes_per_second"] =
           m.morphCostMs > kNoiseMs ? static_cast<double>(m.bytesPerFrame) / (m.morphCostMs * 1e-3) : 0.0;
-      j["deltas_per_second"] = m.method == MorphMethod::None ? 0.0 : perSecond(r.activeDeltas, m.morphCostMs);
+      j["deltas_per_second"] = m.method == kFloorMethod ? 0.0 : perSecond(r.activeDeltas, m.morphCostMs);
       j["morph_batched_ms"] = m.morphBatchedMs;
-      j["pass_deltas_per_second"] = m.method == MorphMethod::None ? 0.0 : perSecond(r.activeDeltas, m.morphBatchedMs);
+      j["pass_deltas_per_second"] = m.method == kFloorMethod ? 0.0 : perSecond(r.activeDeltas, m.morphBatchedMs);
       j["bound_targets"] = m.boundTargets;
       j["dropped_targets"] = m.droppedTargets;
       j["max_position_error"] = m.maxPositionError;

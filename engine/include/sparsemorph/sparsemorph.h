@@ -1,15 +1,25 @@
 #pragma once
-// Umbrella header: the whole public API of sparsemorph.
-#include "sparsemorph/asset_pose.h"
-#include "sparsemorph/cpu_morph.h"
-#include "sparsemorph/dense_morph.h"
-#include "sparsemorph/error.h"
-#include "sparsemorph/image_io.h"
-#include "sparsemorph/morph_asset.h"
-#include "sparsemorph/morph_evaluator.h"
-#include "sparsemorph/morph_mesh.h"
-#include "sparsemorph/morph_method.h"
-#include "sparsemorph/procedural_mesh.h"
-#include "sparsemorph/reference_evaluator.h"
-#include "sparsemorph/renderer.h"
-#include "sparsemorph/vulkan_context.h"
+// Umbrella header: the whole public API of sparsemorph, layer by layer (docs/ARCHITECTURE.md).
+#include "sparsemorph/core.h"
+
+#include "sparsemorph/vulkan/context.h"
+
+#include "sparsemorph/morph/reference_evaluator.h"
+
+#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/assets/pose_obj.h"
+
+#include "sparsemorph/methods/cpu_morph.h"
+#include "sparsemorph/methods/dense_morph.h"
+
+#include "sparsemorph/render/camera.h"
+#include "sparsemorph/render/image.h"
+#include "sparsemorph/render/image_io.h"
+#include "sparsemorph/render/offscreen_renderer.h"
+
+#include "sparsemorph/scene/posed_scene.h"
+
+#include "sparsemorph/tools/asset_summary.h"
+#include "sparsemorph/tools/contact_sheet.h"
+#include "sparsemorph/tools/copy_probe.h"
+#include "sparsemorph/tools/procedural_mesh.h"

@@ -1,0 +1,150 @@
+#pragma once
+// The morph-method interface: one small class per way of evaluating a morph, behind one pointer.
+//
+// Layer `methods/` owns the per-method GPU and host data (dense records, CPU deltas, sparse
+// instances) and says what the vertex shader binds. It uses `morph/` and `vulkan/`, never the
+// renderer or the assets. The renderer, the scene and morphbench hold a `MeshMorph*` and never
+// ask which method it is.
+//
+// The methods, by the names every tool shares (morphMethods() lists them in this order):
+//   none             the base mesh drawn unmorphed (the benchmark's floor)
+//   sparse           the GPU-driven sparse evaluator (morph/morph_evaluator.h)
+//   dense-compute    dense per-target deltas, a compute pass per vertex (dense_morph.h)
+//   dense-attribute  dense deltas as vertex attributes summed in the vertex shader (dense_morph.h)
+//   cpu              multi-threaded sparse accumulate on the CPU plus upload (cpu_morph.h)
+// Adding a method: one file under engine/src/methods/ defining `MethodInfo <name>Method()`, one
+// line in the list of engine/src/methods/method_registry.cpp, and its file in engine/CMakeLists.txt.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/morph/morph_mesh.h"
+#include "sparsemorph/vulkan/gpu_device.h"
+
+namespace sparsemorph {
+
+enum class AttributeBinding {
+  // The classic renderer: every target is bound, whatever its weight, when they all fit the slots.
+  AllTargets,
+  // Only targets with a nonzero weight are bound (three.js's choice): fewer fetches per vertex.
+  ActiveTargets,
+};
+
+// Per-method choices; each method reads the ones that concern it.
+struct MethodOptions {
+  // sparse: the vertex shader adds the accumulator to the base (no pass over all vertices).
+  // Otherwise the finalize pass runs and the finalized buffer is drawn.
+  bool fused = true;
+  AttributeBinding binding = AttributeBinding::AllTargets;  // dense-attribute
+  unsigned cpuThreads = 0;                                  // cpu: 0 picks every core
+};
+
+// What a method is built from. The evaluator is the mesh's shared GPU data (base vertices,
+// indices, uvs, sparse deltas); every method draws its geometry, so it must outlive the method.
+struct MethodSetup {
+  const GpuDevice& device;
+  const MorphMesh& mesh;
+  const MorphEvaluator& evaluator;
+  MethodOptions options = {};
+};
+
+// Where a method's morph work runs, for reports: what its cost consists of.
+enum class MorphStage {
+  Nothing,       // none
+  Compute,       // compute passes recorded before the draw
+  VertexShader,  // summed while drawing
+  Host,          // on the CPU, in setWeights()
+};
+
+// One dense-attribute slot: which target, its weight, and where its records are.
+struct AttributeSlot {
+  std::uint32_t target = 0;
+  float weight = 0.0f;
+  VkBuffer buffer = VK_NULL_HANDLE;  // vertex buffer holding the target's records
+  VkDeviceSize offset = 0;           // of the target's record for vertex 0
+  float positionScale = 0.0f;        // weight * step * 32767: the snorm16 attribute's factor
+  float normalScale = 0.0f;
+};
+
+// What the renderer's vertex stage reads for one morphed mesh (bindings in
+// shaders/render_interface.h).
+struct VertexInputs {
+  enum class Kind {
+    Vertices,         // MorphVertex as they are (the base, or a method's morphed vertices)
+    AddAccumulator,   // the base plus the sparse accumulator, decoded with the state's units
+    AddAttributes,    // the base plus dense attribute slots times their weights
+  };
+  Kind kind = Kind::Vertices;
+  VkBuffer vertices = VK_NULL_HANDLE;     // MorphVertex[vertexCount]
+  VkBuffer accumulator = VK_NULL_HANDLE;  // AddAccumulator: packed sums, accumulatorStride uint64 a vertex
+  std::uint32_t accumulatorStride = 0;
+  VkBuffer state = VK_NULL_HANDLE;        // AddAccumulator: MorphState, read as a uniform block
+  std::span<const AttributeSlot> slots;   // AddAttributes: the bound slots
+};
+
+// What a method reports about itself after setWeights(), for morphbench and the tools.
+struct MethodReport {
+  std::uint64_t deviceBytes = 0;  // device memory beyond the shared base mesh
+  std::uint64_t hostBytes = 0;    // host memory its evaluation reads
+  // Attribute-slot methods: targets bound, active ones left out, the device's slot count, and
+  // whether the rig has more targets than slots (then only active targets are bound).
+  std::uint32_t boundTargets = 0;
+  std::uint32_t droppedTargets = 0;
+  std::uint32_t slotLimit = 0;
+  bool bindsActiveOnly = false;
+};
+
+class MeshMorph {
+ public:
+  virtual ~MeshMorph() = default;
+  MeshMorph(const MeshMorph&) = delete;
+  MeshMorph& operator=(const MeshMorph&) = delete;
+
+  virtual std::string_view name() const = 0;
+  virtual MorphStage stage() const = 0;
+
+  // Checked (count, NaN/Inf) like MorphInstance::setWeights. The previous frame that used this
+  // morph must have finished on the GPU.
+  virtual void setWeights(std::span<const float> weights) = 0;
+  // Records the method's passes for the weights last set (nothing for methods that morph while
+  // drawing), ending in a barrier to the vertex input and vertex shader stages. Outside a render pass.
+  virtual void record(VkCommandBuffer cmd) const = 0;
+  virtual VertexInputs vertexInputs() const = 0;
+  // The vertices this method draws for the weights last set, evaluated and read back (blocking,
+  // on the device's queue): for tests, tools and morphbench's check against the reference.
+  virtual std::vector<MorphVertex> readBack() = 0;
+  virtual MethodReport report() const = 0;
+  // The bytes the morph reads and writes per frame with this many active deltas and targets of
+  // this mesh: a model, explained in benchmarks/RESULTS.md.
+  virtual std::uint64_t modelBytesPerFrame(std::uint64_t activeDeltas, std::uint32_t activeTargets) const = 0;
+
+  const MeshGeometry& geometry() const { return geometry_; }
+
+ protected:
+  explicit MeshMorph(const MeshGeometry& geometry) : geometry_(geometry) {}
+
+ private:
+  MeshGeometry geometry_;
+};
+
+// The method table.
+struct MethodInfo {
+  std::string_view name;
+  std::string_view summary;  // one line, for --help
+  std::unique_ptr<MeshMorph> (*create)(const MethodSetup& setup);
+};
+
+std::span<const MethodInfo> morphMethods();           // in the order listed above
+const MethodInfo* findMorphMethod(std::string_view name);  // nullptr for an unknown name
+std::string morphMethodNames(std::string_view separator = ", ");
+// Both throw Error naming an unknown method and the known ones.
+const MethodInfo& morphMethod(std::string_view name);
+std::unique_ptr<MeshMorph> createMorph(std::string_view method, const MethodSetup& setup);
+
+}  // namespace sparsemorph

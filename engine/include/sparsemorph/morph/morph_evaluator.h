@@ -1,0 +1,154 @@
+#pragma once
+// The GPU-driven sparse morph evaluator.
+//
+// MorphEvaluator holds what one mesh shares between all its instances: the quantized sparse
+// deltas, the target table, the base vertices and the pipelines. MorphInstance holds one set of
+// weights and its results (a character in a crowd, or one frame in flight). Per evaluation,
+// MorphInstance::record() puts into the caller's command buffer:
+//   1. compact (one workgroup): weights -> active-target list + indirect dispatch arguments
+//   2. fill of the accumulator, then accumulate via vkCmdDispatchIndirect over active deltas only
+//   3. optionally finalize: base + accumulated deltas -> morphed vertex buffer
+// The CPU does no per-target work per frame, and the result is bit-identical on every run.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include "sparsemorph/morph/morph_mesh.h"
+#include "sparsemorph/vulkan/gpu_device.h"
+
+namespace sparsemorph {
+
+struct EvaluatorOptions {
+  float weightThreshold = 0.0f;       // a target is active when |weight| > threshold
+  VkDeviceSize maxSegmentBytes = 0;   // per delta binding; 0: the device's maxStorageBufferRange
+  bool uploadThroughStaging = false;  // use a staging copy even where memory is host-visible
+  // Workgroups per dispatch row of the accumulate pass; more spill into Y. 0: the device's
+  // maxComputeWorkGroupCount[0]. Lower it only to exercise the spill path in tests.
+  std::uint32_t maxWorkgroupsX = 0;
+};
+
+// Layout of the base and finalized vertex buffers: 24 bytes, bind as two R32G32B32_SFLOAT.
+struct MorphVertex {
+  float position[3];
+  float normal[3];
+};
+
+// What the compact pass decided (read back for tests and tools).
+struct MorphStateInfo {
+  std::uint32_t dispatch[3] = {0, 0, 0};
+  std::uint32_t activeCount = 0;
+  std::uint32_t workgroupCount = 0;
+  std::uint32_t activeDeltaCount = 0;
+  float positionUnit = 0.0f;
+  float normalUnit = 0.0f;
+  float tangentUnit = 0.0f;
+};
+
+struct RecordOptions {
+  bool finalize = true;  // write outputVertexBuffer(); off when a vertex shader adds the deltas
+  // Who reads the results after record(); a barrier from the morph passes to these is recorded.
+  VkPipelineStageFlags dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
+                                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+  VkAccessFlags dstAccessMask =
+      VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+};
+
+// Bytes of one sparse delta record on the GPU: 16, or 32 for a mesh with tangents.
+std::uint32_t deltaRecordBytes(const MorphMesh& mesh);
+
+struct EvaluatorMemory {
+  VkDeviceSize deltaBytes = 0;  // all delta records (deltaRecordBytes() each)
+  VkDeviceSize targetTableBytes = 0;
+  VkDeviceSize baseBytes = 0;
+  VkDeviceSize instanceBytes = 0;  // per instance: weights, active list, state, accumulator, output
+  std::uint32_t segments = 0;      // delta bindings in use
+  VkDeviceSize segmentLimit = 0;   // bytes per binding
+};
+
+// The mesh as drawn, whatever the morph method: the evaluator's index and uv buffers.
+struct MeshGeometry {
+  VkBuffer indices = VK_NULL_HANDLE;  // uint32 triangles, or VK_NULL_HANDLE (non-indexed)
+  std::uint32_t indexCount = 0;
+  std::uint32_t vertexCount = 0;
+  VkBuffer uvs = VK_NULL_HANDLE;  // vec2 per vertex (TEXCOORD_0), or VK_NULL_HANDLE
+};
+
+class MorphInstance;
+
+class MorphEvaluator {
+ public:
+  // Validates the mesh, checks the device (features, limits, memory) and uploads. Throws Error
+  // naming the mesh and the limit on any problem; nothing is half-created.
+  MorphEvaluator(const GpuDevice& device, const MorphMesh& mesh, const EvaluatorOptions& options = {});
+  ~MorphEvaluator();
+  MorphEvaluator(MorphEvaluator&&) noexcept;
+  MorphEvaluator& operator=(MorphEvaluator&&) noexcept;
+
+  MorphInstance createInstance() const;
+
+  std::uint32_t vertexCount() const;
+  std::uint32_t targetCount() const;
+  VkBuffer baseVertexBuffer() const;  // MorphVertex[vertexCount], vertex + storage usage
+  VkBuffer indexBuffer() const;       // uint32 triangle indices, or VK_NULL_HANDLE (non-indexed)
+  std::uint32_t indexCount() const;   // 0 for a non-indexed mesh
+  VkBuffer uvBuffer() const;          // vec2 per vertex (TEXCOORD_0), or VK_NULL_HANDLE
+  EvaluatorMemory memory() const;
+  MeshGeometry geometry() const;
+
+  struct Shared;
+
+ private:
+  std::shared_ptr<Shared> shared_;
+};
+
+class MorphInstance {
+ public:
+  ~MorphInstance();
+  MorphInstance(MorphInstance&&) noexcept;
+  MorphInstance& operator=(MorphInstance&&) noexcept;
+
+  // Copies the weights into the instance's host-visible buffer; they take effect in evaluations
+  // submitted afterwards. Throws when the count differs from the target count or a weight is
+  // NaN/Inf. The previous evaluation of this instance must have finished on the GPU.
+  void setWeights(std::span<const float> weights);
+
+  // The instance's weight buffer itself (host-visible, coherent), for engines that write weights
+  // straight from their animation system with no per-target CPU pass. Unchecked: the compact pass
+  // treats NaN/Inf as zero. Same rule as setWeights about the previous evaluation.
+  std::span<float> mappedWeights();
+
+  // Records one evaluation. Everything it writes is made visible to options.dstStageMask.
+  void record(VkCommandBuffer cmd, const RecordOptions& options = {}) const;
+
+  VkBuffer outputVertexBuffer() const;  // MorphVertex[vertexCount], after a finalizing record()
+  // uint64[stride * vertexCount]: packed position, normal (and, for meshes with tangents, tangent) sums
+  VkBuffer accumulatorBuffer() const;
+  std::uint32_t accumulatorStride() const;  // 2, or 3 for meshes with tangents
+  // vec4[vertexCount]: morphed tangent (xyz renormalized, w kept); VK_NULL_HANDLE without tangents
+  VkBuffer outputTangentBuffer() const;
+  VkBuffer stateBuffer() const;         // MorphState: positionUnit/normalUnit decode the sums
+
+  // Blocking read-backs through GpuDevice::queue, for tests and tools. The evaluation must have
+  // completed (e.g. after Context::submitAndWait).
+  std::vector<MorphVertex> readOutput() const;
+  std::vector<std::uint64_t> readAccumulator() const;
+  std::vector<glm::vec4> readOutputTangents() const;  // empty for meshes without tangents
+  MorphStateInfo readState() const;
+
+ private:
+  friend class MorphEvaluator;
+  struct Impl;
+  explicit MorphInstance(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Decodes one packed accumulator entry (layout in shaders/morph_interface.h) into the summed
+// delta, with the unit from MorphStateInfo. Used by tests; a vertex shader does the same in GLSL.
+glm::dvec3 decodeAccumulated(std::uint64_t packed, float unit);
+
+}  // namespace sparsemorph

@@ -1,0 +1,39 @@
+#pragma once
+// Saving, loading and comparing rendered images through OpenImageIO.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "sparsemorph/render/image.h"
+
+namespace sparsemorph {
+
+// The extension picks the format (.png, .exr, .tif/.tiff, .jpg/.jpeg, ...). EXR keeps linear half
+// floats; 8-bit formats get the sRGB transfer function; JPEG drops alpha. Throws Error naming the
+// file on an unknown extension or a failed write.
+void saveImage(const Image& image, const std::filesystem::path& path);
+
+// Any format OpenImageIO reads, as linear RGBA (8/16-bit files are decoded from sRGB).
+Image loadImage(const std::filesystem::path& path);
+
+struct CompareSettings {
+  float threshold = 2.5f / 255.0f;  // per channel, on sRGB-encoded values in [0, 1]
+  double failFraction = 0.002;      // share of pixels allowed past the threshold
+};
+
+struct CompareResult {
+  bool pass = false;
+  double meanError = 0.0;  // on sRGB-encoded values
+  double maxError = 0.0;
+  std::uint64_t failingPixels = 0;
+  std::uint64_t pixels = 0;
+  std::string summary;  // one line, for reports
+};
+
+// Compares on sRGB-encoded values (what a reviewer sees), with ImageBufAlgo::compare.
+CompareResult compareImages(const Image& actual, const Image& golden, const CompareSettings& settings = {});
+
+// |actual - golden| scaled so that the threshold is mid-grey, for reports.
+Image diffImage(const Image& actual, const Image& golden, const CompareSettings& settings = {});
+
+}  // namespace sparsemorph

@@ -1,0 +1,89 @@
+#pragma once
+// The recording renderer: draws morphed meshes into the caller's command buffer, inside the
+// caller's dynamic rendering, with no submit and no wait.
+//
+// Layer `render/` owns the draw: graphics pipelines (cached by PipelineKey), textures, the
+// per-frame descriptor sets, the offscreen targets (offscreen_renderer.h) and image files
+// (image_io.h). It uses `methods/` (what each mesh's vertex stage binds), `assets/` (decoded
+// textures), `morph/` and `vulkan/`; nothing above it.
+//
+// One frame:  renderer.prepare(items);                     // pipelines, textures: once, ahead
+//             MeshRenderer::recordMorphs(cmd, items);        // compute passes + barriers
+//             vkCmdBeginRendering(cmd, ...);                 // the caller's targets
+//             renderer.record(cmd, items, view, frameIndex); // the draws
+//             vkCmdEndRendering(cmd);
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
+#include <vulkan/vulkan.h>
+
+#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/render/camera.h"
+#include "sparsemorph/vulkan/gpu_device.h"
+
+namespace sparsemorph {
+
+enum class Shading { Lit, Normals };
+
+// The formats and sample count of the caller's rendering, which the pipelines are made for.
+struct RenderTargetFormat {
+  VkFormat color = VK_FORMAT_R16G16B16A16_SFLOAT;
+  VkFormat depth = VK_FORMAT_D32_SFLOAT;
+  VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
+};
+
+struct MeshRendererOptions {
+  RenderTargetFormat target;
+  Shading shading = Shading::Lit;
+  bool wireframe = false;  // dark triangle edges drawn over the shading (needs fillModeNonSolid)
+  // Sets of per-frame descriptors and uniforms: record() with frame index f reuses set f, so the
+  // GPU must have finished the frame that last used it (one per frame in flight).
+  std::uint32_t framesInFlight = 1;
+};
+
+struct DrawItem {
+  const MeshMorph* morph = nullptr;                // weights already set; draws its geometry
+  glm::mat4 model{1.0f};                           // node transform
+  glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};   // linear, glTF baseColorFactor
+  const TextureImage* baseColorTexture = nullptr;  // sampled with the mesh's uvs; must outlive the renderer
+};
+
+struct DrawView {
+  CameraMatrices camera;
+  VkViewport viewport{};
+  VkRect2D scissor{};
+};
+
+class MeshRenderer {
+ public:
+  // Throws Error naming the device and the feature when it lacks dynamic rendering, the sample
+  // count, or fillModeNonSolid for the wireframe.
+  MeshRenderer(const GpuDevice& device, const MeshRendererOptions& options);
+  ~MeshRenderer();
+  MeshRenderer(const MeshRenderer&) = delete;
+  MeshRenderer& operator=(const MeshRenderer&) = delete;
+
+  // Creates the pipelines these items need and uploads their textures (blocking, on the
+  // device's queue). record() does it too; calling it first keeps that work out of a frame.
+  void prepare(std::span<const DrawItem> items);
+
+  // Outside any render pass, before the rendering that draws the items: every item's morph
+  // passes, each ending in a barrier to the vertex stages.
+  static void recordMorphs(VkCommandBuffer cmd, std::span<const DrawItem> items);
+
+  // Inside the caller's vkCmdBeginRendering (formats of options().target): sets the viewport
+  // and scissor and draws every item, then the wireframe overlay. `frame` < framesInFlight.
+  void record(VkCommandBuffer cmd, std::span<const DrawItem> items, const DrawView& view, std::uint32_t frame = 0);
+
+  const MeshRendererOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sparsemorph

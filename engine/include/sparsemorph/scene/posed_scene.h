@@ -1,0 +1,81 @@
+#pragma once
+// An asset posed and drawn: weights from defaults, an animation time and overrides; one morph
+// per drawn primitive of the chosen method; the draw items a renderer takes.
+//
+// Layer `scene/` owns what a tool needs to show an asset: the evaluators of its primitives, the
+// morphs of its nodes and their draw items. It uses `assets/`, `methods/` and `render/`; the
+// tools, morphrender, morphbench and the viewer use it alike.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/render/camera.h"
+#include "sparsemorph/render/mesh_renderer.h"
+#include "sparsemorph/render/offscreen_renderer.h"
+
+namespace sparsemorph {
+
+struct PoseRequest {
+  std::vector<std::pair<std::string, float>> namedWeights;      // target name = weight
+  std::vector<std::pair<std::uint32_t, float>> indexedWeights;  // target index = weight
+  std::optional<float> time;                                    // animation time in seconds
+  std::string animation;                                        // the animation's name (empty: the first)
+};
+
+// One weights array per asset mesh: the weights of the first node that draws it (else the mesh's
+// defaults), then the animation sampled at `time`, then the overrides, which apply to every mesh
+// with such a target. Throws Error for a target name no mesh has (listing the valid ones), an
+// index no mesh has, an unknown animation (listing them), a time without animations, or
+// non-finite values.
+std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, const PoseRequest& request);
+
+struct SceneOptions {
+  std::string method = "sparse";  // a name from morphMethods()
+  MethodOptions methodOptions;
+};
+
+class PosedScene {
+ public:
+  // One evaluator per primitive, one morph per (node, primitive): nodes that share a mesh pose
+  // it independently. An asset without nodes draws each mesh once, untransformed. Throws Error
+  // for an unknown method or when the method cannot hold a primitive.
+  PosedScene(const GpuDevice& device, const MorphAsset& asset, const SceneOptions& options = {});
+  ~PosedScene();
+  PosedScene(const PosedScene&) = delete;
+  PosedScene& operator=(const PosedScene&) = delete;
+
+  // One weights array per asset mesh (resolveMeshWeights). The previous frame that drew the
+  // scene must have finished.
+  void setWeights(const std::vector<std::vector<float>>& meshWeights);
+  // Every node's primitives with the node's world transform and the material's base colour.
+  std::span<const DrawItem> drawItems() const;
+  // Conservative world-space bounds of the scene posed with these weights.
+  Bounds bounds(const std::vector<std::vector<float>>& meshWeights) const;
+  // After setWeights: the most active targets any primitive's morph left out (dense-attribute).
+  std::uint32_t droppedTargets() const;
+  const MorphAsset& asset() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Evaluates every primitive on the GPU with its mesh's weights (the sparse evaluator, finalized);
+// returns the vertices per primitive, meshes and primitives in file order.
+std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device, const MorphAsset& asset,
+                                                        const std::vector<std::vector<float>>& meshWeights);
+
+// Renders the posed asset offscreen, framed on the conservative bounds of the pose. With
+// dense-attribute, `droppedTargets` (optional) receives how many active targets did not fit.
+Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
+                      const RenderSettings& settings, const SceneOptions& options = {},
+                      std::uint32_t* droppedTargets = nullptr);
+
+}  // namespace sparsemorph

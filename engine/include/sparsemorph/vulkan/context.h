@@ -1,0 +1,64 @@
+#pragma once
+// A headless Context that makes a device the library can use (lavapipe by default), with the
+// Khronos validation layer on request, for tools and tests. Engines bring their own GpuDevice.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "sparsemorph/vulkan/gpu_device.h"
+
+namespace sparsemorph {
+
+enum class Validation {
+  FromEnvironment,  // on when SPARSEMORPH_VALIDATION=1
+  Off,
+  On,
+};
+
+struct ContextOptions {
+  // Device choice: a substring of the device name, or an index in vkEnumeratePhysicalDevices
+  // order. Empty / -1: SPARSEMORPH_DEVICE (name or index) if set, else the first CPU device
+  // (lavapipe), else the first device.
+  std::string deviceName;
+  int deviceIndex = -1;
+  Validation validation = Validation::FromEnvironment;
+  bool synchronizationValidation = true;  // applies when validation is on
+  bool printMessages = true;              // echo validation messages to stderr
+};
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const GpuDevice& device() const;
+  VkInstance instance() const;
+  const VkPhysicalDeviceProperties& properties() const;
+  std::string deviceName() const;
+  std::string driverDescription() const;  // driver name and info, e.g. "llvmpipe Mesa 22.3.6 ..."
+
+  bool validationEnabled() const;
+  // Counts of validation-layer messages of severity error / warning since the last clear.
+  std::uint32_t validationErrors() const;
+  std::uint32_t validationWarnings() const;
+  std::vector<std::string> validationMessages() const;
+  void clearValidationMessages();
+
+  // Records into a fresh primary command buffer, submits it on the context's queue and waits.
+  void submitAndWait(const std::function<void(VkCommandBuffer)>& record);
+
+  // "index: name (type)" for every physical device, for --list-devices style output.
+  static std::vector<std::string> listDevices();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sparsemorph

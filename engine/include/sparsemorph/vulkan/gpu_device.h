@@ -1,0 +1,31 @@
+#pragma once
+// The vulkan layer's public face: what the library needs from a VkDevice it does not own.
+//
+// Layer `vulkan/` owns every Vulkan object the library creates (one RAII owner per kind, in
+// engine/src/vulkan/vk_handles.h), buffer and image memory, uploads and read-backs, and the
+// headless Context (context.h). It uses nothing of the library above it.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace sparsemorph {
+
+// What the library needs from a device it does not own. An engine passes its own handles; the
+// queue is used only for one-time uploads and for the blocking read-back helpers, never per frame.
+struct GpuDevice {
+  VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
+  VkDevice device = VK_NULL_HANDLE;
+  VkQueue queue = VK_NULL_HANDLE;
+  std::uint32_t queueFamilyIndex = 0;
+};
+
+// The evaluator needs these features enabled on the VkDevice (Vulkan 1.2):
+//   shaderInt64, shaderStorageBufferArrayDynamicIndexing (core), shaderBufferInt64Atomics (1.2).
+// missingDeviceFeatures() names those a physical device lacks (empty: all supported);
+// enableRequiredFeatures() sets them in the structs an engine passes to vkCreateDevice.
+std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice);
+void enableRequiredFeatures(VkPhysicalDeviceFeatures& core, VkPhysicalDeviceVulkan12Features& v12);
+
+}  // namespace sparsemorph

@@ -1,0 +1,42 @@
+// The `cpu` method: the sparse deltas accumulated on the host, written into a host-visible
+// vertex buffer (cpu_morph.h).
+#include "sparsemorph/methods/cpu_morph.h"
+#include "sparsemorph/methods/morph_method.h"
+
+namespace sparsemorph {
+namespace {
+
+class CpuMorph final : public MeshMorph {
+ public:
+  explicit CpuMorph(const MethodSetup& s)
+      : MeshMorph(s.evaluator.geometry()), cpu_(s.device, s.mesh, s.options.cpuThreads) {}
+
+  std::string_view name() const override { return "cpu"; }
+  MorphStage stage() const override { return MorphStage::Host; }
+  void setWeights(std::span<const float> weights) override { cpu_.setWeights(weights); }
+  void record(VkCommandBuffer) const override {}  // the host wrote the vertices in setWeights()
+  VertexInputs vertexInputs() const override { return {VertexInputs::Kind::Vertices, cpu_.outputVertexBuffer()}; }
+  std::vector<MorphVertex> readBack() override { return cpu_.readOutput(); }
+  MethodReport report() const override {
+    MethodReport r;
+    r.deviceBytes = cpu_.deviceBytes();
+    r.hostBytes = cpu_.hostBytes();
+    return r;
+  }
+  // Per active delta its index, deltas and sums; per vertex the base, the sums and the upload.
+  std::uint64_t modelBytesPerFrame(std::uint64_t activeDeltas, std::uint32_t) const override {
+    return activeDeltas * 76 + std::uint64_t(geometry().vertexCount) * 96;
+  }
+
+ private:
+  CpuMorphTargets cpu_;
+};
+
+}  // namespace
+
+MethodInfo cpuMethod() {
+  return {"cpu", "multi-threaded sparse accumulate on the CPU, then the upload",
+          [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<CpuMorph>(s); }};
+}
+
+}  // namespace sparsemorph

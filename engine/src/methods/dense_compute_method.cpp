@@ -1,0 +1,44 @@
+// The `dense-compute` method: dense per-target records, a compute pass over every vertex.
+#include "sparsemorph/methods/dense_morph.h"
+#include "vulkan/gpu_buffer.h"
+
+namespace sparsemorph {
+namespace {
+
+class DenseComputeMorph final : public MeshMorph {
+ public:
+  explicit DenseComputeMorph(const MethodSetup& s)
+      : MeshMorph(s.evaluator.geometry()), device_(s.device), dense_(s.device, s.mesh) {}
+
+  std::string_view name() const override { return "dense-compute"; }
+  MorphStage stage() const override { return MorphStage::Compute; }
+  void setWeights(std::span<const float> weights) override { dense_.setWeights(weights); }
+  void record(VkCommandBuffer cmd) const override { dense_.recordCompute(cmd); }
+  VertexInputs vertexInputs() const override { return {VertexInputs::Kind::Vertices, dense_.outputVertexBuffer()}; }
+  std::vector<MorphVertex> readBack() override {
+    vk::submitOneShot(device_, [&](VkCommandBuffer cmd) { dense_.recordCompute(cmd); });
+    return dense_.readOutput();
+  }
+  MethodReport report() const override {
+    MethodReport r;
+    r.deviceBytes = dense_.deviceBytes();
+    return r;
+  }
+  // One record per vertex and active target, the base read and the output written.
+  std::uint64_t modelBytesPerFrame(std::uint64_t, std::uint32_t activeTargets) const override {
+    return std::uint64_t(geometry().vertexCount) * (std::uint64_t(activeTargets) * 16 + 48);
+  }
+
+ private:
+  GpuDevice device_;
+  DenseMorphTargets dense_;
+};
+
+}  // namespace
+
+MethodInfo denseComputeMethod() {
+  return {"dense-compute", "dense per-target deltas, one compute pass over every vertex",
+          [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<DenseComputeMorph>(s); }};
+}
+
+}  // namespace sparsemorph

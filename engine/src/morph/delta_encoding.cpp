@@ -1,0 +1,108 @@
+#include "util/text_format.h"
+#include "morph/delta_encoding.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vulkan/gpu_buffer.h"
+#include "sparsemorph/error.h"
+
+namespace sparsemorph::detail {
+namespace {
+
+std::uint32_t pack16(std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); }
+
+}  // namespace
+
+Quantizer::Quantizer(float maxAbs) {
+  if (maxAbs > 0.0f) {
+    step = maxAbs / SM_QUANT_MAX;
+    bound = std::nextafter(static_cast<float>(static_cast<double>(step) * SM_QUANT_MAX), INFINITY);
+  }
+}
+
+std::uint32_t Quantizer::quantize(float value) const {
+  if (step == 0.0f) return 0;
+  // nearbyint rounds to nearest, ties to even (the default floating-point environment).
+  const float q = std::clamp(std::nearbyint(value / step), float(-SM_QUANT_MAX), float(SM_QUANT_MAX));
+  return static_cast<std::uint16_t>(static_cast<std::int16_t>(q));
+}
+
+float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member) {
+  float m = 0.0f;
+  for (const SparseDelta& d : target.deltas) {
+    for (int c = 0; c < 3; ++c) m = std::max(m, std::fabs((d.*member)[c]));
+  }
+  return m;
+}
+
+EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments) {
+  const std::string where = mesh.name.empty() ? std::string("mesh") : mesh.name;
+  EncodedDeltas out;
+  const bool tangents = !mesh.tangents.empty();
+  out.recordWords = (tangents ? SM_TANGENT_RECORD_BYTES : SM_RECORD_BYTES) / 4;
+  const std::uint64_t recordBytes = out.recordWords * 4ull;
+  const std::uint64_t perSegment = maxSegmentBytes / recordBytes;
+  out.targets.resize(mesh.targets.size());
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    const MorphTarget& target = mesh.targets[t];
+    const std::uint64_t count = target.deltas.size();
+    if (count > perSegment) {
+      throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " + std::to_string(count) +
+                  " deltas (" + util::formatBytes(count * recordBytes) +
+                  "), more than one storage-buffer binding holds (" + util::formatBytes(maxSegmentBytes) +
+                  ", maxStorageBufferRange)");
+    }
+    if (out.segments.empty() || out.segments.back().size() / out.recordWords + count > perSegment) {
+      if (out.segments.size() == maxSegments) {
+        throw Error(where + ": the sparse deltas (" + util::formatBytes(mesh.totalDeltaCount() * recordBytes) +
+                    ") need more than " + std::to_string(maxSegments) + " storage-buffer bindings of " +
+                    util::formatBytes(perSegment * recordBytes) + " each; the limit is " +
+                    util::formatBytes(perSegment * recordBytes * maxSegments));
+      }
+      out.segments.emplace_back();
+    }
+    const Quantizer qp(maxAbsComponent(target, &SparseDelta::position));
+    const Quantizer qn(maxAbsComponent(target, &SparseDelta::normal));
+    const Quantizer qt(tangents ? maxAbsComponent(target, &SparseDelta::tangent) : 0.0f);
+    std::vector<std::uint32_t>& segment = out.segments.back();
+    gpu::TargetInfo& info = out.targets[t];
+    info.segment = static_cast<std::uint32_t>(out.segments.size() - 1);
+    info.firstDelta = static_cast<std::uint32_t>(segment.size() / out.recordWords);
+    info.deltaCount = static_cast<std::uint32_t>(count);
+    info.positionStep = qp.step;
+    info.normalStep = qn.step;
+    info.positionBound = qp.bound;
+    info.normalBound = qn.bound;
+    info.tangentStep = qt.step;
+    info.tangentBound = qt.bound;
+    for (const SparseDelta& d : target.deltas) {
+      segment.insert(segment.end(), {d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
+                                     pack16(qp.quantize(d.position.z), qn.quantize(d.normal.x)),
+                                     pack16(qn.quantize(d.normal.y), qn.quantize(d.normal.z))});
+      if (tangents) {
+        segment.insert(segment.end(), {pack16(qt.quantize(d.tangent.x), qt.quantize(d.tangent.y)),
+                                       pack16(qt.quantize(d.tangent.z), 0), 0u, 0u});
+      }
+    }
+  }
+  return out;
+}
+
+SparseDelta decodeRecord(const EncodedDeltas& encoded, std::uint32_t segment, std::uint32_t index,
+                         const gpu::TargetInfo& info) {
+  const std::uint32_t* r = encoded.segments.at(segment).data() + std::size_t(index) * encoded.recordWords;
+  SparseDelta d;
+  d.vertex = r[0];
+  d.position =
+      glm::vec3(gpu::sm_unpack_lo16(r[1]), gpu::sm_unpack_hi16(r[1]), gpu::sm_unpack_lo16(r[2])) * info.positionStep;
+  d.normal =
+      glm::vec3(gpu::sm_unpack_hi16(r[2]), gpu::sm_unpack_lo16(r[3]), gpu::sm_unpack_hi16(r[3])) * info.normalStep;
+  if (encoded.recordWords * 4 == SM_TANGENT_RECORD_BYTES) {
+    d.tangent =
+        glm::vec3(gpu::sm_unpack_lo16(r[4]), gpu::sm_unpack_hi16(r[4]), gpu::sm_unpack_lo16(r[5])) * info.tangentStep;
+  }
+  return d;
+}
+
+}  // namespace sparsemorph::detail

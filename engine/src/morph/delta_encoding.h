@@ -1,0 +1,41 @@
+#pragma once
+// Sparse targets -> the GPU's delta records and target table (layout in shaders/morph_interface.h),
+// split into storage-buffer segments. Pure CPU code, tested directly.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "morph_interface.h"
+#include "sparsemorph/morph/morph_mesh.h"
+
+namespace sparsemorph::detail {
+
+// 16-bit quantization of one target's components: value ~= q * step with |q| <= SM_QUANT_MAX.
+struct Quantizer {
+  float step = 0.0f;
+  float bound = 0.0f;  // >= |q| * step for every |q| <= SM_QUANT_MAX
+
+  explicit Quantizer(float maxAbs);
+  std::uint32_t quantize(float value) const;  // the 16-bit two's-complement pattern of q
+};
+
+// The largest |component| of one member (position, normal, tangent) over a target's deltas.
+float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member);
+
+struct EncodedDeltas {
+  std::uint32_t recordWords = SM_RECORD_BYTES / 4;  // uint32 words per delta (SM_TANGENT_RECORD_BYTES / 4 with tangents)
+  std::vector<gpu::TargetInfo> targets;              // one per mesh target
+  std::vector<std::vector<std::uint32_t>> segments;  // each fits one binding
+};
+
+// Quantizes every target to 16-bit multiples of its own steps (largest |component| / 32767) and
+// packs targets whole into segments of at most maxSegmentBytes. Meshes with tangents get 32-byte
+// records. Throws Error naming the mesh and the limit when a target exceeds one segment or more
+// than maxSegments are needed.
+EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments);
+
+// The delta record `index` of `segment` stands for (what the GPU adds per unit weight).
+SparseDelta decodeRecord(const EncodedDeltas& encoded, std::uint32_t segment, std::uint32_t index,
+                         const gpu::TargetInfo& info);
+
+}  // namespace sparsemorph::detail

@@ -1,0 +1,28 @@
+// Size and offset checks of the structs shared with GLSL (std430 layout, scalars only).
+#include <cstddef>
+
+#include "morph_interface.h"
+
+namespace sparsemorph::gpu {
+
+static_assert(sizeof(TargetInfo) == 48 && offsetof(TargetInfo, positionStep) == 16 &&
+              offsetof(TargetInfo, normalBound) == 28 && offsetof(TargetInfo, tangentBound) == 36);
+static_assert(sizeof(ActiveTarget) == 32 && offsetof(ActiveTarget, firstWorkgroup) == 12 &&
+              offsetof(ActiveTarget, positionFactor) == 16 && offsetof(ActiveTarget, target) == 24 &&
+              offsetof(ActiveTarget, tangentFactor) == 28);
+// dispatchX..Z first: the state buffer doubles as the VkDispatchIndirectCommand.
+static_assert(sizeof(MorphState) == 48 && offsetof(MorphState, dispatchX) == 0 &&
+              offsetof(MorphState, dispatchZ) == 8 && offsetof(MorphState, positionUnit) == 20 &&
+              offsetof(MorphState, tangentUnit) == 32);
+static_assert(sizeof(CompactParams) == 16 && sizeof(FinalizeParams) == 16);
+static_assert(SM_RECORD_BYTES == 16 && SM_TANGENT_RECORD_BYTES == 2 * SM_RECORD_BYTES);
+static_assert(SM_DELTAS_PER_WORKGROUP % SM_ACCUMULATE_WG_SIZE == 0);
+static_assert((SM_COMPACT_WG_SIZE & (SM_COMPACT_WG_SIZE - 1)) == 0, "the scan needs a power of two");
+
+// The packing helpers behave as the shaders rely on.
+static_assert(sm_accum_field(sm_pack_accum(-5, 7, -9) + sm_pack_accum(2, -3, 4), 0) == -3);
+static_assert(sm_accum_field(sm_pack_accum(-5, 7, -9) + sm_pack_accum(2, -3, 4), 1) == 4);
+static_assert(sm_accum_field(sm_pack_accum(-5, 7, -9) + sm_pack_accum(2, -3, 4), 2) == -5);
+static_assert(sm_unpack_lo16(0x8001FFFFu) == -1 && sm_unpack_hi16(0x8001FFFFu) == -32767);
+
+}  // namespace sparsemorph::gpu

@@ -1,0 +1,141 @@
+#include "sparsemorph/render/image_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include "sparsemorph/error.h"
+
+namespace sparsemorph {
+namespace {
+
+// IEC 61966-2-1 sRGB transfer functions.
+float encodeSrgb(float linear) {
+  const float x = std::clamp(linear, 0.0f, 1.0f);
+  return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
+}
+float decodeSrgb(float encoded) {
+  const float x = std::clamp(encoded, 0.0f, 1.0f);
+  return x <= 0.04045f ? x / 12.92f : std::pow((x + 0.055f) / 1.055f, 2.4f);
+}
+
+std::string lowerExtension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+bool isLinearFormat(const std::string& ext) { return ext == ".exr" || ext == ".hdr"; }
+
+// RGBA, sRGB-encoded (colour) with alpha as is, as an ImageBuf.
+OIIO::ImageBuf encodedBuffer(const Image& image) {
+  OIIO::ImageBuf buf(OIIO::ImageSpec(static_cast<int>(image.width), static_cast<int>(image.height), 4, OIIO::TypeDesc::FLOAT));
+  std::vector<float> data(image.rgba.size());
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = (i % 4 == 3) ? image.rgba[i] : encodeSrgb(image.rgba[i]);
+  buf.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, data.data());
+  return buf;
+}
+
+}  // namespace
+
+void saveImage(const Image& image, const std::filesystem::path& path) {
+  const std::string file = path.string();
+  const std::string ext = lowerExtension(path);
+  const bool linear = isLinearFormat(ext);
+  const int channels = (ext == ".jpg" || ext == ".jpeg") ? 3 : 4;
+  auto out = OIIO::ImageOutput::create(file);
+  if (!out) throw Error(file + ": no image format for the extension '" + ext + "' (" + OIIO::geterror() + ")");
+  OIIO::ImageSpec spec(static_cast<int>(image.width), static_cast<int>(image.height), channels,
+                       linear ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:ColorSpace", linear ? "Linear" : "sRGB");
+  spec.attribute("Software", "sparsemorph");
+  spec.attribute("oiio:UnassociatedAlpha", 1);  // our alpha is straight: keep colours as they are
+  std::vector<float> data(std::size_t(image.width) * image.height * channels);
+  for (std::size_t p = 0; p < std::size_t(image.width) * image.height; ++p) {
+    for (int c = 0; c < channels; ++c) {
+      const float v = image.rgba[p * 4 + c];
+      data[p * channels + c] = (linear || c == 3) ? v : encodeSrgb(v);
+    }
+  }
+  if (!out->open(file, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !out->close()) {
+    throw Error(file + ": cannot be written: " + out->geterror());
+  }
+}
+
+Image loadImage(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // read colours as stored, not premultiplied
+  auto in = OIIO::ImageInput::open(file, &config);
+  if (!in) throw Error(file + ": cannot be read as an image (" + OIIO::geterror() + ")");
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) throw Error(file + ": empty image");
+  std::vector<float> data(std::size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, data.data())) {
+    throw Error(file + ": reading failed: " + in->geterror());
+  }
+  const bool linear = spec.format.basetype == OIIO::TypeDesc::HALF || spec.format.basetype == OIIO::TypeDesc::FLOAT;
+  Image image;
+  image.width = static_cast<std::uint32_t>(spec.width);
+  image.height = static_cast<std::uint32_t>(spec.height);
+  image.rgba.resize(std::size_t(image.width) * image.height * 4);
+  for (std::size_t p = 0; p < std::size_t(image.width) * image.height; ++p) {
+    for (int c = 0; c < 4; ++c) {
+      float v = 1.0f;
+      if (c < spec.nchannels) v = data[p * spec.nchannels + c];
+      else if (c < 3) v = data[p * spec.nchannels];  // grey images
+      image.rgba[p * 4 + c] = (linear || c == 3) ? v : decodeSrgb(v);
+    }
+  }
+  return image;
+}
+
+CompareResult compareImages(const Image& actual, const Image& golden, const CompareSettings& settings) {
+  CompareResult r;
+  r.pixels = std::uint64_t(golden.width) * golden.height;
+  char line[256];
+  if (actual.width != golden.width || actual.height != golden.height) {
+    std::snprintf(line, sizeof line, "FAIL: size %ux%u, golden %ux%u", actual.width, actual.height, golden.width, golden.height);
+    r.summary = line;
+    return r;
+  }
+  const OIIO::ImageBuf a = encodedBuffer(actual);
+  const OIIO::ImageBuf b = encodedBuffer(golden);
+  const auto cmp = OIIO::ImageBufAlgo::compare(a, b, settings.threshold, settings.threshold);
+  r.meanError = cmp.meanerror;
+  r.maxError = cmp.maxerror;
+  r.failingPixels = static_cast<std::uint64_t>(cmp.nfail);
+  // (CompareResults::error is also set when pixels fail; the fraction decides here.)
+  r.pass = static_cast<double>(r.failingPixels) <= settings.failFraction * static_cast<double>(r.pixels);
+  std::snprintf(line, sizeof line, "%s: mean error %.5f, max error %.5f, %llu of %llu pixels past %.4f (%.3f%%, allowed %.3f%%)",
+                r.pass ? "PASS" : "FAIL", r.meanError, r.maxError, static_cast<unsigned long long>(r.failingPixels),
+                static_cast<unsigned long long>(r.pixels), settings.threshold,
+                100.0 * static_cast<double>(r.failingPixels) / std::max<double>(1.0, static_cast<double>(r.pixels)),
+                100.0 * settings.failFraction);
+  r.summary = line;
+  return r;
+}
+
+Image diffImage(const Image& actual, const Image& golden, const CompareSettings& settings) {
+  Image d;
+  d.width = std::min(actual.width, golden.width);
+  d.height = std::min(actual.height, golden.height);
+  d.rgba.assign(std::size_t(d.width) * d.height * 4, 1.0f);
+  const float scale = 0.5f / std::max(settings.threshold, 1e-6f);
+  for (std::uint32_t y = 0; y < d.height; ++y) {
+    for (std::uint32_t x = 0; x < d.width; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        const float a = encodeSrgb(actual.rgba[(std::size_t(y) * actual.width + x) * 4 + c]);
+        const float b = encodeSrgb(golden.rgba[(std::size_t(y) * golden.width + x) * 4 + c]);
+        d.rgba[(std::size_t(y) * d.width + x) * 4 + c] = decodeSrgb(std::min(1.0f, std::fabs(a - b) * scale));
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace sparsemorph

@@ -1,0 +1,266 @@
+#include "sparsemorph/render/mesh_renderer.h"
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+#include <vector>
+
+#include <glm/gtc/matrix_access.hpp>
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include "dense_attribute_variants.h"
+#include "dense_interface.h"
+#include "mesh.frag.spv.h"
+#include "mesh_finalized.vert.spv.h"
+#include "mesh_fused.vert.spv.h"
+#include "render/render_pipelines.h"
+#include "render_interface.h"
+#include "sparsemorph/error.h"
+#include "vulkan/gpu_buffer.h"
+#include "vulkan/gpu_image.h"
+#include "vulkan/vk_check.h"
+#include "vulkan/vk_objects.h"
+
+namespace sparsemorph {
+
+namespace {
+
+constexpr VkShaderStageFlags kPushStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+
+void checkDevice(const GpuDevice& d, const MeshRendererOptions& options) {
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(d.physicalDevice, &props);
+  VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+  VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
+  if (props.apiVersion >= VK_API_VERSION_1_3) vkGetPhysicalDeviceFeatures2(d.physicalDevice, &features);
+  if (!v13.dynamicRendering) {
+    throw Error(std::string("device '") + props.deviceName +
+                "' lacks Vulkan 1.3 dynamicRendering, which the renderer needs");
+  }
+  if (options.wireframe && !features.features.fillModeNonSolid) {
+    throw Error(std::string("device '") + props.deviceName +
+                "' lacks fillModeNonSolid, which the wireframe overlay needs");
+  }
+  if (options.framesInFlight == 0) throw Error("MeshRendererOptions::framesInFlight must be at least 1");
+}
+
+// Per frame in flight: the dense slot-weight uniforms and the descriptor sets, kept and grown.
+struct FrameResources {
+  vk::GpuBuffer slotWeights;
+  vk::DescriptorPool pool;
+  std::uint32_t poolSets = 0;
+};
+
+}  // namespace
+
+struct MeshRenderer::Impl {
+  GpuDevice device;
+  MeshRendererOptions options;
+  vk::DescriptorSetLayout setLayout;
+  vk::PipelineLayout layout;
+  vk::ShaderModule verticesShader;
+  vk::ShaderModule accumulatorShader;
+  std::vector<vk::ShaderModule> attributeShaders;  // index: bound slots - 1
+  vk::ShaderModule fragmentShader;
+  std::map<render::PipelineKey, vk::Pipeline> pipelines;
+  VkDeviceSize uniformAlignment = 256;
+  vk::GpuBuffer placeholderState;  // SM_RENDER_SET_STATE for meshes without a sparse state
+  vk::GpuBuffer zeroUv;            // bound with stride 0 for meshes without uvs
+  vk::Sampler sampler;
+  std::map<const TextureImage*, vk::GpuImage> textures;  // uploaded once per TextureImage
+  vk::GpuImage white;                                    // for items without a texture
+  std::vector<FrameResources> frames;
+
+  Impl(const GpuDevice& d, const MeshRendererOptions& o) : device(d), options(o), frames(o.framesInFlight) {
+    checkDevice(d, o);
+    VkPhysicalDeviceProperties props;
+    vkGetPhysicalDeviceProperties(d.physicalDevice, &props);
+    uniformAlignment =
+        std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, sizeof(gpu::DenseSlotWeights));
+    const VkDescriptorSetLayoutBinding bindings[3] = {
+        {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+        {SM_RENDER_SET_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+        {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
+    setLayout = vk::createDescriptorSetLayout(d.device, bindings);
+    layout = vk::createPipelineLayout(d.device, setLayout.get(), {kPushStages, 0, sizeof(gpu::RenderPush)});
+    verticesShader = vk::createShaderModule(d.device, k_mesh_finalized_vert_spv);
+    accumulatorShader = vk::createShaderModule(d.device, k_mesh_fused_vert_spv);
+    for (std::span<const std::uint32_t> code : kDenseAttributeVertexShaders) {
+      attributeShaders.push_back(vk::createShaderModule(d.device, code));
+    }
+    fragmentShader = vk::createShaderModule(d.device, k_mesh_frag_spv);
+    placeholderState = vk::GpuBuffer(d, 64, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                                     "the placeholder morph state");
+    zeroUv = vk::GpuBuffer(d, 16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                           vk::MemoryUse::DeviceLocal, "the zero-uv buffer");
+    zeroUv.upload(std::vector<std::byte>(16, std::byte{0}));
+    sampler = createSampler();
+    const std::uint8_t whitePixel[4] = {255, 255, 255, 255};
+    white = vk::uploadSampledImage(d, 1, 1, whitePixel, "white texture");
+  }
+
+  vk::Sampler createSampler() const {
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = VK_FILTER_LINEAR;
+    info.minFilter = VK_FILTER_LINEAR;
+    info.addressModeU = VK_SAMPLER_ADDRESS_MODE_REPEAT;  // glTF's default wrap
+    info.addressModeV = VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    info.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    info.maxLod = 0.0f;
+    VkSampler raw = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateSampler(device.device, &info, nullptr, &raw));
+    return vk::Sampler(device.device, raw);
+  }
+
+  VkImageView textureView(const TextureImage* texture) {
+    if (!texture) return white.view.get();
+    auto it = textures.find(texture);
+    if (it == textures.end()) {
+      if (!texture->error.empty()) throw Error(texture->error);
+      if (texture->width == 0 || texture->height == 0 ||
+          texture->rgba.size() != std::size_t(texture->width) * texture->height * 4) {
+        throw Error(texture->source + ": texture has no pixels");
+      }
+      it = textures.emplace(texture, vk::uploadSampledImage(device, texture->width, texture->height, texture->rgba,
+                                                            "base-colour texture"))
+               .first;
+    }
+    return it->second.view.get();
+  }
+
+  VkPipeline pipeline(const render::PipelineKey& key) {
+    if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
+    const render::PipelineShaders shaders{verticesShader.get(), accumulatorShader.get(), attributeShaders,
+                                          fragmentShader.get()};
+    return pipelines.emplace(key, render::createMeshPipeline(device.device, layout.get(), key, shaders, options))
+        .first->second.get();
+  }
+
+  static const MeshMorph& morphOf(const DrawItem& item) {
+    if (!item.morph) throw Error("render: a draw item has no morph");
+    return *item.morph;
+  }
+
+  void prepare(std::span<const DrawItem> items) {
+    for (const DrawItem& item : items) {
+      const MeshMorph& morph = morphOf(item);
+      const bool uvs = morph.geometry().uvs != VK_NULL_HANDLE;
+      pipeline(render::pipelineKeyOf(morph.vertexInputs(), uvs, false));
+      if (options.wireframe) pipeline(render::pipelineKeyOf(morph.vertexInputs(), uvs, true));
+      textureView(item.baseColorTexture);
+    }
+  }
+
+  // The per-item descriptor sets of frame `f`: the morph state, the texture, the slot weights.
+  std::vector<VkDescriptorSet> writeSets(std::span<const DrawItem> items, std::uint32_t f) {
+    FrameResources& frame = frames.at(f);
+    const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1));
+    if (frame.slotWeights.size() < uniformAlignment * setCount) {
+      frame.slotWeights = vk::GpuBuffer(device, uniformAlignment * setCount, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                                        vk::MemoryUse::HostVisible, "the slot-weight buffer");
+    }
+    if (frame.poolSets < setCount) {
+      const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
+                                             {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * setCount}};
+      frame.pool = vk::createDescriptorPool(device.device, setCount, sizes);
+      frame.poolSets = setCount;
+    }
+    VK_CHECK(vkResetDescriptorPool(device.device, frame.pool.get(), 0));
+    std::memset(frame.slotWeights.mapped(), 0, frame.slotWeights.size());
+    std::vector<VkDescriptorSet> sets(items.size());
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const VertexInputs in = morphOf(items[i]).vertexInputs();
+      gpu::DenseSlotWeights w{};
+      for (std::size_t k = 0; k < in.slots.size(); ++k) {
+        w.weight[k / 2][(k % 2) * 2] = in.slots[k].positionScale;
+        w.weight[k / 2][(k % 2) * 2 + 1] = in.slots[k].normalScale;
+      }
+      std::memcpy(static_cast<char*>(frame.slotWeights.mapped()) + i * uniformAlignment, &w, sizeof w);
+      sets[i] = vk::allocateSet(device.device, frame.pool.get(), setLayout.get());
+      const VkDescriptorBufferInfo state{in.state ? in.state : placeholderState.get(), 0, VK_WHOLE_SIZE};
+      const VkDescriptorBufferInfo slots{frame.slotWeights.get(), i * uniformAlignment, sizeof(gpu::DenseSlotWeights)};
+      const VkDescriptorImageInfo image{sampler.get(), textureView(items[i].baseColorTexture),
+                                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+      const vk::DescriptorWrite writes[3] = {
+          {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&state, 1}},
+          {SM_RENDER_SET_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, {}, &image},
+          {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&slots, 1}}};
+      vk::writeDescriptors(device.device, sets[i], writes);
+    }
+    return sets;
+  }
+
+  void bindVertexInputs(VkCommandBuffer cmd, const VertexInputs& in, VkBuffer uvs) const {
+    const VkDeviceSize zero = 0;
+    vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_VERTICES, 1, &in.vertices, &zero);
+    if (in.kind == VertexInputs::Kind::AddAccumulator) {
+      vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_ACCUM, 1, &in.accumulator, &zero);
+    }
+    const VkBuffer uvBuffer = uvs != VK_NULL_HANDLE ? uvs : zeroUv.get();
+    vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_UV, 1, &uvBuffer, &zero);
+    if (in.kind == VertexInputs::Kind::AddAttributes) {
+      VkBuffer buffers[SM_DENSE_ATTRIBUTE_SLOTS];
+      VkDeviceSize offsets[SM_DENSE_ATTRIBUTE_SLOTS];
+      const auto count = static_cast<std::uint32_t>(std::min<std::size_t>(in.slots.size(), SM_DENSE_ATTRIBUTE_SLOTS));
+      for (std::uint32_t i = 0; i < count; ++i) {
+        buffers[i] = in.slots[i].buffer;
+        offsets[i] = in.slots[i].offset;
+      }
+      vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_FIRST_SLOT, count, buffers, offsets);
+    }
+  }
+
+  void drawItem(VkCommandBuffer cmd, const DrawItem& item, VkDescriptorSet set, const CameraMatrices& camera,
+                bool wire) {
+    const MeshMorph& morph = morphOf(item);
+    const MeshGeometry& g = morph.geometry();
+    const VertexInputs in = morph.vertexInputs();
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(render::pipelineKeyOf(in, g.uvs != VK_NULL_HANDLE, wire)));
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &set, 0, nullptr);
+    gpu::RenderPush push;
+    push.clipFromModel = camera.projection * camera.view * item.model;
+    const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(camera.view * item.model));
+    push.viewNormalRow0 = glm::vec4(glm::row(normalMatrix, 0), 0.0f);
+    push.viewNormalRow1 = glm::vec4(glm::row(normalMatrix, 1), 0.0f);
+    push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
+    push.baseColor = item.baseColor;
+    vkCmdPushConstants(cmd, layout.get(), kPushStages, 0, sizeof push, &push);
+    bindVertexInputs(cmd, in, g.uvs);
+    if (g.indexCount > 0) {
+      vkCmdBindIndexBuffer(cmd, g.indices, 0, VK_INDEX_TYPE_UINT32);
+      vkCmdDrawIndexed(cmd, g.indexCount, 1, 0, 0, 0);
+    } else {
+      vkCmdDraw(cmd, g.vertexCount / 3 * 3, 1, 0, 0);
+    }
+  }
+};
+
+MeshRenderer::MeshRenderer(const GpuDevice& device, const MeshRendererOptions& options)
+    : impl_(std::make_unique<Impl>(device, options)) {}
+MeshRenderer::~MeshRenderer() = default;
+
+void MeshRenderer::prepare(std::span<const DrawItem> items) { impl_->prepare(items); }
+
+void MeshRenderer::recordMorphs(VkCommandBuffer cmd, std::span<const DrawItem> items) {
+  for (const DrawItem& item : items) Impl::morphOf(item).record(cmd);  // each ends in a barrier to the vertex stages
+}
+
+void MeshRenderer::record(VkCommandBuffer cmd, std::span<const DrawItem> items, const DrawView& view,
+                          std::uint32_t frame) {
+  if (frame >= impl_->frames.size()) {
+    throw Error("render: frame index " + std::to_string(frame) + " with " + std::to_string(impl_->frames.size()) +
+                " frames in flight");
+  }
+  impl_->prepare(items);
+  const std::vector<VkDescriptorSet> sets = impl_->writeSets(items, frame);
+  vkCmdSetViewport(cmd, 0, 1, &view.viewport);
+  vkCmdSetScissor(cmd, 0, 1, &view.scissor);
+  for (const bool wire : {false, true}) {
+    if (wire && !impl_->options.wireframe) break;
+    for (std::size_t i = 0; i < items.size(); ++i) impl_->drawItem(cmd, items[i], sets[i], view.camera, wire);
+  }
+}
+
+const MeshRendererOptions& MeshRenderer::options() const { return impl_->options; }
+
+}  // namespace sparsemorph

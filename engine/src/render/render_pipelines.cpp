@@ -1,0 +1,162 @@
+#include "render/render_pipelines.h"
+
+#include <cstddef>
+#include <vector>
+
+#include "dense_interface.h"
+#include "render_interface.h"
+#include "sparsemorph/error.h"
+#include "vulkan/vk_check.h"
+
+namespace sparsemorph::render {
+
+static_assert(sizeof(gpu::RenderPush) == 128 && offsetof(gpu::RenderPush, viewNormalRow0) == 64 &&
+              offsetof(gpu::RenderPush, baseColor) == 112);
+static_assert(sizeof(MorphVertex) == 24 && offsetof(MorphVertex, normal) == 12);
+static_assert(SM_RENDER_BINDING_FIRST_SLOT + SM_DENSE_ATTRIBUTE_SLOTS <= 32 &&
+              SM_DENSE_ATTRIBUTE_FIRST_LOCATION == SM_RENDER_LOCATION_UV + 1);
+
+namespace {
+
+struct VertexLayout {
+  std::vector<VkVertexInputBindingDescription> bindings;
+  std::vector<VkVertexInputAttributeDescription> attributes;
+};
+
+// Binding VERTICES: MorphVertex (base or morphed). ACCUM (fused): the accumulator words. UV: uvs,
+// or one zero uv for every vertex (stride 0). FIRST_SLOT + i (dense-attribute): slot i's records
+// (dense_interface.h), delta position and delta normal as two snorm16 vec4s; only the bound
+// slots are declared.
+VertexLayout vertexLayout(const PipelineKey& key) {
+  VertexLayout l;
+  l.bindings.push_back({SM_RENDER_BINDING_VERTICES, sizeof(MorphVertex), VK_VERTEX_INPUT_RATE_VERTEX});
+  l.attributes.push_back({SM_RENDER_LOCATION_POSITION, SM_RENDER_BINDING_VERTICES, VK_FORMAT_R32G32B32_SFLOAT,
+                          offsetof(MorphVertex, position)});
+  l.attributes.push_back({SM_RENDER_LOCATION_NORMAL, SM_RENDER_BINDING_VERTICES, VK_FORMAT_R32G32B32_SFLOAT,
+                          offsetof(MorphVertex, normal)});
+  if (key.kind == VertexInputs::Kind::AddAccumulator) {
+    l.bindings.push_back({SM_RENDER_BINDING_ACCUM, key.variant * 8u, VK_VERTEX_INPUT_RATE_VERTEX});
+    l.attributes.push_back({SM_RENDER_LOCATION_ACCUM, SM_RENDER_BINDING_ACCUM, VK_FORMAT_R32G32B32A32_UINT, 0});
+  }
+  l.bindings.push_back({SM_RENDER_BINDING_UV, key.uvs ? 8u : 0u, VK_VERTEX_INPUT_RATE_VERTEX});
+  l.attributes.push_back({SM_RENDER_LOCATION_UV, SM_RENDER_BINDING_UV, VK_FORMAT_R32G32_SFLOAT, 0});
+  if (key.kind == VertexInputs::Kind::AddAttributes) {
+    for (std::uint32_t i = 0; i < key.variant; ++i) {
+      const std::uint32_t binding = SM_RENDER_BINDING_FIRST_SLOT + i;
+      const std::uint32_t location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION + 2 * i;
+      l.bindings.push_back({binding, SM_DENSE_RECORD_BYTES, VK_VERTEX_INPUT_RATE_VERTEX});
+      l.attributes.push_back({location, binding, VK_FORMAT_R16G16B16A16_SNORM, 0});
+      l.attributes.push_back({location + 1, binding, VK_FORMAT_R16G16B16A16_SNORM, 8});
+    }
+  }
+  return l;
+}
+
+VkShaderModule vertexShaderOf(const PipelineKey& key, const PipelineShaders& shaders) {
+  switch (key.kind) {
+    case VertexInputs::Kind::AddAccumulator:
+      return shaders.addAccumulator;
+    case VertexInputs::Kind::AddAttributes:
+      if (key.variant == 0 || key.variant > shaders.addAttributes.size()) {
+        throw Error("render: " + std::to_string(key.variant) + " attribute slots, the renderer has shaders for 1 to " +
+                    std::to_string(shaders.addAttributes.size()));
+      }
+      return shaders.addAttributes[key.variant - 1].get();
+    case VertexInputs::Kind::Vertices:
+      break;
+  }
+  return shaders.vertices;
+}
+
+// Everything fixed-function: triangles, depth test, no blending; lines pulled towards the camera
+// in the wireframe pass so that they win the depth test against their own faces.
+struct FixedState {
+  VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+  VkPipelineColorBlendAttachmentState blendAttachment{};
+  VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  VkDynamicState dynamicStates[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+
+  FixedState(bool wire, VkSampleCountFlagBits samples) {
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    viewport.viewportCount = 1;
+    viewport.scissorCount = 1;
+    raster.polygonMode = wire ? VK_POLYGON_MODE_LINE : VK_POLYGON_MODE_FILL;
+    raster.depthBiasEnable = wire ? VK_TRUE : VK_FALSE;
+    raster.depthBiasConstantFactor = -2.0f;
+    raster.depthBiasSlopeFactor = -1.0f;
+    raster.cullMode = VK_CULL_MODE_NONE;  // open meshes and either winding show both sides
+    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    raster.lineWidth = 1.0f;
+    multisample.rasterizationSamples = samples;
+    depth.depthTestEnable = VK_TRUE;
+    depth.depthWriteEnable = VK_TRUE;
+    depth.depthCompareOp = VK_COMPARE_OP_LESS;
+    blendAttachment.colorWriteMask =
+        VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT | VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT;
+    blend.attachmentCount = 1;
+    blend.pAttachments = &blendAttachment;
+    dynamic.dynamicStateCount = 2;
+    dynamic.pDynamicStates = dynamicStates;
+  }
+};
+
+}  // namespace
+
+PipelineKey pipelineKeyOf(const VertexInputs& inputs, bool uvs, bool wire) {
+  PipelineKey key{inputs.kind, 0, wire, uvs};
+  if (inputs.kind == VertexInputs::Kind::AddAccumulator) key.variant = inputs.accumulatorStride;
+  if (inputs.kind == VertexInputs::Kind::AddAttributes) key.variant = static_cast<std::uint32_t>(inputs.slots.size());
+  return key;
+}
+
+vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const PipelineKey& key,
+                                const PipelineShaders& shaders, const MeshRendererOptions& options) {
+  const std::int32_t shading = key.wire                                 ? SM_SHADING_WIRE
+                               : options.shading == Shading::Normals ? SM_SHADING_NORMALS
+                                                                     : SM_SHADING_LIT;
+  const VkSpecializationMapEntry fragmentEntry{SM_RENDER_SPEC_SHADING, 0, sizeof(std::int32_t)};
+  const VkSpecializationInfo fragmentSpec{1, &fragmentEntry, sizeof shading, &shading};
+  VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
+                                               {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = vertexShaderOf(key, shaders);
+  stages[0].pName = "main";
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = shaders.fragment;
+  stages[1].pName = "main";
+  stages[1].pSpecializationInfo = &fragmentSpec;
+
+  const VertexLayout vertex = vertexLayout(key);
+  VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  vertexInput.vertexBindingDescriptionCount = static_cast<std::uint32_t>(vertex.bindings.size());
+  vertexInput.pVertexBindingDescriptions = vertex.bindings.data();
+  vertexInput.vertexAttributeDescriptionCount = static_cast<std::uint32_t>(vertex.attributes.size());
+  vertexInput.pVertexAttributeDescriptions = vertex.attributes.data();
+  const FixedState fixed(key.wire, options.target.samples);
+  VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+  rendering.colorAttachmentCount = 1;
+  rendering.pColorAttachmentFormats = &options.target.color;
+  rendering.depthAttachmentFormat = options.target.depth;
+  VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+  info.stageCount = 2;
+  info.pStages = stages;
+  info.pVertexInputState = &vertexInput;
+  info.pInputAssemblyState = &fixed.assembly;
+  info.pViewportState = &fixed.viewport;
+  info.pRasterizationState = &fixed.raster;
+  info.pMultisampleState = &fixed.multisample;
+  info.pDepthStencilState = &fixed.depth;
+  info.pColorBlendState = &fixed.blend;
+  info.pDynamicState = &fixed.dynamic;
+  info.layout = layout;
+  VkPipeline raw = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &raw));
+  return vk::Pipeline(device, raw);
+}
+
+}  // namespace sparsemorph::render

@@ -1,0 +1,34 @@
+#pragma once
+// The renderer's graphics pipelines: one per PipelineKey, for the formats of the caller's rendering.
+#include <compare>
+#include <cstdint>
+#include <span>
+
+#include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/render/mesh_renderer.h"
+#include "vulkan/vk_handles.h"
+
+namespace sparsemorph::render {
+
+// What a mesh's pipeline depends on, beside the renderer's options.
+struct PipelineKey {
+  VertexInputs::Kind kind = VertexInputs::Kind::Vertices;
+  std::uint32_t variant = 0;  // AddAccumulator: the accumulator stride; AddAttributes: bound slots
+  bool wire = false;          // the wireframe overlay pass
+  bool uvs = false;           // the mesh has uvs (else one zero uv at stride 0)
+  auto operator<=>(const PipelineKey&) const = default;
+};
+
+PipelineKey pipelineKeyOf(const VertexInputs& inputs, bool uvs, bool wire);
+
+struct PipelineShaders {
+  VkShaderModule vertices = VK_NULL_HANDLE;        // mesh_finalized.vert
+  VkShaderModule addAccumulator = VK_NULL_HANDLE;  // mesh_fused.vert
+  std::span<const vk::ShaderModule> addAttributes;  // mesh_dense_attribute.vert, index = slots - 1
+  VkShaderModule fragment = VK_NULL_HANDLE;        // mesh.frag
+};
+
+vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const PipelineKey& key,
+                                const PipelineShaders& shaders, const MeshRendererOptions& options);
+
+}  // namespace sparsemorph::render

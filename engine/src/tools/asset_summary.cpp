@@ -1,0 +1,59 @@
+// A readable summary of an asset: what --info prints.
+#include "sparsemorph/tools/asset_summary.h"
+
+#include <sstream>
+
+#include "sparsemorph/morph/morph_evaluator.h"
+#include "util/text_format.h"
+
+namespace sparsemorph {
+
+std::string describeAsset(const MorphAsset& asset) {
+  std::ostringstream s;
+  s << asset.source << "\n";
+  std::uint64_t sparseBytes = 0;
+  std::uint64_t denseBytes = 0;
+  for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
+    const AssetMesh& mesh = asset.meshes[m];
+    s << "mesh " << m << " '" << mesh.name << "': " << mesh.primitives.size() << " primitive(s), "
+      << mesh.targetNames.size() << " target(s)\n";
+    for (const AssetPrimitive& prim : mesh.primitives) {
+      const MorphMesh& g = prim.geometry;
+      s << "  primitive " << prim.primitive << ": " << g.vertexCount() << " vertices, "
+        << (g.indices.empty() ? std::string("non-indexed") : std::to_string(g.indices.size() / 3) + " triangles")
+        << (prim.normalsComputed ? ", normals computed" : "") << (g.tangents.empty() ? "" : ", tangents") << "\n";
+      for (std::size_t t = 0; t < g.targets.size(); ++t) {
+        const std::size_t n = g.targets[t].deltas.size();
+        s << "    target " << t << " '" << g.targets[t].name << "': " << n << " deltas ("
+          << util::formatNumbers("%.1f%%", 100.0 * static_cast<double>(n) / g.vertexCount()) << ")"
+          << (prim.normalDeltasDerived.size() > t && prim.normalDeltasDerived[t] ? ", normal deltas derived" : "")
+          << "\n";
+      }
+      sparseBytes += g.totalDeltaCount() * deltaRecordBytes(g);
+      denseBytes += std::uint64_t(g.vertexCount()) * g.targets.size() * 2 * sizeof(glm::vec3);
+    }
+    if (!mesh.defaultWeights.empty()) {
+      s << "  default weights:";
+      for (float w : mesh.defaultWeights) s << ' ' << w;
+      s << "\n";
+    }
+  }
+  for (const WeightAnimation& a : asset.animations) {
+    s << "animation '" << a.name << "': " << util::formatNumbers("%.3g s to %.3g s", a.start, a.end) << ", " << a.tracks.size()
+      << " weights track(s)";
+    for (const WeightTrack& t : a.tracks) {
+      s << (t.interpolation == Interpolation::Step     ? " STEP"
+            : t.interpolation == Interpolation::Linear ? " LINEAR"
+                                                       : " CUBICSPLINE")
+        << " (" << t.times.size() << " keys)";
+    }
+    s << "\n";
+  }
+  s << "memory: sparse deltas " << util::formatBytes(sparseBytes) << ", dense fp32 position+normal "
+    << util::formatBytes(denseBytes);
+  if (sparseBytes) s << util::formatNumbers(" (%.1fx)", static_cast<double>(denseBytes) / static_cast<double>(sparseBytes));
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace sparsemorph

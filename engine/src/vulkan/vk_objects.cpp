@@ -1,0 +1,97 @@
+#include "vulkan/vk_objects.h"
+
+#include <vector>
+
+#include "vulkan/vk_check.h"
+
+namespace sparsemorph::vk {
+
+ShaderModule createShaderModule(VkDevice device, std::span<const std::uint32_t> spirv) {
+  VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  info.codeSize = spirv.size_bytes();
+  info.pCode = spirv.data();
+  VkShaderModule module = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateShaderModule(device, &info, nullptr, &module));
+  return ShaderModule(device, module);
+}
+
+DescriptorSetLayout createDescriptorSetLayout(VkDevice device, std::span<const VkDescriptorSetLayoutBinding> bindings) {
+  VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  info.bindingCount = static_cast<std::uint32_t>(bindings.size());
+  info.pBindings = bindings.data();
+  VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateDescriptorSetLayout(device, &info, nullptr, &layout));
+  return DescriptorSetLayout(device, layout);
+}
+
+PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLayout, const VkPushConstantRange& push) {
+  VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  info.setLayoutCount = 1;
+  info.pSetLayouts = &setLayout;
+  info.pushConstantRangeCount = 1;
+  info.pPushConstantRanges = &push;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &layout));
+  return PipelineLayout(device, layout);
+}
+
+Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
+                               const VkSpecializationInfo* specialization) {
+  const ShaderModule module = createShaderModule(device, spirv);
+  VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  info.stage.module = module.get();
+  info.stage.pName = "main";
+  info.stage.pSpecializationInfo = specialization;
+  info.layout = layout;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
+  return Pipeline(device, pipeline);
+}
+
+DescriptorPool createDescriptorPool(VkDevice device, std::uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes) {
+  VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  info.maxSets = maxSets;
+  info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
+  info.pPoolSizes = sizes.data();
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateDescriptorPool(device, &info, nullptr, &pool));
+  return DescriptorPool(device, pool);
+}
+
+VkDescriptorSet allocateSet(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout) {
+  VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  alloc.descriptorPool = pool;
+  alloc.descriptorSetCount = 1;
+  alloc.pSetLayouts = &layout;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  VK_CHECK(vkAllocateDescriptorSets(device, &alloc, &set));
+  return set;
+}
+
+SingleDescriptorSet allocateSingleSet(VkDevice device, VkDescriptorSetLayout layout,
+                                      std::span<const VkDescriptorPoolSize> sizes) {
+  SingleDescriptorSet out;
+  out.pool = createDescriptorPool(device, 1, sizes);
+  out.set = allocateSet(device, out.pool.get(), layout);
+  return out;
+}
+
+void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const DescriptorWrite> writes) {
+  std::vector<VkWriteDescriptorSet> out;
+  out.reserve(writes.size());
+  for (const DescriptorWrite& w : writes) {
+    VkWriteDescriptorSet v{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    v.dstSet = set;
+    v.dstBinding = w.binding;
+    v.descriptorType = w.type;
+    v.descriptorCount = w.image ? 1u : static_cast<std::uint32_t>(w.buffers.size());
+    v.pBufferInfo = w.image ? nullptr : w.buffers.data();
+    v.pImageInfo = w.image;
+    out.push_back(v);
+  }
+  vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(out.size()), out.data(), 0, nullptr);
+}
+
+}  // namespace sparsemorph::vk

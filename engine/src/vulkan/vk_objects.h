@@ -1,0 +1,41 @@
+#pragma once
+// Creation of the small Vulkan objects every pass needs, once, returning their RAII owners.
+#include <cstdint>
+#include <span>
+
+#include <vulkan/vulkan.h>
+
+#include "vulkan/vk_handles.h"
+
+namespace sparsemorph::vk {
+
+ShaderModule createShaderModule(VkDevice device, std::span<const std::uint32_t> spirv);
+DescriptorSetLayout createDescriptorSetLayout(VkDevice device, std::span<const VkDescriptorSetLayoutBinding> bindings);
+PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLayout, const VkPushConstantRange& push);
+
+// A compute pipeline from embedded SPIR-V; `specialization` may be null.
+Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
+                               const VkSpecializationInfo* specialization = nullptr);
+
+DescriptorPool createDescriptorPool(VkDevice device, std::uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes);
+VkDescriptorSet allocateSet(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout);
+
+// One descriptor set from a pool of its own (the pool owns the set).
+struct SingleDescriptorSet {
+  DescriptorPool pool;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+};
+SingleDescriptorSet allocateSingleSet(VkDevice device, VkDescriptorSetLayout layout,
+                                      std::span<const VkDescriptorPoolSize> sizes);
+
+// The one descriptor-write helper: each write fills `binding` from its buffer infos (one per
+// array element) or from its single image info.
+struct DescriptorWrite {
+  std::uint32_t binding = 0;
+  VkDescriptorType type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  std::span<const VkDescriptorBufferInfo> buffers;
+  const VkDescriptorImageInfo* image = nullptr;
+};
+void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const DescriptorWrite> writes);
+
+}  // namespace sparsemorph::vk

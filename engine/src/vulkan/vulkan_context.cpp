@@ -1,0 +1,320 @@
+#include "sparsemorph/vulkan/context.h"
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+
+#include "vulkan/gpu_buffer.h"
+#include "sparsemorph/error.h"
+#include "vulkan/vk_check.h"
+
+namespace sparsemorph {
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+const char* deviceTypeName(VkPhysicalDeviceType type) {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return "CPU";
+    default:
+      return "other";
+  }
+}
+
+bool envFlag(const char* name) {
+  const char* value = std::getenv(name);
+  return value && *value && std::strcmp(value, "0") != 0;
+}
+
+bool layerAvailable(const char* name) {
+  std::uint32_t count = 0;
+  vkEnumerateInstanceLayerProperties(&count, nullptr);
+  std::vector<VkLayerProperties> layers(count);
+  vkEnumerateInstanceLayerProperties(&count, layers.data());
+  for (const auto& layer : layers) {
+    if (std::strcmp(layer.layerName, name) == 0) return true;
+  }
+  return false;
+}
+
+std::vector<VkPhysicalDevice> physicalDevices(VkInstance instance) {
+  std::uint32_t count = 0;
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, nullptr));
+  std::vector<VkPhysicalDevice> devices(count);
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.data()));
+  devices.resize(count);
+  return devices;
+}
+
+}  // namespace
+
+struct Context::Impl {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+  GpuDevice device{};
+  VkPhysicalDeviceProperties properties{};
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  bool validation = false;
+  bool printMessages = true;
+
+  std::atomic<std::uint32_t> errors{0};
+  std::atomic<std::uint32_t> warnings{0};
+  mutable std::mutex messagesMutex;
+  std::vector<std::string> messages;
+
+  ~Impl() {
+    if (device.device) {
+      vkDeviceWaitIdle(device.device);
+      vkDestroyDevice(device.device, nullptr);
+    }
+    if (messenger) {
+      auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+          vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
+      if (destroy) destroy(instance, messenger, nullptr);
+    }
+    if (instance) vkDestroyInstance(instance, nullptr);
+  }
+
+  static VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                  VkDebugUtilsMessageTypeFlagsEXT types,
+                                                  const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    const char* kind = "info";
+    // Only the layer's validation and performance findings count. The loader reports its own
+    // general messages through the same messenger (for example which layers VK_INSTANCE_LAYERS or
+    // VK_LOADER_LAYERS_ENABLE added, at warning severity); they say nothing about our usage.
+    const bool counted = (types & (VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                   VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT)) != 0;
+    if (!counted) {
+      kind = "loader";
+    } else if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) {
+      self->errors.fetch_add(1);
+      kind = "error";
+    } else if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+      self->warnings.fetch_add(1);
+      kind = "warning";
+    }
+    std::string text = std::string("[vulkan ") + kind + "] " + (data->pMessage ? data->pMessage : "");
+    if (self->printMessages) std::fprintf(stderr, "%s\n", text.c_str());
+    if (!counted) return VK_FALSE;
+    std::lock_guard lock(self->messagesMutex);
+    self->messages.push_back(std::move(text));
+    return VK_FALSE;
+  }
+
+  void createInstance(const ContextOptions& options) {
+    validation = options.validation == Validation::On ||
+                 (options.validation == Validation::FromEnvironment && envFlag("SPARSEMORPH_VALIDATION"));
+    printMessages = options.printMessages;
+    if (validation && !layerAvailable(kValidationLayer)) {
+      throw Error(std::string("validation was requested but ") + kValidationLayer +
+                  " is not installed (Debian package vulkan-validationlayers)");
+    }
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "sparsemorph";
+    app.pEngineName = "sparsemorph";
+    app.apiVersion = VK_API_VERSION_1_3;
+
+    std::vector<const char*> layers;
+    std::vector<const char*> extensions;
+    VkDebugUtilsMessengerCreateInfoEXT messengerInfo{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messengerInfo.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messengerInfo.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messengerInfo.pfnUserCallback = &Impl::onMessage;
+    messengerInfo.pUserData = this;
+    const VkValidationFeatureEnableEXT syncValidation = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+    VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+    features.enabledValidationFeatureCount = 1;
+    features.pEnabledValidationFeatures = &syncValidation;
+
+    VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    info.pApplicationInfo = &app;
+    if (validation) {
+      layers.push_back(kValidationLayer);
+      extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+      // The messenger in pNext also reports what happens inside vkCreate/DestroyInstance.
+      if (options.synchronizationValidation) {
+        features.pNext = &messengerInfo;
+        info.pNext = &features;
+      } else {
+        info.pNext = &messengerInfo;
+      }
+    }
+    info.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
+    info.ppEnabledLayerNames = layers.data();
+    info.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
+    VK_CHECK(vkCreateInstance(&info, nullptr, &instance));
+    if (validation) {
+      auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+          vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
+      if (!create) throw Error("the validation layer offers no vkCreateDebugUtilsMessengerEXT");
+      VK_CHECK(create(instance, &messengerInfo, nullptr, &messenger));
+    }
+  }
+
+  VkPhysicalDevice chooseDevice(const ContextOptions& options) {
+    const std::vector<VkPhysicalDevice> devices = physicalDevices(instance);
+    if (devices.empty()) {
+      throw Error("no Vulkan device found (install mesa-vulkan-drivers for lavapipe)");
+    }
+    std::string name = options.deviceName;
+    int index = options.deviceIndex;
+    if (name.empty() && index < 0) {
+      if (const char* env = std::getenv("SPARSEMORPH_DEVICE"); env && *env) {
+        char* end = nullptr;
+        const long parsed = std::strtol(env, &end, 10);
+        if (end && *end == '\0') {
+          index = static_cast<int>(parsed);
+        } else {
+          name = env;
+        }
+      }
+    }
+    std::string available;
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+      VkPhysicalDeviceProperties p;
+      vkGetPhysicalDeviceProperties(devices[i], &p);
+      available += "\n  " + std::to_string(i) + ": " + p.deviceName;
+    }
+    if (index >= 0) {
+      if (static_cast<std::size_t>(index) >= devices.size()) {
+        throw Error("device index " + std::to_string(index) + " is out of range; devices:" + available);
+      }
+      return devices[static_cast<std::size_t>(index)];
+    }
+    if (!name.empty()) {
+      for (VkPhysicalDevice d : devices) {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(d, &p);
+        if (std::strstr(p.deviceName, name.c_str())) return d;
+      }
+      throw Error("no Vulkan device's name contains '" + name + "'; devices:" + available);
+    }
+    for (VkPhysicalDevice d : devices) {  // lavapipe by default: the same results on every machine
+      VkPhysicalDeviceProperties p;
+      vkGetPhysicalDeviceProperties(d, &p);
+      if (p.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) return d;
+    }
+    return devices.front();
+  }
+
+  void createDevice(VkPhysicalDevice physical) {
+    vkGetPhysicalDeviceProperties(physical, &properties);
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
+    vkGetPhysicalDeviceProperties2(physical, &props2);
+    const std::vector<std::string> missing = missingDeviceFeatures(physical);
+    if (!missing.empty()) {
+      std::string list;
+      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+      throw Error(std::string("device '") + properties.deviceName + "' lacks what sparsemorph needs: " + list);
+    }
+    std::uint32_t familyCount = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(physical, &familyCount, nullptr);
+    std::vector<VkQueueFamilyProperties> families(familyCount);
+    vkGetPhysicalDeviceQueueFamilyProperties(physical, &familyCount, families.data());
+    std::uint32_t family = UINT32_MAX;
+    for (std::uint32_t i = 0; i < familyCount && family == UINT32_MAX; ++i) {
+      const VkQueueFlags want = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+      if ((families[i].queueFlags & want) == want) family = i;
+    }
+    if (family == UINT32_MAX) {
+      throw Error(std::string("device '") + properties.deviceName + "' has no graphics+compute queue");
+    }
+    const float priority = 1.0f;
+    VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queueInfo.queueFamilyIndex = family;
+    queueInfo.queueCount = 1;
+    queueInfo.pQueuePriorities = &priority;
+
+    // The renderer (OffscreenRenderer) needs Vulkan 1.3 dynamic rendering; enable it where offered.
+    VkPhysicalDeviceVulkan13Features supported13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &supported13};
+    if (properties.apiVersion >= VK_API_VERSION_1_3) vkGetPhysicalDeviceFeatures2(physical, &query);
+    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    v13.dynamicRendering = supported13.dynamicRendering;
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    if (properties.apiVersion >= VK_API_VERSION_1_3) v12.pNext = &v13;
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+    enableRequiredFeatures(features.features, v12);
+    VkPhysicalDeviceFeatures core;
+    vkGetPhysicalDeviceFeatures(physical, &core);
+    features.features.fillModeNonSolid = core.fillModeNonSolid;  // the renderer's wireframe overlay
+    VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    info.queueCreateInfoCount = 1;
+    info.pQueueCreateInfos = &queueInfo;
+    VK_CHECK(vkCreateDevice(physical, &info, nullptr, &device.device));
+    device.physicalDevice = physical;
+    device.queueFamilyIndex = family;
+    vkGetDeviceQueue(device.device, family, 0, &device.queue);
+  }
+};
+
+Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->createInstance(options);
+  impl_->createDevice(impl_->chooseDevice(options));
+}
+
+Context::~Context() = default;
+
+const GpuDevice& Context::device() const { return impl_->device; }
+VkInstance Context::instance() const { return impl_->instance; }
+const VkPhysicalDeviceProperties& Context::properties() const { return impl_->properties; }
+std::string Context::deviceName() const { return impl_->properties.deviceName; }
+std::string Context::driverDescription() const {
+  return std::string(impl_->driver.driverName) + " " + impl_->driver.driverInfo;
+}
+bool Context::validationEnabled() const { return impl_->validation; }
+std::uint32_t Context::validationErrors() const { return impl_->errors.load(); }
+std::uint32_t Context::validationWarnings() const { return impl_->warnings.load(); }
+std::vector<std::string> Context::validationMessages() const {
+  std::lock_guard lock(impl_->messagesMutex);
+  return impl_->messages;
+}
+void Context::clearValidationMessages() {
+  std::lock_guard lock(impl_->messagesMutex);
+  impl_->messages.clear();
+  impl_->errors = 0;
+  impl_->warnings = 0;
+}
+
+void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record) {
+  vk::submitOneShot(impl_->device, record);
+}
+
+std::vector<std::string> Context::listDevices() {
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.apiVersion = VK_API_VERSION_1_2;
+  VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  info.pApplicationInfo = &app;
+  VkInstance instance = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateInstance(&info, nullptr, &instance));
+  std::vector<std::string> out;
+  try {
+    const auto devices = physicalDevices(instance);
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+      VkPhysicalDeviceProperties p;
+      vkGetPhysicalDeviceProperties(devices[i], &p);
+      out.push_back(std::to_string(i) + ": " + p.deviceName + " (" + deviceTypeName(p.deviceType) + ")");
+    }
+  } catch (...) {
+    vkDestroyInstance(instance, nullptr);
+    throw;
+  }
+  vkDestroyInstance(instance, nullptr);
+  return out;
+}
+
+}  // namespace sparsemorph
