@@ -20,7 +20,8 @@ VKAPI_ATTR VkBool32 VKAPI_CALL countMessage(VkDebugUtilsMessageSeverityFlagBitsE
   return VK_FALSE;
 }
 
-TEST(Embedding, EvaluatorRecordsIntoAnEnginesOwnDeviceAndCommandBuffer) {
+// The engine's instance: the validation layer with synchronization validation, its messages counted.
+void createEngineInstance(VkInstance& instance) {
   VkDebugUtilsMessengerCreateInfoEXT messengerInfo{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
   messengerInfo.messageSeverity =
       VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
@@ -42,8 +43,13 @@ TEST(Embedding, EvaluatorRecordsIntoAnEnginesOwnDeviceAndCommandBuffer) {
   instanceInfo.ppEnabledLayerNames = &layer;
   instanceInfo.enabledExtensionCount = 1;
   instanceInfo.ppEnabledExtensionNames = &extension;
-  VkInstance instance = VK_NULL_HANDLE;
   ASSERT_EQ(vkCreateInstance(&instanceInfo, nullptr, &instance), VK_SUCCESS);
+}
+
+TEST(Embedding, EvaluatorRecordsIntoAnEnginesOwnDeviceAndCommandBuffer) {
+  VkInstance instance = VK_NULL_HANDLE;
+  createEngineInstance(instance);
+  ASSERT_NE(instance, VK_NULL_HANDLE);
 
   std::uint32_t count = 1;
   VkPhysicalDevice physical = VK_NULL_HANDLE;

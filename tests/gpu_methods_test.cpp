@@ -31,7 +31,7 @@ void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, co
     for (int c = 0; c < 3; ++c) {
       const double e = std::fabs(double(got[v].position[c]) - ref.positions[v][c]);
       worst = std::max(worst, e);
-      ASSERT_LE(e, bound.position + std::ldexp(std::fabs(ref.positions[v][c]), -23)) << what << " vertex " << v;
+      ASSERT_LE(e, precisionTolerance(bound.position, ref.positions[v][c])) << what << " vertex " << v;
       ASSERT_NEAR(got[v].normal[c], ref.normals[v][c], bound.normal * 4 + 1e-6) << what << " vertex " << v;
     }
   }

@@ -41,6 +41,45 @@ void GpuTest::evaluate(const MorphInstance& instance, const RecordOptions& optio
   context().submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd, options); });
 }
 
+namespace {
+
+// The tangent sums and morphed tangents of a mesh with tangents; none for the others.
+void expectTangentsMatch(const MorphMesh& mesh, const MorphInstance& instance, const ReferencePose& ref,
+                         const PrecisionBound& bound, const MorphStateInfo& state,
+                         const std::vector<std::uint64_t>& accum, Comparison& c) {
+  if (!mesh.tangents.empty()) {
+    EXPECT_EQ(instance.accumulatorStride(), 3u);
+    const std::vector<glm::vec4> tangents = instance.readOutputTangents();
+    EXPECT_EQ(tangents.size(), mesh.vertexCount());
+    std::size_t tangentFailures = 0;
+    for (std::uint32_t v = 0; v < mesh.vertexCount() && v < tangents.size() && tangentFailures < 10; ++v) {
+      const glm::dvec3 dt = decodeAccumulated(accum[3 * v + 2], state.tangentUnit);
+      const glm::dvec3 m = glm::dvec3(glm::vec3(mesh.tangents[v])) + ref.tangentDeltas[v];
+      const double len = std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
+      const double tTol = len > 1e-3 ? 4.0 * bound.tangent / len + 1e-6 : 2.0;
+      for (int k = 0; k < 3; ++k) {
+        const double eDt = std::fabs(dt[k] - ref.tangentDeltas[v][k]);
+        const double eT = std::fabs(tangents[v][k] - ref.tangents[v][k]);
+        c.maxTangentError = std::max(c.maxTangentError, eT);
+        if (eDt > precisionTolerance(bound.tangent, dt[k], 22) || eT > tTol) {
+          ++tangentFailures;
+          ADD_FAILURE() << "vertex " << v << " tangent component " << k << ": delta error " << eDt << " (bound "
+                        << bound.tangent << "), tangent error " << eT << " (tolerance " << tTol << ")";
+        }
+      }
+      if (tangents[v].w != mesh.tangents[v].w) {
+        ++tangentFailures;
+        ADD_FAILURE() << "vertex " << v << ": tangent handedness changed";
+      }
+    }
+  } else {
+    EXPECT_EQ(instance.accumulatorStride(), 2u);
+    EXPECT_TRUE(instance.readOutputTangents().empty());
+  }
+}
+
+}  // namespace
+
 Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance, std::span<const float> weights,
                                   float threshold) {
   const ReferencePose ref = evaluateReference(mesh, weights, threshold);
@@ -79,10 +118,10 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
       c.maxPositionDeltaError = std::max(c.maxPositionDeltaError, eDp);
       c.maxNormalDeltaError = std::max(c.maxNormalDeltaError, eDn);
       // The bound on the sums, plus fp32 rounding of decode (sum * unit) and of base + delta.
-      const double posTol = bound.position + std::ldexp(std::fabs(ref.positions[v][k]), -23) +
+      const double posTol = precisionTolerance(bound.position, ref.positions[v][k]) +
                             std::ldexp(std::fabs(ref.positionDeltas[v][k]), -23);
-      const bool ok = ePos <= posTol && eDp <= bound.position + std::ldexp(std::fabs(dp[k]), -22) &&
-                      eDn <= bound.normal + std::ldexp(std::fabs(dn[k]), -22);
+      const bool ok = ePos <= posTol && eDp <= precisionTolerance(bound.position, dp[k], 22) &&
+                      eDn <= precisionTolerance(bound.normal, dn[k], 22);
       if (!ok) {
         ++failures;
         ADD_FAILURE() << "vertex " << v << " component " << k << ": position error " << ePos << " (tolerance " << posTol
@@ -103,35 +142,7 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
       }
     }
   }
-  if (!mesh.tangents.empty()) {
-    EXPECT_EQ(instance.accumulatorStride(), 3u);
-    const std::vector<glm::vec4> tangents = instance.readOutputTangents();
-    EXPECT_EQ(tangents.size(), mesh.vertexCount());
-    std::size_t tangentFailures = 0;
-    for (std::uint32_t v = 0; v < mesh.vertexCount() && v < tangents.size() && tangentFailures < 10; ++v) {
-      const glm::dvec3 dt = decodeAccumulated(accum[3 * v + 2], state.tangentUnit);
-      const glm::dvec3 m = glm::dvec3(glm::vec3(mesh.tangents[v])) + ref.tangentDeltas[v];
-      const double len = std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
-      const double tTol = len > 1e-3 ? 4.0 * bound.tangent / len + 1e-6 : 2.0;
-      for (int k = 0; k < 3; ++k) {
-        const double eDt = std::fabs(dt[k] - ref.tangentDeltas[v][k]);
-        const double eT = std::fabs(tangents[v][k] - ref.tangents[v][k]);
-        c.maxTangentError = std::max(c.maxTangentError, eT);
-        if (eDt > bound.tangent + std::ldexp(std::fabs(dt[k]), -22) || eT > tTol) {
-          ++tangentFailures;
-          ADD_FAILURE() << "vertex " << v << " tangent component " << k << ": delta error " << eDt << " (bound "
-                        << bound.tangent << "), tangent error " << eT << " (tolerance " << tTol << ")";
-        }
-      }
-      if (tangents[v].w != mesh.tangents[v].w) {
-        ++tangentFailures;
-        ADD_FAILURE() << "vertex " << v << ": tangent handedness changed";
-      }
-    }
-  } else {
-    EXPECT_EQ(instance.accumulatorStride(), 2u);
-    EXPECT_TRUE(instance.readOutputTangents().empty());
-  }
+  expectTangentsMatch(mesh, instance, ref, bound, state, accum, c);
   return c;
 }
 

@@ -12,6 +12,8 @@
 
 #include <sparsemorph/sparsemorph.h>
 
+#include "cli_options.h"
+
 namespace {
 
 struct Args {
@@ -68,21 +70,18 @@ bool parse(int argc, char** argv, Args& args) {
       if (!need(args.mesh.seed)) return false;
     } else if (a == "--frames") {
       if (!need(args.frames)) return false;
-    } else if (a == "--validation") {
-      args.context.validation = sparsemorph::Validation::On;
     } else if (a == "--list-devices") {
       args.listDevices = true;
-    } else if (a == "--device") {
-      if (!value) {
-        std::fprintf(stderr, "morphdemo: --device needs a name or index\n");
+    } else if (a == "--device" || a == "--validation") {
+      // The shared spelling of the device options (apps/common/cli_options.h).
+      sparsemorph::cli::ArgumentList rest(argc - i + 1, argv + i - 1);  // from argv[i]
+      try {
+        sparsemorph::cli::parseSharedOption(rest.take(), rest, {nullptr, nullptr, &args.context});
+      } catch (const sparsemorph::cli::UsageError& e) {
+        std::fprintf(stderr, "morphdemo: %s\n", e.what());
         return false;
       }
-      int index = 0;
-      if (parseNumber(value, index))
-        args.context.deviceIndex = index;
-      else
-        args.context.deviceName = value;
-      ++i;
+      if (a == "--device") ++i;
     } else if (a == "--help" || a == "-h") {
       usage();
       std::exit(0);
@@ -96,6 +95,25 @@ bool parse(int argc, char** argv, Args& args) {
 }
 
 double mib(std::uint64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); }
+
+struct Accuracy {
+  double maxPosition = 0.0;
+  double maxNormal = 0.0;
+  bool within = true;
+};
+
+Accuracy accuracyOf(const std::vector<sparsemorph::MorphVertex>& out, const sparsemorph::ReferencePose& ref,
+                    const sparsemorph::PrecisionBound& bound) {
+  Accuracy a;
+  for (std::size_t v = 0; v < out.size(); ++v) {
+    for (int c = 0; c < 3; ++c) {
+      a.maxPosition = std::max(a.maxPosition, std::fabs(out[v].position[c] - ref.positions[v][c]));
+      a.within = a.within && sparsemorph::withinPrecision(out[v].position[c], ref.positions[v][c], bound.position);
+      a.maxNormal = std::max(a.maxNormal, std::fabs(out[v].normal[c] - ref.normals[v][c]));
+    }
+  }
+  return a;
+}
 
 int run(const Args& args) {
   using namespace sparsemorph;
@@ -115,7 +133,7 @@ int run(const Args& args) {
   std::printf("            %u vertices, %u targets, %llu sparse deltas\n", mesh.vertexCount(), mesh.targetCount(),
               static_cast<unsigned long long>(mesh.totalDeltaCount()));
   const EvaluatorMemory memory = evaluator.memory();
-  const std::uint64_t dense = std::uint64_t(mesh.vertexCount()) * mesh.targetCount() * 24;
+  const std::uint64_t dense = std::uint64_t(mesh.vertexCount()) * mesh.targetCount() * 2 * sizeof(glm::vec3);
   std::printf(
       "storage     sparse deltas %.2f MiB in %u binding(s); dense fp32 position+normal would be %.2f MiB (%.1fx)\n",
       mib(memory.deltaBytes), memory.segments, mib(dense),
@@ -154,17 +172,10 @@ int run(const Args& args) {
   const auto out = instance.readOutput();
   const ReferencePose ref = evaluateReference(mesh, weights);
   const PrecisionBound bound = precisionBound(mesh, weights);
-  double maxPosition = 0.0;
-  double maxNormal = 0.0;
-  bool within = true;
-  for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
-    for (int c = 0; c < 3; ++c) {
-      const double dp = std::fabs(out[v].position[c] - ref.positions[v][c]);
-      maxPosition = std::max(maxPosition, dp);
-      within = within && dp <= bound.position + std::ldexp(std::fabs(ref.positions[v][c]), -23);
-      maxNormal = std::max(maxNormal, std::fabs(out[v].normal[c] - ref.normals[v][c]));
-    }
-  }
+  const Accuracy accuracy = accuracyOf(out, ref, bound);
+  const double maxPosition = accuracy.maxPosition;
+  const double maxNormal = accuracy.maxNormal;
+  const bool within = accuracy.within;
   std::printf("pose        %u active targets (GPU compaction found %u), %u active deltas, %u workgroups\n", args.active,
               state.activeCount, state.activeDeltaCount, state.workgroupCount);
   std::printf("accuracy    max |position - reference| %.3g (guaranteed <= %.3g), max |normal - reference| %.3g\n",

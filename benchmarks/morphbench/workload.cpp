@@ -122,15 +122,8 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
   w->name_ = name;
   w->asset_ = std::make_unique<sparsemorph::MorphAsset>(sparsemorph::loadAsset(spec.path, spec.objTargets));
   const sparsemorph::MorphAsset& asset = *w->asset_;
-  std::vector<sparsemorph::AssetNode> nodes = asset.nodes;
-  const bool hasNodes = !nodes.empty();
-  if (!hasNodes) {
-    for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
-      sparsemorph::AssetNode n;
-      n.mesh = m;
-      nodes.push_back(n);
-    }
-  }
+  const bool hasNodes = !asset.nodes.empty();
+  const std::vector<sparsemorph::AssetNode> nodes = sparsemorph::drawnNodes(asset);
   for (std::uint32_t n = 0; n < nodes.size(); ++n) {
     const sparsemorph::AssetMesh& mesh = asset.meshes.at(nodes[n].mesh);
     for (const sparsemorph::AssetPrimitive& prim : mesh.primitives) {

@@ -17,243 +17,18 @@
 #include <tiny_gltf.h>
 
 #include "sparsemorph/error.h"
+#include "assets/gltf_reader.h"
 #include "sparsemorph/assets/morph_asset.h"
 
 namespace sparsemorph {
 namespace {
 
-constexpr std::uint64_t kMaxAccessorElements = MeshLimits::maxVertices * 4ull;
+using gltf::GltfReader;
 
 bool ignoreImages(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
                   void*) {
   return true;  // geometry only; the renderer (issue 4) loads textures itself
 }
-
-int componentCount(int type) {
-  switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return 1;
-    case TINYGLTF_TYPE_VEC2: return 2;
-    case TINYGLTF_TYPE_VEC3: return 3;
-    case TINYGLTF_TYPE_VEC4: return 4;
-    case TINYGLTF_TYPE_MAT2: return 4;
-    case TINYGLTF_TYPE_MAT3: return 9;
-    case TINYGLTF_TYPE_MAT4: return 16;
-    default: return 0;
-  }
-}
-
-const char* typeName(int type) {
-  switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
-    case TINYGLTF_TYPE_VEC2: return "VEC2";
-    case TINYGLTF_TYPE_VEC3: return "VEC3";
-    case TINYGLTF_TYPE_VEC4: return "VEC4";
-    default: return "a matrix or unknown type";
-  }
-}
-
-int componentSize(int componentType) {
-  switch (componentType) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
-    case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
-  }
-}
-
-// One component as float. Normalized integers map to [-1, 1] or [0, 1] (spec "Animations",
-// KHR_mesh_quantization: signed c / (2^(b-1) - 1) clamped at -1, unsigned c / (2^b - 1)).
-float readComponent(const unsigned char* p, int componentType, bool normalized) {
-  switch (componentType) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
-      float f;
-      std::memcpy(&f, p, 4);
-      return f;
-    }
-    case TINYGLTF_COMPONENT_TYPE_BYTE: {
-      const auto v = static_cast<std::int8_t>(*p);
-      return normalized ? std::max(v / 127.0f, -1.0f) : static_cast<float>(v);
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? *p / 255.0f : static_cast<float>(*p);
-    case TINYGLTF_COMPONENT_TYPE_SHORT: {
-      std::int16_t v;
-      std::memcpy(&v, p, 2);
-      return normalized ? std::max(v / 32767.0f, -1.0f) : static_cast<float>(v);
-    }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      return normalized ? v / 65535.0f : static_cast<float>(v);
-    }
-    default: return 0.0f;
-  }
-}
-
-std::uint32_t readIndex(const unsigned char* p, int componentType) {
-  switch (componentType) {
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return *p;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    default: {
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-  }
-}
-
-class GltfReader {
- public:
-  GltfReader(const tinygltf::Model& model, std::string file) : model_(model), file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& what) const { throw Error(file_ + ": " + what); }
-
-  // count x components floats of a float or (normalized) integer accessor of the given type.
-  std::vector<float> readFloats(int index, int type, const std::string& role) const {
-    const tinygltf::Accessor& a = accessor(index, role);
-    const std::string where = label(index, role);
-    if (a.type != type) {
-      fail(where + " has type " + typeName(a.type) + ", expected " + typeName(type));
-    }
-    if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || componentSize(a.componentType) == 0) {
-      fail(where + " has unsupported component type " + std::to_string(a.componentType) +
-           " (float, or normalized / unnormalized byte or short)");
-    }
-    const int comps = componentCount(type);
-    std::vector<float> out(a.count * comps, 0.0f);
-    forEachElement(a, where, [&](std::size_t i, const unsigned char* p) {
-      for (int c = 0; c < comps; ++c) {
-        out[i * comps + c] = readComponent(p + c * componentSize(a.componentType), a.componentType, a.normalized);
-      }
-    });
-    for (std::size_t i = 0; i < out.size(); ++i) {
-      if (!std::isfinite(out[i])) {
-        std::ostringstream s;
-        s << where << ": element " << i / comps << " component " << i % comps << " is " << out[i];
-        fail(s.str());
-      }
-    }
-    return out;
-  }
-
-  std::vector<std::uint32_t> readIndices(int index, const std::string& role) const {
-    const tinygltf::Accessor& a = accessor(index, role);
-    const std::string where = label(index, role);
-    if (a.type != TINYGLTF_TYPE_SCALAR) fail(where + " has type " + typeName(a.type) + ", expected SCALAR");
-    if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-        a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
-      fail(where + " has component type " + std::to_string(a.componentType) +
-           "; indices must be unsigned byte, short or int");
-    }
-    std::vector<std::uint32_t> out(a.count, 0);
-    forEachElement(a, where, [&](std::size_t i, const unsigned char* p) { out[i] = readIndex(p, a.componentType); });
-    return out;
-  }
-
-  std::size_t count(int index, const std::string& role) const { return accessor(index, role).count; }
-
-  static std::string label(int index, const std::string& role) {
-    return "accessor " + std::to_string(index) + " (" + role + ")";
-  }
-
- private:
-  const tinygltf::Accessor& accessor(int index, const std::string& role) const {
-    if (index < 0 || static_cast<std::size_t>(index) >= model_.accessors.size()) {
-      fail(label(index, role) + " does not exist (the file has " + std::to_string(model_.accessors.size()) +
-           " accessors)");
-    }
-    const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
-    if (a.count > kMaxAccessorElements) {
-      fail(label(index, role) + " claims " + std::to_string(a.count) + " elements, more than the limit of " +
-           std::to_string(kMaxAccessorElements));
-    }
-    return a;
-  }
-
-  // The bytes [offset, offset + size) of a buffer view, checked against the view and its buffer.
-  const unsigned char* viewBytes(int viewIndex, std::uint64_t offset, std::uint64_t size,
-                                 const std::string& where) const {
-    if (viewIndex < 0 || static_cast<std::size_t>(viewIndex) >= model_.bufferViews.size()) {
-      fail(where + " refers to bufferView " + std::to_string(viewIndex) + ", which does not exist");
-    }
-    const tinygltf::BufferView& view = model_.bufferViews[static_cast<std::size_t>(viewIndex)];
-    if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model_.buffers.size()) {
-      fail(where + ": bufferView " + std::to_string(viewIndex) + " refers to buffer " + std::to_string(view.buffer) +
-           ", which does not exist");
-    }
-    const std::vector<unsigned char>& data = model_.buffers[static_cast<std::size_t>(view.buffer)].data;
-    if (std::uint64_t(view.byteOffset) + view.byteLength > data.size()) {
-      fail(where + ": bufferView " + std::to_string(viewIndex) + " (bytes " + std::to_string(view.byteOffset) + " to " +
-           std::to_string(view.byteOffset + view.byteLength) + ") lies outside buffer " + std::to_string(view.buffer) +
-           " of " + std::to_string(data.size()) + " bytes");
-    }
-    if (offset + size > view.byteLength) {
-      fail(where + " reads bytes " + std::to_string(offset) + " to " + std::to_string(offset + size) +
-           " of bufferView " + std::to_string(viewIndex) + ", which has " + std::to_string(view.byteLength));
-    }
-    return data.data() + view.byteOffset + offset;
-  }
-
-  template <typename Fn>
-  void forEachElement(const tinygltf::Accessor& a, const std::string& where, Fn&& fn) const {
-    const std::uint64_t elementSize = std::uint64_t(componentSize(a.componentType)) * componentCount(a.type);
-    if (elementSize == 0) fail(where + " has an unknown type or component type");
-    if (a.bufferView >= 0 && a.count > 0) {  // without a bufferView the dense part is zeros
-      const std::size_t view = static_cast<std::size_t>(a.bufferView);
-      const std::uint64_t declared = view < model_.bufferViews.size() ? model_.bufferViews[view].byteStride : 0;
-      if (declared != 0 && declared < elementSize) {
-        fail(where + ": byteStride " + std::to_string(declared) + " is smaller than an element (" +
-             std::to_string(elementSize) + " bytes)");
-      }
-      const std::uint64_t stride = declared ? declared : elementSize;
-      const unsigned char* base =
-          viewBytes(a.bufferView, a.byteOffset, (a.count - 1) * stride + elementSize, where);
-      for (std::size_t i = 0; i < a.count; ++i) fn(i, base + i * stride);
-    }
-    if (a.sparse.isSparse) {
-      const auto n = static_cast<std::uint64_t>(std::max(a.sparse.count, 0));
-      if (a.sparse.count <= 0 || n > a.count) {
-        fail(where + ": sparse count " + std::to_string(a.sparse.count) + " must be in 1.." + std::to_string(a.count));
-      }
-      const int indexType = a.sparse.indices.componentType;
-      if (indexType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && indexType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-          indexType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
-        fail(where + ": sparse indices have component type " + std::to_string(indexType));
-      }
-      const std::uint64_t indexSize = static_cast<std::uint64_t>(componentSize(indexType));
-      const unsigned char* indices = viewBytes(a.sparse.indices.bufferView,
-                                               static_cast<std::uint64_t>(std::max(a.sparse.indices.byteOffset, 0)),
-                                               n * indexSize, where + " sparse indices");
-      const unsigned char* values = viewBytes(a.sparse.values.bufferView,
-                                              static_cast<std::uint64_t>(std::max(a.sparse.values.byteOffset, 0)),
-                                              n * elementSize, where + " sparse values");
-      std::int64_t previous = -1;
-      for (std::uint64_t k = 0; k < n; ++k) {
-        const std::uint32_t target = readIndex(indices + k * indexSize, indexType);
-        if (target >= a.count) {
-          fail(where + ": sparse index " + std::to_string(k) + " is " + std::to_string(target) + ", past the " +
-               std::to_string(a.count) + " elements of the accessor");
-        }
-        if (std::int64_t(target) <= previous) {
-          fail(where + ": sparse indices must strictly increase (index " + std::to_string(k) + " is " +
-               std::to_string(target) + ")");
-        }
-        previous = target;
-        fn(target, values + k * elementSize);
-      }
-    }
-  }
-
-  const tinygltf::Model& model_;
-  std::string file_;
-};
 
 std::vector<glm::vec3> toVec3(const std::vector<float>& f) {
   std::vector<glm::vec3> out(f.size() / 3);
@@ -291,6 +66,58 @@ std::vector<std::string> targetNamesOf(const tinygltf::Mesh& mesh, std::size_t c
   return names;
 }
 
+// Counts of an attribute accessor must equal the primitive's vertex count.
+void checkCountOf(const GltfReader& reader, int index, const std::string& role, std::size_t vertices) {
+  const std::size_t n = reader.count(index, role);
+  if (n != vertices) {
+    reader.fail(GltfReader::label(index, role) + " has " + std::to_string(n) + " elements but the primitive has " +
+                std::to_string(vertices) + " vertices");
+  }
+}
+
+int attributeIndex(const std::map<std::string, int>& map, const char* name) {
+  const auto it = map.find(name);
+  return it == map.end() ? -1 : it->second;
+}
+
+// One morph target of `mesh` (its base already loaded). Without NORMAL deltas the normal delta
+// is the change of the computed smooth normal under the target's positions (`derived` says so).
+MorphTarget loadTarget(const GltfReader& reader, const std::map<std::string, int>& attributes, const std::string& role,
+                       const std::string& name, const MorphMesh& mesh,
+                       const std::function<const std::vector<glm::vec3>&()>& smoothBase, bool& derived) {
+  const std::size_t vertices = mesh.positions.size();
+  const int pi = attributeIndex(attributes, "POSITION");
+  const int ni = attributeIndex(attributes, "NORMAL");
+  std::vector<glm::vec3> dp(vertices, glm::vec3(0.0f));
+  std::vector<glm::vec3> dn;
+  if (pi >= 0) {
+    checkCountOf(reader, pi, role + " POSITION", vertices);
+    dp = toVec3(reader.readFloats(pi, TINYGLTF_TYPE_VEC3, role + " POSITION"));
+  }
+  if (ni >= 0) {
+    checkCountOf(reader, ni, role + " NORMAL", vertices);
+    dn = toVec3(reader.readFloats(ni, TINYGLTF_TYPE_VEC3, role + " NORMAL"));
+  } else if (pi >= 0) {
+    std::vector<glm::vec3> morphed(vertices);
+    for (std::size_t v = 0; v < vertices; ++v) morphed[v] = mesh.positions[v] + dp[v];
+    const std::vector<glm::vec3> after = computeSmoothNormals(morphed, mesh.indices);
+    const std::vector<glm::vec3>& before = smoothBase();
+    dn.resize(vertices);
+    for (std::size_t v = 0; v < vertices; ++v) dn[v] = after[v] - before[v];
+    derived = true;
+  }
+  // Tangent deltas are VEC3 (spec, "Morph Targets"); they apply when the base has tangents.
+  std::vector<glm::vec3> dt;
+  if (const int ti = attributeIndex(attributes, "TANGENT"); ti >= 0) {
+    checkCountOf(reader, ti, role + " TANGENT", vertices);
+    const auto f = reader.readFloats(ti, TINYGLTF_TYPE_VEC3, role + " TANGENT");
+    if (!mesh.tangents.empty()) dt = toVec3(f);
+  }
+  SparseBuildOptions options;
+  options.source = mesh.name;
+  return sparseTargetFromDeltas(name, static_cast<std::uint32_t>(vertices), dp, dn, options, dt);
+}
+
 AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& model, const std::string& file,
                              const tinygltf::Primitive& prim,
                              std::uint32_t m, std::uint32_t p, const std::vector<std::string>& targetNames) {
@@ -298,11 +125,7 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
     reader.fail(where + " has mode " + std::to_string(prim.mode) + "; only triangles (mode 4) are supported");
   }
-  const auto attribute = [&](const std::map<std::string, int>& map, const char* name) {
-    const auto it = map.find(name);
-    return it == map.end() ? -1 : it->second;
-  };
-  const int positionIndex = attribute(prim.attributes, "POSITION");
+  const int positionIndex = attributeIndex(prim.attributes, "POSITION");
   if (positionIndex < 0) reader.fail(where + " has no POSITION attribute");
 
   AssetPrimitive out;
@@ -319,25 +142,19 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   mesh.positions = toVec3(reader.readFloats(positionIndex, TINYGLTF_TYPE_VEC3, where + " POSITION"));
   const std::size_t vertices = mesh.positions.size();
   checkMeshCounts(mesh.name, vertices, prim.targets.size(), 0);
-  auto checkCount = [&](int index, const std::string& role) {
-    const std::size_t n = reader.count(index, role);
-    if (n != vertices) {
-      reader.fail(GltfReader::label(index, role) + " has " + std::to_string(n) + " elements but the primitive has " +
-                  std::to_string(vertices) + " vertices");
-    }
-  };
+  const auto checkCount = [&](int index, const std::string& role) { checkCountOf(reader, index, role, vertices); };
   if (prim.indices >= 0) mesh.indices = reader.readIndices(prim.indices, where + " indices");
-  if (const int n = attribute(prim.attributes, "NORMAL"); n >= 0) {
+  if (const int n = attributeIndex(prim.attributes, "NORMAL"); n >= 0) {
     checkCount(n, where + " NORMAL");
     mesh.normals = toVec3(reader.readFloats(n, TINYGLTF_TYPE_VEC3, where + " NORMAL"));
   }
-  if (const int t = attribute(prim.attributes, "TANGENT"); t >= 0) {
+  if (const int t = attributeIndex(prim.attributes, "TANGENT"); t >= 0) {
     checkCount(t, where + " TANGENT");
     const auto f = reader.readFloats(t, TINYGLTF_TYPE_VEC4, where + " TANGENT");
     mesh.tangents.resize(vertices);
     std::memcpy(mesh.tangents.data(), f.data(), f.size() * sizeof(float));
   }
-  if (const int uv = attribute(prim.attributes, "TEXCOORD_0"); uv >= 0) {
+  if (const int uv = attributeIndex(prim.attributes, "TEXCOORD_0"); uv >= 0) {
     checkCount(uv, where + " TEXCOORD_0");
     const auto f = reader.readFloats(uv, TINYGLTF_TYPE_VEC2, where + " TEXCOORD_0");
     mesh.uvs.resize(vertices);
@@ -351,7 +168,7 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   }
   // Normals computed from positions, for a base without normals and for targets without NORMAL.
   std::vector<glm::vec3> computedBase;
-  auto smoothBase = [&]() -> const std::vector<glm::vec3>& {
+  const std::function<const std::vector<glm::vec3>&()> smoothBase = [&]() -> const std::vector<glm::vec3>& {
     if (computedBase.empty()) computedBase = computeSmoothNormals(mesh.positions, mesh.indices);
     return computedBase;
   };
@@ -362,39 +179,11 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
 
   out.normalDeltasDerived.assign(prim.targets.size(), 0);
   for (std::size_t t = 0; t < prim.targets.size(); ++t) {
-    const std::string role = where + " target " + std::to_string(t);
-    const int pi = attribute(prim.targets[t], "POSITION");
-    const int ni = attribute(prim.targets[t], "NORMAL");
-    std::vector<glm::vec3> dp(vertices, glm::vec3(0.0f));
-    std::vector<glm::vec3> dn;
-    if (pi >= 0) {
-      checkCount(pi, role + " POSITION");
-      dp = toVec3(reader.readFloats(pi, TINYGLTF_TYPE_VEC3, role + " POSITION"));
-    }
-    if (ni >= 0) {
-      checkCount(ni, role + " NORMAL");
-      dn = toVec3(reader.readFloats(ni, TINYGLTF_TYPE_VEC3, role + " NORMAL"));
-    } else if (pi >= 0) {
-      // No NORMAL deltas: the change of the computed smooth normal under the target's positions.
-      std::vector<glm::vec3> morphed(vertices);
-      for (std::size_t v = 0; v < vertices; ++v) morphed[v] = mesh.positions[v] + dp[v];
-      const std::vector<glm::vec3> after = computeSmoothNormals(morphed, mesh.indices);
-      const std::vector<glm::vec3>& before = smoothBase();
-      dn.resize(vertices);
-      for (std::size_t v = 0; v < vertices; ++v) dn[v] = after[v] - before[v];
-      out.normalDeltasDerived[t] = 1;
-    }
-    // Tangent deltas are VEC3 (spec, "Morph Targets"); they apply when the base has tangents.
-    std::vector<glm::vec3> dt;
-    if (const int ti = attribute(prim.targets[t], "TANGENT"); ti >= 0) {
-      checkCount(ti, role + " TANGENT");
-      const auto f = reader.readFloats(ti, TINYGLTF_TYPE_VEC3, role + " TANGENT");
-      if (!mesh.tangents.empty()) dt = toVec3(f);
-    }
-    SparseBuildOptions options;
-    options.source = mesh.name;
-    mesh.targets.push_back(sparseTargetFromDeltas(t < targetNames.size() ? targetNames[t] : "target_" + std::to_string(t),
-                                                  static_cast<std::uint32_t>(vertices), dp, dn, options, dt));
+    bool derived = false;
+    const std::string name = t < targetNames.size() ? targetNames[t] : "target_" + std::to_string(t);
+    mesh.targets.push_back(loadTarget(reader, prim.targets[t], where + " target " + std::to_string(t), name, mesh,
+                                      smoothBase, derived));
+    out.normalDeltasDerived[t] = derived ? 1 : 0;
   }
   validate(mesh);
   return out;

@@ -21,4 +21,16 @@ MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::fil
   throw Error(path.string() + ": unknown asset type '" + ext + "' (expected .gltf, .glb or .obj)");
 }
 
+std::vector<AssetNode> drawnNodes(const MorphAsset& asset) {
+  std::vector<AssetNode> nodes = asset.nodes;
+  if (nodes.empty()) {
+    for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
+      AssetNode n;
+      n.mesh = m;
+      nodes.push_back(n);
+    }
+  }
+  return nodes;
+}
+
 }  // namespace sparsemorph

@@ -7,6 +7,7 @@
 
 #include "morph/delta_encoding.h"
 #include "dense_interface.h"
+#include "render_interface.h"
 #include "vulkan/gpu_buffer.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/morph/morph_evaluator.h"
@@ -84,6 +85,8 @@ struct DenseMorphTargets::Impl {
   std::uint32_t dropped = 0;
   std::uint32_t slotLimit = SM_DENSE_ATTRIBUTE_SLOTS;
 
+  void uploadRecords(const GpuDevice& device, const MorphMesh& mesh);
+
   AttributeSlot slot(std::uint32_t target, float weight) const {
     AttributeSlot s;
     s.target = target;
@@ -100,28 +103,10 @@ std::string DenseMorphTargets::refusal(const GpuDevice& device, const MorphMesh&
   return planDense(device, mesh).refusal;
 }
 
-DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& mesh, const DenseOptions& options)
-    : impl_(std::make_unique<Impl>()) {
-  validate(mesh);
-  Impl& d = *impl_;
-  d.device = device;
-  d.options = options;
-  d.name = mesh.name.empty() ? std::string("mesh") : mesh.name;
-  d.vertexCount = mesh.vertexCount();
-  d.plan = planDense(device, mesh);
-  if (!d.plan.refusal.empty()) throw Error(d.plan.refusal);
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
-  d.maxGroupsX = props.limits.maxComputeWorkGroupCount[0];
-  // Two attributes and one binding per slot after position, normal, uv (and the fused path's
-  // accumulator): 14 on lavapipe's 32 attributes, fewer on a device with fewer.
-  const std::uint32_t attributes = props.limits.maxVertexInputAttributes;
-  const std::uint32_t bindingsLimit = props.limits.maxVertexInputBindings;
-  d.slotLimit = std::min<std::uint32_t>(
-      {SM_DENSE_ATTRIBUTE_SLOTS,
-       attributes > SM_DENSE_ATTRIBUTE_FIRST_LOCATION ? (attributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / 2 : 0u,
-       bindingsLimit > 3 ? bindingsLimit - 3 : 0u});
-
+// The dense records of every target, V per target, in segments of whole targets; the steps and
+// names are kept for the slots.
+void DenseMorphTargets::Impl::uploadRecords(const GpuDevice& device, const MorphMesh& mesh) {
+  Impl& d = *this;
   const VkBufferUsageFlags usage =
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   const std::size_t targetWords = std::size_t(d.plan.recordsPerTarget) * 4;
@@ -150,6 +135,31 @@ DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& m
                             d.name + " dense records (binding " + std::to_string(seg) + ")");
     d.segments.back().upload(std::as_bytes(std::span<const std::uint32_t>(words)));
   }
+}
+
+DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& mesh, const DenseOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  validate(mesh);
+  Impl& d = *impl_;
+  d.device = device;
+  d.options = options;
+  d.name = mesh.name.empty() ? std::string("mesh") : mesh.name;
+  d.vertexCount = mesh.vertexCount();
+  d.plan = planDense(device, mesh);
+  if (!d.plan.refusal.empty()) throw Error(d.plan.refusal);
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
+  d.maxGroupsX = props.limits.maxComputeWorkGroupCount[0];
+  // Two attributes and one binding per slot after position, normal, uv (and the fused path's
+  // accumulator): 14 on lavapipe's 32 attributes, fewer on a device with fewer.
+  const std::uint32_t attributes = props.limits.maxVertexInputAttributes;
+  const std::uint32_t bindingsLimit = props.limits.maxVertexInputBindings;
+  d.slotLimit = std::min<std::uint32_t>(
+      {SM_DENSE_ATTRIBUTE_SLOTS,
+       attributes > SM_DENSE_ATTRIBUTE_FIRST_LOCATION ? (attributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / 2 : 0u,
+       bindingsLimit > SM_RENDER_BINDING_FIRST_SLOT ? bindingsLimit - SM_RENDER_BINDING_FIRST_SLOT : 0u});
+
+  d.uploadRecords(device, mesh);
 
   std::vector<float> baseData(std::size_t(d.vertexCount) * 6);
   for (std::uint32_t v = 0; v < d.vertexCount; ++v) {

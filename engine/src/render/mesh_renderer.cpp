@@ -171,9 +171,10 @@ struct MeshRenderer::Impl {
     for (std::size_t i = 0; i < items.size(); ++i) {
       const VertexInputs in = morphOf(items[i]).vertexInputs();
       gpu::DenseSlotWeights w{};
-      for (std::size_t k = 0; k < in.slots.size(); ++k) {
-        w.weight[k / 2][(k % 2) * 2] = in.slots[k].positionScale;
-        w.weight[k / 2][(k % 2) * 2 + 1] = in.slots[k].normalScale;
+      for (std::size_t k = 0; k < in.slots.size() && k < 2 * SM_DENSE_SLOT_WEIGHT_VEC4S; ++k) {
+        const auto lane = static_cast<glm::length_t>((k % 2) * 2);
+        w.weight[k / 2][lane] = in.slots[k].positionScale;
+        w.weight[k / 2][lane + 1] = in.slots[k].normalScale;
       }
       std::memcpy(static_cast<char*>(frame.slotWeights.mapped()) + i * uniformAlignment, &w, sizeof w);
       sets[i] = vk::allocateSet(device.device, frame.pool.get(), setLayout.get());

@@ -94,15 +94,8 @@ struct PosedScene::Impl {
   std::vector<DrawItem> items;
   std::uint32_t dropped = 0;
 
-  Impl(const GpuDevice& device, const MorphAsset& a, const SceneOptions& options) : asset(a), nodes(a.nodes) {
+  Impl(const GpuDevice& device, const MorphAsset& a, const SceneOptions& options) : asset(a), nodes(drawnNodes(a)) {
     const MethodInfo& method = morphMethod(options.method);  // an unknown name fails before any upload
-    if (nodes.empty()) {
-      for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
-        AssetNode n;
-        n.mesh = m;
-        nodes.push_back(n);
-      }
-    }
     evaluators.resize(asset.meshes.size());
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       for (const AssetPrimitive& prim : asset.meshes[m].primitives) {

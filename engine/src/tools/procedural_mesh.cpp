@@ -28,6 +28,46 @@ struct Random {
 
 }  // namespace
 
+// Each target moves one contiguous band of `perTarget` vertices with a smooth bump along the
+// normal (and a matching normal and tangent change), at a seeded random start.
+void addBandTargets(MorphMesh& mesh, const ProceduralParams& params, std::uint32_t perTarget) {
+  const std::uint32_t n = mesh.vertexCount();
+  Random rng{params.seed * 0x2545F4914F6CDD1Dull + 17};
+  mesh.targets.reserve(params.targets);
+  for (std::uint32_t t = 0; t < params.targets; ++t) {
+    MorphTarget target;
+    target.name = "target_" + std::to_string(t);
+    const std::uint32_t start = rng.below(n);
+    const double amplitude = rng.uniform(0.02, 0.2) * (rng.uniform() < 0.5 ? -1.0 : 1.0);
+    const glm::dvec3 drift(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+    target.deltas.reserve(perTarget);
+    for (std::uint32_t k = 0; k < perTarget; ++k) {
+      const std::uint32_t v = (start + k) % n;
+      // A smooth bump over the band: zero-ish at its ends, largest in the middle.
+      const double s = (k + 0.5) / perTarget;
+      const double bump = std::sin(std::numbers::pi * s);
+      const glm::dvec3 normal(mesh.normals[v]);
+      const glm::dvec3 dp = amplitude * bump * (normal + drift);
+      SparseDelta delta;
+      delta.vertex = v;
+      delta.position = glm::vec3(dp);
+      if (params.normalDeltas) {
+        const glm::dvec3 tilted = glm::normalize(normal + 0.5 * bump * drift);
+        delta.normal = glm::vec3(tilted - normal);
+      }
+      if (params.tangents) {
+        const glm::dvec3 tangent(mesh.tangents[v]);
+        delta.tangent = glm::vec3(glm::normalize(tangent + 0.4 * bump * drift) - tangent);
+      }
+      target.deltas.push_back(delta);
+    }
+    // The band may wrap around the end of the index range: restore vertex order.
+    std::sort(target.deltas.begin(), target.deltas.end(),
+              [](const SparseDelta& a, const SparseDelta& b) { return a.vertex < b.vertex; });
+    mesh.targets.push_back(std::move(target));
+  }
+}
+
 MorphMesh makeProceduralMesh(const ProceduralParams& params) {
   if (params.vertices == 0) throw Error("procedural mesh: vertices must be at least 1");
   if (params.vertices > MeshLimits::maxVertices) {
@@ -87,40 +127,7 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params) {
     }
   }
 
-  Random rng{params.seed * 0x2545F4914F6CDD1Dull + 17};
-  mesh.targets.reserve(params.targets);
-  for (std::uint32_t t = 0; t < params.targets; ++t) {
-    MorphTarget target;
-    target.name = "target_" + std::to_string(t);
-    const std::uint32_t start = rng.below(n);
-    const double amplitude = rng.uniform(0.02, 0.2) * (rng.uniform() < 0.5 ? -1.0 : 1.0);
-    const glm::dvec3 drift(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
-    target.deltas.reserve(perTarget);
-    for (std::uint32_t k = 0; k < perTarget; ++k) {
-      const std::uint32_t v = (start + k) % n;
-      // A smooth bump over the band: zero-ish at its ends, largest in the middle.
-      const double s = (k + 0.5) / perTarget;
-      const double bump = std::sin(std::numbers::pi * s);
-      const glm::dvec3 normal(mesh.normals[v]);
-      const glm::dvec3 dp = amplitude * bump * (normal + drift);
-      SparseDelta delta;
-      delta.vertex = v;
-      delta.position = glm::vec3(dp);
-      if (params.normalDeltas) {
-        const glm::dvec3 tilted = glm::normalize(normal + 0.5 * bump * drift);
-        delta.normal = glm::vec3(tilted - normal);
-      }
-      if (params.tangents) {
-        const glm::dvec3 tangent(mesh.tangents[v]);
-        delta.tangent = glm::vec3(glm::normalize(tangent + 0.4 * bump * drift) - tangent);
-      }
-      target.deltas.push_back(delta);
-    }
-    // The band may wrap around the end of the index range: restore vertex order.
-    std::sort(target.deltas.begin(), target.deltas.end(),
-              [](const SparseDelta& a, const SparseDelta& b) { return a.vertex < b.vertex; });
-    mesh.targets.push_back(std::move(target));
-  }
+  addBandTargets(mesh, params, perTarget);
   return mesh;
 }
 

@@ -100,6 +100,10 @@ MorphAsset loadObjTargetSet(const std::filesystem::path& base, std::span<const s
 // Every other .obj file in `directory`, in name order, is a target.
 MorphAsset loadObjTargetSet(const std::filesystem::path& base, const std::filesystem::path& directory);
 
+// The nodes that draw the asset: its nodes, or for an asset without nodes one untransformed node
+// per mesh.
+std::vector<AssetNode> drawnNodes(const MorphAsset& asset);
+
 // Picks the loader by extension: .gltf / .glb, or .obj (then `targets` are its OBJ targets, or a
 // single directory of them).
 MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::filesystem::path> objTargets = {});
