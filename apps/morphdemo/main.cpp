@@ -33,65 +33,39 @@ void usage() {
       "the CPU reference.");
 }
 
-template <typename T>
-bool parseNumber(const char* text, T& out) {
-  char* end = nullptr;
-  if constexpr (std::is_floating_point_v<T>) {
-    out = static_cast<T>(std::strtod(text, &end));
-  } else {
-    const long long v = std::strtoll(text, &end, 10);
-    if (v < 0) return false;
-    out = static_cast<T>(v);
-  }
-  return end && *end == '\0' && end != text;
-}
+using sparsemorph::cli::ArgumentList;
+using sparsemorph::cli::UsageError;
 
-bool parse(int argc, char** argv, Args& args) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const char* value = i + 1 < argc ? argv[i + 1] : nullptr;
-    auto need = [&](auto& out) {
-      if (!value || !parseNumber(value, out)) {
-        std::fprintf(stderr, "morphdemo: %s needs a number\n", a.c_str());
-        return false;
-      }
-      ++i;
-      return true;
-    };
-    if (a == "--vertices") {
-      if (!need(args.mesh.vertices)) return false;
-    } else if (a == "--targets") {
-      if (!need(args.mesh.targets)) return false;
-    } else if (a == "--density") {
-      if (!need(args.mesh.density)) return false;
-    } else if (a == "--active") {
-      if (!need(args.active)) return false;
-    } else if (a == "--seed") {
-      if (!need(args.mesh.seed)) return false;
-    } else if (a == "--frames") {
-      if (!need(args.frames)) return false;
-    } else if (a == "--list-devices") {
-      args.listDevices = true;
-    } else if (a == "--device" || a == "--validation") {
-      // The shared spelling of the device options (apps/common/cli_options.h).
-      sparsemorph::cli::ArgumentList rest(argc - i + 1, argv + i - 1);  // from argv[i]
-      try {
-        sparsemorph::cli::parseSharedOption(rest.take(), rest, {nullptr, nullptr, &args.context});
-      } catch (const sparsemorph::cli::UsageError& e) {
-        std::fprintf(stderr, "morphdemo: %s\n", e.what());
-        return false;
-      }
-      if (a == "--device") ++i;
-    } else if (a == "--help" || a == "-h") {
+// Throws UsageError for a bad argument; --device and --validation are the shared options.
+void parse(int argc, char** argv, Args& args) {
+  ArgumentList list(argc, argv);
+  while (!list.empty()) {
+    const std::string a = list.take();
+    if (a == "--help" || a == "-h") {
       usage();
       std::exit(0);
+    }
+    if (sparsemorph::cli::parseSharedOption(a, list, {nullptr, nullptr, &args.context})) continue;
+    if (a == "--density") {
+      args.mesh.density = sparsemorph::cli::parseFloat(a, list.value(a, "a number"));
+      continue;
+    }
+    std::uint32_t* count = a == "--vertices" ? &args.mesh.vertices
+                           : a == "--targets" ? &args.mesh.targets
+                           : a == "--active"  ? &args.active
+                           : a == "--frames"  ? &args.frames
+                                              : nullptr;
+    if (count) {
+      *count = sparsemorph::cli::parseCount(a, list.value(a, "a number"));
+    } else if (a == "--seed") {
+      args.mesh.seed = sparsemorph::cli::parseCount(a, list.value(a, "a number"));
+    } else if (a == "--list-devices") {
+      args.listDevices = true;
     } else {
-      std::fprintf(stderr, "morphdemo: unknown argument '%s'\n", a.c_str());
       usage();
-      return false;
+      throw UsageError("unknown argument '" + a + "'");
     }
   }
-  return true;
 }
 
 double mib(std::uint64_t bytes) { return static_cast<double>(bytes) / (1024.0 * 1024.0); }
@@ -195,7 +169,12 @@ int run(const Args& args) {
 
 int main(int argc, char** argv) {
   Args args;
-  if (!parse(argc, argv, args)) return 2;
+  try {
+    parse(argc, argv, args);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "morphdemo: %s\n", e.what());
+    return 2;
+  }
   try {
     return run(args);
   } catch (const std::exception& e) {

@@ -141,20 +141,35 @@ struct MeshRenderer::Impl {
     return *item.morph;
   }
 
+  // What one item's draw needs this frame, looked up once: its vertex inputs, the fill (and
+  // wireframe) pipeline, its texture; `set` is written by writeSets().
+  struct ItemDraw {
+    VertexInputs in;
+    VkPipeline pipelines[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // fill, wireframe
+    VkImageView texture = VK_NULL_HANDLE;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+  };
+  std::vector<ItemDraw> draws;  // kept between frames: no allocation per frame once grown
+
+  // Creates what is missing (pipelines, textures) and fills `draws`, one entry per item.
   void prepare(std::span<const DrawItem> items) {
-    for (const DrawItem& item : items) {
-      const MeshMorph& morph = morphOf(item);
+    draws.resize(items.size());
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const MeshMorph& morph = morphOf(items[i]);
       const bool uvs = morph.geometry().uvs != VK_NULL_HANDLE;
-      pipeline(render::pipelineKeyOf(morph.vertexInputs(), uvs, false));
-      if (options.wireframe) pipeline(render::pipelineKeyOf(morph.vertexInputs(), uvs, true));
-      textureView(item.baseColorTexture);
+      ItemDraw& d = draws[i];
+      d.in = morph.vertexInputs();
+      d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, uvs, false));
+      d.pipelines[1] = options.wireframe ? pipeline(render::pipelineKeyOf(d.in, uvs, true)) : VK_NULL_HANDLE;
+      d.texture = textureView(items[i].baseColorTexture);
     }
   }
 
-  // The per-item descriptor sets of frame `f`: the morph state, the texture, the slot weights.
-  std::vector<VkDescriptorSet> writeSets(std::span<const DrawItem> items, std::uint32_t f) {
+  // The per-item descriptor sets of frame `f` (into draws[i].set): the morph state, the texture,
+  // the slot weights.
+  void writeSets(std::uint32_t f) {
     FrameResources& frame = frames.at(f);
-    const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(items.size(), 1));
+    const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(draws.size(), 1));
     if (frame.slotWeights.size() < uniformAlignment * setCount) {
       frame.slotWeights = vk::GpuBuffer(device, uniformAlignment * setCount, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                                         vk::MemoryUse::HostVisible, "the slot-weight buffer");
@@ -167,9 +182,8 @@ struct MeshRenderer::Impl {
     }
     VK_CHECK(vkResetDescriptorPool(device.device, frame.pool.get(), 0));
     std::memset(frame.slotWeights.mapped(), 0, frame.slotWeights.size());
-    std::vector<VkDescriptorSet> sets(items.size());
-    for (std::size_t i = 0; i < items.size(); ++i) {
-      const VertexInputs in = morphOf(items[i]).vertexInputs();
+    for (std::size_t i = 0; i < draws.size(); ++i) {
+      const VertexInputs& in = draws[i].in;
       gpu::DenseSlotWeights w{};
       for (std::size_t k = 0; k < in.slots.size() && k < 2 * SM_DENSE_SLOT_WEIGHT_VEC4S; ++k) {
         const auto lane = static_cast<glm::length_t>((k % 2) * 2);
@@ -177,18 +191,16 @@ struct MeshRenderer::Impl {
         w.weight[k / 2][lane + 1] = in.slots[k].normalScale;
       }
       std::memcpy(static_cast<char*>(frame.slotWeights.mapped()) + i * uniformAlignment, &w, sizeof w);
-      sets[i] = vk::allocateSet(device.device, frame.pool.get(), setLayout.get());
+      draws[i].set = vk::allocateSet(device.device, frame.pool.get(), setLayout.get());
       const VkDescriptorBufferInfo state{in.state ? in.state : placeholderState.get(), 0, VK_WHOLE_SIZE};
       const VkDescriptorBufferInfo slots{frame.slotWeights.get(), i * uniformAlignment, sizeof(gpu::DenseSlotWeights)};
-      const VkDescriptorImageInfo image{sampler.get(), textureView(items[i].baseColorTexture),
-                                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+      const VkDescriptorImageInfo image{sampler.get(), draws[i].texture, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
       const vk::DescriptorWrite writes[3] = {
           {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&state, 1}},
           {SM_RENDER_SET_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, {}, &image},
           {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&slots, 1}}};
-      vk::writeDescriptors(device.device, sets[i], writes);
+      vk::writeDescriptors(device.device, draws[i].set, writes);
     }
-    return sets;
   }
 
   void bindVertexInputs(VkCommandBuffer cmd, const VertexInputs& in, VkBuffer uvs) const {
@@ -211,13 +223,11 @@ struct MeshRenderer::Impl {
     }
   }
 
-  void drawItem(VkCommandBuffer cmd, const DrawItem& item, VkDescriptorSet set, const CameraMatrices& camera,
-                bool wire) {
-    const MeshMorph& morph = morphOf(item);
-    const MeshGeometry& g = morph.geometry();
-    const VertexInputs in = morph.vertexInputs();
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline(render::pipelineKeyOf(in, g.uvs != VK_NULL_HANDLE, wire)));
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &set, 0, nullptr);
+  void drawItem(VkCommandBuffer cmd, const DrawItem& item, const ItemDraw& d, const CameraMatrices& camera,
+                bool wire) const {
+    const MeshGeometry& g = item.morph->geometry();
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, d.pipelines[wire ? 1 : 0]);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &d.set, 0, nullptr);
     gpu::RenderPush push;
     push.clipFromModel = camera.projection * camera.view * item.model;
     const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(camera.view * item.model));
@@ -226,7 +236,7 @@ struct MeshRenderer::Impl {
     push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
     push.baseColor = item.baseColor;
     vkCmdPushConstants(cmd, layout.get(), kPushStages, 0, sizeof push, &push);
-    bindVertexInputs(cmd, in, g.uvs);
+    bindVertexInputs(cmd, d.in, g.uvs);
     if (g.indexCount > 0) {
       vkCmdBindIndexBuffer(cmd, g.indices, 0, VK_INDEX_TYPE_UINT32);
       vkCmdDrawIndexed(cmd, g.indexCount, 1, 0, 0, 0);
@@ -252,13 +262,13 @@ void MeshRenderer::record(VkCommandBuffer cmd, std::span<const DrawItem> items, 
     throw Error("render: frame index " + std::to_string(frame) + " with " + std::to_string(impl_->frames.size()) +
                 " frames in flight");
   }
-  impl_->prepare(items);
-  const std::vector<VkDescriptorSet> sets = impl_->writeSets(items, frame);
+  impl_->prepare(items);  // lookups only, once prepare() made the pipelines and textures
+  impl_->writeSets(frame);
   vkCmdSetViewport(cmd, 0, 1, &view.viewport);
   vkCmdSetScissor(cmd, 0, 1, &view.scissor);
   for (const bool wire : {false, true}) {
     if (wire && !impl_->options.wireframe) break;
-    for (std::size_t i = 0; i < items.size(); ++i) impl_->drawItem(cmd, items[i], sets[i], view.camera, wire);
+    for (std::size_t i = 0; i < items.size(); ++i) impl_->drawItem(cmd, items[i], impl_->draws[i], view.camera, wire);
   }
 }
 

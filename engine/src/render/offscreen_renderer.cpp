@@ -185,7 +185,6 @@ struct OffscreenRenderer::Impl {
     view.camera = frameCamera(settings.camera, framing, aspect);
     view.viewport = {0.0f, 0.0f, static_cast<float>(settings.width), static_cast<float>(settings.height), 0.0f, 1.0f};
     view.scissor = {{0, 0}, {settings.width, settings.height}};
-    renderer.prepare(items);  // pipelines and textures before recording
     commands.run([&](VkCommandBuffer cmd) {
       clock.reset(cmd);
       clock.mark(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0);

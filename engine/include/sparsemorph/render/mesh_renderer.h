@@ -68,7 +68,8 @@ class MeshRenderer {
   MeshRenderer& operator=(const MeshRenderer&) = delete;
 
   // Creates the pipelines these items need and uploads their textures (blocking, on the
-  // device's queue). record() does it too; calling it first keeps that work out of a frame.
+  // device's queue). record() does it for anything missing; calling it first keeps that work out
+  // of a frame.
   void prepare(std::span<const DrawItem> items);
 
   // Outside any render pass, before the rendering that draws the items: every item's morph
