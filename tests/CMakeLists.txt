@@ -85,6 +85,8 @@ if(TARGET morphbench)
 endif()
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
+# No source file over 500 lines, no function over 80 (docs/ARCHITECTURE.md, "Size").
+add_test(NAME code_sizes COMMAND ${SPARSEMORPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_sizes.py)
 if(SPARSEMORPH_SANITIZE)
   # Tools run straight by ctest get the leak suppressions from the environment.
   set_tests_properties(${tool_tests} PROPERTIES ENVIRONMENT

@@ -183,6 +183,8 @@ HeadAsset makeHeadAsset() {
   return out;
 }
 
+namespace {
+
 // GLB container (glTF 2.0 spec, "Binary glTF Layout"): header, JSON chunk, BIN chunk.
 std::string glbFile(std::string text, const std::vector<unsigned char>& bin) {
   while (text.size() % 4) text.push_back(' ');
@@ -231,45 +233,49 @@ void writeObjSet(const HeadAsset& asset, const std::filesystem::path& directory)
   }
 }
 
-void writeHeadAsset(const HeadAsset& asset, const std::filesystem::path& directory) {
-  using json = nlohmann::ordered_json;
-  const MorphMesh& mesh = asset.mesh;
+using json = nlohmann::ordered_json;
+
+// One binary buffer with its buffer views and accessors, built in order.
+struct GlbBuffers {
   std::vector<unsigned char> bin;
   json views = json::array();
   json accessors = json::array();
-  auto align4 = [&] { while (bin.size() % 4) bin.push_back(0); };
-  auto addView = [&](const void* data, std::size_t bytes) {
+
+  void align4() {
+    while (bin.size() % 4) bin.push_back(0);
+  }
+  int addView(const void* data, std::size_t bytes) {
     align4();
     views.push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes}});
     const auto* p = static_cast<const unsigned char*>(data);
     bin.insert(bin.end(), p, p + bytes);
     return static_cast<int>(views.size() - 1);
-  };
-  auto minMax = [](const std::vector<glm::vec3>& values, json& acc) {
+  }
+  int addAccessor(json accessor) {
+    accessors.push_back(std::move(accessor));
+    return static_cast<int>(accessors.size() - 1);
+  }
+  static void minMax(const std::vector<glm::vec3>& values, json& acc) {
     glm::vec3 lo(INFINITY), hi(-INFINITY);
-    for (const auto& v : values) { lo = glm::min(lo, v); hi = glm::max(hi, v); }
+    for (const auto& v : values) {
+      lo = glm::min(lo, v);
+      hi = glm::max(hi, v);
+    }
     if (values.empty()) lo = hi = glm::vec3(0.0f);
     acc["min"] = {lo.x, lo.y, lo.z};
     acc["max"] = {hi.x, hi.y, hi.z};
-  };
-  auto addVec3 = [&](const std::vector<glm::vec3>& values, bool bounds) {
+  }
+  int addVec3(const std::vector<glm::vec3>& values, bool bounds) {
     json acc = {{"bufferView", addView(values.data(), values.size() * 12)}, {"componentType", 5126},
                 {"count", values.size()}, {"type", "VEC3"}};
     if (bounds) minMax(values, acc);
-    accessors.push_back(acc);
-    return static_cast<int>(accessors.size() - 1);
-  };
-  const int position = addVec3(mesh.positions, true);
-  const int normal = addVec3(mesh.normals, false);
-  accessors.push_back({{"bufferView", addView(mesh.uvs.data(), mesh.uvs.size() * 8)}, {"componentType", 5126},
-                       {"count", mesh.uvs.size()}, {"type", "VEC2"}});
-  const int uv = static_cast<int>(accessors.size() - 1);
-  std::vector<std::uint16_t> indices(mesh.indices.begin(), mesh.indices.end());
-  accessors.push_back({{"bufferView", addView(indices.data(), indices.size() * 2)}, {"componentType", 5123},
-                       {"count", indices.size()}, {"type", "SCALAR"}});
-  const int index = static_cast<int>(accessors.size() - 1);
+    return addAccessor(std::move(acc));
+  }
+};
 
-  // Targets as sparse accessors with no bufferView: only moved vertices are stored.
+// Targets as sparse accessors with no bufferView: only moved vertices are stored. Returns the
+// primitive's targets and their names.
+std::pair<json, json> addTargets(GlbBuffers& b, const MorphMesh& mesh) {
   json targets = json::array();
   json names = json::array();
   for (const MorphTarget& t : mesh.targets) {
@@ -286,31 +292,52 @@ void writeHeadAsset(const HeadAsset& asset, const std::filesystem::path& directo
       }
       json acc = {{"componentType", 5126}, {"count", mesh.vertexCount()}, {"type", "VEC3"}};
       if (!which.empty()) {
-        const int iv = addView(which.data(), which.size() * 2);
-        const int vv = addView(values.data(), values.size() * 12);
+        const int iv = b.addView(which.data(), which.size() * 2);
+        const int vv = b.addView(values.data(), values.size() * 12);
         acc["sparse"] = {{"count", which.size()},
                          {"indices", {{"bufferView", iv}, {"componentType", 5123}}},
                          {"values", {{"bufferView", vv}}}};
       }
       if (!isNormal) {
         values.push_back(glm::vec3(0.0f));  // the dense part is zero: bounds include it
-        minMax(values, acc);
+        GlbBuffers::minMax(values, acc);
       }
-      accessors.push_back(acc);
-      target[isNormal ? "NORMAL" : "POSITION"] = accessors.size() - 1;
+      target[isNormal ? "NORMAL" : "POSITION"] = b.addAccessor(std::move(acc));
     }
     targets.push_back(target);
     names.push_back(t.name);
   }
-  const int times = static_cast<int>(accessors.size());
-  accessors.push_back({{"bufferView", addView(asset.animationTimes.data(), asset.animationTimes.size() * 4)},
-                       {"componentType", 5126}, {"count", asset.animationTimes.size()}, {"type", "SCALAR"},
-                       {"min", {asset.animationTimes.front()}}, {"max", {asset.animationTimes.back()}}});
+  return {targets, names};
+}
+
+// The looping weights animation's times and values accessors; returns the index of the first.
+int addAnimation(GlbBuffers& b, const HeadAsset& asset) {
+  const int times =
+      b.addAccessor({{"bufferView", b.addView(asset.animationTimes.data(), asset.animationTimes.size() * 4)},
+                     {"componentType", 5126}, {"count", asset.animationTimes.size()}, {"type", "SCALAR"},
+                     {"min", {asset.animationTimes.front()}}, {"max", {asset.animationTimes.back()}}});
   std::vector<float> flat;
   for (const auto& key : asset.animationWeights) flat.insert(flat.end(), key.begin(), key.end());
-  accessors.push_back({{"bufferView", addView(flat.data(), flat.size() * 4)}, {"componentType", 5126},
-                       {"count", flat.size()}, {"type", "SCALAR"}});
-  align4();
+  b.addAccessor({{"bufferView", b.addView(flat.data(), flat.size() * 4)}, {"componentType", 5126},
+                 {"count", flat.size()}, {"type", "SCALAR"}});
+  return times;
+}
+
+}  // namespace
+
+void writeHeadAsset(const HeadAsset& asset, const std::filesystem::path& directory) {
+  const MorphMesh& mesh = asset.mesh;
+  GlbBuffers b;
+  const int position = b.addVec3(mesh.positions, true);
+  const int normal = b.addVec3(mesh.normals, false);
+  const int uv = b.addAccessor({{"bufferView", b.addView(mesh.uvs.data(), mesh.uvs.size() * 8)},
+                                {"componentType", 5126}, {"count", mesh.uvs.size()}, {"type", "VEC2"}});
+  std::vector<std::uint16_t> indices(mesh.indices.begin(), mesh.indices.end());
+  const int index = b.addAccessor({{"bufferView", b.addView(indices.data(), indices.size() * 2)},
+                                   {"componentType", 5123}, {"count", indices.size()}, {"type", "SCALAR"}});
+  const auto [targets, names] = addTargets(b, mesh);
+  const int times = addAnimation(b, asset);
+  b.align4();
 
   const json gltf = {
       {"asset", {{"version", "2.0"}, {"generator", "sparsemorph assets/generator (make_head_asset)"}}},
@@ -325,12 +352,12 @@ void writeHeadAsset(const HeadAsset& asset, const std::filesystem::path& directo
       {"animations", {{{"name", "loop"},
                        {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}}},
                        {"samplers", {{{"input", times}, {"output", times + 1}, {"interpolation", "LINEAR"}}}}}}},
-      {"buffers", {{{"byteLength", bin.size()}}}},
-      {"bufferViews", views},
-      {"accessors", accessors},
+      {"buffers", {{{"byteLength", b.bin.size()}}}},
+      {"bufferViews", b.views},
+      {"accessors", b.accessors},
   };
   std::filesystem::create_directories(directory / "targets");
-  writeText(directory / "head.glb", glbFile(gltf.dump(), bin));
+  writeText(directory / "head.glb", glbFile(gltf.dump(), b.bin));
   writeObjSet(asset, directory);
 }
 
