@@ -16,6 +16,7 @@ add_library(sparsemorph
   src/methods/none_method.cpp
   src/methods/sparse_method.cpp
   src/morph/delta_encoding.cpp
+  src/morph/delta_pruning.cpp
   src/morph/morph_evaluator.cpp
   src/morph/morph_interface_checks.cpp
   src/morph/morph_mesh.cpp
@@ -36,6 +37,7 @@ add_library(sparsemorph
   src/vulkan/device_requirements.cpp
   src/vulkan/gpu_buffer.cpp
   src/vulkan/gpu_image.cpp
+  src/vulkan/host_allocator.cpp
   src/vulkan/vk_check.cpp
   src/vulkan/vk_objects.cpp
   src/vulkan/vulkan_context.cpp)

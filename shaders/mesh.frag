@@ -5,6 +5,7 @@
 #include "render_interface.h"
 
 layout(constant_id = SM_RENDER_SPEC_SHADING) const int kShading = SM_SHADING_LIT;
+layout(constant_id = SM_RENDER_SPEC_TEXTURED) const int kTextured = 1;
 
 layout(push_constant) uniform Push { RenderPush push; };
 layout(set = 0, binding = SM_RENDER_SET_TEXTURE) uniform sampler2D baseColorTexture;  // sRGB; white where there is none
@@ -28,6 +29,7 @@ void main() {
   const vec3 toViewer = vec3(0.0, 0.0, 1.0);
   const float diffuse = 0.06 + 0.85 * max(dot(n, key), 0.0) + 0.30 * max(dot(n, fill), 0.0);
   const float specular = 0.22 * pow(max(dot(n, normalize(key + toViewer)), 0.0), 48.0);
-  const vec4 albedo = push.baseColor * texture(baseColorTexture, vUv);  // glTF: factor x texture
+  // glTF: factor x texture. Without a texture the white texel is skipped, not sampled.
+  const vec4 albedo = kTextured != 0 ? push.baseColor * texture(baseColorTexture, vUv) : push.baseColor;
   outColor = vec4(albedo.rgb * diffuse + vec3(specular), albedo.a);
 }

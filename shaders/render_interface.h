@@ -30,6 +30,7 @@ using vec4 = glm::vec4;
 
 // Specialization constants
 #define SM_RENDER_SPEC_SHADING 1       // 0: lit, 1: normals as colour
+#define SM_RENDER_SPEC_TEXTURED 2      // 1: sample the base-colour texture (skipped without one: a white texel)
 
 #define SM_SHADING_LIT 0
 #define SM_SHADING_NORMALS 1

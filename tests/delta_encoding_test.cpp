@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sparsemorph/error.h>
+#include <sparsemorph/morph/delta_pruning.h>
 #include <sparsemorph/tools/procedural_mesh.h>
 
 #include "morph/delta_encoding.h"
@@ -104,6 +105,85 @@ TEST(AccumulatorPacking, ExtremesOfTheRange) {
   EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(hi, -hi, hi), 0), hi);
   EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(hi, -hi, hi), 1), -hi);
   EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(-hi, hi, -(2 * hi)), 2), -(2 * hi));
+}
+
+}  // namespace
+}  // namespace sparsemorph
+
+namespace sparsemorph {
+namespace {
+
+MorphMesh unitBoxWithNoise() {
+  MorphMesh m;
+  m.name = "box";
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 1}};
+  m.normals.assign(4, glm::vec3(0, 0, 1));
+  // Diagonal sqrt(3). Target a: one real move, noise on two vertices; target b: noise on vertex 2.
+  m.targets.push_back({"a",
+                       {{0, {0, 0, 0.5f}, {0, 0.1f, 0}},
+                        {1, {2e-6f, 0, 0}, {0, 0, 1e-7f}},
+                        {2, {0, -3e-6f, 0}, {0, 0, 0}}}});
+  m.targets.push_back({"b", {{2, {0, 4e-6f, 0}, {0, 0, 0}}, {3, {0, 0.2f, 0}, {0, 0, 0}}}});
+  return m;
+}
+
+TEST(DeltaPruning, DropsDeltasBelowTheEpsilonAndReportsTheWorstError) {
+  MorphMesh m = unitBoxWithNoise();
+  const PruneReport r = pruneSmallDeltas(m, {1e-5, false});
+  EXPECT_EQ(r.examined, 5u);
+  EXPECT_EQ(r.dropped, 3u);
+  EXPECT_DOUBLE_EQ(r.positionEpsilon, 1e-5);
+  EXPECT_NEAR(r.directionEpsilon, 1e-5 / std::sqrt(3.0), 1e-12);
+  // Vertex 2 lost 3e-6 from a and 4e-6 from b: 7e-6 with both at weight 1.
+  EXPECT_NEAR(r.maxPositionError, 7e-6, 1e-9);
+  EXPECT_NEAR(r.maxNormalError, 1e-7, 1e-10);
+  ASSERT_EQ(m.targets[0].deltas.size(), 1u);
+  EXPECT_EQ(m.targets[0].deltas[0].vertex, 0u);
+  ASSERT_EQ(m.targets[1].deltas.size(), 1u);
+  EXPECT_EQ(m.targets[1].deltas[0].vertex, 3u);
+  validate(m);  // still sorted and in range
+}
+
+TEST(DeltaPruning, ARelativeEpsilonIsAFractionOfTheDiagonalAndZeroKeepsAll) {
+  MorphMesh m = unitBoxWithNoise();
+  const DeltaEpsilon e = parseDeltaEpsilon("--epsilon", "0.0002%");  // 2e-6 of sqrt(3) = 3.46e-6
+  EXPECT_TRUE(e.relative);
+  const PruneReport r = pruneSmallDeltas(m, e);
+  EXPECT_NEAR(r.positionEpsilon, 2e-6 * std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(r.dropped, 2u);  // 2e-6 and 3e-6; 4e-6 stays
+  MorphMesh all = unitBoxWithNoise();
+  EXPECT_EQ(pruneSmallDeltas(all, parseDeltaEpsilon("--epsilon", "0")).dropped, 0u);
+  EXPECT_EQ(all.totalDeltaCount(), 5u);
+}
+
+TEST(DeltaPruning, BadEpsilonsNameTheOption) {
+  for (const char* bad : {"", "-1", "abc", "1e-5x", "nan", "inf", "%"}) {
+    EXPECT_THROW(
+        {
+          try {
+            parseDeltaEpsilon("--epsilon", bad);
+          } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("--epsilon"), std::string::npos) << e.what();
+            throw;
+          }
+        },
+        Error)
+        << bad;
+  }
+}
+
+TEST(DeltaPruning, DeltasThatQuantizeToZeroAreNotEncoded) {
+  MorphMesh m = unitBoxWithNoise();
+  // In a's steps (0.5 / 32767 = 1.5e-5) the 2e-6 and 3e-6 noise rounds to 0; b's 4e-6 is
+  // not zero in b's own steps (0.2 / 32767 = 6.1e-6 -> rounds to 1).
+  EXPECT_EQ(storedDeltaCount(m.targets[0], false), 1u);
+  EXPECT_EQ(storedDeltaCount(m.targets[1], false), 2u);
+  const detail::EncodedDeltas e = detail::encodeDeltas(m, 1 << 20, 1);
+  EXPECT_EQ(e.zeroDeltas, 2u);
+  EXPECT_EQ(e.targets[0].deltaCount, 1u);
+  EXPECT_EQ(e.targets[1].deltaCount, 2u);
+  EXPECT_EQ(e.targets[1].firstDelta, 1u);
+  EXPECT_EQ(e.segments[0].size(), 3u * e.recordWords);
 }
 
 }  // namespace

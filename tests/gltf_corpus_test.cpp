@@ -182,6 +182,17 @@ TEST(GltfCorpus, MissingNormalsAreComputedAndTargetNormalDeltasDerived) {
   EXPECT_NE(p.geometry.targets[0].deltas[0].normal, glm::vec3(0.0f));
 }
 
+TEST(GltfCorpus, MaterialsSayWhetherFacesAreDoubleSided) {
+  test::TempDir dir;
+  Corpus c;
+  EXPECT_FALSE(loadGltf(c.write(dir, "no_material")).meshes[0].primitives[0].doubleSided) << "glTF's default material";
+  c.gltf["materials"] = {{{"doubleSided", true}}};
+  c.gltf["meshes"][0]["primitives"][0]["material"] = 0;
+  EXPECT_TRUE(loadGltf(c.write(dir, "double_sided")).meshes[0].primitives[0].doubleSided);
+  c.gltf["materials"] = {{{"doubleSided", false}}};
+  EXPECT_FALSE(loadGltf(c.write(dir, "single_sided")).meshes[0].primitives[0].doubleSided);
+}
+
 TEST(GltfCorpus, MissingTextureKeepsAnErrorButTheGeometryLoads) {
   test::TempDir dir;
   Corpus c;

@@ -128,6 +128,29 @@ TEST(Morphrender, InfoListsTargetsAndMemory) {
   EXPECT_THAT(r.output, HasSubstr("memory: sparse deltas"));
 }
 
+// An OBJ export carries float noise on the vertices a target does not move; --epsilon drops it
+// at load and --info says how much and what it costs.
+TEST(Morphrender, EpsilonDropsNoiseDeltasAndInfoReportsTheError) {
+  TempDir dir;
+  const auto base = dir.write("base.obj", kGrid);
+  dir.write("t/lift.obj", "v 0 0 0.000001\nv 1 0 0\nv 1 1 0.5\nv 0 1 0\nv 2 0 0.000002\nv 2 1 0\n");
+  const std::string command = "'" + kMorphrender + "' '" + base.string() + "' --targets '" + (dir.path() / "t").string() + "' --info";
+  const auto plain = runCommand(command);
+  ASSERT_EQ(plain.exitCode, 0) << plain.output;
+  const auto pruned = runCommand(command + " --epsilon 1e-5");
+  ASSERT_EQ(pruned.exitCode, 0) << pruned.output;
+  EXPECT_THAT(pruned.output, HasSubstr("epsilon 1e-05"));
+  EXPECT_THAT(pruned.output, HasSubstr("worst error at weight 1: position 2e-06"));
+  // The lift tilts the normals of every vertex that shares a face with it; only the far corner's
+  // 2e-6 noise (its normal change 2.8e-6, below the epsilon's share of a unit vector) goes.
+  EXPECT_THAT(plain.output, HasSubstr("target 0 'lift': 8 deltas"));
+  EXPECT_THAT(pruned.output, HasSubstr("dropped 1 of 8 deltas"));
+  EXPECT_THAT(pruned.output, HasSubstr("target 0 'lift': 7 deltas"));
+  const auto bad = runCommand(command + " --epsilon -1");
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_THAT(bad.output, HasSubstr("--epsilon takes a non-negative distance"));
+}
+
 TEST(Morphrender, UnknownTargetNameListsTheValidOnesAndFails) {
   TempDir dir;
   const auto base = dir.write("base.obj", kGrid);

@@ -114,6 +114,47 @@ TEST_F(GpuTest, ThresholdSkipsSmallWeights) {
   EXPECT_EQ(instance.readState().activeCount, 20u);
 }
 
+// A delta that quantizes to zero in every component adds nothing: not stored, not dispatched,
+// and the output is bit-identical to the mesh without it.
+TEST_F(GpuTest, DeltasThatQuantizeToZeroAreNotStoredAndChangeNoBit) {
+  MorphMesh noisy = makeProceduralMesh({.vertices = 3000, .targets = 6, .density = 0.1, .seed = 4});
+  MorphMesh clean = noisy;
+  std::uint64_t added = 0;
+  for (std::size_t t = 0; t < noisy.targets.size(); ++t) {
+    // Float noise on vertices the target does not move: 1e-9 of a unit, far below half a step.
+    std::vector<SparseDelta> deltas;
+    std::size_t next = 0;
+    const auto& moved = clean.targets[t].deltas;
+    for (std::uint32_t v = 0; v < noisy.vertexCount(); ++v) {
+      if (next < moved.size() && moved[next].vertex == v) {
+        deltas.push_back(moved[next++]);
+      } else if (v % 3 == t % 3) {
+        deltas.push_back({v, glm::vec3(1e-9f, -1e-9f, 0.0f), glm::vec3(0.0f, 1e-10f, 0.0f)});
+        ++added;
+      }
+    }
+    noisy.targets[t].deltas = std::move(deltas);
+  }
+  EXPECT_EQ(storedDeltaCount(noisy.targets[0], false), clean.targets[0].deltas.size());
+  MorphEvaluator noisyEvaluator(context().device(), noisy);
+  MorphEvaluator cleanEvaluator(context().device(), clean);
+  EXPECT_EQ(noisyEvaluator.memory().zeroDeltas, added);
+  EXPECT_EQ(noisyEvaluator.memory().storedDeltas, clean.totalDeltaCount());
+  EXPECT_EQ(noisyEvaluator.memory().deltaBytes, cleanEvaluator.memory().deltaBytes);
+  MorphInstance a = noisyEvaluator.createInstance();
+  MorphInstance b = cleanEvaluator.createInstance();
+  const std::vector<float> w = {0.7f, -1.3f, 0.0f, 2.0f, 0.25f, 1.0f};
+  a.setWeights(w);
+  b.setWeights(w);
+  evaluate(a);
+  evaluate(b);
+  EXPECT_EQ(a.readState().activeDeltaCount, b.readState().activeDeltaCount);
+  const auto outA = a.readOutput();
+  const auto outB = b.readOutput();
+  ASSERT_EQ(outA.size(), outB.size());
+  EXPECT_EQ(std::memcmp(outA.data(), outB.data(), outA.size() * sizeof(MorphVertex)), 0);
+}
+
 TEST_F(GpuTest, EmptyTargetsAndNoTargets) {
   MorphMesh mesh = makeTriangleMesh();
   mesh.targets.push_back({"nothing", {}});

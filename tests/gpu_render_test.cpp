@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -101,6 +103,53 @@ Image renderMesh(Context& context, const MorphMesh& mesh, const std::vector<floa
   OffscreenRenderer renderer(context.device(), settings);
   const DrawItem item{morph.get(), glm::mat4(1.0f), glm::vec4(0.8f, 0.78f, 0.75f, 1.0f)};
   return renderer.render(std::span<const DrawItem>(&item, 1), framing ? *framing : conservativeBounds(mesh, weights));
+}
+
+// A unit quad in z = 0 that winds counter-clockwise seen from +z, with one target.
+MorphMesh facingQuad() {
+  MorphMesh mesh;
+  mesh.name = "quad";
+  mesh.positions = {{-0.5f, -0.5f, 0.0f}, {0.5f, -0.5f, 0.0f}, {0.5f, 0.5f, 0.0f}, {-0.5f, 0.5f, 0.0f}};
+  mesh.normals.assign(4, glm::vec3(0.0f, 0.0f, 1.0f));
+  mesh.indices = {0, 1, 2, 0, 2, 3};
+  mesh.targets.push_back({"lift", {{2, {0.0f, 0.2f, 0.0f}, {0.0f, 0.0f, 0.0f}}}});
+  return mesh;
+}
+
+// Pixels that differ from the background.
+std::size_t coveredPixels(const Image& image, const glm::vec4& background) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < image.rgba.size(); i += 4) {
+    if (std::abs(image.rgba[i] - background.r) > 1e-3f || std::abs(image.rgba[i + 1] - background.g) > 1e-3f) ++n;
+  }
+  return n;
+}
+
+// glTF 2.0 "Meshes": single-sided unless doubleSided, front faces counter-clockwise, and a
+// transform with negative determinant flips the winding.
+TEST_F(GpuTest, SingleSidedFacesAreCulledFromBehindUnlessDoubleSided) {
+  const MorphMesh mesh = facingQuad();
+  MorphEvaluator evaluator(context().device(), mesh);
+  const auto morph = createMorph("sparse", {context().device(), mesh, evaluator});
+  morph->setWeights(std::vector<float>{1.0f});
+  RenderSettings settings;
+  settings.width = settings.height = 64;
+  settings.camera.yawDegrees = 0.0f;  // looking at the +z side
+  settings.camera.pitchDegrees = 0.0f;
+  OffscreenRenderer renderer(context().device(), settings);
+  const Bounds framing = conservativeBounds(mesh, std::vector<float>{1.0f});
+  const auto covered = [&](const glm::mat4& model, bool doubleSided) {
+    const DrawItem item{morph.get(), model, glm::vec4(0.8f), nullptr, doubleSided};
+    return coveredPixels(renderer.render(std::span<const DrawItem>(&item, 1), framing), settings.background);
+  };
+  const glm::mat4 turned = glm::rotate(glm::mat4(1.0f), glm::pi<float>(), glm::vec3(0.0f, 1.0f, 0.0f));
+  const glm::mat4 mirrored = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f));
+  const std::size_t front = covered(glm::mat4(1.0f), false);
+  EXPECT_GT(front, 64u * 64u / 8u);
+  EXPECT_EQ(covered(turned, false), 0u) << "the back of a single-sided quad is culled";
+  EXPECT_EQ(covered(turned, true), front) << "a double-sided quad shows its back";
+  EXPECT_EQ(covered(mirrored, false), front) << "a mirroring transform keeps the front face visible";
+  EXPECT_EQ(covered(mirrored * turned, false), 0u);
 }
 
 TEST_F(GpuTest, FusedAndFinalizedPathsGiveTheSameImage) {

@@ -1,5 +1,7 @@
 #include "cli_options.h"
 
+#include <sparsemorph/error.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -85,6 +87,15 @@ std::uint32_t parseCount(const std::string& option, const std::string& text, con
 bool parseSharedOption(const std::string& option, ArgumentList& args, const SharedTargets& into) {
   if (into.pose && parsePoseOption(option, args, *into.pose)) return true;
   if (into.render && parseRenderOption(option, args, *into.render)) return true;
+  if (into.epsilon && option == "--epsilon") {
+    const std::string v = args.value(option, "a distance or a percentage");
+    try {
+      *into.epsilon = parseDeltaEpsilon(option, v);
+    } catch (const Error& e) {
+      throw UsageError(e.what());
+    }
+    return true;
+  }
   if (!into.context) return false;
   if (option == "--validation") {
     into.context->validation = Validation::On;

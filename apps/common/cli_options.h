@@ -4,12 +4,14 @@
 //   --weight NAME=V  --weight-index I=V  --time T  --animation NAME   (a pose)
 //   --size WxH  --camera YAW,PITCH[,DISTANCE[,FOV]]                   (a render)
 //   --device NAME|INDEX  --validation                                (the Vulkan context)
+//   --epsilon E|P%                                                   (deltas dropped at load)
 // A bad value throws UsageError naming the option and what it takes; the tools exit 2 with it.
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <sparsemorph/morph/delta_pruning.h>
 #include <sparsemorph/render/offscreen_renderer.h>
 #include <sparsemorph/scene/posed_scene.h>
 #include <sparsemorph/vulkan/context.h>
@@ -46,6 +48,7 @@ struct SharedTargets {
   PoseRequest* pose = nullptr;
   RenderSettings* render = nullptr;
   ContextOptions* context = nullptr;
+  DeltaEpsilon* epsilon = nullptr;
 };
 
 // Consumes `option` and its value when it is a shared option this tool takes; false otherwise.

@@ -168,6 +168,7 @@ int run(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sparsemorph::retainFreedHostMemory();  // lavapipe's per-draw buffers (host_allocator.h)
   Args args;
   try {
     parse(argc, argv, args);

@@ -35,13 +35,14 @@ struct Args {
   sparsemorph::SceneOptions scene;
   sparsemorph::CompareSettings compareSettings;
   sparsemorph::ContextOptions context;
+  sparsemorph::DeltaEpsilon epsilon;
 };
 
 void usage(FILE* to) {
   std::fputs(
       "usage: morphrender ASSET [--targets DIR | --targets A.obj B.obj ...]\n"
       "                   [--weight NAME=VALUE]... [--weight-index I=VALUE]...\n"
-      "                   [--time T [--animation NAME]]\n"
+      "                   [--time T [--animation NAME]] [--epsilon E|P%]\n"
       "                   [--out IMAGE] [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
@@ -51,7 +52,8 @@ void usage(FILE* to) {
       "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
       "from GOLDEN; with --report DIR it writes <golden>.actual.png and <golden>.diff.png there.\n"
       "--contact-sheet renders one labelled tile per target at weight 1, plus the base; --size is the tile\n"
-      "size, and --compare then compares the sheet.\n",
+      "size, and --compare then compares the sheet. --epsilon drops deltas shorter than E (model units)\n"
+      "or P% of the bounding-box diagonal at load; --info then reports how many and the worst error.\n",
       to);
   std::fprintf(to, "METHOD: %s (default sparse)\n", sparsemorph::morphMethodNames(", ").c_str());
 }
@@ -106,7 +108,7 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
 // Throws UsageError for anything the tool cannot run.
 void parse(int argc, char** argv, Args& args) {
   ArgumentList list(argc, argv);
-  const sparsemorph::cli::SharedTargets shared{&args.pose, &args.render, &args.context};
+  const sparsemorph::cli::SharedTargets shared{&args.pose, &args.render, &args.context, &args.epsilon};
   while (!list.empty()) {
     const std::string a = list.take();
     if (a == "--help" || a == "-h") {
@@ -173,7 +175,12 @@ void exportObj(const sparsemorph::Context& context, const sparsemorph::MorphAsse
 
 int run(const Args& args) {
   using namespace sparsemorph;
-  const MorphAsset asset = loadAsset(args.asset, args.targets);
+  MorphAsset loaded = loadAsset(args.asset, args.targets);
+  if (args.epsilon.value > 0.0) {
+    const PruneReport pruned = pruneSmallDeltas(loaded, args.epsilon);
+    if (args.info) std::printf("%s\n", describePrune(pruned).c_str());
+  }
+  const MorphAsset& asset = loaded;
   if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
   if (args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty()) return 0;
   const auto weights = resolveMeshWeights(asset, args.pose);
@@ -211,6 +218,7 @@ int run(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sparsemorph::retainFreedHostMemory();  // lavapipe's per-draw buffers (host_allocator.h)
   Args args;
   try {
     parse(argc, argv, args);

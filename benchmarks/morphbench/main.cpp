@@ -3,7 +3,6 @@
 // result against the CPU reference and prints a table; --json / --csv keep every figure.
 // Exit code: 0 done, 1 a method's result fell outside the stated precision or the validation layer
 // reported something, 2 bad arguments or set-up errors.
-#include <malloc.h>
 
 #include <cmath>
 #include <cstdio>
@@ -53,7 +52,7 @@ void usage(std::FILE* out) {
       "  --asset FILE [--targets DIR | A.obj ...]  a .gltf/.glb, or a base .obj and its targets; pose by\n"
       "        [--active K [--active-weight W]] [--seed S] [--weight NAME=W]... [--weight-index I=W]...\n"
       "        [--time T]"
-      " [--animate] [--animation NAME] (these apply to the last --asset)\n"
+      " [--animate] [--animation NAME] [--epsilon E|P%] (these apply to the last --asset)\n"
       "  --procedural vertices=N,targets=T,density=D,active=K,seed=S,weight=W  (any subset; face-50 for\n"
       "        the rest; without weight=, the active targets get random weights in [-0.5, 1.5])\n"
       "  --preset face-14|face-50|crowd|large|all\n"
@@ -84,11 +83,12 @@ std::vector<std::string> splitList(const std::string& text) {
 
 // Options that pose the last --asset: the shared pose options, --targets, --active and friends.
 bool parseAssetOption(const std::string& a, ArgumentList& list, AssetSpec* asset) {
-  const bool poseOption = a == "--weight" || a == "--weight-index" || a == "--time" || a == "--animation";
+  const bool poseOption =
+      a == "--weight" || a == "--weight-index" || a == "--time" || a == "--animation" || a == "--epsilon";
   const bool own = a == "--targets" || a == "--active" || a == "--seed" || a == "--active-weight" || a == "--animate";
   if (!poseOption && !own) return false;
   if (!asset) throw UsageError(a + " applies to an --asset, and none came before it");
-  if (poseOption) return sm::cli::parseSharedOption(a, list, {&asset->pose, nullptr, nullptr});
+  if (poseOption) return sm::cli::parseSharedOption(a, list, {&asset->pose, nullptr, nullptr, &asset->epsilon});
   if (a == "--targets") {
     for (const std::string& t : list.values(a, "a directory or OBJ files")) asset->objTargets.emplace_back(t);
   } else if (a == "--active" || a == "--seed") {
@@ -270,18 +270,8 @@ int run(const Args& args, const std::string& command) {
 
 }  // namespace
 
-// lavapipe allocates its per-draw vertex buffers with malloc. With glibc's defaults, buffers of
-// more than 128 KiB are mmap'ed fresh and unmapped again every frame, and the page faults cost
-// more than the draw itself (perf: 30% of the time in the kernel's fault handler; a 25k-vertex
-// draw took 40 ms instead of 9). Keeping freed memory in the process measures the work instead.
-void keepFreedMemory() {
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
-  mallopt(M_TOP_PAD, 64 << 20);
-}
-
 int main(int argc, char** argv) {
-  keepFreedMemory();
+  sparsemorph::retainFreedHostMemory();  // lavapipe's per-draw buffers (host_allocator.h)
   Args args;
   try {
     parse(argc, argv, args);

@@ -101,7 +101,8 @@ std::vector<MethodState> createStates(const sm::GpuDevice& device, const Workloa
     try {
       for (std::size_t p = 0; p < parts.size(); ++p) {
         m.morphs.push_back(sm::createMorph(method, {device, *parts[p].mesh, *evaluators[p], methodOptions}));
-        m.items.push_back({m.morphs.back().get(), parts[p].world, parts[p].baseColor, parts[p].texture});
+        m.items.push_back({m.morphs.back().get(), parts[p].world, parts[p].baseColor, parts[p].texture,
+                           parts[p].doubleSided});
       }
     } catch (const sm::Error& e) {
       m.skipped = e.what();

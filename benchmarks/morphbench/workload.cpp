@@ -121,6 +121,8 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
   auto w = std::make_unique<Workload>();
   w->name_ = name;
   w->asset_ = std::make_unique<sparsemorph::MorphAsset>(sparsemorph::loadAsset(spec.path, spec.objTargets));
+  std::string pruned;
+  if (spec.epsilon.value > 0.0) pruned = ", " + describePrune(pruneSmallDeltas(*w->asset_, spec.epsilon));
   const sparsemorph::MorphAsset& asset = *w->asset_;
   const bool hasNodes = !asset.nodes.empty();
   const std::vector<sparsemorph::AssetNode> nodes = sparsemorph::drawnNodes(asset);
@@ -129,7 +131,8 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     for (const sparsemorph::AssetPrimitive& prim : mesh.primitives) {
       const int texture = prim.baseColorTexture;
       w->parts_.push_back({&prim.geometry, nodes[n].world, prim.baseColor,
-                           texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr});
+                           texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr,
+                           prim.doubleSided});
       w->partNode_.push_back(n);
     }
   }
@@ -191,7 +194,7 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
       return out;
     };
   }
-  w->description_ = spec.path.filename().string() + ", " + pose;
+  w->description_ = spec.path.filename().string() + ", " + pose + pruned;
   return w;
 }
 

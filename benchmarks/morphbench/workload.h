@@ -41,6 +41,7 @@ struct AssetSpec {
   std::optional<float> activeWeight;    // --active-weight W: at this weight, else random
   bool animate = false;                 // sample the animation at 30 fps, one step per frame
   std::uint64_t seed = 1;
+  sparsemorph::DeltaEpsilon epsilon;    // --epsilon: deltas below it dropped at load
 };
 
 // One part drawn per frame: a mesh with its transform and material colour.
@@ -49,6 +50,7 @@ struct Part {
   glm::mat4 world{1.0f};
   glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};
   const sparsemorph::TextureImage* texture = nullptr;
+  bool doubleSided = false;  // the material's; procedural spheres are closed and single-sided
 };
 
 // A built workload: the meshes live here; weightsAt(frame) gives every part's weights.

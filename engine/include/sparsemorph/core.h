@@ -9,3 +9,4 @@
 #include "sparsemorph/morph/morph_mesh.h"
 #include "sparsemorph/render/mesh_renderer.h"
 #include "sparsemorph/vulkan/gpu_device.h"
+#include "sparsemorph/vulkan/host_allocator.h"

@@ -4,6 +4,7 @@
 
 #include "sparsemorph/vulkan/context.h"
 
+#include "sparsemorph/morph/delta_pruning.h"
 #include "sparsemorph/morph/reference_evaluator.h"
 
 #include "sparsemorph/assets/morph_asset.h"

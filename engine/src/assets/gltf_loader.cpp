@@ -136,6 +136,7 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
     if (factor.size() == 4) out.baseColor = glm::vec4(factor[0], factor[1], factor[2], factor[3]);
     const int texture = model.materials[static_cast<std::size_t>(prim.material)].pbrMetallicRoughness.baseColorTexture.index;
     if (texture >= 0 && static_cast<std::size_t>(texture) < model.textures.size()) out.baseColorTexture = texture;
+    out.doubleSided = model.materials[static_cast<std::size_t>(prim.material)].doubleSided;
   }
   MorphMesh& mesh = out.geometry;
   mesh.name = file + ": " + where;

@@ -21,6 +21,22 @@ MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::fil
   throw Error(path.string() + ": unknown asset type '" + ext + "' (expected .gltf, .glb or .obj)");
 }
 
+PruneReport pruneSmallDeltas(MorphAsset& asset, const DeltaEpsilon& epsilon) {
+  PruneReport total;
+  for (AssetMesh& mesh : asset.meshes) {
+    for (AssetPrimitive& prim : mesh.primitives) {
+      const PruneReport r = pruneSmallDeltas(prim.geometry, epsilon);
+      total.examined += r.examined;
+      total.dropped += r.dropped;
+      total.positionEpsilon = std::max(total.positionEpsilon, r.positionEpsilon);
+      total.directionEpsilon = std::max(total.directionEpsilon, r.directionEpsilon);
+      total.maxPositionError = std::max(total.maxPositionError, r.maxPositionError);
+      total.maxNormalError = std::max(total.maxNormalError, r.maxNormalError);
+    }
+  }
+  return total;
+}
+
 std::vector<AssetNode> drawnNodes(const MorphAsset& asset) {
   std::vector<AssetNode> nodes = asset.nodes;
   if (nodes.empty()) {

@@ -28,6 +28,20 @@ std::uint32_t Quantizer::quantize(float value) const {
   return static_cast<std::uint16_t>(static_cast<std::int16_t>(q));
 }
 
+TargetQuantizers::TargetQuantizers(const MorphTarget& target, bool withTangents)
+    : position(maxAbsComponent(target, &SparseDelta::position)),
+      normal(maxAbsComponent(target, &SparseDelta::normal)),
+      tangent(withTangents ? maxAbsComponent(target, &SparseDelta::tangent) : 0.0f),
+      tangents(withTangents) {}
+
+bool TargetQuantizers::isZero(const SparseDelta& d) const {
+  for (int c = 0; c < 3; ++c) {
+    if (position.quantize(d.position[c]) != 0 || normal.quantize(d.normal[c]) != 0) return false;
+    if (tangents && tangent.quantize(d.tangent[c]) != 0) return false;
+  }
+  return true;
+}
+
 float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member) {
   float m = 0.0f;
   for (const SparseDelta& d : target.deltas) {
@@ -62,14 +76,15 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
       }
       out.segments.emplace_back();
     }
-    const Quantizer qp(maxAbsComponent(target, &SparseDelta::position));
-    const Quantizer qn(maxAbsComponent(target, &SparseDelta::normal));
-    const Quantizer qt(tangents ? maxAbsComponent(target, &SparseDelta::tangent) : 0.0f);
+    const TargetQuantizers quantizers(target, tangents);
+    const Quantizer& qp = quantizers.position;
+    const Quantizer& qn = quantizers.normal;
+    const Quantizer& qt = quantizers.tangent;
     std::vector<std::uint32_t>& segment = out.segments.back();
     gpu::TargetInfo& info = out.targets[t];
     info.segment = static_cast<std::uint32_t>(out.segments.size() - 1);
     info.firstDelta = static_cast<std::uint32_t>(segment.size() / out.recordWords);
-    info.deltaCount = static_cast<std::uint32_t>(count);
+    std::uint32_t stored = 0;
     info.positionStep = qp.step;
     info.normalStep = qn.step;
     info.positionBound = qp.bound;
@@ -77,6 +92,12 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
     info.tangentStep = qt.step;
     info.tangentBound = qt.bound;
     for (const SparseDelta& d : target.deltas) {
+      // Exact: it would add 0 to every field of its vertex's sums.
+      if (quantizers.isZero(d)) {
+        ++out.zeroDeltas;
+        continue;
+      }
+      ++stored;
       segment.insert(segment.end(), {d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
                                      pack16(qp.quantize(d.position.z), qn.quantize(d.normal.x)),
                                      pack16(qn.quantize(d.normal.y), qn.quantize(d.normal.z))});
@@ -85,6 +106,7 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
                                        pack16(qt.quantize(d.tangent.z), 0), 0u, 0u});
       }
     }
+    info.deltaCount = stored;
   }
   return out;
 }

@@ -22,14 +22,23 @@ struct Quantizer {
 // The largest |component| of one member (position, normal, tangent) over a target's deltas.
 float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member);
 
+// One target's three quantizers. A delta whose every component quantizes to 0 adds nothing.
+struct TargetQuantizers {
+  Quantizer position, normal, tangent;
+  bool tangents;
+  TargetQuantizers(const MorphTarget& target, bool withTangents);
+  bool isZero(const SparseDelta& d) const;
+};
+
 struct EncodedDeltas {
   std::uint32_t recordWords = SM_RECORD_BYTES / 4;  // uint32 words per delta (SM_TANGENT_RECORD_BYTES / 4 with tangents)
   std::vector<gpu::TargetInfo> targets;              // one per mesh target
   std::vector<std::vector<std::uint32_t>> segments;  // each fits one binding
+  std::uint64_t zeroDeltas = 0;                      // deltas left out: every component quantized to 0
 };
 
 // Quantizes every target to 16-bit multiples of its own steps (largest |component| / 32767) and
-// packs targets whole into segments of at most maxSegmentBytes. Meshes with tangents get 32-byte
+// packs targets whole into segments (leaving out deltas that quantize to zero) of at most maxSegmentBytes. Meshes with tangents get 32-byte
 // records. Throws Error naming the mesh and the limit when a target exceeds one segment or more
 // than maxSegments are needed.
 EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments);

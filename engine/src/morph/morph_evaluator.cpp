@@ -141,9 +141,10 @@ struct MorphEvaluator::Shared {
 
     for (std::size_t s = 0; s < encoded.segments.size(); ++s) {
       const auto& words = encoded.segments[s];
-      segments.emplace_back(device, words.size() * sizeof(std::uint32_t), storage, vk::MemoryUse::DeviceLocal,
-                            name + " delta segment " + std::to_string(s));
-      segments.back().upload(bytesOf(words), staging);
+      // A segment whose targets all quantized to zero holds no words: a placeholder keeps it bindable.
+      segments.emplace_back(device, std::max<VkDeviceSize>(words.size() * sizeof(std::uint32_t), 16), storage,
+                            vk::MemoryUse::DeviceLocal, name + " delta segment " + std::to_string(s));
+      if (!words.empty()) segments.back().upload(bytesOf(words), staging);
       memory.deltaBytes += words.size() * sizeof(std::uint32_t);
     }
     if (segments.empty()) {
@@ -152,6 +153,8 @@ struct MorphEvaluator::Shared {
     memory.targetTableBytes = targetTable.size();
     memory.baseBytes = baseVertices.size() + (tangents ? baseTangents.size() : 0);
     memory.segments = static_cast<std::uint32_t>(encoded.segments.size());
+    memory.zeroDeltas = encoded.zeroDeltas;
+    memory.storedDeltas = memory.deltaBytes / (std::uint64_t(encoded.recordWords) * 4);
     memory.segmentLimit = segmentBytes;
     const std::uint64_t t = std::max<std::uint32_t>(targetCount(), 1);
     memory.instanceBytes = t * sizeof(float) + t * sizeof(gpu::ActiveTarget) + sizeof(gpu::MorphState) +

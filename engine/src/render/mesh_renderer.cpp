@@ -159,8 +159,8 @@ struct MeshRenderer::Impl {
       const bool uvs = morph.geometry().uvs != VK_NULL_HANDLE;
       ItemDraw& d = draws[i];
       d.in = morph.vertexInputs();
-      d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, uvs, false));
-      d.pipelines[1] = options.wireframe ? pipeline(render::pipelineKeyOf(d.in, uvs, true)) : VK_NULL_HANDLE;
+      d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, items[i], uvs, false));
+      d.pipelines[1] = options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true)) : VK_NULL_HANDLE;
       d.texture = textureView(items[i].baseColorTexture);
     }
   }

@@ -3,6 +3,9 @@
 #include <cstddef>
 #include <vector>
 
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
+
 #include "dense_interface.h"
 #include "render_interface.h"
 #include "sparsemorph/error.h"
@@ -81,7 +84,8 @@ struct FixedState {
   VkDynamicState dynamicStates[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
   VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
 
-  FixedState(bool wire, VkSampleCountFlagBits samples) {
+  FixedState(const PipelineKey& key, VkSampleCountFlagBits samples) {
+    const bool wire = key.wire;
     assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
     viewport.viewportCount = 1;
     viewport.scissorCount = 1;
@@ -89,8 +93,10 @@ struct FixedState {
     raster.depthBiasEnable = wire ? VK_TRUE : VK_FALSE;
     raster.depthBiasConstantFactor = -2.0f;
     raster.depthBiasSlopeFactor = -1.0f;
-    raster.cullMode = VK_CULL_MODE_NONE;  // open meshes and either winding show both sides
-    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    // Culling back faces halves the triangles lavapipe sets up and bins, most of a draw's cost
+    // there. The projection flips y, so a counter-clockwise face on screen is Vulkan's CCW.
+    raster.cullMode = key.cullBack ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE;
+    raster.frontFace = key.clockwise ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE;
     raster.lineWidth = 1.0f;
     multisample.rasterizationSamples = samples;
     depth.depthTestEnable = VK_TRUE;
@@ -107,8 +113,9 @@ struct FixedState {
 
 }  // namespace
 
-PipelineKey pipelineKeyOf(const VertexInputs& inputs, bool uvs, bool wire) {
-  PipelineKey key{inputs.kind, 0, wire, uvs};
+PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool uvs, bool wire) {
+  PipelineKey key{inputs.kind, 0, wire, uvs, !item.doubleSided, glm::determinant(glm::mat3(item.model)) < 0.0f,
+                  item.baseColorTexture != nullptr};
   if (inputs.kind == VertexInputs::Kind::AddAccumulator) key.variant = inputs.accumulatorStride;
   if (inputs.kind == VertexInputs::Kind::AddAttributes) key.variant = static_cast<std::uint32_t>(inputs.slots.size());
   return key;
@@ -119,8 +126,10 @@ vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const 
   const std::int32_t shading = key.wire                                 ? SM_SHADING_WIRE
                                : options.shading == Shading::Normals ? SM_SHADING_NORMALS
                                                                      : SM_SHADING_LIT;
-  const VkSpecializationMapEntry fragmentEntry{SM_RENDER_SPEC_SHADING, 0, sizeof(std::int32_t)};
-  const VkSpecializationInfo fragmentSpec{1, &fragmentEntry, sizeof shading, &shading};
+  const std::int32_t constants[2] = {shading, key.textured ? 1 : 0};
+  const VkSpecializationMapEntry fragmentEntries[2] = {{SM_RENDER_SPEC_SHADING, 0, sizeof(std::int32_t)},
+                                                       {SM_RENDER_SPEC_TEXTURED, 4, sizeof(std::int32_t)}};
+  const VkSpecializationInfo fragmentSpec{2, fragmentEntries, sizeof constants, constants};
   VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
                                                {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -137,7 +146,7 @@ vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const 
   vertexInput.pVertexBindingDescriptions = vertex.bindings.data();
   vertexInput.vertexAttributeDescriptionCount = static_cast<std::uint32_t>(vertex.attributes.size());
   vertexInput.pVertexAttributeDescriptions = vertex.attributes.data();
-  const FixedState fixed(key.wire, options.target.samples);
+  const FixedState fixed(key, options.target.samples);
   VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
   rendering.colorAttachmentCount = 1;
   rendering.pColorAttachmentFormats = &options.target.color;

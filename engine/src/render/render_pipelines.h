@@ -16,10 +16,15 @@ struct PipelineKey {
   std::uint32_t variant = 0;  // AddAccumulator: the accumulator stride; AddAttributes: bound slots
   bool wire = false;          // the wireframe overlay pass
   bool uvs = false;           // the mesh has uvs (else one zero uv at stride 0)
+  bool cullBack = false;      // single-sided: back faces culled (glTF's default; doubleSided off)
+  bool clockwise = false;     // front faces wind clockwise (a mirroring transform, determinant < 0)
+  bool textured = false;      // a base-colour texture is sampled (else the factor alone)
   auto operator<=>(const PipelineKey&) const = default;
 };
 
-PipelineKey pipelineKeyOf(const VertexInputs& inputs, bool uvs, bool wire);
+// `item` gives the faces: culled unless it is double-sided, and their winding from the sign of
+// the model matrix's determinant (glTF 2.0, "Meshes": a negative determinant flips the winding).
+PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool uvs, bool wire);
 
 struct PipelineShaders {
   VkShaderModule vertices = VK_NULL_HANDLE;        // mesh_finalized.vert

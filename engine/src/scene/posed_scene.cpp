@@ -110,7 +110,8 @@ struct PosedScene::Impl {
         morphs.push_back(method.create(setup));
         const int texture = prim.baseColorTexture;
         items.push_back({morphs.back().get(), node.world, prim.baseColor,
-                         texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr});
+                         texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr,
+                         prim.doubleSided});
       }
     }
   }

@@ -3,6 +3,7 @@
 
 #include <sstream>
 
+#include "sparsemorph/morph/delta_pruning.h"
 #include "sparsemorph/morph/morph_evaluator.h"
 #include "util/text_format.h"
 
@@ -22,14 +23,17 @@ std::string describeAsset(const MorphAsset& asset) {
       s << "  primitive " << prim.primitive << ": " << g.vertexCount() << " vertices, "
         << (g.indices.empty() ? std::string("non-indexed") : std::to_string(g.indices.size() / 3) + " triangles")
         << (prim.normalsComputed ? ", normals computed" : "") << (g.tangents.empty() ? "" : ", tangents") << "\n";
+      std::uint64_t stored = 0;
       for (std::size_t t = 0; t < g.targets.size(); ++t) {
         const std::size_t n = g.targets[t].deltas.size();
+        const std::uint64_t kept = storedDeltaCount(g.targets[t], !g.tangents.empty());
+        stored += kept;
         s << "    target " << t << " '" << g.targets[t].name << "': " << n << " deltas ("
           << util::formatNumbers("%.1f%%", 100.0 * static_cast<double>(n) / g.vertexCount()) << ")"
           << (prim.normalDeltasDerived.size() > t && prim.normalDeltasDerived[t] ? ", normal deltas derived" : "")
-          << "\n";
+          << (kept < n ? ", " + std::to_string(n - kept) + " quantize to zero (not stored)" : std::string()) << "\n";
       }
-      sparseBytes += g.totalDeltaCount() * deltaRecordBytes(g);
+      sparseBytes += stored * deltaRecordBytes(g);
       denseBytes += std::uint64_t(g.vertexCount()) * g.targets.size() * 2 * sizeof(glm::vec3);
     }
     if (!mesh.defaultWeights.empty()) {

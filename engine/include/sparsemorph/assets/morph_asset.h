@@ -13,6 +13,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
 
+#include "sparsemorph/morph/delta_pruning.h"
 #include "sparsemorph/morph/morph_mesh.h"
 
 namespace sparsemorph {
@@ -40,6 +41,9 @@ struct AssetPrimitive {
   std::uint32_t sourcePositionCount = 0;
   glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};  // glTF material baseColorFactor (linear)
   int baseColorTexture = -1;  // index into MorphAsset::textures, sampled with TEXCOORD_0
+  // glTF material doubleSided (false without a material, as the spec's default material). OBJ
+  // sets are single-sided: OBJ faces wind counter-clockwise seen from outside.
+  bool doubleSided = false;
 };
 
 struct AssetMesh {
@@ -107,6 +111,10 @@ std::vector<AssetNode> drawnNodes(const MorphAsset& asset);
 // Picks the loader by extension: .gltf / .glb, or .obj (then `targets` are its OBJ targets, or a
 // single directory of them).
 MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::filesystem::path> objTargets = {});
+
+// pruneSmallDeltas (morph/delta_pruning.h) on every primitive; each primitive's bounding box
+// sets its own epsilon when it is relative. The report sums the counts and keeps the worst errors.
+PruneReport pruneSmallDeltas(MorphAsset& asset, const DeltaEpsilon& epsilon);
 
 // The weights of one track at time t (clamped to the keyframe range).
 std::vector<float> sampleWeights(const WeightTrack& track, float time);

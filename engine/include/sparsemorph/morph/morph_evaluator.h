@@ -68,6 +68,8 @@ struct EvaluatorMemory {
   VkDeviceSize instanceBytes = 0;  // per instance: weights, active list, state, accumulator, output
   std::uint32_t segments = 0;      // delta bindings in use
   VkDeviceSize segmentLimit = 0;   // bytes per binding
+  std::uint64_t storedDeltas = 0;  // delta records uploaded
+  std::uint64_t zeroDeltas = 0;    // deltas not stored: every component quantizes to 0 (delta_pruning.h)
 };
 
 // The mesh as drawn, whatever the morph method: the evaluator's index and uv buffers.

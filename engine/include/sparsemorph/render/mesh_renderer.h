@@ -50,6 +50,9 @@ struct DrawItem {
   glm::mat4 model{1.0f};                           // node transform
   glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};   // linear, glTF baseColorFactor
   const TextureImage* baseColorTexture = nullptr;  // sampled with the mesh's uvs; must outlive the renderer
+  // glTF material doubleSided. Single-sided (the default, as in glTF) culls back faces: front
+  // faces wind counter-clockwise, or clockwise under a model matrix with negative determinant.
+  bool doubleSided = false;
 };
 
 struct DrawView {
