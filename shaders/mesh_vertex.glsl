@@ -28,8 +28,8 @@ void main() {
   vec3 normal = inNormal;
 #if SM_FUSED
   if (state.activeCount != 0u) {  // uniform: with all weights zero the base is drawn as it is
-    position = sm_morph_position(position, packUint2x32(inAccum.xy), state.positionUnit);
-    normal = sm_morph_direction(normal, packUint2x32(inAccum.zw), state.normalUnit);
+    position = sm_morph_position(position, inAccum.xy, state.positionUnit);
+    normal = sm_morph_direction(normal, inAccum.zw, state.normalUnit);
   }
 #endif
   gl_Position = push.clipFromModel * vec4(position, 1.0);

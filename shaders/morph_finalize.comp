@@ -22,8 +22,8 @@ void finalizeVertex(uint v) {
   vec3 position = vec3(base[6u * v + 0u], base[6u * v + 1u], base[6u * v + 2u]);
   vec3 normal = vec3(base[6u * v + 3u], base[6u * v + 4u], base[6u * v + 5u]);
   const uint stride = kTangents ? 3u : 2u;
-  const uint64_t p = accum[stride * v];
-  const uint64_t n = accum[stride * v + 1u];
+  const uvec2 p = unpackUint2x32(accum[stride * v]);
+  const uvec2 n = unpackUint2x32(accum[stride * v + 1u]);
   // Untouched vertices keep their base values bit for bit (all weights zero: output == base).
   position = sm_morph_position(position, p, state.positionUnit);
   normal = sm_morph_direction(normal, n, state.normalUnit);
@@ -36,7 +36,7 @@ void finalizeVertex(uint v) {
   if (kTangents) {
     // Tangent xyz is morphed and renormalized like the normal; w (handedness) is kept.
     vec4 tangent = baseTangents[v];
-    tangent.xyz = sm_morph_direction(tangent.xyz, accum[stride * v + 2u], state.tangentUnit);
+    tangent.xyz = sm_morph_direction(tangent.xyz, unpackUint2x32(accum[stride * v + 2u]), state.tangentUnit);
     outputTangents[v] = tangent;
   }
 }

@@ -21,7 +21,7 @@ using std::uint64_t;
 #endif
 
 // ---- workgroup shapes ------------------------------------------------------------------------
-#define SM_COMPACT_WG_SIZE 64
+#define SM_COMPACT_MAX_WG_SIZE 128  // compact runs one subgroup wide, at most this many invocations
 #define SM_ACCUMULATE_WG_SIZE 64
 #define SM_DELTAS_PER_THREAD 4
 #define SM_DELTAS_PER_WORKGROUP (SM_ACCUMULATE_WG_SIZE * SM_DELTAS_PER_THREAD)
@@ -47,6 +47,7 @@ using std::uint64_t;
 // Specialization constant 0 of accumulate and finalize: the mesh has tangents. Then each delta
 // record is two uvec4 and the accumulator has three uint64 per vertex instead of two.
 #define SM_SPEC_TANGENTS 0
+#define SM_SPEC_COMPACT_WG_SIZE 1  // morph_compact.comp local size: the device's subgroup size
 
 // ---- delta record: 16 bytes (32 with tangents), one uvec4 load (two) per delta ----------------
 // x: vertex index
@@ -139,6 +140,20 @@ SM_INLINE int64_t sm_accum_field(uint64_t sum, uint k) {
   int64_t f1 = sm_sign_extend21(uint64_t(rest));
   if (k == 1) return f1;
   return (rest - f1) >> 21;
+}
+
+// The same fields from the sum's two 32-bit halves with 32-bit arithmetic only, for shaders that
+// decode per vertex: 64-bit shifts and int64 -> float conversions are emulated on many devices
+// (lavapipe on AVX2 among them). Field k is sign-extend(raw bits of k + carry of field k - 1),
+// the carry being 1 where the field below is negative. Equal to sm_accum_field(sum, k) for
+// every sum within the documented ranges (tests/delta_encoding_test.cpp checks it).
+SM_INLINE int sm_accum_field32(uint lo, uint hi, uint k) {
+  const int f0 = int(lo << 11) >> 11;
+  if (k == 0u) return f0;
+  const uint w1 = (((lo >> 21) | (hi << 11)) & 0x1FFFFFu) + (f0 < 0 ? 1u : 0u);
+  const int f1 = int(w1 << 11) >> 11;
+  if (k == 1u) return f1;
+  return (int(hi) >> 10) + int(w1 >> 21) + (f1 < 0 ? 1 : 0);
 }
 
 #ifdef __cplusplus

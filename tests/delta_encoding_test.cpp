@@ -1,4 +1,5 @@
 // Quantization and segment packing of delta records (white box: engine/src/delta_encoding.h).
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -105,6 +106,27 @@ TEST(AccumulatorPacking, ExtremesOfTheRange) {
   EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(hi, -hi, hi), 0), hi);
   EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(hi, -hi, hi), 1), -hi);
   EXPECT_EQ(gpu::sm_accum_field(gpu::sm_pack_accum(-hi, hi, -(2 * hi)), 2), -(2 * hi));
+}
+
+// The 32-bit decode the shaders use must give exactly the 64-bit fields, carries included.
+TEST(AccumulatorPacking, ThirtyTwoBitDecodeEqualsTheSixtyFourBitOne) {
+  std::mt19937_64 rng(7);
+  const std::int64_t r01 = (1 << 20) - 1;
+  const std::int64_t r2 = (1 << 21) - 1;
+  std::uniform_int_distribution<std::int64_t> small(-r01, r01), large(-r2, r2), tiny(-3, 3);
+  std::vector<std::array<std::int64_t, 3>> cases = {{0, 0, 0}, {r01, -r01, r2}, {-r01, r01, -r2}, {-1, -1, -1},
+                                                    {1, -1, 1},  {-1, 0, 0},     {0, -1, 0},       {-r01, -r01, -r2}};
+  for (int i = 0; i < 20000; ++i) cases.push_back({small(rng), small(rng), large(rng)});
+  for (int i = 0; i < 2000; ++i) cases.push_back({tiny(rng), tiny(rng), tiny(rng)});
+  for (const auto& c : cases) {
+    const std::uint64_t sum = gpu::sm_pack_accum(c[0], c[1], c[2]);
+    const auto lo = static_cast<std::uint32_t>(sum);
+    const auto hi = static_cast<std::uint32_t>(sum >> 32);
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      ASSERT_EQ(gpu::sm_accum_field32(lo, hi, k), gpu::sm_accum_field(sum, k)) << c[0] << " " << c[1] << " " << c[2];
+      ASSERT_EQ(gpu::sm_accum_field32(lo, hi, k), c[k]);
+    }
+  }
 }
 
 }  // namespace

@@ -38,6 +38,32 @@ void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, co
   EXPECT_GT(worst, 0.0) << what << ": every vertex exact is suspicious for a quantized method";
 }
 
+// Weights that activate nothing: the sparse method records no pass and draws the base as
+// `none` does; the instance knows it from setWeights, not after mappedWeights.
+TEST_F(GpuTest, IdleWeightsSkipTheSparsePassesAndDrawTheBase) {
+  MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 4, .density = 0.1, .seed = 3});
+  mesh.targets[3].deltas.clear();
+  MorphEvaluator evaluator(context().device(), mesh, {.weightThreshold = 0.01f});
+  MorphInstance instance = evaluator.createInstance();
+  EXPECT_TRUE(instance.idle());
+  instance.setWeights(std::vector<float>{0.0f, 0.01f, -0.005f, 5.0f});  // at or below the threshold, or empty
+  EXPECT_TRUE(instance.idle());
+  instance.setWeights(std::vector<float>{0.0f, 0.0f, -0.02f, 0.0f});
+  EXPECT_FALSE(instance.idle());
+  instance.setWeights(std::vector<float>(4, 0.0f));
+  instance.mappedWeights()[1] = 1.0f;
+  EXPECT_FALSE(instance.idle()) << "written through the mapping: the host cannot know";
+
+  const auto sparse = createMorph("sparse", {context().device(), mesh, evaluator});
+  sparse->setWeights(std::vector<float>(4, 0.0f));
+  EXPECT_EQ(sparse->vertexInputs().kind, VertexInputs::Kind::Vertices);
+  EXPECT_EQ(sparse->vertexInputs().vertices, evaluator.baseVertexBuffer());
+  const auto base = sparse->readBack();
+  for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) ASSERT_EQ(glm::vec3(base[v].position[0], base[v].position[1], base[v].position[2]), mesh.positions[v]);
+  sparse->setWeights(std::vector<float>{0.5f, 0.0f, 0.0f, 0.0f});
+  EXPECT_EQ(sparse->vertexInputs().kind, VertexInputs::Kind::AddAccumulator);
+}
+
 TEST_F(GpuTest, DenseComputeAndCpuMatchTheReference) {
   // 3001 vertices: the CPU split into 1, 2 and 3 threads leaves uneven ranges.
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3001, .targets = 12, .density = 0.2, .seed = 21});

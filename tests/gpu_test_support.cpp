@@ -92,7 +92,8 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
   std::uint32_t activeDeltas = 0;
   std::uint32_t groups = 0;
   for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
-    const auto n = static_cast<std::uint32_t>(mesh.targets[t].deltas.size());
+    // The records the evaluator stores: deltas that quantize to zero are left out (delta_pruning.h).
+    const auto n = static_cast<std::uint32_t>(storedDeltaCount(mesh.targets[t], !mesh.tangents.empty()));
     if (isActiveWeight(weights[t], threshold) && n > 0) {
       ++active;
       activeDeltas += n;

@@ -19,7 +19,10 @@ class SparseMorph final : public MeshMorph {
   MorphStage stage() const override { return MorphStage::Compute; }
   void setWeights(std::span<const float> weights) override { instance_.setWeights(weights); }
 
+  // Weights that activate nothing (the host knows: it set them) draw the base as `none` does,
+  // with no pass recorded: an idle face costs nothing.
   void record(VkCommandBuffer cmd) const override {
+    if (instance_.idle()) return;
     RecordOptions options;
     options.finalize = !fused_;
     options.dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
@@ -28,6 +31,7 @@ class SparseMorph final : public MeshMorph {
   }
 
   VertexInputs vertexInputs() const override {
+    if (instance_.idle()) return {VertexInputs::Kind::Vertices, evaluator_.baseVertexBuffer()};
     if (!fused_) return {VertexInputs::Kind::Vertices, instance_.outputVertexBuffer()};
     VertexInputs in{VertexInputs::Kind::AddAccumulator, evaluator_.baseVertexBuffer()};
     in.accumulator = instance_.accumulatorBuffer();

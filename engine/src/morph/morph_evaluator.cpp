@@ -50,6 +50,7 @@ struct MorphEvaluator::Shared {
   EvaluatorOptions options{};
   std::string name;
   std::vector<std::string> targetNames;
+  std::vector<std::uint32_t> storedDeltas;  // per target, the records uploaded
   std::uint32_t vertexCount = 0;
   bool tangents = false;  // the mesh has tangents: 32-byte records, three accumulator words
   VkPhysicalDeviceLimits limits{};
@@ -108,6 +109,7 @@ struct MorphEvaluator::Shared {
 
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
     const bool staging = options.uploadThroughStaging;
+    for (const gpu::TargetInfo& info : encoded.targets) storedDeltas.push_back(info.deltaCount);
     std::vector<gpu::TargetInfo> table = encoded.targets;
     if (table.empty()) table.emplace_back();  // no zero-sized bindings
     targetTable = vk::GpuBuffer(device, table.size() * sizeof(gpu::TargetInfo), storage, vk::MemoryUse::DeviceLocal,
@@ -175,7 +177,12 @@ struct MorphEvaluator::Shared {
     pipelineLayout = vk::createPipelineLayout(device.device, setLayout.get(), push);
     const VkPipelineLayout rawLayout = pipelineLayout.get();
 
-    compact = createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, tangents);
+    // One subgroup wide (morph_compact.comp): the device's subgroup size, within the shader's bounds.
+    const std::uint32_t width =
+        std::clamp<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 4, SM_COMPACT_MAX_WG_SIZE);
+    const VkSpecializationMapEntry entry{SM_SPEC_COMPACT_WG_SIZE, 0, sizeof width};
+    const VkSpecializationInfo compactSpec{1, &entry, sizeof width, &width};
+    compact = vk::createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, &compactSpec);
     accumulate = createComputePipeline(device.device, rawLayout, k_morph_accumulate_comp_spv, tangents);
     finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv, tangents);
   }
@@ -191,6 +198,7 @@ struct MorphInstance::Impl {
   vk::GpuBuffer outputTangents;  // vec4 per vertex, or a 16-byte placeholder
   vk::DescriptorPool pool;
   VkDescriptorSet set = VK_NULL_HANDLE;
+  bool idle = true;  // the weights buffer starts zeroed
 
   explicit Impl(std::shared_ptr<const MorphEvaluator::Shared> evaluator) : shared(std::move(evaluator)) {
     const GpuDevice& device = shared->device;
@@ -299,9 +307,19 @@ void MorphInstance::setWeights(std::span<const float> weights) {
   detail::checkWeights(shared.name + ": setWeights", shared.targetCount(), weights,
                        [&](std::size_t i) { return shared.targetNames[i]; });
   if (!weights.empty()) std::memcpy(impl_->weights.mapped(), weights.data(), weights.size_bytes());
+  // The compact pass's rule (morph_compact.comp activeWeight), on the host: O(targets), no GPU work.
+  const float threshold = shared.options.weightThreshold;
+  bool idle = true;
+  for (std::size_t t = 0; t < weights.size() && idle; ++t) {
+    idle = !(std::fabs(weights[t]) > threshold && shared.storedDeltas[t] > 0);
+  }
+  impl_->idle = idle;
 }
 
+bool MorphInstance::idle() const { return impl_->idle; }
+
 std::span<float> MorphInstance::mappedWeights() {
+  impl_->idle = false;
   return {static_cast<float*>(impl_->weights.mapped()), impl_->shared->targetCount()};
 }
 

@@ -17,7 +17,7 @@ static_assert(sizeof(MorphState) == 48 && offsetof(MorphState, dispatchX) == 0 &
 static_assert(sizeof(CompactParams) == 16 && sizeof(FinalizeParams) == 16);
 static_assert(SM_RECORD_BYTES == 16 && SM_TANGENT_RECORD_BYTES == 2 * SM_RECORD_BYTES);
 static_assert(SM_DELTAS_PER_WORKGROUP % SM_ACCUMULATE_WG_SIZE == 0);
-static_assert((SM_COMPACT_WG_SIZE & (SM_COMPACT_WG_SIZE - 1)) == 0, "the scan needs a power of two");
+static_assert(SM_COMPACT_MAX_WG_SIZE >= 4, "compact runs at least 4 invocations wide");
 
 // The packing helpers behave as the shaders rely on.
 static_assert(sm_accum_field(sm_pack_accum(-5, 7, -9) + sm_pack_accum(2, -3, 4), 0) == -3);

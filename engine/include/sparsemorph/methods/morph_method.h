@@ -113,7 +113,8 @@ class MeshMorph {
   // morph must have finished on the GPU.
   virtual void setWeights(std::span<const float> weights) = 0;
   // Records the method's passes for the weights last set (nothing for methods that morph while
-  // drawing), ending in a barrier to the vertex input and vertex shader stages. Outside a render pass.
+  // drawing, nor for weights that activate nothing), ending in a barrier to the vertex input and
+  // vertex shader stages. Outside a render pass.
   virtual void record(VkCommandBuffer cmd) const = 0;
   virtual VertexInputs vertexInputs() const = 0;
   // The vertices this method draws for the weights last set, evaluated and read back (blocking,

@@ -124,6 +124,13 @@ class MorphInstance {
   // treats NaN/Inf as zero. Same rule as setWeights about the previous evaluation.
   std::span<float> mappedWeights();
 
+  // True when the weights last given to setWeights() activate no target (every |w| at or below
+  // the threshold, or on targets with no stored delta): the evaluation would add nothing, and a
+  // renderer may draw the base and skip record() (the sparse method does; a frame then costs
+  // what an unmorphed one does). False after mappedWeights(): the host no longer knows them.
+  // record() itself always evaluates, so the accumulator and state stay valid for own shaders.
+  bool idle() const;
+
   // Records one evaluation. Everything it writes is made visible to options.dstStageMask.
   void record(VkCommandBuffer cmd, const RecordOptions& options = {}) const;
 

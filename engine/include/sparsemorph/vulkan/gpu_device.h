@@ -22,10 +22,12 @@ struct GpuDevice {
 };
 
 // The evaluator needs these features enabled on the VkDevice (Vulkan 1.2):
-//   shaderInt64, shaderStorageBufferArrayDynamicIndexing (core), shaderBufferInt64Atomics (1.2).
+//   shaderInt64, shaderStorageBufferArrayDynamicIndexing (core), shaderBufferInt64Atomics (1.2),
+//   and subgroup arithmetic in compute shaders (a property, nothing to enable).
 // missingDeviceFeatures() names those a physical device lacks (empty: all supported);
 // enableRequiredFeatures() sets them in the structs an engine passes to vkCreateDevice.
 std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice);
+VkPhysicalDeviceSubgroupProperties subgroupProperties(VkPhysicalDevice physicalDevice);
 void enableRequiredFeatures(VkPhysicalDeviceFeatures& core, VkPhysicalDeviceVulkan12Features& v12);
 
 }  // namespace sparsemorph
