@@ -227,6 +227,7 @@ TEST(Morphbench, BadArgumentsAndFilesGetClearErrors) {
   expectError("--procedural vertices=abc", "vertices=abc is not a non-negative integer");
   expectError("--procedural colour=3", "unknown key 'colour'");
   expectError("--procedural density=1.5", "density=1.5 is not in (0, 1]");
+  expectError("--procedural density=0.6-0.2", "density=LO-HI needs LO < HI <= 1");
   expectError("--procedural targets=4,active=9", "active=9 is more than targets=4");
   expectError("--preset huge", "unknown --preset 'huge'");
   expectError("--methods sparse,magic", "unknown method 'magic'");

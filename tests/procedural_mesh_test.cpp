@@ -1,4 +1,7 @@
+#include <algorithm>
+
 #include <gtest/gtest.h>
+#include <sparsemorph/error.h>
 #include <sparsemorph/morph/morph_mesh.h>
 #include <sparsemorph/tools/procedural_mesh.h>
 
@@ -12,6 +15,23 @@ TEST(ProceduralMesh, HasTheRequestedShapeAndIsValid) {
   for (const auto& t : mesh.targets) EXPECT_EQ(t.deltas.size(), 123u);
   EXPECT_FALSE(mesh.indices.empty());
   EXPECT_NO_THROW(validate(mesh));
+}
+
+// The scan preset's shape: every target's density drawn from [density, densityMax].
+TEST(ProceduralMesh, ADensityRangeGivesEachTargetItsOwnDensity) {
+  const MorphMesh m = makeProceduralMesh({.vertices = 5000, .targets = 40, .density = 0.2, .densityMax = 0.6, .seed = 3});
+  validate(m);
+  std::size_t smallest = m.vertexCount(), largest = 0;
+  for (const MorphTarget& t : m.targets) {
+    EXPECT_GE(t.deltas.size(), 1000u);  // 0.2 x 5000
+    EXPECT_LE(t.deltas.size(), 3000u);
+    smallest = std::min(smallest, t.deltas.size());
+    largest = std::max(largest, t.deltas.size());
+  }
+  EXPECT_GT(largest - smallest, 1000u) << "40 draws from [1000, 3000] spread out";
+  const MorphMesh fixed = makeProceduralMesh({.vertices = 5000, .targets = 40, .density = 0.2, .seed = 3});
+  for (const MorphTarget& t : fixed.targets) EXPECT_EQ(t.deltas.size(), 1000u);
+  EXPECT_THROW(makeProceduralMesh({.vertices = 100, .targets = 2, .density = 0.5, .densityMax = 0.3}), Error);
 }
 
 TEST(ProceduralMesh, SameParamsSameMeshDifferentSeedDifferentMesh) {

@@ -53,9 +53,9 @@ void usage(std::FILE* out) {
       "        [--active K [--active-weight W]] [--seed S] [--weight NAME=W]... [--weight-index I=W]...\n"
       "        [--time T]"
       " [--animate] [--animation NAME] [--epsilon E|P%] (these apply to the last --asset)\n"
-      "  --procedural vertices=N,targets=T,density=D,active=K,seed=S,weight=W  (any subset; face-50 for\n"
+      "  --procedural vertices=N,targets=T,density=D[-D2],active=K,seed=S,weight=W  (any subset; face-50 for\n"
       "        the rest; without weight=, the active targets get random weights in [-0.5, 1.5])\n"
-      "  --preset face-14|face-50|crowd|large|all\n"
+      "  --preset face-14|face-50|arkit|scan|crowd|large|all\n"
       "  --sweep active=0,1,2,4,...|density=0.02,0.05,...|vertices=...  copies of the last workload\n"
       "        (active also works on an asset; density and vertices need a procedural one)\n"
       "Methods:  --methods none,sparse,dense-compute,dense-attribute,cpu (default: all)\n"
@@ -131,7 +131,7 @@ bool parseWorkloadOption(const std::string& a, ArgumentList& list, Args& args, A
     const std::string name = list.value(a, "a name");
     for (const std::string& n : name == "all" ? presetNames() : std::vector<std::string>{name}) {
       const auto spec = presetSpec(n);
-      if (!spec) throw UsageError("unknown --preset '" + n + "' (face-14, face-50, crowd, large, all)");
+      if (!spec) throw UsageError("unknown --preset '" + n + "' (face-14, face-50, arkit, scan, crowd, large, all)");
       args.workloads.push_back({n, spec, std::nullopt});
     }
   } else if (a == "--sweep") {

@@ -44,7 +44,9 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
     } else if (key == "targets") {
       spec.targets = parseValue<std::uint32_t>(key, value);
     } else if (key == "density") {
-      spec.density = parseValue<double>(key, value);
+      const auto dash = value.find('-', 1);  // LO-HI: a range per target
+      spec.density = parseValue<double>(key, value.substr(0, dash));
+      spec.densityMax = dash == std::string::npos ? 0.0 : parseValue<double>(key, value.substr(dash + 1));
     } else if (key == "active") {
       spec.active = parseValue<std::uint32_t>(key, value);
     } else if (key == "seed") {
@@ -72,11 +74,14 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
     d << spec.density;
     throw Error("--procedural: density=" + d.str() + " is not in (0, 1]");
   }
+  if (spec.densityMax != 0.0 && !(spec.densityMax > spec.density && spec.densityMax <= 1.0)) {
+    throw Error("--procedural: density=LO-HI needs LO < HI <= 1");
+  }
   if (spec.active > spec.targets) {
     throw Error("--procedural: active=" + std::to_string(spec.active) +
                 " is more than targets=" + std::to_string(spec.targets));
   }
-  const double deltas = std::round(spec.density * spec.vertices) * spec.targets;
+  const double deltas = std::round(std::max(spec.density, spec.densityMax) * spec.vertices) * spec.targets;
   if (deltas > static_cast<double>(sparsemorph::MeshLimits::maxTotalDeltas)) {
     throw Error("--procedural: " + std::to_string(static_cast<unsigned long long>(deltas)) +
                 " deltas are past the limit of " + std::to_string(sparsemorph::MeshLimits::maxTotalDeltas));
@@ -87,26 +92,33 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
 std::optional<ProceduralSpec> presetSpec(const std::string& name) {
   // Issue 5's workloads: a face whose 14 targets all fit dense-attribute's slots, a face with 50,
   // a crowd-scale mesh, and a large one whose deltas need several storage-buffer bindings.
-  if (name == "face-14") return ProceduralSpec{25000, 14, 0.08, 4, 1};
-  if (name == "face-50") return ProceduralSpec{25000, 50, 0.08, 8, 1};
-  if (name == "crowd") return ProceduralSpec{250000, 256, 0.02, 16, 1};
-  if (name == "large") return ProceduralSpec{1000000, 1000, 0.01, 64, 1};
+  if (name == "face-14") return ProceduralSpec{25000, 14, 0.08, 0.0, 4, 1};
+  if (name == "face-50") return ProceduralSpec{25000, 50, 0.08, 0.0, 8, 1};
+  if (name == "crowd") return ProceduralSpec{250000, 256, 0.02, 0.0, 16, 1};
+  // An ARKit-sized face: 52 targets on 2,700 vertices (ARKit's face mesh has 1,220), 8% each, 8 active.
+  if (name == "arkit") return ProceduralSpec{2700, 52, 0.08, 0.0, 8, 1};
+  if (name == "large") return ProceduralSpec{1000000, 1000, 0.01, 0.0, 64, 1};
+  // A dense scan face (photogrammetry or sculpted blend shapes): 29k vertices, 57 targets that
+  // each move 20-60% of the mesh, 8 active.
+  if (name == "scan") return ProceduralSpec{29000, 57, 0.2, 0.6, 8, 1};
   return std::nullopt;
 }
 
-std::vector<std::string> presetNames() { return {"face-14", "face-50", "crowd", "large"}; }
+std::vector<std::string> presetNames() { return {"face-14", "face-50", "arkit", "scan", "crowd", "large"}; }
 
 std::unique_ptr<Workload> Workload::procedural(const std::string& name, const ProceduralSpec& spec) {
   auto w = std::make_unique<Workload>();
   w->name_ = name;
   std::ostringstream d;
-  d << "procedural vertices=" << spec.vertices << ",targets=" << spec.targets << ",density=" << spec.density
-    << ",active=" << spec.active << ",seed=" << spec.seed;
+  d << "procedural vertices=" << spec.vertices << ",targets=" << spec.targets << ",density=" << spec.density;
+  if (spec.densityMax > 0.0) d << "-" << spec.densityMax;
+  d << ",active=" << spec.active << ",seed=" << spec.seed;
   w->description_ = d.str();
   sparsemorph::ProceduralParams params;
   params.vertices = spec.vertices;
   params.targets = spec.targets;
   params.density = spec.density;
+  params.densityMax = spec.densityMax;
   params.seed = spec.seed;
   w->ownedMeshes_.push_back(std::make_unique<sparsemorph::MorphMesh>(sparsemorph::makeProceduralMesh(params)));
   w->parts_.push_back({w->ownedMeshes_.back().get()});

@@ -20,6 +20,7 @@ struct ProceduralSpec {
   std::uint32_t vertices = 25000;
   std::uint32_t targets = 50;
   double density = 0.08;
+  double densityMax = 0.0;  // density=LO-HI: each target's density in [LO, HI] (seeded)
   std::uint32_t active = 8;
   std::uint64_t seed = 1;
   std::optional<float> weight;  // every active target at this weight; else random in [-0.5, 1.5]

@@ -30,11 +30,21 @@ struct Random {
 
 // Each target moves one contiguous band of `perTarget` vertices with a smooth bump along the
 // normal (and a matching normal and tangent change), at a seeded random start.
-void addBandTargets(MorphMesh& mesh, const ProceduralParams& params, std::uint32_t perTarget) {
+std::uint32_t bandLength(double density, std::uint32_t n) {
+  return static_cast<std::uint32_t>(std::clamp<double>(std::round(density * n), 1.0, static_cast<double>(n)));
+}
+
+void addBandTargets(MorphMesh& mesh, const ProceduralParams& params) {
   const std::uint32_t n = mesh.vertexCount();
   Random rng{params.seed * 0x2545F4914F6CDD1Dull + 17};
+  // Per-target densities from their own stream, so that meshes without a range stay as they were.
+  Random densities{params.seed * 0x9E3779B97F4A7C15ull + 5};
   mesh.targets.reserve(params.targets);
   for (std::uint32_t t = 0; t < params.targets; ++t) {
+    const std::uint32_t perTarget =
+        params.densityMax > params.density
+            ? bandLength(densities.uniform(params.density, params.densityMax), n)
+            : bandLength(params.density, n);
     MorphTarget target;
     target.name = "target_" + std::to_string(t);
     const std::uint32_t start = rng.below(n);
@@ -80,8 +90,10 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params) {
     throw Error("procedural mesh: density must be in (0, 1]");
   }
   const std::uint32_t n = params.vertices;
-  const auto perTarget =
-      static_cast<std::uint32_t>(std::clamp<double>(std::round(params.density * n), 1.0, static_cast<double>(n)));
+  if (params.densityMax != 0.0 && !(params.densityMax >= params.density && params.densityMax <= 1.0)) {
+    throw Error("procedural mesh: densityMax must be 0 or in [density, 1]");
+  }
+  const std::uint32_t perTarget = bandLength(std::max(params.density, params.densityMax), n);  // the most
   if (static_cast<std::uint64_t>(perTarget) * params.targets > MeshLimits::maxTotalDeltas) {
     throw Error("procedural mesh: targets x density x vertices exceeds the delta limit of " +
                 std::to_string(MeshLimits::maxTotalDeltas));
@@ -127,7 +139,7 @@ MorphMesh makeProceduralMesh(const ProceduralParams& params) {
     }
   }
 
-  addBandTargets(mesh, params, perTarget);
+  addBandTargets(mesh, params);
   return mesh;
 }
 
