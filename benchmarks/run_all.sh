@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The runs behind benchmarks/RESULTS.md: the bundled asset, the four presets, the sweeps over
-# active targets and density, and dense-attribute binding only active targets. Writes one JSON
-# per run and the charts into OUTDIR (default benchmarks/results). About 8 minutes on lavapipe
+# The runs behind benchmarks/RESULTS.md: the bundled asset (animated, and idle), the presets, the
+# sweeps over active targets and density, and dense-attribute binding only active targets. Writes one JSON
+# per run, the CPU model (cpu.txt) and the charts into OUTDIR (default benchmarks/results). About 10 minutes on lavapipe
 # with 2 cores. Extra arguments (e.g. --device 0) go to every morphbench run.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -15,7 +15,10 @@ run() {  # NAME ARGS...
   "$bench" "$@" "${extra[@]}" --quiet --json "$out/$name.json" | tee -a "$out/$name.txt"
 }
 extra=("$@")
+lscpu | grep -m1 'Model name' | tee "$out/cpu.txt"
 run head --frames 300
+run head_idle --asset "$root/assets/head/head.glb" --active 0 --frames 300
+run rigs --preset arkit --preset scan --dense-binding active --frames 300
 run faces --preset face-14 --preset face-50 --frames 300
 run face14_active_binding --preset face-14 --dense-binding active --frames 300
 run crowd_large --preset crowd --preset large --frames 40 --warmup 5

@@ -32,6 +32,7 @@ add_library(sparsemorph
   src/tools/asset_summary.cpp
   src/tools/contact_sheet.cpp
   src/tools/copy_probe.cpp
+  src/tools/cost_model.cpp
   src/tools/procedural_mesh.cpp
   src/util/text_format.cpp
   src/vulkan/device_requirements.cpp

@@ -151,6 +151,23 @@ TEST(Morphrender, EpsilonDropsNoiseDeltasAndInfoReportsTheError) {
   EXPECT_THAT(bad.output, HasSubstr("--epsilon takes a non-negative distance"));
 }
 
+// --method auto picks from the device's cost model, says what and why, and renders with it.
+TEST(Morphrender, MethodAutoSaysWhatItPickedAndWhy) {
+  TempDir dir;
+  const std::string out = (dir.path() / "auto.png").string();
+  const auto r = runCommand("SPARSEMORPH_CACHE_DIR='" + (dir.path() / "cache").string() + "' '" + kMorphrender + "' '" +
+                            (std::filesystem::path(SPARSEMORPH_SOURCE_DIR) / "assets/head/head.glb").string() +
+                            "' --weight jaw_open=1 --method auto --size 64x64 --validation --out '" + out + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--method auto: "));
+  EXPECT_THAT(r.output, HasSubstr("predicted"));
+  EXPECT_THAT(r.output, HasSubstr("calibrated now and cached"));
+  EXPECT_TRUE(std::filesystem::exists(out));
+  const auto bad = runCommand("'" + kMorphrender + "' x.glb --method fastest --out y.png");
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_THAT(bad.output, HasSubstr("auto)"));
+}
+
 TEST(Morphrender, UnknownTargetNameListsTheValidOnesAndFails) {
   TempDir dir;
   const auto base = dir.write("base.obj", kGrid);

@@ -64,6 +64,32 @@ TEST_F(GpuTest, IdleWeightsSkipTheSparsePassesAndDrawTheBase) {
   EXPECT_EQ(sparse->vertexInputs().kind, VertexInputs::Kind::AddAccumulator);
 }
 
+// Calibration measures every method on this device; the cache then gives the same model back.
+TEST_F(GpuTest, TheCostModelIsCalibratedOnceAndCached) {
+  TempDir cache;
+  setenv("SPARSEMORPH_CACHE_DIR", cache.path().c_str(), 1);
+  bool calibrated = false;
+  const CostModel model = loadOrCalibrateCostModel(context().device(), &calibrated);
+  EXPECT_TRUE(calibrated);
+  EXPECT_TRUE(std::filesystem::exists(costModelCachePath(context().device())));
+  EXPECT_THAT(model.device, HasSubstr(context().deviceName()));
+  EXPECT_EQ(model.attributeSlots, 14u);  // lavapipe's 32 vertex attributes
+  for (const char* m : {"sparse", "dense-compute", "dense-attribute", "cpu"}) {
+    ASSERT_TRUE(model.methods.count(m)) << m;
+    const MethodCostTerms& k = model.methods.at(m);
+    for (double term : {k.fixedMs, k.perDeltaMs, k.perVertexMs, k.perVertexSlotMs}) {
+      EXPECT_TRUE(std::isfinite(term) && term >= 0.0) << m;
+    }
+  }
+  // The dense methods pay per vertex and target, the sparse ones per delta: the fit found both.
+  EXPECT_GT(model.methods.at("dense-attribute").perVertexSlotMs + model.methods.at("dense-attribute").perVertexMs, 0.0);
+  EXPECT_GT(model.methods.at("sparse").perDeltaMs, 0.0);
+  const CostModel again = loadOrCalibrateCostModel(context().device(), &calibrated);
+  EXPECT_FALSE(calibrated);
+  EXPECT_EQ(serializeCostModel(again), serializeCostModel(model));
+  unsetenv("SPARSEMORPH_CACHE_DIR");
+}
+
 TEST_F(GpuTest, DenseComputeAndCpuMatchTheReference) {
   // 3001 vertices: the CPU split into 1, 2 and 3 threads leaves uneven ranges.
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3001, .targets = 12, .density = 0.2, .seed = 21});
@@ -101,6 +127,14 @@ nlohmann::json readJson(const std::filesystem::path& file) {
   return nlohmann::json::parse(in);
 }
 
+// Every record of morphbench --json (and every CSV column) has these.
+const std::vector<std::string> kJsonFields = {
+    "method", "workload", "vertices", "targets", "active", "deltas", "morph_ms_median", "morph_ms_min",
+    "morph_ms_max", "draw_ms_median", "draw_ms_min", "draw_ms_max", "frame_ms_median", "frame_ms_min",
+    "frame_ms_max", "wall_ms_median", "morph_cost_ms", "auto_method", "auto_vs_best", "morph_batched_ms",
+    "bytes", "bytes_per_frame", "deltas_per_second", "max_position_error", "position_bound", "within_bound",
+    "dropped_targets", "copy_shader_ms", "memcpy_ms", "device", "driver"};
+
 TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   REQUIRE_MORPHBENCH();
   TempDir dir;
@@ -119,35 +153,7 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   EXPECT_THAT(root.at("device").get<std::string>(), HasSubstr("llvmpipe"));
   const auto& records = root.at("records");
   ASSERT_EQ(records.size(), 10u);  // 5 methods x 2 workloads
-  const std::vector<std::string> fields = {"method",
-                                           "workload",
-                                           "vertices",
-                                           "targets",
-                                           "active",
-                                           "deltas",
-                                           "morph_ms_median",
-                                           "morph_ms_min",
-                                           "morph_ms_max",
-                                           "draw_ms_median",
-                                           "draw_ms_min",
-                                           "draw_ms_max",
-                                           "frame_ms_median",
-                                           "frame_ms_min",
-                                           "frame_ms_max",
-                                           "wall_ms_median",
-                                           "morph_cost_ms",
-                                           "morph_batched_ms",
-                                           "bytes",
-                                           "bytes_per_frame",
-                                           "deltas_per_second",
-                                           "max_position_error",
-                                           "position_bound",
-                                           "within_bound",
-                                           "dropped_targets",
-                                           "copy_shader_ms",
-                                           "memcpy_ms",
-                                           "device",
-                                           "driver"};
+  const std::vector<std::string>& fields = kJsonFields;
   std::set<std::string> methods;
   for (const auto& rec : records) {
     for (const std::string& f : fields) ASSERT_TRUE(rec.contains(f)) << "missing " << f << " in " << rec.dump();

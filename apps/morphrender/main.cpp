@@ -55,7 +55,10 @@ void usage(FILE* to) {
       "size, and --compare then compares the sheet. --epsilon drops deltas shorter than E (model units)\n"
       "or P% of the bounding-box diagonal at load; --info then reports how many and the worst error.\n",
       to);
-  std::fprintf(to, "METHOD: %s (default sparse)\n", sparsemorph::morphMethodNames(", ").c_str());
+  std::fprintf(to,
+               "METHOD: %s (default sparse), or auto: the cheapest for the pose on this device, from a cost\n"
+               "model measured once per device and cached (SPARSEMORPH_CACHE_DIR, else ~/.cache/sparsemorph)\n",
+               sparsemorph::morphMethodNames(", ").c_str());
 }
 
 using sparsemorph::cli::ArgumentList;
@@ -123,8 +126,8 @@ void parse(int argc, char** argv, Args& args) {
     if (!args.asset.empty()) throw UsageError("more than one asset given ('" + a + "')");
     args.asset = a;
   }
-  if (!sparsemorph::findMorphMethod(args.method)) {
-    throw UsageError("unknown --method '" + args.method + "' (" + sparsemorph::morphMethodNames() + ")");
+  if (args.method != "auto" && !sparsemorph::findMorphMethod(args.method)) {
+    throw UsageError("unknown --method '" + args.method + "' (" + sparsemorph::morphMethodNames() + ", auto)");
   }
   args.scene.method = args.method;
   if (args.asset.empty() ||
@@ -185,13 +188,22 @@ int run(const Args& args) {
   if (args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty()) return 0;
   const auto weights = resolveMeshWeights(asset, args.pose);
   Context context(args.context);
+  SceneOptions scene = args.scene;
+  if (scene.method == "auto") {  // the cheapest for this pose on this device (tools/cost_model.h)
+    bool calibrated = false;
+    const CostModel model = loadOrCalibrateCostModel(context.device(), &calibrated);
+    const MethodChoice choice = chooseMethod(model, assetLoads(asset, weights), scene.methodOptions.binding);
+    std::fprintf(stderr, "morphrender: --method auto: %s%s\n", choice.reason.c_str(),
+                 calibrated ? "; calibrated now and cached" : "");
+    scene.method = choice.method;
+  }
   if (!args.exportObj.empty()) exportObj(context, asset, weights, args.exportObj);
   int status = 0;
   if (!args.out.empty() || !args.compare.empty() || !args.contactSheet.empty()) {
     const bool sheet = !args.contactSheet.empty();
     std::uint32_t dropped = 0;
     const Image image = sheet ? renderContactSheet(context.device(), asset, args.render, args.columns)
-                              : renderAssetPose(context.device(), asset, weights, args.render, args.scene, &dropped);
+                              : renderAssetPose(context.device(), asset, weights, args.render, scene, &dropped);
     if (dropped > 0) {
       std::fprintf(stderr, "morphrender: %s left %u active targets out (largest |w| kept)\n", args.method.c_str(),
                    dropped);

@@ -39,6 +39,7 @@ struct Args {
   std::string sweepKey;
   std::vector<std::string> sweepValues;
   RunOptions run;
+  bool noAuto = false;  // skip the cost model (and its calibration) behind the auto report
   std::string json;
   std::string csv;
   sm::ContextOptions context;
@@ -64,6 +65,8 @@ void usage(std::FILE* out) {
       "          --threads N   threads of the cpu method (default: every core)\n"
       "Measurement: --frames N (100) --warmup N (10) --size WxH (512x512)\n"
       "Output:   a table on stdout; --json FILE, --csv FILE; --quiet drops the progress on stderr\n"
+      "Auto:     each workload reports what --method auto picks and how close it came to the best;\n"
+      "          --no-auto skips it (and the one-time calibration of the device's cost model)\n"
       "Device:   --device NAME|INDEX (default lavapipe, or SPARSEMORPH_DEVICE) --validation --list-devices\n",
       out);
 }
@@ -171,6 +174,8 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
     (a == "--json" ? args.json : args.csv) = list.value(a, "a file");
   } else if (a == "--quiet") {
     args.run.progress = false;
+  } else if (a == "--no-auto") {
+    args.noAuto = true;
   } else if (a == "--list-devices") {
     args.listDevices = true;
   } else {
@@ -237,11 +242,20 @@ int run(const Args& args, const std::string& command) {
             << "   " << args.run.warmup << " warm-up + " << args.run.frames
             << " measured frames per method, interleaved; " << args.run.render.width << "x" << args.run.render.height
             << "; medians of GPU timestamps\n";
+  RunOptions options = args.run;
+  sm::CostModel model;
+  if (!args.noAuto) {
+    if (options.progress) std::fprintf(stderr, "[morphbench] the cost model for auto: %s\n", sm::costModelCachePath(context.device()).c_str());
+    bool calibrated = false;
+    model = sm::loadOrCalibrateCostModel(context.device(), &calibrated);
+    if (calibrated && options.progress) std::fprintf(stderr, "[morphbench] calibrated it now (once per device)\n");
+    options.costModel = &model;
+  }
   std::vector<WorkloadResult> results;
   int status = 0;
   for (const WorkloadArg& w : args.workloads) {
     const auto workload = w.asset ? Workload::asset(w.name, *w.asset) : Workload::procedural(w.name, *w.procedural);
-    results.push_back(runWorkload(context, *workload, args.run));
+    results.push_back(runWorkload(context, *workload, options));
     printTable(std::cout, results.back());
     std::cout.flush();
     for (const MethodResult& m : results.back().methods) {

@@ -222,6 +222,34 @@ void addErrors(MethodResult& r, MethodState& m, const Workload& workload,
   r.withinBound = within;
 }
 
+// What auto picks for the workload's mean load, and how its measured cost compares with the best
+// measured one (methods that left targets out drew less and do not count).
+void addAutoChoice(WorkloadResult& result, const Workload& workload,
+                   const std::vector<std::pair<std::uint32_t, std::uint64_t>>& loads, const RunOptions& options) {
+  if (!options.costModel) return;
+  std::vector<sm::MeshLoad> meshes;
+  for (std::size_t p = 0; p < workload.parts().size(); ++p) {
+    const sm::MorphMesh& mesh = *workload.parts()[p].mesh;
+    meshes.push_back({mesh.vertexCount(), mesh.targetCount(), loads[p].first, loads[p].second});
+  }
+  const sm::MethodChoice choice = sm::chooseMethod(*options.costModel, meshes, options.binding);
+  result.autoMethod = choice.method;
+  result.autoReason = choice.reason;
+  const MethodResult* best = nullptr;
+  const MethodResult* picked = nullptr;
+  for (const MethodResult& r : result.methods) {
+    if (r.method == kFloorMethod || !r.skipped.empty() || r.droppedTargets > 0) continue;
+    if (!best || r.morphCostMs < best->morphCostMs) best = &r;
+    if (r.method == choice.method) picked = &r;
+  }
+  if (best) result.bestMethod = best->method;
+  if (best && picked) {
+    // Costs near zero (an idle pose) compare as equal rather than as a ratio of noise.
+    const double floorMs = 0.01;
+    result.autoVsBest = std::max(picked->morphCostMs, floorMs) / std::max(best->morphCostMs, floorMs);
+  }
+}
+
 }  // namespace
 
 WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const RunOptions& options) {
@@ -281,6 +309,7 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
     addReports(r, m, workload, loads, options);
     addErrors(r, m, workload, weights);
   }
+  addAutoChoice(result, workload, loads, options);
   progress("reference copy shader and memcpy");
   result.reference = measureReference(device, result.activeDeltas, 20);
   progress("done");

@@ -29,6 +29,7 @@ struct RunOptions {
   sparsemorph::AttributeBinding binding = sparsemorph::AttributeBinding::AllTargets;
   unsigned cpuThreads = 0;  // 0: every core
   bool progress = true;     // on stderr
+  const sparsemorph::CostModel* costModel = nullptr;  // set: report what --method auto would pick
 };
 
 
@@ -69,6 +70,12 @@ struct WorkloadResult {
   double density = 0.0;
   std::vector<MethodResult> methods;
   ReferenceResult reference;
+  // --method auto on this workload: the cost model's pick, why, and its measured cost over the
+  // best measured method's (1 = auto picked the best; 0 = the pick or the best was not measured).
+  std::string autoMethod;
+  std::string autoReason;
+  std::string bestMethod;
+  double autoVsBest = 0.0;
 };
 
 // Wall time per repetition of `record` recorded `batch` times into one command buffer (median

@@ -92,6 +92,12 @@ void printTable(std::ostream& out, const WorkloadResult& r) {
         << "% of the copy shader's speed, " << format("%.1f", 100.0 * r.reference.memcpyMs / sparse->morphBatchedMs)
         << "% of memcpy's\n";
   }
+  if (!r.autoMethod.empty()) {
+    out << "   auto picks " << r.autoReason << "\n";
+    if (r.autoVsBest > 0.0) {
+      out << "   auto's measured cost: " << format("%.2f", r.autoVsBest) << "x the best (" << r.bestMethod << ")\n";
+    }
+  }
 }
 
 void printSweepSummary(std::ostream& out, const std::vector<WorkloadResult>& results, const std::string& key) {
@@ -192,6 +198,9 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       j["deltas"] = r.activeDeltas;
       j["density"] = r.density;
       j["skipped"] = m.skipped;
+      j["auto_method"] = r.autoMethod;
+      j["auto_vs_best"] = r.autoVsBest;
+      j["best_method"] = r.bestMethod;
       statsJson("morph_ms", m.morph, j);
       statsJson("draw_ms", m.draw, j);
       statsJson("frame_ms", m.frame, j);

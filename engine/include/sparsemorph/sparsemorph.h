@@ -23,4 +23,5 @@
 #include "sparsemorph/tools/asset_summary.h"
 #include "sparsemorph/tools/contact_sheet.h"
 #include "sparsemorph/tools/copy_probe.h"
+#include "sparsemorph/tools/cost_model.h"
 #include "sparsemorph/tools/procedural_mesh.h"

@@ -1,0 +1,101 @@
+// The cost model behind `auto` (tools/cost_model.h): the formula, the choice, the cache file.
+#include <cmath>
+#include <limits>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sparsemorph/error.h>
+#include <sparsemorph/tools/cost_model.h>
+#include <sparsemorph/tools/procedural_mesh.h>
+
+namespace sparsemorph {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+CostModel handModel() {
+  CostModel m;
+  m.device = "test device driver 1";
+  m.attributeSlots = 14;
+  m.methods["sparse"] = {0.2, 2e-5, 1e-5, 0.0};
+  m.methods["dense-attribute"] = {0.0, 0.0, 0.0, 8e-6};
+  m.methods["dense-compute"] = {0.2, 0.0, 3e-6, 8e-6};
+  m.methods["cpu"] = {0.02, 3e-6, 7e-6, 0.0};
+  return m;
+}
+
+TEST(CostModel, PredictsByTheFormulaWithEachMethodsSlots) {
+  const CostModel m = handModel();
+  const MeshLoad face{25000, 50, 8, 16000};
+  const MeshLoad loads[] = {face};
+  EXPECT_NEAR(predictCostMs(m, "sparse", loads), 0.2 + 2e-5 * 16000 + 1e-5 * 25000, 1e-12);
+  // 50 targets do not fit 14 slots: the active 8 are bound, whatever the binding asked for.
+  EXPECT_NEAR(predictCostMs(m, "dense-attribute", loads), 8e-6 * 25000 * 8, 1e-12);
+  EXPECT_NEAR(predictCostMs(m, "dense-compute", loads), 0.2 + 3e-6 * 25000 + 8e-6 * 25000 * 8, 1e-12);
+  // 14 targets fit: the classic binding binds all of them, the active binding only the active.
+  const MeshLoad small[] = {{25000, 14, 4, 8000}};
+  EXPECT_NEAR(predictCostMs(m, "dense-attribute", small), 8e-6 * 25000 * 14, 1e-12);
+  EXPECT_NEAR(predictCostMs(m, "dense-attribute", small, AttributeBinding::ActiveTargets), 8e-6 * 25000 * 4, 1e-12);
+  EXPECT_EQ(predictCostMs(m, "unknown", loads), std::numeric_limits<double>::infinity());
+  // An idle sparse mesh records nothing; two meshes add up.
+  const MeshLoad two[] = {face, {25000, 50, 0, 0}};
+  EXPECT_NEAR(predictCostMs(m, "sparse", two), predictCostMs(m, "sparse", loads), 1e-12);
+}
+
+TEST(CostModel, ChoosesTheCheapestAndSaysWhy) {
+  const CostModel m = handModel();
+  const MeshLoad light[] = {{25000, 50, 1, 300}};
+  const MethodChoice a = chooseMethod(m, light);
+  EXPECT_EQ(a.method, "cpu");
+  EXPECT_THAT(a.reason, StartsWith("cpu: predicted"));
+  EXPECT_THAT(a.reason, HasSubstr("sparse"));
+  EXPECT_THAT(a.reason, HasSubstr("dense-attribute"));
+  EXPECT_THAT(a.reason, HasSubstr("cost model of test device"));
+  CostModel gpu = m;
+  gpu.methods["cpu"] = {5.0, 1e-4, 1e-4, 0.0};  // a device where uploads are dear
+  const MeshLoad face[] = {{25000, 50, 8, 16000}};
+  EXPECT_EQ(chooseMethod(gpu, face).method, "sparse");
+  EXPECT_EQ(chooseMethod(gpu, light).method, "dense-attribute") << "one slot of 25k vertices beats the fixed part";
+  const MeshLoad dense[] = {{3000, 4, 1, 3000}};
+  gpu.methods["sparse"] = {0.2, 2e-4, 1e-5, 0.0};
+  EXPECT_EQ(chooseMethod(gpu, dense).method, "dense-attribute");
+}
+
+TEST(CostModel, MeshLoadCountsActiveTargetsLikeTheCompactPass) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 1000, .targets = 4, .density = 0.1, .seed = 2});
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const MeshLoad l = meshLoad(mesh, std::vector<float>{0.5f, 0.0f, nan, -0.05f}, 0.01f);
+  EXPECT_EQ(l.vertices, 1000u);
+  EXPECT_EQ(l.targets, 4u);
+  EXPECT_EQ(l.activeTargets, 2u);
+  EXPECT_EQ(l.activeDeltas, 200u);
+}
+
+TEST(CostModel, TheCacheFileRoundTripsAndBadFilesNameThemselves) {
+  const CostModel m = handModel();
+  const CostModel back = parseCostModel(serializeCostModel(m), "cache.txt");
+  EXPECT_EQ(back.device, m.device);
+  EXPECT_EQ(back.attributeSlots, 14u);
+  ASSERT_EQ(back.methods.size(), 4u);
+  EXPECT_DOUBLE_EQ(back.methods.at("sparse").perDeltaMs, 2e-5);
+  EXPECT_DOUBLE_EQ(back.methods.at("dense-compute").perVertexSlotMs, 8e-6);
+  for (const char* bad : {"", "sparsemorph cost model 2\n", "sparsemorph cost model 1\nmethod sparse 1 2\n",
+                          "sparsemorph cost model 1\nmethod sparse nan 0 0 0\n", "sparsemorph cost model 1\nwhat\n",
+                          "sparsemorph cost model 1\ndevice x\n"}) {
+    EXPECT_THROW(
+        {
+          try {
+            parseCostModel(bad, "cache.txt");
+          } catch (const Error& e) {
+            EXPECT_THAT(e.what(), StartsWith("cache.txt: "));
+            throw;
+          }
+        },
+        Error)
+        << bad;
+  }
+}
+
+}  // namespace
+}  // namespace sparsemorph
