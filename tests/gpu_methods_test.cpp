@@ -205,6 +205,30 @@ TEST(Morphbench, SweepsMakeOneWorkloadPerValueAndSummarizeThem) {
   EXPECT_LT(records[1].at("deltas").get<double>(), records[4].at("deltas").get<double>());  // 5% then 20%
 }
 
+// --instances N: a crowd of N copies, each its own morph and pose, checked like one.
+TEST(Morphbench, InstancesMakeACrowdOfIndependentlyPosedCopies) {
+  REQUIRE_MORPHBENCH();
+  TempDir dir;
+  const auto json = dir.path() / "crowd.json";
+  const auto r = runCommand("'" + kMorphbench +
+                            "' --procedural vertices=2000,targets=6,density=0.1,active=2 --instances 3 --frames 2 "
+                            "--warmup 1 --size 32x32 --methods none,sparse,cpu --no-auto --quiet --json '" +
+                            json.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("3 instances"));
+  const nlohmann::json root = readJson(json);
+  for (const auto& rec : root.at("records")) {
+    EXPECT_EQ(rec.at("vertices").get<int>(), 6000);
+    EXPECT_EQ(rec.at("targets").get<int>(), 18);
+    EXPECT_EQ(rec.at("active").get<int>(), 6);
+    EXPECT_EQ(rec.at("deltas").get<int>(), 1200);
+    if (rec.at("method") != "none") EXPECT_TRUE(rec.at("within_bound").get<bool>()) << rec.dump();
+  }
+  const auto bad = runCommand("'" + kMorphbench + "' --instances 0");
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_THAT(bad.output, HasSubstr("--instances must be 1 to 4096"));
+}
+
 TEST(Morphbench, AnAssetPosedByActiveTargetsAtAGivenWeight) {
   REQUIRE_MORPHBENCH();
   TempDir dir;

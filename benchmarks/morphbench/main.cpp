@@ -39,7 +39,8 @@ struct Args {
   std::string sweepKey;
   std::vector<std::string> sweepValues;
   RunOptions run;
-  bool noAuto = false;  // skip the cost model (and its calibration) behind the auto report
+  bool noAuto = false;
+  std::uint32_t instances = 1;  // --instances N: every workload as a crowd of N  // skip the cost model (and its calibration) behind the auto report
   std::string json;
   std::string csv;
   sm::ContextOptions context;
@@ -64,6 +65,8 @@ void usage(std::FILE* out) {
       "                                      or only the active ones (three.js)\n"
       "          --threads N   threads of the cpu method (default: every core)\n"
       "Measurement: --frames N (100) --warmup N (10) --size WxH (512x512)\n"
+      "          --instances N  every workload as N copies, each its own morph and pose (a crowd; animated\n"
+      "                         copies out of step); the evaluator's shared data is uploaded once\n"
       "Output:   a table on stdout; --json FILE, --csv FILE; --quiet drops the progress on stderr\n"
       "Auto:     each workload reports what --method auto picks and how close it came to the best;\n"
       "          --no-auto skips it (and the one-time calibration of the device's cost model)\n"
@@ -176,6 +179,9 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
     args.run.progress = false;
   } else if (a == "--no-auto") {
     args.noAuto = true;
+  } else if (a == "--instances") {
+    args.instances = sm::cli::parseCount(a, list.value(a, "a count"));
+    if (args.instances == 0 || args.instances > 4096) throw UsageError("--instances must be 1 to 4096");
   } else if (a == "--list-devices") {
     args.listDevices = true;
   } else {
@@ -255,6 +261,7 @@ int run(const Args& args, const std::string& command) {
   int status = 0;
   for (const WorkloadArg& w : args.workloads) {
     const auto workload = w.asset ? Workload::asset(w.name, *w.asset) : Workload::procedural(w.name, *w.procedural);
+    workload->replicate(args.instances);
     results.push_back(runWorkload(context, *workload, options));
     printTable(std::cout, results.back());
     std::cout.flush();

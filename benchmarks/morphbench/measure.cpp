@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <random>
 
@@ -90,7 +91,7 @@ std::vector<std::pair<std::uint32_t, std::uint64_t>> meanLoads(const Workload& w
 // One state per method, its morphs built for every part; a method that cannot hold the
 // workload keeps the reason and is skipped.
 std::vector<MethodState> createStates(const sm::GpuDevice& device, const Workload& workload,
-                                      const std::vector<std::unique_ptr<sm::MorphEvaluator>>& evaluators,
+                                      const std::vector<const sm::MorphEvaluator*>& evaluators,
                                       const RunOptions& options, const Progress& progress) {
   const auto& parts = workload.parts();
   const sm::MethodOptions methodOptions{true, options.binding, options.cpuThreads};
@@ -282,8 +283,14 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
   result.density = workload.density();
 
   progress("uploading");
-  std::vector<std::unique_ptr<sm::MorphEvaluator>> evaluators;  // the shared base meshes
-  for (const Part& part : workload.parts()) evaluators.push_back(std::make_unique<sm::MorphEvaluator>(device, *part.mesh));
+  // One evaluator per mesh (the shared base and deltas); instances of a mesh share it.
+  std::map<const sm::MorphMesh*, std::unique_ptr<sm::MorphEvaluator>> shared;
+  std::vector<const sm::MorphEvaluator*> evaluators;
+  for (const Part& part : workload.parts()) {
+    auto& e = shared[part.mesh];
+    if (!e) e = std::make_unique<sm::MorphEvaluator>(device, *part.mesh);
+    evaluators.push_back(e.get());
+  }
   std::vector<MethodState> states = createStates(device, workload, evaluators, options, progress);
   const auto weights = measureFrames(device, workload, states, options, progress);
 

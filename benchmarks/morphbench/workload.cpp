@@ -212,6 +212,24 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
 
 std::vector<std::vector<float>> Workload::weightsAt(std::uint32_t frame) const { return weights_(frame); }
 
+void Workload::replicate(std::uint32_t instances) {
+  if (instances <= 1) return;
+  const std::vector<Part> one = parts_;
+  parts_.clear();
+  for (std::uint32_t i = 0; i < instances; ++i) parts_.insert(parts_.end(), one.begin(), one.end());
+  const auto single = weights_;
+  const bool animated = animated_;
+  weights_ = [single, instances, animated](std::uint32_t frame) {
+    std::vector<std::vector<float>> all;
+    for (std::uint32_t i = 0; i < instances; ++i) {
+      auto w = single(animated ? frame + kInstancePhase * i : frame);
+      all.insert(all.end(), std::make_move_iterator(w.begin()), std::make_move_iterator(w.end()));
+    }
+    return all;
+  };
+  description_ += ", " + std::to_string(instances) + " instances";
+}
+
 std::uint32_t Workload::vertices() const {
   std::uint32_t v = 0;
   for (const Part& p : parts_) v += p.mesh->vertexCount();

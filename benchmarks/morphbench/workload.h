@@ -63,6 +63,10 @@ class Workload {
   const std::string& name() const { return name_; }
   const std::string& description() const { return description_; }
   const std::vector<Part>& parts() const { return parts_; }
+  // --instances N: N copies of every part, each posed on its own (a crowd). An animated copy i
+  // plays kInstancePhase * i frames ahead, so the copies are out of step; static poses repeat.
+  void replicate(std::uint32_t instances);
+  static constexpr std::uint32_t kInstancePhase = 7;
   // Per part, the weights of frame `frame` (0-based). Constant unless the workload animates.
   std::vector<std::vector<float>> weightsAt(std::uint32_t frame) const;
   bool animated() const { return animated_; }
