@@ -250,7 +250,17 @@ MeshRenderer::MeshRenderer(const GpuDevice& device, const MeshRendererOptions& o
     : impl_(std::make_unique<Impl>(device, options)) {}
 MeshRenderer::~MeshRenderer() = default;
 
-void MeshRenderer::prepare(std::span<const DrawItem> items) { impl_->prepare(items); }
+void MeshRenderer::prepare(std::span<const DrawItem> items) {
+  impl_->prepare(items);
+  // The plain-vertices pipelines too: a sparse morph whose weights go idle draws its base with
+  // them, and creating one mid-animation would stall that frame.
+  for (const DrawItem& item : items) {
+    const bool uvs = Impl::morphOf(item).geometry().uvs != VK_NULL_HANDLE;
+    const VertexInputs plain{VertexInputs::Kind::Vertices};
+    impl_->pipeline(render::pipelineKeyOf(plain, item, uvs, false));
+    if (impl_->options.wireframe) impl_->pipeline(render::pipelineKeyOf(plain, item, uvs, true));
+  }
+}
 
 void MeshRenderer::recordMorphs(VkCommandBuffer cmd, std::span<const DrawItem> items) {
   for (const DrawItem& item : items) Impl::morphOf(item).record(cmd);  // each ends in a barrier to the vertex stages

@@ -70,8 +70,8 @@ class MeshRenderer {
   MeshRenderer(const MeshRenderer&) = delete;
   MeshRenderer& operator=(const MeshRenderer&) = delete;
 
-  // Creates the pipelines these items need and uploads their textures (blocking, on the
-  // device's queue). record() does it for anything missing; calling it first keeps that work out
+  // Creates the pipelines these items need (with the plain-vertices ones an idle sparse morph
+  // falls back to) and uploads their textures (blocking, on the device's queue). record() does it for anything missing; calling it first keeps that work out
   // of a frame.
   void prepare(std::span<const DrawItem> items);
 
