@@ -229,6 +229,26 @@ TEST(Morphbench, InstancesMakeACrowdOfIndependentlyPosedCopies) {
   EXPECT_THAT(bad.output, HasSubstr("--instances must be 1 to 4096"));
 }
 
+// --epsilon applies to the last --asset: fewer deltas, said in the workload's description, and
+// every method still within the precision bound of the pruned mesh.
+TEST(Morphbench, EpsilonPrunesTheAssetAndSaysSo) {
+  REQUIRE_MORPHBENCH();
+  TempDir dir;
+  const auto json = dir.path() / "pruned.json";
+  const std::string head = std::string(SPARSEMORPH_SOURCE_DIR) + "/assets/head/head.glb";
+  const std::string common = " --active 6 --methods none,sparse,cpu --frames 2 --warmup 1 --size 32x32 --no-auto --quiet";
+  const auto plain = runCommand("'" + kMorphbench + "' --asset '" + head + "'" + common);
+  const auto r = runCommand("'" + kMorphbench + "' --asset '" + head + "' --epsilon 0.5%" + common + " --json '" +
+                            json.string() + "'");
+  ASSERT_EQ(plain.exitCode, 0) << plain.output;
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("(0.5% of the diagonal): dropped "));
+  EXPECT_THAT(plain.output, Not(HasSubstr("dropped")));
+  for (const auto& rec : readJson(json).at("records")) {
+    if (rec.at("method") != "none") EXPECT_TRUE(rec.at("within_bound").get<bool>()) << rec.dump();
+  }
+}
+
 TEST(Morphbench, AnAssetPosedByActiveTargetsAtAGivenWeight) {
   REQUIRE_MORPHBENCH();
   TempDir dir;
