@@ -253,9 +253,13 @@ int run(const Args& args, const std::string& command) {
   if (!args.noAuto) {
     if (options.progress) std::fprintf(stderr, "[morphbench] the cost model for auto: %s\n", sm::costModelCachePath(context.device()).c_str());
     bool calibrated = false;
-    model = sm::loadOrCalibrateCostModel(context.device(), &calibrated);
+    try {
+      model = sm::loadOrCalibrateCostModel(context.device(), &calibrated);
+      options.costModel = &model;
+    } catch (const sm::Error& e) {  // the benchmark itself does not need it
+      std::fprintf(stderr, "morphbench: no auto report: the cost model could not be calibrated: %s\n", e.what());
+    }
     if (calibrated && options.progress) std::fprintf(stderr, "[morphbench] calibrated it now (once per device)\n");
-    options.costModel = &model;
   }
   std::vector<WorkloadResult> results;
   int status = 0;
