@@ -244,7 +244,8 @@ TEST(Morphbench, EpsilonPrunesTheAssetAndSaysSo) {
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("(0.5% of the diagonal): dropped "));
   EXPECT_THAT(plain.output, Not(HasSubstr("dropped")));
-  for (const auto& rec : readJson(json).at("records")) {
+  const nlohmann::json root = readJson(json);  // kept alive for the loop
+  for (const auto& rec : root.at("records")) {
     if (rec.at("method") != "none") EXPECT_TRUE(rec.at("within_bound").get<bool>()) << rec.dump();
   }
 }
