@@ -1,6 +1,9 @@
 // The cost model behind `auto` (tools/cost_model.h): the formula, the choice, the cache file.
+#include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -95,6 +98,34 @@ TEST(CostModel, TheCacheFileRoundTripsAndBadFilesNameThemselves) {
         Error)
         << bad;
   }
+}
+
+// Samples made from known terms (with the calibration's shape: small and large, sparse and dense)
+// give those terms back; unused terms stay zero; a term the data make negative is refitted as zero.
+TEST(CostModel, TheFitRecoversKnownTermsAndNeverGoesNegative) {
+  const MethodCostTerms truth{0.15, 2e-5, 4e-6, 0.0};
+  std::vector<std::array<double, 4>> rows;
+  std::vector<double> y;
+  for (const auto& [vertices, deltas] : {std::pair{3000.0, 1200.0}, {30000.0, 6000.0}, {30000.0, 96000.0},
+                                         {3000.0, 9600.0}, {15000.0, 11250.0}}) {
+    rows.push_back({1.0, deltas, vertices, vertices * 8.0});
+    y.push_back(truth.fixedMs + truth.perDeltaMs * deltas + truth.perVertexMs * vertices);
+  }
+  const MethodCostTerms sparse = fitCostTerms(rows, y, {true, true, true, false});
+  EXPECT_NEAR(sparse.fixedMs, truth.fixedMs, 1e-9);
+  EXPECT_NEAR(sparse.perDeltaMs, truth.perDeltaMs, 1e-12);
+  EXPECT_NEAR(sparse.perVertexMs, truth.perVertexMs, 1e-12);
+  EXPECT_EQ(sparse.perVertexSlotMs, 0.0);
+
+  // Cost falling with size: the per-vertex term would be negative; it is dropped and the rest refitted.
+  std::vector<double> falling;
+  for (const auto& r : rows) falling.push_back(0.5 - 1e-5 * r[2]);
+  const MethodCostTerms f = fitCostTerms(rows, falling, {true, false, true, false});
+  EXPECT_EQ(f.perVertexMs, 0.0);
+  EXPECT_GT(f.fixedMs, 0.0);
+  double mean = 0.0;
+  for (double v : falling) mean += v / falling.size();
+  EXPECT_NEAR(f.fixedMs, mean, 1e-9) << "with only the constant left, least squares gives the mean";
 }
 
 }  // namespace

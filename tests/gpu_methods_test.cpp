@@ -81,9 +81,10 @@ TEST_F(GpuTest, TheCostModelIsCalibratedOnceAndCached) {
       EXPECT_TRUE(std::isfinite(term) && term >= 0.0) << m;
     }
   }
-  // The dense methods pay per vertex and target, the sparse ones per delta: the fit found both.
-  EXPECT_GT(model.methods.at("dense-attribute").perVertexSlotMs + model.methods.at("dense-attribute").perVertexMs, 0.0);
-  EXPECT_GT(model.methods.at("sparse").perDeltaMs, 0.0);
+  // Which terms come out nonzero depends on this machine's timings (a noisy one can fit a zero),
+  // so only the structure is asserted here; the fit itself is tested on known data in cpu_tests.
+  EXPECT_EQ(model.methods.at("sparse").perVertexSlotMs, 0.0) << "sparse has no per-slot term";
+  EXPECT_EQ(model.methods.at("dense-attribute").perDeltaMs, 0.0) << "dense has no per-delta term";
   const CostModel again = loadOrCalibrateCostModel(context().device(), &calibrated);
   EXPECT_FALSE(calibrated);
   EXPECT_EQ(serializeCostModel(again), serializeCostModel(model));

@@ -49,47 +49,6 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-// Least squares for y = X b (columns: 1, deltas, vertices, vertices x slots), by the normal
-// equations with the columns a method does not use left out. Negative terms are refitted as zero.
-MethodCostTerms fit(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& y, std::array<bool, 4> use) {
-  for (int pass = 0; pass < 4; ++pass) {
-    double a[4][5] = {};
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      for (int i = 0; i < 4; ++i) {
-        for (int j = 0; j < 4; ++j) a[i][j] += use[i] && use[j] ? rows[r][i] * rows[r][j] : 0.0;
-        a[i][4] += use[i] ? rows[r][i] * y[r] : 0.0;
-      }
-    }
-    for (int i = 0; i < 4; ++i) {
-      if (!use[i]) a[i][i] = 1.0;  // a fixed zero
-    }
-    for (int c = 0; c < 4; ++c) {  // Gauss-Jordan with partial pivoting
-      int pivot = c;
-      for (int r = c + 1; r < 4; ++r) {
-        if (std::fabs(a[r][c]) > std::fabs(a[pivot][c])) pivot = r;
-      }
-      std::swap(a[c], a[pivot]);
-      if (std::fabs(a[c][c]) < 1e-300) continue;
-      for (int r = 0; r < 4; ++r) {
-        if (r == c) continue;
-        const double f = a[r][c] / a[c][c];
-        for (int k = c; k < 5; ++k) a[r][k] -= f * a[c][k];
-      }
-    }
-    double b[4];
-    bool negative = false;
-    for (int i = 0; i < 4; ++i) {
-      b[i] = use[i] && std::fabs(a[i][i]) > 1e-300 ? a[i][4] / a[i][i] : 0.0;
-      if (b[i] < 0.0) {
-        use[i] = false;
-        negative = true;
-      }
-    }
-    if (!negative || pass == 3) return {std::max(b[0], 0.0), std::max(b[1], 0.0), std::max(b[2], 0.0), std::max(b[3], 0.0)};
-  }
-  return {};
-}
-
 // One calibration mesh: every method's median added cost over interleaved rounds.
 std::map<std::string, double, std::less<>> measureCase(const GpuDevice& device, OffscreenRenderer& renderer,
                                                        const CalibrationCase& c, std::uint32_t& slotLimit,
@@ -183,6 +142,48 @@ MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> mesh
   return choice;
 }
 
+// Least squares for y = X b (columns: 1, deltas, vertices, vertices x slots), by the normal
+// equations with the columns a method does not use left out. Negative terms are refitted as zero.
+MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& y,
+                             std::array<bool, 4> use) {
+  for (int pass = 0; pass < 4; ++pass) {
+    double a[4][5] = {};
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) a[i][j] += use[i] && use[j] ? rows[r][i] * rows[r][j] : 0.0;
+        a[i][4] += use[i] ? rows[r][i] * y[r] : 0.0;
+      }
+    }
+    for (int i = 0; i < 4; ++i) {
+      if (!use[i]) a[i][i] = 1.0;  // a fixed zero
+    }
+    for (int c = 0; c < 4; ++c) {  // Gauss-Jordan with partial pivoting
+      int pivot = c;
+      for (int r = c + 1; r < 4; ++r) {
+        if (std::fabs(a[r][c]) > std::fabs(a[pivot][c])) pivot = r;
+      }
+      std::swap(a[c], a[pivot]);
+      if (std::fabs(a[c][c]) < 1e-300) continue;
+      for (int r = 0; r < 4; ++r) {
+        if (r == c) continue;
+        const double f = a[r][c] / a[c][c];
+        for (int k = c; k < 5; ++k) a[r][k] -= f * a[c][k];
+      }
+    }
+    double b[4];
+    bool negative = false;
+    for (int i = 0; i < 4; ++i) {
+      b[i] = use[i] && std::fabs(a[i][i]) > 1e-300 ? a[i][4] / a[i][i] : 0.0;
+      if (b[i] < 0.0) {
+        use[i] = false;
+        negative = true;
+      }
+    }
+    if (!negative || pass == 3) return {std::max(b[0], 0.0), std::max(b[1], 0.0), std::max(b[2], 0.0), std::max(b[3], 0.0)};
+  }
+  return {};
+}
+
 CostModel calibrateCostModel(const GpuDevice& device) {
   RenderSettings settings;
   settings.width = settings.height = 256;
@@ -204,7 +205,7 @@ CostModel calibrateCostModel(const GpuDevice& device) {
       r[i][3] = r[i][2] * slotsOf(method, load, model.attributeSlots, AttributeBinding::ActiveTargets);
     }
     const bool dense = method == "dense-compute" || method == "dense-attribute";
-    model.methods[std::string(method)] = fit(r, y[std::string(method)], {true, !dense, true, dense});
+    model.methods[std::string(method)] = fitCostTerms(r, y[std::string(method)], {true, !dense, true, dense});
   }
   return model;
 }

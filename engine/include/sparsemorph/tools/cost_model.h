@@ -11,6 +11,7 @@
 //   fixed + perDelta * activeDeltas + perVertex * vertices + perVertexSlot * vertices * slots
 // where slots are the dense method's targets per vertex: the active ones for dense-compute, the
 // bound ones for dense-attribute (all targets when they fit its attribute slots, else the active).
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -61,6 +62,12 @@ struct MethodChoice {
 // The method with the lowest predicted cost for these meshes together (one method per scene).
 MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> meshes,
                           AttributeBinding binding = AttributeBinding::AllTargets);
+
+// Least-squares fit of one method's terms to measured costs: rows are (1, deltas, vertices,
+// vertices x slots) per sample, `use` says which terms the method has. No term comes out
+// negative (a negative one is refitted as zero). Exposed for tests; calibrateCostModel() uses it.
+MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& costMs,
+                             std::array<bool, 4> use);
 
 // Measures the calibration workloads on `device` (blocking, a few seconds on lavapipe).
 CostModel calibrateCostModel(const GpuDevice& device);
