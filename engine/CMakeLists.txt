@@ -17,6 +17,7 @@ add_library(sparsemorph
   src/methods/sparse_method.cpp
   src/morph/delta_encoding.cpp
   src/morph/delta_pruning.cpp
+  src/morph/morph_batch.cpp
   src/morph/morph_evaluator.cpp
   src/morph/morph_interface_checks.cpp
   src/morph/morph_mesh.cpp

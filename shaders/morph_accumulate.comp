@@ -1,46 +1,62 @@
 #version 460
-// Pass 2, dispatched indirectly with the arguments compact wrote: every workgroup takes
-// SM_DELTAS_PER_WORKGROUP consecutive deltas of one active target and adds them into the packed
-// fixed-point accumulator. Per delta: one 16-byte load and at most two 64-bit atomics, the fewest
-// storage-buffer accesses we found for a deterministic scatter (../shared/docs/LAVAPIPE.md).
+// Pass 2, one indirect dispatch for the whole batch with the arguments compact wrote: every
+// workgroup takes SM_DELTAS_PER_WORKGROUP consecutive deltas of one active target of one member
+// and adds them into that member's packed fixed-point accumulator. Per delta: one 16-byte load
+// and at most two 64-bit atomics, the fewest storage-buffer accesses we found for a
+// deterministic scatter (../shared/docs/LAVAPIPE.md).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
 #include "morph_interface.h"
 
 layout(local_size_x = SM_ACCUMULATE_WG_SIZE) in;
-layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
 
 layout(set = 0, binding = SM_BINDING_ACTIVE, std430) readonly buffer Active { ActiveTarget activeTargets[]; };
-layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState state; };
+layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState batch; };  // slot 0
 layout(set = 0, binding = SM_BINDING_ACCUM, std430) buffer Accum { uint64_t accum[]; };
+layout(set = 0, binding = SM_BINDING_RANGES, std430) readonly buffer Ranges {
+  uint64_t allocated;
+  uint rangesPad[(SM_RANGES_HEADER_BYTES - 8) / 4];
+  WorkRange ranges[];
+};
 layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_MAX_SEGMENTS];
+layout(push_constant) uniform Push { CompactParams params; };
 
 // Rounds to the nearest step; roundEven is exactly defined, so every device rounds alike.
 int64_t toSteps(int q, float factor) { return int64_t(roundEven(float(q) * factor)); }
 
 void main() {
   const uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
-  const uint groupCount = state.workgroupCount;
-  if (group >= groupCount) return;
+  if (group >= batch.workgroupCount) return;
 
-  // The active target that owns this workgroup: the last entry whose firstWorkgroup <= group.
+  // The member that owns this workgroup: the last range whose firstWorkgroup <= group (a member
+  // with no work shares its first with the next range, so the last one found has work).
   uint lo = 0u;
-  uint hi = state.activeCount;
+  uint hi = params.memberCount;
   while (hi - lo > 1u) {
     const uint mid = (lo + hi) >> 1;
-    if (activeTargets[mid].firstWorkgroup <= group) lo = mid; else hi = mid;
+    if (ranges[mid].firstWorkgroup <= group) lo = mid; else hi = mid;
+  }
+  const WorkRange range = ranges[lo];
+  const uint local = group - range.firstWorkgroup;
+  // The member's active target that owns it, the same way.
+  lo = range.activeBase;
+  hi = range.activeBase + range.activeCount;
+  while (hi - lo > 1u) {
+    const uint mid = (lo + hi) >> 1;
+    if (activeTargets[mid].firstWorkgroup <= local) lo = mid; else hi = mid;
   }
   const ActiveTarget entry = activeTargets[lo];
-  const uint begin = (group - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
+  const uint begin = (local - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
+  const bool tangents = range.tangents != 0u;  // uniform over the workgroup
 
   for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
     const uint j = begin + k * SM_ACCUMULATE_WG_SIZE;
     if (j >= entry.deltaCount) break;
     // entry.segment is the same for the whole workgroup: a dynamically uniform index.
-    const uint record = kTangents ? 2u * (entry.firstDelta + j) : entry.firstDelta + j;
+    const uint record = tangents ? 2u * (entry.firstDelta + j) : entry.firstDelta + j;
     const uvec4 r = deltas[entry.segment].records[record];
-    const uint slot = (kTangents ? 3u : 2u) * r.x;
+    const uint slot = range.accumBase + (tangents ? 3u : 2u) * r.x;
     const uint64_t p = sm_pack_accum(toSteps(sm_unpack_lo16(r.y), entry.positionFactor),
                                      toSteps(sm_unpack_hi16(r.y), entry.positionFactor),
                                      toSteps(sm_unpack_lo16(r.z), entry.positionFactor));
@@ -49,7 +65,7 @@ void main() {
                                        toSteps(sm_unpack_hi16(r.w), entry.normalFactor));
     if (p != 0ul) atomicAdd(accum[slot], p);
     if (nrm != 0ul) atomicAdd(accum[slot + 1u], nrm);
-    if (kTangents) {
+    if (tangents) {
       const uvec4 t = deltas[entry.segment].records[record + 1u];
       const uint64_t tan = sm_pack_accum(toSteps(sm_unpack_lo16(t.x), entry.tangentFactor),
                                          toSteps(sm_unpack_hi16(t.x), entry.tangentFactor),

@@ -1,16 +1,21 @@
 #version 460
-// Pass 1 of an evaluation, one workgroup: reads every weight, builds the list of active targets
-// (|w| > threshold, at least one delta), the fixed-point units that keep the accumulator in range,
-// and the indirect-dispatch arguments of the accumulate pass. The CPU does no per-target work.
+// Pass 1 of an evaluation, one workgroup per batch member: reads the member's weights, builds its
+// list of active targets (|w| > threshold, at least one delta) and the fixed-point units that keep
+// its accumulator in range, then takes its range of accumulate workgroups with one atomic. The
+// member that takes the last range writes the indirect-dispatch arguments of the accumulate pass
+// for the whole batch. The CPU does no per-target work.
+//
+// The ranges land in whatever order the workgroups run; the sums do not depend on it (integer
+// additions), so the output is bit-identical on every run.
 //
 // The workgroup is one subgroup wide (SM_SPEC_COMPACT_WG_SIZE = the device's subgroup size, 8 on
 // lavapipe): reductions and scans are subgroup operations in registers, with no workgroup
 // barrier. lavapipe runs every barrier as a switch between the workgroup's 8-lane slices, and
 // the 64-wide shared-memory version spent most of its time there. A device that splits the
 // workgroup into several subgroups anyway combines them through shared memory (a uniform branch).
-// The reductions run in a fixed order on a given device, so the output is deterministic.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #extension GL_KHR_shader_subgroup_basic : require
 #include "morph_interface.h"
@@ -20,7 +25,13 @@ layout(local_size_x_id = SM_SPEC_COMPACT_WG_SIZE) in;
 layout(set = 0, binding = SM_BINDING_WEIGHTS, std430) readonly buffer Weights { float weights[]; };
 layout(set = 0, binding = SM_BINDING_TARGETS, std430) readonly buffer Targets { TargetInfo targets[]; };
 layout(set = 0, binding = SM_BINDING_ACTIVE, std430) writeonly buffer Active { ActiveTarget activeTargets[]; };
-layout(set = 0, binding = SM_BINDING_STATE, std430) writeonly buffer State { MorphState state; };
+layout(set = 0, binding = SM_BINDING_STATE, std430) writeonly buffer State { MorphStateSlot slots[]; };
+layout(set = 0, binding = SM_BINDING_MEMBERS, std430) readonly buffer Members { BatchMember members[]; };
+layout(set = 0, binding = SM_BINDING_RANGES, std430) buffer Ranges {
+  uint64_t allocated;  // (ranges << SM_RANGE_WORKGROUP_BITS) | workgroups; zero between evaluations
+  uint rangesPad[(SM_RANGES_HEADER_BYTES - 8) / 4];
+  WorkRange ranges[];
+};
 layout(push_constant) uniform Push { CompactParams params; };
 
 // Per-subgroup partial results, used only where the workgroup holds more than one subgroup.
@@ -28,9 +39,19 @@ shared vec4 sPartial[SM_COMPACT_MAX_WG_SIZE];
 shared uvec2 sCounts[SM_COMPACT_MAX_WG_SIZE];
 
 // Non-finite weights never activate a target (the host API refuses them; this guards raw writes).
-bool activeWeight(uint t, out float w) {
-  w = weights[t];
-  return !isnan(w) && !isinf(w) && abs(w) > params.threshold && targets[t].deltaCount > 0u;
+bool activeWeight(BatchMember m, uint t, out float w) {
+  w = weights[m.weightBase + t];
+  return !isnan(w) && !isinf(w) && abs(w) > m.threshold && targets[m.targetBase + t].deltaCount > 0u;
+}
+
+// What the accumulate pass dispatches for this many workgroups; beyond maxComputeWorkGroupCount[0]
+// they spill into Y and accumulate skips the excess.
+void writeDispatch(uint slot, uint workgroups) {
+  const uint maxX = max(params.maxGroupsX, 1u);
+  slots[slot].state.dispatchX = min(workgroups, maxX);
+  slots[slot].state.dispatchY = workgroups == 0u ? 1u : (workgroups + maxX - 1u) / maxX;
+  slots[slot].state.dispatchZ = 1u;
+  slots[slot].state.workgroupCount = workgroups;
 }
 
 // Workgroup sums of (bounds xyz, unused) and (count, deltas).
@@ -72,16 +93,18 @@ uvec2 workgroupInclusiveScan(uvec2 value, out uvec2 total) {
 void main() {
   const uint lid = gl_LocalInvocationID.x;
   const uint size = gl_WorkGroupSize.x;
-  const uint n = params.targetCount;
+  const BatchMember member = members[gl_WorkGroupID.x];
+  const uint n = member.targetCount;
 
   // Phase 1: bounds of the accumulated sums, active count and active delta count.
   vec4 bounds = vec4(0.0);
   uvec2 counts = uvec2(0u);  // active targets, active deltas
   for (uint t = lid; t < n; t += size) {
     float w;
-    if (activeWeight(t, w)) {
-      bounds.xyz += abs(w) * vec3(targets[t].positionBound, targets[t].normalBound, targets[t].tangentBound);
-      counts += uvec2(1u, targets[t].deltaCount);
+    if (activeWeight(member, t, w)) {
+      const TargetInfo info = targets[member.targetBase + t];
+      bounds.xyz += abs(w) * vec3(info.positionBound, info.normalBound, info.tangentBound);
+      counts += uvec2(1u, info.deltaCount);
     }
   }
   workgroupSums(bounds, counts);
@@ -94,18 +117,18 @@ void main() {
   const float normalUnit = bounds.y > 0.0 ? bounds.y / steps : 1.0;
   const float tangentUnit = bounds.z > 0.0 ? bounds.z / steps : 1.0;
 
-  // Phase 2: stream compaction in chunks of one workgroup.
+  // Phase 2: stream compaction in chunks of one workgroup; workgroups counted from the member's own.
   uint activeBase = 0u;
   uint workBase = 0u;
   for (uint chunk = 0u; chunk < n; chunk += size) {
     const uint t = chunk + lid;
     float w = 0.0;
-    const bool isActive = t < n && activeWeight(t, w);
-    const uint groups = isActive ? (targets[t].deltaCount + SM_DELTAS_PER_WORKGROUP - 1u) / SM_DELTAS_PER_WORKGROUP : 0u;
+    const bool isActive = t < n && activeWeight(member, t, w);
+    const uint groups = isActive ? (targets[member.targetBase + t].deltaCount + SM_DELTAS_PER_WORKGROUP - 1u) / SM_DELTAS_PER_WORKGROUP : 0u;
     uvec2 total;
     const uvec2 scan = workgroupInclusiveScan(uvec2(isActive ? 1u : 0u, groups), total);
     if (isActive) {
-      TargetInfo info = targets[t];
+      TargetInfo info = targets[member.targetBase + t];
       ActiveTarget entry;
       entry.segment = info.segment;
       entry.firstDelta = info.firstDelta;
@@ -115,26 +138,45 @@ void main() {
       entry.normalFactor = w * info.normalStep / normalUnit;
       entry.target = t;
       entry.tangentFactor = w * info.tangentStep / tangentUnit;
-      activeTargets[activeBase + scan.x - 1u] = entry;
+      activeTargets[member.weightBase + activeBase + scan.x - 1u] = entry;
     }
     activeBase += total.x;
     workBase += total.y;
   }
 
   if (lid == 0u) {
-    // Workgroups beyond maxComputeWorkGroupCount[0] spill into Y; accumulate skips the excess.
-    const uint maxX = max(params.maxGroupsX, 1u);
-    state.dispatchX = min(workBase, maxX);
-    state.dispatchY = workBase == 0u ? 1u : (workBase + maxX - 1u) / maxX;
-    state.dispatchZ = 1u;
-    state.activeCount = activeCount;
-    state.workgroupCount = workBase;
-    state.positionUnit = positionUnit;
-    state.normalUnit = normalUnit;
-    state.activeDeltaCount = activeDeltas;
-    state.tangentUnit = tangentUnit;
-    state.pad0 = 0u;
-    state.pad1 = 0u;
-    state.pad2 = 0u;
+    const uint slot = member.stateSlot;
+    writeDispatch(slot, workBase);  // the member's own, as if it were alone (for tools)
+    slots[slot].state.activeCount = activeCount;
+    slots[slot].state.positionUnit = positionUnit;
+    slots[slot].state.normalUnit = normalUnit;
+    slots[slot].state.activeDeltaCount = activeDeltas;
+    slots[slot].state.tangentUnit = tangentUnit;
+    slots[slot].state.pad0 = 0u;
+    slots[slot].state.pad1 = 0u;
+    slots[slot].state.pad2 = 0u;
+
+    const uint64_t taken = atomicAdd(allocated, (uint64_t(1) << SM_RANGE_WORKGROUP_BITS) | uint64_t(workBase));
+    const uint range = uint(taken >> SM_RANGE_WORKGROUP_BITS);
+    const uint first = uint(taken & ((uint64_t(1) << SM_RANGE_WORKGROUP_BITS) - 1ul));
+    WorkRange r;
+    r.firstWorkgroup = first;
+    r.activeBase = member.weightBase;
+    r.activeCount = activeCount;
+    r.accumBase = member.accumBase;
+    r.tangents = member.tangents;
+    r.pad0 = 0u;
+    r.pad1 = 0u;
+    r.pad2 = 0u;
+    ranges[range] = r;
+    // The last range: every other member has added its workgroups to `taken` (one atomic
+    // location, so its order is total). In a batch of one this overwrites the member's dispatch
+    // with the same values.
+    if (range == params.memberCount - 1u) {
+      writeDispatch(0u, first + workBase);
+      // Every member has taken its range: the counter starts the next evaluation at zero (a
+      // reset here needs no transfer and no extra barrier; the batch creates it zeroed).
+      atomicExchange(allocated, 0ul);
+    }
   }
 }

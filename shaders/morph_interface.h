@@ -2,10 +2,12 @@
 // the GLSL shaders. It is valid C++20 and valid GLSL 4.60 (with the int64 extensions); the engine
 // checks sizes and offsets with static_asserts in engine/src/morph_interface_checks.cpp.
 //
-// Data flow of one evaluation (see docs in README.md, "How the sparse path works"):
-//   weights[T] --compact--> ActiveTarget list + MorphState (holds the VkDispatchIndirectCommand)
-//   ActiveTarget list + delta records --accumulate (indirect)--> packed fixed-point accumulator
-//   accumulator + base --finalize (optional)--> morphed vertices (position, renormalized normal)
+// Data flow of one evaluation of a batch of M members (instances of one or several meshes; a
+// MorphInstance is a batch of one), see README.md, "How the sparse path works":
+//   weights --compact (one workgroup per member)--> per member: ActiveTarget list, MorphState;
+//            per batch: WorkRange list + the VkDispatchIndirectCommand (state slot 0)
+//   WorkRanges + ActiveTargets + delta records --accumulate (one indirect dispatch)--> accumulators
+//   accumulator + base --finalize (optional, per member)--> morphed vertices
 #ifndef SPARSEMORPH_MORPH_INTERFACE_H
 #define SPARSEMORPH_MORPH_INTERFACE_H
 
@@ -41,11 +43,14 @@ using std::uint64_t;
 #define SM_BINDING_OUTPUT 6           // float[6 * vertexCount]: morphed position xyz, normal xyz
 #define SM_BINDING_BASE_TANGENTS 7    // vec4[vertexCount]: base tangent xyz, handedness w (tangent meshes)
 #define SM_BINDING_OUTPUT_TANGENTS 8  // vec4[vertexCount]: morphed tangent (tangent meshes)
-#define SM_BINDING_DELTAS 9           // uvec4 records[], an array of SM_MAX_SEGMENTS bindings
-#define SM_BINDING_COUNT 10
+#define SM_BINDING_MEMBERS 9          // BatchMember[memberCount], written by the host
+#define SM_BINDING_RANGES 10          // range counter + WorkRange[memberCount], written by compact
+#define SM_BINDING_DELTAS 11          // uvec4 records[], an array of SM_MAX_SEGMENTS bindings
+#define SM_BINDING_COUNT 12
 
-// Specialization constant 0 of accumulate and finalize: the mesh has tangents. Then each delta
-// record is two uvec4 and the accumulator has three uint64 per vertex instead of two.
+// Specialization constant 0 of finalize: the mesh has tangents. Then each delta record is two
+// uvec4 and the accumulator has three uint64 per vertex instead of two (accumulate reads it per
+// member: BatchMember.tangents).
 #define SM_SPEC_TANGENTS 0
 #define SM_SPEC_COMPACT_WG_SIZE 1  // morph_compact.comp local size: the device's subgroup size
 
@@ -108,11 +113,49 @@ struct MorphState {
   uint pad2;
 };
 
-struct CompactParams {  // push constants of morph_compact.comp
+// One member of a batch: where its weights, targets, active list, state and sums are.
+struct BatchMember {
+  uint weightBase;   // first weight; also the first entry of its ActiveTarget list (one per target)
+  uint targetBase;   // first TargetInfo (members of one mesh share the mesh's table)
   uint targetCount;
-  float threshold;  // a target is active when |weight| > threshold
+  uint accumBase;    // first accumulator word (uint64) of its vertices
+  uint stateSlot;    // MorphStateSlot holding its MorphState (0 for a batch of one)
+  uint tangents;     // 1: 32-byte records, three accumulator words per vertex
+  float threshold;   // a target is active when |weight| > threshold
+  uint pad0;
+};
+
+// The accumulate workgroups of one member: compact allocates [firstWorkgroup, + its count) with
+// one atomic per member, so the ranges are sorted by firstWorkgroup in allocation order.
+struct WorkRange {
+  uint firstWorkgroup;
+  uint activeBase;   // its BatchMember.weightBase: its ActiveTargets start there
+  uint activeCount;
+  uint accumBase;
+  uint tangents;
+  uint pad0;
+  uint pad1;
+  uint pad2;
+};
+// The ranges binding starts with a uint64 allocation counter, (ranges << 44) | workgroups, zero
+// between evaluations (the member taking the last range resets it); the WorkRanges follow here.
+#define SM_RANGES_HEADER_BYTES 32
+#define SM_RANGE_WORKGROUP_BITS 44
+
+// Members' states are 256 bytes apart so that each can be bound as a uniform block at its own
+// offset (256 is the largest minUniformBufferOffsetAlignment Vulkan allows). Slot 0 holds the
+// batch's indirect-dispatch arguments (and, in a batch of one, the member's state).
+#define SM_STATE_SLOT_BYTES 256
+struct MorphStateSlot {
+  MorphState state;
+  uint pad[52];
+};
+
+struct CompactParams {  // push constants of morph_compact.comp and morph_accumulate.comp
+  uint memberCount;
   uint maxGroupsX;  // maxComputeWorkGroupCount[0] of the device
   uint pad0;
+  uint pad1;
 };
 
 struct FinalizeParams {  // push constants of morph_finalize.comp

@@ -45,6 +45,7 @@ target_link_libraries(determinism_helper PRIVATE sparsemorph)
 
 add_executable(gpu_tests
   gpu_asset_test.cpp
+  gpu_batch_test.cpp
   gpu_determinism_test.cpp
   gpu_embedding_test.cpp
   gpu_evaluator_test.cpp

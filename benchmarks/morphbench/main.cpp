@@ -39,8 +39,8 @@ struct Args {
   std::string sweepKey;
   std::vector<std::string> sweepValues;
   RunOptions run;
-  bool noAuto = false;
-  std::uint32_t instances = 1;  // --instances N: every workload as a crowd of N  // skip the cost model (and its calibration) behind the auto report
+  bool noAuto = false;  // skip the cost model (and its calibration) behind the auto report
+  std::uint32_t instances = 1;  // --instances N: every workload as a crowd of N
   std::string json;
   std::string csv;
   sm::ContextOptions context;
@@ -67,6 +67,8 @@ void usage(std::FILE* out) {
       "Measurement: --frames N (100) --warmup N (10) --size WxH (512x512)\n"
       "          --instances N  every workload as N copies, each its own morph and pose (a crowd; animated\n"
       "                         copies out of step); the evaluator's shared data is uploaded once\n"
+      "          --unbatched    sparse evaluates each part (instance, primitive) alone instead of all\n"
+      "                         of them in one batch (one compaction, one accumulate dispatch)\n"
       "Output:   a table on stdout; --json FILE, --csv FILE; --quiet drops the progress on stderr\n"
       "Auto:     each workload reports what --method auto picks and how close it came to the best;\n"
       "          --no-auto skips it (and the one-time calibration of the device's cost model)\n"
@@ -179,6 +181,8 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
     args.run.progress = false;
   } else if (a == "--no-auto") {
     args.noAuto = true;
+  } else if (a == "--unbatched") {
+    args.run.unbatched = true;
   } else if (a == "--instances") {
     args.instances = sm::cli::parseCount(a, list.value(a, "a count"));
     if (args.instances == 0 || args.instances > 4096) throw UsageError("--instances must be 1 to 4096");

@@ -100,9 +100,17 @@ std::vector<MethodState> createStates(const sm::GpuDevice& device, const Workloa
     MethodState& m = states.emplace_back();
     m.method = method;
     try {
+      std::vector<sm::MethodSetup> setups;
+      for (std::size_t p = 0; p < parts.size(); ++p) setups.push_back({device, *parts[p].mesh, *evaluators[p], methodOptions});
+      // Together: the sparse method evaluates every part (primitives, instances) in one batch,
+      // unless --unbatched asks for one evaluation per part.
+      if (options.unbatched) {
+        for (const sm::MethodSetup& s : setups) m.morphs.push_back(sm::createMorph(method, s));
+      } else {
+        m.morphs = sm::createMorphs(method, setups);
+      }
       for (std::size_t p = 0; p < parts.size(); ++p) {
-        m.morphs.push_back(sm::createMorph(method, {device, *parts[p].mesh, *evaluators[p], methodOptions}));
-        m.items.push_back({m.morphs.back().get(), parts[p].world, parts[p].baseColor, parts[p].texture,
+        m.items.push_back({m.morphs[p].get(), parts[p].world, parts[p].baseColor, parts[p].texture,
                            parts[p].doubleSided});
       }
     } catch (const sm::Error& e) {

@@ -29,6 +29,8 @@ struct RunOptions {
   sparsemorph::AttributeBinding binding = sparsemorph::AttributeBinding::AllTargets;
   unsigned cpuThreads = 0;  // 0: every core
   bool progress = true;     // on stderr
+  // sparse: one evaluation per part instead of one batch for all (createMorphs), to compare.
+  bool unbatched = false;
   const sparsemorph::CostModel* costModel = nullptr;  // set: report what --method auto would pick
 };
 

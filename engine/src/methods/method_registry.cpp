@@ -53,4 +53,12 @@ std::unique_ptr<MeshMorph> createMorph(std::string_view method, const MethodSetu
   return morphMethod(method).create(setup);
 }
 
+std::vector<std::unique_ptr<MeshMorph>> createMorphs(std::string_view method, std::span<const MethodSetup> setups) {
+  const MethodInfo& info = morphMethod(method);
+  if (info.createGroup && setups.size() > 1) return info.createGroup(setups);
+  std::vector<std::unique_ptr<MeshMorph>> morphs;
+  for (const MethodSetup& s : setups) morphs.push_back(info.create(s));
+  return morphs;
+}
+
 }  // namespace sparsemorph

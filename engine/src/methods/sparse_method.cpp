@@ -1,6 +1,12 @@
 // The `sparse` method: the GPU-driven sparse evaluator (morph/morph_evaluator.h). Fused, the
 // vertex shader adds the accumulator to the base; finalized, the finalize pass writes the vertices.
+// Morphs made together (createMorphs) are members of one MorphBatch: one set of passes for all.
+#include <algorithm>
+#include <memory>
+
+#include "morph_interface.h"
 #include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/morph/morph_batch.h"
 #include "vulkan/gpu_buffer.h"
 
 namespace sparsemorph {
@@ -8,47 +14,58 @@ namespace {
 
 class SparseMorph final : public MeshMorph {
  public:
-  explicit SparseMorph(const MethodSetup& s)
+  // `finalize`: some member of the batch draws finalized vertices (the batch's record runs it).
+  SparseMorph(const MethodSetup& s, std::shared_ptr<MorphBatch> batch, std::uint32_t member, bool finalize)
       : MeshMorph(s.evaluator.geometry()),
         device_(s.device),
         evaluator_(s.evaluator),
-        instance_(s.evaluator.createInstance()),
-        fused_(s.options.fused) {}
+        batch_(std::move(batch)),
+        member_(member),
+        fused_(s.options.fused),
+        finalize_(finalize) {}
 
   std::string_view name() const override { return "sparse"; }
   MorphStage stage() const override { return MorphStage::Compute; }
-  void setWeights(std::span<const float> weights) override { instance_.setWeights(weights); }
+  void setWeights(std::span<const float> weights) override { batch_->setWeights(member_, weights); }
+  const void* passGroup() const override { return batch_.get(); }
 
-  // Weights that activate nothing (the host knows: it set them) draw the base as `none` does,
-  // with no pass recorded: an idle face costs nothing.
+  // Weights that activate nothing in the whole batch (the host knows: it set them) draw the base
+  // as `none` does, with no pass recorded: an idle face costs nothing.
   void record(VkCommandBuffer cmd) const override {
-    if (instance_.idle()) return;
+    if (batch_->idle()) return;
     RecordOptions options;
-    options.finalize = !fused_;
+    options.finalize = finalize_;
     options.dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
     options.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
-    instance_.record(cmd, options);
+    batch_->record(cmd, options);
   }
 
   VertexInputs vertexInputs() const override {
-    if (instance_.idle()) return {VertexInputs::Kind::Vertices, evaluator_.baseVertexBuffer()};
-    if (!fused_) return {VertexInputs::Kind::Vertices, instance_.outputVertexBuffer()};
+    if (batch_->idle(member_)) return {VertexInputs::Kind::Vertices, evaluator_.baseVertexBuffer()};
+    if (!fused_) {
+      VertexInputs in{VertexInputs::Kind::Vertices, batch_->outputVertexBuffer()};
+      in.verticesOffset = batch_->outputOffset(member_);
+      return in;
+    }
     VertexInputs in{VertexInputs::Kind::AddAccumulator, evaluator_.baseVertexBuffer()};
-    in.accumulator = instance_.accumulatorBuffer();
-    in.accumulatorStride = instance_.accumulatorStride();
-    in.state = instance_.stateBuffer();
+    in.accumulator = batch_->accumulatorBuffer();
+    in.accumulatorOffset = batch_->accumulatorOffset(member_);
+    in.accumulatorStride = batch_->accumulatorStride(member_);
+    in.state = batch_->stateBuffer();
+    in.stateOffset = batch_->stateOffset(member_);
     return in;
   }
 
   std::vector<MorphVertex> readBack() override {
-    vk::submitOneShot(device_, [&](VkCommandBuffer cmd) { instance_.record(cmd, {.finalize = true}); });
-    return instance_.readOutput();
+    vk::submitOneShot(device_, [&](VkCommandBuffer cmd) { batch_->record(cmd, {.finalize = true}); });
+    return batch_->readOutput(member_);
   }
 
   MethodReport report() const override {
     const EvaluatorMemory m = evaluator_.memory();
     MethodReport r;
-    r.deviceBytes = m.deltaBytes + m.targetTableBytes + m.instanceBytes;
+    // The mesh's deltas and table, plus this member's share of the batch's buffers.
+    r.deviceBytes = m.deltaBytes + m.targetTableBytes + batch_->deviceBytes() / batch_->memberCount();
     return r;
   }
   // Records and their two atomics per active delta; the accumulator's clear and its fetch per vertex.
@@ -59,15 +76,60 @@ class SparseMorph final : public MeshMorph {
  private:
   GpuDevice device_;
   const MorphEvaluator& evaluator_;
-  MorphInstance instance_;
+  std::shared_ptr<MorphBatch> batch_;
+  std::uint32_t member_;
   bool fused_;
+  bool finalize_;
 };
+
+std::unique_ptr<MeshMorph> createSparse(const MethodSetup& s) {
+  const MorphEvaluator* e = &s.evaluator;
+  return std::make_unique<SparseMorph>(s, std::make_shared<MorphBatch>(s.device, std::span(&e, 1)), 0,
+                                       !s.options.fused);
+}
+
+// Consecutive setups fill a batch until one more would pass its limits (morph_batch.h): the
+// distinct meshes' delta segments, the accumulator binding, the compaction workgroups.
+std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const MethodSetup> setups) {
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(setups[0].device.physicalDevice, &props);
+  std::vector<std::unique_ptr<MeshMorph>> morphs;
+  std::size_t begin = 0;
+  while (begin < setups.size()) {
+    std::vector<const MorphEvaluator*> members, distinct;
+    std::uint32_t segments = 0;
+    VkDeviceSize accumulator = 0;
+    std::size_t end = begin;
+    for (; end < setups.size(); ++end) {
+      const MorphEvaluator* e = &setups[end].evaluator;
+      const bool fresh = std::find(distinct.begin(), distinct.end(), e) == distinct.end();
+      const EvaluatorMemory m = e->memory();
+      const std::uint32_t more = fresh && m.storedDeltas > 0 ? m.segments : 0;
+      // Accumulator regions are rounded up to 256 bytes (tangent meshes: 24 bytes a vertex).
+      const VkDeviceSize bytes = (VkDeviceSize(e->vertexCount()) * 24 + 255) / 256 * 256 + 256;
+      const bool fits = segments + more <= SM_MAX_SEGMENTS && accumulator + bytes <= props.limits.maxStorageBufferRange &&
+                        members.size() < props.limits.maxComputeWorkGroupCount[0];
+      if (!fits && !members.empty()) break;
+      if (fresh) distinct.push_back(e);
+      segments += more;
+      accumulator += bytes;
+      members.push_back(e);
+    }
+    auto batch = std::make_shared<MorphBatch>(setups[begin].device, members);
+    const bool finalize = std::any_of(setups.begin() + begin, setups.begin() + end,
+                                      [](const MethodSetup& s) { return !s.options.fused; });
+    for (std::size_t i = begin; i < end; ++i) {
+      morphs.push_back(std::make_unique<SparseMorph>(setups[i], batch, static_cast<std::uint32_t>(i - begin), finalize));
+    }
+    begin = end;
+  }
+  return morphs;
+}
 
 }  // namespace
 
 MethodInfo sparseMethod() {
-  return {"sparse", "the GPU-driven sparse evaluator: active targets' deltas only",
-          [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<SparseMorph>(s); }};
+  return {"sparse", "the GPU-driven sparse evaluator: active targets' deltas only", createSparse, createSparseGroup};
 }
 
 }  // namespace sparsemorph

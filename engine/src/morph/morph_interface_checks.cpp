@@ -14,6 +14,9 @@ static_assert(sizeof(ActiveTarget) == 32 && offsetof(ActiveTarget, firstWorkgrou
 static_assert(sizeof(MorphState) == 48 && offsetof(MorphState, dispatchX) == 0 &&
               offsetof(MorphState, dispatchZ) == 8 && offsetof(MorphState, positionUnit) == 20 &&
               offsetof(MorphState, tangentUnit) == 32);
+static_assert(sizeof(BatchMember) == 32 && offsetof(BatchMember, threshold) == 24);
+static_assert(sizeof(WorkRange) == 32 && SM_RANGES_HEADER_BYTES % 8 == 0 && SM_RANGES_HEADER_BYTES >= 8);
+static_assert(sizeof(MorphStateSlot) == SM_STATE_SLOT_BYTES);
 static_assert(sizeof(CompactParams) == 16 && sizeof(FinalizeParams) == 16);
 static_assert(SM_RECORD_BYTES == 16 && SM_TANGENT_RECORD_BYTES == 2 * SM_RECORD_BYTES);
 static_assert(SM_DELTAS_PER_WORKGROUP % SM_ACCUMULATE_WG_SIZE == 0);

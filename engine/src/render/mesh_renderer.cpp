@@ -10,6 +10,7 @@
 
 #include "dense_attribute_variants.h"
 #include "dense_interface.h"
+#include "morph_interface.h"
 #include "mesh.frag.spv.h"
 #include "mesh_finalized.vert.spv.h"
 #include "mesh_fused.vert.spv.h"
@@ -192,7 +193,8 @@ struct MeshRenderer::Impl {
       }
       std::memcpy(static_cast<char*>(frame.slotWeights.mapped()) + i * uniformAlignment, &w, sizeof w);
       draws[i].set = vk::allocateSet(device.device, frame.pool.get(), setLayout.get());
-      const VkDescriptorBufferInfo state{in.state ? in.state : placeholderState.get(), 0, VK_WHOLE_SIZE};
+      const VkDescriptorBufferInfo state = in.state ? VkDescriptorBufferInfo{in.state, in.stateOffset, sizeof(gpu::MorphState)}
+                                                    : VkDescriptorBufferInfo{placeholderState.get(), 0, VK_WHOLE_SIZE};
       const VkDescriptorBufferInfo slots{frame.slotWeights.get(), i * uniformAlignment, sizeof(gpu::DenseSlotWeights)};
       const VkDescriptorImageInfo image{sampler.get(), draws[i].texture, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
       const vk::DescriptorWrite writes[3] = {
@@ -205,9 +207,9 @@ struct MeshRenderer::Impl {
 
   void bindVertexInputs(VkCommandBuffer cmd, const VertexInputs& in, VkBuffer uvs) const {
     const VkDeviceSize zero = 0;
-    vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_VERTICES, 1, &in.vertices, &zero);
+    vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_VERTICES, 1, &in.vertices, &in.verticesOffset);
     if (in.kind == VertexInputs::Kind::AddAccumulator) {
-      vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_ACCUM, 1, &in.accumulator, &zero);
+      vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_ACCUM, 1, &in.accumulator, &in.accumulatorOffset);
     }
     const VkBuffer uvBuffer = uvs != VK_NULL_HANDLE ? uvs : zeroUv.get();
     vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_UV, 1, &uvBuffer, &zero);
@@ -263,7 +265,16 @@ void MeshRenderer::prepare(std::span<const DrawItem> items) {
 }
 
 void MeshRenderer::recordMorphs(VkCommandBuffer cmd, std::span<const DrawItem> items) {
-  for (const DrawItem& item : items) Impl::morphOf(item).record(cmd);  // each ends in a barrier to the vertex stages
+  // One record per pass group (a batch of sparse morphs records all of them); each ends in a
+  // barrier to the vertex stages. Groups are few, so a linear search is enough.
+  std::vector<const void*> recorded;
+  for (const DrawItem& item : items) {
+    const MeshMorph& morph = Impl::morphOf(item);
+    const void* group = morph.passGroup();
+    if (std::find(recorded.begin(), recorded.end(), group) != recorded.end()) continue;
+    recorded.push_back(group);
+    morph.record(cmd);
+  }
 }
 
 void MeshRenderer::record(VkCommandBuffer cmd, std::span<const DrawItem> items, const DrawView& view,

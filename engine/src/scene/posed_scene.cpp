@@ -102,14 +102,20 @@ struct PosedScene::Impl {
         evaluators[m].push_back(std::make_unique<MorphEvaluator>(device, prim.geometry));
       }
     }
+    // Every drawn primitive's morph made together: the sparse method evaluates them in one batch.
+    std::vector<MethodSetup> setups;
     for (const AssetNode& node : nodes) {
       const AssetMesh& mesh = asset.meshes.at(node.mesh);
       for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-        const AssetPrimitive& prim = mesh.primitives[p];
-        const MethodSetup setup{device, prim.geometry, *evaluators[node.mesh][p], options.methodOptions};
-        morphs.push_back(method.create(setup));
+        setups.push_back({device, mesh.primitives[p].geometry, *evaluators[node.mesh][p], options.methodOptions});
+      }
+    }
+    morphs = createMorphs(method.name, setups);
+    std::size_t next = 0;
+    for (const AssetNode& node : nodes) {
+      for (const AssetPrimitive& prim : asset.meshes.at(node.mesh).primitives) {
         const int texture = prim.baseColorTexture;
-        items.push_back({morphs.back().get(), node.world, prim.baseColor,
+        items.push_back({morphs.at(next++).get(), node.world, prim.baseColor,
                          texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr,
                          prim.doubleSided});
       }

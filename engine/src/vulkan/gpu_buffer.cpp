@@ -132,8 +132,9 @@ void GpuBuffer::upload(std::span<const std::byte> bytes, bool forceStaging) {
   });
 }
 
-std::vector<std::byte> GpuBuffer::download(VkDeviceSize size) const {
-  size = std::min(size, size_);
+std::vector<std::byte> GpuBuffer::download(VkDeviceSize size, VkDeviceSize offset) const {
+  offset = std::min(offset, size_);
+  size = std::min(size, size_ - offset);
   std::vector<std::byte> out(size);
   if (size == 0) return out;
   // Device writes reach the host only through a dependency whose destination is HOST_READ;
@@ -149,7 +150,7 @@ std::vector<std::byte> GpuBuffer::download(VkDeviceSize size) const {
                          VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &before, 0, nullptr, 0,
                          nullptr);
     if (!mapped_) {
-      const VkBufferCopy region{0, 0, size};
+      const VkBufferCopy region{offset, 0, size};
       vkCmdCopyBuffer(cmd, buffer_.get(), staging.get(), 1, &region);
       VkMemoryBarrier after{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT,
                             VK_ACCESS_HOST_READ_BIT};
@@ -162,7 +163,7 @@ std::vector<std::byte> GpuBuffer::download(VkDeviceSize size) const {
     VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, source.memory_.get(), 0, VK_WHOLE_SIZE};
     VK_CHECK(vkInvalidateMappedMemoryRanges(device_.device, 1, &range));
   }
-  std::memcpy(out.data(), source.mapped_, size);
+  std::memcpy(out.data(), static_cast<const std::byte*>(source.mapped_) + (mapped_ ? offset : 0), size);
   return out;
 }
 

@@ -44,8 +44,8 @@ class GpuBuffer {
   // Copies `bytes` to the start of the buffer: a memcpy when host-visible (and not forced),
   // else a staging buffer and a copy on the device's queue. Needs TRANSFER_DST usage for staging.
   void upload(std::span<const std::byte> bytes, bool forceStaging = false);
-  // Reads the first `size` bytes back (TRANSFER_SRC usage needed unless host-visible).
-  std::vector<std::byte> download(VkDeviceSize size) const;
+  // Reads `size` bytes from `offset` back (TRANSFER_SRC usage needed unless host-visible).
+  std::vector<std::byte> download(VkDeviceSize size, VkDeviceSize offset = 0) const;
 
  private:
   GpuDevice device_{};

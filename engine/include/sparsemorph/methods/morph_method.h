@@ -86,6 +86,10 @@ struct VertexInputs {
   std::uint32_t accumulatorStride = 0;
   VkBuffer state = VK_NULL_HANDLE;        // AddAccumulator: MorphState, read as a uniform block
   std::span<const AttributeSlot> slots;   // AddAttributes: the bound slots
+  // Where each buffer's data starts (a batch member's region; multiples of 256 bytes).
+  VkDeviceSize verticesOffset = 0;
+  VkDeviceSize accumulatorOffset = 0;
+  VkDeviceSize stateOffset = 0;
 };
 
 // What a method reports about itself after setWeights(), for morphbench and the tools.
@@ -116,6 +120,10 @@ class MeshMorph {
   // drawing, nor for weights that activate nothing), ending in a barrier to the vertex input and
   // vertex shader stages. Outside a render pass.
   virtual void record(VkCommandBuffer cmd) const = 0;
+  // Morphs made together by createMorphs() may share their passes (the sparse method evaluates a
+  // whole group in one batch): morphs with the same key record the same passes, so a renderer
+  // records one of each key per frame (MeshRenderer::recordMorphs does). Alone: the morph itself.
+  virtual const void* passGroup() const { return this; }
   virtual VertexInputs vertexInputs() const = 0;
   // The vertices this method draws for the weights last set, evaluated and read back (blocking,
   // on the device's queue): for tests, tools and morphbench's check against the reference.
@@ -139,6 +147,8 @@ struct MethodInfo {
   std::string_view name;
   std::string_view summary;  // one line, for --help
   std::unique_ptr<MeshMorph> (*create)(const MethodSetup& setup);
+  // Many morphs whose passes are recorded together (passGroup()); nullptr: each made by create.
+  std::vector<std::unique_ptr<MeshMorph>> (*createGroup)(std::span<const MethodSetup> setups) = nullptr;
 };
 
 std::span<const MethodInfo> morphMethods();           // in the order listed above
@@ -147,5 +157,9 @@ std::string morphMethodNames(std::string_view separator = ", ");
 // Both throw Error naming an unknown method and the known ones.
 const MethodInfo& morphMethod(std::string_view name);
 std::unique_ptr<MeshMorph> createMorph(std::string_view method, const MethodSetup& setup);
+// One morph per setup, in order, evaluated together where the method can (sparse: one MorphBatch
+// for all: one compaction and one accumulate dispatch for a crowd or every primitive of an asset;
+// setups beyond one batch's limits make several). Draw them with one MeshRenderer::recordMorphs.
+std::vector<std::unique_ptr<MeshMorph>> createMorphs(std::string_view method, std::span<const MethodSetup> setups);
 
 }  // namespace sparsemorph

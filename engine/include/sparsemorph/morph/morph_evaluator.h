@@ -105,6 +105,7 @@ class MorphEvaluator {
   struct Shared;
 
  private:
+  friend class MorphBatch;
   std::shared_ptr<Shared> shared_;
 };
 

@@ -76,7 +76,8 @@ class MeshRenderer {
   void prepare(std::span<const DrawItem> items);
 
   // Outside any render pass, before the rendering that draws the items: every item's morph
-  // passes, each ending in a barrier to the vertex stages.
+  // passes, each ending in a barrier to the vertex stages; morphs of one pass group (a batch,
+  // createMorphs()) once for the group.
   static void recordMorphs(VkCommandBuffer cmd, std::span<const DrawItem> items);
 
   // Inside the caller's vkCmdBeginRendering (formats of options().target): sets the viewport

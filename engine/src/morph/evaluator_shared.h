@@ -1,0 +1,56 @@
+#pragma once
+// What a MorphEvaluator shares with every batch that evaluates its mesh (morph_evaluator.cpp,
+// morph_batch.cpp): the uploaded deltas, the target table and the pipelines.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "morph_interface.h"
+#include "sparsemorph/morph/morph_evaluator.h"
+#include "vulkan/gpu_buffer.h"
+#include "vulkan/vk_objects.h"
+
+namespace sparsemorph {
+
+struct MorphEvaluator::Shared {
+  GpuDevice device{};
+  EvaluatorOptions options{};
+  std::string name;
+  std::vector<std::string> targetNames;
+  std::vector<std::uint32_t> storedDeltas;  // per target, the records uploaded
+  std::uint32_t vertexCount = 0;
+  bool tangents = false;  // the mesh has tangents: 32-byte records, three accumulator words
+  VkPhysicalDeviceLimits limits{};
+  EvaluatorMemory memory{};
+
+  std::vector<gpu::TargetInfo> table;  // the target table as uploaded (segments of this mesh)
+  vk::GpuBuffer targetTable;
+  vk::GpuBuffer baseVertices;
+  vk::GpuBuffer baseTangents;  // vec4 per vertex, or a 16-byte placeholder
+  vk::GpuBuffer indices;       // for renderers; empty for non-indexed meshes
+  vk::GpuBuffer uvs;           // for renderers; empty without uvs
+  std::uint32_t indexCount = 0;
+  std::vector<vk::GpuBuffer> segments;  // at least one (a dummy when the mesh has no deltas)
+  vk::DescriptorSetLayout setLayout;
+  vk::PipelineLayout pipelineLayout;
+  vk::Pipeline compact;
+  vk::Pipeline accumulate;
+  vk::Pipeline finalize;
+
+  std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }
+  std::uint32_t accumulatorStride() const { return tangents ? 3u : 2u; }
+
+  void checkDevice(const MorphMesh& mesh);
+  void upload(const MorphMesh& mesh);
+  void createPipelines();
+};
+
+// Storage-buffer descriptors of the evaluator's set layout (the delta array counts SM_MAX_SEGMENTS).
+constexpr std::uint32_t kEvaluatorStorageBindings = SM_BINDING_COUNT - 1 + SM_MAX_SEGMENTS;
+
+namespace detail {
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,
+                   VkPipelineStageFlags dstStage, VkAccessFlags dstAccess);
+}  // namespace detail
+
+}  // namespace sparsemorph

@@ -1,0 +1,374 @@
+// MorphBatch: one compaction and one indirect accumulate for many members (morph_batch.h). A
+// MorphInstance is a batch of one (morph_evaluator.cpp).
+#include "sparsemorph/morph/morph_batch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "morph/evaluator_shared.h"
+#include "morph/weights_check.h"
+#include "sparsemorph/error.h"
+#include "util/text_format.h"
+
+namespace sparsemorph {
+namespace {
+
+constexpr VkDeviceSize kRegionAlignment = SM_STATE_SLOT_BYTES;  // >= every device's offset alignment
+
+VkDeviceSize alignRegion(VkDeviceSize bytes) {
+  return std::max<VkDeviceSize>((bytes + kRegionAlignment - 1) / kRegionAlignment * kRegionAlignment, kRegionAlignment);
+}
+
+}  // namespace
+
+struct MorphBatch::Impl {
+  using Mesh = std::shared_ptr<const MorphEvaluator::Shared>;
+  struct Member {
+    std::uint32_t mesh = 0;  // into meshes
+    gpu::BatchMember gpu{};
+    VkDeviceSize accumOffset = 0, accumBytes = 0, stateOffset = 0, outputOffset = 0, outputBytes = 0;
+    VkDeviceSize tangentOffset = 0, tangentBytes = 0;
+    VkDescriptorSet set = VK_NULL_HANDLE;  // the finalize pass's view of this member
+    bool idle = true;                      // the weights start zeroed
+  };
+
+  GpuDevice device{};
+  std::vector<Mesh> meshes;  // distinct, in order of first appearance
+  std::vector<Member> members;
+  std::uint32_t maxGroupsX = 1;
+  vk::GpuBuffer weights, memberTable, targetTable, active, state, ranges, accumulator, output, outputTangents;
+  vk::DescriptorPool pool;
+  VkDescriptorSet batchSet = VK_NULL_HANDLE;
+
+  const MorphEvaluator::Shared& meshOf(std::uint32_t m) const { return *meshes[members.at(m).mesh]; }
+  const Member& member(std::uint32_t m) const {
+    if (m >= members.size()) {
+      throw Error("morph batch: member " + std::to_string(m) + " of " + std::to_string(members.size()));
+    }
+    return members[m];
+  }
+
+  Impl(const GpuDevice& d, std::vector<Mesh> perMember) : device(d) {
+    if (perMember.empty()) throw Error("morph batch: no members");
+    const VkPhysicalDeviceLimits& limits = perMember[0]->limits;
+    if (perMember.size() > limits.maxComputeWorkGroupCount[0]) {
+      throw Error("morph batch: " + std::to_string(perMember.size()) + " members; the device runs at most " +
+                  std::to_string(limits.maxComputeWorkGroupCount[0]) + " (one compaction workgroup each)");
+    }
+    layOut(perMember);
+    allocate();
+    writeSets();
+  }
+
+  // Member regions and the batch target table (segments renumbered into one delta array).
+  void layOut(const std::vector<Mesh>& perMember) {
+    std::vector<std::uint32_t> targetBase, segmentBase;
+    std::vector<gpu::TargetInfo> table;
+    std::uint32_t segmentsUsed = 0;
+    const bool single = perMember.size() == 1;
+    std::uint32_t weightBase = 0, stateSlot = single ? 0 : 1;
+    VkDeviceSize accum = 0, out = 0, tan = 0;
+    for (const Mesh& mesh : perMember) {
+      if (mesh->device.device != perMember[0]->device.device) {
+        throw Error("morph batch: " + mesh->name + " was uploaded to another device than " + perMember[0]->name);
+      }
+      auto found = std::find(meshes.begin(), meshes.end(), mesh);
+      if (found == meshes.end()) {
+        const bool hasDeltas = mesh->memory.storedDeltas > 0;
+        targetBase.push_back(static_cast<std::uint32_t>(table.size()));
+        segmentBase.push_back(hasDeltas ? segmentsUsed : 0);
+        for (gpu::TargetInfo info : mesh->table) {
+          info.segment += segmentBase.back();
+          table.push_back(info);
+        }
+        if (hasDeltas) segmentsUsed += static_cast<std::uint32_t>(mesh->segments.size());
+        meshes.push_back(mesh);
+        found = meshes.end() - 1;
+      }
+      Member m;
+      m.mesh = static_cast<std::uint32_t>(found - meshes.begin());
+      const std::uint32_t stride = mesh->accumulatorStride();
+      m.gpu = {weightBase, targetBase[m.mesh], mesh->targetCount(), static_cast<std::uint32_t>(accum / 8), stateSlot,
+               mesh->tangents ? 1u : 0u, mesh->options.weightThreshold, 0};
+      m.accumOffset = accum;
+      m.accumBytes = alignRegion(VkDeviceSize(mesh->vertexCount) * stride * 8);
+      m.stateOffset = VkDeviceSize(stateSlot) * SM_STATE_SLOT_BYTES;
+      m.outputOffset = out;
+      m.outputBytes = alignRegion(VkDeviceSize(mesh->vertexCount) * sizeof(MorphVertex));
+      m.tangentOffset = tan;
+      m.tangentBytes = mesh->tangents ? alignRegion(VkDeviceSize(mesh->vertexCount) * 16) : 0;
+      accum += m.accumBytes;
+      out += m.outputBytes;
+      tan += m.tangentBytes;
+      weightBase += mesh->targetCount();
+      ++stateSlot;
+      members.push_back(m);
+    }
+    if (segmentsUsed > SM_MAX_SEGMENTS) {
+      throw Error("morph batch: its " + std::to_string(meshes.size()) + " meshes hold " + std::to_string(segmentsUsed) +
+                  " delta segments, one batch binds at most " + std::to_string(SM_MAX_SEGMENTS) +
+                  ": split it into several batches");
+    }
+    const std::uint64_t accumWords = accum / 8;
+    const VkDeviceSize range = limits().maxStorageBufferRange;
+    if (accum > range || accumWords > UINT32_MAX || std::uint64_t(weightBase) * sizeof(gpu::ActiveTarget) > range) {
+      throw Error("morph batch: " + std::to_string(members.size()) + " members need " + util::formatBytes(accum) +
+                  " of accumulators in one storage-buffer binding; the device's maxStorageBufferRange is " +
+                  util::formatBytes(range) + ": split it into several batches");
+    }
+    if (meshes.size() > 1) ownTable = std::move(table);
+  }
+
+  const VkPhysicalDeviceLimits& limits() const { return meshes[0]->limits; }
+
+  void allocate() {
+    const std::string name = members.size() == 1 ? meshes[0]->name : "morph batch";
+    const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    const VkDeviceSize totalTargets = std::max<VkDeviceSize>(members.back().gpu.weightBase + meshOf(size() - 1).targetCount(), 1);
+    weights = vk::GpuBuffer(device, totalTargets * sizeof(float), storage, vk::MemoryUse::HostVisible, name + " weights");
+    if (!weights.hostVisible()) throw Error(name + ": the device offers no host-visible memory for weights");
+    std::memset(weights.mapped(), 0, weights.size());
+    std::vector<gpu::BatchMember> table;
+    for (const Member& m : members) table.push_back(m.gpu);
+    memberTable = upload(std::as_bytes(std::span(table)), name + " member table");
+    if (!ownTable.empty()) targetTable = upload(std::as_bytes(std::span(ownTable)), name + " target table");
+    active = vk::GpuBuffer(device, totalTargets * sizeof(gpu::ActiveTarget), storage, vk::MemoryUse::DeviceLocal,
+                           name + " active-target list");
+    // Uniform usage too: the renderer's vertex shader reads a member's units as a uniform block,
+    // which lavapipe reads far more cheaply per vertex than a storage buffer.
+    state = vk::GpuBuffer(device, VkDeviceSize(members.size() == 1 ? 1 : size() + 1) * SM_STATE_SLOT_BYTES,
+                          storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                          vk::MemoryUse::DeviceLocal, name + " morph state");
+    // Zeroed: the range counter must start at zero (compact leaves it so after each evaluation).
+    const std::vector<std::uint64_t> zeros((SM_RANGES_HEADER_BYTES + std::size_t(size()) * sizeof(gpu::WorkRange)) / 8, 0);
+    ranges = upload(std::as_bytes(std::span(zeros)), name + " work ranges");
+    const Member& last = members.back();
+    accumulator = vk::GpuBuffer(device, last.accumOffset + last.accumBytes,
+                                storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                vk::MemoryUse::DeviceLocal, name + " accumulator");
+    output = vk::GpuBuffer(device, last.outputOffset + last.outputBytes, storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                           vk::MemoryUse::DeviceLocal, name + " finalized vertices");
+    outputTangents = vk::GpuBuffer(device, std::max<VkDeviceSize>(last.tangentOffset + last.tangentBytes, 16),
+                                   storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                                   name + " finalized tangents");
+  }
+
+  vk::GpuBuffer upload(std::span<const std::byte> bytes, const std::string& label) const {
+    vk::GpuBuffer b(device, std::max<VkDeviceSize>(bytes.size(), 16),
+                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::DeviceLocal,
+                    label);
+    b.upload(bytes, meshes[0]->options.uploadThroughStaging);
+    return b;
+  }
+
+  // The batch's set (compact, accumulate: whole buffers) and one per member (finalize: its regions).
+  void writeSets() {
+    const auto sets = static_cast<std::uint32_t>(size() + 1);
+    const VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, sets * kEvaluatorStorageBindings};
+    pool = vk::createDescriptorPool(device.device, sets, {&poolSize, 1});
+    batchSet = vk::allocateSet(device.device, pool.get(), meshes[0]->setLayout.get());
+    const VkBuffer table = ownTable.empty() ? meshes[0]->targetTable.get() : targetTable.get();
+    const Member& first = members[0];
+    std::vector<VkDescriptorBufferInfo> deltas;
+    for (const auto& mesh : meshes) {
+      if (mesh->memory.storedDeltas == 0) continue;
+      for (const auto& s : mesh->segments) deltas.push_back({s.get(), 0, VK_WHOLE_SIZE});
+    }
+    write(batchSet, {{weights.get(), 0, VK_WHOLE_SIZE}, {table, 0, VK_WHOLE_SIZE}, {active.get(), 0, VK_WHOLE_SIZE},
+                     {state.get(), 0, VK_WHOLE_SIZE}, {accumulator.get(), 0, VK_WHOLE_SIZE},
+                     {meshes[0]->baseVertices.get(), 0, VK_WHOLE_SIZE},
+                     {output.get(), first.outputOffset, first.outputBytes},
+                     {meshes[0]->baseTangents.get(), 0, VK_WHOLE_SIZE}, {outputTangents.get(), 0, VK_WHOLE_SIZE},
+                     {memberTable.get(), 0, VK_WHOLE_SIZE}, {ranges.get(), 0, VK_WHOLE_SIZE}},
+          deltas);
+    for (Member& m : members) {
+      const MorphEvaluator::Shared& mesh = *meshes[m.mesh];
+      m.set = vk::allocateSet(device.device, pool.get(), mesh.setLayout.get());
+      const VkDescriptorBufferInfo tangents =
+          m.tangentBytes ? VkDescriptorBufferInfo{outputTangents.get(), m.tangentOffset, m.tangentBytes}
+                         : VkDescriptorBufferInfo{outputTangents.get(), 0, VK_WHOLE_SIZE};
+      std::vector<VkDescriptorBufferInfo> own;
+      for (const auto& s : mesh.segments) own.push_back({s.get(), 0, VK_WHOLE_SIZE});
+      write(m.set, {{weights.get(), 0, VK_WHOLE_SIZE}, {table, 0, VK_WHOLE_SIZE}, {active.get(), 0, VK_WHOLE_SIZE},
+                    {state.get(), m.stateOffset, SM_STATE_SLOT_BYTES}, {accumulator.get(), m.accumOffset, m.accumBytes},
+                    {mesh.baseVertices.get(), 0, VK_WHOLE_SIZE}, {output.get(), m.outputOffset, m.outputBytes},
+                    {mesh.baseTangents.get(), 0, VK_WHOLE_SIZE}, tangents, {memberTable.get(), 0, VK_WHOLE_SIZE},
+                    {ranges.get(), 0, VK_WHOLE_SIZE}},
+            own);
+    }
+  }
+
+  // The single bindings in binding order (morph_interface.h), then the delta array; its unused
+  // slots repeat the first segment (every descriptor of the array must be valid).
+  void write(VkDescriptorSet set, std::vector<VkDescriptorBufferInfo> infos,
+             const std::vector<VkDescriptorBufferInfo>& deltas) const {
+    static_assert(SM_BINDING_DELTAS == SM_BINDING_COUNT - 1 && SM_BINDING_RANGES == SM_BINDING_DELTAS - 1);
+    const VkDescriptorBufferInfo fallback{meshes[0]->segments[0].get(), 0, VK_WHOLE_SIZE};
+    for (std::uint32_t s = 0; s < SM_MAX_SEGMENTS; ++s) infos.push_back(s < deltas.size() ? deltas[s] : fallback);
+    std::vector<vk::DescriptorWrite> writes;
+    for (std::uint32_t b = 0; b < SM_BINDING_COUNT; ++b) {
+      const std::size_t count = b == SM_BINDING_DELTAS ? SM_MAX_SEGMENTS : 1;
+      writes.push_back({b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::span(infos).subspan(b, count)});
+    }
+    vk::writeDescriptors(device.device, set, writes);
+  }
+
+  std::uint32_t size() const { return static_cast<std::uint32_t>(members.size()); }
+
+  std::vector<gpu::TargetInfo> ownTable;  // the concatenated table of a batch of several meshes
+};
+
+MorphBatch::MorphBatch(const GpuDevice& device, std::span<const MorphEvaluator* const> members) {
+  std::vector<Impl::Mesh> perMember;
+  for (const MorphEvaluator* e : members) {
+    if (!e) throw Error("morph batch: a null evaluator");
+    perMember.push_back(e->shared_);
+  }
+  impl_ = std::make_unique<Impl>(device, std::move(perMember));
+  const auto& limits = impl_->limits();
+  impl_->maxGroupsX = limits.maxComputeWorkGroupCount[0];
+  for (const auto& mesh : impl_->meshes) {
+    if (mesh->options.maxWorkgroupsX) impl_->maxGroupsX = std::min(impl_->maxGroupsX, mesh->options.maxWorkgroupsX);
+  }
+}
+
+MorphBatch::~MorphBatch() = default;
+MorphBatch::MorphBatch(MorphBatch&&) noexcept = default;
+MorphBatch& MorphBatch::operator=(MorphBatch&&) noexcept = default;
+
+std::uint32_t MorphBatch::memberCount() const { return impl_->size(); }
+std::uint32_t MorphBatch::vertexCount(std::uint32_t m) const { return impl_->meshes[impl_->member(m).mesh]->vertexCount; }
+std::uint32_t MorphBatch::targetCount(std::uint32_t m) const { return impl_->member(m).gpu.targetCount; }
+
+void MorphBatch::setWeights(std::uint32_t m, std::span<const float> weights) {
+  impl_->member(m);  // range check
+  Impl::Member& member = impl_->members[m];
+  const MorphEvaluator::Shared& mesh = impl_->meshOf(m);
+  detail::checkWeights(mesh.name + ": setWeights", mesh.targetCount(), weights,
+                       [&](std::size_t i) { return mesh.targetNames[i]; });
+  float* mapped = static_cast<float*>(impl_->weights.mapped()) + member.gpu.weightBase;
+  if (!weights.empty()) std::memcpy(mapped, weights.data(), weights.size_bytes());
+  // The compact pass's rule (morph_compact.comp activeWeight), on the host: O(targets), no GPU work.
+  bool idle = true;
+  for (std::size_t t = 0; t < weights.size() && idle; ++t) {
+    idle = !(std::fabs(weights[t]) > member.gpu.threshold && mesh.storedDeltas[t] > 0);
+  }
+  member.idle = idle;
+}
+
+std::span<float> MorphBatch::mappedWeights(std::uint32_t m) {
+  impl_->member(m);  // range check
+  Impl::Member& member = impl_->members[m];
+  member.idle = false;
+  return {static_cast<float*>(impl_->weights.mapped()) + member.gpu.weightBase, member.gpu.targetCount};
+}
+
+bool MorphBatch::idle(std::uint32_t m) const { return impl_->member(m).idle; }
+bool MorphBatch::idle() const {
+  return std::all_of(impl_->members.begin(), impl_->members.end(), [](const Impl::Member& m) { return m.idle; });
+}
+
+void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const {
+  const Impl& d = *impl_;
+  const MorphEvaluator::Shared& first = *d.meshes[0];
+  const VkPipelineLayout layout = first.pipelineLayout.get();
+
+  // Whoever used the batch's buffers before (the previous evaluation, the draws that read its
+  // results) must be done before they are overwritten.
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_WRITE_BIT,
+                        VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  vkCmdFillBuffer(cmd, d.accumulator.get(), 0, VK_WHOLE_SIZE, 0);
+
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &d.batchSet, 0, nullptr);
+  const gpu::CompactParams params{d.size(), d.maxGroupsX, 0, 0};
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, first.compact.get());
+  vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof params, &params);
+  vkCmdDispatch(cmd, d.size(), 1, 1);
+
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                        VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                        VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, first.accumulate.get());
+  vkCmdDispatchIndirect(cmd, d.state.get(), 0);
+
+  if (options.finalize) {
+    detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+    for (const Impl::Member& m : d.members) {
+      const MorphEvaluator::Shared& mesh = *d.meshes[m.mesh];
+      const VkPipelineLayout own = mesh.pipelineLayout.get();
+      const gpu::FinalizeParams finalizeParams{mesh.vertexCount, 0, 0, 0};
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh.finalize.get());
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, own, 0, 1, &m.set, 0, nullptr);
+      vkCmdPushConstants(cmd, own, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof finalizeParams, &finalizeParams);
+      const std::uint32_t groups = std::clamp<std::uint32_t>((mesh.vertexCount + SM_FINALIZE_WG_SIZE - 1) / SM_FINALIZE_WG_SIZE,
+                                                             1, mesh.limits.maxComputeWorkGroupCount[0]);
+      vkCmdDispatch(cmd, groups, 1, 1);
+    }
+  }
+  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, options.dstStageMask,
+                        options.dstAccessMask);
+}
+
+VkBuffer MorphBatch::accumulatorBuffer() const { return impl_->accumulator.get(); }
+VkDeviceSize MorphBatch::accumulatorOffset(std::uint32_t m) const { return impl_->member(m).accumOffset; }
+std::uint32_t MorphBatch::accumulatorStride(std::uint32_t m) const { return impl_->meshOf(m).accumulatorStride(); }
+VkBuffer MorphBatch::stateBuffer() const { return impl_->state.get(); }
+VkDeviceSize MorphBatch::stateOffset(std::uint32_t m) const { return impl_->member(m).stateOffset; }
+VkBuffer MorphBatch::outputVertexBuffer() const { return impl_->output.get(); }
+VkDeviceSize MorphBatch::outputOffset(std::uint32_t m) const { return impl_->member(m).outputOffset; }
+VkBuffer MorphBatch::outputTangentBuffer() const { return impl_->outputTangents.get(); }
+VkDeviceSize MorphBatch::outputTangentOffset(std::uint32_t m) const { return impl_->member(m).tangentOffset; }
+
+std::vector<MorphVertex> MorphBatch::readOutput(std::uint32_t m) const {
+  const auto bytes = impl_->output.download(std::uint64_t(vertexCount(m)) * sizeof(MorphVertex), outputOffset(m));
+  std::vector<MorphVertex> out(vertexCount(m));
+  std::memcpy(out.data(), bytes.data(), bytes.size());
+  return out;
+}
+
+std::vector<std::uint64_t> MorphBatch::readAccumulator(std::uint32_t m) const {
+  const std::size_t words = std::size_t(vertexCount(m)) * accumulatorStride(m);
+  const auto bytes = impl_->accumulator.download(words * sizeof(std::uint64_t), accumulatorOffset(m));
+  std::vector<std::uint64_t> out(words);
+  std::memcpy(out.data(), bytes.data(), bytes.size());
+  return out;
+}
+
+std::vector<glm::vec4> MorphBatch::readOutputTangents(std::uint32_t m) const {
+  if (!impl_->meshOf(m).tangents) return {};
+  const auto bytes = impl_->outputTangents.download(std::uint64_t(vertexCount(m)) * sizeof(glm::vec4),
+                                                    outputTangentOffset(m));
+  std::vector<glm::vec4> out(vertexCount(m));
+  std::memcpy(out.data(), bytes.data(), bytes.size());
+  return out;
+}
+
+MorphStateInfo MorphBatch::readState(std::uint32_t m) const {
+  const auto bytes = impl_->state.download(sizeof(gpu::MorphState), stateOffset(m));
+  gpu::MorphState s;
+  std::memcpy(&s, bytes.data(), sizeof s);
+  MorphStateInfo info;
+  info.dispatch[0] = s.dispatchX;
+  info.dispatch[1] = s.dispatchY;
+  info.dispatch[2] = s.dispatchZ;
+  info.activeCount = s.activeCount;
+  info.workgroupCount = s.workgroupCount;
+  info.activeDeltaCount = s.activeDeltaCount;
+  info.positionUnit = s.positionUnit;
+  info.normalUnit = s.normalUnit;
+  info.tangentUnit = s.tangentUnit;
+  return info;
+}
+
+VkDeviceSize MorphBatch::deviceBytes() const {
+  const Impl& d = *impl_;
+  return d.weights.size() + d.memberTable.size() + d.targetTable.size() + d.active.size() + d.state.size() +
+         d.ranges.size() + d.accumulator.size() + d.output.size() + d.outputTangents.size();
+}
+
+}  // namespace sparsemorph
