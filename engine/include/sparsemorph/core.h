@@ -5,6 +5,7 @@
 // and tools are in sparsemorph.h.
 #include "sparsemorph/error.h"
 #include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/morph/morph_batch.h"
 #include "sparsemorph/morph/morph_evaluator.h"
 #include "sparsemorph/morph/morph_mesh.h"
 #include "sparsemorph/render/mesh_renderer.h"
