@@ -30,8 +30,9 @@ add_executable(cpu_tests
   procedural_mesh_test.cpp
   reference_evaluator_test.cpp
   sparse_builder_test.cpp
+  viewer_state_test.cpp
   ${SPARSEMORPH_TEST_SOURCES})
-target_link_libraries(cpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock)
+target_link_libraries(cpu_tests PRIVATE sparsemorph_internal morphview_state GTest::gtest_main GTest::gmock)
 # Third-party samples stay in ../shared (never copied here); tests skip where it is absent.
 target_compile_definitions(cpu_tests PRIVATE
   SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples"
@@ -51,6 +52,7 @@ add_executable(gpu_tests
   gpu_evaluator_test.cpp
   gpu_harness_test.cpp
   gpu_methods_test.cpp
+  morphview_test.cpp
   gpu_recording_test.cpp
   gpu_render_test.cpp
   gpu_test_support.cpp
@@ -67,6 +69,11 @@ add_dependencies(gpu_tests determinism_helper morphrender)
 if(TARGET morphbench)
   target_compile_definitions(gpu_tests PRIVATE SPARSEMORPH_MORPHBENCH="$<TARGET_FILE:morphbench>")
   add_dependencies(gpu_tests morphbench)
+endif()
+# morphview's tests (under Xvfb) skip, saying so, when it is not built.
+if(TARGET morphview)
+  target_compile_definitions(gpu_tests PRIVATE SPARSEMORPH_MORPHVIEW="$<TARGET_FILE:morphview>")
+  add_dependencies(gpu_tests morphview)
 endif()
 # One process per test: each starts from a fresh instance and device.
 gtest_discover_tests(gpu_tests DISCOVERY_TIMEOUT 60

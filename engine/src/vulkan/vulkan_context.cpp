@@ -1,5 +1,6 @@
 #include "sparsemorph/vulkan/context.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -152,11 +153,18 @@ struct Context::Impl {
         info.pNext = &messengerInfo;
       }
     }
+    for (const std::string& e : options.instanceExtensions) extensions.push_back(e.c_str());
     info.enabledLayerCount = static_cast<std::uint32_t>(layers.size());
     info.ppEnabledLayerNames = layers.data();
     info.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
     info.ppEnabledExtensionNames = extensions.data();
-    VK_CHECK(vkCreateInstance(&info, nullptr, &instance));
+    const VkResult created = vkCreateInstance(&info, nullptr, &instance);
+    if (created == VK_ERROR_EXTENSION_NOT_PRESENT) {
+      std::string list;
+      for (const char* e : extensions) list += std::string(list.empty() ? "" : ", ") + e;
+      throw Error("the Vulkan instance lacks one of the extensions " + list);
+    }
+    VK_CHECK(created);
     if (validation) {
       auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
           vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
@@ -211,7 +219,7 @@ struct Context::Impl {
     return devices.front();
   }
 
-  void createDevice(VkPhysicalDevice physical) {
+  void createDevice(VkPhysicalDevice physical, const ContextOptions& options) {
     vkGetPhysicalDeviceProperties(physical, &properties);
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
     vkGetPhysicalDeviceProperties2(physical, &props2);
@@ -255,6 +263,19 @@ struct Context::Impl {
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queueInfo;
+    std::uint32_t available = 0;
+    vkEnumerateDeviceExtensionProperties(physical, nullptr, &available, nullptr);
+    std::vector<VkExtensionProperties> offered(available);
+    vkEnumerateDeviceExtensionProperties(physical, nullptr, &available, offered.data());
+    std::vector<const char*> extensions;
+    for (const std::string& e : options.deviceExtensions) {
+      const bool has = std::any_of(offered.begin(), offered.end(),
+                                   [&](const VkExtensionProperties& p) { return e == p.extensionName; });
+      if (!has) throw Error(std::string("device '") + properties.deviceName + "' lacks the extension " + e);
+      extensions.push_back(e.c_str());
+    }
+    info.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
+    info.ppEnabledExtensionNames = extensions.data();
     VK_CHECK(vkCreateDevice(physical, &info, nullptr, &device.device));
     device.physicalDevice = physical;
     device.queueFamilyIndex = family;
@@ -264,7 +285,7 @@ struct Context::Impl {
 
 Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->createInstance(options);
-  impl_->createDevice(impl_->chooseDevice(options));
+  impl_->createDevice(impl_->chooseDevice(options), options);
 }
 
 Context::~Context() = default;

@@ -28,6 +28,10 @@ struct ContextOptions {
   Validation validation = Validation::FromEnvironment;
   bool synchronizationValidation = true;  // applies when validation is on
   bool printMessages = true;              // echo validation messages to stderr
+  // Extra extensions, e.g. a window system's (glfwGetRequiredInstanceExtensions, VK_KHR_swapchain)
+  // for an interactive viewer. A missing one is an Error naming it and the device.
+  std::vector<std::string> instanceExtensions;
+  std::vector<std::string> deviceExtensions;
 };
 
 class Context {

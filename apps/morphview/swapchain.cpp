@@ -1,0 +1,224 @@
+#include "swapchain.h"
+
+#include <algorithm>
+#include <string>
+
+#include <sparsemorph/error.h>
+
+namespace morphview {
+namespace {
+
+void check(VkResult r, const char* what) {
+  if (r != VK_SUCCESS) throw sparsemorph::Error(std::string("morphview: ") + what + " failed (VkResult " + std::to_string(r) + ")");
+}
+
+std::uint32_t memoryType(VkPhysicalDevice physical, std::uint32_t allowed, VkMemoryPropertyFlags want) {
+  VkPhysicalDeviceMemoryProperties props;
+  vkGetPhysicalDeviceMemoryProperties(physical, &props);
+  for (std::uint32_t i = 0; i < props.memoryTypeCount; ++i) {
+    if ((allowed & (1u << i)) && (props.memoryTypes[i].propertyFlags & want) == want) return i;
+  }
+  for (std::uint32_t i = 0; i < props.memoryTypeCount; ++i) {
+    if (allowed & (1u << i)) return i;
+  }
+  throw sparsemorph::Error("morphview: no memory type for the depth image");
+}
+
+// An sRGB format the surface offers (B8G8R8A8 first, as every desktop driver offers it).
+VkSurfaceFormatKHR chooseFormat(VkPhysicalDevice physical, VkSurfaceKHR surface) {
+  std::uint32_t count = 0;
+  vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface, &count, nullptr);
+  std::vector<VkSurfaceFormatKHR> formats(count);
+  vkGetPhysicalDeviceSurfaceFormatsKHR(physical, surface, &count, formats.data());
+  for (VkFormat f : {VK_FORMAT_B8G8R8A8_SRGB, VK_FORMAT_R8G8B8A8_SRGB}) {
+    for (const VkSurfaceFormatKHR& s : formats) {
+      if (s.format == f && s.colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) return s;
+    }
+  }
+  throw sparsemorph::Error("morphview: the window surface offers no 8-bit sRGB format");
+}
+
+}  // namespace
+
+Swapchain::Swapchain(const sparsemorph::GpuDevice& device, VkSurfaceKHR surface, bool vsync)
+    : device_(device), surface_(surface) {
+  VkBool32 present = VK_FALSE;
+  vkGetPhysicalDeviceSurfaceSupportKHR(device.physicalDevice, device.queueFamilyIndex, surface, &present);
+  if (!present) throw sparsemorph::Error("morphview: the device's queue cannot present to this window");
+  format_ = chooseFormat(device.physicalDevice, surface).format;
+  createUiPass();
+  VkSurfaceCapabilitiesKHR caps;
+  check(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device.physicalDevice, surface, &caps), "surface capabilities");
+  recreate(caps.currentExtent.width, caps.currentExtent.height, vsync);
+}
+
+Swapchain::~Swapchain() {
+  destroy();
+  if (swapchain_) vkDestroySwapchainKHR(device_.device, swapchain_, nullptr);
+  if (uiPass_) vkDestroyRenderPass(device_.device, uiPass_, nullptr);
+}
+
+// The UI pass: loads the 3D view the dynamic rendering left in COLOR_ATTACHMENT_OPTIMAL and
+// leaves the image ready to present; its dependency orders it after that rendering's writes.
+void Swapchain::createUiPass() {
+  VkAttachmentDescription color{};
+  color.format = format_;
+  color.samples = VK_SAMPLE_COUNT_1_BIT;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  color.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  color.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  color.initialLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  color.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  const VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &ref;
+  VkSubpassDependency in{};
+  in.srcSubpass = VK_SUBPASS_EXTERNAL;
+  in.dstSubpass = 0;
+  in.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  in.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  in.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  in.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  VkSubpassDependency out{};
+  out.srcSubpass = 0;
+  out.dstSubpass = VK_SUBPASS_EXTERNAL;
+  out.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  out.dstStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT;
+  out.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  out.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+  const VkSubpassDependency deps[2] = {in, out};
+  VkRenderPassCreateInfo info{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+  info.attachmentCount = 1;
+  info.pAttachments = &color;
+  info.subpassCount = 1;
+  info.pSubpasses = &subpass;
+  info.dependencyCount = 2;
+  info.pDependencies = deps;
+  check(vkCreateRenderPass(device_.device, &info, nullptr, &uiPass_), "vkCreateRenderPass");
+}
+
+void Swapchain::destroy() {
+  const VkDevice d = device_.device;
+  for (VkFramebuffer f : framebuffers_) vkDestroyFramebuffer(d, f, nullptr);
+  for (VkImageView v : views_) vkDestroyImageView(d, v, nullptr);
+  for (const Depth& z : depth_) {
+    vkDestroyImageView(d, z.view, nullptr);
+    vkDestroyImage(d, z.image, nullptr);
+    vkFreeMemory(d, z.memory, nullptr);
+  }
+  for (VkSemaphore s : renderDone_) vkDestroySemaphore(d, s, nullptr);
+  framebuffers_.clear();
+  views_.clear();
+  depth_.clear();
+  renderDone_.clear();
+  images_.clear();
+}
+
+void Swapchain::recreate(std::uint32_t width, std::uint32_t height, bool vsync) {
+  vkDeviceWaitIdle(device_.device);
+  destroy();
+  VkSurfaceCapabilitiesKHR caps;
+  check(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device_.physicalDevice, surface_, &caps), "surface capabilities");
+  if (caps.currentExtent.width != UINT32_MAX) {
+    width = caps.currentExtent.width;
+    height = caps.currentExtent.height;
+  }
+  width = std::clamp(width, caps.minImageExtent.width, caps.maxImageExtent.width);
+  height = std::clamp(height, caps.minImageExtent.height, caps.maxImageExtent.height);
+  if (width == 0 || height == 0) {  // minimized: nothing to draw into until restored
+    if (swapchain_) vkDestroySwapchainKHR(device_.device, swapchain_, nullptr);
+    swapchain_ = VK_NULL_HANDLE;
+    return;
+  }
+  extent_ = {width, height};
+  minImages_ = std::max(caps.minImageCount + 1, 2u);
+  if (caps.maxImageCount) minImages_ = std::min(minImages_, caps.maxImageCount);
+
+  std::uint32_t modeCount = 0;
+  vkGetPhysicalDeviceSurfacePresentModesKHR(device_.physicalDevice, surface_, &modeCount, nullptr);
+  std::vector<VkPresentModeKHR> modes(modeCount);
+  vkGetPhysicalDeviceSurfacePresentModesKHR(device_.physicalDevice, surface_, &modeCount, modes.data());
+  VkPresentModeKHR mode = VK_PRESENT_MODE_FIFO_KHR;  // vsync; always offered
+  if (!vsync) {
+    for (VkPresentModeKHR m : {VK_PRESENT_MODE_MAILBOX_KHR, VK_PRESENT_MODE_IMMEDIATE_KHR}) {
+      if (std::find(modes.begin(), modes.end(), m) != modes.end()) {
+        mode = m;
+        break;
+      }
+    }
+  }
+
+  VkSwapchainCreateInfoKHR info{VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR};
+  info.surface = surface_;
+  info.minImageCount = minImages_;
+  info.imageFormat = format_;
+  info.imageColorSpace = VK_COLOR_SPACE_SRGB_NONLINEAR_KHR;
+  info.imageExtent = extent_;
+  info.imageArrayLayers = 1;
+  // Transfer source: --screenshot copies the presented image.
+  info.imageUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | (caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+  info.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  info.preTransform = caps.currentTransform;
+  info.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
+  info.presentMode = mode;
+  info.clipped = VK_TRUE;
+  const VkSwapchainKHR old = swapchain_;
+  info.oldSwapchain = old;
+  check(vkCreateSwapchainKHR(device_.device, &info, nullptr, &swapchain_), "vkCreateSwapchainKHR");
+  if (old) vkDestroySwapchainKHR(device_.device, old, nullptr);
+
+  std::uint32_t count = 0;
+  vkGetSwapchainImagesKHR(device_.device, swapchain_, &count, nullptr);
+  images_.resize(count);
+  vkGetSwapchainImagesKHR(device_.device, swapchain_, &count, images_.data());
+  for (std::uint32_t i = 0; i < count; ++i) {
+    VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    view.image = images_[i];
+    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    view.format = format_;
+    view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    check(vkCreateImageView(device_.device, &view, nullptr, &views_.emplace_back()), "vkCreateImageView");
+
+    Depth z;
+    VkImageCreateInfo image{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    image.imageType = VK_IMAGE_TYPE_2D;
+    image.format = kDepthFormat;
+    image.extent = {width, height, 1};
+    image.mipLevels = 1;
+    image.arrayLayers = 1;
+    image.samples = VK_SAMPLE_COUNT_1_BIT;
+    image.tiling = VK_IMAGE_TILING_OPTIMAL;
+    image.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
+    check(vkCreateImage(device_.device, &image, nullptr, &z.image), "vkCreateImage (depth)");
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(device_.device, z.image, &req);
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = memoryType(device_.physicalDevice, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    check(vkAllocateMemory(device_.device, &alloc, nullptr, &z.memory), "vkAllocateMemory (depth)");
+    check(vkBindImageMemory(device_.device, z.image, z.memory, 0), "vkBindImageMemory (depth)");
+    VkImageViewCreateInfo dv{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    dv.image = z.image;
+    dv.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    dv.format = kDepthFormat;
+    dv.subresourceRange = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
+    check(vkCreateImageView(device_.device, &dv, nullptr, &z.view), "vkCreateImageView (depth)");
+    depth_.push_back(z);
+
+    VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+    fb.renderPass = uiPass_;
+    fb.attachmentCount = 1;
+    fb.pAttachments = &views_.back();
+    fb.width = width;
+    fb.height = height;
+    fb.layers = 1;
+    check(vkCreateFramebuffer(device_.device, &fb, nullptr, &framebuffers_.emplace_back()), "vkCreateFramebuffer");
+    const VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    check(vkCreateSemaphore(device_.device, &sem, nullptr, &renderDone_.emplace_back()), "vkCreateSemaphore");
+  }
+}
+
+}  // namespace morphview

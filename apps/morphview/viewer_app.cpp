@@ -1,0 +1,230 @@
+#include "viewer_app.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_vulkan.h>
+#include <imgui.h>
+
+#include "viewer_gpu.h"
+
+namespace morphview {
+
+namespace sm = sparsemorph;
+
+namespace {
+
+void check(VkResult r, const char* what) {
+  if (r != VK_SUCCESS) throw sm::Error(std::string("morphview: ") + what + " failed (VkResult " + std::to_string(r) + ")");
+}
+
+void checkUi(VkResult r) { check(r, "the UI's Vulkan backend"); }
+
+}  // namespace
+
+ReadbackBuffer::ReadbackBuffer(const sm::GpuDevice& gpu, VkDeviceSize bytes) : device(gpu.device), size(bytes) {
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = bytes;
+  info.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  check(vkCreateBuffer(device, &info, nullptr, &buffer), "vkCreateBuffer (screenshot)");
+  VkMemoryRequirements req;
+  vkGetBufferMemoryRequirements(device, buffer, &req);
+  VkPhysicalDeviceMemoryProperties props;
+  vkGetPhysicalDeviceMemoryProperties(gpu.physicalDevice, &props);
+  const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  std::uint32_t type = UINT32_MAX;
+  for (std::uint32_t i = 0; i < props.memoryTypeCount && type == UINT32_MAX; ++i) {
+    if ((req.memoryTypeBits & (1u << i)) && (props.memoryTypes[i].propertyFlags & want) == want) type = i;
+  }
+  if (type == UINT32_MAX) throw sm::Error("morphview: no host-visible memory for a screenshot");
+  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = type;
+  check(vkAllocateMemory(device, &alloc, nullptr, &memory), "vkAllocateMemory (screenshot)");
+  check(vkBindBufferMemory(device, buffer, memory, 0), "vkBindBufferMemory");
+  check(vkMapMemory(device, memory, 0, VK_WHOLE_SIZE, 0, &mapped), "vkMapMemory");
+}
+
+ReadbackBuffer::~ReadbackBuffer() {
+  vkDestroyBuffer(device, buffer, nullptr);
+  vkFreeMemory(device, memory, nullptr);
+}
+
+App::Gpu::Gpu(const ViewerOptions& options) {
+  wireframe = options.render.wireframe;
+  shading = options.render.shading;
+  vsync = options.vsync;
+  if (!glfwInit()) throw sm::Error("morphview: no display (is DISPLAY set? headless machines: xvfb-run morphview ...)");
+  if (!glfwVulkanSupported()) throw sm::Error("morphview: GLFW finds no Vulkan loader");
+  sm::ContextOptions c = options.context;
+  std::uint32_t count = 0;
+  const char** required = glfwGetRequiredInstanceExtensions(&count);
+  for (std::uint32_t i = 0; i < count; ++i) c.instanceExtensions.emplace_back(required[i]);
+  c.deviceExtensions.emplace_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+  context = std::make_unique<sm::Context>(c);
+  glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+  window = glfwCreateWindow(static_cast<int>(options.render.width), static_cast<int>(options.render.height),
+                            "morphview", nullptr, nullptr);
+  if (!window) throw sm::Error("morphview: cannot open a window");
+  check(glfwCreateWindowSurface(context->instance(), window, nullptr, &surface), "glfwCreateWindowSurface");
+  swapchain = std::make_unique<Swapchain>(device(), surface, vsync);
+
+  VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  poolInfo.queueFamilyIndex = device().queueFamilyIndex;
+  check(vkCreateCommandPool(device().device, &poolInfo, nullptr, &pool), "vkCreateCommandPool");
+  for (Frame& f : frames) {
+    VkCommandBufferAllocateInfo a{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    a.commandPool = pool;
+    a.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    a.commandBufferCount = 1;
+    check(vkAllocateCommandBuffers(device().device, &a, &f.cmd), "vkAllocateCommandBuffers");
+    const VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO, nullptr, VK_FENCE_CREATE_SIGNALED_BIT};
+    check(vkCreateFence(device().device, &fence, nullptr, &f.done), "vkCreateFence");
+    const VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+    check(vkCreateSemaphore(device().device, &sem, nullptr, &f.acquired), "vkCreateSemaphore");
+  }
+  makeRenderer();
+
+  // Dear ImGui: its font atlas and draw data go through its own descriptor pool.
+  const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16};
+  VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dp.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+  dp.maxSets = 16;
+  dp.poolSizeCount = 1;
+  dp.pPoolSizes = &size;
+  check(vkCreateDescriptorPool(device().device, &dp, nullptr, &uiPool), "vkCreateDescriptorPool");
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini left in the working directory
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForVulkan(window, true);
+  ImGui_ImplVulkan_InitInfo init{};
+  init.Instance = context->instance();
+  init.PhysicalDevice = device().physicalDevice;
+  init.Device = device().device;
+  init.QueueFamily = device().queueFamilyIndex;
+  init.Queue = device().queue;
+  init.DescriptorPool = uiPool;
+  init.MinImageCount = swapchain->minImageCount();
+  init.ImageCount = std::max(swapchain->imageCount(), swapchain->minImageCount());
+  init.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+  init.CheckVkResultFn = checkUi;
+  ImGui_ImplVulkan_Init(&init, swapchain->uiPass());
+  context->submitAndWait([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+  ImGui_ImplVulkan_DestroyFontUploadObjects();
+}
+
+App::Gpu::~Gpu() {
+  if (context) vkDeviceWaitIdle(device().device);
+  if (ImGui::GetCurrentContext()) {
+    ImGui_ImplVulkan_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+  renderer.reset();
+  if (context) {
+    const VkDevice d = device().device;
+    if (uiPool) vkDestroyDescriptorPool(d, uiPool, nullptr);
+    for (Frame& f : frames) {
+      if (f.done) vkDestroyFence(d, f.done, nullptr);
+      if (f.acquired) vkDestroySemaphore(d, f.acquired, nullptr);
+    }
+    if (pool) vkDestroyCommandPool(d, pool, nullptr);
+    swapchain.reset();
+    if (surface) vkDestroySurfaceKHR(context->instance(), surface, nullptr);
+  }
+  if (window) glfwDestroyWindow(window);
+  glfwTerminate();
+}
+
+void App::Gpu::makeRenderer() {
+  vkDeviceWaitIdle(device().device);
+  sm::MeshRendererOptions o;
+  o.target = {swapchain->colorFormat(), Swapchain::kDepthFormat, VK_SAMPLE_COUNT_1_BIT};
+  o.shading = shading;
+  o.wireframe = wireframe;
+  o.framesInFlight = kFramesInFlight;
+  renderer = std::make_unique<sm::MeshRenderer>(device(), o);
+}
+
+void App::Gpu::recreateSwapchain() {
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(window, &w, &h);
+  swapchain->recreate(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), vsync);
+  if (swapchain->valid()) ImGui_ImplVulkan_SetMinImageCount(swapchain->minImageCount());
+}
+
+App::Model::Model(const sm::GpuDevice& device, sm::MorphAsset loaded, const std::string& methodName,
+                  const sm::PoseRequest& pose, std::string source)
+    : asset(std::move(loaded)), state(asset), method(methodName), path(std::move(source)) {
+  const auto weights = sm::resolveMeshWeights(asset, pose);
+  for (std::size_t m = 0; m < weights.size(); ++m) {
+    for (std::size_t t = 0; t < weights[m].size(); ++t) state.meshes()[m].targets[t].value = weights[m][t];
+  }
+  sm::SceneOptions scene;
+  scene.method = method;
+  for (std::uint32_t f = 0; f < kFramesInFlight; ++f) scenes.push_back(std::make_unique<sm::PosedScene>(device, asset, scene));
+  frame();
+}
+
+void App::Model::frame() {
+  framing = scenes.at(0)->bounds(state.weights());
+  zoom = 1.0f;
+  pan = glm::vec3(0.0f);
+}
+
+sm::Bounds App::Model::view() const {
+  if (framing.empty()) return framing;
+  const glm::vec3 centre = 0.5f * (framing.min + framing.max) + pan;
+  const glm::vec3 half = 0.5f * (framing.max - framing.min) * zoom;
+  sm::Bounds b;
+  b.add(centre - half);
+  b.add(centre + half);
+  return b;
+}
+
+App::App(const ViewerOptions& options) : options_(options), gpu_(std::make_unique<Gpu>(options)) {
+  glfwSetWindowUserPointer(gpu_->window, this);
+  glfwSetDropCallback(gpu_->window, [](GLFWwindow* w, int count, const char** paths) {
+    if (count > 0) static_cast<App*>(glfwGetWindowUserPointer(w))->dropped_ = paths[0];
+  });
+  glfwSetScrollCallback(gpu_->window, [](GLFWwindow* w, double x, double y) {
+    ImGui_ImplGlfw_ScrollCallback(w, x, y);
+    App* app = static_cast<App*>(glfwGetWindowUserPointer(w));
+    if (app->model_ && !ImGui::GetIO().WantCaptureMouse) {
+      app->model_->zoom = std::clamp(app->model_->zoom * (y > 0 ? 0.9f : 1.0f / 0.9f), 0.05f, 20.0f);
+    }
+  });
+  load(options.asset, options.targets);
+}
+
+App::~App() = default;
+
+void App::load(const std::filesystem::path& asset, const std::vector<std::filesystem::path>& targets) {
+  sm::MorphAsset loaded = sm::loadAsset(asset, targets);
+  vkDeviceWaitIdle(gpu_->device().device);
+  const std::string method = model_ ? model_->method : options_.method;
+  model_.reset();  // the old scenes' GPU memory first
+  model_ = std::make_unique<Model>(gpu_->device(), std::move(loaded), method, options_.pose, asset.string());
+}
+
+void App::setMethod(const std::string& method) {
+  if (method == model_->method) return;
+  vkDeviceWaitIdle(gpu_->device().device);
+  sm::SceneOptions scene;
+  scene.method = method;
+  std::vector<std::unique_ptr<sm::PosedScene>> scenes;
+  for (std::uint32_t f = 0; f < kFramesInFlight; ++f) {
+    scenes.push_back(std::make_unique<sm::PosedScene>(gpu_->device(), model_->asset, scene));
+  }
+  model_->scenes = std::move(scenes);
+  model_->method = method;
+}
+
+}  // namespace morphview

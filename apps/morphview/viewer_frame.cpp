@@ -1,0 +1,218 @@
+// One frame of morphview (App::frame) and the run loop with its script (App::run).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_vulkan.h>
+#include <imgui.h>
+
+#include "viewer_gpu.h"
+
+namespace morphview {
+
+namespace sm = sparsemorph;
+
+namespace {
+
+void check(VkResult r, const char* what) {
+  if (r != VK_SUCCESS) throw sm::Error(std::string("morphview: ") + what + " failed (VkResult " + std::to_string(r) + ")");
+}
+
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                  VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
+                  VkAccessFlags dstAccess) {
+  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+  b.srcAccessMask = srcAccess;
+  b.dstAccessMask = dstAccess;
+  b.oldLayout = from;
+  b.newLayout = to;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {aspect, 0, 1, 0, 1};
+  vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 0, nullptr, 0, nullptr, 1, &b);
+}
+
+float srgbToLinear(std::uint8_t v) {
+  const float c = static_cast<float>(v) / 255.0f;
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+// The presented image (8-bit sRGB, BGRA or RGBA) as the linear floats saveImage encodes back.
+sm::Image toImage(const ReadbackBuffer& buffer, VkExtent2D extent, VkFormat format) {
+  sm::Image image;
+  image.width = extent.width;
+  image.height = extent.height;
+  image.rgba.resize(std::size_t(extent.width) * extent.height * 4);
+  const auto* px = static_cast<const std::uint8_t*>(buffer.mapped);
+  const bool bgra = format == VK_FORMAT_B8G8R8A8_SRGB;
+  for (std::size_t i = 0; i < std::size_t(extent.width) * extent.height; ++i) {
+    image.rgba[4 * i + 0] = srgbToLinear(px[4 * i + (bgra ? 2 : 0)]);
+    image.rgba[4 * i + 1] = srgbToLinear(px[4 * i + 1]);
+    image.rgba[4 * i + 2] = srgbToLinear(px[4 * i + (bgra ? 0 : 2)]);
+    image.rgba[4 * i + 3] = 1.0f;
+  }
+  return image;
+}
+
+}  // namespace
+
+void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const ReadbackBuffer* shot) {
+  Gpu& g = *gpu_;
+  const Swapchain& sc = *g.swapchain;
+  const VkExtent2D extent = sc.extent();
+  const auto items = model_->scenes[slot]->drawItems();
+  sm::MeshRenderer::recordMorphs(cmd, items);
+  imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+               VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, 0,
+               VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+  const VkPipelineStageFlags tests = VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  imageBarrier(cmd, sc.depthImage(image), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+               VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, tests, VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, tests,
+               VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+  VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  color.imageView = sc.view(image);
+  color.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  color.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  color.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  std::memcpy(color.clearValue.color.float32, &options_.render.background, sizeof(float) * 4);
+  VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+  depth.imageView = sc.depthView(image);
+  depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+  depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+  depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  depth.clearValue.depthStencil = {1.0f, 0};
+  VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+  rendering.renderArea = {{0, 0}, extent};
+  rendering.layerCount = 1;
+  rendering.colorAttachmentCount = 1;
+  rendering.pColorAttachments = &color;
+  rendering.pDepthAttachment = &depth;
+  sm::Camera camera = options_.render.camera;
+  camera.yawDegrees = model_->yaw;
+  camera.pitchDegrees = model_->pitch;
+  sm::DrawView view;
+  view.camera = sm::frameCamera(camera, model_->view(), float(extent.width) / float(extent.height));
+  view.viewport = {0.0f, 0.0f, float(extent.width), float(extent.height), 0.0f, 1.0f};
+  view.scissor = {{0, 0}, extent};
+  vkCmdBeginRendering(cmd, &rendering);
+  g.renderer->record(cmd, items, view, slot);
+  vkCmdEndRendering(cmd);
+
+  VkRenderPassBeginInfo pass{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+  pass.renderPass = sc.uiPass();
+  pass.framebuffer = sc.framebuffer(image);
+  pass.renderArea = {{0, 0}, extent};
+  vkCmdBeginRenderPass(cmd, &pass, VK_SUBPASS_CONTENTS_INLINE);
+  if (options_.showUi) ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
+  vkCmdEndRenderPass(cmd);
+  if (!shot) return;
+  imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+               VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+               VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+  VkBufferImageCopy region{};
+  region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+  region.imageExtent = {extent.width, extent.height, 1};
+  vkCmdCopyImageToBuffer(cmd, sc.image(image), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, shot->buffer, 1, &region);
+  imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+               VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
+  VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT};
+  vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host, 0, nullptr, 0,
+                       nullptr);
+}
+
+bool App::frame(const std::filesystem::path* screenshot) {
+  Gpu& g = *gpu_;
+  glfwPollEvents();
+  if (glfwWindowShouldClose(g.window)) return false;
+  if (dropped_) {  // a file dropped on the window; a bad one keeps the current asset
+    const std::filesystem::path path = *dropped_;
+    dropped_.reset();
+    try {
+      load(path, {});
+      message_.clear();
+    } catch (const std::exception& e) {
+      message_ = e.what();
+    }
+  }
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(g.window, &w, &h);
+  if (w == 0 || h == 0) {  // minimized: no swapchain until restored
+    glfwWaitEventsTimeout(0.05);
+    return true;
+  }
+  const VkExtent2D e = g.swapchain->extent();
+  if (!g.swapchain->valid() || e.width != std::uint32_t(w) || e.height != std::uint32_t(h)) g.recreateSwapchain();
+  if (!g.swapchain->valid()) return true;
+
+  ImGui_ImplVulkan_NewFrame();
+  ImGui_ImplGlfw_NewFrame();
+  ImGui::NewFrame();
+  drawUi();
+  ImGui::Render();
+
+  const std::uint32_t slot = static_cast<std::uint32_t>(g.frameNumber % kFramesInFlight);
+  Gpu::Frame& f = g.frames[slot];
+  const VkDevice device = g.device().device;
+  check(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  std::uint32_t image = 0;
+  const VkResult acquired = vkAcquireNextImageKHR(device, g.swapchain->handle(), UINT64_MAX, f.acquired, VK_NULL_HANDLE, &image);
+  if (acquired == VK_ERROR_OUT_OF_DATE_KHR) {
+    g.recreateSwapchain();
+    return true;
+  }
+  if (acquired != VK_SUBOPTIMAL_KHR) check(acquired, "vkAcquireNextImageKHR");
+  check(vkResetFences(device, 1, &f.done), "vkResetFences");
+  const VkExtent2D drawn = g.swapchain->extent();
+  const VkFormat format = g.swapchain->colorFormat();
+
+  model_->scenes[slot]->setWeights(model_->state.weights());
+  g.renderer->prepare(model_->scenes[slot]->drawItems());
+  std::unique_ptr<ReadbackBuffer> shot;
+  if (screenshot) shot = std::make_unique<ReadbackBuffer>(g.device(), VkDeviceSize(drawn.width) * drawn.height * 4);
+  check(vkResetCommandBuffer(f.cmd, 0), "vkResetCommandBuffer");
+  VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  check(vkBeginCommandBuffer(f.cmd, &begin), "vkBeginCommandBuffer");
+  recordFrame(f.cmd, image, slot, shot.get());
+  check(vkEndCommandBuffer(f.cmd), "vkEndCommandBuffer");
+
+  const VkPipelineStageFlags wait = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                    VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  const VkSemaphore done = g.swapchain->renderDone(image);
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.waitSemaphoreCount = 1;
+  submit.pWaitSemaphores = &f.acquired;
+  submit.pWaitDstStageMask = &wait;
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &f.cmd;
+  submit.signalSemaphoreCount = 1;
+  submit.pSignalSemaphores = &done;
+  check(vkQueueSubmit(g.device().queue, 1, &submit, f.done), "vkQueueSubmit");
+  const VkSwapchainKHR swapchain = g.swapchain->handle();
+  VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+  present.waitSemaphoreCount = 1;
+  present.pWaitSemaphores = &done;
+  present.swapchainCount = 1;
+  present.pSwapchains = &swapchain;
+  present.pImageIndices = &image;
+  const VkResult presented = vkQueuePresentKHR(g.device().queue, &present);
+  ++g.frameNumber;
+  if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR) {
+    g.recreateSwapchain();
+  } else {
+    check(presented, "vkQueuePresentKHR");
+  }
+  if (shot) {
+    check(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+    sm::saveImage(toImage(*shot, drawn, format), *screenshot);
+    std::fprintf(stderr, "morphview: screenshot written to %s\n", screenshot->string().c_str());
+  }
+  return true;
+}
+
+}  // namespace morphview

@@ -1,0 +1,80 @@
+#pragma once
+// The parts of morphview's App that own Vulkan and window objects (viewer_app.cpp).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include <sparsemorph/sparsemorph.h>
+
+#include "swapchain.h"
+#include "viewer_app.h"
+
+struct GLFWwindow;
+
+namespace morphview {
+
+inline constexpr std::uint32_t kFramesInFlight = 2;
+
+// A host-visible buffer the screenshot copies the presented image into.
+struct ReadbackBuffer {
+  VkDevice device = VK_NULL_HANDLE;
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  void* mapped = nullptr;
+  VkDeviceSize size = 0;
+  ReadbackBuffer(const sparsemorph::GpuDevice& gpu, VkDeviceSize bytes);
+  ~ReadbackBuffer();
+  ReadbackBuffer(const ReadbackBuffer&) = delete;
+  ReadbackBuffer& operator=(const ReadbackBuffer&) = delete;
+};
+
+struct App::Gpu {
+  GLFWwindow* window = nullptr;
+  std::unique_ptr<sparsemorph::Context> context;
+  VkSurfaceKHR surface = VK_NULL_HANDLE;
+  std::unique_ptr<Swapchain> swapchain;
+  VkCommandPool pool = VK_NULL_HANDLE;
+  struct Frame {
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkFence done = VK_NULL_HANDLE;
+    VkSemaphore acquired = VK_NULL_HANDLE;
+  };
+  std::array<Frame, kFramesInFlight> frames{};
+  std::uint64_t frameNumber = 0;
+  VkDescriptorPool uiPool = VK_NULL_HANDLE;
+  std::unique_ptr<sparsemorph::MeshRenderer> renderer;
+  bool wireframe = false;
+  sparsemorph::Shading shading = sparsemorph::Shading::Lit;
+  bool vsync = true;
+
+  explicit Gpu(const ViewerOptions& options);
+  ~Gpu();
+  const sparsemorph::GpuDevice& device() const { return context->device(); }
+  void makeRenderer();  // after a change of wireframe or shading
+  void recreateSwapchain();
+};
+
+// The loaded asset and what the panels and the camera act on.
+struct App::Model {
+  sparsemorph::MorphAsset asset;
+  ViewerState state;
+  std::string method;
+  // One scene per frame in flight: its morphs are that frame's, so the CPU never waits for the
+  // GPU to finish with the previous frame's weights.
+  std::vector<std::unique_ptr<sparsemorph::PosedScene>> scenes;
+  sparsemorph::Bounds framing;
+  float yaw = 20.0f, pitch = 8.0f;
+  float zoom = 1.0f;          // the framing bounds scaled around their centre (wheel)
+  glm::vec3 pan{0.0f};        // and moved (right-drag), in world units
+  std::string path;
+
+  Model(const sparsemorph::GpuDevice& device, sparsemorph::MorphAsset loaded, const std::string& methodName,
+        const sparsemorph::PoseRequest& pose, std::string source);
+  void frame();  // the framing on the current pose (F)
+  sparsemorph::Bounds view() const;
+};
+
+}  // namespace morphview

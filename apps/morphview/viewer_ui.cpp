@@ -1,0 +1,207 @@
+// morphview's panels (App::drawUi), its script actions and its run loop.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <numeric>
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include "viewer_gpu.h"
+
+namespace morphview {
+
+namespace sm = sparsemorph;
+
+namespace {
+
+// Orbit (left drag), pan (right drag) and frame (F) where the UI does not take the mouse.
+void cameraInput(App::Model& model) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (!io.WantCaptureMouse) {
+    if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+      model.yaw -= io.MouseDelta.x * 0.4f;
+      model.pitch = std::clamp(model.pitch + io.MouseDelta.y * 0.4f, -89.0f, 89.0f);
+    }
+    if (ImGui::IsMouseDragging(ImGuiMouseButton_Right) && !model.framing.empty()) {
+      const float scale = glm::length(model.framing.max - model.framing.min) * model.zoom * 0.002f;
+      model.pan += glm::vec3(-io.MouseDelta.x * scale, io.MouseDelta.y * scale, 0.0f);
+    }
+  }
+  if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed(GLFW_KEY_F)  /* 1.86: keys by GLFW code */) model.frame();
+}
+
+// One row per target: mute, solo, the slider (linked pairs follow when linking is on).
+void targetRows(ViewerState& state, std::size_t m, const char* filter) {
+  MeshControls& mesh = state.meshes()[m];
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    TargetControl& target = mesh.targets[t];
+    if (filter[0] && target.name.find(filter) == std::string::npos) continue;
+    ImGui::PushID(static_cast<int>(t));
+    ImGui::Checkbox("M", &target.muted);
+    ImGui::SameLine();
+    ImGui::Checkbox("S", &target.solo);
+    ImGui::SameLine();
+    float v = target.value;
+    ImGui::SetNextItemWidth(-160.0f);  // room for the target's name
+    if (ImGui::SliderFloat(target.name.c_str(), &v, state.rangeMin, state.rangeMax, "%.3f")) state.set(m, t, v);
+    ImGui::PopID();
+  }
+}
+
+}  // namespace
+
+void App::drawUi() {
+  Model& model = *model_;
+  cameraInput(model);
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(380, 600), ImGuiCond_FirstUseEver);
+  ImGui::Begin("morphview");
+  ImGui::TextWrapped("%s", model.path.c_str());
+  ImGui::Text("%s", gpu_->context->deviceName().c_str());
+  if (!message_.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", message_.c_str());
+
+  if (ImGui::CollapsingHeader("Method", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::BeginCombo("method", model.method.c_str())) {
+      for (const sm::MethodInfo& m : sm::morphMethods()) {
+        if (ImGui::Selectable(std::string(m.name).c_str(), m.name == model.method)) {
+          try {
+            setMethod(std::string(m.name));
+            message_.clear();
+          } catch (const std::exception& e) {
+            message_ = e.what();
+          }
+        }
+      }
+      ImGui::EndCombo();
+    }
+    const float mean = frameMs_.empty() ? 0.0f : std::accumulate(frameMs_.begin(), frameMs_.end(), 0.0f) / static_cast<float>(frameMs_.size());
+    ImGui::Text("frame %.2f ms (%.0f fps), %u active targets", mean, mean > 0 ? 1000.0f / mean : 0.0f,
+                model.state.activeCount());
+    std::vector<float> history(frameMs_.begin(), frameMs_.end());
+    ImGui::PlotLines("frame ms", history.data(), static_cast<int>(history.size()), 0, nullptr, 0.0f, FLT_MAX,
+                     ImVec2(0, 50));
+  }
+  if (ImGui::CollapsingHeader("Display")) {
+    bool normals = gpu_->shading == sm::Shading::Normals;
+    const bool wire = ImGui::Checkbox("wireframe", &gpu_->wireframe);
+    if (ImGui::Checkbox("normals", &normals) || wire) {
+      gpu_->shading = normals ? sm::Shading::Normals : sm::Shading::Lit;
+      gpu_->makeRenderer();
+    }
+    if (ImGui::Checkbox("vsync", &gpu_->vsync)) gpu_->recreateSwapchain();
+    if (ImGui::Button("frame (F)")) model.frame();
+    ImGui::SameLine();
+    if (ImGui::Button("reset camera")) {
+      model.frame();
+      model.yaw = options_.render.camera.yawDegrees;
+      model.pitch = options_.render.camera.pitchDegrees;
+    }
+  }
+  if (ImGui::CollapsingHeader("Targets", ImGuiTreeNodeFlags_DefaultOpen)) {
+    bool wide = model.state.rangeMin < 0.0f;
+    if (ImGui::Checkbox("range -1..2", &wide)) {
+      model.state.rangeMin = wide ? -1.0f : 0.0f;
+      model.state.rangeMax = wide ? 2.0f : 1.0f;
+    }
+    ImGui::SameLine();
+    ImGui::Checkbox("link L/R", &model.state.linkPairs);
+    ImGui::SameLine();
+    if (ImGui::Button("reset all")) model.state.resetAll();
+    char filter[128];
+    std::snprintf(filter, sizeof filter, "%s", filter_.c_str());
+    if (ImGui::InputText("filter", filter, sizeof filter)) filter_ = filter;
+    for (std::size_t m = 0; m < model.state.meshes().size(); ++m) {
+      const MeshControls& mesh = model.state.meshes()[m];
+      if (mesh.targets.empty()) continue;
+      const std::string label = (mesh.mesh.empty() ? "mesh " + std::to_string(m) : mesh.mesh) + " (" +
+                                std::to_string(mesh.targets.size()) + " targets)";
+      if (ImGui::TreeNodeEx(label.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) {
+        targetRows(model.state, m, filter);
+        ImGui::TreePop();
+      }
+    }
+  }
+  ImGui::End();
+}
+
+void App::applyAction(const ScriptAction& a) {
+  ViewerState& state = model_->state;
+  const auto need = [&](bool found) {
+    if (!found) throw sm::Error(options_.script.string() + ":" + std::to_string(a.line) + ": no target '" + a.name + "'");
+  };
+  if (a.verb == "set") {
+    need(state.setByName(a.name, a.a));
+  } else if (a.verb == "solo" || a.verb == "unsolo") {
+    need(state.soloByName(a.name, a.verb == "solo"));
+  } else if (a.verb == "mute" || a.verb == "unmute") {
+    need(state.muteByName(a.name, a.verb == "mute"));
+  } else if (a.verb == "reset") {
+    state.resetAll();
+  } else if (a.verb == "range") {
+    state.rangeMin = a.a;
+    state.rangeMax = a.b;
+  } else if (a.verb == "method") {
+    setMethod(a.name);
+  } else if (a.verb == "resize") {
+    glfwSetWindowSize(gpu_->window, static_cast<int>(a.a), static_cast<int>(a.b));
+  } else if (a.verb == "ui") {
+    options_.showUi = a.name == "on";
+  }
+}
+
+int App::run() {
+  const std::vector<ScriptAction> script = options_.script.empty() ? std::vector<ScriptAction>{} : loadScript(options_.script);
+  std::size_t next = 0;
+  std::uint32_t pending = 0;  // frames the script asked for
+  std::uint32_t rendered = 0;
+  std::filesystem::path shot;
+  std::vector<float> all;
+  for (;;) {
+    while (pending == 0 && next < script.size()) {
+      const ScriptAction& a = script[next++];
+      if (a.verb == "frames") {
+        pending = a.count;
+      } else if (a.verb == "screenshot") {
+        shot = a.name;
+        pending = 1;
+      } else {
+        applyAction(a);
+      }
+    }
+    const bool scripted = !script.empty() && next >= script.size() && pending == 0;
+    if ((scripted && options_.frames == 0) || (options_.frames && rendered >= options_.frames)) break;
+    const bool last = options_.frames && rendered + 1 == options_.frames;
+    const std::filesystem::path* s = !shot.empty() ? &shot : (last && !options_.screenshot.empty() ? &options_.screenshot : nullptr);
+    const auto start = std::chrono::steady_clock::now();
+    if (!frame(s)) break;
+    const float ms = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - start).count();
+    frameMs_.push_back(ms);
+    if (frameMs_.size() > 120) frameMs_.pop_front();
+    all.push_back(ms);
+    shot.clear();
+    ++rendered;
+    if (pending) --pending;
+  }
+  // A script's screenshot of its end state (with --frames the last frame already was one).
+  if (!options_.screenshot.empty() && options_.frames == 0) frame(&options_.screenshot);
+  vkDeviceWaitIdle(gpu_->device().device);
+  if (options_.reportFps && !all.empty()) {
+    std::sort(all.begin(), all.end());
+    const float median = all[all.size() / 2];
+    std::printf("morphview: %u frames at %ux%u, median %.2f ms (%.1f fps), method %s, on %s\n", rendered,
+                gpu_->swapchain->extent().width, gpu_->swapchain->extent().height, median, 1000.0f / median,
+                model_->method.c_str(), gpu_->context->deviceName().c_str());
+  }
+  const sm::Context& c = *gpu_->context;
+  if (c.validationEnabled() && c.validationErrors() + c.validationWarnings() > 0) {
+    std::fprintf(stderr, "morphview: the validation layer reported %u errors and %u warnings\n", c.validationErrors(),
+                 c.validationWarnings());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace morphview

@@ -1,0 +1,123 @@
+// morphview under Xvfb: it runs a UI script and exits 0 with the validation layer silent; its 3D
+// view equals the offscreen renderer's image of the same pose; a slider changes the image and a
+// reset restores it bit for bit; a resize recreates the swapchain; bad scripts fail clearly.
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sparsemorph/render/image_io.h>
+
+#include "run_command.h"
+#include "temp_dir.h"
+
+namespace sparsemorph::test {
+namespace {
+
+using ::testing::HasSubstr;
+
+#ifdef SPARSEMORPH_MORPHVIEW
+const std::string kMorphview = SPARSEMORPH_MORPHVIEW;
+#else
+const std::string kMorphview;
+#endif
+const std::string kHead = std::string(SPARSEMORPH_SOURCE_DIR) + "/assets/head/head.glb";
+const std::string kXvfb = "bash " + std::string(SPARSEMORPH_SOURCE_DIR) + "/tests/run_in_xvfb.sh";
+
+class Morphview : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (kMorphview.empty()) GTEST_SKIP() << "morphview is not built (it needs libglfw3-dev and libimgui-dev)";
+    if (runCommand("command -v Xvfb").exitCode != 0) GTEST_SKIP() << "Xvfb is missing (Debian package xvfb)";
+  }
+  // morphview in a virtual X display of its own, with validation on (exit 1 on any message).
+  CommandResult view(const std::string& args) {
+    // Leak checks off for the child in sanitizer builds: X11 and GLFW keep their allocations to
+    // exit. AddressSanitizer still checks every access.
+    return runCommand("ASAN_OPTIONS=detect_leaks=0 " + kXvfb + " " + kMorphview + " " + kHead + " --validation " + args);
+  }
+  std::string script(const std::string& text) {
+    const auto path = dir_.path() / ("script" + std::to_string(scripts_++) + ".txt");
+    std::ofstream(path) << text;
+    return path.string();
+  }
+  std::string file(const std::string& name) { return (dir_.path() / name).string(); }
+
+ private:
+  TempDir dir_;
+  int scripts_ = 0;
+};
+
+// The largest difference between two images in 8-bit sRGB steps (what a PNG stores).
+int maxStepDifference(const Image& a, const Image& b) {
+  const auto encode = [](float linear) {
+    const float c = std::clamp(linear, 0.0f, 1.0f);
+    const float s = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+    return static_cast<int>(std::lround(s * 255.0f));
+  };
+  int worst = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+    if (i % 4 == 3) continue;
+    worst = std::max(worst, std::abs(encode(a.rgba[i]) - encode(b.rgba[i])));
+  }
+  return worst;
+}
+
+TEST_F(Morphview, ItsViewOfAPoseEqualsTheOffscreenRender) {
+  const std::string pose = "--weight jaw_open=0.8 --weight blink_L=1 --size 320x240";
+  const CommandResult v = view(pose + " --hide-ui --frames 3 --screenshot " + file("view.png"));
+  ASSERT_EQ(v.exitCode, 0) << v.output;
+  const CommandResult r = runCommand(std::string(SPARSEMORPH_MORPHRENDER) + " " + kHead + " " + pose + " --out " + file("offscreen.png"));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const Image a = loadImage(file("view.png"));
+  const Image b = loadImage(file("offscreen.png"));
+  ASSERT_EQ(a.width, 320u);
+  ASSERT_EQ(a.height, 240u);
+  ASSERT_EQ(b.width, a.width);
+  ASSERT_EQ(b.height, a.height);
+  EXPECT_LE(maxStepDifference(a, b), 1) << "the same renderer code, so at most rounding apart";
+}
+
+TEST_F(Morphview, AScriptedSliderChangesTheViewAndResetRestoresItBitForBit) {
+  const CommandResult v = view("--size 256x192 --ui-script " +
+                               script("ui off\nframes 2\nscreenshot " + file("base.png") + "\nset jaw_open 1\nsolo jaw_open\n"
+                                      "frames 2\nscreenshot " + file("open.png") + "\nreset\nmethod dense-attribute\n"
+                                      "frames 2\nscreenshot " + file("again.png") + "\n"));
+  ASSERT_EQ(v.exitCode, 0) << v.output;
+  const Image base = loadImage(file("base.png"));
+  const Image open = loadImage(file("open.png"));
+  const Image again = loadImage(file("again.png"));
+  EXPECT_NE(open.rgba, base.rgba);
+  EXPECT_EQ(again.rgba, base.rgba) << "reset, on another method, draws the base again";
+}
+
+TEST_F(Morphview, AResizeRecreatesTheSwapchainWithTheUiDrawn) {
+  const CommandResult v = view("--size 320x240 --ui-script " +
+                               script("frames 2\nresize 400 300\nframes 3\nscreenshot " + file("resized.png") + "\n"));
+  ASSERT_EQ(v.exitCode, 0) << v.output;
+  EXPECT_THAT(v.output, ::testing::Not(HasSubstr("validation layer reported")));
+  const Image shot = loadImage(file("resized.png"));
+  EXPECT_EQ(shot.width, 400u);
+  EXPECT_EQ(shot.height, 300u);
+}
+
+TEST_F(Morphview, BadScriptsAndFilesFailNamingThemselves) {
+  const std::string bad = script("frames 1\nwiggle 3\n");
+  CommandResult v = view("--frames 1 --ui-script " + bad);
+  EXPECT_EQ(v.exitCode, 1);
+  EXPECT_THAT(v.output, HasSubstr(bad + ":2: unknown action 'wiggle'"));
+  const std::string unknown = script("set no_such_target 1\n");
+  v = view("--ui-script " + unknown);
+  EXPECT_EQ(v.exitCode, 1);
+  EXPECT_THAT(v.output, HasSubstr(unknown + ":1: no target 'no_such_target'"));
+  const CommandResult missing = runCommand(kXvfb + " " + kMorphview + " " + file("absent.glb") + " --frames 1");
+  EXPECT_EQ(missing.exitCode, 1);
+  EXPECT_THAT(missing.output, HasSubstr("absent.glb"));
+  const CommandResult usage = runCommand(kMorphview + " --frames 0 x.glb");
+  EXPECT_EQ(usage.exitCode, 2);
+}
+
+}  // namespace
+}  // namespace sparsemorph::test

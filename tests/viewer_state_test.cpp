@@ -1,0 +1,101 @@
+// The viewer's panel rules without a window (apps/morphview/viewer_state.h): left/right pairs,
+// linked sliders, mute and solo, the slider range, and the --ui-script parser's errors.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sparsemorph/error.h>
+
+#include "viewer_state.h"
+
+namespace morphview {
+namespace {
+
+using ::testing::HasSubstr;
+
+sparsemorph::MorphAsset twoMeshes() {
+  sparsemorph::MorphAsset asset;
+  sparsemorph::AssetMesh face;
+  face.name = "face";
+  face.targetNames = {"blink_L", "blink_R", "jawOpen", "eyeBlinkLeft", "eyeBlinkRight", "brow.L"};
+  face.defaultWeights = {0.0f, 0.0f, 0.25f, 0.0f, 0.0f, 0.0f};
+  sparsemorph::AssetMesh teeth;
+  teeth.name = "teeth";
+  teeth.targetNames = {"jawOpen"};
+  asset.meshes = {face, teeth};
+  return asset;
+}
+
+TEST(ViewerState, MirroredNamesPairLeftAndRightTargets) {
+  EXPECT_EQ(mirroredName("blink_L"), "blink_R");
+  EXPECT_EQ(mirroredName("eyeBlinkRight"), "eyeBlinkLeft");
+  EXPECT_EQ(mirroredName("brow.L"), "brow.R");
+  EXPECT_EQ(mirroredName("mouth_left"), "mouth_right");
+  EXPECT_EQ(mirroredName("jawOpen"), "");
+  EXPECT_EQ(mirroredName("L"), "") << "a side alone is not a pair";
+  const ViewerState state(twoMeshes());
+  const auto& face = state.meshes()[0].targets;
+  EXPECT_EQ(face[0].partner, 1);
+  EXPECT_EQ(face[4].partner, 3);
+  EXPECT_EQ(face[5].partner, -1) << "brow.R does not exist";
+  EXPECT_EQ(face[2].value, 0.25f) << "sliders start at the mesh's default weights";
+}
+
+TEST(ViewerState, LinkedPairsMoveTogetherAndTheRangeClamps) {
+  ViewerState state(twoMeshes());
+  state.set(0, 0, 0.6f);
+  EXPECT_EQ(state.meshes()[0].targets[1].value, 0.6f);
+  state.linkPairs = false;
+  state.set(0, 1, 0.1f);
+  EXPECT_EQ(state.meshes()[0].targets[0].value, 0.6f);
+  state.set(0, 1, 5.0f);
+  EXPECT_EQ(state.meshes()[0].targets[1].value, 1.0f) << "0..1 by default";
+  state.rangeMin = -1.0f;
+  state.rangeMax = 2.0f;
+  state.set(0, 1, -0.5f);
+  EXPECT_EQ(state.meshes()[0].targets[1].value, -0.5f);
+  EXPECT_TRUE(state.setByName("jawOpen", 0.7f));
+  EXPECT_EQ(state.weights()[1][0], 0.7f) << "every mesh with the name";
+  EXPECT_FALSE(state.setByName("nothing", 1.0f));
+}
+
+TEST(ViewerState, MuteAndSoloDecideTheDrawnWeightsAndResetClearsAll) {
+  ViewerState state(twoMeshes());
+  state.set(0, 0, 1.0f);  // and blink_R with it
+  EXPECT_EQ(state.activeCount(), 3u);  // blinks and the default jawOpen
+  state.muteByName("blink_R", true);
+  EXPECT_EQ(state.weights()[0][1], 0.0f);
+  EXPECT_EQ(state.meshes()[0].targets[1].value, 1.0f) << "muting keeps the slider";
+  EXPECT_TRUE(state.soloByName("jawOpen", true));
+  EXPECT_EQ(state.weights()[0], (std::vector<float>{0, 0, 0.25f, 0, 0, 0}));
+  EXPECT_EQ(state.weights()[1], (std::vector<float>{0.0f}));
+  state.resetAll();
+  EXPECT_EQ(state.activeCount(), 0u);
+  EXPECT_FALSE(state.meshes()[0].targets[2].solo);
+  EXPECT_EQ(state.meshes()[0].targets[0].partner, 1) << "pairs survive a reset";
+}
+
+TEST(ViewerState, ScriptsParseAndBadLinesNameFileAndLine) {
+  const auto actions = parseScript("# comment\nset jaw 0.5\n\nframes 10  # ten\nresize 640 480\nui off\nreset\n", "s.txt");
+  ASSERT_EQ(actions.size(), 5u);
+  EXPECT_EQ(actions[0].name, "jaw");
+  EXPECT_EQ(actions[0].a, 0.5f);
+  EXPECT_EQ(actions[1].count, 10u);
+  EXPECT_EQ(actions[1].line, 4);
+  EXPECT_EQ(actions[2].a, 640.0f);
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"jump 1", "s.txt:1: unknown action 'jump'"},
+           {"\nset jaw", "s.txt:2: set takes a target name and a finite weight"},
+           {"set jaw nan", "finite weight"},
+           {"frames 0", "frames takes a count"},
+           {"resize 10", "resize takes W H"},
+           {"range 1 0", "LO < HI"},
+           {"ui maybe", "ui takes on or off"},
+           {"reset now", "unexpected 'now' after reset"}}) {
+    EXPECT_THAT([&] { parseScript(text, "s.txt"); }, ::testing::ThrowsMessage<sparsemorph::Error>(HasSubstr(message)))
+        << text;
+  }
+  EXPECT_THAT([] { loadScript("/nonexistent/script.txt"); },
+              ::testing::ThrowsMessage<sparsemorph::Error>(HasSubstr("/nonexistent/script.txt: cannot be read")));
+}
+
+}  // namespace
+}  // namespace morphview
