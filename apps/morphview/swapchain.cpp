@@ -174,51 +174,55 @@ void Swapchain::recreate(std::uint32_t width, std::uint32_t height, bool vsync) 
   vkGetSwapchainImagesKHR(device_.device, swapchain_, &count, nullptr);
   images_.resize(count);
   vkGetSwapchainImagesKHR(device_.device, swapchain_, &count, images_.data());
-  for (std::uint32_t i = 0; i < count; ++i) {
-    VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    view.image = images_[i];
-    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    view.format = format_;
-    view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    check(vkCreateImageView(device_.device, &view, nullptr, &views_.emplace_back()), "vkCreateImageView");
+  for (std::uint32_t i = 0; i < count; ++i) createImageResources(i);
+}
 
-    Depth z;
-    VkImageCreateInfo image{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-    image.imageType = VK_IMAGE_TYPE_2D;
-    image.format = kDepthFormat;
-    image.extent = {width, height, 1};
-    image.mipLevels = 1;
-    image.arrayLayers = 1;
-    image.samples = VK_SAMPLE_COUNT_1_BIT;
-    image.tiling = VK_IMAGE_TILING_OPTIMAL;
-    image.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
-    check(vkCreateImage(device_.device, &image, nullptr, &z.image), "vkCreateImage (depth)");
-    VkMemoryRequirements req;
-    vkGetImageMemoryRequirements(device_.device, z.image, &req);
-    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex = memoryType(device_.physicalDevice, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    check(vkAllocateMemory(device_.device, &alloc, nullptr, &z.memory), "vkAllocateMemory (depth)");
-    check(vkBindImageMemory(device_.device, z.image, z.memory, 0), "vkBindImageMemory (depth)");
-    VkImageViewCreateInfo dv{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-    dv.image = z.image;
-    dv.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    dv.format = kDepthFormat;
-    dv.subresourceRange = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
-    check(vkCreateImageView(device_.device, &dv, nullptr, &z.view), "vkCreateImageView (depth)");
-    depth_.push_back(z);
+// The view, depth image, UI framebuffer and present semaphore of swapchain image i.
+void Swapchain::createImageResources(std::uint32_t i) {
+  const std::uint32_t width = extent_.width, height = extent_.height;
+  VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  view.image = images_[i];
+  view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  view.format = format_;
+  view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  check(vkCreateImageView(device_.device, &view, nullptr, &views_.emplace_back()), "vkCreateImageView");
 
-    VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-    fb.renderPass = uiPass_;
-    fb.attachmentCount = 1;
-    fb.pAttachments = &views_.back();
-    fb.width = width;
-    fb.height = height;
-    fb.layers = 1;
-    check(vkCreateFramebuffer(device_.device, &fb, nullptr, &framebuffers_.emplace_back()), "vkCreateFramebuffer");
-    const VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    check(vkCreateSemaphore(device_.device, &sem, nullptr, &renderDone_.emplace_back()), "vkCreateSemaphore");
-  }
+  Depth z;
+  VkImageCreateInfo image{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+  image.imageType = VK_IMAGE_TYPE_2D;
+  image.format = kDepthFormat;
+  image.extent = {width, height, 1};
+  image.mipLevels = 1;
+  image.arrayLayers = 1;
+  image.samples = VK_SAMPLE_COUNT_1_BIT;
+  image.tiling = VK_IMAGE_TILING_OPTIMAL;
+  image.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
+  check(vkCreateImage(device_.device, &image, nullptr, &z.image), "vkCreateImage (depth)");
+  VkMemoryRequirements req;
+  vkGetImageMemoryRequirements(device_.device, z.image, &req);
+  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  alloc.allocationSize = req.size;
+  alloc.memoryTypeIndex = memoryType(device_.physicalDevice, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  check(vkAllocateMemory(device_.device, &alloc, nullptr, &z.memory), "vkAllocateMemory (depth)");
+  check(vkBindImageMemory(device_.device, z.image, z.memory, 0), "vkBindImageMemory (depth)");
+  VkImageViewCreateInfo dv{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+  dv.image = z.image;
+  dv.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  dv.format = kDepthFormat;
+  dv.subresourceRange = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
+  check(vkCreateImageView(device_.device, &dv, nullptr, &z.view), "vkCreateImageView (depth)");
+  depth_.push_back(z);
+
+  VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+  fb.renderPass = uiPass_;
+  fb.attachmentCount = 1;
+  fb.pAttachments = &views_.back();
+  fb.width = width;
+  fb.height = height;
+  fb.layers = 1;
+  check(vkCreateFramebuffer(device_.device, &fb, nullptr, &framebuffers_.emplace_back()), "vkCreateFramebuffer");
+  const VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+  check(vkCreateSemaphore(device_.device, &sem, nullptr, &renderDone_.emplace_back()), "vkCreateSemaphore");
 }
 
 }  // namespace morphview

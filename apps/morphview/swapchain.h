@@ -50,6 +50,7 @@ class Swapchain {
   };
   void destroy();
   void createUiPass();
+  void createImageResources(std::uint32_t i);
 
   sparsemorph::GpuDevice device_;
   VkSurfaceKHR surface_;

@@ -54,6 +54,7 @@ class App {
 
  private:
   bool frame(const std::filesystem::path* screenshot);
+  void submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fence, std::uint32_t image);
   void recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const ReadbackBuffer* shot);
   void drawUi();
   void applyAction(const ScriptAction& action);

@@ -125,6 +125,38 @@ void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t sl
                        nullptr);
 }
 
+// Submits the frame (after its image is acquired) and presents it; a swapchain out of date is
+// made again for the window's size.
+void App::submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fence, std::uint32_t image) {
+  Gpu& g = *gpu_;
+  const VkPipelineStageFlags wait = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+                                    VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+  const VkSemaphore done = g.swapchain->renderDone(image);
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.waitSemaphoreCount = 1;
+  submit.pWaitSemaphores = &acquired;
+  submit.pWaitDstStageMask = &wait;
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &cmd;
+  submit.signalSemaphoreCount = 1;
+  submit.pSignalSemaphores = &done;
+  check(vkQueueSubmit(g.device().queue, 1, &submit, fence), "vkQueueSubmit");
+  const VkSwapchainKHR swapchain = g.swapchain->handle();
+  VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+  present.waitSemaphoreCount = 1;
+  present.pWaitSemaphores = &done;
+  present.swapchainCount = 1;
+  present.pSwapchains = &swapchain;
+  present.pImageIndices = &image;
+  const VkResult presented = vkQueuePresentKHR(g.device().queue, &present);
+  ++g.frameNumber;
+  if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR) {
+    g.recreateSwapchain();
+  } else {
+    check(presented, "vkQueuePresentKHR");
+  }
+}
+
 bool App::frame(const std::filesystem::path* screenshot) {
   Gpu& g = *gpu_;
   glfwPollEvents();
@@ -181,32 +213,7 @@ bool App::frame(const std::filesystem::path* screenshot) {
   recordFrame(f.cmd, image, slot, shot.get());
   check(vkEndCommandBuffer(f.cmd), "vkEndCommandBuffer");
 
-  const VkPipelineStageFlags wait = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
-                                    VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  const VkSemaphore done = g.swapchain->renderDone(image);
-  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  submit.waitSemaphoreCount = 1;
-  submit.pWaitSemaphores = &f.acquired;
-  submit.pWaitDstStageMask = &wait;
-  submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &f.cmd;
-  submit.signalSemaphoreCount = 1;
-  submit.pSignalSemaphores = &done;
-  check(vkQueueSubmit(g.device().queue, 1, &submit, f.done), "vkQueueSubmit");
-  const VkSwapchainKHR swapchain = g.swapchain->handle();
-  VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
-  present.waitSemaphoreCount = 1;
-  present.pWaitSemaphores = &done;
-  present.swapchainCount = 1;
-  present.pSwapchains = &swapchain;
-  present.pImageIndices = &image;
-  const VkResult presented = vkQueuePresentKHR(g.device().queue, &present);
-  ++g.frameNumber;
-  if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR) {
-    g.recreateSwapchain();
-  } else {
-    check(presented, "vkQueuePresentKHR");
-  }
+  submitAndPresent(f.cmd, f.acquired, f.done, image);
   if (shot) {
     check(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX), "vkWaitForFences");
     sm::saveImage(toImage(*shot, drawn, format), *screenshot);
