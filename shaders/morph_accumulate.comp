@@ -10,6 +10,8 @@
 #include "morph_interface.h"
 
 layout(local_size_x = SM_ACCUMULATE_WG_SIZE) in;
+// Some member of the batch has tangents; false compiles the tangent path out.
+layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
 
 layout(set = 0, binding = SM_BINDING_ACTIVE, std430) readonly buffer Active { ActiveTarget activeTargets[]; };
 layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState batch; };  // slot 0
@@ -48,7 +50,7 @@ void main() {
   }
   const ActiveTarget entry = activeTargets[lo];
   const uint begin = (local - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
-  const bool tangents = range.tangents != 0u;  // uniform over the workgroup
+  const bool tangents = kTangents && range.tangents != 0u;  // uniform over the workgroup
 
   for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
     const uint j = begin + k * SM_ACCUMULATE_WG_SIZE;

@@ -49,8 +49,8 @@ using std::uint64_t;
 #define SM_BINDING_COUNT 12
 
 // Specialization constant 0 of finalize: the mesh has tangents. Then each delta record is two
-// uvec4 and the accumulator has three uint64 per vertex instead of two (accumulate reads it per
-// member: BatchMember.tangents).
+// uvec4 and the accumulator has three uint64 per vertex instead of two. Of accumulate: some
+// member may have tangents (each member says whether it does: BatchMember.tangents).
 #define SM_SPEC_TANGENTS 0
 #define SM_SPEC_COMPACT_WG_SIZE 1  // morph_compact.comp local size: the device's subgroup size
 

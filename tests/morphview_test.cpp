@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -101,6 +102,30 @@ TEST_F(Morphview, AResizeRecreatesTheSwapchainWithTheUiDrawn) {
   const Image shot = loadImage(file("resized.png"));
   EXPECT_EQ(shot.width, 400u);
   EXPECT_EQ(shot.height, 300u);
+}
+
+// The animation moves the sliders; a saved pose comes back after the sliders moved; the exports
+// are what morphrender writes for the same pose (the same writer and offscreen renderer).
+TEST_F(Morphview, AnimationAndPosesFollowTheScriptAndExportLikeMorphrender) {
+  const CommandResult v = view(
+      "--size 256x192 --ui-script " +
+      script("ui off\nframes 1\nscreenshot " + file("rest.png") + "\nplay\nframes 12\nscreenshot " + file("playing.png") +
+             "\npause\ntime 0.5\nsave half\nexport-obj " + file("half.obj") + "\nexport-png " + file("half.png") +
+             " 200 150\nreset\nrecall half\nframes 1\nscreenshot " + file("recalled.png") + "\ntime 0.5\nframes 1\n"
+             "screenshot " + file("timed.png") + "\n"));
+  ASSERT_EQ(v.exitCode, 0) << v.output;
+  EXPECT_NE(loadImage(file("playing.png")).rgba, loadImage(file("rest.png")).rgba) << "the animation moved the face";
+  EXPECT_EQ(loadImage(file("recalled.png")).rgba, loadImage(file("timed.png")).rgba) << "the saved pose is time 0.5's";
+  const std::string morphrender = std::string(SPARSEMORPH_MORPHRENDER) + " " + kHead + " --time 0.5";
+  ASSERT_EQ(runCommand(morphrender + " --size 200x150 --out " + file("offscreen.png")).exitCode, 0);
+  ASSERT_EQ(runCommand(morphrender + " --export-obj " + file("offscreen.obj")).exitCode, 0);
+  EXPECT_EQ(loadImage(file("half.png")).rgba, loadImage(file("offscreen.png")).rgba);
+  const auto slurp = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(slurp(file("half.obj")), slurp(file("offscreen.obj")));
+  EXPECT_GT(slurp(file("half.obj")).size(), 1000u);
 }
 
 TEST_F(Morphview, BadScriptsAndFilesFailNamingThemselves) {

@@ -73,6 +73,24 @@ TEST(ViewerState, MuteAndSoloDecideTheDrawnWeightsAndResetClearsAll) {
   EXPECT_EQ(state.meshes()[0].targets[0].partner, 1) << "pairs survive a reset";
 }
 
+TEST(ViewerState, AnimationMovesFreeSlidersAndPosesComeBack) {
+  ViewerState state(twoMeshes());
+  state.meshes()[0].targets[2].held = true;  // jawOpen is being dragged
+  state.follow({{0.1f, 0.2f, 0.9f, 0.4f, 0.5f, 0.6f}, {0.7f}});
+  EXPECT_EQ(state.meshes()[0].targets[0].value, 0.1f);
+  EXPECT_EQ(state.meshes()[0].targets[2].value, 0.25f) << "a held slider overrides the animation";
+  EXPECT_EQ(state.meshes()[1].targets[0].value, 0.7f);
+  state.savePose("a");
+  state.resetAll();
+  EXPECT_FALSE(state.recallPose("b"));
+  ASSERT_TRUE(state.recallPose("a"));
+  EXPECT_EQ(state.values()[0], (std::vector<float>{0.1f, 0.2f, 0.25f, 0.4f, 0.5f, 0.6f}));
+  state.set(0, 0, 1.0f);
+  state.savePose("a");  // the same name replaces it
+  ASSERT_EQ(state.poses().size(), 1u);
+  EXPECT_EQ(state.poses()[0].second[0][0], 1.0f);
+}
+
 TEST(ViewerState, ScriptsParseAndBadLinesNameFileAndLine) {
   const auto actions = parseScript("# comment\nset jaw 0.5\n\nframes 10  # ten\nresize 640 480\nui off\nreset\n", "s.txt");
   ASSERT_EQ(actions.size(), 5u);
@@ -89,7 +107,10 @@ TEST(ViewerState, ScriptsParseAndBadLinesNameFileAndLine) {
            {"resize 10", "resize takes W H"},
            {"range 1 0", "LO < HI"},
            {"ui maybe", "ui takes on or off"},
-           {"reset now", "unexpected 'now' after reset"}}) {
+           {"reset now", "unexpected 'now' after reset"},
+           {"time soon", "time takes a finite number"},
+           {"export-png a.png 0 10", "export-png takes FILE W H"},
+           {"recall", "recall takes a name"}}) {
     EXPECT_THAT([&] { parseScript(text, "s.txt"); }, ::testing::ThrowsMessage<sparsemorph::Error>(HasSubstr(message)))
         << text;
   }

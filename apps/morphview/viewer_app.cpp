@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 
 #define GLFW_INCLUDE_VULKAN
@@ -164,6 +165,13 @@ App::Model::Model(const sm::GpuDevice& device, sm::MorphAsset loaded, const std:
                   const sm::PoseRequest& pose, std::string source)
     : asset(std::move(loaded)), state(asset), method(methodName), path(std::move(source)) {
   const auto weights = sm::resolveMeshWeights(asset, pose);
+  if (pose.time && !asset.animations.empty()) {  // --time: the animation paused there
+    time = *pose.time;
+    animation = 0;
+    for (std::size_t i = 0; i < asset.animations.size(); ++i) {
+      if (asset.animations[i].name == pose.animation) animation = static_cast<int>(i);
+    }
+  }
   for (std::size_t m = 0; m < weights.size(); ++m) {
     for (std::size_t t = 0; t < weights[m].size(); ++t) state.meshes()[m].targets[t].value = weights[m][t];
   }
@@ -171,6 +179,39 @@ App::Model::Model(const sm::GpuDevice& device, sm::MorphAsset loaded, const std:
   scene.method = method;
   for (std::uint32_t f = 0; f < kFramesInFlight; ++f) scenes.push_back(std::make_unique<sm::PosedScene>(device, asset, scene));
   frame();
+}
+
+void App::Model::play(const std::string& name) {
+  if (asset.animations.empty()) throw sm::Error(path + ": has no weight animations to play");
+  if (!name.empty()) {
+    const auto found = std::find_if(asset.animations.begin(), asset.animations.end(),
+                                    [&](const sm::WeightAnimation& a) { return a.name == name; });
+    if (found == asset.animations.end()) throw sm::Error(path + ": no animation '" + name + "'");
+    animation = static_cast<int>(found - asset.animations.begin());
+  }
+  if (animation < 0) animation = 0;
+  playing = true;
+}
+
+void App::Model::animate(float dt, bool scrubbed) {
+  if (animation < 0 || asset.animations.empty() || (!playing && !scrubbed)) return;
+  const sm::WeightAnimation& a = asset.animations.at(static_cast<std::size_t>(animation));
+  if (playing) {
+    time += dt * speed;
+    const float length = a.end - a.start;
+    if (time > a.end || time < a.start) {
+      if (loop && length > 0.0f) {
+        time = a.start + std::fmod(std::fmod(time - a.start, length) + length, length);
+      } else {
+        time = std::clamp(time, a.start, a.end);
+        playing = false;
+      }
+    }
+  }
+  sm::PoseRequest request;
+  request.time = time;
+  request.animation = a.name;
+  state.follow(sm::resolveMeshWeights(asset, request));
 }
 
 void App::Model::frame() {
@@ -225,6 +266,19 @@ void App::setMethod(const std::string& method) {
   }
   model_->scenes = std::move(scenes);
   model_->method = method;
+}
+
+std::uint64_t App::activeDeltas() const {
+  const auto weights = model_->state.weights();
+  std::uint64_t n = 0;
+  for (std::size_t m = 0; m < model_->asset.meshes.size(); ++m) {
+    for (const sm::AssetPrimitive& prim : model_->asset.meshes[m].primitives) {
+      for (std::size_t t = 0; t < prim.geometry.targets.size() && t < weights[m].size(); ++t) {
+        if (weights[m][t] != 0.0f) n += prim.geometry.targets[t].deltas.size();
+      }
+    }
+  }
+  return n;
 }
 
 }  // namespace morphview

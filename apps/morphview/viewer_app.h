@@ -4,6 +4,7 @@
 // A frame: recordMorphs for the frame's own scene (each frame in flight has its own morphs, so
 // setting weights never waits for the GPU), the 3D view with dynamic rendering into the
 // swapchain image, then the UI pass (a VkRenderPass, as Dear ImGui 1.86 needs), present.
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <filesystem>
@@ -57,6 +58,10 @@ class App {
   void submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fence, std::uint32_t image);
   void recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const ReadbackBuffer* shot);
   void drawUi();
+  void posesPanel();
+  void exportObj(const std::filesystem::path& path);
+  void exportPng(const std::filesystem::path& path, int width, int height);
+  std::uint64_t activeDeltas() const;  // stored deltas of the targets drawn with nonzero weight
   void applyAction(const ScriptAction& action);
   void load(const std::filesystem::path& asset, const std::vector<std::filesystem::path>& targets);
   void setMethod(const std::string& method);
@@ -65,9 +70,14 @@ class App {
   std::unique_ptr<Gpu> gpu_;
   std::unique_ptr<Model> model_;
   std::string message_;  // the last error (a bad dropped file, a method that cannot hold the asset)
+  std::string status_;   // the last export
   std::deque<float> frameMs_;
   std::optional<std::filesystem::path> dropped_;
   std::string filter_;
+  std::chrono::steady_clock::time_point lastFrame_ = std::chrono::steady_clock::now();
+  char poseName_[64] = "pose";
+  char exportPath_[256] = "pose.obj";
+  int exportSize_[2] = {1024, 1024};
 };
 
 }  // namespace morphview

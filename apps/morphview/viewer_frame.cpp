@@ -181,6 +181,13 @@ bool App::frame(const std::filesystem::path* screenshot) {
   if (!g.swapchain->valid() || e.width != std::uint32_t(w) || e.height != std::uint32_t(h)) g.recreateSwapchain();
   if (!g.swapchain->valid()) return true;
 
+  // The animation advances by the time between frames; scripted runs (--frames, --ui-script)
+  // step 1/60 s a frame so that they repeat exactly.
+  const auto now = std::chrono::steady_clock::now();
+  const bool scripted = options_.frames > 0 || !options_.script.empty();
+  const float dt = scripted ? 1.0f / 60.0f : std::min(std::chrono::duration<float>(now - lastFrame_).count(), 0.1f);
+  lastFrame_ = now;
+  model_->animate(dt);
   ImGui_ImplVulkan_NewFrame();
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();

@@ -70,10 +70,20 @@ struct App::Model {
   float zoom = 1.0f;          // the framing bounds scaled around their centre (wheel)
   glm::vec3 pan{0.0f};        // and moved (right-drag), in world units
   std::string path;
+  // The weight animation the sliders follow while playing (-1: none chosen).
+  int animation = -1;
+  float time = 0.0f;
+  float speed = 1.0f;
+  bool playing = false;
+  bool loop = true;
 
   Model(const sparsemorph::GpuDevice& device, sparsemorph::MorphAsset loaded, const std::string& methodName,
         const sparsemorph::PoseRequest& pose, std::string source);
   void frame();  // the framing on the current pose (F)
+  // While playing: advances the animation by dt seconds (looping, or stopping at its end) and
+  // moves the sliders that are not held. Paused, only a scrub (a new time) moves them.
+  void animate(float dt, bool scrubbed = false);
+  void play(const std::string& name);  // "" plays the chosen (or first) animation
   sparsemorph::Bounds view() const;
 };
 

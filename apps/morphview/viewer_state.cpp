@@ -83,8 +83,44 @@ bool ViewerState::muteByName(const std::string& name, bool muted) {
 
 void ViewerState::resetAll() {
   for (MeshControls& m : meshes_) {
-    for (TargetControl& t : m.targets) t = {t.name, 0.0f, false, false, t.partner};
+    for (TargetControl& t : m.targets) t = {t.name, 0.0f, false, false, t.partner, false};
   }
+}
+
+void ViewerState::follow(const std::vector<std::vector<float>>& animated) {
+  for (std::size_t m = 0; m < meshes_.size() && m < animated.size(); ++m) {
+    for (std::size_t t = 0; t < meshes_[m].targets.size() && t < animated[m].size(); ++t) {
+      TargetControl& target = meshes_[m].targets[t];
+      if (!target.held) target.value = animated[m][t];
+    }
+  }
+}
+
+std::vector<std::vector<float>> ViewerState::values() const {
+  std::vector<std::vector<float>> out;
+  for (const MeshControls& m : meshes_) {
+    auto& w = out.emplace_back();
+    for (const TargetControl& t : m.targets) w.push_back(t.value);
+  }
+  return out;
+}
+
+void ViewerState::savePose(const std::string& name) {
+  auto found = std::find_if(poses_.begin(), poses_.end(), [&](const auto& p) { return p.first == name; });
+  if (found == poses_.end()) {
+    poses_.emplace_back(name, values());
+  } else {
+    found->second = values();
+  }
+}
+
+bool ViewerState::recallPose(const std::string& name) {
+  const auto found = std::find_if(poses_.begin(), poses_.end(), [&](const auto& p) { return p.first == name; });
+  if (found == poses_.end()) return false;
+  for (std::size_t m = 0; m < meshes_.size(); ++m) {
+    for (std::size_t t = 0; t < meshes_[m].targets.size(); ++t) meshes_[m].targets[t].value = found->second[m][t];
+  }
+  return true;
 }
 
 std::vector<std::vector<float>> ViewerState::weights() const {
@@ -124,8 +160,20 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
     const std::string& v = a.verb;
     if (v == "set") {
       if (!(words >> a.name >> a.a) || !std::isfinite(a.a)) fail("set takes a target name and a finite weight");
-    } else if (v == "solo" || v == "unsolo" || v == "mute" || v == "unmute" || v == "method" || v == "screenshot") {
+    } else if (v == "solo" || v == "unsolo" || v == "mute" || v == "unmute" || v == "method" || v == "screenshot" ||
+               v == "save" || v == "recall" || v == "export-obj") {
       if (!(words >> a.name)) fail(v + " takes a name");
+    } else if (v == "play") {
+      words >> a.name;  // optional: the animation's name
+    } else if (v == "time" || v == "speed") {
+      if (!(words >> a.a) || !std::isfinite(a.a)) fail(v + " takes a finite number");
+    } else if (v == "export-png") {
+      long w = 0, h = 0;
+      if (!(words >> a.name >> w >> h) || w < 1 || h < 1 || w > 16384 || h > 16384) {
+        fail("export-png takes FILE W H (1 to 16384)");
+      }
+      a.a = static_cast<float>(w);
+      a.b = static_cast<float>(h);
     } else if (v == "range") {
       if (!(words >> a.a >> a.b) || !(a.a < a.b) || !std::isfinite(a.a) || !std::isfinite(a.b)) {
         fail("range takes LO HI with LO < HI");
@@ -141,9 +189,9 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
       a.b = static_cast<float>(h);
     } else if (v == "ui") {
       if (!(words >> a.name) || (a.name != "on" && a.name != "off")) fail("ui takes on or off");
-    } else if (v != "reset") {
+    } else if (v != "reset" && v != "pause") {
       fail("unknown action '" + v + "' (set, solo, unsolo, mute, unmute, reset, range, method, frames, resize, "
-           "screenshot, ui)");
+           "screenshot, ui, play, pause, time, speed, save, recall, export-obj, export-png)");
     }
     std::string extra;
     if (words >> extra) fail("unexpected '" + extra + "' after " + v);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <sparsemorph/assets/morph_asset.h>
@@ -17,6 +18,7 @@ struct TargetControl {
   bool muted = false;
   bool solo = false;
   int partner = -1;  // the mirrored target of the same mesh (_L/_R, Left/Right, .L/.R), or -1
+  bool held = false;  // its slider is being dragged: the animation does not move it
 };
 
 struct MeshControls {
@@ -42,6 +44,13 @@ class ViewerState {
   bool soloByName(const std::string& name, bool solo);
   bool muteByName(const std::string& name, bool muted);
   void resetAll();  // every slider to 0, mute and solo off
+  // Sliders follow an animation's weights (one array per mesh), except those being dragged.
+  void follow(const std::vector<std::vector<float>>& animated);
+  // Named poses: the slider values saved, and put back.
+  void savePose(const std::string& name);
+  bool recallPose(const std::string& name);
+  const std::vector<std::pair<std::string, std::vector<std::vector<float>>>>& poses() const { return poses_; }
+  std::vector<std::vector<float>> values() const;  // the sliders as they are (no mute or solo)
 
   // The weights drawn: muted targets count 0; while any target is solo, only solo targets count.
   std::vector<std::vector<float>> weights() const;
@@ -53,11 +62,14 @@ class ViewerState {
 
  private:
   std::vector<MeshControls> meshes_;
+  std::vector<std::pair<std::string, std::vector<std::vector<float>>>> poses_;
 };
 
 // One line of a --ui-script file:
 //   set NAME VALUE | solo NAME | unsolo NAME | mute NAME | unmute NAME | reset | range LO HI
 //   method NAME | frames N | resize W H | screenshot FILE | ui on|off
+//   play [ANIMATION] | pause | time T | speed S | save POSE | recall POSE
+//   export-obj FILE | export-png FILE W H
 // '#' starts a comment; blank lines are skipped.
 struct ScriptAction {
   std::string verb;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <numeric>
 
 #define GLFW_INCLUDE_VULKAN
@@ -47,11 +48,90 @@ void targetRows(ViewerState& state, std::size_t m, const char* filter) {
     float v = target.value;
     ImGui::SetNextItemWidth(-160.0f);  // room for the target's name
     if (ImGui::SliderFloat(target.name.c_str(), &v, state.rangeMin, state.rangeMax, "%.3f")) state.set(m, t, v);
+    target.held = ImGui::IsItemActive();  // a dragged slider overrides the animation until released
     ImGui::PopID();
   }
 }
 
+// Play, pause, scrub, speed, loop; the sliders follow while it plays.
+void animationPanel(App::Model& model) {
+  if (model.asset.animations.empty()) {
+    ImGui::TextDisabled("no weight animations");
+    return;
+  }
+  const auto label = [&](int i) {
+    const std::string& n = model.asset.animations[static_cast<std::size_t>(i)].name;
+    return n.empty() ? "animation " + std::to_string(i) : n;
+  };
+  const int current = std::max(model.animation, 0);
+  if (ImGui::BeginCombo("animation", label(current).c_str())) {
+    for (int i = 0; i < static_cast<int>(model.asset.animations.size()); ++i) {
+      if (ImGui::Selectable(label(i).c_str(), i == current)) model.animation = i;
+    }
+    ImGui::EndCombo();
+  }
+  if (ImGui::Button(model.playing ? "pause" : "play")) {
+    if (model.playing) {
+      model.playing = false;
+    } else {
+      model.play("");
+    }
+  }
+  ImGui::SameLine();
+  ImGui::Checkbox("loop", &model.loop);
+  const sm::WeightAnimation& a = model.asset.animations[static_cast<std::size_t>(current)];
+  if (ImGui::SliderFloat("time", &model.time, a.start, a.end, "%.2f s")) {
+    model.animation = current;
+    model.animate(0.0f, true);
+  }
+  ImGui::SliderFloat("speed", &model.speed, 0.1f, 4.0f, "%.2fx");
+}
+
 }  // namespace
+
+void App::posesPanel() {
+  ViewerState& state = model_->state;
+  ImGui::InputText("name", poseName_, sizeof poseName_);
+  ImGui::SameLine();
+  if (ImGui::Button("save") && poseName_[0]) state.savePose(poseName_);
+  for (const auto& [name, values] : state.poses()) {
+    if (ImGui::Button(("recall " + name).c_str())) state.recallPose(name);
+  }
+  ImGui::InputText("file", exportPath_, sizeof exportPath_);
+  ImGui::InputInt2("png size", exportSize_);
+  try {
+    if (ImGui::Button("export OBJ")) exportObj(exportPath_);
+    ImGui::SameLine();
+    if (ImGui::Button("export PNG")) exportPng(exportPath_, exportSize_[0], exportSize_[1]);
+  } catch (const std::exception& e) {
+    message_ = e.what();
+  }
+}
+
+void App::exportObj(const std::filesystem::path& path) {
+  const auto pose = sm::evaluateAssetPose(gpu_->device(), model_->asset, model_->state.weights());
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw sm::Error(path.string() + ": cannot be written");
+  sm::writePoseObj(model_->asset, pose, out);
+  out.close();
+  if (!out) throw sm::Error(path.string() + ": writing failed");
+  status_ = "written " + path.string();
+}
+
+// The offscreen renderer at any size, framed on the pose as morphrender frames it.
+void App::exportPng(const std::filesystem::path& path, int width, int height) {
+  sm::RenderSettings settings = options_.render;
+  settings.width = static_cast<std::uint32_t>(std::max(width, 1));
+  settings.height = static_cast<std::uint32_t>(std::max(height, 1));
+  settings.camera.yawDegrees = model_->yaw;
+  settings.camera.pitchDegrees = model_->pitch;
+  settings.shading = gpu_->shading;
+  settings.wireframe = gpu_->wireframe;
+  sm::SceneOptions scene;
+  scene.method = model_->method;
+  sm::saveImage(sm::renderAssetPose(gpu_->device(), model_->asset, model_->state.weights(), settings, scene), path);
+  status_ = "written " + path.string();
+}
 
 void App::drawUi() {
   Model& model = *model_;
@@ -62,6 +142,7 @@ void App::drawUi() {
   ImGui::TextWrapped("%s", model.path.c_str());
   ImGui::Text("%s", gpu_->context->deviceName().c_str());
   if (!message_.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", message_.c_str());
+  if (!status_.empty()) ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "%s", status_.c_str());
 
   if (ImGui::CollapsingHeader("Method", ImGuiTreeNodeFlags_DefaultOpen)) {
     if (ImGui::BeginCombo("method", model.method.c_str())) {
@@ -78,12 +159,15 @@ void App::drawUi() {
       ImGui::EndCombo();
     }
     const float mean = frameMs_.empty() ? 0.0f : std::accumulate(frameMs_.begin(), frameMs_.end(), 0.0f) / static_cast<float>(frameMs_.size());
-    ImGui::Text("frame %.2f ms (%.0f fps), %u active targets", mean, mean > 0 ? 1000.0f / mean : 0.0f,
-                model.state.activeCount());
+    ImGui::Text("frame %.2f ms (%.0f fps)", mean, mean > 0 ? 1000.0f / mean : 0.0f);
+    ImGui::Text("%u active targets, %llu active deltas", model.state.activeCount(),
+                static_cast<unsigned long long>(activeDeltas()));
     std::vector<float> history(frameMs_.begin(), frameMs_.end());
     ImGui::PlotLines("frame ms", history.data(), static_cast<int>(history.size()), 0, nullptr, 0.0f, FLT_MAX,
                      ImVec2(0, 50));
   }
+  if (ImGui::CollapsingHeader("Animation")) animationPanel(model);
+  if (ImGui::CollapsingHeader("Poses")) posesPanel();
   if (ImGui::CollapsingHeader("Display")) {
     bool normals = gpu_->shading == sm::Shading::Normals;
     const bool wire = ImGui::Checkbox("wireframe", &gpu_->wireframe);
@@ -149,6 +233,26 @@ void App::applyAction(const ScriptAction& a) {
     glfwSetWindowSize(gpu_->window, static_cast<int>(a.a), static_cast<int>(a.b));
   } else if (a.verb == "ui") {
     options_.showUi = a.name == "on";
+  } else if (a.verb == "play") {
+    model_->play(a.name);
+  } else if (a.verb == "pause") {
+    model_->playing = false;
+  } else if (a.verb == "time") {
+    if (model_->animation < 0) model_->animation = 0;
+    model_->time = a.a;
+    model_->animate(0.0f, true);
+  } else if (a.verb == "speed") {
+    model_->speed = a.a;
+  } else if (a.verb == "save") {
+    state.savePose(a.name);
+  } else if (a.verb == "recall") {
+    if (!state.recallPose(a.name)) {
+      throw sm::Error(options_.script.string() + ":" + std::to_string(a.line) + ": no saved pose '" + a.name + "'");
+    }
+  } else if (a.verb == "export-obj") {
+    exportObj(a.name);
+  } else if (a.verb == "export-png") {
+    exportPng(a.name, static_cast<int>(a.a), static_cast<int>(a.b));
   }
 }
 

@@ -85,7 +85,7 @@ struct DenseMorphTargets::Impl {
   std::uint32_t dropped = 0;
   std::uint32_t slotLimit = SM_DENSE_ATTRIBUTE_SLOTS;
 
-  void uploadRecords(const GpuDevice& device, const MorphMesh& mesh);
+  void uploadRecords(const GpuDevice& gpu, const MorphMesh& mesh);
 
   AttributeSlot slot(std::uint32_t target, float weight) const {
     AttributeSlot s;
@@ -105,7 +105,7 @@ std::string DenseMorphTargets::refusal(const GpuDevice& device, const MorphMesh&
 
 // The dense records of every target, V per target, in segments of whole targets; the steps and
 // names are kept for the slots.
-void DenseMorphTargets::Impl::uploadRecords(const GpuDevice& device, const MorphMesh& mesh) {
+void DenseMorphTargets::Impl::uploadRecords(const GpuDevice& gpu, const MorphMesh& mesh) {
   Impl& d = *this;
   const VkBufferUsageFlags usage =
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
@@ -131,7 +131,7 @@ void DenseMorphTargets::Impl::uploadRecords(const GpuDevice& device, const Morph
         r[3] = qn.quantize(delta.normal.z) & 0xFFFFu;
       }
     }
-    d.segments.emplace_back(device, words.size() * 4, usage, vk::MemoryUse::DeviceLocal,
+    d.segments.emplace_back(gpu, words.size() * 4, usage, vk::MemoryUse::DeviceLocal,
                             d.name + " dense records (binding " + std::to_string(seg) + ")");
     d.segments.back().upload(std::as_bytes(std::span<const std::uint32_t>(words)));
   }

@@ -292,7 +292,11 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
                         VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                         VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, first.accumulate.get());
+  // The tangent-capable accumulate where some member has tangents (pipelines are interchangeable
+  // otherwise: the same layout); without tangents the specialization compiles that path out.
+  const auto withTangents = std::find_if(d.meshes.begin(), d.meshes.end(), [](const auto& m) { return m->tangents; });
+  const MorphEvaluator::Shared& accumulating = withTangents != d.meshes.end() ? **withTangents : first;
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, accumulating.accumulate.get());
   vkCmdDispatchIndirect(cmd, d.state.get(), 0);
 
   if (options.finalize) {

@@ -158,7 +158,7 @@ void MorphEvaluator::Shared::createPipelines() {
   const VkSpecializationMapEntry entry{SM_SPEC_COMPACT_WG_SIZE, 0, sizeof width};
   const VkSpecializationInfo compactSpec{1, &entry, sizeof width, &width};
   compact = vk::createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, &compactSpec);
-  accumulate = vk::createComputePipeline(device.device, rawLayout, k_morph_accumulate_comp_spv, nullptr);
+  accumulate = createComputePipeline(device.device, rawLayout, k_morph_accumulate_comp_spv, tangents);
   finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv, tangents);
 }
 
