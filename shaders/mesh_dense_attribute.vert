@@ -19,8 +19,9 @@ layout(location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION) in vec4 inDelta[2 * SM_DENS
 layout(set = 0, binding = SM_RENDER_SET_SLOT_WEIGHTS, std140) uniform Slots { DenseSlotWeights slots; };
 layout(push_constant) uniform Push { RenderPush push; };
 
-layout(location = 0) out vec3 vNormal;
-layout(location = 1) out vec2 vUv;
+layout(location = SM_RENDER_VARYING_NORMAL) out vec3 vNormal;
+layout(location = SM_RENDER_VARYING_UV) out vec2 vUv;
+layout(location = SM_RENDER_VARYING_HEAT) out float vHeat;  // only the fused sparse path knows it
 
 void main() {
   vec3 dp = vec3(0.0);
@@ -39,6 +40,7 @@ void main() {
   }
   gl_Position = push.clipFromModel * vec4(position, 1.0);
   vUv = inUv;
+  vHeat = 0.0;
   vNormal = vec3(dot(push.viewNormalRow0.xyz, normal), dot(push.viewNormalRow1.xyz, normal),
                  dot(push.viewNormalRow2.xyz, normal));
 }

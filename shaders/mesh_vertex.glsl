@@ -20,15 +20,21 @@ layout(location = SM_RENDER_LOCATION_ACCUM) in uvec4 inAccum;  // the first 16 b
 layout(set = 0, binding = SM_RENDER_SET_STATE, std140) uniform State { MorphState state; };
 layout(push_constant) uniform Push { RenderPush push; };
 
-layout(location = 0) out vec3 vNormal;  // view space
-layout(location = 1) out vec2 vUv;
+layout(location = SM_RENDER_VARYING_NORMAL) out vec3 vNormal;  // view space
+layout(location = SM_RENDER_VARYING_UV) out vec2 vUv;
+// How far the morph moved this vertex, relative to the largest move the pose's units allow (the
+// state's positionUnit spans the sum of the active targets' largest components over the
+// accumulator's range): the heat map's input. Only the fused path knows it; elsewhere 0.
+layout(location = SM_RENDER_VARYING_HEAT) out float vHeat;
 
 void main() {
   vec3 position = inPosition;
   vec3 normal = inNormal;
+  vHeat = 0.0;
 #if SM_FUSED
   if (state.activeCount != 0u) {  // uniform: with all weights zero the base is drawn as it is
     position = sm_morph_position(position, inAccum.xy, state.positionUnit);
+    vHeat = length(position - inPosition) / (state.positionUnit * float(SM_ACCUM_RANGE));
     normal = sm_morph_direction(normal, inAccum.zw, state.normalUnit);
   }
 #endif

@@ -29,12 +29,18 @@ using vec4 = glm::vec4;
 #define SM_RENDER_SET_SLOT_WEIGHTS 2  // uniform DenseSlotWeights (dense-attribute; zeros otherwise)
 
 // Specialization constants
-#define SM_RENDER_SPEC_SHADING 1       // 0: lit, 1: normals as colour
+#define SM_RENDER_SPEC_SHADING 1       // SM_SHADING_*
 #define SM_RENDER_SPEC_TEXTURED 2      // 1: sample the base-colour texture (skipped without one: a white texel)
 
 #define SM_SHADING_LIT 0
 #define SM_SHADING_NORMALS 1
 #define SM_SHADING_WIRE 2              // the wireframe overlay pass: a flat dark line colour
+#define SM_SHADING_HEAT 3              // lit, tinted by how far the fused path moved each vertex
+
+// Vertex shader outputs (fragment inputs)
+#define SM_RENDER_VARYING_NORMAL 0
+#define SM_RENDER_VARYING_UV 1
+#define SM_RENDER_VARYING_HEAT 2       // displacement / (positionUnit * SM_ACCUM_RANGE): 0..sqrt(3)
 
 struct RenderPush {  // 128 bytes: the guaranteed push-constant minimum
   mat4 clipFromModel;

@@ -51,6 +51,7 @@ add_executable(gpu_tests
   gpu_embedding_test.cpp
   gpu_evaluator_test.cpp
   gpu_harness_test.cpp
+  gpu_heat_map_test.cpp
   gpu_methods_test.cpp
   morphview_test.cpp
   gpu_recording_test.cpp

@@ -128,6 +128,24 @@ TEST_F(Morphview, AnimationAndPosesFollowTheScriptAndExportLikeMorphrender) {
   EXPECT_GT(slurp(file("half.obj")).size(), 1000u);
 }
 
+// The heat map of a hovered target: its vertices coloured, the rest grey; off, no colour at all.
+TEST_F(Morphview, TheHeatMapColoursWhatTheHoveredTargetMoves) {
+  const CommandResult v = view("--size 256x256 --method dense-attribute --ui-script " +
+                               script("ui off\nheat on\nhover jaw_open\nframes 2\nscreenshot " + file("heat.png") +
+                                      "\nheat off\nframes 1\nscreenshot " + file("lit.png") + "\n"));
+  ASSERT_EQ(v.exitCode, 0) << v.output;
+  const auto coloured = [](const Image& image) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < image.rgba.size(); i += 4) {
+      const float r = image.rgba[i], g = image.rgba[i + 1], b = image.rgba[i + 2];
+      n += std::max({r, g, b}) - std::min({r, g, b}) > 0.08f;
+    }
+    return n;
+  };
+  EXPECT_GT(coloured(loadImage(file("heat.png"))), 200u) << "whatever the method: the heat map draws sparse";
+  EXPECT_EQ(coloured(loadImage(file("lit.png"))), 0u);
+}
+
 TEST_F(Morphview, BadScriptsAndFilesFailNamingThemselves) {
   const std::string bad = script("frames 1\nwiggle 3\n");
   CommandResult v = view("--frames 1 --ui-script " + bad);

@@ -46,7 +46,7 @@ void usage(FILE* to) {
       "                   [--out IMAGE] [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
-      "                   [--shading lit|normals] [--wireframe] [--path fused|finalized] [--background R,G,B]\n"
+      "                   [--shading lit|normals|heat] [--wireframe] [--path fused|finalized] [--background R,G,B]\n"
       "                   [--method METHOD] [--device NAME|INDEX] [--validation]\n"
       "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
       "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
@@ -87,8 +87,10 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
     if (std::sscanf(v.c_str(), "%f,%f,%f", &b.r, &b.g, &b.b) != 3) throw UsageError("--background takes R,G,B (linear, 0 to 1)");
   } else if (a == "--shading" || a == "--path") {
     const std::string mode = list.value(a, "a mode");
-    if (a == "--shading" && (mode == "lit" || mode == "normals")) {
-      args.render.shading = mode == "lit" ? sparsemorph::Shading::Lit : sparsemorph::Shading::Normals;
+    if (a == "--shading" && (mode == "lit" || mode == "normals" || mode == "heat")) {
+      args.render.shading = mode == "lit"     ? sparsemorph::Shading::Lit
+                            : mode == "heat" ? sparsemorph::Shading::Heat
+                                             : sparsemorph::Shading::Normals;
     } else if (a == "--path" && (mode == "fused" || mode == "finalized")) {
       args.scene.methodOptions.fused = mode == "fused";
     } else {

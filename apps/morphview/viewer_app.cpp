@@ -90,6 +90,19 @@ App::Gpu::Gpu(const ViewerOptions& options) {
     const VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
     check(vkCreateSemaphore(device().device, &sem, nullptr, &f.acquired), "vkCreateSemaphore");
   }
+  std::uint32_t families = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(device().physicalDevice, &families, nullptr);
+  std::vector<VkQueueFamilyProperties> props(families);
+  vkGetPhysicalDeviceQueueFamilyProperties(device().physicalDevice, &families, props.data());
+  if (props.at(device().queueFamilyIndex).timestampValidBits > 0) {
+    timestampPeriodNs = context->properties().limits.timestampPeriod;
+    for (Frame& f : frames) {
+      VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+      q.queryType = VK_QUERY_TYPE_TIMESTAMP;
+      q.queryCount = 2;
+      check(vkCreateQueryPool(device().device, &q, nullptr, &f.timestamps), "vkCreateQueryPool");
+    }
+  }
   makeRenderer();
 
   // Dear ImGui: its font atlas and draw data go through its own descriptor pool.
@@ -135,6 +148,7 @@ App::Gpu::~Gpu() {
     for (Frame& f : frames) {
       if (f.done) vkDestroyFence(d, f.done, nullptr);
       if (f.acquired) vkDestroySemaphore(d, f.acquired, nullptr);
+      if (f.timestamps) vkDestroyQueryPool(d, f.timestamps, nullptr);
     }
     if (pool) vkDestroyCommandPool(d, pool, nullptr);
     swapchain.reset();
@@ -214,6 +228,20 @@ void App::Model::animate(float dt, bool scrubbed) {
   state.follow(sm::resolveMeshWeights(asset, request));
 }
 
+void App::Model::setHeat(const sm::GpuDevice& device, bool on) {
+  heat = on;
+  if (!on || !heatScenes.empty()) return;
+  for (std::uint32_t f = 0; f < kFramesInFlight; ++f) heatScenes.push_back(std::make_unique<sm::PosedScene>(device, asset));
+}
+
+std::vector<std::vector<float>> App::Model::drawnWeights() const {
+  auto weights = state.weights();
+  if (!heat || hoveredMesh < 0) return weights;
+  for (auto& mesh : weights) std::fill(mesh.begin(), mesh.end(), 0.0f);
+  weights.at(static_cast<std::size_t>(hoveredMesh)).at(static_cast<std::size_t>(hoveredTarget)) = 1.0f;
+  return weights;
+}
+
 void App::Model::frame() {
   framing = scenes.at(0)->bounds(state.weights());
   zoom = 1.0f;
@@ -253,6 +281,7 @@ void App::load(const std::filesystem::path& asset, const std::vector<std::filesy
   const std::string method = model_ ? model_->method : options_.method;
   model_.reset();  // the old scenes' GPU memory first
   model_ = std::make_unique<Model>(gpu_->device(), std::move(loaded), method, options_.pose, asset.string());
+  model_->setHeat(gpu_->device(), gpu_->shading == sm::Shading::Heat);
 }
 
 void App::setMethod(const std::string& method) {
@@ -265,7 +294,7 @@ void App::setMethod(const std::string& method) {
     scenes.push_back(std::make_unique<sm::PosedScene>(gpu_->device(), model_->asset, scene));
   }
   model_->scenes = std::move(scenes);
-  model_->method = method;
+  model_->method = method;  // the heat map keeps its own sparse scenes
 }
 
 std::uint64_t App::activeDeltas() const {

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <vulkan/vulkan.h>
@@ -65,6 +66,7 @@ class App {
   void applyAction(const ScriptAction& action);
   void load(const std::filesystem::path& asset, const std::vector<std::filesystem::path>& targets);
   void setMethod(const std::string& method);
+  void setShading(bool normals, bool heat);
 
   ViewerOptions options_;
   std::unique_ptr<Gpu> gpu_;
@@ -74,6 +76,7 @@ class App {
   std::deque<float> frameMs_;
   std::optional<std::filesystem::path> dropped_;
   std::string filter_;
+  std::pair<int, int> scriptedHover_{-1, -1};  // the `hover NAME` action's target (mesh, target)
   std::chrono::steady_clock::time_point lastFrame_ = std::chrono::steady_clock::now();
   char poseName_[64] = "pose";
   char exportPath_[256] = "pose.obj";

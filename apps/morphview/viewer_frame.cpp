@@ -65,8 +65,15 @@ void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t sl
   Gpu& g = *gpu_;
   const Swapchain& sc = *g.swapchain;
   const VkExtent2D extent = sc.extent();
-  const auto items = model_->scenes[slot]->drawItems();
+  const auto items = model_->drawn(slot).drawItems();
+  const VkQueryPool timestamps = g.frames[slot].timestamps;
+  if (timestamps) {
+    vkCmdResetQueryPool(cmd, timestamps, 0, 2);
+    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps, 0);
+  }
   sm::MeshRenderer::recordMorphs(cmd, items);
+  if (timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps, 1);
+  g.frames[slot].timed = timestamps != VK_NULL_HANDLE;
   imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, 0,
                VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
@@ -198,6 +205,13 @@ bool App::frame(const std::filesystem::path* screenshot) {
   Gpu::Frame& f = g.frames[slot];
   const VkDevice device = g.device().device;
   check(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  if (f.timed) {  // this slot's previous frame has finished: its morph passes' GPU time
+    std::uint64_t ticks[2] = {0, 0};
+    if (vkGetQueryPoolResults(device, f.timestamps, 0, 2, sizeof ticks, ticks, sizeof ticks[0],
+                              VK_QUERY_RESULT_64_BIT) == VK_SUCCESS) {
+      g.morphMs = static_cast<float>(double(ticks[1] - ticks[0]) * g.timestampPeriodNs * 1e-6);
+    }
+  }
   std::uint32_t image = 0;
   const VkResult acquired = vkAcquireNextImageKHR(device, g.swapchain->handle(), UINT64_MAX, f.acquired, VK_NULL_HANDLE, &image);
   if (acquired == VK_ERROR_OUT_OF_DATE_KHR) {
@@ -209,8 +223,10 @@ bool App::frame(const std::filesystem::path* screenshot) {
   const VkExtent2D drawn = g.swapchain->extent();
   const VkFormat format = g.swapchain->colorFormat();
 
-  model_->scenes[slot]->setWeights(model_->state.weights());
-  g.renderer->prepare(model_->scenes[slot]->drawItems());
+  const auto setStart = std::chrono::steady_clock::now();
+  model_->drawn(slot).setWeights(model_->drawnWeights());  // the cpu method morphs here
+  g.setWeightsMs = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - setStart).count();
+  g.renderer->prepare(model_->drawn(slot).drawItems());
   std::unique_ptr<ReadbackBuffer> shot;
   if (screenshot) shot = std::make_unique<ReadbackBuffer>(g.device(), VkDeviceSize(drawn.width) * drawn.height * 4);
   check(vkResetCommandBuffer(f.cmd, 0), "vkResetCommandBuffer");

@@ -41,7 +41,12 @@ struct App::Gpu {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     VkFence done = VK_NULL_HANDLE;
     VkSemaphore acquired = VK_NULL_HANDLE;
+    VkQueryPool timestamps = VK_NULL_HANDLE;  // before and after the morph passes
+    bool timed = false;                       // its last submit wrote them
   };
+  float timestampPeriodNs = 0.0f;  // 0: the queue has no timestamps
+  float morphMs = -1.0f;           // the morph passes of the last finished frame (GPU)
+  float setWeightsMs = 0.0f;       // the host's setWeights of the last frame (the cpu method's morph)
   std::array<Frame, kFramesInFlight> frames{};
   std::uint64_t frameNumber = 0;
   VkDescriptorPool uiPool = VK_NULL_HANDLE;
@@ -84,6 +89,16 @@ struct App::Model {
   // moves the sliders that are not held. Paused, only a scrub (a new time) moves them.
   void animate(float dt, bool scrubbed = false);
   void play(const std::string& name);  // "" plays the chosen (or first) animation
+
+  // The heat map: the vertices the hovered target moves, coloured by how far (Shading::Heat).
+  // Its own sparse scenes: only the fused sparse path knows each vertex's move.
+  bool heat = false;
+  int hoveredMesh = -1, hoveredTarget = -1;  // the target slider under the mouse (or `hover`)
+  std::vector<std::unique_ptr<sparsemorph::PosedScene>> heatScenes;
+  void setHeat(const sparsemorph::GpuDevice& device, bool on);
+  sparsemorph::PosedScene& drawn(std::uint32_t slot) { return *(heat ? heatScenes : scenes).at(slot); }
+  // The weights drawn: the pose, or in the heat map the hovered target alone at weight 1.
+  std::vector<std::vector<float>> drawnWeights() const;
   sparsemorph::Bounds view() const;
 };
 

@@ -69,7 +69,7 @@ class ViewerState {
 //   set NAME VALUE | solo NAME | unsolo NAME | mute NAME | unmute NAME | reset | range LO HI
 //   method NAME | frames N | resize W H | screenshot FILE | ui on|off
 //   play [ANIMATION] | pause | time T | speed S | save POSE | recall POSE
-//   export-obj FILE | export-png FILE W H
+//   export-obj FILE | export-png FILE W H | heat on|off | hover NAME (as if the mouse were on its slider)
 // '#' starts a comment; blank lines are skipped.
 struct ScriptAction {
   std::string verb;

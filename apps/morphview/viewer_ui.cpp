@@ -35,7 +35,7 @@ void cameraInput(App::Model& model) {
 }
 
 // One row per target: mute, solo, the slider (linked pairs follow when linking is on).
-void targetRows(ViewerState& state, std::size_t m, const char* filter) {
+void targetRows(ViewerState& state, std::size_t m, const char* filter, std::pair<int, int>& hovered) {
   MeshControls& mesh = state.meshes()[m];
   for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
     TargetControl& target = mesh.targets[t];
@@ -49,6 +49,7 @@ void targetRows(ViewerState& state, std::size_t m, const char* filter) {
     ImGui::SetNextItemWidth(-160.0f);  // room for the target's name
     if (ImGui::SliderFloat(target.name.c_str(), &v, state.rangeMin, state.rangeMax, "%.3f")) state.set(m, t, v);
     target.held = ImGui::IsItemActive();  // a dragged slider overrides the animation until released
+    if (ImGui::IsItemHovered()) hovered = {static_cast<int>(m), static_cast<int>(t)};
     ImGui::PopID();
   }
 }
@@ -160,6 +161,10 @@ void App::drawUi() {
     }
     const float mean = frameMs_.empty() ? 0.0f : std::accumulate(frameMs_.begin(), frameMs_.end(), 0.0f) / static_cast<float>(frameMs_.size());
     ImGui::Text("frame %.2f ms (%.0f fps)", mean, mean > 0 ? 1000.0f / mean : 0.0f);
+    if (gpu_->morphMs >= 0.0f) {
+      // The compute passes; the dense-attribute method morphs while drawing and cpu on the host.
+      ImGui::Text("morph %.3f ms GPU, %.3f ms host", gpu_->morphMs, gpu_->setWeightsMs);
+    }
     ImGui::Text("%u active targets, %llu active deltas", model.state.activeCount(),
                 static_cast<unsigned long long>(activeDeltas()));
     std::vector<float> history(frameMs_.begin(), frameMs_.end());
@@ -170,11 +175,10 @@ void App::drawUi() {
   if (ImGui::CollapsingHeader("Poses")) posesPanel();
   if (ImGui::CollapsingHeader("Display")) {
     bool normals = gpu_->shading == sm::Shading::Normals;
+    bool heat = model.heat;
     const bool wire = ImGui::Checkbox("wireframe", &gpu_->wireframe);
-    if (ImGui::Checkbox("normals", &normals) || wire) {
-      gpu_->shading = normals ? sm::Shading::Normals : sm::Shading::Lit;
-      gpu_->makeRenderer();
-    }
+    const bool heatChanged = ImGui::Checkbox("heat map of the hovered target", &heat);
+    if (ImGui::Checkbox("normals", &normals) || wire || heatChanged) setShading(normals && !heatChanged, heat);
     if (ImGui::Checkbox("vsync", &gpu_->vsync)) gpu_->recreateSwapchain();
     if (ImGui::Button("frame (F)")) model.frame();
     ImGui::SameLine();
@@ -184,6 +188,7 @@ void App::drawUi() {
       model.pitch = options_.render.camera.pitchDegrees;
     }
   }
+  std::pair<int, int> hovered = scriptedHover_;
   if (ImGui::CollapsingHeader("Targets", ImGuiTreeNodeFlags_DefaultOpen)) {
     bool wide = model.state.rangeMin < 0.0f;
     if (ImGui::Checkbox("range -1..2", &wide)) {
@@ -203,12 +208,20 @@ void App::drawUi() {
       const std::string label = (mesh.mesh.empty() ? "mesh " + std::to_string(m) : mesh.mesh) + " (" +
                                 std::to_string(mesh.targets.size()) + " targets)";
       if (ImGui::TreeNodeEx(label.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) {
-        targetRows(model.state, m, filter);
+        targetRows(model.state, m, filter, hovered);
         ImGui::TreePop();
       }
     }
   }
+  model.hoveredMesh = hovered.first;
+  model.hoveredTarget = hovered.second;
   ImGui::End();
+}
+
+void App::setShading(bool normals, bool heat) {
+  model_->setHeat(gpu_->device(), heat);
+  gpu_->shading = heat ? sm::Shading::Heat : normals ? sm::Shading::Normals : sm::Shading::Lit;
+  gpu_->makeRenderer();
 }
 
 void App::applyAction(const ScriptAction& a) {
@@ -233,6 +246,16 @@ void App::applyAction(const ScriptAction& a) {
     glfwSetWindowSize(gpu_->window, static_cast<int>(a.a), static_cast<int>(a.b));
   } else if (a.verb == "ui") {
     options_.showUi = a.name == "on";
+  } else if (a.verb == "heat") {
+    setShading(false, a.name == "on");
+  } else if (a.verb == "hover") {
+    scriptedHover_ = {-1, -1};
+    for (std::size_t m = 0; m < state.meshes().size() && scriptedHover_.first < 0; ++m) {
+      for (std::size_t t = 0; t < state.meshes()[m].targets.size(); ++t) {
+        if (state.meshes()[m].targets[t].name == a.name) scriptedHover_ = {static_cast<int>(m), static_cast<int>(t)};
+      }
+    }
+    need(scriptedHover_.first >= 0);
   } else if (a.verb == "play") {
     model_->play(a.name);
   } else if (a.verb == "pause") {

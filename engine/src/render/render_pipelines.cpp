@@ -125,6 +125,7 @@ vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const 
                                 const PipelineShaders& shaders, const MeshRendererOptions& options) {
   const std::int32_t shading = key.wire                                 ? SM_SHADING_WIRE
                                : options.shading == Shading::Normals ? SM_SHADING_NORMALS
+                               : options.shading == Shading::Heat    ? SM_SHADING_HEAT
                                                                      : SM_SHADING_LIT;
   const std::int32_t constants[2] = {shading, key.textured ? 1 : 0};
   const VkSpecializationMapEntry fragmentEntries[2] = {{SM_RENDER_SPEC_SHADING, 0, sizeof(std::int32_t)},

@@ -27,7 +27,9 @@
 
 namespace sparsemorph {
 
-enum class Shading { Lit, Normals };
+// Lit; the normal as colour; or Heat: lit, coloured by how far the morph moved each vertex
+// relative to the pose's largest possible move (the fused sparse path only; other inputs grey).
+enum class Shading { Lit, Normals, Heat };
 
 // The formats and sample count of the caller's rendering, which the pipelines are made for.
 struct RenderTargetFormat {

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Regenerates docs/morphview.png, the README's picture of the viewer: the bundled head mid-blink
+# and smiling, panels open, in a virtual X display (Debian package xvfb). Run after a build.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+view=${MORPHVIEW:-${SPARSEMORPH_BUILD_DIR:-$root/build}/apps/morphview/morphview}
+script=$(mktemp)
+trap 'rm -f "$script"' EXIT
+cat >"$script" <<'ACTIONS'
+set smile_L 0.8
+set blink_L 0.6
+set jaw_open 0.35
+set brow_inner_up 0.5
+frames 3
+screenshot docs/morphview.png
+ACTIONS
+cd "$root"
+bash tests/run_in_xvfb.sh "$view" assets/head/head.glb --size 1100x640 --ui-script "$script"
