@@ -60,6 +60,7 @@ class App {
   void recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const ReadbackBuffer* shot);
   void drawUi();
   void posesPanel();
+  void methodPanel();
   void exportObj(const std::filesystem::path& path);
   void exportPng(const std::filesystem::path& path, int width, int height);
   std::uint64_t activeDeltas() const;  // stored deltas of the targets drawn with nonzero weight

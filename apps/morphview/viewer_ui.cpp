@@ -134,6 +134,35 @@ void App::exportPng(const std::filesystem::path& path, int width, int height) {
   status_ = "written " + path.string();
 }
 
+// The method in use, switched live; frame time, its history, the morph's cost, active counts.
+void App::methodPanel() {
+  Model& model = *model_;
+  if (ImGui::BeginCombo("method", model.method.c_str())) {
+    for (const sm::MethodInfo& m : sm::morphMethods()) {
+      if (ImGui::Selectable(std::string(m.name).c_str(), m.name == model.method)) {
+        try {
+          setMethod(std::string(m.name));
+          message_.clear();
+        } catch (const std::exception& e) {
+          message_ = e.what();
+        }
+      }
+    }
+    ImGui::EndCombo();
+  }
+  const float mean = frameMs_.empty() ? 0.0f : std::accumulate(frameMs_.begin(), frameMs_.end(), 0.0f) / static_cast<float>(frameMs_.size());
+  ImGui::Text("frame %.2f ms (%.0f fps)", mean, mean > 0 ? 1000.0f / mean : 0.0f);
+  if (gpu_->morphMs >= 0.0f) {
+    // The compute passes; the dense-attribute method morphs while drawing and cpu on the host.
+    ImGui::Text("morph %.3f ms GPU, %.3f ms host", gpu_->morphMs, gpu_->setWeightsMs);
+  }
+  ImGui::Text("%u active targets, %llu active deltas", model.state.activeCount(),
+              static_cast<unsigned long long>(activeDeltas()));
+  std::vector<float> history(frameMs_.begin(), frameMs_.end());
+  ImGui::PlotLines("frame ms", history.data(), static_cast<int>(history.size()), 0, nullptr, 0.0f, FLT_MAX,
+                   ImVec2(0, 50));
+}
+
 void App::drawUi() {
   Model& model = *model_;
   cameraInput(model);
@@ -145,32 +174,7 @@ void App::drawUi() {
   if (!message_.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", message_.c_str());
   if (!status_.empty()) ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1.0f), "%s", status_.c_str());
 
-  if (ImGui::CollapsingHeader("Method", ImGuiTreeNodeFlags_DefaultOpen)) {
-    if (ImGui::BeginCombo("method", model.method.c_str())) {
-      for (const sm::MethodInfo& m : sm::morphMethods()) {
-        if (ImGui::Selectable(std::string(m.name).c_str(), m.name == model.method)) {
-          try {
-            setMethod(std::string(m.name));
-            message_.clear();
-          } catch (const std::exception& e) {
-            message_ = e.what();
-          }
-        }
-      }
-      ImGui::EndCombo();
-    }
-    const float mean = frameMs_.empty() ? 0.0f : std::accumulate(frameMs_.begin(), frameMs_.end(), 0.0f) / static_cast<float>(frameMs_.size());
-    ImGui::Text("frame %.2f ms (%.0f fps)", mean, mean > 0 ? 1000.0f / mean : 0.0f);
-    if (gpu_->morphMs >= 0.0f) {
-      // The compute passes; the dense-attribute method morphs while drawing and cpu on the host.
-      ImGui::Text("morph %.3f ms GPU, %.3f ms host", gpu_->morphMs, gpu_->setWeightsMs);
-    }
-    ImGui::Text("%u active targets, %llu active deltas", model.state.activeCount(),
-                static_cast<unsigned long long>(activeDeltas()));
-    std::vector<float> history(frameMs_.begin(), frameMs_.end());
-    ImGui::PlotLines("frame ms", history.data(), static_cast<int>(history.size()), 0, nullptr, 0.0f, FLT_MAX,
-                     ImVec2(0, 50));
-  }
+  if (ImGui::CollapsingHeader("Method", ImGuiTreeNodeFlags_DefaultOpen)) methodPanel();
   if (ImGui::CollapsingHeader("Animation")) animationPanel(model);
   if (ImGui::CollapsingHeader("Poses")) posesPanel();
   if (ImGui::CollapsingHeader("Display")) {
