@@ -30,3 +30,5 @@ run sweep_density --procedural vertices=25000,targets=8,active=8 --sweep density
   --methods none,sparse,dense-compute,dense-attribute --frames 300
 /usr/bin/python3 "$root/benchmarks/plot_results.py" "$out"/sweep_active.json "$out"/sweep_density.json "$out"/faces.json \
   --out "$out"
+# The tables of RESULTS.md come from these files (its prose quotes figures by hand).
+if [ "$out" = "$root/benchmarks/results" ]; then /usr/bin/python3 "$root/benchmarks/update_results.py"; fi

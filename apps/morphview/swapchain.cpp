@@ -5,24 +5,10 @@
 
 #include <sparsemorph/error.h>
 
+#include "vulkan/vk_check.h"
+
 namespace morphview {
 namespace {
-
-void check(VkResult r, const char* what) {
-  if (r != VK_SUCCESS) throw sparsemorph::Error(std::string("morphview: ") + what + " failed (VkResult " + std::to_string(r) + ")");
-}
-
-std::uint32_t memoryType(VkPhysicalDevice physical, std::uint32_t allowed, VkMemoryPropertyFlags want) {
-  VkPhysicalDeviceMemoryProperties props;
-  vkGetPhysicalDeviceMemoryProperties(physical, &props);
-  for (std::uint32_t i = 0; i < props.memoryTypeCount; ++i) {
-    if ((allowed & (1u << i)) && (props.memoryTypes[i].propertyFlags & want) == want) return i;
-  }
-  for (std::uint32_t i = 0; i < props.memoryTypeCount; ++i) {
-    if (allowed & (1u << i)) return i;
-  }
-  throw sparsemorph::Error("morphview: no memory type for the depth image");
-}
 
 // An sRGB format the surface offers (B8G8R8A8 first, as every desktop driver offers it).
 VkSurfaceFormatKHR chooseFormat(VkPhysicalDevice physical, VkSurfaceKHR surface) {
@@ -48,7 +34,7 @@ Swapchain::Swapchain(const sparsemorph::GpuDevice& device, VkSurfaceKHR surface,
   format_ = chooseFormat(device.physicalDevice, surface).format;
   createUiPass();
   VkSurfaceCapabilitiesKHR caps;
-  check(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device.physicalDevice, surface, &caps), "surface capabilities");
+  VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device.physicalDevice, surface, &caps));
   recreate(caps.currentExtent.width, caps.currentExtent.height, vsync);
 }
 
@@ -97,18 +83,13 @@ void Swapchain::createUiPass() {
   info.pSubpasses = &subpass;
   info.dependencyCount = 2;
   info.pDependencies = deps;
-  check(vkCreateRenderPass(device_.device, &info, nullptr, &uiPass_), "vkCreateRenderPass");
+  VK_CHECK(vkCreateRenderPass(device_.device, &info, nullptr, &uiPass_));
 }
 
 void Swapchain::destroy() {
   const VkDevice d = device_.device;
   for (VkFramebuffer f : framebuffers_) vkDestroyFramebuffer(d, f, nullptr);
   for (VkImageView v : views_) vkDestroyImageView(d, v, nullptr);
-  for (const Depth& z : depth_) {
-    vkDestroyImageView(d, z.view, nullptr);
-    vkDestroyImage(d, z.image, nullptr);
-    vkFreeMemory(d, z.memory, nullptr);
-  }
   for (VkSemaphore s : renderDone_) vkDestroySemaphore(d, s, nullptr);
   framebuffers_.clear();
   views_.clear();
@@ -121,7 +102,7 @@ void Swapchain::recreate(std::uint32_t width, std::uint32_t height, bool vsync) 
   vkDeviceWaitIdle(device_.device);
   destroy();
   VkSurfaceCapabilitiesKHR caps;
-  check(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device_.physicalDevice, surface_, &caps), "surface capabilities");
+  VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device_.physicalDevice, surface_, &caps));
   if (caps.currentExtent.width != UINT32_MAX) {
     width = caps.currentExtent.width;
     height = caps.currentExtent.height;
@@ -167,7 +148,7 @@ void Swapchain::recreate(std::uint32_t width, std::uint32_t height, bool vsync) 
   info.clipped = VK_TRUE;
   const VkSwapchainKHR old = swapchain_;
   info.oldSwapchain = old;
-  check(vkCreateSwapchainKHR(device_.device, &info, nullptr, &swapchain_), "vkCreateSwapchainKHR");
+  VK_CHECK(vkCreateSwapchainKHR(device_.device, &info, nullptr, &swapchain_));
   if (old) vkDestroySwapchainKHR(device_.device, old, nullptr);
 
   std::uint32_t count = 0;
@@ -185,33 +166,11 @@ void Swapchain::createImageResources(std::uint32_t i) {
   view.viewType = VK_IMAGE_VIEW_TYPE_2D;
   view.format = format_;
   view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  check(vkCreateImageView(device_.device, &view, nullptr, &views_.emplace_back()), "vkCreateImageView");
+  VK_CHECK(vkCreateImageView(device_.device, &view, nullptr, &views_.emplace_back()));
 
-  Depth z;
-  VkImageCreateInfo image{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-  image.imageType = VK_IMAGE_TYPE_2D;
-  image.format = kDepthFormat;
-  image.extent = {width, height, 1};
-  image.mipLevels = 1;
-  image.arrayLayers = 1;
-  image.samples = VK_SAMPLE_COUNT_1_BIT;
-  image.tiling = VK_IMAGE_TILING_OPTIMAL;
-  image.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT;
-  check(vkCreateImage(device_.device, &image, nullptr, &z.image), "vkCreateImage (depth)");
-  VkMemoryRequirements req;
-  vkGetImageMemoryRequirements(device_.device, z.image, &req);
-  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  alloc.allocationSize = req.size;
-  alloc.memoryTypeIndex = memoryType(device_.physicalDevice, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  check(vkAllocateMemory(device_.device, &alloc, nullptr, &z.memory), "vkAllocateMemory (depth)");
-  check(vkBindImageMemory(device_.device, z.image, z.memory, 0), "vkBindImageMemory (depth)");
-  VkImageViewCreateInfo dv{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
-  dv.image = z.image;
-  dv.viewType = VK_IMAGE_VIEW_TYPE_2D;
-  dv.format = kDepthFormat;
-  dv.subresourceRange = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 1, 0, 1};
-  check(vkCreateImageView(device_.device, &dv, nullptr, &z.view), "vkCreateImageView (depth)");
-  depth_.push_back(z);
+  depth_.push_back(sparsemorph::vk::createImage(device_, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                                                VK_SAMPLE_COUNT_1_BIT, width, height, VK_IMAGE_ASPECT_DEPTH_BIT,
+                                                "depth image"));
 
   VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
   fb.renderPass = uiPass_;
@@ -220,9 +179,9 @@ void Swapchain::createImageResources(std::uint32_t i) {
   fb.width = width;
   fb.height = height;
   fb.layers = 1;
-  check(vkCreateFramebuffer(device_.device, &fb, nullptr, &framebuffers_.emplace_back()), "vkCreateFramebuffer");
+  VK_CHECK(vkCreateFramebuffer(device_.device, &fb, nullptr, &framebuffers_.emplace_back()));
   const VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-  check(vkCreateSemaphore(device_.device, &sem, nullptr, &renderDone_.emplace_back()), "vkCreateSemaphore");
+  VK_CHECK(vkCreateSemaphore(device_.device, &sem, nullptr, &renderDone_.emplace_back()));
 }
 
 }  // namespace morphview

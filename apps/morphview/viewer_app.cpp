@@ -13,6 +13,7 @@
 #include <imgui.h>
 
 #include "viewer_gpu.h"
+#include "vulkan/vk_check.h"
 
 namespace morphview {
 
@@ -20,41 +21,11 @@ namespace sm = sparsemorph;
 
 namespace {
 
-void check(VkResult r, const char* what) {
-  if (r != VK_SUCCESS) throw sm::Error(std::string("morphview: ") + what + " failed (VkResult " + std::to_string(r) + ")");
+void checkUi(VkResult r) {  // ImGui's Vulkan backend reports its own calls' results here
+  if (r != VK_SUCCESS) throw sm::Error(std::string("morphview: the UI's Vulkan backend: ") + sm::vk::resultName(r));
 }
-
-void checkUi(VkResult r) { check(r, "the UI's Vulkan backend"); }
 
 }  // namespace
-
-ReadbackBuffer::ReadbackBuffer(const sm::GpuDevice& gpu, VkDeviceSize bytes) : device(gpu.device), size(bytes) {
-  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-  info.size = bytes;
-  info.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  check(vkCreateBuffer(device, &info, nullptr, &buffer), "vkCreateBuffer (screenshot)");
-  VkMemoryRequirements req;
-  vkGetBufferMemoryRequirements(device, buffer, &req);
-  VkPhysicalDeviceMemoryProperties props;
-  vkGetPhysicalDeviceMemoryProperties(gpu.physicalDevice, &props);
-  const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  std::uint32_t type = UINT32_MAX;
-  for (std::uint32_t i = 0; i < props.memoryTypeCount && type == UINT32_MAX; ++i) {
-    if ((req.memoryTypeBits & (1u << i)) && (props.memoryTypes[i].propertyFlags & want) == want) type = i;
-  }
-  if (type == UINT32_MAX) throw sm::Error("morphview: no host-visible memory for a screenshot");
-  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  alloc.allocationSize = req.size;
-  alloc.memoryTypeIndex = type;
-  check(vkAllocateMemory(device, &alloc, nullptr, &memory), "vkAllocateMemory (screenshot)");
-  check(vkBindBufferMemory(device, buffer, memory, 0), "vkBindBufferMemory");
-  check(vkMapMemory(device, memory, 0, VK_WHOLE_SIZE, 0, &mapped), "vkMapMemory");
-}
-
-ReadbackBuffer::~ReadbackBuffer() {
-  vkDestroyBuffer(device, buffer, nullptr);
-  vkFreeMemory(device, memory, nullptr);
-}
 
 App::Gpu::Gpu(const ViewerOptions& options) {
   wireframe = options.render.wireframe;
@@ -72,23 +43,23 @@ App::Gpu::Gpu(const ViewerOptions& options) {
   window = glfwCreateWindow(static_cast<int>(options.render.width), static_cast<int>(options.render.height),
                             "morphview", nullptr, nullptr);
   if (!window) throw sm::Error("morphview: cannot open a window");
-  check(glfwCreateWindowSurface(context->instance(), window, nullptr, &surface), "glfwCreateWindowSurface");
+  VK_CHECK(glfwCreateWindowSurface(context->instance(), window, nullptr, &surface));
   swapchain = std::make_unique<Swapchain>(device(), surface, vsync);
 
   VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   poolInfo.queueFamilyIndex = device().queueFamilyIndex;
-  check(vkCreateCommandPool(device().device, &poolInfo, nullptr, &pool), "vkCreateCommandPool");
+  VK_CHECK(vkCreateCommandPool(device().device, &poolInfo, nullptr, &pool));
   for (Frame& f : frames) {
     VkCommandBufferAllocateInfo a{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     a.commandPool = pool;
     a.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     a.commandBufferCount = 1;
-    check(vkAllocateCommandBuffers(device().device, &a, &f.cmd), "vkAllocateCommandBuffers");
+    VK_CHECK(vkAllocateCommandBuffers(device().device, &a, &f.cmd));
     const VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO, nullptr, VK_FENCE_CREATE_SIGNALED_BIT};
-    check(vkCreateFence(device().device, &fence, nullptr, &f.done), "vkCreateFence");
+    VK_CHECK(vkCreateFence(device().device, &fence, nullptr, &f.done));
     const VkSemaphoreCreateInfo sem{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    check(vkCreateSemaphore(device().device, &sem, nullptr, &f.acquired), "vkCreateSemaphore");
+    VK_CHECK(vkCreateSemaphore(device().device, &sem, nullptr, &f.acquired));
   }
   std::uint32_t families = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(device().physicalDevice, &families, nullptr);
@@ -100,7 +71,7 @@ App::Gpu::Gpu(const ViewerOptions& options) {
       VkQueryPoolCreateInfo q{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
       q.queryType = VK_QUERY_TYPE_TIMESTAMP;
       q.queryCount = 2;
-      check(vkCreateQueryPool(device().device, &q, nullptr, &f.timestamps), "vkCreateQueryPool");
+      VK_CHECK(vkCreateQueryPool(device().device, &q, nullptr, &f.timestamps));
     }
   }
   makeRenderer();
@@ -112,7 +83,7 @@ App::Gpu::Gpu(const ViewerOptions& options) {
   dp.maxSets = 16;
   dp.poolSizeCount = 1;
   dp.pPoolSizes = &size;
-  check(vkCreateDescriptorPool(device().device, &dp, nullptr, &uiPool), "vkCreateDescriptorPool");
+  VK_CHECK(vkCreateDescriptorPool(device().device, &dp, nullptr, &uiPool));
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini left in the working directory

@@ -22,9 +22,12 @@
 
 struct GLFWwindow;
 
+namespace sparsemorph::vk {
+class GpuBuffer;
+}
+
 namespace morphview {
 
-struct ReadbackBuffer;
 
 struct ViewerOptions {
   std::filesystem::path asset;
@@ -57,7 +60,7 @@ class App {
  private:
   bool frame(const std::filesystem::path* screenshot);
   void submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fence, std::uint32_t image);
-  void recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const ReadbackBuffer* shot);
+  void recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const sparsemorph::vk::GpuBuffer* shot);
   void drawUi();
   void posesPanel();
   void methodPanel();

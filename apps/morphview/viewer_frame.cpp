@@ -12,6 +12,8 @@
 #include <imgui.h>
 
 #include "viewer_gpu.h"
+#include "vulkan/gpu_image.h"
+#include "vulkan/vk_check.h"
 
 namespace morphview {
 
@@ -19,36 +21,18 @@ namespace sm = sparsemorph;
 
 namespace {
 
-void check(VkResult r, const char* what) {
-  if (r != VK_SUCCESS) throw sm::Error(std::string("morphview: ") + what + " failed (VkResult " + std::to_string(r) + ")");
-}
-
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
-                  VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,
-                  VkAccessFlags dstAccess) {
-  VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-  b.srcAccessMask = srcAccess;
-  b.dstAccessMask = dstAccess;
-  b.oldLayout = from;
-  b.newLayout = to;
-  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  b.image = image;
-  b.subresourceRange = {aspect, 0, 1, 0, 1};
-  vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 0, nullptr, 0, nullptr, 1, &b);
-}
-
 float srgbToLinear(std::uint8_t v) {
   const float c = static_cast<float>(v) / 255.0f;
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
 // The presented image (8-bit sRGB, BGRA or RGBA) as the linear floats saveImage encodes back.
-sm::Image toImage(const ReadbackBuffer& buffer, VkExtent2D extent, VkFormat format) {
+sm::Image toImage(const std::vector<std::byte>& bytes, VkExtent2D extent, VkFormat format) {
   sm::Image image;
   image.width = extent.width;
   image.height = extent.height;
   image.rgba.resize(std::size_t(extent.width) * extent.height * 4);
-  const auto* px = static_cast<const std::uint8_t*>(buffer.mapped);
+  const auto* px = reinterpret_cast<const std::uint8_t*>(bytes.data());
   const bool bgra = format == VK_FORMAT_B8G8R8A8_SRGB;
   for (std::size_t i = 0; i < std::size_t(extent.width) * extent.height; ++i) {
     image.rgba[4 * i + 0] = srgbToLinear(px[4 * i + (bgra ? 2 : 0)]);
@@ -61,7 +45,7 @@ sm::Image toImage(const ReadbackBuffer& buffer, VkExtent2D extent, VkFormat form
 
 }  // namespace
 
-void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const ReadbackBuffer* shot) {
+void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const sm::vk::GpuBuffer* shot) {
   Gpu& g = *gpu_;
   const Swapchain& sc = *g.swapchain;
   const VkExtent2D extent = sc.extent();
@@ -74,11 +58,11 @@ void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t sl
   sm::MeshRenderer::recordMorphs(cmd, items);
   if (timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps, 1);
   g.frames[slot].timed = timestamps != VK_NULL_HANDLE;
-  imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+  sm::vk::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, 0,
                VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
   const VkPipelineStageFlags tests = VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  imageBarrier(cmd, sc.depthImage(image), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+  sm::vk::imageBarrier(cmd, sc.depthImage(image), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, tests, VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, tests,
                VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
   VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
@@ -118,14 +102,14 @@ void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t sl
   if (options_.showUi) ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
   vkCmdEndRenderPass(cmd);
   if (!shot) return;
-  imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+  sm::vk::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT,
                VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
   VkBufferImageCopy region{};
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   region.imageExtent = {extent.width, extent.height, 1};
-  vkCmdCopyImageToBuffer(cmd, sc.image(image), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, shot->buffer, 1, &region);
-  imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+  vkCmdCopyImageToBuffer(cmd, sc.image(image), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, shot->get(), 1, &region);
+  sm::vk::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
   VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT};
   vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host, 0, nullptr, 0,
@@ -147,7 +131,7 @@ void App::submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fe
   submit.pCommandBuffers = &cmd;
   submit.signalSemaphoreCount = 1;
   submit.pSignalSemaphores = &done;
-  check(vkQueueSubmit(g.device().queue, 1, &submit, fence), "vkQueueSubmit");
+  VK_CHECK(vkQueueSubmit(g.device().queue, 1, &submit, fence));
   const VkSwapchainKHR swapchain = g.swapchain->handle();
   VkPresentInfoKHR present{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
   present.waitSemaphoreCount = 1;
@@ -160,7 +144,7 @@ void App::submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fe
   if (presented == VK_ERROR_OUT_OF_DATE_KHR || presented == VK_SUBOPTIMAL_KHR) {
     g.recreateSwapchain();
   } else {
-    check(presented, "vkQueuePresentKHR");
+    VK_CHECK(presented);
   }
 }
 
@@ -204,7 +188,7 @@ bool App::frame(const std::filesystem::path* screenshot) {
   const std::uint32_t slot = static_cast<std::uint32_t>(g.frameNumber % kFramesInFlight);
   Gpu::Frame& f = g.frames[slot];
   const VkDevice device = g.device().device;
-  check(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  VK_CHECK(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX));
   if (f.timed) {  // this slot's previous frame has finished: its morph passes' GPU time
     std::uint64_t ticks[2] = {0, 0};
     if (vkGetQueryPoolResults(device, f.timestamps, 0, 2, sizeof ticks, ticks, sizeof ticks[0],
@@ -218,8 +202,8 @@ bool App::frame(const std::filesystem::path* screenshot) {
     g.recreateSwapchain();
     return true;
   }
-  if (acquired != VK_SUBOPTIMAL_KHR) check(acquired, "vkAcquireNextImageKHR");
-  check(vkResetFences(device, 1, &f.done), "vkResetFences");
+  if (acquired != VK_SUBOPTIMAL_KHR) VK_CHECK(acquired);
+  VK_CHECK(vkResetFences(device, 1, &f.done));
   const VkExtent2D drawn = g.swapchain->extent();
   const VkFormat format = g.swapchain->colorFormat();
 
@@ -227,19 +211,23 @@ bool App::frame(const std::filesystem::path* screenshot) {
   model_->drawn(slot).setWeights(model_->drawnWeights());  // the cpu method morphs here
   g.setWeightsMs = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - setStart).count();
   g.renderer->prepare(model_->drawn(slot).drawItems());
-  std::unique_ptr<ReadbackBuffer> shot;
-  if (screenshot) shot = std::make_unique<ReadbackBuffer>(g.device(), VkDeviceSize(drawn.width) * drawn.height * 4);
-  check(vkResetCommandBuffer(f.cmd, 0), "vkResetCommandBuffer");
+  std::unique_ptr<sm::vk::GpuBuffer> shot;
+  if (screenshot) {
+    shot = std::make_unique<sm::vk::GpuBuffer>(g.device(), VkDeviceSize(drawn.width) * drawn.height * 4,
+                                              VK_BUFFER_USAGE_TRANSFER_DST_BIT, sm::vk::MemoryUse::HostVisible,
+                                              "screenshot read-back");
+  }
+  VK_CHECK(vkResetCommandBuffer(f.cmd, 0));
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  check(vkBeginCommandBuffer(f.cmd, &begin), "vkBeginCommandBuffer");
+  VK_CHECK(vkBeginCommandBuffer(f.cmd, &begin));
   recordFrame(f.cmd, image, slot, shot.get());
-  check(vkEndCommandBuffer(f.cmd), "vkEndCommandBuffer");
+  VK_CHECK(vkEndCommandBuffer(f.cmd));
 
   submitAndPresent(f.cmd, f.acquired, f.done, image);
   if (shot) {
-    check(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-    sm::saveImage(toImage(*shot, drawn, format), *screenshot);
+    VK_CHECK(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX));
+    sm::saveImage(toImage(shot->download(shot->size()), drawn, format), *screenshot);
     std::fprintf(stderr, "morphview: screenshot written to %s\n", screenshot->string().c_str());
   }
   return true;

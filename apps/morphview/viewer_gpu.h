@@ -10,6 +10,7 @@
 #include <sparsemorph/sparsemorph.h>
 
 #include "swapchain.h"
+#include "vulkan/gpu_buffer.h"
 #include "viewer_app.h"
 
 struct GLFWwindow;
@@ -17,19 +18,6 @@ struct GLFWwindow;
 namespace morphview {
 
 inline constexpr std::uint32_t kFramesInFlight = 2;
-
-// A host-visible buffer the screenshot copies the presented image into.
-struct ReadbackBuffer {
-  VkDevice device = VK_NULL_HANDLE;
-  VkBuffer buffer = VK_NULL_HANDLE;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  void* mapped = nullptr;
-  VkDeviceSize size = 0;
-  ReadbackBuffer(const sparsemorph::GpuDevice& gpu, VkDeviceSize bytes);
-  ~ReadbackBuffer();
-  ReadbackBuffer(const ReadbackBuffer&) = delete;
-  ReadbackBuffer& operator=(const ReadbackBuffer&) = delete;
-};
 
 struct App::Gpu {
   GLFWwindow* window = nullptr;
