@@ -59,6 +59,7 @@ class App {
 
  private:
   bool frame(const std::filesystem::path* screenshot);
+  void openDropped();
   void submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fence, std::uint32_t image);
   void recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const sparsemorph::vk::GpuBuffer* shot);
   void drawUi();

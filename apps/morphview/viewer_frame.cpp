@@ -148,20 +148,23 @@ void App::submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fe
   }
 }
 
+// A file dropped on the window; a bad one shows its error and keeps the current asset.
+void App::openDropped() {
+  const std::filesystem::path path = *dropped_;
+  dropped_.reset();
+  try {
+    load(path, {});
+    message_.clear();
+  } catch (const std::exception& e) {
+    message_ = e.what();
+  }
+}
+
 bool App::frame(const std::filesystem::path* screenshot) {
   Gpu& g = *gpu_;
   glfwPollEvents();
   if (glfwWindowShouldClose(g.window)) return false;
-  if (dropped_) {  // a file dropped on the window; a bad one keeps the current asset
-    const std::filesystem::path path = *dropped_;
-    dropped_.reset();
-    try {
-      load(path, {});
-      message_.clear();
-    } catch (const std::exception& e) {
-      message_ = e.what();
-    }
-  }
+  if (dropped_) openDropped();
   int w = 0, h = 0;
   glfwGetFramebufferSize(g.window, &w, &h);
   if (w == 0 || h == 0) {  // minimized: no swapchain until restored
