@@ -146,6 +146,22 @@ TEST_F(Morphview, TheHeatMapColoursWhatTheHoveredTargetMoves) {
   EXPECT_EQ(coloured(loadImage(file("lit.png"))), 0u);
 }
 
+// A file dropped on the window (the `open` action takes the same path): a bad one shows its
+// error and the asset stays; a good one replaces it.
+TEST_F(Morphview, ADroppedBadFileKeepsTheAssetAndAGoodOneReplacesIt) {
+  std::ofstream(file("broken.glb")) << "glTF but not really";
+  std::ofstream(file("tetra.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  const CommandResult v = view("--size 200x150 --ui-script " +
+                               script("ui off\nframes 1\nscreenshot " + file("before.png") + "\nopen " + file("broken.glb") +
+                                      "\nframes 2\nscreenshot " + file("after.png") + "\nopen " + file("tetra.obj") +
+                                      "\nframes 2\nscreenshot " + file("tetra.png") + "\n"));
+  ASSERT_EQ(v.exitCode, 0) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("broken.glb"));
+  EXPECT_THAT(v.output, HasSubstr("keeping"));
+  EXPECT_EQ(loadImage(file("after.png")).rgba, loadImage(file("before.png")).rgba);
+  EXPECT_NE(loadImage(file("tetra.png")).rgba, loadImage(file("before.png")).rgba);
+}
+
 TEST_F(Morphview, BadScriptsAndFilesFailNamingThemselves) {
   const std::string bad = script("frames 1\nwiggle 3\n");
   CommandResult v = view("--frames 1 --ui-script " + bad);

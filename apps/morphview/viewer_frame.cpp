@@ -157,6 +157,7 @@ void App::openDropped() {
     message_.clear();
   } catch (const std::exception& e) {
     message_ = e.what();
+    std::fprintf(stderr, "morphview: %s (keeping %s)\n", message_.c_str(), model_->path.c_str());
   }
 }
 

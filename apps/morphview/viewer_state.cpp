@@ -161,7 +161,7 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
     if (v == "set") {
       if (!(words >> a.name >> a.a) || !std::isfinite(a.a)) fail("set takes a target name and a finite weight");
     } else if (v == "solo" || v == "unsolo" || v == "mute" || v == "unmute" || v == "method" || v == "screenshot" ||
-               v == "save" || v == "recall" || v == "export-obj" || v == "hover") {
+               v == "save" || v == "recall" || v == "export-obj" || v == "hover" || v == "open") {
       if (!(words >> a.name)) fail(v + " takes a name");
     } else if (v == "play") {
       words >> a.name;  // optional: the animation's name
@@ -191,7 +191,7 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
       if (!(words >> a.name) || (a.name != "on" && a.name != "off")) fail(v + " takes on or off");
     } else if (v != "reset" && v != "pause") {
       fail("unknown action '" + v + "' (set, solo, unsolo, mute, unmute, reset, range, method, frames, resize, "
-           "screenshot, ui, play, pause, time, speed, save, recall, export-obj, export-png, heat, hover)");
+           "screenshot, ui, play, pause, time, speed, save, recall, export-obj, export-png, heat, hover, open)");
     }
     std::string extra;
     if (words >> extra) fail("unexpected '" + extra + "' after " + v);

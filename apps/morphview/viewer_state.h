@@ -70,6 +70,7 @@ class ViewerState {
 //   method NAME | frames N | resize W H | screenshot FILE | ui on|off
 //   play [ANIMATION] | pause | time T | speed S | save POSE | recall POSE
 //   export-obj FILE | export-png FILE W H | heat on|off | hover NAME (as if the mouse were on its slider)
+//   open FILE (as if dropped on the window)
 // '#' starts a comment; blank lines are skipped.
 struct ScriptAction {
   std::string verb;

@@ -250,6 +250,8 @@ void App::applyAction(const ScriptAction& a) {
     glfwSetWindowSize(gpu_->window, static_cast<int>(a.a), static_cast<int>(a.b));
   } else if (a.verb == "ui") {
     options_.showUi = a.name == "on";
+  } else if (a.verb == "open") {
+    dropped_ = a.name;  // as if dropped on the window: opened before the next frame
   } else if (a.verb == "heat") {
     setShading(false, a.name == "on");
   } else if (a.verb == "hover") {
