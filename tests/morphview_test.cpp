@@ -25,7 +25,12 @@ const std::string kMorphview = SPARSEMORPH_MORPHVIEW;
 const std::string kMorphview;
 #endif
 const std::string kHead = std::string(SPARSEMORPH_SOURCE_DIR) + "/assets/head/head.glb";
-const std::string kXvfb = "bash " + std::string(SPARSEMORPH_SOURCE_DIR) + "/tests/run_in_xvfb.sh";
+// The sanitizer pass preloads the validation layer and lavapipe into every test process (for the
+// leak report's module names); GLFW then finds no Vulkan loader. The child needs neither: its
+// leak checks are off (X11 and GLFW keep their allocations to exit), AddressSanitizer still
+// checks every access.
+const std::string kXvfb = "env -u LD_PRELOAD ASAN_OPTIONS=detect_leaks=0 bash " + std::string(SPARSEMORPH_SOURCE_DIR) +
+                          "/tests/run_in_xvfb.sh";
 
 class Morphview : public ::testing::Test {
  protected:
@@ -35,9 +40,7 @@ class Morphview : public ::testing::Test {
   }
   // morphview in a virtual X display of its own, with validation on (exit 1 on any message).
   CommandResult view(const std::string& args) {
-    // Leak checks off for the child in sanitizer builds: X11 and GLFW keep their allocations to
-    // exit. AddressSanitizer still checks every access.
-    return runCommand("ASAN_OPTIONS=detect_leaks=0 " + kXvfb + " " + kMorphview + " " + kHead + " --validation " + args);
+    return runCommand(kXvfb + " " + kMorphview + " " + kHead + " --validation " + args);
   }
   std::string script(const std::string& text) {
     const auto path = dir_.path() / ("script" + std::to_string(scripts_++) + ".txt");
@@ -174,7 +177,7 @@ TEST_F(Morphview, BadScriptsAndFilesFailNamingThemselves) {
   const CommandResult missing = runCommand(kXvfb + " " + kMorphview + " " + file("absent.glb") + " --frames 1");
   EXPECT_EQ(missing.exitCode, 1);
   EXPECT_THAT(missing.output, HasSubstr("absent.glb"));
-  const CommandResult usage = runCommand(kMorphview + " --frames 0 x.glb");
+  const CommandResult usage = runCommand("env -u LD_PRELOAD " + kMorphview + " --frames 0 x.glb");
   EXPECT_EQ(usage.exitCode, 2);
 }
 

@@ -21,7 +21,7 @@ VkSurfaceFormatKHR chooseFormat(VkPhysicalDevice physical, VkSurfaceKHR surface)
       if (s.format == f && s.colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) return s;
     }
   }
-  throw sparsemorph::Error("morphview: the window surface offers no 8-bit sRGB format");
+  throw sparsemorph::Error("the window surface offers no 8-bit sRGB format");
 }
 
 }  // namespace
@@ -30,7 +30,7 @@ Swapchain::Swapchain(const sparsemorph::GpuDevice& device, VkSurfaceKHR surface,
     : device_(device), surface_(surface) {
   VkBool32 present = VK_FALSE;
   vkGetPhysicalDeviceSurfaceSupportKHR(device.physicalDevice, device.queueFamilyIndex, surface, &present);
-  if (!present) throw sparsemorph::Error("morphview: the device's queue cannot present to this window");
+  if (!present) throw sparsemorph::Error("the device's queue cannot present to this window");
   format_ = chooseFormat(device.physicalDevice, surface).format;
   createUiPass();
   VkSurfaceCapabilitiesKHR caps;

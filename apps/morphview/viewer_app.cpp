@@ -22,7 +22,7 @@ namespace sm = sparsemorph;
 namespace {
 
 void checkUi(VkResult r) {  // ImGui's Vulkan backend reports its own calls' results here
-  if (r != VK_SUCCESS) throw sm::Error(std::string("morphview: the UI's Vulkan backend: ") + sm::vk::resultName(r));
+  if (r != VK_SUCCESS) throw sm::Error(std::string("the UI's Vulkan backend: ") + sm::vk::resultName(r));
 }
 
 }  // namespace
@@ -31,8 +31,8 @@ App::Gpu::Gpu(const ViewerOptions& options) {
   wireframe = options.render.wireframe;
   shading = options.render.shading;
   vsync = options.vsync;
-  if (!glfwInit()) throw sm::Error("morphview: no display (is DISPLAY set? headless machines: xvfb-run morphview ...)");
-  if (!glfwVulkanSupported()) throw sm::Error("morphview: GLFW finds no Vulkan loader");
+  if (!glfwInit()) throw sm::Error("no display (is DISPLAY set? headless machines: xvfb-run morphview ...)");
+  if (!glfwVulkanSupported()) throw sm::Error("GLFW finds no Vulkan loader");
   sm::ContextOptions c = options.context;
   std::uint32_t count = 0;
   const char** required = glfwGetRequiredInstanceExtensions(&count);
@@ -42,7 +42,7 @@ App::Gpu::Gpu(const ViewerOptions& options) {
   glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
   window = glfwCreateWindow(static_cast<int>(options.render.width), static_cast<int>(options.render.height),
                             "morphview", nullptr, nullptr);
-  if (!window) throw sm::Error("morphview: cannot open a window");
+  if (!window) throw sm::Error("cannot open a window");
   VK_CHECK(glfwCreateWindowSurface(context->instance(), window, nullptr, &surface));
   swapchain = std::make_unique<Swapchain>(device(), surface, vsync);
 
@@ -229,7 +229,10 @@ sm::Bounds App::Model::view() const {
   return b;
 }
 
-App::App(const ViewerOptions& options) : options_(options), gpu_(std::make_unique<Gpu>(options)) {
+// The asset is read before any window opens: a bad file fails without a display.
+App::App(const ViewerOptions& options) : options_(options) {
+  sm::MorphAsset first = sm::loadAsset(options.asset, options.targets);
+  gpu_ = std::make_unique<Gpu>(options);
   glfwSetWindowUserPointer(gpu_->window, this);
   glfwSetDropCallback(gpu_->window, [](GLFWwindow* w, int count, const char** paths) {
     if (count > 0) static_cast<App*>(glfwGetWindowUserPointer(w))->dropped_ = paths[0];
@@ -241,17 +244,20 @@ App::App(const ViewerOptions& options) : options_(options), gpu_(std::make_uniqu
       app->model_->zoom = std::clamp(app->model_->zoom * (y > 0 ? 0.9f : 1.0f / 0.9f), 0.05f, 20.0f);
     }
   });
-  load(options.asset, options.targets);
+  install(std::move(first), options.asset.string());
 }
 
 App::~App() = default;
 
 void App::load(const std::filesystem::path& asset, const std::vector<std::filesystem::path>& targets) {
-  sm::MorphAsset loaded = sm::loadAsset(asset, targets);
+  install(sm::loadAsset(asset, targets), asset.string());
+}
+
+void App::install(sm::MorphAsset loaded, const std::string& source) {
   vkDeviceWaitIdle(gpu_->device().device);
   const std::string method = model_ ? model_->method : options_.method;
   model_.reset();  // the old scenes' GPU memory first
-  model_ = std::make_unique<Model>(gpu_->device(), std::move(loaded), method, options_.pose, asset.string());
+  model_ = std::make_unique<Model>(gpu_->device(), std::move(loaded), method, options_.pose, source);
   model_->setHeat(gpu_->device(), gpu_->shading == sm::Shading::Heat);
 }
 

@@ -70,6 +70,7 @@ class App {
   std::uint64_t activeDeltas() const;  // stored deltas of the targets drawn with nonzero weight
   void applyAction(const ScriptAction& action);
   void load(const std::filesystem::path& asset, const std::vector<std::filesystem::path>& targets);
+  void install(sparsemorph::MorphAsset loaded, const std::string& source);  // its scenes replace the current
   void setMethod(const std::string& method);
   void setShading(bool normals, bool heat);
 
