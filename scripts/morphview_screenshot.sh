@@ -11,7 +11,7 @@ set smile_L 0.8
 set blink_L 0.6
 set jaw_open 0.35
 set brow_inner_up 0.5
-frames 3
+frames 40
 screenshot docs/morphview.png
 ACTIONS
 cd "$root"
