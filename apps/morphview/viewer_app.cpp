@@ -78,7 +78,11 @@ App::Gpu::Gpu(const ViewerOptions& options) {
   }
   makeRenderer();
 
-  // Dear ImGui: its font atlas and draw data go through its own descriptor pool.
+  initUi();
+}
+
+// Dear ImGui: its GLFW and Vulkan backends, its own descriptor pool, the font atlas uploaded.
+void App::Gpu::initUi() {
   const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16};
   VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dp.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;

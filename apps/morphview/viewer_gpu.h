@@ -46,6 +46,7 @@ struct App::Gpu {
   explicit Gpu(const ViewerOptions& options);
   ~Gpu();
   const sparsemorph::GpuDevice& device() const { return context->device(); }
+  void initUi();
   void makeRenderer();  // after a change of wireframe or shading
   void recreateSwapchain();
 };
