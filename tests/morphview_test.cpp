@@ -56,11 +56,7 @@ class Morphview : public ::testing::Test {
 
 // The largest difference between two images in 8-bit sRGB steps (what a PNG stores).
 int maxStepDifference(const Image& a, const Image& b) {
-  const auto encode = [](float linear) {
-    const float c = std::clamp(linear, 0.0f, 1.0f);
-    const float s = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-    return static_cast<int>(std::lround(s * 255.0f));
-  };
+  const auto encode = [](float linear) { return static_cast<int>(std::lround(encodeSrgb(linear) * 255.0f)); };
   int worst = 0;
   for (std::size_t i = 0; i < a.rgba.size(); ++i) {
     if (i % 4 == 3) continue;

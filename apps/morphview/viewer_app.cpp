@@ -25,8 +25,6 @@ void checkUi(VkResult r) {  // ImGui's Vulkan backend reports its own calls' res
   if (r != VK_SUCCESS) throw sm::Error(std::string("the UI's Vulkan backend: ") + sm::vk::resultName(r));
 }
 
-float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
-
 }  // namespace
 
 App::Gpu::Gpu(const ViewerOptions& options) {
@@ -97,7 +95,7 @@ void App::Gpu::initUi() {
   // The swapchain is sRGB (screenshots match the offscreen renderer), so the hardware encodes
   // what ImGui writes; its style colours are sRGB values, decoded here to look as designed.
   for (ImVec4& colour : ImGui::GetStyle().Colors) {
-    colour = ImVec4(srgbToLinear(colour.x), srgbToLinear(colour.y), srgbToLinear(colour.z), colour.w);
+    colour = ImVec4(sm::decodeSrgb(colour.x), sm::decodeSrgb(colour.y), sm::decodeSrgb(colour.z), colour.w);
   }
   ImGui_ImplGlfw_InitForVulkan(window, true);
   ImGui_ImplVulkan_InitInfo init{};

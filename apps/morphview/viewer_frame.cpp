@@ -21,10 +21,6 @@ namespace sm = sparsemorph;
 
 namespace {
 
-float srgbToLinear(std::uint8_t v) {
-  const float c = static_cast<float>(v) / 255.0f;
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
 
 // The presented image (8-bit sRGB, BGRA or RGBA) as the linear floats saveImage encodes back.
 sm::Image toImage(const std::vector<std::byte>& bytes, VkExtent2D extent, VkFormat format) {
@@ -35,9 +31,9 @@ sm::Image toImage(const std::vector<std::byte>& bytes, VkExtent2D extent, VkForm
   const auto* px = reinterpret_cast<const std::uint8_t*>(bytes.data());
   const bool bgra = format == VK_FORMAT_B8G8R8A8_SRGB;
   for (std::size_t i = 0; i < std::size_t(extent.width) * extent.height; ++i) {
-    image.rgba[4 * i + 0] = srgbToLinear(px[4 * i + (bgra ? 2 : 0)]);
-    image.rgba[4 * i + 1] = srgbToLinear(px[4 * i + 1]);
-    image.rgba[4 * i + 2] = srgbToLinear(px[4 * i + (bgra ? 0 : 2)]);
+    image.rgba[4 * i + 0] = sm::decodeSrgb(px[4 * i + (bgra ? 2 : 0)] / 255.0f);
+    image.rgba[4 * i + 1] = sm::decodeSrgb(px[4 * i + 1] / 255.0f);
+    image.rgba[4 * i + 2] = sm::decodeSrgb(px[4 * i + (bgra ? 0 : 2)] / 255.0f);
     image.rgba[4 * i + 3] = 1.0f;
   }
   return image;

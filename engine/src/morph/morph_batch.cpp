@@ -41,6 +41,9 @@ struct MorphBatch::Impl {
   vk::GpuBuffer weights, memberTable, targetTable, active, state, ranges, accumulator, output, outputTangents;
   vk::DescriptorPool pool;
   VkDescriptorSet batchSet = VK_NULL_HANDLE;
+  // The tangent-capable accumulate where some member has tangents (the pipelines share one
+  // layout); without tangents its specialization compiles that path out.
+  VkPipeline accumulate = VK_NULL_HANDLE;
 
   const MorphEvaluator::Shared& meshOf(std::uint32_t m) const { return *meshes[members.at(m).mesh]; }
   const Member& member(std::uint32_t m) const {
@@ -60,6 +63,8 @@ struct MorphBatch::Impl {
     layOut(perMember);
     allocate();
     writeSets();
+    const auto withTangents = std::find_if(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->tangents; });
+    accumulate = (withTangents != meshes.end() ? **withTangents : *meshes[0]).accumulate.get();
   }
 
   // Member regions and the batch target table (segments renumbered into one delta array).
@@ -292,11 +297,7 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
                         VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                         VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
-  // The tangent-capable accumulate where some member has tangents (pipelines are interchangeable
-  // otherwise: the same layout); without tangents the specialization compiles that path out.
-  const auto withTangents = std::find_if(d.meshes.begin(), d.meshes.end(), [](const auto& m) { return m->tangents; });
-  const MorphEvaluator::Shared& accumulating = withTangents != d.meshes.end() ? **withTangents : first;
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, accumulating.accumulate.get());
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.accumulate);
   vkCmdDispatchIndirect(cmd, d.state.get(), 0);
 
   if (options.finalize) {

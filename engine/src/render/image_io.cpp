@@ -11,7 +11,6 @@
 #include "sparsemorph/error.h"
 
 namespace sparsemorph {
-namespace {
 
 // IEC 61966-2-1 sRGB transfer functions.
 float encodeSrgb(float linear) {
@@ -22,6 +21,8 @@ float decodeSrgb(float encoded) {
   const float x = std::clamp(encoded, 0.0f, 1.0f);
   return x <= 0.04045f ? x / 12.92f : std::pow((x + 0.055f) / 1.055f, 2.4f);
 }
+
+namespace {
 
 std::string lowerExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
