@@ -7,10 +7,10 @@ view=${MORPHVIEW:-${SPARSEMORPH_BUILD_DIR:-$root/build}/apps/morphview/morphview
 script=$(mktemp)
 trap 'rm -f "$script"' EXIT
 cat >"$script" <<'ACTIONS'
-set smile_L 0.8
-set blink_L 0.6
-set jaw_open 0.35
-set brow_inner_up 0.5
+set mouthSmileLeft 0.8
+set eyeBlinkLeft 0.6
+set jawOpen 0.35
+set browInnerUp 0.5
 frames 40
 screenshot docs/morphview.png
 ACTIONS

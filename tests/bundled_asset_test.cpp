@@ -1,13 +1,15 @@
 // The bundled asset under assets/head: the generator reproduces it byte for byte, and it holds
-// what the project promises (a 20-30k vertex head, >= 24 named localized targets with normal
-// deltas, a looping weights animation, the same rig as an OBJ set).
+// what the project promises (a 20-30k vertex textured head with the 52 ARKit targets, lids that
+// close and lips that part, a looping weights animation, the same rig as an OBJ set).
 #include <array>
 #include <cstdlib>
 #include <map>
+#include <stdexcept>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #include <sparsemorph/assets/morph_asset.h>
 
@@ -42,28 +44,98 @@ TEST(BundledAsset, GeneratorReproducesTheCommittedFiles) {
     committedFiles += entry.is_regular_file();
   }
   EXPECT_EQ(compared, committedFiles) << "assets/head holds files the generator does not make";
-  EXPECT_GE(compared, 26u);
+  EXPECT_GE(compared, 54u);  // head.glb, head.obj, 52 targets
 }
 
-TEST(BundledAsset, IsAHeadWithNamedLocalizedTargetsAndALoop) {
+// Apple ARKit's 52 face blend shapes, in the order of its documentation
+// (ARFaceAnchor.BlendShapeLocation).
+const char* const kArkitNames[] = {
+    "eyeBlinkLeft", "eyeLookDownLeft", "eyeLookInLeft", "eyeLookOutLeft", "eyeLookUpLeft", "eyeSquintLeft",
+    "eyeWideLeft", "eyeBlinkRight", "eyeLookDownRight", "eyeLookInRight", "eyeLookOutRight", "eyeLookUpRight",
+    "eyeSquintRight", "eyeWideRight", "jawForward", "jawLeft", "jawRight", "jawOpen", "mouthClose", "mouthFunnel",
+    "mouthPucker", "mouthLeft", "mouthRight", "mouthSmileLeft", "mouthSmileRight", "mouthFrownLeft",
+    "mouthFrownRight", "mouthDimpleLeft", "mouthDimpleRight", "mouthStretchLeft", "mouthStretchRight",
+    "mouthRollLower", "mouthRollUpper", "mouthShrugLower", "mouthShrugUpper", "mouthPressLeft", "mouthPressRight",
+    "mouthLowerDownLeft", "mouthLowerDownRight", "mouthUpperUpLeft", "mouthUpperUpRight", "browDownLeft",
+    "browDownRight", "browInnerUp", "browOuterUpLeft", "browOuterUpRight", "cheekPuff", "cheekSquintLeft",
+    "cheekSquintRight", "noseSneerLeft", "noseSneerRight", "tongueOut"};
+
+const MorphTarget& target(const MorphMesh& g, const std::string& name) {
+  for (const auto& t : g.targets) if (t.name == name) return t;
+  throw std::runtime_error("no target " + name);
+}
+
+double density(const MorphMesh& g, const std::string& name) {
+  return static_cast<double>(target(g, name).deltas.size()) / g.vertexCount();
+}
+
+std::vector<glm::vec3> posed(const MorphMesh& g, const std::string& name) {
+  std::vector<glm::vec3> p = g.positions;
+  for (const auto& d : target(g, name).deltas) p[d.vertex] += d.position;
+  return p;
+}
+
+// Vertices the target brings onto another vertex (within 0.05 mm) that was over 1 mm away at
+// rest: closed lids put the edges on one another.
+std::size_t meetings(const MorphMesh& g, const std::string& name) {
+  const std::vector<glm::vec3> p = posed(g, name);
+  std::size_t count = 0;
+  for (const auto& d : target(g, name).deltas) {
+    for (std::uint32_t u = 0; u < g.vertexCount(); ++u) {
+      if (u != d.vertex && glm::distance(p[u], p[d.vertex]) < 5e-5f && glm::distance(g.positions[u], g.positions[d.vertex]) > 1e-3f) {
+        ++count;
+        break;
+      }
+    }
+  }
+  return count;
+}
+
+// Vertices that share their position at rest and end over 3 mm apart: parted lips.
+std::size_t partings(const MorphMesh& g, const std::string& name) {
+  const std::vector<glm::vec3> p = posed(g, name);
+  std::map<std::array<float, 3>, std::vector<std::uint32_t>> twins;
+  for (std::uint32_t v = 0; v < g.vertexCount(); ++v) twins[{g.positions[v].x, g.positions[v].y, g.positions[v].z}].push_back(v);
+  std::size_t count = 0;
+  for (const auto& [position, vertices] : twins) {
+    for (std::size_t i = 1; i < vertices.size(); ++i) count += glm::distance(p[vertices[0]], p[vertices[i]]) > 3e-3f;
+  }
+  return count;
+}
+
+TEST(BundledAsset, IsAHeadWithTheArkitTargetsATextureAndALoop) {
   const MorphAsset a = loadGltf(kAssets / "head" / "head.glb");
   ASSERT_EQ(a.meshes.size(), 1u);
   const AssetPrimitive& p = a.meshes[0].primitives.at(0);
   const MorphMesh& g = p.geometry;
   EXPECT_GE(g.vertexCount(), 20000u);
   EXPECT_LE(g.vertexCount(), 30000u);
-  ASSERT_GE(g.targetCount(), 24u);
-  EXPECT_EQ(a.meshes[0].targetNames[0], "blink_L");
+  ASSERT_EQ(g.targetCount(), std::size(kArkitNames));
+  for (std::size_t t = 0; t < g.targetCount(); ++t) EXPECT_EQ(a.meshes[0].targetNames[t], kArkitNames[t]);
   EXPECT_FALSE(p.normalsComputed);
+  ASSERT_EQ(a.textures.size(), 1u);
+  EXPECT_EQ(p.baseColorTexture, 0);
+  EXPECT_EQ(a.textures[0].error, "");
+  EXPECT_EQ(a.textures[0].width, 512u);
   for (std::size_t t = 0; t < g.targetCount(); ++t) {
     SCOPED_TRACE(g.targets[t].name);
-    const double density = static_cast<double>(g.targets[t].deltas.size()) / g.vertexCount();
-    EXPECT_GT(density, 0.005);
-    EXPECT_LE(density, 0.10);  // localized
+    const double d = static_cast<double>(g.targets[t].deltas.size()) / g.vertexCount();
+    EXPECT_GT(d, 0.004);
+    EXPECT_LE(d, 0.35);
     bool normals = false;
-    for (const auto& d : g.targets[t].deltas) normals = normals || d.normal != glm::vec3(0.0f);
+    for (const auto& delta : g.targets[t].deltas) normals = normals || delta.normal != glm::vec3(0.0f);
     EXPECT_TRUE(normals) << "no normal deltas";
     EXPECT_FALSE(p.normalDeltasDerived[t]);  // stored in the file
+  }
+  // Densities like real ARKit rigs: blinks and brows a few percent, the jaw and the cheek puff
+  // a fifth to a third of the head.
+  for (const char* local : {"eyeBlinkLeft", "eyeBlinkRight", "browDownLeft", "browInnerUp", "browOuterUpRight"}) {
+    EXPECT_GE(density(g, local), 0.01) << local;
+    EXPECT_LE(density(g, local), 0.06) << local;
+  }
+  for (const char* wide : {"jawOpen", "cheekPuff"}) {
+    EXPECT_GE(density(g, wide), 0.20) << wide;
+    EXPECT_LE(density(g, wide), 0.35) << wide;
   }
   ASSERT_EQ(a.animations.size(), 1u);
   const WeightAnimation& loop = a.animations[0];
@@ -77,6 +149,27 @@ TEST(BundledAsset, IsAHeadWithNamedLocalizedTargetsAndALoop) {
     animated += moves;
   }
   EXPECT_GE(animated, 5);
+}
+
+TEST(BundledAsset, LidsCloseAndLipsPartOverTheMouth) {
+  const MorphAsset a = loadGltf(kAssets / "head" / "head.glb");
+  const MorphMesh& g = a.meshes[0].primitives.at(0).geometry;
+  // At rest the closed lips' upper and lower vertices coincide; the eyes are open.
+  for (const char* blink : {"eyeBlinkLeft", "eyeBlinkRight"}) {
+    EXPECT_GE(meetings(g, blink), 20u) << blink << ": the lid edges should meet";
+  }
+  EXPECT_EQ(meetings(g, "jawOpen"), 0u);
+  EXPECT_GE(partings(g, "jawOpen"), 20u) << "the lips should part";
+  EXPECT_GE(partings(g, "mouthFunnel"), 10u) << "the lips should part";
+  EXPECT_EQ(partings(g, "eyeBlinkLeft"), 0u);
+  // The open jaw drops the chin about 3 cm, the blink moves the lid about 1 cm: faces, not noise.
+  auto largest = [&](const char* name) {
+    float most = 0.0f;
+    for (const auto& d : target(g, name).deltas) most = std::max(most, glm::length(d.position));
+    return most;
+  };
+  EXPECT_GT(largest("jawOpen"), 0.025f);
+  EXPECT_GT(largest("eyeBlinkLeft"), 0.006f);
 }
 
 TEST(BundledAsset, TheObjSetIsTheSameRig) {

@@ -157,7 +157,7 @@ TEST(Morphrender, MethodAutoSaysWhatItPickedAndWhy) {
   const std::string out = (dir.path() / "auto.png").string();
   const auto r = runCommand("SPARSEMORPH_CACHE_DIR='" + (dir.path() / "cache").string() + "' '" + kMorphrender + "' '" +
                             (std::filesystem::path(SPARSEMORPH_SOURCE_DIR) / "assets/head/head.glb").string() +
-                            "' --weight jaw_open=1 --method auto --size 64x64 --validation --out '" + out + "'");
+                            "' --weight jawOpen=1 --method auto --size 64x64 --validation --out '" + out + "'");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("--method auto: "));
   EXPECT_THAT(r.output, HasSubstr("predicted"));

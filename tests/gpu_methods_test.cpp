@@ -263,7 +263,7 @@ TEST(Morphbench, AnAssetPosedByActiveTargetsAtAGivenWeight) {
   const auto records = readJson(json).at("records");
   ASSERT_EQ(records.size(), 3u);
   for (const auto& rec : records) {
-    EXPECT_EQ(rec.at("vertices"), 24152);
+    EXPECT_EQ(rec.at("vertices"), 25773);
     EXPECT_EQ(rec.at("active"), 3);
     if (rec.at("method") != "none") EXPECT_TRUE(rec.at("within_bound").get<bool>()) << rec.dump();
   }

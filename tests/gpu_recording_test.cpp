@@ -85,7 +85,7 @@ Image renderIntoOwnTarget(const GpuDevice& device, MeshRenderer& renderer, std::
 TEST_F(GpuTest, RecordingIntoTheCallersRenderingGivesTheOffscreenPixels) {
   const MorphAsset asset = loadGltf(std::filesystem::path(SPARSEMORPH_SOURCE_DIR) / "assets/head/head.glb");
   PoseRequest request;
-  request.namedWeights = {{"jaw_open", 1.0f}, {"smile_L", 0.7f}, {"blink_R", 1.0f}};
+  request.namedWeights = {{"jawOpen", 1.0f}, {"mouthSmileLeft", 0.7f}, {"eyeBlinkRight", 1.0f}};
   const auto weights = resolveMeshWeights(asset, request);
   RenderSettings settings;
   settings.width = kWidth;

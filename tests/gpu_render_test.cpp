@@ -88,9 +88,9 @@ struct HeadScene {
   const MorphMesh& mesh() const { return asset.meshes[0].primitives[0].geometry; }
   std::vector<float> pose() const {
     std::vector<float> w(mesh().targetCount(), 0.0f);
-    w[23] = 1.0f;   // jaw_open
-    w[15] = 0.7f;   // smile_L
-    w[8] = -0.5f;   // brow_down_L, negative
+    w[17] = 1.0f;   // jawOpen
+    w[23] = 0.7f;   // mouthSmileLeft
+    w[41] = -0.5f;  // browDownLeft, negative
     return w;
   }
 };
@@ -177,7 +177,7 @@ TEST_F(GpuTest, SameInputsGiveTheSamePixels) {
 TEST_F(GpuTest, PoseRenderMatchesTheRenderOfItsBakedObj) {
   const HeadScene scene;
   PoseRequest request;
-  request.namedWeights = {{"jaw_open", 1.0f}, {"smile_L", 0.7f}, {"brow_down_L", -0.5f}};
+  request.namedWeights = {{"jawOpen", 1.0f}, {"mouthSmileLeft", 0.7f}, {"browDownLeft", -0.5f}};
   const auto weights = resolveMeshWeights(scene.asset, request);
   std::ostringstream obj;
   writePoseObj(scene.asset, evaluateAssetPose(context().device(), scene.asset, weights), obj);
@@ -287,7 +287,7 @@ TEST_F(GpuTest, BaseColourTextureIsSampledAndAMissingOneIsAClearError) {
 TEST_F(GpuTest, SparseAndDenseMethodsRenderTheSamePose) {
   const HeadScene scene;
   PoseRequest request;
-  request.namedWeights = {{"jaw_open", 1.0f}, {"smile_L", 0.7f}, {"brow_down_L", -0.5f}, {"cheek_puff_R", 1.3f}};
+  request.namedWeights = {{"jawOpen", 1.0f}, {"mouthSmileLeft", 0.7f}, {"browDownLeft", -0.5f}, {"cheekPuff", 1.3f}};
   const auto weights = resolveMeshWeights(scene.asset, request);
   RenderSettings settings;
   settings.width = settings.height = 192;
@@ -450,7 +450,7 @@ TEST(Morphrender, CompareFailureWritesActualAndDiffAndExitsOne) {
   TempDir report;
   std::string output;
   const std::string command = "cd '" + kRoot.string() + "' && '" + kMorphrender +
-                              "' assets/head/head.glb --weight jaw_open=1 --size 256x256 --compare tests/golden/head_base.png"
+                              "' assets/head/head.glb --weight jawOpen=1 --size 256x256 --compare tests/golden/head_base.png"
                               " --report '" + report.path().string() + "'";
   EXPECT_EQ(run(command, &output), 1) << output;
   EXPECT_THAT(output, HasSubstr("FAIL"));
@@ -459,7 +459,7 @@ TEST(Morphrender, CompareFailureWritesActualAndDiffAndExitsOne) {
   // Without --report nothing is written: not into the current directory, nor anywhere else.
   TempDir cwd;
   const std::string bare = "cd '" + cwd.path().string() + "' && '" + kMorphrender + "' '" +
-                           (kRoot / "assets/head/head.glb").string() + "' --weight jaw_open=1 --size 256x256 --compare '" +
+                           (kRoot / "assets/head/head.glb").string() + "' --weight jawOpen=1 --size 256x256 --compare '" +
                            (kRoot / "tests/golden/head_base.png").string() + "'";
   EXPECT_EQ(run(bare, &output), 1) << output;
   EXPECT_THAT(output, HasSubstr("give --report DIR"));

@@ -66,7 +66,7 @@ int maxStepDifference(const Image& a, const Image& b) {
 }
 
 TEST_F(Morphview, ItsViewOfAPoseEqualsTheOffscreenRender) {
-  const std::string pose = "--weight jaw_open=0.8 --weight blink_L=1 --size 320x240";
+  const std::string pose = "--weight jawOpen=0.8 --weight eyeBlinkLeft=1 --size 320x240";
   const CommandResult v = view(pose + " --hide-ui --frames 3 --screenshot " + file("view.png"));
   ASSERT_EQ(v.exitCode, 0) << v.output;
   const CommandResult r = runCommand(std::string(SPARSEMORPH_MORPHRENDER) + " " + kHead + " " + pose + " --out " + file("offscreen.png"));
@@ -82,7 +82,7 @@ TEST_F(Morphview, ItsViewOfAPoseEqualsTheOffscreenRender) {
 
 TEST_F(Morphview, AScriptedSliderChangesTheViewAndResetRestoresItBitForBit) {
   const CommandResult v = view("--size 256x192 --ui-script " +
-                               script("ui off\nframes 2\nscreenshot " + file("base.png") + "\nset jaw_open 1\nsolo jaw_open\n"
+                               script("ui off\nframes 2\nscreenshot " + file("base.png") + "\nset jawOpen 1\nsolo jawOpen\n"
                                       "frames 2\nscreenshot " + file("open.png") + "\nreset\nmethod dense-attribute\n"
                                       "frames 2\nscreenshot " + file("again.png") + "\n"));
   ASSERT_EQ(v.exitCode, 0) << v.output;
@@ -127,10 +127,12 @@ TEST_F(Morphview, AnimationAndPosesFollowTheScriptAndExportLikeMorphrender) {
   EXPECT_GT(slurp(file("half.obj")).size(), 1000u);
 }
 
-// The heat map of a hovered target: its vertices coloured, the rest grey; off, no colour at all.
+// The heat map of a hovered target: its vertices coloured, the rest grey (the heat map draws
+// no texture); off, the textured frame as before.
 TEST_F(Morphview, TheHeatMapColoursWhatTheHoveredTargetMoves) {
   const CommandResult v = view("--size 256x256 --method dense-attribute --ui-script " +
-                               script("ui off\nheat on\nhover jaw_open\nframes 2\nscreenshot " + file("heat.png") +
+                               script("ui off\nframes 1\nscreenshot " + file("base.png") + "\nheat on\nhover jawOpen\nframes 2\nscreenshot " +
+                                      file("heat.png") + "\nhover eyeBlinkLeft\nframes 2\nscreenshot " + file("blink.png") +
                                       "\nheat off\nframes 1\nscreenshot " + file("lit.png") + "\n"));
   ASSERT_EQ(v.exitCode, 0) << v.output;
   const auto coloured = [](const Image& image) {
@@ -141,8 +143,11 @@ TEST_F(Morphview, TheHeatMapColoursWhatTheHoveredTargetMoves) {
     }
     return n;
   };
-  EXPECT_GT(coloured(loadImage(file("heat.png"))), 200u) << "whatever the method: the heat map draws sparse";
-  EXPECT_EQ(coloured(loadImage(file("lit.png"))), 0u);
+  const std::size_t jaw = coloured(loadImage(file("heat.png")));
+  EXPECT_GT(jaw, 200u) << "whatever the method: the heat map draws sparse";
+  EXPECT_GT(coloured(loadImage(file("blink.png"))), 0u);
+  EXPECT_LT(coloured(loadImage(file("blink.png"))) * 2, jaw) << "a blink moves far less of the face than the jaw";
+  EXPECT_EQ(loadImage(file("lit.png")).rgba, loadImage(file("base.png")).rgba);
 }
 
 // A file dropped on the window (the `open` action takes the same path): a bad one shows its

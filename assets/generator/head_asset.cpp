@@ -12,90 +12,29 @@
 #include <sparsemorph/error.h>
 #include <sparsemorph/assets/morph_asset.h>
 
+#include "head_model.h"
+#include "head_targets.h"
+#include "head_texture.h"
+
 namespace sparsemorph::assets {
 namespace {
 
-constexpr int kColumns = 160;     // around the head; the uv seam adds one duplicated column
-constexpr int kRows = 150;        // pole to pole, poles excluded (each gets one cap vertex)
-constexpr double kScale = 0.1;    // metres: a head about 0.22 m tall
 constexpr double kPi = std::numbers::pi;
 
-glm::dvec3 direction(double theta, double phi) {  // theta from +y (top), phi around; +z is the face
-  return {std::sin(theta) * std::sin(phi), std::cos(theta), std::sin(theta) * std::cos(phi)};
-}
-
-double angleBetween(const glm::dvec3& a, const glm::dvec3& b) {
-  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0));
-}
-
-// A smooth bump of angular radius `radius` that is exactly zero outside it (so targets are sparse).
-double falloff(const glm::dvec3& d, const glm::dvec3& center, double radius) {
-  const double a = angleBetween(d, center) / radius;
-  return a >= 1.0 ? 0.0 : (1.0 - a * a) * (1.0 - a * a);
-}
-
-double gaussian(const glm::dvec3& d, const glm::dvec3& center, double sigma) {
-  const double a = angleBetween(d, center) / sigma;
-  return std::exp(-0.5 * a * a);
-}
-
-glm::dvec3 headSurface(const glm::dvec3& d) {
-  double r = 1.0;
-  r += 0.22 * gaussian(d, {0, -0.08, 1}, 0.11);                                    // nose
-  r -= 0.07 * gaussian(d, {0.36, 0.22, 0.9}, 0.11) + 0.07 * gaussian(d, {-0.36, 0.22, 0.9}, 0.11);  // eye sockets
-  r += 0.08 * gaussian(d, {0, -0.75, 0.66}, 0.2);                                  // chin
-  r += 0.10 * gaussian(d, {1, 0.05, -0.05}, 0.09) + 0.10 * gaussian(d, {-1, 0.05, -0.05}, 0.09);  // ears
-  const glm::dvec3 p = d * r;
-  return {p.x * 0.80 * kScale, p.y * 1.10 * kScale, p.z * 0.95 * kScale};
-}
-
-struct TargetShape {
-  const char* name;
-  glm::dvec3 center;   // direction on the unit sphere
-  double radius;       // radians
-  glm::dvec3 offset;   // metres at full falloff
-};
-
-// Localized shapes in the spirit of facial action units; +x is the head's left.
-const TargetShape kTargets[] = {
-    {"blink_L", {0.36, 0.26, 0.9}, 0.24, {0, -0.006, 0.002}},
-    {"blink_R", {-0.36, 0.26, 0.9}, 0.24, {0, -0.006, 0.002}},
-    {"eye_wide_L", {0.36, 0.3, 0.88}, 0.3, {0, 0.004, 0.001}},
-    {"eye_wide_R", {-0.36, 0.3, 0.88}, 0.3, {0, 0.004, 0.001}},
-    {"squint_L", {0.38, 0.14, 0.9}, 0.27, {0, 0.003, 0.002}},
-    {"squint_R", {-0.38, 0.14, 0.9}, 0.27, {0, 0.003, 0.002}},
-    {"brow_up_L", {0.34, 0.45, 0.82}, 0.36, {0, 0.008, 0.001}},
-    {"brow_up_R", {-0.34, 0.45, 0.82}, 0.36, {0, 0.008, 0.001}},
-    {"brow_down_L", {0.34, 0.45, 0.82}, 0.36, {-0.002, -0.006, 0.002}},
-    {"brow_down_R", {-0.34, 0.45, 0.82}, 0.36, {0.002, -0.006, 0.002}},
-    {"brow_inner_up", {0, 0.42, 0.9}, 0.33, {0, 0.007, 0}},
-    {"cheek_puff_L", {0.55, -0.3, 0.78}, 0.45, {0.008, 0, 0.004}},
-    {"cheek_puff_R", {-0.55, -0.3, 0.78}, 0.45, {-0.008, 0, 0.004}},
-    {"nose_sneer_L", {0.12, 0.0, 0.99}, 0.21, {0.001, 0.004, 0.001}},
-    {"nose_sneer_R", {-0.12, 0.0, 0.99}, 0.21, {-0.001, 0.004, 0.001}},
-    {"smile_L", {0.28, -0.42, 0.86}, 0.33, {0.006, 0.006, -0.002}},
-    {"smile_R", {-0.28, -0.42, 0.86}, 0.33, {-0.006, 0.006, -0.002}},
-    {"frown_L", {0.28, -0.42, 0.86}, 0.33, {0.002, -0.006, 0}},
-    {"frown_R", {-0.28, -0.42, 0.86}, 0.33, {-0.002, -0.006, 0}},
-    {"mouth_left", {0, -0.42, 0.9}, 0.45, {0.008, 0, 0}},
-    {"mouth_right", {0, -0.42, 0.9}, 0.45, {-0.008, 0, 0}},
-    {"lip_pucker", {0, -0.42, 0.9}, 0.3, {0, 0, 0.01}},
-    {"lips_part", {0, -0.45, 0.9}, 0.18, {0, -0.004, 0}},
-    {"jaw_open", {0, -0.7, 0.7}, 0.6, {0, -0.022, -0.006}},
-    {"jaw_left", {0, -0.7, 0.7}, 0.6, {0.01, 0, 0}},
-    {"jaw_right", {0, -0.7, 0.7}, 0.6, {-0.01, 0, 0}},
-    {"chin_raise", {0, -0.8, 0.6}, 0.45, {0, 0.006, 0.003}},
-};
-
-// The looping 4-second animation: blinks, a slow smile, talking jaw, brows. First key == last key.
+// The looping 4-second animation: blinks, a slow smile, talking jaw, raised brows, a glance to
+// the left. First key == last key.
 float animatedWeight(const std::string& name, double t) {
   auto pulse = [&](double at, double width) { return std::max(0.0, 1.0 - std::fabs(t - at) / width); };
   const double phase = 2.0 * kPi * t / 4.0;
-  if (name == "blink_L" || name == "blink_R") return static_cast<float>(pulse(1.0, 0.25) + pulse(3.0, 0.25));
-  if (name == "smile_L" || name == "smile_R") return static_cast<float>(0.5 - 0.5 * std::cos(phase));
-  if (name == "jaw_open") return static_cast<float>(0.6 * std::max(0.0, std::sin(2.0 * phase)));
-  if (name == "brow_up_L" || name == "brow_up_R") return static_cast<float>(0.8 * pulse(2.0, 0.75));
-  if (name == "lip_pucker") return static_cast<float>(-0.3 * pulse(3.5, 0.5));  // negative weights are legal
+  const double smile = 0.5 - 0.5 * std::cos(phase);
+  if (name == "eyeBlinkLeft" || name == "eyeBlinkRight") return static_cast<float>(pulse(1.0, 0.25) + pulse(3.0, 0.25));
+  if (name == "mouthSmileLeft" || name == "mouthSmileRight") return static_cast<float>(smile);
+  if (name == "cheekSquintLeft" || name == "cheekSquintRight") return static_cast<float>(0.4 * smile);
+  if (name == "jawOpen") return static_cast<float>(0.45 * std::max(0.0, std::sin(2.0 * phase)));
+  if (name == "browInnerUp") return static_cast<float>(0.8 * pulse(2.0, 0.75));
+  if (name == "browOuterUpLeft" || name == "browOuterUpRight") return static_cast<float>(0.6 * pulse(2.0, 0.75));
+  if (name == "eyeLookOutLeft" || name == "eyeLookInRight") return static_cast<float>(0.7 * pulse(2.6, 0.5));
+  if (name == "mouthPucker") return static_cast<float>(-0.3 * pulse(3.5, 0.5));  // negative weights are legal
   return 0.0f;
 }
 
@@ -114,71 +53,49 @@ std::string formatVec(const char* prefix, const glm::vec3& v) {
 }  // namespace
 
 HeadAsset makeHeadAsset() {
+  const head::HeadModel model = head::buildHeadModel();
   HeadAsset out;
-  // Unique positions: kRows x kColumns grid, then the two poles.
-  std::vector<glm::dvec3> dirs;
-  for (int r = 0; r < kRows; ++r) {
-    const double theta = kPi * (r + 1) / (kRows + 1);
-    for (int c = 0; c < kColumns; ++c) dirs.push_back(direction(theta, 2.0 * kPi * c / kColumns));
-  }
-  dirs.push_back({0, 1, 0});
-  dirs.push_back({0, -1, 0});
-  const auto top = static_cast<std::uint32_t>(kRows * kColumns);
-  const std::uint32_t bottom = top + 1;
-  for (const auto& d : dirs) out.objPositions.push_back(glm::vec3(headSurface(d)));
-
-  // Render vertices: (kColumns + 1) per row, the last column repeating the first with u = 1.
   MorphMesh& mesh = out.mesh;
   mesh.name = "head";
-  for (int r = 0; r < kRows; ++r) {
-    for (int c = 0; c <= kColumns; ++c) {
-      out.objPosition.push_back(static_cast<std::uint32_t>(r * kColumns + c % kColumns));
-      mesh.uvs.emplace_back(static_cast<float>(c) / kColumns, static_cast<float>(r + 1) / (kRows + 1));
-    }
-  }
-  out.objPosition.push_back(top);
-  mesh.uvs.emplace_back(0.5f, 0.0f);
-  out.objPosition.push_back(bottom);
-  mesh.uvs.emplace_back(0.5f, 1.0f);
-  const auto renderTop = static_cast<std::uint32_t>(kRows * (kColumns + 1));
-  const std::uint32_t renderBottom = renderTop + 1;
-  for (std::uint32_t p : out.objPosition) mesh.positions.push_back(out.objPositions[p]);
-  auto at = [](int r, int c) { return static_cast<std::uint32_t>(r * (kColumns + 1) + c); };
-  for (int r = 0; r + 1 < kRows; ++r) {
-    for (int c = 0; c < kColumns; ++c) {  // counter-clockwise seen from outside
-      mesh.indices.insert(mesh.indices.end(), {at(r, c), at(r + 1, c), at(r, c + 1), at(r, c + 1), at(r + 1, c), at(r + 1, c + 1)});
-    }
-  }
-  for (int c = 0; c < kColumns; ++c) {
-    mesh.indices.insert(mesh.indices.end(), {renderTop, at(0, c), at(0, c + 1)});
-    mesh.indices.insert(mesh.indices.end(), {renderBottom, at(kRows - 1, c + 1), at(kRows - 1, c)});
-  }
+  for (const auto& p : model.rest) mesh.positions.emplace_back(p);
+  mesh.uvs = model.uvs;
+  mesh.indices = model.indices;
   mesh.normals = computeSmoothNormals(mesh.positions, mesh.indices);  // welded across the seam
-
-  for (const TargetShape& shape : kTargets) {
-    std::vector<glm::vec3> unique(out.objPositions.size());
-    for (std::size_t p = 0; p < dirs.size(); ++p) {
-      unique[p] = out.objPositions[p] + glm::vec3(falloff(dirs[p], shape.center, shape.radius) * shape.offset);
+  // OBJ `v` lines: every render vertex but the uv seam's copies, which share column 0's.
+  for (std::size_t v = 0; v < model.roles.size(); ++v) {
+    const head::VertexRole& r = model.roles[v];
+    const bool seam = r.part == head::Part::Skin && r.row >= 0 && !r.lower && v == model.skin(r.row, model.columns);
+    if (seam) {
+      out.objPosition.push_back(out.objPosition[model.skin(r.row, 0)]);
+    } else {
+      out.objPosition.push_back(static_cast<std::uint32_t>(out.objPositions.size()));
+      out.objPositions.push_back(mesh.positions[v]);
     }
-    std::vector<glm::vec3> morphed(mesh.vertexCount());
-    for (std::size_t v = 0; v < morphed.size(); ++v) morphed[v] = unique[out.objPosition[v]];
+  }
+  std::vector<std::string> names;
+  for (const head::HeadTarget& target : head::arkitTargets(model)) {
+    std::vector<glm::vec3> morphed(target.positions.begin(), target.positions.end());
     const std::vector<glm::vec3> normals = computeSmoothNormals(morphed, mesh.indices);
     std::vector<glm::vec3> dp(mesh.vertexCount());
     std::vector<glm::vec3> dn(mesh.vertexCount());
+    std::vector<glm::vec3> unique(out.objPositions.size());
     for (std::size_t v = 0; v < dp.size(); ++v) {
       dp[v] = morphed[v] - mesh.positions[v];
       dn[v] = normals[v] - mesh.normals[v];
+      unique[out.objPosition[v]] = morphed[v];
     }
-    mesh.targets.push_back(sparseTargetFromDeltas(shape.name, mesh.vertexCount(), dp, dn, {.source = "head"}));
+    mesh.targets.push_back(sparseTargetFromDeltas(target.name, mesh.vertexCount(), dp, dn, {.source = "head"}));
     out.objTargetPositions.push_back(std::move(unique));
+    names.push_back(target.name);
   }
   for (int k = 0; k <= 32; ++k) {
     const double t = 4.0 * k / 32;
     out.animationTimes.push_back(static_cast<float>(t));
     std::vector<float> w;
-    for (const TargetShape& shape : kTargets) w.push_back(animatedWeight(shape.name, k == 32 ? 0.0 : t));
+    for (const std::string& name : names) w.push_back(animatedWeight(name, k == 32 ? 0.0 : t));
     out.animationWeights.push_back(std::move(w));
   }
+  out.texturePng = head::headTexturePng(model);
   validate(mesh);
   return out;
 }
@@ -332,11 +249,13 @@ void writeHeadAsset(const HeadAsset& asset, const std::filesystem::path& directo
   const int normal = b.addVec3(mesh.normals, false);
   const int uv = b.addAccessor({{"bufferView", b.addView(mesh.uvs.data(), mesh.uvs.size() * 8)},
                                 {"componentType", 5126}, {"count", mesh.uvs.size()}, {"type", "VEC2"}});
+  if (mesh.vertexCount() > 65535) throw Error("head: more vertices than 16-bit indices address");
   std::vector<std::uint16_t> indices(mesh.indices.begin(), mesh.indices.end());
   const int index = b.addAccessor({{"bufferView", b.addView(indices.data(), indices.size() * 2)},
                                    {"componentType", 5123}, {"count", indices.size()}, {"type", "SCALAR"}});
   const auto [targets, names] = addTargets(b, mesh);
   const int times = addAnimation(b, asset);
+  const int image = b.addView(asset.texturePng.data(), asset.texturePng.size());
   b.align4();
 
   const json gltf = {
@@ -346,12 +265,17 @@ void writeHeadAsset(const HeadAsset& asset, const std::filesystem::path& directo
       {"nodes", {{{"name", "head"}, {"mesh", 0}}}},
       {"meshes", {{{"name", "head"},
                    {"primitives", {{{"attributes", {{"POSITION", position}, {"NORMAL", normal}, {"TEXCOORD_0", uv}}},
-                                    {"indices", index}, {"targets", targets}}}},
+                                    {"indices", index}, {"material", 0}, {"targets", targets}}}},
                    {"weights", std::vector<float>(mesh.targetCount(), 0.0f)},
                    {"extras", {{"targetNames", names}}}}}},
       {"animations", {{{"name", "loop"},
                        {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}}},
                        {"samplers", {{{"input", times}, {"output", times + 1}, {"interpolation", "LINEAR"}}}}}}},
+      {"materials", {{{"name", "head"},
+                      {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.6}}}}}},
+      {"textures", {{{"sampler", 0}, {"source", 0}}}},
+      {"images", {{{"bufferView", image}, {"mimeType", "image/png"}}}},
+      {"samplers", {{{"magFilter", 9729}, {"minFilter", 9729}, {"wrapS", 33071}, {"wrapT", 33071}}}},  // linear, clamp
       {"buffers", {{{"byteLength", b.bin.size()}}}},
       {"bufferViews", b.views},
       {"accessors", b.accessors},

@@ -1,6 +1,7 @@
 #pragma once
-// The bundled default asset: a head-like mesh with named, localized targets and a looping
-// weights animation, built procedurally (no third-party data), written as .glb and as an OBJ set.
+// The bundled default asset: a head with the 52 ARKit face targets, a base-colour texture and a
+// looping weights animation, built procedurally (no third-party data, see head_model.h),
+// written as .glb and as an OBJ set (geometry only).
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -10,12 +11,13 @@
 namespace sparsemorph::assets {
 
 struct HeadAsset {
-  MorphMesh mesh;                              // render vertices (uv seam split), targets
+  MorphMesh mesh;                              // render vertices (uv seam and slits split), targets
   std::vector<std::uint32_t> objPosition;      // render vertex -> unique position (OBJ `v`)
   std::vector<glm::vec3> objPositions;         // unique positions of the base
   std::vector<std::vector<glm::vec3>> objTargetPositions;  // per target, unique positions
   std::vector<float> animationTimes;           // seconds; the last key repeats the first
   std::vector<std::vector<float>> animationWeights;  // per key, one weight per target
+  std::vector<std::uint8_t> texturePng;        // base colour, sRGB, embedded in the .glb
 };
 
 HeadAsset makeHeadAsset();
