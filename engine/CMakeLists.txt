@@ -2,6 +2,8 @@
 # One folder per layer (docs/ARCHITECTURE.md); each uses only the layers listed before it.
 add_library(sparsemorph
   src/assets/gltf_loader.cpp
+  src/assets/gltf_scene.cpp
+  src/assets/skinning.cpp
   src/assets/load_asset.cpp
   src/assets/mesh_normals.cpp
   src/assets/obj_loader.cpp

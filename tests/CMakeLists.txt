@@ -24,6 +24,7 @@ add_executable(cpu_tests
   cost_model_test.cpp
   delta_encoding_test.cpp
   gltf_corpus_test.cpp
+  skinning_test.cpp
   gltf_samples_test.cpp
   mesh_validation_test.cpp
   obj_target_set_test.cpp

@@ -11,6 +11,7 @@
 #include <sparsemorph/error.h>
 #include <sparsemorph/assets/morph_asset.h>
 
+#include "gltf_builder.h"
 #include "temp_dir.h"
 
 namespace sparsemorph {
@@ -19,20 +20,6 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 using json = nlohmann::json;
-
-std::string base64(const std::vector<unsigned char>& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const std::uint32_t n = (std::uint32_t(bytes[i]) << 16) | (i + 1 < bytes.size() ? bytes[i + 1] << 8 : 0) |
-                            (i + 2 < bytes.size() ? bytes[i + 2] : 0);
-    out += table[(n >> 18) & 63];
-    out += table[(n >> 12) & 63];
-    out += i + 1 < bytes.size() ? table[(n >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? table[n & 63] : '=';
-  }
-  return out;
-}
 
 // One triangle, one target ("lift"), a LINEAR weights animation, plus spare accessors for the
 // legal forms tests switch in. Buffer layout (bytes):
@@ -43,13 +30,7 @@ struct Corpus {
   json gltf;
 
   Corpus() {
-    auto putFloats = [&](std::initializer_list<float> values) {
-      for (float f : values) {
-        unsigned char b[4];
-        std::memcpy(b, &f, 4);
-        buffer.insert(buffer.end(), b, b + 4);
-      }
-    };
+    auto putFloats = [&](std::initializer_list<float> values) { test::appendFloats(buffer, values); };
     auto putU16 = [&](std::initializer_list<std::uint16_t> values) {
       for (std::uint16_t v : values) buffer.insert(buffer.end(), {static_cast<unsigned char>(v & 0xFF), static_cast<unsigned char>(v >> 8)});
     };
@@ -112,7 +93,7 @@ struct Corpus {
 
   std::filesystem::path write(const test::TempDir& dir, const std::string& name) {
     if (!gltf.contains("buffers")) {
-      gltf["buffers"] = {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + base64(buffer)}}};
+      gltf["buffers"] = {{{"byteLength", buffer.size()}, {"uri", test::dataUri(buffer)}}};
     }
     return dir.write(name + ".gltf", gltf.dump());
   }

@@ -191,5 +191,41 @@ TEST(Morphrender, BadArgumentsExitWithTwo) {
   EXPECT_EQ(runCommand("'" + kMorphrender + "' a.gltf --weight nonumber --info").exitCode, 2);
 }
 
+// --export-obj of a skinned character writes its skinned positions in world space (glTF ignores a
+// skinned mesh's own node transform); the pose is the file's animation at --time.
+TEST(Morphrender, ExportObjOfASkinnedCharacterIsSkinnedInWorldSpace) {
+  REQUIRE_SAMPLES();
+  TempDir dir;
+  const std::filesystem::path file = kSamples / "CesiumMan/glTF-Binary/CesiumMan.glb";
+  const std::string out = (dir.path() / "man.obj").string();
+  const auto r = runCommand("'" + kMorphrender + "' '" + file.string() + "' --time 1.25 --export-obj '" + out + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const MorphAsset asset = loadGltf(file);
+  const AssetPrimitive& p = asset.meshes[0].primitives[0];
+  std::vector<MorphVertex> expected(p.geometry.vertexCount());
+  for (std::size_t v = 0; v < expected.size(); ++v) {
+    for (int c = 0; c < 3; ++c) expected[v].position[c] = p.geometry.positions[v][c], expected[v].normal[c] = p.geometry.normals[v][c];
+  }
+  skinVertices(expected, p.skin, skinMatrices(asset, 0, poseNodes(asset, 0, 1.25f)));
+  std::ifstream in(out);
+  std::string line;
+  std::size_t v = 0;
+  float worst = 0.0f, moved = 0.0f;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) != 0) continue;
+    ASSERT_LT(v, expected.size());
+    std::istringstream s(line.substr(2));
+    glm::vec3 q;
+    s >> q.x >> q.y >> q.z;
+    const glm::vec3 e(expected[v].position[0], expected[v].position[1], expected[v].position[2]);
+    worst = std::max(worst, glm::distance(q, e));
+    moved = std::max(moved, glm::distance(q, p.geometry.positions[v]));
+    ++v;
+  }
+  EXPECT_EQ(v, expected.size());
+  EXPECT_LT(worst, 1e-5f);
+  EXPECT_GT(moved, 0.1f) << "the bind pose in mesh space is not the skinned pose";
+}
+
 }  // namespace
 }  // namespace sparsemorph::test

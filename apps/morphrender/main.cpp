@@ -165,10 +165,14 @@ int compareWithGolden(const sparsemorph::Image& image, const Args& args) {
   return 1;
 }
 
+// Skinned primitives are written skinned, in world space (glTF ignores a skinned mesh's node
+// transform); the others mesh-local, as they are stored.
 void exportObj(const sparsemorph::Context& context, const sparsemorph::MorphAsset& asset,
-               const std::vector<std::vector<float>>& weights, const std::string& path) {
+               const std::vector<std::vector<float>>& weights, const sparsemorph::PoseRequest& request,
+               const std::string& path) {
   using namespace sparsemorph;
-  const auto pose = evaluateAssetPose(context.device(), asset, weights);
+  auto pose = evaluateAssetPose(context.device(), asset, weights);
+  skinAssetPose(asset, pose, resolveNodeWorlds(asset, request));
   std::ofstream out(path, std::ios::binary);
   if (!out) throw Error(path + ": cannot be written");
   writePoseObj(asset, pose, out);
@@ -186,6 +190,7 @@ int run(const Args& args) {
     if (args.info) std::printf("%s\n", describePrune(pruned).c_str());
   }
   const MorphAsset& asset = loaded;
+  for (const std::string& warning : asset.warnings) std::fprintf(stderr, "morphrender: warning: %s\n", warning.c_str());
   if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
   if (args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty()) return 0;
   const auto weights = resolveMeshWeights(asset, args.pose);
@@ -199,7 +204,7 @@ int run(const Args& args) {
                  calibrated ? "; calibrated now and cached" : "");
     scene.method = choice.method;
   }
-  if (!args.exportObj.empty()) exportObj(context, asset, weights, args.exportObj);
+  if (!args.exportObj.empty()) exportObj(context, asset, weights, args.pose, args.exportObj);
   int status = 0;
   if (!args.out.empty() || !args.compare.empty() || !args.contactSheet.empty()) {
     const bool sheet = !args.contactSheet.empty();

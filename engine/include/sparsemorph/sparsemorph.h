@@ -9,6 +9,7 @@
 
 #include "sparsemorph/assets/morph_asset.h"
 #include "sparsemorph/assets/pose_obj.h"
+#include "sparsemorph/assets/skinning.h"
 
 #include "sparsemorph/methods/cpu_morph.h"
 #include "sparsemorph/methods/dense_morph.h"

@@ -18,6 +18,7 @@
 
 #include "sparsemorph/error.h"
 #include "assets/gltf_reader.h"
+#include "assets/gltf_scene.h"
 #include "sparsemorph/assets/morph_asset.h"
 
 namespace sparsemorph {
@@ -34,22 +35,6 @@ std::vector<glm::vec3> toVec3(const std::vector<float>& f) {
   std::vector<glm::vec3> out(f.size() / 3);
   std::memcpy(out.data(), f.data(), out.size() * sizeof(glm::vec3));
   return out;
-}
-
-glm::mat4 localMatrix(const tinygltf::Node& node) {
-  if (node.matrix.size() == 16) {
-    glm::dmat4 m;
-    std::memcpy(glm::value_ptr(m), node.matrix.data(), sizeof(double) * 16);  // column-major, as glTF
-    return glm::mat4(m);
-  }
-  glm::dmat4 m(1.0);
-  if (node.translation.size() == 3) m = glm::translate(m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
-  if (node.rotation.size() == 4) {
-    const glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);  // glTF: x, y, z, w
-    m *= glm::mat4_cast(q);
-  }
-  if (node.scale.size() == 3) m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
-  return glm::mat4(m);
 }
 
 std::vector<std::string> targetNamesOf(const tinygltf::Mesh& mesh, std::size_t count) {
@@ -118,13 +103,23 @@ MorphTarget loadTarget(const GltfReader& reader, const std::map<std::string, int
   return sparseTargetFromDeltas(name, static_cast<std::uint32_t>(vertices), dp, dn, options, dt);
 }
 
+// Triangle strips and fans as a triangle list (glTF 2.0 specification, "Meshes": strip triangle
+// i is (v_i, v_i+1+i%2, v_i+2-i%2), fan triangle i is (v_i+1, v_i+2, v_0)).
+std::vector<std::uint32_t> triangleList(const std::vector<std::uint32_t>& indices, std::size_t vertices, bool fan) {
+  std::vector<std::uint32_t> v = indices;
+  if (v.empty()) for (std::size_t i = 0; i < vertices; ++i) v.push_back(static_cast<std::uint32_t>(i));
+  std::vector<std::uint32_t> out;
+  for (std::size_t i = 0; i + 2 < v.size(); ++i) {
+    if (fan) out.insert(out.end(), {v[i + 1], v[i + 2], v[0]});
+    else out.insert(out.end(), {v[i], v[i + 1 + i % 2], v[i + 2 - i % 2]});
+  }
+  return out;
+}
+
 AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& model, const std::string& file,
                              const tinygltf::Primitive& prim,
                              std::uint32_t m, std::uint32_t p, const std::vector<std::string>& targetNames) {
   const std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p);
-  if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
-    reader.fail(where + " has mode " + std::to_string(prim.mode) + "; only triangles (mode 4) are supported");
-  }
   const int positionIndex = attributeIndex(prim.attributes, "POSITION");
   if (positionIndex < 0) reader.fail(where + " has no POSITION attribute");
 
@@ -145,6 +140,9 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   checkMeshCounts(mesh.name, vertices, prim.targets.size(), 0);
   const auto checkCount = [&](int index, const std::string& role) { checkCountOf(reader, index, role, vertices); };
   if (prim.indices >= 0) mesh.indices = reader.readIndices(prim.indices, where + " indices");
+  if (prim.mode == TINYGLTF_MODE_TRIANGLE_STRIP || prim.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+    mesh.indices = triangleList(mesh.indices, vertices, prim.mode == TINYGLTF_MODE_TRIANGLE_FAN);
+  }
   if (const int n = attributeIndex(prim.attributes, "NORMAL"); n >= 0) {
     checkCount(n, where + " NORMAL");
     mesh.normals = toVec3(reader.readFloats(n, TINYGLTF_TYPE_VEC3, where + " NORMAL"));
@@ -186,6 +184,7 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
                                       smoothBase, derived));
     out.normalDeltasDerived[t] = derived ? 1 : 0;
   }
+  out.skin = gltf::loadSkinWeights(reader, prim.attributes, where, vertices);
   validate(mesh);
   return out;
 }
@@ -205,8 +204,19 @@ void loadAnimations(const GltfReader& reader, const tinygltf::Model& model, Morp
     bool first = true;
     for (std::size_t c = 0; c < anim.channels.size(); ++c) {
       const tinygltf::AnimationChannel& channel = anim.channels[c];
-      if (channel.target_path != "weights") continue;
       const std::string where = "animation " + std::to_string(a) + " '" + out.name + "' channel " + std::to_string(c);
+      const auto extend = [&](float start, float end) {
+        out.start = first ? start : std::min(out.start, start);
+        out.end = first ? end : std::max(out.end, end);
+        first = false;
+      };
+      if (channel.target_path == "translation" || channel.target_path == "rotation" || channel.target_path == "scale") {
+        NodeTrack track = gltf::loadNodeTrack(reader, model, anim, channel, where);
+        extend(track.times.front(), track.times.back());
+        out.nodeTracks.push_back(std::move(track));
+        continue;
+      }
+      if (channel.target_path != "weights") continue;
       if (channel.target_node < 0 || static_cast<std::size_t>(channel.target_node) >= model.nodes.size()) {
         reader.fail(where + " targets node " + std::to_string(channel.target_node) + ", which does not exist");
       }
@@ -238,12 +248,23 @@ void loadAnimations(const GltfReader& reader, const tinygltf::Model& model, Morp
                     " values; " + std::to_string(track.times.size()) + " keyframes x " + std::to_string(perKey) +
                     " expected for " + std::to_string(track.targetCount) + " targets");
       }
-      out.start = first ? track.times.front() : std::min(out.start, track.times.front());
-      out.end = first ? track.times.back() : std::max(out.end, track.times.back());
-      first = false;
+      extend(track.times.front(), track.times.back());
       out.tracks.push_back(std::move(track));
     }
-    if (!out.tracks.empty()) asset.animations.push_back(std::move(out));
+    if (!out.tracks.empty() || !out.nodeTracks.empty()) asset.animations.push_back(std::move(out));
+  }
+}
+
+// A skinned node's primitives name only joints its skin has.
+void checkJoints(const GltfReader& reader, const MorphAsset& asset, const AssetNode& node) {
+  if (node.skin < 0) return;
+  const std::size_t joints = asset.skins[static_cast<std::size_t>(node.skin)].joints.size();
+  for (const AssetPrimitive& p : asset.meshes[node.mesh].primitives) {
+    if (!p.skin.empty() && p.skin.maxJoint >= joints) {
+      reader.fail("mesh " + std::to_string(p.mesh) + " primitive " + std::to_string(p.primitive) + " names joint " +
+                  std::to_string(p.skin.maxJoint) + " but node " + std::to_string(node.node) + "'s skin " +
+                  std::to_string(node.skin) + " has " + std::to_string(joints) + " joints");
+    }
   }
 }
 
@@ -266,7 +287,7 @@ void loadNodes(const GltfReader& reader, const tinygltf::Model& model, MorphAsse
     }
     if (depth > model.nodes.size()) reader.fail("the node hierarchy has a cycle through node " + std::to_string(index));
     const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(index)];
-    const glm::mat4 world = parent * localMatrix(node);
+    const glm::mat4 world = parent * gltf::localTransform(asset.sceneNodes[static_cast<std::size_t>(index)]);
     if (node.mesh >= 0) {
       if (static_cast<std::size_t>(node.mesh) >= asset.meshes.size()) {
         reader.fail("node " + std::to_string(index) + " refers to mesh " + std::to_string(node.mesh) + ", which does not exist");
@@ -275,6 +296,8 @@ void loadNodes(const GltfReader& reader, const tinygltf::Model& model, MorphAsse
       out.node = static_cast<std::uint32_t>(index);
       out.mesh = static_cast<std::uint32_t>(node.mesh);
       out.world = world;
+      out.skin = node.skin;
+      checkJoints(reader, asset, out);
       const AssetMesh& mesh = asset.meshes[out.mesh];
       if (!node.weights.empty()) {
         if (node.weights.size() != mesh.targetNames.size()) {
@@ -399,11 +422,21 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
                     std::to_string(gm.primitives[p].targets.size()) + " targets but primitive 0 has " +
                     std::to_string(targets) + " (all primitives of a mesh must have the same targets)");
       }
+      const int mode = gm.primitives[p].mode;
+      if (mode >= TINYGLTF_MODE_POINTS && mode <= TINYGLTF_MODE_LINE_STRIP) {  // points and lines: not drawn
+        asset.warnings.push_back(file + ": mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " has mode " +
+                                 std::to_string(mode) + " (points or lines): skipped, only triangles are drawn");
+        continue;
+      }
+      if (mode > TINYGLTF_MODE_TRIANGLE_FAN) {
+        reader.fail("mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " has unknown mode " + std::to_string(mode));
+      }
       mesh.primitives.push_back(loadPrimitive(reader, model, file, gm.primitives[p], static_cast<std::uint32_t>(m),
                                               static_cast<std::uint32_t>(p), mesh.targetNames));
     }
     asset.meshes.push_back(std::move(mesh));
   }
+  gltf::loadScene(reader, model, asset);
   loadNodes(reader, model, asset);
   loadAnimations(reader, model, asset);
   for (std::size_t t = 0; t < model.textures.size(); ++t) asset.textures.push_back(loadTexture(model, path, t));

@@ -8,6 +8,24 @@
 
 namespace sparsemorph {
 
+std::size_t chosenAnimation(const MorphAsset& asset, const PoseRequest& request) {
+  if (!request.time) return kNoAnimation;
+  if (asset.animations.empty()) throw Error(asset.source + ": an animation time was given but the asset has no animation");
+  if (!std::isfinite(*request.time)) throw Error(asset.source + ": the time must be finite");
+  if (request.animation.empty()) return 0;
+  std::string names;
+  for (std::size_t a = 0; a < asset.animations.size(); ++a) {
+    if (asset.animations[a].name == request.animation) return a;
+    names += (names.empty() ? "" : ", ") + asset.animations[a].name;
+  }
+  throw Error(asset.source + ": no animation named '" + request.animation + "'; animations: " + names);
+}
+
+std::vector<glm::mat4> resolveNodeWorlds(const MorphAsset& asset, const PoseRequest& request) {
+  const std::size_t animation = chosenAnimation(asset, request);
+  return poseNodes(asset, animation, request.time.value_or(0.0f));
+}
+
 std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, const PoseRequest& request) {
   std::vector<std::vector<float>> weights(asset.meshes.size());
   std::vector<int> nodeOf(asset.meshes.size(), -1);
@@ -17,20 +35,7 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
     if (nodeOf[m] >= 0) weights[m] = asset.nodes[static_cast<std::size_t>(nodeOf[m])].weights;
   }
   if (request.time) {
-    if (asset.animations.empty()) throw Error(asset.source + ": an animation time was given but the asset has no weight animation");
-    std::size_t chosen = 0;
-    if (!request.animation.empty()) {
-      std::string names;
-      chosen = asset.animations.size();
-      for (std::size_t a = 0; a < asset.animations.size(); ++a) {
-        if (asset.animations[a].name == request.animation) chosen = a;
-        names += (names.empty() ? "" : ", ") + asset.animations[a].name;
-      }
-      if (chosen == asset.animations.size()) {
-        throw Error(asset.source + ": no animation named '" + request.animation + "'; animations: " + names);
-      }
-    }
-    if (!std::isfinite(*request.time)) throw Error(asset.source + ": the time must be finite");
+    const std::size_t chosen = chosenAnimation(asset, request);
     const auto perNode = sampleAnimation(asset, chosen, *request.time);
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       if (nodeOf[m] >= 0) weights[m] = perNode[static_cast<std::size_t>(nodeOf[m])];

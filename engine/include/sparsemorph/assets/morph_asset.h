@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
 
@@ -29,6 +30,17 @@ struct TextureImage {
   std::string error;
 };
 
+// A primitive's joint influences (glTF JOINTS_n / WEIGHTS_n): `influences` per vertex (4 per
+// attribute set), joint indices into its node's skin, weights summing to 1 (renormalized at load;
+// a vertex whose weights are all zero keeps them, and skinning then leaves it where it is).
+struct SkinWeights {
+  std::uint32_t influences = 0;
+  std::vector<std::uint16_t> joints;  // vertexCount * influences
+  std::vector<float> weights;         // vertexCount * influences
+  std::uint16_t maxJoint = 0;         // the largest joint index with a nonzero weight
+  bool empty() const { return influences == 0; }
+};
+
 struct AssetPrimitive {
   std::uint32_t mesh = 0;       // glTF mesh index
   std::uint32_t primitive = 0;  // index within the mesh
@@ -44,6 +56,7 @@ struct AssetPrimitive {
   // glTF material doubleSided (false without a material, as the spec's default material). OBJ
   // sets are single-sided: OBJ faces wind counter-clockwise seen from outside.
   bool doubleSided = false;
+  SkinWeights skin;  // JOINTS_n / WEIGHTS_n; empty for a primitive without them
 };
 
 struct AssetMesh {
@@ -53,10 +66,35 @@ struct AssetMesh {
   std::vector<AssetPrimitive> primitives;  // all share one weights array
 };
 
+// A glTF skin: the joints (node indices) and the matrices from mesh space to each joint's space
+// in the bind pose.
+struct AssetSkin {
+  std::string name;
+  std::vector<std::uint32_t> joints;
+  std::vector<glm::mat4> inverseBindMatrices;  // one per joint; identity where the file gives none
+  int skeleton = -1;                           // informative only (glTF: not used for skinning)
+};
+
+// Every glTF node, in file order, with its local transform: translation, rotation (unit
+// quaternion, normalized at load) and scale, or a matrix (glTF never animates those).
+struct SceneNode {
+  std::string name;
+  int parent = -1;
+  std::vector<std::uint32_t> children;
+  glm::vec3 translation{0.0f};
+  glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
+  glm::vec3 scale{1.0f};
+  bool hasMatrix = false;
+  glm::mat4 matrix{1.0f};
+  int mesh = -1;
+  int skin = -1;
+};
+
 // A node of the scene that draws a mesh.
 struct AssetNode {
   std::uint32_t node = 0;
   std::uint32_t mesh = 0;
+  int skin = -1;                // index into MorphAsset::skins: the mesh is skinned, its node transform unused
   glm::mat4 world{1.0f};        // node transform times its parents'
   std::vector<float> weights;   // node.weights, else mesh.weights, else zeros
 };
@@ -74,9 +112,23 @@ struct WeightTrack {
   std::vector<float> values;
 };
 
+enum class NodePath { Translation, Rotation, Scale };
+
+// One glTF animation channel that moves a node: 3 components per value (4 for rotations, x y z w);
+// CUBICSPLINE: per keyframe the in-tangent, the value and the out-tangent.
+struct NodeTrack {
+  std::uint32_t node = 0;
+  NodePath path = NodePath::Translation;
+  Interpolation interpolation = Interpolation::Linear;
+  std::vector<float> times;  // strictly increasing
+  std::vector<float> values;
+};
+
+// A glTF animation: its weight channels and its node channels. start and end span both.
 struct WeightAnimation {
   std::string name;
   std::vector<WeightTrack> tracks;
+  std::vector<NodeTrack> nodeTracks;
   float start = 0.0f;
   float end = 0.0f;
 };
@@ -87,6 +139,10 @@ struct MorphAsset {
   std::vector<AssetNode> nodes;
   std::vector<WeightAnimation> animations;
   std::vector<TextureImage> textures;  // one per glTF texture
+  std::vector<SceneNode> sceneNodes;    // every node (glTF); empty for OBJ sets
+  std::vector<std::uint32_t> sceneRoots;  // the shown scene's root nodes
+  std::vector<AssetSkin> skins;
+  std::vector<std::string> warnings;  // what was skipped (points and lines), each naming the file and the object
 
   std::size_t primitiveCount() const;
 };

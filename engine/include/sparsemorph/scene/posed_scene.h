@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/assets/skinning.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/morph/morph_evaluator.h"
 #include "sparsemorph/render/camera.h"
@@ -35,6 +36,14 @@ struct PoseRequest {
 // index no mesh has, an unknown animation (listing them), a time without animations, or
 // non-finite values.
 std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, const PoseRequest& request);
+
+// The animation a request poses: kNoAnimation without a time, else the named one (the first
+// when unnamed). Throws Error as resolveMeshWeights does.
+std::size_t chosenAnimation(const MorphAsset& asset, const PoseRequest& request);
+
+// Every scene node's world transform for the request: the chosen animation's node channels at
+// its time, or the static transforms (poseNodes in assets/skinning.h).
+std::vector<glm::mat4> resolveNodeWorlds(const MorphAsset& asset, const PoseRequest& request);
 
 struct SceneOptions {
   std::string method = "sparse";  // a name from morphMethods()

@@ -1,0 +1,34 @@
+#pragma once
+// Internal to the glTF loader: the node hierarchy, skins, joint influences and node animation
+// channels (gltf_scene.cpp), each read through GltfReader's bounds checks.
+#include <map>
+#include <string>
+
+#include <tiny_gltf.h>
+
+#include "assets/gltf_reader.h"
+#include "sparsemorph/assets/morph_asset.h"
+
+namespace sparsemorph::gltf {
+
+// JOINTS_0.. / WEIGHTS_0.. of a primitive with `vertices` vertices, renormalized; empty when it
+// has none. Throws naming the accessor for a JOINTS set without its WEIGHTS (or the other way),
+// counts that differ from the vertices, negative weights.
+SkinWeights loadSkinWeights(const GltfReader& reader, const std::map<std::string, int>& attributes,
+                            const std::string& where, std::size_t vertices);
+
+// asset.sceneNodes, asset.sceneRoots and asset.skins. Throws for a node, joint or mesh index
+// past the arrays, a cycle, a node with two parents, inverse bind matrices that do not match the
+// joints.
+void loadScene(const GltfReader& reader, const tinygltf::Model& model, MorphAsset& asset);
+
+// A translation, rotation or scale channel of an animation as a NodeTrack. Throws naming the
+// channel for a missing node or sampler, times that do not increase, a value count that does not
+// match. `where` names the channel.
+NodeTrack loadNodeTrack(const GltfReader& reader, const tinygltf::Model& model, const tinygltf::Animation& animation,
+                        const tinygltf::AnimationChannel& channel, const std::string& where);
+
+// The local transform of a node (its matrix, or T * R * S with R normalized).
+glm::mat4 localTransform(const SceneNode& node);
+
+}  // namespace sparsemorph::gltf
