@@ -5,6 +5,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "dense_interface.h"
 #include "render_interface.h"
+#include "mesh_skin.glsl"
 
 #ifndef SM_DENSE_SLOTS
 #error "SM_DENSE_SLOTS must be defined (the build compiles one module per slot count)"
@@ -31,13 +32,14 @@ void main() {
     dp += w.x * inDelta[2 * i].xyz;
     dn += w.y * inDelta[2 * i + 1].xyz;
   }
-  const vec3 position = inPosition + dp;
+  vec3 position = inPosition + dp;
   vec3 normal = inNormal;
   if (dn != vec3(0.0)) {
     const vec3 m = normal + dn;
     const float len2 = dot(m, m);
     if (len2 > 0.0) normal = m * inversesqrt(len2);
   }
+  sm_skin(position, normal);  // after the morph, as the other paths
   gl_Position = push.clipFromModel * vec4(position, 1.0);
   vUv = inUv;
   vHeat = 0.0;

@@ -8,6 +8,7 @@
 #include "morph_interface.h"
 #include "morph_decode.glsl"
 #include "render_interface.h"
+#include "mesh_skin.glsl"
 
 layout(location = SM_RENDER_LOCATION_POSITION) in vec3 inPosition;
 layout(location = SM_RENDER_LOCATION_NORMAL) in vec3 inNormal;
@@ -38,6 +39,7 @@ void main() {
     normal = sm_morph_direction(normal, inAccum.zw, state.normalUnit);
   }
 #endif
+  sm_skin(position, normal);  // after the morph; clipFromModel then holds no model transform
   gl_Position = push.clipFromModel * vec4(position, 1.0);
   vUv = inUv;
   vNormal = vec3(dot(push.viewNormalRow0.xyz, normal), dot(push.viewNormalRow1.xyz, normal),

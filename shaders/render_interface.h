@@ -4,11 +4,13 @@
 #define SPARSEMORPH_RENDER_INTERFACE_H
 
 #ifdef __cplusplus
+#include <cstdint>
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
 namespace sparsemorph::gpu {
 using mat4 = glm::mat4;
 using vec4 = glm::vec4;
+using uint = std::uint32_t;
 #endif
 
 // Vertex inputs
@@ -27,10 +29,13 @@ using vec4 = glm::vec4;
 #define SM_RENDER_SET_STATE 0         // uniform MorphState (fused path; a placeholder otherwise)
 #define SM_RENDER_SET_TEXTURE 1       // sampler2D base colour (white without a texture)
 #define SM_RENDER_SET_SLOT_WEIGHTS 2  // uniform DenseSlotWeights (dense-attribute; zeros otherwise)
+#define SM_RENDER_SET_INFLUENCES 3    // skinned: uvec2 (joint, weight bits) per influence, influences per vertex in a row
+#define SM_RENDER_SET_JOINTS 4        // skinned: SkinHeader, then the joint matrices (world space)
 
 // Specialization constants
 #define SM_RENDER_SPEC_SHADING 1       // SM_SHADING_*
 #define SM_RENDER_SPEC_TEXTURED 2      // 1: sample the base-colour texture (skipped without one: a white texel)
+#define SM_RENDER_SPEC_SKINNED 3       // 1: linear blend skinning after the morph (vertex stage)
 
 #define SM_SHADING_LIT 0
 #define SM_SHADING_NORMALS 1
@@ -48,6 +53,14 @@ struct RenderPush {  // 128 bytes: the guaranteed push-constant minimum
   vec4 viewNormalRow1;
   vec4 viewNormalRow2;
   vec4 baseColor;       // linear RGBA (glTF baseColorFactor)
+};
+
+// The head of a skinned item's joint buffer range: the joint matrices follow it.
+struct SkinHeader {
+  uint influences;  // per vertex
+  uint jointCount;
+  uint pad0;
+  uint pad1;
 };
 
 #ifdef __cplusplus

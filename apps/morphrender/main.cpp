@@ -210,7 +210,8 @@ int run(const Args& args) {
     const bool sheet = !args.contactSheet.empty();
     std::uint32_t dropped = 0;
     const Image image = sheet ? renderContactSheet(context.device(), asset, args.render, args.columns)
-                              : renderAssetPose(context.device(), asset, weights, args.render, scene, &dropped);
+                              : renderAssetPose(context.device(), asset, weights, args.render, scene, &dropped,
+                                                resolveNodeWorlds(asset, args.pose));
     if (dropped > 0) {
       std::fprintf(stderr, "morphrender: %s left %u active targets out (largest |w| kept)\n", args.method.c_str(),
                    dropped);

@@ -37,11 +37,15 @@ std::vector<glm::vec3> toVec3(const std::vector<float>& f) {
   return out;
 }
 
+// Target names: mesh.extras.targetNames (the Blender exporter's and three.js's convention), else
+// the first primitive's extras.targetNames (the VRM exporters put them there), else target_<i>.
 std::vector<std::string> targetNamesOf(const tinygltf::Mesh& mesh, std::size_t count) {
   std::vector<std::string> names(count);
   for (std::size_t t = 0; t < count; ++t) names[t] = "target_" + std::to_string(t);
-  if (mesh.extras.IsObject() && mesh.extras.Has("targetNames")) {
-    const tinygltf::Value& list = mesh.extras.Get("targetNames");
+  const tinygltf::Value* extras = &mesh.extras;
+  if (!(extras->IsObject() && extras->Has("targetNames")) && !mesh.primitives.empty()) extras = &mesh.primitives[0].extras;
+  if (extras->IsObject() && extras->Has("targetNames")) {
+    const tinygltf::Value& list = extras->Get("targetNames");
     if (list.IsArray()) {
       for (std::size_t t = 0; t < std::min(count, list.ArrayLen()); ++t) {
         if (list.Get(static_cast<int>(t)).IsString()) names[t] = list.Get(static_cast<int>(t)).Get<std::string>();

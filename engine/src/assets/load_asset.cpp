@@ -17,8 +17,8 @@ MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::fil
     return loadObjTargetSet(path, objTargets);
   }
   if (!objTargets.empty()) throw Error(path.string() + ": OBJ targets were given, but only a base .obj takes them");
-  if (ext == ".gltf" || ext == ".glb") return loadGltf(path);
-  throw Error(path.string() + ": unknown asset type '" + ext + "' (expected .gltf, .glb or .obj)");
+  if (ext == ".gltf" || ext == ".glb" || ext == ".vrm") return loadGltf(path);  // VRM 0.x and 1.0 are GLB files
+  throw Error(path.string() + ": unknown asset type '" + ext + "' (expected .gltf, .glb, .vrm or .obj)");
 }
 
 PruneReport pruneSmallDeltas(MorphAsset& asset, const DeltaEpsilon& epsilon) {

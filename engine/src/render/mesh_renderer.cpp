@@ -48,6 +48,7 @@ void checkDevice(const GpuDevice& d, const MeshRendererOptions& options) {
 // Per frame in flight: the dense slot-weight uniforms and the descriptor sets, kept and grown.
 struct FrameResources {
   vk::GpuBuffer slotWeights;
+  vk::GpuBuffer joints;  // SkinHeader + joint matrices per skinned item, at storage-offset alignment
   vk::DescriptorPool pool;
   std::uint32_t poolSets = 0;
 };
@@ -69,6 +70,9 @@ struct MeshRenderer::Impl {
   vk::GpuBuffer zeroUv;            // bound with stride 0 for meshes without uvs
   vk::Sampler sampler;
   std::map<const TextureImage*, vk::GpuImage> textures;  // uploaded once per TextureImage
+  std::map<const SkinWeights*, vk::GpuBuffer> influences;  // uploaded once per SkinWeights
+  vk::GpuBuffer placeholderStorage;  // SM_RENDER_SET_INFLUENCES / JOINTS of unskinned items
+  VkDeviceSize storageAlignment = 256;
   vk::GpuImage white;                                    // for items without a texture
   std::vector<FrameResources> frames;
 
@@ -78,10 +82,13 @@ struct MeshRenderer::Impl {
     vkGetPhysicalDeviceProperties(d.physicalDevice, &props);
     uniformAlignment =
         std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, sizeof(gpu::DenseSlotWeights));
-    const VkDescriptorSetLayoutBinding bindings[3] = {
+    storageAlignment = std::max<VkDeviceSize>(props.limits.minStorageBufferOffsetAlignment, 16);
+    const VkDescriptorSetLayoutBinding bindings[5] = {
         {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
         {SM_RENDER_SET_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
+        {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+        {SM_RENDER_SET_INFLUENCES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+        {SM_RENDER_SET_JOINTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
     setLayout = vk::createDescriptorSetLayout(d.device, bindings);
     layout = vk::createPipelineLayout(d.device, setLayout.get(), {kPushStages, 0, sizeof(gpu::RenderPush)});
     verticesShader = vk::createShaderModule(d.device, k_mesh_finalized_vert_spv);
@@ -95,6 +102,8 @@ struct MeshRenderer::Impl {
     zeroUv = vk::GpuBuffer(d, 16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                            vk::MemoryUse::DeviceLocal, "the zero-uv buffer");
     zeroUv.upload(std::vector<std::byte>(16, std::byte{0}));
+    placeholderStorage = vk::GpuBuffer(d, 80, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                                       "the placeholder skin buffer");
     sampler = createSampler();
     const std::uint8_t whitePixel[4] = {255, 255, 255, 255};
     white = vk::uploadSampledImage(d, 1, 1, whitePixel, "white texture");
@@ -148,6 +157,9 @@ struct MeshRenderer::Impl {
     VertexInputs in;
     VkPipeline pipelines[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // fill, wireframe
     VkImageView texture = VK_NULL_HANDLE;
+    VkBuffer influences = VK_NULL_HANDLE;  // skinned items
+    std::uint32_t influencesPerVertex = 0;
+    std::span<const glm::mat4> joints;
     VkDescriptorSet set = VK_NULL_HANDLE;
   };
   std::vector<ItemDraw> draws;  // kept between frames: no allocation per frame once grown
@@ -163,7 +175,65 @@ struct MeshRenderer::Impl {
       d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, items[i], uvs, false));
       d.pipelines[1] = options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true)) : VK_NULL_HANDLE;
       d.texture = textureView(items[i].baseColorTexture);
+      d.influences = influenceBuffer(items[i]);
+      d.influencesPerVertex = d.influences != VK_NULL_HANDLE ? items[i].skin->influences : 0;
+      d.joints = items[i].joints;
     }
+  }
+
+  // A skinned item's influences on the device, uploaded on first use; checked against its mesh
+  // and its joints so that the vertex stage reads nothing out of bounds.
+  VkBuffer influenceBuffer(const DrawItem& item) {
+    if (!item.skin || item.skin->empty()) return VK_NULL_HANDLE;
+    const SkinWeights& skin = *item.skin;
+    const std::uint32_t vertices = item.morph->geometry().vertexCount;
+    if (skin.joints.size() != std::size_t(vertices) * skin.influences || skin.weights.size() != skin.joints.size()) {
+      throw Error("render: a skinned item has " + std::to_string(skin.joints.size()) + " influences for " +
+                  std::to_string(vertices) + " vertices of " + std::to_string(skin.influences));
+    }
+    if (skin.maxJoint >= item.joints.size()) {
+      throw Error("render: a skinned item names joint " + std::to_string(skin.maxJoint) + " but has " +
+                  std::to_string(item.joints.size()) + " joint matrices");
+    }
+    auto it = influences.find(&skin);
+    if (it == influences.end()) {
+      std::vector<std::uint32_t> packed;  // (joint, weight bits) per influence
+      for (std::size_t k = 0; k < skin.joints.size(); ++k) {
+        std::uint32_t bits = 0;
+        std::memcpy(&bits, &skin.weights[k], 4);
+        packed.insert(packed.end(), {skin.joints[k], bits});
+      }
+      vk::GpuBuffer buffer(device, std::max<VkDeviceSize>(packed.size() * 4, 16),
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::DeviceLocal,
+                           "skin influences");
+      buffer.upload(std::as_bytes(std::span(packed)));
+      it = influences.emplace(&skin, std::move(buffer)).first;
+    }
+    return it->second.get();
+  }
+
+  // Frame f's joint buffer: each skinned item's header and matrices; returns their offsets.
+  std::vector<VkDeviceSize> writeJoints(FrameResources& frame) {
+    std::vector<VkDeviceSize> offsets(draws.size(), 0);
+    VkDeviceSize size = 0;
+    for (std::size_t i = 0; i < draws.size(); ++i) {
+      if (draws[i].influences == VK_NULL_HANDLE) continue;
+      offsets[i] = size;
+      size += (sizeof(gpu::SkinHeader) + draws[i].joints.size_bytes() + storageAlignment - 1) / storageAlignment * storageAlignment;
+    }
+    if (size == 0) return offsets;
+    if (frame.joints.size() < size) {
+      frame.joints = vk::GpuBuffer(device, size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::HostVisible,
+                                   "the joint-matrix buffer");
+    }
+    for (std::size_t i = 0; i < draws.size(); ++i) {
+      if (draws[i].influences == VK_NULL_HANDLE) continue;
+      char* at = static_cast<char*>(frame.joints.mapped()) + offsets[i];
+      const gpu::SkinHeader header{draws[i].influencesPerVertex, static_cast<std::uint32_t>(draws[i].joints.size()), 0, 0};
+      std::memcpy(at, &header, sizeof header);
+      std::memcpy(at + sizeof header, draws[i].joints.data(), draws[i].joints.size_bytes());
+    }
+    return offsets;
   }
 
   // The per-item descriptor sets of frame `f` (into draws[i].set): the morph state, the texture,
@@ -176,13 +246,15 @@ struct MeshRenderer::Impl {
                                         vk::MemoryUse::HostVisible, "the slot-weight buffer");
     }
     if (frame.poolSets < setCount) {
-      const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
-                                             {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * setCount}};
+      const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
+                                             {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * setCount},
+                                             {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * setCount}};
       frame.pool = vk::createDescriptorPool(device.device, setCount, sizes);
       frame.poolSets = setCount;
     }
     VK_CHECK(vkResetDescriptorPool(device.device, frame.pool.get(), 0));
     std::memset(frame.slotWeights.mapped(), 0, frame.slotWeights.size());
+    const std::vector<VkDeviceSize> jointOffsets = writeJoints(frame);
     for (std::size_t i = 0; i < draws.size(); ++i) {
       const VertexInputs& in = draws[i].in;
       gpu::DenseSlotWeights w{};
@@ -197,10 +269,18 @@ struct MeshRenderer::Impl {
                                                     : VkDescriptorBufferInfo{placeholderState.get(), 0, VK_WHOLE_SIZE};
       const VkDescriptorBufferInfo slots{frame.slotWeights.get(), i * uniformAlignment, sizeof(gpu::DenseSlotWeights)};
       const VkDescriptorImageInfo image{sampler.get(), draws[i].texture, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-      const vk::DescriptorWrite writes[3] = {
+      const bool skinned = draws[i].influences != VK_NULL_HANDLE;
+      const VkDescriptorBufferInfo influence = skinned ? VkDescriptorBufferInfo{draws[i].influences, 0, VK_WHOLE_SIZE}
+                                                       : VkDescriptorBufferInfo{placeholderStorage.get(), 0, VK_WHOLE_SIZE};
+      const VkDescriptorBufferInfo joints =
+          skinned ? VkDescriptorBufferInfo{frame.joints.get(), jointOffsets[i], sizeof(gpu::SkinHeader) + draws[i].joints.size_bytes()}
+                  : VkDescriptorBufferInfo{placeholderStorage.get(), 0, VK_WHOLE_SIZE};
+      const vk::DescriptorWrite writes[5] = {
           {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&state, 1}},
           {SM_RENDER_SET_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, {}, &image},
-          {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&slots, 1}}};
+          {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&slots, 1}},
+          {SM_RENDER_SET_INFLUENCES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&influence, 1}},
+          {SM_RENDER_SET_JOINTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&joints, 1}}};
       vk::writeDescriptors(device.device, draws[i].set, writes);
     }
   }

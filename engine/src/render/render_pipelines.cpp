@@ -15,6 +15,7 @@ namespace sparsemorph::render {
 
 static_assert(sizeof(gpu::RenderPush) == 128 && offsetof(gpu::RenderPush, viewNormalRow0) == 64 &&
               offsetof(gpu::RenderPush, baseColor) == 112);
+static_assert(sizeof(gpu::SkinHeader) == 16);
 static_assert(sizeof(MorphVertex) == 24 && offsetof(MorphVertex, normal) == 12);
 static_assert(SM_RENDER_BINDING_FIRST_SLOT + SM_DENSE_ATTRIBUTE_SLOTS <= 32 &&
               SM_DENSE_ATTRIBUTE_FIRST_LOCATION == SM_RENDER_LOCATION_UV + 1);
@@ -115,7 +116,7 @@ struct FixedState {
 
 PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool uvs, bool wire) {
   PipelineKey key{inputs.kind, 0, wire, uvs, !item.doubleSided, glm::determinant(glm::mat3(item.model)) < 0.0f,
-                  item.baseColorTexture != nullptr};
+                  item.baseColorTexture != nullptr, item.skin != nullptr && !item.skin->empty()};
   if (inputs.kind == VertexInputs::Kind::AddAccumulator) key.variant = inputs.accumulatorStride;
   if (inputs.kind == VertexInputs::Kind::AddAttributes) key.variant = static_cast<std::uint32_t>(inputs.slots.size());
   return key;
@@ -136,6 +137,10 @@ vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const 
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
   stages[0].module = vertexShaderOf(key, shaders);
   stages[0].pName = "main";
+  const std::int32_t skinned = key.skinned ? 1 : 0;
+  const VkSpecializationMapEntry vertexEntry{SM_RENDER_SPEC_SKINNED, 0, sizeof(std::int32_t)};
+  const VkSpecializationInfo vertexSpec{1, &vertexEntry, sizeof skinned, &skinned};
+  stages[0].pSpecializationInfo = &vertexSpec;
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
   stages[1].module = shaders.fragment;
   stages[1].pName = "main";

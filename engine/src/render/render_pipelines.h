@@ -19,6 +19,7 @@ struct PipelineKey {
   bool cullBack = false;      // single-sided: back faces culled (glTF's default; doubleSided off)
   bool clockwise = false;     // front faces wind clockwise (a mirroring transform, determinant < 0)
   bool textured = false;      // a base-colour texture is sampled (else the factor alone)
+  bool skinned = false;       // linear blend skinning in the vertex stage
   auto operator<=>(const PipelineKey&) const = default;
 };
 

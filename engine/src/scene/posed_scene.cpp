@@ -91,9 +91,42 @@ std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device,
   return pose;
 }
 
+namespace {
+
+// A skinned primitive's bounds from a posed evaluation: its base vertices skinned on the host,
+// grown by how far the morph can reach beyond the base (its conservative bounds' margin) times
+// the largest scale of any joint matrix.
+Bounds skinnedBounds(const AssetPrimitive& prim, const Bounds& morphed, std::span<const glm::mat4> joints) {
+  const MorphMesh& g = prim.geometry;
+  std::vector<MorphVertex> base(g.vertexCount());
+  Bounds rest;
+  for (std::size_t v = 0; v < base.size(); ++v) {
+    for (int c = 0; c < 3; ++c) base[v].position[c] = g.positions[v][c], base[v].normal[c] = g.normals[v][c];
+    rest.add(g.positions[v]);
+  }
+  skinVertices(base, prim.skin, joints);
+  float scale = 1.0f;
+  for (const glm::mat4& j : joints) {
+    for (int c = 0; c < 3; ++c) scale = std::max(scale, glm::length(glm::vec3(j[c])));
+  }
+  const float reach = rest.empty() ? 0.0f
+                                   : glm::length(glm::max(morphed.max - rest.max, rest.min - morphed.min)) * scale;
+  Bounds out;
+  for (const MorphVertex& v : base) {
+    const glm::vec3 p(v.position[0], v.position[1], v.position[2]);
+    out.add(p - glm::vec3(reach));
+    out.add(p + glm::vec3(reach));
+  }
+  return out;
+}
+
+}  // namespace
+
 struct PosedScene::Impl {
   const MorphAsset& asset;
   std::vector<AssetNode> nodes;
+  std::vector<glm::mat4> nodeWorlds;               // every scene node (poseNodes)
+  std::vector<std::vector<glm::mat4>> jointsOf;    // per drawn node: its skin's joint matrices
   std::vector<std::vector<std::unique_ptr<MorphEvaluator>>> evaluators;  // per mesh and primitive
   std::vector<std::unique_ptr<MeshMorph>> morphs;                        // per (node, primitive)
   std::vector<DrawItem> items;
@@ -123,6 +156,31 @@ struct PosedScene::Impl {
         items.push_back({morphs.at(next++).get(), node.world, prim.baseColor,
                          texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr,
                          prim.doubleSided});
+        if (node.skin >= 0 && !prim.skin.empty()) items.back().skin = &prim.skin;
+      }
+    }
+    jointsOf.resize(nodes.size());
+    setNodeWorlds(poseNodes(asset));
+  }
+
+  bool skinned(std::size_t n) const { return nodes[n].skin >= 0; }
+
+  // Unskinned items follow their node's world transform; skinned ones take the joint matrices
+  // (world space) and no model transform.
+  void setNodeWorlds(std::vector<glm::mat4> worlds) {
+    if (!asset.sceneNodes.empty() && worlds.size() != asset.sceneNodes.size()) {
+      throw Error(asset.source + ": " + std::to_string(worlds.size()) + " node transforms for " +
+                  std::to_string(asset.sceneNodes.size()) + " nodes");
+    }
+    nodeWorlds = std::move(worlds);
+    std::size_t next = 0;
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+      if (skinned(n)) jointsOf[n] = skinMatrices(asset, static_cast<std::size_t>(nodes[n].skin), nodeWorlds);
+      const glm::mat4 world = nodes[n].node < nodeWorlds.size() ? nodeWorlds[nodes[n].node] : nodes[n].world;
+      for (std::size_t p = 0; p < asset.meshes[nodes[n].mesh].primitives.size(); ++p) {
+        DrawItem& item = items[next++];
+        item.model = item.skin ? glm::mat4(1.0f) : world;
+        item.joints = item.skin ? std::span<const glm::mat4>(jointsOf[n]) : std::span<const glm::mat4>();
       }
     }
   }
@@ -145,13 +203,24 @@ void PosedScene::setWeights(const std::vector<std::vector<float>>& meshWeights) 
   }
 }
 
+void PosedScene::setNodeWorlds(std::vector<glm::mat4> nodeWorlds) { impl_->setNodeWorlds(std::move(nodeWorlds)); }
+
 std::span<const DrawItem> PosedScene::drawItems() const { return impl_->items; }
 
 Bounds PosedScene::bounds(const std::vector<std::vector<float>>& meshWeights) const {
+  const Impl& s = *impl_;
   Bounds b;
-  for (const AssetNode& node : impl_->nodes) {
-    for (const AssetPrimitive& prim : impl_->asset.meshes[node.mesh].primitives) {
-      b.add(conservativeBounds(prim.geometry, meshWeights.at(node.mesh)).transformed(node.world));
+  std::size_t next = 0;
+  for (std::size_t n = 0; n < s.nodes.size(); ++n) {
+    const AssetNode& node = s.nodes[n];
+    for (const AssetPrimitive& prim : s.asset.meshes[node.mesh].primitives) {
+      const DrawItem& item = s.items[next++];
+      const Bounds morphed = conservativeBounds(prim.geometry, meshWeights.at(node.mesh));
+      if (!item.skin) {
+        b.add(morphed.transformed(item.model));
+        continue;
+      }
+      b.add(skinnedBounds(prim, morphed, item.joints));
     }
   }
   return b;
@@ -162,10 +231,11 @@ const MorphAsset& PosedScene::asset() const { return impl_->asset; }
 
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset,
                       const std::vector<std::vector<float>>& meshWeights, const RenderSettings& settings,
-                      const SceneOptions& options, std::uint32_t* droppedTargets) {
+                      const SceneOptions& options, std::uint32_t* droppedTargets, std::vector<glm::mat4> nodeWorlds) {
   PosedScene scene(device, asset, options);
   OffscreenRenderer renderer(device, settings);
   scene.setWeights(meshWeights);
+  if (!nodeWorlds.empty()) scene.setNodeWorlds(std::move(nodeWorlds));
   Image image = renderer.render(scene.drawItems(), scene.bounds(meshWeights));
   if (droppedTargets) *droppedTargets = scene.droppedTargets();
   return image;

@@ -55,6 +55,13 @@ struct DrawItem {
   // glTF material doubleSided. Single-sided (the default, as in glTF) culls back faces: front
   // faces wind counter-clockwise, or clockwise under a model matrix with negative determinant.
   bool doubleSided = false;
+  // Skinned (glTF skins): the primitive's joint influences (uploaded once per SkinWeights, which
+  // must outlive the renderer) and this frame's joint matrices in world space (skinMatrices() in
+  // assets/skinning.h), copied when the item is recorded. The vertex stage skins after the morph,
+  // whatever the method; `model` should then be the identity, as glTF ignores a skinned mesh's
+  // node transform. Null: not skinned.
+  const SkinWeights* skin = nullptr;
+  std::span<const glm::mat4> joints;
 };
 
 struct DrawView {

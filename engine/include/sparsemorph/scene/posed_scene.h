@@ -63,9 +63,16 @@ class PosedScene {
   // One weights array per asset mesh (resolveMeshWeights). The previous frame that drew the
   // scene must have finished.
   void setWeights(const std::vector<std::vector<float>>& meshWeights);
-  // Every node's primitives with the node's world transform and the material's base colour.
+  // Every scene node's world transform (resolveNodeWorlds, poseNodes): unskinned primitives
+  // follow their node, skinned ones their skin's joints. The constructor sets the file's static
+  // pose. The previous frame that drew the scene must have finished.
+  void setNodeWorlds(std::vector<glm::mat4> nodeWorlds);
+  // Every node's primitives with the node's world transform (identity for skinned ones, which
+  // carry their joint matrices) and the material's base colour.
   std::span<const DrawItem> drawItems() const;
-  // Conservative world-space bounds of the scene posed with these weights.
+  // Conservative world-space bounds of the scene posed with these weights and the last node
+  // transforms. Skinned primitives: a posed evaluation of their base on the host, grown by the
+  // morph's reach times the largest joint scale.
   Bounds bounds(const std::vector<std::vector<float>>& meshWeights) const;
   // After setWeights: the most active targets any primitive's morph left out (dense-attribute).
   std::uint32_t droppedTargets() const;
@@ -83,8 +90,9 @@ std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device,
 
 // Renders the posed asset offscreen, framed on the conservative bounds of the pose. With
 // dense-attribute, `droppedTargets` (optional) receives how many active targets did not fit.
+// `nodeWorlds` (resolveNodeWorlds): the scene's node transforms; empty, the static pose.
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
                       const RenderSettings& settings, const SceneOptions& options = {},
-                      std::uint32_t* droppedTargets = nullptr);
+                      std::uint32_t* droppedTargets = nullptr, std::vector<glm::mat4> nodeWorlds = {});
 
 }  // namespace sparsemorph
