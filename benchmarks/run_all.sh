@@ -22,6 +22,8 @@ run rigs --preset arkit --preset scan --dense-binding active --frames 300
 run faces --preset face-14 --preset face-50 --frames 300
 run face14_active_binding --preset face-14 --dense-binding active --frames 300
 run crowd_large --preset crowd --preset large --frames 40 --warmup 5
+run character --preset character --frames 300
+run character_unskinned --procedural vertices=25000,targets=52,density=0.04,active=8 --frames 300
 run head_instances_64 --instances 64 --methods none,sparse,cpu --frames 30 --warmup 5
 run head_instances_64_unbatched --instances 64 --methods none,sparse --unbatched --frames 30 --warmup 5
 run sweep_active --procedural vertices=25000,targets=64,density=0.08 --sweep active=0,1,2,4,8,16,32,64 \

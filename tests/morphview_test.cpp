@@ -12,6 +12,7 @@
 #include <sparsemorph/render/image_io.h>
 
 #include "run_command.h"
+#include "sample_files.h"
 #include "temp_dir.h"
 
 namespace sparsemorph::test {
@@ -183,4 +184,19 @@ TEST_F(Morphview, BadScriptsAndFilesFailNamingThemselves) {
 }
 
 }  // namespace
+// A skinned character plays its node animation: the skeleton moves the mesh, with the validation
+// layer silent.
+TEST_F(Morphview, ASkinnedCharacterWalks) {
+  REQUIRE_SAMPLES();
+  const std::string fox = (test::kSamples / "Fox/glTF-Binary/Fox.glb").string();
+  const CommandResult v = view("--size 200x150 --ui-script " +
+                               script("ui off\nopen " + fox + "\nframes 1\nscreenshot " + file("still.png") +
+                                      "\nplay Walk\nframes 12\nscreenshot " + file("walking.png") + "\n"));
+  ASSERT_EQ(v.exitCode, 0) << v.output;
+  const Image still = loadImage(file("still.png")), walking = loadImage(file("walking.png"));
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < still.rgba.size(); i += 4) changed += std::fabs(still.rgba[i] - walking.rgba[i]) > 0.05f;
+  EXPECT_GT(changed, 100u) << "the walk should move the fox";
+}
+
 }  // namespace sparsemorph::test

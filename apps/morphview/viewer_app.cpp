@@ -169,6 +169,7 @@ App::Model::Model(const sm::GpuDevice& device, sm::MorphAsset loaded, const std:
   for (std::size_t m = 0; m < weights.size(); ++m) {
     for (std::size_t t = 0; t < weights[m].size(); ++t) state.meshes()[m].targets[t].value = weights[m][t];
   }
+  nodeWorlds = sm::resolveNodeWorlds(asset, pose);
   sm::SceneOptions scene;
   scene.method = method;
   for (std::uint32_t f = 0; f < kFramesInFlight; ++f) scenes.push_back(std::make_unique<sm::PosedScene>(device, asset, scene));
@@ -176,7 +177,7 @@ App::Model::Model(const sm::GpuDevice& device, sm::MorphAsset loaded, const std:
 }
 
 void App::Model::play(const std::string& name) {
-  if (asset.animations.empty()) throw sm::Error(path + ": has no weight animations to play");
+  if (asset.animations.empty()) throw sm::Error(path + ": has no animations to play");
   if (!name.empty()) {
     const auto found = std::find_if(asset.animations.begin(), asset.animations.end(),
                                     [&](const sm::WeightAnimation& a) { return a.name == name; });
@@ -206,6 +207,7 @@ void App::Model::animate(float dt, bool scrubbed) {
   request.time = time;
   request.animation = a.name;
   state.follow(sm::resolveMeshWeights(asset, request));
+  nodeWorlds = sm::resolveNodeWorlds(asset, request);  // node channels move nodes and skeletons
 }
 
 void App::Model::setHeat(const sm::GpuDevice& device, bool on) {

@@ -209,6 +209,7 @@ bool App::frame(const std::filesystem::path* screenshot) {
 
   const auto setStart = std::chrono::steady_clock::now();
   model_->drawn(slot).setWeights(model_->drawnWeights());  // the cpu method morphs here
+  if (!model_->nodeWorlds.empty()) model_->drawn(slot).setNodeWorlds(model_->nodeWorlds);
   g.setWeightsMs = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - setStart).count();
   g.renderer->prepare(model_->drawn(slot).drawItems());
   std::unique_ptr<sm::vk::GpuBuffer> shot;

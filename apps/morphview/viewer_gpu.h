@@ -67,6 +67,7 @@ struct App::Model {
   // The weight animation the sliders follow while playing (-1: none chosen).
   int animation = -1;
   float time = 0.0f;
+  std::vector<glm::mat4> nodeWorlds;  // the scene's node transforms at `time` (node channels, skins)
   float speed = 1.0f;
   bool playing = false;
   bool loop = true;

@@ -57,7 +57,7 @@ void targetRows(ViewerState& state, std::size_t m, const char* filter, std::pair
 // Play, pause, scrub, speed, loop; the sliders follow while it plays.
 void animationPanel(App::Model& model) {
   if (model.asset.animations.empty()) {
-    ImGui::TextDisabled("no weight animations");
+    ImGui::TextDisabled("no animations");
     return;
   }
   const auto label = [&](int i) {

@@ -54,10 +54,10 @@ void usage(std::FILE* out) {
       "  --asset FILE [--targets DIR | A.obj ...]  a .gltf/.glb, or a base .obj and its targets; pose by\n"
       "        [--active K [--active-weight W]] [--seed S] [--weight NAME=W]... [--weight-index I=W]...\n"
       "        [--time T]"
-      " [--animate] [--animation NAME] [--epsilon E|P%] (these apply to the last --asset)\n"
-      "  --procedural vertices=N,targets=T,density=D[-D2],active=K,seed=S,weight=W  (any subset; face-50 for\n"
+      " [--animate] [--animation NAME] [--unskinned] [--epsilon E|P%] (these apply to the last --asset)\n"
+      "  --procedural vertices=N,targets=T,density=D[-D2],active=K,seed=S,weight=W,joints=J  (any subset; face-50 for\n"
       "        the rest; without weight=, the active targets get random weights in [-0.5, 1.5])\n"
-      "  --preset face-14|face-50|arkit|scan|crowd|large|all\n"
+      "  --preset face-14|face-50|arkit|scan|crowd|large|character|all\n"
       "  --sweep active=0,1,2,4,...|density=0.02,0.05,...|vertices=...  copies of the last workload\n"
       "        (active also works on an asset; density and vertices need a procedural one)\n"
       "Methods:  --methods none,sparse,dense-compute,dense-attribute,cpu (default: all)\n"
@@ -93,7 +93,8 @@ std::vector<std::string> splitList(const std::string& text) {
 bool parseAssetOption(const std::string& a, ArgumentList& list, AssetSpec* asset) {
   const bool poseOption =
       a == "--weight" || a == "--weight-index" || a == "--time" || a == "--animation" || a == "--epsilon";
-  const bool own = a == "--targets" || a == "--active" || a == "--seed" || a == "--active-weight" || a == "--animate";
+  const bool own = a == "--targets" || a == "--active" || a == "--seed" || a == "--active-weight" || a == "--animate" ||
+                   a == "--unskinned";
   if (!poseOption && !own) return false;
   if (!asset) throw UsageError(a + " applies to an --asset, and none came before it");
   if (poseOption) return sm::cli::parseSharedOption(a, list, {&asset->pose, nullptr, nullptr, &asset->epsilon});
@@ -114,6 +115,8 @@ bool parseAssetOption(const std::string& a, ArgumentList& list, AssetSpec* asset
       throw UsageError("--active-weight needs a finite, nonzero number (--active 0 sets every weight to zero)");
     }
     asset->activeWeight = w;
+  } else if (a == "--unskinned") {
+    asset->unskinned = true;
   } else {
     asset->animate = true;
   }

@@ -111,7 +111,7 @@ std::vector<MethodState> createStates(const sm::GpuDevice& device, const Workloa
       }
       for (std::size_t p = 0; p < parts.size(); ++p) {
         m.items.push_back({m.morphs[p].get(), parts[p].world, parts[p].baseColor, parts[p].texture,
-                           parts[p].doubleSided});
+                           parts[p].doubleSided, parts[p].skin});
       }
     } catch (const sm::Error& e) {
       m.skipped = e.what();
@@ -133,9 +133,11 @@ std::vector<std::vector<float>> measureFrames(const sm::GpuDevice& device, const
   sm::Bounds framing;
   {
     const auto w = workload.weightsAt(0);
+    const PartPoses poses = workload.posesAt(0);
     const auto& parts = workload.parts();
     for (std::size_t p = 0; p < parts.size(); ++p) {
-      framing.add(sm::conservativeBounds(*parts[p].mesh, w[p]).transformed(parts[p].world));
+      framing.add(parts[p].skin ? sm::skinnedBounds(*parts[p].mesh, *parts[p].skin, w[p], poses.joints[p])
+                                : sm::conservativeBounds(*parts[p].mesh, w[p]).transformed(poses.worlds[p]));
     }
   }
   const std::uint32_t total = options.warmup + options.frames;
@@ -150,6 +152,15 @@ std::vector<std::vector<float>> measureFrames(const sm::GpuDevice& device, const
   }
   for (std::uint32_t f = 0; f < total; ++f) {
     weights = workload.weightsAt(f);
+    // The frame's node transforms and joints, the same for every method (host work outside the
+    // timed part, as an engine's animation system would have done it).
+    const PartPoses poses = workload.posesAt(f);
+    for (MethodState& m : states) {
+      for (std::size_t p = 0; p < m.items.size(); ++p) {
+        m.items[p].model = poses.worlds[p];
+        m.items[p].joints = poses.joints[p];
+      }
+    }
     std::shuffle(order.begin(), order.end(), shuffle);
     for (std::size_t index : order) {
       MethodState& m = states[index];

@@ -1,5 +1,7 @@
 #include "workload.h"
 
+#include "procedural_skin.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -51,6 +53,9 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
       spec.active = parseValue<std::uint32_t>(key, value);
     } else if (key == "seed") {
       spec.seed = parseValue<std::uint64_t>(key, value);
+    } else if (key == "joints") {
+      spec.joints = parseValue<std::uint32_t>(key, value);
+      if (spec.joints == 1 || spec.joints > 256) throw Error("--procedural: joints=" + value + " must be 0 (unskinned) or 2..256");
     } else if (key == "weight") {
       const float w = parseValue<float>(key, value);
       if (w == 0.0f || std::fabs(w) > sparsemorph::MeshLimits::maxAbsWeight) {
@@ -101,10 +106,13 @@ std::optional<ProceduralSpec> presetSpec(const std::string& name) {
   // A dense scan face (photogrammetry or sculpted blend shapes): 29k vertices, 57 targets that
   // each move 20-60% of the mesh, 8 active.
   if (name == "scan") return ProceduralSpec{29000, 57, 0.2, 0.6, 8, 1};
+  // A character: a face-sized mesh with ARKit's 52 targets, skinned to a 16-joint spine that
+  // bends every frame (morph, then skin, as engines do).
+  if (name == "character") return ProceduralSpec{25000, 52, 0.04, 0.0, 8, 1, std::nullopt, 16};
   return std::nullopt;
 }
 
-std::vector<std::string> presetNames() { return {"face-14", "face-50", "arkit", "scan", "crowd", "large"}; }
+std::vector<std::string> presetNames() { return {"face-14", "face-50", "arkit", "scan", "crowd", "large", "character"}; }
 
 std::unique_ptr<Workload> Workload::procedural(const std::string& name, const ProceduralSpec& spec) {
   auto w = std::make_unique<Workload>();
@@ -113,6 +121,7 @@ std::unique_ptr<Workload> Workload::procedural(const std::string& name, const Pr
   d << "procedural vertices=" << spec.vertices << ",targets=" << spec.targets << ",density=" << spec.density;
   if (spec.densityMax > 0.0) d << "-" << spec.densityMax;
   d << ",active=" << spec.active << ",seed=" << spec.seed;
+  if (spec.joints > 0) d << ",joints=" << spec.joints;
   w->description_ = d.str();
   sparsemorph::ProceduralParams params;
   params.vertices = spec.vertices;
@@ -122,12 +131,42 @@ std::unique_ptr<Workload> Workload::procedural(const std::string& name, const Pr
   params.seed = spec.seed;
   w->ownedMeshes_.push_back(std::make_unique<sparsemorph::MorphMesh>(sparsemorph::makeProceduralMesh(params)));
   w->parts_.push_back({w->ownedMeshes_.back().get()});
+  if (spec.joints > 0) {
+    const sparsemorph::MorphMesh* mesh = w->ownedMeshes_.back().get();
+    w->ownedSkin_ = std::make_unique<sparsemorph::SkinWeights>(makeSpineSkin(*mesh, spec.joints));
+    w->parts_.back().skin = w->ownedSkin_.get();
+    w->animated_ = true;
+    w->poses_ = [mesh, joints = spec.joints](std::uint32_t frame) {
+      return PartPoses{{glm::mat4(1.0f)}, {spineJoints(*mesh, joints, static_cast<float>(frame) / 30.0f)}};
+    };
+  }
   const std::vector<float> weights =
       spec.weight ? sparsemorph::makeRandomWeights(spec.targets, spec.active, spec.seed + 1, *spec.weight, *spec.weight)
                   : sparsemorph::makeRandomWeights(spec.targets, spec.active, spec.seed + 1);
   w->weights_ = [weights](std::uint32_t) { return std::vector<std::vector<float>>{weights}; };
   return w;
 }
+
+namespace {
+
+// The parts (one per drawn node and primitive, in order) placed by the scene's node transforms.
+PartPoses partPoses(const sparsemorph::MorphAsset& asset, const std::vector<Part>& parts,
+                    const std::vector<sparsemorph::AssetNode>& nodes, const std::vector<glm::mat4>& worlds) {
+  PartPoses out;
+  std::size_t p = 0;
+  for (const sparsemorph::AssetNode& node : nodes) {
+    std::vector<glm::mat4> joints;
+    if (node.skin >= 0) joints = sparsemorph::skinMatrices(asset, static_cast<std::size_t>(node.skin), worlds);
+    for (std::size_t k = 0; k < asset.meshes.at(node.mesh).primitives.size(); ++k, ++p) {
+      const bool skinned = parts.at(p).skin != nullptr;
+      out.worlds.push_back(skinned ? glm::mat4(1.0f) : node.node < worlds.size() ? worlds[node.node] : node.world);
+      out.joints.push_back(skinned ? joints : std::vector<glm::mat4>());
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSpec& spec) {
   auto w = std::make_unique<Workload>();
@@ -142,9 +181,10 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     const sparsemorph::AssetMesh& mesh = asset.meshes.at(nodes[n].mesh);
     for (const sparsemorph::AssetPrimitive& prim : mesh.primitives) {
       const int texture = prim.baseColorTexture;
+      const bool skinned = nodes[n].skin >= 0 && !prim.skin.empty() && !spec.unskinned;
       w->parts_.push_back({&prim.geometry, nodes[n].world, prim.baseColor,
                            texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr,
-                           prim.doubleSided});
+                           prim.doubleSided, skinned ? &prim.skin : nullptr});
       w->partNode_.push_back(n);
     }
   }
@@ -184,6 +224,11 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     const float length = anim.end - anim.start;
     w->animated_ = hasNodes;
     pose = "animation '" + anim.name + "' looped at 30 frames per second";
+    w->poses_ = [source, animation, start, first, length, parts = w->parts_, nodes](std::uint32_t frame) {
+      float t = start + static_cast<float>(frame) / 30.0f;
+      if (length > 0.0f) t = first + std::fmod(std::max(t - first, 0.0f), length);
+      return partPoses(*source, parts, nodes, sparsemorph::poseNodes(*source, animation, t));
+    };
     w->weights_ = [source, animation, partNode, partMesh, meshWeights, start, first, length,
                    hasNodes](std::uint32_t frame) {
       std::vector<std::vector<float>> out;
@@ -200,6 +245,8 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     };
   } else {
     if (spec.pose.time) pose = "animation at t=" + std::to_string(*spec.pose.time) + " s and --weight";
+    const PartPoses fixed = partPoses(asset, w->parts_, nodes, sparsemorph::resolveNodeWorlds(asset, spec.pose));
+    w->poses_ = [fixed](std::uint32_t) { return fixed; };
     w->weights_ = [meshWeights, partMesh](std::uint32_t) {
       std::vector<std::vector<float>> out;
       for (std::uint32_t m : partMesh) out.push_back(meshWeights[m]);
@@ -212,6 +259,21 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
 
 std::vector<std::vector<float>> Workload::weightsAt(std::uint32_t frame) const { return weights_(frame); }
 
+PartPoses Workload::posesAt(std::uint32_t frame) const {
+  if (poses_) return poses_(frame);
+  PartPoses out;
+  for (const Part& part : parts_) {
+    out.worlds.push_back(part.world);
+    out.joints.emplace_back();
+  }
+  return out;
+}
+
+bool Workload::skinned() const {
+  for (const Part& part : parts_) if (part.skin) return true;
+  return false;
+}
+
 void Workload::replicate(std::uint32_t instances) {
   if (instances <= 1) return;
   const std::vector<Part> one = parts_;
@@ -219,6 +281,18 @@ void Workload::replicate(std::uint32_t instances) {
   for (std::uint32_t i = 0; i < instances; ++i) parts_.insert(parts_.end(), one.begin(), one.end());
   const auto single = weights_;
   const bool animated = animated_;
+  if (poses_) {
+    const auto singlePoses = poses_;
+    poses_ = [singlePoses, instances, animated](std::uint32_t frame) {
+      PartPoses all;
+      for (std::uint32_t i = 0; i < instances; ++i) {
+        PartPoses one = singlePoses(animated ? frame + kInstancePhase * i : frame);
+        all.worlds.insert(all.worlds.end(), one.worlds.begin(), one.worlds.end());
+        all.joints.insert(all.joints.end(), std::make_move_iterator(one.joints.begin()), std::make_move_iterator(one.joints.end()));
+      }
+      return all;
+    };
+  }
   weights_ = [single, instances, animated](std::uint32_t frame) {
     std::vector<std::vector<float>> all;
     for (std::uint32_t i = 0; i < instances; ++i) {

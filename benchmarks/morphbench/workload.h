@@ -24,6 +24,7 @@ struct ProceduralSpec {
   std::uint32_t active = 8;
   std::uint64_t seed = 1;
   std::optional<float> weight;  // every active target at this weight; else random in [-0.5, 1.5]
+  std::uint32_t joints = 0;     // joints=J: skinned to a spine of J joints that bends every frame
 };
 
 // Parses "vertices=N,targets=T,density=D,active=K,seed=S,weight=W" (any subset, any order) over `into`.
@@ -41,6 +42,7 @@ struct AssetSpec {
   std::optional<std::uint32_t> active;  // --active K: K random targets per mesh (seeded)
   std::optional<float> activeWeight;    // --active-weight W: at this weight, else random
   bool animate = false;                 // sample the animation at 30 fps, one step per frame
+  bool unskinned = false;               // --unskinned: draw skinned meshes in their bind pose, unskinned
   std::uint64_t seed = 1;
   sparsemorph::DeltaEpsilon epsilon;    // --epsilon: deltas below it dropped at load
 };
@@ -52,6 +54,14 @@ struct Part {
   glm::vec4 baseColor{0.8f, 0.78f, 0.75f, 1.0f};
   const sparsemorph::TextureImage* texture = nullptr;
   bool doubleSided = false;  // the material's; procedural spheres are closed and single-sided
+  const sparsemorph::SkinWeights* skin = nullptr;  // skinned: drawn with posesAt()'s joint matrices
+};
+
+// Where every part is drawn in one frame: its world transform (the identity for skinned parts,
+// whose joint matrices are in world space) and its joint matrices (empty when unskinned).
+struct PartPoses {
+  std::vector<glm::mat4> worlds;
+  std::vector<std::vector<glm::mat4>> joints;
 };
 
 // A built workload: the meshes live here; weightsAt(frame) gives every part's weights.
@@ -69,6 +79,10 @@ class Workload {
   static constexpr std::uint32_t kInstancePhase = 7;
   // Per part, the weights of frame `frame` (0-based). Constant unless the workload animates.
   std::vector<std::vector<float>> weightsAt(std::uint32_t frame) const;
+  // Per part, its transform and joints in frame `frame`: the animation's node channels at the
+  // same time as the weights.
+  PartPoses posesAt(std::uint32_t frame) const;
+  bool skinned() const;
   bool animated() const { return animated_; }
 
   std::uint32_t vertices() const;
@@ -83,9 +97,11 @@ class Workload {
   std::string description_;
   std::vector<Part> parts_;
   std::vector<std::unique_ptr<sparsemorph::MorphMesh>> ownedMeshes_;
+  std::unique_ptr<sparsemorph::SkinWeights> ownedSkin_;  // the procedural spine
   std::unique_ptr<sparsemorph::MorphAsset> asset_;
   std::vector<std::uint32_t> partNode_;  // asset node (or mesh) index per part
   std::function<std::vector<std::vector<float>>(std::uint32_t)> weights_;
+  std::function<PartPoses(std::uint32_t)> poses_;  // empty: the parts' static worlds, no joints
   bool animated_ = false;
 };
 

@@ -91,20 +91,16 @@ std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device,
   return pose;
 }
 
-namespace {
-
-// A skinned primitive's bounds from a posed evaluation: its base vertices skinned on the host,
-// grown by how far the morph can reach beyond the base (its conservative bounds' margin) times
-// the largest scale of any joint matrix.
-Bounds skinnedBounds(const AssetPrimitive& prim, const Bounds& morphed, std::span<const glm::mat4> joints) {
-  const MorphMesh& g = prim.geometry;
+Bounds skinnedBounds(const MorphMesh& g, const SkinWeights& skin, std::span<const float> weights,
+                     std::span<const glm::mat4> joints) {
+  const Bounds morphed = conservativeBounds(g, weights);
   std::vector<MorphVertex> base(g.vertexCount());
   Bounds rest;
   for (std::size_t v = 0; v < base.size(); ++v) {
     for (int c = 0; c < 3; ++c) base[v].position[c] = g.positions[v][c], base[v].normal[c] = g.normals[v][c];
     rest.add(g.positions[v]);
   }
-  skinVertices(base, prim.skin, joints);
+  skinVertices(base, skin, joints);
   float scale = 1.0f;
   for (const glm::mat4& j : joints) {
     for (int c = 0; c < 3; ++c) scale = std::max(scale, glm::length(glm::vec3(j[c])));
@@ -119,8 +115,6 @@ Bounds skinnedBounds(const AssetPrimitive& prim, const Bounds& morphed, std::spa
   }
   return out;
 }
-
-}  // namespace
 
 struct PosedScene::Impl {
   const MorphAsset& asset;
@@ -215,12 +209,8 @@ Bounds PosedScene::bounds(const std::vector<std::vector<float>>& meshWeights) co
     const AssetNode& node = s.nodes[n];
     for (const AssetPrimitive& prim : s.asset.meshes[node.mesh].primitives) {
       const DrawItem& item = s.items[next++];
-      const Bounds morphed = conservativeBounds(prim.geometry, meshWeights.at(node.mesh));
-      if (!item.skin) {
-        b.add(morphed.transformed(item.model));
-        continue;
-      }
-      b.add(skinnedBounds(prim, morphed, item.joints));
+      b.add(item.skin ? skinnedBounds(prim.geometry, *item.skin, meshWeights.at(node.mesh), item.joints)
+                      : conservativeBounds(prim.geometry, meshWeights.at(node.mesh)).transformed(item.model));
     }
   }
   return b;

@@ -83,6 +83,12 @@ class PosedScene {
   std::unique_ptr<Impl> impl_;
 };
 
+// Bounds of a skinned mesh posed with these weights and joint matrices, from a posed evaluation:
+// its base vertices skinned on the host, grown by how far the morph reaches beyond the base (the
+// margin of its conservative bounds) times the largest scale of any joint matrix.
+Bounds skinnedBounds(const MorphMesh& mesh, const SkinWeights& skin, std::span<const float> weights,
+                     std::span<const glm::mat4> joints);
+
 // Evaluates every primitive on the GPU with its mesh's weights (the sparse evaluator, finalized);
 // returns the vertices per primitive, meshes and primitives in file order.
 std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device, const MorphAsset& asset,
