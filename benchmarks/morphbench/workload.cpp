@@ -166,6 +166,25 @@ PartPoses partPoses(const sparsemorph::MorphAsset& asset, const std::vector<Part
   return out;
 }
 
+// --active K: K random targets per mesh, seeded (the same pose on every run), per part.
+std::function<std::vector<std::vector<float>>(std::uint32_t)> randomActiveWeights(const sparsemorph::MorphAsset& asset,
+                                                                                 const AssetSpec& spec,
+                                                                                 const std::vector<std::uint32_t>& partMesh) {
+  std::vector<std::vector<float>> random;
+  for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
+    const auto count = static_cast<std::uint32_t>(asset.meshes[m].targetNames.size());
+    const std::uint32_t k = std::min(*spec.active, count);
+    random.push_back(spec.activeWeight
+                         ? sparsemorph::makeRandomWeights(count, k, spec.seed + 1 + m, *spec.activeWeight, *spec.activeWeight)
+                         : sparsemorph::makeRandomWeights(count, k, spec.seed + 1 + m));
+  }
+  return [random, partMesh](std::uint32_t) {
+    std::vector<std::vector<float>> out;
+    for (std::uint32_t m : partMesh) out.push_back(random[m]);
+    return out;
+  };
+}
+
 }  // namespace
 
 std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSpec& spec) {
@@ -195,22 +214,9 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
   const std::vector<std::vector<float>> meshWeights = sparsemorph::resolveMeshWeights(asset, spec.pose);
   std::string pose = "weights from the file and --weight";
   if (spec.active) {
-    // K random targets per mesh, seeded: the same pose on every run.
-    std::vector<std::vector<float>> random;
-    for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
-      const auto count = static_cast<std::uint32_t>(asset.meshes[m].targetNames.size());
-      const std::uint32_t k = std::min(*spec.active, count);
-      random.push_back(spec.activeWeight
-                           ? sparsemorph::makeRandomWeights(count, k, spec.seed + 1 + m, *spec.activeWeight, *spec.activeWeight)
-                           : sparsemorph::makeRandomWeights(count, k, spec.seed + 1 + m));
-    }
     pose = "active=" + std::to_string(*spec.active) + " random targets (seed " + std::to_string(spec.seed) + ") at " +
            (spec.activeWeight ? "weight " + (std::ostringstream() << *spec.activeWeight).str() : std::string("random weights"));
-    w->weights_ = [random, partMesh](std::uint32_t) {
-      std::vector<std::vector<float>> out;
-      for (std::uint32_t m : partMesh) out.push_back(random[m]);
-      return out;
-    };
+    w->weights_ = randomActiveWeights(asset, spec, partMesh);
   } else if (spec.animate && !asset.animations.empty()) {
     std::size_t animation = 0;
     for (std::size_t a = 0; a < asset.animations.size(); ++a) {
