@@ -4,6 +4,7 @@ add_library(sparsemorph
   src/assets/gltf_loader.cpp
   src/assets/gltf_scene.cpp
   src/assets/skinning.cpp
+  src/assets/vrm_expressions.cpp
   src/assets/load_asset.cpp
   src/assets/mesh_normals.cpp
   src/assets/obj_loader.cpp

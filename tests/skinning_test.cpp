@@ -10,6 +10,7 @@
 #include <sparsemorph/assets/morph_asset.h>
 #include <sparsemorph/assets/skinning.h>
 #include <sparsemorph/error.h>
+#include <sparsemorph/scene/posed_scene.h>
 
 #include "gltf_builder.h"
 #include "sample_files.h"
@@ -370,6 +371,54 @@ TEST(Skinning, AJointPastTheSkinIsAnErrorNamingBoth) {
   }
   gltf["meshes"][0]["primitives"][0]["attributes"].erase("WEIGHTS_0");
   EXPECT_THROW(loadGltf(dir.write("half.gltf", gltf.dump())), Error);
+}
+
+TEST(Vrm, ExpressionsOfAVrm0AvatarAreListedAndPosableByName) {
+  REQUIRE_SAMPLES();
+  const MorphAsset godette = loadAsset(test::kSamples / "Godette_VRM/Godette_vrm_v4.vrm");  // .vrm: a GLB
+  ASSERT_EQ(godette.expressions.size(), 17u);
+  const AssetExpression* blink = nullptr;
+  for (const auto& e : godette.expressions) if (e.name == "Blink") blink = &e;
+  ASSERT_NE(blink, nullptr);
+  ASSERT_EQ(blink->binds.size(), 2u);
+  EXPECT_EQ(blink->binds[0].target, 3u);
+  EXPECT_EQ(blink->binds[1].target, 4u);
+  EXPECT_EQ(blink->binds[0].weight, 1.0f);  // 100 on VRM 0.x's scale
+  PoseRequest byExpression, byTargets;
+  byExpression.namedWeights = {{"Blink", 0.8f}};
+  byTargets.namedWeights = {{"blink_left", 0.8f}, {"blink_right", 0.8f}};
+  EXPECT_EQ(resolveMeshWeights(godette, byExpression), resolveMeshWeights(godette, byTargets));
+  PoseRequest unknown;
+  unknown.namedWeights = {{"Smirk", 1.0f}};
+  try {
+    resolveMeshWeights(godette, unknown);
+    FAIL() << "resolved";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("expressions: Neutral, A, I"));
+  }
+}
+
+TEST(Vrm, Vrm1ExpressionsBindNodesAndSkipWhatIsMissing) {
+  test::TempDir dir;
+  std::vector<unsigned char> buffer;
+  nlohmann::json gltf = modesFile(buffer);
+  gltf["meshes"][0]["primitives"] = {{{"attributes", {{"POSITION", 0}}}, {"mode", 5}, {"targets", {{{"POSITION", 0}}}}}};
+  gltf["meshes"][0]["extras"] = {{"targetNames", {"smile"}}};
+  gltf["extensionsUsed"] = {"VRMC_vrm"};
+  gltf["extensions"] = {{"VRMC_vrm", {{"specVersion", "1.0"}, {"expressions",
+      {{"preset", {{"happy", {{"morphTargetBinds", {{{"node", 0}, {"index", 0}, {"weight", 0.5}}}}}}}},
+       {"custom", {{"wink", {{"morphTargetBinds", {{{"node", 0}, {"index", 0}, {"weight", 1.0}}, {{"node", 0}, {"index", 3}, {"weight", 1.0}}}}}}}}}}}}};
+  const MorphAsset a = loadGltf(dir.write("avatar.gltf", gltf.dump()));
+  ASSERT_EQ(a.expressions.size(), 2u);
+  EXPECT_EQ(a.expressions[0].name, "happy");
+  EXPECT_EQ(a.expressions[0].binds.size(), 1u);
+  EXPECT_EQ(a.expressions[0].binds[0].weight, 0.5f);
+  EXPECT_EQ(a.expressions[1].binds.size(), 1u) << "the bind of a target that does not exist is skipped";
+  ASSERT_EQ(a.warnings.size(), 1u);
+  EXPECT_THAT(a.warnings[0], HasSubstr("expression 'wink' binds mesh 0 target 3"));
+  PoseRequest happy;
+  happy.namedWeights = {{"happy", 1.0f}, {"wink", 0.25f}};
+  EXPECT_EQ(resolveMeshWeights(a, happy).at(0), std::vector<float>{0.75f});
 }
 
 }  // namespace

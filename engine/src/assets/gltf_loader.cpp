@@ -443,6 +443,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   gltf::loadScene(reader, model, asset);
   loadNodes(reader, model, asset);
   loadAnimations(reader, model, asset);
+  gltf::loadVrmExpressions(model, file, asset);
   for (std::size_t t = 0; t < model.textures.size(); ++t) asset.textures.push_back(loadTexture(model, path, t));
   return asset;
 }

@@ -28,6 +28,10 @@ void loadScene(const GltfReader& reader, const tinygltf::Model& model, MorphAsse
 NodeTrack loadNodeTrack(const GltfReader& reader, const tinygltf::Model& model, const tinygltf::Animation& animation,
                         const tinygltf::AnimationChannel& channel, const std::string& where);
 
+// asset.expressions from a VRM 1.0 or 0.x extension; binds that name a missing mesh, node or
+// target are skipped with a warning in asset.warnings.
+void loadVrmExpressions(const tinygltf::Model& model, const std::string& file, MorphAsset& asset);
+
 // The local transform of a node (its matrix, or T * R * S with R normalized).
 glm::mat4 localTransform(const SceneNode& node);
 

@@ -53,12 +53,20 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
         }
       }
     }
+    for (const AssetExpression& e : asset.expressions) {  // a VRM expression: its binds, added
+      if (found || e.name != name) continue;
+      for (const AssetExpression::Bind& b : e.binds) weights[b.mesh][b.target] += value * b.weight;
+      found = true;
+    }
     if (!found) {
       std::string valid;
       for (const auto& mesh : asset.meshes) {
         for (const auto& n : mesh.targetNames) valid += (valid.empty() ? "" : ", ") + n;
       }
-      throw Error(asset.source + ": no target named '" + name + "'; targets: " + (valid.empty() ? "(none)" : valid));
+      std::string expressions;
+      for (const AssetExpression& e : asset.expressions) expressions += (expressions.empty() ? "" : ", ") + e.name;
+      throw Error(asset.source + ": no target named '" + name + "'; targets: " + (valid.empty() ? "(none)" : valid) +
+                  (expressions.empty() ? "" : "; expressions: " + expressions));
     }
   }
   for (const auto& [index, value] : request.indexedWeights) {

@@ -51,7 +51,18 @@ std::string describeAsset(const MorphAsset& asset) {
                                                        : " CUBICSPLINE")
         << " (" << t.times.size() << " keys)";
     }
+    if (!a.nodeTracks.empty()) s << ", " << a.nodeTracks.size() << " node track(s)";
     s << "\n";
+  }
+  for (const AssetSkin& skin : asset.skins) {
+    s << "skin '" << skin.name << "': " << skin.joints.size() << " joints\n";
+  }
+  for (const AssetExpression& e : asset.expressions) {
+    s << "expression '" << e.name << "':";
+    for (const AssetExpression::Bind& b : e.binds) {
+      s << " " << asset.meshes[b.mesh].targetNames[b.target] << util::formatNumbers("*%.3g", b.weight);
+    }
+    s << (e.binds.empty() ? " (no binds)\n" : "\n");
   }
   s << "memory: sparse deltas " << util::formatBytes(sparseBytes) << ", dense fp32 position+normal "
     << util::formatBytes(denseBytes);

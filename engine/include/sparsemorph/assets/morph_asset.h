@@ -133,6 +133,19 @@ struct WeightAnimation {
   float end = 0.0f;
 };
 
+// A named set of (target, weight) binds posed as one: VRM 1.0 `VRMC_vrm.expressions` (preset and
+// custom) and VRM 0.x `blendShapeMaster.blendShapeGroups` (whose 0-100 weights are scaled to 0-1).
+// Posing an expression at v adds v * weight to each bound target.
+struct AssetExpression {
+  struct Bind {
+    std::uint32_t mesh = 0;
+    std::uint32_t target = 0;
+    float weight = 1.0f;
+  };
+  std::string name;
+  std::vector<Bind> binds;
+};
+
 struct MorphAsset {
   std::string source;  // the file
   std::vector<AssetMesh> meshes;
@@ -142,6 +155,7 @@ struct MorphAsset {
   std::vector<SceneNode> sceneNodes;    // every node (glTF); empty for OBJ sets
   std::vector<std::uint32_t> sceneRoots;  // the shown scene's root nodes
   std::vector<AssetSkin> skins;
+  std::vector<AssetExpression> expressions;  // VRM avatars
   std::vector<std::string> warnings;  // what was skipped (points and lines), each naming the file and the object
 
   std::size_t primitiveCount() const;
