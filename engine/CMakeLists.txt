@@ -2,6 +2,7 @@
 # One folder per layer (docs/ARCHITECTURE.md); each uses only the layers listed before it.
 add_library(sparsemorph
   src/assets/gltf_loader.cpp
+  src/assets/gltf_extensions.cpp
   src/assets/gltf_scene.cpp
   src/assets/skinning.cpp
   src/assets/vrm_expressions.cpp

@@ -421,5 +421,59 @@ TEST(Vrm, Vrm1ExpressionsBindNodesAndSkipWhatIsMissing) {
   EXPECT_EQ(resolveMeshWeights(a, happy).at(0), std::vector<float>{0.75f});
 }
 
+// What is not decoded yet is refused with the extension's name, not the parser's complaint about
+// the accessors it replaced.
+TEST(Compressed, UnsupportedExtensionsAreNamed) {
+  REQUIRE_SAMPLES();
+  const std::pair<const char*, const char*> files[] = {
+      {"Box_Draco/glTF-Draco/Box.gltf", "KHR_draco_mesh_compression"},
+      {"RiggedSimple_Draco/glTF-Draco/RiggedSimple.gltf", "KHR_draco_mesh_compression"},
+      {"MorphPrimitivesTest_Draco/glTF-Draco/MorphPrimitivesTest.gltf", "KHR_draco_mesh_compression"},
+      {"BoxMeshopt_glTFTransform/BoxMeshopt.glb", "EXT_meshopt_compression"},
+  };
+  for (const auto& [file, extension] : files) {
+    try {
+      loadGltf(test::kSamples / file);
+      ADD_FAILURE() << file << " loaded";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(file));
+      EXPECT_THAT(e.what(), HasSubstr("requires the glTF extension " + std::string(extension)));
+    }
+  }
+}
+
+// KHR_animation_pointer channels that animate morph weights (which tinygltf 2.7 drops, as they
+// have no node) are sampled like weights channels; other pointers are skipped with a warning.
+TEST(AnimationPointer, WeightPointersAreSampled) {
+  test::TempDir dir;
+  std::vector<unsigned char> buffer;
+  nlohmann::json gltf = modesFile(buffer);
+  test::appendFloats(buffer, {0, 2, 0, 1});  // 160: times 0 and 2 s, 168: weights 0 and 1
+  gltf["buffers"] = {{{"byteLength", buffer.size()}, {"uri", test::dataUri(buffer)}}};
+  gltf["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 160}, {"byteLength", 8}});
+  gltf["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 168}, {"byteLength", 8}});
+  gltf["accessors"].push_back({{"bufferView", 3}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0}}, {"max", {2}}});
+  gltf["accessors"].push_back({{"bufferView", 4}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}});
+  gltf["meshes"][0]["primitives"] = {{{"attributes", {{"POSITION", 0}}}, {"mode", 5}, {"targets", {{{"POSITION", 0}}}}}};
+  gltf["extensionsUsed"] = {"KHR_animation_pointer"};
+  auto pointer = [](const char* p) {
+    return nlohmann::json{{"sampler", 0}, {"target", {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", p}}}}}}}};
+  };
+  gltf["animations"] = {{{"name", "pointed"},
+                         {"channels", {pointer("/nodes/0/weights"), pointer("/nodes/0/translation"), pointer("/meshes/7/weights")}},
+                         {"samplers", {{{"input", 3}, {"output", 4}}}}}};
+  const MorphAsset a = loadGltf(dir.write("pointer.gltf", gltf.dump()));
+  ASSERT_EQ(a.animations.size(), 1u);
+  ASSERT_EQ(a.animations[0].tracks.size(), 1u);
+  EXPECT_EQ(a.animations[0].end, 2.0f);
+  EXPECT_EQ(sampleAnimation(a, 0, 1.0f).at(0), std::vector<float>{0.5f});
+  ASSERT_EQ(a.warnings.size(), 2u);
+  EXPECT_THAT(a.warnings[0], HasSubstr("'/nodes/0/translation'"));
+  EXPECT_THAT(a.warnings[1], HasSubstr("mesh 7, which does not exist"));
+  // The same weights through /meshes/0/weights: every node that draws mesh 0.
+  gltf["animations"][0]["channels"] = {pointer("/meshes/0/weights")};
+  EXPECT_EQ(sampleAnimation(loadGltf(dir.write("mesh.gltf", gltf.dump())), 0, 1.5f).at(0), std::vector<float>{0.75f});
+}
+
 }  // namespace
 }  // namespace sparsemorph

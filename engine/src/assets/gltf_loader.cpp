@@ -200,20 +200,58 @@ Interpolation interpolationOf(const std::string& name, const GltfReader& reader,
   reader.fail(where + " has unknown interpolation '" + name + "'");
 }
 
-void loadAnimations(const GltfReader& reader, const tinygltf::Model& model, MorphAsset& asset) {
+// A weights channel of `node`'s mesh: its sampler's keys, checked against the mesh's targets.
+WeightTrack loadWeightTrack(const GltfReader& reader, const tinygltf::Model& model, const MorphAsset& asset,
+                            const tinygltf::Animation& anim, int samplerIndex, int node, const std::string& where) {
+  if (node < 0 || static_cast<std::size_t>(node) >= model.nodes.size()) {
+    reader.fail(where + " targets node " + std::to_string(node) + ", which does not exist");
+  }
+  const tinygltf::Node& gltfNode = model.nodes[static_cast<std::size_t>(node)];
+  if (gltfNode.mesh < 0 || static_cast<std::size_t>(gltfNode.mesh) >= asset.meshes.size()) {
+    reader.fail(where + " animates the weights of node " + std::to_string(node) + ", which has no mesh");
+  }
+  if (samplerIndex < 0 || static_cast<std::size_t>(samplerIndex) >= anim.samplers.size()) {
+    reader.fail(where + " uses sampler " + std::to_string(samplerIndex) + ", which does not exist");
+  }
+  const tinygltf::AnimationSampler& sampler = anim.samplers[static_cast<std::size_t>(samplerIndex)];
+  WeightTrack track;
+  track.node = static_cast<std::uint32_t>(node);
+  track.mesh = static_cast<std::uint32_t>(gltfNode.mesh);
+  track.targetCount = static_cast<std::uint32_t>(asset.meshes[track.mesh].targetNames.size());
+  track.interpolation = interpolationOf(sampler.interpolation, reader, where);
+  track.times = reader.readFloats(sampler.input, TINYGLTF_TYPE_SCALAR, where + " input");
+  track.values = reader.readFloats(sampler.output, TINYGLTF_TYPE_SCALAR, where + " output");
+  if (track.times.empty()) reader.fail(where + " has no keyframes");
+  for (std::size_t k = 1; k < track.times.size(); ++k) {
+    if (!(track.times[k] > track.times[k - 1])) {
+      reader.fail(GltfReader::label(sampler.input, where + " input") + ": keyframe times must strictly increase (time " +
+                  std::to_string(k) + ")");
+    }
+  }
+  const std::uint64_t perKey = std::uint64_t(track.targetCount) * (track.interpolation == Interpolation::CubicSpline ? 3 : 1);
+  if (track.values.size() != perKey * track.times.size()) {
+    reader.fail(GltfReader::label(sampler.output, where + " output") + " has " + std::to_string(track.values.size()) +
+                " values; " + std::to_string(track.times.size()) + " keyframes x " + std::to_string(perKey) +
+                " expected for " + std::to_string(track.targetCount) + " targets");
+  }
+  return track;
+}
+
+void loadAnimations(const GltfReader& reader, const tinygltf::Model& model, MorphAsset& asset,
+                    const std::vector<gltf::PointerChannel>& pointers) {
   for (std::size_t a = 0; a < model.animations.size(); ++a) {
     const tinygltf::Animation& anim = model.animations[a];
     WeightAnimation out;
     out.name = anim.name.empty() ? "animation_" + std::to_string(a) : anim.name;
     bool first = true;
+    const auto extend = [&](float start, float end) {
+      out.start = first ? start : std::min(out.start, start);
+      out.end = first ? end : std::max(out.end, end);
+      first = false;
+    };
     for (std::size_t c = 0; c < anim.channels.size(); ++c) {
       const tinygltf::AnimationChannel& channel = anim.channels[c];
       const std::string where = "animation " + std::to_string(a) + " '" + out.name + "' channel " + std::to_string(c);
-      const auto extend = [&](float start, float end) {
-        out.start = first ? start : std::min(out.start, start);
-        out.end = first ? end : std::max(out.end, end);
-        first = false;
-      };
       if (channel.target_path == "translation" || channel.target_path == "rotation" || channel.target_path == "scale") {
         NodeTrack track = gltf::loadNodeTrack(reader, model, anim, channel, where);
         extend(track.times.front(), track.times.back());
@@ -221,39 +259,20 @@ void loadAnimations(const GltfReader& reader, const tinygltf::Model& model, Morp
         continue;
       }
       if (channel.target_path != "weights") continue;
-      if (channel.target_node < 0 || static_cast<std::size_t>(channel.target_node) >= model.nodes.size()) {
-        reader.fail(where + " targets node " + std::to_string(channel.target_node) + ", which does not exist");
-      }
-      const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(channel.target_node)];
-      if (node.mesh < 0 || static_cast<std::size_t>(node.mesh) >= asset.meshes.size()) {
-        reader.fail(where + " animates the weights of node " + std::to_string(channel.target_node) + ", which has no mesh");
-      }
-      if (channel.sampler < 0 || static_cast<std::size_t>(channel.sampler) >= anim.samplers.size()) {
-        reader.fail(where + " uses sampler " + std::to_string(channel.sampler) + ", which does not exist");
-      }
-      const tinygltf::AnimationSampler& sampler = anim.samplers[static_cast<std::size_t>(channel.sampler)];
-      WeightTrack track;
-      track.node = static_cast<std::uint32_t>(channel.target_node);
-      track.mesh = static_cast<std::uint32_t>(node.mesh);
-      track.targetCount = static_cast<std::uint32_t>(asset.meshes[track.mesh].targetNames.size());
-      track.interpolation = interpolationOf(sampler.interpolation, reader, where);
-      track.times = reader.readFloats(sampler.input, TINYGLTF_TYPE_SCALAR, where + " input");
-      track.values = reader.readFloats(sampler.output, TINYGLTF_TYPE_SCALAR, where + " output");
-      if (track.times.empty()) reader.fail(where + " has no keyframes");
-      for (std::size_t k = 1; k < track.times.size(); ++k) {
-        if (!(track.times[k] > track.times[k - 1])) {
-          reader.fail(GltfReader::label(sampler.input, where + " input") + ": keyframe times must strictly increase (time " +
-                      std::to_string(k) + ")");
-        }
-      }
-      const std::uint64_t perKey = std::uint64_t(track.targetCount) * (track.interpolation == Interpolation::CubicSpline ? 3 : 1);
-      if (track.values.size() != perKey * track.times.size()) {
-        reader.fail(GltfReader::label(sampler.output, where + " output") + " has " + std::to_string(track.values.size()) +
-                    " values; " + std::to_string(track.times.size()) + " keyframes x " + std::to_string(perKey) +
-                    " expected for " + std::to_string(track.targetCount) + " targets");
-      }
+      WeightTrack track = loadWeightTrack(reader, model, asset, anim, channel.sampler, channel.target_node, where);
       extend(track.times.front(), track.times.back());
       out.tracks.push_back(std::move(track));
+    }
+    for (const gltf::PointerChannel& p : pointers) {  // KHR_animation_pointer: morph weights
+      if (p.animation != a) continue;
+      const std::string where = "animation " + std::to_string(a) + " '" + out.name + "' channel " +
+                                std::to_string(p.channel) + " (KHR_animation_pointer " + p.pointer + ")";
+      for (const AssetNode& node : asset.nodes) {
+        if (p.mesh ? node.mesh != p.index : node.node != p.index) continue;
+        WeightTrack track = loadWeightTrack(reader, model, asset, anim, p.sampler, static_cast<int>(node.node), where);
+        extend(track.times.front(), track.times.back());
+        out.tracks.push_back(std::move(track));
+      }
     }
     if (!out.tracks.empty() || !out.nodeTracks.empty()) asset.animations.push_back(std::move(out));
   }
@@ -393,6 +412,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   const bool binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
   probe.close();
 
+  gltf::checkExtensions(path, binary);
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(ignoreImages, nullptr);
@@ -402,7 +422,8 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
                          : loader.LoadASCIIFromFile(&model, &err, &warn, file);
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
-    throw Error(file + ": not a valid glTF file: " + (err.empty() ? std::string("parse error") : err));
+    throw Error(file + ": not a valid glTF file: " + (err.empty() ? std::string("parse error") : err) +
+                gltf::extensionHint(path, binary));
   }
 
   const GltfReader reader(model, file);
@@ -442,7 +463,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   }
   gltf::loadScene(reader, model, asset);
   loadNodes(reader, model, asset);
-  loadAnimations(reader, model, asset);
+  loadAnimations(reader, model, asset, gltf::weightPointers(path, binary, asset));
   gltf::loadVrmExpressions(model, file, asset);
   for (std::size_t t = 0; t < model.textures.size(); ++t) asset.textures.push_back(loadTexture(model, path, t));
   return asset;

@@ -1,6 +1,7 @@
 #pragma once
 // Internal to the glTF loader: the node hierarchy, skins, joint influences and node animation
 // channels (gltf_scene.cpp), each read through GltfReader's bounds checks.
+#include <filesystem>
 #include <map>
 #include <string>
 
@@ -31,6 +32,25 @@ NodeTrack loadNodeTrack(const GltfReader& reader, const tinygltf::Model& model, 
 // asset.expressions from a VRM 1.0 or 0.x extension; binds that name a missing mesh, node or
 // target are skipped with a warning in asset.warnings.
 void loadVrmExpressions(const tinygltf::Model& model, const std::string& file, MorphAsset& asset);
+
+// Throws Error naming the file and the extension when it requires one we do not decode (all but
+// KHR_mesh_quantization): Draco, meshopt and the rest.
+void checkExtensions(const std::filesystem::path& path, bool binary);
+// When tinygltf refuses a file: a hint naming an extension it uses that we cannot read, or "".
+std::string extensionHint(const std::filesystem::path& path, bool binary);
+
+// A KHR_animation_pointer channel that animates morph weights (/meshes/{m}/weights or
+// /nodes/{n}/weights), read from the JSON: tinygltf 2.7 drops such channels (it requires a
+// channel's node). Other pointers are skipped with a warning in asset.warnings.
+struct PointerChannel {
+  std::size_t animation = 0;
+  std::size_t channel = 0;  // in the file's channel list
+  int sampler = -1;
+  bool mesh = false;        // /meshes/{index}/weights, else /nodes/{index}/weights
+  std::uint32_t index = 0;
+  std::string pointer;
+};
+std::vector<PointerChannel> weightPointers(const std::filesystem::path& path, bool binary, MorphAsset& asset);
 
 // The local transform of a node (its matrix, or T * R * S with R normalized).
 glm::mat4 localTransform(const SceneNode& node);

@@ -1,0 +1,100 @@
+// Which glTF extensions a file requires, read before tinygltf parses it: a file that needs one we
+// do not decode gets an error naming the extension, not the parser's complaint about what the
+// extension replaced (Draco: "accessor[0] invalid bufferView"; meshopt: "Invalid byteLength").
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "assets/gltf_scene.h"
+#include "sparsemorph/error.h"
+
+namespace sparsemorph::gltf {
+namespace {
+
+const char* whatItIs(const std::string& name) {
+  if (name == "KHR_draco_mesh_compression") return "Draco-compressed geometry";
+  if (name == "EXT_meshopt_compression") return "meshoptimizer-compressed buffer views";
+  if (name == "KHR_animation_pointer") return "animation channels that target JSON pointers";
+  return "an extension";
+}
+
+// The JSON of a .gltf, or the JSON chunk of a .glb (its first chunk, "Binary glTF Layout").
+nlohmann::json readJson(const std::filesystem::path& path, bool binary) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::string text = bytes;
+  if (binary) {
+    if (bytes.size() < 20) return nlohmann::json();
+    std::uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + 12, 4);
+    if (length > bytes.size() - 20) return nlohmann::json();
+    text = bytes.substr(20, length);
+  }
+  return nlohmann::json::parse(text, nullptr, false);  // malformed: discarded, tinygltf says why
+}
+
+std::vector<std::string> names(const nlohmann::json& json, const char* key) {
+  std::vector<std::string> out;
+  if (!json.is_object() || !json.contains(key) || !json[key].is_array()) return out;
+  for (const auto& e : json[key]) if (e.is_string()) out.push_back(e.get<std::string>());
+  return out;
+}
+
+}  // namespace
+
+void checkExtensions(const std::filesystem::path& path, bool binary) {
+  const nlohmann::json json = readJson(path, binary);
+  for (const std::string& name : names(json, "extensionsRequired")) {
+    if (name == "KHR_mesh_quantization") continue;  // read by our accessor code
+    throw Error(path.string() + ": requires the glTF extension " + name + " (" + whatItIs(name) +
+                "), which sparsemorph does not decode yet");
+  }
+}
+
+std::string extensionHint(const std::filesystem::path& path, bool binary) {
+  const std::vector<std::string> used = names(readJson(path, binary), "extensionsUsed");
+  for (const std::string& name : used) {
+    if (name == "KHR_animation_pointer" || name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression") {
+      return " (the file uses " + name + ", " + whatItIs(name) + ", which sparsemorph does not read yet)";
+    }
+  }
+  return "";
+}
+
+std::vector<PointerChannel> weightPointers(const std::filesystem::path& path, bool binary, MorphAsset& asset) {
+  std::vector<PointerChannel> out;
+  const nlohmann::json json = readJson(path, binary);
+  if (!json.is_object() || !json.contains("animations") || !json["animations"].is_array()) return out;
+  static const std::regex weights("^/(meshes|nodes)/([0-9]{1,9})/weights$");
+  const nlohmann::json& animations = json["animations"];
+  for (std::size_t a = 0; a < animations.size(); ++a) {
+    const nlohmann::json& channels = animations[a].value("channels", nlohmann::json::array());
+    for (std::size_t c = 0; c < channels.size() && channels.is_array(); ++c) {
+      const nlohmann::json& target = channels[c].value("target", nlohmann::json::object());
+      if (!target.is_object() || target.value("path", "") != "pointer") continue;
+      const auto pointer = target.value("extensions", nlohmann::json::object())
+                               .value("KHR_animation_pointer", nlohmann::json::object()).value("pointer", "");
+      std::smatch m;
+      const std::string where = path.string() + ": animation " + std::to_string(a) + " channel " + std::to_string(c) +
+                                " (KHR_animation_pointer '" + pointer + "')";
+      if (!std::regex_match(pointer, m, weights)) {
+        asset.warnings.push_back(where + ": skipped, only morph weights are animated through pointers");
+        continue;
+      }
+      PointerChannel p{a, c, channels[c].value("sampler", -1), m[1] == "meshes", static_cast<std::uint32_t>(std::stoul(m[2])), pointer};
+      const std::size_t limit = p.mesh ? asset.meshes.size() : asset.sceneNodes.size();
+      if (p.index >= limit) {
+        asset.warnings.push_back(where + ": skipped, it names " + (p.mesh ? "mesh " : "node ") + std::to_string(p.index) +
+                                 ", which does not exist");
+        continue;
+      }
+      out.push_back(std::move(p));
+    }
+  }
+  return out;
+}
+
+}  // namespace sparsemorph::gltf
