@@ -5,6 +5,7 @@ add_library(sparsemorph
   src/assets/gltf_extensions.cpp
   src/assets/gltf_scene.cpp
   src/assets/skinning.cpp
+  src/assets/tinygltf_build.cpp
   src/assets/vrm_expressions.cpp
   src/assets/load_asset.cpp
   src/assets/mesh_normals.cpp
@@ -58,8 +59,11 @@ target_include_directories(sparsemorph
     ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(sparsemorph
   PUBLIC Vulkan::Vulkan glm::glm Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO)
+  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> draco::draco OpenImageIO::OpenImageIO)
 target_compile_options(sparsemorph PRIVATE ${SPARSEMORPH_WARNINGS})
+# tinygltf's implementation is ours (src/assets/tinygltf_build.cpp, with Draco): every file that
+# includes its header must see the same configuration. Images go through OpenImageIO.
+target_compile_definitions(sparsemorph PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
 set_target_properties(sparsemorph PROPERTIES POSITION_INDEPENDENT_CODE ON
                                              VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 

@@ -426,9 +426,6 @@ TEST(Vrm, Vrm1ExpressionsBindNodesAndSkipWhatIsMissing) {
 TEST(Compressed, UnsupportedExtensionsAreNamed) {
   REQUIRE_SAMPLES();
   const std::pair<const char*, const char*> files[] = {
-      {"Box_Draco/glTF-Draco/Box.gltf", "KHR_draco_mesh_compression"},
-      {"RiggedSimple_Draco/glTF-Draco/RiggedSimple.gltf", "KHR_draco_mesh_compression"},
-      {"MorphPrimitivesTest_Draco/glTF-Draco/MorphPrimitivesTest.gltf", "KHR_draco_mesh_compression"},
       {"BoxMeshopt_glTFTransform/BoxMeshopt.glb", "EXT_meshopt_compression"},
   };
   for (const auto& [file, extension] : files) {
@@ -440,6 +437,53 @@ TEST(Compressed, UnsupportedExtensionsAreNamed) {
       EXPECT_THAT(e.what(), HasSubstr("requires the glTF extension " + std::string(extension)));
     }
   }
+}
+
+// Draco primitives decode (tinygltf with libdraco) to their uncompressed originals, within the
+// quantization they declare; the decoded buffers are read through the loader's accessor checks.
+TEST(Compressed, DracoFilesDecodeToTheirUncompressedOriginals) {
+  REQUIRE_SAMPLES();
+  const MorphAsset box = sample("Box_Draco/glTF-Draco/Box.gltf");
+  const MorphMesh& b = box.meshes.at(0).primitives.at(0).geometry;
+  EXPECT_EQ(b.vertexCount(), 24u);
+  EXPECT_EQ(b.indices.size(), 36u);
+  for (const glm::vec3& p : b.positions) {
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(std::fabs(p[c]), 0.5f, 1e-3f);
+  }
+
+  const MorphAsset morph = sample("MorphPrimitivesTest_Draco/glTF-Draco/MorphPrimitivesTest.gltf");
+  const MorphAsset plain = sample("MorphPrimitivesTest/glTF/MorphPrimitivesTest.gltf");
+  const std::size_t moved[2] = {8, 4};
+  for (std::size_t p = 0; p < 2; ++p) {
+    const MorphMesh& d = morph.meshes.at(0).primitives.at(p).geometry;
+    const MorphMesh& u = plain.meshes.at(0).primitives.at(p).geometry;
+    ASSERT_EQ(d.vertexCount(), u.vertexCount());
+    std::size_t nonZero = 0;
+    std::vector<glm::vec3> dp(d.vertexCount(), glm::vec3(0.0f)), up(u.vertexCount(), glm::vec3(0.0f));
+    for (const auto& delta : d.targets.at(0).deltas) dp[delta.vertex] = delta.position, nonZero += delta.position != glm::vec3(0.0f);
+    for (const auto& delta : u.targets.at(0).deltas) up[delta.vertex] = delta.position;
+    EXPECT_EQ(nonZero, moved[p]);
+    for (std::size_t v = 0; v < d.vertexCount(); ++v) {
+      EXPECT_LT(glm::distance(d.positions[v] + dp[v], u.positions[v] + up[v]), 2e-3f) << "primitive " << p << " vertex " << v;
+    }
+  }
+
+  const MorphAsset rigged = sample("RiggedSimple_Draco/glTF-Draco/RiggedSimple.gltf");
+  const MorphAsset original = sample("RiggedSimple/glTF-Binary/RiggedSimple.glb");
+  const AssetPrimitive& r = rigged.meshes.at(0).primitives.at(0);
+  EXPECT_EQ(r.geometry.vertexCount(), 160u);
+  EXPECT_EQ(r.skin.maxJoint, 1);
+  EXPECT_EQ(rigged.skins.at(0).joints.size(), 2u);
+  EXPECT_EQ(rigged.animations.at(0).nodeTracks.size(), 3u);
+  for (std::size_t v = 0; v < r.geometry.vertexCount(); ++v) {
+    double sum = 0;
+    for (std::uint32_t k = 0; k < r.skin.influences; ++k) sum += r.skin.weights[v * r.skin.influences + k];
+    EXPECT_NEAR(sum, 1.0, 1e-6);
+    float nearest = 1e30f;
+    for (const glm::vec3& q : original.meshes[0].primitives[0].geometry.positions) nearest = std::min(nearest, glm::distance(q, r.geometry.positions[v]));
+    EXPECT_LT(nearest, 0.0035f) << "vertex " << v;
+  }
+  EXPECT_LT(poseError(rigged, 0, 0.5f), 1e-6);  // and it poses as the spec says
 }
 
 // KHR_animation_pointer channels that animate morph weights (which tinygltf 2.7 drops, as they

@@ -48,7 +48,8 @@ std::vector<std::string> names(const nlohmann::json& json, const char* key) {
 void checkExtensions(const std::filesystem::path& path, bool binary) {
   const nlohmann::json json = readJson(path, binary);
   for (const std::string& name : names(json, "extensionsRequired")) {
-    if (name == "KHR_mesh_quantization") continue;  // read by our accessor code
+    if (name == "KHR_mesh_quantization") continue;       // read by our accessor code
+    if (name == "KHR_draco_mesh_compression") continue;  // decoded by tinygltf with libdraco (tinygltf_build.cpp)
     throw Error(path.string() + ": requires the glTF extension " + name + " (" + whatItIs(name) +
                 "), which sparsemorph does not decode yet");
   }
@@ -57,7 +58,7 @@ void checkExtensions(const std::filesystem::path& path, bool binary) {
 std::string extensionHint(const std::filesystem::path& path, bool binary) {
   const std::vector<std::string> used = names(readJson(path, binary), "extensionsUsed");
   for (const std::string& name : used) {
-    if (name == "KHR_animation_pointer" || name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression") {
+    if (name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression") {
       return " (the file uses " + name + ", " + whatItIs(name) + ", which sparsemorph does not read yet)";
     }
   }
