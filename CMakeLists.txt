@@ -26,6 +26,7 @@ find_package(glm REQUIRED)
 find_package(glfw3 REQUIRED)
 find_package(TinyGLTF REQUIRED)  # its header; the implementation is compiled with Draco (engine/src/assets/tinygltf_build.cpp)
 find_package(draco REQUIRED)
+find_package(meshoptimizer REQUIRED)  # EXT_meshopt_compression (engine/src/assets/gltf_meshopt.cpp)
 find_package(OpenImageIO REQUIRED)
 include(cmake/FixImportedIncludes.cmake)
 # Debian's OpenImageIO target lists /usr/include/opencv4, which exists only with OpenCV's -dev

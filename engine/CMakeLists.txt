@@ -3,6 +3,7 @@
 add_library(sparsemorph
   src/assets/gltf_loader.cpp
   src/assets/gltf_extensions.cpp
+  src/assets/gltf_meshopt.cpp
   src/assets/gltf_scene.cpp
   src/assets/skinning.cpp
   src/assets/tinygltf_build.cpp
@@ -40,6 +41,7 @@ add_library(sparsemorph
   src/tools/copy_probe.cpp
   src/tools/cost_model.cpp
   src/tools/procedural_mesh.cpp
+  src/util/base64.cpp
   src/util/text_format.cpp
   src/vulkan/device_requirements.cpp
   src/vulkan/gpu_buffer.cpp
@@ -59,7 +61,7 @@ target_include_directories(sparsemorph
     ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(sparsemorph
   PUBLIC Vulkan::Vulkan glm::glm Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> draco::draco OpenImageIO::OpenImageIO)
+  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> draco::draco meshoptimizer::meshoptimizer OpenImageIO::OpenImageIO)
 target_compile_options(sparsemorph PRIVATE ${SPARSEMORPH_WARNINGS})
 # tinygltf's implementation is ours (src/assets/tinygltf_build.cpp, with Draco): every file that
 # includes its header must see the same configuration. Images go through OpenImageIO.

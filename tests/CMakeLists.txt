@@ -25,6 +25,7 @@ add_executable(cpu_tests
   delta_encoding_test.cpp
   gltf_corpus_test.cpp
   skinning_test.cpp
+  character_files_test.cpp
   gltf_samples_test.cpp
   mesh_validation_test.cpp
   obj_target_set_test.cpp

@@ -1,26 +1,17 @@
 #pragma once
-// Small glTF files written by tests: buffers as base64 data URIs (RFC 4648), values appended
-// little-endian.
+// Small glTF files written by tests: buffers as base64 data URIs, values appended little-endian.
 #include <cstdint>
 #include <cstring>
 #include <initializer_list>
 #include <string>
 #include <vector>
 
+#include "util/base64.h"  // the library's own (internal headers: sparsemorph_internal)
+
 namespace sparsemorph::test {
 
 inline std::string base64(const std::vector<unsigned char>& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const std::uint32_t n = (std::uint32_t(bytes[i]) << 16) | (i + 1 < bytes.size() ? bytes[i + 1] << 8 : 0) |
-                            (i + 2 < bytes.size() ? bytes[i + 2] : 0);
-    out += table[(n >> 18) & 63];
-    out += table[(n >> 12) & 63];
-    out += i + 1 < bytes.size() ? table[(n >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? table[n & 63] : '=';
-  }
-  return out;
+  return util::toBase64(std::string(bytes.begin(), bytes.end()));
 }
 
 inline std::string dataUri(const std::vector<unsigned char>& bytes) {

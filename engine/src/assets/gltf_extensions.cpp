@@ -50,6 +50,7 @@ void checkExtensions(const std::filesystem::path& path, bool binary) {
   for (const std::string& name : names(json, "extensionsRequired")) {
     if (name == "KHR_mesh_quantization") continue;       // read by our accessor code
     if (name == "KHR_draco_mesh_compression") continue;  // decoded by tinygltf with libdraco (tinygltf_build.cpp)
+    if (name == "EXT_meshopt_compression") continue;     // decoded before parsing (gltf_meshopt.cpp)
     throw Error(path.string() + ": requires the glTF extension " + name + " (" + whatItIs(name) +
                 "), which sparsemorph does not decode yet");
   }

@@ -418,8 +418,18 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   loader.SetImageLoader(ignoreImages, nullptr);
   std::string err;
   std::string warn;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file)
-                         : loader.LoadASCIIFromFile(&model, &err, &warn, file);
+  const std::optional<gltf::PreparedGltf> prepared = gltf::decodeMeshopt(path, binary);
+  bool ok = false;
+  const std::string base = path.parent_path().string();
+  if (!prepared) {
+    ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file);
+  } else if (binary) {
+    const std::vector<unsigned char> glb = gltf::glbBytes(prepared->json, prepared->bin);
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), static_cast<unsigned int>(glb.size()), base);
+  } else {
+    ok = loader.LoadASCIIFromString(&model, &err, &warn, prepared->json.c_str(),
+                                    static_cast<unsigned int>(prepared->json.size()), base);
+  }
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
     throw Error(file + ": not a valid glTF file: " + (err.empty() ? std::string("parse error") : err) +

@@ -3,6 +3,7 @@
 // channels (gltf_scene.cpp), each read through GltfReader's bounds checks.
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <tiny_gltf.h>
@@ -51,6 +52,19 @@ struct PointerChannel {
   std::string pointer;
 };
 std::vector<PointerChannel> weightPointers(const std::filesystem::path& path, bool binary, MorphAsset& asset);
+
+// A file as tinygltf should parse it: its JSON, and the GLB's BIN chunk (empty for .gltf).
+struct PreparedGltf {
+  std::string json;
+  std::string bin;
+};
+// The file with every EXT_meshopt_compression buffer view decoded into a buffer of its own (a
+// data URI) and the JSON pointed at it; nullopt when no view is compressed. Throws Error naming
+// the file and the view for a range, count, stride, mode or filter out of bounds, or data that
+// does not decode (gltf_meshopt.cpp).
+std::optional<PreparedGltf> decodeMeshopt(const std::filesystem::path& path, bool binary);
+// A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes.
+std::vector<unsigned char> glbBytes(std::string json, std::string bin);
 
 // The local transform of a node (its matrix, or T * R * S with R normalized).
 glm::mat4 localTransform(const SceneNode& node);

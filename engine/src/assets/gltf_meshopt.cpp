@@ -1,0 +1,160 @@
+// EXT_meshopt_compression (github.com/KhronosGroup/glTF, extensions/2.0/Vendor/
+// EXT_meshopt_compression): buffer views whose bytes are meshoptimizer-encoded in another buffer,
+// with an optional "fallback" buffer that holds no data. tinygltf 2.7 neither decodes them nor
+// accepts the fallback buffer, so before it parses the file every such view is decoded here with
+// Debian's libmeshoptimizer-dev (meshopt_decode*, then its filter) into a buffer of its own, and
+// the JSON is rewritten to point at it. Every source range, count and stride is checked first.
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include <meshoptimizer.h>
+#include <nlohmann/json.hpp>
+
+#include "assets/gltf_scene.h"
+#include "util/base64.h"
+#include "sparsemorph/error.h"
+
+namespace sparsemorph::gltf {
+namespace {
+
+using json = nlohmann::json;
+constexpr const char* kExtension = "EXT_meshopt_compression";
+constexpr std::uint64_t kMaxDecodedBytes = 1ull << 30;
+
+std::string readBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot open the file");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+struct Source {
+  const std::filesystem::path& path;
+  const json& gltf;
+  const std::string& bin;  // the GLB's BIN chunk, or empty
+  std::map<std::size_t, std::string> loaded;
+
+  [[noreturn]] void fail(const std::string& what) const { throw Error(path.string() + ": " + what); }
+
+  const std::string& buffer(std::size_t index) {
+    if (auto it = loaded.find(index); it != loaded.end()) return it->second;
+    const json& buffers = gltf.value("buffers", json::array());
+    if (!buffers.is_array() || index >= buffers.size()) fail("buffer " + std::to_string(index) + " does not exist");
+    const std::string uri = buffers[index].value("uri", "");
+    std::string bytes;
+    if (uri.empty()) {
+      if (index != 0 || bin.empty()) fail("buffer " + std::to_string(index) + " has no data");
+      bytes = bin;
+    } else if (uri.rfind("data:", 0) == 0) {
+      bytes = util::fromBase64(uri.substr(uri.find(',') + 1));
+    } else {
+      bytes = readBytes(path.parent_path() / uri);
+    }
+    return loaded.emplace(index, std::move(bytes)).first->second;
+  }
+};
+
+// The decoded bytes of one compressed view, filter applied.
+std::string decodeView(Source& source, std::size_t v, const json& ext) {
+  const std::string where = "bufferView " + std::to_string(v) + " (" + kExtension + ")";
+  const std::uint64_t count = ext.value("count", 0ull), stride = ext.value("byteStride", 0ull);
+  const std::uint64_t offset = ext.value("byteOffset", 0ull), length = ext.value("byteLength", 0ull);
+  const std::string mode = ext.value("mode", ""), filter = ext.value("filter", "NONE");
+  if (stride == 0 || stride > 256 || count == 0 || count * stride > kMaxDecodedBytes) {
+    source.fail(where + " has count " + std::to_string(count) + " and byteStride " + std::to_string(stride) + ", out of range");
+  }
+  const std::string& bytes = source.buffer(ext.value("buffer", 0ull));
+  if (offset > bytes.size() || length > bytes.size() - offset) {
+    source.fail(where + " reads bytes " + std::to_string(offset) + " to " + std::to_string(offset + length) +
+                " of a buffer of " + std::to_string(bytes.size()));
+  }
+  std::string out(count * stride, '\0');
+  const auto* in = reinterpret_cast<const unsigned char*>(bytes.data() + offset);
+  int rc = -1;
+  if (mode == "ATTRIBUTES" && stride % 4 == 0) rc = meshopt_decodeVertexBuffer(out.data(), count, stride, in, length);
+  else if (mode == "TRIANGLES" && (stride == 2 || stride == 4) && count % 3 == 0) rc = meshopt_decodeIndexBuffer(out.data(), count, stride, in, length);
+  else if (mode == "INDICES" && (stride == 2 || stride == 4)) rc = meshopt_decodeIndexSequence(out.data(), count, stride, in, length);
+  else source.fail(where + " has mode '" + mode + "' with byteStride " + std::to_string(stride) + ", which the extension does not allow");
+  if (rc != 0) source.fail(where + ": the " + mode + " data does not decode (meshopt error " + std::to_string(rc) + ")");
+  if (filter == "OCTAHEDRAL" && (stride == 4 || stride == 8)) meshopt_decodeFilterOct(out.data(), count, stride);
+  else if (filter == "QUATERNION" && stride == 8) meshopt_decodeFilterQuat(out.data(), count, stride);
+  else if (filter == "EXPONENTIAL" && stride % 4 == 0) meshopt_decodeFilterExp(out.data(), count, stride);
+  else if (filter != "NONE") source.fail(where + " has filter '" + filter + "' with byteStride " + std::to_string(stride) + ", which the extension does not allow");
+  return out;
+}
+
+void dropExtension(json& gltf, const char* key) {
+  if (!gltf.contains(key) || !gltf[key].is_array()) return;
+  json kept = json::array();
+  for (const auto& e : gltf[key]) if (e != kExtension) kept.push_back(e);
+  gltf[key] = kept;
+}
+
+}  // namespace
+
+std::optional<PreparedGltf> decodeMeshopt(const std::filesystem::path& path, bool binary) {
+  const std::string bytes = readBytes(path);
+  std::string text = bytes, bin;
+  if (binary) {  // "Binary glTF Layout": 12-byte header, JSON chunk, optional BIN chunk
+    std::uint32_t jsonLength = 0, binLength = 0;
+    if (bytes.size() < 20) return std::nullopt;
+    std::memcpy(&jsonLength, bytes.data() + 12, 4);
+    if (jsonLength > bytes.size() - 20) return std::nullopt;
+    text = bytes.substr(20, jsonLength);
+    const std::size_t binAt = 20 + jsonLength;
+    if (bytes.size() >= binAt + 8) {
+      std::memcpy(&binLength, bytes.data() + binAt, 4);
+      if (binLength <= bytes.size() - binAt - 8) bin = bytes.substr(binAt + 8, binLength);
+    }
+  }
+  json gltf = json::parse(text, nullptr, false);
+  if (!gltf.is_object() || !gltf.contains("bufferViews") || !gltf["bufferViews"].is_array()) return std::nullopt;
+  Source source{path, gltf, bin, {}};
+  std::string decoded;
+  json& views = gltf["bufferViews"];
+  const std::size_t decodedBuffer = gltf.value("buffers", json::array()).size();
+  bool any = false;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    if (!views[v].contains("extensions") || !views[v]["extensions"].contains(kExtension)) continue;
+    const std::string data = decodeView(source, v, views[v]["extensions"][kExtension]);
+    while (decoded.size() % 4) decoded.push_back('\0');
+    views[v]["buffer"] = decodedBuffer;
+    views[v]["byteOffset"] = decoded.size();
+    views[v]["byteLength"] = data.size();
+    views[v]["extensions"].erase(kExtension);
+    decoded += data;
+    any = true;
+  }
+  if (!any) return std::nullopt;
+  for (json& buffer : gltf["buffers"]) {  // fallback buffers hold nothing: a byte stands in for them
+    const bool fallback = buffer.contains("extensions") && buffer["extensions"].contains(kExtension);
+    if (fallback && !buffer.contains("uri")) buffer = {{"byteLength", 1}, {"uri", "data:application/octet-stream;base64,AA=="}};
+  }
+  gltf["buffers"].push_back({{"byteLength", decoded.size()}, {"uri", "data:application/octet-stream;base64," + util::toBase64(decoded)}});
+  dropExtension(gltf, "extensionsRequired");
+  dropExtension(gltf, "extensionsUsed");
+  return PreparedGltf{gltf.dump(), bin};
+}
+
+// A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes.
+std::vector<unsigned char> glbBytes(std::string json, std::string bin) {
+  while (json.size() % 4) json.push_back(' ');
+  while (bin.size() % 4) bin.push_back('\0');
+  std::vector<unsigned char> out;
+  auto u32 = [&](std::size_t v) {
+    for (int k = 0; k < 4; ++k) out.push_back(static_cast<unsigned char>(v >> (8 * k)));
+  };
+  auto chunk = [&](const std::string& data, const char* type) {
+    u32(data.size());
+    out.insert(out.end(), type, type + 4);
+    out.insert(out.end(), data.begin(), data.end());
+  };
+  out.insert(out.end(), {'g', 'l', 'T', 'F'});
+  u32(2);
+  u32(12 + 8 + json.size() + (bin.empty() ? 0 : 8 + bin.size()));
+  chunk(json, "JSON");
+  if (!bin.empty()) chunk(bin, std::string("BIN\0", 4).c_str());
+  return out;
+}
+
+}  // namespace sparsemorph::gltf
