@@ -2,8 +2,10 @@
 # One folder per layer (docs/ARCHITECTURE.md); each uses only the layers listed before it.
 add_library(sparsemorph
   src/assets/gltf_loader.cpp
+  src/assets/gltf_draco.cpp
   src/assets/gltf_extensions.cpp
   src/assets/gltf_meshopt.cpp
+  src/assets/gltf_raw.cpp
   src/assets/gltf_scene.cpp
   src/assets/skinning.cpp
   src/assets/tinygltf_build.cpp

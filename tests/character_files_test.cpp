@@ -1,5 +1,9 @@
 // Character files beyond the skin: VRM expressions, compressed geometry (Draco, meshopt),
 // animation pointers, and the errors for what is not read.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -161,6 +165,35 @@ TEST(Compressed, DracoFilesDecodeToTheirUncompressedOriginals) {
     EXPECT_LT(nearest, 0.0035f) << "vertex " << v;
   }
   EXPECT_LT(poseError(rigged, 0, 0.5f), 1e-6);  // and it poses as the spec says
+}
+
+// Damaged Draco data is an error naming the file, never a crash: every byte of Box's Draco stream
+// flipped in turn, and the stream cut short.
+TEST(Compressed, DamagedDracoDataIsAnErrorNotACrash) {
+  REQUIRE_SAMPLES();
+  test::TempDir dir;
+  const std::filesystem::path from = test::kSamples / "Box_Draco/glTF-Draco";
+  std::ifstream gltfIn(from / "Box.gltf"), binIn(from / "Box.bin", std::ios::binary);
+  const std::string gltf{std::istreambuf_iterator<char>(gltfIn), std::istreambuf_iterator<char>()};
+  const std::string bin{std::istreambuf_iterator<char>(binIn), std::istreambuf_iterator<char>()};
+  ASSERT_EQ(bin.size(), 120u);
+  const auto path = dir.write("Box.gltf", gltf);
+  std::size_t refused = 0;
+  for (std::size_t at = 0; at < 118; ++at) {
+    std::string damaged = bin;
+    damaged[at] = static_cast<char>(damaged[at] ^ 0x5A);
+    dir.write("Box.bin", damaged);
+    try {
+      const MorphAsset a = loadGltf(path);  // a flip may still decode to some valid mesh: it must be one
+      validate(a.meshes.at(0).primitives.at(0).geometry);
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("Box.gltf"));
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 10u);
+  dir.write("Box.bin", bin.substr(0, 60));
+  EXPECT_THROW(loadGltf(path), Error);
 }
 
 // KHR_animation_pointer channels that animate morph weights (which tinygltf 2.7 drops, as they

@@ -1,13 +1,11 @@
 // Which glTF extensions a file requires, read before tinygltf parses it: a file that needs one we
 // do not decode gets an error naming the extension, not the parser's complaint about what the
 // extension replaced (Draco: "accessor[0] invalid bufferView"; meshopt: "Invalid byteLength").
-#include <cstring>
-#include <fstream>
-#include <iterator>
 #include <regex>
 
 #include <nlohmann/json.hpp>
 
+#include "assets/gltf_raw.h"
 #include "assets/gltf_scene.h"
 #include "sparsemorph/error.h"
 
@@ -21,21 +19,6 @@ const char* whatItIs(const std::string& name) {
   return "an extension";
 }
 
-// The JSON of a .gltf, or the JSON chunk of a .glb (its first chunk, "Binary glTF Layout").
-nlohmann::json readJson(const std::filesystem::path& path, bool binary) {
-  std::ifstream in(path, std::ios::binary);
-  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  std::string text = bytes;
-  if (binary) {
-    if (bytes.size() < 20) return nlohmann::json();
-    std::uint32_t length = 0;
-    std::memcpy(&length, bytes.data() + 12, 4);
-    if (length > bytes.size() - 20) return nlohmann::json();
-    text = bytes.substr(20, length);
-  }
-  return nlohmann::json::parse(text, nullptr, false);  // malformed: discarded, tinygltf says why
-}
-
 std::vector<std::string> names(const nlohmann::json& json, const char* key) {
   std::vector<std::string> out;
   if (!json.is_object() || !json.contains(key) || !json[key].is_array()) return out;
@@ -45,8 +28,9 @@ std::vector<std::string> names(const nlohmann::json& json, const char* key) {
 
 }  // namespace
 
-void checkExtensions(const std::filesystem::path& path, bool binary) {
-  const nlohmann::json json = readJson(path, binary);
+void checkExtensions(const RawGltf& raw) {
+  const nlohmann::json& json = raw.json;
+  const std::filesystem::path& path = raw.path;
   for (const std::string& name : names(json, "extensionsRequired")) {
     if (name == "KHR_mesh_quantization") continue;       // read by our accessor code
     if (name == "KHR_draco_mesh_compression") continue;  // decoded by tinygltf with libdraco (tinygltf_build.cpp)
@@ -56,8 +40,8 @@ void checkExtensions(const std::filesystem::path& path, bool binary) {
   }
 }
 
-std::string extensionHint(const std::filesystem::path& path, bool binary) {
-  const std::vector<std::string> used = names(readJson(path, binary), "extensionsUsed");
+std::string extensionHint(const RawGltf& raw) {
+  const std::vector<std::string> used = names(raw.json, "extensionsUsed");
   for (const std::string& name : used) {
     if (name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression") {
       return " (the file uses " + name + ", " + whatItIs(name) + ", which sparsemorph does not read yet)";
@@ -66,9 +50,10 @@ std::string extensionHint(const std::filesystem::path& path, bool binary) {
   return "";
 }
 
-std::vector<PointerChannel> weightPointers(const std::filesystem::path& path, bool binary, MorphAsset& asset) {
+std::vector<PointerChannel> weightPointers(const RawGltf& raw, MorphAsset& asset) {
   std::vector<PointerChannel> out;
-  const nlohmann::json json = readJson(path, binary);
+  const nlohmann::json& json = raw.json;
+  const std::filesystem::path& path = raw.path;
   if (!json.is_object() || !json.contains("animations") || !json["animations"].is_array()) return out;
   static const std::regex weights("^/(meshes|nodes)/([0-9]{1,9})/weights$");
   const nlohmann::json& animations = json["animations"];

@@ -412,13 +412,15 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   const bool binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
   probe.close();
 
-  gltf::checkExtensions(path, binary);
+  gltf::RawGltf raw = gltf::readRawGltf(path, binary);
+  gltf::checkExtensions(raw);
+  gltf::checkDraco(raw);
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(ignoreImages, nullptr);
   std::string err;
   std::string warn;
-  const std::optional<gltf::PreparedGltf> prepared = gltf::decodeMeshopt(path, binary);
+  const std::optional<gltf::PreparedGltf> prepared = gltf::decodeMeshopt(raw);
   bool ok = false;
   const std::string base = path.parent_path().string();
   if (!prepared) {
@@ -433,7 +435,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
     throw Error(file + ": not a valid glTF file: " + (err.empty() ? std::string("parse error") : err) +
-                gltf::extensionHint(path, binary));
+                gltf::extensionHint(raw));
   }
 
   const GltfReader reader(model, file);
@@ -473,7 +475,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   }
   gltf::loadScene(reader, model, asset);
   loadNodes(reader, model, asset);
-  loadAnimations(reader, model, asset, gltf::weightPointers(path, binary, asset));
+  loadAnimations(reader, model, asset, gltf::weightPointers(raw, asset));
   gltf::loadVrmExpressions(model, file, asset);
   for (std::size_t t = 0; t < model.textures.size(); ++t) asset.textures.push_back(loadTexture(model, path, t));
   return asset;

@@ -5,12 +5,11 @@
 // Debian's libmeshoptimizer-dev (meshopt_decode*, then its filter) into a buffer of its own, and
 // the JSON is rewritten to point at it. Every source range, count and stride is checked first.
 #include <cstring>
-#include <fstream>
-#include <iterator>
 
 #include <meshoptimizer.h>
 #include <nlohmann/json.hpp>
 
+#include "assets/gltf_raw.h"
 #include "assets/gltf_scene.h"
 #include "util/base64.h"
 #include "sparsemorph/error.h"
@@ -22,40 +21,8 @@ using json = nlohmann::json;
 constexpr const char* kExtension = "EXT_meshopt_compression";
 constexpr std::uint64_t kMaxDecodedBytes = 1ull << 30;
 
-std::string readBytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open the file");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-struct Source {
-  const std::filesystem::path& path;
-  const json& gltf;
-  const std::string& bin;  // the GLB's BIN chunk, or empty
-  std::map<std::size_t, std::string> loaded;
-
-  [[noreturn]] void fail(const std::string& what) const { throw Error(path.string() + ": " + what); }
-
-  const std::string& buffer(std::size_t index) {
-    if (auto it = loaded.find(index); it != loaded.end()) return it->second;
-    const json& buffers = gltf.value("buffers", json::array());
-    if (!buffers.is_array() || index >= buffers.size()) fail("buffer " + std::to_string(index) + " does not exist");
-    const std::string uri = buffers[index].value("uri", "");
-    std::string bytes;
-    if (uri.empty()) {
-      if (index != 0 || bin.empty()) fail("buffer " + std::to_string(index) + " has no data");
-      bytes = bin;
-    } else if (uri.rfind("data:", 0) == 0) {
-      bytes = util::fromBase64(uri.substr(uri.find(',') + 1));
-    } else {
-      bytes = readBytes(path.parent_path() / uri);
-    }
-    return loaded.emplace(index, std::move(bytes)).first->second;
-  }
-};
-
 // The decoded bytes of one compressed view, filter applied.
-std::string decodeView(Source& source, std::size_t v, const json& ext) {
+std::string decodeView(RawGltf& source, std::size_t v, const json& ext) {
   const std::string where = "bufferView " + std::to_string(v) + " (" + kExtension + ")";
   const std::uint64_t count = ext.value("count", 0ull), stride = ext.value("byteStride", 0ull);
   const std::uint64_t offset = ext.value("byteOffset", 0ull), length = ext.value("byteLength", 0ull);
@@ -92,31 +59,16 @@ void dropExtension(json& gltf, const char* key) {
 
 }  // namespace
 
-std::optional<PreparedGltf> decodeMeshopt(const std::filesystem::path& path, bool binary) {
-  const std::string bytes = readBytes(path);
-  std::string text = bytes, bin;
-  if (binary) {  // "Binary glTF Layout": 12-byte header, JSON chunk, optional BIN chunk
-    std::uint32_t jsonLength = 0, binLength = 0;
-    if (bytes.size() < 20) return std::nullopt;
-    std::memcpy(&jsonLength, bytes.data() + 12, 4);
-    if (jsonLength > bytes.size() - 20) return std::nullopt;
-    text = bytes.substr(20, jsonLength);
-    const std::size_t binAt = 20 + jsonLength;
-    if (bytes.size() >= binAt + 8) {
-      std::memcpy(&binLength, bytes.data() + binAt, 4);
-      if (binLength <= bytes.size() - binAt - 8) bin = bytes.substr(binAt + 8, binLength);
-    }
-  }
-  json gltf = json::parse(text, nullptr, false);
-  if (!gltf.is_object() || !gltf.contains("bufferViews") || !gltf["bufferViews"].is_array()) return std::nullopt;
-  Source source{path, gltf, bin, {}};
+std::optional<PreparedGltf> decodeMeshopt(RawGltf& raw) {
+  if (!raw.json.is_object() || !raw.json.contains("bufferViews") || !raw.json["bufferViews"].is_array()) return std::nullopt;
+  json gltf = raw.json;
   std::string decoded;
   json& views = gltf["bufferViews"];
   const std::size_t decodedBuffer = gltf.value("buffers", json::array()).size();
   bool any = false;
   for (std::size_t v = 0; v < views.size(); ++v) {
     if (!views[v].contains("extensions") || !views[v]["extensions"].contains(kExtension)) continue;
-    const std::string data = decodeView(source, v, views[v]["extensions"][kExtension]);
+    const std::string data = decodeView(raw, v, views[v]["extensions"][kExtension]);
     while (decoded.size() % 4) decoded.push_back('\0');
     views[v]["buffer"] = decodedBuffer;
     views[v]["byteOffset"] = decoded.size();
@@ -133,7 +85,7 @@ std::optional<PreparedGltf> decodeMeshopt(const std::filesystem::path& path, boo
   gltf["buffers"].push_back({{"byteLength", decoded.size()}, {"uri", "data:application/octet-stream;base64," + util::toBase64(decoded)}});
   dropExtension(gltf, "extensionsRequired");
   dropExtension(gltf, "extensionsUsed");
-  return PreparedGltf{gltf.dump(), bin};
+  return PreparedGltf{gltf.dump(), raw.bin};
 }
 
 // A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes.

@@ -8,6 +8,7 @@
 
 #include <tiny_gltf.h>
 
+#include "assets/gltf_raw.h"
 #include "assets/gltf_reader.h"
 #include "sparsemorph/assets/morph_asset.h"
 
@@ -36,9 +37,9 @@ void loadVrmExpressions(const tinygltf::Model& model, const std::string& file, M
 
 // Throws Error naming the file and the extension when it requires one we do not decode (all but
 // KHR_mesh_quantization): Draco, meshopt and the rest.
-void checkExtensions(const std::filesystem::path& path, bool binary);
+void checkExtensions(const RawGltf& raw);
 // When tinygltf refuses a file: a hint naming an extension it uses that we cannot read, or "".
-std::string extensionHint(const std::filesystem::path& path, bool binary);
+std::string extensionHint(const RawGltf& raw);
 
 // A KHR_animation_pointer channel that animates morph weights (/meshes/{m}/weights or
 // /nodes/{n}/weights), read from the JSON: tinygltf 2.7 drops such channels (it requires a
@@ -51,7 +52,7 @@ struct PointerChannel {
   std::uint32_t index = 0;
   std::string pointer;
 };
-std::vector<PointerChannel> weightPointers(const std::filesystem::path& path, bool binary, MorphAsset& asset);
+std::vector<PointerChannel> weightPointers(const RawGltf& raw, MorphAsset& asset);
 
 // A file as tinygltf should parse it: its JSON, and the GLB's BIN chunk (empty for .gltf).
 struct PreparedGltf {
@@ -62,7 +63,13 @@ struct PreparedGltf {
 // data URI) and the JSON pointed at it; nullopt when no view is compressed. Throws Error naming
 // the file and the view for a range, count, stride, mode or filter out of bounds, or data that
 // does not decode (gltf_meshopt.cpp).
-std::optional<PreparedGltf> decodeMeshopt(const std::filesystem::path& path, bool binary);
+std::optional<PreparedGltf> decodeMeshopt(RawGltf& raw);
+
+// Every KHR_draco_mesh_compression primitive decoded and checked against what its accessors
+// claim (attributes present, point and index counts, indices within the points), so that the
+// decode tinygltf then does cannot read past what it assumes. Throws Error naming the file, the
+// mesh and the primitive (gltf_draco.cpp).
+void checkDraco(RawGltf& raw);
 // A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes.
 std::vector<unsigned char> glbBytes(std::string json, std::string bin);
 

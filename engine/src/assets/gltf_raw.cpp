@@ -1,0 +1,63 @@
+#include "assets/gltf_raw.h"
+
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "sparsemorph/error.h"
+#include "util/base64.h"
+
+namespace sparsemorph::gltf {
+namespace {
+
+std::string readBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string() + ": cannot open the file");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
+void RawGltf::fail(const std::string& what) const { throw Error(path.string() + ": " + what); }
+
+const std::string& RawGltf::buffer(std::size_t index) {
+  if (auto it = loaded_.find(index); it != loaded_.end()) return it->second;
+  const nlohmann::json buffers = json.is_object() ? json.value("buffers", nlohmann::json::array()) : nlohmann::json::array();
+  if (!buffers.is_array() || index >= buffers.size()) fail("buffer " + std::to_string(index) + " does not exist");
+  const std::string uri = buffers[index].is_object() ? buffers[index].value("uri", "") : "";
+  std::string bytes;
+  if (uri.empty()) {
+    if (index != 0 || bin.empty()) fail("buffer " + std::to_string(index) + " has no data");
+    bytes = bin;
+  } else if (uri.rfind("data:", 0) == 0) {
+    bytes = util::fromBase64(uri.substr(uri.find(',') + 1));
+  } else {
+    bytes = readBytes(path.parent_path() / uri);
+  }
+  return loaded_.emplace(index, std::move(bytes)).first->second;
+}
+
+RawGltf readRawGltf(const std::filesystem::path& path, bool binary) {
+  RawGltf raw;
+  raw.path = path;
+  const std::string bytes = readBytes(path);
+  std::string text = bytes;
+  if (binary) {
+    text.clear();
+    std::uint32_t jsonLength = 0, binLength = 0;
+    if (bytes.size() >= 20) std::memcpy(&jsonLength, bytes.data() + 12, 4);
+    if (bytes.size() >= 20 && jsonLength <= bytes.size() - 20) {
+      text = bytes.substr(20, jsonLength);
+      const std::size_t binAt = 20 + std::size_t{jsonLength};
+      if (bytes.size() >= binAt + 8) {
+        std::memcpy(&binLength, bytes.data() + binAt, 4);
+        if (binLength <= bytes.size() - binAt - 8) raw.bin = bytes.substr(binAt + 8, binLength);
+      }
+    }
+  }
+  raw.json = nlohmann::json::parse(text, nullptr, false);
+  return raw;
+}
+
+}  // namespace sparsemorph::gltf

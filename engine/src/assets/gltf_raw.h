@@ -1,0 +1,30 @@
+#pragma once
+// A glTF file as written, before tinygltf parses it: its JSON, the GLB's BIN chunk and its buffers
+// on demand. The passes that tinygltf 2.7 cannot do right (meshopt, animation pointers, a check of
+// Draco streams, required extensions) read it.
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace sparsemorph::gltf {
+
+struct RawGltf {
+  std::filesystem::path path;
+  nlohmann::json json;  // discarded (json.is_discarded()) when the text is not JSON: tinygltf says why
+  std::string bin;      // the GLB's BIN chunk, or empty
+
+  [[noreturn]] void fail(const std::string& what) const;
+  // The bytes of buffer `index` (the BIN chunk, a data URI or a file beside the asset); throws
+  // naming the file for a buffer that does not exist or has no data.
+  const std::string& buffer(std::size_t index);
+
+ private:
+  std::map<std::size_t, std::string> loaded_;
+};
+
+// Reads `path` (a .gltf, or a .glb when `binary`: "Binary glTF Layout", JSON chunk then BIN).
+RawGltf readRawGltf(const std::filesystem::path& path, bool binary);
+
+}  // namespace sparsemorph::gltf
