@@ -22,6 +22,15 @@ using test::modesFile;
 using test::poseError;
 using test::sample;
 
+void expectLoadError(const std::filesystem::path& file, const std::string& message) {
+  try {
+    loadGltf(file);
+    ADD_FAILURE() << file << " loaded";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(message));
+  }
+}
+
 TEST(Vrm, ExpressionsOfAVrm0AvatarAreListedAndPosableByName) {
   REQUIRE_SAMPLES();
   const MorphAsset godette = loadAsset(test::kSamples / "Godette_VRM/Godette_vrm_v4.vrm");  // .vrm: a GLB
@@ -78,12 +87,7 @@ TEST(Compressed, UnsupportedRequiredExtensionsAreNamed) {
   nlohmann::json gltf = modesFile(buffer);
   gltf["extensionsUsed"] = {"EXT_made_up"};
   gltf["extensionsRequired"] = {"EXT_made_up"};
-  try {
-    loadGltf(dir.write("future.gltf", gltf.dump()));
-    FAIL() << "loaded";
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("future.gltf: requires the glTF extension EXT_made_up"));
-  }
+  expectLoadError(dir.write("future.gltf", gltf.dump()), "future.gltf: requires the glTF extension EXT_made_up");
 }
 
 // EXT_meshopt_compression views decode (libmeshoptimizer) before tinygltf parses the file, whose
@@ -110,12 +114,7 @@ TEST(Compressed, AMeshoptViewPastItsBufferIsAnErrorNamingTheView) {
   gltf["extensionsRequired"] = {"EXT_meshopt_compression"};
   gltf["bufferViews"][0]["extensions"] = {{"EXT_meshopt_compression",
       {{"buffer", 0}, {"byteOffset", 100}, {"byteLength", 4000}, {"byteStride", 12}, {"count", 5}, {"mode", "ATTRIBUTES"}}}};
-  try {
-    loadGltf(dir.write("short.gltf", gltf.dump()));
-    FAIL() << "loaded";
-  } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("short.gltf: bufferView 0 (EXT_meshopt_compression) reads bytes 100 to 4100"));
-  }
+  expectLoadError(dir.write("short.gltf", gltf.dump()), "short.gltf: bufferView 0 (EXT_meshopt_compression) reads bytes 100 to 4100");
   gltf["bufferViews"][0]["extensions"]["EXT_meshopt_compression"]["byteLength"] = 40;  // in range, not meshopt data
   EXPECT_THROW(loadGltf(dir.write("garbage.gltf", gltf.dump())), Error);
 }

@@ -193,12 +193,6 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   return out;
 }
 
-Interpolation interpolationOf(const std::string& name, const GltfReader& reader, const std::string& where) {
-  if (name == "STEP") return Interpolation::Step;
-  if (name == "LINEAR" || name.empty()) return Interpolation::Linear;
-  if (name == "CUBICSPLINE") return Interpolation::CubicSpline;
-  reader.fail(where + " has unknown interpolation '" + name + "'");
-}
 
 // A weights channel of `node`'s mesh: its sampler's keys, checked against the mesh's targets.
 WeightTrack loadWeightTrack(const GltfReader& reader, const tinygltf::Model& model, const MorphAsset& asset,
@@ -218,16 +212,9 @@ WeightTrack loadWeightTrack(const GltfReader& reader, const tinygltf::Model& mod
   track.node = static_cast<std::uint32_t>(node);
   track.mesh = static_cast<std::uint32_t>(gltfNode.mesh);
   track.targetCount = static_cast<std::uint32_t>(asset.meshes[track.mesh].targetNames.size());
-  track.interpolation = interpolationOf(sampler.interpolation, reader, where);
-  track.times = reader.readFloats(sampler.input, TINYGLTF_TYPE_SCALAR, where + " input");
+  track.interpolation = gltf::interpolationOf(sampler.interpolation, reader, where);
+  track.times = gltf::keyTimes(reader, sampler.input, where);
   track.values = reader.readFloats(sampler.output, TINYGLTF_TYPE_SCALAR, where + " output");
-  if (track.times.empty()) reader.fail(where + " has no keyframes");
-  for (std::size_t k = 1; k < track.times.size(); ++k) {
-    if (!(track.times[k] > track.times[k - 1])) {
-      reader.fail(GltfReader::label(sampler.input, where + " input") + ": keyframe times must strictly increase (time " +
-                  std::to_string(k) + ")");
-    }
-  }
   const std::uint64_t perKey = std::uint64_t(track.targetCount) * (track.interpolation == Interpolation::CubicSpline ? 3 : 1);
   if (track.values.size() != perKey * track.times.size()) {
     reader.fail(GltfReader::label(sampler.output, where + " output") + " has " + std::to_string(track.values.size()) +

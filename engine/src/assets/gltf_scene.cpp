@@ -150,6 +150,25 @@ void loadScene(const GltfReader& reader, const tinygltf::Model& model, MorphAsse
   loadSkins(reader, model, asset);
 }
 
+Interpolation interpolationOf(const std::string& name, const GltfReader& reader, const std::string& where) {
+  if (name == "STEP") return Interpolation::Step;
+  if (name == "LINEAR" || name.empty()) return Interpolation::Linear;
+  if (name == "CUBICSPLINE") return Interpolation::CubicSpline;
+  reader.fail(where + " has unknown interpolation '" + name + "'");
+}
+
+std::vector<float> keyTimes(const GltfReader& reader, int accessor, const std::string& where) {
+  std::vector<float> times = reader.readFloats(accessor, TINYGLTF_TYPE_SCALAR, where + " input");
+  if (times.empty()) reader.fail(where + " has no keyframes");
+  for (std::size_t k = 1; k < times.size(); ++k) {
+    if (!(times[k] > times[k - 1])) {
+      reader.fail(GltfReader::label(accessor, where + " input") + ": keyframe times must strictly increase (time " +
+                  std::to_string(k) + ")");
+    }
+  }
+  return times;
+}
+
 NodeTrack loadNodeTrack(const GltfReader& reader, const tinygltf::Model& model, const tinygltf::Animation& animation,
                         const tinygltf::AnimationChannel& channel, const std::string& where) {
   NodeTrack track;
@@ -164,20 +183,10 @@ NodeTrack loadNodeTrack(const GltfReader& reader, const tinygltf::Model& model, 
   track.path = channel.target_path == "rotation" ? NodePath::Rotation
              : channel.target_path == "scale"    ? NodePath::Scale
                                                  : NodePath::Translation;
-  if (sampler.interpolation == "STEP") track.interpolation = Interpolation::Step;
-  else if (sampler.interpolation == "CUBICSPLINE") track.interpolation = Interpolation::CubicSpline;
-  else if (sampler.interpolation == "LINEAR" || sampler.interpolation.empty()) track.interpolation = Interpolation::Linear;
-  else reader.fail(where + " has unknown interpolation '" + sampler.interpolation + "'");
+  track.interpolation = interpolationOf(sampler.interpolation, reader, where);
   const int type = track.path == NodePath::Rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3;
-  track.times = reader.readFloats(sampler.input, TINYGLTF_TYPE_SCALAR, where + " input");
+  track.times = keyTimes(reader, sampler.input, where);
   track.values = reader.readFloats(sampler.output, type, where + " output");
-  if (track.times.empty()) reader.fail(where + " has no keyframes");
-  for (std::size_t k = 1; k < track.times.size(); ++k) {
-    if (!(track.times[k] > track.times[k - 1])) {
-      reader.fail(GltfReader::label(sampler.input, where + " input") + ": keyframe times must strictly increase (time " +
-                  std::to_string(k) + ")");
-    }
-  }
   const std::size_t perKey = (type == TINYGLTF_TYPE_VEC4 ? 4u : 3u) * (track.interpolation == Interpolation::CubicSpline ? 3u : 1u);
   if (track.values.size() != perKey * track.times.size()) {
     reader.fail(GltfReader::label(sampler.output, where + " output") + " has " + std::to_string(track.values.size()) +

@@ -25,6 +25,11 @@ SkinWeights loadSkinWeights(const GltfReader& reader, const std::map<std::string
 // joints.
 void loadScene(const GltfReader& reader, const tinygltf::Model& model, MorphAsset& asset);
 
+// A sampler's interpolation; throws naming `where` for an unknown one.
+Interpolation interpolationOf(const std::string& name, const GltfReader& reader, const std::string& where);
+// A sampler's keyframe times: at least one, strictly increasing, or an error naming the accessor.
+std::vector<float> keyTimes(const GltfReader& reader, int accessor, const std::string& where);
+
 // A translation, rotation or scale channel of an animation as a NodeTrack. Throws naming the
 // channel for a missing node or sampler, times that do not increase, a value count that does not
 // match. `where` names the channel.
