@@ -12,6 +12,7 @@
 #include <sparsemorph/error.h>
 #include <sparsemorph/assets/morph_asset.h>
 
+#include "assets/gltf_raw.h"  // the library's GLB writer (internal headers)
 #include "head_model.h"
 #include "head_targets.h"
 #include "head_texture.h"
@@ -101,23 +102,6 @@ HeadAsset makeHeadAsset() {
 }
 
 namespace {
-
-// GLB container (glTF 2.0 spec, "Binary glTF Layout"): header, JSON chunk, BIN chunk.
-std::string glbFile(std::string text, const std::vector<unsigned char>& bin) {
-  while (text.size() % 4) text.push_back(' ');
-  std::string glb;
-  auto u32 = [&](std::uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
-  glb.append("glTF");
-  u32(2);
-  u32(static_cast<std::uint32_t>(12 + 8 + text.size() + 8 + bin.size()));
-  u32(static_cast<std::uint32_t>(text.size()));
-  glb.append("JSON");
-  glb += text;
-  u32(static_cast<std::uint32_t>(bin.size()));
-  glb.append("BIN", 4);  // "BIN\0"
-  glb.append(reinterpret_cast<const char*>(bin.data()), bin.size());
-  return glb;
-}
 
 // OBJ set: unique positions as `v`, seams through `vt`; targets hold `v` lines only (same order).
 void writeObjSet(const HeadAsset& asset, const std::filesystem::path& directory) {
@@ -281,7 +265,8 @@ void writeHeadAsset(const HeadAsset& asset, const std::filesystem::path& directo
       {"accessors", b.accessors},
   };
   std::filesystem::create_directories(directory / "targets");
-  writeText(directory / "head.glb", glbFile(gltf.dump(), b.bin));
+  const std::vector<unsigned char> glb = gltf::glbBytes(gltf.dump(), std::string(b.bin.begin(), b.bin.end()));
+  writeText(directory / "head.glb", std::string(glb.begin(), glb.end()));
   writeObjSet(asset, directory);
 }
 

@@ -230,22 +230,23 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     const float length = anim.end - anim.start;
     w->animated_ = hasNodes;
     pose = "animation '" + anim.name + "' looped at 30 frames per second";
-    w->poses_ = [source, animation, start, first, length, parts = w->parts_, nodes](std::uint32_t frame) {
+    // Looped, as a game plays it: past the last keyframe the time wraps to the first. Weights
+    // and node transforms sample the same time.
+    const auto timeOf = [start, first, length](std::uint32_t frame) {
       float t = start + static_cast<float>(frame) / 30.0f;
       if (length > 0.0f) t = first + std::fmod(std::max(t - first, 0.0f), length);
-      return partPoses(*source, parts, nodes, sparsemorph::poseNodes(*source, animation, t));
+      return t;
     };
-    w->weights_ = [source, animation, partNode, partMesh, meshWeights, start, first, length,
-                   hasNodes](std::uint32_t frame) {
+    w->poses_ = [source, animation, timeOf, parts = w->parts_, nodes](std::uint32_t frame) {
+      return partPoses(*source, parts, nodes, sparsemorph::poseNodes(*source, animation, timeOf(frame)));
+    };
+    w->weights_ = [source, animation, partNode, partMesh, meshWeights, timeOf, hasNodes](std::uint32_t frame) {
       std::vector<std::vector<float>> out;
       if (!hasNodes) {
         for (std::uint32_t m : partMesh) out.push_back(meshWeights[m]);
         return out;
       }
-      // Looped, as a game plays it: past the last keyframe the time wraps to the first.
-      float t = start + static_cast<float>(frame) / 30.0f;
-      if (length > 0.0f) t = first + std::fmod(std::max(t - first, 0.0f), length);
-      const auto nodeWeights = sparsemorph::sampleAnimation(*source, animation, t);
+      const auto nodeWeights = sparsemorph::sampleAnimation(*source, animation, timeOf(frame));
       for (std::uint32_t n : partNode) out.push_back(nodeWeights[n]);
       return out;
     };

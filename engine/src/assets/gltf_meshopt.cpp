@@ -88,25 +88,4 @@ std::optional<PreparedGltf> decodeMeshopt(RawGltf& raw) {
   return PreparedGltf{gltf.dump(), raw.bin};
 }
 
-// A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes.
-std::vector<unsigned char> glbBytes(std::string json, std::string bin) {
-  while (json.size() % 4) json.push_back(' ');
-  while (bin.size() % 4) bin.push_back('\0');
-  std::vector<unsigned char> out;
-  auto u32 = [&](std::size_t v) {
-    for (int k = 0; k < 4; ++k) out.push_back(static_cast<unsigned char>(v >> (8 * k)));
-  };
-  auto chunk = [&](const std::string& data, const char* type) {
-    u32(data.size());
-    out.insert(out.end(), type, type + 4);
-    out.insert(out.end(), data.begin(), data.end());
-  };
-  out.insert(out.end(), {'g', 'l', 'T', 'F'});
-  u32(2);
-  u32(12 + 8 + json.size() + (bin.empty() ? 0 : 8 + bin.size()));
-  chunk(json, "JSON");
-  if (!bin.empty()) chunk(bin, std::string("BIN\0", 4).c_str());
-  return out;
-}
-
 }  // namespace sparsemorph::gltf

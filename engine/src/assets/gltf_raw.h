@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -26,5 +27,9 @@ struct RawGltf {
 
 // Reads `path` (a .gltf, or a .glb when `binary`: "Binary glTF Layout", JSON chunk then BIN).
 RawGltf readRawGltf(const std::filesystem::path& path, bool binary);
+
+// A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes;
+// no BIN chunk when `bin` is empty. The loader's rewritten files and the bundled asset use it.
+std::vector<unsigned char> glbBytes(std::string json, std::string bin);
 
 }  // namespace sparsemorph::gltf

@@ -75,8 +75,6 @@ std::optional<PreparedGltf> decodeMeshopt(RawGltf& raw);
 // decode tinygltf then does cannot read past what it assumes. Throws Error naming the file, the
 // mesh and the primitive (gltf_draco.cpp).
 void checkDraco(RawGltf& raw);
-// A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes.
-std::vector<unsigned char> glbBytes(std::string json, std::string bin);
 
 // The local transform of a node (its matrix, or T * R * S with R normalized).
 glm::mat4 localTransform(const SceneNode& node);

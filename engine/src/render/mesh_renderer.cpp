@@ -160,6 +160,7 @@ struct MeshRenderer::Impl {
     VkBuffer influences = VK_NULL_HANDLE;  // skinned items
     std::uint32_t influencesPerVertex = 0;
     std::span<const glm::mat4> joints;
+    VkDeviceSize jointOffset = 0;  // into the frame's joint buffer, set by writeJoints()
     VkDescriptorSet set = VK_NULL_HANDLE;
   };
   std::vector<ItemDraw> draws;  // kept between frames: no allocation per frame once grown
@@ -212,28 +213,26 @@ struct MeshRenderer::Impl {
     return it->second.get();
   }
 
-  // Frame f's joint buffer: each skinned item's header and matrices; returns their offsets.
-  std::vector<VkDeviceSize> writeJoints(FrameResources& frame) {
-    std::vector<VkDeviceSize> offsets(draws.size(), 0);
+  // Frame f's joint buffer: each skinned item's header and matrices, at draws[i].jointOffset.
+  void writeJoints(FrameResources& frame) {
     VkDeviceSize size = 0;
     for (std::size_t i = 0; i < draws.size(); ++i) {
       if (draws[i].influences == VK_NULL_HANDLE) continue;
-      offsets[i] = size;
+      draws[i].jointOffset = size;
       size += (sizeof(gpu::SkinHeader) + draws[i].joints.size_bytes() + storageAlignment - 1) / storageAlignment * storageAlignment;
     }
-    if (size == 0) return offsets;
+    if (size == 0) return;
     if (frame.joints.size() < size) {
       frame.joints = vk::GpuBuffer(device, size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::HostVisible,
                                    "the joint-matrix buffer");
     }
     for (std::size_t i = 0; i < draws.size(); ++i) {
       if (draws[i].influences == VK_NULL_HANDLE) continue;
-      char* at = static_cast<char*>(frame.joints.mapped()) + offsets[i];
+      char* at = static_cast<char*>(frame.joints.mapped()) + draws[i].jointOffset;
       const gpu::SkinHeader header{draws[i].influencesPerVertex, static_cast<std::uint32_t>(draws[i].joints.size()), 0, 0};
       std::memcpy(at, &header, sizeof header);
       std::memcpy(at + sizeof header, draws[i].joints.data(), draws[i].joints.size_bytes());
     }
-    return offsets;
   }
 
   // The per-item descriptor sets of frame `f` (into draws[i].set): the morph state, the texture,
@@ -254,7 +253,7 @@ struct MeshRenderer::Impl {
     }
     VK_CHECK(vkResetDescriptorPool(device.device, frame.pool.get(), 0));
     std::memset(frame.slotWeights.mapped(), 0, frame.slotWeights.size());
-    const std::vector<VkDeviceSize> jointOffsets = writeJoints(frame);
+    writeJoints(frame);
     for (std::size_t i = 0; i < draws.size(); ++i) {
       const VertexInputs& in = draws[i].in;
       gpu::DenseSlotWeights w{};
@@ -273,7 +272,7 @@ struct MeshRenderer::Impl {
       const VkDescriptorBufferInfo influence = skinned ? VkDescriptorBufferInfo{draws[i].influences, 0, VK_WHOLE_SIZE}
                                                        : VkDescriptorBufferInfo{placeholderStorage.get(), 0, VK_WHOLE_SIZE};
       const VkDescriptorBufferInfo joints =
-          skinned ? VkDescriptorBufferInfo{frame.joints.get(), jointOffsets[i], sizeof(gpu::SkinHeader) + draws[i].joints.size_bytes()}
+          skinned ? VkDescriptorBufferInfo{frame.joints.get(), draws[i].jointOffset, sizeof(gpu::SkinHeader) + draws[i].joints.size_bytes()}
                   : VkDescriptorBufferInfo{placeholderStorage.get(), 0, VK_WHOLE_SIZE};
       const vk::DescriptorWrite writes[5] = {
           {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&state, 1}},
