@@ -30,6 +30,7 @@ add_library(sparsemorph
   src/morph/morph_interface_checks.cpp
   src/morph/morph_mesh.cpp
   src/morph/reference_evaluator.cpp
+  src/morph/skin_weights.cpp
   src/morph/sparse_builder.cpp
   src/morph/weights_check.cpp
   src/render/camera.cpp

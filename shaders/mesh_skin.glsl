@@ -1,32 +1,20 @@
 // Linear blend skinning in the vertex stage, after the morph (glTF 2.0, "Skins"): the vertex by
 // the weighted sum of its joints' world-space matrices, its normal by that sum's inverse
-// transpose. Included by the renderer's vertex shaders; off (specialized away) for unskinned items.
+// transpose. Included by the renderer's vertex shaders; off (specialized away) for unskinned
+// items and for vertices a method's own pass has skinned already (VertexInputs::skinned).
 #include "render_interface.h"
 
+#define SM_SKIN_SET 0
+#define SM_SKIN_BINDING_INFLUENCES SM_RENDER_SET_INFLUENCES
+#define SM_SKIN_BINDING_JOINTS SM_RENDER_SET_JOINTS
+#include "skin_blend.glsl"
+
 layout(constant_id = SM_RENDER_SPEC_SKINNED) const int kSkinned = 0;
-layout(set = 0, binding = SM_RENDER_SET_INFLUENCES, std430) readonly buffer Influences { uvec2 influence[]; };
-layout(set = 0, binding = SM_RENDER_SET_JOINTS, std430) readonly buffer Joints {
-  SkinHeader skinHeader;
-  mat4 joint[];
-};
 
 void sm_skin(inout vec3 position, inout vec3 normal) {
   if (kSkinned == 0) return;
-  const uint n = skinHeader.influences;
-  const uint first = uint(gl_VertexIndex) * n;
-  mat4 m = mat4(0.0);
-  bool follows = false;
-  for (uint k = 0u; k < n; ++k) {
-    const uvec2 e = influence[first + k];
-    const float w = uintBitsToFloat(e.y);
-    if (w != 0.0 && e.x < skinHeader.jointCount) {
-      m += w * joint[e.x];
-      follows = true;
-    }
-  }
-  if (!follows) return;  // no weight at all: left where it is, as on the host
+  mat4 m;
+  if (!sm_skin_matrix(uint(gl_VertexIndex), m)) return;
   position = (m * vec4(position, 1.0)).xyz;
-  const vec3 n3 = transpose(inverse(mat3(m))) * normal;
-  const float len2 = dot(n3, n3);
-  if (len2 > 0.0) normal = n3 * inversesqrt(len2);
+  normal = sm_skin_normal(m, normal);
 }

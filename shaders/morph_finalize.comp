@@ -1,7 +1,8 @@
 #version 460
 // Optional pass 3: base + decoded accumulator -> morphed vertex buffer (position, renormalized
 // normal) that any pipeline can bind. The only pass that walks every vertex; renderers that add
-// the accumulator in their vertex shader skip it.
+// the accumulator in their vertex shader skip it. For a skinned mesh it then skins (glTF: the
+// morph first, then the skin), so the buffer holds what is drawn, ready for any later pass.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "morph_interface.h"
@@ -9,6 +10,12 @@
 
 layout(local_size_x = SM_FINALIZE_WG_SIZE) in;
 layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
+layout(constant_id = SM_SPEC_SKINNED) const bool kSkinned = false;
+
+#define SM_SKIN_SET 0
+#define SM_SKIN_BINDING_INFLUENCES SM_BINDING_INFLUENCES
+#define SM_SKIN_BINDING_JOINTS SM_BINDING_JOINTS
+#include "skin_blend.glsl"
 
 layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState state; };
 layout(set = 0, binding = SM_BINDING_ACCUM, std430) readonly buffer Accum { uint64_t accum[]; };
@@ -27,6 +34,12 @@ void finalizeVertex(uint v) {
   // Untouched vertices keep their base values bit for bit (all weights zero: output == base).
   position = sm_morph_position(position, p, state.positionUnit);
   normal = sm_morph_direction(normal, n, state.normalUnit);
+  mat4 m = mat4(1.0);
+  const bool skinned = kSkinned && params.skin != 0u && sm_skin_matrix(v, m);
+  if (skinned) {
+    position = (m * vec4(position, 1.0)).xyz;
+    normal = sm_skin_normal(m, normal);
+  }
   outputs[6u * v + 0u] = position.x;
   outputs[6u * v + 1u] = position.y;
   outputs[6u * v + 2u] = position.z;
@@ -34,9 +47,11 @@ void finalizeVertex(uint v) {
   outputs[6u * v + 4u] = normal.y;
   outputs[6u * v + 5u] = normal.z;
   if (kTangents) {
-    // Tangent xyz is morphed and renormalized like the normal; w (handedness) is kept.
+    // Tangent xyz is morphed and renormalized like the normal (then skinned by the matrix); w
+    // (handedness) is kept.
     vec4 tangent = baseTangents[v];
     tangent.xyz = sm_morph_direction(tangent.xyz, unpackUint2x32(accum[stride * v + 2u]), state.tangentUnit);
+    if (skinned) tangent.xyz = sm_skin_tangent(m, tangent.xyz);
     outputTangents[v] = tangent;
   }
 }

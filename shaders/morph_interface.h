@@ -45,14 +45,18 @@ using std::uint64_t;
 #define SM_BINDING_OUTPUT_TANGENTS 8  // vec4[vertexCount]: morphed tangent (tangent meshes)
 #define SM_BINDING_MEMBERS 9          // BatchMember[memberCount], written by the host
 #define SM_BINDING_RANGES 10          // range counter + WorkRange[memberCount], written by compact
-#define SM_BINDING_DELTAS 11          // uvec4 records[], an array of SM_MAX_SEGMENTS bindings
-#define SM_BINDING_COUNT 12
+#define SM_BINDING_INFLUENCES 11      // skinned meshes: joint influences (skin_interface.h), finalize only
+#define SM_BINDING_JOINTS 12          // skinned meshes: SkinHeader + joint matrices of the member, finalize only
+#define SM_BINDING_DELTAS 13          // uvec4 records[], an array of SM_MAX_SEGMENTS bindings
+#define SM_BINDING_COUNT 14
 
 // Specialization constant 0 of finalize: the mesh has tangents. Then each delta record is two
 // uvec4 and the accumulator has three uint64 per vertex instead of two. Of accumulate: some
 // member may have tangents (each member says whether it does: BatchMember.tangents).
 #define SM_SPEC_TANGENTS 0
 #define SM_SPEC_COMPACT_WG_SIZE 1  // morph_compact.comp local size: the device's subgroup size
+// Specialization constant 2 of finalize: the mesh is skinned (MorphEvaluator made with a skin).
+#define SM_SPEC_SKINNED 2
 
 // ---- delta record: 16 bytes (32 with tangents), one uvec4 load (two) per delta ----------------
 // x: vertex index
@@ -160,7 +164,7 @@ struct CompactParams {  // push constants of morph_compact.comp and morph_accumu
 
 struct FinalizeParams {  // push constants of morph_finalize.comp
   uint vertexCount;
-  uint pad0;
+  uint skin;  // 1: skin after the morph (skinned meshes whose joints were set); 0: the morph alone
   uint pad1;
   uint pad2;
 };

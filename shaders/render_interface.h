@@ -3,6 +3,8 @@
 #ifndef SPARSEMORPH_RENDER_INTERFACE_H
 #define SPARSEMORPH_RENDER_INTERFACE_H
 
+#include "skin_interface.h"  // SkinHeader: the head of a skinned item's joint buffer range
+
 #ifdef __cplusplus
 #include <cstdint>
 #include <glm/mat4x4.hpp>
@@ -53,14 +55,6 @@ struct RenderPush {  // 128 bytes: the guaranteed push-constant minimum
   vec4 viewNormalRow1;
   vec4 viewNormalRow2;
   vec4 baseColor;       // linear RGBA (glTF baseColorFactor)
-};
-
-// The head of a skinned item's joint buffer range: the joint matrices follow it.
-struct SkinHeader {
-  uint influences;  // per vertex
-  uint jointCount;
-  uint pad0;
-  uint pad1;
 };
 
 #ifdef __cplusplus

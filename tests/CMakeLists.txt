@@ -59,6 +59,7 @@ add_executable(gpu_tests
   gpu_recording_test.cpp
   gpu_render_test.cpp
   gpu_skinning_test.cpp
+  gpu_finalize_skin_test.cpp
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 find_package(nlohmann_json REQUIRED)

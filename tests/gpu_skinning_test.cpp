@@ -54,12 +54,18 @@ MorphAsset bakedOnTheHost(const MorphAsset& asset, const std::vector<std::vector
   return out;
 }
 
+// `skinnedByMorph`, when given: how many items the morph skinned in its own pass.
 Image draw(Context& context, const MorphAsset& asset, const std::string& method, const std::vector<std::vector<float>>& w,
-           const std::vector<glm::mat4>& worlds, const Bounds& framing) {
-  PosedScene scene(context.device(), asset, {.method = method});
+           const std::vector<glm::mat4>& worlds, const Bounds& framing, bool fused = true,
+           std::size_t* skinnedByMorph = nullptr) {
+  PosedScene scene(context.device(), asset, {.method = method, .methodOptions = {.fused = fused}});
   scene.setWeights(w);
   if (!worlds.empty()) scene.setNodeWorlds(worlds);
   OffscreenRenderer renderer(context.device(), RenderSettings{.width = 192, .height = 192});
+  if (skinnedByMorph) {
+    *skinnedByMorph = 0;
+    for (const DrawItem& item : scene.drawItems()) *skinnedByMorph += item.morph->vertexInputs().skinned;
+  }
   return renderer.render(scene.drawItems(), framing);
 }
 
@@ -108,6 +114,13 @@ TEST_F(GpuTest, EveryMethodSkinsAfterTheMorphAsTheHostDoes) {
       EXPECT_LT(differing(actual, expected), 0.003);
       if (c.animation) EXPECT_GT(differing(bindPose, expected), 0.01) << "the pose should move the character";
     }
+    // The finalized sparse path skins in its finalize pass where the morph is active (Godette's
+    // face), and in the vertex stage where the weights leave it idle (no targets: CesiumMan, Fox).
+    std::size_t byMorph = 0;
+    const Image finalized = draw(context(), asset, "sparse", weights, worlds, framing, false, &byMorph);
+    EXPECT_LT(differing(finalized, expected), 0.003);
+    if (c.weights.empty()) EXPECT_EQ(byMorph, 0u);
+    else EXPECT_GT(byMorph, 0u);
   }
 }
 

@@ -104,32 +104,55 @@ std::vector<glm::mat4> skinMatrices(const MorphAsset& asset, std::size_t skin, s
   return out;
 }
 
-void skinVertices(std::span<MorphVertex> vertices, const SkinWeights& skin, std::span<const glm::mat4> joints) {
-  if (skin.joints.size() != vertices.size() * skin.influences || skin.weights.size() != skin.joints.size()) {
-    throw Error("skinVertices: " + std::to_string(skin.joints.size()) + " influences for " + std::to_string(vertices.size()) +
-                " vertices of " + std::to_string(skin.influences) + " each");
-  }
-  for (std::size_t v = 0; v < vertices.size(); ++v) {
-    glm::mat4 m(0.0f);
-    bool follows = false;
-    for (std::uint32_t k = 0; k < skin.influences; ++k) {
-      const float w = skin.weights[v * skin.influences + k];
-      if (w == 0.0f) continue;
-      follows = true;
-      const std::uint16_t j = skin.joints[v * skin.influences + k];
-      if (j >= joints.size()) throw Error("skinVertices: vertex " + std::to_string(v) + " names joint " + std::to_string(j) + " of " + std::to_string(joints.size()));
-      m += w * joints[j];
+namespace {
+
+// Vertex v's blended joint matrix; the identity when no weight is set (invalid glTF: left where it is).
+glm::mat4 blendedMatrix(const SkinWeights& skin, std::size_t v, std::span<const glm::mat4> joints, const char* where) {
+  glm::mat4 m(0.0f);
+  bool follows = false;
+  for (std::uint32_t k = 0; k < skin.influences; ++k) {
+    const float w = skin.weights[v * skin.influences + k];
+    if (w == 0.0f) continue;
+    follows = true;
+    const std::uint16_t j = skin.joints[v * skin.influences + k];
+    if (j >= joints.size()) {
+      throw Error(std::string(where) + ": vertex " + std::to_string(v) + " names joint " + std::to_string(j) + " of " +
+                  std::to_string(joints.size()));
     }
-    if (!follows) m = glm::mat4(1.0f);  // no weight at all (invalid glTF): left where it is
+    m += w * joints[j];
+  }
+  return follows ? m : glm::mat4(1.0f);
+}
+
+// Renormalized; a degenerate or non-finite result keeps the direction it had.
+glm::vec3 renormalized(glm::vec3 d, glm::vec3 fallback) {
+  const float length = glm::length(d);
+  return length > 0.0f && std::isfinite(length) ? d / length : fallback;
+}
+
+}  // namespace
+
+void skinVertices(std::span<MorphVertex> vertices, const SkinWeights& skin, std::span<const glm::mat4> joints) {
+  checkSkinCoverage(skin, static_cast<std::uint32_t>(vertices.size()), "skinVertices");
+  for (std::size_t v = 0; v < vertices.size(); ++v) {
+    const glm::mat4 m = blendedMatrix(skin, v, joints, "skinVertices");
     MorphVertex& out = vertices[v];
     const glm::vec4 p = m * glm::vec4(out.position[0], out.position[1], out.position[2], 1.0f);
-    glm::vec3 n = glm::inverseTranspose(glm::mat3(m)) * glm::vec3(out.normal[0], out.normal[1], out.normal[2]);
-    const float length = glm::length(n);
-    if (length > 0.0f && std::isfinite(length)) n /= length;
+    const glm::vec3 normal(out.normal[0], out.normal[1], out.normal[2]);
+    const glm::vec3 n = renormalized(glm::inverseTranspose(glm::mat3(m)) * normal, normal);
     for (int c = 0; c < 3; ++c) {
       out.position[c] = p[c];
       out.normal[c] = n[c];
     }
+  }
+}
+
+void skinTangents(std::span<glm::vec4> tangents, const SkinWeights& skin, std::span<const glm::mat4> joints) {
+  checkSkinCoverage(skin, static_cast<std::uint32_t>(tangents.size()), "skinTangents");
+  for (std::size_t v = 0; v < tangents.size(); ++v) {
+    const glm::mat4 m = blendedMatrix(skin, v, joints, "skinTangents");
+    const glm::vec3 t(tangents[v]);
+    tangents[v] = glm::vec4(renormalized(glm::mat3(m) * t, t), tangents[v].w);
   }
 }
 

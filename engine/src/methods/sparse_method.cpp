@@ -27,6 +27,10 @@ class SparseMorph final : public MeshMorph {
   std::string_view name() const override { return "sparse"; }
   MorphStage stage() const override { return MorphStage::Compute; }
   void setWeights(std::span<const float> weights) override { batch_->setWeights(member_, weights); }
+  // Finalized, a skinned mesh is skinned in the finalize pass; fused, the vertex stage skins.
+  void setJoints(std::span<const glm::mat4> joints) override {
+    if (!fused_ && evaluator_.skinJointCount() > 0) batch_->setJointMatrices(member_, joints);
+  }
   const void* passGroup() const override { return batch_.get(); }
 
   // Weights that activate nothing in the whole batch (the host knows: it set them) draw the base
@@ -45,6 +49,7 @@ class SparseMorph final : public MeshMorph {
     if (!fused_) {
       VertexInputs in{VertexInputs::Kind::Vertices, batch_->outputVertexBuffer()};
       in.verticesOffset = batch_->outputOffset(member_);
+      in.skinned = batch_->skinned(member_);
       return in;
     }
     VertexInputs in{VertexInputs::Kind::AddAccumulator, evaluator_.baseVertexBuffer()};
@@ -57,7 +62,7 @@ class SparseMorph final : public MeshMorph {
   }
 
   std::vector<MorphVertex> readBack() override {
-    vk::submitOneShot(device_, [&](VkCommandBuffer cmd) { batch_->record(cmd, {.finalize = true}); });
+    vk::submitOneShot(device_, [&](VkCommandBuffer cmd) { batch_->record(cmd, {.finalize = true, .skin = false}); });
     return batch_->readOutput(member_);
   }
 

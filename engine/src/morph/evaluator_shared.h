@@ -20,6 +20,8 @@ struct MorphEvaluator::Shared {
   std::vector<std::uint32_t> storedDeltas;  // per target, the records uploaded
   std::uint32_t vertexCount = 0;
   bool tangents = false;  // the mesh has tangents: 32-byte records, three accumulator words
+  std::uint32_t influencesPerVertex = 0;  // skinned meshes (EvaluatorOptions::skin); 0 otherwise
+  std::uint32_t skinJoints = 0;           // matrices the influences name: maxJoint + 1
   VkPhysicalDeviceLimits limits{};
   EvaluatorMemory memory{};
 
@@ -27,6 +29,7 @@ struct MorphEvaluator::Shared {
   vk::GpuBuffer targetTable;
   vk::GpuBuffer baseVertices;
   vk::GpuBuffer baseTangents;  // vec4 per vertex, or a 16-byte placeholder
+  vk::GpuBuffer influences;    // packed joint influences (skin_interface.h), or a 16-byte placeholder
   vk::GpuBuffer indices;       // for renderers; empty for non-indexed meshes
   vk::GpuBuffer uvs;           // for renderers; empty without uvs
   std::uint32_t indexCount = 0;
@@ -39,9 +42,13 @@ struct MorphEvaluator::Shared {
 
   std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }
   std::uint32_t accumulatorStride() const { return tangents ? 3u : 2u; }
+  bool skinned() const { return influencesPerVertex > 0; }
+  // A member's joint region: SkinHeader + skinJoints matrices (0 bytes for an unskinned mesh).
+  VkDeviceSize jointBytes() const { return skinned() ? 16 + VkDeviceSize(skinJoints) * 64 : 0; }
 
   void checkDevice(const MorphMesh& mesh);
   void upload(const MorphMesh& mesh);
+  void uploadSkin(const SkinWeights& skin);
   void createPipelines();
 };
 

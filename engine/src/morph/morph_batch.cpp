@@ -9,6 +9,7 @@
 
 #include "morph/evaluator_shared.h"
 #include "morph/weights_check.h"
+#include "skin_interface.h"
 #include "sparsemorph/error.h"
 #include "util/text_format.h"
 
@@ -30,8 +31,10 @@ struct MorphBatch::Impl {
     gpu::BatchMember gpu{};
     VkDeviceSize accumOffset = 0, accumBytes = 0, stateOffset = 0, outputOffset = 0, outputBytes = 0;
     VkDeviceSize tangentOffset = 0, tangentBytes = 0;
+    VkDeviceSize jointOffset = 0, jointBytes = 0;  // skinned meshes: SkinHeader + matrices
     VkDescriptorSet set = VK_NULL_HANDLE;  // the finalize pass's view of this member
     bool idle = true;                      // the weights start zeroed
+    bool jointsSet = false;                // setJointMatrices was called: finalize skins
   };
 
   GpuDevice device{};
@@ -39,6 +42,7 @@ struct MorphBatch::Impl {
   std::vector<Member> members;
   std::uint32_t maxGroupsX = 1;
   vk::GpuBuffer weights, memberTable, targetTable, active, state, ranges, accumulator, output, outputTangents;
+  vk::GpuBuffer joints;  // host-visible: each skinned member's joint region (a placeholder without any)
   vk::DescriptorPool pool;
   VkDescriptorSet batchSet = VK_NULL_HANDLE;
   // The tangent-capable accumulate where some member has tangents (the pipelines share one
@@ -74,7 +78,7 @@ struct MorphBatch::Impl {
     std::uint32_t segmentsUsed = 0;
     const bool single = perMember.size() == 1;
     std::uint32_t weightBase = 0, stateSlot = single ? 0 : 1;
-    VkDeviceSize accum = 0, out = 0, tan = 0;
+    VkDeviceSize accum = 0, out = 0, tan = 0, joint = 0;
     for (const Mesh& mesh : perMember) {
       if (mesh->device.device != perMember[0]->device.device) {
         throw Error("morph batch: " + mesh->name + " was uploaded to another device than " + perMember[0]->name);
@@ -104,6 +108,9 @@ struct MorphBatch::Impl {
       m.outputBytes = alignRegion(VkDeviceSize(mesh->vertexCount) * sizeof(MorphVertex));
       m.tangentOffset = tan;
       m.tangentBytes = mesh->tangents ? alignRegion(VkDeviceSize(mesh->vertexCount) * 16) : 0;
+      m.jointOffset = joint;
+      m.jointBytes = mesh->skinned() ? alignRegion(mesh->jointBytes()) : 0;
+      joint += m.jointBytes;
       accum += m.accumBytes;
       out += m.outputBytes;
       tan += m.tangentBytes;
@@ -158,6 +165,14 @@ struct MorphBatch::Impl {
     outputTangents = vk::GpuBuffer(device, std::max<VkDeviceSize>(last.tangentOffset + last.tangentBytes, 16),
                                    storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
                                    name + " finalized tangents");
+    joints = vk::GpuBuffer(device, std::max<VkDeviceSize>(last.jointOffset + last.jointBytes, 16),
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::HostVisible, name + " joint matrices");
+    if (!joints.hostVisible()) throw Error(name + ": the device offers no host-visible memory for joint matrices");
+    std::memset(joints.mapped(), 0, joints.size());
+    for (const Member& m : members) {  // jointCount 0: nothing is skinned until joints are set
+      const gpu::SkinHeader header{meshes[m.mesh]->influencesPerVertex, 0, 0, 0};
+      if (m.jointBytes) std::memcpy(static_cast<char*>(joints.mapped()) + m.jointOffset, &header, sizeof header);
+    }
   }
 
   vk::GpuBuffer upload(std::span<const std::byte> bytes, const std::string& label) const {
@@ -186,7 +201,8 @@ struct MorphBatch::Impl {
                      {meshes[0]->baseVertices.get(), 0, VK_WHOLE_SIZE},
                      {output.get(), first.outputOffset, first.outputBytes},
                      {meshes[0]->baseTangents.get(), 0, VK_WHOLE_SIZE}, {outputTangents.get(), 0, VK_WHOLE_SIZE},
-                     {memberTable.get(), 0, VK_WHOLE_SIZE}, {ranges.get(), 0, VK_WHOLE_SIZE}},
+                     {memberTable.get(), 0, VK_WHOLE_SIZE}, {ranges.get(), 0, VK_WHOLE_SIZE},
+                     {meshes[0]->influences.get(), 0, VK_WHOLE_SIZE}, jointInfo(first)},
           deltas);
     for (Member& m : members) {
       const MorphEvaluator::Shared& mesh = *meshes[m.mesh];
@@ -200,16 +216,22 @@ struct MorphBatch::Impl {
                     {state.get(), m.stateOffset, SM_STATE_SLOT_BYTES}, {accumulator.get(), m.accumOffset, m.accumBytes},
                     {mesh.baseVertices.get(), 0, VK_WHOLE_SIZE}, {output.get(), m.outputOffset, m.outputBytes},
                     {mesh.baseTangents.get(), 0, VK_WHOLE_SIZE}, tangents, {memberTable.get(), 0, VK_WHOLE_SIZE},
-                    {ranges.get(), 0, VK_WHOLE_SIZE}},
+                    {ranges.get(), 0, VK_WHOLE_SIZE}, {mesh.influences.get(), 0, VK_WHOLE_SIZE}, jointInfo(m)},
             own);
     }
+  }
+
+  VkDescriptorBufferInfo jointInfo(const Member& m) const {
+    return m.jointBytes ? VkDescriptorBufferInfo{joints.get(), m.jointOffset, m.jointBytes}
+                        : VkDescriptorBufferInfo{joints.get(), 0, VK_WHOLE_SIZE};
   }
 
   // The single bindings in binding order (morph_interface.h), then the delta array; its unused
   // slots repeat the first segment (every descriptor of the array must be valid).
   void write(VkDescriptorSet set, std::vector<VkDescriptorBufferInfo> infos,
              const std::vector<VkDescriptorBufferInfo>& deltas) const {
-    static_assert(SM_BINDING_DELTAS == SM_BINDING_COUNT - 1 && SM_BINDING_RANGES == SM_BINDING_DELTAS - 1);
+    static_assert(SM_BINDING_DELTAS == SM_BINDING_COUNT - 1 && SM_BINDING_JOINTS == SM_BINDING_DELTAS - 1);
+    if (infos.size() != SM_BINDING_DELTAS) throw Error("morph batch: descriptor list out of step with morph_interface.h");
     const VkDescriptorBufferInfo fallback{meshes[0]->segments[0].get(), 0, VK_WHOLE_SIZE};
     for (std::uint32_t s = 0; s < SM_MAX_SEGMENTS; ++s) infos.push_back(s < deltas.size() ? deltas[s] : fallback);
     std::vector<vk::DescriptorWrite> writes;
@@ -275,6 +297,31 @@ bool MorphBatch::idle() const {
   return std::all_of(impl_->members.begin(), impl_->members.end(), [](const Impl::Member& m) { return m.idle; });
 }
 
+void MorphBatch::setJointMatrices(std::uint32_t m, std::span<const glm::mat4> matrices) {
+  impl_->member(m);  // range check
+  Impl::Member& member = impl_->members[m];
+  const MorphEvaluator::Shared& mesh = impl_->meshOf(m);
+  if (!mesh.skinned()) throw Error(mesh.name + ": setJointMatrices on a mesh evaluated without a skin");
+  if (matrices.size() < mesh.skinJoints) {
+    throw Error(mesh.name + ": " + std::to_string(matrices.size()) + " joint matrices; its skin names " +
+                std::to_string(mesh.skinJoints));
+  }
+  const auto used = matrices.first(mesh.skinJoints);
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    const float* f = &used[j][0][0];
+    if (!std::all_of(f, f + 16, [](float x) { return std::isfinite(x); })) {
+      throw Error(mesh.name + ": joint matrix " + std::to_string(j) + " is not finite");
+    }
+  }
+  char* at = static_cast<char*>(impl_->joints.mapped()) + member.jointOffset;
+  const gpu::SkinHeader header{mesh.influencesPerVertex, mesh.skinJoints, 0, 0};
+  std::memcpy(at, &header, sizeof header);
+  std::memcpy(at + sizeof header, used.data(), used.size_bytes());
+  member.jointsSet = true;
+}
+
+bool MorphBatch::skinned(std::uint32_t m) const { return impl_->member(m).jointsSet; }
+
 void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const {
   const Impl& d = *impl_;
   const MorphEvaluator::Shared& first = *d.meshes[0];
@@ -306,7 +353,7 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
     for (const Impl::Member& m : d.members) {
       const MorphEvaluator::Shared& mesh = *d.meshes[m.mesh];
       const VkPipelineLayout own = mesh.pipelineLayout.get();
-      const gpu::FinalizeParams finalizeParams{mesh.vertexCount, 0, 0, 0};
+      const gpu::FinalizeParams finalizeParams{mesh.vertexCount, options.skin && m.jointsSet ? 1u : 0u, 0, 0};
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh.finalize.get());
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, own, 0, 1, &m.set, 0, nullptr);
       vkCmdPushConstants(cmd, own, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof finalizeParams, &finalizeParams);
@@ -373,7 +420,7 @@ MorphStateInfo MorphBatch::readState(std::uint32_t m) const {
 VkDeviceSize MorphBatch::deviceBytes() const {
   const Impl& d = *impl_;
   return d.weights.size() + d.memberTable.size() + d.targetTable.size() + d.active.size() + d.state.size() +
-         d.ranges.size() + d.accumulator.size() + d.output.size() + d.outputTangents.size();
+         d.ranges.size() + d.accumulator.size() + d.output.size() + d.outputTangents.size() + d.joints.size();
 }
 
 }  // namespace sparsemorph

@@ -25,12 +25,14 @@ namespace {
 
 constexpr std::uint32_t kStorageBindings = kEvaluatorStorageBindings;
 
-// `tangents` sets specialization constant SM_SPEC_TANGENTS (shaders that do not declare it ignore it).
+// Specialization constants SM_SPEC_TANGENTS and SM_SPEC_SKINNED (shaders that do not declare
+// one ignore it).
 vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
-                                   bool tangents) {
-  const VkBool32 value = tangents ? VK_TRUE : VK_FALSE;
-  const VkSpecializationMapEntry entry{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)};
-  const VkSpecializationInfo specialization{1, &entry, sizeof value, &value};
+                                   bool tangents, bool skinned = false) {
+  const VkBool32 values[2] = {tangents ? VK_TRUE : VK_FALSE, skinned ? VK_TRUE : VK_FALSE};
+  const VkSpecializationMapEntry entries[2] = {{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)},
+                                               {SM_SPEC_SKINNED, sizeof(VkBool32), sizeof(VkBool32)}};
+  const VkSpecializationInfo specialization{2, entries, sizeof values, values};
   return vk::createComputePipeline(device, layout, spirv, &specialization);
 }
 
@@ -139,6 +141,27 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
                          (tangents ? region(std::uint64_t(vertexCount) * sizeof(glm::vec4)) : 16);
 }
 
+// Checked against the mesh and uploaded once; the finalize pass of every instance reads it.
+void MorphEvaluator::Shared::uploadSkin(const SkinWeights& skin) {
+  checkSkinCoverage(skin, vertexCount, name + ": the skin");
+  if (skin.empty()) return;
+  if (skin.influences > 64) {
+    throw Error(name + ": the skin has " + std::to_string(skin.influences) + " influences per vertex; at most 64");
+  }
+  for (std::size_t k = 0; k < skin.weights.size(); ++k) {
+    if (!std::isfinite(skin.weights[k])) throw Error(name + ": skin weight " + std::to_string(k) + " is not finite");
+  }
+  const std::vector<std::uint32_t> packed = packInfluences(skin);
+  influences = vk::GpuBuffer(device, std::max<VkDeviceSize>(packed.size() * sizeof(std::uint32_t), 16),
+                             VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                             vk::MemoryUse::DeviceLocal, name + " skin influences");
+  influences.upload(bytesOf(packed), options.uploadThroughStaging);
+  influencesPerVertex = skin.influences;
+  skinJoints = std::uint32_t(skin.maxJoint) + 1;
+  memory.skinBytes = influences.size();
+  memory.instanceBytes += (jointBytes() + 255) / 256 * 256;
+}
+
 void MorphEvaluator::Shared::createPipelines() {
   std::vector<VkDescriptorSetLayoutBinding> bindings;
   for (std::uint32_t b = 0; b < SM_BINDING_COUNT; ++b) {
@@ -159,7 +182,7 @@ void MorphEvaluator::Shared::createPipelines() {
   const VkSpecializationInfo compactSpec{1, &entry, sizeof width, &width};
   compact = vk::createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, &compactSpec);
   accumulate = createComputePipeline(device.device, rawLayout, k_morph_accumulate_comp_spv, tangents);
-  finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv, tangents);
+  finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv, tangents, skinned());
 }
 
 // A MorphInstance is a batch of one: its state slot 0 is both the batch's dispatch and its own.
@@ -194,8 +217,14 @@ MorphEvaluator::MorphEvaluator(const GpuDevice& device, const MorphMesh& mesh, c
   s.tangents = !mesh.tangents.empty();
   s.targetNames.reserve(mesh.targets.size());
   for (const auto& t : mesh.targets) s.targetNames.push_back(t.name);
+  s.options.skin = nullptr;  // read here only
   s.checkDevice(mesh);
   s.upload(mesh);
+  if (options.skin) s.uploadSkin(*options.skin);
+  if (!s.skinned()) {
+    s.influences = vk::GpuBuffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                                 s.name + " skin placeholder");
+  }
   s.createPipelines();
 }
 
@@ -209,6 +238,7 @@ MorphInstance MorphEvaluator::createInstance() const {
 }
 std::uint32_t MorphEvaluator::vertexCount() const { return shared_->vertexCount; }
 std::uint32_t MorphEvaluator::targetCount() const { return shared_->targetCount(); }
+std::uint32_t MorphEvaluator::skinJointCount() const { return shared_->skinJoints; }
 VkBuffer MorphEvaluator::baseVertexBuffer() const { return shared_->baseVertices.get(); }
 VkBuffer MorphEvaluator::indexBuffer() const { return shared_->indexCount ? shared_->indices.get() : VK_NULL_HANDLE; }
 std::uint32_t MorphEvaluator::indexCount() const { return shared_->indexCount; }
@@ -225,6 +255,8 @@ MorphInstance& MorphInstance::operator=(MorphInstance&&) noexcept = default;
 
 void MorphInstance::setWeights(std::span<const float> weights) { impl_->batch.setWeights(0, weights); }
 bool MorphInstance::idle() const { return impl_->batch.idle(0); }
+void MorphInstance::setJointMatrices(std::span<const glm::mat4> joints) { impl_->batch.setJointMatrices(0, joints); }
+bool MorphInstance::skinned() const { return impl_->batch.skinned(0); }
 std::span<float> MorphInstance::mappedWeights() { return impl_->batch.mappedWeights(0); }
 void MorphInstance::record(VkCommandBuffer cmd, const RecordOptions& options) const { impl_->batch.record(cmd, options); }
 VkBuffer MorphInstance::outputVertexBuffer() const { return impl_->batch.outputVertexBuffer(); }

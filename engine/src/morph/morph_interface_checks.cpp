@@ -2,6 +2,7 @@
 #include <cstddef>
 
 #include "morph_interface.h"
+#include "skin_interface.h"
 
 namespace sparsemorph::gpu {
 
@@ -18,6 +19,7 @@ static_assert(sizeof(BatchMember) == 32 && offsetof(BatchMember, threshold) == 2
 static_assert(sizeof(WorkRange) == 32 && SM_RANGES_HEADER_BYTES % 8 == 0 && SM_RANGES_HEADER_BYTES >= 8);
 static_assert(sizeof(MorphStateSlot) == SM_STATE_SLOT_BYTES);
 static_assert(sizeof(CompactParams) == 16 && sizeof(FinalizeParams) == 16);
+static_assert(sizeof(SkinHeader) == 16);  // the joint matrices follow it at a 16-byte offset
 static_assert(SM_RECORD_BYTES == 16 && SM_TANGENT_RECORD_BYTES == 2 * SM_RECORD_BYTES);
 static_assert(SM_DELTAS_PER_WORKGROUP % SM_ACCUMULATE_WG_SIZE == 0);
 static_assert(SM_COMPACT_MAX_WG_SIZE >= 4, "compact runs at least 4 invocations wide");

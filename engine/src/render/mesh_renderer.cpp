@@ -176,7 +176,7 @@ struct MeshRenderer::Impl {
       d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, items[i], uvs, false));
       d.pipelines[1] = options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true)) : VK_NULL_HANDLE;
       d.texture = textureView(items[i].baseColorTexture);
-      d.influences = influenceBuffer(items[i]);
+      d.influences = d.in.skinned ? VK_NULL_HANDLE : influenceBuffer(items[i]);  // skinned by the morph's own pass
       d.influencesPerVertex = d.influences != VK_NULL_HANDLE ? items[i].skin->influences : 0;
       d.joints = items[i].joints;
     }
@@ -187,23 +187,14 @@ struct MeshRenderer::Impl {
   VkBuffer influenceBuffer(const DrawItem& item) {
     if (!item.skin || item.skin->empty()) return VK_NULL_HANDLE;
     const SkinWeights& skin = *item.skin;
-    const std::uint32_t vertices = item.morph->geometry().vertexCount;
-    if (skin.joints.size() != std::size_t(vertices) * skin.influences || skin.weights.size() != skin.joints.size()) {
-      throw Error("render: a skinned item has " + std::to_string(skin.joints.size()) + " influences for " +
-                  std::to_string(vertices) + " vertices of " + std::to_string(skin.influences));
-    }
+    checkSkinCoverage(skin, item.morph->geometry().vertexCount, "render: a skinned item");
     if (skin.maxJoint >= item.joints.size()) {
       throw Error("render: a skinned item names joint " + std::to_string(skin.maxJoint) + " but has " +
                   std::to_string(item.joints.size()) + " joint matrices");
     }
     auto it = influences.find(&skin);
     if (it == influences.end()) {
-      std::vector<std::uint32_t> packed;  // (joint, weight bits) per influence
-      for (std::size_t k = 0; k < skin.joints.size(); ++k) {
-        std::uint32_t bits = 0;
-        std::memcpy(&bits, &skin.weights[k], 4);
-        packed.insert(packed.end(), {skin.joints[k], bits});
-      }
+      const std::vector<std::uint32_t> packed = packInfluences(skin);
       vk::GpuBuffer buffer(device, std::max<VkDeviceSize>(packed.size() * 4, 16),
                            VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::DeviceLocal,
                            "skin influences");

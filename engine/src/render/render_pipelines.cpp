@@ -15,7 +15,6 @@ namespace sparsemorph::render {
 
 static_assert(sizeof(gpu::RenderPush) == 128 && offsetof(gpu::RenderPush, viewNormalRow0) == 64 &&
               offsetof(gpu::RenderPush, baseColor) == 112);
-static_assert(sizeof(gpu::SkinHeader) == 16);
 static_assert(sizeof(MorphVertex) == 24 && offsetof(MorphVertex, normal) == 12);
 static_assert(SM_RENDER_BINDING_FIRST_SLOT + SM_DENSE_ATTRIBUTE_SLOTS <= 32 &&
               SM_DENSE_ATTRIBUTE_FIRST_LOCATION == SM_RENDER_LOCATION_UV + 1);
@@ -116,7 +115,7 @@ struct FixedState {
 
 PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool uvs, bool wire) {
   PipelineKey key{inputs.kind, 0, wire, uvs, !item.doubleSided, glm::determinant(glm::mat3(item.model)) < 0.0f,
-                  item.baseColorTexture != nullptr, item.skin != nullptr && !item.skin->empty()};
+                  item.baseColorTexture != nullptr, item.skin != nullptr && !item.skin->empty() && !inputs.skinned};
   if (inputs.kind == VertexInputs::Kind::AddAccumulator) key.variant = inputs.accumulatorStride;
   if (inputs.kind == VertexInputs::Kind::AddAttributes) key.variant = static_cast<std::uint32_t>(inputs.slots.size());
   return key;

@@ -139,7 +139,9 @@ struct PosedScene::Impl {
     evaluators.resize(asset.meshes.size());
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
-        evaluators[m].push_back(std::make_unique<MorphEvaluator>(device, prim.geometry));
+        // With its skin: a finalizing method then skins in its own pass (MeshMorph::setJoints).
+        const EvaluatorOptions evaluatorOptions{.skin = prim.skin.empty() ? nullptr : &prim.skin};
+        evaluators[m].push_back(std::make_unique<MorphEvaluator>(device, prim.geometry, evaluatorOptions));
       }
     }
     // Every drawn primitive's morph made together: the sparse method evaluates them in one batch.
@@ -183,6 +185,7 @@ struct PosedScene::Impl {
         DrawItem& item = items[next++];
         item.model = item.skin ? glm::mat4(1.0f) : world;
         item.joints = item.skin ? std::span<const glm::mat4>(jointsOf[n]) : std::span<const glm::mat4>();
+        if (item.skin) morphs[next - 1]->setJoints(item.joints);
       }
     }
   }

@@ -16,6 +16,7 @@
 
 #include "sparsemorph/morph/delta_pruning.h"
 #include "sparsemorph/morph/morph_mesh.h"
+#include "sparsemorph/morph/skin_weights.h"
 
 namespace sparsemorph {
 
@@ -28,17 +29,6 @@ struct TextureImage {
   std::uint32_t height = 0;
   std::vector<std::uint8_t> rgba;
   std::string error;
-};
-
-// A primitive's joint influences (glTF JOINTS_n / WEIGHTS_n): `influences` per vertex (4 per
-// attribute set), joint indices into its node's skin, weights summing to 1 (renormalized at load;
-// a vertex whose weights are all zero keeps them, and skinning then leaves it where it is).
-struct SkinWeights {
-  std::uint32_t influences = 0;
-  std::vector<std::uint16_t> joints;  // vertexCount * influences
-  std::vector<float> weights;         // vertexCount * influences
-  std::uint16_t maxJoint = 0;         // the largest joint index with a nonzero weight
-  bool empty() const { return influences == 0; }
 };
 
 struct AssetPrimitive {

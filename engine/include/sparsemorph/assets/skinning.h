@@ -37,6 +37,9 @@ std::vector<glm::mat4> skinMatrices(const MorphAsset& asset, std::size_t skin, s
 // normal by that sum's inverse transpose, renormalized. Throws Error when the influences do not
 // cover the vertices or name a joint past `joints`.
 void skinVertices(std::span<MorphVertex> vertices, const SkinWeights& skin, std::span<const glm::mat4> joints);
+// Tangents (glTF TANGENT: xyz, handedness w) by the same blended matrices: xyz transformed and
+// renormalized, w kept. Same errors as skinVertices.
+void skinTangents(std::span<glm::vec4> tangents, const SkinWeights& skin, std::span<const glm::mat4> joints);
 
 // Every primitive of a skinned drawn node (the first node that draws its mesh) skinned into
 // world space; the others untouched (mesh-local). `pose` is per primitive in file order

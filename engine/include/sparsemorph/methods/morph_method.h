@@ -21,6 +21,7 @@
 #include <string_view>
 #include <vector>
 
+#include <glm/mat4x4.hpp>
 #include <vulkan/vulkan.h>
 
 #include "sparsemorph/morph/morph_evaluator.h"
@@ -90,6 +91,9 @@ struct VertexInputs {
   VkDeviceSize verticesOffset = 0;
   VkDeviceSize accumulatorOffset = 0;
   VkDeviceSize stateOffset = 0;
+  // The vertices are skinned already (the finalized sparse path skins in its finalize pass):
+  // the vertex stage must not skin them again. Otherwise a skinned item skins in the vertex stage.
+  bool skinned = false;
 };
 
 // What a method reports about itself after setWeights(), for morphbench and the tools.
@@ -116,6 +120,12 @@ class MeshMorph {
   // Checked (count, NaN/Inf) like MorphInstance::setWeights. The previous frame that used this
   // morph must have finished on the GPU.
   virtual void setWeights(std::span<const float> weights) = 0;
+  // A skinned mesh's joint matrices this frame (world space), for methods that skin in their own
+  // passes: the finalized sparse path, whose evaluator was made with the skin
+  // (EvaluatorOptions::skin), skins in its finalize pass, and vertexInputs() then says so. The
+  // other methods skin in the renderer's vertex stage (DrawItem::joints) and ignore this. Same
+  // rule as setWeights about the previous frame.
+  virtual void setJoints(std::span<const glm::mat4> /*joints*/) {}
   // Records the method's passes for the weights last set (nothing for methods that morph while
   // drawing, nor for weights that activate nothing), ending in a barrier to the vertex input and
   // vertex shader stages. Outside a render pass.
@@ -126,7 +136,8 @@ class MeshMorph {
   virtual const void* passGroup() const { return this; }
   virtual VertexInputs vertexInputs() const = 0;
   // The vertices this method draws for the weights last set, evaluated and read back (blocking,
-  // on the device's queue): for tests, tools and morphbench's check against the reference.
+  // on the device's queue), before any skinning: for tests, tools and morphbench's check against
+  // the reference.
   virtual std::vector<MorphVertex> readBack() = 0;
   virtual MethodReport report() const = 0;
   // The bytes the morph reads and writes per frame with this many active deltas and targets of

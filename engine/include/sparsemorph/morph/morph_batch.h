@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <vulkan/vulkan.h>
+#include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
 
 #include "sparsemorph/morph/morph_evaluator.h"
@@ -46,6 +47,9 @@ class MorphBatch {
   std::span<float> mappedWeights(std::uint32_t member);
   bool idle(std::uint32_t member) const;
   bool idle() const;  // every member idle: record() would add nothing anywhere
+  // As MorphInstance::setJointMatrices / skinned, for one member of a skinned mesh.
+  void setJointMatrices(std::uint32_t member, std::span<const glm::mat4> joints);
+  bool skinned(std::uint32_t member) const;
 
   // Records the evaluation of every member (always, like MorphInstance::record). Finalize, when
   // asked, runs one dispatch per member (the only part that grows with the member count).
@@ -68,7 +72,7 @@ class MorphBatch {
   std::vector<glm::vec4> readOutputTangents(std::uint32_t member) const;  // empty without tangents
   MorphStateInfo readState(std::uint32_t member) const;
 
-  // Device memory the batch allocates (weights, active lists, states, accumulators, outputs).
+  // Device memory the batch allocates (weights, active lists, states, accumulators, outputs, joints).
   VkDeviceSize deviceBytes() const;
 
   struct Impl;

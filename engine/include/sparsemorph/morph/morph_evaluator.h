@@ -7,7 +7,8 @@
 // MorphInstance::record() puts into the caller's command buffer:
 //   1. compact (one workgroup): weights -> active-target list + indirect dispatch arguments
 //   2. fill of the accumulator, then accumulate via vkCmdDispatchIndirect over active deltas only
-//   3. optionally finalize: base + accumulated deltas -> morphed vertex buffer
+//   3. optionally finalize: base + accumulated deltas -> morphed vertex buffer, then skinned by
+//      the instance's joint matrices where the mesh has a skin (EvaluatorOptions::skin)
 // The CPU does no per-target work per frame, and the result is bit-identical on every run.
 #include <cstdint>
 #include <memory>
@@ -15,10 +16,12 @@
 #include <vector>
 
 #include <vulkan/vulkan.h>
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
 #include "sparsemorph/morph/morph_mesh.h"
+#include "sparsemorph/morph/skin_weights.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {
@@ -30,6 +33,11 @@ struct EvaluatorOptions {
   // Workgroups per dispatch row of the accumulate pass; more spill into Y. 0: the device's
   // maxComputeWorkGroupCount[0]. Lower it only to exercise the spill path in tests.
   std::uint32_t maxWorkgroupsX = 0;
+  // A skinned mesh's joint influences (read during construction only; must cover every vertex).
+  // The finalize pass then skins each instance whose joint matrices were set (setJointMatrices)
+  // after the morph, as glTF orders it: position, normal and tangent. The accumulator, and so a
+  // renderer's fused path, stays unskinned.
+  const SkinWeights* skin = nullptr;
 };
 
 // Layout of the base and finalized vertex buffers: 24 bytes, bind as two R32G32B32_SFLOAT.
@@ -51,6 +59,7 @@ struct MorphStateInfo {
 
 struct RecordOptions {
   bool finalize = true;  // write outputVertexBuffer(); off when a vertex shader adds the deltas
+  bool skin = true;      // finalize skins the instances whose joints were set; off: the morph alone
   // Who reads the results after record(); a barrier from the morph passes to these is recorded.
   VkPipelineStageFlags dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
                                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
@@ -65,7 +74,8 @@ struct EvaluatorMemory {
   VkDeviceSize deltaBytes = 0;  // all delta records (deltaRecordBytes() each)
   VkDeviceSize targetTableBytes = 0;
   VkDeviceSize baseBytes = 0;
-  VkDeviceSize instanceBytes = 0;  // per instance: weights, active list, state, accumulator, output
+  VkDeviceSize skinBytes = 0;      // the joint influences of a skinned mesh
+  VkDeviceSize instanceBytes = 0;  // per instance: weights, active list, state, accumulator, output, joints
   std::uint32_t segments = 0;      // delta bindings in use
   VkDeviceSize segmentLimit = 0;   // bytes per binding
   std::uint64_t storedDeltas = 0;  // delta records uploaded
@@ -95,6 +105,8 @@ class MorphEvaluator {
 
   std::uint32_t vertexCount() const;
   std::uint32_t targetCount() const;
+  // The joints a skinned mesh's influences name (its largest joint + 1); 0 without a skin.
+  std::uint32_t skinJointCount() const;
   VkBuffer baseVertexBuffer() const;  // MorphVertex[vertexCount], vertex + storage usage
   VkBuffer indexBuffer() const;       // uint32 triangle indices, or VK_NULL_HANDLE (non-indexed)
   std::uint32_t indexCount() const;   // 0 for a non-indexed mesh
@@ -131,6 +143,13 @@ class MorphInstance {
   // what an unmorphed one does). False after mappedWeights(): the host no longer knows them.
   // record() itself always evaluates, so the accumulator and state stay valid for own shaders.
   bool idle() const;
+
+  // A skinned mesh's joint matrices (world space: glTF's world(joint) * inverseBindMatrix; at
+  // least skinJointCount() of them, the rest ignored), copied for the finalize pass. Throws when
+  // the mesh has no skin, there are too few, or one is not finite. Until the first call the
+  // finalize pass does not skin. Same rule as setWeights about the previous evaluation.
+  void setJointMatrices(std::span<const glm::mat4> joints);
+  bool skinned() const;  // joints were set: a finalizing record() skins
 
   // Records one evaluation. Everything it writes is made visible to options.dstStageMask.
   void record(VkCommandBuffer cmd, const RecordOptions& options = {}) const;
