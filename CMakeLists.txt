@@ -14,10 +14,20 @@ option(SPARSEMORPH_BUILD_APPS "Build the command-line tools" ${PROJECT_IS_TOP_LE
 option(SPARSEMORPH_BUILD_BENCHMARKS "Build morphbench" ${PROJECT_IS_TOP_LEVEL})
 option(SPARSEMORPH_INSTALL "Generate install and export rules" ${PROJECT_IS_TOP_LEVEL})
 option(SPARSEMORPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets (tests/fuzz/, clang only): the library and the targets alone, instrumented and
+# under ASan + UBSan; nothing else is built.
+option(SPARSEMORPH_FUZZ "Build the libFuzzer targets instead of the project" OFF)
 
-if(SPARSEMORPH_SANITIZE)
+if(SPARSEMORPH_SANITIZE OR SPARSEMORPH_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(SPARSEMORPH_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  foreach(part TESTS APPS BENCHMARKS)
+    set(SPARSEMORPH_BUILD_${part} OFF)
+  endforeach()
+  set(SPARSEMORPH_INSTALL OFF)
 endif()
 
 # Every dependency is a Debian 12 package listed in packages.txt.
@@ -43,6 +53,10 @@ include(GNUInstallDirs)  # before any target uses CMAKE_INSTALL_INCLUDEDIR
 include(cmake/EmbedShaders.cmake)
 add_subdirectory(shaders)
 add_subdirectory(engine)
+if(SPARSEMORPH_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(assets/generator)
 if(SPARSEMORPH_BUILD_APPS OR SPARSEMORPH_BUILD_BENCHMARKS)
   add_subdirectory(apps/common)

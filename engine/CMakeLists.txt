@@ -50,6 +50,7 @@ add_library(sparsemorph
   src/vulkan/gpu_buffer.cpp
   src/vulkan/gpu_image.cpp
   src/vulkan/host_allocator.cpp
+  src/vulkan/memory_budget.cpp
   src/vulkan/vk_check.cpp
   src/vulkan/vk_objects.cpp
   src/vulkan/vulkan_context.cpp)

@@ -27,18 +27,22 @@ add_executable(cpu_tests
   skinning_test.cpp
   character_files_test.cpp
   gltf_samples_test.cpp
+  load_limits_test.cpp
   mesh_validation_test.cpp
   obj_target_set_test.cpp
   procedural_mesh_test.cpp
   reference_evaluator_test.cpp
   sparse_builder_test.cpp
   viewer_state_test.cpp
+  fuzz_regression_test.cpp
+  fuzz/fuzz_entries.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 target_link_libraries(cpu_tests PRIVATE sparsemorph_internal morphview_state GTest::gtest_main GTest::gmock)
 # Third-party samples stay in ../shared (never copied here); tests skip where it is absent.
 target_compile_definitions(cpu_tests PRIVATE
   SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples"
   SPARSEMORPH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+  SPARSEMORPH_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions"
   SPARSEMORPH_HEAD_GENERATOR="$<TARGET_FILE:make_head_asset>")
 add_dependencies(cpu_tests make_head_asset)
 gtest_discover_tests(cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
@@ -60,6 +64,7 @@ add_executable(gpu_tests
   gpu_render_test.cpp
   gpu_skinning_test.cpp
   gpu_finalize_skin_test.cpp
+  gpu_device_fault_test.cpp
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 find_package(nlohmann_json REQUIRED)

@@ -11,3 +11,4 @@
 #include "sparsemorph/render/mesh_renderer.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 #include "sparsemorph/vulkan/host_allocator.h"
+#include "sparsemorph/vulkan/memory_budget.h"

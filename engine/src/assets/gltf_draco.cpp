@@ -51,6 +51,11 @@ void checkPrimitive(RawGltf& raw, const json& primitive, const std::string& wher
   const json& ext = primitive["extensions"]["KHR_draco_mesh_compression"];
   const std::unique_ptr<draco::Mesh> mesh = decodeStream(raw, ext, where);
   const std::uint64_t points = mesh->num_points();
+  // tinygltf sizes its decoded buffers from these, before any check of its own.
+  if (points > MeshLimits::maxVertices || mesh->num_faces() > 3ull * MeshLimits::maxVertices) {
+    raw.fail(where + ": the Draco stream decodes " + std::to_string(points) + " points and " +
+             std::to_string(mesh->num_faces()) + " triangles; at most " + std::to_string(MeshLimits::maxVertices) + " points");
+  }
   const json attributes = ext.value("attributes", json::object());
   for (auto it = attributes.begin(); attributes.is_object() && it != attributes.end(); ++it) {
     const std::string name = where + " " + it.key();
@@ -59,6 +64,10 @@ void checkPrimitive(RawGltf& raw, const json& primitive, const std::string& wher
     if (!a) raw.fail(name + ": the Draco stream has no attribute " + std::to_string(it.value().get<std::uint32_t>()));
     if (!primitive.value("attributes", json::object()).contains(it.key())) raw.fail(name + " is not an attribute of the primitive");
     const json& acc = accessor(raw, primitive["attributes"][it.key()], name);
+    const int component = acc.value("componentType", 0);
+    if (component < 5120 || component > 5126 || component == 5124) {
+      raw.fail(name + ": componentType " + std::to_string(component) + " is not a glTF attribute type");
+    }
     if (acc.value("count", 0ull) != points || componentsOf(acc.value("type", "")) != a->num_components()) {
       raw.fail(name + ": the stream decodes " + std::to_string(points) + " points of " + std::to_string(a->num_components()) +
                " components, the accessor claims " + std::to_string(acc.value("count", 0ull)) + " " + acc.value("type", ""));
@@ -67,6 +76,9 @@ void checkPrimitive(RawGltf& raw, const json& primitive, const std::string& wher
   if (!primitive.contains("indices")) return;
   const json& acc = accessor(raw, primitive["indices"], where + " indices");
   const int type = acc.value("componentType", 0);
+  if (type != 5121 && type != 5123 && type != 5125) {
+    raw.fail(where + " indices: componentType " + std::to_string(type) + " is not an index type");
+  }
   const std::uint64_t limit = type == 5121 ? 256 : type == 5123 ? 65536 : 1ull << 32;
   if (acc.value("count", 0ull) != 3ull * mesh->num_faces() || points > limit) {
     raw.fail(where + " indices: the stream decodes " + std::to_string(mesh->num_faces()) + " triangles of " +

@@ -328,7 +328,7 @@ void loadNodes(const GltfReader& reader, const tinygltf::Model& model, MorphAsse
 
 // Decodes the image of glTF texture `t` (a file next to the asset, or a bufferView) with
 // OpenImageIO into sRGB RGBA8.
-TextureImage loadTexture(const tinygltf::Model& model, const std::filesystem::path& path, std::size_t t) {
+TextureImage loadTexture(const tinygltf::Model& model, const std::filesystem::path& path, std::size_t t, HostBudget& budget) {
   TextureImage out;
   const int source = model.textures[t].source;
   out.source = path.string() + ": texture " + std::to_string(t) + " (image " + std::to_string(source) + ")";
@@ -363,11 +363,17 @@ TextureImage loadTexture(const tinygltf::Model& model, const std::filesystem::pa
   }
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.width > 16384 || spec.height > 16384 || spec.nchannels <= 0) {
-    out.error = out.source + " has an unusable size";
+    out.error = out.source + " is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " with " +
+                std::to_string(spec.nchannels) + " channels; at most 16384 x 16384 is read";
     return out;
   }
-  std::vector<std::uint8_t> pixels(std::size_t(spec.width) * spec.height * spec.nchannels);
-  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, pixels.data())) {
+  // Only the channels used (at most 4): a many-channel file decodes no more than RGBA.
+  const int channels = std::min(spec.nchannels, 4);
+  const std::uint64_t texels = std::uint64_t(spec.width) * std::uint64_t(spec.height);
+  budget.charge(texels * (4 + std::uint64_t(channels)), out.source + " (" + std::to_string(spec.width) + " x " +
+                                                            std::to_string(spec.height) + ")");
+  std::vector<std::uint8_t> pixels(texels * std::uint64_t(channels));
+  if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, pixels.data())) {
     out.error = out.source + " cannot be decoded: " + in->geterror();
     return out;
   }
@@ -376,7 +382,7 @@ TextureImage loadTexture(const tinygltf::Model& model, const std::filesystem::pa
   out.rgba.resize(std::size_t(out.width) * out.height * 4);
   for (std::size_t p = 0; p < std::size_t(out.width) * out.height; ++p) {
     for (int c = 0; c < 4; ++c) {
-      out.rgba[p * 4 + c] = c < spec.nchannels ? pixels[p * spec.nchannels + c] : (c == 3 ? 255 : pixels[p * spec.nchannels]);
+      out.rgba[p * 4 + c] = c < channels ? pixels[p * channels + c] : (c == 3 ? 255 : pixels[p * channels]);
     }
   }
   return out;
@@ -390,7 +396,7 @@ std::size_t MorphAsset::primitiveCount() const {
   return n;
 }
 
-MorphAsset loadGltf(const std::filesystem::path& path) {
+MorphAsset loadGltf(const std::filesystem::path& path, const LoadOptions& options) {
   const std::string file = path.string();
   std::ifstream probe(path, std::ios::binary);
   if (!probe) throw Error(file + ": cannot open the file");
@@ -399,7 +405,8 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   const bool binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
   probe.close();
 
-  gltf::RawGltf raw = gltf::readRawGltf(path, binary);
+  HostBudget budget(file, options.hostBytes);
+  gltf::RawGltf raw = gltf::readRawGltf(path, binary, &budget);
   gltf::checkExtensions(raw);
   gltf::checkDraco(raw);
   tinygltf::Model model;
@@ -425,7 +432,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
                 gltf::extensionHint(raw));
   }
 
-  const GltfReader reader(model, file);
+  const GltfReader reader(model, file, budget);
   MorphAsset asset;
   asset.source = file;
   for (std::size_t m = 0; m < model.meshes.size(); ++m) {
@@ -464,7 +471,7 @@ MorphAsset loadGltf(const std::filesystem::path& path) {
   loadNodes(reader, model, asset);
   loadAnimations(reader, model, asset, gltf::weightPointers(raw, asset));
   gltf::loadVrmExpressions(model, file, asset);
-  for (std::size_t t = 0; t < model.textures.size(); ++t) asset.textures.push_back(loadTexture(model, path, t));
+  for (std::size_t t = 0; t < model.textures.size(); ++t) asset.textures.push_back(loadTexture(model, path, t, budget));
   return asset;
 }
 

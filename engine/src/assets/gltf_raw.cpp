@@ -12,9 +12,13 @@
 namespace sparsemorph::gltf {
 namespace {
 
-std::string readBytes(const std::filesystem::path& path) {
+// The whole file, charged to `budget` (when given) before it is read.
+std::string readBytes(const std::filesystem::path& path, HostBudget* budget) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string() + ": cannot open the file");
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (budget && !ec) budget->charge(size, "the file " + path.filename().string());
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
@@ -32,17 +36,19 @@ const std::string& RawGltf::buffer(std::size_t index) {
     if (index != 0 || bin.empty()) fail("buffer " + std::to_string(index) + " has no data");
     bytes = bin;
   } else if (uri.rfind("data:", 0) == 0) {
+    if (budget) budget->charge(uri.size() / 4 * 3, "buffer " + std::to_string(index) + " (a data URI)");
     bytes = util::fromBase64(uri.substr(uri.find(',') + 1));
   } else {
-    bytes = readBytes(path.parent_path() / uri);
+    bytes = readBytes(path.parent_path() / uri, budget);
   }
   return loaded_.emplace(index, std::move(bytes)).first->second;
 }
 
-RawGltf readRawGltf(const std::filesystem::path& path, bool binary) {
+RawGltf readRawGltf(const std::filesystem::path& path, bool binary, HostBudget* budget) {
   RawGltf raw;
   raw.path = path;
-  const std::string bytes = readBytes(path);
+  raw.budget = budget;
+  const std::string bytes = readBytes(path, budget);
   std::string text = bytes;
   if (binary) {
     text.clear();

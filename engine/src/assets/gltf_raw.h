@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "assets/host_budget.h"
+
 #include <nlohmann/json.hpp>
 
 namespace sparsemorph::gltf {
@@ -15,6 +17,7 @@ struct RawGltf {
   std::filesystem::path path;
   nlohmann::json json;  // discarded (json.is_discarded()) when the text is not JSON: tinygltf says why
   std::string bin;      // the GLB's BIN chunk, or empty
+  HostBudget* budget = nullptr;  // charged for every file read, when given
 
   [[noreturn]] void fail(const std::string& what) const;
   // The bytes of buffer `index` (the BIN chunk, a data URI or a file beside the asset); throws
@@ -26,7 +29,8 @@ struct RawGltf {
 };
 
 // Reads `path` (a .gltf, or a .glb when `binary`: "Binary glTF Layout", JSON chunk then BIN).
-RawGltf readRawGltf(const std::filesystem::path& path, bool binary);
+// Reads the file (and, on demand, its buffers), each charged to `budget` first when given.
+RawGltf readRawGltf(const std::filesystem::path& path, bool binary, HostBudget* budget = nullptr);
 
 // A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes;
 // no BIN chunk when `bin` is empty. The loader's rewritten files and the bundled asset use it.

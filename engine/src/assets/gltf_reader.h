@@ -11,6 +11,7 @@
 
 #include <tiny_gltf.h>
 
+#include "assets/host_budget.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/morph/morph_mesh.h"
 
@@ -100,7 +101,8 @@ inline std::uint32_t readIndex(const unsigned char* p, int componentType) {
 
 class GltfReader {
  public:
-  GltfReader(const tinygltf::Model& model, std::string file) : model_(model), file_(std::move(file)) {}
+  GltfReader(const tinygltf::Model& model, std::string file, HostBudget& budget)
+      : model_(model), file_(std::move(file)), budget_(budget) {}
 
   [[noreturn]] void fail(const std::string& what) const { throw Error(file_ + ": " + what); }
 
@@ -116,6 +118,7 @@ class GltfReader {
            " (float, or normalized / unnormalized byte or short)");
     }
     const int comps = componentCount(type);
+    reserve(a, std::uint64_t(comps) * sizeof(float), where);
     std::vector<float> out(a.count * comps, 0.0f);
     forEachElement(a, where, [&](std::size_t i, const unsigned char* p) {
       for (int c = 0; c < comps; ++c) {
@@ -142,6 +145,7 @@ class GltfReader {
       fail(where + " has component type " + std::to_string(a.componentType) +
            "; indices must be unsigned byte, short or int");
     }
+    reserve(a, sizeof(std::uint32_t), where);
     std::vector<std::uint32_t> out(a.count, 0);
     forEachElement(a, where, [&](std::size_t i, const unsigned char* p) { out[i] = readIndex(p, a.componentType); });
     return out;
@@ -179,16 +183,41 @@ class GltfReader {
            ", which does not exist");
     }
     const std::vector<unsigned char>& data = model_.buffers[static_cast<std::size_t>(view.buffer)].data;
-    if (std::uint64_t(view.byteOffset) + view.byteLength > data.size()) {
+    if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset) {
       fail(where + ": bufferView " + std::to_string(viewIndex) + " (bytes " + std::to_string(view.byteOffset) + " to " +
            std::to_string(view.byteOffset + view.byteLength) + ") lies outside buffer " + std::to_string(view.buffer) +
            " of " + std::to_string(data.size()) + " bytes");
     }
-    if (offset + size > view.byteLength) {
-      fail(where + " reads bytes " + std::to_string(offset) + " to " + std::to_string(offset + size) +
-           " of bufferView " + std::to_string(viewIndex) + ", which has " + std::to_string(view.byteLength));
+    if (offset > view.byteLength || size > view.byteLength - offset) {  // no sum that could wrap
+      const std::string end = size > UINT64_MAX - offset ? "past 2^64" : std::to_string(offset + size);
+      fail(where + " reads bytes " + std::to_string(offset) + " to " + end + " of bufferView " +
+           std::to_string(viewIndex) + ", which has " + std::to_string(view.byteLength));
     }
     return data.data() + view.byteOffset + offset;
+  }
+
+  // A view's byteStride: 0 (tightly packed) or 4..252 (glTF 2.0, bufferView.byteStride), so
+  // that count x stride cannot wrap.
+  std::uint64_t strideOf(std::size_t view, const std::string& where) const {
+    const std::uint64_t stride = view < model_.bufferViews.size() ? model_.bufferViews[view].byteStride : 0;
+    if (stride != 0 && (stride < 4 || stride > 252)) {
+      fail(where + ": bufferView " + std::to_string(view) + " has byteStride " + std::to_string(stride) +
+           " (glTF allows 4 to 252)");
+    }
+    return stride;
+  }
+
+  // Before a read allocates: the elements the accessor's view must hold are there, and the
+  // decoded values fit the asset's host budget (an accessor without a view is zeros: a small
+  // file may declare many).
+  void reserve(const tinygltf::Accessor& a, std::uint64_t bytesPerElement, const std::string& where) const {
+    const std::uint64_t elementSize = std::uint64_t(componentSize(a.componentType)) * componentCount(a.type);
+    if (a.bufferView >= 0 && a.count > 0 && elementSize > 0) {
+      const std::size_t view = static_cast<std::size_t>(a.bufferView);
+      const std::uint64_t declared = strideOf(view, where);
+      viewBytes(a.bufferView, a.byteOffset, (a.count - 1) * std::max(declared, elementSize) + elementSize, where);
+    }
+    budget_.charge(std::uint64_t(a.count) * bytesPerElement, where + " (" + std::to_string(a.count) + " elements)");
   }
 
   template <typename Fn>
@@ -197,7 +226,7 @@ class GltfReader {
     if (elementSize == 0) fail(where + " has an unknown type or component type");
     if (a.bufferView >= 0 && a.count > 0) {  // without a bufferView the dense part is zeros
       const std::size_t view = static_cast<std::size_t>(a.bufferView);
-      const std::uint64_t declared = view < model_.bufferViews.size() ? model_.bufferViews[view].byteStride : 0;
+      const std::uint64_t declared = strideOf(view, where);
       if (declared != 0 && declared < elementSize) {
         fail(where + ": byteStride " + std::to_string(declared) + " is smaller than an element (" +
              std::to_string(elementSize) + " bytes)");
@@ -243,6 +272,7 @@ class GltfReader {
 
   const tinygltf::Model& model_;
   std::string file_;
+  HostBudget& budget_;
 };
 
 }  // namespace sparsemorph::gltf

@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "assets/host_budget.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/assets/morph_asset.h"
 
@@ -72,10 +73,15 @@ std::vector<std::string_view> split(std::string_view s) {
   return out;
 }
 
-ObjFile parseObj(const std::filesystem::path& path) {
+// Charged before parsing: the file's size twice over covers what its lines parse into (a `v` line
+// of ~25 characters becomes 12 bytes of position, a face corner of ~6 becomes 12 of indices).
+ObjFile parseObj(const std::filesystem::path& path, HostBudget& budget) {
   const std::string file = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(file + ": cannot open the file");
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec) budget.charge(2 * std::uint64_t(size), "the OBJ file " + path.filename().string());
   ObjFile obj;
   std::string text;
   std::size_t lineNo = 0;
@@ -131,8 +137,10 @@ std::vector<std::uint32_t> positionTriangles(const ObjFile& obj) {
 
 }  // namespace
 
-MorphAsset loadObjTargetSet(const std::filesystem::path& basePath, std::span<const std::filesystem::path> targets) {
-  const ObjFile base = parseObj(basePath);
+MorphAsset loadObjTargetSet(const std::filesystem::path& basePath, std::span<const std::filesystem::path> targets,
+                            const LoadOptions& loadOptions) {
+  HostBudget budget(basePath.string(), loadOptions.hostBytes);
+  const ObjFile base = parseObj(basePath, budget);
   const std::string baseFile = basePath.string();
   const std::vector<std::uint32_t> triangles = positionTriangles(base);
   const std::vector<glm::vec3> baseSmooth = computeSmoothNormals(base.positions, triangles);
@@ -174,7 +182,7 @@ MorphAsset loadObjTargetSet(const std::filesystem::path& basePath, std::span<con
   assetMesh.name = basePath.stem().string();
   const auto vertexCount = static_cast<std::uint32_t>(mesh.positions.size());
   for (const std::filesystem::path& targetPath : targets) {
-    const ObjFile target = parseObj(targetPath);
+    const ObjFile target = parseObj(targetPath, budget);
     if (target.positions.size() != base.positions.size()) {
       throw Error(targetPath.string() + ": has " + std::to_string(target.positions.size()) +
                   " vertices ('v' lines) but the base " + baseFile + " has " + std::to_string(base.positions.size()) +
@@ -205,7 +213,8 @@ MorphAsset loadObjTargetSet(const std::filesystem::path& basePath, std::span<con
   return asset;
 }
 
-MorphAsset loadObjTargetSet(const std::filesystem::path& base, const std::filesystem::path& directory) {
+MorphAsset loadObjTargetSet(const std::filesystem::path& base, const std::filesystem::path& directory,
+                            const LoadOptions& options) {
   if (!std::filesystem::is_directory(directory)) throw Error(directory.string() + ": not a directory");
   std::vector<std::filesystem::path> targets;
   std::error_code ec;
@@ -219,7 +228,7 @@ MorphAsset loadObjTargetSet(const std::filesystem::path& base, const std::filesy
     targets.push_back(entry.path());
   }
   std::sort(targets.begin(), targets.end());
-  return loadObjTargetSet(base, std::span<const std::filesystem::path>(targets));
+  return loadObjTargetSet(base, std::span<const std::filesystem::path>(targets), options);
 }
 
 }  // namespace sparsemorph

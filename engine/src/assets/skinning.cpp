@@ -39,6 +39,11 @@ glm::vec4 slerp(const glm::vec4& a, glm::vec4 b, float s) {  // x y z w, shortes
 glm::vec4 sampleNodeTrack(const NodeTrack& track, float time) {
   const std::size_t keys = track.times.size();
   if (keys == 0) return track.path == NodePath::Scale ? glm::vec4(1.0f) : glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  const std::size_t perKey = (track.path == NodePath::Rotation ? 4u : 3u) * (track.interpolation == Interpolation::CubicSpline ? 3u : 1u);
+  if (track.values.size() != perKey * keys) {
+    throw Error("sampleNodeTrack: " + std::to_string(track.values.size()) + " values for " + std::to_string(keys) +
+                " keyframes of " + std::to_string(perKey));
+  }
   if (!(time > track.times.front())) return normalizedRotation(track, key(track, 0, 1));  // also NaN
   if (time >= track.times.back()) return normalizedRotation(track, key(track, keys - 1, 1));
   const std::size_t k =

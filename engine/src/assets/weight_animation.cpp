@@ -1,10 +1,43 @@
 // Sampling glTF weight animations: STEP, LINEAR and CUBICSPLINE (glTF 2.0 specification,
 // "Animations" and Appendix C "Interpolation"), clamped outside the keyframe range.
 #include <algorithm>
+#include <cmath>
 
 #include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/error.h"
 
 namespace sparsemorph {
+namespace {
+
+void checkKeys(const std::vector<float>& times, const std::vector<float>& values, std::uint64_t perKey,
+               const std::string& where) {
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    if (!std::isfinite(times[k])) throw Error(where + ": keyframe time " + std::to_string(k) + " is not finite");
+    if (k > 0 && !(times[k] > times[k - 1])) {
+      throw Error(where + ": keyframe times must strictly increase (time " + std::to_string(k) + ")");
+    }
+  }
+  if (values.size() != perKey * times.size()) {
+    throw Error(where + ": " + std::to_string(values.size()) + " values; " + std::to_string(times.size()) +
+                " keyframes x " + std::to_string(perKey) + " expected");
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i])) throw Error(where + ": value " + std::to_string(i) + " is not finite");
+  }
+}
+
+std::uint64_t cubicFactor(Interpolation i) { return i == Interpolation::CubicSpline ? 3 : 1; }
+
+}  // namespace
+
+void checkTrack(const WeightTrack& track, const std::string& where) {
+  checkKeys(track.times, track.values, std::uint64_t(track.targetCount) * cubicFactor(track.interpolation), where);
+}
+
+void checkTrack(const NodeTrack& track, const std::string& where) {
+  const std::uint64_t components = track.path == NodePath::Rotation ? 4 : 3;
+  checkKeys(track.times, track.values, components * cubicFactor(track.interpolation), where);
+}
 
 std::vector<float> sampleWeights(const WeightTrack& track, float time) {
   const std::size_t n = track.targetCount;
@@ -12,6 +45,10 @@ std::vector<float> sampleWeights(const WeightTrack& track, float time) {
   std::vector<float> out(n, 0.0f);
   if (keys == 0 || n == 0) return out;
   const bool cubic = track.interpolation == Interpolation::CubicSpline;
+  if (track.values.size() != std::uint64_t(n) * keys * (cubic ? 3 : 1)) {
+    throw Error("sampleWeights: " + std::to_string(track.values.size()) + " values for " + std::to_string(keys) +
+                " keyframes of " + std::to_string(n) + " targets");
+  }
   // CUBICSPLINE stores per keyframe: n in-tangents, n values, n out-tangents.
   auto value = [&](std::size_t key, std::size_t i) { return track.values[(cubic ? 3 * key + 1 : key) * n + i]; };
   auto inTangent = [&](std::size_t key, std::size_t i) { return track.values[(3 * key) * n + i]; };

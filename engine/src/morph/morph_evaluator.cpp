@@ -234,7 +234,8 @@ MorphEvaluator& MorphEvaluator::operator=(MorphEvaluator&&) noexcept = default;
 
 MorphInstance MorphEvaluator::createInstance() const {
   const MorphEvaluator* self = this;
-  return MorphInstance(std::make_unique<MorphInstance::Impl>(MorphBatch(shared_->device, {&self, 1})));
+  // Braces: clang 14 has no parenthesized aggregate initialization (make_unique would need it).
+  return MorphInstance(std::unique_ptr<MorphInstance::Impl>(new MorphInstance::Impl{MorphBatch(shared_->device, {&self, 1})}));
 }
 std::uint32_t MorphEvaluator::vertexCount() const { return shared_->vertexCount; }
 std::uint32_t MorphEvaluator::targetCount() const { return shared_->targetCount(); }

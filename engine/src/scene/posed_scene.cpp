@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "sparsemorph/error.h"
+#include "sparsemorph/vulkan/memory_budget.h"
 #include "vulkan/gpu_buffer.h"
 
 namespace sparsemorph {
@@ -125,6 +127,8 @@ Bounds skinnedBounds(const MorphMesh& g, const SkinWeights& skin, std::span<cons
 }
 
 struct PosedScene::Impl {
+  std::unique_ptr<DeviceMemoryBudget> budget;  // first: outlives every buffer counted against it
+  GpuDevice device;                            // the caller's, with the scene's budget
   const MorphAsset& asset;
   std::vector<AssetNode> nodes;
   std::vector<glm::mat4> nodeWorlds;               // every scene node (poseNodes)
@@ -134,7 +138,11 @@ struct PosedScene::Impl {
   std::vector<DrawItem> items;
   std::uint32_t dropped = 0;
 
-  Impl(const GpuDevice& device, const MorphAsset& a, const SceneOptions& options) : asset(a), nodes(drawnNodes(a)) {
+  Impl(const GpuDevice& d, const MorphAsset& a, const SceneOptions& options)
+      : budget(!d.budget && options.deviceBytes ? std::make_unique<DeviceMemoryBudget>(options.deviceBytes) : nullptr),
+        device(withBudget(d, budget.get())),
+        asset(a),
+        nodes(drawnNodes(a)) {
     const MethodInfo& method = morphMethod(options.method);  // an unknown name fails before any upload
     evaluators.resize(asset.meshes.size());
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
@@ -165,6 +173,11 @@ struct PosedScene::Impl {
     }
     jointsOf.resize(nodes.size());
     setNodeWorlds(poseNodes(asset));
+  }
+
+  static GpuDevice withBudget(GpuDevice d, DeviceMemoryBudget* own) {
+    if (own) d.budget = own;
+    return d;
   }
 
   bool skinned(std::size_t n) const { return nodes[n].skin >= 0; }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
 #include "sparsemorph/error.h"
 #include "util/text_format.h"
@@ -15,6 +16,29 @@ namespace {
 constexpr std::uint64_t kFenceTimeoutNs = 120ull * 1000 * 1000 * 1000;
 
 }  // namespace
+
+BudgetCharge::BudgetCharge(DeviceMemoryBudget* budget, std::uint64_t bytes, const std::string& what) {
+  if (!budget) return;
+  if (!budget->reserve(bytes)) {
+    throw Error("cannot allocate " + util::formatBytes(bytes) + " for " + what + ": out of device memory (budget of " +
+                util::formatBytes(budget->limit()) + ", " + util::formatBytes(budget->used()) + " in use)");
+  }
+  budget_ = budget;
+  bytes_ = bytes;
+}
+BudgetCharge::~BudgetCharge() {
+  if (budget_) budget_->release(bytes_);
+}
+BudgetCharge::BudgetCharge(BudgetCharge&& other) noexcept
+    : budget_(std::exchange(other.budget_, nullptr)), bytes_(other.bytes_) {}
+BudgetCharge& BudgetCharge::operator=(BudgetCharge&& other) noexcept {
+  if (this != &other) {
+    if (budget_) budget_->release(bytes_);
+    budget_ = std::exchange(other.budget_, nullptr);
+    bytes_ = other.bytes_;
+  }
+  return *this;
+}
 
 MemoryChoice chooseMemory(VkPhysicalDevice physical, std::uint32_t allowedTypes, MemoryUse use) {
   VkPhysicalDeviceMemoryProperties props;
@@ -70,6 +94,7 @@ GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFl
                 util::formatBytes(choice.heapSize) + ", largest single allocation " +
                 util::formatBytes(m3.maxMemoryAllocationSize) + ")");
   }
+  charge_ = BudgetCharge(device.budget, req.size, label);
   VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = choice.type;
@@ -92,6 +117,7 @@ GpuBuffer::~GpuBuffer() = default;  // unmapped implicitly by vkFreeMemory
 GpuBuffer::GpuBuffer(GpuBuffer&& other) noexcept
     : device_(other.device_),
       size_(other.size_),
+      charge_(std::move(other.charge_)),
       memory_(std::move(other.memory_)),
       buffer_(std::move(other.buffer_)),
       mapped_(std::exchange(other.mapped_, nullptr)),
@@ -100,6 +126,7 @@ GpuBuffer& GpuBuffer::operator=(GpuBuffer&& other) noexcept {
   if (this != &other) {
     buffer_ = std::move(other.buffer_);
     memory_ = std::move(other.memory_);
+    charge_ = std::move(other.charge_);
     device_ = other.device_;
     size_ = other.size_;
     mapped_ = std::exchange(other.mapped_, nullptr);

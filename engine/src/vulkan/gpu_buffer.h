@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sparsemorph/vulkan/gpu_device.h"
+#include "sparsemorph/vulkan/memory_budget.h"
 #include "vulkan/vk_handles.h"
 
 namespace sparsemorph::vk {
@@ -25,6 +26,22 @@ struct MemoryChoice {
   VkDeviceSize heapSize = 0;
 };
 MemoryChoice chooseMemory(VkPhysicalDevice physical, std::uint32_t allowedTypes, MemoryUse use);
+
+// One allocation's share of a DeviceMemoryBudget (GpuDevice::budget), given back when it goes.
+class BudgetCharge {
+ public:
+  BudgetCharge() = default;
+  // Throws Error "cannot allocate <size> for <what>: out of device memory (budget ...)" when the
+  // budget refuses; nothing when `budget` is null.
+  BudgetCharge(DeviceMemoryBudget* budget, std::uint64_t bytes, const std::string& what);
+  ~BudgetCharge();
+  BudgetCharge(BudgetCharge&& other) noexcept;
+  BudgetCharge& operator=(BudgetCharge&& other) noexcept;
+
+ private:
+  DeviceMemoryBudget* budget_ = nullptr;
+  std::uint64_t bytes_ = 0;
+};
 
 class GpuBuffer {
  public:
@@ -50,6 +67,7 @@ class GpuBuffer {
  private:
   GpuDevice device_{};
   VkDeviceSize size_ = 0;
+  BudgetCharge charge_;  // released after the memory (members go in reverse order)
   DeviceMemory memory_;
   Buffer buffer_;
   void* mapped_ = nullptr;

@@ -29,6 +29,7 @@ GpuImage createImage(const GpuDevice& device, VkFormat format, VkImageUsageFlags
   const std::string what = util::formatBytes(req.size) + " for the " + label + " (" + std::to_string(width) + "x" +
                            std::to_string(height) + ")";
   if (choice.type == UINT32_MAX) throw Error("cannot allocate " + what + ": the device has no suitable memory type");
+  out.charge = BudgetCharge(device.budget, req.size, "the " + label);
   VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   alloc.allocationSize = req.size;
   alloc.memoryTypeIndex = choice.type;

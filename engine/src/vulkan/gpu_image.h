@@ -6,11 +6,13 @@
 #include <string>
 
 #include "sparsemorph/vulkan/gpu_device.h"
+#include "vulkan/gpu_buffer.h"  // BudgetCharge
 #include "vulkan/vk_handles.h"
 
 namespace sparsemorph::vk {
 
 struct GpuImage {
+  BudgetCharge charge;  // released after the memory
   Image image;
   DeviceMemory memory;
   ImageView view;

@@ -151,18 +151,28 @@ struct MorphAsset {
   std::size_t primitiveCount() const;
 };
 
+// What one load may claim. hostBytes: the host memory of the files read and the data decoded from
+// them (accessors as floats, textures as RGBA8), each charged before it is allocated; a file past
+// it is refused with an Error naming the field and the budget. The default holds a character of
+// a few million vertices with dozens of dense targets and 4K textures.
+struct LoadOptions {
+  std::uint64_t hostBytes = 4ull << 30;
+};
+
 // Loads .gltf or .glb (by content: binary glTF starts with "glTF"). Throws Error naming the file
 // and the offending object, e.g. "f.gltf: accessor 12 (mesh 0 primitive 1 target 3 NORMAL): ...".
-MorphAsset loadGltf(const std::filesystem::path& path);
+MorphAsset loadGltf(const std::filesystem::path& path, const LoadOptions& options = {});
 
 // An OBJ target set: a base OBJ plus one OBJ per target (the target's name is its file stem).
 // Every target must have exactly the base's `v` lines in the same order: anything else is an
 // error naming the file, the expected and the found count. Faces may be polygons (fan-
 // triangulated). Normals are computed (smooth, per `v`) for the base where it has none and for
 // every target; the difference of the computed normals is the normal delta.
-MorphAsset loadObjTargetSet(const std::filesystem::path& base, std::span<const std::filesystem::path> targets);
+MorphAsset loadObjTargetSet(const std::filesystem::path& base, std::span<const std::filesystem::path> targets,
+                            const LoadOptions& options = {});
 // Every other .obj file in `directory`, in name order, is a target.
-MorphAsset loadObjTargetSet(const std::filesystem::path& base, const std::filesystem::path& directory);
+MorphAsset loadObjTargetSet(const std::filesystem::path& base, const std::filesystem::path& directory,
+                            const LoadOptions& options = {});
 
 // The nodes that draw the asset: its nodes, or for an asset without nodes one untransformed node
 // per mesh.
@@ -170,14 +180,22 @@ std::vector<AssetNode> drawnNodes(const MorphAsset& asset);
 
 // Picks the loader by extension: .gltf / .glb, or .obj (then `targets` are its OBJ targets, or a
 // single directory of them).
-MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::filesystem::path> objTargets = {});
+MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::filesystem::path> objTargets = {},
+                     const LoadOptions& options = {});
 
 // pruneSmallDeltas (morph/delta_pruning.h) on every primitive; each primitive's bounding box
 // sets its own epsilon when it is relative. The report sums the counts and keeps the worst errors.
 PruneReport pruneSmallDeltas(MorphAsset& asset, const DeltaEpsilon& epsilon);
 
-// The weights of one track at time t (clamped to the keyframe range).
+// The weights of one track at time t (clamped to the keyframe range). The track must pass
+// checkTrack (the loaders' tracks do); a value count that does not fit its keys throws Error.
 std::vector<float> sampleWeights(const WeightTrack& track, float time);
+
+// What sampling relies on, for tracks built by hand: finite, strictly increasing times, and
+// exactly (targets or components) x keys values (x 3 for CUBICSPLINE), all finite. Throws Error
+// naming `where` and the first problem.
+void checkTrack(const WeightTrack& track, const std::string& where);
+void checkTrack(const NodeTrack& track, const std::string& where);
 
 // Weights of every AssetNode (same order as asset.nodes) at time t of one animation: animated
 // nodes take the sampled values, the others their default weights.

@@ -48,6 +48,11 @@ std::vector<glm::mat4> resolveNodeWorlds(const MorphAsset& asset, const PoseRequ
 struct SceneOptions {
   std::string method = "sparse";  // a name from morphMethods()
   MethodOptions methodOptions;
+  // The device memory the scene may hold (its evaluators and morphs), counted by a
+  // DeviceMemoryBudget of its own: an asset past it is refused with an Error naming the buffer
+  // being created, its size and the budget, and nothing stays allocated. 0: none of its own (a
+  // budget on the GpuDevice passed in applies either way).
+  std::uint64_t deviceBytes = 4ull << 30;
 };
 
 class PosedScene {

@@ -12,6 +12,8 @@
 
 namespace sparsemorph {
 
+class DeviceMemoryBudget;  // memory_budget.h
+
 // What the library needs from a device it does not own. An engine passes its own handles; the
 // queue is used only for one-time uploads and for the blocking read-back helpers, never per frame.
 struct GpuDevice {
@@ -19,6 +21,9 @@ struct GpuDevice {
   VkDevice device = VK_NULL_HANDLE;
   VkQueue queue = VK_NULL_HANDLE;
   std::uint32_t queueFamilyIndex = 0;
+  // Optional: every buffer and image made through this device is counted against it (and must
+  // not outlive it). Null: only the device's own limits apply.
+  DeviceMemoryBudget* budget = nullptr;
 };
 
 // The evaluator needs these features enabled on the VkDevice (Vulkan 1.2):

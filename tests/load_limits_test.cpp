@@ -1,0 +1,137 @@
+// Limits before allocation: small files that declare huge data are refused with an Error naming
+// the field, before the loader allocates for it; the host budget (LoadOptions::hostBytes) refuses
+// assets past it, naming what would have passed it.
+#include <cstring>
+#include <functional>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sparsemorph/assets/morph_asset.h>
+#include <sparsemorph/error.h>
+
+#include "gltf_builder.h"
+#include "temp_dir.h"
+
+namespace sparsemorph {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using nlohmann::json;
+
+// One triangle; `edit` changes the JSON before it is written.
+std::filesystem::path triangle(test::TempDir& dir, const std::string& name, const std::function<void(json&)>& edit = {}) {
+  std::vector<unsigned char> bytes;
+  test::appendFloats(bytes, {0, 0, 0, 1, 0, 0, 0, 1, 0});
+  json g = {{"asset", {{"version", "2.0"}}},
+            {"buffers", {{{"byteLength", bytes.size()}, {"uri", test::dataUri(bytes)}}}},
+            {"bufferViews", {{{"buffer", 0}, {"byteLength", bytes.size()}}}},
+            {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}}},
+            {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}},
+            {"nodes", {{{"mesh", 0}}}}};
+  if (edit) edit(g);
+  return dir.write(name, g.dump());
+}
+
+std::string loadError(const std::filesystem::path& file, const LoadOptions& options = {}) {
+  try {
+    loadGltf(file, options);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(loaded)";
+}
+
+TEST(LoadLimits, HugeDeclaredCountsAreRefusedNamingTheField) {
+  test::TempDir dir;
+  EXPECT_THAT(loadError(triangle(dir, "verts.gltf", [](json& g) { g["accessors"][0]["count"] = 1ull << 31; })),
+              AllOf(HasSubstr("verts.gltf: accessor 0 (mesh 0 primitive 0 POSITION)"), HasSubstr("2147483648 elements")));
+  // 10^6 targets (each naming the one accessor): the mesh limit, named.
+  EXPECT_THAT(loadError(triangle(dir, "targets.gltf", [](json& g) {
+                g["meshes"][0]["primitives"][0]["targets"] = json::array();
+                for (int t = 0; t < 1000000; ++t) g["meshes"][0]["primitives"][0]["targets"].push_back({{"POSITION", 0}});
+              })),
+              AllOf(HasSubstr("targets.gltf"), HasSubstr("1000000 targets exceed the limit")));
+  // count x stride past 64 bits: the stride is refused before any product is formed.
+  EXPECT_THAT(loadError(triangle(dir, "stride.gltf", [](json& g) { g["bufferViews"][0]["byteStride"] = 1ull << 62; })),
+              AllOf(HasSubstr("stride.gltf"), HasSubstr("byteStride"), HasSubstr("4611686018427387904")));
+  // An offset near 2^64: offset + size would wrap.
+  EXPECT_THAT(loadError(triangle(dir, "offset.gltf", [](json& g) { g["accessors"][0]["byteOffset"] = (1ull << 63) + 5; })),
+              AllOf(HasSubstr("offset.gltf"), HasSubstr("of bufferView 0, which has 36")));
+  // 2^26 elements of MAT4-sized zeros (no bufferView), under the element limit: 4 GiB if decoded.
+  EXPECT_THAT(loadError(triangle(dir, "zeros.gltf",
+                                 [](json& g) {
+                                   g["accessors"].push_back({{"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+                                                             {"sparse", {{"count", 1}, {"indices", {{"bufferView", 0}, {"componentType", 5125}}},
+                                                                         {"values", {{"bufferView", 0}}}}}});
+                                   g["accessors"][0].erase("bufferView");
+                                   g["accessors"][0]["count"] = 60000000;
+                                 }),
+                        {.hostBytes = 64ull << 20}),
+              AllOf(HasSubstr("zeros.gltf: accessor 0"), HasSubstr("(60000000 elements) needs 686.65 MiB"),
+                    HasSubstr("host budget of the asset is 64.00 MiB")));
+}
+
+// CRC-32 (ISO 3309, as PNG chunks use), bit by bit.
+std::uint32_t crc32Of(const std::vector<unsigned char>& bytes) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (const unsigned char b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+// A PNG header of 65536 x 65536 RGBA in a bufferView: refused by its declared size, never decoded.
+TEST(LoadLimits, AHugeTextureIsRefusedByItsHeader) {
+  auto chunk = [](const char* type, const std::vector<unsigned char>& body) {
+    std::vector<unsigned char> out(4);
+    const std::uint32_t n = static_cast<std::uint32_t>(body.size());
+    for (int i = 0; i < 4; ++i) out[i] = static_cast<unsigned char>(n >> (24 - 8 * i));
+    out.insert(out.end(), type, type + 4);
+    out.insert(out.end(), body.begin(), body.end());
+    std::vector<unsigned char> typed(type, type + 4);
+    typed.insert(typed.end(), body.begin(), body.end());
+    const std::uint32_t crc = crc32Of(typed);
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<unsigned char>(crc >> (24 - 8 * i)));
+    return out;
+  };
+  std::vector<unsigned char> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  const std::vector<unsigned char> ihdr = {0, 1, 0, 0, 0, 1, 0, 0, 8, 6, 0, 0, 0};  // 65536 x 65536, RGBA8
+  // IDAT: a zlib stream of one empty final stored block (the rows are never read).
+  const std::vector<unsigned char> idat = {0x78, 0x01, 0x01, 0x00, 0x00, 0xFF, 0xFF, 0x00, 0x00, 0x00, 0x01};
+  for (const auto& c : {chunk("IHDR", ihdr), chunk("IDAT", idat), chunk("IEND", {})}) png.insert(png.end(), c.begin(), c.end());
+  test::TempDir dir;
+  const auto file = triangle(dir, "texture.gltf", [&](json& g) {
+    g["buffers"].push_back({{"byteLength", png.size()}, {"uri", test::dataUri(png)}});
+    g["bufferViews"].push_back({{"buffer", 1}, {"byteLength", png.size()}});
+    g["images"] = {{{"bufferView", 1}, {"mimeType", "image/png"}}};
+    g["textures"] = {{{"source", 0}}};
+  });
+  const MorphAsset a = loadGltf(file);
+  ASSERT_EQ(a.textures.size(), 1u);
+  EXPECT_THAT(a.textures[0].error, AllOf(HasSubstr("texture 0 (image 0)"), HasSubstr("65536 x 65536")));
+  EXPECT_TRUE(a.textures[0].rgba.empty());
+}
+
+TEST(LoadLimits, TheHostBudgetRefusesWhatWouldPassItNamingIt) {
+  test::TempDir dir;
+  const auto file = triangle(dir, "small.gltf");
+  EXPECT_NO_THROW(loadGltf(file));
+  EXPECT_THAT(loadError(file, {.hostBytes = 100}), AllOf(HasSubstr("small.gltf: the file small.gltf needs"),
+                                                          HasSubstr("host budget of the asset is 100 bytes")));
+  const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const auto base = dir.write("base.obj", obj);
+  const std::vector<std::filesystem::path> targets = {dir.write("lift.obj", obj)};
+  EXPECT_NO_THROW(loadObjTargetSet(base, targets));
+  try {
+    loadObjTargetSet(base, targets, {.hostBytes = 100});
+    ADD_FAILURE() << "loaded within 100 bytes";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("base.obj: the OBJ file lift.obj needs 64 bytes"), HasSubstr("64 bytes already used")));
+  }
+}
+
+}  // namespace
+}  // namespace sparsemorph
