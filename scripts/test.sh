@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Quick start, command 2: install what is missing, build, run the whole test suite twice:
+# Quick start, command 2: install what is missing, build, run the whole test suite twice, then fuzz:
 #   1. the Release build (build/), as users build it;
 #   2. an AddressSanitizer + UndefinedBehaviorSanitizer build (build-sanitize/), so that no
-#      out-of-bounds access, leak or undefined behaviour goes unnoticed.
+#      out-of-bounds access, leak or undefined behaviour goes unnoticed;
+#   3. the libFuzzer targets (build-fuzz/, clang, ASan + UBSan), each for
+#      SPARSEMORPH_FUZZ_SECONDS (45) from generated seeds (scripts/fuzz.sh).
 # The GPU tests run on lavapipe with the Khronos validation layer (synchronization validation
-# included) and fail on any error or warning it reports. SPARSEMORPH_SKIP_SANITIZE=1 skips pass 2.
+# included) and fail on any error or warning it reports. SPARSEMORPH_SKIP_SANITIZE=1 skips pass 2,
+# SPARSEMORPH_SKIP_FUZZ=1 pass 3.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${SPARSEMORPH_BUILD_DIR:-$root/build}
@@ -21,4 +24,9 @@ if [[ "${SPARSEMORPH_SKIP_SANITIZE:-0}" != 1 ]]; then
   SPARSEMORPH_BUILD_DIR=$sanitize bash "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSPARSEMORPH_SANITIZE=ON
   ctest --test-dir "$sanitize" --output-on-failure --timeout 900 -j "$jobs"
+fi
+
+if [[ "${SPARSEMORPH_SKIP_FUZZ:-0}" != 1 ]]; then
+  echo "== pass 3: fuzz targets in $build-fuzz"
+  SPARSEMORPH_FUZZ_BUILD_DIR="$build-fuzz" bash "$root/scripts/fuzz.sh"
 fi

@@ -133,5 +133,20 @@ TEST(LoadLimits, TheHostBudgetRefusesWhatWouldPassItNamingIt) {
   }
 }
 
+TEST(LoadLimits, ExtensionsOnlyUsedAreIgnoredWithAWarningRequiredOnesRefused) {
+  test::TempDir dir;
+  const MorphAsset used = loadGltf(triangle(dir, "used.gltf", [](json& g) {
+    g["extensionsUsed"] = {"KHR_materials_emissive_strength", "KHR_mesh_quantization"};
+  }));
+  ASSERT_EQ(used.warnings.size(), 1u);
+  EXPECT_THAT(used.warnings[0], AllOf(HasSubstr("used.gltf: uses the glTF extension KHR_materials_emissive_strength"),
+                                      HasSubstr("ignores")));
+  EXPECT_THAT(loadError(triangle(dir, "required.gltf", [](json& g) {
+                g["extensionsUsed"] = {"KHR_texture_basisu"};
+                g["extensionsRequired"] = {"KHR_texture_basisu"};
+              })),
+              HasSubstr("required.gltf: requires the glTF extension KHR_texture_basisu"));
+}
+
 }  // namespace
 }  // namespace sparsemorph

@@ -1,6 +1,7 @@
 // Which glTF extensions a file requires, read before tinygltf parses it: a file that needs one we
 // do not decode gets an error naming the extension, not the parser's complaint about what the
 // extension replaced (Draco: "accessor[0] invalid bufferView"; meshopt: "Invalid byteLength").
+#include <algorithm>
 #include <regex>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +27,14 @@ std::vector<std::string> names(const nlohmann::json& json, const char* key) {
   return out;
 }
 
+// The extensions whose data the loader reads; any other is ignored.
+bool read(const std::string& name) {
+  static const char* const known[] = {"KHR_mesh_quantization", "KHR_draco_mesh_compression", "EXT_meshopt_compression",
+                                      "KHR_animation_pointer", "VRMC_vrm", "VRM"};
+  for (const char* k : known) if (name == k) return true;
+  return false;
+}
+
 }  // namespace
 
 void checkExtensions(const RawGltf& raw) {
@@ -41,13 +50,20 @@ void checkExtensions(const RawGltf& raw) {
 }
 
 std::string extensionHint(const RawGltf& raw) {
-  const std::vector<std::string> used = names(raw.json, "extensionsUsed");
-  for (const std::string& name : used) {
-    if (name == "KHR_draco_mesh_compression" || name == "EXT_meshopt_compression") {
-      return " (the file uses " + name + ", " + whatItIs(name) + ", which sparsemorph does not read yet)";
-    }
+  std::string ignored;
+  for (const std::string& name : names(raw.json, "extensionsUsed")) {
+    if (!read(name)) ignored += (ignored.empty() ? "" : ", ") + name;
   }
-  return "";
+  return ignored.empty() ? "" : " (the file also uses " + ignored + ", which sparsemorph ignores)";
+}
+
+void warnIgnoredExtensions(const RawGltf& raw, MorphAsset& asset) {
+  const std::vector<std::string> required = names(raw.json, "extensionsRequired");
+  for (const std::string& name : names(raw.json, "extensionsUsed")) {
+    if (read(name) || std::find(required.begin(), required.end(), name) != required.end()) continue;
+    asset.warnings.push_back(raw.path.string() + ": uses the glTF extension " + name +
+                             ", which sparsemorph ignores (not required: the asset is read without it)");
+  }
 }
 
 std::vector<PointerChannel> weightPointers(const RawGltf& raw, MorphAsset& asset) {

@@ -435,6 +435,7 @@ MorphAsset loadGltf(const std::filesystem::path& path, const LoadOptions& option
   const GltfReader reader(model, file, budget);
   MorphAsset asset;
   asset.source = file;
+  gltf::warnIgnoredExtensions(raw, asset);
   for (std::size_t m = 0; m < model.meshes.size(); ++m) {
     const tinygltf::Mesh& gm = model.meshes[m];
     AssetMesh mesh;

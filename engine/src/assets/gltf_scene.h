@@ -41,10 +41,12 @@ NodeTrack loadNodeTrack(const GltfReader& reader, const tinygltf::Model& model, 
 void loadVrmExpressions(const tinygltf::Model& model, const std::string& file, MorphAsset& asset);
 
 // Throws Error naming the file and the extension when it requires one we do not decode (all but
-// KHR_mesh_quantization): Draco, meshopt and the rest.
+// KHR_mesh_quantization, Draco and meshopt).
 void checkExtensions(const RawGltf& raw);
 // When tinygltf refuses a file: a hint naming an extension it uses that we cannot read, or "".
 std::string extensionHint(const RawGltf& raw);
+// A warning in asset.warnings for each extension the file uses (not requires) that is not read.
+void warnIgnoredExtensions(const RawGltf& raw, MorphAsset& asset);
 
 // A KHR_animation_pointer channel that animates morph weights (/meshes/{m}/weights or
 // /nodes/{n}/weights), read from the JSON: tinygltf 2.7 drops such channels (it requires a
