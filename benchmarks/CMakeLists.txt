@@ -16,3 +16,9 @@ find_package(benchmark REQUIRED)
 add_executable(micro_benchmarks micro/cpu_paths.cpp)
 target_link_libraries(micro_benchmarks PRIVATE sparsemorph benchmark::benchmark)
 target_compile_options(micro_benchmarks PRIVATE ${SPARSEMORPH_WARNINGS})
+
+# morphsoak: 100,000 evaluations with random (and non-finite) weights, checked against the
+# reference, memory flat (docs/TESTING.md, "Soak"). A short run is a test.
+add_executable(morphsoak soak/soak.cpp)
+target_link_libraries(morphsoak PRIVATE sparsemorph)
+target_compile_options(morphsoak PRIVATE ${SPARSEMORPH_WARNINGS})

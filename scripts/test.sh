@@ -7,7 +7,8 @@
 #      SPARSEMORPH_FUZZ_SECONDS (45) from generated seeds (scripts/fuzz.sh).
 # The GPU tests run on lavapipe with the Khronos validation layer (synchronization validation
 # included) and fail on any error or warning it reports. SPARSEMORPH_SKIP_SANITIZE=1 skips pass 2,
-# SPARSEMORPH_SKIP_FUZZ=1 pass 3.
+# SPARSEMORPH_SKIP_FUZZ=1 pass 3. SPARSEMORPH_TSAN=1 adds an optional pass 4: the concurrency tests
+# under ThreadSanitizer (scripts/tsan.sh).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${SPARSEMORPH_BUILD_DIR:-$root/build}
@@ -29,4 +30,9 @@ fi
 if [[ "${SPARSEMORPH_SKIP_FUZZ:-0}" != 1 ]]; then
   echo "== pass 3: fuzz targets in $build-fuzz"
   SPARSEMORPH_FUZZ_BUILD_DIR="$build-fuzz" bash "$root/scripts/fuzz.sh"
+fi
+
+if [[ "${SPARSEMORPH_TSAN:-0}" == 1 ]]; then
+  echo "== pass 4: ThreadSanitizer in $build-tsan"
+  SPARSEMORPH_TSAN_BUILD_DIR="$build-tsan" bash "$root/scripts/tsan.sh"
 fi

@@ -65,6 +65,7 @@ add_executable(gpu_tests
   gpu_skinning_test.cpp
   gpu_finalize_skin_test.cpp
   gpu_device_fault_test.cpp
+  gpu_concurrency_test.cpp
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 find_package(nlohmann_json REQUIRED)
@@ -101,6 +102,12 @@ if(TARGET morphbench)
                    ${SPARSEMORPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/benchmarks/plot_results.py)
   set_tests_properties(plot_results_writes_charts PROPERTIES TIMEOUT 300)
   list(APPEND tool_tests plot_results_writes_charts)
+endif()
+if(TARGET morphsoak)
+  # A short soak: 3,000 evaluations, the reference checked every 500, device bytes and RSS flat.
+  add_test(NAME morphsoak_short COMMAND morphsoak --evaluations 3000 --check-every 500 --vertices 5000)
+  set_tests_properties(morphsoak_short PROPERTIES TIMEOUT 600)
+  list(APPEND tool_tests morphsoak_short)
 endif()
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)

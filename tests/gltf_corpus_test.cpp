@@ -318,6 +318,25 @@ const BadCase kBadCases[] = {
      {"mesh 0 primitive 0 has no POSITION attribute"}},
     {"wrong_accessor_type", [](Corpus& c) { c.gltf["accessors"][2]["type"] = "VEC2"; },
      {"accessor 2 (mesh 0 primitive 0 target 0 POSITION) has type VEC2, expected VEC3"}},
+    // The glTF-Validator's error classes that touch what we read (README, "What the loader
+    // refuses"), each named after the validator's code.
+    {"validator_animation_input_negative", [](Corpus& c) { c.setFloat(116, -0.5f); },  // ACCESSOR_ANIMATION_INPUT_NEGATIVE
+     {"accessor 4 (animation 0", "keyframe time 0 is -0.500000; glTF times are never negative"}},
+    {"validator_animation_input_not_increasing", [](Corpus& c) { c.setFloat(116 + 4, 0.0f); },  // ..._INPUT_NON_INCREASING
+     {"keyframe times must strictly increase"}},
+    {"validator_morph_target_no_base_attribute",  // MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ATTRIBUTE
+     [](Corpus& c) { c.gltf["meshes"][0]["primitives"][0]["targets"][0]["TANGENT"] = 2; },
+     {"mesh 0 primitive 0 target 0 has TANGENT but the primitive has no TANGENT"}},
+    {"validator_morph_target_normal_no_base",
+     [](Corpus& c) {
+       c.gltf["meshes"][0]["primitives"][0]["attributes"].erase("NORMAL");
+       c.gltf["meshes"][0]["primitives"][0]["targets"][0]["NORMAL"] = 2;
+     },
+     {"target 0 has NORMAL but the primitive has no NORMAL"}},
+    {"validator_buffer_view_invalid_byte_stride", [](Corpus& c) { c.gltf["bufferViews"][0]["byteStride"] = 6; },
+     {"byteStride"}},  // BUFFER_VIEW_INVALID_BYTE_STRIDE (tinygltf refuses it while parsing)
+    {"validator_unresolved_scene", [](Corpus& c) { c.gltf["scene"] = 3; },  // UNRESOLVED_REFERENCE
+     {"scene 3 is the one shown but does not exist"}},
 };
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadGltf, ::testing::ValuesIn(kBadCases),

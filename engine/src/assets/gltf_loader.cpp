@@ -180,6 +180,16 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
     out.normalsComputed = true;
   }
 
+  // glTF-Validator's MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ATTRIBUTE: a target offsets an attribute
+  // of the base, so one the base lacks has nothing to move.
+  for (std::size_t t = 0; t < prim.targets.size(); ++t) {
+    for (const auto& [attribute, accessor] : prim.targets[t]) {
+      if (!prim.attributes.count(attribute)) {
+        reader.fail(where + " target " + std::to_string(t) + " has " + attribute + " but the primitive has no " + attribute +
+                    " (a target attribute needs its base attribute)");
+      }
+    }
+  }
   out.normalDeltasDerived.assign(prim.targets.size(), 0);
   for (std::size_t t = 0; t < prim.targets.size(); ++t) {
     bool derived = false;

@@ -137,7 +137,11 @@ void loadScene(const GltfReader& reader, const tinygltf::Model& model, MorphAsse
     }
   }
   if (!model.scenes.empty()) {
-    const int scene = model.defaultScene >= 0 && static_cast<std::size_t>(model.defaultScene) < model.scenes.size() ? model.defaultScene : 0;
+    if (model.defaultScene >= 0 && static_cast<std::size_t>(model.defaultScene) >= model.scenes.size()) {
+      reader.fail("scene " + std::to_string(model.defaultScene) + " is the one shown but does not exist (the file has " +
+                  std::to_string(model.scenes.size()) + " scenes)");
+    }
+    const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
     for (const int r : model.scenes[static_cast<std::size_t>(scene)].nodes) {
       if (r < 0 || static_cast<std::size_t>(r) >= model.nodes.size()) reader.fail("the scene names node " + std::to_string(r) + ", which does not exist");
       asset.sceneRoots.push_back(static_cast<std::uint32_t>(r));
@@ -160,6 +164,10 @@ Interpolation interpolationOf(const std::string& name, const GltfReader& reader,
 std::vector<float> keyTimes(const GltfReader& reader, int accessor, const std::string& where) {
   std::vector<float> times = reader.readFloats(accessor, TINYGLTF_TYPE_SCALAR, where + " input");
   if (times.empty()) reader.fail(where + " has no keyframes");
+  if (times[0] < 0.0f) {  // glTF-Validator: ACCESSOR_ANIMATION_INPUT_NEGATIVE
+    reader.fail(GltfReader::label(accessor, where + " input") + ": keyframe time 0 is " + std::to_string(times[0]) +
+                "; glTF times are never negative");
+  }
   for (std::size_t k = 1; k < times.size(); ++k) {
     if (!(times[k] > times[k - 1])) {
       reader.fail(GltfReader::label(accessor, where + " input") + ": keyframe times must strictly increase (time " +
