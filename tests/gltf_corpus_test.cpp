@@ -324,7 +324,7 @@ const BadCase kBadCases[] = {
      {"accessor 4 (animation 0", "keyframe time 0 is -0.500000; glTF times are never negative"}},
     {"validator_animation_input_not_increasing", [](Corpus& c) { c.setFloat(116 + 4, 0.0f); },  // ..._INPUT_NON_INCREASING
      {"keyframe times must strictly increase"}},
-    {"validator_morph_target_no_base_attribute",  // MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ATTRIBUTE
+    {"validator_morph_target_no_base_attribute",  // MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ACCESSOR
      [](Corpus& c) { c.gltf["meshes"][0]["primitives"][0]["targets"][0]["TANGENT"] = 2; },
      {"mesh 0 primitive 0 target 0 has TANGENT but the primitive has no TANGENT"}},
     {"validator_morph_target_normal_no_base",

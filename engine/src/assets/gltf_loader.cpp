@@ -107,6 +107,19 @@ MorphTarget loadTarget(const GltfReader& reader, const std::map<std::string, int
   return sparseTargetFromDeltas(name, static_cast<std::uint32_t>(vertices), dp, dn, options, dt);
 }
 
+// glTF-Validator's MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ACCESSOR: a target offsets an attribute of
+// the base, so one the base lacks has nothing to move.
+void checkTargetBases(const GltfReader& reader, const tinygltf::Primitive& prim, const std::string& where) {
+  for (std::size_t t = 0; t < prim.targets.size(); ++t) {
+    for (const auto& [attribute, accessor] : prim.targets[t]) {
+      if (!prim.attributes.count(attribute)) {
+        reader.fail(where + " target " + std::to_string(t) + " has " + attribute + " but the primitive has no " + attribute +
+                    " (a target attribute needs its base attribute)");
+      }
+    }
+  }
+}
+
 // Triangle strips and fans as a triangle list (glTF 2.0 specification, "Meshes": strip triangle
 // i is (v_i, v_i+1+i%2, v_i+2-i%2), fan triangle i is (v_i+1, v_i+2, v_0)).
 std::vector<std::uint32_t> triangleList(const std::vector<std::uint32_t>& indices, std::size_t vertices, bool fan) {
@@ -180,16 +193,7 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
     out.normalsComputed = true;
   }
 
-  // glTF-Validator's MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ATTRIBUTE: a target offsets an attribute
-  // of the base, so one the base lacks has nothing to move.
-  for (std::size_t t = 0; t < prim.targets.size(); ++t) {
-    for (const auto& [attribute, accessor] : prim.targets[t]) {
-      if (!prim.attributes.count(attribute)) {
-        reader.fail(where + " target " + std::to_string(t) + " has " + attribute + " but the primitive has no " + attribute +
-                    " (a target attribute needs its base attribute)");
-      }
-    }
-  }
+  checkTargetBases(reader, prim, where);
   out.normalDeltasDerived.assign(prim.targets.size(), 0);
   for (std::size_t t = 0; t < prim.targets.size(); ++t) {
     bool derived = false;
