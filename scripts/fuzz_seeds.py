@@ -164,10 +164,10 @@ def main():
     if SAMPLES.is_dir():
         for path in sorted(SAMPLES.rglob("*.gltf")):
             if sum(p.stat().st_size for p in path.parent.iterdir() if p.is_file()) <= LIMIT:
-                docs.append((path.stem, self_contained(path)))
+                docs.append((path.relative_to(SAMPLES).parts[0] + "-" + path.stem, self_contained(path)))
         for path in sorted(list(SAMPLES.rglob("*.glb")) + list(SAMPLES.rglob("*.vrm"))):
             if path.stat().st_size <= LIMIT:
-                (folders["glb"] / path.name).write_bytes(path.read_bytes())
+                (folders["glb"] / (path.relative_to(SAMPLES).parts[0] + "-" + path.name)).write_bytes(path.read_bytes())
     else:
         print("fuzz_seeds: %s is absent: hand-made seeds only" % SAMPLES)
     for name, doc in docs:
