@@ -53,6 +53,12 @@ TEST(LoadLimits, HugeDeclaredCountsAreRefusedNamingTheField) {
                 for (int t = 0; t < 1000000; ++t) g["meshes"][0]["primitives"][0]["targets"].push_back({{"POSITION", 0}});
               })),
               AllOf(HasSubstr("targets.gltf"), HasSubstr("1000000 targets exceed the limit")));
+  // Declaring many targets takes JSON; its parsed form is charged before it is parsed.
+  EXPECT_THAT(loadError(triangle(dir, "json.gltf", [](json& g) {
+                g["meshes"][0]["primitives"][0]["targets"] = json::array();
+                for (int t = 0; t < 100000; ++t) g["meshes"][0]["primitives"][0]["targets"].push_back({{"POSITION", 0}});
+              }), {.hostBytes = 16ull << 20}),
+              AllOf(HasSubstr("json.gltf: the JSON text ("), HasSubstr("bytes) parsed needs")));
   // count x stride past 64 bits: the stride is refused before any product is formed.
   EXPECT_THAT(loadError(triangle(dir, "stride.gltf", [](json& g) { g["bufferViews"][0]["byteStride"] = 1ull << 62; })),
               AllOf(HasSubstr("stride.gltf"), HasSubstr("byteStride"), HasSubstr("4611686018427387904")));

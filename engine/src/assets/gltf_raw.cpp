@@ -63,6 +63,9 @@ RawGltf readRawGltf(const std::filesystem::path& path, bool binary, HostBudget* 
       }
     }
   }
+  // Parsed twice (here and by tinygltf), a JSON text takes up to ~45 times its size (measured on
+  // a file of 10^6 targets: 15 MB of JSON, 663 MB resident), so that is charged first.
+  if (budget) budget->charge(48 * std::uint64_t(text.size()), "the JSON text (" + std::to_string(text.size()) + " bytes) parsed");
   raw.json = nlohmann::json::parse(text, nullptr, false);
   return raw;
 }
@@ -72,6 +75,7 @@ std::vector<unsigned char> glbBytes(std::string json, std::string bin) {
   while (json.size() % 4) json.push_back(' ');
   while (bin.size() % 4) bin.push_back('\0');
   std::vector<unsigned char> out;
+  out.reserve(28 + json.size() + bin.size());  // the whole file: also keeps GCC 12's -Wstringop-overflow quiet
   auto u32 = [&](std::size_t v) {
     for (int k = 0; k < 4; ++k) out.push_back(static_cast<unsigned char>(v >> (8 * k)));
   };
@@ -80,7 +84,7 @@ std::vector<unsigned char> glbBytes(std::string json, std::string bin) {
     out.insert(out.end(), type, type + 4);
     out.insert(out.end(), data.begin(), data.end());
   };
-  out.insert(out.end(), {'g', 'l', 'T', 'F'});
+  for (const char c : {'g', 'l', 'T', 'F'}) out.push_back(static_cast<unsigned char>(c));
   u32(2);
   u32(12 + 8 + json.size() + (bin.empty() ? 0 : 8 + bin.size()));
   chunk(json, "JSON");

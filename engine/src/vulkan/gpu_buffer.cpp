@@ -224,8 +224,21 @@ void CommandRunner::run(const std::function<void(VkCommandBuffer)>& record) {
   VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &cmd_;
-  VK_CHECK(vkQueueSubmit(device_.queue, 1, &submit, fence));
-  VK_CHECK(vkWaitForFences(device_.device, 1, &fence, VK_TRUE, kFenceTimeoutNs));
+  const VkResult submitted = vkQueueSubmit(device_.queue, 1, &submit, fence);
+  if (submitted == VK_ERROR_DEVICE_LOST) throw Error("the GPU device was lost (VK_ERROR_DEVICE_LOST) at a submission");
+  VK_CHECK(submitted);
+  const VkResult waited = vkWaitForFences(device_.device, 1, &fence, VK_TRUE, kFenceTimeoutNs);
+  if (waited == VK_ERROR_DEVICE_LOST) throw Error("the GPU device was lost (VK_ERROR_DEVICE_LOST) while waiting for a submission");
+  if (waited == VK_TIMEOUT) {
+    // The GPU still owns the command buffer and the fence: they are left to the device's
+    // destruction rather than freed under it. The device is lost for our purposes.
+    cmd_ = VK_NULL_HANDLE;
+    (void)fence_.release();
+    (void)pool_.release();
+    throw Error("the GPU did not finish a submission within " + std::to_string(kFenceTimeoutNs / 1000000000ull) +
+                " s: treated as a lost device (VK_TIMEOUT)");
+  }
+  VK_CHECK(waited);
 }
 
 void submitOneShot(const GpuDevice& device, const std::function<void(VkCommandBuffer)>& record) {

@@ -32,6 +32,8 @@ class DeviceObject {
     if (handle_ != VK_NULL_HANDLE) Destroy(device_, handle_, nullptr);
     handle_ = VK_NULL_HANDLE;
   }
+  // Gives the handle up without destroying it: for objects a lost device may still be using.
+  [[nodiscard]] Handle release() { return std::exchange(handle_, VK_NULL_HANDLE); }
 
  private:
   VkDevice device_ = VK_NULL_HANDLE;
