@@ -41,6 +41,17 @@ const std::string& RawGltf::buffer(std::size_t index) {
   } else {
     bytes = readBytes(path.parent_path() / uri, budget);
   }
+  // The declared byteLength is the buffer, as tinygltf takes it: a longer BIN chunk or file is
+  // cut to it (a view past it must not see bytes tinygltf does not), a shorter one is an error.
+  const std::uint64_t declared = buffers[index].is_object() && buffers[index].contains("byteLength") &&
+                                         buffers[index]["byteLength"].is_number_unsigned()
+                                     ? buffers[index]["byteLength"].get<std::uint64_t>()
+                                     : 0;
+  if (declared > bytes.size()) {
+    fail("buffer " + std::to_string(index) + " declares " + std::to_string(declared) + " bytes but holds " +
+         std::to_string(bytes.size()));
+  }
+  bytes.resize(declared);
   return loaded_.emplace(index, std::move(bytes)).first->second;
 }
 
