@@ -21,6 +21,14 @@ namespace sm = sparsemorph;
 
 namespace {
 
+// Under AddressSanitizer freed memory sits in its quarantine and its allocator keeps what it
+// took, so RSS grows with any churn of allocations: reported there, judged only without it.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kJudgeRss = false;
+#else
+constexpr bool kJudgeRss = true;
+#endif
+
 std::uint64_t rssBytes() {
   std::ifstream statm("/proc/self/statm");
   std::uint64_t pages = 0, resident = 0;
@@ -106,12 +114,14 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(evaluations), static_cast<unsigned long long>(nonFinite), seconds,
                 static_cast<unsigned long long>(checks));
     std::printf("morphsoak: worst error / stated tolerance %.3f (<= 1 passes)\n", worst);
+    const auto mib = [](auto bytes) { return static_cast<double>(bytes) / 1048576.0; };
     std::printf("morphsoak: RSS at the first check %.1f MiB, at the last %.1f MiB (growth %+.1f MiB, peak %.1f MiB)\n",
-                rssFirst / 1048576.0, rssLast / 1048576.0, rssGrowth / 1048576.0, rssMax / 1048576.0);
+                mib(rssFirst), mib(rssLast), mib(rssGrowth), mib(rssMax));
     std::printf("morphsoak: device bytes %llu at the start, %llu at the end (%s)\n",
                 static_cast<unsigned long long>(deviceStart), static_cast<unsigned long long>(budget.used()),
                 deviceFlat ? "flat" : "GREW");
-    const bool ok = worst <= 1.0 && deviceFlat && rssGrowth < (16ll << 20);
+    if (!kJudgeRss) std::printf("morphsoak: built with AddressSanitizer: RSS growth reported, not judged\n");
+    const bool ok = worst <= 1.0 && deviceFlat && (!kJudgeRss || rssGrowth < (16ll << 20));
     if (!ok) std::fprintf(stderr, "morphsoak: FAILED\n");
     return ok ? 0 : 1;
   } catch (const sm::Error& e) {
