@@ -213,6 +213,7 @@ CommandRunner::CommandRunner(const GpuDevice& device) : device_(device) {
 }
 
 void CommandRunner::run(const std::function<void(VkCommandBuffer)>& record) {
+  if (cmd_ == VK_NULL_HANDLE) throw Error("the GPU device was lost earlier (a submission never finished)");
   VK_CHECK(vkResetCommandBuffer(cmd_, 0));
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
