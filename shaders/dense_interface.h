@@ -33,6 +33,9 @@ using vec4 = glm::vec4;
 // dense-attribute: target slots bound as vertex attribute pairs after position, normal and uv.
 #define SM_DENSE_ATTRIBUTE_SLOTS 14
 #define SM_DENSE_ATTRIBUTE_FIRST_LOCATION 4
+// The vertex-buffer binding of slot 0 (slot i at FIRST_BINDING + i): the method's layout, which
+// the renderer follows (render_interface.h), so that the method needs nothing from the renderer.
+#define SM_DENSE_ATTRIBUTE_FIRST_BINDING 3
 
 struct DenseActiveEntry {
   uint segment;         // binding holding the target's records

@@ -3,6 +3,7 @@
 #ifndef SPARSEMORPH_RENDER_INTERFACE_H
 #define SPARSEMORPH_RENDER_INTERFACE_H
 
+#include "dense_interface.h"  // the dense-attribute method's vertex-buffer bindings
 #include "skin_interface.h"  // SkinHeader: the head of a skinned item's joint buffer range
 
 #ifdef __cplusplus
@@ -25,7 +26,7 @@ using uint = std::uint32_t;
 #define SM_RENDER_BINDING_VERTICES 0    // MorphVertex: the base, or a method's morphed vertices
 #define SM_RENDER_BINDING_ACCUM 1       // fused path: the accumulator words
 #define SM_RENDER_BINDING_UV 2          // vec2 uvs (stride 0 over one zero uv without them)
-#define SM_RENDER_BINDING_FIRST_SLOT 3  // dense-attribute: slot i's records at FIRST_SLOT + i
+#define SM_RENDER_BINDING_FIRST_SLOT SM_DENSE_ATTRIBUTE_FIRST_BINDING  // dense-attribute: slot i's records at FIRST_SLOT + i
 
 // Descriptor set 0
 #define SM_RENDER_SET_STATE 0         // uniform MorphState (fused path; a placeholder otherwise)

@@ -58,6 +58,7 @@ add_executable(gpu_tests
   gpu_evaluator_test.cpp
   gpu_harness_test.cpp
   gpu_heat_map_test.cpp
+  gpu_device_features_test.cpp
   gpu_methods_test.cpp
   morphview_test.cpp
   gpu_recording_test.cpp

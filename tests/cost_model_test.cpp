@@ -1,4 +1,4 @@
-// The cost model behind `auto` (tools/cost_model.h): the formula, the choice, the cache file.
+// The cost model behind `auto` (methods/cost_model.h): the formula, the choice, the cache file.
 #include <array>
 #include <cmath>
 #include <limits>
@@ -8,8 +8,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sparsemorph/error.h>
-#include <sparsemorph/tools/cost_model.h>
-#include <sparsemorph/tools/procedural_mesh.h>
+#include <sparsemorph/methods/cost_model.h>
+#include <sparsemorph/render/cost_calibration.h>
+#include <sparsemorph/morph/procedural_mesh.h>
 
 namespace sparsemorph {
 namespace {

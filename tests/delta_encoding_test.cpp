@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <sparsemorph/error.h>
 #include <sparsemorph/morph/delta_pruning.h>
-#include <sparsemorph/tools/procedural_mesh.h>
+#include <sparsemorph/morph/procedural_mesh.h>
 
 #include "morph/delta_encoding.h"
 #include "morph_interface.h"

@@ -6,7 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sparsemorph/morph/morph_batch.h>
-#include <sparsemorph/tools/procedural_mesh.h>
+#include <sparsemorph/morph/procedural_mesh.h>
 
 #include "gpu_test_support.h"
 #include "sparsemorph/error.h"
@@ -135,9 +135,9 @@ TEST_F(GpuTest, BatchRefusesWhatItCannotHoldWithClearErrors) {
   EXPECT_THAT([&] { batch.readState(5); }, ::testing::ThrowsMessage<Error>(HasSubstr("member 5 of 2")));
 
   // createMorphs splits what one batch cannot hold instead of failing.
-  const MorphMesh& m = mesh;
-  const std::vector<MethodSetup> setups = {{context().device(), m, split1}, {context().device(), m, split2},
-                                           {context().device(), m, split2}};
+  const GpuMesh g1(context().device(), mesh), g2(context().device(), mesh);
+  const MethodOptions tiny{.evaluator = {.maxSegmentBytes = 4800}};
+  const std::vector<MethodSetup> setups = {{mesh, g1, tiny}, {mesh, g2, tiny}, {mesh, g2, tiny}};
   const auto morphs = createMorphs("sparse", setups);
   ASSERT_EQ(morphs.size(), 3u);
   EXPECT_NE(morphs[0]->passGroup(), morphs[1]->passGroup());
@@ -148,13 +148,13 @@ TEST_F(GpuTest, BatchRefusesWhatItCannotHoldWithClearErrors) {
 // one by one render, fused and finalized.
 TEST_F(GpuTest, MorphsMadeTogetherRenderWhatMorphsMadeAloneRender) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 6, .density = 0.3, .seed = 12});
-  const MorphEvaluator evaluator(context().device(), mesh);
+  const GpuMesh gpu(context().device(), mesh);
   RenderSettings settings;
   settings.width = settings.height = 96;
   OffscreenRenderer renderer(context().device(), settings);
   for (const bool fused : {true, false}) {
     SCOPED_TRACE(fused ? "fused" : "finalized");
-    const MethodSetup setup{context().device(), mesh, evaluator, {.fused = fused}};
+    const MethodSetup setup{mesh, gpu, {.fused = fused}};
     const std::vector<MethodSetup> setups(3, setup);
     const auto together = createMorphs("sparse", setups);
     std::vector<std::unique_ptr<MeshMorph>> alone;

@@ -28,14 +28,14 @@ Counts countHues(const Image& image, const glm::vec4& background) {
 TEST_F(GpuTest, HeatShadingColoursWhatTheTargetMovesAndNothingElse) {
   // One target moving a band of 25% of the sphere.
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 1, .density = 0.25, .seed = 6});
-  const MorphEvaluator evaluator(context().device(), mesh);
+  const GpuMesh gpu(context().device(), mesh);
   RenderSettings settings;
   settings.width = settings.height = 128;
   settings.shading = Shading::Heat;
   settings.camera.yawDegrees = 0.0f;
   OffscreenRenderer renderer(context().device(), settings);
   const auto render = [&](const char* method, float weight) {
-    const auto morph = createMorph(method, {context().device(), mesh, evaluator});
+    const auto morph = createMorph(method, {mesh, gpu});
     const std::vector<float> w{weight};
     morph->setWeights(w);
     const DrawItem item{morph.get()};

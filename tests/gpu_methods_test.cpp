@@ -54,10 +54,11 @@ TEST_F(GpuTest, IdleWeightsSkipTheSparsePassesAndDrawTheBase) {
   instance.mappedWeights()[1] = 1.0f;
   EXPECT_FALSE(instance.idle()) << "written through the mapping: the host cannot know";
 
-  const auto sparse = createMorph("sparse", {context().device(), mesh, evaluator});
-  sparse->setWeights(std::vector<float>(4, 0.0f));
+  const GpuMesh gpu(context().device(), mesh);
+  const auto sparse = createMorph("sparse", {mesh, gpu, {.evaluator = {.weightThreshold = 0.01f}}});
+  sparse->setWeights(std::vector<float>{0.0f, 0.01f, 0.0f, 5.0f});  // at the threshold, or on an empty target
   EXPECT_EQ(sparse->vertexInputs().kind, VertexInputs::Kind::Vertices);
-  EXPECT_EQ(sparse->vertexInputs().vertices, evaluator.baseVertexBuffer());
+  EXPECT_EQ(sparse->vertexInputs().vertices, gpu.baseVertexBuffer());
   const auto base = sparse->readBack();
   for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) ASSERT_EQ(glm::vec3(base[v].position[0], base[v].position[1], base[v].position[2]), mesh.positions[v]);
   sparse->setWeights(std::vector<float>{0.5f, 0.0f, 0.0f, 0.0f});
@@ -95,7 +96,8 @@ TEST_F(GpuTest, DenseComputeAndCpuMatchTheReference) {
   // 3001 vertices: the CPU split into 1, 2 and 3 threads leaves uneven ranges.
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3001, .targets = 12, .density = 0.2, .seed = 21});
   const std::vector<float> weights = makeRandomWeights(12, 7, 5, -1.5f, 2.0f);
-  DenseMorphTargets dense(context().device(), mesh);
+  const GpuMesh gpu(context().device(), mesh);
+  DenseMorphTargets dense(gpu, mesh);
   dense.setWeights(weights);
   EXPECT_EQ(dense.activeCount(), 7u);
   context().submitAndWait([&](VkCommandBuffer cmd) { dense.recordCompute(cmd); });

@@ -110,8 +110,8 @@ TEST_F(GpuTest, RecordingIntoTheCallersRenderingGivesTheOffscreenPixels) {
 
 TEST_F(GpuTest, RecordingRefusesAFrameIndexPastItsFramesInFlight) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 300, .targets = 2, .density = 0.5, .seed = 3});
-  MorphEvaluator evaluator(context().device(), mesh);
-  const auto morph = createMorph("sparse", {context().device(), mesh, evaluator});
+  const GpuMesh gpu(context().device(), mesh);
+  const auto morph = createMorph("sparse", {mesh, gpu});
   morph->setWeights(std::vector<float>{1.0f, 0.0f});
   MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(1), .framesInFlight = 2});
   const DrawItem item{morph.get()};

@@ -97,8 +97,8 @@ struct HeadScene {
 
 Image renderMesh(Context& context, const MorphMesh& mesh, const std::vector<float>& weights, RenderSettings settings,
                  const Bounds* framing = nullptr, MethodOptions options = {}) {
-  MorphEvaluator evaluator(context.device(), mesh);
-  const auto morph = createMorph("sparse", {context.device(), mesh, evaluator, options});
+  const GpuMesh gpu(context.device(), mesh);
+  const auto morph = createMorph("sparse", {mesh, gpu, options});
   morph->setWeights(weights);
   OffscreenRenderer renderer(context.device(), settings);
   const DrawItem item{morph.get(), glm::mat4(1.0f), glm::vec4(0.8f, 0.78f, 0.75f, 1.0f)};
@@ -129,8 +129,8 @@ std::size_t coveredPixels(const Image& image, const glm::vec4& background) {
 // transform with negative determinant flips the winding.
 TEST_F(GpuTest, SingleSidedFacesAreCulledFromBehindUnlessDoubleSided) {
   const MorphMesh mesh = facingQuad();
-  MorphEvaluator evaluator(context().device(), mesh);
-  const auto morph = createMorph("sparse", {context().device(), mesh, evaluator});
+  const GpuMesh gpu(context().device(), mesh);
+  const auto morph = createMorph("sparse", {mesh, gpu});
   morph->setWeights(std::vector<float>{1.0f});
   RenderSettings settings;
   settings.width = settings.height = 64;
@@ -258,8 +258,8 @@ TEST_F(GpuTest, WireframeOverlayDrawsDarkEdges) {
 
 TEST_F(GpuTest, BaseColourTextureIsSampledAndAMissingOneIsAClearError) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 900, .targets = 1, .density = 0.5, .seed = 5});
-  MorphEvaluator evaluator(context().device(), mesh);
-  const auto morph = createMorph("sparse", {context().device(), mesh, evaluator});
+  const GpuMesh gpu(context().device(), mesh);
+  const auto morph = createMorph("sparse", {mesh, gpu});
   morph->setWeights(std::vector<float>{1.0f});
   TextureImage checker;
   checker.source = "checker";
@@ -314,12 +314,12 @@ TEST_F(GpuTest, SparseAndDenseMethodsRenderTheSamePose) {
 
 TEST_F(GpuTest, NoneDrawsTheBaseWhateverTheWeights) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 3, .density = 0.3, .seed = 4});
-  MorphEvaluator evaluator(context().device(), mesh);
-  const auto rest = createMorph("sparse", {context().device(), mesh, evaluator});
+  const GpuMesh gpu(context().device(), mesh);
+  const auto rest = createMorph("sparse", {mesh, gpu});
   rest->setWeights(std::vector<float>(3, 0.0f));
-  const auto posed = createMorph("sparse", {context().device(), mesh, evaluator});
+  const auto posed = createMorph("sparse", {mesh, gpu});
   posed->setWeights(std::vector<float>{1.0f, -0.5f, 0.8f});
-  const auto none = createMorph("none", {context().device(), mesh, evaluator});
+  const auto none = createMorph("none", {mesh, gpu});
   none->setWeights(std::vector<float>{1.0f, -0.5f, 0.8f});
   RenderSettings settings;
   settings.width = settings.height = 96;
@@ -342,25 +342,25 @@ TEST_F(GpuTest, NoneDrawsTheBaseWhateverTheWeights) {
 TEST_F(GpuTest, DenseAttributeBindsEveryTargetOrOnlyTheActiveOnes) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 6, .density = 0.1, .seed = 9});
   const std::vector<float> w = {0.0f, 0.5f, 0.0f, -1.0f, 0.0f, 0.0f};
-  DenseMorphTargets all(context().device(), mesh);
+  const GpuMesh gpu(context().device(), mesh);
+  DenseMorphTargets all(gpu, mesh);
   all.setWeights(w);
   ASSERT_EQ(all.attributeSlots().size(), 6u);  // the classic renderer: every target, in order
   EXPECT_EQ(all.attributeSlots()[3].target, 3u);
   EXPECT_EQ(all.attributeSlots()[0].positionScale, 0.0f);
-  DenseMorphTargets active(context().device(), mesh, {.binding = AttributeBinding::ActiveTargets});
+  DenseMorphTargets active(gpu, mesh, {.binding = AttributeBinding::ActiveTargets});
   active.setWeights(w);
   ASSERT_EQ(active.attributeSlots().size(), 2u);
   EXPECT_EQ(active.attributeSlots()[0].target, 3u);  // largest |w| first
   EXPECT_EQ(active.activeCount(), 2u);
   // Both bindings draw the same pose.
-  MorphEvaluator evaluator(context().device(), mesh);
   RenderSettings settings;
   settings.width = settings.height = 96;
   OffscreenRenderer renderer(context().device(), settings);
   const Bounds framing = conservativeBounds(mesh, w);
-  const auto allMorph = createMorph("dense-attribute", {context().device(), mesh, evaluator});
+  const auto allMorph = createMorph("dense-attribute", {mesh, gpu});
   const auto activeMorph =
-      createMorph("dense-attribute", {context().device(), mesh, evaluator, {.binding = AttributeBinding::ActiveTargets}});
+      createMorph("dense-attribute", {mesh, gpu, {.binding = AttributeBinding::ActiveTargets}});
   allMorph->setWeights(w);
   activeMorph->setWeights(w);
   EXPECT_EQ(allMorph->report().boundTargets, 6u);
@@ -374,7 +374,8 @@ TEST_F(GpuTest, DenseAttributeBindsEveryTargetOrOnlyTheActiveOnes) {
 
 TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 20, .density = 0.1, .seed = 9});
-  DenseMorphTargets dense(context().device(), mesh);
+  const GpuMesh gpu(context().device(), mesh);
+  DenseMorphTargets dense(gpu, mesh);
   std::vector<float> w(20);
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = (i % 2 ? -1.0f : 1.0f) * static_cast<float>(i + 1) / 20.0f;
   dense.setWeights(w);
@@ -396,7 +397,8 @@ TEST_F(GpuTest, DenseStorageBeyondItsBindingsIsRefusedUpFront) {
   const auto refused = AllOf(HasSubstr("dense storage of 70 targets x 1000000 vertices needs"),
                              HasSubstr("the dense baselines cannot run this workload"));
   EXPECT_THAT(DenseMorphTargets::refusal(context().device(), mesh), refused);
-  EXPECT_THAT([&] { DenseMorphTargets dense(context().device(), mesh); }, ::testing::ThrowsMessage<Error>(refused));
+  const GpuMesh gpu(context().device(), mesh);
+  EXPECT_THAT([&] { DenseMorphTargets dense(gpu, mesh); }, ::testing::ThrowsMessage<Error>(refused));
   // Six targets fit (in one binding).
   MorphMesh six = mesh;
   six.targets.resize(6);

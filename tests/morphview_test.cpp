@@ -9,7 +9,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sparsemorph/render/image_io.h>
+#include <sparsemorph/assets/image_io.h>
 
 #include "run_command.h"
 #include "sample_files.h"

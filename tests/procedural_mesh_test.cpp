@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 #include <sparsemorph/error.h>
 #include <sparsemorph/morph/morph_mesh.h>
-#include <sparsemorph/tools/procedural_mesh.h>
+#include <sparsemorph/morph/procedural_mesh.h>
 
 namespace sparsemorph {
 namespace {

@@ -128,8 +128,8 @@ void parse(int argc, char** argv, Args& args) {
     if (!args.asset.empty()) throw UsageError("more than one asset given ('" + a + "')");
     args.asset = a;
   }
-  if (args.method != "auto" && !sparsemorph::findMorphMethod(args.method)) {
-    throw UsageError("unknown --method '" + args.method + "' (" + sparsemorph::morphMethodNames() + ", auto)");
+  if (!sparsemorph::isMorphMethodName(args.method)) {
+    throw UsageError("unknown --method '" + args.method + "' (" + sparsemorph::morphMethodNames(", ", true) + ")");
   }
   args.scene.method = args.method;
   if (args.asset.empty() ||
@@ -196,7 +196,7 @@ int run(const Args& args) {
   const auto weights = resolveMeshWeights(asset, args.pose);
   Context context(args.context);
   SceneOptions scene = args.scene;
-  if (scene.method == "auto") {  // the cheapest for this pose on this device (tools/cost_model.h)
+  if (scene.method == kAutoMethod) {  // the cheapest for this pose on this device (methods/cost_model.h)
     bool calibrated = false;
     const CostModel model = loadOrCalibrateCostModel(context.device(), &calibrated);
     const MethodChoice choice = chooseMethod(model, assetLoads(asset, weights), scene.methodOptions.binding);

@@ -16,6 +16,6 @@ if(NOT glfw3_FOUND OR NOT IMGUI_FOUND)
   return()
 endif()
 add_executable(morphview main.cpp swapchain.cpp viewer_app.cpp viewer_frame.cpp viewer_ui.cpp)
-# sparsemorph_internal: the engine's RAII Vulkan owners and barrier helper (engine/src/vulkan), as the tests use them.
-target_link_libraries(morphview PRIVATE morphview_state sparsemorph_cli sparsemorph_internal glfw PkgConfig::IMGUI)
+# Public headers only (sparsemorph/vulkan/device_objects.h for its depth images, read-back and barriers).
+target_link_libraries(morphview PRIVATE morphview_state sparsemorph_cli sparsemorph::sparsemorph glfw PkgConfig::IMGUI)
 target_compile_options(morphview PRIVATE ${SPARSEMORPH_WARNINGS})

@@ -17,7 +17,7 @@ void usage(std::FILE* out) {
   std::fputs(
       "usage: morphview ASSET [options]     (.gltf, .glb, or an OBJ base with --targets DIR)\n"
       "  --targets DIR         OBJ target set: one OBJ per target beside the base\n"
-      "  --method NAME         sparse (default), dense-compute, dense-attribute, cpu, none\n"
+      "  --method NAME         sparse (default), dense-compute, dense-attribute, cpu, none, or auto\n"
       "  --weight NAME=V --weight-index I=V --time T --animation NAME   the starting pose\n"
       "  --size WxH (1280x720)  --camera YAW,PITCH[,DISTANCE[,FOV]]  --no-vsync  --hide-ui\n"
       "  --frames N            run N frames, then exit (default: until the window closes)\n"
@@ -75,8 +75,8 @@ void parse(int argc, char** argv, morphview::ViewerOptions& o) {
     if (!o.asset.empty()) throw UsageError("more than one asset given ('" + a + "')");
     o.asset = a;
   }
-  if (!sparsemorph::findMorphMethod(o.method)) {
-    throw UsageError("unknown --method '" + o.method + "' (" + sparsemorph::morphMethodNames() + ")");
+  if (!sparsemorph::isMorphMethodName(o.method)) {
+    throw UsageError("unknown --method '" + o.method + "' (" + sparsemorph::morphMethodNames(", ", true) + ")");
   }
   if (o.asset.empty()) {
     usage(stderr);

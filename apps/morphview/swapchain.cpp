@@ -5,7 +5,7 @@
 
 #include <sparsemorph/error.h>
 
-#include "vulkan/vk_check.h"
+#include "viewer_check.h"
 
 namespace morphview {
 namespace {
@@ -168,9 +168,8 @@ void Swapchain::createImageResources(std::uint32_t i) {
   view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   VK_CHECK(vkCreateImageView(device_.device, &view, nullptr, &views_.emplace_back()));
 
-  depth_.push_back(sparsemorph::vk::createImage(device_, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                                                VK_SAMPLE_COUNT_1_BIT, width, height, VK_IMAGE_ASPECT_DEPTH_BIT,
-                                                "depth image"));
+  depth_.emplace_back(device_, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_SAMPLE_COUNT_1_BIT, width,
+                      height, VK_IMAGE_ASPECT_DEPTH_BIT, "depth image");
 
   VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
   fb.renderPass = uiPass_;

@@ -13,7 +13,7 @@
 
 #include <sparsemorph/vulkan/gpu_device.h>
 
-#include "vulkan/gpu_image.h"  // the engine's RAII image owner (an in-tree app may use engine/src)
+#include <sparsemorph/vulkan/device_objects.h>
 
 namespace morphview {
 
@@ -37,8 +37,8 @@ class Swapchain {
   std::uint32_t minImageCount() const { return minImages_; }
   VkImage image(std::uint32_t i) const { return images_[i]; }
   VkImageView view(std::uint32_t i) const { return views_[i]; }
-  VkImage depthImage(std::uint32_t i) const { return depth_[i].image.get(); }
-  VkImageView depthView(std::uint32_t i) const { return depth_[i].view.get(); }
+  VkImage depthImage(std::uint32_t i) const { return depth_[i].image(); }
+  VkImageView depthView(std::uint32_t i) const { return depth_[i].view(); }
   VkRenderPass uiPass() const { return uiPass_; }
   VkFramebuffer framebuffer(std::uint32_t i) const { return framebuffers_[i]; }
   // Signalled by the submit that drew into image i, waited on by its present.
@@ -58,7 +58,7 @@ class Swapchain {
   VkRenderPass uiPass_ = VK_NULL_HANDLE;
   std::vector<VkImage> images_;
   std::vector<VkImageView> views_;
-  std::vector<sparsemorph::vk::GpuImage> depth_;
+  std::vector<sparsemorph::DeviceImage> depth_;
   std::vector<VkFramebuffer> framebuffers_;
   std::vector<VkSemaphore> renderDone_;
 };

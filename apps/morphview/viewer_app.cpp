@@ -13,7 +13,7 @@
 #include <imgui.h>
 
 #include "viewer_gpu.h"
-#include "vulkan/vk_check.h"
+#include "viewer_check.h"
 
 namespace morphview {
 
@@ -22,7 +22,7 @@ namespace sm = sparsemorph;
 namespace {
 
 void checkUi(VkResult r) {  // ImGui's Vulkan backend reports its own calls' results here
-  if (r != VK_SUCCESS) throw sm::Error(std::string("the UI's Vulkan backend: ") + sm::vk::resultName(r));
+  if (r != VK_SUCCESS) throw sm::Error(std::string("the UI's Vulkan backend: ") + sm::vkResultName(r));
 }
 
 }  // namespace
@@ -172,6 +172,7 @@ App::Model::Model(const sm::GpuDevice& device, sm::MorphAsset loaded, const std:
   nodeWorlds = sm::resolveNodeWorlds(asset, pose);
   sm::SceneOptions scene;
   scene.method = method;
+  scene.typicalWeights = state.weights();  // what auto weighs
   for (std::uint32_t f = 0; f < kFramesInFlight; ++f) scenes.push_back(std::make_unique<sm::PosedScene>(device, asset, scene));
   frame();
 }
@@ -277,6 +278,7 @@ void App::setMethod(const std::string& method) {
   vkDeviceWaitIdle(gpu_->device().device);
   sm::SceneOptions scene;
   scene.method = method;
+  scene.typicalWeights = model_->state.weights();  // auto: the cheapest for the pose on screen
   std::vector<std::unique_ptr<sm::PosedScene>> scenes;
   for (std::uint32_t f = 0; f < kFramesInFlight; ++f) {
     scenes.push_back(std::make_unique<sm::PosedScene>(gpu_->device(), model_->asset, scene));

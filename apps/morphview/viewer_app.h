@@ -22,8 +22,8 @@
 
 struct GLFWwindow;
 
-namespace sparsemorph::vk {
-class GpuBuffer;
+namespace sparsemorph {
+class HostBuffer;
 }
 
 namespace morphview {
@@ -61,7 +61,7 @@ class App {
   bool frame(const std::filesystem::path* screenshot);
   void openDropped();
   void submitAndPresent(VkCommandBuffer cmd, VkSemaphore acquired, VkFence fence, std::uint32_t image);
-  void recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const sparsemorph::vk::GpuBuffer* shot);
+  void recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const sparsemorph::HostBuffer* shot);
   void drawUi();
   void posesPanel();
   void methodPanel();

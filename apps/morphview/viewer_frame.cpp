@@ -12,8 +12,7 @@
 #include <imgui.h>
 
 #include "viewer_gpu.h"
-#include "vulkan/gpu_image.h"
-#include "vulkan/vk_check.h"
+#include "viewer_check.h"
 
 namespace morphview {
 
@@ -41,7 +40,7 @@ sm::Image toImage(const std::vector<std::byte>& bytes, VkExtent2D extent, VkForm
 
 }  // namespace
 
-void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const sm::vk::GpuBuffer* shot) {
+void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t slot, const sm::HostBuffer* shot) {
   Gpu& g = *gpu_;
   const Swapchain& sc = *g.swapchain;
   const VkExtent2D extent = sc.extent();
@@ -54,11 +53,11 @@ void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t sl
   sm::MeshRenderer::recordMorphs(cmd, items);
   if (timestamps) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps, 1);
   g.frames[slot].timed = timestamps != VK_NULL_HANDLE;
-  sm::vk::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+  sm::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, 0,
                VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
   const VkPipelineStageFlags tests = VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
-  sm::vk::imageBarrier(cmd, sc.depthImage(image), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+  sm::imageBarrier(cmd, sc.depthImage(image), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, tests, VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, tests,
                VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
   VkRenderingAttachmentInfo color{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
@@ -98,14 +97,14 @@ void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t sl
   if (options_.showUi) ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd);
   vkCmdEndRenderPass(cmd);
   if (!shot) return;
-  sm::vk::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+  sm::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT,
                VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
   VkBufferImageCopy region{};
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   region.imageExtent = {extent.width, extent.height, 1};
-  vkCmdCopyImageToBuffer(cmd, sc.image(image), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, shot->get(), 1, &region);
-  sm::vk::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+  vkCmdCopyImageToBuffer(cmd, sc.image(image), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, shot->buffer(), 1, &region);
+  sm::imageBarrier(cmd, sc.image(image), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
   VkMemoryBarrier host{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT};
   vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &host, 0, nullptr, 0,
@@ -212,11 +211,10 @@ bool App::frame(const std::filesystem::path* screenshot) {
   if (!model_->nodeWorlds.empty()) model_->drawn(slot).setNodeWorlds(model_->nodeWorlds);
   g.setWeightsMs = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - setStart).count();
   g.renderer->prepare(model_->drawn(slot).drawItems());
-  std::unique_ptr<sm::vk::GpuBuffer> shot;
+  std::unique_ptr<sm::HostBuffer> shot;
   if (screenshot) {
-    shot = std::make_unique<sm::vk::GpuBuffer>(g.device(), VkDeviceSize(drawn.width) * drawn.height * 4,
-                                              VK_BUFFER_USAGE_TRANSFER_DST_BIT, sm::vk::MemoryUse::HostVisible,
-                                              "screenshot read-back");
+    shot = std::make_unique<sm::HostBuffer>(g.device(), VkDeviceSize(drawn.width) * drawn.height * 4,
+                                            VK_BUFFER_USAGE_TRANSFER_DST_BIT, "screenshot read-back");
   }
   VK_CHECK(vkResetCommandBuffer(f.cmd, 0));
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -228,7 +226,7 @@ bool App::frame(const std::filesystem::path* screenshot) {
   submitAndPresent(f.cmd, f.acquired, f.done, image);
   if (shot) {
     VK_CHECK(vkWaitForFences(device, 1, &f.done, VK_TRUE, UINT64_MAX));
-    sm::saveImage(toImage(shot->download(shot->size()), drawn, format), *screenshot);
+    sm::saveImage(toImage(shot->read(), drawn, format), *screenshot);
     std::fprintf(stderr, "morphview: screenshot written to %s\n", screenshot->string().c_str());
   }
   return true;

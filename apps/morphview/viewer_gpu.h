@@ -10,7 +10,6 @@
 #include <sparsemorph/sparsemorph.h>
 
 #include "swapchain.h"
-#include "vulkan/gpu_buffer.h"
 #include "viewer_app.h"
 
 struct GLFWwindow;

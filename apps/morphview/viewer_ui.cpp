@@ -129,7 +129,7 @@ void App::exportPng(const std::filesystem::path& path, int width, int height) {
   settings.shading = gpu_->shading;
   settings.wireframe = gpu_->wireframe;
   sm::SceneOptions scene;
-  scene.method = model_->method;
+  scene.method = model_->scenes.front()->method();  // auto as resolved for the scenes on screen
   sm::saveImage(sm::renderAssetPose(gpu_->device(), model_->asset, model_->state.weights(), settings, scene), path);
   status_ = "written " + path.string();
 }
@@ -138,10 +138,13 @@ void App::exportPng(const std::filesystem::path& path, int width, int height) {
 void App::methodPanel() {
   Model& model = *model_;
   if (ImGui::BeginCombo("method", model.method.c_str())) {
-    for (const sm::MethodInfo& m : sm::morphMethods()) {
-      if (ImGui::Selectable(std::string(m.name).c_str(), m.name == model.method)) {
+    std::vector<std::string> names;
+    for (const sm::MethodInfo& m : sm::morphMethods()) names.emplace_back(m.name);
+    names.emplace_back(sm::kAutoMethod);  // the cheapest for the current pose on this device
+    for (const std::string& name : names) {
+      if (ImGui::Selectable(name.c_str(), name == model.method)) {
         try {
-          setMethod(std::string(m.name));
+          setMethod(name);
           message_.clear();
         } catch (const std::exception& e) {
           message_ = e.what();
@@ -150,6 +153,7 @@ void App::methodPanel() {
     }
     ImGui::EndCombo();
   }
+  if (model.method == sm::kAutoMethod) ImGui::Text("auto picked %s", model.scenes.front()->method().c_str());
   const float mean = frameMs_.empty() ? 0.0f : std::accumulate(frameMs_.begin(), frameMs_.end(), 0.0f) / static_cast<float>(frameMs_.size());
   ImGui::Text("frame %.2f ms (%.0f fps)", mean, mean > 0 ? 1000.0f / mean : 0.0f);
   if (gpu_->morphMs >= 0.0f) {

@@ -46,8 +46,10 @@ void sparseUpload(benchmark::State& state) {
 }
 BENCHMARK(sparseUpload)->Unit(benchmark::kMillisecond);
 
+// The dense records beside the shared base (uploaded once, as every method shares it).
 void denseUpload(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(std::make_unique<sm::DenseMorphTargets>(context().device(), faceMesh()));
+  const sm::GpuMesh base(context().device(), faceMesh());
+  for (auto _ : state) benchmark::DoNotOptimize(std::make_unique<sm::DenseMorphTargets>(base, faceMesh()));
 }
 BENCHMARK(denseUpload)->Unit(benchmark::kMillisecond);
 

@@ -60,7 +60,8 @@ void usage(std::FILE* out) {
       "  --preset face-14|face-50|arkit|scan|crowd|large|character|all\n"
       "  --sweep active=0,1,2,4,...|density=0.02,0.05,...|vertices=...  copies of the last workload\n"
       "        (active also works on an asset; density and vertices need a procedural one)\n"
-      "Methods:  --methods none,sparse,dense-compute,dense-attribute,cpu (default: all)\n"
+      "Methods:  --methods none,sparse,dense-compute,dense-attribute,cpu,auto (default: all but auto;\n"
+      "          auto is measured as the method it picks for the workload's first frame)\n"
       "          --dense-binding all|active  dense-attribute binds every target (the classic way, default)\n"
       "                                      or only the active ones (three.js)\n"
       "          --threads N   threads of the cpu method (default: every core)\n"
@@ -166,7 +167,9 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
   if (a == "--methods") {
     args.run.methods.clear();
     for (const std::string& name : splitList(list.value(a, "a list"))) {
-      if (!sm::findMorphMethod(name)) throw UsageError("unknown method '" + name + "' (" + sm::morphMethodNames() + ")");
+      if (!sm::isMorphMethodName(name)) {
+        throw UsageError("unknown method '" + name + "' (" + sm::morphMethodNames(", ", true) + ")");
+      }
       args.run.methods.push_back(name);
     }
   } else if (a == "--dense-binding") {

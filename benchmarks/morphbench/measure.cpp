@@ -90,18 +90,22 @@ std::vector<std::pair<std::uint32_t, std::uint64_t>> meanLoads(const Workload& w
 
 // One state per method, its morphs built for every part; a method that cannot hold the
 // workload keeps the reason and is skipped.
-std::vector<MethodState> createStates(const sm::GpuDevice& device, const Workload& workload,
-                                      const std::vector<const sm::MorphEvaluator*>& evaluators,
+std::vector<MethodState> createStates(const Workload& workload,
+                                      const std::vector<const sm::GpuMesh*>& gpuMeshes,
                                       const RunOptions& options, const Progress& progress) {
   const auto& parts = workload.parts();
-  const sm::MethodOptions methodOptions{true, options.binding, options.cpuThreads};
+  const sm::MethodOptions methodOptions{
+      .binding = options.binding, .cpuThreads = options.cpuThreads, .costModel = options.costModel};
+  const std::vector<std::vector<float>> typical = workload.weightsAt(0);  // what auto weighs
   std::vector<MethodState> states;
   for (const std::string& method : options.methods) {
     MethodState& m = states.emplace_back();
     m.method = method;
     try {
       std::vector<sm::MethodSetup> setups;
-      for (std::size_t p = 0; p < parts.size(); ++p) setups.push_back({device, *parts[p].mesh, *evaluators[p], methodOptions});
+      for (std::size_t p = 0; p < parts.size(); ++p) {
+        setups.push_back({*parts[p].mesh, *gpuMeshes[p], methodOptions, typical[p]});
+      }
       // Together: the sparse method evaluates every part (primitives, instances) in one batch,
       // unless --unbatched asks for one evaluation per part.
       if (options.unbatched) {
@@ -302,15 +306,16 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
   result.density = workload.density();
 
   progress("uploading");
-  // One evaluator per mesh (the shared base and deltas); instances of a mesh share it.
-  std::map<const sm::MorphMesh*, std::unique_ptr<sm::MorphEvaluator>> shared;
-  std::vector<const sm::MorphEvaluator*> evaluators;
+  // One GpuMesh per mesh (the shared base; the sparse method's evaluator is shared with it):
+  // instances of a mesh share it.
+  std::map<const sm::MorphMesh*, std::unique_ptr<sm::GpuMesh>> shared;
+  std::vector<const sm::GpuMesh*> gpuMeshes;
   for (const Part& part : workload.parts()) {
-    auto& e = shared[part.mesh];
-    if (!e) e = std::make_unique<sm::MorphEvaluator>(device, *part.mesh);
-    evaluators.push_back(e.get());
+    auto& g = shared[part.mesh];
+    if (!g) g = std::make_unique<sm::GpuMesh>(device, *part.mesh);
+    gpuMeshes.push_back(g.get());
   }
-  std::vector<MethodState> states = createStates(device, workload, evaluators, options, progress);
+  std::vector<MethodState> states = createStates(workload, gpuMeshes, options, progress);
   const auto weights = measureFrames(device, workload, states, options, progress);
 
   progress("checking against the CPU reference");

@@ -293,9 +293,10 @@ void Workload::replicate(std::uint32_t instances) {
     poses_ = [singlePoses, instances, animated](std::uint32_t frame) {
       PartPoses all;
       for (std::uint32_t i = 0; i < instances; ++i) {
-        PartPoses one = singlePoses(animated ? frame + kInstancePhase * i : frame);
-        all.worlds.insert(all.worlds.end(), one.worlds.begin(), one.worlds.end());
-        all.joints.insert(all.joints.end(), std::make_move_iterator(one.joints.begin()), std::make_move_iterator(one.joints.end()));
+        PartPoses posed = singlePoses(animated ? frame + kInstancePhase * i : frame);
+        all.worlds.insert(all.worlds.end(), posed.worlds.begin(), posed.worlds.end());
+        all.joints.insert(all.joints.end(), std::make_move_iterator(posed.joints.begin()),
+                          std::make_move_iterator(posed.joints.end()));
       }
       return all;
     };

@@ -9,7 +9,7 @@ namespace {
 class CpuMorph final : public MeshMorph {
  public:
   explicit CpuMorph(const MethodSetup& s)
-      : MeshMorph(s.evaluator.geometry()), cpu_(s.device, s.mesh, s.options.cpuThreads) {}
+      : MeshMorph(s.gpu.geometry()), gpu_(s.gpu), cpu_(s.gpu.device(), s.mesh, s.options.cpuThreads) {}
 
   std::string_view name() const override { return "cpu"; }
   MorphStage stage() const override { return MorphStage::Host; }
@@ -29,14 +29,17 @@ class CpuMorph final : public MeshMorph {
   }
 
  private:
+  GpuMesh gpu_;  // the indices and uvs it draws
   CpuMorphTargets cpu_;
 };
 
 }  // namespace
 
 MethodInfo cpuMethod() {
-  return {"cpu", "multi-threaded sparse accumulate on the CPU, then the upload",
-          [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<CpuMorph>(s); }};
+  return {.name = "cpu",
+          .summary = "multi-threaded sparse accumulate on the CPU, then the upload",
+          .create = [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<CpuMorph>(s); },
+          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}}};
 }
 
 }  // namespace sparsemorph

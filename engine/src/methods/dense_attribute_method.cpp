@@ -1,6 +1,8 @@
 // The `dense-attribute` method, the classic renderer's: dense deltas bound as vertex attributes
 // and summed in the vertex shader, at most kDenseAttributeSlots targets (the largest |w| first).
 #include "sparsemorph/methods/dense_morph.h"
+
+#include <algorithm>
 #include "vulkan/gpu_buffer.h"
 
 namespace sparsemorph {
@@ -9,12 +11,12 @@ namespace {
 class DenseAttributeMorph final : public MeshMorph {
  public:
   explicit DenseAttributeMorph(const MethodSetup& s)
-      : MeshMorph(s.evaluator.geometry()),
-        device_(s.device),
-        base_(s.evaluator.baseVertexBuffer()),
+      : MeshMorph(s.gpu.geometry()),
+        device_(s.gpu.device()),
+        gpu_(s.gpu),
         binding_(s.options.binding),
         targets_(s.mesh.targetCount()),
-        dense_(s.device, s.mesh, DenseOptions{s.options.binding}) {}
+        dense_(s.gpu, s.mesh, DenseOptions{s.options.binding}) {}
 
   std::string_view name() const override { return "dense-attribute"; }
   MorphStage stage() const override { return MorphStage::VertexShader; }
@@ -25,7 +27,7 @@ class DenseAttributeMorph final : public MeshMorph {
   void record(VkCommandBuffer) const override {}  // the vertex shader does the work
 
   VertexInputs vertexInputs() const override {
-    VertexInputs in{VertexInputs::Kind::Vertices, base_};  // no slot bound: the base as it is
+    VertexInputs in{VertexInputs::Kind::Vertices, gpu_.baseVertexBuffer()};  // no slot bound: the base as it is
     if (dense_.attributeSlots().empty()) return in;
     in.kind = VertexInputs::Kind::AddAttributes;
     in.slots = dense_.attributeSlots();
@@ -61,18 +63,27 @@ class DenseAttributeMorph final : public MeshMorph {
 
  private:
   GpuDevice device_;
-  VkBuffer base_;
+  GpuMesh gpu_;
   AttributeBinding binding_;
   std::uint32_t targets_;
   DenseMorphTargets dense_;
   std::vector<float> weights_;
 };
 
+// The targets it binds: every target when they fit its slots (AllTargets), else the active ones.
+double boundSlots(const MeshLoad& m, std::uint32_t slotLimit, AttributeBinding binding) {
+  const bool all = binding == AttributeBinding::AllTargets && m.targets <= slotLimit;
+  return all ? m.targets : std::min(m.activeTargets, slotLimit);
+}
+
 }  // namespace
 
 MethodInfo denseAttributeMethod() {
-  return {"dense-attribute", "dense deltas as vertex attributes, summed in the vertex shader (the classic way)",
-          [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<DenseAttributeMorph>(s); }};
+  return {.name = "dense-attribute",
+          .summary = "dense deltas as vertex attributes, summed in the vertex shader (the classic way)",
+          .create = [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<DenseAttributeMorph>(s); },
+          .needs = denseFeatures(),  // its read-back runs the dense compute pass
+          .cost = {.role = AutoRole::Candidate, .terms = {true, false, true, true}, .slotsPerVertex = boundSlots}};
 }
 
 }  // namespace sparsemorph

@@ -8,7 +8,7 @@ namespace {
 class DenseComputeMorph final : public MeshMorph {
  public:
   explicit DenseComputeMorph(const MethodSetup& s)
-      : MeshMorph(s.evaluator.geometry()), device_(s.device), dense_(s.device, s.mesh) {}
+      : MeshMorph(s.gpu.geometry()), device_(s.gpu.device()), gpu_(s.gpu), dense_(s.gpu, s.mesh) {}
 
   std::string_view name() const override { return "dense-compute"; }
   MorphStage stage() const override { return MorphStage::Compute; }
@@ -31,14 +31,23 @@ class DenseComputeMorph final : public MeshMorph {
 
  private:
   GpuDevice device_;
+  GpuMesh gpu_;  // the base it reads, the indices and uvs it draws
   DenseMorphTargets dense_;
 };
 
 }  // namespace
 
 MethodInfo denseComputeMethod() {
-  return {"dense-compute", "dense per-target deltas, one compute pass over every vertex",
-          [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<DenseComputeMorph>(s); }};
+  return {.name = "dense-compute",
+          .summary = "dense per-target deltas, one compute pass over every vertex",
+          .create = [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<DenseComputeMorph>(s); },
+          .needs = denseFeatures(),
+          .cost = {.role = AutoRole::Candidate,
+                   .terms = {true, false, true, true},
+                   // one record per vertex and active target
+                   .slotsPerVertex = [](const MeshLoad& m, std::uint32_t, AttributeBinding) {
+                     return double(m.activeTargets);
+                   }}};
 }
 
 }  // namespace sparsemorph

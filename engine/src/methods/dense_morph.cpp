@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "morph/delta_encoding.h"
 #include "dense_interface.h"
-#include "render_interface.h"
 #include "vulkan/gpu_buffer.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/morph/morph_evaluator.h"
@@ -71,7 +71,7 @@ struct DenseMorphTargets::Impl {
   std::uint32_t vertexCount = 0;
   std::uint32_t maxGroupsX = 65535;
   DenseLayout plan;
-  vk::GpuBuffer base;
+  std::optional<GpuMesh> base;  // the mesh's shared base, read by the compute pass
   std::vector<vk::GpuBuffer> segments;
   vk::GpuBuffer active;  // host-visible uniform DenseActiveList
   vk::GpuBuffer output;
@@ -98,6 +98,9 @@ struct DenseMorphTargets::Impl {
     return s;
   }
 };
+
+// 64-bit integers in the record decoding, an array of storage buffers for the segments.
+DeviceFeatures denseFeatures() { return {.shaderInt64 = true, .storageBufferArrayDynamicIndexing = true}; }
 
 std::string DenseMorphTargets::refusal(const GpuDevice& device, const MorphMesh& mesh) {
   return planDense(device, mesh).refusal;
@@ -137,9 +140,10 @@ void DenseMorphTargets::Impl::uploadRecords(const GpuDevice& gpu, const MorphMes
   }
 }
 
-DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& mesh, const DenseOptions& options)
+DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh, const DenseOptions& options)
     : impl_(std::make_unique<Impl>()) {
   validate(mesh);
+  const GpuDevice& device = base.device();
   Impl& d = *impl_;
   d.device = device;
   d.options = options;
@@ -157,19 +161,11 @@ DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& m
   d.slotLimit = std::min<std::uint32_t>(
       {SM_DENSE_ATTRIBUTE_SLOTS,
        attributes > SM_DENSE_ATTRIBUTE_FIRST_LOCATION ? (attributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / 2 : 0u,
-       bindingsLimit > SM_RENDER_BINDING_FIRST_SLOT ? bindingsLimit - SM_RENDER_BINDING_FIRST_SLOT : 0u});
+       bindingsLimit > SM_DENSE_ATTRIBUTE_FIRST_BINDING ? bindingsLimit - SM_DENSE_ATTRIBUTE_FIRST_BINDING : 0u});
 
   d.uploadRecords(device, mesh);
 
-  std::vector<float> baseData(std::size_t(d.vertexCount) * 6);
-  for (std::uint32_t v = 0; v < d.vertexCount; ++v) {
-    std::memcpy(&baseData[v * 6], &mesh.positions[v], 12);
-    std::memcpy(&baseData[v * 6 + 3], &mesh.normals[v], 12);
-  }
-  const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  d.base = vk::GpuBuffer(device, std::max<std::size_t>(baseData.size(), 6) * 4, storage, vk::MemoryUse::DeviceLocal,
-                         d.name + " dense base");
-  d.base.upload(std::as_bytes(std::span<const float>(baseData)));
+  d.base = base;  // MorphVertex: the vec2 triples the compute pass reads
   d.active = vk::GpuBuffer(device, sizeof(gpu::DenseActiveList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                            vk::MemoryUse::HostVisible, d.name + " dense active list");
   std::memset(d.active.mapped(), 0, d.active.size());
@@ -194,7 +190,7 @@ DenseMorphTargets::DenseMorphTargets(const GpuDevice& device, const MorphMesh& m
   d.pool = std::move(single.pool);
   d.set = single.set;
   VkDescriptorBufferInfo infos[3 + SM_DENSE_MAX_SEGMENTS];
-  infos[0] = {d.base.get(), 0, VK_WHOLE_SIZE};
+  infos[0] = {d.base->baseVertexBuffer(), 0, VK_WHOLE_SIZE};
   infos[1] = {d.active.get(), 0, VK_WHOLE_SIZE};
   infos[2] = {d.output.get(), 0, VK_WHOLE_SIZE};
   for (std::uint32_t i = 0; i < SM_DENSE_MAX_SEGMENTS; ++i) {  // unused array elements repeat segment 0
@@ -279,7 +275,7 @@ std::uint32_t DenseMorphTargets::attributeSlotLimit() const { return impl_->slot
 std::uint32_t DenseMorphTargets::vertexCount() const { return impl_->vertexCount; }
 std::uint64_t DenseMorphTargets::deltaBytes() const { return impl_->plan.bytes; }
 std::uint64_t DenseMorphTargets::deviceBytes() const {
-  std::uint64_t bytes = impl_->base.size() + impl_->output.size() + impl_->active.size();
+  std::uint64_t bytes = impl_->output.size() + impl_->active.size();
   for (const auto& s : impl_->segments) bytes += s.size();
   return bytes;
 }

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "sparsemorph/error.h"
+#include "sparsemorph/methods/cost_model.h"
 
 namespace sparsemorph {
 
@@ -34,27 +35,54 @@ const MethodInfo* findMorphMethod(std::string_view name) {
   return nullptr;
 }
 
-std::string morphMethodNames(std::string_view separator) {
+std::string morphMethodNames(std::string_view separator, bool withAuto) {
   std::string out;
   for (const MethodInfo& m : morphMethods()) {
     if (!out.empty()) out += separator;
     out += m.name;
   }
+  if (withAuto) out += std::string(separator) + std::string(kAutoMethod);
   return out;
 }
 
+bool isMorphMethodName(std::string_view name) { return name == kAutoMethod || findMorphMethod(name); }
+
 const MethodInfo& morphMethod(std::string_view name) {
   const MethodInfo* info = findMorphMethod(name);
-  if (!info) throw Error("unknown morph method '" + std::string(name) + "' (" + morphMethodNames() + ")");
+  if (!info) {
+    throw Error("unknown morph method '" + std::string(name) + "' (" + morphMethodNames(", ", true) + ")");
+  }
   return *info;
 }
 
+std::string resolveMorphMethod(std::string_view name, std::span<const MethodSetup> setups) {
+  if (name != kAutoMethod) return std::string(morphMethod(name).name);
+  const CostModel* model = setups.empty() ? nullptr : setups[0].options.costModel;
+  if (!model) {
+    throw Error("the method 'auto' chooses by the device's cost model: set MethodOptions::costModel "
+                "(loadOrCalibrateCostModel() in sparsemorph/render/cost_calibration.h)");
+  }
+  std::vector<MeshLoad> loads;
+  for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights, s.options.evaluator.weightThreshold));
+  return chooseMethod(*model, loads, setups[0].options.binding).method;
+}
+
+namespace {
+const MethodInfo& checkedMethod(std::string_view name, std::span<const MethodSetup> setups) {
+  const MethodInfo& info = morphMethod(resolveMorphMethod(name, setups));
+  for (const MethodSetup& s : setups) {
+    requireFeatures(s.gpu.device(), info.needs, s.gpu.name() + ": the method '" + std::string(info.name) + "'");
+  }
+  return info;
+}
+}  // namespace
+
 std::unique_ptr<MeshMorph> createMorph(std::string_view method, const MethodSetup& setup) {
-  return morphMethod(method).create(setup);
+  return checkedMethod(method, {&setup, 1}).create(setup);
 }
 
 std::vector<std::unique_ptr<MeshMorph>> createMorphs(std::string_view method, std::span<const MethodSetup> setups) {
-  const MethodInfo& info = morphMethod(method);
+  const MethodInfo& info = checkedMethod(method, setups);
   if (info.createGroup && setups.size() > 1) return info.createGroup(setups);
   std::vector<std::unique_ptr<MeshMorph>> morphs;
   for (const MethodSetup& s : setups) morphs.push_back(info.create(s));

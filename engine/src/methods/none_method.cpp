@@ -10,7 +10,7 @@ namespace {
 class NoneMorph final : public MeshMorph {
  public:
   explicit NoneMorph(const MethodSetup& s)
-      : MeshMorph(s.evaluator.geometry()), base_(s.evaluator.baseVertexBuffer()), targets_(s.mesh.targetCount()) {
+      : MeshMorph(s.gpu.geometry()), gpu_(s.gpu), targets_(s.mesh.targetCount()) {
     name_ = s.mesh.name.empty() ? std::string("mesh") : s.mesh.name;
     vertices_.resize(s.mesh.vertexCount());
     for (std::uint32_t v = 0; v < s.mesh.vertexCount(); ++v) {
@@ -25,13 +25,13 @@ class NoneMorph final : public MeshMorph {
     detail::checkWeights(name_ + ": setWeights", targets_, weights, [](std::size_t i) { return std::to_string(i); });
   }
   void record(VkCommandBuffer) const override {}
-  VertexInputs vertexInputs() const override { return {VertexInputs::Kind::Vertices, base_}; }
+  VertexInputs vertexInputs() const override { return {VertexInputs::Kind::Vertices, gpu_.baseVertexBuffer()}; }
   std::vector<MorphVertex> readBack() override { return vertices_; }
   MethodReport report() const override { return {}; }
   std::uint64_t modelBytesPerFrame(std::uint64_t, std::uint32_t) const override { return 0; }
 
  private:
-  VkBuffer base_;
+  GpuMesh gpu_;
   std::size_t targets_;
   std::string name_;
   std::vector<MorphVertex> vertices_;
@@ -40,8 +40,10 @@ class NoneMorph final : public MeshMorph {
 }  // namespace
 
 MethodInfo noneMethod() {
-  return {"none", "the base mesh drawn unmorphed (the benchmark's floor)",
-          [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<NoneMorph>(s); }};
+  return {.name = "none",
+          .summary = "the base mesh drawn unmorphed (the benchmark's floor)",
+          .create = [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<NoneMorph>(s); },
+          .cost = {.role = AutoRole::Floor}};
 }
 
 }  // namespace sparsemorph

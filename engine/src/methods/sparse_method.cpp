@@ -3,6 +3,7 @@
 // Morphs made together (createMorphs) are members of one MorphBatch: one set of passes for all.
 #include <algorithm>
 #include <memory>
+#include <string>
 
 #include "morph_interface.h"
 #include "sparsemorph/methods/morph_method.h"
@@ -12,13 +13,27 @@
 namespace sparsemorph {
 namespace {
 
+// The mesh's evaluator: one per GpuMesh and evaluator options, shared by every sparse morph of it
+// (a crowd uploads its deltas once), and gone with the last of them.
+std::shared_ptr<const MorphEvaluator> sharedEvaluator(const MethodSetup& s) {
+  const EvaluatorOptions& o = s.options.evaluator;
+  const std::string key = "sparse " + std::to_string(o.weightThreshold) + " " + std::to_string(o.maxSegmentBytes) +
+                          " " + std::to_string(o.maxWorkgroupsX) + (o.uploadThroughStaging ? " staged" : "");
+  return s.gpu.methodData<MorphEvaluator>(key, [&] {
+    EvaluatorOptions options = o;
+    options.skin = nullptr;  // the GpuMesh's influences
+    return std::make_shared<MorphEvaluator>(s.gpu, s.mesh, options);
+  });
+}
+
 class SparseMorph final : public MeshMorph {
  public:
   // `finalize`: some member of the batch draws finalized vertices (the batch's record runs it).
-  SparseMorph(const MethodSetup& s, std::shared_ptr<MorphBatch> batch, std::uint32_t member, bool finalize)
-      : MeshMorph(s.evaluator.geometry()),
-        device_(s.device),
-        evaluator_(s.evaluator),
+  SparseMorph(const MethodSetup& s, std::shared_ptr<const MorphEvaluator> evaluator, std::shared_ptr<MorphBatch> batch,
+              std::uint32_t member, bool finalize)
+      : MeshMorph(s.gpu.geometry()),
+        device_(s.gpu.device()),
+        evaluator_(std::move(evaluator)),
         batch_(std::move(batch)),
         member_(member),
         fused_(s.options.fused),
@@ -29,7 +44,7 @@ class SparseMorph final : public MeshMorph {
   void setWeights(std::span<const float> weights) override { batch_->setWeights(member_, weights); }
   // Finalized, a skinned mesh is skinned in the finalize pass; fused, the vertex stage skins.
   void setJoints(std::span<const glm::mat4> joints) override {
-    if (!fused_ && evaluator_.skinJointCount() > 0) batch_->setJointMatrices(member_, joints);
+    if (!fused_ && evaluator_->skinJointCount() > 0) batch_->setJointMatrices(member_, joints);
   }
   const void* passGroup() const override { return batch_.get(); }
 
@@ -45,14 +60,14 @@ class SparseMorph final : public MeshMorph {
   }
 
   VertexInputs vertexInputs() const override {
-    if (batch_->idle(member_)) return {VertexInputs::Kind::Vertices, evaluator_.baseVertexBuffer()};
+    if (batch_->idle(member_)) return {VertexInputs::Kind::Vertices, evaluator_->baseVertexBuffer()};
     if (!fused_) {
       VertexInputs in{VertexInputs::Kind::Vertices, batch_->outputVertexBuffer()};
       in.verticesOffset = batch_->outputOffset(member_);
       in.skinned = batch_->skinned(member_);
       return in;
     }
-    VertexInputs in{VertexInputs::Kind::AddAccumulator, evaluator_.baseVertexBuffer()};
+    VertexInputs in{VertexInputs::Kind::AddAccumulator, evaluator_->baseVertexBuffer()};
     in.accumulator = batch_->accumulatorBuffer();
     in.accumulatorOffset = batch_->accumulatorOffset(member_);
     in.accumulatorStride = batch_->accumulatorStride(member_);
@@ -67,7 +82,7 @@ class SparseMorph final : public MeshMorph {
   }
 
   MethodReport report() const override {
-    const EvaluatorMemory m = evaluator_.memory();
+    const EvaluatorMemory m = evaluator_->memory();
     MethodReport r;
     // The mesh's deltas and table, plus this member's share of the batch's buffers.
     r.deviceBytes = m.deltaBytes + m.targetTableBytes + batch_->deviceBytes() / batch_->memberCount();
@@ -80,7 +95,7 @@ class SparseMorph final : public MeshMorph {
 
  private:
   GpuDevice device_;
-  const MorphEvaluator& evaluator_;
+  std::shared_ptr<const MorphEvaluator> evaluator_;
   std::shared_ptr<MorphBatch> batch_;
   std::uint32_t member_;
   bool fused_;
@@ -88,16 +103,19 @@ class SparseMorph final : public MeshMorph {
 };
 
 std::unique_ptr<MeshMorph> createSparse(const MethodSetup& s) {
-  const MorphEvaluator* e = &s.evaluator;
-  return std::make_unique<SparseMorph>(s, std::make_shared<MorphBatch>(s.device, std::span(&e, 1)), 0,
-                                       !s.options.fused);
+  std::shared_ptr<const MorphEvaluator> evaluator = sharedEvaluator(s);
+  const MorphEvaluator* e = evaluator.get();
+  auto batch = std::make_shared<MorphBatch>(s.gpu.device(), std::span(&e, 1));
+  return std::make_unique<SparseMorph>(s, std::move(evaluator), std::move(batch), 0, !s.options.fused);
 }
 
 // Consecutive setups fill a batch until one more would pass its limits (morph_batch.h): the
 // distinct meshes' delta segments, the accumulator binding, the compaction workgroups.
 std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const MethodSetup> setups) {
   VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(setups[0].device.physicalDevice, &props);
+  vkGetPhysicalDeviceProperties(setups[0].gpu.device().physicalDevice, &props);
+  std::vector<std::shared_ptr<const MorphEvaluator>> evaluators;
+  for (const MethodSetup& s : setups) evaluators.push_back(sharedEvaluator(s));
   std::vector<std::unique_ptr<MeshMorph>> morphs;
   std::size_t begin = 0;
   while (begin < setups.size()) {
@@ -106,7 +124,7 @@ std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const Method
     VkDeviceSize accumulator = 0;
     std::size_t end = begin;
     for (; end < setups.size(); ++end) {
-      const MorphEvaluator* e = &setups[end].evaluator;
+      const MorphEvaluator* e = evaluators[end].get();
       const bool fresh = std::find(distinct.begin(), distinct.end(), e) == distinct.end();
       const EvaluatorMemory m = e->memory();
       const std::uint32_t more = fresh && m.storedDeltas > 0 ? m.segments : 0;
@@ -120,11 +138,12 @@ std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const Method
       accumulator += bytes;
       members.push_back(e);
     }
-    auto batch = std::make_shared<MorphBatch>(setups[begin].device, members);
+    auto batch = std::make_shared<MorphBatch>(setups[begin].gpu.device(), members);
     const bool finalize = std::any_of(setups.begin() + begin, setups.begin() + end,
                                       [](const MethodSetup& s) { return !s.options.fused; });
     for (std::size_t i = begin; i < end; ++i) {
-      morphs.push_back(std::make_unique<SparseMorph>(setups[i], batch, static_cast<std::uint32_t>(i - begin), finalize));
+      morphs.push_back(std::make_unique<SparseMorph>(setups[i], evaluators[i], batch, static_cast<std::uint32_t>(i - begin),
+                                                     finalize));
     }
     begin = end;
   }
@@ -134,7 +153,12 @@ std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const Method
 }  // namespace
 
 MethodInfo sparseMethod() {
-  return {"sparse", "the GPU-driven sparse evaluator: active targets' deltas only", createSparse, createSparseGroup};
+  return {.name = "sparse",
+          .summary = "the GPU-driven sparse evaluator: active targets' deltas only",
+          .create = createSparse,
+          .createGroup = createSparseGroup,
+          .needs = evaluatorFeatures(),
+          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}, .idleIsFree = true}};
 }
 
 }  // namespace sparsemorph

@@ -27,12 +27,11 @@ struct MorphEvaluator::Shared {
 
   std::vector<gpu::TargetInfo> table;  // the target table as uploaded (segments of this mesh)
   vk::GpuBuffer targetTable;
-  vk::GpuBuffer baseVertices;
-  vk::GpuBuffer baseTangents;  // vec4 per vertex, or a 16-byte placeholder
-  vk::GpuBuffer influences;    // packed joint influences (skin_interface.h), or a 16-byte placeholder
-  vk::GpuBuffer indices;       // for renderers; empty for non-indexed meshes
-  vk::GpuBuffer uvs;           // for renderers; empty without uvs
-  std::uint32_t indexCount = 0;
+  GpuMesh base;                // the base vertices, tangents, influences, indices and uvs; kept alive
+  VkBuffer baseVertices = VK_NULL_HANDLE;
+  VkBuffer baseTangents = VK_NULL_HANDLE;  // vec4 per vertex, or the placeholder
+  VkBuffer influences = VK_NULL_HANDLE;    // packed joint influences (skin_interface.h), or the placeholder
+  vk::GpuBuffer placeholder;   // 16 bytes bound where the mesh has no tangents or no skin
   std::vector<vk::GpuBuffer> segments;  // at least one (a dummy when the mesh has no deltas)
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout pipelineLayout;
@@ -46,9 +45,10 @@ struct MorphEvaluator::Shared {
   // A member's joint region: SkinHeader + skinJoints matrices (0 bytes for an unskinned mesh).
   VkDeviceSize jointBytes() const { return skinned() ? 16 + VkDeviceSize(skinJoints) * 64 : 0; }
 
+  explicit Shared(GpuMesh mesh) : base(std::move(mesh)) {}
   void checkDevice(const MorphMesh& mesh);
   void upload(const MorphMesh& mesh);
-  void uploadSkin(const SkinWeights& skin);
+  void bindBase();
   void createPipelines();
 };
 

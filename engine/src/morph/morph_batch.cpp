@@ -198,11 +198,11 @@ struct MorphBatch::Impl {
     }
     write(batchSet, {{weights.get(), 0, VK_WHOLE_SIZE}, {table, 0, VK_WHOLE_SIZE}, {active.get(), 0, VK_WHOLE_SIZE},
                      {state.get(), 0, VK_WHOLE_SIZE}, {accumulator.get(), 0, VK_WHOLE_SIZE},
-                     {meshes[0]->baseVertices.get(), 0, VK_WHOLE_SIZE},
+                     {meshes[0]->baseVertices, 0, VK_WHOLE_SIZE},
                      {output.get(), first.outputOffset, first.outputBytes},
-                     {meshes[0]->baseTangents.get(), 0, VK_WHOLE_SIZE}, {outputTangents.get(), 0, VK_WHOLE_SIZE},
+                     {meshes[0]->baseTangents, 0, VK_WHOLE_SIZE}, {outputTangents.get(), 0, VK_WHOLE_SIZE},
                      {memberTable.get(), 0, VK_WHOLE_SIZE}, {ranges.get(), 0, VK_WHOLE_SIZE},
-                     {meshes[0]->influences.get(), 0, VK_WHOLE_SIZE}, jointInfo(first)},
+                     {meshes[0]->influences, 0, VK_WHOLE_SIZE}, jointInfo(first)},
           deltas);
     for (Member& m : members) {
       const MorphEvaluator::Shared& mesh = *meshes[m.mesh];
@@ -214,9 +214,9 @@ struct MorphBatch::Impl {
       for (const auto& s : mesh.segments) own.push_back({s.get(), 0, VK_WHOLE_SIZE});
       write(m.set, {{weights.get(), 0, VK_WHOLE_SIZE}, {table, 0, VK_WHOLE_SIZE}, {active.get(), 0, VK_WHOLE_SIZE},
                     {state.get(), m.stateOffset, SM_STATE_SLOT_BYTES}, {accumulator.get(), m.accumOffset, m.accumBytes},
-                    {mesh.baseVertices.get(), 0, VK_WHOLE_SIZE}, {output.get(), m.outputOffset, m.outputBytes},
-                    {mesh.baseTangents.get(), 0, VK_WHOLE_SIZE}, tangents, {memberTable.get(), 0, VK_WHOLE_SIZE},
-                    {ranges.get(), 0, VK_WHOLE_SIZE}, {mesh.influences.get(), 0, VK_WHOLE_SIZE}, jointInfo(m)},
+                    {mesh.baseVertices, 0, VK_WHOLE_SIZE}, {output.get(), m.outputOffset, m.outputBytes},
+                    {mesh.baseTangents, 0, VK_WHOLE_SIZE}, tangents, {memberTable.get(), 0, VK_WHOLE_SIZE},
+                    {ranges.get(), 0, VK_WHOLE_SIZE}, {mesh.influences, 0, VK_WHOLE_SIZE}, jointInfo(m)},
             own);
     }
   }

@@ -49,12 +49,7 @@ void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
   vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
   limits = props.limits;
   const std::string where = name + " on '" + props.deviceName + "'";
-  const auto missing = missingDeviceFeatures(device.physicalDevice);
-  if (!missing.empty()) {
-    std::string list;
-    for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-    throw Error(where + ": the device lacks " + list);
-  }
+  requireFeatures(device, evaluatorFeatures(), where + ": the sparse evaluator");
   if (limits.maxPerStageDescriptorStorageBuffers < kStorageBindings ||
       limits.maxDescriptorSetStorageBuffers < kStorageBindings) {
     throw Error(where + ": the evaluator binds " + std::to_string(kStorageBindings) +
@@ -89,31 +84,6 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
                               name + " target table");
   targetTable.upload(bytesOf(uploaded), staging);
 
-  std::vector<MorphVertex> base(mesh.vertexCount());
-  for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
-    std::memcpy(base[v].position, &mesh.positions[v], sizeof base[v].position);
-    std::memcpy(base[v].normal, &mesh.normals[v], sizeof base[v].normal);
-  }
-  baseVertices = vk::GpuBuffer(device, base.size() * sizeof(MorphVertex),
-                               storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                               vk::MemoryUse::DeviceLocal, name + " base vertices");
-  baseVertices.upload(bytesOf(base), staging);
-  baseTangents = vk::GpuBuffer(device, tangents ? mesh.tangents.size() * sizeof(glm::vec4) : 16, storage,
-                               vk::MemoryUse::DeviceLocal, name + " base tangents");
-  if (tangents) baseTangents.upload(bytesOf(mesh.tangents), staging);
-  if (!mesh.uvs.empty()) {
-    uvs = vk::GpuBuffer(device, mesh.uvs.size() * sizeof(glm::vec2), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                        vk::MemoryUse::DeviceLocal, name + " uvs");
-    uvs.upload(bytesOf(mesh.uvs), staging);
-  }
-  if (!mesh.indices.empty()) {
-    indexCount = static_cast<std::uint32_t>(mesh.indices.size());
-    indices = vk::GpuBuffer(device, mesh.indices.size() * sizeof(std::uint32_t),
-                            VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                            vk::MemoryUse::DeviceLocal, name + " indices");
-    indices.upload(bytesOf(mesh.indices), staging);
-  }
-
   for (std::size_t s = 0; s < encoded.segments.size(); ++s) {
     const auto& words = encoded.segments[s];
     // A segment whose targets all quantized to zero holds no words: a placeholder keeps it bindable.
@@ -126,7 +96,7 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
     segments.emplace_back(device, 16, storage, vk::MemoryUse::DeviceLocal, name + " empty delta segment");
   }
   memory.targetTableBytes = targetTable.size();
-  memory.baseBytes = baseVertices.size() + (tangents ? baseTangents.size() : 0);
+  memory.baseBytes = VkDeviceSize(vertexCount) * (sizeof(MorphVertex) + (tangents ? sizeof(glm::vec4) : 0));
   memory.segments = static_cast<std::uint32_t>(encoded.segments.size());
   memory.zeroDeltas = encoded.zeroDeltas;
   memory.storedDeltas = memory.deltaBytes / (std::uint64_t(encoded.recordWords) * 4);
@@ -141,24 +111,16 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
                          (tangents ? region(std::uint64_t(vertexCount) * sizeof(glm::vec4)) : 16);
 }
 
-// Checked against the mesh and uploaded once; the finalize pass of every instance reads it.
-void MorphEvaluator::Shared::uploadSkin(const SkinWeights& skin) {
-  checkSkinCoverage(skin, vertexCount, name + ": the skin");
-  if (skin.empty()) return;
-  if (skin.influences > 64) {
-    throw Error(name + ": the skin has " + std::to_string(skin.influences) + " influences per vertex; at most 64");
-  }
-  for (std::size_t k = 0; k < skin.weights.size(); ++k) {
-    if (!std::isfinite(skin.weights[k])) throw Error(name + ": skin weight " + std::to_string(k) + " is not finite");
-  }
-  const std::vector<std::uint32_t> packed = packInfluences(skin);
-  influences = vk::GpuBuffer(device, std::max<VkDeviceSize>(packed.size() * sizeof(std::uint32_t), 16),
-                             VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                             vk::MemoryUse::DeviceLocal, name + " skin influences");
-  influences.upload(bytesOf(packed), options.uploadThroughStaging);
-  influencesPerVertex = skin.influences;
-  skinJoints = std::uint32_t(skin.maxJoint) + 1;
-  memory.skinBytes = influences.size();
+// The GpuMesh's buffers, or a placeholder where it has none: every binding is always valid.
+void MorphEvaluator::Shared::bindBase() {
+  placeholder = vk::GpuBuffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                              name + " placeholder");
+  baseVertices = base.baseVertexBuffer();
+  baseTangents = base.hasTangents() ? base.baseTangentBuffer() : placeholder.get();
+  influences = base.skinBuffer() ? base.skinBuffer() : placeholder.get();
+  influencesPerVertex = base.skinInfluences();
+  skinJoints = base.skinJointCount();
+  memory.skinBytes = base.skinBuffer() ? VkDeviceSize(influencesPerVertex) * 8 * vertexCount : 0;
   memory.instanceBytes += (jointBytes() + 255) / 256 * 256;
 }
 
@@ -202,29 +164,52 @@ std::uint32_t deltaRecordBytes(const MorphMesh& mesh) {
   return mesh.tangents.empty() ? SM_RECORD_BYTES : SM_TANGENT_RECORD_BYTES;
 }
 
-MorphEvaluator::MorphEvaluator(const GpuDevice& device, const MorphMesh& mesh, const EvaluatorOptions& options)
-    : shared_(std::make_shared<Shared>()) {
-  validate(mesh);
+DeviceFeatures evaluatorFeatures() {
+  return {.shaderInt64 = true,
+          .storageBufferArrayDynamicIndexing = true,
+          .shaderBufferInt64Atomics = true,
+          .subgroupArithmetic = true};
+}
+
+namespace {
+std::string checkedName(const MorphMesh& mesh, const EvaluatorOptions& options) {
+  std::string name = mesh.name.empty() ? std::string("mesh") : mesh.name;
   if (!(options.weightThreshold >= 0.0f) || !std::isfinite(options.weightThreshold)) {
-    throw Error((mesh.name.empty() ? std::string("mesh") : mesh.name) +
-                ": the weight threshold must be finite and >= 0");
+    throw Error(name + ": the weight threshold must be finite and >= 0");
   }
+  return name;
+}
+
+// The device first: a device without the evaluator's features gets that error, not a base upload.
+GpuMesh ownBase(const GpuDevice& device, const MorphMesh& mesh, const EvaluatorOptions& options) {
+  requireFeatures(device, evaluatorFeatures(), checkedName(mesh, options) + ": the sparse evaluator");
+  return GpuMesh(device, mesh, {.skin = options.skin, .uploadThroughStaging = options.uploadThroughStaging});
+}
+}  // namespace
+
+MorphEvaluator::MorphEvaluator(const GpuDevice& device, const MorphMesh& mesh, const EvaluatorOptions& options)
+    : MorphEvaluator(ownBase(device, mesh, options), mesh, options) {}
+
+MorphEvaluator::MorphEvaluator(const GpuMesh& base, const MorphMesh& mesh, const EvaluatorOptions& options)
+    : shared_(std::make_shared<Shared>(base)) {
   Shared& s = *shared_;
-  s.device = device;
+  s.name = checkedName(mesh, options);
+  validate(mesh);
+  if (mesh.vertexCount() != base.vertexCount() || mesh.targetCount() != base.targetCount() ||
+      mesh.tangents.empty() == base.hasTangents()) {
+    throw Error(s.name + ": the GpuMesh given to the evaluator was made from another mesh (" +
+                std::to_string(base.vertexCount()) + " vertices, " + std::to_string(base.targetCount()) + " targets)");
+  }
+  s.device = base.device();
   s.options = options;
-  s.name = mesh.name.empty() ? std::string("mesh") : mesh.name;
   s.vertexCount = mesh.vertexCount();
   s.tangents = !mesh.tangents.empty();
   s.targetNames.reserve(mesh.targets.size());
   for (const auto& t : mesh.targets) s.targetNames.push_back(t.name);
-  s.options.skin = nullptr;  // read here only
+  s.options.skin = nullptr;  // the GpuMesh's influences are the skin
   s.checkDevice(mesh);
   s.upload(mesh);
-  if (options.skin) s.uploadSkin(*options.skin);
-  if (!s.skinned()) {
-    s.influences = vk::GpuBuffer(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
-                                 s.name + " skin placeholder");
-  }
+  s.bindBase();
   s.createPipelines();
 }
 
@@ -240,12 +225,13 @@ MorphInstance MorphEvaluator::createInstance() const {
 std::uint32_t MorphEvaluator::vertexCount() const { return shared_->vertexCount; }
 std::uint32_t MorphEvaluator::targetCount() const { return shared_->targetCount(); }
 std::uint32_t MorphEvaluator::skinJointCount() const { return shared_->skinJoints; }
-VkBuffer MorphEvaluator::baseVertexBuffer() const { return shared_->baseVertices.get(); }
-VkBuffer MorphEvaluator::indexBuffer() const { return shared_->indexCount ? shared_->indices.get() : VK_NULL_HANDLE; }
-std::uint32_t MorphEvaluator::indexCount() const { return shared_->indexCount; }
-VkBuffer MorphEvaluator::uvBuffer() const { return shared_->uvs.get(); }  // null when never created
+VkBuffer MorphEvaluator::baseVertexBuffer() const { return shared_->baseVertices; }
+VkBuffer MorphEvaluator::indexBuffer() const { return shared_->base.indexBuffer(); }
+std::uint32_t MorphEvaluator::indexCount() const { return shared_->base.indexCount(); }
+VkBuffer MorphEvaluator::uvBuffer() const { return shared_->base.uvBuffer(); }
 EvaluatorMemory MorphEvaluator::memory() const { return shared_->memory; }
-MeshGeometry MorphEvaluator::geometry() const { return {indexBuffer(), indexCount(), vertexCount(), uvBuffer()}; }
+MeshGeometry MorphEvaluator::geometry() const { return shared_->base.geometry(); }
+const GpuMesh& MorphEvaluator::gpuMesh() const { return shared_->base; }
 
 // ---- MorphInstance ----------------------------------------------------------------------------
 

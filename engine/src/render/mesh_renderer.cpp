@@ -28,20 +28,11 @@ namespace {
 
 constexpr VkShaderStageFlags kPushStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
 
+// What the caller enabled, not only what the device supports: a pipeline made without it would
+// draw on some drivers and be invalid on all.
 void checkDevice(const GpuDevice& d, const MeshRendererOptions& options) {
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(d.physicalDevice, &props);
-  VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-  VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
-  if (props.apiVersion >= VK_API_VERSION_1_3) vkGetPhysicalDeviceFeatures2(d.physicalDevice, &features);
-  if (!v13.dynamicRendering) {
-    throw Error(std::string("device '") + props.deviceName +
-                "' lacks Vulkan 1.3 dynamicRendering, which the renderer needs");
-  }
-  if (options.wireframe && !features.features.fillModeNonSolid) {
-    throw Error(std::string("device '") + props.deviceName +
-                "' lacks fillModeNonSolid, which the wireframe overlay needs");
-  }
+  requireFeatures(d, {.shaderInt64 = true, .dynamicRendering = true}, "the renderer");
+  if (options.wireframe) requireFeatures(d, {.fillModeNonSolid = true}, "the wireframe overlay");
   if (options.framesInFlight == 0) throw Error("MeshRendererOptions::framesInFlight must be at least 1");
 }
 

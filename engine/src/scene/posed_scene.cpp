@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "sparsemorph/error.h"
+#include "sparsemorph/render/cost_calibration.h"
 #include "sparsemorph/vulkan/memory_budget.h"
 #include "vulkan/gpu_buffer.h"
 
@@ -133,8 +134,10 @@ struct PosedScene::Impl {
   std::vector<AssetNode> nodes;
   std::vector<glm::mat4> nodeWorlds;               // every scene node (poseNodes)
   std::vector<std::vector<glm::mat4>> jointsOf;    // per drawn node: its skin's joint matrices
-  std::vector<std::vector<std::unique_ptr<MorphEvaluator>>> evaluators;  // per mesh and primitive
-  std::vector<std::unique_ptr<MeshMorph>> morphs;                        // per (node, primitive)
+  std::vector<std::vector<GpuMesh>> gpuMeshes;     // per mesh and primitive
+  std::vector<std::unique_ptr<MeshMorph>> morphs;  // per (node, primitive)
+  std::unique_ptr<CostModel> costModel;            // auto without a model given: the device's
+  std::string method;                              // the method's name (auto resolved)
   std::vector<DrawItem> items;
   std::uint32_t dropped = 0;
 
@@ -143,24 +146,32 @@ struct PosedScene::Impl {
         device(withBudget(d, budget.get())),
         asset(a),
         nodes(drawnNodes(a)) {
-    const MethodInfo& method = morphMethod(options.method);  // an unknown name fails before any upload
-    evaluators.resize(asset.meshes.size());
+    if (!isMorphMethodName(options.method)) morphMethod(options.method);  // an unknown name fails before any upload
+    gpuMeshes.resize(asset.meshes.size());
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
         // With its skin: a finalizing method then skins in its own pass (MeshMorph::setJoints).
-        const EvaluatorOptions evaluatorOptions{.skin = prim.skin.empty() ? nullptr : &prim.skin};
-        evaluators[m].push_back(std::make_unique<MorphEvaluator>(device, prim.geometry, evaluatorOptions));
+        gpuMeshes[m].emplace_back(device, prim.geometry, GpuMeshOptions{.skin = prim.skin.empty() ? nullptr : &prim.skin});
       }
+    }
+    MethodOptions methodOptions = options.methodOptions;
+    if (options.method == kAutoMethod && !methodOptions.costModel) {
+      costModel = std::make_unique<CostModel>(loadOrCalibrateCostModel(device));
+      methodOptions.costModel = costModel.get();
     }
     // Every drawn primitive's morph made together: the sparse method evaluates them in one batch.
     std::vector<MethodSetup> setups;
     for (const AssetNode& node : nodes) {
       const AssetMesh& mesh = asset.meshes.at(node.mesh);
+      const std::span<const float> typical = node.mesh < options.typicalWeights.size()
+                                                 ? std::span<const float>(options.typicalWeights[node.mesh])
+                                                 : std::span<const float>();
       for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-        setups.push_back({device, mesh.primitives[p].geometry, *evaluators[node.mesh][p], options.methodOptions});
+        setups.push_back({mesh.primitives[p].geometry, gpuMeshes[node.mesh][p], methodOptions, typical});
       }
     }
-    morphs = createMorphs(method.name, setups);
+    method = resolveMorphMethod(options.method, setups);
+    morphs = createMorphs(method, setups);
     std::size_t next = 0;
     for (const AssetNode& node : nodes) {
       for (const AssetPrimitive& prim : asset.meshes.at(node.mesh).primitives) {
@@ -242,6 +253,17 @@ Bounds PosedScene::bounds(const std::vector<std::vector<float>>& meshWeights) co
 
 std::uint32_t PosedScene::droppedTargets() const { return impl_->dropped; }
 const MorphAsset& PosedScene::asset() const { return impl_->asset; }
+const std::string& PosedScene::method() const { return impl_->method; }
+
+std::vector<MeshLoad> assetLoads(const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights) {
+  std::vector<MeshLoad> loads;
+  for (const AssetNode& node : drawnNodes(asset)) {
+    for (const AssetPrimitive& prim : asset.meshes.at(node.mesh).primitives) {
+      loads.push_back(meshLoad(prim.geometry, meshWeights.at(node.mesh)));
+    }
+  }
+  return loads;
+}
 
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset,
                       const std::vector<std::vector<float>>& meshWeights, const RenderSettings& settings,

@@ -1,7 +1,39 @@
-// The device features the evaluator's shaders need, in one place.
+// The device features the library's shaders and pipelines use, what a device supports and what
+// its creator enabled, in one place (gpu_device.h).
+#include <cstring>
+
+#include "sparsemorph/error.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {
+namespace {
+
+struct FeatureField {
+  bool DeviceFeatures::*field;
+  const char* name;
+};
+constexpr FeatureField kFields[] = {
+    {&DeviceFeatures::shaderInt64, "shaderInt64"},
+    {&DeviceFeatures::storageBufferArrayDynamicIndexing, "shaderStorageBufferArrayDynamicIndexing"},
+    {&DeviceFeatures::shaderBufferInt64Atomics, "shaderBufferInt64Atomics"},
+    {&DeviceFeatures::subgroupArithmetic, "subgroup arithmetic in compute shaders"},
+    {&DeviceFeatures::dynamicRendering, "dynamicRendering"},
+    {&DeviceFeatures::fillModeNonSolid, "fillModeNonSolid"},
+};
+
+bool hasSubgroupArithmetic(VkPhysicalDevice physicalDevice) {
+  const VkPhysicalDeviceSubgroupProperties subgroup = subgroupProperties(physicalDevice);
+  const VkSubgroupFeatureFlags ops = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT;
+  return (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) && (subgroup.supportedOperations & ops) == ops;
+}
+
+std::string deviceName(VkPhysicalDevice physicalDevice) {
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(physicalDevice, &props);
+  return props.deviceName;
+}
+
+}  // namespace
 
 VkPhysicalDeviceSubgroupProperties subgroupProperties(VkPhysicalDevice physicalDevice) {
   VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
@@ -10,23 +42,107 @@ VkPhysicalDeviceSubgroupProperties subgroupProperties(VkPhysicalDevice physicalD
   return subgroup;
 }
 
-std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice) {
+DeviceFeatures supportedFeatures(VkPhysicalDevice physicalDevice) {
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(physicalDevice, &props);
+  VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+  if (props.apiVersion >= VK_API_VERSION_1_3) v12.pNext = &v13;
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+  DeviceFeatures f;
+  if (props.apiVersion < VK_API_VERSION_1_2) {
+    VkPhysicalDeviceFeatures core;
+    vkGetPhysicalDeviceFeatures(physicalDevice, &core);
+    f.shaderInt64 = core.shaderInt64;
+    f.storageBufferArrayDynamicIndexing = core.shaderStorageBufferArrayDynamicIndexing;
+    f.fillModeNonSolid = core.fillModeNonSolid;
+    return f;
+  }
   vkGetPhysicalDeviceFeatures2(physicalDevice, &features);
+  f.shaderInt64 = features.features.shaderInt64;
+  f.storageBufferArrayDynamicIndexing = features.features.shaderStorageBufferArrayDynamicIndexing;
+  f.fillModeNonSolid = features.features.fillModeNonSolid;
+  f.shaderBufferInt64Atomics = v12.shaderBufferInt64Atomics;
+  f.subgroupArithmetic = hasSubgroupArithmetic(physicalDevice);
+  f.dynamicRendering = v13.dynamicRendering;
+  return f;
+}
+
+DeviceFeatures enabledFeatures(VkPhysicalDevice physicalDevice, const VkDeviceCreateInfo& info) {
+  DeviceFeatures f;
+  const auto takeCore = [&f](const VkPhysicalDeviceFeatures& core) {
+    f.shaderInt64 = core.shaderInt64;
+    f.storageBufferArrayDynamicIndexing = core.shaderStorageBufferArrayDynamicIndexing;
+    f.fillModeNonSolid = core.fillModeNonSolid;
+  };
+  if (info.pEnabledFeatures) takeCore(*info.pEnabledFeatures);
+  for (auto* s = static_cast<const VkBaseInStructure*>(info.pNext); s; s = s->pNext) {
+    switch (s->sType) {
+      case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2:
+        takeCore(reinterpret_cast<const VkPhysicalDeviceFeatures2*>(s)->features);
+        break;
+      case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES:
+        f.shaderBufferInt64Atomics = reinterpret_cast<const VkPhysicalDeviceVulkan12Features*>(s)->shaderBufferInt64Atomics;
+        break;
+      case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_INT64_FEATURES:
+        f.shaderBufferInt64Atomics =
+            reinterpret_cast<const VkPhysicalDeviceShaderAtomicInt64Features*>(s)->shaderBufferInt64Atomics;
+        break;
+      case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES:
+        f.dynamicRendering = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(s)->dynamicRendering;
+        break;
+      case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES:
+        f.dynamicRendering = reinterpret_cast<const VkPhysicalDeviceDynamicRenderingFeatures*>(s)->dynamicRendering;
+        break;
+      default:
+        break;
+    }
+  }
+  f.subgroupArithmetic = hasSubgroupArithmetic(physicalDevice);
+  return f;
+}
+
+std::vector<std::string> missingFeatures(const GpuDevice& device, const DeviceFeatures& needs) {
+  const DeviceFeatures supported = supportedFeatures(device.physicalDevice);
+  const DeviceFeatures enabled = device.enabled.value_or(supported);
+  std::vector<std::string> missing;
+  for (const FeatureField& f : kFields) {
+    if (!(needs.*f.field)) continue;
+    if (!(supported.*f.field)) {
+      missing.push_back(std::string(f.name) + " (the device does not support it)");
+    } else if (!(enabled.*f.field)) {
+      missing.push_back(std::string(f.name) + " (not enabled on the VkDevice)");
+    }
+  }
+  return missing;
+}
+
+void requireFeatures(const GpuDevice& device, const DeviceFeatures& needs, const std::string& who) {
+  const std::vector<std::string> missing = missingFeatures(device, needs);
+  if (missing.empty()) return;
+  std::string list;
+  for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
+  throw Error(who + " needs " + list + " on '" + deviceName(device.physicalDevice) +
+              "' (enableRequiredFeatures() turns on what the library uses)");
+}
+
+DeviceFeatures libraryFeatures() {
+  return {.shaderInt64 = true,
+          .storageBufferArrayDynamicIndexing = true,
+          .shaderBufferInt64Atomics = true,
+          .subgroupArithmetic = true,
+          .dynamicRendering = true};
+}
+
+std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice) {
   VkPhysicalDeviceProperties props;
   vkGetPhysicalDeviceProperties(physicalDevice, &props);
   std::vector<std::string> missing;
   if (props.apiVersion < VK_API_VERSION_1_2) missing.emplace_back("Vulkan 1.2");
-  if (!features.features.shaderInt64) missing.emplace_back("shaderInt64");
-  if (!features.features.shaderStorageBufferArrayDynamicIndexing) {
-    missing.emplace_back("shaderStorageBufferArrayDynamicIndexing");
-  }
-  if (!v12.shaderBufferInt64Atomics) missing.emplace_back("shaderBufferInt64Atomics");
-  const VkPhysicalDeviceSubgroupProperties subgroup = subgroupProperties(physicalDevice);
-  const VkSubgroupFeatureFlags ops = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT;
-  if (!(subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) || (subgroup.supportedOperations & ops) != ops) {
-    missing.emplace_back("subgroup arithmetic in compute shaders");
+  const DeviceFeatures supported = supportedFeatures(physicalDevice);
+  const DeviceFeatures needs = libraryFeatures();
+  for (const FeatureField& f : kFields) {
+    if (needs.*f.field && !(supported.*f.field)) missing.emplace_back(f.name);
   }
   return missing;
 }

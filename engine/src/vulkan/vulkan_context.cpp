@@ -223,12 +223,30 @@ struct Context::Impl {
     vkGetPhysicalDeviceProperties(physical, &properties);
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
     vkGetPhysicalDeviceProperties2(physical, &props2);
-    const std::vector<std::string> missing = missingDeviceFeatures(physical);
-    if (!missing.empty()) {
-      std::string list;
-      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-      throw Error(std::string("device '") + properties.deviceName + "' lacks what sparsemorph needs: " + list);
+    if (properties.apiVersion < VK_API_VERSION_1_2) {
+      throw Error(std::string("device '") + properties.deviceName + "' offers Vulkan " +
+                  std::to_string(VK_API_VERSION_MAJOR(properties.apiVersion)) + "." +
+                  std::to_string(VK_API_VERSION_MINOR(properties.apiVersion)) + "; sparsemorph needs 1.2");
     }
+    // Everything the library can use that the device offers, or exactly what the caller asked for
+    // (a test standing in for a device without some feature). A method that needs more refuses
+    // by name when it is made (MethodInfo::needs).
+    const DeviceFeatures supported = supportedFeatures(physical);
+    DeviceFeatures want = options.features.value_or(DeviceFeatures{});
+    if (!options.features) {
+      want = libraryFeatures();
+      want.fillModeNonSolid = true;
+      for (bool DeviceFeatures::*f : {&DeviceFeatures::shaderInt64, &DeviceFeatures::storageBufferArrayDynamicIndexing,
+                                      &DeviceFeatures::shaderBufferInt64Atomics, &DeviceFeatures::dynamicRendering,
+                                      &DeviceFeatures::fillModeNonSolid}) {
+        want.*f = want.*f && supported.*f;
+      }
+    } else {
+      GpuDevice probe;
+      probe.physicalDevice = physical;
+      requireFeatures(probe, want, "the context");
+    }
+    want.subgroupArithmetic = supported.subgroupArithmetic;
     std::uint32_t familyCount = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(physical, &familyCount, nullptr);
     std::vector<VkQueueFamilyProperties> families(familyCount);
@@ -247,19 +265,15 @@ struct Context::Impl {
     queueInfo.queueCount = 1;
     queueInfo.pQueuePriorities = &priority;
 
-    // The renderer (OffscreenRenderer) needs Vulkan 1.3 dynamic rendering; enable it where offered.
-    VkPhysicalDeviceVulkan13Features supported13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    VkPhysicalDeviceFeatures2 query{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &supported13};
-    if (properties.apiVersion >= VK_API_VERSION_1_3) vkGetPhysicalDeviceFeatures2(physical, &query);
     VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    v13.dynamicRendering = supported13.dynamicRendering;
+    v13.dynamicRendering = want.dynamicRendering;
     VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     if (properties.apiVersion >= VK_API_VERSION_1_3) v12.pNext = &v13;
+    v12.shaderBufferInt64Atomics = want.shaderBufferInt64Atomics;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
-    enableRequiredFeatures(features.features, v12);
-    VkPhysicalDeviceFeatures core;
-    vkGetPhysicalDeviceFeatures(physical, &core);
-    features.features.fillModeNonSolid = core.fillModeNonSolid;  // the renderer's wireframe overlay
+    features.features.shaderInt64 = want.shaderInt64;
+    features.features.shaderStorageBufferArrayDynamicIndexing = want.storageBufferArrayDynamicIndexing;
+    features.features.fillModeNonSolid = want.fillModeNonSolid;
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queueInfo;
@@ -278,6 +292,7 @@ struct Context::Impl {
     info.ppEnabledExtensionNames = extensions.data();
     VK_CHECK(vkCreateDevice(physical, &info, nullptr, &device.device));
     device.physicalDevice = physical;
+    device.enabled = enabledFeatures(physical, info);
     device.queueFamilyIndex = family;
     vkGetDeviceQueue(device.device, family, 0, &device.queue);
   }

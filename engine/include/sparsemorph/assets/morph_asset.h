@@ -3,7 +3,8 @@
 // (one per glTF primitive), with their nodes, default weights and weight animations.
 //
 // Layer `assets/` owns reading files from strangers (every accessor bounds-checked), animation
-// sampling and derived normals, and writing baked poses (pose_obj.h). It uses `morph/` only.
+// sampling and derived normals, and writing baked poses (pose_obj.h). It uses `morph/` and the
+// core's image types (render/image.h: decoded textures), in the library's assets part.
 #include <cstdint>
 #include <filesystem>
 #include <span>
@@ -17,19 +18,9 @@
 #include "sparsemorph/morph/delta_pruning.h"
 #include "sparsemorph/morph/morph_mesh.h"
 #include "sparsemorph/morph/skin_weights.h"
+#include "sparsemorph/render/image.h"
 
 namespace sparsemorph {
-
-// A decoded base-colour texture: sRGB RGBA8, row 0 at the top. A texture that could not be read
-// keeps `error` (naming the file and the image) instead of failing the load: geometry tools do
-// not need it, and the renderer reports the error when it does.
-struct TextureImage {
-  std::string source;
-  std::uint32_t width = 0;
-  std::uint32_t height = 0;
-  std::vector<std::uint8_t> rgba;
-  std::string error;
-};
 
 struct AssetPrimitive {
   std::uint32_t mesh = 0;       // glTF mesh index

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "sparsemorph/assets/morph_asset.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/morph/gpu_mesh.h"
 
 namespace sparsemorph {
 

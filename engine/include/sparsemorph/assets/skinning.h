@@ -14,7 +14,7 @@
 #include <glm/vec4.hpp>
 
 #include "sparsemorph/assets/morph_asset.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/morph/gpu_mesh.h"
 
 namespace sparsemorph {
 

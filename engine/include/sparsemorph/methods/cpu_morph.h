@@ -10,7 +10,7 @@
 
 #include <vulkan/vulkan.h>
 
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/morph/gpu_mesh.h"
 #include "sparsemorph/morph/morph_mesh.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 

@@ -20,7 +20,7 @@
 #include <vulkan/vulkan.h>
 
 #include "sparsemorph/methods/morph_method.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/morph/gpu_mesh.h"
 #include "sparsemorph/morph/morph_mesh.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
@@ -30,6 +30,9 @@ namespace sparsemorph {
 // the guaranteed-on-lavapipe 32 vertex attributes (shaders/dense_interface.h, SM_DENSE_ATTRIBUTE_SLOTS).
 inline constexpr int kDenseAttributeSlots = 14;
 
+// What the dense compute pass needs enabled (dense-compute, and dense-attribute's read-back).
+DeviceFeatures denseFeatures();
+
 struct DenseOptions {
   AttributeBinding binding = AttributeBinding::AllTargets;
 };
@@ -37,9 +40,10 @@ struct DenseOptions {
 class DenseMorphTargets {
  public:
   // Uploads V x T dense records (16 bytes each) in up to SM_DENSE_MAX_SEGMENTS storage bindings of
-  // whole targets. Throws Error naming the mesh, the bytes and the limit when they do not fit, or
+  // whole targets, beside `base` (the mesh's GpuMesh, whose base vertices the compute pass reads;
+  // kept alive). Throws Error naming the mesh, the bytes and the limit when they do not fit, or
   // when the device's memory cannot hold them.
-  DenseMorphTargets(const GpuDevice& device, const MorphMesh& mesh, const DenseOptions& options = {});
+  DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh, const DenseOptions& options = {});
   ~DenseMorphTargets();
   DenseMorphTargets(const DenseMorphTargets&) = delete;
   DenseMorphTargets& operator=(const DenseMorphTargets&) = delete;
@@ -65,7 +69,7 @@ class DenseMorphTargets {
 
   std::uint32_t vertexCount() const;
   std::uint64_t deltaBytes() const;   // the dense records
-  std::uint64_t deviceBytes() const;  // records, base, output and active list
+  std::uint64_t deviceBytes() const;  // records, output and active list (the base is the GpuMesh's)
 
   // What the dense records of this mesh would take, and whether the device can hold them: empty
   // when it can, else the reason (the constructor throws it).

@@ -12,8 +12,11 @@
 //   dense-compute    dense per-target deltas, a compute pass per vertex (dense_morph.h)
 //   dense-attribute  dense deltas as vertex attributes summed in the vertex shader (dense_morph.h)
 //   cpu              multi-threaded sparse accumulate on the CPU plus upload (cpu_morph.h)
-// Adding a method: one file under engine/src/methods/ defining `MethodInfo <name>Method()`, one
-// line in the list of engine/src/methods/method_registry.cpp, and its file in engine/CMakeLists.txt.
+//   auto             not a method: the cheapest of the candidates for the mesh's load on this
+//                    device, by its measured cost model (cost_model.h); every entry point takes it
+// Adding a method: one file under engine/src/methods/ defining `MethodInfo <name>Method()` (its
+// factory, what it needs from the device, its cost traits), one line in the list of
+// engine/src/methods/method_registry.cpp, and its file in engine/CMakeLists.txt.
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -24,18 +27,15 @@
 #include <glm/mat4x4.hpp>
 #include <vulkan/vulkan.h>
 
+#include "sparsemorph/methods/method_traits.h"
+#include "sparsemorph/morph/gpu_mesh.h"
 #include "sparsemorph/morph/morph_evaluator.h"
 #include "sparsemorph/morph/morph_mesh.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {
 
-enum class AttributeBinding {
-  // The classic renderer: every target is bound, whatever its weight, when they all fit the slots.
-  AllTargets,
-  // Only targets with a nonzero weight are bound (three.js's choice): fewer fetches per vertex.
-  ActiveTargets,
-};
+struct CostModel;  // cost_model.h
 
 // Per-method choices; each method reads the ones that concern it.
 struct MethodOptions {
@@ -44,15 +44,24 @@ struct MethodOptions {
   bool fused = true;
   AttributeBinding binding = AttributeBinding::AllTargets;  // dense-attribute
   unsigned cpuThreads = 0;                                  // cpu: 0 picks every core
+  // sparse: the evaluator's threshold and limits (its skin is the GpuMesh's). Morphs of one
+  // GpuMesh with the same options share one evaluator.
+  EvaluatorOptions evaluator = {};
+  // auto: the device's cost model (loadOrCalibrateCostModel() in render/cost_calibration.h);
+  // createMorphs("auto", ...) without one is an Error.
+  const CostModel* costModel = nullptr;
 };
 
-// What a method is built from. The evaluator is the mesh's shared GPU data (base vertices,
-// indices, uvs, sparse deltas); every method draws its geometry, so it must outlive the method.
+// What a method is built from: the mesh's data and its GpuMesh (base vertices, tangents,
+// indices, uvs, skin), which every morph of it shares and draws; methods keep a copy of the
+// handle, so it need not outlive them.
 struct MethodSetup {
-  const GpuDevice& device;
   const MorphMesh& mesh;
-  const MorphEvaluator& evaluator;
+  const GpuMesh& gpu;
   MethodOptions options = {};
+  // auto: the weights the morph will mostly be drawn with, to predict its load (empty: every
+  // target at weight 1).
+  std::span<const float> typicalWeights = {};
 };
 
 // Where a method's morph work runs, for reports: what its cost consists of.
@@ -153,20 +162,33 @@ class MeshMorph {
   MeshGeometry geometry_;
 };
 
-// The method table.
+// The method table: each method's entry carries everything the library knows of it.
 struct MethodInfo {
   std::string_view name;
   std::string_view summary;  // one line, for --help
   std::unique_ptr<MeshMorph> (*create)(const MethodSetup& setup);
   // Many morphs whose passes are recorded together (passGroup()); nullptr: each made by create.
   std::vector<std::unique_ptr<MeshMorph>> (*createGroup)(std::span<const MethodSetup> setups) = nullptr;
+  // What the device must have enabled (beside what the renderer needs), checked before create.
+  DeviceFeatures needs = {};
+  MethodCostTraits cost = {};  // for auto
 };
 
+inline constexpr std::string_view kAutoMethod = "auto";
+
 std::span<const MethodInfo> morphMethods();           // in the order listed above
-const MethodInfo* findMorphMethod(std::string_view name);  // nullptr for an unknown name
-std::string morphMethodNames(std::string_view separator = ", ");
-// Both throw Error naming an unknown method and the known ones.
+const MethodInfo* findMorphMethod(std::string_view name);  // nullptr for an unknown name (and for auto)
+// The methods' names; with `withAuto`, "auto" after them: what every tool's --method takes.
+std::string morphMethodNames(std::string_view separator = ", ", bool withAuto = false);
+bool isMorphMethodName(std::string_view name);  // a method's name, or auto
+// Throws Error naming an unknown method and the known ones.
 const MethodInfo& morphMethod(std::string_view name);
+// The method `name` stands for with these setups: itself, or for auto the cheapest candidate by
+// setups[0].options.costModel for the setups' loads together (their typicalWeights). Throws
+// Error for an unknown name, or auto without a cost model.
+std::string resolveMorphMethod(std::string_view name, std::span<const MethodSetup> setups);
+// Both check what the method needs of the device first (an Error naming the method, the mesh and
+// each missing feature), then make the morphs. auto is resolved as resolveMorphMethod() says.
 std::unique_ptr<MeshMorph> createMorph(std::string_view method, const MethodSetup& setup);
 // One morph per setup, in order, evaluated together where the method can (sparse: one MorphBatch
 // for all: one compaction and one accumulate dispatch for a crowd or every primitive of an asset;

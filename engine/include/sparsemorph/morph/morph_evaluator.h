@@ -20,6 +20,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "sparsemorph/morph/gpu_mesh.h"
 #include "sparsemorph/morph/morph_mesh.h"
 #include "sparsemorph/morph/skin_weights.h"
 #include "sparsemorph/vulkan/gpu_device.h"
@@ -33,17 +34,11 @@ struct EvaluatorOptions {
   // Workgroups per dispatch row of the accumulate pass; more spill into Y. 0: the device's
   // maxComputeWorkGroupCount[0]. Lower it only to exercise the spill path in tests.
   std::uint32_t maxWorkgroupsX = 0;
-  // A skinned mesh's joint influences (read during construction only; must cover every vertex).
-  // The finalize pass then skins each instance whose joint matrices were set (setJointMatrices)
-  // after the morph, as glTF orders it: position, normal and tangent. The accumulator, and so a
-  // renderer's fused path, stays unskinned.
+  // A skinned mesh's joint influences, for the constructor that uploads its own GpuMesh (the
+  // other takes the GpuMesh's). The finalize pass skins each instance whose joint matrices were
+  // set (setJointMatrices) after the morph, as glTF orders it: position, normal and tangent. The
+  // accumulator, and so a renderer's fused path, stays unskinned.
   const SkinWeights* skin = nullptr;
-};
-
-// Layout of the base and finalized vertex buffers: 24 bytes, bind as two R32G32B32_SFLOAT.
-struct MorphVertex {
-  float position[3];
-  float normal[3];
 };
 
 // What the compact pass decided (read back for tests and tools).
@@ -82,21 +77,19 @@ struct EvaluatorMemory {
   std::uint64_t zeroDeltas = 0;    // deltas not stored: every component quantizes to 0 (delta_pruning.h)
 };
 
-// The mesh as drawn, whatever the morph method: the evaluator's index and uv buffers.
-struct MeshGeometry {
-  VkBuffer indices = VK_NULL_HANDLE;  // uint32 triangles, or VK_NULL_HANDLE (non-indexed)
-  std::uint32_t indexCount = 0;
-  std::uint32_t vertexCount = 0;
-  VkBuffer uvs = VK_NULL_HANDLE;  // vec2 per vertex (TEXCOORD_0), or VK_NULL_HANDLE
-};
+// What the evaluator's shaders need enabled on the device (checked by both constructors).
+DeviceFeatures evaluatorFeatures();
 
 class MorphInstance;
 
 class MorphEvaluator {
  public:
   // Validates the mesh, checks the device (features, limits, memory) and uploads. Throws Error
-  // naming the mesh and the limit on any problem; nothing is half-created.
+  // naming the mesh and the limit on any problem; nothing is half-created. The first uploads the
+  // mesh's base as a GpuMesh of its own (with options.skin); the second builds on `base`, the
+  // same mesh's GpuMesh, which it keeps alive, and skins with its influences.
   MorphEvaluator(const GpuDevice& device, const MorphMesh& mesh, const EvaluatorOptions& options = {});
+  MorphEvaluator(const GpuMesh& base, const MorphMesh& mesh, const EvaluatorOptions& options = {});
   ~MorphEvaluator();
   MorphEvaluator(MorphEvaluator&&) noexcept;
   MorphEvaluator& operator=(MorphEvaluator&&) noexcept;
@@ -113,6 +106,7 @@ class MorphEvaluator {
   VkBuffer uvBuffer() const;          // vec2 per vertex (TEXCOORD_0), or VK_NULL_HANDLE
   EvaluatorMemory memory() const;
   MeshGeometry geometry() const;
+  const GpuMesh& gpuMesh() const;  // the base it evaluates on
 
   struct Shared;
 

@@ -3,9 +3,9 @@
 // caller's dynamic rendering, with no submit and no wait.
 //
 // Layer `render/` owns the draw: graphics pipelines (cached by PipelineKey), textures, the
-// per-frame descriptor sets, the offscreen targets (offscreen_renderer.h) and image files
-// (image_io.h). It uses `methods/` (what each mesh's vertex stage binds), `assets/` (decoded
-// textures), `morph/` and `vulkan/`; nothing above it.
+// per-frame descriptor sets, the offscreen targets (offscreen_renderer.h) and the cost model's
+// calibration (cost_calibration.h). It uses `methods/` (what each mesh's vertex stage binds),
+// `morph/` and `vulkan/`; nothing above it, and nothing outside the library's core.
 //
 // One frame:  renderer.prepare(items);                     // pipelines, textures: once, ahead
 //             MeshRenderer::recordMorphs(cmd, items);        // compute passes + barriers
@@ -20,9 +20,10 @@
 #include <glm/vec4.hpp>
 #include <vulkan/vulkan.h>
 
-#include "sparsemorph/assets/morph_asset.h"
 #include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/morph/skin_weights.h"
 #include "sparsemorph/render/camera.h"
+#include "sparsemorph/render/image.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {

@@ -2,7 +2,7 @@
 // An asset posed and drawn: weights from defaults, an animation time and overrides; one morph
 // per drawn primitive of the chosen method; the draw items a renderer takes.
 //
-// Layer `scene/` owns what a tool needs to show an asset: the evaluators of its primitives, the
+// Layer `scene/` owns what a tool needs to show an asset: the GpuMesh of each primitive, the
 // morphs of its nodes and their draw items. It uses `assets/`, `methods/` and `render/`; the
 // tools, morphrender, morphbench and the viewer use it alike.
 #include <cstdint>
@@ -15,6 +15,7 @@
 
 #include "sparsemorph/assets/morph_asset.h"
 #include "sparsemorph/assets/skinning.h"
+#include "sparsemorph/methods/cost_model.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/morph/morph_evaluator.h"
 #include "sparsemorph/render/camera.h"
@@ -46,8 +47,13 @@ std::size_t chosenAnimation(const MorphAsset& asset, const PoseRequest& request)
 std::vector<glm::mat4> resolveNodeWorlds(const MorphAsset& asset, const PoseRequest& request);
 
 struct SceneOptions {
-  std::string method = "sparse";  // a name from morphMethods()
+  // A name from morphMethods(), or auto: the cheapest for typicalWeights by methodOptions.costModel,
+  // else by this device's cost model (loadOrCalibrateCostModel: measured once, a few seconds).
+  std::string method = "sparse";
   MethodOptions methodOptions;
+  // auto: per asset mesh, the weights the scene will mostly be drawn with (resolveMeshWeights);
+  // a mesh without them counts every target at weight 1.
+  std::vector<std::vector<float>> typicalWeights;
   // The device memory the scene may hold (its evaluators and morphs), counted by a
   // DeviceMemoryBudget of its own: an asset past it is refused with an Error naming the buffer
   // being created, its size and the budget, and nothing stays allocated. 0: none of its own (a
@@ -57,7 +63,7 @@ struct SceneOptions {
 
 class PosedScene {
  public:
-  // One evaluator per primitive, one morph per (node, primitive): nodes that share a mesh pose
+  // One GpuMesh per primitive, one morph per (node, primitive): nodes that share a mesh pose
   // it independently. An asset without nodes draws each mesh once, untransformed. Throws Error
   // for an unknown method or when the method cannot hold a primitive.
   PosedScene(const GpuDevice& device, const MorphAsset& asset, const SceneOptions& options = {});
@@ -82,11 +88,16 @@ class PosedScene {
   // After setWeights: the most active targets any primitive's morph left out (dense-attribute).
   std::uint32_t droppedTargets() const;
   const MorphAsset& asset() const;
+  const std::string& method() const;  // the method drawing it (auto resolved)
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// One load per drawn (node, primitive) of an asset posed with resolveMeshWeights()' weights: what
+// chooseMethod() (methods/cost_model.h) weighs for auto.
+std::vector<MeshLoad> assetLoads(const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights);
 
 // Bounds of a skinned mesh posed with these weights and joint matrices, from a posed evaluation:
 // its base vertices skinned on the host, grown by how far the morph reaches beyond the base (the

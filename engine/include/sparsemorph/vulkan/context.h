@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,10 @@ struct ContextOptions {
   // for an interactive viewer. A missing one is an Error naming it and the device.
   std::vector<std::string> instanceExtensions;
   std::vector<std::string> deviceExtensions;
+  // The features to enable (GpuDevice::enabled reports them). Unset: everything the library can
+  // use that the device supports. Set: exactly these, an Error when the device lacks one; a test
+  // stands in for a device without a feature this way.
+  std::optional<DeviceFeatures> features;
 };
 
 class Context {

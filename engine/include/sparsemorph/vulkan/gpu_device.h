@@ -5,6 +5,7 @@
 // engine/src/vulkan/vk_handles.h), buffer and image memory, uploads and read-backs, and the
 // headless Context (context.h). It uses nothing of the library above it.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,17 @@
 namespace sparsemorph {
 
 class DeviceMemoryBudget;  // memory_budget.h
+
+// Device features the library's shaders and pipelines may use. Each morph method says which it
+// needs (MethodInfo::needs); a GpuDevice says which its VkDevice was created with.
+struct DeviceFeatures {
+  bool shaderInt64 = false;                        // 64-bit integers (every shader that reads packed records)
+  bool storageBufferArrayDynamicIndexing = false;  // arrays of storage buffers (the delta segments)
+  bool shaderBufferInt64Atomics = false;           // Vulkan 1.2: the sparse accumulator
+  bool subgroupArithmetic = false;                 // a property of the compute stage, nothing to enable
+  bool dynamicRendering = false;                   // Vulkan 1.3: the renderer draws inside vkCmdBeginRendering
+  bool fillModeNonSolid = false;                   // the renderer's wireframe overlay
+};
 
 // What the library needs from a device it does not own. An engine passes its own handles; the
 // queue is used only for one-time uploads and for the blocking read-back helpers, never per frame.
@@ -24,13 +36,32 @@ struct GpuDevice {
   // Optional: every buffer and image made through this device is counted against it (and must
   // not outlive it). Null: only the device's own limits apply.
   DeviceMemoryBudget* budget = nullptr;
+  // The features the VkDevice was created with (enabledFeatures() reads them from the create
+  // info), checked before a method or the renderer makes a pipeline that uses one. Unset: what
+  // the physical device supports is assumed enabled. Context sets it.
+  std::optional<DeviceFeatures> enabled;
 };
 
-// The evaluator needs these features enabled on the VkDevice (Vulkan 1.2):
-//   shaderInt64, shaderStorageBufferArrayDynamicIndexing (core), shaderBufferInt64Atomics (1.2),
-//   and subgroup arithmetic in compute shaders (a property, nothing to enable).
-// missingDeviceFeatures() names those a physical device lacks (empty: all supported);
-// enableRequiredFeatures() sets them in the structs an engine passes to vkCreateDevice.
+// What the physical device supports (subgroupArithmetic: basic and arithmetic subgroup operations
+// in compute shaders; dynamicRendering: Vulkan 1.3 or VK_KHR_dynamic_rendering's feature).
+DeviceFeatures supportedFeatures(VkPhysicalDevice physicalDevice);
+// The features a VkDeviceCreateInfo enables: pEnabledFeatures or a VkPhysicalDeviceFeatures2 in
+// its pNext chain, and the Vulkan 1.2 / 1.3 feature structs there. Subgroup arithmetic, a
+// property, is taken from `physicalDevice`.
+DeviceFeatures enabledFeatures(VkPhysicalDevice physicalDevice, const VkDeviceCreateInfo& info);
+// The features of `needs` the device lacks, each named with why: "shaderBufferInt64Atomics (not
+// enabled on the VkDevice)" or "(the device does not support it)". Empty: it has them all.
+std::vector<std::string> missingFeatures(const GpuDevice& device, const DeviceFeatures& needs);
+// Throws Error "<who> needs <features> ... on '<device>'" when missingFeatures() is not empty.
+void requireFeatures(const GpuDevice& device, const DeviceFeatures& needs, const std::string& who);
+
+// Everything any method and the renderer use: what enableRequiredFeatures() turns on.
+DeviceFeatures libraryFeatures();
+// missingDeviceFeatures() names those of libraryFeatures() a physical device lacks (empty: all
+// supported; "Vulkan 1.2" first when it is older); enableRequiredFeatures() sets the evaluator's
+// in the structs an engine passes to vkCreateDevice (shaderInt64,
+// shaderStorageBufferArrayDynamicIndexing, shaderBufferInt64Atomics; the renderer also needs
+// Vulkan 1.3 dynamicRendering).
 std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice);
 VkPhysicalDeviceSubgroupProperties subgroupProperties(VkPhysicalDevice physicalDevice);
 void enableRequiredFeatures(VkPhysicalDeviceFeatures& core, VkPhysicalDeviceVulkan12Features& v12);

@@ -1,5 +1,5 @@
 // Procedural test meshes: a lat-long sphere and localized band-shaped targets.
-#include "sparsemorph/tools/procedural_mesh.h"
+#include "sparsemorph/morph/procedural_mesh.h"
 
 #include <algorithm>
 #include <cmath>

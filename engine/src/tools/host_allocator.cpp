@@ -1,4 +1,4 @@
-#include "sparsemorph/vulkan/host_allocator.h"
+#include "sparsemorph/tools/host_allocator.h"
 
 #include <limits>
 

@@ -1,4 +1,4 @@
-#include "sparsemorph/render/image_io.h"
+#include "sparsemorph/assets/image_io.h"
 
 #include <algorithm>
 #include <cmath>

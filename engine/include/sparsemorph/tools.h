@@ -1,0 +1,9 @@
+#pragma once
+// The library's tools part (CMake target sparsemorph::tools, with the assets and the core): what
+// the command-line tools and tests use beside the library proper.
+#include "sparsemorph/assets.h"
+
+#include "sparsemorph/tools/asset_summary.h"
+#include "sparsemorph/tools/contact_sheet.h"
+#include "sparsemorph/tools/copy_probe.h"
+#include "sparsemorph/tools/host_allocator.h"

@@ -1,0 +1,146 @@
+// The per-device cost model behind `auto` (methods/cost_model.h): the prediction from each
+// method's own traits (MethodInfo::cost), the choice, the fit and the cache file's text.
+#include "sparsemorph/methods/cost_model.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "sparsemorph/error.h"
+#include "sparsemorph/methods/morph_method.h"
+#include "util/text_format.h"
+
+namespace sparsemorph {
+
+MeshLoad meshLoad(const MorphMesh& mesh, std::span<const float> weights, float threshold) {
+  MeshLoad load{mesh.vertexCount(), mesh.targetCount(), 0, 0};
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    const float w = weights.empty() ? 1.0f : t < weights.size() ? weights[t] : 0.0f;
+    if (std::isfinite(w) && std::fabs(w) > threshold && !mesh.targets[t].deltas.empty()) {
+      ++load.activeTargets;
+      load.activeDeltas += mesh.targets[t].deltas.size();
+    }
+  }
+  return load;
+}
+
+double predictCostMs(const CostModel& model, std::string_view method, std::span<const MeshLoad> meshes,
+                     AttributeBinding binding) {
+  const auto it = model.methods.find(method);
+  const MethodInfo* info = findMorphMethod(method);
+  if (it == model.methods.end() || !info) return std::numeric_limits<double>::infinity();
+  const MethodCostTerms& k = it->second;
+  const MethodCostTraits& traits = info->cost;
+  double ms = 0.0;
+  for (const MeshLoad& m : meshes) {
+    if (m.activeTargets == 0 && traits.idleIsFree) continue;
+    const double slots = traits.slotsPerVertex ? traits.slotsPerVertex(m, model.attributeSlots, binding) : 0.0;
+    ms += k.fixedMs + k.perDeltaMs * static_cast<double>(m.activeDeltas) + k.perVertexMs * m.vertices +
+          k.perVertexSlotMs * m.vertices * slots;
+  }
+  return ms;
+}
+
+MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> meshes, AttributeBinding binding) {
+  std::vector<std::pair<double, std::string>> ranked;
+  for (const MethodInfo& m : morphMethods()) {
+    if (m.cost.role != AutoRole::Candidate || !model.methods.count(m.name)) continue;
+    ranked.emplace_back(predictCostMs(model, m.name, meshes, binding), std::string(m.name));
+  }
+  if (ranked.empty()) throw Error("the cost model of " + model.device + " has no method to choose from");
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  MethodChoice choice{ranked[0].second, ranked[0].first, {}};
+  choice.reason = ranked[0].second + util::formatNumbers(": predicted %.3f ms", ranked[0].first);
+  for (std::size_t i = 1; i < ranked.size(); ++i) {
+    choice.reason += (i == 1 ? "; " : ", ") + ranked[i].second + util::formatNumbers(" %.3f", ranked[i].first);
+  }
+  choice.reason += " (cost model of " + model.device + ")";
+  return choice;
+}
+
+// Least squares for y = X b (columns: 1, deltas, vertices, vertices x slots), by the normal
+// equations with the columns a method does not use left out. Negative terms are refitted as zero.
+MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& y,
+                             std::array<bool, 4> use) {
+  for (int pass = 0; pass < 4; ++pass) {
+    double a[4][5] = {};
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) a[i][j] += use[i] && use[j] ? rows[r][i] * rows[r][j] : 0.0;
+        a[i][4] += use[i] ? rows[r][i] * y[r] : 0.0;
+      }
+    }
+    for (int i = 0; i < 4; ++i) {
+      if (!use[i]) a[i][i] = 1.0;  // a fixed zero
+    }
+    for (int c = 0; c < 4; ++c) {  // Gauss-Jordan with partial pivoting
+      int pivot = c;
+      for (int r = c + 1; r < 4; ++r) {
+        if (std::fabs(a[r][c]) > std::fabs(a[pivot][c])) pivot = r;
+      }
+      std::swap(a[c], a[pivot]);
+      if (std::fabs(a[c][c]) < 1e-300) continue;
+      for (int r = 0; r < 4; ++r) {
+        if (r == c) continue;
+        const double f = a[r][c] / a[c][c];
+        for (int k = c; k < 5; ++k) a[r][k] -= f * a[c][k];
+      }
+    }
+    double b[4];
+    bool negative = false;
+    for (int i = 0; i < 4; ++i) {
+      b[i] = use[i] && std::fabs(a[i][i]) > 1e-300 ? a[i][4] / a[i][i] : 0.0;
+      if (b[i] < 0.0) {
+        use[i] = false;
+        negative = true;
+      }
+    }
+    if (!negative || pass == 3) return {std::max(b[0], 0.0), std::max(b[1], 0.0), std::max(b[2], 0.0), std::max(b[3], 0.0)};
+  }
+  return {};
+}
+
+std::string serializeCostModel(const CostModel& model) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "sparsemorph cost model 1\ndevice " << model.device << "\nslots " << model.attributeSlots << "\n";
+  for (const auto& [name, k] : model.methods) {
+    s << "method " << name << ' ' << k.fixedMs << ' ' << k.perDeltaMs << ' ' << k.perVertexMs << ' ' << k.perVertexSlotMs
+      << "\n";
+  }
+  return s.str();
+}
+
+CostModel parseCostModel(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  CostModel model;
+  if (!std::getline(in, line) || line != "sparsemorph cost model 1") throw Error(source + ": not a cost model (version 1)");
+  while (std::getline(in, line)) {
+    std::istringstream l(line);
+    std::string key;
+    l >> key;
+    if (key == "device") {
+      model.device = line.size() > 7 ? line.substr(7) : "";
+    } else if (key == "slots") {
+      l >> model.attributeSlots;
+    } else if (key == "method") {
+      std::string name;
+      MethodCostTerms k;
+      l >> name >> k.fixedMs >> k.perDeltaMs >> k.perVertexMs >> k.perVertexSlotMs;
+      if (l.fail() || !std::isfinite(k.fixedMs + k.perDeltaMs + k.perVertexMs + k.perVertexSlotMs)) {
+        throw Error(source + ": malformed line '" + line + "'");
+      }
+      model.methods[name] = k;
+    } else if (!key.empty()) {
+      throw Error(source + ": unknown line '" + line + "'");
+    }
+  }
+  if (model.methods.empty()) throw Error(source + ": no methods");
+  return model;
+}
+
+}  // namespace sparsemorph

@@ -1,0 +1,178 @@
+// Measuring the cost model behind `auto` on a device, and its cache (render/cost_calibration.h).
+#include "sparsemorph/render/cost_calibration.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include "sparsemorph/error.h"
+#include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/morph/procedural_mesh.h"
+#include "sparsemorph/render/camera.h"
+#include "sparsemorph/render/offscreen_renderer.h"
+
+namespace sparsemorph {
+namespace {
+
+// Calibration meshes: small and large, sparse and dense targets, few and many active, so that
+// every term of every method is pinned down (see the header's formula).
+struct CalibrationCase {
+  std::uint32_t vertices;
+  double density;
+  std::uint32_t active;
+};
+constexpr CalibrationCase kCases[] = {{3000, 0.05, 2}, {30000, 0.05, 2}, {30000, 0.4, 8}, {3000, 0.4, 8}, {15000, 0.15, 5}};
+constexpr std::uint32_t kTargets = 8;
+constexpr int kWarmup = 4;
+constexpr int kRounds = 21;
+
+// The floor (first) and the candidates this device can run: what a calibration measures.
+std::vector<const MethodInfo*> measuredMethods(const GpuDevice& device) {
+  std::vector<const MethodInfo*> methods;
+  for (const MethodInfo& m : morphMethods()) {
+    if (m.cost.role == AutoRole::Excluded || !missingFeatures(device, m.needs).empty()) continue;
+    if (m.cost.role == AutoRole::Floor) {
+      methods.insert(methods.begin(), &m);
+    } else {
+      methods.push_back(&m);
+    }
+  }
+  if (methods.empty() || methods[0]->cost.role != AutoRole::Floor) {
+    throw Error("calibrating the cost model needs a floor method (AutoRole::Floor) the device can run");
+  }
+  return methods;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// One calibration mesh: every measured method's median added cost over interleaved rounds.
+std::map<std::string, double, std::less<>> measureCase(const GpuDevice& device, OffscreenRenderer& renderer,
+                                                       std::span<const MethodInfo* const> methods,
+                                                       const CalibrationCase& c, std::uint32_t& slotLimit,
+                                                       MeshLoad& load) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = c.vertices, .targets = kTargets, .density = c.density, .seed = 11});
+  const std::vector<float> weights = makeRandomWeights(kTargets, c.active, 12);
+  load = meshLoad(mesh, weights);
+  const GpuMesh gpu(device, mesh);
+  const MethodOptions options{.binding = AttributeBinding::ActiveTargets};
+  std::vector<std::unique_ptr<MeshMorph>> morphs;
+  for (const MethodInfo* m : methods) morphs.push_back(createMorph(m->name, {mesh, gpu, options}));
+  const Bounds framing = conservativeBounds(mesh, weights);
+  std::vector<std::vector<double>> frames(methods.size());
+  for (int round = 0; round < kWarmup + kRounds; ++round) {
+    for (std::size_t m = 0; m < morphs.size(); ++m) {
+      const auto start = std::chrono::steady_clock::now();
+      morphs[m]->setWeights(weights);
+      const double hostMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      const DrawItem item{morphs[m].get()};
+      const FrameTimings t = renderer.drawFrame(std::span<const DrawItem>(&item, 1), framing);
+      const double morphMs = morphs[m]->stage() == MorphStage::Host ? hostMs : t.morphMs;
+      if (round >= kWarmup) frames[m].push_back(t.gpuTimestamps ? morphMs + t.drawMs : t.wallMs + hostMs);
+    }
+  }
+  std::map<std::string, double, std::less<>> cost;
+  for (std::size_t m = 1; m < methods.size(); ++m) {
+    std::vector<double> added;
+    for (int r = 0; r < kRounds; ++r) added.push_back(frames[m][r] - frames[0][r]);
+    cost[std::string(methods[m]->name)] = median(added);
+  }
+  slotLimit = 0;
+  for (const auto& morph : morphs) slotLimit = std::max(slotLimit, morph->report().slotLimit);
+  return cost;
+}
+
+std::string deviceKey(const GpuDevice& device) {
+  VkPhysicalDeviceProperties p;
+  vkGetPhysicalDeviceProperties(device.physicalDevice, &p);
+  return std::string(p.deviceName) + " driver " + std::to_string(p.driverVersion) + " id " +
+         std::to_string(p.vendorID) + ":" + std::to_string(p.deviceID);
+}
+
+}  // namespace
+
+CostModel calibrateCostModel(const GpuDevice& device) {
+  RenderSettings settings;
+  settings.width = settings.height = 256;
+  OffscreenRenderer renderer(device, settings);
+  const std::vector<const MethodInfo*> methods = measuredMethods(device);
+  CostModel model;
+  model.device = deviceKey(device);
+  std::vector<std::array<double, 4>> rows;
+  std::map<std::string, std::vector<double>, std::less<>> y;
+  for (const CalibrationCase& c : kCases) {
+    MeshLoad load;
+    const auto cost = measureCase(device, renderer, methods, c, model.attributeSlots, load);
+    rows.push_back({1.0, static_cast<double>(load.activeDeltas), double(load.vertices), 0.0});
+    for (const auto& [method, ms] : cost) y[method].push_back(ms);
+  }
+  for (std::size_t m = 1; m < methods.size(); ++m) {
+    const MethodCostTraits& traits = methods[m]->cost;
+    std::vector<std::array<double, 4>> r = rows;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const MeshLoad load{std::uint32_t(r[i][2]), kTargets, kCases[i].active, std::uint64_t(r[i][1])};
+      const double slots =
+          traits.slotsPerVertex ? traits.slotsPerVertex(load, model.attributeSlots, AttributeBinding::ActiveTargets) : 0.0;
+      r[i][3] = r[i][2] * slots;
+    }
+    const std::string name(methods[m]->name);
+    model.methods[name] = fitCostTerms(r, y[name], traits.terms);
+  }
+  return model;
+}
+
+std::filesystem::path costModelCachePath(const GpuDevice& device) {
+  std::filesystem::path dir;
+  if (const char* d = std::getenv("SPARSEMORPH_CACHE_DIR"); d && *d) {
+    dir = d;
+  } else if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) {
+    dir = std::filesystem::path(x) / "sparsemorph";
+  } else {
+    const char* home = std::getenv("HOME");
+    dir = std::filesystem::path(home && *home ? home : "/tmp") / ".cache" / "sparsemorph";
+  }
+  std::string name = "cost-model-" + deviceKey(device) + ".txt";
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-') c = '_';
+  }
+  return dir / name;
+}
+
+CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated) {
+  const std::filesystem::path path = costModelCachePath(device);
+  if (std::ifstream in(path); in) {
+    std::stringstream text;
+    text << in.rdbuf();
+    try {
+      CostModel model = parseCostModel(text.str(), path.string());
+      if (model.device == deviceKey(device)) {
+        if (calibrated) *calibrated = false;
+        return model;
+      }
+    } catch (const Error&) {
+      // A damaged cache is measured again and rewritten.
+    }
+  }
+  CostModel model = calibrateCostModel(device);
+  if (calibrated) *calibrated = true;
+  std::error_code ec;
+  std::filesystem::create_directories(path.parent_path(), ec);
+  // Written beside and renamed: processes that calibrate at once never read half a file.
+  const std::filesystem::path temp = path.string() + "." + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+  if (std::ofstream out(temp); out && (out << serializeCostModel(model))) {
+    out.close();
+    std::filesystem::rename(temp, path, ec);
+  }
+  std::filesystem::remove(temp, ec);
+  return model;
+}
+
+}  // namespace sparsemorph

@@ -1,0 +1,110 @@
+// What each method needs of the device, checked against what the VkDevice was created with: a
+// device made without 64-bit atomics still runs the dense and cpu methods (checked against the
+// reference) and refuses the sparse one by name; a device without dynamic rendering refuses the
+// renderer. The devices are lavapipe, created with those features left out, validation on.
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sparsemorph/sparsemorph.h>
+
+namespace sparsemorph::test {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
+}
+
+ContextOptions without(bool DeviceFeatures::*left) {
+  ContextOptions options;
+  options.validation = Validation::On;
+  DeviceFeatures f = libraryFeatures();
+  f.fillModeNonSolid = true;
+  f.*left = false;
+  options.features = f;
+  return options;
+}
+
+void expectNoValidationMessages(const Context& context) {
+  EXPECT_EQ(context.validationErrors(), 0u) << joined(context.validationMessages());
+  EXPECT_EQ(context.validationWarnings(), 0u) << joined(context.validationMessages());
+}
+
+TEST(DeviceFeatures, EnabledFeaturesAreReadFromTheCreateInfo) {
+  Context context(without(&DeviceFeatures::shaderBufferInt64Atomics));
+  ASSERT_TRUE(context.device().enabled.has_value());
+  const DeviceFeatures& on = *context.device().enabled;
+  EXPECT_FALSE(on.shaderBufferInt64Atomics);
+  EXPECT_TRUE(on.shaderInt64);
+  EXPECT_TRUE(on.dynamicRendering);
+  EXPECT_TRUE(supportedFeatures(context.device().physicalDevice).shaderBufferInt64Atomics) << "lavapipe has them";
+  EXPECT_EQ(missingFeatures(context.device(), evaluatorFeatures()),
+            std::vector<std::string>{"shaderBufferInt64Atomics (not enabled on the VkDevice)"});
+  EXPECT_TRUE(missingFeatures(context.device(), denseFeatures()).empty());
+}
+
+TEST(DeviceFeatures, WithoutInt64AtomicsTheDenseAndCpuMethodsRunAndSparseIsRefusedByName) {
+  Context context(without(&DeviceFeatures::shaderBufferInt64Atomics));
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 1500, .targets = 6, .density = 0.2, .seed = 4});
+  const std::vector<float> weights = makeRandomWeights(6, 3, 9, -1.0f, 2.0f);
+  const GpuMesh gpu(context.device(), mesh);  // the base needs no atomics
+  const ReferencePose ref = evaluateReference(mesh, weights);
+  const PrecisionBound bound = precisionBound(mesh, weights);
+  RenderSettings settings;
+  settings.width = settings.height = 64;
+  OffscreenRenderer renderer(context.device(), settings);
+  for (const char* method : {"none", "dense-compute", "dense-attribute", "cpu"}) {
+    SCOPED_TRACE(method);
+    const auto morph = createMorph(method, {mesh, gpu});
+    morph->setWeights(weights);
+    const std::vector<MorphVertex> got = morph->readBack();
+    ASSERT_EQ(got.size(), mesh.vertexCount());
+    if (std::string(method) != "none") {
+      for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+        for (int c = 0; c < 3; ++c) {
+          ASSERT_NEAR(got[v].position[c], ref.positions[v][c], bound.position * 2 + 1e-6) << "vertex " << v;
+        }
+      }
+    }
+    const DrawItem item{morph.get()};
+    const Image image = renderer.render(std::span<const DrawItem>(&item, 1), conservativeBounds(mesh, weights));
+    EXPECT_EQ(image.width, 64u);
+  }
+  const auto refused = AllOf(HasSubstr("the method 'sparse' needs shaderBufferInt64Atomics (not enabled on the VkDevice)"),
+                             HasSubstr(context.deviceName()));
+  EXPECT_THAT([&] { createMorph("sparse", {mesh, gpu}); }, ::testing::ThrowsMessage<Error>(refused));
+  EXPECT_THAT([&] { MorphEvaluator(context.device(), mesh); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("the sparse evaluator needs shaderBufferInt64Atomics")));
+  expectNoValidationMessages(context);
+}
+
+TEST(DeviceFeatures, WithoutDynamicRenderingTheRendererIsRefusedBeforeAnyPipeline) {
+  Context context(without(&DeviceFeatures::dynamicRendering));
+  EXPECT_THAT([&] { MeshRenderer(context.device(), {}); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("the renderer needs dynamicRendering (not enabled on the VkDevice)")));
+  // The evaluator needs no renderer.
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 500, .targets = 2, .density = 0.5, .seed = 2});
+  MorphEvaluator evaluator(context.device(), mesh);
+  expectNoValidationMessages(context);
+}
+
+TEST(DeviceFeatures, AFeatureTheDeviceLacksIsRefusedWhenAsked) {
+  const Context context;
+  GpuDevice device = context.device();
+  device.enabled = DeviceFeatures{};
+  EXPECT_THAT(missingFeatures(device, {.shaderInt64 = true}),
+              ::testing::ElementsAre("shaderInt64 (not enabled on the VkDevice)"));
+  EXPECT_THAT([&] { requireFeatures(device, {.shaderInt64 = true}, "the test"); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("the test needs shaderInt64")));
+  device.enabled.reset();  // unknown: what the device supports
+  EXPECT_TRUE(missingFeatures(device, libraryFeatures()).empty());
+}
+
+}  // namespace
+}  // namespace sparsemorph::test
