@@ -114,6 +114,10 @@ endif()
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
 # No source file over 500 lines, no function over 80 (docs/ARCHITECTURE.md, "Size").
 add_test(NAME code_sizes COMMAND ${SPARSEMORPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_sizes.py)
+# The cost model and its calibration know methods only by their traits (MethodInfo::cost): a new
+# method reaches auto through its own entry. Fails when either file spells a method's name.
+add_test(NAME cost_model_names_no_method COMMAND bash -c
+  "! grep -nE '\"(none|sparse|dense-compute|dense-attribute|cpu)\"' ${PROJECT_SOURCE_DIR}/engine/src/methods/cost_model.cpp ${PROJECT_SOURCE_DIR}/engine/src/render/cost_calibration.cpp")
 if(SPARSEMORPH_SANITIZE)
   # Tools run straight by ctest get the leak suppressions from the environment.
   set_tests_properties(${tool_tests} PROPERTIES ENVIRONMENT

@@ -65,6 +65,51 @@ TEST_F(GpuTest, IdleWeightsSkipTheSparsePassesAndDrawTheBase) {
   EXPECT_EQ(sparse->vertexInputs().kind, VertexInputs::Kind::AddAccumulator);
 }
 
+// auto is a method name every entry point takes: the cheapest candidate by the cost model for the
+// setups' typical weights (createMorph, createMorphs, PosedScene alike); without a model, an Error
+// saying what to give.
+TEST_F(GpuTest, AutoIsResolvedByTheCostModelWhereverAMethodIsNamed) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 6, .density = 0.2, .seed = 5});
+  const GpuMesh gpu(context().device(), mesh);
+  EXPECT_THAT([&] { createMorph("auto", {mesh, gpu}); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("MethodOptions::costModel")));
+  CostModel model;
+  model.device = "a test model";
+  model.attributeSlots = 14;
+  model.methods["sparse"] = {1.0, 0.0, 0.0, 0.0};
+  model.methods["cpu"] = {0.5, 1e-3, 0.0, 0.0};  // cheaper than sparse below 500 active deltas
+  model.methods["dense-compute"] = {2.0, 0.0, 0.0, 0.0};
+  const MethodOptions options{.costModel = &model};
+  const std::vector<float> one = {1.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};  // 400 deltas
+  const std::vector<float> all(6, 1.0f);                                 // 2,400 deltas
+  const std::vector<float> idle(6, 0.0f);                                // sparse records nothing
+  EXPECT_EQ(resolveMorphMethod("auto", std::vector<MethodSetup>{{mesh, gpu, options, one}}), "cpu");
+  EXPECT_EQ(resolveMorphMethod("auto", std::vector<MethodSetup>{{mesh, gpu, options, idle}}), "sparse");
+  EXPECT_EQ(resolveMorphMethod("auto", std::vector<MethodSetup>{{mesh, gpu, options}}), "sparse") << "empty: all at 1";
+  EXPECT_EQ(createMorph("auto", {mesh, gpu, options, one})->name(), "cpu");
+  const auto crowd = createMorphs("auto", std::vector<MethodSetup>(3, {mesh, gpu, options, all}));
+  ASSERT_EQ(crowd.size(), 3u);
+  EXPECT_EQ(crowd[0]->name(), "sparse");
+  EXPECT_EQ(crowd[0]->passGroup(), crowd[2]->passGroup()) << "one batch, as for sparse by name";
+  EXPECT_THAT([&] { resolveMorphMethod("magic", {}); }, ::testing::ThrowsMessage<Error>(HasSubstr("auto)")));
+
+  MorphAsset asset;
+  asset.source = "auto.test";
+  AssetMesh assetMesh;
+  AssetPrimitive prim;
+  prim.geometry = mesh;
+  for (const auto& t : mesh.targets) assetMesh.targetNames.push_back(t.name);
+  assetMesh.defaultWeights.assign(6, 0.0f);
+  assetMesh.primitives.push_back(std::move(prim));
+  asset.meshes.push_back(std::move(assetMesh));
+  const PosedScene posed(context().device(), asset,
+                         {.method = "auto", .methodOptions = options, .typicalWeights = {one}});
+  EXPECT_EQ(posed.method(), "cpu");
+  EXPECT_EQ(posed.method(), chooseMethod(model, assetLoads(asset, {one})).method);
+  const PosedScene named(context().device(), asset, {.method = "dense-compute"});
+  EXPECT_EQ(named.method(), "dense-compute");
+}
+
 // Calibration measures every method on this device; the cache then gives the same model back.
 TEST_F(GpuTest, TheCostModelIsCalibratedOnceAndCached) {
   TempDir cache;
