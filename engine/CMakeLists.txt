@@ -50,8 +50,10 @@ add_library(sparsemorph_assets
   src/assets/gltf_draco.cpp
   src/assets/gltf_extensions.cpp
   src/assets/gltf_meshopt.cpp
+  src/assets/gltf_parse.cpp
   src/assets/gltf_raw.cpp
   src/assets/gltf_scene.cpp
+  src/assets/gltf_targets.cpp
   src/assets/image_io.cpp
   src/assets/skinning.cpp
   src/assets/tinygltf_build.cpp

@@ -139,6 +139,56 @@ TEST(LoadLimits, TheHostBudgetRefusesWhatWouldPassItNamingIt) {
   }
 }
 
+// Targets written as sparse accessors without a bufferView (zeros but for the listed vertices, as
+// exporters write them) are read straight into sparse deltas: only their listed elements are
+// decoded and charged. 1,000 targets of 4 moved vertices on a 21,000-vertex base take well under
+// a 16 MiB budget; expanded to the vertex count they would charge 2 x 1,000 x 21,000 x 12 bytes
+// (504 MB), as the loader did before.
+TEST(LoadLimits, SparseTargetsAreReadWithoutExpandingThemToTheVertexCount) {
+  test::TempDir dir;
+  constexpr int kVertices = 21000, kTargets = 1000;
+  std::vector<unsigned char> bytes;
+  for (int v = 0; v < kVertices; ++v) {
+    const float x = float(v % 3 == 1), y = float(v % 3 == 2), z = float(v / 3) * 0.01f;
+    test::appendFloats(bytes, {x, y, z});
+  }
+  const std::size_t basePositions = bytes.size();
+  for (int v = 0; v < kVertices; ++v) test::appendFloats(bytes, {0, 0, 1});
+  for (const std::uint32_t index : {5u, 700u, 12000u, 20999u}) {
+    bytes.resize(bytes.size() + 4);
+    std::memcpy(bytes.data() + bytes.size() - 4, &index, 4);
+  }
+  test::appendFloats(bytes, {0.5f, 0, 0, 0, 0.25f, 0, 0, 0, -1, 1, 1, 1});
+  json targets = json::array();
+  json accessors = {{{"bufferView", 0}, {"componentType", 5126}, {"count", kVertices}, {"type", "VEC3"}},
+                    {{"bufferView", 3}, {"componentType", 5126}, {"count", kVertices}, {"type", "VEC3"}}};
+  const json sparse = {{"count", 4}, {"indices", {{"bufferView", 1}, {"componentType", 5125}}},
+                       {"values", {{"bufferView", 2}}}};
+  for (int t = 0; t < kTargets; ++t) {
+    accessors.push_back({{"componentType", 5126}, {"count", kVertices}, {"type", "VEC3"}, {"sparse", sparse}});
+    targets.push_back({{"POSITION", accessors.size() - 1}, {"NORMAL", accessors.size() - 1}});
+  }
+  const json g = {{"asset", {{"version", "2.0"}}},
+                  {"buffers", {{{"byteLength", bytes.size()}, {"uri", "many.bin"}}}},
+                  {"bufferViews", {{{"buffer", 0}, {"byteLength", basePositions}},
+                                   {{"buffer", 0}, {"byteOffset", 2 * basePositions}, {"byteLength", 16}},
+                                   {{"buffer", 0}, {"byteOffset", 2 * basePositions + 16}, {"byteLength", 48}},
+                                   {{"buffer", 0}, {"byteOffset", basePositions}, {"byteLength", basePositions}}}},
+                  {"accessors", accessors},
+                  {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}}, {"targets", targets}}}}}}},
+                  {"nodes", {{{"mesh", 0}}}}};
+  dir.write("many.bin", std::string(bytes.begin(), bytes.end()));  // read once, through the loader's budget
+  const MorphAsset asset = loadGltf(dir.write("many.gltf", g.dump()), {.hostBytes = 16ull << 20});
+  const MorphMesh& mesh = asset.meshes.at(0).primitives.at(0).geometry;
+  ASSERT_EQ(mesh.targetCount(), std::uint32_t(kTargets));
+  for (const MorphTarget& target : mesh.targets) {
+    ASSERT_EQ(target.deltas.size(), 4u);
+    EXPECT_EQ(target.deltas[1].vertex, 700u);
+    EXPECT_EQ(target.deltas[1].position, glm::vec3(0, 0.25f, 0));
+    EXPECT_EQ(target.deltas[3].normal, glm::vec3(1, 1, 1));
+  }
+}
+
 TEST(LoadLimits, ExtensionsOnlyUsedAreIgnoredWithAWarningRequiredOnesRefused) {
   test::TempDir dir;
   const MorphAsset used = loadGltf(triangle(dir, "used.gltf", [](json& g) {

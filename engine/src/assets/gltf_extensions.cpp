@@ -37,10 +37,14 @@ bool read(const std::string& name) {
 
 }  // namespace
 
-void checkExtensions(const RawGltf& raw) {
-  const nlohmann::json& json = raw.json;
-  const std::filesystem::path& path = raw.path;
-  for (const std::string& name : names(json, "extensionsRequired")) {
+ExtensionNames extensionNames(const RawGltf& raw) {
+  return {names(raw.json, "extensionsUsed"), names(raw.json, "extensionsRequired")};
+}
+
+ExtensionNames extensionNames(const tinygltf::Model& model) { return {model.extensionsUsed, model.extensionsRequired}; }
+
+void checkExtensions(const ExtensionNames& extensions, const std::filesystem::path& path) {
+  for (const std::string& name : extensions.required) {
     if (name == "KHR_mesh_quantization") continue;       // read by our accessor code
     if (name == "KHR_draco_mesh_compression") continue;  // decoded by tinygltf with libdraco (tinygltf_build.cpp)
     if (name == "EXT_meshopt_compression") continue;     // decoded before parsing (gltf_meshopt.cpp)
@@ -49,19 +53,19 @@ void checkExtensions(const RawGltf& raw) {
   }
 }
 
-std::string extensionHint(const RawGltf& raw) {
+std::string extensionHint(const ExtensionNames& extensions) {
   std::string ignored;
-  for (const std::string& name : names(raw.json, "extensionsUsed")) {
+  for (const std::string& name : extensions.used) {
     if (!read(name)) ignored += (ignored.empty() ? "" : ", ") + name;
   }
   return ignored.empty() ? "" : " (the file also uses " + ignored + ", which sparsemorph ignores)";
 }
 
-void warnIgnoredExtensions(const RawGltf& raw, MorphAsset& asset) {
-  const std::vector<std::string> required = names(raw.json, "extensionsRequired");
-  for (const std::string& name : names(raw.json, "extensionsUsed")) {
+void warnIgnoredExtensions(const ExtensionNames& extensions, const std::filesystem::path& path, MorphAsset& asset) {
+  const std::vector<std::string>& required = extensions.required;
+  for (const std::string& name : extensions.used) {
     if (read(name) || std::find(required.begin(), required.end(), name) != required.end()) continue;
-    asset.warnings.push_back(raw.path.string() + ": uses the glTF extension " + name +
+    asset.warnings.push_back(path.string() + ": uses the glTF extension " + name +
                              ", which sparsemorph ignores (not required: the asset is read without it)");
   }
 }

@@ -24,12 +24,9 @@
 namespace sparsemorph {
 namespace {
 
+using gltf::attributeIndex;
+using gltf::checkCountOf;
 using gltf::GltfReader;
-
-bool ignoreImages(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
-                  void*) {
-  return true;  // geometry only; the renderer (issue 4) loads textures itself
-}
 
 std::vector<glm::vec3> toVec3(const std::vector<float>& f) {
   std::vector<glm::vec3> out(f.size() / 3);
@@ -53,58 +50,6 @@ std::vector<std::string> targetNamesOf(const tinygltf::Mesh& mesh, std::size_t c
     }
   }
   return names;
-}
-
-// Counts of an attribute accessor must equal the primitive's vertex count.
-void checkCountOf(const GltfReader& reader, int index, const std::string& role, std::size_t vertices) {
-  const std::size_t n = reader.count(index, role);
-  if (n != vertices) {
-    reader.fail(GltfReader::label(index, role) + " has " + std::to_string(n) + " elements but the primitive has " +
-                std::to_string(vertices) + " vertices");
-  }
-}
-
-int attributeIndex(const std::map<std::string, int>& map, const char* name) {
-  const auto it = map.find(name);
-  return it == map.end() ? -1 : it->second;
-}
-
-// One morph target of `mesh` (its base already loaded). Without NORMAL deltas the normal delta
-// is the change of the computed smooth normal under the target's positions (`derived` says so).
-MorphTarget loadTarget(const GltfReader& reader, const std::map<std::string, int>& attributes, const std::string& role,
-                       const std::string& name, const MorphMesh& mesh,
-                       const std::function<const std::vector<glm::vec3>&()>& smoothBase, bool& derived) {
-  const std::size_t vertices = mesh.positions.size();
-  const int pi = attributeIndex(attributes, "POSITION");
-  const int ni = attributeIndex(attributes, "NORMAL");
-  std::vector<glm::vec3> dp(vertices, glm::vec3(0.0f));
-  std::vector<glm::vec3> dn;
-  if (pi >= 0) {
-    checkCountOf(reader, pi, role + " POSITION", vertices);
-    dp = toVec3(reader.readFloats(pi, TINYGLTF_TYPE_VEC3, role + " POSITION"));
-  }
-  if (ni >= 0) {
-    checkCountOf(reader, ni, role + " NORMAL", vertices);
-    dn = toVec3(reader.readFloats(ni, TINYGLTF_TYPE_VEC3, role + " NORMAL"));
-  } else if (pi >= 0) {
-    std::vector<glm::vec3> morphed(vertices);
-    for (std::size_t v = 0; v < vertices; ++v) morphed[v] = mesh.positions[v] + dp[v];
-    const std::vector<glm::vec3> after = computeSmoothNormals(morphed, mesh.indices);
-    const std::vector<glm::vec3>& before = smoothBase();
-    dn.resize(vertices);
-    for (std::size_t v = 0; v < vertices; ++v) dn[v] = after[v] - before[v];
-    derived = true;
-  }
-  // Tangent deltas are VEC3 (spec, "Morph Targets"); they apply when the base has tangents.
-  std::vector<glm::vec3> dt;
-  if (const int ti = attributeIndex(attributes, "TANGENT"); ti >= 0) {
-    checkCountOf(reader, ti, role + " TANGENT", vertices);
-    const auto f = reader.readFloats(ti, TINYGLTF_TYPE_VEC3, role + " TANGENT");
-    if (!mesh.tangents.empty()) dt = toVec3(f);
-  }
-  SparseBuildOptions options;
-  options.source = mesh.name;
-  return sparseTargetFromDeltas(name, static_cast<std::uint32_t>(vertices), dp, dn, options, dt);
 }
 
 // glTF-Validator's MESH_PRIMITIVE_MORPH_TARGET_NO_BASE_ACCESSOR: a target offsets an attribute of
@@ -198,7 +143,7 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   for (std::size_t t = 0; t < prim.targets.size(); ++t) {
     bool derived = false;
     const std::string name = t < targetNames.size() ? targetNames[t] : "target_" + std::to_string(t);
-    mesh.targets.push_back(loadTarget(reader, prim.targets[t], where + " target " + std::to_string(t), name, mesh,
+    mesh.targets.push_back(gltf::loadMorphTarget(reader, prim.targets[t], where + " target " + std::to_string(t), name, mesh,
                                       smoothBase, derived));
     out.normalDeltasDerived[t] = derived ? 1 : 0;
   }
@@ -421,35 +366,12 @@ MorphAsset loadGltf(const std::filesystem::path& path, const LoadOptions& option
 
   HostBudget budget(file, options.hostBytes);
   gltf::RawGltf raw = gltf::readRawGltf(path, binary, &budget);
-  gltf::checkExtensions(raw);
-  gltf::checkDraco(raw);
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(ignoreImages, nullptr);
-  std::string err;
-  std::string warn;
-  const std::optional<gltf::PreparedGltf> prepared = gltf::decodeMeshopt(raw);
-  bool ok = false;
-  const std::string base = path.parent_path().string();
-  if (!prepared) {
-    ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file);
-  } else if (binary) {
-    const std::vector<unsigned char> glb = gltf::glbBytes(prepared->json, prepared->bin);
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), static_cast<unsigned int>(glb.size()), base);
-  } else {
-    ok = loader.LoadASCIIFromString(&model, &err, &warn, prepared->json.c_str(),
-                                    static_cast<unsigned int>(prepared->json.size()), base);
-  }
-  if (!ok) {
-    while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
-    throw Error(file + ": not a valid glTF file: " + (err.empty() ? std::string("parse error") : err) +
-                gltf::extensionHint(raw));
-  }
-
+  gltf::ExtensionNames extensions;
+  const tinygltf::Model model = gltf::parseGltf(raw, binary, extensions);
   const GltfReader reader(model, file, budget);
   MorphAsset asset;
   asset.source = file;
-  gltf::warnIgnoredExtensions(raw, asset);
+  gltf::warnIgnoredExtensions(extensions, path, asset);
   for (std::size_t m = 0; m < model.meshes.size(); ++m) {
     const tinygltf::Mesh& gm = model.meshes[m];
     AssetMesh mesh;

@@ -39,7 +39,7 @@ const std::string& RawGltf::buffer(std::size_t index) {
     if (budget) budget->charge(uri.size() / 4 * 3, "buffer " + std::to_string(index) + " (a data URI)");
     bytes = util::fromBase64(uri.substr(uri.find(',') + 1));
   } else {
-    bytes = readBytes(path.parent_path() / uri, budget);
+    bytes = fileBytes(path.parent_path() / uri);
   }
   // The declared byteLength is the buffer, as tinygltf takes it: a longer BIN chunk or file is
   // cut to it (a view past it must not see bytes tinygltf does not), a shorter one is an error.
@@ -55,14 +55,41 @@ const std::string& RawGltf::buffer(std::size_t index) {
   return loaded_.emplace(index, std::move(bytes)).first->second;
 }
 
+const std::string& RawGltf::fileBytes(const std::filesystem::path& referenced) {
+  const std::string key = referenced.lexically_normal().string();
+  if (auto it = files_.find(key); it != files_.end()) return it->second;
+  return files_.emplace(key, readBytes(referenced, budget)).first->second;
+}
+
+tinygltf::FsCallbacks tinygltfFileCallbacks(RawGltf& raw) {
+  tinygltf::FsCallbacks callbacks{};
+  callbacks.FileExists = tinygltf::FileExists;
+  callbacks.ExpandFilePath = tinygltf::ExpandFilePath;
+  callbacks.WriteWholeFile = tinygltf::WriteWholeFile;
+  callbacks.user_data = &raw;
+  callbacks.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user) {
+    try {
+      const std::string& bytes = static_cast<RawGltf*>(user)->fileBytes(file);
+      out->assign(bytes.begin(), bytes.end());
+      return true;
+    } catch (const Error& e) {
+      if (err) *err += e.what();
+      return false;
+    }
+  };
+  return callbacks;
+}
+
 RawGltf readRawGltf(const std::filesystem::path& path, bool binary, HostBudget* budget) {
   RawGltf raw;
   raw.path = path;
   raw.budget = budget;
-  const std::string bytes = readBytes(path, budget);
-  std::string text = bytes;
-  if (binary) {
-    text.clear();
+  raw.file = readBytes(path, budget);
+  const std::string& bytes = raw.file;
+  std::string text;
+  if (!binary) {
+    text = std::move(raw.file);  // a .gltf is its JSON text: one copy
+  } else {
     std::uint32_t jsonLength = 0, binLength = 0;
     if (bytes.size() >= 20) std::memcpy(&jsonLength, bytes.data() + 12, 4);
     if (bytes.size() >= 20 && jsonLength <= bytes.size() - 20) {
@@ -75,10 +102,25 @@ RawGltf readRawGltf(const std::filesystem::path& path, bool binary, HostBudget* 
     }
   }
   // Parsed twice (here and by tinygltf), a JSON text takes up to ~45 times its size (measured on
-  // a file of 10^6 targets: 15 MB of JSON, 663 MB resident), so that is charged first.
+  // a file of 10^6 targets: 15 MB of JSON, 663 MB resident), so that is charged first, parsed
+  // once or twice.
   if (budget) budget->charge(48 * std::uint64_t(text.size()), "the JSON text (" + std::to_string(text.size()) + " bytes) parsed");
-  raw.json = nlohmann::json::parse(text, nullptr, false);
+  raw.text = std::move(text);
+  static const char* const kRawPasses[] = {"KHR_draco_mesh_compression", "EXT_meshopt_compression",
+                                           "KHR_animation_pointer", "\\u"};
+  for (const char* name : kRawPasses) {
+    if (raw.text.find(name) != std::string::npos) {
+      parseJson(raw);
+      break;
+    }
+  }
   return raw;
+}
+
+void parseJson(RawGltf& raw) {
+  if (raw.parsed) return;
+  raw.json = nlohmann::json::parse(raw.text, nullptr, false);
+  raw.parsed = true;
 }
 
 // A GLB container of `json` and `bin` (glTF 2.0, "Binary glTF Layout"), chunks padded to 4 bytes.

@@ -7,8 +7,10 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include <glm/vec3.hpp>
 #include <tiny_gltf.h>
 
 #include "assets/host_budget.h"
@@ -108,15 +110,8 @@ class GltfReader {
 
   // count x components floats of a float or (normalized) integer accessor of the given type.
   std::vector<float> readFloats(int index, int type, const std::string& role) const {
-    const tinygltf::Accessor& a = accessor(index, role);
+    const tinygltf::Accessor& a = floatAccessor(index, type, role);
     const std::string where = label(index, role);
-    if (a.type != type) {
-      fail(where + " has type " + typeName(a.type) + ", expected " + typeName(type));
-    }
-    if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || componentSize(a.componentType) == 0) {
-      fail(where + " has unsupported component type " + std::to_string(a.componentType) +
-           " (float, or normalized / unnormalized byte or short)");
-    }
     const int comps = componentCount(type);
     reserve(a, std::uint64_t(comps) * sizeof(float), where);
     std::vector<float> out(a.count * comps, 0.0f);
@@ -125,13 +120,37 @@ class GltfReader {
         out[i * comps + c] = readComponent(p + c * componentSize(a.componentType), a.componentType, a.normalized);
       }
     });
-    for (std::size_t i = 0; i < out.size(); ++i) {
-      if (!std::isfinite(out[i])) {
-        std::ostringstream s;
-        s << where << ": element " << i / comps << " component " << i % comps << " is " << out[i];
-        fail(s.str());
-      }
+    for (std::size_t i = 0; i < out.size(); ++i) checkFinite(out[i], where, i / comps, i % comps);
+    return out;
+  }
+
+  // The nonzero elements of a VEC3 accessor as (element, value), elements increasing: what a
+  // morph target's deltas are. A sparse accessor without a bufferView (how exporters write
+  // targets: zeros but for the listed elements) is read from its sparse part alone, with no
+  // array of `count` elements and only its listed elements charged to the budget.
+  std::vector<std::pair<std::uint32_t, glm::vec3>> readNonzeroVec3(int index, const std::string& role) const {
+    const tinygltf::Accessor& a = floatAccessor(index, TINYGLTF_TYPE_VEC3, role);
+    const std::string where = label(index, role);
+    std::vector<std::pair<std::uint32_t, glm::vec3>> out;
+    const auto keep = [&out](std::uint32_t element, const glm::vec3& v) {
+      if (v.x != 0.0f || v.y != 0.0f || v.z != 0.0f) out.emplace_back(element, v);
+    };
+    if (a.bufferView >= 0 || !a.sparse.isSparse) {
+      const std::vector<float> dense = readFloats(index, TINYGLTF_TYPE_VEC3, role);
+      for (std::size_t i = 0; i < a.count; ++i) keep(std::uint32_t(i), {dense[3 * i], dense[3 * i + 1], dense[3 * i + 2]});
+      return out;
     }
+    budget_.charge(std::uint64_t(std::max(a.sparse.count, 0)) * (sizeof(std::uint32_t) + sizeof(glm::vec3)),
+                   where + " (" + std::to_string(std::max(a.sparse.count, 0)) + " sparse elements)");
+    out.reserve(static_cast<std::size_t>(std::max(a.sparse.count, 0)));
+    forEachElement(a, where, [&](std::size_t i, const unsigned char* p) {  // the sparse part alone
+      glm::vec3 v;
+      for (int c = 0; c < 3; ++c) {
+        v[c] = readComponent(p + c * componentSize(a.componentType), a.componentType, a.normalized);
+        checkFinite(v[c], where, i, std::size_t(c));
+      }
+      keep(std::uint32_t(i), v);
+    });
     return out;
   }
 
@@ -158,6 +177,27 @@ class GltfReader {
   }
 
  private:
+  // A float or (normalized) integer accessor of `type`, or an Error saying what it is instead.
+  const tinygltf::Accessor& floatAccessor(int index, int type, const std::string& role) const {
+    const tinygltf::Accessor& a = accessor(index, role);
+    const std::string where = label(index, role);
+    if (a.type != type) {
+      fail(where + " has type " + typeName(a.type) + ", expected " + typeName(type));
+    }
+    if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || componentSize(a.componentType) == 0) {
+      fail(where + " has unsupported component type " + std::to_string(a.componentType) +
+           " (float, or normalized / unnormalized byte or short)");
+    }
+    return a;
+  }
+
+  void checkFinite(float value, const std::string& where, std::size_t element, std::size_t component) const {
+    if (std::isfinite(value)) return;
+    std::ostringstream s;
+    s << where << ": element " << element << " component " << component << " is " << value;
+    fail(s.str());
+  }
+
   const tinygltf::Accessor& accessor(int index, const std::string& role) const {
     if (index < 0 || static_cast<std::size_t>(index) >= model_.accessors.size()) {
       fail(label(index, role) + " does not exist (the file has " + std::to_string(model_.accessors.size()) +

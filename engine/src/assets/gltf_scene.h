@@ -2,9 +2,11 @@
 // Internal to the glTF loader: the node hierarchy, skins, joint influences and node animation
 // channels (gltf_scene.cpp), each read through GltfReader's bounds checks.
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <tiny_gltf.h>
 
@@ -40,13 +42,39 @@ NodeTrack loadNodeTrack(const GltfReader& reader, const tinygltf::Model& model, 
 // target are skipped with a warning in asset.warnings.
 void loadVrmExpressions(const tinygltf::Model& model, const std::string& file, MorphAsset& asset);
 
+// The extensions a file uses and requires: from the raw JSON, or from tinygltf's model where
+// nothing needed the raw JSON parsed.
+struct ExtensionNames {
+  std::vector<std::string> used;
+  std::vector<std::string> required;
+};
+ExtensionNames extensionNames(const RawGltf& raw);
+ExtensionNames extensionNames(const tinygltf::Model& model);
 // Throws Error naming the file and the extension when it requires one we do not decode (all but
 // KHR_mesh_quantization, Draco and meshopt).
-void checkExtensions(const RawGltf& raw);
+void checkExtensions(const ExtensionNames& extensions, const std::filesystem::path& path);
 // When tinygltf refuses a file: a hint naming an extension it uses that we cannot read, or "".
-std::string extensionHint(const RawGltf& raw);
+std::string extensionHint(const ExtensionNames& extensions);
 // A warning in asset.warnings for each extension the file uses (not requires) that is not read.
-void warnIgnoredExtensions(const RawGltf& raw, MorphAsset& asset);
+void warnIgnoredExtensions(const ExtensionNames& extensions, const std::filesystem::path& path, MorphAsset& asset);
+
+// The file parsed by tinygltf from the bytes read once (`raw`), after the raw passes (required
+// extensions, Draco checked, meshopt decoded), images left to the loader; `extensions` says what
+// it uses. Throws Error naming the file when tinygltf refuses it, or an extension it requires
+// that we do not decode (gltf_parse.cpp).
+tinygltf::Model parseGltf(RawGltf& raw, bool binary, ExtensionNames& extensions);
+
+// The accessor index of attribute `name` in a primitive's or target's map, or -1.
+int attributeIndex(const std::map<std::string, int>& map, const char* name);
+// An attribute accessor's count must equal the primitive's vertex count; throws naming it.
+void checkCountOf(const GltfReader& reader, int index, const std::string& role, std::size_t vertices);
+// One morph target of `mesh` (its base loaded), read straight into sparse deltas: a sparse
+// accessor is never expanded to the vertex count. Without NORMAL deltas the normal delta is the
+// change of the computed smooth normal under the target's positions (`derived` says so;
+// `smoothBase` gives the base's smooth normals, computed once). gltf_targets.cpp.
+MorphTarget loadMorphTarget(const GltfReader& reader, const std::map<std::string, int>& attributes,
+                            const std::string& role, const std::string& name, const MorphMesh& mesh,
+                            const std::function<const std::vector<glm::vec3>&()>& smoothBase, bool& derived);
 
 // A KHR_animation_pointer channel that animates morph weights (/meshes/{m}/weights or
 // /nodes/{n}/weights), read from the JSON: tinygltf 2.7 drops such channels (it requires a
