@@ -35,6 +35,9 @@ using uint = std::uint32_t;
 #define SM_RENDER_SET_INFLUENCES 3    // skinned: uvec2 (joint, weight bits) per influence, influences per vertex in a row
 #define SM_RENDER_SET_JOINTS 4        // skinned: SkinHeader, then the joint matrices (world space)
 
+// Descriptor set 1: a method's own vertex stage (VertexInputs::Kind::Program) binds its resources here.
+#define SM_RENDER_PROGRAM_SET 1
+
 // Specialization constants
 #define SM_RENDER_SPEC_SHADING 1       // SM_SHADING_*
 #define SM_RENDER_SPEC_TEXTURED 2      // 1: sample the base-colour texture (skipped without one: a white texel)

@@ -59,6 +59,7 @@ add_executable(gpu_tests
   gpu_harness_test.cpp
   gpu_heat_map_test.cpp
   gpu_device_features_test.cpp
+  gpu_vertex_program_test.cpp
   gpu_methods_test.cpp
   morphview_test.cpp
   gpu_recording_test.cpp
@@ -70,7 +71,14 @@ add_executable(gpu_tests
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 find_package(nlohmann_json REQUIRED)
-target_link_libraries(gpu_tests PRIVATE sparsemorph_internal GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+# A method's own vertex stage, written as a method outside the library would (gpu_vertex_program_test).
+sparsemorph_embed_shaders(
+  TARGET sparsemorph_test_shaders
+  OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/spirv"
+  INCLUDE_DIRS "${PROJECT_SOURCE_DIR}/shaders"
+  SOURCES shaders/offset_program.vert)
+target_link_libraries(gpu_tests PRIVATE sparsemorph_internal sparsemorph_test_shaders GTest::gtest_main GTest::gmock
+                                        nlohmann_json::nlohmann_json)
 target_compile_definitions(gpu_tests PRIVATE
   SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>"
   SPARSEMORPH_MORPHRENDER="$<TARGET_FILE:morphrender>"

@@ -56,6 +56,10 @@ struct MeshRenderer::Impl {
   std::vector<vk::ShaderModule> attributeShaders;  // index: bound slots - 1
   vk::ShaderModule fragmentShader;
   std::map<render::PipelineKey, vk::Pipeline> pipelines;
+  // Methods' own vertex stages (VertexInputs::Kind::Program): a module per shader, a pipeline
+  // layout (set 0 as the renderer's, set 1 the method's, the same push range) per set-1 layout.
+  std::map<const std::uint32_t*, vk::ShaderModule> programShaders;
+  std::map<VkDescriptorSetLayout, vk::PipelineLayout> programLayouts;
   VkDeviceSize uniformAlignment = 256;
   vk::GpuBuffer placeholderState;  // SM_RENDER_SET_STATE for meshes without a sparse state
   vk::GpuBuffer zeroUv;            // bound with stride 0 for meshes without uvs
@@ -129,11 +133,38 @@ struct MeshRenderer::Impl {
     return it->second.view.get();
   }
 
-  VkPipeline pipeline(const render::PipelineKey& key) {
+  // The pipeline layout an item draws with: the renderer's, or set 0 + the method's set 1.
+  VkPipelineLayout layoutOf(const VertexInputs& in) {
+    if (in.kind != VertexInputs::Kind::Program || !in.program) return layout.get();
+    auto it = programLayouts.find(in.program->setLayout);
+    if (it == programLayouts.end()) {
+      const VkDescriptorSetLayout sets[2] = {setLayout.get(), in.program->setLayout};
+      static_assert(SM_RENDER_PROGRAM_SET == 1);
+      VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+      const VkPushConstantRange push{kPushStages, 0, sizeof(gpu::RenderPush)};
+      info.setLayoutCount = 2;
+      info.pSetLayouts = sets;
+      info.pushConstantRangeCount = 1;
+      info.pPushConstantRanges = &push;
+      VkPipelineLayout raw = VK_NULL_HANDLE;
+      VK_CHECK(vkCreatePipelineLayout(device.device, &info, nullptr, &raw));
+      it = programLayouts.emplace(in.program->setLayout, vk::PipelineLayout(device.device, raw)).first;
+    }
+    return it->second.get();
+  }
+
+  VkPipeline pipeline(const render::PipelineKey& key, const VertexInputs& in) {
     if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
-    const render::PipelineShaders shaders{verticesShader.get(), accumulatorShader.get(), attributeShaders,
-                                          fragmentShader.get()};
-    return pipelines.emplace(key, render::createMeshPipeline(device.device, layout.get(), key, shaders, options))
+    render::PipelineShaders shaders{verticesShader.get(), accumulatorShader.get(), attributeShaders,
+                                    fragmentShader.get()};
+    if (key.kind == VertexInputs::Kind::Program) {
+      auto it = programShaders.find(in.program->spirv.data());
+      if (it == programShaders.end()) {
+        it = programShaders.emplace(in.program->spirv.data(), vk::createShaderModule(device.device, in.program->spirv)).first;
+      }
+      shaders.program = it->second.get();
+    }
+    return pipelines.emplace(key, render::createMeshPipeline(device.device, layoutOf(in), key, shaders, options))
         .first->second.get();
   }
 
@@ -153,6 +184,7 @@ struct MeshRenderer::Impl {
     std::span<const glm::mat4> joints;
     VkDeviceSize jointOffset = 0;  // into the frame's joint buffer, set by writeJoints()
     VkDescriptorSet set = VK_NULL_HANDLE;
+    VkPipelineLayout layout = VK_NULL_HANDLE;  // the renderer's, or with a method's set 1
   };
   std::vector<ItemDraw> draws;  // kept between frames: no allocation per frame once grown
 
@@ -164,8 +196,10 @@ struct MeshRenderer::Impl {
       const bool uvs = morph.geometry().uvs != VK_NULL_HANDLE;
       ItemDraw& d = draws[i];
       d.in = morph.vertexInputs();
-      d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, items[i], uvs, false));
-      d.pipelines[1] = options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true)) : VK_NULL_HANDLE;
+      d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, items[i], uvs, false), d.in);
+      d.pipelines[1] =
+          options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true), d.in) : VK_NULL_HANDLE;
+      d.layout = layoutOf(d.in);
       d.texture = textureView(items[i].baseColorTexture);
       d.influences = d.in.skinned ? VK_NULL_HANDLE : influenceBuffer(items[i]);  // skinned by the morph's own pass
       d.influencesPerVertex = d.influences != VK_NULL_HANDLE ? items[i].skin->influences : 0;
@@ -290,7 +324,11 @@ struct MeshRenderer::Impl {
                 bool wire) const {
     const MeshGeometry& g = item.morph->geometry();
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, d.pipelines[wire ? 1 : 0]);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout.get(), 0, 1, &d.set, 0, nullptr);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, d.layout, 0, 1, &d.set, 0, nullptr);
+    if (d.in.kind == VertexInputs::Kind::Program) {
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, d.layout, SM_RENDER_PROGRAM_SET, 1,
+                              &d.in.program->set, 0, nullptr);
+    }
     gpu::RenderPush push;
     push.clipFromModel = camera.projection * camera.view * item.model;
     const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(camera.view * item.model));
@@ -298,7 +336,7 @@ struct MeshRenderer::Impl {
     push.viewNormalRow1 = glm::vec4(glm::row(normalMatrix, 1), 0.0f);
     push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
     push.baseColor = item.baseColor;
-    vkCmdPushConstants(cmd, layout.get(), kPushStages, 0, sizeof push, &push);
+    vkCmdPushConstants(cmd, d.layout, kPushStages, 0, sizeof push, &push);
     bindVertexInputs(cmd, d.in, g.uvs);
     if (g.indexCount > 0) {
       vkCmdBindIndexBuffer(cmd, g.indices, 0, VK_INDEX_TYPE_UINT32);
@@ -320,8 +358,8 @@ void MeshRenderer::prepare(std::span<const DrawItem> items) {
   for (const DrawItem& item : items) {
     const bool uvs = Impl::morphOf(item).geometry().uvs != VK_NULL_HANDLE;
     const VertexInputs plain{VertexInputs::Kind::Vertices};
-    impl_->pipeline(render::pipelineKeyOf(plain, item, uvs, false));
-    if (impl_->options.wireframe) impl_->pipeline(render::pipelineKeyOf(plain, item, uvs, true));
+    impl_->pipeline(render::pipelineKeyOf(plain, item, uvs, false), plain);
+    if (impl_->options.wireframe) impl_->pipeline(render::pipelineKeyOf(plain, item, uvs, true), plain);
   }
 }
 

@@ -65,6 +65,9 @@ VkShaderModule vertexShaderOf(const PipelineKey& key, const PipelineShaders& sha
                     std::to_string(shaders.addAttributes.size()));
       }
       return shaders.addAttributes[key.variant - 1].get();
+    case VertexInputs::Kind::Program:
+      if (shaders.program == VK_NULL_HANDLE) throw Error("render: a method's vertex program has no shader");
+      return shaders.program;
     case VertexInputs::Kind::Vertices:
       break;
   }
@@ -118,6 +121,13 @@ PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool
                   item.baseColorTexture != nullptr, item.skin != nullptr && !item.skin->empty() && !inputs.skinned};
   if (inputs.kind == VertexInputs::Kind::AddAccumulator) key.variant = inputs.accumulatorStride;
   if (inputs.kind == VertexInputs::Kind::AddAttributes) key.variant = static_cast<std::uint32_t>(inputs.slots.size());
+  if (inputs.kind == VertexInputs::Kind::Program) {
+    if (!inputs.program || inputs.program->spirv.empty() || inputs.program->setLayout == VK_NULL_HANDLE) {
+      throw Error("render: a morph's vertex inputs name a vertex program without a shader or a set layout");
+    }
+    key.program = reinterpret_cast<std::uintptr_t>(inputs.program->spirv.data());
+    key.programSet = (std::uint64_t)(inputs.program->setLayout);  // a non-dispatchable handle
+  }
   return key;
 }
 

@@ -20,6 +20,9 @@ struct PipelineKey {
   bool clockwise = false;     // front faces wind clockwise (a mirroring transform, determinant < 0)
   bool textured = false;      // a base-colour texture is sampled (else the factor alone)
   bool skinned = false;       // linear blend skinning in the vertex stage
+  // Program: the method's vertex shader and set-1 layout, as numbers (ordered, unlike pointers).
+  std::uintptr_t program = 0;
+  std::uint64_t programSet = 0;
   auto operator<=>(const PipelineKey&) const = default;
 };
 
@@ -32,6 +35,7 @@ struct PipelineShaders {
   VkShaderModule addAccumulator = VK_NULL_HANDLE;  // mesh_fused.vert
   std::span<const vk::ShaderModule> addAttributes;  // mesh_dense_attribute.vert, index = slots - 1
   VkShaderModule fragment = VK_NULL_HANDLE;        // mesh.frag
+  VkShaderModule program = VK_NULL_HANDLE;         // Program: the method's vertex shader
 };
 
 vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const PipelineKey& key,

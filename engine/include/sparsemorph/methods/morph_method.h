@@ -82,6 +82,17 @@ struct AttributeSlot {
   float normalScale = 0.0f;
 };
 
+// A method's own vertex stage (VertexInputs::Kind::Program), so that a method that morphs while
+// drawing needs nothing from the renderer but this: a vertex shader written against the
+// renderer's vertex interface (shaders/mesh_vertex_interface.glsl: the base at binding VERTICES
+// and the uvs as for every kind, the push block, set 0, sm_emit_vertex()), which reads what else
+// it needs from descriptor set SM_RENDER_PROGRAM_SET (1), owned by the method.
+struct VertexProgram {
+  std::span<const std::uint32_t> spirv;              // the vertex shader; its address keys the renderer's caches
+  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;  // set 1's layout; lives as long as the method
+  VkDescriptorSet set = VK_NULL_HANDLE;              // set 1 for this morph's draw (the weights last set)
+};
+
 // What the renderer's vertex stage reads for one morphed mesh (bindings in
 // shaders/render_interface.h).
 struct VertexInputs {
@@ -89,6 +100,7 @@ struct VertexInputs {
     Vertices,         // MorphVertex as they are (the base, or a method's morphed vertices)
     AddAccumulator,   // the base plus the sparse accumulator, decoded with the state's units
     AddAttributes,    // the base plus dense attribute slots times their weights
+    Program,          // the base through the method's own vertex shader (`program`)
   };
   Kind kind = Kind::Vertices;
   VkBuffer vertices = VK_NULL_HANDLE;     // MorphVertex[vertexCount]
@@ -96,6 +108,7 @@ struct VertexInputs {
   std::uint32_t accumulatorStride = 0;
   VkBuffer state = VK_NULL_HANDLE;        // AddAccumulator: MorphState, read as a uniform block
   std::span<const AttributeSlot> slots;   // AddAttributes: the bound slots
+  const VertexProgram* program = nullptr;  // Program: the method's shader and set 1 (lives as long as the method)
   // Where each buffer's data starts (a batch member's region; multiples of 256 bytes).
   VkDeviceSize verticesOffset = 0;
   VkDeviceSize accumulatorOffset = 0;
