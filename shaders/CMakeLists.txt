@@ -19,6 +19,8 @@ sparsemorph_embed_shaders(
     morph_compact.comp
     morph_accumulate.comp
     morph_finalize.comp
+    mesh_sparse_vertex.vert
+    sparse_vertex_pose.comp
     mesh_fused.vert
     mesh_finalized.vert
     mesh.frag

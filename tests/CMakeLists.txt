@@ -60,6 +60,7 @@ add_executable(gpu_tests
   gpu_heat_map_test.cpp
   gpu_device_features_test.cpp
   gpu_vertex_program_test.cpp
+  gpu_sparse_vertex_test.cpp
   gpu_methods_test.cpp
   morphview_test.cpp
   gpu_recording_test.cpp

@@ -39,7 +39,7 @@ Image drawWith(const GpuDevice& device, const MorphAsset& asset, const std::stri
 
 TEST_F(GpuTest, RunningOutOfDeviceMemoryAnywhereIsAnErrorThatLeavesNothingBehind) {
   const MorphAsset asset = smallAsset();
-  for (const std::string method : {"sparse", "dense-compute", "dense-attribute", "cpu"}) {
+  for (const std::string method : {"sparse", "sparse-vertex", "dense-compute", "dense-attribute", "cpu"}) {
     SCOPED_TRACE(method);
     DeviceMemoryBudget counting(1ull << 40);
     GpuDevice device = context().device();

@@ -59,7 +59,7 @@ TEST(DeviceFeatures, WithoutInt64AtomicsTheDenseAndCpuMethodsRunAndSparseIsRefus
   RenderSettings settings;
   settings.width = settings.height = 64;
   OffscreenRenderer renderer(context.device(), settings);
-  for (const char* method : {"none", "dense-compute", "dense-attribute", "cpu"}) {
+  for (const char* method : {"none", "sparse-vertex", "dense-compute", "dense-attribute", "cpu"}) {
     SCOPED_TRACE(method);
     const auto morph = createMorph(method, {mesh, gpu});
     morph->setWeights(weights);

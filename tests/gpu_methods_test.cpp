@@ -21,23 +21,6 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, const std::vector<MorphVertex>& got,
-                       const char* what) {
-  const ReferencePose ref = evaluateReference(mesh, weights);
-  const PrecisionBound bound = precisionBound(mesh, weights);
-  ASSERT_EQ(got.size(), mesh.vertexCount()) << what;
-  double worst = 0.0;
-  for (std::size_t v = 0; v < got.size(); ++v) {
-    for (int c = 0; c < 3; ++c) {
-      const double e = std::fabs(double(got[v].position[c]) - ref.positions[v][c]);
-      worst = std::max(worst, e);
-      ASSERT_LE(e, precisionTolerance(bound.position, ref.positions[v][c])) << what << " vertex " << v;
-      ASSERT_NEAR(got[v].normal[c], ref.normals[v][c], bound.normal * 4 + 1e-6) << what << " vertex " << v;
-    }
-  }
-  EXPECT_GT(worst, 0.0) << what << ": every vertex exact is suspicious for a quantized method";
-}
-
 // Weights that activate nothing: the sparse method records no pass and draws the base as
 // `none` does; the instance knows it from setWeights, not after mappedWeights.
 TEST_F(GpuTest, IdleWeightsSkipTheSparsePassesAndDrawTheBase) {
@@ -120,7 +103,9 @@ TEST_F(GpuTest, TheCostModelIsCalibratedOnceAndCached) {
   EXPECT_TRUE(std::filesystem::exists(costModelCachePath(context().device())));
   EXPECT_THAT(model.device, HasSubstr(context().deviceName()));
   EXPECT_EQ(model.attributeSlots, 14u);  // lavapipe's 32 vertex attributes
-  for (const char* m : {"sparse", "dense-compute", "dense-attribute", "cpu"}) {
+  for (const MethodInfo& info : morphMethods()) {  // every candidate, by its traits
+    if (info.cost.role != AutoRole::Candidate) continue;
+    const std::string m(info.name);
     ASSERT_TRUE(model.methods.count(m)) << m;
     const MethodCostTerms& k = model.methods.at(m);
     for (double term : {k.fixedMs, k.perDeltaMs, k.perVertexMs, k.perVertexSlotMs}) {
@@ -134,6 +119,15 @@ TEST_F(GpuTest, TheCostModelIsCalibratedOnceAndCached) {
   const CostModel again = loadOrCalibrateCostModel(context().device(), &calibrated);
   EXPECT_FALSE(calibrated);
   EXPECT_EQ(serializeCostModel(again), serializeCostModel(model));
+  // A cache from before a method was added is measured again, so that auto knows the method.
+  CostModel older = model;
+  older.methods.erase("sparse-vertex");
+  {
+    std::ofstream out(costModelCachePath(context().device()));
+    out << serializeCostModel(older);
+  }
+  EXPECT_EQ(loadOrCalibrateCostModel(context().device(), &calibrated).methods.count("sparse-vertex"), 1u);
+  EXPECT_TRUE(calibrated);
   unsetenv("SPARSEMORPH_CACHE_DIR");
 }
 
@@ -179,7 +173,7 @@ nlohmann::json readJson(const std::filesystem::path& file) {
 const std::vector<std::string> kJsonFields = {
     "method", "workload", "vertices", "targets", "active", "deltas", "morph_ms_median", "morph_ms_min",
     "morph_ms_max", "draw_ms_median", "draw_ms_min", "draw_ms_max", "frame_ms_median", "frame_ms_min",
-    "frame_ms_max", "wall_ms_median", "morph_cost_ms", "auto_method", "auto_vs_best", "morph_batched_ms",
+    "frame_ms_max", "wall_ms_median", "morph_cost_ms", "wall_cost_ms", "costs_agree", "auto_method", "auto_vs_best", "morph_batched_ms",
     "bytes", "bytes_per_frame", "deltas_per_second", "max_position_error", "position_bound", "within_bound",
     "dropped_targets", "copy_shader_ms", "memcpy_ms", "device", "driver"};
 
@@ -200,7 +194,9 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   const nlohmann::json root = readJson(json);
   EXPECT_THAT(root.at("device").get<std::string>(), HasSubstr("llvmpipe"));
   const auto& records = root.at("records");
-  ASSERT_EQ(records.size(), 10u);  // 5 methods x 2 workloads
+  std::set<std::string> every;
+  for (const MethodInfo& info : morphMethods()) every.emplace(info.name);
+  ASSERT_EQ(records.size(), 2 * every.size());  // every method x 2 workloads
   const std::vector<std::string>& fields = kJsonFields;
   std::set<std::string> methods;
   for (const auto& rec : records) {
@@ -225,7 +221,7 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
     }
     if (method == "sparse") EXPECT_GT(rec.at("morph_batched_ms").get<double>(), 0.0);
   }
-  EXPECT_EQ(methods, (std::set<std::string>{"none", "sparse", "dense-compute", "dense-attribute", "cpu"}));
+  EXPECT_EQ(methods, every);
   // The CSV holds the same records under the same names.
   std::ifstream in(csv);
   std::string header, line;
@@ -233,7 +229,7 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   for (const std::string& f : fields) EXPECT_THAT(header, HasSubstr(f));
   int rows = 0;
   while (std::getline(in, line)) rows += !line.empty();
-  EXPECT_EQ(rows, 10);
+  EXPECT_EQ(rows, int(records.size()));
 }
 
 TEST(Morphbench, SweepsMakeOneWorkloadPerValueAndSummarizeThem) {

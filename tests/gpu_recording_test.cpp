@@ -91,7 +91,7 @@ TEST_F(GpuTest, RecordingIntoTheCallersRenderingGivesTheOffscreenPixels) {
   settings.width = kWidth;
   settings.height = kHeight;
   settings.wireframe = true;  // both pipelines of each item
-  for (const char* method : {"sparse", "dense-attribute", "cpu"}) {
+  for (const char* method : {"sparse", "sparse-vertex", "dense-attribute", "cpu"}) {
     PosedScene scene(context().device(), asset, {method});
     scene.setWeights(weights);
     OffscreenRenderer offscreen(context().device(), settings);

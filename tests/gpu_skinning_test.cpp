@@ -108,7 +108,7 @@ TEST_F(GpuTest, EveryMethodSkinsAfterTheMorphAsTheHostDoes) {
     const Bounds framing = framingScene.bounds(bakedWeights);
     const Image expected = draw(context(), baked, "none", bakedWeights, {}, framing);
     const Image bindPose = draw(context(), asset, "none", weights, poseNodes(asset), framing);
-    for (const char* method : {"sparse", "dense-compute", "dense-attribute", "cpu"}) {
+    for (const char* method : {"sparse", "sparse-vertex", "dense-compute", "dense-attribute", "cpu"}) {
       SCOPED_TRACE(method);
       const Image actual = draw(context(), asset, method, weights, worlds, framing);
       EXPECT_LT(differing(actual, expected), 0.003);

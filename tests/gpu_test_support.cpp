@@ -1,5 +1,6 @@
 #include "gpu_test_support.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -145,6 +146,23 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
   }
   expectTangentsMatch(mesh, instance, ref, bound, state, accum, c);
   return c;
+}
+
+void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, const std::vector<MorphVertex>& got,
+                       const char* what) {
+  const ReferencePose ref = evaluateReference(mesh, weights);
+  const PrecisionBound bound = precisionBound(mesh, weights);
+  ASSERT_EQ(got.size(), mesh.vertexCount()) << what;
+  double worst = 0.0;
+  for (std::size_t v = 0; v < got.size(); ++v) {
+    for (int c = 0; c < 3; ++c) {
+      const double e = std::fabs(double(got[v].position[c]) - ref.positions[v][c]);
+      worst = std::max(worst, e);
+      ASSERT_LE(e, precisionTolerance(bound.position, ref.positions[v][c])) << what << " vertex " << v;
+      ASSERT_NEAR(got[v].normal[c], ref.normals[v][c], bound.normal * 4 + 1e-6) << what << " vertex " << v;
+    }
+  }
+  EXPECT_GT(worst, 0.0) << what << ": every vertex exact is suspicious for a quantized method";
 }
 
 }  // namespace sparsemorph::test

@@ -35,4 +35,9 @@ struct Comparison {
 Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance, std::span<const float> weights,
                                   float threshold = 0.0f);
 
+// A method's read-back (`got`, posed with `weights`) against the CPU reference: positions within
+// the stated precision bound, normals within four times theirs; not every vertex exact.
+void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, const std::vector<MorphVertex>& got,
+                       const char* what);
+
 }  // namespace sparsemorph::test

@@ -24,7 +24,7 @@ struct MethodState {
   std::string skipped;
   std::vector<std::unique_ptr<sm::MeshMorph>> morphs;  // one per part
   std::vector<sm::DrawItem> items;
-  std::vector<double> morph, draw, frame, wall;
+  std::vector<double> morph, draw, frame, wall, wallCost;
   std::vector<double> cost;  // frame - none's frame, per round
 };
 
@@ -182,7 +182,9 @@ std::vector<std::vector<float>> measureFrames(const sm::GpuDevice& device, const
     }
     if (f >= options.warmup && floor) {
       for (MethodState& m : states) {
-        if (m.skipped.empty()) m.cost.push_back(m.frame.back() - floor->frame.back());
+        if (!m.skipped.empty()) continue;
+        m.cost.push_back(m.frame.back() - floor->frame.back());
+        m.wallCost.push_back(m.wall.back() - floor->wall.back());
       }
     }
     if (msSince(lastReport) > 2000.0) {
@@ -332,6 +334,9 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
     const sm::MorphStage stage = m.morphs.front()->stage();
     r.morphOnHost = stage == sm::MorphStage::Host;
     r.morphCostMs = statsOf(m.cost).median;
+    r.wallCostMs = statsOf(m.wallCost).median;
+    const double larger = std::max(std::fabs(r.morphCostMs), std::fabs(r.wallCostMs));
+    r.costsAgree = larger < 0.05 || std::fabs(r.morphCostMs - r.wallCostMs) <= 0.2 * larger;  // 0.05 ms: noise
     if (stage == sm::MorphStage::Compute) {
       r.morphBatchedMs = batchedMs(
           context, [&](VkCommandBuffer cmd) { sm::MeshRenderer::recordMorphs(cmd, m.items); }, 20, 7);

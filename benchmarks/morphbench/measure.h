@@ -46,6 +46,11 @@ struct MethodResult {
   // Median over frames of (this frame - none's frame of the same round): the morph's whole cost,
   // vertex-shader work included. 0 when none did not run.
   double morphCostMs = 0.0;
+  // The same by wall clock (submit to fence, this frame's wall - none's of the same round): on
+  // lavapipe a GPU timestamp is written at the next flush and can read low under load, so a cost
+  // is trusted where the two agree (costsAgree: within 20%).
+  double wallCostMs = 0.0;
+  bool costsAgree = true;
   // The morph passes alone, back to back: 20 evaluations recorded in one command buffer, wall
   // time / 20, median of 7. lavapipe's timestamps are taken by its rasterizer threads, out of
   // step with its compute work, so this is the figure for compute throughput there.

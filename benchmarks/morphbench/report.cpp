@@ -32,12 +32,14 @@ const MethodResult* find(const WorkloadResult& r, const std::string& method) {
 // A morph cost this close to zero is noise; ratios against it mean nothing.
 constexpr double kNoiseMs = 0.005;
 
-std::optional<double> speedupVsDenseAttribute(const WorkloadResult& r, const MethodResult& m) {
+// `cost` picks the figure: the timestamps' (morphCostMs) or the wall clock's (wallCostMs).
+std::optional<double> speedupVsDenseAttribute(const WorkloadResult& r, const MethodResult& m,
+                                              double MethodResult::*cost = &MethodResult::morphCostMs) {
   const MethodResult* dense = find(r, kBaselineMethod);
-  if (!dense || m.method == kFloorMethod || dense->morphCostMs <= kNoiseMs || m.morphCostMs <= kNoiseMs) {
+  if (!dense || m.method == kFloorMethod || dense->*cost <= kNoiseMs || m.*cost <= kNoiseMs) {
     return std::nullopt;
   }
-  return dense->morphCostMs / m.morphCostMs;
+  return dense->*cost / m.*cost;
 }
 
 double perSecond(std::uint64_t deltas, double ms) {
@@ -51,9 +53,9 @@ void printTable(std::ostream& out, const WorkloadResult& r) {
   out << "   " << r.vertices << " vertices, " << r.targets << " targets (" << format("%.1f", r.density * 100.0)
       << "% mean density), " << r.activeTargets << " active, " << r.activeDeltas << " active deltas\n";
   char line[512];
-  std::snprintf(line, sizeof line, "   %-16s %9s %9s %9s %9s %17s %9s %9s %10s %10s %11s\n", "method", "morph ms",
-                "batched", "draw ms", "frame ms", "(min - max)", "cost ms", "vs d-attr", "Mdeltas/s", "device MiB",
-                "max error");
+  std::snprintf(line, sizeof line, "   %-16s %9s %9s %9s %9s %17s %9s %9s %9s %9s %10s %10s %11s\n", "method",
+                "morph ms", "batched", "draw ms", "frame ms", "(min - max)", "cost ms", "vs d-attr", "wall ms",
+                "wall vs", "Mdeltas/s", "device MiB", "max error");
   out << line;
   for (const MethodResult& m : r.methods) {
     if (!m.skipped.empty()) {
@@ -61,13 +63,16 @@ void printTable(std::ostream& out, const WorkloadResult& r) {
       continue;
     }
     const auto speedup = speedupVsDenseAttribute(r, m);
+    const auto wallSpeedup = speedupVsDenseAttribute(r, m, &MethodResult::wallCostMs);
     const double rate = perSecond(r.activeDeltas, m.morphCostMs) / 1e6;
-    std::snprintf(line, sizeof line, "   %-16s %9.3f %9s %9.3f %9.3f %8.3f - %6.3f %9s %9s %10s %10s %11.3g%s\n",
+    const bool floor = m.method == kFloorMethod;
+    std::snprintf(line, sizeof line,
+                  "   %-16s %9.3f %9s %9.3f %9.3f %8.3f - %6.3f %9s %9s %9s %9s %10s %10s %11.3g%s\n",
                   m.method.c_str(), m.morph.median,
                   m.morphBatchedMs > 0.0 ? format("%.3f", m.morphBatchedMs).c_str() : "-", m.draw.median,
-                  m.frame.median, m.frame.min, m.frame.max,
-                  m.method == kFloorMethod ? "-" : format("%.3f", m.morphCostMs).c_str(),
-                  speedup ? format("%.2fx", *speedup).c_str() : "-",
+                  m.frame.median, m.frame.min, m.frame.max, floor ? "-" : format("%.3f", m.morphCostMs).c_str(),
+                  speedup ? format("%.2fx", *speedup).c_str() : "-", floor ? "-" : format("%.3f", m.wallCostMs).c_str(),
+                  wallSpeedup ? format("%.2fx", *wallSpeedup).c_str() : "-",
                   m.method == kFloorMethod || rate == 0.0 ? "-" : format("%.1f", rate).c_str(),
                   mib(m.deviceBytes).c_str(), m.maxPositionError,
                   m.method == kFloorMethod || m.withinBound ? ""
@@ -75,10 +80,14 @@ void printTable(std::ostream& out, const WorkloadResult& r) {
                                                                  : "  (outside the bound)");
     out << line;
     if (!m.note.empty()) out << "      " << m.method.c_str() << ": " << m.note << "\n";
+    if (!floor && !m.costsAgree) {
+      out << "      " << m.method.c_str() << ": timestamps and wall clock disagree by more than 20% (cost "
+          << format("%.3f", m.morphCostMs) << " ms, wall " << format("%.3f", m.wallCostMs) << " ms): trust the wall\n";
+    }
   }
   out << "   morph: GPU timestamps (host time for cpu); batched: the morph passes alone, back to back; cost: median\n"
-         "   of (frame - none's frame) per round; vs d-attr: dense-attribute's cost / this cost; Mdeltas/s: active\n"
-         "   deltas / cost\n";
+         "   of (frame - none's frame) per round; vs d-attr: dense-attribute's cost / this cost; wall: the same by\n"
+         "   wall clock, submit to fence (the figure to trust where the two disagree); Mdeltas/s: active deltas / cost\n";
   const MethodResult* sparse = find(r, kSparseMethod);
   if (sparse && r.reference.copyShaderMs > 0.0) {
     const double bytes = static_cast<double>(r.reference.bytes);
@@ -209,6 +218,10 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       j["morph_cost_ms"] = m.morphCostMs;
       const auto speedup = speedupVsDenseAttribute(r, m);
       j["speedup_vs_dense_attribute"] = speedup ? nlohmann::json(*speedup) : nlohmann::json(nullptr);
+      j["wall_cost_ms"] = m.wallCostMs;
+      const auto wallSpeedup = speedupVsDenseAttribute(r, m, &MethodResult::wallCostMs);
+      j["wall_speedup_vs_dense_attribute"] = wallSpeedup ? nlohmann::json(*wallSpeedup) : nlohmann::json(nullptr);
+      j["costs_agree"] = m.costsAgree;
       j["bytes"] = m.deviceBytes;
       j["host_bytes"] = m.hostBytes;
       j["bytes_per_frame"] = m.bytesPerFrame;

@@ -13,6 +13,7 @@ namespace sparsemorph {
 #define SPARSEMORPH_METHODS(X) \
   X(noneMethod)                \
   X(sparseMethod)              \
+  X(sparseVertexMethod)        \
   X(denseComputeMethod)        \
   X(denseAttributeMethod)      \
   X(cpuMethod)

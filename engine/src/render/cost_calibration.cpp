@@ -153,7 +153,11 @@ CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated) {
     text << in.rdbuf();
     try {
       CostModel model = parseCostModel(text.str(), path.string());
-      if (model.device == deviceKey(device)) {
+      // A model from before a method was added lacks it: measured again, so that auto knows it.
+      const std::vector<const MethodInfo*> methods = measuredMethods(device);
+      const bool complete = std::all_of(methods.begin() + 1, methods.end(),
+                                        [&](const MethodInfo* m) { return model.methods.count(m->name) > 0; });
+      if (model.device == deviceKey(device) && complete) {
         if (calibrated) *calibrated = false;
         return model;
       }

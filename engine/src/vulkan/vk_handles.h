@@ -41,6 +41,7 @@ class DeviceObject {
 };
 
 using Buffer = DeviceObject<VkBuffer, vkDestroyBuffer>;
+using BufferView = DeviceObject<VkBufferView, vkDestroyBufferView>;  // a texel buffer's view
 using DeviceMemory = DeviceObject<VkDeviceMemory, vkFreeMemory>;
 using ShaderModule = DeviceObject<VkShaderModule, vkDestroyShaderModule>;
 using Pipeline = DeviceObject<VkPipeline, vkDestroyPipeline>;

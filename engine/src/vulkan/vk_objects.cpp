@@ -78,6 +78,16 @@ SingleDescriptorSet allocateSingleSet(VkDevice device, VkDescriptorSetLayout lay
   return out;
 }
 
+BufferView createBufferView(VkDevice device, VkBuffer buffer, VkFormat format) {
+  VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  info.buffer = buffer;
+  info.format = format;
+  info.range = VK_WHOLE_SIZE;
+  VkBufferView raw = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateBufferView(device, &info, nullptr, &raw));
+  return BufferView(device, raw);
+}
+
 void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const DescriptorWrite> writes) {
   std::vector<VkWriteDescriptorSet> out;
   out.reserve(writes.size());
@@ -86,9 +96,11 @@ void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const Desc
     v.dstSet = set;
     v.dstBinding = w.binding;
     v.descriptorType = w.type;
-    v.descriptorCount = w.image ? 1u : static_cast<std::uint32_t>(w.buffers.size());
-    v.pBufferInfo = w.image ? nullptr : w.buffers.data();
+    const bool single = w.image || w.texel;
+    v.descriptorCount = single ? 1u : static_cast<std::uint32_t>(w.buffers.size());
+    v.pBufferInfo = single ? nullptr : w.buffers.data();
     v.pImageInfo = w.image;
+    v.pTexelBufferView = w.texel;
     out.push_back(v);
   }
   vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(out.size()), out.data(), 0, nullptr);

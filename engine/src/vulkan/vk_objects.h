@@ -17,6 +17,9 @@ PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLa
 Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                const VkSpecializationInfo* specialization = nullptr);
 
+// A texel-buffer view of the whole of `buffer` as `format` (uniform texel buffer usage).
+BufferView createBufferView(VkDevice device, VkBuffer buffer, VkFormat format);
+
 DescriptorPool createDescriptorPool(VkDevice device, std::uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes);
 VkDescriptorSet allocateSet(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout);
 
@@ -29,12 +32,13 @@ SingleDescriptorSet allocateSingleSet(VkDevice device, VkDescriptorSetLayout lay
                                       std::span<const VkDescriptorPoolSize> sizes);
 
 // The one descriptor-write helper: each write fills `binding` from its buffer infos (one per
-// array element) or from its single image info.
+// array element), from its single image info, or from its single texel-buffer view.
 struct DescriptorWrite {
   std::uint32_t binding = 0;
   VkDescriptorType type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   std::span<const VkDescriptorBufferInfo> buffers;
   const VkDescriptorImageInfo* image = nullptr;
+  const VkBufferView* texel = nullptr;
 };
 void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const DescriptorWrite> writes);
 

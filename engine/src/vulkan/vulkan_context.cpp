@@ -232,21 +232,21 @@ struct Context::Impl {
     // (a test standing in for a device without some feature). A method that needs more refuses
     // by name when it is made (MethodInfo::needs).
     const DeviceFeatures supported = supportedFeatures(physical);
-    DeviceFeatures want = options.features.value_or(DeviceFeatures{});
+    DeviceFeatures enable = options.features.value_or(DeviceFeatures{});
     if (!options.features) {
-      want = libraryFeatures();
-      want.fillModeNonSolid = true;
+      enable = libraryFeatures();
+      enable.fillModeNonSolid = true;
       for (bool DeviceFeatures::*f : {&DeviceFeatures::shaderInt64, &DeviceFeatures::storageBufferArrayDynamicIndexing,
                                       &DeviceFeatures::shaderBufferInt64Atomics, &DeviceFeatures::dynamicRendering,
                                       &DeviceFeatures::fillModeNonSolid}) {
-        want.*f = want.*f && supported.*f;
+        enable.*f = enable.*f && supported.*f;
       }
     } else {
       GpuDevice probe;
       probe.physicalDevice = physical;
-      requireFeatures(probe, want, "the context");
+      requireFeatures(probe, enable, "the context");
     }
-    want.subgroupArithmetic = supported.subgroupArithmetic;
+    enable.subgroupArithmetic = supported.subgroupArithmetic;
     std::uint32_t familyCount = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(physical, &familyCount, nullptr);
     std::vector<VkQueueFamilyProperties> families(familyCount);
@@ -266,14 +266,14 @@ struct Context::Impl {
     queueInfo.pQueuePriorities = &priority;
 
     VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    v13.dynamicRendering = want.dynamicRendering;
+    v13.dynamicRendering = enable.dynamicRendering;
     VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     if (properties.apiVersion >= VK_API_VERSION_1_3) v12.pNext = &v13;
-    v12.shaderBufferInt64Atomics = want.shaderBufferInt64Atomics;
+    v12.shaderBufferInt64Atomics = enable.shaderBufferInt64Atomics;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
-    features.features.shaderInt64 = want.shaderInt64;
-    features.features.shaderStorageBufferArrayDynamicIndexing = want.storageBufferArrayDynamicIndexing;
-    features.features.fillModeNonSolid = want.fillModeNonSolid;
+    features.features.shaderInt64 = enable.shaderInt64;
+    features.features.shaderStorageBufferArrayDynamicIndexing = enable.storageBufferArrayDynamicIndexing;
+    features.features.fillModeNonSolid = enable.fillModeNonSolid;
     VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queueInfo;

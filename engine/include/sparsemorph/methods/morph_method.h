@@ -9,6 +9,8 @@
 // The methods, by the names every tool shares (morphMethods() lists them in this order):
 //   none             the base mesh drawn unmorphed (the benchmark's floor)
 //   sparse           the GPU-driven sparse evaluator (morph/morph_evaluator.h)
+//   sparse-vertex    the sparse deltas fetched in the vertex stage, active targets only, no
+//                    compute pass (sparse_vertex_method.cpp, shaders/sparse_vertex_interface.h)
 //   dense-compute    dense per-target deltas, a compute pass per vertex (dense_morph.h)
 //   dense-attribute  dense deltas as vertex attributes summed in the vertex shader (dense_morph.h)
 //   cpu              multi-threaded sparse accumulate on the CPU plus upload (cpu_morph.h)

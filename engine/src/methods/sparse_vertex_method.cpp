@@ -1,0 +1,316 @@
+// The `sparse-vertex` method: the sparse deltas stored vertex-major, fetched in the vertex stage,
+// only the active targets' (shaders/sparse_vertex_interface.h). No compute pass: a frame costs
+// one texel fetch per mask word and one per active delta of each drawn vertex, where the compute
+// path pays a fill, a compaction, an indirect accumulate and their barriers (on lavapipe, fence
+// waits), and lavapipe vectorizes texel fetches where it runs storage-buffer loads lane by lane
+// (shared/docs/LAVAPIPE.md). Finalized (MethodOptions::fused off), its pose pass writes the posed
+// vertices for engines that draw a mesh in several passes; read-backs use that pass too.
+#include <algorithm>
+#include <cstring>
+#include <memory>
+
+#include "morph/delta_encoding.h"
+#include "morph/weights_check.h"
+#include "sparse_vertex_interface.h"
+#include "sparsemorph/error.h"
+#include "sparsemorph/methods/morph_method.h"
+#include "util/text_format.h"
+#include "vulkan/gpu_buffer.h"
+#include "vulkan/vk_check.h"
+#include "vulkan/vk_objects.h"
+
+#include "mesh_sparse_vertex.vert.spv.h"
+#include "sparse_vertex_pose.comp.spv.h"
+
+namespace sparsemorph {
+namespace {
+
+constexpr VkShaderStageFlags kStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
+
+// What every morph of one mesh shares: the vertex table and the records on the device, the
+// targets' steps, the method's set layout and the pose pipeline.
+struct SparseVertexMesh {
+  GpuMesh base;
+  std::string name;
+  std::uint32_t vertexCount = 0;
+  std::uint32_t targetCount = 0;
+  std::uint32_t maskWords = 0;
+  std::uint32_t recordTexels = 1;
+  std::vector<glm::vec4> steps;        // per target: position, normal, tangent step
+  std::vector<std::uint8_t> stored;    // per target: it has a record
+  std::uint64_t records = 0;
+  vk::GpuBuffer table;                 // R32_UINT: per vertex [offset, mask words]
+  vk::GpuBuffer recordBuffer;          // R32G32B32A32_UINT records
+  vk::BufferView tableView;
+  vk::BufferView recordView;
+  vk::DescriptorSetLayout setLayout;   // the method's set: vertex stage and pose pass
+  vk::DescriptorSetLayout poseLayout;  // the pose pass's own set
+  vk::PipelineLayout posePipelineLayout;
+  vk::Pipeline pose;
+
+  explicit SparseVertexMesh(GpuMesh gpu) : base(std::move(gpu)) {}
+};
+
+struct Encoded {
+  std::vector<std::uint32_t> table;
+  std::vector<std::uint32_t> records;
+};
+
+// Vertex-major: each vertex's records in target order, and its mask bits in the same order, so
+// that a record's index is the vertex's offset plus the mask bits below its target.
+Encoded encode(const MorphMesh& mesh, SparseVertexMesh& m) {
+  const std::uint32_t stride = m.maskWords + 1;
+  std::vector<detail::TargetQuantizers> q;
+  q.reserve(mesh.targets.size());
+  std::vector<std::uint32_t> count(mesh.vertexCount(), 0);
+  for (const MorphTarget& t : mesh.targets) {
+    const auto& tq = q.emplace_back(t, m.recordTexels > 1);
+    for (const SparseDelta& d : t.deltas) count[d.vertex] += tq.isZero(d) ? 0 : 1;
+  }
+  Encoded e;
+  e.table.assign(std::size_t(m.vertexCount) * stride, 0u);
+  std::vector<std::uint32_t> cursor(m.vertexCount);
+  std::uint64_t offset = 0;
+  for (std::uint32_t v = 0; v < m.vertexCount; ++v) {
+    e.table[std::size_t(v) * stride] = cursor[v] = static_cast<std::uint32_t>(offset);
+    offset += count[v];
+  }
+  m.records = offset;
+  e.records.assign(std::max<std::uint64_t>(offset, 1) * 4 * m.recordTexels, 0u);
+  for (std::uint32_t t = 0; t < mesh.targetCount(); ++t) {
+    const detail::TargetQuantizers& tq = q[t];
+    m.steps.emplace_back(tq.position.step, tq.normal.step, tq.tangent.step, 0.0f);
+    m.stored.push_back(0);
+    for (const SparseDelta& d : mesh.targets[t].deltas) {
+      if (tq.isZero(d)) continue;
+      m.stored.back() = 1;
+      e.table[std::size_t(d.vertex) * stride + 1 + t / 32] |= 1u << (t % 32);
+      std::uint32_t* r = &e.records[std::size_t(cursor[d.vertex]++) * 4 * m.recordTexels];
+      const auto half = [](std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); };
+      r[0] = half(tq.position.quantize(d.position.x), tq.position.quantize(d.position.y));
+      r[1] = half(tq.position.quantize(d.position.z), tq.normal.quantize(d.normal.x));
+      r[2] = half(tq.normal.quantize(d.normal.y), tq.normal.quantize(d.normal.z));
+      if (m.recordTexels > 1) {
+        r[4] = half(tq.tangent.quantize(d.tangent.x), tq.tangent.quantize(d.tangent.y));
+        r[5] = tq.tangent.quantize(d.tangent.z) & 0xFFFFu;
+      }
+    }
+  }
+  return e;
+}
+
+void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* what) {
+  VkPhysicalDeviceProperties props;
+  vkGetPhysicalDeviceProperties(m.base.device().physicalDevice, &props);
+  if (texels > props.limits.maxTexelBufferElements) {
+    throw Error(m.name + ": the sparse-vertex " + what + " needs " + std::to_string(texels) +
+                " texels; the device's maxTexelBufferElements is " + std::to_string(props.limits.maxTexelBufferElements));
+  }
+}
+
+void createPipelines(SparseVertexMesh& m) {
+  const VkDevice device = m.base.device().device;
+  VkDescriptorSetLayoutBinding bindings[SM_SV_BINDING_COUNT];
+  for (std::uint32_t b = 0; b < SM_SV_BINDING_COUNT; ++b) {
+    const VkDescriptorType type =
+        b == SM_SV_BINDING_PARAMS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    bindings[b] = {b, type, 1, kStages, nullptr};
+  }
+  m.setLayout = vk::createDescriptorSetLayout(device, bindings);
+  VkDescriptorSetLayoutBinding pose[SM_SV_POSE_BINDING_COUNT];
+  for (std::uint32_t b = 0; b < SM_SV_POSE_BINDING_COUNT; ++b) {
+    pose[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  }
+  m.poseLayout = vk::createDescriptorSetLayout(device, pose);
+  const VkDescriptorSetLayout sets[2] = {m.setLayout.get(), m.poseLayout.get()};
+  VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  info.setLayoutCount = 2;
+  info.pSetLayouts = sets;
+  VkPipelineLayout raw = VK_NULL_HANDLE;
+  VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &raw));
+  m.posePipelineLayout = vk::PipelineLayout(device, raw);
+  m.pose = vk::createComputePipeline(device, m.posePipelineLayout.get(), k_sparse_vertex_pose_comp_spv);
+}
+
+std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
+  auto m = std::make_shared<SparseVertexMesh>(s.gpu);
+  const MorphMesh& mesh = s.mesh;
+  m->name = s.gpu.name();
+  m->vertexCount = mesh.vertexCount();
+  m->targetCount = mesh.targetCount();
+  m->maskWords = std::max<std::uint32_t>((m->targetCount + 31) / 32, 1);
+  m->recordTexels = mesh.tangents.empty() ? 1 : 2;
+  checkTexels(*m, std::uint64_t(m->vertexCount) * (m->maskWords + 1), "vertex table");
+  checkTexels(*m, mesh.totalDeltaCount() * m->recordTexels, "records");
+  const Encoded e = encode(mesh, *m);
+  const GpuDevice& device = s.gpu.device();
+  const VkBufferUsageFlags usage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  m->table = vk::GpuBuffer(device, std::max<std::size_t>(e.table.size(), 1) * 4, usage, vk::MemoryUse::DeviceLocal,
+                           m->name + " sparse-vertex table");
+  if (!e.table.empty()) m->table.upload(std::as_bytes(std::span(e.table)));
+  m->recordBuffer = vk::GpuBuffer(device, e.records.size() * 4, usage, vk::MemoryUse::DeviceLocal,
+                                  m->name + " sparse-vertex records");
+  m->recordBuffer.upload(std::as_bytes(std::span(e.records)));
+  m->tableView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32_UINT);
+  m->recordView = vk::createBufferView(device.device, m->recordBuffer.get(), VK_FORMAT_R32G32B32A32_UINT);
+  createPipelines(*m);
+  return m;
+}
+
+class SparseVertexMorph final : public MeshMorph {
+ public:
+  SparseVertexMorph(const MethodSetup& s, std::shared_ptr<const SparseVertexMesh> mesh)
+      : MeshMorph(s.gpu.geometry()), mesh_(std::move(mesh)), fused_(s.options.fused) {
+    const GpuDevice& device = mesh_->base.device();
+    const std::string& name = mesh_->name;
+    const VkBufferUsageFlags texel = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+    active_ = vk::GpuBuffer(device, std::size_t(mesh_->maskWords) * 4, texel, vk::MemoryUse::HostVisible,
+                            name + " sparse-vertex active mask");
+    scales_ = vk::GpuBuffer(device, std::max<std::size_t>(mesh_->targetCount, 1) * sizeof(glm::vec4), texel,
+                            vk::MemoryUse::HostVisible, name + " sparse-vertex scales");
+    params_ = vk::GpuBuffer(device, sizeof(gpu::SparseVertexParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                            vk::MemoryUse::HostVisible, name + " sparse-vertex parameters");
+    std::memset(active_.mapped(), 0, active_.size());
+    std::memset(scales_.mapped(), 0, scales_.size());
+    const gpu::SparseVertexParams params{mesh_->maskWords, mesh_->recordTexels, mesh_->vertexCount, 0};
+    std::memcpy(params_.mapped(), &params, sizeof params);
+    activeView_ = vk::createBufferView(device.device, active_.get(), VK_FORMAT_R32_UINT);
+    scalesView_ = vk::createBufferView(device.device, scales_.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
+    writeSet();
+    program_ = {k_mesh_sparse_vertex_vert_spv, mesh_->setLayout.get(), set_.set};
+    if (!fused_) createPose();
+  }
+
+  std::string_view name() const override { return "sparse-vertex"; }
+  MorphStage stage() const override { return fused_ ? MorphStage::VertexShader : MorphStage::Compute; }
+
+  void setWeights(std::span<const float> weights) override {
+    detail::checkWeights(mesh_->name + ": setWeights", mesh_->targetCount, weights,
+                         [](std::size_t i) { return std::to_string(i); });
+    auto* mask = static_cast<std::uint32_t*>(active_.mapped());
+    auto* scales = static_cast<glm::vec4*>(scales_.mapped());
+    std::fill(mask, mask + mesh_->maskWords, 0u);
+    idle_ = true;
+    for (std::uint32_t t = 0; t < mesh_->targetCount; ++t) {
+      const float w = weights[t];
+      scales[t] = w * mesh_->steps[t];
+      if (w != 0.0f && mesh_->stored[t]) {
+        mask[t / 32] |= 1u << (t % 32);
+        idle_ = false;
+      }
+    }
+  }
+
+  // Finalized: the pose pass writes the posed vertices; fused: nothing (the vertex stage sums).
+  void record(VkCommandBuffer cmd) const override {
+    if (!fused_ && !idle_) recordPose(cmd, VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT,
+                                      VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT);
+  }
+
+  VertexInputs vertexInputs() const override {
+    if (idle_) return {VertexInputs::Kind::Vertices, mesh_->base.baseVertexBuffer()};  // costs what none costs
+    if (!fused_) return {VertexInputs::Kind::Vertices, output_.get()};
+    VertexInputs in{VertexInputs::Kind::Program, mesh_->base.baseVertexBuffer()};
+    in.program = &program_;
+    return in;
+  }
+
+  std::vector<MorphVertex> readBack() override {
+    if (!output_.get()) createPose();
+    vk::submitOneShot(mesh_->base.device(), [&](VkCommandBuffer cmd) {
+      recordPose(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    });
+    const std::vector<std::byte> bytes = output_.download(std::uint64_t(mesh_->vertexCount) * sizeof(MorphVertex));
+    std::vector<MorphVertex> out(mesh_->vertexCount);
+    std::memcpy(out.data(), bytes.data(), bytes.size());
+    return out;
+  }
+
+  MethodReport report() const override {
+    MethodReport r;
+    r.deviceBytes = mesh_->table.size() + mesh_->recordBuffer.size() + active_.size() + scales_.size() +
+                    params_.size() + output_.size() + tangentsOut_.size();
+    return r;
+  }
+  // Per vertex its offset and mask words; per active delta its record and its scales.
+  std::uint64_t modelBytesPerFrame(std::uint64_t activeDeltas, std::uint32_t) const override {
+    return std::uint64_t(mesh_->vertexCount) * (mesh_->maskWords + 1) * 4 + activeDeltas * (16 * mesh_->recordTexels + 16);
+  }
+
+ private:
+  void writeSet() {
+    const GpuDevice& device = mesh_->base.device();
+    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 4},
+                                           {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}};
+    set_ = vk::allocateSingleSet(device.device, mesh_->setLayout.get(), sizes);
+    const VkBufferView table = mesh_->tableView.get(), records = mesh_->recordView.get();
+    const VkBufferView active = activeView_.get(), scales = scalesView_.get();
+    const VkDescriptorBufferInfo params{params_.get(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    const vk::DescriptorWrite writes[SM_SV_BINDING_COUNT] = {
+        {SM_SV_BINDING_VERTICES, texel, {}, nullptr, &table},
+        {SM_SV_BINDING_RECORDS, texel, {}, nullptr, &records},
+        {SM_SV_BINDING_ACTIVE, texel, {}, nullptr, &active},
+        {SM_SV_BINDING_SCALES, texel, {}, nullptr, &scales},
+        {SM_SV_BINDING_PARAMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&params, 1}}};
+    vk::writeDescriptors(device.device, set_.set, writes);
+  }
+
+  // The pose pass's output (MorphVertex, and morphed tangents where the mesh has them) and set.
+  void createPose() {
+    const GpuDevice& device = mesh_->base.device();
+    const std::string& name = mesh_->name;
+    const VkBufferUsageFlags usage =
+        VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
+    output_ = vk::GpuBuffer(device, std::max<std::uint64_t>(mesh_->vertexCount, 1) * sizeof(MorphVertex), usage,
+                            vk::MemoryUse::DeviceLocal, name + " sparse-vertex posed vertices");
+    const bool tangents = mesh_->base.hasTangents();
+    tangentsOut_ = vk::GpuBuffer(device, tangents ? std::uint64_t(mesh_->vertexCount) * 16 : 16, usage,
+                                 vk::MemoryUse::DeviceLocal, name + " sparse-vertex posed tangents");
+    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, SM_SV_POSE_BINDING_COUNT};
+    poseSet_ = vk::allocateSingleSet(device.device, mesh_->poseLayout.get(), {&size, 1});
+    const VkDescriptorBufferInfo infos[SM_SV_POSE_BINDING_COUNT] = {
+        {mesh_->base.baseVertexBuffer(), 0, VK_WHOLE_SIZE},
+        {output_.get(), 0, VK_WHOLE_SIZE},
+        {tangents ? mesh_->base.baseTangentBuffer() : tangentsOut_.get(), 0, VK_WHOLE_SIZE},
+        {tangentsOut_.get(), 0, VK_WHOLE_SIZE}};
+    vk::DescriptorWrite writes[SM_SV_POSE_BINDING_COUNT];
+    for (std::uint32_t b = 0; b < SM_SV_POSE_BINDING_COUNT; ++b) writes[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[b], 1}};
+    vk::writeDescriptors(device.device, poseSet_.set, writes);
+  }
+
+  void recordPose(VkCommandBuffer cmd, VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) const {
+    const VkDescriptorSet sets[2] = {set_.set, poseSet_.set};
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh_->pose.get());
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh_->posePipelineLayout.get(), 0, 2, sets, 0, nullptr);
+    vkCmdDispatch(cmd, std::max<std::uint32_t>((mesh_->vertexCount + SM_SV_POSE_WG_SIZE - 1) / SM_SV_POSE_WG_SIZE, 1), 1, 1);
+    VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_SHADER_WRITE_BIT, dstAccess};
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, dstStage, 0, 1, &barrier, 0, nullptr, 0, nullptr);
+  }
+
+  std::shared_ptr<const SparseVertexMesh> mesh_;
+  bool fused_;
+  bool idle_ = true;
+  vk::GpuBuffer active_, scales_, params_;
+  vk::BufferView activeView_, scalesView_;
+  vk::SingleDescriptorSet set_;
+  VertexProgram program_;
+  vk::GpuBuffer output_, tangentsOut_;
+  vk::SingleDescriptorSet poseSet_;
+};
+
+std::unique_ptr<MeshMorph> createSparseVertex(const MethodSetup& s) {
+  auto mesh = s.gpu.methodData<SparseVertexMesh>("sparse-vertex", [&] { return buildMesh(s); });
+  return std::make_unique<SparseVertexMorph>(s, std::move(mesh));
+}
+
+}  // namespace
+
+MethodInfo sparseVertexMethod() {
+  return {.name = "sparse-vertex",
+          .summary = "sparse deltas fetched in the vertex stage, active targets only, no compute pass",
+          .create = createSparseVertex,
+          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}, .idleIsFree = true}};
+}
+
+}  // namespace sparsemorph

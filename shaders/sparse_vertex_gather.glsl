@@ -1,0 +1,53 @@
+// The sparse-vertex gather (sparse_vertex_interface.h): the summed deltas of the active targets
+// that move one vertex. One definition for the method's vertex shader and its pose pass; the
+// includer defines SM_SV_SET, the set the method's bindings are in.
+#include "sparse_vertex_interface.h"
+
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_VERTICES) uniform usamplerBuffer svVertices;
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_RECORDS) uniform usamplerBuffer svRecords;
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_ACTIVE) uniform usamplerBuffer svActive;
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_SCALES) uniform samplerBuffer svScales;
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_PARAMS, std140) uniform SvParams { SparseVertexParams svParams; };
+
+vec2 sm_sv_halves(uint word) {  // the two signed 16-bit halves, low first
+  return vec2(float(int(word << 16) >> 16), float(int(word) >> 16));
+}
+
+// Deltas in target order, so that every run and every stage sums alike.
+void sm_sv_gather(uint v, out vec3 dp, out vec3 dn, out vec3 dt) {
+  dp = vec3(0.0);
+  dn = vec3(0.0);
+  dt = vec3(0.0);
+  const uint words = svParams.maskWords;
+  const int row = int(v * (words + 1u));
+  uint offset = texelFetch(svVertices, row).x;
+  for (uint w = 0u; w < words; ++w) {
+    const uint mask = texelFetch(svVertices, row + 1 + int(w)).x;
+    uint bits = mask & texelFetch(svActive, int(w)).x;
+    while (bits != 0u) {
+      const int b = findLSB(bits);
+      bits &= bits - 1u;
+      const uint record = offset + uint(bitCount(mask & ((1u << uint(b)) - 1u)));
+      const uvec4 r = texelFetch(svRecords, int(record * svParams.recordTexels));
+      const vec4 s = texelFetch(svScales, int(w * 32u) + b);
+      const vec2 a = sm_sv_halves(r.x), c = sm_sv_halves(r.y), e = sm_sv_halves(r.z);
+      dp += s.x * vec3(a.x, a.y, c.x);
+      dn += s.y * vec3(c.y, e.x, e.y);
+      if (svParams.recordTexels > 1u) {
+        const uvec4 t = texelFetch(svRecords, int(record * 2u + 1u));
+        const vec2 f = sm_sv_halves(t.x), g = sm_sv_halves(t.y);
+        dt += s.z * vec3(f.x, f.y, g.x);
+      }
+    }
+    offset += uint(bitCount(mask));
+  }
+}
+
+// The base direction plus its delta, renormalized; a zero-length sum keeps the base (as the
+// CPU reference does).
+vec3 sm_sv_direction(vec3 base, vec3 delta) {
+  if (delta == vec3(0.0)) return base;
+  const vec3 m = base + delta;
+  const float len2 = dot(m, m);
+  return len2 > 0.0 ? m * inversesqrt(len2) : base;
+}

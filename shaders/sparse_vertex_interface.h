@@ -1,0 +1,48 @@
+// The sparse-vertex method's data, shared by C++ (engine/src/methods/sparse_vertex_method.cpp) and
+// GLSL (sparse_vertex_gather.glsl). Per mesh, vertex-major: for every vertex, the offset of its
+// first record and one mask word per 32 targets (bit t % 32 of word t / 32: target t moves the
+// vertex, and has a record); the records of a vertex in target order. Per morph: the frame's
+// active mask (bit set: the weight is nonzero) and each target's weight times its steps. A vertex
+// fetches one record per set bit of (its mask AND the active mask), at offset + the number of its
+// mask bits below: only the active targets' deltas, in the vertex stage, no compute pass.
+#ifndef SPARSEMORPH_SPARSE_VERTEX_INTERFACE_H
+#define SPARSEMORPH_SPARSE_VERTEX_INTERFACE_H
+
+#ifdef __cplusplus
+#include <cstdint>
+namespace sparsemorph::gpu {
+using uint = std::uint32_t;
+#endif
+
+// Descriptor bindings of the method's set (set 1 of the renderer's pipeline; set 0 of the pose pass).
+#define SM_SV_BINDING_VERTICES 0  // usamplerBuffer R32_UINT: per vertex [offset, mask words...]
+#define SM_SV_BINDING_RECORDS 1   // usamplerBuffer R32G32B32A32_UINT: 16-byte records (two per delta with tangents)
+#define SM_SV_BINDING_ACTIVE 2    // usamplerBuffer R32_UINT: the frame's active mask words
+#define SM_SV_BINDING_SCALES 3    // samplerBuffer R32G32B32A32_SFLOAT: per target weight x (position, normal, tangent) step
+#define SM_SV_BINDING_PARAMS 4    // uniform SparseVertexParams
+#define SM_SV_BINDING_COUNT 5
+
+// The pose pass (sparse_vertex_pose.comp): its own set, after the method's.
+#define SM_SV_POSE_BINDING_BASE 0          // MorphVertex[]: the base
+#define SM_SV_POSE_BINDING_OUTPUT 1        // MorphVertex[]: the posed vertices
+#define SM_SV_POSE_BINDING_TANGENTS 2      // vec4[]: the base tangents (a placeholder without)
+#define SM_SV_POSE_BINDING_TANGENTS_OUT 3  // vec4[]: morphed tangents (xyz renormalized, w kept)
+#define SM_SV_POSE_BINDING_COUNT 4
+#define SM_SV_POSE_WG_SIZE 64
+
+// A record: position xyz then normal xyz as signed 16-bit multiples of the target's steps, in
+// words x = px | py << 16, y = pz | nx << 16, z = ny | nz << 16; w = 0. With tangents a second
+// texel follows: x = tx | ty << 16, y = tz.
+struct SparseVertexParams {
+  uint maskWords;      // mask words per vertex: ceil(targets / 32)
+  uint recordTexels;   // texels per record: 1, or 2 with tangents
+  uint vertexCount;
+  uint pad;
+};
+
+#ifdef __cplusplus
+static_assert(sizeof(SparseVertexParams) == 16);
+}  // namespace sparsemorph::gpu
+#endif
+
+#endif

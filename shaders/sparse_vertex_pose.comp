@@ -1,0 +1,26 @@
+#version 460
+// The sparse-vertex method's posed vertices, for engines that draw a mesh in several passes and
+// for read-backs: the same gather as its vertex stage (sparse_vertex_gather.glsl), written out.
+#extension GL_GOOGLE_include_directive : require
+#define SM_SV_SET 0
+#include "sparse_vertex_gather.glsl"
+
+layout(local_size_x = SM_SV_POSE_WG_SIZE) in;
+layout(set = 1, binding = SM_SV_POSE_BINDING_BASE, std430) readonly buffer Base { float base[]; };
+layout(set = 1, binding = SM_SV_POSE_BINDING_OUTPUT, std430) writeonly buffer Output { float posed[]; };
+layout(set = 1, binding = SM_SV_POSE_BINDING_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
+layout(set = 1, binding = SM_SV_POSE_BINDING_TANGENTS_OUT, std430) writeonly buffer TangentsOut { vec4 posedTangents[]; };
+
+void main() {
+  const uint v = gl_GlobalInvocationID.x;
+  if (v >= svParams.vertexCount) return;
+  vec3 dp, dn, dt;
+  sm_sv_gather(v, dp, dn, dt);
+  const vec3 position = vec3(base[6 * v], base[6 * v + 1], base[6 * v + 2]) + dp;
+  const vec3 normal = sm_sv_direction(vec3(base[6 * v + 3], base[6 * v + 4], base[6 * v + 5]), dn);
+  for (int c = 0; c < 3; ++c) {
+    posed[6 * v + c] = position[c];
+    posed[6 * v + 3 + c] = normal[c];
+  }
+  if (svParams.recordTexels > 1u) posedTangents[v] = vec4(sm_sv_direction(tangents[v].xyz, dt), tangents[v].w);
+}

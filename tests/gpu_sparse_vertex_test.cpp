@@ -1,0 +1,101 @@
+// The sparse-vertex method (engine/src/methods/sparse_vertex_method.cpp) against the CPU
+// reference: plain meshes, tangents, more targets than a mask word, negative and >1 weights, a
+// crowd of one mesh; its pose pass bit-identical from run to run; its vertex stage drawing what
+// the compute path draws, on procedural meshes and on the bundled head.
+#include <cstring>
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "gpu_test_support.h"
+
+namespace sparsemorph::test {
+namespace {
+
+const std::filesystem::path kRoot = SPARSEMORPH_SOURCE_DIR;
+
+Image draw(OffscreenRenderer& renderer, const MeshMorph& morph, const Bounds& framing) {
+  const DrawItem item{&morph};
+  return renderer.render(std::span<const DrawItem>(&item, 1), framing);
+}
+
+TEST_F(GpuTest, SparseVertexMatchesTheReference) {
+  struct Case {
+    ProceduralParams mesh;
+    std::uint32_t active;
+  };
+  const Case cases[] = {
+      {{.vertices = 3001, .targets = 12, .density = 0.2, .seed = 31}, 5},
+      {{.vertices = 2000, .targets = 70, .density = 0.05, .densityMax = 0.3, .seed = 32}, 33},  // three mask words
+      {{.vertices = 1500, .targets = 9, .density = 0.3, .seed = 33, .tangents = true}, 9},
+      {{.vertices = 800, .targets = 64, .density = 1.0, .seed = 34}, 64},  // every vertex, every target
+  };
+  for (const Case& c : cases) {
+    const MorphMesh mesh = makeProceduralMesh(c.mesh);
+    SCOPED_TRACE(std::to_string(mesh.targetCount()) + " targets");
+    const GpuMesh gpu(context().device(), mesh);
+    const auto morph = createMorph("sparse-vertex", {mesh, gpu});
+    const std::vector<float> weights = makeRandomWeights(mesh.targetCount(), c.active, 40 + c.active, -1.5f, 2.5f);
+    morph->setWeights(weights);
+    EXPECT_EQ(morph->vertexInputs().kind, VertexInputs::Kind::Program);
+    const std::vector<MorphVertex> got = morph->readBack();
+    expectWithinBound(mesh, weights, got, "sparse-vertex");
+    const std::vector<MorphVertex> again = morph->readBack();
+    EXPECT_EQ(std::memcmp(got.data(), again.data(), got.size() * sizeof(MorphVertex)), 0) << "bit-identical";
+  }
+}
+
+TEST_F(GpuTest, SparseVertexIdleWeightsDrawTheBaseAndACrowdSharesItsMesh) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 6, .density = 0.2, .seed = 5});
+  const GpuMesh gpu(context().device(), mesh);
+  const auto crowd = createMorphs("sparse-vertex", std::vector<MethodSetup>(3, {mesh, gpu}));
+  ASSERT_EQ(crowd.size(), 3u);
+  crowd[0]->setWeights(std::vector<float>(6, 0.0f));
+  EXPECT_EQ(crowd[0]->vertexInputs().kind, VertexInputs::Kind::Vertices);
+  EXPECT_EQ(crowd[0]->vertexInputs().vertices, gpu.baseVertexBuffer());
+  for (std::size_t i = 1; i < crowd.size(); ++i) {
+    const std::vector<float> w = makeRandomWeights(6, std::uint32_t(2 * i), 70 + i, -1.0f, 2.0f);
+    crowd[i]->setWeights(w);
+    expectWithinBound(mesh, w, crowd[i]->readBack(), "crowd member");
+  }
+  // Members share the vertex-major records: the second morph adds only its own small buffers.
+  EXPECT_LT(crowd[2]->report().deviceBytes - crowd[0]->report().deviceBytes, 1u << 20);
+  EXPECT_THAT([&] { crowd[1]->setWeights(std::vector<float>(5, 0.0f)); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("setWeights")));
+}
+
+// The vertex stage draws what the compute path draws; finalized, the pose pass draws it too.
+TEST_F(GpuTest, SparseVertexDrawsWhatTheComputePathDraws) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 6000, .targets = 20, .density = 0.15, .seed = 8});
+  const std::vector<float> weights = makeRandomWeights(20, 7, 9, -1.0f, 1.8f);
+  const GpuMesh gpu(context().device(), mesh);
+  RenderSettings settings;
+  settings.width = settings.height = 128;
+  OffscreenRenderer renderer(context().device(), settings);
+  const Bounds framing = conservativeBounds(mesh, weights);
+  const auto sparse = createMorph("sparse", {mesh, gpu});
+  const auto vertex = createMorph("sparse-vertex", {mesh, gpu});
+  const auto posed = createMorph("sparse-vertex", {mesh, gpu, {.fused = false}});
+  for (MeshMorph* m : {sparse.get(), vertex.get(), posed.get()}) m->setWeights(weights);
+  EXPECT_EQ(posed->vertexInputs().kind, VertexInputs::Kind::Vertices);
+  const Image reference = draw(renderer, *sparse, framing);
+  const CompareSettings close{.threshold = 1.0f / 255.0f, .failFraction = 0.0};
+  EXPECT_TRUE(compareImages(draw(renderer, *vertex, framing), reference, close).pass);
+  EXPECT_TRUE(compareImages(draw(renderer, *posed, framing), reference, close).pass);
+}
+
+TEST_F(GpuTest, SparseVertexDrawsTheBundledHeadAsTheComputePathDoes) {
+  const MorphAsset asset = loadGltf(kRoot / "assets/head/head.glb");
+  RenderSettings settings;
+  settings.width = settings.height = 160;
+  for (const float t : {0.5f, 1.5f}) {
+    const auto weights = resolveMeshWeights(asset, {.time = t});
+    const Image a = renderAssetPose(context().device(), asset, weights, settings, {.method = "sparse"});
+    const Image b = renderAssetPose(context().device(), asset, weights, settings, {.method = "sparse-vertex"});
+    EXPECT_TRUE(compareImages(b, a, {.threshold = 1.0f / 255.0f, .failFraction = 0.0}).pass) << "t = " << t;
+  }
+}
+
+}  // namespace
+}  // namespace sparsemorph::test
