@@ -8,6 +8,15 @@ layout(set = SM_SV_SET, binding = SM_SV_BINDING_RECORDS) uniform usamplerBuffer 
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_ACTIVE) uniform usamplerBuffer svActive;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_SCALES) uniform samplerBuffer svScales;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_PARAMS, std140) uniform SvParams { SparseVertexParams svParams; };
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_WEIGHTS) uniform samplerBuffer svWeights;
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_STEPS) uniform samplerBuffer svSteps;
+
+// Target t's weight times its steps, or zero for a weight that adds nothing.
+vec4 sm_sv_scales(int t) {
+  if (svParams.mapped == 0u) return texelFetch(svScales, t);
+  const float w = texelFetch(svWeights, t).x;
+  return isnan(w) || isinf(w) ? vec4(0.0) : w * texelFetch(svSteps, t);
+}
 
 vec2 sm_sv_halves(uint word) {  // the two signed 16-bit halves, low first
   return vec2(float(int(word << 16) >> 16), float(int(word) >> 16));
@@ -23,13 +32,14 @@ void sm_sv_gather(uint v, out vec3 dp, out vec3 dn, out vec3 dt) {
   uint offset = texelFetch(svVertices, row).x;
   for (uint w = 0u; w < words; ++w) {
     const uint mask = texelFetch(svVertices, row + 1 + int(w)).x;
-    uint bits = mask & texelFetch(svActive, int(w)).x;
+    uint bits = mask & (svParams.mapped != 0u ? 0xFFFFFFFFu : texelFetch(svActive, int(w)).x);
     while (bits != 0u) {
       const int b = findLSB(bits);
       bits &= bits - 1u;
+      const vec4 s = sm_sv_scales(int(w * 32u) + b);
+      if (s == vec4(0.0)) continue;  // a mapped zero weight: its record adds nothing
       const uint record = offset + uint(bitCount(mask & ((1u << uint(b)) - 1u)));
       const uvec4 r = texelFetch(svRecords, int(record * svParams.recordTexels));
-      const vec4 s = texelFetch(svScales, int(w * 32u) + b);
       const vec2 a = sm_sv_halves(r.x), c = sm_sv_halves(r.y), e = sm_sv_halves(r.z);
       dp += s.x * vec3(a.x, a.y, c.x);
       dn += s.y * vec3(c.y, e.x, e.y);

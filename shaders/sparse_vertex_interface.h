@@ -20,7 +20,9 @@ using uint = std::uint32_t;
 #define SM_SV_BINDING_ACTIVE 2    // usamplerBuffer R32_UINT: the frame's active mask words
 #define SM_SV_BINDING_SCALES 3    // samplerBuffer R32G32B32A32_SFLOAT: per target weight x (position, normal, tangent) step
 #define SM_SV_BINDING_PARAMS 4    // uniform SparseVertexParams
-#define SM_SV_BINDING_COUNT 5
+#define SM_SV_BINDING_WEIGHTS 5   // samplerBuffer R32_SFLOAT: the weights as written (mapped weights)
+#define SM_SV_BINDING_STEPS 6     // samplerBuffer R32G32B32A32_SFLOAT: per target (position, normal, tangent) step
+#define SM_SV_BINDING_COUNT 7
 
 // The pose pass (sparse_vertex_pose.comp): its own set, after the method's.
 #define SM_SV_POSE_BINDING_BASE 0          // MorphVertex[]: the base
@@ -33,11 +35,14 @@ using uint = std::uint32_t;
 // A record: position xyz then normal xyz as signed 16-bit multiples of the target's steps, in
 // words x = px | py << 16, y = pz | nx << 16, z = ny | nz << 16; w = 0. With tangents a second
 // texel follows: x = tx | ty << 16, y = tz.
+// Host weights (mapped = 0): the active mask and the scales as setWeights made them. Mapped
+// weights (mapped = 1): every mask bit taken, each record's weight read as written (zero, NaN and
+// Inf skipped) and multiplied by its target's steps here: no host pass over the targets.
 struct SparseVertexParams {
   uint maskWords;      // mask words per vertex: ceil(targets / 32)
   uint recordTexels;   // texels per record: 1, or 2 with tangents
   uint vertexCount;
-  uint pad;
+  uint mapped;
 };
 
 #ifdef __cplusplus

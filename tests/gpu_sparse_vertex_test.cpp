@@ -3,7 +3,9 @@
 // crowd of one mesh; its pose pass bit-identical from run to run; its vertex stage drawing what
 // the compute path draws, on procedural meshes and on the bundled head.
 #include <cstring>
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -63,6 +65,32 @@ TEST_F(GpuTest, SparseVertexIdleWeightsDrawTheBaseAndACrowdSharesItsMesh) {
   EXPECT_LT(crowd[2]->report().deviceBytes - crowd[0]->report().deviceBytes, 1u << 20);
   EXPECT_THAT([&] { crowd[1]->setWeights(std::vector<float>(5, 0.0f)); },
               ::testing::ThrowsMessage<Error>(::testing::HasSubstr("setWeights")));
+}
+
+// GPU-driven weights: written straight into the morph's weights (NaN/Inf taken as zero), with no
+// host pass over the targets, they give what setWeights gives; the compute path likewise.
+TEST_F(GpuTest, MappedWeightsGiveWhatSetWeightsGives) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 2500, .targets = 40, .density = 0.1, .seed = 19});
+  std::vector<float> weights = makeRandomWeights(40, 9, 20, -1.0f, 2.0f);
+  const GpuMesh gpu(context().device(), mesh);
+  for (const char* method : {"sparse-vertex", "sparse"}) {
+    SCOPED_TRACE(method);
+    const auto hosted = createMorph(method, {mesh, gpu});
+    const auto mapped = createMorph(method, {mesh, gpu});
+    hosted->setWeights(weights);
+    const std::span<float> w = mapped->mappedWeights();
+    ASSERT_EQ(w.size(), weights.size());
+    std::copy(weights.begin(), weights.end(), w.begin());
+    for (std::size_t t = 0; t < weights.size(); ++t) {
+      if (weights[t] == 0.0f) w[t] = t % 2 ? std::numeric_limits<float>::quiet_NaN() : std::numeric_limits<float>::infinity();
+    }
+    EXPECT_NE(mapped->vertexInputs().vertices, VK_NULL_HANDLE);
+    const std::vector<MorphVertex> a = hosted->readBack(), b = mapped->readBack();
+    expectWithinBound(mesh, weights, b, "mapped");
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(MorphVertex)), 0) << "the same sums";
+  }
+  const GpuMesh other(context().device(), mesh);
+  EXPECT_TRUE(createMorph("cpu", {mesh, other})->mappedWeights().empty()) << "the host must see cpu's weights";
 }
 
 // The vertex stage draws what the compute path draws; finalized, the pose pass draws it too.

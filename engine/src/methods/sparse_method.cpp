@@ -42,6 +42,7 @@ class SparseMorph final : public MeshMorph {
   std::string_view name() const override { return "sparse"; }
   MorphStage stage() const override { return MorphStage::Compute; }
   void setWeights(std::span<const float> weights) override { batch_->setWeights(member_, weights); }
+  std::span<float> mappedWeights() override { return batch_->mappedWeights(member_); }
   // Finalized, a skinned mesh is skinned in the finalize pass; fused, the vertex stage skins.
   void setJoints(std::span<const glm::mat4> joints) override {
     if (!fused_ && evaluator_->skinJointCount() > 0) batch_->setJointMatrices(member_, joints);

@@ -41,8 +41,10 @@ struct SparseVertexMesh {
   std::uint64_t records = 0;
   vk::GpuBuffer table;                 // R32_UINT: per vertex [offset, mask words]
   vk::GpuBuffer recordBuffer;          // R32G32B32A32_UINT records
+  vk::GpuBuffer stepBuffer;            // R32G32B32A32_SFLOAT: `steps`, for mapped weights
   vk::BufferView tableView;
   vk::BufferView recordView;
+  vk::BufferView stepView;
   vk::DescriptorSetLayout setLayout;   // the method's set: vertex stage and pose pass
   vk::DescriptorSetLayout poseLayout;  // the pose pass's own set
   vk::PipelineLayout posePipelineLayout;
@@ -151,8 +153,14 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   m->recordBuffer = vk::GpuBuffer(device, e.records.size() * 4, usage, vk::MemoryUse::DeviceLocal,
                                   m->name + " sparse-vertex records");
   m->recordBuffer.upload(std::as_bytes(std::span(e.records)));
+  std::vector<glm::vec4> steps = m->steps;
+  if (steps.empty()) steps.emplace_back(0.0f);
+  m->stepBuffer = vk::GpuBuffer(device, steps.size() * sizeof(glm::vec4), usage, vk::MemoryUse::DeviceLocal,
+                                m->name + " sparse-vertex steps");
+  m->stepBuffer.upload(std::as_bytes(std::span(steps)));
   m->tableView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32_UINT);
   m->recordView = vk::createBufferView(device.device, m->recordBuffer.get(), VK_FORMAT_R32G32B32A32_UINT);
+  m->stepView = vk::createBufferView(device.device, m->stepBuffer.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
   createPipelines(*m);
   return m;
 }
@@ -170,12 +178,16 @@ class SparseVertexMorph final : public MeshMorph {
                             vk::MemoryUse::HostVisible, name + " sparse-vertex scales");
     params_ = vk::GpuBuffer(device, sizeof(gpu::SparseVertexParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                             vk::MemoryUse::HostVisible, name + " sparse-vertex parameters");
+    weights_ = vk::GpuBuffer(device, std::max<std::size_t>(mesh_->targetCount, 1) * sizeof(float), texel,
+                             vk::MemoryUse::HostVisible, name + " sparse-vertex mapped weights");
     std::memset(active_.mapped(), 0, active_.size());
     std::memset(scales_.mapped(), 0, scales_.size());
+    std::memset(weights_.mapped(), 0, weights_.size());
     const gpu::SparseVertexParams params{mesh_->maskWords, mesh_->recordTexels, mesh_->vertexCount, 0};
     std::memcpy(params_.mapped(), &params, sizeof params);
     activeView_ = vk::createBufferView(device.device, active_.get(), VK_FORMAT_R32_UINT);
     scalesView_ = vk::createBufferView(device.device, scales_.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
+    weightsView_ = vk::createBufferView(device.device, weights_.get(), VK_FORMAT_R32_SFLOAT);
     writeSet();
     program_ = {k_mesh_sparse_vertex_vert_spv, mesh_->setLayout.get(), set_.set};
     if (!fused_) createPose();
@@ -187,6 +199,7 @@ class SparseVertexMorph final : public MeshMorph {
   void setWeights(std::span<const float> weights) override {
     detail::checkWeights(mesh_->name + ": setWeights", mesh_->targetCount, weights,
                          [](std::size_t i) { return std::to_string(i); });
+    setMapped(false);
     auto* mask = static_cast<std::uint32_t*>(active_.mapped());
     auto* scales = static_cast<glm::vec4*>(scales_.mapped());
     std::fill(mask, mask + mesh_->maskWords, 0u);
@@ -199,6 +212,14 @@ class SparseVertexMorph final : public MeshMorph {
         idle_ = false;
       }
     }
+  }
+
+  // The weights texel buffer, read as written: every mask bit is taken and each record's weight
+  // is read in the shader; the host no longer knows which targets are active (never idle).
+  std::span<float> mappedWeights() override {
+    setMapped(true);
+    idle_ = false;
+    return {static_cast<float*>(weights_.mapped()), mesh_->targetCount};
   }
 
   // Finalized: the pose pass writes the posed vertices; fused: nothing (the vertex stage sums).
@@ -228,8 +249,8 @@ class SparseVertexMorph final : public MeshMorph {
 
   MethodReport report() const override {
     MethodReport r;
-    r.deviceBytes = mesh_->table.size() + mesh_->recordBuffer.size() + active_.size() + scales_.size() +
-                    params_.size() + output_.size() + tangentsOut_.size();
+    r.deviceBytes = mesh_->table.size() + mesh_->recordBuffer.size() + mesh_->stepBuffer.size() + active_.size() +
+                    scales_.size() + params_.size() + weights_.size() + output_.size() + tangentsOut_.size();
     return r;
   }
   // Per vertex its offset and mask words; per active delta its record and its scales.
@@ -238,13 +259,18 @@ class SparseVertexMorph final : public MeshMorph {
   }
 
  private:
+  void setMapped(bool mapped) {
+    static_cast<gpu::SparseVertexParams*>(params_.mapped())->mapped = mapped ? 1u : 0u;
+  }
+
   void writeSet() {
     const GpuDevice& device = mesh_->base.device();
-    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 4},
+    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, SM_SV_BINDING_COUNT - 1},
                                            {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}};
     set_ = vk::allocateSingleSet(device.device, mesh_->setLayout.get(), sizes);
     const VkBufferView table = mesh_->tableView.get(), records = mesh_->recordView.get();
     const VkBufferView active = activeView_.get(), scales = scalesView_.get();
+    const VkBufferView weights = weightsView_.get(), steps = mesh_->stepView.get();
     const VkDescriptorBufferInfo params{params_.get(), 0, VK_WHOLE_SIZE};
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     const vk::DescriptorWrite writes[SM_SV_BINDING_COUNT] = {
@@ -252,7 +278,9 @@ class SparseVertexMorph final : public MeshMorph {
         {SM_SV_BINDING_RECORDS, texel, {}, nullptr, &records},
         {SM_SV_BINDING_ACTIVE, texel, {}, nullptr, &active},
         {SM_SV_BINDING_SCALES, texel, {}, nullptr, &scales},
-        {SM_SV_BINDING_PARAMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&params, 1}}};
+        {SM_SV_BINDING_PARAMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&params, 1}},
+        {SM_SV_BINDING_WEIGHTS, texel, {}, nullptr, &weights},
+        {SM_SV_BINDING_STEPS, texel, {}, nullptr, &steps}};
     vk::writeDescriptors(device.device, set_.set, writes);
   }
 
@@ -291,8 +319,8 @@ class SparseVertexMorph final : public MeshMorph {
   std::shared_ptr<const SparseVertexMesh> mesh_;
   bool fused_;
   bool idle_ = true;
-  vk::GpuBuffer active_, scales_, params_;
-  vk::BufferView activeView_, scalesView_;
+  vk::GpuBuffer active_, scales_, params_, weights_;
+  vk::BufferView activeView_, scalesView_, weightsView_;
   vk::SingleDescriptorSet set_;
   VertexProgram program_;
   vk::GpuBuffer output_, tangentsOut_;

@@ -144,6 +144,12 @@ class MeshMorph {
   // Checked (count, NaN/Inf) like MorphInstance::setWeights. The previous frame that used this
   // morph must have finished on the GPU.
   virtual void setWeights(std::span<const float> weights) = 0;
+  // The morph's weights array itself, for engines that write weights straight from their
+  // animation system, on the GPU or the host, with no per-target pass here: unchecked (the GPU
+  // takes NaN/Inf as zero) and in effect for the next record(). Empty where a method needs the
+  // host to see the weights (dense, cpu: use setWeights). Same rule as setWeights about the
+  // previous frame; a later setWeights takes over again.
+  virtual std::span<float> mappedWeights() { return {}; }
   // A skinned mesh's joint matrices this frame (world space), for methods that skin in their own
   // passes: the finalized sparse path, whose evaluator was made with the skin
   // (EvaluatorOptions::skin), skins in its finalize pass, and vertexInputs() then says so. The
