@@ -28,11 +28,17 @@ void sm_sv_gather(uint v, out vec3 dp, out vec3 dn, out vec3 dt) {
   dn = vec3(0.0);
   dt = vec3(0.0);
   const uint words = svParams.maskWords;
-  const int row = int(v * (words + 1u));
-  uint offset = texelFetch(svVertices, row).x;
+  const int row = int(v * ((words + 4u) / 4u));
+  uvec4 texel = texelFetch(svVertices, row);
+  uint offset = texel.x;
   for (uint w = 0u; w < words; ++w) {
-    const uint mask = texelFetch(svVertices, row + 1 + int(w)).x;
-    uint bits = mask & (svParams.mapped != 0u ? 0xFFFFFFFFu : texelFetch(svActive, int(w)).x);
+    const uint i = w + 1u;  // the word's place in the row
+    if (i % 4u == 0u) texel = texelFetch(svVertices, row + int(i / 4u));
+    const uint mask = texel[i % 4u];
+    const uint on = svParams.mapped != 0u            ? 0xFFFFFFFFu
+                        : w < uint(SM_SV_UNIFORM_WORDS) ? svParams.activeWords[w / 4u][w % 4u]
+                                                         : texelFetch(svActive, int(w)).x;
+    uint bits = mask & on;
     while (bits != 0u) {
       const int b = findLSB(bits);
       bits &= bits - 1u;

@@ -10,14 +10,16 @@
 
 #ifdef __cplusplus
 #include <cstdint>
+#include <glm/vec4.hpp>
 namespace sparsemorph::gpu {
 using uint = std::uint32_t;
+using uvec4 = glm::uvec4;
 #endif
 
 // Descriptor bindings of the method's set (set 1 of the renderer's pipeline; set 0 of the pose pass).
-#define SM_SV_BINDING_VERTICES 0  // usamplerBuffer R32_UINT: per vertex [offset, mask words...]
+#define SM_SV_BINDING_VERTICES 0  // usamplerBuffer R32G32B32A32_UINT: per vertex [offset, mask words...], whole texels
 #define SM_SV_BINDING_RECORDS 1   // usamplerBuffer R32G32B32A32_UINT: 16-byte records (two per delta with tangents)
-#define SM_SV_BINDING_ACTIVE 2    // usamplerBuffer R32_UINT: the frame's active mask words
+#define SM_SV_BINDING_ACTIVE 2    // usamplerBuffer R32_UINT: the frame's active mask words past SM_SV_UNIFORM_WORDS
 #define SM_SV_BINDING_SCALES 3    // samplerBuffer R32G32B32A32_SFLOAT: per target weight x (position, normal, tangent) step
 #define SM_SV_BINDING_PARAMS 4    // uniform SparseVertexParams
 #define SM_SV_BINDING_WEIGHTS 5   // samplerBuffer R32_SFLOAT: the weights as written (mapped weights)
@@ -31,7 +33,12 @@ using uint = std::uint32_t;
 #define SM_SV_POSE_BINDING_TANGENTS_OUT 3  // vec4[]: morphed tangents (xyz renormalized, w kept)
 #define SM_SV_POSE_BINDING_COUNT 4
 #define SM_SV_POSE_WG_SIZE 64
+// Active mask words held in the parameter block itself (2,048 targets): one uniform read per
+// word, the same for every lane; the rest come from the texel buffer.
+#define SM_SV_UNIFORM_WORDS 64
 
+// A vertex's row: ceil((maskWords + 1) / 4) texels of [offset, mask word 0, 1, ...], zero-padded:
+// up to three mask words (96 targets) in one fetch.
 // A record: position xyz then normal xyz as signed 16-bit multiples of the target's steps, in
 // words x = px | py << 16, y = pz | nx << 16, z = ny | nz << 16; w = 0. With tangents a second
 // texel follows: x = tx | ty << 16, y = tz.
@@ -43,10 +50,11 @@ struct SparseVertexParams {
   uint recordTexels;   // texels per record: 1, or 2 with tangents
   uint vertexCount;
   uint mapped;
+  uvec4 activeWords[SM_SV_UNIFORM_WORDS / 4];  // the first active mask words
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(SparseVertexParams) == 16);
+static_assert(sizeof(SparseVertexParams) == 16 + SM_SV_UNIFORM_WORDS * 4);
 }  // namespace sparsemorph::gpu
 #endif
 

@@ -39,7 +39,7 @@ struct SparseVertexMesh {
   std::vector<glm::vec4> steps;        // per target: position, normal, tangent step
   std::vector<std::uint8_t> stored;    // per target: it has a record
   std::uint64_t records = 0;
-  vk::GpuBuffer table;                 // R32_UINT: per vertex [offset, mask words]
+  vk::GpuBuffer table;                 // R32G32B32A32_UINT: per vertex [offset, mask words], whole texels
   vk::GpuBuffer recordBuffer;          // R32G32B32A32_UINT records
   vk::GpuBuffer stepBuffer;            // R32G32B32A32_SFLOAT: `steps`, for mapped weights
   vk::BufferView tableView;
@@ -53,6 +53,9 @@ struct SparseVertexMesh {
   explicit SparseVertexMesh(GpuMesh gpu) : base(std::move(gpu)) {}
 };
 
+// A vertex's row in the table: its offset and mask words, rounded up to whole 16-byte texels.
+std::uint32_t rowWords(std::uint32_t maskWords) { return (maskWords + 4) / 4 * 4; }
+
 struct Encoded {
   std::vector<std::uint32_t> table;
   std::vector<std::uint32_t> records;
@@ -61,7 +64,7 @@ struct Encoded {
 // Vertex-major: each vertex's records in target order, and its mask bits in the same order, so
 // that a record's index is the vertex's offset plus the mask bits below its target.
 Encoded encode(const MorphMesh& mesh, SparseVertexMesh& m) {
-  const std::uint32_t stride = m.maskWords + 1;
+  const std::uint32_t stride = rowWords(m.maskWords);
   std::vector<detail::TargetQuantizers> q;
   q.reserve(mesh.targets.size());
   std::vector<std::uint32_t> count(mesh.vertexCount(), 0);
@@ -142,12 +145,12 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   m->targetCount = mesh.targetCount();
   m->maskWords = std::max<std::uint32_t>((m->targetCount + 31) / 32, 1);
   m->recordTexels = mesh.tangents.empty() ? 1 : 2;
-  checkTexels(*m, std::uint64_t(m->vertexCount) * (m->maskWords + 1), "vertex table");
+  checkTexels(*m, std::uint64_t(m->vertexCount) * rowWords(m->maskWords) / 4, "vertex table");
   checkTexels(*m, mesh.totalDeltaCount() * m->recordTexels, "records");
   const Encoded e = encode(mesh, *m);
   const GpuDevice& device = s.gpu.device();
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  m->table = vk::GpuBuffer(device, std::max<std::size_t>(e.table.size(), 1) * 4, usage, vk::MemoryUse::DeviceLocal,
+  m->table = vk::GpuBuffer(device, std::max<std::size_t>(e.table.size(), 4) * 4, usage, vk::MemoryUse::DeviceLocal,
                            m->name + " sparse-vertex table");
   if (!e.table.empty()) m->table.upload(std::as_bytes(std::span(e.table)));
   m->recordBuffer = vk::GpuBuffer(device, e.records.size() * 4, usage, vk::MemoryUse::DeviceLocal,
@@ -158,7 +161,7 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   m->stepBuffer = vk::GpuBuffer(device, steps.size() * sizeof(glm::vec4), usage, vk::MemoryUse::DeviceLocal,
                                 m->name + " sparse-vertex steps");
   m->stepBuffer.upload(std::as_bytes(std::span(steps)));
-  m->tableView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32_UINT);
+  m->tableView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32G32B32A32_UINT);
   m->recordView = vk::createBufferView(device.device, m->recordBuffer.get(), VK_FORMAT_R32G32B32A32_UINT);
   m->stepView = vk::createBufferView(device.device, m->stepBuffer.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
   createPipelines(*m);
@@ -183,7 +186,10 @@ class SparseVertexMorph final : public MeshMorph {
     std::memset(active_.mapped(), 0, active_.size());
     std::memset(scales_.mapped(), 0, scales_.size());
     std::memset(weights_.mapped(), 0, weights_.size());
-    const gpu::SparseVertexParams params{mesh_->maskWords, mesh_->recordTexels, mesh_->vertexCount, 0};
+    gpu::SparseVertexParams params{};
+    params.maskWords = mesh_->maskWords;
+    params.recordTexels = mesh_->recordTexels;
+    params.vertexCount = mesh_->vertexCount;
     std::memcpy(params_.mapped(), &params, sizeof params);
     activeView_ = vk::createBufferView(device.device, active_.get(), VK_FORMAT_R32_UINT);
     scalesView_ = vk::createBufferView(device.device, scales_.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
@@ -212,6 +218,9 @@ class SparseVertexMorph final : public MeshMorph {
         idle_ = false;
       }
     }
+    // The first words again in the parameter block, where every lane reads them as one uniform.
+    auto* params = static_cast<gpu::SparseVertexParams*>(params_.mapped());
+    std::memcpy(params->activeWords, mask, std::min<std::size_t>(mesh_->maskWords, SM_SV_UNIFORM_WORDS) * 4);
   }
 
   // The weights texel buffer, read as written: every mask bit is taken and each record's weight
@@ -253,9 +262,9 @@ class SparseVertexMorph final : public MeshMorph {
                     scales_.size() + params_.size() + weights_.size() + output_.size() + tangentsOut_.size();
     return r;
   }
-  // Per vertex its offset and mask words; per active delta its record and its scales.
+  // Per vertex its row of offset and mask words; per active delta its record and its scales.
   std::uint64_t modelBytesPerFrame(std::uint64_t activeDeltas, std::uint32_t) const override {
-    return std::uint64_t(mesh_->vertexCount) * (mesh_->maskWords + 1) * 4 + activeDeltas * (16 * mesh_->recordTexels + 16);
+    return std::uint64_t(mesh_->vertexCount) * rowWords(mesh_->maskWords) * 4 + activeDeltas * (16 * mesh_->recordTexels + 16);
   }
 
  private:
