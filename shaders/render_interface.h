@@ -21,12 +21,14 @@ using uint = std::uint32_t;
 #define SM_RENDER_LOCATION_NORMAL 1
 #define SM_RENDER_LOCATION_ACCUM 2     // fused path: the first 16 bytes of a vertex's accumulator words
 #define SM_RENDER_LOCATION_UV 3        // TEXCOORD_0 (a single zero uv for meshes without uvs)
+#define SM_RENDER_LOCATION_PROGRAM 4   // Kind::Program: a uvec4 of VertexProgram::vertexData
 
 // Vertex buffer bindings
 #define SM_RENDER_BINDING_VERTICES 0    // MorphVertex: the base, or a method's morphed vertices
 #define SM_RENDER_BINDING_ACCUM 1       // fused path: the accumulator words
 #define SM_RENDER_BINDING_UV 2          // vec2 uvs (stride 0 over one zero uv without them)
 #define SM_RENDER_BINDING_FIRST_SLOT SM_DENSE_ATTRIBUTE_FIRST_BINDING  // dense-attribute: slot i's records at FIRST_SLOT + i
+#define SM_RENDER_BINDING_PROGRAM 3  // Kind::Program: VertexProgram::vertexData (no dense slots then)
 
 // Descriptor set 0
 #define SM_RENDER_SET_STATE 0         // uniform MorphState (fused path; a placeholder otherwise)

@@ -15,7 +15,7 @@ void main() {
   const uint v = gl_GlobalInvocationID.x;
   if (v >= svParams.vertexCount) return;
   vec3 dp, dn, dt;
-  sm_sv_gather(v, dp, dn, dt);
+  sm_sv_gather(v, sm_sv_first(v), dp, dn, dt);
   const vec3 position = vec3(base[6 * v], base[6 * v + 1], base[6 * v + 2]) + dp;
   const vec3 normal = sm_sv_direction(vec3(base[6 * v + 3], base[6 * v + 4], base[6 * v + 5]), dn);
   for (int c = 0; c < 3; ++c) {

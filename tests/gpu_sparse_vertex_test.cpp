@@ -93,14 +93,25 @@ TEST_F(GpuTest, MappedWeightsGiveWhatSetWeightsGives) {
   EXPECT_TRUE(createMorph("cpu", {mesh, other})->mappedWeights().empty()) << "the host must see cpu's weights";
 }
 
+void expectSparseVertexDrawsAsTheComputePath(Context& context, std::uint32_t targets);
+
 // The vertex stage draws what the compute path draws; finalized, the pose pass draws it too.
 TEST_F(GpuTest, SparseVertexDrawsWhatTheComputePathDraws) {
-  const MorphMesh mesh = makeProceduralMesh({.vertices = 6000, .targets = 20, .density = 0.15, .seed = 8});
-  const std::vector<float> weights = makeRandomWeights(20, 7, 9, -1.0f, 1.8f);
-  const GpuMesh gpu(context().device(), mesh);
+  // 20 targets: a vertex's row is one texel (one mask word); 100: two texels (four words), the
+  // generic loop and the separate first-texel vertex buffer.
+  for (const std::uint32_t targets : {20u, 100u}) {
+    SCOPED_TRACE(std::to_string(targets) + " targets");
+    expectSparseVertexDrawsAsTheComputePath(context(), targets);
+  }
+}
+
+void expectSparseVertexDrawsAsTheComputePath(Context& context, std::uint32_t targets) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 6000, .targets = targets, .density = 0.15, .seed = 8});
+  const std::vector<float> weights = makeRandomWeights(targets, targets / 3, 9, -1.0f, 1.8f);
+  const GpuMesh gpu(context.device(), mesh);
   RenderSettings settings;
   settings.width = settings.height = 128;
-  OffscreenRenderer renderer(context().device(), settings);
+  OffscreenRenderer renderer(context.device(), settings);
   const Bounds framing = conservativeBounds(mesh, weights);
   const auto sparse = createMorph("sparse", {mesh, gpu});
   const auto vertex = createMorph("sparse-vertex", {mesh, gpu});

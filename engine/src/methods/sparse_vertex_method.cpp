@@ -42,6 +42,8 @@ struct SparseVertexMesh {
   vk::GpuBuffer table;                 // R32G32B32A32_UINT: per vertex [offset, mask words], whole texels
   vk::GpuBuffer recordBuffer;          // R32G32B32A32_UINT records
   vk::GpuBuffer stepBuffer;            // R32G32B32A32_SFLOAT: `steps`, for mapped weights
+  vk::GpuBuffer firsts;                // each row's first texel, where rows are longer than one
+  VkBuffer vertexData = VK_NULL_HANDLE;  // the first texels as a vertex buffer (the table itself for one-texel rows)
   vk::BufferView tableView;
   vk::BufferView recordView;
   vk::BufferView stepView;
@@ -150,9 +152,21 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   const Encoded e = encode(mesh, *m);
   const GpuDevice& device = s.gpu.device();
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  m->table = vk::GpuBuffer(device, std::max<std::size_t>(e.table.size(), 4) * 4, usage, vk::MemoryUse::DeviceLocal,
+  m->table = vk::GpuBuffer(device, std::max<std::size_t>(e.table.size(), 4) * 4,
+                           usage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
                            m->name + " sparse-vertex table");
   if (!e.table.empty()) m->table.upload(std::as_bytes(std::span(e.table)));
+  // The vertex stage reads each row's first texel as a vertex input: the vertex input stage
+  // fetches it, where a fetch in the shader costs lavapipe about 50 ns a vertex.
+  m->vertexData = m->table.get();
+  if (const std::uint32_t row = rowWords(m->maskWords); row > 4) {
+    std::vector<std::uint32_t> firsts(std::max<std::size_t>(std::size_t(m->vertexCount) * 4, 4), 0u);
+    for (std::size_t v = 0; v < m->vertexCount; ++v) std::memcpy(&firsts[4 * v], &e.table[v * row], 16);
+    m->firsts = vk::GpuBuffer(device, firsts.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                              vk::MemoryUse::DeviceLocal, m->name + " sparse-vertex first texels");
+    m->firsts.upload(std::as_bytes(std::span(firsts)));
+    m->vertexData = m->firsts.get();
+  }
   m->recordBuffer = vk::GpuBuffer(device, e.records.size() * 4, usage, vk::MemoryUse::DeviceLocal,
                                   m->name + " sparse-vertex records");
   m->recordBuffer.upload(std::as_bytes(std::span(e.records)));
@@ -195,7 +209,7 @@ class SparseVertexMorph final : public MeshMorph {
     scalesView_ = vk::createBufferView(device.device, scales_.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
     weightsView_ = vk::createBufferView(device.device, weights_.get(), VK_FORMAT_R32_SFLOAT);
     writeSet();
-    program_ = {k_mesh_sparse_vertex_vert_spv, mesh_->setLayout.get(), set_.set};
+    program_ = {k_mesh_sparse_vertex_vert_spv, mesh_->setLayout.get(), set_.set, mesh_->vertexData};
     if (!fused_) createPose();
   }
 
@@ -258,7 +272,7 @@ class SparseVertexMorph final : public MeshMorph {
 
   MethodReport report() const override {
     MethodReport r;
-    r.deviceBytes = mesh_->table.size() + mesh_->recordBuffer.size() + mesh_->stepBuffer.size() + active_.size() +
+    r.deviceBytes = mesh_->table.size() + mesh_->firsts.size() + mesh_->recordBuffer.size() + mesh_->stepBuffer.size() + active_.size() +
                     scales_.size() + params_.size() + weights_.size() + output_.size() + tangentsOut_.size();
     return r;
   }

@@ -308,6 +308,9 @@ struct MeshRenderer::Impl {
     }
     const VkBuffer uvBuffer = uvs != VK_NULL_HANDLE ? uvs : zeroUv.get();
     vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_UV, 1, &uvBuffer, &zero);
+    if (in.kind == VertexInputs::Kind::Program && in.program && in.program->vertexData != VK_NULL_HANDLE) {
+      vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_PROGRAM, 1, &in.program->vertexData, &zero);
+    }
     if (in.kind == VertexInputs::Kind::AddAttributes) {
       VkBuffer buffers[SM_DENSE_ATTRIBUTE_SLOTS];
       VkDeviceSize offsets[SM_DENSE_ATTRIBUTE_SLOTS];

@@ -43,6 +43,10 @@ VertexLayout vertexLayout(const PipelineKey& key) {
   }
   l.bindings.push_back({SM_RENDER_BINDING_UV, key.uvs ? 8u : 0u, VK_VERTEX_INPUT_RATE_VERTEX});
   l.attributes.push_back({SM_RENDER_LOCATION_UV, SM_RENDER_BINDING_UV, VK_FORMAT_R32G32_SFLOAT, 0});
+  if (key.kind == VertexInputs::Kind::Program && key.programData) {
+    l.bindings.push_back({SM_RENDER_BINDING_PROGRAM, 16, VK_VERTEX_INPUT_RATE_VERTEX});
+    l.attributes.push_back({SM_RENDER_LOCATION_PROGRAM, SM_RENDER_BINDING_PROGRAM, VK_FORMAT_R32G32B32A32_UINT, 0});
+  }
   if (key.kind == VertexInputs::Kind::AddAttributes) {
     for (std::uint32_t i = 0; i < key.variant; ++i) {
       const std::uint32_t binding = SM_RENDER_BINDING_FIRST_SLOT + i;
@@ -127,6 +131,7 @@ PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool
     }
     key.program = reinterpret_cast<std::uintptr_t>(inputs.program->spirv.data());
     key.programSet = (std::uint64_t)(inputs.program->setLayout);  // a non-dispatchable handle
+    key.programData = inputs.program->vertexData != VK_NULL_HANDLE;
   }
   return key;
 }

@@ -23,6 +23,7 @@ struct PipelineKey {
   // Program: the method's vertex shader and set-1 layout, as numbers (ordered, unlike pointers).
   std::uintptr_t program = 0;
   std::uint64_t programSet = 0;
+  bool programData = false;  // the program reads VertexProgram::vertexData as a vertex input
   auto operator<=>(const PipelineKey&) const = default;
 };
 

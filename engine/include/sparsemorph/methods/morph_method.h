@@ -93,6 +93,10 @@ struct VertexProgram {
   std::span<const std::uint32_t> spirv;              // the vertex shader; its address keys the renderer's caches
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;  // set 1's layout; lives as long as the method
   VkDescriptorSet set = VK_NULL_HANDLE;              // set 1 for this morph's draw (the weights last set)
+  // Optional: one uvec4 per vertex (R32G32B32A32_UINT, 16-byte stride) read as the vertex input at
+  // SM_RENDER_LOCATION_PROGRAM (binding SM_RENDER_BINDING_PROGRAM): per-vertex data the vertex
+  // input stage fetches for the shader (on lavapipe far cheaper than a fetch in the shader).
+  VkBuffer vertexData = VK_NULL_HANDLE;
 };
 
 // What the renderer's vertex stage reads for one morphed mesh (bindings in
