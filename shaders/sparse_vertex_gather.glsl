@@ -10,6 +10,7 @@ layout(set = SM_SV_SET, binding = SM_SV_BINDING_SCALES) uniform samplerBuffer sv
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_PARAMS, std140) uniform SvParams { SparseVertexParams svParams; };
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_WEIGHTS) uniform samplerBuffer svWeights;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_STEPS) uniform samplerBuffer svSteps;
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_WORDS) uniform usamplerBuffer svWords;
 
 // Target t's weight times its steps, or zero for a weight that adds nothing.
 vec4 sm_sv_scales(int t) {
@@ -72,12 +73,9 @@ void sm_sv_gather(uint v, uvec4 first, out vec3 dp, out vec3 dn, out vec3 dt) {
     sm_sv_add_word(2u, first.w, on.z, offset, dp, dn, dt);
     return;
   }
-  const int row = int(v * ((words + 4u) / 4u));
-  uvec4 texel = first;
+  const int row = int(v * ((words + 4u) / 4u) * 4u);  // in words
   for (uint w = 0u; w < words; ++w) {
-    const uint i = w + 1u;  // the word's place in the row
-    if (i % 4u == 0u) texel = texelFetch(svVertices, row + int(i / 4u));
-    sm_sv_add_word(w, texel[i % 4u], sm_sv_on(w), offset, dp, dn, dt);
+    sm_sv_add_word(w, texelFetch(svWords, row + 1 + int(w)).x, sm_sv_on(w), offset, dp, dn, dt);
   }
 }
 

@@ -24,7 +24,8 @@ using uvec4 = glm::uvec4;
 #define SM_SV_BINDING_PARAMS 4    // uniform SparseVertexParams
 #define SM_SV_BINDING_WEIGHTS 5   // samplerBuffer R32_SFLOAT: the weights as written (mapped weights)
 #define SM_SV_BINDING_STEPS 6     // samplerBuffer R32G32B32A32_SFLOAT: per target (position, normal, tangent) step
-#define SM_SV_BINDING_COUNT 7
+#define SM_SV_BINDING_WORDS 7     // usamplerBuffer R32_UINT: the vertex table again, word by word (rows past one texel)
+#define SM_SV_BINDING_COUNT 8
 
 // The pose pass (sparse_vertex_pose.comp): its own set, after the method's.
 #define SM_SV_POSE_BINDING_BASE 0          // MorphVertex[]: the base

@@ -45,6 +45,7 @@ struct SparseVertexMesh {
   vk::GpuBuffer firsts;                // each row's first texel, where rows are longer than one
   VkBuffer vertexData = VK_NULL_HANDLE;  // the first texels as a vertex buffer (the table itself for one-texel rows)
   vk::BufferView tableView;
+  vk::BufferView tableWordView;        // the same table as R32_UINT words
   vk::BufferView recordView;
   vk::BufferView stepView;
   vk::DescriptorSetLayout setLayout;   // the method's set: vertex stage and pose pass
@@ -147,7 +148,7 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   m->targetCount = mesh.targetCount();
   m->maskWords = std::max<std::uint32_t>((m->targetCount + 31) / 32, 1);
   m->recordTexels = mesh.tangents.empty() ? 1 : 2;
-  checkTexels(*m, std::uint64_t(m->vertexCount) * rowWords(m->maskWords) / 4, "vertex table");
+  checkTexels(*m, std::uint64_t(m->vertexCount) * rowWords(m->maskWords), "vertex table");  // its word view
   checkTexels(*m, mesh.totalDeltaCount() * m->recordTexels, "records");
   const Encoded e = encode(mesh, *m);
   const GpuDevice& device = s.gpu.device();
@@ -176,6 +177,7 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
                                 m->name + " sparse-vertex steps");
   m->stepBuffer.upload(std::as_bytes(std::span(steps)));
   m->tableView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32G32B32A32_UINT);
+  m->tableWordView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32_UINT);
   m->recordView = vk::createBufferView(device.device, m->recordBuffer.get(), VK_FORMAT_R32G32B32A32_UINT);
   m->stepView = vk::createBufferView(device.device, m->stepBuffer.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
   createPipelines(*m);
@@ -294,6 +296,7 @@ class SparseVertexMorph final : public MeshMorph {
     const VkBufferView table = mesh_->tableView.get(), records = mesh_->recordView.get();
     const VkBufferView active = activeView_.get(), scales = scalesView_.get();
     const VkBufferView weights = weightsView_.get(), steps = mesh_->stepView.get();
+    const VkBufferView words = mesh_->tableWordView.get();
     const VkDescriptorBufferInfo params{params_.get(), 0, VK_WHOLE_SIZE};
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     const vk::DescriptorWrite writes[SM_SV_BINDING_COUNT] = {
@@ -303,7 +306,8 @@ class SparseVertexMorph final : public MeshMorph {
         {SM_SV_BINDING_SCALES, texel, {}, nullptr, &scales},
         {SM_SV_BINDING_PARAMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&params, 1}},
         {SM_SV_BINDING_WEIGHTS, texel, {}, nullptr, &weights},
-        {SM_SV_BINDING_STEPS, texel, {}, nullptr, &steps}};
+        {SM_SV_BINDING_STEPS, texel, {}, nullptr, &steps},
+        {SM_SV_BINDING_WORDS, texel, {}, nullptr, &words}};
     vk::writeDescriptors(device.device, set_.set, writes);
   }
 
