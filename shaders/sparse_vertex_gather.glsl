@@ -12,11 +12,25 @@ layout(set = SM_SV_SET, binding = SM_SV_BINDING_WEIGHTS) uniform samplerBuffer s
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_STEPS) uniform samplerBuffer svSteps;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_WORDS) uniform usamplerBuffer svWords;
 
-// Target t's weight times its steps, or zero for a weight that adds nothing.
+// Compiled in variants (SM_SV_VARIANT, sparse_vertex_interface.h): mapped weights, tangents, and
+// rows past one texel each a bit of it, so that no shader carries a branch it never takes. On
+// lavapipe a branch is not skipped: both sides run under a lane mask, and a loop's body runs once
+// even when no lane enters it, so what a loop body holds costs every vertex.
+#ifndef SM_SV_VARIANT
+#error "sparse_vertex_gather.glsl: compile with SM_SV_VARIANT"
+#endif
+#define SM_SV_IS_MAPPED ((SM_SV_VARIANT & SM_SV_VARIANT_MAPPED) != 0)
+#define SM_SV_IS_TANGENTS ((SM_SV_VARIANT & SM_SV_VARIANT_TANGENTS) != 0)
+#define SM_SV_IS_WIDE ((SM_SV_VARIANT & SM_SV_VARIANT_WIDE) != 0)
+
+// Target t's weight times its steps (a weight that adds nothing: zero).
 vec4 sm_sv_scales(int t) {
-  if (svParams.mapped == 0u) return texelFetch(svScales, t);
+#if SM_SV_IS_MAPPED
   const float w = texelFetch(svWeights, t).x;
   return isnan(w) || isinf(w) ? vec4(0.0) : w * texelFetch(svSteps, t);
+#else
+  return texelFetch(svScales, t);
+#endif
 }
 
 vec2 sm_sv_halves(uint word) {  // the two signed 16-bit halves, low first
@@ -26,57 +40,70 @@ vec2 sm_sv_halves(uint word) {  // the two signed 16-bit halves, low first
 // The first texel of vertex v's row, fetched (the pose pass; the vertex stage gets it as an input).
 uvec4 sm_sv_first(uint v) { return texelFetch(svVertices, int(v * ((svParams.maskWords + 4u) / 4u))); }
 
-// Deltas in target order, so that every run and every stage sums alike.
-// The records of one mask word's active targets, added; `offset` moves past the word's records.
-void sm_sv_add_word(uint w, uint mask, uint on, inout uint offset, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
-  uint bits = mask & on;
-  while (bits != 0u) {
-    const int b = findLSB(bits);
-    bits &= bits - 1u;
-    const vec4 s = sm_sv_scales(int(w * 32u) + b);
-    if (s == vec4(0.0)) continue;  // a mapped zero weight: its record adds nothing
-    const uint record = offset + uint(bitCount(mask & ((1u << uint(b)) - 1u)));
-    const uvec4 r = texelFetch(svRecords, int(record * svParams.recordTexels));
-    const vec2 a = sm_sv_halves(r.x), c = sm_sv_halves(r.y), e = sm_sv_halves(r.z);
-    dp += s.x * vec3(a.x, a.y, c.x);
-    dn += s.y * vec3(c.y, e.x, e.y);
-    if (svParams.recordTexels > 1u) {
-      const uvec4 t = texelFetch(svRecords, int(record * 2u + 1u));
-      const vec2 f = sm_sv_halves(t.x), g = sm_sv_halves(t.y);
-      dt += s.z * vec3(f.x, f.y, g.x);
-    }
-  }
-  offset += uint(bitCount(mask));
-}
-
-// Mask word w's active bits: the frame's, or every bit for mapped weights.
-uint sm_sv_on(uint w) {
-  if (svParams.mapped != 0u) return 0xFFFFFFFFu;
-  return w < uint(SM_SV_UNIFORM_WORDS) ? svParams.activeWords[w / 4u][w % 4u] : texelFetch(svActive, int(w)).x;
+// Record `record` of target t, added.
+void sm_sv_add(uint record, int t, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
+  const vec4 s = sm_sv_scales(t);
+#if SM_SV_IS_TANGENTS
+  const uvec4 r = texelFetch(svRecords, int(record * 2u));
+  const uvec4 q = texelFetch(svRecords, int(record * 2u + 1u));
+  const vec2 f = sm_sv_halves(q.x), g = sm_sv_halves(q.y);
+  dt += s.z * vec3(f.x, f.y, g.x);
+#else
+  const uvec4 r = texelFetch(svRecords, int(record));
+#endif
+  const vec2 a = sm_sv_halves(r.x), c = sm_sv_halves(r.y), e = sm_sv_halves(r.z);
+  dp += s.x * vec3(a.x, a.y, c.x);
+  dn += s.y * vec3(c.y, e.x, e.y);
 }
 
 // `first` is the vertex's first row texel (the vertex stage has it as a vertex input). Deltas in
-// target order, so that every run and every stage sums alike. Up to three mask words (96
-// targets) the row is that texel alone and the words are unrolled with constant indices: on
-// lavapipe a vector or array indexed by a variable costs each vertex more than its records do.
+// target order, so that every run and every stage sums alike.
 void sm_sv_gather(uint v, uvec4 first, out vec3 dp, out vec3 dn, out vec3 dt) {
   dp = vec3(0.0);
   dn = vec3(0.0);
   dt = vec3(0.0);
+#if !SM_SV_IS_WIDE
+  // Up to three mask words (96 targets): the row is `first` alone, and one loop takes the set
+  // bits of all three, lowest word first, one record each (one loop body per vertex at least,
+  // not one per word). Words are picked by selects: a vector indexed by a variable costs more.
+  const uvec3 mask = first.yzw;  // words past maskWords are zero
+#if SM_SV_IS_MAPPED
+  uvec3 bits = mask;  // every target that moves the vertex; its weight is read as written
+#else
+  uvec3 bits = mask & svParams.activeWords[0].xyz;
+#endif
+  const uint below1 = first.x + uint(bitCount(mask.x));
+  const uint below2 = below1 + uint(bitCount(mask.y));
+  while ((bits.x | bits.y | bits.z) != 0u) {
+    const bool inX = bits.x != 0u, inY = !inX && bits.y != 0u;
+    const uint word = inX ? bits.x : inY ? bits.y : bits.z;
+    const uint full = inX ? mask.x : inY ? mask.y : mask.z;
+    const int b = findLSB(word);
+    const uint bit = 1u << uint(b);
+    bits = uvec3(inX ? bits.x ^ bit : bits.x, inY ? bits.y ^ bit : bits.y, inX || inY ? bits.z : bits.z ^ bit);
+    const uint start = inX ? first.x : inY ? below1 : below2;
+    sm_sv_add(start + uint(bitCount(full & (bit - 1u))), b + (inX ? 0 : inY ? 32 : 64), dp, dn, dt);
+  }
+#else
+  // Rows past one texel: word by word through the R32_UINT view, a loop per word.
   uint offset = first.x;
   const uint words = svParams.maskWords;
-  if (words <= 3u) {
-    const bool mapped = svParams.mapped != 0u;
-    const uvec4 on = mapped ? uvec4(0xFFFFFFFFu) : svParams.activeWords[0];
-    sm_sv_add_word(0u, first.y, on.x, offset, dp, dn, dt);
-    sm_sv_add_word(1u, first.z, on.y, offset, dp, dn, dt);  // words past maskWords are zero
-    sm_sv_add_word(2u, first.w, on.z, offset, dp, dn, dt);
-    return;
-  }
   const int row = int(v * ((words + 4u) / 4u) * 4u);  // in words
   for (uint w = 0u; w < words; ++w) {
-    sm_sv_add_word(w, texelFetch(svWords, row + 1 + int(w)).x, sm_sv_on(w), offset, dp, dn, dt);
+    const uint mask = texelFetch(svWords, row + 1 + int(w)).x;
+#if SM_SV_IS_MAPPED
+    uint bits = mask;
+#else
+    uint bits = mask & (w < uint(SM_SV_UNIFORM_WORDS) ? svParams.activeWords[w / 4u][w % 4u] : texelFetch(svActive, int(w)).x);
+#endif
+    while (bits != 0u) {
+      const int b = findLSB(bits);
+      bits &= bits - 1u;
+      sm_sv_add(offset + uint(bitCount(mask & ((1u << uint(b)) - 1u))), int(w * 32u) + b, dp, dn, dt);
+    }
+    offset += uint(bitCount(mask));
   }
+#endif
 }
 
 // The base direction plus its delta, renormalized; a zero-length sum keeps the base (as the

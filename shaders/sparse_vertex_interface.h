@@ -38,13 +38,20 @@ using uvec4 = glm::uvec4;
 // word, the same for every lane; the rest come from the texel buffer.
 #define SM_SV_UNIFORM_WORDS 64
 
+// Shader variants (the SM_SV_VARIANT each module is compiled with): a bit for mapped weights, one
+// for records with tangents, one for rows past one texel (more than three mask words).
+#define SM_SV_VARIANT_MAPPED 1
+#define SM_SV_VARIANT_TANGENTS 2
+#define SM_SV_VARIANT_WIDE 4
+#define SM_SV_VARIANT_COUNT 8
+
 // A vertex's row: ceil((maskWords + 1) / 4) texels of [offset, mask word 0, 1, ...], zero-padded:
 // up to three mask words (96 targets) in one fetch.
 // A record: position xyz then normal xyz as signed 16-bit multiples of the target's steps, in
 // words x = px | py << 16, y = pz | nx << 16, z = ny | nz << 16; w = 0. With tangents a second
 // texel follows: x = tx | ty << 16, y = tz.
-// Host weights (mapped = 0): the active mask and the scales as setWeights made them. Mapped
-// weights (mapped = 1): every mask bit taken, each record's weight read as written (zero, NaN and
+// Host weights: the active mask and the scales as setWeights made them. Mapped weights (the
+// mapped variant; `mapped` = 1 for the record): every mask bit taken, each record's weight read as written (zero, NaN and
 // Inf skipped) and multiplied by its target's steps here: no host pass over the targets.
 struct SparseVertexParams {
   uint maskWords;      // mask words per vertex: ceil(targets / 32)

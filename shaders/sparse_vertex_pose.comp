@@ -22,5 +22,7 @@ void main() {
     posed[6 * v + c] = position[c];
     posed[6 * v + 3 + c] = normal[c];
   }
-  if (svParams.recordTexels > 1u) posedTangents[v] = vec4(sm_sv_direction(tangents[v].xyz, dt), tangents[v].w);
+#if SM_SV_IS_TANGENTS
+  posedTangents[v] = vec4(sm_sv_direction(tangents[v].xyz, dt), tangents[v].w);
+#endif
 }

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gpu_test_support.h"
+#include "sample_files.h"
 #include "run_command.h"
 #include "temp_dir.h"
 
@@ -308,6 +309,27 @@ TEST(Morphbench, AnAssetPosedByActiveTargetsAtAGivenWeight) {
   for (const auto& rec : records) {
     EXPECT_EQ(rec.at("vertices"), 25773);
     EXPECT_EQ(rec.at("active"), 3);
+    if (rec.at("method") != "none") EXPECT_TRUE(rec.at("within_bound").get<bool>()) << rec.dump();
+  }
+}
+
+// A skinned asset posed by --active keeps its skin: the joints are the file's rest pose (a Ready
+// Player Me avatar failed here with "vertex 0 names joint 7 of 0"), and every method is checked
+// against the reference, skinned.
+TEST(Morphbench, ASkinnedAssetPosedByActiveTargetsIsSkinned) {
+  REQUIRE_MORPHBENCH();
+  REQUIRE_SAMPLES();
+  TempDir dir;
+  const auto json = dir.path() / "godette.json";
+  const std::string vrm = (test::kSamples / "Godette_VRM/Godette_vrm_v4.vrm").string();
+  const auto r = runCommand("'" + kMorphbench + "' --asset '" + vrm + "' --active 4 --methods "
+                            "none,sparse,sparse-vertex,cpu --frames 2 --warmup 1 --size 32x32 --no-auto --quiet --json '" +
+                            json.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const auto records = readJson(json).at("records");
+  ASSERT_EQ(records.size(), 4u);
+  for (const auto& rec : records) {
+    EXPECT_TRUE(rec.at("skinned").get<bool>()) << rec.dump();
     if (rec.at("method") != "none") EXPECT_TRUE(rec.at("within_bound").get<bool>()) << rec.dump();
   }
 }

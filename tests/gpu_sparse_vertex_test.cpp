@@ -5,6 +5,7 @@
 #include <cstring>
 #include <algorithm>
 #include <filesystem>
+#include <initializer_list>
 #include <limits>
 
 #include <gmock/gmock.h>
@@ -22,6 +23,9 @@ Image draw(OffscreenRenderer& renderer, const MeshMorph& morph, const Bounds& fr
   return renderer.render(std::span<const DrawItem>(&item, 1), framing);
 }
 
+void expectMappedWeightsGiveWhatSetWeightsGives(Context& context, const ProceduralParams& params,
+                                                std::initializer_list<const char*> methods);
+
 TEST_F(GpuTest, SparseVertexMatchesTheReference) {
   struct Case {
     ProceduralParams mesh;
@@ -32,12 +36,13 @@ TEST_F(GpuTest, SparseVertexMatchesTheReference) {
       {{.vertices = 2000, .targets = 70, .density = 0.05, .densityMax = 0.3, .seed = 32}, 33},  // three mask words
       {{.vertices = 1500, .targets = 9, .density = 0.3, .seed = 33, .tangents = true}, 9},
       {{.vertices = 800, .targets = 64, .density = 1.0, .seed = 34}, 64},  // every vertex, every target
+      {{.vertices = 1200, .targets = 130, .density = 0.1, .seed = 35, .tangents = true}, 40},  // wide rows, tangents
   };
   for (const Case& c : cases) {
     const MorphMesh mesh = makeProceduralMesh(c.mesh);
     SCOPED_TRACE(std::to_string(mesh.targetCount()) + " targets");
     const GpuMesh gpu(context().device(), mesh);
-    const auto morph = createMorph("sparse-vertex", {mesh, gpu});
+    const auto morph = createMorph("sparse-vertex", {mesh, gpu});  // readBack: the pose pass, the same gather
     const std::vector<float> weights = makeRandomWeights(mesh.targetCount(), c.active, 40 + c.active, -1.5f, 2.5f);
     morph->setWeights(weights);
     EXPECT_EQ(morph->vertexInputs().kind, VertexInputs::Kind::Program);
@@ -68,12 +73,28 @@ TEST_F(GpuTest, SparseVertexIdleWeightsDrawTheBaseAndACrowdSharesItsMesh) {
 }
 
 // GPU-driven weights: written straight into the morph's weights (NaN/Inf taken as zero), with no
-// host pass over the targets, they give what setWeights gives; the compute path likewise.
+// host pass over the targets, they give what setWeights gives; the compute path likewise. For
+// sparse-vertex each shader variant: a narrow row, and a wide one with tangents; its vertex stage
+// draws the same pixels as with host weights.
 TEST_F(GpuTest, MappedWeightsGiveWhatSetWeightsGives) {
-  const MorphMesh mesh = makeProceduralMesh({.vertices = 2500, .targets = 40, .density = 0.1, .seed = 19});
-  std::vector<float> weights = makeRandomWeights(40, 9, 20, -1.0f, 2.0f);
-  const GpuMesh gpu(context().device(), mesh);
-  for (const char* method : {"sparse-vertex", "sparse"}) {
+  expectMappedWeightsGiveWhatSetWeightsGives(context(), {.vertices = 2500, .targets = 40, .density = 0.1, .seed = 19},
+                                             {"sparse-vertex", "sparse"});
+  expectMappedWeightsGiveWhatSetWeightsGives(
+      context(), {.vertices = 1800, .targets = 100, .density = 0.1, .seed = 21, .tangents = true}, {"sparse-vertex"});
+}
+
+void expectMappedWeightsGiveWhatSetWeightsGives(Context& context, const ProceduralParams& params,
+                                                std::initializer_list<const char*> methods) {
+  const MorphMesh mesh = makeProceduralMesh(params);
+  const std::uint32_t targets = mesh.targetCount();
+  SCOPED_TRACE(std::to_string(targets) + " targets");
+  std::vector<float> weights = makeRandomWeights(targets, targets / 4, 20, -1.0f, 2.0f);
+  const GpuMesh gpu(context.device(), mesh);
+  RenderSettings settings;
+  settings.width = settings.height = 96;
+  OffscreenRenderer renderer(context.device(), settings);
+  const Bounds framing = conservativeBounds(mesh, weights);
+  for (const char* method : methods) {
     SCOPED_TRACE(method);
     const auto hosted = createMorph(method, {mesh, gpu});
     const auto mapped = createMorph(method, {mesh, gpu});
@@ -88,8 +109,9 @@ TEST_F(GpuTest, MappedWeightsGiveWhatSetWeightsGives) {
     const std::vector<MorphVertex> a = hosted->readBack(), b = mapped->readBack();
     expectWithinBound(mesh, weights, b, "mapped");
     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(MorphVertex)), 0) << "the same sums";
+    EXPECT_EQ(draw(renderer, *mapped, framing).rgba, draw(renderer, *hosted, framing).rgba) << "the same pixels";
   }
-  const GpuMesh other(context().device(), mesh);
+  const GpuMesh other(context.device(), mesh);
   EXPECT_TRUE(createMorph("cpu", {mesh, other})->mappedWeights().empty()) << "the host must see cpu's weights";
 }
 

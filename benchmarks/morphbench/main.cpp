@@ -60,10 +60,13 @@ void usage(std::FILE* out) {
       "  --preset face-14|face-50|arkit|scan|crowd|large|character|all\n"
       "  --sweep active=0,1,2,4,...|density=0.02,0.05,...|vertices=...  copies of the last workload\n"
       "        (active also works on an asset; density and vertices need a procedural one)\n"
-      "Methods:  --methods none,sparse,dense-compute,dense-attribute,cpu,auto (default: all but auto;\n"
+      "Methods:  --methods none,sparse,sparse-vertex,dense-compute,dense-attribute,cpu,auto (default: all but auto;\n"
       "          auto is measured as the method it picks for the workload's first frame)\n"
       "          --dense-binding all|active  dense-attribute binds every target (the classic way, default)\n"
       "                                      or only the active ones (three.js)\n"
+      "          --dense-layout classic|packed  dense-attribute reads a target as two snorm16 attributes\n"
+      "                                      (position, normal; the classic way, default) or as one\n"
+      "                                      uvec4 attribute holding both (half the attributes)\n"
       "          --threads N   threads of the cpu method (default: every core)\n"
       "Measurement: --frames N (100) --warmup N (10) --size WxH (512x512)\n"
       "          --instances N  every workload as N copies, each its own morph and pose (a crowd; animated\n"
@@ -176,6 +179,10 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
     const std::string b = list.value(a, "all or active");
     if (b != "all" && b != "active") throw UsageError("--dense-binding takes all or active, not '" + b + "'");
     args.run.binding = b == "all" ? sm::AttributeBinding::AllTargets : sm::AttributeBinding::ActiveTargets;
+  } else if (a == "--dense-layout") {
+    const std::string b = list.value(a, "classic or packed");
+    if (b != "classic" && b != "packed") throw UsageError("--dense-layout takes classic or packed, not '" + b + "'");
+    args.run.layout = b == "classic" ? sm::AttributeLayout::Classic : sm::AttributeLayout::Packed;
   } else if (a == "--threads" || a == "--frames" || a == "--warmup") {
     const std::uint32_t n = sm::cli::parseCount(a, list.value(a, "a count"));
     if (a == "--frames" && (n == 0 || n > 100000)) throw UsageError("--frames must be 1 to 100000");

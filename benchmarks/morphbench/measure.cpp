@@ -95,7 +95,10 @@ std::vector<MethodState> createStates(const Workload& workload,
                                       const RunOptions& options, const Progress& progress) {
   const auto& parts = workload.parts();
   const sm::MethodOptions methodOptions{
-      .binding = options.binding, .cpuThreads = options.cpuThreads, .costModel = options.costModel};
+      .binding = options.binding,
+      .attributeLayout = options.layout,
+      .cpuThreads = options.cpuThreads,
+      .costModel = options.costModel};
   const std::vector<std::vector<float>> typical = workload.weightsAt(0);  // what auto weighs
   std::vector<MethodState> states;
   for (const std::string& method : options.methods) {
@@ -222,6 +225,9 @@ void addReports(MethodResult& r, const MethodState& m, const Workload& workload,
   } else if (options.binding == sm::AttributeBinding::ActiveTargets) {
     r.note = "bound only the " + std::to_string(r.boundTargets) + " active targets (--dense-binding active)";
   }
+  if (options.layout == sm::AttributeLayout::Packed) {
+    r.note += std::string(r.note.empty() ? "" : "; ") + "packed layout: one attribute a target (--dense-layout packed)";
+  }
 }
 
 // The largest error of every part's drawn vertices against the CPU reference, and whether every
@@ -289,6 +295,7 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
   WorkloadResult result;
   result.name = workload.name();
   result.description = workload.description();
+  result.skinned = workload.skinned();
   result.vertices = workload.vertices();
   result.targets = workload.targets();
   // An animated workload's active set changes per frame: its figures are the means over the

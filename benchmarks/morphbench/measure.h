@@ -27,6 +27,7 @@ struct RunOptions {
   std::uint32_t frames = 100;
   sparsemorph::RenderSettings render;
   sparsemorph::AttributeBinding binding = sparsemorph::AttributeBinding::AllTargets;
+  sparsemorph::AttributeLayout layout = sparsemorph::AttributeLayout::Classic;
   unsigned cpuThreads = 0;  // 0: every core
   bool progress = true;     // on stderr
   // sparse: one evaluation per part instead of one batch for all (createMorphs), to compare.
@@ -70,6 +71,7 @@ struct MethodResult {
 struct WorkloadResult {
   std::string name;
   std::string description;
+  bool skinned = false;  // some part is skinned (morph, then skin)
   std::uint32_t vertices = 0;
   std::uint32_t targets = 0;
   std::uint32_t activeTargets = 0;

@@ -206,6 +206,7 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       j["active"] = r.activeTargets;
       j["deltas"] = r.activeDeltas;
       j["density"] = r.density;
+      j["skinned"] = r.skinned;
       j["skipped"] = m.skipped;
       j["auto_method"] = r.autoMethod;
       j["auto_vs_best"] = r.autoVsBest;

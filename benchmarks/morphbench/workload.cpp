@@ -217,6 +217,9 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     pose = "active=" + std::to_string(*spec.active) + " random targets (seed " + std::to_string(spec.seed) + ") at " +
            (spec.activeWeight ? "weight " + (std::ostringstream() << *spec.activeWeight).str() : std::string("random weights"));
     w->weights_ = randomActiveWeights(asset, spec, partMesh);
+    // The nodes (and a skinned part's joints) as the file and --time place them.
+    const PartPoses fixed = partPoses(asset, w->parts_, nodes, sparsemorph::resolveNodeWorlds(asset, spec.pose));
+    w->poses_ = [fixed](std::uint32_t) { return fixed; };
   } else if (spec.animate && !asset.animations.empty()) {
     std::size_t animation = 0;
     for (std::size_t a = 0; a < asset.animations.size(); ++a) {

@@ -15,6 +15,7 @@ class DenseAttributeMorph final : public MeshMorph {
         device_(s.gpu.device()),
         gpu_(s.gpu),
         binding_(s.options.binding),
+        layout_(s.options.attributeLayout),
         targets_(s.mesh.targetCount()),
         dense_(s.gpu, s.mesh, DenseOptions{s.options.binding}) {}
 
@@ -31,6 +32,7 @@ class DenseAttributeMorph final : public MeshMorph {
     if (dense_.attributeSlots().empty()) return in;
     in.kind = VertexInputs::Kind::AddAttributes;
     in.slots = dense_.attributeSlots();
+    in.attributeLayout = layout_;
     return in;
   }
 
@@ -65,6 +67,7 @@ class DenseAttributeMorph final : public MeshMorph {
   GpuDevice device_;
   GpuMesh gpu_;
   AttributeBinding binding_;
+  AttributeLayout layout_;
   std::uint32_t targets_;
   DenseMorphTargets dense_;
   std::vector<float> weights_;

@@ -19,8 +19,7 @@
 #include "vulkan/vk_check.h"
 #include "vulkan/vk_objects.h"
 
-#include "mesh_sparse_vertex.vert.spv.h"
-#include "sparse_vertex_pose.comp.spv.h"
+#include "sparse_vertex_variants.h"
 
 namespace sparsemorph {
 namespace {
@@ -51,7 +50,7 @@ struct SparseVertexMesh {
   vk::DescriptorSetLayout setLayout;   // the method's set: vertex stage and pose pass
   vk::DescriptorSetLayout poseLayout;  // the pose pass's own set
   vk::PipelineLayout posePipelineLayout;
-  vk::Pipeline pose;
+  vk::Pipeline pose[2];  // the pose pass for host weights, and for mapped weights
 
   explicit SparseVertexMesh(GpuMesh gpu) : base(std::move(gpu)) {}
 };
@@ -116,6 +115,12 @@ void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* wh
   }
 }
 
+// The shader variant (SM_SV_VARIANT) for this mesh and weights.
+int variantOf(const SparseVertexMesh& m, bool mapped) {
+  return (mapped ? SM_SV_VARIANT_MAPPED : 0) | (m.recordTexels > 1 ? SM_SV_VARIANT_TANGENTS : 0) |
+         (m.maskWords > 3 ? SM_SV_VARIANT_WIDE : 0);
+}
+
 void createPipelines(SparseVertexMesh& m) {
   const VkDevice device = m.base.device().device;
   VkDescriptorSetLayoutBinding bindings[SM_SV_BINDING_COUNT];
@@ -137,7 +142,10 @@ void createPipelines(SparseVertexMesh& m) {
   VkPipelineLayout raw = VK_NULL_HANDLE;
   VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &raw));
   m.posePipelineLayout = vk::PipelineLayout(device, raw);
-  m.pose = vk::createComputePipeline(device, m.posePipelineLayout.get(), k_sparse_vertex_pose_comp_spv);
+  for (int mapped = 0; mapped < 2; ++mapped) {
+    m.pose[mapped] = vk::createComputePipeline(device, m.posePipelineLayout.get(),
+                                               kSparseVertexPoseShaders[variantOf(m, mapped != 0)]);
+  }
 }
 
 std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
@@ -211,7 +219,7 @@ class SparseVertexMorph final : public MeshMorph {
     scalesView_ = vk::createBufferView(device.device, scales_.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
     weightsView_ = vk::createBufferView(device.device, weights_.get(), VK_FORMAT_R32_SFLOAT);
     writeSet();
-    program_ = {k_mesh_sparse_vertex_vert_spv, mesh_->setLayout.get(), set_.set, mesh_->vertexData};
+    program_ = {kSparseVertexShaders[variantOf(*mesh_, false)], mesh_->setLayout.get(), set_.set, mesh_->vertexData};
     if (!fused_) createPose();
   }
 
@@ -286,6 +294,8 @@ class SparseVertexMorph final : public MeshMorph {
  private:
   void setMapped(bool mapped) {
     static_cast<gpu::SparseVertexParams*>(params_.mapped())->mapped = mapped ? 1u : 0u;
+    mapped_ = mapped;
+    program_.spirv = kSparseVertexShaders[variantOf(*mesh_, mapped)];  // another pipeline in the renderer's cache
   }
 
   void writeSet() {
@@ -336,7 +346,7 @@ class SparseVertexMorph final : public MeshMorph {
 
   void recordPose(VkCommandBuffer cmd, VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) const {
     const VkDescriptorSet sets[2] = {set_.set, poseSet_.set};
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh_->pose.get());
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh_->pose[mapped_ ? 1 : 0].get());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh_->posePipelineLayout.get(), 0, 2, sets, 0, nullptr);
     vkCmdDispatch(cmd, std::max<std::uint32_t>((mesh_->vertexCount + SM_SV_POSE_WG_SIZE - 1) / SM_SV_POSE_WG_SIZE, 1), 1, 1);
     VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_SHADER_WRITE_BIT, dstAccess};
@@ -350,6 +360,7 @@ class SparseVertexMorph final : public MeshMorph {
   vk::BufferView activeView_, scalesView_, weightsView_;
   vk::SingleDescriptorSet set_;
   VertexProgram program_;
+  bool mapped_ = false;
   vk::GpuBuffer output_, tangentsOut_;
   vk::SingleDescriptorSet poseSet_;
 };

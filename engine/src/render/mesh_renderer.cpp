@@ -54,6 +54,7 @@ struct MeshRenderer::Impl {
   vk::ShaderModule verticesShader;
   vk::ShaderModule accumulatorShader;
   std::vector<vk::ShaderModule> attributeShaders;  // index: bound slots - 1
+  std::vector<vk::ShaderModule> packedShaders;     // the same, one attribute a slot
   vk::ShaderModule fragmentShader;
   std::map<render::PipelineKey, vk::Pipeline> pipelines;
   // Methods' own vertex stages (VertexInputs::Kind::Program): a module per shader, a pipeline
@@ -90,6 +91,9 @@ struct MeshRenderer::Impl {
     accumulatorShader = vk::createShaderModule(d.device, k_mesh_fused_vert_spv);
     for (std::span<const std::uint32_t> code : kDenseAttributeVertexShaders) {
       attributeShaders.push_back(vk::createShaderModule(d.device, code));
+    }
+    for (std::span<const std::uint32_t> code : kDensePackedVertexShaders) {
+      packedShaders.push_back(vk::createShaderModule(d.device, code));
     }
     fragmentShader = vk::createShaderModule(d.device, k_mesh_frag_spv);
     placeholderState = vk::GpuBuffer(d, 64, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
@@ -155,7 +159,7 @@ struct MeshRenderer::Impl {
 
   VkPipeline pipeline(const render::PipelineKey& key, const VertexInputs& in) {
     if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
-    render::PipelineShaders shaders{verticesShader.get(), accumulatorShader.get(), attributeShaders,
+    render::PipelineShaders shaders{verticesShader.get(), accumulatorShader.get(), attributeShaders, packedShaders,
                                     fragmentShader.get()};
     if (key.kind == VertexInputs::Kind::Program) {
       auto it = programShaders.find(in.program->spirv.data());

@@ -50,8 +50,12 @@ VertexLayout vertexLayout(const PipelineKey& key) {
   if (key.kind == VertexInputs::Kind::AddAttributes) {
     for (std::uint32_t i = 0; i < key.variant; ++i) {
       const std::uint32_t binding = SM_RENDER_BINDING_FIRST_SLOT + i;
-      const std::uint32_t location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION + 2 * i;
       l.bindings.push_back({binding, SM_DENSE_RECORD_BYTES, VK_VERTEX_INPUT_RATE_VERTEX});
+      if (key.packedSlots) {  // the whole record in one attribute (dense_interface.h)
+        l.attributes.push_back({SM_DENSE_ATTRIBUTE_FIRST_LOCATION + i, binding, VK_FORMAT_R32G32B32A32_UINT, 0});
+        continue;
+      }
+      const std::uint32_t location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION + 2 * i;
       l.attributes.push_back({location, binding, VK_FORMAT_R16G16B16A16_SNORM, 0});
       l.attributes.push_back({location + 1, binding, VK_FORMAT_R16G16B16A16_SNORM, 8});
     }
@@ -63,12 +67,14 @@ VkShaderModule vertexShaderOf(const PipelineKey& key, const PipelineShaders& sha
   switch (key.kind) {
     case VertexInputs::Kind::AddAccumulator:
       return shaders.addAccumulator;
-    case VertexInputs::Kind::AddAttributes:
-      if (key.variant == 0 || key.variant > shaders.addAttributes.size()) {
+    case VertexInputs::Kind::AddAttributes: {
+      const std::span<const vk::ShaderModule> modules = key.packedSlots ? shaders.addPacked : shaders.addAttributes;
+      if (key.variant == 0 || key.variant > modules.size()) {
         throw Error("render: " + std::to_string(key.variant) + " attribute slots, the renderer has shaders for 1 to " +
-                    std::to_string(shaders.addAttributes.size()));
+                    std::to_string(modules.size()));
       }
-      return shaders.addAttributes[key.variant - 1].get();
+      return modules[key.variant - 1].get();
+    }
     case VertexInputs::Kind::Program:
       if (shaders.program == VK_NULL_HANDLE) throw Error("render: a method's vertex program has no shader");
       return shaders.program;
@@ -124,7 +130,10 @@ PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool
   PipelineKey key{inputs.kind, 0, wire, uvs, !item.doubleSided, glm::determinant(glm::mat3(item.model)) < 0.0f,
                   item.baseColorTexture != nullptr, item.skin != nullptr && !item.skin->empty() && !inputs.skinned};
   if (inputs.kind == VertexInputs::Kind::AddAccumulator) key.variant = inputs.accumulatorStride;
-  if (inputs.kind == VertexInputs::Kind::AddAttributes) key.variant = static_cast<std::uint32_t>(inputs.slots.size());
+  if (inputs.kind == VertexInputs::Kind::AddAttributes) {
+    key.variant = static_cast<std::uint32_t>(inputs.slots.size());
+    key.packedSlots = inputs.attributeLayout == AttributeLayout::Packed;
+  }
   if (inputs.kind == VertexInputs::Kind::Program) {
     if (!inputs.program || inputs.program->spirv.empty() || inputs.program->setLayout == VK_NULL_HANDLE) {
       throw Error("render: a morph's vertex inputs name a vertex program without a shader or a set layout");

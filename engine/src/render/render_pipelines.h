@@ -24,6 +24,7 @@ struct PipelineKey {
   std::uintptr_t program = 0;
   std::uint64_t programSet = 0;
   bool programData = false;  // the program reads VertexProgram::vertexData as a vertex input
+  bool packedSlots = false;  // AddAttributes: one attribute per slot (AttributeLayout::Packed)
   auto operator<=>(const PipelineKey&) const = default;
 };
 
@@ -35,6 +36,7 @@ struct PipelineShaders {
   VkShaderModule vertices = VK_NULL_HANDLE;        // mesh_finalized.vert
   VkShaderModule addAccumulator = VK_NULL_HANDLE;  // mesh_fused.vert
   std::span<const vk::ShaderModule> addAttributes;  // mesh_dense_attribute.vert, index = slots - 1
+  std::span<const vk::ShaderModule> addPacked;      // mesh_dense_packed.vert, index = slots - 1
   VkShaderModule fragment = VK_NULL_HANDLE;        // mesh.frag
   VkShaderModule program = VK_NULL_HANDLE;         // Program: the method's vertex shader
 };

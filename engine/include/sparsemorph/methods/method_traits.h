@@ -17,6 +17,16 @@ enum class AttributeBinding {
   ActiveTargets,
 };
 
+// How dense-attribute lays out one target's deltas in the vertex input.
+enum class AttributeLayout {
+  // Two R16G16B16A16_SNORM attributes per target, position then normal (the classic renderer's).
+  Classic,
+  // One R32G32B32A32_UINT attribute per target holding both, unpacked in the shader: half the
+  // attributes, which matters on lavapipe, whose vertex fetch costs jump past about 12 attributes
+  // (../shared/docs/LAVAPIPE.md).
+  Packed,
+};
+
 // One mesh's load for a pose: what a method's cost terms multiply.
 struct MeshLoad {
   std::uint32_t vertices = 0;

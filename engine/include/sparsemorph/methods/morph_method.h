@@ -45,6 +45,7 @@ struct MethodOptions {
   // Otherwise the finalize pass runs and the finalized buffer is drawn.
   bool fused = true;
   AttributeBinding binding = AttributeBinding::AllTargets;  // dense-attribute
+  AttributeLayout attributeLayout = AttributeLayout::Classic;  // dense-attribute
   unsigned cpuThreads = 0;                                  // cpu: 0 picks every core
   // sparse: the evaluator's threshold and limits (its skin is the GpuMesh's). Morphs of one
   // GpuMesh with the same options share one evaluator.
@@ -114,6 +115,7 @@ struct VertexInputs {
   std::uint32_t accumulatorStride = 0;
   VkBuffer state = VK_NULL_HANDLE;        // AddAccumulator: MorphState, read as a uniform block
   std::span<const AttributeSlot> slots;   // AddAttributes: the bound slots
+  AttributeLayout attributeLayout = AttributeLayout::Classic;  // AddAttributes: how a slot's record is read
   const VertexProgram* program = nullptr;  // Program: the method's shader and set 1 (lives as long as the method)
   // Where each buffer's data starts (a batch member's region; multiples of 256 bytes).
   VkDeviceSize verticesOffset = 0;
