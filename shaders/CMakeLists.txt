@@ -2,6 +2,8 @@
 # dense-attribute: one vertex module per bound slot count (1..SM_DENSE_ATTRIBUTE_SLOTS) and layout
 # (classic, packed), so that a pipeline declares and fetches only the attributes of the targets it binds.
 # The slot count is read from dense_interface.h, its one definition (C++ and GLSL include it too).
+# Both counts are read from their headers: a change there configures again.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS dense_interface.h sparse_vertex_interface.h)
 file(STRINGS dense_interface.h slot_line REGEX "^#define SM_DENSE_ATTRIBUTE_SLOTS [0-9]+")
 string(REGEX MATCH "[0-9]+$" SM_DENSE_ATTRIBUTE_SLOTS "${slot_line}")
 if(NOT SM_DENSE_ATTRIBUTE_SLOTS)

@@ -22,6 +22,7 @@ layout(set = SM_SV_SET, binding = SM_SV_BINDING_WORDS) uniform usamplerBuffer sv
 #define SM_SV_IS_MAPPED ((SM_SV_VARIANT & SM_SV_VARIANT_MAPPED) != 0)
 #define SM_SV_IS_TANGENTS ((SM_SV_VARIANT & SM_SV_VARIANT_TANGENTS) != 0)
 #define SM_SV_IS_WIDE ((SM_SV_VARIANT & SM_SV_VARIANT_WIDE) != 0)
+#define SM_SV_IS_PAIRS ((SM_SV_VARIANT & SM_SV_VARIANT_PAIRS) != 0)
 
 // Target t's weight times its steps (a weight that adds nothing: zero).
 vec4 sm_sv_scales(int t) {
@@ -56,6 +57,19 @@ void sm_sv_add(uint record, int t, inout vec3 dp, inout vec3 dn, inout vec3 dt) 
   dn += s.y * vec3(c.y, e.x, e.y);
 }
 
+// Takes the lowest set bit of `bits` (lowest word first; words are picked by selects, as a vector
+// indexed by a variable costs more): its record and its target.
+void sm_sv_next(inout uvec3 bits, uvec3 mask, uvec3 starts, out uint record, out int target) {
+  const bool inX = bits.x != 0u, inY = !inX && bits.y != 0u;
+  const uint word = inX ? bits.x : inY ? bits.y : bits.z;
+  const uint full = inX ? mask.x : inY ? mask.y : mask.z;
+  const int b = findLSB(word);
+  const uint bit = 1u << uint(b);
+  bits = uvec3(inX ? bits.x ^ bit : bits.x, inY ? bits.y ^ bit : bits.y, inX || inY ? bits.z : bits.z ^ bit);
+  record = (inX ? starts.x : inY ? starts.y : starts.z) + uint(bitCount(full & (bit - 1u)));
+  target = b + (inX ? 0 : inY ? 32 : 64);
+}
+
 // `first` is the vertex's first row texel (the vertex stage has it as a vertex input). Deltas in
 // target order, so that every run and every stage sums alike.
 void sm_sv_gather(uint v, uvec4 first, out vec3 dp, out vec3 dn, out vec3 dt) {
@@ -64,8 +78,9 @@ void sm_sv_gather(uint v, uvec4 first, out vec3 dp, out vec3 dn, out vec3 dt) {
   dt = vec3(0.0);
 #if !SM_SV_IS_WIDE
   // Up to three mask words (96 targets): the row is `first` alone, and one loop takes the set
-  // bits of all three, lowest word first, one record each (one loop body per vertex at least,
-  // not one per word). Words are picked by selects: a vector indexed by a variable costs more.
+  // bits of all three, lowest word first (one loop body per vertex at least, not one per word):
+  // one record an iteration, or two (the pairs variant: half the iterations where a vertex has
+  // many, one more fetch in the body every vertex runs once). The same sums in the same order.
   const uvec3 mask = first.yzw;  // words past maskWords are zero
 #if SM_SV_IS_MAPPED
   uvec3 bits = mask;  // every target that moves the vertex; its weight is read as written
@@ -74,15 +89,21 @@ void sm_sv_gather(uint v, uvec4 first, out vec3 dp, out vec3 dn, out vec3 dt) {
 #endif
   const uint below1 = first.x + uint(bitCount(mask.x));
   const uint below2 = below1 + uint(bitCount(mask.y));
+  const uvec3 starts = uvec3(first.x, below1, below2);
   while ((bits.x | bits.y | bits.z) != 0u) {
-    const bool inX = bits.x != 0u, inY = !inX && bits.y != 0u;
-    const uint word = inX ? bits.x : inY ? bits.y : bits.z;
-    const uint full = inX ? mask.x : inY ? mask.y : mask.z;
-    const int b = findLSB(word);
-    const uint bit = 1u << uint(b);
-    bits = uvec3(inX ? bits.x ^ bit : bits.x, inY ? bits.y ^ bit : bits.y, inX || inY ? bits.z : bits.z ^ bit);
-    const uint start = inX ? first.x : inY ? below1 : below2;
-    sm_sv_add(start + uint(bitCount(full & (bit - 1u))), b + (inX ? 0 : inY ? 32 : 64), dp, dn, dt);
+    uint record;
+    int target;
+    sm_sv_next(bits, mask, starts, record, target);
+#if SM_SV_IS_PAIRS
+    const bool two = (bits.x | bits.y | bits.z) != 0u;
+    uint second = record;
+    int other = target;
+    if (two) sm_sv_next(bits, mask, starts, second, other);
+    sm_sv_add(record, target, dp, dn, dt);
+    if (two) sm_sv_add(second, other, dp, dn, dt);
+#else
+    sm_sv_add(record, target, dp, dn, dt);
+#endif
   }
 #else
   // Rows past one texel: word by word through the R32_UINT view, a loop per word.

@@ -18,7 +18,7 @@ using uvec4 = glm::uvec4;
 
 // Descriptor bindings of the method's set (set 1 of the renderer's pipeline; set 0 of the pose pass).
 #define SM_SV_BINDING_VERTICES 0  // usamplerBuffer R32G32B32A32_UINT: per vertex [offset, mask words...], whole texels
-#define SM_SV_BINDING_RECORDS 1   // usamplerBuffer R32G32B32A32_UINT: 16-byte records (two per delta with tangents)
+#define SM_SV_BINDING_RECORDS 1   // usamplerBuffer R32G32B32A32_UINT: a record a texel (two with tangents)
 #define SM_SV_BINDING_ACTIVE 2    // usamplerBuffer R32_UINT: the frame's active mask words past SM_SV_UNIFORM_WORDS
 #define SM_SV_BINDING_SCALES 3    // samplerBuffer R32G32B32A32_SFLOAT: per target weight x (position, normal, tangent) step
 #define SM_SV_BINDING_PARAMS 4    // uniform SparseVertexParams
@@ -39,11 +39,13 @@ using uvec4 = glm::uvec4;
 #define SM_SV_UNIFORM_WORDS 64
 
 // Shader variants (the SM_SV_VARIANT each module is compiled with): a bit for mapped weights, one
-// for records with tangents, one for rows past one texel (more than three mask words).
+// for records with tangents, one for rows past one texel (more than three mask words), one for
+// records taken two at a time (narrow rows only; the host picks it for dense poses).
 #define SM_SV_VARIANT_MAPPED 1
 #define SM_SV_VARIANT_TANGENTS 2
 #define SM_SV_VARIANT_WIDE 4
-#define SM_SV_VARIANT_COUNT 8
+#define SM_SV_VARIANT_PAIRS 8
+#define SM_SV_VARIANT_COUNT 16
 
 // A vertex's row: ceil((maskWords + 1) / 4) texels of [offset, mask word 0, 1, ...], zero-padded:
 // up to three mask words (96 targets) in one fetch.

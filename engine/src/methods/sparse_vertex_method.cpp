@@ -6,6 +6,7 @@
 // (shared/docs/LAVAPIPE.md). Finalized (MethodOptions::fused off), its pose pass writes the posed
 // vertices for engines that draw a mesh in several passes; read-backs use that pass too.
 #include <algorithm>
+#include <iterator>
 #include <cstring>
 #include <memory>
 
@@ -36,7 +37,7 @@ struct SparseVertexMesh {
   std::uint32_t maskWords = 0;
   std::uint32_t recordTexels = 1;
   std::vector<glm::vec4> steps;        // per target: position, normal, tangent step
-  std::vector<std::uint8_t> stored;    // per target: it has a record
+  std::vector<std::uint32_t> stored;   // per target: its records
   std::uint64_t records = 0;
   vk::GpuBuffer table;                 // R32G32B32A32_UINT: per vertex [offset, mask words], whole texels
   vk::GpuBuffer recordBuffer;          // R32G32B32A32_UINT records
@@ -83,23 +84,26 @@ Encoded encode(const MorphMesh& mesh, SparseVertexMesh& m) {
     offset += count[v];
   }
   m.records = offset;
-  e.records.assign(std::max<std::uint64_t>(offset, 1) * 4 * m.recordTexels, 0u);
+  // A record's six 16-bit values would fit three words, but three-word texels (R32G32B32_UINT)
+  // measured no faster on lavapipe than four (the scan preset, AMD EPYC): 16-byte records.
+  constexpr std::uint32_t w = 4;
+  e.records.assign(std::max<std::uint64_t>(offset, 1) * w * m.recordTexels, 0u);
   for (std::uint32_t t = 0; t < mesh.targetCount(); ++t) {
     const detail::TargetQuantizers& tq = q[t];
     m.steps.emplace_back(tq.position.step, tq.normal.step, tq.tangent.step, 0.0f);
-    m.stored.push_back(0);
+    m.stored.push_back(0u);
     for (const SparseDelta& d : mesh.targets[t].deltas) {
       if (tq.isZero(d)) continue;
-      m.stored.back() = 1;
+      ++m.stored.back();
       e.table[std::size_t(d.vertex) * stride + 1 + t / 32] |= 1u << (t % 32);
-      std::uint32_t* r = &e.records[std::size_t(cursor[d.vertex]++) * 4 * m.recordTexels];
+      std::uint32_t* r = &e.records[std::size_t(cursor[d.vertex]++) * w * m.recordTexels];
       const auto half = [](std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); };
       r[0] = half(tq.position.quantize(d.position.x), tq.position.quantize(d.position.y));
       r[1] = half(tq.position.quantize(d.position.z), tq.normal.quantize(d.normal.x));
       r[2] = half(tq.normal.quantize(d.normal.y), tq.normal.quantize(d.normal.z));
       if (m.recordTexels > 1) {
-        r[4] = half(tq.tangent.quantize(d.tangent.x), tq.tangent.quantize(d.tangent.y));
-        r[5] = tq.tangent.quantize(d.tangent.z) & 0xFFFFu;
+        r[w] = half(tq.tangent.quantize(d.tangent.x), tq.tangent.quantize(d.tangent.y));
+        r[w + 1] = tq.tangent.quantize(d.tangent.z) & 0xFFFFu;
       }
     }
   }
@@ -115,11 +119,21 @@ void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* wh
   }
 }
 
-// The shader variant (SM_SV_VARIANT) for this mesh and weights.
-int variantOf(const SparseVertexMesh& m, bool mapped) {
+static_assert(std::size(kSparseVertexShaders) == SM_SV_VARIANT_COUNT &&
+              std::size(kSparseVertexPoseShaders) == SM_SV_VARIANT_COUNT);
+
+// The shader variant (SM_SV_VARIANT) for this mesh and weights. `pairs`: a vertex takes its
+// records two at a time (sparse_vertex_gather.glsl), for poses with more than about one active
+// record a vertex.
+int variantOf(const SparseVertexMesh& m, bool mapped, bool pairs = false) {
   return (mapped ? SM_SV_VARIANT_MAPPED : 0) | (m.recordTexels > 1 ? SM_SV_VARIANT_TANGENTS : 0) |
-         (m.maskWords > 3 ? SM_SV_VARIANT_WIDE : 0);
+         (m.maskWords > 3 ? SM_SV_VARIANT_WIDE : 0) | (pairs && m.maskWords <= 3 ? SM_SV_VARIANT_PAIRS : 0);
 }
+
+// Above this many active records a vertex, on average, records two at a time cost less: measured
+// on lavapipe (AMD EPYC) 10% less on the scan preset (3.2 a vertex), 15% more on the bundled
+// head (0.1 a vertex), where every vertex pays one loop body at least (RESULTS.md).
+constexpr double kPairsAboveRecordsPerVertex = 1.0;
 
 void createPipelines(SparseVertexMesh& m) {
   const VkDevice device = m.base.device().device;
@@ -229,19 +243,21 @@ class SparseVertexMorph final : public MeshMorph {
   void setWeights(std::span<const float> weights) override {
     detail::checkWeights(mesh_->name + ": setWeights", mesh_->targetCount, weights,
                          [](std::size_t i) { return std::to_string(i); });
-    setMapped(false);
     auto* mask = static_cast<std::uint32_t*>(active_.mapped());
     auto* scales = static_cast<glm::vec4*>(scales_.mapped());
     std::fill(mask, mask + mesh_->maskWords, 0u);
     idle_ = true;
+    std::uint64_t records = 0;
     for (std::uint32_t t = 0; t < mesh_->targetCount; ++t) {
       const float w = weights[t];
       scales[t] = w * mesh_->steps[t];
-      if (w != 0.0f && mesh_->stored[t]) {
+      if (w != 0.0f && mesh_->stored[t] > 0) {
         mask[t / 32] |= 1u << (t % 32);
         idle_ = false;
+        records += mesh_->stored[t];
       }
     }
+    setVariant(false, records);
     // The first words again in the parameter block, where every lane reads them as one uniform.
     auto* params = static_cast<gpu::SparseVertexParams*>(params_.mapped());
     std::memcpy(params->activeWords, mask, std::min<std::size_t>(mesh_->maskWords, SM_SV_UNIFORM_WORDS) * 4);
@@ -250,7 +266,7 @@ class SparseVertexMorph final : public MeshMorph {
   // The weights texel buffer, read as written: every mask bit is taken and each record's weight
   // is read in the shader; the host no longer knows which targets are active (never idle).
   std::span<float> mappedWeights() override {
-    setMapped(true);
+    setVariant(true, mesh_->records);
     idle_ = false;
     return {static_cast<float*>(weights_.mapped()), mesh_->targetCount};
   }
@@ -292,10 +308,12 @@ class SparseVertexMorph final : public MeshMorph {
   }
 
  private:
-  void setMapped(bool mapped) {
+  // `records`: the records the pose reads (mapped weights: every one).
+  void setVariant(bool mapped, std::uint64_t records) {
     static_cast<gpu::SparseVertexParams*>(params_.mapped())->mapped = mapped ? 1u : 0u;
     mapped_ = mapped;
-    program_.spirv = kSparseVertexShaders[variantOf(*mesh_, mapped)];  // another pipeline in the renderer's cache
+    const bool pairs = double(records) > kPairsAboveRecordsPerVertex * mesh_->vertexCount;
+    program_.spirv = kSparseVertexShaders[variantOf(*mesh_, mapped, pairs)];  // another pipeline in the renderer's cache
   }
 
   void writeSet() {

@@ -1,6 +1,7 @@
 #include "sparsemorph/render/mesh_renderer.h"
 
 #include <algorithm>
+#include <iterator>
 #include <cstring>
 #include <map>
 #include <vector>
@@ -89,6 +90,8 @@ struct MeshRenderer::Impl {
     layout = vk::createPipelineLayout(d.device, setLayout.get(), {kPushStages, 0, sizeof(gpu::RenderPush)});
     verticesShader = vk::createShaderModule(d.device, k_mesh_finalized_vert_spv);
     accumulatorShader = vk::createShaderModule(d.device, k_mesh_fused_vert_spv);
+    static_assert(std::size(kDenseAttributeVertexShaders) == SM_DENSE_ATTRIBUTE_SLOTS &&
+                  std::size(kDensePackedVertexShaders) == SM_DENSE_ATTRIBUTE_SLOTS);
     for (std::span<const std::uint32_t> code : kDenseAttributeVertexShaders) {
       attributeShaders.push_back(vk::createShaderModule(d.device, code));
     }
