@@ -124,9 +124,28 @@ TEST(CostModel, TheFitRecoversKnownTermsAndNeverGoesNegative) {
   const MethodCostTerms f = fitCostTerms(rows, falling, {true, false, true, false});
   EXPECT_EQ(f.perVertexMs, 0.0);
   EXPECT_GT(f.fixedMs, 0.0);
-  double mean = 0.0;
-  for (double v : falling) mean += v / falling.size();
-  EXPECT_NEAR(f.fixedMs, mean, 1e-9) << "with only the constant left, least squares gives the mean";
+  double inverse = 0.0, inverseSquares = 0.0;
+  for (double v : falling) inverse += 1.0 / v, inverseSquares += 1.0 / (v * v);
+  EXPECT_NEAR(f.fixedMs, inverse / inverseSquares, 1e-9)
+      << "with only the constant left, the fit of relative errors gives the mean weighted by 1 / y^2";
+}
+
+// One large sample 20% off (the noise of a shared machine) moves the prediction of a small mesh
+// by little: the fit weighs relative errors, not absolute ones.
+TEST(CostModel, NoiseOnALargeSampleDoesNotSwampTheSmallOnes) {
+  const MethodCostTerms truth{0.005, 2e-5, 4e-6, 0.0};
+  std::vector<std::array<double, 4>> rows;
+  std::vector<double> y;
+  for (const auto& [vertices, deltas] : {std::pair{3000.0, 1200.0}, {30000.0, 6000.0}, {30000.0, 96000.0},
+                                         {3000.0, 9600.0}, {15000.0, 11250.0}}) {
+    rows.push_back({1.0, deltas, vertices, vertices * 8.0});
+    y.push_back(truth.fixedMs + truth.perDeltaMs * deltas + truth.perVertexMs * vertices);
+  }
+  y[2] *= 1.2;
+  const MethodCostTerms fit = fitCostTerms(rows, y, {true, true, true, false});
+  const double small = truth.fixedMs + truth.perDeltaMs * 1200.0 + truth.perVertexMs * 3000.0;
+  const double predicted = fit.fixedMs + fit.perDeltaMs * 1200.0 + fit.perVertexMs * 3000.0;
+  EXPECT_NEAR(predicted / small, 1.0, 0.1) << "the small mesh's cost, predicted";
 }
 
 }  // namespace

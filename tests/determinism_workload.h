@@ -14,7 +14,8 @@ inline MorphMesh determinismMesh() {
 }
 inline std::vector<float> determinismWeights() { return makeRandomWeights(40, 40, 78, -1.0f, 2.0f); }
 
-// The accumulator followed by the finalized vertices, as raw bytes.
+// The accumulator followed by the finalized vertices, then sparse-vertex's posed vertices (its
+// pose pass: the vertex stage's gather, written out), as raw bytes.
 inline std::vector<std::byte> evaluationBytes(Context& context, const MorphMesh& mesh,
                                               const std::vector<float>& weights) {
   MorphEvaluator evaluator(context.device(), mesh);
@@ -23,9 +24,16 @@ inline std::vector<std::byte> evaluationBytes(Context& context, const MorphMesh&
   context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd); });
   const auto accum = instance.readAccumulator();
   const auto out = instance.readOutput();
-  std::vector<std::byte> bytes(accum.size() * 8 + out.size() * sizeof(MorphVertex));
-  std::memcpy(bytes.data(), accum.data(), accum.size() * 8);
-  std::memcpy(bytes.data() + accum.size() * 8, out.data(), out.size() * sizeof(MorphVertex));
+  const GpuMesh gpu(context.device(), mesh);
+  const auto vertex = createMorph("sparse-vertex", {mesh, gpu});
+  vertex->setWeights(weights);
+  const std::vector<MorphVertex> posed = vertex->readBack();
+  std::vector<std::byte> bytes(accum.size() * 8 + (out.size() + posed.size()) * sizeof(MorphVertex));
+  std::byte* at = bytes.data();
+  std::memcpy(at, accum.data(), accum.size() * 8);
+  at += accum.size() * 8;
+  std::memcpy(at, out.data(), out.size() * sizeof(MorphVertex));
+  std::memcpy(at + out.size() * sizeof(MorphVertex), posed.data(), posed.size() * sizeof(MorphVertex));
   return bytes;
 }
 

@@ -63,14 +63,19 @@ MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> mesh
 
 // Least squares for y = X b (columns: 1, deltas, vertices, vertices x slots), by the normal
 // equations with the columns a method does not use left out. Negative terms are refitted as zero.
+// Each sample is weighted by 1 / y^2, so that the fit minimizes relative errors: in plain least
+// squares the large calibration meshes swamp the small ones, and a 20% noise on a 2 ms sample
+// made a 0.05 ms face predicted at 0.16 ms (auto then picked the wrong method for it).
 MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& y,
                              std::array<bool, 4> use) {
   for (int pass = 0; pass < 4; ++pass) {
     double a[4][5] = {};
     for (std::size_t r = 0; r < rows.size(); ++r) {
+      // Below 0.02 ms a measured cost is noise (it can even come out negative): weighted as 0.02.
+      const double w = 1.0 / std::pow(std::max(y[r], 0.02), 2.0);
       for (int i = 0; i < 4; ++i) {
-        for (int j = 0; j < 4; ++j) a[i][j] += use[i] && use[j] ? rows[r][i] * rows[r][j] : 0.0;
-        a[i][4] += use[i] ? rows[r][i] * y[r] : 0.0;
+        for (int j = 0; j < 4; ++j) a[i][j] += use[i] && use[j] ? w * rows[r][i] * rows[r][j] : 0.0;
+        a[i][4] += use[i] ? w * rows[r][i] * y[r] : 0.0;
       }
     }
     for (int i = 0; i < 4; ++i) {
