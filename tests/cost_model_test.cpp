@@ -141,11 +141,21 @@ TEST(CostModel, NoiseOnALargeSampleDoesNotSwampTheSmallOnes) {
     rows.push_back({1.0, deltas, vertices, vertices * 8.0});
     y.push_back(truth.fixedMs + truth.perDeltaMs * deltas + truth.perVertexMs * vertices);
   }
-  y[2] *= 1.2;
-  const MethodCostTerms fit = fitCostTerms(rows, y, {true, true, true, false});
-  const double small = truth.fixedMs + truth.perDeltaMs * 1200.0 + truth.perVertexMs * 3000.0;
-  const double predicted = fit.fixedMs + fit.perDeltaMs * 1200.0 + fit.perVertexMs * 3000.0;
-  EXPECT_NEAR(predicted / small, 1.0, 0.1) << "the small mesh's cost, predicted";
+  const auto predict = [](const MethodCostTerms& t, double vertices, double deltas) {
+    return t.fixedMs + t.perDeltaMs * deltas + t.perVertexMs * vertices;
+  };
+  std::vector<double> noisy = y;
+  noisy[2] *= 1.2;
+  const MethodCostTerms fit = fitCostTerms(rows, noisy, {true, true, true, false});
+  EXPECT_NEAR(predict(fit, 3000.0, 1200.0) / predict(truth, 3000.0, 1200.0), 1.0, 0.1) << "the small mesh, predicted";
+
+  // A small sample measured at about nothing (the noise of a frame difference) does not pull
+  // every term to zero: the large meshes are still predicted within 20%.
+  std::vector<double> zeroed = y;
+  zeroed[0] = -0.004;
+  const MethodCostTerms robust = fitCostTerms(rows, zeroed, {true, true, true, false});
+  EXPECT_NEAR(predict(robust, 30000.0, 96000.0) / y[2], 1.0, 0.2);
+  EXPECT_NEAR(predict(robust, 15000.0, 11250.0) / y[4], 1.0, 0.2);
 }
 
 }  // namespace

@@ -61,18 +61,19 @@ MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> mesh
   return choice;
 }
 
+namespace {
+
 // Least squares for y = X b (columns: 1, deltas, vertices, vertices x slots), by the normal
-// equations with the columns a method does not use left out. Negative terms are refitted as zero.
-// Each sample is weighted by 1 / y^2, so that the fit minimizes relative errors: in plain least
-// squares the large calibration meshes swamp the small ones, and a 20% noise on a 2 ms sample
-// made a 0.05 ms face predicted at 0.16 ms (auto then picked the wrong method for it).
-MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& y,
-                             std::array<bool, 4> use) {
-  for (int pass = 0; pass < 4; ++pass) {
+// equations with the columns a method does not use left out; a term that comes out negative is
+// fixed at zero (the most negative first) and the rest refitted. `relative`: each sample weighted
+// by 1 / y^2, so that the fit minimizes relative errors (below 0.02 ms a measured cost is noise,
+// even negative: weighted as 0.02).
+MethodCostTerms leastSquares(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& y,
+                             std::array<bool, 4> use, bool relative) {
+  for (int pass = 0; pass <= 4; ++pass) {
     double a[4][5] = {};
     for (std::size_t r = 0; r < rows.size(); ++r) {
-      // Below 0.02 ms a measured cost is noise (it can even come out negative): weighted as 0.02.
-      const double w = 1.0 / std::pow(std::max(y[r], 0.02), 2.0);
+      const double w = relative ? 1.0 / std::pow(std::max(y[r], 0.02), 2.0) : 1.0;
       for (int i = 0; i < 4; ++i) {
         for (int j = 0; j < 4; ++j) a[i][j] += use[i] && use[j] ? w * rows[r][i] * rows[r][j] : 0.0;
         a[i][4] += use[i] ? w * rows[r][i] * y[r] : 0.0;
@@ -95,17 +96,43 @@ MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, con
       }
     }
     double b[4];
-    bool negative = false;
+    int worst = -1;
     for (int i = 0; i < 4; ++i) {
       b[i] = use[i] && std::fabs(a[i][i]) > 1e-300 ? a[i][4] / a[i][i] : 0.0;
-      if (b[i] < 0.0) {
-        use[i] = false;
-        negative = true;
-      }
+      if (b[i] < 0.0 && (worst < 0 || b[i] < b[worst])) worst = i;
     }
-    if (!negative || pass == 3) return {std::max(b[0], 0.0), std::max(b[1], 0.0), std::max(b[2], 0.0), std::max(b[3], 0.0)};
+    if (worst < 0) return {b[0], b[1], b[2], b[3]};
+    use[worst] = false;
   }
   return {};
+}
+
+double predicted(const MethodCostTerms& t, const std::array<double, 4>& row) {
+  return t.fixedMs * row[0] + t.perDeltaMs * row[1] + t.perVertexMs * row[2] + t.perVertexSlotMs * row[3];
+}
+
+// The median relative error of a fit over the samples (costs under 0.02 ms counted as 0.02): a
+// sample that noise spoiled does not decide it.
+double medianRelativeError(const MethodCostTerms& t, const std::vector<std::array<double, 4>>& rows,
+                           const std::vector<double>& y) {
+  std::vector<double> e;
+  for (std::size_t r = 0; r < rows.size(); ++r) e.push_back(std::fabs(predicted(t, rows[r]) - y[r]) / std::max(y[r], 0.02));
+  if (e.empty()) return 0.0;
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  return e[e.size() / 2];
+}
+
+}  // namespace
+
+// Two fits, of absolute and of relative errors, and the one whose median relative error is
+// smaller. Plain least squares lets the large calibration meshes swamp the small ones (a 20% noise
+// on a 2 ms sample made a 0.05 ms face predicted at 0.16 ms, and auto picked the wrong method for
+// it); the relative fit alone let one noisy near-zero sample pull every term to zero.
+MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& y,
+                             std::array<bool, 4> use) {
+  const MethodCostTerms relative = leastSquares(rows, y, use, true);
+  const MethodCostTerms absolute = leastSquares(rows, y, use, false);
+  return medianRelativeError(relative, rows, y) <= medianRelativeError(absolute, rows, y) ? relative : absolute;
 }
 
 std::string serializeCostModel(const CostModel& model) {
