@@ -11,7 +11,7 @@ import pathlib
 import re
 import sys
 
-LEGEND = ("morph: GPU timestamps", "of (frame - none", "deltas / cost")
+LEGEND = ("morph: GPU timestamps", "of (frame - none", "deltas / cost", "wall clock, submit to fence")
 
 
 def workload_lines(text, name):

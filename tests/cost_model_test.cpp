@@ -84,9 +84,9 @@ TEST(CostModel, TheCacheFileRoundTripsAndBadFilesNameThemselves) {
   ASSERT_EQ(back.methods.size(), 4u);
   EXPECT_DOUBLE_EQ(back.methods.at("sparse").perDeltaMs, 2e-5);
   EXPECT_DOUBLE_EQ(back.methods.at("dense-compute").perVertexSlotMs, 8e-6);
-  for (const char* bad : {"", "sparsemorph cost model 2\n", "sparsemorph cost model 1\nmethod sparse 1 2\n",
-                          "sparsemorph cost model 1\nmethod sparse nan 0 0 0\n", "sparsemorph cost model 1\nwhat\n",
-                          "sparsemorph cost model 1\ndevice x\n"}) {
+  for (const char* bad : {"", "sparsemorph cost model 1\n", "sparsemorph cost model 2\nmethod sparse 1 2\n",
+                          "sparsemorph cost model 2\nmethod sparse nan 0 0 0\n", "sparsemorph cost model 2\nwhat\n",
+                          "sparsemorph cost model 2\ndevice x\n"}) {
     EXPECT_THROW(
         {
           try {
@@ -101,10 +101,9 @@ TEST(CostModel, TheCacheFileRoundTripsAndBadFilesNameThemselves) {
   }
 }
 
-// Samples made from known terms (with the calibration's shape: small and large, sparse and dense)
-// give those terms back; unused terms stay zero; a term the data make negative is refitted as zero.
-TEST(CostModel, TheFitRecoversKnownTermsAndNeverGoesNegative) {
-  const MethodCostTerms truth{0.15, 2e-5, 4e-6, 0.0};
+// Samples made from known terms, with the calibration's shape (small and large, sparse and
+// dense): rows (1, deltas, vertices, vertices x 8) and their costs.
+std::pair<std::vector<std::array<double, 4>>, std::vector<double>> samplesOf(const MethodCostTerms& truth) {
   std::vector<std::array<double, 4>> rows;
   std::vector<double> y;
   for (const auto& [vertices, deltas] : {std::pair{3000.0, 1200.0}, {30000.0, 6000.0}, {30000.0, 96000.0},
@@ -112,6 +111,14 @@ TEST(CostModel, TheFitRecoversKnownTermsAndNeverGoesNegative) {
     rows.push_back({1.0, deltas, vertices, vertices * 8.0});
     y.push_back(truth.fixedMs + truth.perDeltaMs * deltas + truth.perVertexMs * vertices);
   }
+  return {rows, y};
+}
+
+// Samples made from known terms give those terms back; unused terms stay zero; a term the data
+// make negative is refitted as zero.
+TEST(CostModel, TheFitRecoversKnownTermsAndNeverGoesNegative) {
+  const MethodCostTerms truth{0.15, 2e-5, 4e-6, 0.0};
+  const auto [rows, y] = samplesOf(truth);
   const MethodCostTerms sparse = fitCostTerms(rows, y, {true, true, true, false});
   EXPECT_NEAR(sparse.fixedMs, truth.fixedMs, 1e-9);
   EXPECT_NEAR(sparse.perDeltaMs, truth.perDeltaMs, 1e-12);
@@ -134,13 +141,7 @@ TEST(CostModel, TheFitRecoversKnownTermsAndNeverGoesNegative) {
 // by little: the fit weighs relative errors, not absolute ones.
 TEST(CostModel, NoiseOnALargeSampleDoesNotSwampTheSmallOnes) {
   const MethodCostTerms truth{0.005, 2e-5, 4e-6, 0.0};
-  std::vector<std::array<double, 4>> rows;
-  std::vector<double> y;
-  for (const auto& [vertices, deltas] : {std::pair{3000.0, 1200.0}, {30000.0, 6000.0}, {30000.0, 96000.0},
-                                         {3000.0, 9600.0}, {15000.0, 11250.0}}) {
-    rows.push_back({1.0, deltas, vertices, vertices * 8.0});
-    y.push_back(truth.fixedMs + truth.perDeltaMs * deltas + truth.perVertexMs * vertices);
-  }
+  const auto [rows, y] = samplesOf(truth);
   const auto predict = [](const MethodCostTerms& t, double vertices, double deltas) {
     return t.fixedMs + t.perDeltaMs * deltas + t.perVertexMs * vertices;
   };

@@ -63,6 +63,11 @@ MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> mesh
 
 namespace {
 
+// The cache file's first line. Its number goes up whenever the methods' costs change (a shader or
+// a method's data layout): a model measured before is then measured again, not trusted.
+// 2: sparse-vertex's shader variants and dense-attribute's packed layout (2026-12-17).
+const std::string kHeader = "sparsemorph cost model 2";
+
 // Least squares for y = X b (columns: 1, deltas, vertices, vertices x slots), by the normal
 // equations with the columns a method does not use left out; a term that comes out negative is
 // fixed at zero (the most negative first) and the rest refitted. `relative`: each sample weighted
@@ -138,7 +143,7 @@ MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, con
 std::string serializeCostModel(const CostModel& model) {
   std::ostringstream s;
   s.precision(9);
-  s << "sparsemorph cost model 1\ndevice " << model.device << "\nslots " << model.attributeSlots << "\n";
+  s << kHeader << "\ndevice " << model.device << "\nslots " << model.attributeSlots << "\n";
   for (const auto& [name, k] : model.methods) {
     s << "method " << name << ' ' << k.fixedMs << ' ' << k.perDeltaMs << ' ' << k.perVertexMs << ' ' << k.perVertexSlotMs
       << "\n";
@@ -150,7 +155,7 @@ CostModel parseCostModel(const std::string& text, const std::string& source) {
   std::istringstream in(text);
   std::string line;
   CostModel model;
-  if (!std::getline(in, line) || line != "sparsemorph cost model 1") throw Error(source + ": not a cost model (version 1)");
+  if (!std::getline(in, line) || line != kHeader) throw Error(source + ": not a cost model (" + kHeader + ")");
   while (std::getline(in, line)) {
     std::istringstream l(line);
     std::string key;
