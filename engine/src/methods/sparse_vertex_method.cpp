@@ -47,6 +47,11 @@ struct SparseVertexMesh {
   vk::BufferView tableView;
   vk::BufferView tableWordView;        // the same table as R32_UINT words
   vk::BufferView recordView;
+  // The mesh's triangles, those that move no vertex first (`plainIndexCount` indices): drawn
+  // without the gather. Empty where the mesh is not indexed or no triangle is still.
+  vk::GpuBuffer splitIndices;
+  std::uint32_t plainIndexCount = 0;
+  std::uint32_t splitIndexCount = 0;
   vk::BufferView stepView;
   vk::DescriptorSetLayout setLayout;   // the method's set: vertex stage and pose pass
   vk::DescriptorSetLayout poseLayout;  // the pose pass's own set
@@ -162,6 +167,34 @@ void createPipelines(SparseVertexMesh& m) {
   }
 }
 
+// Orders the mesh's triangles so that those whose three vertices no target moves come first: the
+// renderer draws them with its plain vertex stage, and only the rest run the gather. On lavapipe
+// the gather costs every vertex it runs on one loop body (about 15 ns), records or not; the
+// bundled head's triangles that can move reference 46% of its vertices.
+void splitTriangles(SparseVertexMesh& m, const MorphMesh& mesh, const std::vector<std::uint32_t>& table) {
+  const std::uint32_t stride = rowWords(m.maskWords);
+  const auto moves = [&](std::uint32_t v) {
+    for (std::uint32_t w = 0; w < m.maskWords; ++w) {
+      if (table[std::size_t(v) * stride + 1 + w] != 0) return true;
+    }
+    return false;
+  };
+  std::vector<std::uint32_t> still, moving;
+  if (mesh.indices.size() % 3 != 0) return;
+  for (std::size_t i = 0; i < mesh.indices.size(); i += 3) {
+    const std::uint32_t* t = &mesh.indices[i];
+    std::vector<std::uint32_t>& to = moves(t[0]) || moves(t[1]) || moves(t[2]) ? moving : still;
+    to.insert(to.end(), t, t + 3);
+  }
+  if (still.empty() || moving.empty()) return;  // one draw does it
+  m.plainIndexCount = static_cast<std::uint32_t>(still.size());
+  m.splitIndexCount = static_cast<std::uint32_t>(mesh.indices.size());
+  still.insert(still.end(), moving.begin(), moving.end());
+  m.splitIndices = vk::GpuBuffer(m.base.device(), still.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                 vk::MemoryUse::DeviceLocal, m.name + " sparse-vertex split indices");
+  m.splitIndices.upload(std::as_bytes(std::span(still)));
+}
+
 std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   auto m = std::make_shared<SparseVertexMesh>(s.gpu);
   const MorphMesh& mesh = s.mesh;
@@ -202,6 +235,7 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   m->tableWordView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32_UINT);
   m->recordView = vk::createBufferView(device.device, m->recordBuffer.get(), VK_FORMAT_R32G32B32A32_UINT);
   m->stepView = vk::createBufferView(device.device, m->stepBuffer.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
+  splitTriangles(*m, mesh, e.table);
   createPipelines(*m);
   return m;
 }
@@ -282,6 +316,10 @@ class SparseVertexMorph final : public MeshMorph {
     if (!fused_) return {VertexInputs::Kind::Vertices, output_.get()};
     VertexInputs in{VertexInputs::Kind::Program, mesh_->base.baseVertexBuffer()};
     in.program = &program_;
+    if (mesh_->splitIndexCount > 0 && mesh_->splitIndexCount == geometry().indexCount) {
+      in.programIndices = mesh_->splitIndices.get();
+      in.plainIndexCount = mesh_->plainIndexCount;
+    }
     return in;
   }
 

@@ -185,6 +185,8 @@ struct MeshRenderer::Impl {
   struct ItemDraw {
     VertexInputs in;
     VkPipeline pipelines[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // fill, wireframe
+    // A program with its own index buffer: the plain pipelines for the triangles nothing moves.
+    VkPipeline plainPipelines[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};
     VkImageView texture = VK_NULL_HANDLE;
     VkBuffer influences = VK_NULL_HANDLE;  // skinned items
     std::uint32_t influencesPerVertex = 0;
@@ -207,6 +209,12 @@ struct MeshRenderer::Impl {
       d.pipelines[1] =
           options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true), d.in) : VK_NULL_HANDLE;
       d.layout = layoutOf(d.in);
+      if (d.in.kind == VertexInputs::Kind::Program && d.in.programIndices != VK_NULL_HANDLE) {
+        const VertexInputs plain{VertexInputs::Kind::Vertices, d.in.vertices};
+        d.plainPipelines[0] = pipeline(render::pipelineKeyOf(plain, items[i], uvs, false), plain);
+        d.plainPipelines[1] =
+            options.wireframe ? pipeline(render::pipelineKeyOf(plain, items[i], uvs, true), plain) : VK_NULL_HANDLE;
+      }
       d.texture = textureView(items[i].baseColorTexture);
       d.influences = d.in.skinned ? VK_NULL_HANDLE : influenceBuffer(items[i]);  // skinned by the morph's own pass
       d.influencesPerVertex = d.influences != VK_NULL_HANDLE ? items[i].skin->influences : 0;
@@ -333,12 +341,7 @@ struct MeshRenderer::Impl {
   void drawItem(VkCommandBuffer cmd, const DrawItem& item, const ItemDraw& d, const CameraMatrices& camera,
                 bool wire) const {
     const MeshGeometry& g = item.morph->geometry();
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, d.pipelines[wire ? 1 : 0]);
-    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, d.layout, 0, 1, &d.set, 0, nullptr);
-    if (d.in.kind == VertexInputs::Kind::Program) {
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, d.layout, SM_RENDER_PROGRAM_SET, 1,
-                              &d.in.program->set, 0, nullptr);
-    }
+    const bool split = d.in.kind == VertexInputs::Kind::Program && d.in.programIndices != VK_NULL_HANDLE;
     gpu::RenderPush push;
     push.clipFromModel = camera.projection * camera.view * item.model;
     const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(camera.view * item.model));
@@ -346,8 +349,30 @@ struct MeshRenderer::Impl {
     push.viewNormalRow1 = glm::vec4(glm::row(normalMatrix, 1), 0.0f);
     push.viewNormalRow2 = glm::vec4(glm::row(normalMatrix, 2), 0.0f);
     push.baseColor = item.baseColor;
-    vkCmdPushConstants(cmd, d.layout, kPushStages, 0, sizeof push, &push);
     bindVertexInputs(cmd, d.in, g.uvs);
+    // Binds a pipeline with its sets and push constants (set 0 and the push range are the same in
+    // every layout of the renderer; set 1 is a program's).
+    const auto use = [&](VkPipeline pipeline, VkPipelineLayout with, bool program) {
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, with, 0, 1, &d.set, 0, nullptr);
+      if (program) {
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, with, SM_RENDER_PROGRAM_SET, 1,
+                                &d.in.program->set, 0, nullptr);
+      }
+      vkCmdPushConstants(cmd, with, kPushStages, 0, sizeof push, &push);
+    };
+    if (split) {
+      const std::uint32_t plain = std::min(d.in.plainIndexCount, g.indexCount);
+      vkCmdBindIndexBuffer(cmd, d.in.programIndices, 0, VK_INDEX_TYPE_UINT32);
+      if (plain > 0) {
+        use(d.plainPipelines[wire ? 1 : 0], layout.get(), false);
+        vkCmdDrawIndexed(cmd, plain, 1, 0, 0, 0);
+      }
+      use(d.pipelines[wire ? 1 : 0], d.layout, true);
+      if (g.indexCount > plain) vkCmdDrawIndexed(cmd, g.indexCount - plain, 1, plain, 0, 0);
+      return;
+    }
+    use(d.pipelines[wire ? 1 : 0], d.layout, d.in.kind == VertexInputs::Kind::Program);
     if (g.indexCount > 0) {
       vkCmdBindIndexBuffer(cmd, g.indices, 0, VK_INDEX_TYPE_UINT32);
       vkCmdDrawIndexed(cmd, g.indexCount, 1, 0, 0, 0);
