@@ -336,8 +336,9 @@ class SparseVertexMorph final : public MeshMorph {
 
   MethodReport report() const override {
     MethodReport r;
-    r.deviceBytes = mesh_->table.size() + mesh_->firsts.size() + mesh_->recordBuffer.size() + mesh_->stepBuffer.size() + active_.size() +
-                    scales_.size() + params_.size() + weights_.size() + output_.size() + tangentsOut_.size();
+    r.deviceBytes = mesh_->table.size() + mesh_->firsts.size() + mesh_->recordBuffer.size() + mesh_->stepBuffer.size() +
+                    mesh_->splitIndices.size() + active_.size() + scales_.size() + params_.size() + weights_.size() +
+                    output_.size() + tangentsOut_.size();
     return r;
   }
   // Per vertex its row of offset and mask words; per active delta its record and its scales.
