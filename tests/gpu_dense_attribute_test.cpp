@@ -78,6 +78,23 @@ TEST_F(GpuTest, DenseAttributePackedLayoutDrawsWhatTheClassicOneDraws) {
   }
 }
 
+// A target that moves nothing (a viseme on an eye mesh) is never bound or listed as active: the
+// baseline fetches only what moves, and draws the same pose.
+TEST_F(GpuTest, DenseBaselinesSkipTargetsThatMoveNothing) {
+  MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 6, .density = 0.1, .seed = 9});
+  mesh.targets[2].deltas.clear();
+  const std::vector<float> w = {0.0f, 0.5f, 1.0f, -1.0f, 0.0f, 0.0f};
+  const GpuMesh gpu(context().device(), mesh);
+  DenseMorphTargets active(gpu, mesh, {.binding = AttributeBinding::ActiveTargets});
+  active.setWeights(w);
+  ASSERT_EQ(active.attributeSlots().size(), 2u);
+  EXPECT_EQ(active.activeCount(), 2u);
+  for (const AttributeSlot& slot : active.attributeSlots()) EXPECT_NE(slot.target, 2u);
+  const auto morph = createMorph("dense-attribute", {mesh, gpu, {.binding = AttributeBinding::ActiveTargets}});
+  morph->setWeights(w);
+  expectWithinBound(mesh, w, morph->readBack(), "dense-attribute");
+}
+
 TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 20, .density = 0.1, .seed = 9});
   const GpuMesh gpu(context().device(), mesh);

@@ -68,6 +68,7 @@ struct DenseMorphTargets::Impl {
   std::vector<std::string> targetNames;
   std::vector<float> positionSteps;
   std::vector<float> normalSteps;
+  std::vector<std::uint8_t> moves;  // per target: it has a delta (an empty one is never listed or bound as active)
   std::uint32_t vertexCount = 0;
   std::uint32_t maxGroupsX = 65535;
   DenseLayout plan;
@@ -149,6 +150,7 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
   d.options = options;
   d.name = mesh.name.empty() ? std::string("mesh") : mesh.name;
   d.vertexCount = mesh.vertexCount();
+  for (const MorphTarget& t : mesh.targets) d.moves.push_back(t.deltas.empty() ? 0 : 1);
   d.plan = planDense(device, mesh);
   if (!d.plan.refusal.empty()) throw Error(d.plan.refusal);
   VkPhysicalDeviceProperties props;
@@ -212,8 +214,10 @@ void DenseMorphTargets::setWeights(std::span<const float> weights) {
                        [&](std::size_t i) { return d.targetNames[i]; });
   auto* list = static_cast<gpu::DenseActiveList*>(d.active.mapped());
   std::vector<std::pair<std::uint32_t, float>> active;
+  // A target that moves nothing (a viseme on an eye mesh) costs a fetch per vertex for zeros:
+  // never active, so the baseline binds and sums only what moves.
   for (std::uint32_t t = 0; t < weights.size(); ++t) {
-    if (weights[t] != 0.0f) active.emplace_back(t, weights[t]);
+    if (weights[t] != 0.0f && d.moves[t]) active.emplace_back(t, weights[t]);
   }
   if (active.size() > SM_DENSE_MAX_ACTIVE) {
     throw Error(d.name + ": " + std::to_string(active.size()) + " active targets exceed the dense baseline's list of " +
