@@ -15,6 +15,7 @@ add_library(sparsemorph_core
   src/methods/none_method.cpp
   src/methods/sparse_method.cpp
   src/methods/sparse_vertex_method.cpp
+  src/methods/still_triangles.cpp
   src/morph/delta_encoding.cpp
   src/morph/delta_pruning.cpp
   src/morph/gpu_mesh.cpp

@@ -2,8 +2,7 @@
 // Pass 2, one indirect dispatch for the whole batch with the arguments compact wrote: every
 // workgroup takes SM_DELTAS_PER_WORKGROUP consecutive deltas of one active target of one member
 // and adds them into that member's packed fixed-point accumulator. Per delta: one 16-byte load
-// and at most two 64-bit atomics, the fewest storage-buffer accesses we found for a
-// deterministic scatter (../shared/docs/LAVAPIPE.md).
+// and at most two 64-bit atomics, the fewest buffer accesses we found for a deterministic scatter.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
@@ -21,11 +20,22 @@ layout(set = 0, binding = SM_BINDING_RANGES, std430) readonly buffer Ranges {
   uint rangesPad[(SM_RANGES_HEADER_BYTES - 8) / 4];
   WorkRange ranges[];
 };
+layout(constant_id = SM_SPEC_STORAGE_RECORDS) const bool kStorageRecords = false;
 layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_MAX_SEGMENTS];
+// llvmpipe reads a texel buffer with vector loads and a storage buffer lane by lane, a branch per
+// lane (Mesa gallivm); the whole pass measured faster with texel records (morphbench, RESULTS.md).
+layout(set = 0, binding = SM_BINDING_DELTA_TEXELS) uniform usamplerBuffer deltaTexels;
 layout(push_constant) uniform Push { CompactParams params; };
 
 // Rounds to the nearest step; roundEven is exactly defined, so every device rounds alike.
 int64_t toSteps(int q, float factor) { return int64_t(roundEven(float(q) * factor)); }
+
+// Record `index` of a segment; the texel view holds the batch's records with no segments
+// (its target table's firstDelta counts from the view's start).
+uvec4 loadRecord(uint segment, uint index) {
+  if (kStorageRecords) return deltas[segment].records[index];
+  return texelFetch(deltaTexels, int(index));
+}
 
 void main() {
   const uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
@@ -57,7 +67,7 @@ void main() {
     if (j >= entry.deltaCount) break;
     // entry.segment is the same for the whole workgroup: a dynamically uniform index.
     const uint record = tangents ? 2u * (entry.firstDelta + j) : entry.firstDelta + j;
-    const uvec4 r = deltas[entry.segment].records[record];
+    const uvec4 r = loadRecord(entry.segment, record);
     const uint slot = range.accumBase + (tangents ? 3u : 2u) * r.x;
     const uint64_t p = sm_pack_accum(toSteps(sm_unpack_lo16(r.y), entry.positionFactor),
                                      toSteps(sm_unpack_hi16(r.y), entry.positionFactor),
@@ -68,7 +78,7 @@ void main() {
     if (p != 0ul) atomicAdd(accum[slot], p);
     if (nrm != 0ul) atomicAdd(accum[slot + 1u], nrm);
     if (tangents) {
-      const uvec4 t = deltas[entry.segment].records[record + 1u];
+      const uvec4 t = loadRecord(entry.segment, record + 1u);
       const uint64_t tan = sm_pack_accum(toSteps(sm_unpack_lo16(t.x), entry.tangentFactor),
                                          toSteps(sm_unpack_hi16(t.x), entry.tangentFactor),
                                          toSteps(sm_unpack_lo16(t.y), entry.tangentFactor));

@@ -48,7 +48,8 @@ using std::uint64_t;
 #define SM_BINDING_INFLUENCES 11      // skinned meshes: joint influences (skin_interface.h), finalize only
 #define SM_BINDING_JOINTS 12          // skinned meshes: SkinHeader + joint matrices of the member, finalize only
 #define SM_BINDING_DELTAS 13          // uvec4 records[], an array of SM_MAX_SEGMENTS bindings
-#define SM_BINDING_COUNT 14
+#define SM_BINDING_DELTA_TEXELS 14    // the same records as R32G32B32A32_UINT texels, all in one view
+#define SM_BINDING_COUNT 15
 
 // Specialization constant 0 of finalize: the mesh has tangents. Then each delta record is two
 // uvec4 and the accumulator has three uint64 per vertex instead of two. Of accumulate: some
@@ -57,6 +58,11 @@ using std::uint64_t;
 #define SM_SPEC_COMPACT_WG_SIZE 1  // morph_compact.comp local size: the device's subgroup size
 // Specialization constant 2 of finalize: the mesh is skinned (MorphEvaluator made with a skin).
 #define SM_SPEC_SKINNED 2
+// Specialization constant 3 of accumulate: read the records from the storage-buffer segments
+// (SM_BINDING_DELTAS) rather than from the one texel view (SM_BINDING_DELTA_TEXELS). A batch whose
+// records all fit one view reads it (faster on lavapipe); lavapipe offers no dynamic indexing of
+// texel-buffer arrays, so records spread over several segments are read as storage buffers.
+#define SM_SPEC_STORAGE_RECORDS 3
 
 // ---- delta record: 16 bytes (32 with tangents), one uvec4 load (two) per delta ----------------
 // x: vertex index

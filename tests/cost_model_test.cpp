@@ -84,9 +84,9 @@ TEST(CostModel, TheCacheFileRoundTripsAndBadFilesNameThemselves) {
   ASSERT_EQ(back.methods.size(), 4u);
   EXPECT_DOUBLE_EQ(back.methods.at("sparse").perDeltaMs, 2e-5);
   EXPECT_DOUBLE_EQ(back.methods.at("dense-compute").perVertexSlotMs, 8e-6);
-  for (const char* bad : {"", "sparsemorph cost model 1\n", "sparsemorph cost model 2\nmethod sparse 1 2\n",
-                          "sparsemorph cost model 2\nmethod sparse nan 0 0 0\n", "sparsemorph cost model 2\nwhat\n",
-                          "sparsemorph cost model 2\ndevice x\n"}) {
+  for (const char* bad : {"", "sparsemorph cost model 1\n", "sparsemorph cost model 2\n",
+                          "sparsemorph cost model 3\nmethod sparse 1 2\n", "sparsemorph cost model 3\nmethod sparse nan 0 0 0\n",
+                          "sparsemorph cost model 3\nwhat\n", "sparsemorph cost model 3\ndevice x\n"}) {
     EXPECT_THROW(
         {
           try {

@@ -87,6 +87,41 @@ TEST_F(GpuTest, EveryBatchMemberEqualsItsInstanceBitForBit) {
   }
 }
 
+// Several meshes' records are copied into one texel view where they fit one segment, and read
+// from their storage-buffer segments where they do not: the same bits either way, and the same as
+// each instance alone (which reads its own single segment's texels).
+TEST_F(GpuTest, BatchRecordsInOneViewOrInStorageSegmentsGiveTheSameBits) {
+  const Meshes m;
+  const MorphEvaluator plain(context().device(), m.plain);
+  const VkDeviceSize tight = 128 << 10;  // holds each mesh's records, not both
+  const MorphEvaluator tangents(context().device(), m.tangents, {.maxSegmentBytes = tight});
+  const MorphEvaluator roomy(context().device(), m.tangents);
+  ASSERT_EQ(tangents.memory().segments, 1u);
+  const VkDeviceSize both = (plain.memory().deltaBytes + 31) / 32 * 32 + tangents.memory().deltaBytes;
+  ASSERT_GT(both, tight);
+  const std::vector<const MorphEvaluator*> split = {&plain, &tangents}, merged = {&plain, &roomy};
+  MorphBatch a(context().device(), split), b(context().device(), merged);
+  EXPECT_EQ(b.deviceBytes() - a.deviceBytes(), both) << "the merged copy";
+  const auto w0 = makeRandomWeights(12, 6, 1, -1.5f, 2.0f), w1 = makeRandomWeights(7, 5, 2, -1.0f, 1.5f);
+  for (MorphBatch* batch : {&a, &b}) {
+    batch->setWeights(0, w0);
+    batch->setWeights(1, w1);
+    context().submitAndWait([&](VkCommandBuffer cmd) { batch->record(cmd, {.finalize = true}); });
+  }
+  MorphInstance alone0 = plain.createInstance(), alone1 = tangents.createInstance();
+  alone0.setWeights(w0);
+  alone1.setWeights(w1);
+  evaluate(alone0);
+  evaluate(alone1);
+  expectMatchesReference(m.plain, alone0, w0);
+  expectMatchesReference(m.tangents, alone1, w1);
+  for (MorphBatch* batch : {&a, &b}) {
+    EXPECT_EQ(batch->readAccumulator(0), alone0.readAccumulator());
+    EXPECT_EQ(batch->readAccumulator(1), alone1.readAccumulator());
+    EXPECT_TRUE(sameBits(batch->readOutputTangents(1), alone1.readOutputTangents()));
+  }
+}
+
 // Weights written through the mapping reach the batch; a member left at zero adds nothing.
 TEST_F(GpuTest, BatchMembersTakeMappedWeightsAndStayIndependent) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 800, .targets = 4, .density = 0.5, .seed = 8});

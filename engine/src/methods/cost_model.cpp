@@ -66,7 +66,7 @@ namespace {
 // The cache file's first line. Its number goes up whenever the methods' costs change (a shader or
 // a method's data layout): a model measured before is then measured again, not trusted.
 // 2: sparse-vertex's shader variants and dense-attribute's packed layout (2026-12-17).
-const std::string kHeader = "sparsemorph cost model 2";
+const std::string kHeader = "sparsemorph cost model 3";
 
 // Least squares for y = X b (columns: 1, deltas, vertices, vertices x slots), by the normal
 // equations with the columns a method does not use left out; a term that comes out negative is

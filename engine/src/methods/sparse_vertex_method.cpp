@@ -10,6 +10,7 @@
 #include <cstring>
 #include <memory>
 
+#include "methods/still_triangles.h"
 #include "morph/delta_encoding.h"
 #include "morph/weights_check.h"
 #include "sparse_vertex_interface.h"
@@ -47,11 +48,7 @@ struct SparseVertexMesh {
   vk::BufferView tableView;
   vk::BufferView tableWordView;        // the same table as R32_UINT words
   vk::BufferView recordView;
-  // The mesh's triangles, those that move no vertex first (`plainIndexCount` indices): drawn
-  // without the gather. Empty where the mesh is not indexed or no triangle is still.
-  vk::GpuBuffer splitIndices;
-  std::uint32_t plainIndexCount = 0;
-  std::uint32_t splitIndexCount = 0;
+  StillTriangles split;  // the triangles no record moves, drawn without the gather
   vk::BufferView stepView;
   vk::DescriptorSetLayout setLayout;   // the method's set: vertex stage and pose pass
   vk::DescriptorSetLayout poseLayout;  // the pose pass's own set
@@ -167,32 +164,17 @@ void createPipelines(SparseVertexMesh& m) {
   }
 }
 
-// Orders the mesh's triangles so that those whose three vertices no target moves come first: the
-// renderer draws them with its plain vertex stage, and only the rest run the gather. On lavapipe
-// the gather costs every vertex it runs on one loop body (about 15 ns), records or not; the
-// bundled head's triangles that can move reference 46% of its vertices.
 void splitTriangles(SparseVertexMesh& m, const MorphMesh& mesh, const std::vector<std::uint32_t>& table) {
   const std::uint32_t stride = rowWords(m.maskWords);
-  const auto moves = [&](std::uint32_t v) {
-    for (std::uint32_t w = 0; w < m.maskWords; ++w) {
-      if (table[std::size_t(v) * stride + 1 + w] != 0) return true;
-    }
-    return false;
-  };
-  std::vector<std::uint32_t> still, moving;
-  if (mesh.indices.size() % 3 != 0) return;
-  for (std::size_t i = 0; i < mesh.indices.size(); i += 3) {
-    const std::uint32_t* t = &mesh.indices[i];
-    std::vector<std::uint32_t>& to = moves(t[0]) || moves(t[1]) || moves(t[2]) ? moving : still;
-    to.insert(to.end(), t, t + 3);
-  }
-  if (still.empty() || moving.empty()) return;  // one draw does it
-  m.plainIndexCount = static_cast<std::uint32_t>(still.size());
-  m.splitIndexCount = static_cast<std::uint32_t>(mesh.indices.size());
-  still.insert(still.end(), moving.begin(), moving.end());
-  m.splitIndices = vk::GpuBuffer(m.base.device(), still.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                 vk::MemoryUse::DeviceLocal, m.name + " sparse-vertex split indices");
-  m.splitIndices.upload(std::as_bytes(std::span(still)));
+  m.split = splitStillTriangles(
+      m.base.device(), mesh.indices,
+      [&](std::uint32_t v) {
+        for (std::uint32_t w = 0; w < m.maskWords; ++w) {
+          if (table[std::size_t(v) * stride + 1 + w] != 0) return true;
+        }
+        return false;
+      },
+      m.name + " sparse-vertex");
 }
 
 std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
@@ -316,10 +298,7 @@ class SparseVertexMorph final : public MeshMorph {
     if (!fused_) return {VertexInputs::Kind::Vertices, output_.get()};
     VertexInputs in{VertexInputs::Kind::Program, mesh_->base.baseVertexBuffer()};
     in.program = &program_;
-    if (mesh_->splitIndexCount > 0 && mesh_->splitIndexCount == geometry().indexCount) {
-      in.programIndices = mesh_->splitIndices.get();
-      in.plainIndexCount = mesh_->plainIndexCount;
-    }
+    mesh_->split.applyTo(in, geometry().indexCount);
     return in;
   }
 
@@ -337,7 +316,7 @@ class SparseVertexMorph final : public MeshMorph {
   MethodReport report() const override {
     MethodReport r;
     r.deviceBytes = mesh_->table.size() + mesh_->firsts.size() + mesh_->recordBuffer.size() + mesh_->stepBuffer.size() +
-                    mesh_->splitIndices.size() + active_.size() + scales_.size() + params_.size() + weights_.size() +
+                    mesh_->split.indices.size() + active_.size() + scales_.size() + params_.size() + weights_.size() +
                     output_.size() + tangentsOut_.size();
     return r;
   }
@@ -367,14 +346,14 @@ class SparseVertexMorph final : public MeshMorph {
     const VkDescriptorBufferInfo params{params_.get(), 0, VK_WHOLE_SIZE};
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     const vk::DescriptorWrite writes[SM_SV_BINDING_COUNT] = {
-        {SM_SV_BINDING_VERTICES, texel, {}, nullptr, &table},
-        {SM_SV_BINDING_RECORDS, texel, {}, nullptr, &records},
-        {SM_SV_BINDING_ACTIVE, texel, {}, nullptr, &active},
-        {SM_SV_BINDING_SCALES, texel, {}, nullptr, &scales},
+        {SM_SV_BINDING_VERTICES, texel, {}, nullptr, {&table, 1}},
+        {SM_SV_BINDING_RECORDS, texel, {}, nullptr, {&records, 1}},
+        {SM_SV_BINDING_ACTIVE, texel, {}, nullptr, {&active, 1}},
+        {SM_SV_BINDING_SCALES, texel, {}, nullptr, {&scales, 1}},
         {SM_SV_BINDING_PARAMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&params, 1}},
-        {SM_SV_BINDING_WEIGHTS, texel, {}, nullptr, &weights},
-        {SM_SV_BINDING_STEPS, texel, {}, nullptr, &steps},
-        {SM_SV_BINDING_WORDS, texel, {}, nullptr, &words}};
+        {SM_SV_BINDING_WEIGHTS, texel, {}, nullptr, {&weights, 1}},
+        {SM_SV_BINDING_STEPS, texel, {}, nullptr, {&steps, 1}},
+        {SM_SV_BINDING_WORDS, texel, {}, nullptr, {&words, 1}}};
     vk::writeDescriptors(device.device, set_.set, writes);
   }
 

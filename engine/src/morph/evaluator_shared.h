@@ -33,10 +33,11 @@ struct MorphEvaluator::Shared {
   VkBuffer influences = VK_NULL_HANDLE;    // packed joint influences (skin_interface.h), or the placeholder
   vk::GpuBuffer placeholder;   // 16 bytes bound where the mesh has no tangents or no skin
   std::vector<vk::GpuBuffer> segments;  // at least one (a dummy when the mesh has no deltas)
+  vk::BufferView firstSegmentTexels;    // segments[0] as R32G32B32A32_UINT texels, one a record (two with tangents)
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout pipelineLayout;
   vk::Pipeline compact;
-  vk::Pipeline accumulate;
+  vk::Pipeline accumulate;  // reads texels where the mesh has one segment, else the storage segments
   vk::Pipeline finalize;
 
   std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }
@@ -50,10 +51,13 @@ struct MorphEvaluator::Shared {
   void upload(const MorphMesh& mesh);
   void bindBase();
   void createPipelines();
+  // The accumulate pass; `storageRecords`: it reads the storage-buffer segments, not the texel view.
+  vk::Pipeline createAccumulate(bool storageRecords) const;
 };
 
-// Storage-buffer descriptors of the evaluator's set layout (the delta array counts SM_MAX_SEGMENTS).
-constexpr std::uint32_t kEvaluatorStorageBindings = SM_BINDING_COUNT - 1 + SM_MAX_SEGMENTS;
+// Storage-buffer descriptors of the evaluator's set layout (the delta array counts SM_MAX_SEGMENTS);
+// the one other descriptor is the texel view of the records.
+constexpr std::uint32_t kEvaluatorStorageBindings = SM_BINDING_COUNT - 2 + SM_MAX_SEGMENTS;
 
 namespace detail {
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,

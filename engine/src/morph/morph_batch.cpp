@@ -48,6 +48,14 @@ struct MorphBatch::Impl {
   // The tangent-capable accumulate where some member has tangents (the pipelines share one
   // layout); without tangents its specialization compiles that path out.
   VkPipeline accumulate = VK_NULL_HANDLE;
+  vk::Pipeline ownAccumulate;  // where that mesh's own pipeline reads the records the other way
+  // Where accumulate reads the records: one texel view (the one mesh's single segment, or a copy
+  // of every mesh's records in one buffer) or, past what one view holds, the storage segments.
+  bool storageRecords = false;
+  VkBufferView recordTexels = VK_NULL_HANDLE;
+  vk::GpuBuffer mergedRecords;
+  vk::BufferView mergedTexels;
+  std::vector<std::uint32_t> meshTargetBase;  // each distinct mesh's first entry in ownTable
 
   const MorphEvaluator::Shared& meshOf(std::uint32_t m) const { return *meshes[members.at(m).mesh]; }
   const Member& member(std::uint32_t m) const {
@@ -65,10 +73,63 @@ struct MorphBatch::Impl {
                   std::to_string(limits.maxComputeWorkGroupCount[0]) + " (one compaction workgroup each)");
     }
     layOut(perMember);
+    planRecords();
     allocate();
     writeSets();
     const auto withTangents = std::find_if(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->tangents; });
-    accumulate = (withTangents != meshes.end() ? **withTangents : *meshes[0]).accumulate.get();
+    const MorphEvaluator::Shared& chosen = withTangents != meshes.end() ? **withTangents : *meshes[0];
+    if ((chosen.segments.size() > 1) == storageRecords) {
+      accumulate = chosen.accumulate.get();
+    } else {
+      ownAccumulate = chosen.createAccumulate(storageRecords);
+      accumulate = ownAccumulate.get();
+    }
+  }
+
+  // One mesh with deltas reads its one segment's texels; several are copied into one buffer
+  // (32-byte aligned, their table entries rebased) where that fits every mesh's segment limit.
+  // Otherwise, or where a mesh's records span several segments, accumulate reads storage buffers.
+  void planRecords() {
+    std::vector<std::uint32_t> withDeltas;
+    for (std::uint32_t i = 0; i < meshes.size(); ++i) {
+      if (meshes[i]->memory.storedDeltas > 0) withDeltas.push_back(i);
+    }
+    recordTexels = meshes[0]->firstSegmentTexels.get();  // bound, never read, where no mesh has deltas
+    if (withDeltas.empty()) return;
+    storageRecords = std::any_of(withDeltas.begin(), withDeltas.end(), [&](std::uint32_t i) { return meshes[i]->segments.size() > 1; });
+    if (storageRecords) return;
+    if (withDeltas.size() == 1) {
+      recordTexels = meshes[withDeltas[0]]->firstSegmentTexels.get();
+      return;
+    }
+    VkDeviceSize limit = UINT64_MAX, total = 0;
+    std::vector<VkDeviceSize> offsets;
+    for (std::uint32_t i : withDeltas) {
+      limit = std::min(limit, meshes[i]->memory.segmentLimit);
+      total = (total + 31) / 32 * 32;
+      offsets.push_back(total);
+      total += meshes[i]->memory.deltaBytes;
+    }
+    if (total > limit) {
+      storageRecords = true;
+      return;
+    }
+    mergedRecords = vk::GpuBuffer(device, total, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                  vk::MemoryUse::DeviceLocal, "morph batch records");
+    vk::submitOneShot(device, [&](VkCommandBuffer cmd) {
+      for (std::size_t k = 0; k < withDeltas.size(); ++k) {
+        const VkBufferCopy region{0, offsets[k], meshes[withDeltas[k]]->memory.deltaBytes};
+        vkCmdCopyBuffer(cmd, meshes[withDeltas[k]]->segments[0].get(), mergedRecords.get(), 1, &region);
+      }
+    });
+    mergedTexels = vk::createBufferView(device.device, mergedRecords.get(), VK_FORMAT_R32G32B32A32_UINT);
+    recordTexels = mergedTexels.get();
+    for (std::size_t k = 0; k < withDeltas.size(); ++k) {
+      const MorphEvaluator::Shared& mesh = *meshes[withDeltas[k]];
+      const VkDeviceSize recordBytes = mesh.tangents ? SM_TANGENT_RECORD_BYTES : SM_RECORD_BYTES;
+      const auto shift = static_cast<std::uint32_t>(offsets[k] / recordBytes);
+      for (std::uint32_t t = 0; t < mesh.targetCount(); ++t) ownTable[meshTargetBase[withDeltas[k]] + t].firstDelta += shift;
+    }
   }
 
   // Member regions and the batch target table (segments renumbered into one delta array).
@@ -87,6 +148,7 @@ struct MorphBatch::Impl {
       if (found == meshes.end()) {
         const bool hasDeltas = mesh->memory.storedDeltas > 0;
         targetBase.push_back(static_cast<std::uint32_t>(table.size()));
+        meshTargetBase.push_back(targetBase.back());
         segmentBase.push_back(hasDeltas ? segmentsUsed : 0);
         for (gpu::TargetInfo info : mesh->table) {
           info.segment += segmentBase.back();
@@ -186,8 +248,9 @@ struct MorphBatch::Impl {
   // The batch's set (compact, accumulate: whole buffers) and one per member (finalize: its regions).
   void writeSets() {
     const auto sets = static_cast<std::uint32_t>(size() + 1);
-    const VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, sets * kEvaluatorStorageBindings};
-    pool = vk::createDescriptorPool(device.device, sets, {&poolSize, 1});
+    const VkDescriptorPoolSize poolSizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, sets * kEvaluatorStorageBindings},
+                                               {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, sets}};
+    pool = vk::createDescriptorPool(device.device, sets, poolSizes);
     batchSet = vk::allocateSet(device.device, pool.get(), meshes[0]->setLayout.get());
     const VkBuffer table = ownTable.empty() ? meshes[0]->targetTable.get() : targetTable.get();
     const Member& first = members[0];
@@ -203,7 +266,7 @@ struct MorphBatch::Impl {
                      {meshes[0]->baseTangents, 0, VK_WHOLE_SIZE}, {outputTangents.get(), 0, VK_WHOLE_SIZE},
                      {memberTable.get(), 0, VK_WHOLE_SIZE}, {ranges.get(), 0, VK_WHOLE_SIZE},
                      {meshes[0]->influences, 0, VK_WHOLE_SIZE}, jointInfo(first)},
-          deltas);
+          deltas, recordTexels);
     for (Member& m : members) {
       const MorphEvaluator::Shared& mesh = *meshes[m.mesh];
       m.set = vk::allocateSet(device.device, pool.get(), mesh.setLayout.get());
@@ -217,7 +280,7 @@ struct MorphBatch::Impl {
                     {mesh.baseVertices, 0, VK_WHOLE_SIZE}, {output.get(), m.outputOffset, m.outputBytes},
                     {mesh.baseTangents, 0, VK_WHOLE_SIZE}, tangents, {memberTable.get(), 0, VK_WHOLE_SIZE},
                     {ranges.get(), 0, VK_WHOLE_SIZE}, {mesh.influences, 0, VK_WHOLE_SIZE}, jointInfo(m)},
-            own);
+            own, mesh.firstSegmentTexels.get());
     }
   }
 
@@ -226,19 +289,21 @@ struct MorphBatch::Impl {
                         : VkDescriptorBufferInfo{joints.get(), 0, VK_WHOLE_SIZE};
   }
 
-  // The single bindings in binding order (morph_interface.h), then the delta array; its unused
-  // slots repeat the first segment (every descriptor of the array must be valid).
+  // The single bindings in binding order (morph_interface.h), then the delta array (its unused
+  // slots repeat the first segment: every descriptor of the array must be valid), then the texels.
   void write(VkDescriptorSet set, std::vector<VkDescriptorBufferInfo> infos,
-             const std::vector<VkDescriptorBufferInfo>& deltas) const {
-    static_assert(SM_BINDING_DELTAS == SM_BINDING_COUNT - 1 && SM_BINDING_JOINTS == SM_BINDING_DELTAS - 1);
+             const std::vector<VkDescriptorBufferInfo>& deltas, VkBufferView texels) const {
+    static_assert(SM_BINDING_DELTAS == SM_BINDING_COUNT - 2 && SM_BINDING_JOINTS == SM_BINDING_DELTAS - 1 &&
+                  SM_BINDING_DELTA_TEXELS == SM_BINDING_COUNT - 1);
     if (infos.size() != SM_BINDING_DELTAS) throw Error("morph batch: descriptor list out of step with morph_interface.h");
     const VkDescriptorBufferInfo fallback{meshes[0]->segments[0].get(), 0, VK_WHOLE_SIZE};
     for (std::uint32_t s = 0; s < SM_MAX_SEGMENTS; ++s) infos.push_back(s < deltas.size() ? deltas[s] : fallback);
     std::vector<vk::DescriptorWrite> writes;
-    for (std::uint32_t b = 0; b < SM_BINDING_COUNT; ++b) {
+    for (std::uint32_t b = 0; b < SM_BINDING_DELTA_TEXELS; ++b) {
       const std::size_t count = b == SM_BINDING_DELTAS ? SM_MAX_SEGMENTS : 1;
       writes.push_back({b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::span(infos).subspan(b, count)});
     }
+    writes.push_back({SM_BINDING_DELTA_TEXELS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, {}, nullptr, {&texels, 1}});
     vk::writeDescriptors(device.device, set, writes);
   }
 
@@ -420,7 +485,8 @@ MorphStateInfo MorphBatch::readState(std::uint32_t m) const {
 VkDeviceSize MorphBatch::deviceBytes() const {
   const Impl& d = *impl_;
   return d.weights.size() + d.memberTable.size() + d.targetTable.size() + d.active.size() + d.state.size() +
-         d.ranges.size() + d.accumulator.size() + d.output.size() + d.outputTangents.size() + d.joints.size();
+         d.ranges.size() + d.accumulator.size() + d.output.size() + d.outputTangents.size() + d.joints.size() +
+         d.mergedRecords.size();
 }
 
 }  // namespace sparsemorph

@@ -25,14 +25,15 @@ namespace {
 
 constexpr std::uint32_t kStorageBindings = kEvaluatorStorageBindings;
 
-// Specialization constants SM_SPEC_TANGENTS and SM_SPEC_SKINNED (shaders that do not declare
-// one ignore it).
+// Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED and SM_SPEC_STORAGE_RECORDS
+// (shaders that do not declare one ignore it).
 vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
-                                   bool tangents, bool skinned = false) {
-  const VkBool32 values[2] = {tangents ? VK_TRUE : VK_FALSE, skinned ? VK_TRUE : VK_FALSE};
-  const VkSpecializationMapEntry entries[2] = {{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)},
-                                               {SM_SPEC_SKINNED, sizeof(VkBool32), sizeof(VkBool32)}};
-  const VkSpecializationInfo specialization{2, entries, sizeof values, values};
+                                   bool tangents, bool skinned = false, bool storageRecords = false) {
+  const VkBool32 values[3] = {tangents, skinned, storageRecords};
+  const VkSpecializationMapEntry entries[3] = {{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)},
+                                               {SM_SPEC_SKINNED, sizeof(VkBool32), sizeof(VkBool32)},
+                                               {SM_SPEC_STORAGE_RECORDS, 2 * sizeof(VkBool32), sizeof(VkBool32)}};
+  const VkSpecializationInfo specialization{3, entries, sizeof values, values};
   return vk::createComputePipeline(device, layout, spirv, &specialization);
 }
 
@@ -68,13 +69,18 @@ void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
 }
 
 void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
-  VkDeviceSize segmentBytes = limits.maxStorageBufferRange;
+  // A segment is a storage-buffer binding and, where it is the only one, a texel view.
+  VkDeviceSize segmentBytes =
+      std::min<VkDeviceSize>(limits.maxStorageBufferRange, VkDeviceSize(limits.maxTexelBufferElements) * 16);
   if (options.maxSegmentBytes) segmentBytes = std::min(segmentBytes, options.maxSegmentBytes);
   segmentBytes -= segmentBytes % 32;
   if (segmentBytes < 32) throw Error(name + ": maxSegmentBytes must be at least 32");
   const detail::EncodedDeltas encoded = detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS);
 
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+  // Texel reads, and copies into a batch's merged records (morph_batch.cpp).
+  const VkBufferUsageFlags records =
+      storage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
   const bool staging = options.uploadThroughStaging;
   for (const gpu::TargetInfo& info : encoded.targets) storedDeltas.push_back(info.deltaCount);
   table = encoded.targets;
@@ -87,14 +93,15 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   for (std::size_t s = 0; s < encoded.segments.size(); ++s) {
     const auto& words = encoded.segments[s];
     // A segment whose targets all quantized to zero holds no words: a placeholder keeps it bindable.
-    segments.emplace_back(device, std::max<VkDeviceSize>(words.size() * sizeof(std::uint32_t), 16), storage,
+    segments.emplace_back(device, std::max<VkDeviceSize>(words.size() * sizeof(std::uint32_t), 16), records,
                           vk::MemoryUse::DeviceLocal, name + " delta segment " + std::to_string(s));
     if (!words.empty()) segments.back().upload(bytesOf(words), staging);
     memory.deltaBytes += words.size() * sizeof(std::uint32_t);
   }
   if (segments.empty()) {
-    segments.emplace_back(device, 16, storage, vk::MemoryUse::DeviceLocal, name + " empty delta segment");
+    segments.emplace_back(device, 16, records, vk::MemoryUse::DeviceLocal, name + " empty delta segment");
   }
+  firstSegmentTexels = vk::createBufferView(device.device, segments[0].get(), VK_FORMAT_R32G32B32A32_UINT);
   memory.targetTableBytes = targetTable.size();
   memory.baseBytes = VkDeviceSize(vertexCount) * (sizeof(MorphVertex) + (tangents ? sizeof(glm::vec4) : 0));
   memory.segments = static_cast<std::uint32_t>(encoded.segments.size());
@@ -127,9 +134,10 @@ void MorphEvaluator::Shared::bindBase() {
 void MorphEvaluator::Shared::createPipelines() {
   std::vector<VkDescriptorSetLayoutBinding> bindings;
   for (std::uint32_t b = 0; b < SM_BINDING_COUNT; ++b) {
-    bindings.push_back({b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                        b == SM_BINDING_DELTAS ? std::uint32_t(SM_MAX_SEGMENTS) : 1u, VK_SHADER_STAGE_COMPUTE_BIT,
-                        nullptr});
+    const VkDescriptorType type =
+        b == SM_BINDING_DELTA_TEXELS ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings.push_back({b, type, b == SM_BINDING_DELTAS ? std::uint32_t(SM_MAX_SEGMENTS) : 1u,
+                        VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
   }
   setLayout = vk::createDescriptorSetLayout(device.device, bindings);
   const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::CompactParams)};
@@ -143,8 +151,13 @@ void MorphEvaluator::Shared::createPipelines() {
   const VkSpecializationMapEntry entry{SM_SPEC_COMPACT_WG_SIZE, 0, sizeof width};
   const VkSpecializationInfo compactSpec{1, &entry, sizeof width, &width};
   compact = vk::createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, &compactSpec);
-  accumulate = createComputePipeline(device.device, rawLayout, k_morph_accumulate_comp_spv, tangents);
+  accumulate = createAccumulate(segments.size() > 1);
   finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv, tangents, skinned());
+}
+
+vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords) const {
+  return createComputePipeline(device.device, pipelineLayout.get(), k_morph_accumulate_comp_spv, tangents, false,
+                               storageRecords);
 }
 
 // A MorphInstance is a batch of one: its state slot 0 is both the batch's dispatch and its own.

@@ -180,12 +180,18 @@ struct MeshRenderer::Impl {
     return *item.morph;
   }
 
+  // The item's still triangles are drawn apart (VertexInputs::splitIndices).
+  static bool splits(const VertexInputs& in) {
+    return in.splitIndices != VK_NULL_HANDLE &&
+           (in.kind == VertexInputs::Kind::Program || in.kind == VertexInputs::Kind::AddAccumulator);
+  }
+
   // What one item's draw needs this frame, looked up once: its vertex inputs, the fill (and
   // wireframe) pipeline, its texture; `set` is written by writeSets().
   struct ItemDraw {
     VertexInputs in;
     VkPipeline pipelines[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};  // fill, wireframe
-    // A program with its own index buffer: the plain pipelines for the triangles nothing moves.
+    // A split draw (splits()): the plain pipelines for the triangles nothing moves.
     VkPipeline plainPipelines[2] = {VK_NULL_HANDLE, VK_NULL_HANDLE};
     VkImageView texture = VK_NULL_HANDLE;
     VkBuffer influences = VK_NULL_HANDLE;  // skinned items
@@ -209,7 +215,7 @@ struct MeshRenderer::Impl {
       d.pipelines[1] =
           options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true), d.in) : VK_NULL_HANDLE;
       d.layout = layoutOf(d.in);
-      if (d.in.kind == VertexInputs::Kind::Program && d.in.programIndices != VK_NULL_HANDLE) {
+      if (splits(d.in)) {
         const VertexInputs plain{VertexInputs::Kind::Vertices, d.in.vertices};
         d.plainPipelines[0] = pipeline(render::pipelineKeyOf(plain, items[i], uvs, false), plain);
         d.plainPipelines[1] =
@@ -341,7 +347,7 @@ struct MeshRenderer::Impl {
   void drawItem(VkCommandBuffer cmd, const DrawItem& item, const ItemDraw& d, const CameraMatrices& camera,
                 bool wire) const {
     const MeshGeometry& g = item.morph->geometry();
-    const bool split = d.in.kind == VertexInputs::Kind::Program && d.in.programIndices != VK_NULL_HANDLE;
+    const bool split = splits(d.in);
     gpu::RenderPush push;
     push.clipFromModel = camera.projection * camera.view * item.model;
     const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(camera.view * item.model));
@@ -363,12 +369,12 @@ struct MeshRenderer::Impl {
     };
     if (split) {
       const std::uint32_t plain = std::min(d.in.plainIndexCount, g.indexCount);
-      vkCmdBindIndexBuffer(cmd, d.in.programIndices, 0, VK_INDEX_TYPE_UINT32);
+      vkCmdBindIndexBuffer(cmd, d.in.splitIndices, 0, VK_INDEX_TYPE_UINT32);
       if (plain > 0) {
         use(d.plainPipelines[wire ? 1 : 0], layout.get(), false);
         vkCmdDrawIndexed(cmd, plain, 1, 0, 0, 0);
       }
-      use(d.pipelines[wire ? 1 : 0], d.layout, true);
+      use(d.pipelines[wire ? 1 : 0], d.layout, d.in.kind == VertexInputs::Kind::Program);
       if (g.indexCount > plain) vkCmdDrawIndexed(cmd, g.indexCount - plain, 1, plain, 0, 0);
       return;
     }

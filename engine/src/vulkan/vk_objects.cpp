@@ -96,11 +96,11 @@ void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const Desc
     v.dstSet = set;
     v.dstBinding = w.binding;
     v.descriptorType = w.type;
-    const bool single = w.image || w.texel;
-    v.descriptorCount = single ? 1u : static_cast<std::uint32_t>(w.buffers.size());
-    v.pBufferInfo = single ? nullptr : w.buffers.data();
+    const bool texel = !w.texels.empty();
+    v.descriptorCount = w.image ? 1u : static_cast<std::uint32_t>(texel ? w.texels.size() : w.buffers.size());
+    v.pBufferInfo = w.image || texel ? nullptr : w.buffers.data();
     v.pImageInfo = w.image;
-    v.pTexelBufferView = w.texel;
+    v.pTexelBufferView = texel ? w.texels.data() : nullptr;
     out.push_back(v);
   }
   vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(out.size()), out.data(), 0, nullptr);

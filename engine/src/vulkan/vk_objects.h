@@ -31,14 +31,14 @@ struct SingleDescriptorSet {
 SingleDescriptorSet allocateSingleSet(VkDevice device, VkDescriptorSetLayout layout,
                                       std::span<const VkDescriptorPoolSize> sizes);
 
-// The one descriptor-write helper: each write fills `binding` from its buffer infos (one per
-// array element), from its single image info, or from its single texel-buffer view.
+// The one descriptor-write helper: each write fills `binding` from its buffer infos or its
+// texel-buffer views (one per array element), or from its single image info.
 struct DescriptorWrite {
   std::uint32_t binding = 0;
   VkDescriptorType type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   std::span<const VkDescriptorBufferInfo> buffers;
   const VkDescriptorImageInfo* image = nullptr;
-  const VkBufferView* texel = nullptr;
+  std::span<const VkBufferView> texels;
 };
 void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const DescriptorWrite> writes);
 
