@@ -146,14 +146,19 @@ void expectSparseVertexDrawsAsTheComputePath(Context& context, std::uint32_t tar
   EXPECT_TRUE(compareImages(draw(renderer, *posed, framing), reference, close).pass);
 }
 
-// The head's triangles that no target moves are drawn apart, without the gather (sparse-vertex)
-// or the accumulator's decode (sparse, fused): the method's own index buffer holds every triangle
-// once, those first. The head's draws (sparse-vertex's equal to sparse's; sparse's fused equal to
-// its finalized, which draws no split) cover both parts.
-TEST_F(GpuTest, SparseMethodsDrawTheStillTrianglesApart) {
+// The head's triangles that no target moves are drawn apart, without the gather: its own index
+// buffer holds every triangle once, those first. The head's draws below (equal to the compute
+// path's) cover both parts. (The same split of the fused sparse path's draw measured 25% slower
+// on lavapipe: its vertex stage costs little per vertex, and a second draw more than it saves.)
+TEST_F(GpuTest, SparseVertexDrawsTheStillTrianglesWithoutTheGather) {
   const MorphAsset asset = loadGltf(kRoot / "assets/head/head.glb");
   const MorphMesh& mesh = asset.meshes.at(0).primitives.at(0).geometry;
   const GpuMesh gpu(context().device(), mesh);
+  const auto morph = createMorph("sparse-vertex", {mesh, gpu});
+  morph->setWeights(makeRandomWeights(mesh.targetCount(), 5, 3));
+  const VertexInputs in = morph->vertexInputs();
+  ASSERT_EQ(in.kind, VertexInputs::Kind::Program);
+  EXPECT_NE(in.splitIndices, VK_NULL_HANDLE);
   std::vector<bool> moved(mesh.vertexCount(), false);
   for (const MorphTarget& t : mesh.targets) {
     for (const SparseDelta& d : t.deltas) moved[d.vertex] = true;
@@ -162,24 +167,12 @@ TEST_F(GpuTest, SparseMethodsDrawTheStillTrianglesApart) {
   for (std::size_t i = 0; i < mesh.indices.size(); i += 3) {
     still += moved[mesh.indices[i]] || moved[mesh.indices[i + 1]] || moved[mesh.indices[i + 2]] ? 0 : 3;
   }
+  // Still: no delta names its vertices. The method also counts as still the vertices whose
+  // deltas all quantize to zero (they are not stored), so it draws at least those apart.
   EXPECT_GT(still, mesh.indices.size() / 3);
-  for (const auto& [method, kind] : {std::pair{"sparse-vertex", VertexInputs::Kind::Program},
-                                     std::pair{"sparse", VertexInputs::Kind::AddAccumulator}}) {
-    SCOPED_TRACE(method);
-    const auto morph = createMorph(method, {mesh, gpu});
-    morph->setWeights(makeRandomWeights(mesh.targetCount(), 5, 3));
-    const VertexInputs in = morph->vertexInputs();
-    ASSERT_EQ(in.kind, kind);
-    EXPECT_NE(in.splitIndices, VK_NULL_HANDLE);
-    // Still: no delta names its vertices. A method may also count as still the vertices whose
-    // deltas all quantize to zero (they are not stored), so it draws at least those apart.
-    EXPECT_GE(in.plainIndexCount, still);
-    EXPECT_LT(in.plainIndexCount, mesh.indices.size());
-    EXPECT_EQ(in.plainIndexCount % 3, 0u);
-  }
-  const auto finalized = createMorph("sparse", {mesh, gpu, {.fused = false}});
-  finalized->setWeights(makeRandomWeights(mesh.targetCount(), 5, 3));
-  EXPECT_EQ(finalized->vertexInputs().splitIndices, VK_NULL_HANDLE);
+  EXPECT_GE(in.plainIndexCount, still);
+  EXPECT_LT(in.plainIndexCount, mesh.indices.size());
+  EXPECT_EQ(in.plainIndexCount % 3, 0u);
 }
 
 TEST_F(GpuTest, SparseVertexDrawsTheBundledHeadAsTheComputePathDoes) {

@@ -92,7 +92,8 @@ std::vector<std::pair<std::uint32_t, std::uint64_t>> meanLoads(const Workload& w
 // workload keeps the reason and is skipped.
 std::vector<MethodState> createStates(const Workload& workload,
                                       const std::vector<const sm::GpuMesh*>& gpuMeshes,
-                                      const RunOptions& options, const Progress& progress) {
+                                      const RunOptions& options, const std::string& autoMethod,
+                                      const Progress& progress) {
   const auto& parts = workload.parts();
   const sm::MethodOptions methodOptions{
       .binding = options.binding,
@@ -109,12 +110,14 @@ std::vector<MethodState> createStates(const Workload& workload,
       for (std::size_t p = 0; p < parts.size(); ++p) {
         setups.push_back({*parts[p].mesh, *gpuMeshes[p], methodOptions, typical[p]});
       }
+      // auto: the method the trial picked (autoChoice), where there was one.
+      const std::string& create = method == sm::kAutoMethod && !autoMethod.empty() ? autoMethod : method;
       // Together: the sparse method evaluates every part (primitives, instances) in one batch,
       // unless --unbatched asks for one evaluation per part.
       if (options.unbatched) {
-        for (const sm::MethodSetup& s : setups) m.morphs.push_back(sm::createMorph(method, s));
+        for (const sm::MethodSetup& s : setups) m.morphs.push_back(sm::createMorph(create, s));
       } else {
-        m.morphs = sm::createMorphs(method, setups);
+        m.morphs = sm::createMorphs(create, setups);
       }
       for (std::size_t p = 0; p < parts.size(); ++p) {
         m.items.push_back({m.morphs[p].get(), parts[p].world, parts[p].baseColor, parts[p].texture,
@@ -254,17 +257,28 @@ void addErrors(MethodResult& r, MethodState& m, const Workload& workload,
   r.withinBound = within;
 }
 
-// What auto picks for the workload's mean load, and how its measured cost compares with the best
-// measured one (methods that left targets out drew less and do not count).
-void addAutoChoice(WorkloadResult& result, const Workload& workload,
-                   const std::vector<std::pair<std::uint32_t, std::uint64_t>>& loads, const RunOptions& options) {
-  if (!options.costModel) return;
-  std::vector<sm::MeshLoad> meshes;
-  for (std::size_t p = 0; p < workload.parts().size(); ++p) {
-    const sm::MorphMesh& mesh = *workload.parts()[p].mesh;
-    meshes.push_back({mesh.vertexCount(), mesh.targetCount(), loads[p].first, loads[p].second});
+// What auto picks for the workload: the cost model's shortlist tried on the workload's own
+// meshes and poses (chooseMethodByTrial), the measured frames' weights cycled through.
+sm::MethodChoice autoChoice(const sm::GpuDevice& device, const Workload& workload,
+                            const std::vector<const sm::GpuMesh*>& gpuMeshes, const RunOptions& options) {
+  const auto& parts = workload.parts();
+  const sm::MethodOptions methodOptions{
+      .binding = options.binding, .attributeLayout = options.layout, .cpuThreads = options.cpuThreads};
+  sm::TrialOptions trial;
+  const std::uint32_t poses = workload.animated() ? std::min<std::uint32_t>(options.frames, 9) : 1;
+  for (std::uint32_t k = 0; k < poses; ++k) {
+    trial.poses.push_back(workload.weightsAt(options.warmup + k * std::max<std::uint32_t>(options.frames / poses, 1)));
   }
-  const sm::MethodChoice choice = sm::chooseMethod(*options.costModel, meshes, options.binding);
+  std::vector<sm::MethodSetup> setups;
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    setups.push_back({*parts[p].mesh, *gpuMeshes[p], methodOptions, trial.poses[poses / 2][p]});
+  }
+  return sm::chooseMethodByTrial(device, *options.costModel, setups, trial);
+}
+
+// How the method auto picked compares with the best measured one (methods that left targets out
+// drew less and do not count).
+void addAutoChoice(WorkloadResult& result, const sm::MethodChoice& choice) {
   result.autoMethod = choice.method;
   result.autoReason = choice.reason;
   const MethodResult* best = nullptr;
@@ -324,7 +338,12 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
     if (!g) g = std::make_unique<sm::GpuMesh>(device, *part.mesh);
     gpuMeshes.push_back(g.get());
   }
-  std::vector<MethodState> states = createStates(workload, gpuMeshes, options, progress);
+  sm::MethodChoice picked;
+  if (options.costModel) {
+    progress("auto: trying the cost model's shortlist");
+    picked = autoChoice(device, workload, gpuMeshes, options);
+  }
+  std::vector<MethodState> states = createStates(workload, gpuMeshes, options, picked.method, progress);
   const auto weights = measureFrames(device, workload, states, options, progress);
 
   progress("checking against the CPU reference");
@@ -352,7 +371,7 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
     addReports(r, m, workload, loads, options);
     addErrors(r, m, workload, weights);
   }
-  addAutoChoice(result, workload, loads, options);
+  if (options.costModel) addAutoChoice(result, picked);
   progress("reference copy shader and memcpy");
   result.reference = measureReference(device, result.activeDeltas, 20);
   progress("done");

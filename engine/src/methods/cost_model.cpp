@@ -52,7 +52,8 @@ MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> mesh
   }
   if (ranked.empty()) throw Error("the cost model of " + model.device + " has no method to choose from");
   std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  MethodChoice choice{ranked[0].second, ranked[0].first, {}};
+  MethodChoice choice{ranked[0].second, ranked[0].first, {}, {}};
+  for (const auto& [ms, name] : ranked) choice.ranked.emplace_back(name, ms);
   choice.reason = ranked[0].second + util::formatNumbers(": predicted %.3f ms", ranked[0].first);
   for (std::size_t i = 1; i < ranked.size(); ++i) {
     choice.reason += (i == 1 ? "; " : ", ") + ranked[i].second + util::formatNumbers(" %.3f", ranked[i].first);
@@ -66,6 +67,7 @@ namespace {
 // The cache file's first line. Its number goes up whenever the methods' costs change (a shader or
 // a method's data layout): a model measured before is then measured again, not trusted.
 // 2: sparse-vertex's shader variants and dense-attribute's packed layout (2026-12-17).
+// 3: sparse's texel records (2026-12-17).
 const std::string kHeader = "sparsemorph cost model 3";
 
 // Least squares for y = X b (columns: 1, deltas, vertices, vertices x slots), by the normal

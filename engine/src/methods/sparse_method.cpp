@@ -5,7 +5,6 @@
 #include <memory>
 #include <string>
 
-#include "methods/still_triangles.h"
 #include "morph_interface.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/morph/morph_batch.h"
@@ -27,22 +26,6 @@ std::shared_ptr<const MorphEvaluator> sharedEvaluator(const MethodSetup& s) {
   });
 }
 
-// The mesh's still triangles (still_triangles.h): a vertex moves where some target has a nonzero
-// delta for it (one that quantizes to zero moves nothing, but is counted: the split stays safe).
-std::shared_ptr<const StillTriangles> sharedStillTriangles(const MethodSetup& s) {
-  return s.gpu.methodData<StillTriangles>("sparse still triangles", [&] {
-    std::vector<bool> moved(s.mesh.vertexCount(), false);
-    const glm::vec3 zero(0.0f);
-    for (const MorphTarget& t : s.mesh.targets) {
-      for (const SparseDelta& d : t.deltas) {
-        if (d.position != zero || d.normal != zero || d.tangent != zero) moved[d.vertex] = true;
-      }
-    }
-    return std::make_shared<StillTriangles>(splitStillTriangles(
-        s.gpu.device(), s.mesh.indices, [&](std::uint32_t v) { return bool(moved[v]); }, s.gpu.name() + " sparse"));
-  });
-}
-
 class SparseMorph final : public MeshMorph {
  public:
   // `finalize`: some member of the batch draws finalized vertices (the batch's record runs it).
@@ -52,7 +35,6 @@ class SparseMorph final : public MeshMorph {
         device_(s.gpu.device()),
         evaluator_(std::move(evaluator)),
         batch_(std::move(batch)),
-        still_(s.options.fused ? sharedStillTriangles(s) : nullptr),  // finalized: drawn as plain vertices
         member_(member),
         fused_(s.options.fused),
         finalize_(finalize) {}
@@ -92,7 +74,6 @@ class SparseMorph final : public MeshMorph {
     in.accumulatorStride = batch_->accumulatorStride(member_);
     in.state = batch_->stateBuffer();
     in.stateOffset = batch_->stateOffset(member_);
-    still_->applyTo(in, geometry().indexCount);  // fused_: still_ is set
     return in;
   }
 
@@ -105,7 +86,7 @@ class SparseMorph final : public MeshMorph {
     const EvaluatorMemory m = evaluator_->memory();
     MethodReport r;
     // The mesh's deltas and table, plus this member's share of the batch's buffers.
-    r.deviceBytes = m.deltaBytes + m.targetTableBytes + (still_ ? still_->indices.size() : 0) + batch_->deviceBytes() / batch_->memberCount();
+    r.deviceBytes = m.deltaBytes + m.targetTableBytes + batch_->deviceBytes() / batch_->memberCount();
     return r;
   }
   // Records and their two atomics per active delta; the accumulator's clear and its fetch per vertex.
@@ -117,7 +98,6 @@ class SparseMorph final : public MeshMorph {
   GpuDevice device_;
   std::shared_ptr<const MorphEvaluator> evaluator_;
   std::shared_ptr<MorphBatch> batch_;
-  std::shared_ptr<const StillTriangles> still_;
   std::uint32_t member_;
   bool fused_;
   bool finalize_;

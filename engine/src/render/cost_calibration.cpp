@@ -16,6 +16,7 @@
 #include "sparsemorph/morph/procedural_mesh.h"
 #include "sparsemorph/render/camera.h"
 #include "sparsemorph/render/offscreen_renderer.h"
+#include "util/text_format.h"
 
 namespace sparsemorph {
 namespace {
@@ -177,6 +178,77 @@ CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated) {
   }
   std::filesystem::remove(temp, ec);
   return model;
+}
+
+MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model, std::span<const MethodSetup> setups,
+                                 const TrialOptions& options) {
+  if (setups.empty()) throw Error("choosing a method by trial: no meshes");
+  std::vector<MeshLoad> loads;
+  for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights, s.options.evaluator.weightThreshold));
+  MethodChoice predicted = chooseMethod(model, loads, setups[0].options.binding);
+  const double best = std::max(predicted.ranked[0].second, 0.01);  // near zero every method is noise
+  std::vector<std::string> shortlist;
+  for (const auto& [name, ms] : predicted.ranked) {
+    if (shortlist.size() < options.maxCandidates && ms <= options.shortlistRatio * best) shortlist.push_back(name);
+  }
+  if (shortlist.size() < 2) return predicted;
+
+  // Each setup's weights in round r: the poses cycled through, or its typical weights (all ones
+  // where it has none, as the prediction assumes).
+  std::vector<std::vector<float>> typical;
+  for (const MethodSetup& s : setups) {
+    typical.emplace_back(s.typicalWeights.begin(), s.typicalWeights.end());
+    if (typical.back().empty()) typical.back().assign(s.mesh.targetCount(), 1.0f);
+  }
+  const auto weightsOf = [&](int round, std::size_t i) -> const std::vector<float>& {
+    if (options.poses.empty()) return typical[i];
+    const auto& pose = options.poses[std::size_t(round) % options.poses.size()];
+    return i < pose.size() ? pose[i] : typical[i];
+  };
+  Bounds framing;
+  for (std::size_t i = 0; i < setups.size(); ++i) framing.add(conservativeBounds(setups[i].mesh, weightsOf(0, i)));
+
+  RenderSettings settings;
+  settings.width = settings.height = std::max<std::uint32_t>(options.size, 8);
+  OffscreenRenderer renderer(device, settings);
+  struct Candidate {
+    std::string name;
+    std::vector<std::unique_ptr<MeshMorph>> morphs;
+    std::vector<DrawItem> items;
+    std::vector<double> frames;
+  };
+  std::vector<Candidate> candidates;
+  for (const std::string& name : shortlist) {
+    Candidate c{name, createMorphs(name, setups), {}, {}};
+    for (const auto& m : c.morphs) c.items.push_back(DrawItem{m.get()});
+    candidates.push_back(std::move(c));
+  }
+  for (int round = 0; round < options.warmup + options.rounds; ++round) {
+    for (Candidate& c : candidates) {
+      const auto start = std::chrono::steady_clock::now();
+      for (std::size_t i = 0; i < c.morphs.size(); ++i) c.morphs[i]->setWeights(weightsOf(round, i));
+      const double hostMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      const FrameTimings t = renderer.drawFrame(c.items, framing);
+      if (round >= options.warmup) c.frames.push_back(t.wallMs + hostMs);
+    }
+  }
+  std::vector<std::pair<double, std::string>> measured;
+  for (const Candidate& c : candidates) measured.emplace_back(median(c.frames), c.name);
+  std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  MethodChoice choice = predicted;
+  choice.method = measured[0].second;
+  for (const auto& [name, ms] : predicted.ranked) {
+    if (name == choice.method) choice.predictedMs = ms;
+  }
+  choice.reason = choice.method + util::formatNumbers(": %.3f ms a frame", measured[0].first);
+  for (std::size_t i = 1; i < measured.size(); ++i) {
+    choice.reason += (i == 1 ? "; " : ", ") + measured[i].second + util::formatNumbers(" %.3f", measured[i].first);
+  }
+  choice.reason += " (trial: medians of " + std::to_string(options.rounds) + " interleaved frames at " +
+                   std::to_string(settings.width) + "x" + std::to_string(settings.height) + " of the " +
+                   std::to_string(shortlist.size()) + " methods predicted within " +
+                   util::formatNumbers("%.1fx", options.shortlistRatio) + " of the cheapest); predicted " + predicted.reason;
+  return choice;
 }
 
 }  // namespace sparsemorph

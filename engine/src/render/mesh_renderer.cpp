@@ -182,8 +182,7 @@ struct MeshRenderer::Impl {
 
   // The item's still triangles are drawn apart (VertexInputs::splitIndices).
   static bool splits(const VertexInputs& in) {
-    return in.splitIndices != VK_NULL_HANDLE &&
-           (in.kind == VertexInputs::Kind::Program || in.kind == VertexInputs::Kind::AddAccumulator);
+    return in.splitIndices != VK_NULL_HANDLE && in.kind == VertexInputs::Kind::Program;
   }
 
   // What one item's draw needs this frame, looked up once: its vertex inputs, the fill (and
@@ -374,7 +373,7 @@ struct MeshRenderer::Impl {
         use(d.plainPipelines[wire ? 1 : 0], layout.get(), false);
         vkCmdDrawIndexed(cmd, plain, 1, 0, 0, 0);
       }
-      use(d.pipelines[wire ? 1 : 0], d.layout, d.in.kind == VertexInputs::Kind::Program);
+      use(d.pipelines[wire ? 1 : 0], d.layout, true);
       if (g.indexCount > plain) vkCmdDrawIndexed(cmd, g.indexCount - plain, 1, plain, 0, 0);
       return;
     }

@@ -265,6 +265,26 @@ std::vector<MeshLoad> assetLoads(const MorphAsset& asset, const std::vector<std:
   return loads;
 }
 
+MethodChoice chooseAssetMethod(const GpuDevice& device, const CostModel& model, const MorphAsset& asset,
+                               const std::vector<std::vector<float>>& meshWeights, const MethodOptions& options) {
+  std::vector<const MorphMesh*> meshes;
+  std::vector<std::span<const float>> weights;
+  for (const AssetNode& node : drawnNodes(asset)) {
+    for (const AssetPrimitive& prim : asset.meshes.at(node.mesh).primitives) {
+      meshes.push_back(&prim.geometry);
+      weights.emplace_back(meshWeights.at(node.mesh));
+    }
+  }
+  if (meshes.empty()) throw Error("choosing a method: the asset draws no mesh");
+  std::vector<std::unique_ptr<GpuMesh>> uploaded;
+  std::vector<MethodSetup> setups;
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    uploaded.push_back(std::make_unique<GpuMesh>(device, *meshes[i]));
+    setups.push_back({*meshes[i], *uploaded.back(), options, weights[i]});
+  }
+  return chooseMethodByTrial(device, model, setups);
+}
+
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset,
                       const std::vector<std::vector<float>>& meshWeights, const RenderSettings& settings,
                       const SceneOptions& options, std::uint32_t* droppedTargets, std::vector<glm::mat4> nodeWorlds) {

@@ -45,6 +45,7 @@ struct MethodChoice {
   std::string method;
   double predictedMs = 0.0;
   std::string reason;  // "sparse: predicted 0.31 ms; dense-attribute 0.52, cpu 0.90, ... (cost model of <device>)"
+  std::vector<std::pair<std::string, double>> ranked;  // every candidate's prediction, cheapest first
 };
 // The candidate (MethodCostTraits::role) with the lowest predicted cost for these meshes together
 // (one method per scene), of those the model has.

@@ -117,11 +117,10 @@ struct VertexInputs {
   std::span<const AttributeSlot> slots;   // AddAttributes: the bound slots
   AttributeLayout attributeLayout = AttributeLayout::Classic;  // AddAttributes: how a slot's record is read
   const VertexProgram* program = nullptr;  // Program: the method's shader and set 1 (lives as long as the method)
-  // Program or AddAccumulator, optional: the method's own index buffer, the mesh's triangles
-  // reordered so that the first `plainIndexCount` indices are triangles no target moves. Those
-  // are drawn with the renderer's plain vertex stage (the base as it is), the rest through the
-  // morphing one: only the vertices that can move pay for it. VK_NULL_HANDLE: the mesh's
-  // indices, all through the morphing stage.
+  // Program, optional: the method's own index buffer, the mesh's triangles reordered so that the
+  // first `plainIndexCount` indices are triangles no target moves. Those are drawn with the
+  // renderer's plain vertex stage (the base as it is), the rest through the program: only the
+  // vertices that can move pay for it. VK_NULL_HANDLE: the mesh's indices, all through it.
   VkBuffer splitIndices = VK_NULL_HANDLE;
   std::uint32_t plainIndexCount = 0;
   // Where each buffer's data starts (a batch member's region; multiples of 256 bytes).

@@ -6,8 +6,11 @@
 // device can run (MethodInfo::cost, ::needs) against the floor, interleaved rounds. Calibrating
 // takes a few seconds; the model is cached per device and driver and reused by every tool.
 #include <filesystem>
+#include <span>
+#include <vector>
 
 #include "sparsemorph/methods/cost_model.h"
+#include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {
@@ -22,5 +25,24 @@ std::filesystem::path costModelCachePath(const GpuDevice& device);
 // cannot be written is not an error: the model is then measured again next time). `calibrated`
 // says which it was.
 CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated = nullptr);
+
+// `auto` decided by a trial on the caller's own meshes: the model shortlists the candidates
+// predicted within `shortlistRatio` of the cheapest (at most `maxCandidates`), and a short run of
+// interleaved frames of each on these meshes and poses picks the one with the lowest median frame
+// (wall clock, submit to fence, plus setWeights' host time). The model is fitted on procedural
+// meshes; on lavapipe it misjudged small faces and scenes of several meshes by up to 1.6x where
+// two methods were close (benchmarks/RESULTS.md), which a trial of a few frames settles.
+struct TrialOptions {
+  double shortlistRatio = 3.0;
+  std::uint32_t maxCandidates = 3;
+  int warmup = 3;
+  int rounds = 9;
+  std::uint32_t size = 128;  // the trial's square target: the morph costs what it costs at any size
+  // Per round, the weights of every setup (cycled through); empty: each setup's typicalWeights.
+  std::vector<std::vector<std::vector<float>>> poses;
+};
+// Throws Error where `setups` is empty. A single shortlisted candidate is taken as predicted.
+MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model, std::span<const MethodSetup> setups,
+                                 const TrialOptions& options = {});
 
 }  // namespace sparsemorph
