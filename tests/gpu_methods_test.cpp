@@ -96,23 +96,24 @@ TEST_F(GpuTest, AutoIsResolvedByTheCostModelWhereverAMethodIsNamed) {
 
 // Calibration measures every method on this device; the cache then gives the same model back.
 // The trial settles what the model shortlists on the caller's own meshes: here a model that
-// wrongly ranks dense-compute first, on a mesh where it reads 48 dense targets per vertex and cpu
-// adds 1% of them (about 100x apart on lavapipe, so the pick does not hang on noise). A
+// wrongly ranks dense-compute first, on a mesh where it reads 128 dense targets per vertex and
+// cpu adds 0.5% of them (frames 3x apart under the validation layer, the morphs 100x: the pick
+// does not hang on noise). A
 // shortlist of one is the prediction as it is, with no frames drawn.
 TEST_F(GpuTest, AutoByTrialPicksTheCheaperOfTheShortlistOnTheCallersMeshes) {
-  const MorphMesh mesh = makeProceduralMesh({.vertices = 60000, .targets = 48, .density = 0.01, .seed = 6});
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 40000, .targets = 128, .density = 0.005, .seed = 6});
   const GpuMesh gpu(context().device(), mesh);
   CostModel model;
   model.device = "a test model";
   model.methods["dense-compute"] = {0.010, 0.0, 0.0, 0.0};
   model.methods["cpu"] = {0.012, 0.0, 0.0, 0.0};
   model.methods["sparse"] = {5.0, 0.0, 0.0, 0.0};  // past the shortlist: never tried
-  const std::vector<float> all(48, 1.0f);
+  const std::vector<float> all(128, 1.0f);
   const std::vector<MethodSetup> setups = {{mesh, gpu, {}, all}};
-  const MethodChoice choice = chooseMethodByTrial(context().device(), model, setups, {.warmup = 1, .rounds = 5});
+  const MethodChoice choice = chooseMethodByTrial(context().device(), model, setups, {.warmup = 2, .rounds = 7});
   EXPECT_EQ(choice.method, "cpu") << choice.reason;
   EXPECT_DOUBLE_EQ(choice.predictedMs, 0.012);
-  EXPECT_THAT(choice.reason, HasSubstr("trial: medians of 5 interleaved frames"));
+  EXPECT_THAT(choice.reason, HasSubstr("trial: medians of 7 interleaved frames"));
   const std::string tried = choice.reason.substr(0, choice.reason.find("; predicted "));
   EXPECT_THAT(tried, HasSubstr("dense-compute "));
   EXPECT_THAT(tried, Not(HasSubstr("sparse ")));
