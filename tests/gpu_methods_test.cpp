@@ -94,12 +94,10 @@ TEST_F(GpuTest, AutoIsResolvedByTheCostModelWhereverAMethodIsNamed) {
   EXPECT_EQ(named.method(), "dense-compute");
 }
 
-// Calibration measures every method on this device; the cache then gives the same model back.
 // The trial settles what the model shortlists on the caller's own meshes: here a model that
 // wrongly ranks dense-compute first, on a mesh where it reads 128 dense targets per vertex and
 // cpu adds 0.5% of them (frames 3x apart under the validation layer, the morphs 100x: the pick
-// does not hang on noise). A
-// shortlist of one is the prediction as it is, with no frames drawn.
+// does not hang on noise). A shortlist of one is the prediction as it is, with no frames drawn.
 TEST_F(GpuTest, AutoByTrialPicksTheCheaperOfTheShortlistOnTheCallersMeshes) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 40000, .targets = 128, .density = 0.005, .seed = 6});
   const GpuMesh gpu(context().device(), mesh);
@@ -129,6 +127,7 @@ TEST_F(GpuTest, AutoByTrialPicksTheCheaperOfTheShortlistOnTheCallersMeshes) {
               ::testing::ThrowsMessage<Error>(HasSubstr("no meshes")));
 }
 
+// Calibration measures every method on this device; the cache then gives the same model back.
 TEST_F(GpuTest, TheCostModelIsCalibratedOnceAndCached) {
   TempDir cache;
   setenv("SPARSEMORPH_CACHE_DIR", cache.path().c_str(), 1);
