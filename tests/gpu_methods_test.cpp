@@ -108,10 +108,10 @@ TEST_F(GpuTest, AutoByTrialPicksTheCheaperOfTheShortlistOnTheCallersMeshes) {
   model.methods["sparse"] = {5.0, 0.0, 0.0, 0.0};  // past the shortlist: never tried
   const std::vector<float> all(128, 1.0f);
   const std::vector<MethodSetup> setups = {{mesh, gpu, {}, all}};
-  const MethodChoice choice = chooseMethodByTrial(context().device(), model, setups, {.warmup = 2, .rounds = 7});
+  const MethodChoice choice = chooseMethodByTrial(context().device(), model, setups, {.warmup = 2, .rounds = 7, .minRounds = 7});
   EXPECT_EQ(choice.method, "cpu") << choice.reason;
   EXPECT_DOUBLE_EQ(choice.predictedMs, 0.012);
-  EXPECT_THAT(choice.reason, HasSubstr("trial: medians of 7 interleaved frames"));
+  EXPECT_THAT(choice.reason, HasSubstr("trial: medians over 7 interleaved rounds"));
   const std::string tried = choice.reason.substr(0, choice.reason.find("; predicted "));
   EXPECT_THAT(tried, HasSubstr("dense-compute "));
   EXPECT_THAT(tried, Not(HasSubstr("sparse ")));

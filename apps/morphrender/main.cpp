@@ -199,7 +199,7 @@ int run(const Args& args) {
   if (scene.method == kAutoMethod) {  // the cheapest for this pose on this device (methods/cost_model.h)
     bool calibrated = false;
     const CostModel model = loadOrCalibrateCostModel(context.device(), &calibrated);
-    const MethodChoice choice = chooseAssetMethod(context.device(), model, asset, weights, scene.methodOptions);
+    const MethodChoice choice = chooseAssetMethod(context.device(), model, asset, weights, scene.methodOptions, args.render);
     std::fprintf(stderr, "morphrender: --method auto: %s%s\n", choice.reason.c_str(),
                  calibrated ? "; calibrated now and cached" : "");
     scene.method = choice.method;

@@ -265,13 +265,20 @@ sm::MethodChoice autoChoice(const sm::GpuDevice& device, const Workload& workloa
   const sm::MethodOptions methodOptions{
       .binding = options.binding, .attributeLayout = options.layout, .cpuThreads = options.cpuThreads};
   sm::TrialOptions trial;
+  trial.render = options.render;
   const std::uint32_t poses = workload.animated() ? std::min<std::uint32_t>(options.frames, 9) : 1;
   for (std::uint32_t k = 0; k < poses; ++k) {
     trial.poses.push_back(workload.weightsAt(options.warmup + k * std::max<std::uint32_t>(options.frames / poses, 1)));
   }
+  // Drawn as the measured frames draw them, in the middle pose's transforms and joints.
+  const PartPoses drawn = workload.posesAt(options.warmup + poses / 2 * std::max<std::uint32_t>(options.frames / poses, 1));
   std::vector<sm::MethodSetup> setups;
   for (std::size_t p = 0; p < parts.size(); ++p) {
     setups.push_back({*parts[p].mesh, *gpuMeshes[p], methodOptions, trial.poses[poses / 2][p]});
+    sm::DrawItem item{nullptr, drawn.worlds.empty() ? parts[p].world : drawn.worlds[p], parts[p].baseColor,
+                      parts[p].texture, parts[p].doubleSided, parts[p].skin};
+    if (p < drawn.joints.size()) item.joints = drawn.joints[p];
+    trial.items.push_back(item);
   }
   return sm::chooseMethodByTrial(device, *options.costModel, setups, trial);
 }

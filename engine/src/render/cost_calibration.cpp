@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <vector>
 
@@ -205,11 +206,17 @@ MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model
     const auto& pose = options.poses[std::size_t(round) % options.poses.size()];
     return i < pose.size() ? pose[i] : typical[i];
   };
+  const auto itemOf = [&](std::size_t i, const MeshMorph* morph) {
+    DrawItem item = i < options.items.size() ? options.items[i] : DrawItem{};
+    item.morph = morph;
+    return item;
+  };
   Bounds framing;
-  for (std::size_t i = 0; i < setups.size(); ++i) framing.add(conservativeBounds(setups[i].mesh, weightsOf(0, i)));
+  for (std::size_t i = 0; i < setups.size(); ++i) {
+    framing.add(conservativeBounds(setups[i].mesh, weightsOf(0, i)).transformed(itemOf(i, nullptr).model));
+  }
 
-  RenderSettings settings;
-  settings.width = settings.height = std::max<std::uint32_t>(options.size, 8);
+  const RenderSettings& settings = options.render;
   OffscreenRenderer renderer(device, settings);
   struct Candidate {
     std::string name;
@@ -217,36 +224,60 @@ MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model
     std::vector<DrawItem> items;
     std::vector<double> frames;
   };
+  // The floor first: each round's cost of a candidate is its frame minus the floor's frame of the
+  // same round, which cancels what the whole machine did meanwhile (as morphbench measures).
   std::vector<Candidate> candidates;
+  const MethodInfo* floor = nullptr;
+  for (const MethodInfo& m : morphMethods()) {
+    if (m.cost.role == AutoRole::Floor && !floor) floor = &m;
+  }
+  if (!floor) throw Error("choosing a method by trial needs a floor method (AutoRole::Floor)");
+  shortlist.insert(shortlist.begin(), std::string(floor->name));
   for (const std::string& name : shortlist) {
     Candidate c{name, createMorphs(name, setups), {}, {}};
-    for (const auto& m : c.morphs) c.items.push_back(DrawItem{m.get()});
+    for (std::size_t i = 0; i < c.morphs.size(); ++i) c.items.push_back(itemOf(i, c.morphs[i].get()));
     candidates.push_back(std::move(c));
   }
+  const auto started = std::chrono::steady_clock::now();
+  int rounds = 0;
+  // A fresh order every round (seeded: the same trial twice draws alike), so that no method
+  // always follows the same one.
+  std::vector<std::size_t> order(candidates.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::mt19937 shuffle(12345);
   for (int round = 0; round < options.warmup + options.rounds; ++round) {
-    for (Candidate& c : candidates) {
+    std::shuffle(order.begin(), order.end(), shuffle);
+    for (const std::size_t k : order) {
+      Candidate& c = candidates[k];
       const auto start = std::chrono::steady_clock::now();
       for (std::size_t i = 0; i < c.morphs.size(); ++i) c.morphs[i]->setWeights(weightsOf(round, i));
       const double hostMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       const FrameTimings t = renderer.drawFrame(c.items, framing);
       if (round >= options.warmup) c.frames.push_back(t.wallMs + hostMs);
     }
+    if (round >= options.warmup) ++rounds;
+    const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (round >= options.warmup + options.minRounds - 1 && spent > options.budgetSeconds) break;
   }
   std::vector<std::pair<double, std::string>> measured;
-  for (const Candidate& c : candidates) measured.emplace_back(median(c.frames), c.name);
+  for (std::size_t k = 1; k < candidates.size(); ++k) {
+    std::vector<double> added;
+    for (int r = 0; r < rounds; ++r) added.push_back(candidates[k].frames[r] - candidates[0].frames[r]);
+    measured.emplace_back(median(added), candidates[k].name);
+  }
   std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   MethodChoice choice = predicted;
   choice.method = measured[0].second;
   for (const auto& [name, ms] : predicted.ranked) {
     if (name == choice.method) choice.predictedMs = ms;
   }
-  choice.reason = choice.method + util::formatNumbers(": %.3f ms a frame", measured[0].first);
+  choice.reason = choice.method + util::formatNumbers(": measured %.3f ms", measured[0].first);
   for (std::size_t i = 1; i < measured.size(); ++i) {
     choice.reason += (i == 1 ? "; " : ", ") + measured[i].second + util::formatNumbers(" %.3f", measured[i].first);
   }
-  choice.reason += " (trial: medians of " + std::to_string(options.rounds) + " interleaved frames at " +
-                   std::to_string(settings.width) + "x" + std::to_string(settings.height) + " of the " +
-                   std::to_string(shortlist.size()) + " methods predicted within " +
+  choice.reason += " (trial: medians over " + std::to_string(rounds) + " interleaved rounds at " +
+                   std::to_string(settings.width) + "x" + std::to_string(settings.height) + " of each frame less " +
+                   std::string(floor->name) + "'s, the " + std::to_string(measured.size()) + " methods predicted within " +
                    util::formatNumbers("%.1fx", options.shortlistRatio) + " of the cheapest); predicted " + predicted.reason;
   return choice;
 }

@@ -266,7 +266,8 @@ std::vector<MeshLoad> assetLoads(const MorphAsset& asset, const std::vector<std:
 }
 
 MethodChoice chooseAssetMethod(const GpuDevice& device, const CostModel& model, const MorphAsset& asset,
-                               const std::vector<std::vector<float>>& meshWeights, const MethodOptions& options) {
+                               const std::vector<std::vector<float>>& meshWeights, const MethodOptions& options,
+                               const RenderSettings& render) {
   std::vector<const MorphMesh*> meshes;
   std::vector<std::span<const float>> weights;
   for (const AssetNode& node : drawnNodes(asset)) {
@@ -282,7 +283,9 @@ MethodChoice chooseAssetMethod(const GpuDevice& device, const CostModel& model, 
     uploaded.push_back(std::make_unique<GpuMesh>(device, *meshes[i]));
     setups.push_back({*meshes[i], *uploaded.back(), options, weights[i]});
   }
-  return chooseMethodByTrial(device, model, setups);
+  TrialOptions trial;
+  trial.render = render;
+  return chooseMethodByTrial(device, model, setups, trial);
 }
 
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset,

@@ -11,6 +11,8 @@
 
 #include "sparsemorph/methods/cost_model.h"
 #include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/render/mesh_renderer.h"
+#include "sparsemorph/render/offscreen_renderer.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {
@@ -27,19 +29,29 @@ std::filesystem::path costModelCachePath(const GpuDevice& device);
 CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated = nullptr);
 
 // `auto` decided by a trial on the caller's own meshes: the model shortlists the candidates
-// predicted within `shortlistRatio` of the cheapest (at most `maxCandidates`), and a short run of
-// interleaved frames of each on these meshes and poses picks the one with the lowest median frame
-// (wall clock, submit to fence, plus setWeights' host time). The model is fitted on procedural
-// meshes; on lavapipe it misjudged small faces and scenes of several meshes by up to 1.6x where
-// two methods were close (benchmarks/RESULTS.md), which a trial of a few frames settles.
+// predicted within `shortlistRatio` of the cheapest (at most `maxCandidates`), and interleaved
+// rounds of frames of each and of the floor method on these meshes and poses pick the lowest
+// median added cost (wall clock, submit to fence, plus setWeights' host time, less the floor's
+// frame of the same round). Rounds stop after `budgetSeconds` once `minRounds` are done. The
+// model is fitted on procedural meshes; on lavapipe it misjudged small faces and scenes of
+// several meshes by up to 1.6x where two methods were close (benchmarks/RESULTS.md).
 struct TrialOptions {
   double shortlistRatio = 3.0;
   std::uint32_t maxCandidates = 3;
   int warmup = 3;
-  int rounds = 9;
-  std::uint32_t size = 128;  // the trial's square target: the morph costs what it costs at any size
+  int rounds = 41;
+  int minRounds = 9;
+  double budgetSeconds = 1.0;
+  // The frames the morph will be drawn into: a method's added cost depends on how much raster
+  // work its vertex stage or its host time overlaps (on lavapipe a rig's dense-attribute cost
+  // at 128x128 was a third of its cost at 512x512).
+  RenderSettings render;
   // Per round, the weights of every setup (cycled through); empty: each setup's typicalWeights.
   std::vector<std::vector<std::vector<float>>> poses;
+  // Per setup, how it is drawn (transform, material, texture, skin and joints; the trial sets
+  // `morph`); empty: untextured at the origin. Fragment work and texture reads change what a
+  // method's vertex stage or host time costs the frame.
+  std::vector<DrawItem> items;
 };
 // Throws Error where `setups` is empty. A single shortlisted candidate is taken as predicted.
 MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model, std::span<const MethodSetup> setups,

@@ -99,9 +99,10 @@ class PosedScene {
 // chooseMethod() (methods/cost_model.h) weighs for auto.
 std::vector<MeshLoad> assetLoads(const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights);
 // auto for an asset in this pose: chooseMethodByTrial() (render/cost_calibration.h) over its drawn
-// primitives, each uploaded for the trial and gone after it.
+// primitives, each uploaded for the trial and gone after it, drawn with `render`'s settings.
 MethodChoice chooseAssetMethod(const GpuDevice& device, const CostModel& model, const MorphAsset& asset,
-                               const std::vector<std::vector<float>>& meshWeights, const MethodOptions& options = {});
+                               const std::vector<std::vector<float>>& meshWeights, const MethodOptions& options = {},
+                               const RenderSettings& render = {});
 
 // Bounds of a skinned mesh posed with these weights and joint matrices, from a posed evaluation:
 // its base vertices skinned on the host, grown by how far the morph reaches beyond the base (the
