@@ -97,32 +97,36 @@ TEST_F(GpuTest, AutoIsResolvedByTheCostModelWhereverAMethodIsNamed) {
 // The trial settles what the model shortlists on the caller's own meshes: here a model that
 // wrongly ranks dense-compute first, on a mesh where it reads 128 dense targets per vertex and
 // cpu adds 0.5% of them (frames 3x apart under the validation layer, the morphs 100x: the pick
-// does not hang on noise). A shortlist of one is the prediction as it is, with no frames drawn.
+// does not hang on noise). A shortlist of one, or an idle prediction, is taken as it is, with no
+// frames drawn.
 TEST_F(GpuTest, AutoByTrialPicksTheCheaperOfTheShortlistOnTheCallersMeshes) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 40000, .targets = 128, .density = 0.005, .seed = 6});
   const GpuMesh gpu(context().device(), mesh);
   CostModel model;
   model.device = "a test model";
-  model.methods["dense-compute"] = {0.010, 0.0, 0.0, 0.0};
-  model.methods["cpu"] = {0.012, 0.0, 0.0, 0.0};
-  model.methods["sparse"] = {5.0, 0.0, 0.0, 0.0};  // past the shortlist: never tried
+  model.methods["dense-compute"] = {0.10, 0.0, 0.0, 0.0};
+  model.methods["cpu"] = {0.12, 0.0, 0.0, 0.0};
+  model.methods["sparse"] = {5.0, 0.0, 0.0, 0.0};  // past the shortlist (10x): never tried
   const std::vector<float> all(128, 1.0f);
   const std::vector<MethodSetup> setups = {{mesh, gpu, {}, all}};
   const MethodChoice choice = chooseMethodByTrial(context().device(), model, setups, {.warmup = 2, .rounds = 7, .minRounds = 7});
   EXPECT_EQ(choice.method, "cpu") << choice.reason;
-  EXPECT_DOUBLE_EQ(choice.predictedMs, 0.012);
+  EXPECT_DOUBLE_EQ(choice.predictedMs, 0.12);
   EXPECT_THAT(choice.reason, HasSubstr("trial: medians over 7 interleaved rounds"));
   const std::string tried = choice.reason.substr(0, choice.reason.find("; predicted "));
   EXPECT_THAT(tried, HasSubstr("dense-compute "));
   EXPECT_THAT(tried, Not(HasSubstr("sparse ")));
-  EXPECT_THAT(choice.reason, HasSubstr("predicted dense-compute: predicted 0.010 ms"));
+  EXPECT_THAT(choice.reason, HasSubstr("predicted dense-compute: predicted 0.100 ms"));
   ASSERT_EQ(choice.ranked.size(), 3u);
   EXPECT_EQ(choice.ranked[0].first, "dense-compute");
 
-  model.methods["cpu"].fixedMs = 1.0;  // now past 3x the cheapest: nothing to try
+  model.methods["cpu"].fixedMs = 2.0;  // now past 10x the cheapest: nothing to try
   const MethodChoice alone = chooseMethodByTrial(context().device(), model, setups);
   EXPECT_EQ(alone.method, "dense-compute");
   EXPECT_THAT(alone.reason, Not(HasSubstr("trial")));
+  model.methods["cpu"].fixedMs = 0.011;  // an idle pose's prediction: within noise of zero, as predicted
+  model.methods["dense-compute"].fixedMs = 0.010;
+  EXPECT_THAT(chooseMethodByTrial(context().device(), model, setups).reason, Not(HasSubstr("trial")));
   EXPECT_THAT([&] { chooseMethodByTrial(context().device(), model, {}); },
               ::testing::ThrowsMessage<Error>(HasSubstr("no meshes")));
 }

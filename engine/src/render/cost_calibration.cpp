@@ -187,7 +187,8 @@ MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model
   std::vector<MeshLoad> loads;
   for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights, s.options.evaluator.weightThreshold));
   MethodChoice predicted = chooseMethod(model, loads, setups[0].options.binding);
-  const double best = std::max(predicted.ranked[0].second, 0.01);  // near zero every method is noise
+  if (predicted.ranked[0].second < options.idleMs) return predicted;
+  const double best = predicted.ranked[0].second;
   std::vector<std::string> shortlist;
   for (const auto& [name, ms] : predicted.ranked) {
     if (shortlist.size() < options.maxCandidates && ms <= options.shortlistRatio * best) shortlist.push_back(name);
