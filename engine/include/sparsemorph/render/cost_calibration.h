@@ -42,9 +42,11 @@ struct TrialOptions {
   double idleMs = 0.02;
   std::uint32_t maxCandidates = 3;
   int warmup = 3;
+  // 41 rounds pick right on lavapipe where 9-25 did not: a frame there varies by +-2 ms, and two
+  // methods 0.3 ms apart need that many to be told apart.
   int rounds = 41;
-  int minRounds = 9;
-  double budgetSeconds = 1.0;
+  int minRounds = 21;
+  double budgetSeconds = 3.0;
   // The frames the morph will be drawn into: a method's added cost depends on how much raster
   // work its vertex stage or its host time overlaps (on lavapipe a rig's dense-attribute cost
   // at 128x128 was a third of its cost at 512x512).
