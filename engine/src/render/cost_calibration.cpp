@@ -181,77 +181,67 @@ CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated) {
   return model;
 }
 
-MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model, std::span<const MethodSetup> setups,
-                                 const TrialOptions& options) {
-  if (setups.empty()) throw Error("choosing a method by trial: no meshes");
-  std::vector<MeshLoad> loads;
-  for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights, s.options.evaluator.weightThreshold));
-  MethodChoice predicted = chooseMethod(model, loads, setups[0].options.binding);
-  if (predicted.ranked[0].second < options.idleMs) return predicted;
-  const double best = predicted.ranked[0].second;
-  std::vector<std::string> shortlist;
-  for (const auto& [name, ms] : predicted.ranked) {
-    if (shortlist.size() < options.maxCandidates && ms <= options.shortlistRatio * best) shortlist.push_back(name);
-  }
-  if (shortlist.size() < 2) return predicted;
+namespace {
 
-  // Each setup's weights in round r: the poses cycled through, or its typical weights (all ones
-  // where it has none, as the prediction assumes).
+// A trial's inputs per setup and round: the poses cycled through, or the setup's typical weights
+// (all ones where it has none, as the prediction assumes); its draw item with `morph` set.
+struct TrialInputs {
+  const TrialOptions& options;
   std::vector<std::vector<float>> typical;
-  for (const MethodSetup& s : setups) {
-    typical.emplace_back(s.typicalWeights.begin(), s.typicalWeights.end());
-    if (typical.back().empty()) typical.back().assign(s.mesh.targetCount(), 1.0f);
+
+  TrialInputs(const TrialOptions& o, std::span<const MethodSetup> setups) : options(o) {
+    for (const MethodSetup& s : setups) {
+      typical.emplace_back(s.typicalWeights.begin(), s.typicalWeights.end());
+      if (typical.back().empty()) typical.back().assign(s.mesh.targetCount(), 1.0f);
+    }
   }
-  const auto weightsOf = [&](int round, std::size_t i) -> const std::vector<float>& {
+  const std::vector<float>& weights(int round, std::size_t i) const {
     if (options.poses.empty()) return typical[i];
     const auto& pose = options.poses[std::size_t(round) % options.poses.size()];
     return i < pose.size() ? pose[i] : typical[i];
-  };
-  const auto itemOf = [&](std::size_t i, const MeshMorph* morph) {
+  }
+  DrawItem item(std::size_t i, const MeshMorph* morph) const {
     DrawItem item = i < options.items.size() ? options.items[i] : DrawItem{};
     item.morph = morph;
     return item;
-  };
+  }
+};
+
+// Interleaved rounds of `names` (the floor first) on the setups, in a fresh seeded order each
+// round, until `options.rounds`, or past the budget once `minRounds` are done. Returns, cheapest
+// first, each candidate's median of (its frame - the floor's frame of the same round); `rounds`
+// gets how many rounds were measured.
+std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device, std::span<const MethodSetup> setups,
+                                                         const std::vector<std::string>& names,
+                                                         const TrialOptions& options, int& rounds) {
+  const TrialInputs in(options, setups);
   Bounds framing;
   for (std::size_t i = 0; i < setups.size(); ++i) {
-    framing.add(conservativeBounds(setups[i].mesh, weightsOf(0, i)).transformed(itemOf(i, nullptr).model));
+    framing.add(conservativeBounds(setups[i].mesh, in.weights(0, i)).transformed(in.item(i, nullptr).model));
   }
-
-  const RenderSettings& settings = options.render;
-  OffscreenRenderer renderer(device, settings);
+  OffscreenRenderer renderer(device, options.render);
   struct Candidate {
-    std::string name;
     std::vector<std::unique_ptr<MeshMorph>> morphs;
     std::vector<DrawItem> items;
     std::vector<double> frames;
   };
-  // The floor first: each round's cost of a candidate is its frame minus the floor's frame of the
-  // same round, which cancels what the whole machine did meanwhile (as morphbench measures).
   std::vector<Candidate> candidates;
-  const MethodInfo* floor = nullptr;
-  for (const MethodInfo& m : morphMethods()) {
-    if (m.cost.role == AutoRole::Floor && !floor) floor = &m;
-  }
-  if (!floor) throw Error("choosing a method by trial needs a floor method (AutoRole::Floor)");
-  shortlist.insert(shortlist.begin(), std::string(floor->name));
-  for (const std::string& name : shortlist) {
-    Candidate c{name, createMorphs(name, setups), {}, {}};
-    for (std::size_t i = 0; i < c.morphs.size(); ++i) c.items.push_back(itemOf(i, c.morphs[i].get()));
+  for (const std::string& name : names) {
+    Candidate c{createMorphs(name, setups), {}, {}};
+    for (std::size_t i = 0; i < c.morphs.size(); ++i) c.items.push_back(in.item(i, c.morphs[i].get()));
     candidates.push_back(std::move(c));
   }
   const auto started = std::chrono::steady_clock::now();
-  int rounds = 0;
-  // A fresh order every round (seeded: the same trial twice draws alike), so that no method
-  // always follows the same one.
   std::vector<std::size_t> order(candidates.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::mt19937 shuffle(12345);
+  std::mt19937 shuffle(12345);  // no method always follows the same one; the same trial twice draws alike
+  rounds = 0;
   for (int round = 0; round < options.warmup + options.rounds; ++round) {
     std::shuffle(order.begin(), order.end(), shuffle);
     for (const std::size_t k : order) {
       Candidate& c = candidates[k];
       const auto start = std::chrono::steady_clock::now();
-      for (std::size_t i = 0; i < c.morphs.size(); ++i) c.morphs[i]->setWeights(weightsOf(round, i));
+      for (std::size_t i = 0; i < c.morphs.size(); ++i) c.morphs[i]->setWeights(in.weights(round, i));
       const double hostMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       const FrameTimings t = renderer.drawFrame(c.items, framing);
       if (round >= options.warmup) c.frames.push_back(t.wallMs + hostMs);
@@ -264,9 +254,37 @@ MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model
   for (std::size_t k = 1; k < candidates.size(); ++k) {
     std::vector<double> added;
     for (int r = 0; r < rounds; ++r) added.push_back(candidates[k].frames[r] - candidates[0].frames[r]);
-    measured.emplace_back(median(added), candidates[k].name);
+    measured.emplace_back(median(added), names[k]);
   }
   std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  return measured;
+}
+
+}  // namespace
+
+MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model, std::span<const MethodSetup> setups,
+                                 const TrialOptions& options) {
+  if (setups.empty()) throw Error("choosing a method by trial: no meshes");
+  std::vector<MeshLoad> loads;
+  for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights, s.options.evaluator.weightThreshold));
+  MethodChoice predicted = chooseMethod(model, loads, setups[0].options.binding);
+  if (predicted.ranked[0].second < options.idleMs) return predicted;
+  const double best = predicted.ranked[0].second;
+  // The floor first: each round's cost of a candidate is its frame minus the floor's frame of the
+  // same round, which cancels what the whole machine did meanwhile (as morphbench measures).
+  const MethodInfo* floor = nullptr;
+  for (const MethodInfo& m : morphMethods()) {
+    if (m.cost.role == AutoRole::Floor && !floor) floor = &m;
+  }
+  if (!floor) throw Error("choosing a method by trial needs a floor method (AutoRole::Floor)");
+  std::vector<std::string> names = {std::string(floor->name)};
+  for (const auto& [name, ms] : predicted.ranked) {
+    if (names.size() <= options.maxCandidates && ms <= options.shortlistRatio * best) names.push_back(name);
+  }
+  if (names.size() < 3) return predicted;  // the floor and one candidate: nothing to choose
+
+  int rounds = 0;
+  const auto measured = measureTrial(device, setups, names, options, rounds);
   MethodChoice choice = predicted;
   choice.method = measured[0].second;
   for (const auto& [name, ms] : predicted.ranked) {
@@ -277,9 +295,10 @@ MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model
     choice.reason += (i == 1 ? "; " : ", ") + measured[i].second + util::formatNumbers(" %.3f", measured[i].first);
   }
   choice.reason += " (trial: medians over " + std::to_string(rounds) + " interleaved rounds at " +
-                   std::to_string(settings.width) + "x" + std::to_string(settings.height) + " of each frame less " +
-                   std::string(floor->name) + "'s, the " + std::to_string(measured.size()) + " methods predicted within " +
-                   util::formatNumbers("%.1fx", options.shortlistRatio) + " of the cheapest); predicted " + predicted.reason;
+                   std::to_string(options.render.width) + "x" + std::to_string(options.render.height) +
+                   " of each frame less " + std::string(floor->name) + "'s, the " + std::to_string(measured.size()) +
+                   " methods predicted within " + util::formatNumbers("%.1fx", options.shortlistRatio) +
+                   " of the cheapest); predicted " + predicted.reason;
   return choice;
 }
 
