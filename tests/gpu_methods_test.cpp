@@ -124,9 +124,10 @@ TEST_F(GpuTest, AutoByTrialPicksTheCheaperOfTheShortlistOnTheCallersMeshes) {
   const MethodChoice alone = chooseMethodByTrial(context().device(), model, setups);
   EXPECT_EQ(alone.method, "dense-compute");
   EXPECT_THAT(alone.reason, Not(HasSubstr("trial")));
-  model.methods["cpu"].fixedMs = 0.011;  // an idle pose's prediction: within noise of zero, as predicted
-  model.methods["dense-compute"].fixedMs = 0.010;
-  EXPECT_THAT(chooseMethodByTrial(context().device(), model, setups).reason, Not(HasSubstr("trial")));
+  model.methods["cpu"].fixedMs = 0.12;  // an idle pose: every method within noise of zero, as predicted
+  const std::vector<float> idle(128, 0.0f);
+  const std::vector<MethodSetup> resting = {{mesh, gpu, {}, idle}};
+  EXPECT_THAT(chooseMethodByTrial(context().device(), model, resting).reason, Not(HasSubstr("trial")));
   EXPECT_THAT([&] { chooseMethodByTrial(context().device(), model, {}); },
               ::testing::ThrowsMessage<Error>(HasSubstr("no meshes")));
 }

@@ -268,7 +268,7 @@ MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model
   std::vector<MeshLoad> loads;
   for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights, s.options.evaluator.weightThreshold));
   MethodChoice predicted = chooseMethod(model, loads, setups[0].options.binding);
-  if (predicted.ranked[0].second < options.idleMs) return predicted;
+  if (std::all_of(loads.begin(), loads.end(), [](const MeshLoad& l) { return l.activeTargets == 0; })) return predicted;
   const double best = predicted.ranked[0].second;
   // The floor first: each round's cost of a candidate is its frame minus the floor's frame of the
   // same round, which cancels what the whole machine did meanwhile (as morphbench measures).

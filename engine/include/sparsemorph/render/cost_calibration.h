@@ -35,11 +35,10 @@ CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated = n
 // frame of the same round). Rounds stop after `budgetSeconds` once `minRounds` are done. The
 // model is fitted on procedural meshes; on lavapipe it misjudged small faces and scenes of
 // several meshes by up to 1.6x where two methods were close (benchmarks/RESULTS.md).
-// A pose whose cheapest prediction is under `idleMs` (every target idle: the sparse methods
-// record nothing) is taken as predicted: there every method is within noise of zero.
+// An idle pose (no active target in any setup: the sparse methods record nothing) is taken as
+// predicted: there every method is within noise of zero.
 struct TrialOptions {
   double shortlistRatio = 10.0;  // the model underrated sparse-vertex 10x on a 64-target mesh
-  double idleMs = 0.02;
   std::uint32_t maxCandidates = 3;
   int warmup = 3;
   // 41 rounds pick right on lavapipe where 9-25 did not: a frame there varies by +-2 ms, and two
