@@ -88,6 +88,14 @@ std::vector<std::pair<std::uint32_t, std::uint64_t>> meanLoads(const Workload& w
   return out;
 }
 
+// The methods' options from morphbench's (auto resolved by the cost model where named).
+sm::MethodOptions methodOptionsOf(const RunOptions& options) {
+  return {.binding = options.binding,
+          .attributeLayout = options.layout,
+          .cpuThreads = options.cpuThreads,
+          .costModel = options.costModel};
+}
+
 // One state per method, its morphs built for every part; a method that cannot hold the
 // workload keeps the reason and is skipped.
 std::vector<MethodState> createStates(const Workload& workload,
@@ -95,11 +103,7 @@ std::vector<MethodState> createStates(const Workload& workload,
                                       const RunOptions& options, const std::string& autoMethod,
                                       const Progress& progress) {
   const auto& parts = workload.parts();
-  const sm::MethodOptions methodOptions{
-      .binding = options.binding,
-      .attributeLayout = options.layout,
-      .cpuThreads = options.cpuThreads,
-      .costModel = options.costModel};
+  const sm::MethodOptions methodOptions = methodOptionsOf(options);
   const std::vector<std::vector<float>> typical = workload.weightsAt(0);  // what auto weighs
   std::vector<MethodState> states;
   for (const std::string& method : options.methods) {
@@ -262,8 +266,7 @@ void addErrors(MethodResult& r, MethodState& m, const Workload& workload,
 sm::MethodChoice autoChoice(const sm::GpuDevice& device, const Workload& workload,
                             const std::vector<const sm::GpuMesh*>& gpuMeshes, const RunOptions& options) {
   const auto& parts = workload.parts();
-  const sm::MethodOptions methodOptions{
-      .binding = options.binding, .attributeLayout = options.layout, .cpuThreads = options.cpuThreads};
+  const sm::MethodOptions methodOptions = methodOptionsOf(options);
   sm::TrialOptions trial;
   trial.render = options.render;
   const std::uint32_t poses = workload.animated() ? std::min<std::uint32_t>(options.frames, 9) : 1;

@@ -53,6 +53,8 @@ struct MorphEvaluator::Shared {
   void createPipelines();
   // The accumulate pass; `storageRecords`: it reads the storage-buffer segments, not the texel view.
   vk::Pipeline createAccumulate(bool storageRecords) const;
+  // The records span several segments: no one texel view holds them (`accumulate` reads storage).
+  bool recordsSpanSegments() const { return segments.size() > 1; }
 };
 
 // Storage-buffer descriptors of the evaluator's set layout (the delta array counts SM_MAX_SEGMENTS);

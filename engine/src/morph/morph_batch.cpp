@@ -78,7 +78,7 @@ struct MorphBatch::Impl {
     writeSets();
     const auto withTangents = std::find_if(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->tangents; });
     const MorphEvaluator::Shared& chosen = withTangents != meshes.end() ? **withTangents : *meshes[0];
-    if ((chosen.segments.size() > 1) == storageRecords) {
+    if (chosen.recordsSpanSegments() == storageRecords) {
       accumulate = chosen.accumulate.get();
     } else {
       ownAccumulate = chosen.createAccumulate(storageRecords);
@@ -96,7 +96,7 @@ struct MorphBatch::Impl {
     }
     recordTexels = meshes[0]->firstSegmentTexels.get();  // bound, never read, where no mesh has deltas
     if (withDeltas.empty()) return;
-    storageRecords = std::any_of(withDeltas.begin(), withDeltas.end(), [&](std::uint32_t i) { return meshes[i]->segments.size() > 1; });
+    storageRecords = std::any_of(withDeltas.begin(), withDeltas.end(), [&](std::uint32_t i) { return meshes[i]->recordsSpanSegments(); });
     if (storageRecords) return;
     if (withDeltas.size() == 1) {
       recordTexels = meshes[withDeltas[0]]->firstSegmentTexels.get();

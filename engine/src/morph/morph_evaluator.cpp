@@ -151,7 +151,7 @@ void MorphEvaluator::Shared::createPipelines() {
   const VkSpecializationMapEntry entry{SM_SPEC_COMPACT_WG_SIZE, 0, sizeof width};
   const VkSpecializationInfo compactSpec{1, &entry, sizeof width, &width};
   compact = vk::createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, &compactSpec);
-  accumulate = createAccumulate(segments.size() > 1);
+  accumulate = createAccumulate(recordsSpanSegments());
   finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv, tangents, skinned());
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 
 #include "sparsemorph/error.h"
@@ -277,11 +278,12 @@ MethodChoice chooseAssetMethod(const GpuDevice& device, const CostModel& model, 
     }
   }
   if (meshes.empty()) throw Error("choosing a method: the asset draws no mesh");
-  std::vector<std::unique_ptr<GpuMesh>> uploaded;
+  std::map<const MorphMesh*, std::unique_ptr<GpuMesh>> uploaded;  // a primitive two nodes draw: once
   std::vector<MethodSetup> setups;
   for (std::size_t i = 0; i < meshes.size(); ++i) {
-    uploaded.push_back(std::make_unique<GpuMesh>(device, *meshes[i]));
-    setups.push_back({*meshes[i], *uploaded.back(), options, weights[i]});
+    auto& gpu = uploaded[meshes[i]];
+    if (!gpu) gpu = std::make_unique<GpuMesh>(device, *meshes[i]);
+    setups.push_back({*meshes[i], *gpu, options, weights[i]});
   }
   TrialOptions trial;
   trial.render = render;
