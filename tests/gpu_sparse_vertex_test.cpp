@@ -146,33 +146,80 @@ void expectSparseVertexDrawsAsTheComputePath(Context& context, std::uint32_t tar
   EXPECT_TRUE(compareImages(draw(renderer, *posed, framing), reference, close).pass);
 }
 
-// The head's triangles that no target moves are drawn apart, without the gather: its own index
-// buffer holds every triangle once, those first. The head's draws below (equal to the compute
-// path's) cover both parts. (The same split of the fused sparse path's draw measured 25% slower
-// on lavapipe: its vertex stage costs little per vertex, and a second draw more than it saves.)
-TEST_F(GpuTest, SparseVertexDrawsTheStillTrianglesWithoutTheGather) {
-  const MorphAsset asset = loadGltf(kRoot / "assets/head/head.glb");
-  const MorphMesh& mesh = asset.meshes.at(0).primitives.at(0).geometry;
-  const GpuMesh gpu(context().device(), mesh);
-  const auto morph = createMorph("sparse-vertex", {mesh, gpu});
-  morph->setWeights(makeRandomWeights(mesh.targetCount(), 5, 3));
-  const VertexInputs in = morph->vertexInputs();
-  ASSERT_EQ(in.kind, VertexInputs::Kind::Program);
-  EXPECT_NE(in.splitIndices, VK_NULL_HANDLE);
+// Index count of the triangles none of whose vertices a delta of `targets` (a mask) names.
+std::size_t stillIndices(const MorphMesh& mesh, const std::vector<bool>& targets) {
   std::vector<bool> moved(mesh.vertexCount(), false);
-  for (const MorphTarget& t : mesh.targets) {
-    for (const SparseDelta& d : t.deltas) moved[d.vertex] = true;
+  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
+    if (!targets[t]) continue;
+    for (const SparseDelta& d : mesh.targets[t].deltas) moved[d.vertex] = true;
   }
   std::size_t still = 0;
   for (std::size_t i = 0; i < mesh.indices.size(); i += 3) {
     still += moved[mesh.indices[i]] || moved[mesh.indices[i + 1]] || moved[mesh.indices[i + 2]] ? 0 : 3;
   }
-  // Still: no delta names its vertices. The method also counts as still the vertices whose
-  // deltas all quantize to zero (they are not stored), so it draws at least those apart.
-  EXPECT_GT(still, mesh.indices.size() / 3);
-  EXPECT_GE(in.plainIndexCount, still);
-  EXPECT_LT(in.plainIndexCount, mesh.indices.size());
-  EXPECT_EQ(in.plainIndexCount % 3, 0u);
+  return still;
+}
+
+// The head's triangles that the frame's active targets do not move are drawn apart, without the
+// gather: the method's own index buffer holds every triangle once, those first, split again when
+// the active targets change; with mapped weights (the host no longer knows which are active) the
+// split is by the triangles no target moves. Still counts are at least those from the deltas the
+// mesh holds: the method also counts as still the vertices whose deltas all quantize to zero
+// (not stored). The head's draws in the test below (equal to the compute path's) cover both
+// parts. (The same split of the fused sparse path's draw measured 25% slower on lavapipe: its
+// vertex stage costs little per vertex, and a second draw more than it saves.)
+TEST_F(GpuTest, SparseVertexDrawsTheTrianglesTheActiveTargetsLeaveStillWithoutTheGather) {
+  const MorphAsset asset = loadGltf(kRoot / "assets/head/head.glb");
+  const MorphMesh& mesh = asset.meshes.at(0).primitives.at(0).geometry;
+  const GpuMesh gpu(context().device(), mesh);
+  const auto morph = createMorph("sparse-vertex", {mesh, gpu});
+  const std::size_t neverMoved = stillIndices(mesh, std::vector<bool>(mesh.targetCount(), true));
+  EXPECT_GT(neverMoved, mesh.indices.size() / 3);
+  std::vector<std::uint32_t> plain;
+  for (const std::uint32_t seed : {3u, 4u}) {
+    const std::vector<float> weights = makeRandomWeights(mesh.targetCount(), 5, seed);
+    morph->setWeights(weights);
+    const VertexInputs in = morph->vertexInputs();
+    ASSERT_EQ(in.kind, VertexInputs::Kind::Program);
+    EXPECT_NE(in.splitIndices, VK_NULL_HANDLE);
+    std::vector<bool> active(mesh.targetCount());
+    for (std::size_t t = 0; t < active.size(); ++t) active[t] = weights[t] != 0.0f;
+    EXPECT_GE(in.plainIndexCount, stillIndices(mesh, active)) << "seed " << seed;
+    EXPECT_GT(in.plainIndexCount, neverMoved) << "five targets leave more still than all of them";
+    EXPECT_LT(in.plainIndexCount, mesh.indices.size());
+    EXPECT_EQ(in.plainIndexCount % 3, 0u);
+    plain.push_back(in.plainIndexCount);
+  }
+  EXPECT_NE(plain[0], plain[1]) << "other active targets, another split";
+  std::fill_n(morph->mappedWeights().begin(), mesh.targetCount(), 0.5f);
+  const VertexInputs in = morph->vertexInputs();
+  EXPECT_NE(in.splitIndices, VK_NULL_HANDLE);
+  EXPECT_GE(in.plainIndexCount, neverMoved);
+  EXPECT_LT(in.plainIndexCount, plain[0]);
+}
+
+// One morph drawn in pose after pose whose active targets differ: each draw equals the compute
+// path's (the frame's split made again, in place, for each).
+TEST_F(GpuTest, SparseVertexSplitsAgainWhenTheActiveTargetsChange) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 6000, .targets = 40, .density = 0.06, .seed = 12});
+  const GpuMesh gpu(context().device(), mesh);
+  RenderSettings settings;
+  settings.width = settings.height = 128;
+  OffscreenRenderer renderer(context().device(), settings);
+  const auto sparse = createMorph("sparse", {mesh, gpu});
+  const auto vertex = createMorph("sparse-vertex", {mesh, gpu});
+  std::vector<float> all(mesh.targetCount(), 1.0f);
+  const Bounds framing = conservativeBounds(mesh, all);
+  const CompareSettings close{.threshold = 1.0f / 255.0f, .failFraction = 0.0};
+  std::vector<std::uint32_t> plain;
+  for (const std::uint32_t seed : {1u, 2u, 3u, 1u}) {
+    const std::vector<float> weights = makeRandomWeights(mesh.targetCount(), 3, seed, -1.0f, 2.0f);
+    for (MeshMorph* m : {sparse.get(), vertex.get()}) m->setWeights(weights);
+    plain.push_back(vertex->vertexInputs().plainIndexCount);
+    EXPECT_TRUE(compareImages(draw(renderer, *vertex, framing), draw(renderer, *sparse, framing), close).pass) << "seed " << seed;
+  }
+  EXPECT_NE(plain[0], plain[1]);
+  EXPECT_EQ(plain[0], plain[3]) << "the same active targets, the same split";
 }
 
 TEST_F(GpuTest, SparseVertexDrawsTheBundledHeadAsTheComputePathDoes) {

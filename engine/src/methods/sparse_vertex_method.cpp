@@ -49,6 +49,7 @@ struct SparseVertexMesh {
   vk::BufferView tableWordView;        // the same table as R32_UINT words
   vk::BufferView recordView;
   StillTriangles split;  // the triangles no record moves, drawn without the gather
+  TriangleGroups groups;  // host weights: the triangles the frame's active targets leave still, per frame
   vk::BufferView stepView;
   vk::DescriptorSetLayout setLayout;   // the method's set: vertex stage and pose pass
   vk::DescriptorSetLayout poseLayout;  // the pose pass's own set
@@ -175,6 +176,12 @@ void splitTriangles(SparseVertexMesh& m, const MorphMesh& mesh, const std::vecto
         return false;
       },
       m.name + " sparse-vertex");
+  if (m.maskWords > 3) return;  // the frame's split takes up to three mask words; past them, the stored split
+  m.groups = groupTriangles(mesh.indices, [&](std::uint32_t v) {
+    TriangleGroups::Mask mask{};
+    for (std::uint32_t w = 0; w < m.maskWords; ++w) mask[w] = table[std::size_t(v) * stride + 1 + w];
+    return mask;
+  });
 }
 
 std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
@@ -274,6 +281,7 @@ class SparseVertexMorph final : public MeshMorph {
       }
     }
     setVariant(false, records);
+    if (!idle_) splitForFrame({mask[0], mesh_->maskWords > 1 ? mask[1] : 0u, mesh_->maskWords > 2 ? mask[2] : 0u});
     // The first words again in the parameter block, where every lane reads them as one uniform.
     auto* params = static_cast<gpu::SparseVertexParams*>(params_.mapped());
     std::memcpy(params->activeWords, mask, std::min<std::size_t>(mesh_->maskWords, SM_SV_UNIFORM_WORDS) * 4);
@@ -298,7 +306,12 @@ class SparseVertexMorph final : public MeshMorph {
     if (!fused_) return {VertexInputs::Kind::Vertices, output_.get()};
     VertexInputs in{VertexInputs::Kind::Program, mesh_->base.baseVertexBuffer()};
     in.program = &program_;
-    mesh_->split.applyTo(in, geometry().indexCount);
+    if (!mapped_ && frameSplit_ && mesh_->groups.indices.size() == geometry().indexCount) {
+      in.splitIndices = frameIndices_.get();
+      in.plainIndexCount = framePlain_;
+    } else {
+      mesh_->split.applyTo(in, geometry().indexCount);
+    }
     return in;
   }
 
@@ -316,7 +329,7 @@ class SparseVertexMorph final : public MeshMorph {
   MethodReport report() const override {
     MethodReport r;
     r.deviceBytes = mesh_->table.size() + mesh_->firsts.size() + mesh_->recordBuffer.size() + mesh_->stepBuffer.size() +
-                    mesh_->split.indices.size() + active_.size() + scales_.size() + params_.size() + weights_.size() +
+                    mesh_->split.indices.size() + frameIndices_.size() + active_.size() + scales_.size() + params_.size() + weights_.size() +
                     output_.size() + tangentsOut_.size();
     return r;
   }
@@ -326,6 +339,22 @@ class SparseVertexMorph final : public MeshMorph {
   }
 
  private:
+  // The frame's split (TriangleGroups): the triangles that none of `active`'s targets moves first,
+  // drawn without the gather. Written again only when the active mask changes (an animation
+  // keeps one for many frames: 11 masks in the bundled head's 33 keys); the frame that last drew
+  // this morph is finished (setWeights' contract), so the host may write the buffer in place.
+  void splitForFrame(const TriangleGroups::Mask& active) {
+    if (mesh_->groups.empty() || !fused_) return;
+    if (frameSplit_ && active == frameMask_) return;
+    if (!frameIndices_.get()) {
+      frameIndices_ = vk::GpuBuffer(mesh_->base.device(), mesh_->groups.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                                    vk::MemoryUse::HostVisible, mesh_->name + " sparse-vertex frame split indices");
+    }
+    framePlain_ = mesh_->groups.split(active, static_cast<std::uint32_t*>(frameIndices_.mapped()));
+    frameMask_ = active;
+    frameSplit_ = true;
+  }
+
   // `records`: the records the pose reads (mapped weights: every one).
   void setVariant(bool mapped, std::uint64_t records) {
     static_cast<gpu::SparseVertexParams*>(params_.mapped())->mapped = mapped ? 1u : 0u;
@@ -399,6 +428,10 @@ class SparseVertexMorph final : public MeshMorph {
   bool mapped_ = false;
   vk::GpuBuffer output_, tangentsOut_;
   vk::SingleDescriptorSet poseSet_;
+  vk::GpuBuffer frameIndices_;  // the frame's split of the mesh's indices (splitForFrame)
+  TriangleGroups::Mask frameMask_{};
+  std::uint32_t framePlain_ = 0;
+  bool frameSplit_ = false;
 };
 
 std::unique_ptr<MeshMorph> createSparseVertex(const MethodSetup& s) {
