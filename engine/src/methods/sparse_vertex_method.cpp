@@ -7,6 +7,7 @@
 // vertices for engines that draw a mesh in several passes; read-backs use that pass too.
 #include <algorithm>
 #include <iterator>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 
@@ -310,7 +311,7 @@ class SparseVertexMorph final : public MeshMorph {
       in.splitIndices = frameIndices_.get();
       in.plainIndexCount = framePlain_;
     } else {
-      mesh_->split.applyTo(in, geometry().indexCount);
+      if (!std::getenv("SM_NOSTATIC")) mesh_->split.applyTo(in, geometry().indexCount);
     }
     return in;
   }
@@ -344,7 +345,7 @@ class SparseVertexMorph final : public MeshMorph {
   // keeps one for many frames: 11 masks in the bundled head's 33 keys); the frame that last drew
   // this morph is finished (setWeights' contract), so the host may write the buffer in place.
   void splitForFrame(const TriangleGroups::Mask& active) {
-    if (mesh_->groups.empty() || !fused_) return;
+    if (mesh_->groups.empty() || !fused_ || std::getenv("SM_NOSPLIT")) return;
     if (frameSplit_ && active == frameMask_) return;
     if (!frameIndices_.get()) {
       frameIndices_ = vk::GpuBuffer(mesh_->base.device(), mesh_->groups.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT,

@@ -208,7 +208,8 @@ struct TrialInputs {
 };
 
 // Interleaved rounds of `names` (the floor first) on the setups, in a fresh seeded order each
-// round, until `options.rounds`, or past the budget once `minRounds` are done. Returns, cheapest
+// round, until `options.rounds` (`maxRounds` while the two cheapest are close), or past the
+// budget once `minRounds` are done. Returns, cheapest
 // first, each candidate's median of (its frame - the floor's frame of the same round); `rounds`
 // gets how many rounds were measured.
 std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device, std::span<const MethodSetup> setups,
@@ -236,7 +237,22 @@ std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
   std::mt19937 shuffle(12345);  // no method always follows the same one; the same trial twice draws alike
   rounds = 0;
-  for (int round = 0; round < options.warmup + options.rounds; ++round) {
+  const auto ranked = [&] {
+    std::vector<std::pair<double, std::string>> measured;
+    for (std::size_t k = 1; k < candidates.size(); ++k) {
+      std::vector<double> added;
+      for (int r = 0; r < rounds; ++r) added.push_back(candidates[k].frames[r] - candidates[0].frames[r]);
+      measured.emplace_back(median(added), names[k]);
+    }
+    std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    return measured;
+  };
+  // The two cheapest within closeRatio (costs near zero compare by 0.05 ms).
+  const auto close = [&] {
+    const auto m = ranked();
+    return m.size() > 1 && m[1].first - m[0].first < (options.closeRatio - 1.0) * std::max(m[0].first, 0.05);
+  };
+  for (int round = 0; round < options.warmup + std::max(options.rounds, options.maxRounds); ++round) {
     std::shuffle(order.begin(), order.end(), shuffle);
     for (const std::size_t k : order) {
       Candidate& c = candidates[k];
@@ -249,15 +265,9 @@ std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device
     if (round >= options.warmup) ++rounds;
     const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (round >= options.warmup + options.minRounds - 1 && spent > options.budgetSeconds) break;
+    if (rounds >= options.rounds && !close()) break;
   }
-  std::vector<std::pair<double, std::string>> measured;
-  for (std::size_t k = 1; k < candidates.size(); ++k) {
-    std::vector<double> added;
-    for (int r = 0; r < rounds; ++r) added.push_back(candidates[k].frames[r] - candidates[0].frames[r]);
-    measured.emplace_back(median(added), names[k]);
-  }
-  std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  return measured;
+  return ranked();
 }
 
 }  // namespace

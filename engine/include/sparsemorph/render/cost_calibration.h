@@ -45,6 +45,11 @@ struct TrialOptions {
   // methods 0.3 ms apart need that many to be told apart.
   int rounds = 41;
   int minRounds = 21;
+  // Past `rounds`, while the two cheapest are within `closeRatio` of each other (their medians
+  // still moving by that much from round to round on lavapipe), up to `maxRounds` within the
+  // budget: the close calls get the rounds, the clear ones end early.
+  int maxRounds = 121;
+  double closeRatio = 1.25;
   double budgetSeconds = 3.0;
   // The frames the morph will be drawn into: a method's added cost depends on how much raster
   // work its vertex stage or its host time overlaps (on lavapipe a rig's dense-attribute cost
