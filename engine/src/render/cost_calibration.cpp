@@ -247,10 +247,12 @@ std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device
     std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     return measured;
   };
-  // The two cheapest within closeRatio (costs near zero compare by 0.05 ms).
+  // The two cheapest within closeRatio (costs near zero compare by 0.05 ms), or one cheaper than
+  // the floor, which costs nothing: the rounds' noise still larger than what they measure (seen on
+  // lavapipe: the bundled head's sparse at -0.2 ms after 41 rounds).
   const auto close = [&] {
     const auto m = ranked();
-    return m.size() > 1 && m[1].first - m[0].first < (options.closeRatio - 1.0) * std::max(m[0].first, 0.05);
+    return m.size() > 1 && (m[0].first < -0.02 || m[1].first - m[0].first < (options.closeRatio - 1.0) * std::max(m[0].first, 0.05));
   };
   for (int round = 0; round < options.warmup + std::max(options.rounds, options.maxRounds); ++round) {
     std::shuffle(order.begin(), order.end(), shuffle);

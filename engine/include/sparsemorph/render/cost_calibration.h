@@ -46,8 +46,8 @@ struct TrialOptions {
   int rounds = 41;
   int minRounds = 21;
   // Past `rounds`, while the two cheapest are within `closeRatio` of each other (their medians
-  // still moving by that much from round to round on lavapipe), up to `maxRounds` within the
-  // budget: the close calls get the rounds, the clear ones end early.
+  // still moving by that much from round to round on lavapipe) or one measures below the floor,
+  // up to `maxRounds` within the budget: the close calls get the rounds, the clear ones end early.
   int maxRounds = 121;
   double closeRatio = 1.25;
   double budgetSeconds = 3.0;
