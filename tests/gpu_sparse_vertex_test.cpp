@@ -199,7 +199,8 @@ TEST_F(GpuTest, SparseVertexDrawsTheTrianglesTheActiveTargetsLeaveStillWithoutTh
 }
 
 // One morph drawn in pose after pose whose active targets differ: each draw equals the compute
-// path's (the frame's split made again, in place, for each).
+// path's (the frame's split made again, in place, for each; none where it would leave less than
+// half the triangles still).
 TEST_F(GpuTest, SparseVertexSplitsAgainWhenTheActiveTargetsChange) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 6000, .targets = 40, .density = 0.06, .seed = 12});
   const GpuMesh gpu(context().device(), mesh);
@@ -220,6 +221,12 @@ TEST_F(GpuTest, SparseVertexSplitsAgainWhenTheActiveTargetsChange) {
   }
   EXPECT_NE(plain[0], plain[1]);
   EXPECT_EQ(plain[0], plain[3]) << "the same active targets, the same split";
+  // Most triangles moving: one draw, all through the gather (a second draw would cost more than
+  // it saves), and still what the compute path draws.
+  const std::vector<float> most = makeRandomWeights(mesh.targetCount(), 36, 5, -1.0f, 2.0f);
+  for (MeshMorph* m : {sparse.get(), vertex.get()}) m->setWeights(most);
+  EXPECT_EQ(vertex->vertexInputs().splitIndices, VK_NULL_HANDLE);
+  EXPECT_TRUE(compareImages(draw(renderer, *vertex, framing), draw(renderer, *sparse, framing), close).pass);
 }
 
 TEST_F(GpuTest, SparseVertexDrawsTheBundledHeadAsTheComputePathDoes) {

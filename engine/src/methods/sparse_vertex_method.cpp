@@ -7,7 +7,6 @@
 // vertices for engines that draw a mesh in several passes; read-backs use that pass too.
 #include <algorithm>
 #include <iterator>
-#include <cstdlib>
 #include <cstring>
 #include <memory>
 
@@ -138,6 +137,12 @@ int variantOf(const SparseVertexMesh& m, bool mapped, bool pairs = false) {
 // on lavapipe (AMD EPYC) 10% less on the scan preset (3.2 a vertex), 15% more on the bundled
 // head (0.1 a vertex), where every vertex pays one loop body at least (RESULTS.md).
 constexpr double kPairsAboveRecordsPerVertex = 1.0;
+
+// The still triangles are drawn apart (a second draw) only where they are at least this share of
+// the mesh's: measured on lavapipe (AMD EPYC, wall clock, interleaved x3), the ARKit-sized face's
+// frame split (33% still) cost 0.09-0.10 ms against one draw's 0.06-0.07; face-14's (64%) and the
+// bundled head's (72%) saved 0.1-0.15 ms a frame.
+constexpr double kSplitMinStillFraction = 0.5;
 
 void createPipelines(SparseVertexMesh& m) {
   const VkDevice device = m.base.device().device;
@@ -307,11 +312,14 @@ class SparseVertexMorph final : public MeshMorph {
     if (!fused_) return {VertexInputs::Kind::Vertices, output_.get()};
     VertexInputs in{VertexInputs::Kind::Program, mesh_->base.baseVertexBuffer()};
     in.program = &program_;
+    const auto pays = [&](std::uint32_t plain) { return plain >= kSplitMinStillFraction * geometry().indexCount; };
     if (!mapped_ && frameSplit_ && mesh_->groups.indices.size() == geometry().indexCount) {
-      in.splitIndices = frameIndices_.get();
-      in.plainIndexCount = framePlain_;
-    } else {
-      if (!std::getenv("SM_NOSTATIC")) mesh_->split.applyTo(in, geometry().indexCount);
+      if (pays(framePlain_)) {
+        in.splitIndices = frameIndices_.get();
+        in.plainIndexCount = framePlain_;
+      }
+    } else if (pays(mesh_->split.plainIndexCount)) {
+      mesh_->split.applyTo(in, geometry().indexCount);
     }
     return in;
   }
@@ -345,7 +353,7 @@ class SparseVertexMorph final : public MeshMorph {
   // keeps one for many frames: 11 masks in the bundled head's 33 keys); the frame that last drew
   // this morph is finished (setWeights' contract), so the host may write the buffer in place.
   void splitForFrame(const TriangleGroups::Mask& active) {
-    if (mesh_->groups.empty() || !fused_ || std::getenv("SM_NOSPLIT")) return;
+    if (mesh_->groups.empty() || !fused_) return;
     if (frameSplit_ && active == frameMask_) return;
     if (!frameIndices_.get()) {
       frameIndices_ = vk::GpuBuffer(mesh_->base.device(), mesh_->groups.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
