@@ -119,6 +119,14 @@ TEST_F(GpuTest, AutoByTrialPicksTheCheaperOfTheShortlistOnTheCallersMeshes) {
   EXPECT_THAT(choice.reason, HasSubstr("predicted dense-compute: predicted 0.100 ms"));
   ASSERT_EQ(choice.ranked.size(), 3u);
   EXPECT_EQ(choice.ranked[0].first, "dense-compute");
+  EXPECT_THAT(choice.reason, Not(HasSubstr("not told apart")));
+
+  // Where the rounds cannot tell the two cheapest apart (here: never, by the option), the model
+  // decides between them, and says so.
+  const MethodChoice tied = chooseMethodByTrial(context().device(), model, setups,
+                                                {.warmup = 2, .rounds = 7, .minRounds = 7, .maxRounds = 7, .apartErrors = 1e9});
+  EXPECT_EQ(tied.method, "dense-compute") << tied.reason;
+  EXPECT_THAT(tied.reason, HasSubstr("the two cheapest not told apart"));
 
   model.methods["cpu"].fixedMs = 2.0;  // now past 10x the cheapest: nothing to try
   const MethodChoice alone = chooseMethodByTrial(context().device(), model, setups);

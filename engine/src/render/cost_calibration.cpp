@@ -207,14 +207,34 @@ struct TrialInputs {
   }
 };
 
+// The median of b - a over paired rounds, and its standard error from the median absolute
+// deviation (1.2533 x 1.4826 x MAD / sqrt(n): a median's error under normal noise, robust to the
+// rounds an interfering wake-up slowed by milliseconds).
+struct PairedDifference {
+  double median = 0.0;
+  double error = 0.0;
+};
+PairedDifference pairedDifference(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> d(std::min(a.size(), b.size()));
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = b[i] - a[i];
+  const double m = median(d);
+  for (double& x : d) x = std::abs(x - m);
+  return {m, 1.2533 * 1.4826 * median(d) / std::sqrt(double(std::max<std::size_t>(d.size(), 1)))};
+}
+
+struct TrialMeasure {
+  std::vector<std::pair<double, std::string>> ranked;  // cheapest first: median of (frame - the floor's frame)
+  PairedDifference gap;  // the second cheapest's frames less the cheapest's, round by round
+  bool apart = true;     // that gap above options.apartErrors of its error
+  int rounds = 0;
+};
+
 // Interleaved rounds of `names` (the floor first) on the setups, in a fresh seeded order each
-// round, until `options.rounds` (`maxRounds` while the two cheapest are close), or past the
-// budget once `minRounds` are done. Returns, cheapest
-// first, each candidate's median of (its frame - the floor's frame of the same round); `rounds`
-// gets how many rounds were measured.
-std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device, std::span<const MethodSetup> setups,
-                                                         const std::vector<std::string>& names,
-                                                         const TrialOptions& options, int& rounds) {
+// round, until `options.rounds` (`maxRounds` while the two cheapest are not told apart), or past
+// the budget once `minRounds` are done.
+TrialMeasure measureTrial(const GpuDevice& device, std::span<const MethodSetup> setups, const std::vector<std::string>& names,
+                          const TrialOptions& options) {
+  int rounds = 0;
   const TrialInputs in(options, setups);
   Bounds framing;
   for (std::size_t i = 0; i < setups.size(); ++i) {
@@ -236,7 +256,6 @@ std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device
   std::vector<std::size_t> order(candidates.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
   std::mt19937 shuffle(12345);  // no method always follows the same one; the same trial twice draws alike
-  rounds = 0;
   const auto ranked = [&] {
     std::vector<std::pair<double, std::string>> measured;
     for (std::size_t k = 1; k < candidates.size(); ++k) {
@@ -247,12 +266,18 @@ std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device
     std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     return measured;
   };
-  // The two cheapest within closeRatio (costs near zero compare by 0.05 ms), or one cheaper than
-  // the floor, which costs nothing: the rounds' noise still larger than what they measure (seen on
-  // lavapipe: the bundled head's sparse at -0.2 ms after 41 rounds).
-  const auto close = [&] {
-    const auto m = ranked();
-    return m.size() > 1 && (m[0].first < -0.02 || m[1].first - m[0].first < (options.closeRatio - 1.0) * std::max(m[0].first, 0.05));
+  // Told apart: the two cheapest's paired gap above apartErrors of its error, and none cheaper
+  // than the floor, which costs nothing (a median below it: the rounds' noise still larger than
+  // what they measure; seen on lavapipe: the bundled head's sparse at -0.2 ms after 41 rounds).
+  const auto measure = [&] {
+    TrialMeasure t{ranked(), {}, true, rounds};
+    if (t.ranked.size() < 2) return t;
+    const auto frames = [&](const std::string& name) -> const std::vector<double>& {
+      return candidates[std::size_t(std::find(names.begin(), names.end(), name) - names.begin())].frames;
+    };
+    t.gap = pairedDifference(frames(t.ranked[0].second), frames(t.ranked[1].second));
+    t.apart = t.ranked[0].first >= -0.02 && t.gap.median > options.apartErrors * t.gap.error;
+    return t;
   };
   for (int round = 0; round < options.warmup + std::max(options.rounds, options.maxRounds); ++round) {
     std::shuffle(order.begin(), order.end(), shuffle);
@@ -267,9 +292,9 @@ std::vector<std::pair<double, std::string>> measureTrial(const GpuDevice& device
     if (round >= options.warmup) ++rounds;
     const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (round >= options.warmup + options.minRounds - 1 && spent > options.budgetSeconds) break;
-    if (rounds >= options.rounds && !close()) break;
+    if (rounds >= options.rounds && measure().apart) break;
   }
-  return ranked();
+  return measure();
 }
 
 }  // namespace
@@ -295,18 +320,29 @@ MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model
   }
   if (names.size() < 3) return predicted;  // the floor and one candidate: nothing to choose
 
-  int rounds = 0;
-  const auto measured = measureTrial(device, setups, names, options, rounds);
+  const TrialMeasure trial = measureTrial(device, setups, names, options);
+  const auto& measured = trial.ranked;
+  const auto predictedMs = [&](const std::string& method) {
+    for (const auto& [name, ms] : predicted.ranked) {
+      if (name == method) return ms;
+    }
+    return 0.0;
+  };
   MethodChoice choice = predicted;
   choice.method = measured[0].second;
-  for (const auto& [name, ms] : predicted.ranked) {
-    if (name == choice.method) choice.predictedMs = ms;
-  }
-  choice.reason = choice.method + util::formatNumbers(": measured %.3f ms", measured[0].first);
+  // Not told apart within the budget: of those two, the one the model predicts cheaper.
+  if (!trial.apart && predictedMs(measured[1].second) < predictedMs(measured[0].second)) choice.method = measured[1].second;
+  choice.predictedMs = predictedMs(choice.method);
+  choice.reason = measured[0].second + util::formatNumbers(": measured %.3f ms", measured[0].first);
   for (std::size_t i = 1; i < measured.size(); ++i) {
     choice.reason += (i == 1 ? "; " : ", ") + measured[i].second + util::formatNumbers(" %.3f", measured[i].first);
   }
-  choice.reason += " (trial: medians over " + std::to_string(rounds) + " interleaved rounds at " +
+  if (!trial.apart) {
+    choice.reason = choice.method + ", the two cheapest not told apart (" +
+                    util::formatNumbers("%.3f +- %.3f ms", trial.gap.median, trial.gap.error) +
+                    " between them), the one predicted cheaper; " + choice.reason;
+  }
+  choice.reason += " (trial: medians over " + std::to_string(trial.rounds) + " interleaved rounds at " +
                    std::to_string(options.render.width) + "x" + std::to_string(options.render.height) +
                    " of each frame less " + std::string(floor->name) + "'s, the " + std::to_string(measured.size()) +
                    " methods predicted within " + util::formatNumbers("%.1fx", options.shortlistRatio) +

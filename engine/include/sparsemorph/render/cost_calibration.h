@@ -45,11 +45,12 @@ struct TrialOptions {
   // methods 0.3 ms apart need that many to be told apart.
   int rounds = 41;
   int minRounds = 21;
-  // Past `rounds`, while the two cheapest are within `closeRatio` of each other (their medians
-  // still moving by that much from round to round on lavapipe) or one measures below the floor,
-  // up to `maxRounds` within the budget: the close calls get the rounds, the clear ones end early.
+  // Past `rounds`, while the two cheapest are not told apart (the median of their round-by-round
+  // difference at most `apartErrors` standard errors of it, or one measured below the floor), up
+  // to `maxRounds` within the budget: the close calls get the rounds, the clear ones end early.
+  // Still not told apart, the model's prediction decides between the two.
   int maxRounds = 121;
-  double closeRatio = 1.25;
+  double apartErrors = 1.5;
   double budgetSeconds = 3.0;
   // The frames the morph will be drawn into: a method's added cost depends on how much raster
   // work its vertex stage or its host time overlaps (on lavapipe a rig's dense-attribute cost
