@@ -109,7 +109,8 @@ TEST_F(GpuTest, AutoByTrialPicksTheCheaperOfTheShortlistOnTheCallersMeshes) {
   model.methods["sparse"] = {5.0, 0.0, 0.0, 0.0};  // past the shortlist (10x): never tried
   const std::vector<float> all(128, 1.0f);
   const std::vector<MethodSetup> setups = {{mesh, gpu, {}, all}};
-  const MethodChoice choice = chooseMethodByTrial(context().device(), model, setups, {.warmup = 2, .rounds = 7, .minRounds = 7});
+  const MethodChoice choice = chooseMethodByTrial(context().device(), model, setups,
+                                                  {.warmup = 2, .rounds = 7, .minRounds = 7, .maxRounds = 7});
   EXPECT_EQ(choice.method, "cpu") << choice.reason;
   EXPECT_DOUBLE_EQ(choice.predictedMs, 0.12);
   EXPECT_THAT(choice.reason, HasSubstr("trial: medians over 7 interleaved rounds"));

@@ -226,6 +226,7 @@ struct TrialMeasure {
   std::vector<std::pair<double, std::string>> ranked;  // cheapest first: median of (frame - the floor's frame)
   PairedDifference gap;  // the second cheapest's frames less the cheapest's, round by round
   bool apart = true;     // that gap above options.apartErrors of its error
+  bool settled = true;   // apart, and none measured below the floor: more rounds would not change the pick
   int rounds = 0;
 };
 
@@ -266,17 +267,20 @@ TrialMeasure measureTrial(const GpuDevice& device, std::span<const MethodSetup> 
     std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     return measured;
   };
-  // Told apart: the two cheapest's paired gap above apartErrors of its error, and none cheaper
-  // than the floor, which costs nothing (a median below it: the rounds' noise still larger than
-  // what they measure; seen on lavapipe: the bundled head's sparse at -0.2 ms after 41 rounds).
+  // Told apart: the two cheapest's paired gap above apartErrors of its error. Settled: apart, and
+  // none cheaper than the floor, which costs nothing (a median below it: the rounds' noise still
+  // larger than what they measure; seen on lavapipe: the bundled head's sparse at -0.2 ms after 41
+  // rounds). Unsettled, the trial goes on; a gap told apart still decides without the model (seen
+  // on a loaded CI machine: cpu at -0.67 ms, 68 ms below the second).
   const auto measure = [&] {
-    TrialMeasure t{ranked(), {}, true, rounds};
+    TrialMeasure t{ranked(), {}, true, true, rounds};
     if (t.ranked.size() < 2) return t;
     const auto frames = [&](const std::string& name) -> const std::vector<double>& {
       return candidates[std::size_t(std::find(names.begin(), names.end(), name) - names.begin())].frames;
     };
     t.gap = pairedDifference(frames(t.ranked[0].second), frames(t.ranked[1].second));
-    t.apart = t.ranked[0].first >= -0.02 && t.gap.median > options.apartErrors * t.gap.error;
+    t.apart = t.gap.median > options.apartErrors * t.gap.error;
+    t.settled = t.apart && t.ranked[0].first >= -0.02;
     return t;
   };
   for (int round = 0; round < options.warmup + std::max(options.rounds, options.maxRounds); ++round) {
@@ -292,7 +296,7 @@ TrialMeasure measureTrial(const GpuDevice& device, std::span<const MethodSetup> 
     if (round >= options.warmup) ++rounds;
     const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (round >= options.warmup + options.minRounds - 1 && spent > options.budgetSeconds) break;
-    if (rounds >= options.rounds && measure().apart) break;
+    if (rounds >= options.rounds && measure().settled) break;
   }
   return measure();
 }

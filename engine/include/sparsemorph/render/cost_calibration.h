@@ -46,8 +46,8 @@ struct TrialOptions {
   int rounds = 41;
   int minRounds = 21;
   // Past `rounds`, while the two cheapest are not told apart (the median of their round-by-round
-  // difference at most `apartErrors` standard errors of it, or one measured below the floor), up
-  // to `maxRounds` within the budget: the close calls get the rounds, the clear ones end early.
+  // difference at most `apartErrors` standard errors of it) or one is measured below the floor,
+  // up to `maxRounds` within the budget: the close calls get the rounds, the clear ones end early.
   // Still not told apart, the model's prediction decides between the two.
   int maxRounds = 121;
   double apartErrors = 1.5;
