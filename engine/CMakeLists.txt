@@ -133,6 +133,7 @@ if(SPARSEMORPH_INSTALL)
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sparsemorph)
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfigVersion.cmake
     COMPATIBILITY SameMinorVersion)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)  # as source
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfig.cmake
                 ${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfigVersion.cmake
                 ${PROJECT_SOURCE_DIR}/cmake/FixImportedIncludes.cmake

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates docs/morphview.png, the README's picture of the viewer: the bundled head mid-blink
+# Regenerates docs/morphview.png, the picture in README.md and docs/morphview.md: the bundled head mid-blink
 # and smiling, panels open, in a virtual X display (Debian package xvfb). Run after a build.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)

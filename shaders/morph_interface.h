@@ -3,7 +3,7 @@
 // checks sizes and offsets with static_asserts in engine/src/morph_interface_checks.cpp.
 //
 // Data flow of one evaluation of a batch of M members (instances of one or several meshes; a
-// MorphInstance is a batch of one), see README.md, "How the sparse path works":
+// MorphInstance is a batch of one), see docs/format.md:
 //   weights --compact (one workgroup per member)--> per member: ActiveTarget list, MorphState;
 //            per batch: WorkRange list + the VkDispatchIndirectCommand (state slot 0)
 //   WorkRanges + ActiveTargets + delta records --accumulate (one indirect dispatch)--> accumulators

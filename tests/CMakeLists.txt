@@ -122,6 +122,8 @@ if(TARGET morphsoak)
 endif()
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
+# The README a newcomer reads: short, its example the file the install test builds, links that resolve.
+add_test(NAME readme_and_docs COMMAND ${SPARSEMORPH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.py ${PROJECT_SOURCE_DIR})
 # No source file over 500 lines, no function over 80 (docs/ARCHITECTURE.md, "Size").
 add_test(NAME code_sizes COMMAND ${SPARSEMORPH_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_sizes.py)
 # The cost model and its calibration know methods only by their traits (MethodInfo::cost): a new

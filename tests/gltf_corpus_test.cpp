@@ -318,7 +318,7 @@ const BadCase kBadCases[] = {
      {"mesh 0 primitive 0 has no POSITION attribute"}},
     {"wrong_accessor_type", [](Corpus& c) { c.gltf["accessors"][2]["type"] = "VEC2"; },
      {"accessor 2 (mesh 0 primitive 0 target 0 POSITION) has type VEC2, expected VEC3"}},
-    // The glTF-Validator's error classes that touch what we read (README, "What the loader
+    // The glTF-Validator's error classes that touch what we read (docs/limits.md, "What the loader
     // refuses"), each named after the validator's code.
     {"validator_animation_input_negative", [](Corpus& c) { c.setFloat(116, -0.5f); },  // ACCESSOR_ANIMATION_INPUT_NEGATIVE
      {"accessor 4 (animation 0", "keyframe time 0 is -0.500000; glTF times are never negative"}},

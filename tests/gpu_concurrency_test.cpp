@@ -1,4 +1,4 @@
-// The thread-safety contract (README, "Embedding in an engine"): instances of one evaluator are
+// The thread-safety contract (docs/embedding.md): instances of one evaluator are
 // set and recorded from several threads at once, each into its own command buffer, with no lock
 // in the library. Run in every build, and under ThreadSanitizer by scripts/tsan.sh.
 #include <thread>

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The sanitizer pass (CI runs it after scripts/test.sh): the whole suite built with
+# AddressSanitizer + UndefinedBehaviorSanitizer (RelWithDebInfo, $SPARSEMORPH_BUILD_DIR-sanitize or
+# build-sanitize/), so that no out-of-bounds access, leak or undefined behaviour goes unnoticed.
+# About 17 minutes on two cores.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${SPARSEMORPH_SANITIZE_BUILD_DIR:-${SPARSEMORPH_BUILD_DIR:-$root/build}-sanitize}
+bash "$root/scripts/setup.sh"
+SPARSEMORPH_BUILD_DIR=$build bash "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPARSEMORPH_SANITIZE=ON
+ctest --test-dir "$build" --output-on-failure --timeout 900 -j "$(nproc)"
