@@ -106,7 +106,7 @@ find_program(SPARSEMORPH_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT SPARSEMORPH_SYSTEM_PYTHON)
   find_program(SPARSEMORPH_SYSTEM_PYTHON python3 REQUIRED)
 endif()
-set(tool_tests morphdemo_runs)
+set(tool_tests morphdemo_runs morphdemo_exit_codes)
 if(TARGET morphbench)
   add_test(NAME plot_results_writes_charts
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_results_test.sh $<TARGET_FILE:morphbench>
@@ -122,6 +122,9 @@ if(TARGET morphsoak)
 endif()
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
+# Every tool's exit codes (apps/common/cli_options.h): 1 when the work fails (no such device), 2 for bad usage.
+add_test(NAME morphdemo_exit_codes COMMAND bash -c
+  "'$<TARGET_FILE:morphdemo>' --device no-such-device --frames 1; [ $? -eq 1 ] && { '$<TARGET_FILE:morphdemo>' --vertices abc; [ $? -eq 2 ]; }")
 # The README a newcomer reads: short, its example the file the install test builds, links that resolve.
 add_test(NAME readme_and_docs COMMAND ${SPARSEMORPH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.py ${PROJECT_SOURCE_DIR})
 # No source file over 500 lines, no function over 80 (docs/ARCHITECTURE.md, "Size").

@@ -53,6 +53,7 @@ TEST(Vrm, ExpressionsOfAVrm0AvatarAreListedAndPosableByName) {
     FAIL() << "resolved";
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("expressions: Neutral, A, I"));
+    EXPECT_THAT(e.what(), HasSubstr("no target named 'Smirk'"));
   }
 }
 

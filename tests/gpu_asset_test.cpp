@@ -18,6 +18,14 @@ namespace sparsemorph::test {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 const char* kSampleFiles[] = {
     "SimpleMorph/glTF/SimpleMorph.gltf",
@@ -94,6 +102,7 @@ TEST_F(GpuTest, BakedObjPoseIsAValidTargetOfTheSameRig) {
 }
 
 const std::string kMorphrender = SPARSEMORPH_MORPHRENDER;
+const std::filesystem::path kRoot = SPARSEMORPH_SOURCE_DIR;
 
 TEST(Morphrender, ExportsOneGroupPerPrimitiveInFileOrder) {
   REQUIRE_SAMPLES();
@@ -168,14 +177,50 @@ TEST(Morphrender, MethodAutoSaysWhatItPickedAndWhy) {
   EXPECT_THAT(bad.output, HasSubstr("auto)"));
 }
 
-TEST(Morphrender, UnknownTargetNameListsTheValidOnesAndFails) {
+TEST(Morphrender, UnknownTargetNameListsTheValidOnesAndIsBadUsage) {
   TempDir dir;
   const auto base = dir.write("base.obj", kGrid);
   dir.write("t/blink.obj", "v 0 0 0\nv 1 0 0\nv 1 1 1\nv 0 1 0\nv 2 0 0\nv 2 1 0\n");
-  const auto r = runCommand("'" + kMorphrender + "' '" + base.string() + "' --targets '" + (dir.path() / "t").string() +
-                            "' --weight smile=1 --export-obj '" + (dir.path() / "out.obj").string() + "'");
-  EXPECT_EQ(r.exitCode, 1);
-  EXPECT_THAT(r.output, HasSubstr("no target named 'smile'; targets: blink"));
+  const std::string command = "'" + kMorphrender + "' '" + base.string() + "' --targets '" + (dir.path() / "t").string() +
+                              "' --export-obj '" + (dir.path() / "out.obj").string() + "' ";
+  const auto r = runCommand(command + "--weight smile=1");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_THAT(r.output, HasSubstr("no target named 'smile' (targets: blink)"));
+  const auto typo = runCommand(command + "--weight Blnk=1");
+  EXPECT_EQ(typo.exitCode, 2);
+  EXPECT_THAT(typo.output, HasSubstr("no target named 'Blnk'; did you mean 'blink'? (targets: blink)"));
+  const auto index = runCommand(command + "--weight-index 3=1");
+  EXPECT_EQ(index.exitCode, 2);
+  EXPECT_THAT(index.output, HasSubstr("no mesh has a target with index 3 (indices run 0 to 0)"));
+}
+
+// The head's 52 targets: the nearest name, and the list cut short. Its one animation by index too.
+TEST(Morphrender, ATypoGetsTheNearestTargetAndAnAnimationGoesByIndex) {
+  TempDir dir;
+  const std::string head = "'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' ";
+  const std::string scratch = " --export-obj '" + (dir.path() / "scratch.obj").string() + "'";
+  const auto r = runCommand(head + "--weight jawOpn=1" + scratch);
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_THAT(r.output, HasSubstr("did you mean 'jawOpen'? (52 targets: eyeBlinkLeft,"));
+  EXPECT_THAT(r.output, HasSubstr("and 44 more)"));
+  EXPECT_LT(r.output.size(), 400u) << r.output;
+  const std::string byName = (dir.path() / "name.obj").string(), byIndex = (dir.path() / "index.obj").string();
+  EXPECT_EQ(runCommand(head + "--time 0.4 --animation loop --export-obj '" + byName + "'").exitCode, 0);
+  EXPECT_EQ(runCommand(head + "--time 0.4 --animation 0 --export-obj '" + byIndex + "'").exitCode, 0);
+  EXPECT_EQ(readText(byName), readText(byIndex));
+  const auto past = runCommand(head + "--time 0.4 --animation 1" + scratch);
+  EXPECT_EQ(past.exitCode, 2);
+  EXPECT_THAT(past.output, HasSubstr("no animation with index 1 (indices run 0 to 0)"));
+  const auto missing = runCommand("'" + kMorphrender + "' '" + (dir.path() / "absent.glb").string() + "' --info");
+  EXPECT_EQ(missing.exitCode, 1);
+  EXPECT_THAT(missing.output, HasSubstr("absent.glb: cannot open the file (no such file)"));
+  const auto nothing = runCommand(head + "--weight jawOpen=1");
+  EXPECT_EQ(nothing.exitCode, 2);
+  EXPECT_THAT(nothing.output, HasSubstr("nothing to do: name an output"));
+  EXPECT_THAT(nothing.output, Not(HasSubstr("usage:")));
+  const auto samples = runCommand(head + "--samples 3" + scratch);
+  EXPECT_EQ(samples.exitCode, 2);
+  EXPECT_THAT(samples.output, HasSubstr("--samples takes 1, 2, 4 or 8, not '3'"));
 }
 
 TEST(Morphrender, BadFileFailsWithItsName) {

@@ -318,7 +318,7 @@ TEST(Morphbench, InstancesMakeACrowdOfIndependentlyPosedCopies) {
   }
   const auto bad = runCommand("'" + kMorphbench + "' --instances 0");
   EXPECT_EQ(bad.exitCode, 2);
-  EXPECT_THAT(bad.output, HasSubstr("--instances must be 1 to 4096"));
+  EXPECT_THAT(bad.output, HasSubstr("--instances takes an integer from 1 to 4096"));
 }
 
 // --epsilon applies to the last --asset: fewer deltas, said in the workload's description, and
@@ -383,24 +383,37 @@ TEST(Morphbench, ASkinnedAssetPosedByActiveTargetsIsSkinned) {
 
 TEST(Morphbench, BadArgumentsAndFilesGetClearErrors) {
   REQUIRE_MORPHBENCH();
-  auto expectError = [](const std::string& args, const std::string& message) {
+  auto expectError = [](const std::string& args, const std::string& message, int code = 2) {
     const auto r = runCommand("'" + kMorphbench + "' " + args);
-    EXPECT_EQ(r.exitCode, 2) << args << "\n" << r.output;
+    EXPECT_EQ(r.exitCode, code) << args << "\n" << r.output;
     EXPECT_THAT(r.output, HasSubstr(message)) << args;
   };
   expectError("--procedural vertices=abc", "vertices=abc is not a non-negative integer");
-  expectError("--procedural colour=3", "unknown key 'colour'");
+  expectError("--procedural colour=3", "unknown key 'colour' (vertices, targets, density, active, seed, weight, joints)");
   expectError("--procedural density=1.5", "density=1.5 is not in (0, 1]");
   expectError("--procedural density=0.6-0.2", "density=LO-HI needs LO < HI <= 1");
   expectError("--procedural targets=4,active=9", "active=9 is more than targets=4");
-  expectError("--preset huge", "unknown --preset 'huge'");
+  expectError("--preset huge", "unknown --preset 'huge' (face-14, face-50, arkit, scan, crowd, large, character, all)");
   expectError("--methods sparse,magic", "unknown method 'magic'");
-  expectError("--asset /nonexistent/x.glb", "/nonexistent/x.glb");
+  expectError("--asset /nonexistent/x.glb --no-auto", "/nonexistent/x.glb: cannot open the file (no such file)", 1);
   expectError("--asset a.glb --sweep density=0.1", "needs a procedural workload");
-  expectError("--active 3", "applies to an --asset");
-  expectError("--frames 0", "--frames must be 1 to 100000");
+  expectError("--preset arkit --active 3", "applies to an --asset");
+  expectError("--frames 0", "--frames takes an integer from 1 to 100000, not '0'");
+  expectError("--frames abc", "--frames takes an integer from 1 to 100000, not 'abc'");
   expectError("--asset a.glb --active 2 --active-weight 0", "--active-weight needs a finite, nonzero number");
   expectError("--procedural weight=0", "weight=0 must be nonzero");
+  // A target the file does not have is bad usage, as in morphrender; the pose options before any
+  // workload pose the bundled head.
+  expectError("--weight jawOpn=1 --no-auto --frames 1", "did you mean 'jawOpen'?");
+  const std::string quick = " --methods none,cpu --no-auto --quiet --frames 2 --warmup 1 --size 32x32";
+  const auto head = runCommand("'" + kMorphbench + "' --weight jawOpen=1" + quick);
+  EXPECT_EQ(head.exitCode, 0) << head.output;
+  EXPECT_THAT(head.output, HasSubstr("head: head.glb, weights from the file and --weight"));
+  EXPECT_THAT(head.output, HasSubstr("1 active"));
+  // The base spec's active count follows a smaller target count where none is given.
+  const auto few = runCommand("'" + kMorphbench + "' --procedural vertices=1000,targets=4" + quick);
+  EXPECT_EQ(few.exitCode, 0) << few.output;
+  EXPECT_THAT(few.output, HasSubstr("4 targets (8.0% mean density), 4 active"));
 }
 
 }  // namespace

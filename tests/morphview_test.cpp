@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <tuple>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -197,6 +198,36 @@ TEST_F(Morphview, ASkinnedCharacterWalks) {
   std::size_t changed = 0;
   for (std::size_t i = 0; i < still.rgba.size(); i += 4) changed += std::fabs(still.rgba[i] - walking.rgba[i]) > 0.05f;
   EXPECT_GT(changed, 100u) << "the walk should move the fox";
+}
+
+// With its panel open the head is framed whole in the part of the window the panel leaves free
+// (the panel covers columns 8 to 388 of 800); with the panel off, in the whole window.
+TEST_F(Morphview, ThePanelLeavesTheHeadFramedInTheFreePartOfTheWindow) {
+  const CommandResult v = view("--size 800x400 --ui-script " +
+                               script("frames 2\nscreenshot " + file("panel.png") + "\nui off\nframes 2\nscreenshot " +
+                                      file("bare.png") + "\n"));
+  ASSERT_EQ(v.exitCode, 0) << v.output;
+  // The head's columns: pixels unlike the background (the top-right corner), right of `from`.
+  const auto columns = [](const Image& im, std::uint32_t from) {
+    const float* corner = &im.rgba[(im.width - 1) * 4];
+    std::uint32_t lo = im.width, hi = 0;
+    double sum = 0.0, n = 0.0;
+    for (std::uint32_t y = 0; y < im.height; ++y) {
+      for (std::uint32_t x = from; x < im.width; ++x) {
+        const float* p = &im.rgba[(std::size_t(y) * im.width + x) * 4];
+        if (std::fabs(p[0] - corner[0]) + std::fabs(p[1] - corner[1]) + std::fabs(p[2] - corner[2]) < 0.02f) continue;
+        lo = std::min(lo, x), hi = std::max(hi, x), sum += x, n += 1.0;
+      }
+    }
+    return std::tuple<std::uint32_t, std::uint32_t, double>{lo, hi, n > 0 ? sum / n : -1.0};
+  };
+  const auto [lo, hi, centre] = columns(loadImage(file("panel.png")), 392);
+  EXPECT_GT(lo, 400u) << "the head reaches the panel's edge";
+  EXPECT_LT(hi, 790u);
+  EXPECT_NEAR(centre, (388 + 800) / 2.0, 40.0);
+  const auto [blo, bhi, bare] = columns(loadImage(file("bare.png")), 0);
+  EXPECT_NEAR(bare, 400.0, 40.0);
+  EXPECT_NEAR(double(bhi - blo), double(hi - lo), 4.0) << "framed by its height in both: the same size";
 }
 
 }  // namespace sparsemorph::test

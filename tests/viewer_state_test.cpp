@@ -118,5 +118,27 @@ TEST(ViewerState, ScriptsParseAndBadLinesNameFileAndLine) {
               ::testing::ThrowsMessage<sparsemorph::Error>(HasSubstr("/nonexistent/script.txt: cannot be read")));
 }
 
+// The view beside the panel: the wider free side, the whole window where the panel is hidden,
+// collapsed, or leaves less than a quarter of the window on either side.
+TEST(ViewerState, TheViewTakesThePartOfTheWindowThePanelLeavesFree) {
+  const auto area = [](std::uint32_t w, float x0, float x1, bool shown) {
+    const ViewArea a = freeViewArea(w, x0, x1, shown);
+    return std::pair<std::uint32_t, std::uint32_t>{a.x, a.width};
+  };
+  using P = std::pair<std::uint32_t, std::uint32_t>;
+  EXPECT_EQ(area(1280, 8, 388, true), P(388, 892));      // the default panel, on the left
+  EXPECT_EQ(area(1280, 8, 388, false), P(0, 1280));      // hidden or collapsed
+  EXPECT_EQ(area(1280, 900, 1270.5f, true), P(0, 900));  // dragged to the right
+  EXPECT_EQ(area(800, 8, 388.4f, true), P(389, 411));    // a fractional edge: the view starts past it
+  EXPECT_EQ(area(400, 8, 388, true), P(0, 400));         // wider than 3/4 of the window: under it
+  EXPECT_EQ(area(640, -50, 2000, true), P(0, 640));      // past both edges
+  EXPECT_EQ(area(0, 8, 388, true), P(0, 0));
+  const auto follow = parseScript("follow on\nfollow off\n", "s.txt");
+  ASSERT_EQ(follow.size(), 2u);
+  EXPECT_EQ(follow[0].name, "on");
+  EXPECT_THAT([] { parseScript("follow maybe", "s.txt"); },
+              ::testing::ThrowsMessage<sparsemorph::Error>(HasSubstr("follow takes on or off")));
+}
+
 }  // namespace
 }  // namespace morphview

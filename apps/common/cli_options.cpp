@@ -25,7 +25,7 @@ bool parsePoseOption(const std::string& option, ArgumentList& args, PoseRequest&
   } else if (option == "--time") {
     pose.time = parseFloat(option, args.value(option, "seconds"), "seconds");
   } else if (option == "--animation") {
-    pose.animation = args.value(option, "a name");
+    pose.animation = args.value(option, "a name or an index");
   } else {
     return false;
   }
@@ -82,6 +82,24 @@ std::uint32_t parseCount(const std::string& option, const std::string& text, con
     throw UsageError(option + " takes " + what + ", not '" + text + "'");
   }
   return static_cast<std::uint32_t>(v);
+}
+
+int runTool(const char* tool, const std::function<void()>& parse, const std::function<int()>& run) {
+  try {
+    parse();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n%s: --help lists every option\n", tool, e.what(), tool);
+    return kExitUsage;
+  }
+  try {
+    return run();
+  } catch (const RequestError& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return kExitFailed;
+  }
 }
 
 bool parseSharedOption(const std::string& option, ArgumentList& args, const SharedTargets& into) {

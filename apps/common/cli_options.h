@@ -7,6 +7,7 @@
 //   --epsilon E|P%                                                   (deltas dropped at load)
 // A bad value throws UsageError naming the option and what it takes; the tools exit 2 with it.
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -17,6 +18,18 @@
 #include <sparsemorph/vulkan/context.h>
 
 namespace sparsemorph::cli {
+
+// Every tool's exit code.
+inline constexpr int kExitDone = 0;    // done, every check and comparison within its bound
+inline constexpr int kExitFailed = 1;  // the work failed: a file unreadable or malformed, a result
+                                       // outside its bound, a comparison that differs, a device error
+inline constexpr int kExitUsage = 2;   // bad usage: an unknown option, a bad value, a target,
+                                       // animation or index the input does not have
+
+// A tool's main(): `parse`, then `run`'s exit code. Prints "<tool>: <message>" for what either
+// throws: anything from `parse`, or a RequestError from `run`, exits kExitUsage; anything else
+// from `run` kExitFailed.
+int runTool(const char* tool, const std::function<void()>& parse, const std::function<int()>& run);
 
 class UsageError : public std::runtime_error {
  public:

@@ -1,6 +1,6 @@
 // morphdemo: morphs a procedural face-sized mesh on the GPU with the sparse evaluator, checks the
 // result against the CPU reference and prints what it did. Exit code 0 when within the stated
-// precision, 1 when not, 2 on bad arguments or set-up errors.
+// precision, 1 when not or on a device error, 2 on bad arguments (cli::runTool).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -170,16 +170,5 @@ int run(const Args& args) {
 int main(int argc, char** argv) {
   sparsemorph::retainFreedHostMemory();  // lavapipe's per-draw buffers (host_allocator.h)
   Args args;
-  try {
-    parse(argc, argv, args);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "morphdemo: %s\n", e.what());
-    return 2;
-  }
-  try {
-    return run(args);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "morphdemo: %s\n", e.what());
-    return 2;
-  }
+  return sparsemorph::cli::runTool("morphdemo", [&] { parse(argc, argv, args); }, [&] { return run(args); });
 }

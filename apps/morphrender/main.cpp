@@ -42,7 +42,7 @@ void usage(FILE* to) {
   std::fputs(
       "usage: morphrender ASSET [--targets DIR | --targets A.obj B.obj ...]\n"
       "                   [--weight NAME=VALUE]... [--weight-index I=VALUE]...\n"
-      "                   [--time T [--animation NAME]] [--epsilon E|P%]\n"
+      "                   [--time T [--animation NAME|INDEX]] [--epsilon E|P%]\n"
       "                   [--out IMAGE] [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
@@ -80,7 +80,11 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
   } else if (a == "--wireframe") {
     args.render.wireframe = true;
   } else if (a == "--samples") {
-    args.render.samples = sparsemorph::cli::parseCount(a, list.value(a, "a sample count"));
+    const std::string v = list.value(a, "1, 2, 4 or 8");
+    args.render.samples = sparsemorph::cli::parseCount(a, v, "1, 2, 4 or 8");
+    if (args.render.samples != 1 && args.render.samples != 2 && args.render.samples != 4 && args.render.samples != 8) {
+      throw UsageError("--samples takes 1, 2, 4 or 8, not '" + v + "'");
+    }
   } else if (a == "--background") {
     const std::string v = list.value(a, "R,G,B");
     glm::vec4& b = args.render.background;
@@ -94,7 +98,8 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
     } else if (a == "--path" && (mode == "fused" || mode == "finalized")) {
       args.scene.methodOptions.fused = mode == "fused";
     } else {
-      throw UsageError(a + " does not know '" + mode + "'");
+      throw UsageError(a + (a == "--shading" ? " takes lit, normals or heat" : " takes fused or finalized") + ", not '" +
+                       mode + "'");
     }
   } else if (a == "--threshold" || a == "--fail-fraction") {
     const float x = sparsemorph::cli::parseFloat(a, list.value(a, "a number"), "a number >= 0");
@@ -112,6 +117,10 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
 
 // Throws UsageError for anything the tool cannot run.
 void parse(int argc, char** argv, Args& args) {
+  if (argc < 2) {
+    usage(stderr);
+    throw UsageError("no asset given");
+  }
   ArgumentList list(argc, argv);
   const sparsemorph::cli::SharedTargets shared{&args.pose, &args.render, &args.context, &args.epsilon};
   while (!list.empty()) {
@@ -121,10 +130,7 @@ void parse(int argc, char** argv, Args& args) {
       std::exit(0);
     }
     if (sparsemorph::cli::parseSharedOption(a, list, shared) || parseOwnOption(a, list, args)) continue;
-    if (!a.empty() && a[0] == '-') {
-      usage(stderr);
-      throw UsageError("unknown option '" + a + "'");
-    }
+    if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "'");
     if (!args.asset.empty()) throw UsageError("more than one asset given ('" + a + "')");
     args.asset = a;
   }
@@ -134,8 +140,8 @@ void parse(int argc, char** argv, Args& args) {
   args.scene.method = args.method;
   if (args.asset.empty() ||
       (!args.info && args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty())) {
-    usage(stderr);
-    throw UsageError("nothing to do: give an asset and --out, --compare, --export-obj, --contact-sheet or --info");
+    throw UsageError(args.asset.empty() ? "no asset given"
+                                        : "nothing to do: name an output (--out, --compare, --export-obj, --contact-sheet or --info)");
   }
   if (!args.pose.animation.empty() && !args.pose.time) throw UsageError("--animation goes with --time");
 }
@@ -240,16 +246,5 @@ int run(const Args& args) {
 int main(int argc, char** argv) {
   sparsemorph::retainFreedHostMemory();  // lavapipe's per-draw buffers (host_allocator.h)
   Args args;
-  try {
-    parse(argc, argv, args);
-  } catch (const sparsemorph::cli::UsageError& e) {
-    std::fprintf(stderr, "morphrender: %s\n", e.what());
-    return 2;
-  }
-  try {
-    return run(args);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "morphrender: %s\n", e.what());
-    return 1;
-  }
+  return sparsemorph::cli::runTool("morphrender", [&] { parse(argc, argv, args); }, [&] { return run(args); });
 }

@@ -68,10 +68,7 @@ void parse(int argc, char** argv, morphview::ViewerOptions& o) {
       std::exit(0);
     }
     if (sparsemorph::cli::parseSharedOption(a, list, shared) || parseOwn(a, list, o)) continue;
-    if (!a.empty() && a[0] == '-') {
-      usage(stderr);
-      throw UsageError("unknown option '" + a + "'");
-    }
+    if (!a.empty() && a[0] == '-') throw UsageError("unknown option '" + a + "'");
     if (!o.asset.empty()) throw UsageError("more than one asset given ('" + a + "')");
     o.asset = a;
   }
@@ -79,7 +76,7 @@ void parse(int argc, char** argv, morphview::ViewerOptions& o) {
     throw UsageError("unknown --method '" + o.method + "' (" + sparsemorph::morphMethodNames(", ", true) + ")");
   }
   if (o.asset.empty()) {
-    usage(stderr);
+    if (argc < 2) usage(stderr);
     throw UsageError("no asset given");
   }
 }
@@ -89,17 +86,8 @@ void parse(int argc, char** argv, morphview::ViewerOptions& o) {
 int main(int argc, char** argv) {
   sparsemorph::retainFreedHostMemory();  // lavapipe's per-draw buffers (host_allocator.h)
   morphview::ViewerOptions options;
-  try {
-    parse(argc, argv, options);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "morphview: %s\n", e.what());
-    return 2;
-  }
-  try {
+  return sparsemorph::cli::runTool("morphview", [&] { parse(argc, argv, options); }, [&] {
     morphview::App app(options);
     return app.run();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "morphview: %s\n", e.what());
-    return 1;
-  }
+  });
 }

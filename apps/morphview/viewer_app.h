@@ -82,7 +82,9 @@ class App {
   std::deque<float> frameMs_;
   std::optional<std::filesystem::path> dropped_;
   std::string filter_;
-  std::pair<int, int> scriptedHover_{-1, -1};  // the `hover NAME` action's target (mesh, target)
+  std::pair<int, int> scriptedHover_{-1, -1};
+  float panelX0_ = 0.0f, panelX1_ = 0.0f;  // the panel's columns in framebuffer pixels, this frame
+  bool panelShown_ = false;                 // open, not collapsed to its title bar  // the `hover NAME` action's target (mesh, target)
   std::chrono::steady_clock::time_point lastFrame_ = std::chrono::steady_clock::now();
   char poseName_[64] = "pose";
   char exportPath_[256] = "pose.obj";

@@ -82,9 +82,11 @@ void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t sl
   camera.yawDegrees = model_->yaw;
   camera.pitchDegrees = model_->pitch;
   sm::DrawView view;
-  view.camera = sm::frameCamera(camera, model_->view(), float(extent.width) / float(extent.height));
-  view.viewport = {0.0f, 0.0f, float(extent.width), float(extent.height), 0.0f, 1.0f};
-  view.scissor = {{0, 0}, extent};
+  // Framed, and orbiting, in the part of the window the panel leaves free.
+  const ViewArea area = freeViewArea(extent.width, panelX0_, panelX1_, options_.showUi && panelShown_);
+  view.camera = sm::frameCamera(camera, model_->view(), float(area.width) / float(extent.height));
+  view.viewport = {float(area.x), 0.0f, float(area.width), float(extent.height), 0.0f, 1.0f};
+  view.scissor = {{static_cast<std::int32_t>(area.x), 0}, {area.width, extent.height}};
   vkCmdBeginRendering(cmd, &rendering);
   g.renderer->record(cmd, items, view, slot);
   vkCmdEndRendering(cmd);
@@ -178,6 +180,7 @@ bool App::frame(const std::filesystem::path* screenshot) {
   const float dt = scripted ? 1.0f / 60.0f : std::min(std::chrono::duration<float>(now - lastFrame_).count(), 0.1f);
   lastFrame_ = now;
   model_->animate(dt);
+  if (model_->follow) model_->framing = model_->scenes.at(0)->bounds(model_->state.weights());
   ImGui_ImplVulkan_NewFrame();
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();

@@ -70,6 +70,7 @@ struct App::Model {
   float speed = 1.0f;
   bool playing = false;
   bool loop = true;
+  bool follow = false;  // re-frame on the pose every frame (keeping zoom and pan): a walk stays in view
 
   Model(const sparsemorph::GpuDevice& device, sparsemorph::MorphAsset loaded, const std::string& methodName,
         const sparsemorph::PoseRequest& pose, std::string source);

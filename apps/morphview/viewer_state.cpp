@@ -187,11 +187,11 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::string
       if (!(words >> w >> h) || w < 1 || h < 1 || w > 8192 || h > 8192) fail("resize takes W H from 1 to 8192");
       a.a = static_cast<float>(w);
       a.b = static_cast<float>(h);
-    } else if (v == "ui" || v == "heat") {
+    } else if (v == "ui" || v == "heat" || v == "follow") {
       if (!(words >> a.name) || (a.name != "on" && a.name != "off")) fail(v + " takes on or off");
     } else if (v != "reset" && v != "pause") {
       fail("unknown action '" + v + "' (set, solo, unsolo, mute, unmute, reset, range, method, frames, resize, "
-           "screenshot, ui, play, pause, time, speed, save, recall, export-obj, export-png, heat, hover, open)");
+           "screenshot, ui, play, pause, time, speed, save, recall, export-obj, export-png, heat, hover, open, follow)");
     }
     std::string extra;
     if (words >> extra) fail("unexpected '" + extra + "' after " + v);
@@ -206,6 +206,24 @@ std::vector<ScriptAction> loadScript(const std::filesystem::path& file) {
   std::stringstream text;
   text << in.rdbuf();
   return parseScript(text.str(), file.string());
+}
+
+}  // namespace morphview
+
+namespace morphview {
+
+ViewArea freeViewArea(std::uint32_t windowWidth, float panelX0, float panelX1, bool panelShown) {
+  const ViewArea whole{0, windowWidth};
+  if (!panelShown || windowWidth == 0) return whole;
+  const float w = static_cast<float>(windowWidth);
+  const float left = std::clamp(panelX0, 0.0f, w), right = std::clamp(panelX1, left, w);
+  const float leftFree = left, rightFree = w - right;
+  if (std::max(leftFree, rightFree) < 0.25f * w) return whole;
+  if (rightFree >= leftFree) {
+    const auto x = static_cast<std::uint32_t>(std::ceil(right));
+    return {x, windowWidth - x};
+  }
+  return {0, static_cast<std::uint32_t>(std::floor(left))};
 }
 
 }  // namespace morphview

@@ -65,11 +65,21 @@ class ViewerState {
   std::vector<std::pair<std::string, std::vector<std::vector<float>>>> poses_;
 };
 
+// The part of the window the 3D view is framed and orbits in: the panel, where shown, covers
+// window columns [panelX0, panelX1) (pixels); the view takes the wider side it leaves free,
+// unless that side is under a quarter of the window (then the whole window, under the panel).
+struct ViewArea {
+  std::uint32_t x = 0;
+  std::uint32_t width = 0;
+};
+ViewArea freeViewArea(std::uint32_t windowWidth, float panelX0, float panelX1, bool panelShown);
+
 // One line of a --ui-script file:
 //   set NAME VALUE | solo NAME | unsolo NAME | mute NAME | unmute NAME | reset | range LO HI
 //   method NAME | frames N | resize W H | screenshot FILE | ui on|off
 //   play [ANIMATION] | pause | time T | speed S | save POSE | recall POSE
 //   export-obj FILE | export-png FILE W H | heat on|off | hover NAME (as if the mouse were on its slider)
+//   follow on|off (the view re-framed on the pose every frame: a walking character stays in view)
 //   open FILE (as if dropped on the window)
 // '#' starts a comment; blank lines are skipped.
 struct ScriptAction {

@@ -190,6 +190,8 @@ void App::drawUi() {
     if (ImGui::Checkbox("vsync", &gpu_->vsync)) gpu_->recreateSwapchain();
     if (ImGui::Button("frame (F)")) model.frame();
     ImGui::SameLine();
+    ImGui::Checkbox("follow", &model.follow);
+    ImGui::SameLine();
     if (ImGui::Button("reset camera")) {
       model.frame();
       model.yaw = options_.render.camera.yawDegrees;
@@ -223,6 +225,10 @@ void App::drawUi() {
   }
   model.hoveredMesh = hovered.first;
   model.hoveredTarget = hovered.second;
+  const float scale = ImGui::GetIO().DisplayFramebufferScale.x;  // the view is framed beside the panel
+  panelX0_ = ImGui::GetWindowPos().x * scale;
+  panelX1_ = (ImGui::GetWindowPos().x + ImGui::GetWindowSize().x) * scale;
+  panelShown_ = !ImGui::IsWindowCollapsed();
   ImGui::End();
 }
 
@@ -258,6 +264,8 @@ void App::applyAction(const ScriptAction& a) {
     dropped_ = a.name;  // as if dropped on the window: opened before the next frame
   } else if (a.verb == "heat") {
     setShading(false, a.name == "on");
+  } else if (a.verb == "follow") {
+    model_->follow = a.name == "on";
   } else if (a.verb == "hover") {
     scriptedHover_ = {-1, -1};
     for (std::size_t m = 0; m < state.meshes().size() && scriptedHover_.first < 0; ++m) {

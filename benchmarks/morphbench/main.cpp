@@ -54,7 +54,8 @@ void usage(std::FILE* out) {
       "  --asset FILE [--targets DIR | A.obj ...]  a .gltf/.glb, or a base .obj and its targets; pose by\n"
       "        [--active K [--active-weight W]] [--seed S] [--weight NAME=W]... [--weight-index I=W]...\n"
       "        [--time T]"
-      " [--animate] [--animation NAME] [--unskinned] [--epsilon E|P%] (these apply to the last --asset)\n"
+      " [--animate] [--animation NAME|INDEX] [--unskinned] [--epsilon E|P%] (these apply to the last\n"
+      "        --asset; before any workload, to the bundled head)\n"
       "  --procedural vertices=N,targets=T,density=D[-D2],active=K,seed=S,weight=W,joints=J  (any subset; face-50 for\n"
       "        the rest; without weight=, the active targets get random weights in [-0.5, 1.5])\n"
       "  --preset face-14|face-50|arkit|scan|crowd|large|character|all\n"
@@ -93,14 +94,20 @@ std::vector<std::string> splitList(const std::string& text) {
   return out;
 }
 
+bool isPoseOption(const std::string& a) {
+  return a == "--weight" || a == "--weight-index" || a == "--time" || a == "--animation" || a == "--epsilon";
+}
+bool isAssetOption(const std::string& a) {
+  return isPoseOption(a) || a == "--targets" || a == "--active" || a == "--seed" || a == "--active-weight" ||
+         a == "--animate" || a == "--unskinned";
+}
+
 // Options that pose the last --asset: the shared pose options, --targets, --active and friends.
 bool parseAssetOption(const std::string& a, ArgumentList& list, AssetSpec* asset) {
-  const bool poseOption =
-      a == "--weight" || a == "--weight-index" || a == "--time" || a == "--animation" || a == "--epsilon";
-  const bool own = a == "--targets" || a == "--active" || a == "--seed" || a == "--active-weight" || a == "--animate" ||
-                   a == "--unskinned";
-  if (!poseOption && !own) return false;
-  if (!asset) throw UsageError(a + " applies to an --asset, and none came before it");
+  const bool poseOption = isPoseOption(a);
+  if (!isAssetOption(a)) return false;
+  if (!asset) throw UsageError(a + " applies to an --asset (or, before any workload, to the bundled head); a " +
+                               "workload came before it");
   if (poseOption) return sm::cli::parseSharedOption(a, list, {&asset->pose, nullptr, nullptr, &asset->epsilon});
   if (a == "--targets") {
     for (const std::string& t : list.values(a, "a directory or OBJ files")) asset->objTargets.emplace_back(t);
@@ -127,6 +134,16 @@ bool parseAssetOption(const std::string& a, ArgumentList& list, AssetSpec* asset
   return true;
 }
 
+// The workload when none is named: the bundled head, animated unless posed otherwise.
+WorkloadArg defaultHead(bool animate) {
+  WorkloadArg w;
+  w.asset = AssetSpec{};
+  w.asset->path = SPARSEMORPH_BUNDLED_ASSET;
+  w.asset->animate = animate;
+  w.name = "head";
+  return w;
+}
+
 // Workload options: --asset, --procedural, --preset, --sweep. `asset` follows the last --asset.
 bool parseWorkloadOption(const std::string& a, ArgumentList& list, Args& args, AssetSpec*& asset) {
   if (a == "--asset") {
@@ -146,7 +163,11 @@ bool parseWorkloadOption(const std::string& a, ArgumentList& list, Args& args, A
     const std::string name = list.value(a, "a name");
     for (const std::string& n : name == "all" ? presetNames() : std::vector<std::string>{name}) {
       const auto spec = presetSpec(n);
-      if (!spec) throw UsageError("unknown --preset '" + n + "' (face-14, face-50, arkit, scan, crowd, large, all)");
+      if (!spec) {
+        std::string names;
+        for (const std::string& p : presetNames()) names += p + ", ";
+        throw UsageError("unknown --preset '" + n + "' (" + names + "all)");
+      }
       args.workloads.push_back({n, spec, std::nullopt});
     }
   } else if (a == "--sweep") {
@@ -160,6 +181,13 @@ bool parseWorkloadOption(const std::string& a, ArgumentList& list, Args& args, A
     }
     if (args.sweepValues.empty()) throw UsageError("--sweep " + args.sweepKey + " has no values");
   } else {
+    // Pose options before any workload pose the default head (not animated, but for the
+    // options that leave the pose alone).
+    if (!asset && args.workloads.empty() && isAssetOption(a)) {
+      const bool keepsAnimation = a == "--epsilon" || a == "--unskinned" || a == "--animation" || a == "--animate";
+      args.workloads.push_back(defaultHead(keepsAnimation));
+      asset = &*args.workloads.back().asset;
+    }
     return parseAssetOption(a, list, asset);
   }
   return true;
@@ -184,9 +212,13 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
     if (b != "classic" && b != "packed") throw UsageError("--dense-layout takes classic or packed, not '" + b + "'");
     args.run.layout = b == "classic" ? sm::AttributeLayout::Classic : sm::AttributeLayout::Packed;
   } else if (a == "--threads" || a == "--frames" || a == "--warmup") {
-    const std::uint32_t n = sm::cli::parseCount(a, list.value(a, "a count"));
-    if (a == "--frames" && (n == 0 || n > 100000)) throw UsageError("--frames must be 1 to 100000");
-    if (a == "--warmup" && n > 100000) throw UsageError("--warmup must be at most 100000");
+    const char* what = a == "--frames" ? "an integer from 1 to 100000" : a == "--warmup" ? "an integer from 0 to 100000"
+                                                                                       : "a count (0: every core)";
+    const std::string v = list.value(a, what);
+    const std::uint32_t n = sm::cli::parseCount(a, v, what);
+    if ((a == "--frames" && (n == 0 || n > 100000)) || (a == "--warmup" && n > 100000)) {
+      throw UsageError(a + " takes " + what + ", not '" + v + "'");
+    }
     (a == "--threads" ? args.run.cpuThreads : a == "--frames" ? args.run.frames : args.run.warmup) = n;
   } else if (a == "--json" || a == "--csv") {
     (a == "--json" ? args.json : args.csv) = list.value(a, "a file");
@@ -197,8 +229,9 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
   } else if (a == "--unbatched") {
     args.run.unbatched = true;
   } else if (a == "--instances") {
-    args.instances = sm::cli::parseCount(a, list.value(a, "a count"));
-    if (args.instances == 0 || args.instances > 4096) throw UsageError("--instances must be 1 to 4096");
+    const std::string v = list.value(a, "an integer from 1 to 4096");
+    args.instances = sm::cli::parseCount(a, v, "an integer from 1 to 4096");
+    if (args.instances == 0 || args.instances > 4096) throw UsageError("--instances takes an integer from 1 to 4096, not '" + v + "'");
   } else if (a == "--list-devices") {
     args.listDevices = true;
   } else {
@@ -212,14 +245,7 @@ void finishArgs(Args& args) {
   if (args.run.methods.empty()) {
     for (const sm::MethodInfo& m : sm::morphMethods()) args.run.methods.emplace_back(m.name);
   }
-  if (args.workloads.empty()) {
-    WorkloadArg w;
-    w.asset = AssetSpec{};
-    w.asset->path = SPARSEMORPH_BUNDLED_ASSET;
-    w.asset->animate = true;
-    w.name = "head";
-    args.workloads.push_back(std::move(w));
-  }
+  if (args.workloads.empty()) args.workloads.push_back(defaultHead(true));
   if (args.sweepKey.empty()) return;
   const WorkloadArg base = args.workloads.back();
   args.workloads.pop_back();
@@ -247,7 +273,6 @@ void parse(int argc, char** argv, Args& args) {
       std::exit(0);
     }
     if (parseWorkloadOption(a, list, args, asset) || parseRunOption(a, list, args)) continue;
-    usage(stderr);
     throw UsageError("unknown argument '" + a + "'");
   }
   finishArgs(args);
@@ -315,13 +340,7 @@ int run(const Args& args, const std::string& command) {
 int main(int argc, char** argv) {
   sparsemorph::retainFreedHostMemory();  // lavapipe's per-draw buffers (host_allocator.h)
   Args args;
-  try {
-    parse(argc, argv, args);
-    std::string command = "morphbench";
-    for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
-    return run(args, command);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "morphbench: %s\n", e.what());
-    return 2;
-  }
+  std::string command = "morphbench";
+  for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+  return sm::cli::runTool("morphbench", [&] { parse(argc, argv, args); }, [&] { return run(args, command); });
 }

@@ -2,6 +2,7 @@
 
 #include "procedural_skin.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -32,13 +33,17 @@ T parseValue(const std::string& key, const std::string& value) {
 
 }  // namespace
 
+// The keys of --procedural, as --help lists them.
+constexpr const char* kProceduralKeys = "vertices, targets, density, active, seed, weight, joints";
+
 ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
   std::stringstream in(text);
   std::string item;
+  bool activeGiven = false;
   while (std::getline(in, item, ',')) {
     if (item.empty()) continue;
     const auto eq = item.find('=');
-    if (eq == std::string::npos) throw Error("--procedural: '" + item + "' is not KEY=VALUE");
+    if (eq == std::string::npos) throw Error("--procedural: '" + item + "' is not KEY=VALUE (" + kProceduralKeys + ")");
     const std::string key = item.substr(0, eq);
     const std::string value = item.substr(eq + 1);
     if (key == "vertices") {
@@ -51,6 +56,7 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
       spec.densityMax = dash == std::string::npos ? 0.0 : parseValue<double>(key, value.substr(dash + 1));
     } else if (key == "active") {
       spec.active = parseValue<std::uint32_t>(key, value);
+      activeGiven = true;
     } else if (key == "seed") {
       spec.seed = parseValue<std::uint64_t>(key, value);
     } else if (key == "joints") {
@@ -63,7 +69,7 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
       }
       spec.weight = w;
     } else {
-      throw Error("--procedural: unknown key '" + key + "' (vertices, targets, density, active, seed, weight)");
+      throw Error("--procedural: unknown key '" + key + "' (" + kProceduralKeys + ")");
     }
   }
   if (spec.vertices < 3 || spec.vertices > sparsemorph::MeshLimits::maxVertices) {
@@ -82,6 +88,7 @@ ProceduralSpec parseProcedural(const std::string& text, ProceduralSpec spec) {
   if (spec.densityMax != 0.0 && !(spec.densityMax > spec.density && spec.densityMax <= 1.0)) {
     throw Error("--procedural: density=LO-HI needs LO < HI <= 1");
   }
+  if (!activeGiven) spec.active = std::min(spec.active, spec.targets);  // the base spec's, where it has fewer targets
   if (spec.active > spec.targets) {
     throw Error("--procedural: active=" + std::to_string(spec.active) +
                 " is more than targets=" + std::to_string(spec.targets));

@@ -11,4 +11,12 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
 
+// The caller asked for what the input does not have: a target, an animation or an index that is
+// not there, a weight that is not finite. The input itself may be fine; the tools exit 2 (bad
+// usage) on it, where any other Error exits 1.
+class RequestError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace sparsemorph

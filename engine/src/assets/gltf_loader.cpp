@@ -20,6 +20,7 @@
 #include "assets/gltf_reader.h"
 #include "assets/gltf_scene.h"
 #include "sparsemorph/assets/morph_asset.h"
+#include "util/open_failure.h"
 
 namespace sparsemorph {
 namespace {
@@ -358,7 +359,7 @@ std::size_t MorphAsset::primitiveCount() const {
 MorphAsset loadGltf(const std::filesystem::path& path, const LoadOptions& options) {
   const std::string file = path.string();
   std::ifstream probe(path, std::ios::binary);
-  if (!probe) throw Error(file + ": cannot open the file");
+  if (!probe || util::isDirectory(path)) throw Error(util::openFailure(path));
   char magic[4] = {0, 0, 0, 0};
   probe.read(magic, 4);
   const bool binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;

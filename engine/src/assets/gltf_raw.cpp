@@ -8,6 +8,7 @@
 
 #include "sparsemorph/error.h"
 #include "util/base64.h"
+#include "util/open_failure.h"
 
 namespace sparsemorph::gltf {
 namespace {
@@ -15,7 +16,7 @@ namespace {
 // The whole file, charged to `budget` (when given) before it is read.
 std::string readBytes(const std::filesystem::path& path, HostBudget* budget) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open the file");
+  if (!in || util::isDirectory(path)) throw Error(util::openFailure(path));
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (budget && !ec) budget->charge(size, "the file " + path.filename().string());

@@ -11,6 +11,7 @@
 #include "assets/host_budget.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/assets/morph_asset.h"
+#include "util/open_failure.h"
 
 namespace sparsemorph {
 namespace {
@@ -78,7 +79,7 @@ std::vector<std::string_view> split(std::string_view s) {
 ObjFile parseObj(const std::filesystem::path& path, HostBudget& budget) {
   const std::string file = path.string();
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(file + ": cannot open the file");
+  if (!in || util::isDirectory(path)) throw Error(util::openFailure(path));
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (!ec) budget.charge(2 * std::uint64_t(size), "the OBJ file " + path.filename().string());

@@ -8,27 +8,61 @@
 #include "sparsemorph/error.h"
 #include "sparsemorph/render/cost_calibration.h"
 #include "sparsemorph/vulkan/memory_budget.h"
+#include "util/text_format.h"
 #include "vulkan/gpu_buffer.h"
 
 namespace sparsemorph {
 
+// By name, or by index where no animation has that name (files often leave them unnamed).
 std::size_t chosenAnimation(const MorphAsset& asset, const PoseRequest& request) {
   if (!request.time) return kNoAnimation;
-  if (asset.animations.empty()) throw Error(asset.source + ": an animation time was given but the asset has no animation");
-  if (!std::isfinite(*request.time)) throw Error(asset.source + ": the time must be finite");
+  if (asset.animations.empty()) {
+    throw RequestError(asset.source + ": an animation time was given but the asset has no animation");
+  }
+  if (!std::isfinite(*request.time)) throw RequestError(asset.source + ": the time must be finite");
   if (request.animation.empty()) return 0;
-  std::string names;
+  std::vector<std::string> names;
   for (std::size_t a = 0; a < asset.animations.size(); ++a) {
     if (asset.animations[a].name == request.animation) return a;
-    names += (names.empty() ? "" : ", ") + asset.animations[a].name;
+    names.push_back(asset.animations[a].name.empty() ? "#" + std::to_string(a) + " (unnamed)" : asset.animations[a].name);
   }
-  throw Error(asset.source + ": no animation named '" + request.animation + "'; animations: " + names);
+  const std::string& a = request.animation;
+  if (!a.empty() && a.size() < 10 && std::all_of(a.begin(), a.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    if (const std::size_t index = std::stoul(a); index < asset.animations.size()) return index;
+    throw RequestError(asset.source + ": no animation with index " + a + " (indices run 0 to " +
+                       std::to_string(asset.animations.size() - 1) + ")");
+  }
+  const std::string nearest = util::nearestName(a, names);
+  throw RequestError(asset.source + ": no animation named '" + a + "'" +
+                     (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") + " (" + util::listNames(names, "animations") +
+                     "; an index picks one too)");
 }
 
 std::vector<glm::mat4> resolveNodeWorlds(const MorphAsset& asset, const PoseRequest& request) {
   const std::size_t animation = chosenAnimation(asset, request);
   return poseNodes(asset, animation, request.time.value_or(0.0f));
 }
+
+namespace {
+
+// "no target named 'jawOpn'; did you mean 'jawOpen'? (52 targets: ... and 44 more; expressions: ...)".
+RequestError unknownTarget(const MorphAsset& asset, const std::string& name) {
+  std::vector<std::string> targets, expressions;  // each name once, in file order
+  for (const auto& mesh : asset.meshes) {
+    for (const std::string& n : mesh.targetNames) {
+      if (std::find(targets.begin(), targets.end(), n) == targets.end()) targets.push_back(n);
+    }
+  }
+  for (const AssetExpression& e : asset.expressions) expressions.push_back(e.name);
+  std::vector<std::string> all = targets;
+  all.insert(all.end(), expressions.begin(), expressions.end());
+  const std::string nearest = util::nearestName(name, all);
+  return RequestError(asset.source + ": no target named '" + name + "'" +
+                      (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") + " (" + util::listNames(targets, "targets") +
+                      (expressions.empty() ? "" : "; " + util::listNames(expressions, "expressions")) + ")");
+}
+
+}  // namespace
 
 std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, const PoseRequest& request) {
   std::vector<std::vector<float>> weights(asset.meshes.size());
@@ -46,7 +80,7 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
     }
   }
   for (const auto& [name, value] : request.namedWeights) {
-    if (!std::isfinite(value)) throw Error(asset.source + ": weight for '" + name + "' is not finite");
+    if (!std::isfinite(value)) throw RequestError(asset.source + ": weight for '" + name + "' is not finite");
     bool found = false;
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       const auto& names = asset.meshes[m].targetNames;
@@ -62,20 +96,12 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
       for (const AssetExpression::Bind& b : e.binds) weights[b.mesh][b.target] += value * b.weight;
       found = true;
     }
-    if (!found) {
-      std::string valid;
-      for (const auto& mesh : asset.meshes) {
-        for (const auto& n : mesh.targetNames) valid += (valid.empty() ? "" : ", ") + n;
-      }
-      std::string expressions;
-      for (const AssetExpression& e : asset.expressions) expressions += (expressions.empty() ? "" : ", ") + e.name;
-      throw Error(asset.source + ": no target named '" + name + "'; targets: " + (valid.empty() ? "(none)" : valid) +
-                  (expressions.empty() ? "" : "; expressions: " + expressions));
-    }
+    if (!found) throw unknownTarget(asset, name);
   }
   for (const auto& [index, value] : request.indexedWeights) {
-    if (!std::isfinite(value))
-      throw Error(asset.source + ": weight for index " + std::to_string(index) + " is not finite");
+    if (!std::isfinite(value)) {
+      throw RequestError(asset.source + ": weight for index " + std::to_string(index) + " is not finite");
+    }
     bool found = false;
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       if (index < weights[m].size()) {
@@ -83,7 +109,12 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
         found = true;
       }
     }
-    if (!found) throw Error(asset.source + ": no mesh has a target with index " + std::to_string(index));
+    if (!found) {
+      std::size_t most = 0;
+      for (const auto& w : weights) most = std::max(most, w.size());
+      throw RequestError(asset.source + ": no mesh has a target with index " + std::to_string(index) +
+                         (most == 0 ? " (the asset has no targets)" : " (indices run 0 to " + std::to_string(most - 1) + ")"));
+    }
   }
   return weights;
 }
