@@ -125,6 +125,13 @@ add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
 # Every tool's exit codes (apps/common/cli_options.h): 1 when the work fails (no such device), 2 for bad usage.
 add_test(NAME morphdemo_exit_codes COMMAND bash -c
   "'$<TARGET_FILE:morphdemo>' --device no-such-device --frames 1; [ $? -eq 1 ] && { '$<TARGET_FILE:morphdemo>' --vertices abc; [ $? -eq 2 ]; }")
+# The Python module (python/), by pytest under Debian's /usr/bin/python3, against morphrender.
+if(TARGET sparsemorph_python)
+  add_test(NAME python_tests COMMAND ${SPARSEMORPH_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                     ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_tests PROPERTIES TIMEOUT 900 LABELS gpu ENVIRONMENT
+    "PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
+endif()
 # The README a newcomer reads: short, its example the file the install test builds, links that resolve.
 add_test(NAME readme_and_docs COMMAND ${SPARSEMORPH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.py ${PROJECT_SOURCE_DIR})
 # No source file over 500 lines, no function over 80 (docs/ARCHITECTURE.md, "Size").

@@ -84,3 +84,15 @@ changed = sum(a != b for a, b in zip(b"".join(open_rows), b"".join(closed_rows))
 assert changed > 1000, f"jawOpen=1 changed {changed} bytes"
 print(f"embed: {w}x{h}, jawOpen=1 changed {changed} bytes")
 PY
+
+# The Python module, installed beside the library into Debian's python3 layout.
+if [[ -d $scratch/prefix/lib/python3.11/dist-packages/sparsemorph || -n $(ls -d "$scratch"/prefix/lib/python3*/dist-packages/sparsemorph 2>/dev/null) ]]; then
+  site=$(ls -d "$scratch"/prefix/lib/python3*/dist-packages | head -n 1)
+  PYTHONPATH=$site /usr/bin/python3 -c "
+import sparsemorph
+head = sparsemorph.load('$source_root/assets/head/head.glb')
+image = sparsemorph.Renderer(sparsemorph.Device(), 32, 32).render(head, {'jawOpen': 1.0})
+assert image.shape == (32, 32, 4), image.shape
+print('installed python module:', sparsemorph.__file__)
+" || { echo "install_consumer_test: the installed Python module does not work" >&2; exit 1; }
+fi

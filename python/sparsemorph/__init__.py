@@ -1,0 +1,18 @@
+"""sparsemorph: blend shapes (morph targets) evaluated on the GPU from sparse deltas.
+
+    import sparsemorph
+    device = sparsemorph.Device()                  # lavapipe, or a GPU by name or index
+    head = sparsemorph.load("assets/head/head.glb")
+    renderer = sparsemorph.Renderer(device, width=256, height=256)
+    image = renderer.render(head, {"jawOpen": 1.0})  # uint8 (H, W, 4), morphrender's bytes
+    positions, normals = head.pose({"jawOpen": 1.0}, device=device)[0]
+
+Bad input raises ValueError with the library's message (naming the file, target or field); a
+device failure raises RuntimeError. Objects share nothing global: one Device and Renderer per
+thread or process.
+"""
+from ._sparsemorph import Asset, Device, Renderer, compare, load
+from .conventions import ARKIT_NAMES, MEDIAPIPE_NAMES, read_audio2face_csv, weights_from
+
+__all__ = ["Asset", "Device", "Renderer", "compare", "load", "weights_from", "read_audio2face_csv",
+           "ARKIT_NAMES", "MEDIAPIPE_NAMES"]

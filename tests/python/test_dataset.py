@@ -1,0 +1,107 @@
+"""The dataset tool on a local Dask cluster: 64 poses on 2 worker processes give the bytes one
+process gives; a rerun renders nothing; a worker killed mid-run loses nothing and renders nothing
+twice; a bad row is reported and the run goes on."""
+import csv
+import hashlib
+import json
+import os
+import signal
+
+import numpy as np
+import pytest
+
+import sparsemorph
+from sparsemorph import dataset
+from conftest import HEAD
+
+distributed = pytest.importorskip("distributed")
+
+
+@pytest.fixture(scope="module")
+def poses(tmp_path_factory):
+    head = sparsemorph.load(str(HEAD))
+    rng = np.random.default_rng(7)
+    path = tmp_path_factory.mktemp("poses") / "poses.csv"
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(head.target_names)
+        for _ in range(64):
+            row = np.zeros(len(head.target_names))
+            row[rng.choice(row.size, 4, replace=False)] = rng.uniform(-0.5, 1.5, 4)
+            w.writerow([f"{x:.4f}" for x in row])
+    return path
+
+
+@pytest.fixture(scope="module")
+def expected(poses, device, tmp_path_factory):
+    """Each row's sha256 rendered in this process, one by one."""
+    head = sparsemorph.load(str(HEAD))
+    renderer = sparsemorph.Renderer(device, 64, 64)
+    out = tmp_path_factory.mktemp("alone")
+    return [dataset.write_png(out / f"{i}.png", renderer.render(head, sparsemorph.weights_from(p, head)))
+            for i, p in enumerate(dataset.read_poses(poses))]
+
+
+def manifest(out):
+    return [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+
+
+@pytest.fixture
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def test_two_workers_give_one_process_bytes_and_a_rerun_renders_nothing(poses, expected, client, tmp_path):
+    out = tmp_path / "set"
+    assert dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, batch=4, quiet=True) == {
+        "rendered": 64, "skipped": 0, "failed": 0}
+    entries = sorted(manifest(out), key=lambda e: e["row"])
+    assert [e["row"] for e in entries] == list(range(64))
+    assert [e["sha256"] for e in entries] == expected
+    for e in entries:
+        assert hashlib.sha256((out / e["file"]).read_bytes()).hexdigest() == e["sha256"]
+    stamps = {f: (out / f).stat().st_mtime_ns for f in os.listdir(out)}
+    assert dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, quiet=True) == {
+        "rendered": 0, "skipped": 64, "failed": 0}
+    assert {f: (out / f).stat().st_mtime_ns for f in os.listdir(out) if f != "manifest.jsonl"} == {
+        f: t for f, t in stamps.items() if f != "manifest.jsonl"}
+    # A file changed since is rendered again, alone.
+    (out / "000005.png").write_bytes(b"not a png")
+    assert dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, quiet=True)["rendered"] == 1
+
+
+def test_a_killed_worker_loses_nothing_and_renders_nothing_twice(poses, expected, client, tmp_path):
+    pids = list(client.run(os.getpid).values())
+    killed = []
+
+    def kill_one(done, total):
+        if not killed and done < total:
+            os.kill(pids[0], signal.SIGKILL)
+            killed.append(done)
+
+    out = tmp_path / "set"
+    counts = dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, batch=2, quiet=True,
+                                  on_progress=kill_one)
+    assert killed, "the run ended before a worker could be killed"
+    assert counts == {"rendered": 64, "skipped": 0, "failed": 0}
+    entries = sorted(manifest(out), key=lambda e: e["row"])
+    assert [e["row"] for e in entries] == list(range(64)), "each row once"
+    assert [e["sha256"] for e in entries] == expected
+
+
+def test_a_bad_row_is_reported_and_the_run_goes_on(client, tmp_path, capsys):
+    path = tmp_path / "poses.csv"
+    path.write_text("timeCode,blendShapes.JawOpen,blendShapes.EyeBlinkLeft\n0,0.5,0\n0.033,nan,1\n0.066,0,1\n")
+    out = tmp_path / "set"
+    counts = dataset.render_poses(str(HEAD), str(path), out, size=(32, 32), client=client, batch=1)
+    assert counts == {"rendered": 2, "skipped": 0, "failed": 1}
+    bad = [e for e in manifest(out) if "error" in e]
+    assert len(bad) == 1 and bad[0]["row"] == 1 and "not finite" in bad[0]["error"]
+    assert "dataset: 3/3 rows" in capsys.readouterr().err
+    with pytest.raises(ValueError, match=r"short.csv:2: 2 values for 3 columns"):
+        (tmp_path / "short.csv").write_text("a,b,c\n1,2\n")
+        dataset.read_poses(tmp_path / "short.csv")
