@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -33,8 +34,23 @@ auto asValueError(F&& f) -> decltype(f()) {
   }
 }
 
+// Marks a device busy for one call that lets the GIL go: its queue takes one thread at a time
+// (Vulkan's rule), so a call from another thread meanwhile is refused, saying why.
+struct InUse {
+  std::atomic<bool>& flag;
+  explicit InUse(std::atomic<bool>& f) : flag(f) {
+    if (flag.exchange(true)) {
+      throw std::runtime_error("this Device is drawing on another thread: give each thread its own Device and Renderer");
+    }
+  }
+  ~InUse() { flag = false; }
+  InUse(const InUse&) = delete;
+  InUse& operator=(const InUse&) = delete;
+};
+
 struct Device {
   std::unique_ptr<sm::Context> context;
+  std::atomic<bool> busy{false};
   explicit Device(const py::object& device) {
     sm::ContextOptions options;
     if (py::isinstance<py::int_>(device)) {
@@ -134,17 +150,30 @@ class Renderer {
     scene_.method = std::move(method);
   }
 
-  py::array_t<std::uint8_t> render(const Asset& a, const py::object& weights, const py::object& time,
+  py::array_t<std::uint8_t> render(const py::object& asset, const py::object& weights, const py::object& time,
                                    const py::object& animation, const py::object& camera) {
+    const Asset& a = asset.cast<const Asset&>();
+    const InUse inUse(device_->busy);  // the GIL is let go below: a second thread must not come in
     const sm::PoseRequest pose = poseRequest(a, weights, time, animation);
     const auto meshWeights = asValueError([&] { return sm::resolveMeshWeights(a.asset, pose); });
     const auto worlds = asValueError([&] { return sm::resolveNodeWorlds(a.asset, pose); });
     sm::RenderSettings settings = settings_;
     if (!camera.is_none()) settings.camera = cameraOf(camera);
+    if (asset.ptr() != sceneAsset_.ptr()) {  // another asset: its own scene (the old one goes first)
+      scenePosed_.reset();
+      sceneAsset_ = asset;
+    }
     sm::Image image;
     {
       py::gil_scoped_release release;
-      image = sm::renderAssetPose(device_->context->device(), a.asset, meshWeights, settings, scene_, nullptr, worlds);
+      // renderAssetPose's steps, with the scene and the target kept from the last call: the same
+      // pixels, without building the asset's morphs and the target's pipelines every image.
+      if (!scenePosed_) scenePosed_ = std::make_unique<sm::PosedScene>(device_->context->device(), a.asset, scene_);
+      sm::PosedScene& scene = *scenePosed_;
+      sm::OffscreenRenderer& target = targetFor(settings);
+      scene.setWeights(meshWeights);
+      scene.setNodeWorlds(worlds);
+      image = target.render(scene.drawItems(), scene.bounds(meshWeights));
     }
     return toBytes(image);
   }
@@ -169,10 +198,26 @@ class Renderer {
     return c;
   }
 
+  // The target of the last camera, kept while the camera stays.
+  sm::OffscreenRenderer& targetFor(const sm::RenderSettings& settings) {
+    const sm::Camera& c = settings.camera;
+    if (!target_ || c.yawDegrees != targetCamera_.yawDegrees || c.pitchDegrees != targetCamera_.pitchDegrees ||
+        c.distance != targetCamera_.distance || c.fovDegrees != targetCamera_.fovDegrees) {
+      target_.reset();
+      target_ = std::make_unique<sm::OffscreenRenderer>(device_->context->device(), settings);
+      targetCamera_ = c;
+    }
+    return *target_;
+  }
+
   py::object deviceObject_;  // keeps the device alive as long as the renderer
   Device* device_;
   sm::RenderSettings settings_;
   sm::SceneOptions scene_;
+  py::object sceneAsset_;                     // the asset of the kept scene, kept alive with it
+  std::unique_ptr<sm::PosedScene> scenePosed_;  // its morphs, set again each render
+  std::unique_ptr<sm::OffscreenRenderer> target_;
+  sm::Camera targetCamera_;
 };
 
 // Every drawn primitive posed, as --export-obj writes it: skinned primitives skinned in world
@@ -183,7 +228,8 @@ py::list pose(const Asset& a, const py::object& weights, const py::object& time,
   const auto meshWeights = asValueError([&] { return sm::resolveMeshWeights(a.asset, request); });
   const auto worlds = asValueError([&] { return sm::resolveNodeWorlds(a.asset, request); });
   if (device.is_none()) device = py::cast(std::make_unique<Device>(py::none()));
-  const Device& d = device.cast<const Device&>();
+  Device& d = device.cast<Device&>();
+  const InUse inUse(d.busy);
   std::vector<std::vector<sm::MorphVertex>> posed;
   {
     py::gil_scoped_release release;

@@ -169,3 +169,37 @@ def test_the_readme_example_runs_as_written(monkeypatch):
     exec(compile("\n".join(lines), "README.md", "exec"), scope)
     assert scope["image"].shape == (256, 256, 4)
     assert scope["weights"][scope["head"].target_names.index("jawOpen")] == pytest.approx(0.8)
+
+
+def test_threads_share_no_renderer_and_are_told_so(device):
+    """A Device drawn on from two threads at once refuses the second call, saying why (its queue
+    takes one thread at a time); a Device and Renderer per thread draw what one thread draws."""
+    import threading
+    head = sparsemorph.load(str(HEAD))
+    shared = sparsemorph.Renderer(device, 48, 48)
+    errors, images = [], []
+
+    def draw(renderer, out):
+        for _ in range(12):
+            try:
+                out.append(renderer.render(head, {"jawOpen": 0.5}))
+            except RuntimeError as e:
+                errors.append(str(e))
+
+    threads = [threading.Thread(target=draw, args=(shared, images)) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors, "two threads on one Renderer were never told"
+    assert all("give each thread its own Device and Renderer" in e for e in errors)
+    expected = sparsemorph.Renderer(device, 48, 48).render(head, {"jawOpen": 0.5})
+    assert all(np.array_equal(i, expected) for i in images)
+    own = [[], []]
+    threads = [threading.Thread(target=draw, args=(sparsemorph.Renderer(sparsemorph.Device(), 48, 48), own[k]))
+               for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(own[0]) == len(own[1]) == 12 and all(np.array_equal(i, expected) for i in own[0] + own[1])
