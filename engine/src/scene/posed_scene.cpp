@@ -32,9 +32,8 @@ std::size_t chosenAnimation(const MorphAsset& asset, const PoseRequest& request)
     throw RequestError(asset.source + ": no animation with index " + a + " (indices run 0 to " +
                        std::to_string(asset.animations.size() - 1) + ")");
   }
-  const std::string nearest = util::nearestName(a, names);
-  throw RequestError(asset.source + ": no animation named '" + a + "'" +
-                     (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") + " (" + util::listNames(names, "animations") +
+  throw RequestError(asset.source + ": no animation named '" + a + "'" + util::didYouMean(a, names) + " (" +
+                     util::listNames(names, "animations") +
                      "; an index picks one too)");
 }
 
@@ -56,9 +55,8 @@ RequestError unknownTarget(const MorphAsset& asset, const std::string& name) {
   for (const AssetExpression& e : asset.expressions) expressions.push_back(e.name);
   std::vector<std::string> all = targets;
   all.insert(all.end(), expressions.begin(), expressions.end());
-  const std::string nearest = util::nearestName(name, all);
-  return RequestError(asset.source + ": no target named '" + name + "'" +
-                      (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") + " (" + util::listNames(targets, "targets") +
+  return RequestError(asset.source + ": no target named '" + name + "'" + util::didYouMean(name, all) + " (" +
+                      util::listNames(targets, "targets") +
                       (expressions.empty() ? "" : "; " + util::listNames(expressions, "expressions")) + ")");
 }
 

@@ -54,14 +54,14 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-std::string nearestName(const std::string& name, std::span<const std::string> candidates) {
+std::string didYouMean(const std::string& name, std::span<const std::string> candidates) {
   std::size_t best = std::max<std::size_t>(2, name.size() / 3) + 1;
   std::string nearest;
   for (const std::string& c : candidates) {
     const std::size_t d = editDistance(name, c);
     if (d < best) best = d, nearest = c;
   }
-  return nearest;
+  return nearest.empty() ? "" : "; did you mean '" + nearest + "'?";
 }
 
 std::string listNames(std::span<const std::string> names, const char* what, std::size_t listed) {
