@@ -1,6 +1,8 @@
 """Images per second from Python (the sparsemorph module): the bundled head rendered in a loop at
-256x256 and 512x512, and the dataset tool on a local Dask cluster of 1 and 2 worker processes.
-Medians of 3 runs, with the CPU model. Usage (from the build tree):
+256x256 and 512x512, the same poses by render_batch (one evaluation and one submission for up to
+batch_frames images), and the dataset tool on a local Dask cluster of 1 and 2 worker processes.
+Medians of 3 rounds, render and render_batch interleaved in each round, with the CPU model.
+Usage (from the build tree):
     PYTHONPATH=build/python /usr/bin/python3 benchmarks/python_bench.py [--poses 64] [--frames 20]
 """
 import argparse
@@ -44,17 +46,24 @@ def main():
     head = sparsemorph.load(HEAD)
     poses = random_poses(head, max(a.poses, a.frames))
     device = sparsemorph.Device()
-    print(f"python benchmark on {device.name}, lscpu: {cpu_model()}; medians of 3 runs")
+    print(f"python benchmark on {device.name}, lscpu: {cpu_model()}; medians of 3 rounds")
     for size in (256, 512):
         renderer = sparsemorph.Renderer(device, size, size)
+        frames = np.stack(poses[:a.frames])
         renderer.render(head, poses[0])  # pipelines and textures
-        rates = []
+        renderer.render_batch(head, frames)
+        loop, batch = [], []
         for _ in range(3):
             start = time.perf_counter()
-            for w in poses[:a.frames]:
+            for w in frames:
                 renderer.render(head, w)
-            rates.append(a.frames / (time.perf_counter() - start))
-        print(f"render loop {size}x{size}: {statistics.median(rates):.1f} images/s ({a.frames} images)")
+            loop.append(a.frames / (time.perf_counter() - start))
+            start = time.perf_counter()
+            renderer.render_batch(head, frames)
+            batch.append(a.frames / (time.perf_counter() - start))
+        print(f"render loop {size}x{size}: {statistics.median(loop):.1f} images/s ({a.frames} images)")
+        print(f"render_batch {size}x{size}: {statistics.median(batch):.1f} images/s ({a.frames} images, "
+              f"{renderer.batch_frames} to a submission); ratio {statistics.median(batch) / statistics.median(loop):.2f}x")
     with tempfile.TemporaryDirectory() as tmp:
         path = pathlib.Path(tmp) / "poses.csv"
         with open(path, "w", newline="") as f:

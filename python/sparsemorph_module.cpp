@@ -7,6 +7,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <glm/gtc/packing.hpp>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -102,18 +104,6 @@ sm::PoseRequest poseRequest(const Asset& a, const py::object& weights, const py:
   return pose;
 }
 
-// What saveImage writes to an 8-bit PNG: colour sRGB-encoded, alpha as is, each scaled by 255 and
-// rounded half up (OpenImageIO's float to uint8 conversion).
-py::array_t<std::uint8_t> toBytes(const sm::Image& image) {
-  py::array_t<std::uint8_t> out({py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(4)});
-  std::uint8_t* bytes = out.mutable_data();
-  for (std::size_t i = 0; i < image.rgba.size(); ++i) {
-    const float v = i % 4 == 3 ? image.rgba[i] : sm::encodeSrgb(image.rgba[i]);
-    bytes[i] = static_cast<std::uint8_t>(std::clamp(v * 255.0f + 0.5f, 0.0f, 255.0f));
-  }
-  return out;
-}
-
 sm::Image fromBytes(const py::object& image, const char* what) {
   const auto array = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(image);
   if (!array || array.ndim() != 3 || array.shape(2) != 4) {
@@ -127,6 +117,69 @@ sm::Image fromBytes(const py::object& image, const char* what) {
   }
   return out;
 }
+
+// What saveImage writes to an 8-bit PNG for each value the target can hold (RGBA16F): colour
+// sRGB-encoded, alpha as is, each scaled by 255 and rounded half up (OpenImageIO's float to uint8
+// conversion). A table over the 65536 half-float bit patterns: the same bytes as the formula, at a
+// lookup a value.
+struct HalfToByte {
+  std::vector<std::uint8_t> color = table(true);
+  std::vector<std::uint8_t> alpha = table(false);
+  static std::vector<std::uint8_t> table(bool srgb) {
+    std::vector<std::uint8_t> out(65536);
+    for (std::uint32_t h = 0; h < out.size(); ++h) {
+      const float linear = glm::unpackHalf1x16(static_cast<std::uint16_t>(h));
+      const float v = srgb ? sm::encodeSrgb(linear) : linear;
+      out[h] = std::isnan(v) ? 0 : static_cast<std::uint8_t>(std::clamp(v * 255.0f + 0.5f, 0.0f, 255.0f));
+    }
+    return out;
+  }
+};
+
+// A batch's images (uint8 (B, H, W, 4)) and, when asked for, depth (float32 (B, H, W)) and mask
+// (bool (B, H, W)), written while the GIL is let go: the arrays are made before.
+struct BatchOutputs {
+  py::array_t<std::uint8_t> color;
+  py::array_t<float> depth;
+  py::array_t<bool> mask;
+  bool wantDepth = false, wantMask = false;
+  BatchOutputs(std::size_t count, std::uint32_t width, std::uint32_t height, bool depth, bool mask)
+      : color({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width), py::ssize_t(4)}), wantDepth(depth), wantMask(mask) {
+    if (depth) this->depth = py::array_t<float>({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width)});
+    if (mask) this->mask = py::array_t<bool>({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width)});
+  }
+  void write(std::size_t row, const sm::FrameReadback& frame, const HalfToByte& bytesOf) {
+    const std::size_t values = frame.rgbaHalf.size();
+    std::uint8_t* bytes = color.mutable_data() + row * values;
+    for (std::size_t i = 0; i < values; i += 4) {
+      for (std::size_t c = 0; c < 3; ++c) bytes[i + c] = bytesOf.color[frame.rgbaHalf[i + c]];
+      bytes[i + 3] = bytesOf.alpha[frame.rgbaHalf[i + 3]];
+    }
+    const std::size_t pixels = frame.depth.size();
+    if (wantDepth) std::memcpy(depth.mutable_data() + row * pixels, frame.depth.data(), pixels * sizeof(float));
+    if (wantMask) {
+      bool* covered = mask.mutable_data() + row * pixels;
+      for (std::size_t i = 0; i < pixels; ++i) covered[i] = frame.depth[i] > 0.0f;
+    }
+  }
+  // One image: (H, W, 4), or a tuple with its depth and mask where asked for; a batch keeps B.
+  py::object result(bool single) const {
+    const auto one = [&](const py::object& a) { return single ? a[py::int_(0)] : a; };
+    if (!wantDepth && !wantMask) return one(color);
+    py::list out;
+    out.append(one(color));
+    if (wantDepth) out.append(one(depth));
+    if (wantMask) out.append(one(mask));
+    return py::tuple(out);
+  }
+};
+
+// One row of a batch, resolved before any GPU work: its weights, node worlds and camera.
+struct BatchRow {
+  std::vector<std::vector<float>> meshWeights;
+  std::vector<glm::mat4> worlds;
+  sm::Camera camera;
+};
 
 class Renderer {
  public:
@@ -147,42 +200,135 @@ class Renderer {
     settings_.height = height;
     settings_.samples = samples;
     settings_.shading = shading == "lit" ? sm::Shading::Lit : shading == "heat" ? sm::Shading::Heat : sm::Shading::Normals;
-    scene_.method = std::move(method);
+    // As many frames to a submission as fit kBatchBytes of read-back (colour and depth).
+    const std::uint64_t frameBytes = std::uint64_t(width) * height * 12;
+    settings_.batchFrames = std::uint32_t(std::clamp<std::uint64_t>(kBatchBytes / frameBytes, 1, kMaxBatch));
+    method_ = std::move(method);
   }
 
-  py::array_t<std::uint8_t> render(const py::object& asset, const py::object& weights, const py::object& time,
-                                   const py::object& animation, const py::object& camera) {
+  py::object render(const py::object& asset, const py::object& weights, const py::object& time,
+                    const py::object& animation, const py::object& camera, bool depth, bool mask) {
     const Asset& a = asset.cast<const Asset&>();
     const InUse inUse(device_->busy);  // the GIL is let go below: a second thread must not come in
-    const sm::PoseRequest pose = poseRequest(a, weights, time, animation);
-    const auto meshWeights = asValueError([&] { return sm::resolveMeshWeights(a.asset, pose); });
-    const auto worlds = asValueError([&] { return sm::resolveNodeWorlds(a.asset, pose); });
-    sm::RenderSettings settings = settings_;
-    if (!camera.is_none()) settings.camera = cameraOf(camera);
-    if (asset.ptr() != sceneAsset_.ptr()) {  // another asset: its own scene (the old one goes first)
-      scenePosed_.reset();
-      sceneAsset_ = asset;
+    std::vector<BatchRow> rows(1);
+    rows[0] = rowOf(a, poseRequest(a, weights, time, animation), camera);
+    BatchOutputs out(1, settings_.width, settings_.height, depth, mask);
+    draw(asset, single_, rows, out);
+    return out.result(true);
+  }
+
+  // weights: a (B, K) array in target_names order, or a sequence of what render() takes;
+  // cameras: None, one camera for every row, or one per row.
+  py::object renderBatch(const py::object& asset, const py::object& weights, const py::object& cameras,
+                         const py::object& time, const py::object& animation, bool depth, bool mask) {
+    const Asset& a = asset.cast<const Asset&>();
+    const InUse inUse(device_->busy);
+    const std::vector<py::object> poses = batchPoses(a, weights);
+    const bool oneCamera = cameras.is_none() || isCamera(cameras);
+    if (!oneCamera && py::len(cameras) != poses.size()) {
+      throw py::value_error("cameras: " + std::to_string(py::len(cameras)) + " cameras for " +
+                            std::to_string(poses.size()) + " rows (give one camera, or one per row)");
     }
-    sm::Image image;
-    {
-      py::gil_scoped_release release;
-      // renderAssetPose's steps, with the scene and the target kept from the last call: the same
-      // pixels, without building the asset's morphs and the target's pipelines every image.
-      if (!scenePosed_) scenePosed_ = std::make_unique<sm::PosedScene>(device_->context->device(), a.asset, scene_);
-      sm::PosedScene& scene = *scenePosed_;
-      sm::OffscreenRenderer& target = targetFor(settings);
-      scene.setWeights(meshWeights);
-      scene.setNodeWorlds(worlds);
-      image = target.render(scene.drawItems(), scene.bounds(meshWeights));
+    std::vector<BatchRow> rows;
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      rows.push_back(rowOf(a, poseRequest(a, poses[i], time, animation),
+                           oneCamera ? cameras : py::object(cameras[py::int_(i)])));
     }
-    return toBytes(image);
+    BatchOutputs out(rows.size(), settings_.width, settings_.height, depth, mask);
+    draw(asset, batch_, rows, out);
+    return out.result(false);
   }
 
   std::uint32_t width() const { return settings_.width; }
   std::uint32_t height() const { return settings_.height; }
-  const std::string& method() const { return scene_.method; }
+  const std::string& method() const { return method_; }
+  std::uint32_t batchFrames() const { return settings_.batchFrames; }
 
  private:
+  static constexpr std::uint64_t kBatchBytes = 256ull << 20;
+  static constexpr std::uint64_t kMaxBatch = 64;
+
+  // A scene kept between calls: the asset it poses (kept alive with it) and its poses.
+  struct KeptScene {
+    py::object asset;
+    std::unique_ptr<sm::PosedScene> scene;
+  };
+
+  static bool isCamera(const py::object& o) {
+    if (!py::isinstance<py::sequence>(o) || py::isinstance<py::str>(o)) return false;
+    const py::sequence s = o.cast<py::sequence>();
+    return s.size() > 0 && (py::isinstance<py::float_>(s[0]) || py::isinstance<py::int_>(s[0]));
+  }
+
+  // The rows of a batch: each row of a 2-D array, or each item of a sequence (dicts, 1-D arrays).
+  static std::vector<py::object> batchPoses(const Asset& a, const py::object& weights) {
+    std::vector<py::object> rows;
+    if (py::isinstance<py::array>(weights)) {
+      const auto array = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(weights);
+      const std::size_t count = a.targetNames().size();
+      if (!array || array.ndim() != 2 || std::size_t(array.shape(1)) != count) {
+        throw py::value_error(a.path + ": weights: expected a (B, " + std::to_string(count) +
+                              ") array, one row per image in target_names order");
+      }
+      for (py::ssize_t i = 0; i < array.shape(0); ++i) rows.push_back(array[py::int_(i)]);
+    } else if (py::isinstance<py::sequence>(weights) && !py::isinstance<py::str>(weights)) {
+      for (const py::handle row : weights) rows.push_back(py::reinterpret_borrow<py::object>(row));
+    } else {
+      throw py::value_error(a.path + ": weights: expected a (B, K) array or a list of weights, one per image");
+    }
+    return rows;
+  }
+
+  BatchRow rowOf(const Asset& a, const sm::PoseRequest& pose, const py::object& camera) const {
+    BatchRow row;
+    row.meshWeights = asValueError([&] { return sm::resolveMeshWeights(a.asset, pose); });
+    row.worlds = asValueError([&] { return sm::resolveNodeWorlds(a.asset, pose); });
+    row.camera = camera.is_none() ? settings_.camera : cameraOf(camera);
+    return row;
+  }
+
+  // Poses rows into `kept` (a scene of as many poses as a submission draws, made or grown) and
+  // draws them, a submission at a time: each submission one evaluation of its poses.
+  void draw(const py::object& asset, KeptScene& kept, const std::vector<BatchRow>& rows, BatchOutputs& out) {
+    const Asset& a = asset.cast<const Asset&>();
+    if (rows.empty()) return;
+    const std::uint32_t poses = std::min<std::uint32_t>(settings_.batchFrames, std::uint32_t(rows.size()));
+    if (asset.ptr() != kept.asset.ptr() || !kept.scene || kept.scene->poseCount() < poses) {
+      kept.scene.reset();  // the old scene goes first
+      kept.asset = asset;
+    }
+    py::gil_scoped_release release;
+    if (!kept.scene) {
+      sm::SceneOptions options;
+      options.method = method_;
+      options.poses = poses;
+      kept.scene = std::make_unique<sm::PosedScene>(device_->context->device(), a.asset, options);
+    }
+    if (!target_) target_ = std::make_unique<sm::OffscreenRenderer>(device_->context->device(), settings_);
+    sm::PosedScene& scene = *kept.scene;
+    for (std::size_t first = 0; first < rows.size(); first += scene.poseCount()) {
+      const std::size_t count = std::min<std::size_t>(scene.poseCount(), rows.size() - first);
+      std::vector<sm::FrameRequest> frames;
+      for (std::uint32_t p = 0; p < scene.poseCount(); ++p) {
+        if (p >= count) {  // a pose this submission leaves out: idle, so that its evaluation costs nothing
+          scene.setWeights(idleWeights(rows[0].meshWeights), p);
+          continue;
+        }
+        const BatchRow& row = rows[first + p];
+        scene.setWeights(row.meshWeights, p);
+        scene.setNodeWorlds(row.worlds, p);
+        frames.push_back({scene.drawItems(p), scene.bounds(row.meshWeights, p), row.camera});
+      }
+      target_->renderBatch(frames, out.wantDepth || out.wantMask,
+                           [&](std::size_t i, const sm::FrameReadback& frame) { out.write(first + i, frame, bytesOf_); });
+    }
+  }
+
+  static std::vector<std::vector<float>> idleWeights(std::vector<std::vector<float>> weights) {
+    for (auto& mesh : weights) std::fill(mesh.begin(), mesh.end(), 0.0f);
+    return weights;
+  }
+
   // (yaw, pitch[, distance[, fov]]) in degrees, as --camera; distance 0 frames the pose.
   static sm::Camera cameraOf(const py::object& camera) {
     const auto values = camera.cast<std::vector<float>>();
@@ -198,26 +344,14 @@ class Renderer {
     return c;
   }
 
-  // The target of the last camera, kept while the camera stays.
-  sm::OffscreenRenderer& targetFor(const sm::RenderSettings& settings) {
-    const sm::Camera& c = settings.camera;
-    if (!target_ || c.yawDegrees != targetCamera_.yawDegrees || c.pitchDegrees != targetCamera_.pitchDegrees ||
-        c.distance != targetCamera_.distance || c.fovDegrees != targetCamera_.fovDegrees) {
-      target_.reset();
-      target_ = std::make_unique<sm::OffscreenRenderer>(device_->context->device(), settings);
-      targetCamera_ = c;
-    }
-    return *target_;
-  }
-
   py::object deviceObject_;  // keeps the device alive as long as the renderer
   Device* device_;
   sm::RenderSettings settings_;
-  sm::SceneOptions scene_;
-  py::object sceneAsset_;                     // the asset of the kept scene, kept alive with it
-  std::unique_ptr<sm::PosedScene> scenePosed_;  // its morphs, set again each render
+  std::string method_;
+  KeptScene single_;  // render()'s: one pose
+  KeptScene batch_;   // render_batch()'s: as many poses as a submission draws
   std::unique_ptr<sm::OffscreenRenderer> target_;
-  sm::Camera targetCamera_;
+  HalfToByte bytesOf_;
 };
 
 // Every drawn primitive posed, as --export-obj writes it: skinned primitives skinned in world
@@ -313,11 +447,22 @@ PYBIND11_MODULE(_sparsemorph, m) {
            py::arg("device"), py::arg("width") = 512, py::arg("height") = 512, py::arg("method") = "sparse",
            py::arg("shading") = "lit", py::arg("samples") = 1)
       .def("render", &Renderer::render, py::arg("asset"), py::arg("weights") = py::none(), py::arg("time") = py::none(),
-           py::arg("animation") = py::none(), py::arg("camera") = py::none(),
-           "the asset posed and drawn: uint8 (H, W, 4), the bytes morphrender --out writes")
+           py::arg("animation") = py::none(), py::arg("camera") = py::none(), py::arg("depth") = false,
+           py::arg("mask") = false,
+           "the asset posed and drawn: uint8 (H, W, 4), the bytes morphrender --out writes; with depth "
+           "and/or mask a tuple (image, depth, mask) of those asked for: float32 (H, W) distances along "
+           "the view axis (0 where nothing was drawn), bool (H, W) where something was")
+      .def("render_batch", &Renderer::renderBatch, py::arg("asset"), py::arg("weights"), py::arg("cameras") = py::none(),
+           py::arg("time") = py::none(), py::arg("animation") = py::none(), py::arg("depth") = false,
+           py::arg("mask") = false,
+           "a (B, K) array of weights (or a list of what render takes) drawn as B images, uint8 (B, H, W, 4), "
+           "each equal to render's: the poses of a submission evaluated once together, batch_frames "
+           "images to a submission; cameras one for all or one per row; depth and mask as render")
       .def_property_readonly("width", &Renderer::width)
       .def_property_readonly("height", &Renderer::height)
-      .def_property_readonly("method", &Renderer::method);
+      .def_property_readonly("method", &Renderer::method)
+      .def_property_readonly("batch_frames", &Renderer::batchFrames,
+                             "the most images one submission of render_batch draws (and evaluates together)");
   m.def("compare", &compare, py::arg("image"), py::arg("golden"), py::arg("threshold") = 2.5f / 255.0f,
         py::arg("fail_fraction") = 0.002, "morphrender --compare's rule: a dict with 'passed' and the errors");
   py::register_exception_translator([](std::exception_ptr p) {

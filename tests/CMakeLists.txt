@@ -65,6 +65,7 @@ add_executable(gpu_tests
   morphview_test.cpp
   gpu_recording_test.cpp
   gpu_render_test.cpp
+  gpu_render_batch_test.cpp
   gpu_dense_attribute_test.cpp
   gpu_skinning_test.cpp
   gpu_finalize_skin_test.cpp

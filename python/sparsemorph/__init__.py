@@ -5,6 +5,7 @@
     head = sparsemorph.load("assets/head/head.glb")
     renderer = sparsemorph.Renderer(device, width=256, height=256)
     image = renderer.render(head, {"jawOpen": 1.0})  # uint8 (H, W, 4), morphrender's bytes
+    images, depth = renderer.render_batch(head, [{"jawOpen": 1.0}, {}], depth=True)  # (B, H, W, ...)
     positions, normals = head.pose({"jawOpen": 1.0}, device=device)[0]
 
 Bad input raises ValueError with the library's message (naming the file, target or field); a

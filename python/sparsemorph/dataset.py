@@ -64,21 +64,32 @@ def _renderer(asset_path, size, method):
 
 
 def render_rows(asset_path, size, method, rows, out):
-    """On a worker: renders (row, pose) pairs to out/<row>.png; a manifest entry for each."""
+    """On a worker: renders (row, pose) pairs to out/<row>.png, the batch in one render_batch (one
+    evaluation); a manifest entry for each. A row whose pose is bad gets its error; should the
+    batch fail, its rows are drawn one by one so that only the bad ones fail."""
     import sparsemorph
     asset, renderer = _renderer(asset_path, size, method)
-    entries = []
+    entries = {}
+    good = []
     for row, pose in rows:
         try:
-            weights = sparsemorph.weights_from(pose, asset)
-            image = renderer.render(asset, weights)
+            good.append((row, sparsemorph.weights_from(pose, asset)))
+        except (ValueError, RuntimeError) as e:
+            entries[row] = {"row": row, "error": str(e)}
+    try:
+        images = renderer.render_batch(asset, np.stack([w for _, w in good])) if good else []
+    except (ValueError, RuntimeError):
+        images = None
+    for i, (row, weights) in enumerate(good):
+        try:
+            image = images[i] if images is not None else renderer.render(asset, weights)
             name = f"{row:06d}.png"
             digest = write_png(pathlib.Path(out) / name, image)
             named = {n: float(v) for n, v in zip(asset.target_names, weights.tolist()) if v != 0.0}
-            entries.append({"row": row, "file": name, "sha256": digest, "weights": named})
+            entries[row] = {"row": row, "file": name, "sha256": digest, "weights": named}
         except (ValueError, RuntimeError) as e:
-            entries.append({"row": row, "error": str(e)})
-    return entries
+            entries[row] = {"row": row, "error": str(e)}
+    return [entries[row] for row, _ in rows]
 
 
 def _done_rows(out):

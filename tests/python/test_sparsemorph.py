@@ -168,6 +168,7 @@ def test_the_readme_example_runs_as_written(monkeypatch):
     scope = {}
     exec(compile("\n".join(lines), "README.md", "exec"), scope)
     assert scope["image"].shape == (256, 256, 4)
+    assert scope["images"].shape == (2, 256, 256, 4) and np.array_equal(scope["images"][0], scope["image"])
     assert scope["weights"][scope["head"].target_names.index("jawOpen")] == pytest.approx(0.8)
 
 

@@ -1,8 +1,11 @@
 #include "sparsemorph/render/offscreen_renderer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <glm/gtc/packing.hpp>
 
@@ -35,11 +38,16 @@ VkSampleCountFlagBits checkedSamples(const GpuDevice& d, const RenderSettings& s
     throw Error(std::string("device '") + props.deviceName + "' does not support " + std::to_string(s.samples) +
                 "x MSAA");
   }
+  if (s.batchFrames == 0 || s.batchFrames > kMaxBatchFrames) {
+    throw Error("RenderSettings::batchFrames must be 1 to " + std::to_string(kMaxBatchFrames) + ", not " +
+                std::to_string(s.batchFrames));
+  }
   return samples;
 }
 
 MeshRendererOptions meshOptions(const RenderSettings& s) {
   MeshRendererOptions o;
+  o.framesInFlight = s.batchFrames;  // a set of per-frame descriptors for each frame of a submission
   o.target = offscreenTargetFormat(s.samples);
   o.shading = s.shading;
   o.wireframe = s.wireframe;
@@ -91,6 +99,12 @@ class FrameClock {
 
 }  // namespace
 
+Image FrameReadback::color() const {
+  Image image{width, height, std::vector<float>(rgbaHalf.size())};
+  for (std::size_t i = 0; i < rgbaHalf.size(); ++i) image.rgba[i] = glm::unpackHalf1x16(rgbaHalf[i]);
+  return image;
+}
+
 RenderTargetFormat offscreenTargetFormat(std::uint32_t samples) {
   return {kColorFormat, kDepthFormat, static_cast<VkSampleCountFlagBits>(samples)};
 }
@@ -102,7 +116,8 @@ struct OffscreenRenderer::Impl {
   vk::GpuImage color;  // resolved (or only) colour image
   vk::GpuImage msaa;   // multisampled colour, when samples > 1
   vk::GpuImage depth;
-  vk::GpuBuffer readbackBuffer;
+  vk::GpuImage depthResolved;  // sample 0 of the multisampled depth, made when depth is first read
+  vk::GpuBuffer readbackBuffer;  // colour (and depth) of as many frames as one submission read back
   MeshRenderer renderer;
   vk::CommandRunner commands;
   FrameClock clock;
@@ -116,26 +131,50 @@ struct OffscreenRenderer::Impl {
                              VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT, samples,
                              s.width, s.height, VK_IMAGE_ASPECT_COLOR_BIT, "multisampled colour target");
     }
-    depth = vk::createImage(d, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, samples, s.width, s.height,
-                            VK_IMAGE_ASPECT_DEPTH_BIT, "depth target");
-    readbackBuffer = vk::GpuBuffer(d, std::uint64_t(s.width) * s.height * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                   vk::MemoryUse::HostVisible, "the image read-back buffer");
+    depth = vk::createImage(d, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                            samples, s.width, s.height, VK_IMAGE_ASPECT_DEPTH_BIT, "depth target");
+    reserveReadback(colorBytes());
   }
 
-  void beginTargets(VkCommandBuffer cmd) const {
+  std::uint64_t pixels() const { return std::uint64_t(settings.width) * settings.height; }
+  std::uint64_t colorBytes() const { return pixels() * 8; }  // RGBA16F
+  void reserveReadback(std::uint64_t bytes) {
+    if (readbackBuffer.size() >= bytes) return;
+    readbackBuffer = {};  // the old one goes first: the budget holds one
+    readbackBuffer = vk::GpuBuffer(device, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::HostVisible,
+                                   "the image read-back buffer");
+  }
+  // The image depth is copied from: the depth target, or its sample-0 resolve under MSAA.
+  VkImage depthSource() const { return settings.samples > 1 ? depthResolved.image.get() : depth.image.get(); }
+
+  // The targets made ready and the rendering begun. Barriers order it after a previous frame of
+  // the same submission: its attachment writes (WAW) and the copies out of its images (WAR).
+  // With `keepDepth` the depth is stored (and resolved to sample 0 under MSAA) for a copy.
+  void beginTargets(VkCommandBuffer cmd, bool keepDepth) const {
     const VkImage target = settings.samples > 1 ? msaa.image.get() : color.image.get();
     const auto toColor = [&](VkImage image) {
       vk::imageBarrier(cmd, image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                       VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
-                       VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
+                       VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                       VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                       VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT);
     };
     toColor(target);
     if (settings.samples > 1) toColor(color.image.get());
+    constexpr VkPipelineStageFlags kDepthStages =
+        VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
     vk::imageBarrier(cmd, depth.image.get(), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                     VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
-                     VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-                     VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                     VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT | kDepthStages,
+                     VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT, kDepthStages,
                      VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+    const bool resolveDepth = keepDepth && settings.samples > 1;
+    if (resolveDepth) {  // depth resolves run in the colour-output stage with colour accesses
+      vk::imageBarrier(cmd, depthResolved.image.get(), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                       VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                       VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | kDepthStages,
+                       VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+    }
     VkRenderingAttachmentInfo colorAttachment{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     colorAttachment.imageView = settings.samples > 1 ? msaa.view.get() : color.view.get();
     colorAttachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -151,8 +190,13 @@ struct OffscreenRenderer::Impl {
     depthAttachment.imageView = depth.view.get();
     depthAttachment.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
     depthAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    depthAttachment.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    depthAttachment.storeOp = keepDepth && !resolveDepth ? VK_ATTACHMENT_STORE_OP_STORE : VK_ATTACHMENT_STORE_OP_DONT_CARE;
     depthAttachment.clearValue.depthStencil = {1.0f, 0};
+    if (resolveDepth) {
+      depthAttachment.resolveMode = VK_RESOLVE_MODE_SAMPLE_ZERO_BIT;  // every device has it (Vulkan 1.2)
+      depthAttachment.resolveImageView = depthResolved.view.get();
+      depthAttachment.resolveImageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    }
     VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
     rendering.renderArea = {{0, 0}, {settings.width, settings.height}};
     rendering.layerCount = 1;
@@ -162,39 +206,58 @@ struct OffscreenRenderer::Impl {
     vkCmdBeginRendering(cmd, &rendering);
   }
 
-  void copyToReadback(VkCommandBuffer cmd) const {
+  // The colour image (and with `depthAt`, the depth) copied into the read-back buffer at these
+  // offsets; the caller adds the barrier to the host once after the last copy.
+  void copyToReadback(VkCommandBuffer cmd, VkDeviceSize colorAt, const VkDeviceSize* depthAt) const {
     vk::imageBarrier(cmd, color.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
                      VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
     VkBufferImageCopy region{};
+    region.bufferOffset = colorAt;
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     region.imageExtent = {settings.width, settings.height, 1};
     vkCmdCopyImageToBuffer(cmd, color.image.get(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readbackBuffer.get(), 1,
                            &region);
+    if (!depthAt) return;
+    vk::imageBarrier(cmd, depthSource(), VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                     VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                     VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                     VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                     VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    region.bufferOffset = *depthAt;
+    region.imageSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
+    vkCmdCopyImageToBuffer(cmd, depthSource(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readbackBuffer.get(), 1, &region);
+  }
+
+  static void barrierToHost(VkCommandBuffer cmd) {
     VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_TRANSFER_WRITE_BIT,
                            VK_ACCESS_HOST_READ_BIT};
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr, 0,
                          nullptr);
   }
 
-  // Records, submits and waits for one frame; with `readback` the colour image ends in `readback`.
-  FrameTimings frame(std::span<const DrawItem> items, const Bounds& framing, bool readback) {
-    const auto wallStart = std::chrono::steady_clock::now();
+  DrawView viewOf(const Camera& camera, const Bounds& framing) const {
     const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
     DrawView view;
-    view.camera = frameCamera(settings.camera, framing, aspect);
+    view.camera = frameCamera(camera, framing, aspect);
     view.viewport = {0.0f, 0.0f, static_cast<float>(settings.width), static_cast<float>(settings.height), 0.0f, 1.0f};
     view.scissor = {{0, 0}, {settings.width, settings.height}};
+    return view;
+  }
+
+  // Records, submits and waits for one timed frame, not read back (drawFrame).
+  FrameTimings frame(std::span<const DrawItem> items, const Bounds& framing) {
+    const auto wallStart = std::chrono::steady_clock::now();
+    const DrawView view = viewOf(settings.camera, framing);
     commands.run([&](VkCommandBuffer cmd) {
       clock.reset(cmd);
       clock.mark(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0);
       MeshRenderer::recordMorphs(cmd, items);
       clock.mark(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 1);
-      beginTargets(cmd);
+      beginTargets(cmd, false);
       renderer.record(cmd, items, view);
       vkCmdEndRendering(cmd);
       clock.mark(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 2);
-      if (readback) copyToReadback(cmd);
     });
     FrameTimings timings;
     timings.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wallStart).count();
@@ -202,17 +265,58 @@ struct OffscreenRenderer::Impl {
     return timings;
   }
 
-  Image render(std::span<const DrawItem> items, const Bounds& framing) {
-    frame(items, framing, true);
-    Image image;
-    image.width = settings.width;
-    image.height = settings.height;
-    const std::size_t values = std::size_t(settings.width) * settings.height * 4;
-    image.rgba.resize(values);
-    std::vector<std::uint16_t> halves(values);
-    std::memcpy(halves.data(), readbackBuffer.mapped(), values * sizeof(std::uint16_t));
-    for (std::size_t i = 0; i < values; ++i) image.rgba[i] = glm::unpackHalf1x16(halves[i]);
-    return image;
+  void renderBatch(std::span<const FrameRequest> frames, bool withDepth,
+                   const std::function<void(std::size_t, const FrameReadback&)>& onFrame) {
+    if (withDepth && settings.samples > 1 && !depthResolved.image) {
+      depthResolved = vk::createImage(device, kDepthFormat,
+                                      VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                                      VK_SAMPLE_COUNT_1_BIT, settings.width, settings.height, VK_IMAGE_ASPECT_DEPTH_BIT,
+                                      "resolved depth target");
+    }
+    const std::uint64_t frameBytes = colorBytes() + (withDepth ? pixels() * 4 : 0);
+    const std::size_t perSubmit = settings.batchFrames;
+    reserveReadback(frameBytes * std::min<std::size_t>(perSubmit, std::max<std::size_t>(frames.size(), 1)));
+    std::vector<float> depthValues;  // reused: allocated (and its pages touched) once
+    for (std::size_t first = 0; first < frames.size(); first += perSubmit) {
+      const std::size_t count = std::min(perSubmit, frames.size() - first);
+      commands.run([&](VkCommandBuffer cmd) {
+        if (first == 0) {  // every frame's morphs, once: the later submissions draw what it evaluated
+          std::vector<DrawItem> all;
+          for (const FrameRequest& f : frames) all.insert(all.end(), f.items.begin(), f.items.end());
+          MeshRenderer::recordMorphs(cmd, all);
+        }
+        for (std::size_t i = 0; i < count; ++i) {
+          const FrameRequest& f = frames[first + i];
+          beginTargets(cmd, withDepth);
+          renderer.record(cmd, f.items, viewOf(f.camera, f.framing), static_cast<std::uint32_t>(i));
+          vkCmdEndRendering(cmd);
+          const VkDeviceSize depthAt = i * frameBytes + colorBytes();
+          copyToReadback(cmd, i * frameBytes, withDepth ? &depthAt : nullptr);
+        }
+        barrierToHost(cmd);
+      });
+      for (std::size_t i = 0; i < count; ++i) {
+        const FrameRequest& f = frames[first + i];
+        const char* at = static_cast<const char*>(readbackBuffer.mapped()) + i * frameBytes;
+        FrameReadback frame{settings.width, settings.height,
+                            {reinterpret_cast<const std::uint16_t*>(at), static_cast<std::size_t>(pixels() * 4)}, {}};
+        if (withDepth) {
+          viewDepth(at + colorBytes(), viewOf(f.camera, f.framing).camera, depthValues);
+          frame.depth = depthValues;
+        }
+        onFrame(first + i, frame);
+      }
+    }
+  }
+
+  // Depth-buffer values back to distances along the view axis: for glm's perspectiveRH_ZO,
+  // d = (A z + B) / -z with A = P[2][2], B = P[3][2], so -z = B / (d + A). Cleared (1): nothing.
+  void viewDepth(const char* at, const CameraMatrices& camera, std::vector<float>& depthValues) const {
+    depthValues.resize(pixels());
+    std::memcpy(depthValues.data(), at, depthValues.size() * sizeof(float));
+    const double a = camera.projection[2][2];
+    const double b = camera.projection[3][2];
+    for (float& d : depthValues) d = d < 1.0f ? static_cast<float>(b / (double(d) + a)) : 0.0f;
   }
 };
 
@@ -220,10 +324,24 @@ OffscreenRenderer::OffscreenRenderer(const GpuDevice& device, const RenderSettin
     : impl_(std::make_unique<Impl>(device, settings)) {}
 OffscreenRenderer::~OffscreenRenderer() = default;
 Image OffscreenRenderer::render(std::span<const DrawItem> items, const Bounds& framing) {
-  return impl_->render(items, framing);
+  const FrameRequest frame{items, framing, impl_->settings.camera};
+  Image image;
+  impl_->renderBatch({&frame, 1}, false, [&](std::size_t, const FrameReadback& f) { image = f.color(); });
+  return image;
+}
+std::vector<RenderedFrame> OffscreenRenderer::renderBatch(std::span<const FrameRequest> frames, bool depth) {
+  std::vector<RenderedFrame> out(frames.size());
+  impl_->renderBatch(frames, depth, [&](std::size_t i, const FrameReadback& f) {
+    out[i] = {f.color(), std::vector<float>(f.depth.begin(), f.depth.end())};
+  });
+  return out;
+}
+void OffscreenRenderer::renderBatch(std::span<const FrameRequest> frames, bool depth,
+                                    const std::function<void(std::size_t, const FrameReadback&)>& onFrame) {
+  impl_->renderBatch(frames, depth, onFrame);
 }
 FrameTimings OffscreenRenderer::drawFrame(std::span<const DrawItem> items, const Bounds& framing) {
-  return impl_->frame(items, framing, false);
+  return impl_->frame(items, framing);
 }
 const RenderSettings& OffscreenRenderer::settings() const { return impl_->settings; }
 MeshRenderer& OffscreenRenderer::meshRenderer() { return impl_->renderer; }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "sparsemorph/error.h"
 #include "sparsemorph/render/cost_calibration.h"
@@ -158,18 +159,23 @@ Bounds skinnedBounds(const MorphMesh& g, const SkinWeights& skin, std::span<cons
 }
 
 struct PosedScene::Impl {
+  // One pose's draw: the items of every (node, primitive), their joint matrices and node worlds.
+  struct Pose {
+    std::vector<glm::mat4> nodeWorlds;             // every scene node (poseNodes)
+    std::vector<std::vector<glm::mat4>> jointsOf;  // per drawn node: its skin's joint matrices
+    std::vector<DrawItem> items;
+    std::uint32_t dropped = 0;
+  };
   std::unique_ptr<DeviceMemoryBudget> budget;  // first: outlives every buffer counted against it
   GpuDevice device;                            // the caller's, with the scene's budget
   const MorphAsset& asset;
   std::vector<AssetNode> nodes;
-  std::vector<glm::mat4> nodeWorlds;               // every scene node (poseNodes)
-  std::vector<std::vector<glm::mat4>> jointsOf;    // per drawn node: its skin's joint matrices
   std::vector<std::vector<GpuMesh>> gpuMeshes;     // per mesh and primitive
-  std::vector<std::unique_ptr<MeshMorph>> morphs;  // per (node, primitive)
+  std::vector<std::unique_ptr<MeshMorph>> morphs;  // per pose, then (node, primitive)
   std::unique_ptr<CostModel> costModel;            // auto without a model given: the device's
   std::string method;                              // the method's name (auto resolved)
-  std::vector<DrawItem> items;
-  std::uint32_t dropped = 0;
+  std::vector<Pose> poses;
+  std::size_t perPose = 0;  // morphs (drawn primitives) of one pose
 
   Impl(const GpuDevice& d, const MorphAsset& a, const SceneOptions& options)
       : budget(!d.budget && options.deviceBytes ? std::make_unique<DeviceMemoryBudget>(options.deviceBytes) : nullptr),
@@ -177,6 +183,10 @@ struct PosedScene::Impl {
         asset(a),
         nodes(drawnNodes(a)) {
     if (!isMorphMethodName(options.method)) morphMethod(options.method);  // an unknown name fails before any upload
+    if (options.poses == 0 || options.poses > kMaxScenePoses) {
+      throw Error("SceneOptions::poses must be 1 to " + std::to_string(kMaxScenePoses) + ", not " +
+                  std::to_string(options.poses));
+    }
     gpuMeshes.resize(asset.meshes.size());
     for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
       for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
@@ -189,7 +199,6 @@ struct PosedScene::Impl {
       costModel = std::make_unique<CostModel>(loadOrCalibrateCostModel(device));
       methodOptions.costModel = costModel.get();
     }
-    // Every drawn primitive's morph made together: the sparse method evaluates them in one batch.
     std::vector<MethodSetup> setups;
     for (const AssetNode& node : nodes) {
       const AssetMesh& mesh = asset.meshes.at(node.mesh);
@@ -200,20 +209,31 @@ struct PosedScene::Impl {
         setups.push_back({mesh.primitives[p].geometry, gpuMeshes[node.mesh][p], methodOptions, typical});
       }
     }
+    // The method as for one pose (a scene of many poses draws each as a scene of one would), then
+    // every pose's morphs made together: the sparse method evaluates them all in one batch.
     method = resolveMorphMethod(options.method, setups);
-    morphs = createMorphs(method, setups);
-    std::size_t next = 0;
-    for (const AssetNode& node : nodes) {
-      for (const AssetPrimitive& prim : asset.meshes.at(node.mesh).primitives) {
-        const int texture = prim.baseColorTexture;
-        items.push_back({morphs.at(next++).get(), node.world, prim.baseColor,
-                         texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr,
-                         prim.doubleSided});
-        if (node.skin >= 0 && !prim.skin.empty()) items.back().skin = &prim.skin;
-      }
+    std::vector<MethodSetup> all;
+    all.reserve(setups.size() * options.poses);
+    for (std::uint32_t p = 0; p < options.poses; ++p) {
+      for (const MethodSetup& setup : setups) all.push_back(setup);  // MethodSetup holds references: no insert
     }
-    jointsOf.resize(nodes.size());
-    setNodeWorlds(poseNodes(asset));
+    morphs = createMorphs(method, all);
+    perPose = setups.size();
+    poses.resize(options.poses);
+    for (std::uint32_t p = 0; p < options.poses; ++p) {
+      std::size_t next = p * setups.size();
+      for (const AssetNode& node : nodes) {
+        for (const AssetPrimitive& prim : asset.meshes.at(node.mesh).primitives) {
+          const int texture = prim.baseColorTexture;
+          poses[p].items.push_back({morphs.at(next++).get(), node.world, prim.baseColor,
+                                    texture >= 0 ? &asset.textures.at(static_cast<std::size_t>(texture)) : nullptr,
+                                    prim.doubleSided});
+          if (node.skin >= 0 && !prim.skin.empty()) poses[p].items.back().skin = &prim.skin;
+        }
+      }
+      poses[p].jointsOf.resize(nodes.size());
+      setNodeWorlds(poseNodes(asset), p);
+    }
   }
 
   static GpuDevice withBudget(GpuDevice d, DeviceMemoryBudget* own) {
@@ -223,23 +243,33 @@ struct PosedScene::Impl {
 
   bool skinned(std::size_t n) const { return nodes[n].skin >= 0; }
 
+  const Pose& pose(std::uint32_t p) const {
+    if (p >= poses.size()) {
+      throw Error("pose " + std::to_string(p) + " of a scene of " + std::to_string(poses.size()) + " poses");
+    }
+    return poses[p];
+  }
+  Pose& pose(std::uint32_t p) { return const_cast<Pose&>(std::as_const(*this).pose(p)); }
+  MeshMorph& morph(std::uint32_t p, std::size_t i) { return *morphs.at(p * perPose + i); }
+
   // Unskinned items follow their node's world transform; skinned ones take the joint matrices
   // (world space) and no model transform.
-  void setNodeWorlds(std::vector<glm::mat4> worlds) {
+  void setNodeWorlds(std::vector<glm::mat4> worlds, std::uint32_t p) {
+    Pose& at = pose(p);
     if (!asset.sceneNodes.empty() && worlds.size() != asset.sceneNodes.size()) {
       throw Error(asset.source + ": " + std::to_string(worlds.size()) + " node transforms for " +
                   std::to_string(asset.sceneNodes.size()) + " nodes");
     }
-    nodeWorlds = std::move(worlds);
+    at.nodeWorlds = std::move(worlds);
     std::size_t next = 0;
     for (std::size_t n = 0; n < nodes.size(); ++n) {
-      if (skinned(n)) jointsOf[n] = skinMatrices(asset, static_cast<std::size_t>(nodes[n].skin), nodeWorlds);
-      const glm::mat4 world = nodes[n].node < nodeWorlds.size() ? nodeWorlds[nodes[n].node] : nodes[n].world;
-      for (std::size_t p = 0; p < asset.meshes[nodes[n].mesh].primitives.size(); ++p) {
-        DrawItem& item = items[next++];
+      if (skinned(n)) at.jointsOf[n] = skinMatrices(asset, static_cast<std::size_t>(nodes[n].skin), at.nodeWorlds);
+      const glm::mat4 world = nodes[n].node < at.nodeWorlds.size() ? at.nodeWorlds[nodes[n].node] : nodes[n].world;
+      for (std::size_t i = 0; i < asset.meshes[nodes[n].mesh].primitives.size(); ++i) {
+        DrawItem& item = at.items[next++];
         item.model = item.skin ? glm::mat4(1.0f) : world;
-        item.joints = item.skin ? std::span<const glm::mat4>(jointsOf[n]) : std::span<const glm::mat4>();
-        if (item.skin) morphs[next - 1]->setJoints(item.joints);
+        item.joints = item.skin ? std::span<const glm::mat4>(at.jointsOf[n]) : std::span<const glm::mat4>();
+        if (item.skin) morph(p, next - 1).setJoints(item.joints);
       }
     }
   }
@@ -249,31 +279,35 @@ PosedScene::PosedScene(const GpuDevice& device, const MorphAsset& asset, const S
     : impl_(std::make_unique<Impl>(device, asset, options)) {}
 PosedScene::~PosedScene() = default;
 
-void PosedScene::setWeights(const std::vector<std::vector<float>>& meshWeights) {
+void PosedScene::setWeights(const std::vector<std::vector<float>>& meshWeights, std::uint32_t pose) {
   Impl& s = *impl_;
+  Impl::Pose& at = s.pose(pose);
   std::size_t next = 0;
-  s.dropped = 0;
+  at.dropped = 0;
   for (const AssetNode& node : s.nodes) {
     for (std::size_t p = 0; p < s.asset.meshes[node.mesh].primitives.size(); ++p) {
-      MeshMorph& morph = *s.morphs[next++];
+      MeshMorph& morph = s.morph(pose, next++);
       morph.setWeights(meshWeights.at(node.mesh));
-      s.dropped = std::max(s.dropped, morph.report().droppedTargets);
+      at.dropped = std::max(at.dropped, morph.report().droppedTargets);
     }
   }
 }
 
-void PosedScene::setNodeWorlds(std::vector<glm::mat4> nodeWorlds) { impl_->setNodeWorlds(std::move(nodeWorlds)); }
+void PosedScene::setNodeWorlds(std::vector<glm::mat4> nodeWorlds, std::uint32_t pose) {
+  impl_->setNodeWorlds(std::move(nodeWorlds), pose);
+}
 
-std::span<const DrawItem> PosedScene::drawItems() const { return impl_->items; }
+std::span<const DrawItem> PosedScene::drawItems(std::uint32_t pose) const { return impl_->pose(pose).items; }
 
-Bounds PosedScene::bounds(const std::vector<std::vector<float>>& meshWeights) const {
+Bounds PosedScene::bounds(const std::vector<std::vector<float>>& meshWeights, std::uint32_t pose) const {
   const Impl& s = *impl_;
+  const Impl::Pose& at = impl_->pose(pose);
   Bounds b;
   std::size_t next = 0;
   for (std::size_t n = 0; n < s.nodes.size(); ++n) {
     const AssetNode& node = s.nodes[n];
     for (const AssetPrimitive& prim : s.asset.meshes[node.mesh].primitives) {
-      const DrawItem& item = s.items[next++];
+      const DrawItem& item = at.items[next++];
       b.add(item.skin ? skinnedBounds(prim.geometry, *item.skin, meshWeights.at(node.mesh), item.joints)
                       : conservativeBounds(prim.geometry, meshWeights.at(node.mesh)).transformed(item.model));
     }
@@ -281,7 +315,8 @@ Bounds PosedScene::bounds(const std::vector<std::vector<float>>& meshWeights) co
   return b;
 }
 
-std::uint32_t PosedScene::droppedTargets() const { return impl_->dropped; }
+std::uint32_t PosedScene::droppedTargets(std::uint32_t pose) const { return impl_->pose(pose).dropped; }
+std::uint32_t PosedScene::poseCount() const { return static_cast<std::uint32_t>(impl_->poses.size()); }
 const MorphAsset& PosedScene::asset() const { return impl_->asset; }
 const std::string& PosedScene::method() const { return impl_->method; }
 

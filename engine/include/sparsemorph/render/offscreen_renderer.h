@@ -3,8 +3,10 @@
 // and waited for on the device's queue, read back or timed. A thin layer on MeshRenderer: the
 // same pipelines and draws, into targets of its own. Needs Vulkan 1.3 dynamic rendering.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include <glm/vec4.hpp>
 
@@ -23,6 +25,39 @@ struct RenderSettings {
   Shading shading = Shading::Lit;
   bool wireframe = false;  // dark triangle edges drawn over the shading (needs fillModeNonSolid)
   Camera camera;
+  // The most frames renderBatch() draws in one submission, 1 to kMaxBatchFrames: the renderer
+  // keeps as many sets of per-frame descriptors, and grows its read-back buffer to as many images.
+  std::uint32_t batchFrames = 1;
+};
+
+inline constexpr std::uint32_t kMaxBatchFrames = 256;
+
+// One image of a batch: what to draw (say, PosedScene::drawItems(pose)), framed on `framing`,
+// seen from `camera` (in place of RenderSettings::camera).
+struct FrameRequest {
+  std::span<const DrawItem> items;
+  Bounds framing;
+  Camera camera;
+};
+
+// What renderBatch() read back of one frame.
+struct RenderedFrame {
+  Image color;
+  // When asked for: per pixel, rows top first, the depth of the nearest surface drawn along the
+  // camera's view axis (world units, the distance from the camera's plane), 0 where nothing was
+  // drawn; with MSAA, sample 0's. Empty when not asked for.
+  std::vector<float> depth;
+};
+
+// One frame as read back, valid only inside renderBatch's onFrame: the colour as the target holds
+// it (RGBA16F bits, linear, rows top first: what an EXR or an 8-bit encoder wants without a
+// detour through float) and, when asked for, the depth as RenderedFrame::depth.
+struct FrameReadback {
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::span<const std::uint16_t> rgbaHalf;
+  std::span<const float> depth;
+  Image color() const;  // decoded to floats
 };
 
 // What one frame cost. GPU figures come from timestamp queries written before the morph passes,
@@ -49,6 +84,17 @@ class OffscreenRenderer {
   // Evaluates every item's morph, draws them all and reads the image back (blocking, on
   // GpuDevice::queue). The same inputs give the same pixels on the same device.
   Image render(std::span<const DrawItem> items, const Bounds& framing);
+
+  // Many frames drawn and read back (blocking): the morphs of every frame's items recorded once,
+  // in the first submission (a PosedScene of many poses: one evaluation for the whole batch),
+  // then the draws, RenderSettings::batchFrames frames to a submission, each frame into the same
+  // target and out to its own region of the read-back buffer. A frame's pixels equal render()'s
+  // for the same items, framing and camera. With `depth`, each frame's depth too.
+  std::vector<RenderedFrame> renderBatch(std::span<const FrameRequest> frames, bool depth = false);
+  // The same, handing each frame to `onFrame` as it is read back, in order: a long batch's
+  // images are never all held, nor decoded unless the caller does.
+  void renderBatch(std::span<const FrameRequest> frames, bool depth,
+                   const std::function<void(std::size_t frame, const FrameReadback&)>& onFrame);
 
   // The same frame without the read-back, timed: for benchmarks and render loops. Nothing is
   // created per call once the items' pipelines exist.

@@ -59,7 +59,15 @@ struct SceneOptions {
   // being created, its size and the budget, and nothing stays allocated. 0: none of its own (a
   // budget on the GpuDevice passed in applies either way).
   std::uint64_t deviceBytes = 4ull << 30;
+  // How many poses the scene holds at once, 1 to kMaxScenePoses: every drawn primitive's morph
+  // made once per pose, all of them together (createMorphs: the sparse method evaluates every
+  // pose in one MorphBatch), so that a batch of images costs one evaluation and is drawn by
+  // OffscreenRenderer::renderBatch in as few submissions as its settings allow. Each pose is
+  // posed and drawn as a scene of one pose would be, with the same method: the same pixels.
+  std::uint32_t poses = 1;
 };
+
+inline constexpr std::uint32_t kMaxScenePoses = 4096;
 
 class PosedScene {
  public:
@@ -71,22 +79,24 @@ class PosedScene {
   PosedScene(const PosedScene&) = delete;
   PosedScene& operator=(const PosedScene&) = delete;
 
-  // One weights array per asset mesh (resolveMeshWeights). The previous frame that drew the
-  // scene must have finished.
-  void setWeights(const std::vector<std::vector<float>>& meshWeights);
+  // One weights array per asset mesh (resolveMeshWeights), for pose `pose`. The previous frame
+  // that drew the scene must have finished. Every pose-taking call throws Error for a pose past
+  // poseCount().
+  void setWeights(const std::vector<std::vector<float>>& meshWeights, std::uint32_t pose = 0);
   // Every scene node's world transform (resolveNodeWorlds, poseNodes): unskinned primitives
   // follow their node, skinned ones their skin's joints. The constructor sets the file's static
   // pose. The previous frame that drew the scene must have finished.
-  void setNodeWorlds(std::vector<glm::mat4> nodeWorlds);
+  void setNodeWorlds(std::vector<glm::mat4> nodeWorlds, std::uint32_t pose = 0);
   // Every node's primitives with the node's world transform (identity for skinned ones, which
   // carry their joint matrices) and the material's base colour.
-  std::span<const DrawItem> drawItems() const;
+  std::span<const DrawItem> drawItems(std::uint32_t pose = 0) const;
   // Conservative world-space bounds of the scene posed with these weights and the last node
   // transforms. Skinned primitives: a posed evaluation of their base on the host, grown by the
   // morph's reach times the largest joint scale.
-  Bounds bounds(const std::vector<std::vector<float>>& meshWeights) const;
+  Bounds bounds(const std::vector<std::vector<float>>& meshWeights, std::uint32_t pose = 0) const;
   // After setWeights: the most active targets any primitive's morph left out (dense-attribute).
-  std::uint32_t droppedTargets() const;
+  std::uint32_t droppedTargets(std::uint32_t pose = 0) const;
+  std::uint32_t poseCount() const;
   const MorphAsset& asset() const;
   const std::string& method() const;  // the method drawing it (auto resolved)
 

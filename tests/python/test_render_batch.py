@@ -1,0 +1,100 @@
+"""render_batch against render, row by row (one evaluation for the batch, several submissions
+when it is longer than batch_frames), and the depth and mask outputs."""
+import numpy as np
+import pytest
+
+import sparsemorph
+from conftest import HEAD, SAMPLES, need_samples
+
+
+def head_rows(asset, count):
+    """`count` poses of the head: a few targets each, at weights from -0.5 to 1."""
+    rng = np.random.default_rng(7)
+    weights = np.zeros((count, len(asset.target_names)), np.float32)
+    for row in weights:
+        picked = rng.choice(len(row), size=3, replace=False)
+        row[picked] = rng.uniform(-0.5, 1.0, size=3)
+    return weights
+
+
+def test_render_batch_equals_render_row_by_row(device):
+    asset = sparsemorph.load(str(HEAD))
+    renderer = sparsemorph.Renderer(device, width=64, height=48)
+    count = renderer.batch_frames + 3  # two submissions: the second draws from a second evaluation
+    weights = head_rows(asset, count)
+    cameras = [(20 + 25 * i, 8 - 3 * i) for i in range(count)]
+    images = renderer.render_batch(asset, weights, cameras=cameras)
+    assert images.shape == (count, 48, 64, 4) and images.dtype == np.uint8
+    for i in range(count):
+        alone = renderer.render(asset, weights[i], camera=cameras[i])
+        assert np.array_equal(images[i], alone), f"row {i}: {np.count_nonzero(images[i] != alone)} bytes differ"
+    assert not np.array_equal(images[0], images[1])
+    # A shorter batch on the same renderer: the poses it leaves out of its scene are idle.
+    again = renderer.render_batch(asset, weights[:2], cameras=cameras[:2])
+    assert np.array_equal(again, images[:2])
+
+
+def test_render_batch_takes_a_list_of_dicts_and_one_camera_for_all(device):
+    asset = sparsemorph.load(str(HEAD))
+    renderer = sparsemorph.Renderer(device, width=40, height=40)
+    poses = [{"jawOpen": 1.0}, {"eyeBlinkLeft": 1.0, "browDownLeft": -0.5}, {}]
+    images = renderer.render_batch(asset, poses, cameras=(45, 0))
+    for i, pose in enumerate(poses):
+        assert np.array_equal(images[i], renderer.render(asset, pose, camera=(45, 0))), f"row {i}"
+
+
+def test_a_skinned_character_at_a_time_batches_like_it_renders(device):
+    need_samples()
+    asset = sparsemorph.load(str(SAMPLES / "Godette_VRM/Godette_vrm_v4.vrm"))
+    renderer = sparsemorph.Renderer(device, width=48, height=48, samples=4)
+    poses = [{"blink_left": 1.0}, {"ah": 0.8, "look_up": 0.5}]
+    images, depth = renderer.render_batch(asset, poses, depth=True)
+    for i, pose in enumerate(poses):
+        image, alone_depth = renderer.render(asset, pose, depth=True)
+        assert np.array_equal(images[i], image), f"row {i}"
+        assert np.array_equal(depth[i], alone_depth), f"row {i}"
+
+
+def test_depth_and_mask_say_where_the_head_is_and_how_far(device):
+    asset = sparsemorph.load(str(HEAD))
+    positions = asset.pose({"jawOpen": 1.0}, device=device)[0][0]
+    radius = float(np.linalg.norm(positions.max(0) - positions.min(0))) / 2
+    camera = (0, 0, 3 * radius)  # three radii from the pose's centre, looking along -z
+    renderer = sparsemorph.Renderer(device, width=64, height=64)
+    image = renderer.render(asset, {"jawOpen": 1.0}, camera=camera)
+    same, depth, mask = renderer.render(asset, {"jawOpen": 1.0}, camera=camera, depth=True, mask=True)
+    assert np.array_equal(image, same), "asking for depth changes no pixel"
+    assert depth.shape == (64, 64) and depth.dtype == np.float32
+    assert mask.shape == (64, 64) and mask.dtype == np.bool_
+    assert np.array_equal(mask, depth > 0)
+    background = np.all(image == image[0, 0], axis=-1)  # the corner shows the background
+    assert np.array_equal(mask, ~background)
+    near = depth[mask]  # within the head's size of the three radii (the framing centre is near the pose's)
+    assert 3 * radius - 1.2 * radius < near.min() < 3 * radius < near.max() < 3 * radius + 1.2 * radius
+    assert 0.15 < mask.mean() < 0.95
+    only_mask = renderer.render(asset, {"jawOpen": 1.0}, camera=camera, mask=True)
+    assert isinstance(only_mask, tuple) and len(only_mask) == 2 and np.array_equal(only_mask[1], mask)
+    _, batch_depth, batch_mask = renderer.render_batch(asset, [{"jawOpen": 1.0}] * 2, cameras=camera,
+                                                       depth=True, mask=True)
+    assert np.array_equal(batch_depth[1], depth) and np.array_equal(batch_mask[0], mask)
+
+
+def test_bad_batches_raise_and_the_renderer_goes_on(device):
+    asset = sparsemorph.load(str(HEAD))
+    renderer = sparsemorph.Renderer(device, width=32, height=32)
+    k = len(asset.target_names)
+    with pytest.raises(ValueError, match=rf"expected a \(B, {k}\) array"):
+        renderer.render_batch(asset, np.zeros((2, k + 1), np.float32))
+    with pytest.raises(ValueError, match="expected a"):
+        renderer.render_batch(asset, np.zeros(k, np.float32))
+    bad = np.zeros((2, k), np.float32)
+    bad[1, 3] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        renderer.render_batch(asset, bad)
+    with pytest.raises(ValueError, match="no target named 'jawOpn'.*jawOpen"):
+        renderer.render_batch(asset, [{"jawOpen": 1.0}, {"jawOpn": 1.0}])
+    with pytest.raises(ValueError, match="3 cameras for 2 rows"):
+        renderer.render_batch(asset, np.zeros((2, k), np.float32), cameras=[(0, 0)] * 3)
+    assert renderer.render_batch(asset, np.zeros((0, k), np.float32)).shape == (0, 32, 32, 4)
+    good = renderer.render_batch(asset, np.zeros((2, k), np.float32))
+    assert np.array_equal(good[0], renderer.render(asset))
