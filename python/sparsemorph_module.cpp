@@ -223,15 +223,24 @@ class Renderer {
                          const py::object& time, const py::object& animation, bool depth, bool mask) {
     const Asset& a = asset.cast<const Asset&>();
     const InUse inUse(device_->busy);
-    const std::vector<py::object> poses = batchPoses(a, weights);
     const bool oneCamera = cameras.is_none() || isCamera(cameras);
-    if (!oneCamera && py::len(cameras) != poses.size()) {
-      throw py::value_error("cameras: " + std::to_string(py::len(cameras)) + " cameras for " +
-                            std::to_string(poses.size()) + " rows (give one camera, or one per row)");
-    }
+    const bool oneTime = time.is_none() || !py::isinstance<py::sequence>(time);
+    // Without weights, a row per time (or per camera): an animation, or a turntable, at its defaults.
+    const std::vector<py::object> poses =
+        !weights.is_none() ? batchPoses(a, weights)
+                           : std::vector<py::object>(!oneTime ? py::len(time) : !oneCamera ? py::len(cameras) : 1, py::none());
+    const auto perRow = [&](const py::object& values, const char* what) {
+      if (py::len(values) != poses.size()) {
+        throw py::value_error(std::string(what) + ": " + std::to_string(py::len(values)) + " " + what + " for " +
+                              std::to_string(poses.size()) + " rows (give one, or one per row)");
+      }
+    };
+    if (!oneCamera) perRow(cameras, "cameras");
+    if (!oneTime) perRow(time, "times");
     std::vector<BatchRow> rows;
     for (std::size_t i = 0; i < poses.size(); ++i) {
-      rows.push_back(rowOf(a, poseRequest(a, poses[i], time, animation),
+      const py::object rowTime = oneTime ? time : py::object(time[py::int_(i)]);
+      rows.push_back(rowOf(a, poseRequest(a, poses[i], rowTime, animation),
                            oneCamera ? cameras : py::object(cameras[py::int_(i)])));
     }
     BatchOutputs out(rows.size(), settings_.width, settings_.height, depth, mask);
@@ -452,12 +461,14 @@ PYBIND11_MODULE(_sparsemorph, m) {
            "the asset posed and drawn: uint8 (H, W, 4), the bytes morphrender --out writes; with depth "
            "and/or mask a tuple (image, depth, mask) of those asked for: float32 (H, W) distances along "
            "the view axis (0 where nothing was drawn), bool (H, W) where something was")
-      .def("render_batch", &Renderer::renderBatch, py::arg("asset"), py::arg("weights"), py::arg("cameras") = py::none(),
+      .def("render_batch", &Renderer::renderBatch, py::arg("asset"), py::arg("weights") = py::none(),
+           py::arg("cameras") = py::none(),
            py::arg("time") = py::none(), py::arg("animation") = py::none(), py::arg("depth") = false,
            py::arg("mask") = false,
            "a (B, K) array of weights (or a list of what render takes) drawn as B images, uint8 (B, H, W, 4), "
            "each equal to render's: the poses of a submission evaluated once together, batch_frames "
-           "images to a submission; cameras one for all or one per row; depth and mask as render")
+           "images to a submission; cameras and time one for all or one per row (without weights, a row per "
+           "time or camera); depth and mask as render")
       .def_property_readonly("width", &Renderer::width)
       .def_property_readonly("height", &Renderer::height)
       .def_property_readonly("method", &Renderer::method)

@@ -98,3 +98,18 @@ def test_bad_batches_raise_and_the_renderer_goes_on(device):
     assert renderer.render_batch(asset, np.zeros((0, k), np.float32)).shape == (0, 32, 32, 4)
     good = renderer.render_batch(asset, np.zeros((2, k), np.float32))
     assert np.array_equal(good[0], renderer.render(asset))
+
+
+@pytest.mark.parametrize("sample", ["CesiumMan/glTF-Binary/CesiumMan.glb", "AnimatedMorphCube/glTF/AnimatedMorphCube.gltf"])
+def test_a_row_per_time_renders_the_animation_as_render_does(sample, device):
+    need_samples()
+    asset = sparsemorph.load(str(SAMPLES / sample))
+    renderer = sparsemorph.Renderer(device, width=40, height=40)
+    times = [0.0, 0.4, 0.9]
+    images = renderer.render_batch(asset, time=times, cameras=(30, 10))
+    assert images.shape == (3, 40, 40, 4)
+    for i, t in enumerate(times):
+        assert np.array_equal(images[i], renderer.render(asset, time=t, camera=(30, 10))), f"time {t}"
+    assert not np.array_equal(images[0], images[2]), "the animation moves"
+    with pytest.raises(ValueError, match="2 times for 3 rows"):
+        renderer.render_batch(asset, [{}, {}, {}], time=[0.0, 0.5])
