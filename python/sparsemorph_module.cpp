@@ -248,6 +248,27 @@ class Renderer {
     return out.result(false);
   }
 
+  // The matrices render() draws this pose with: world -> view (right-handed, looking down -z) and
+  // view -> Vulkan clip space (y down, depth 0 to 1), float32 (4, 4) each, for column vectors.
+  py::tuple cameraMatrices(const py::object& asset, const py::object& weights, const py::object& time,
+                           const py::object& animation, const py::object& camera) {
+    const Asset& a = asset.cast<const Asset&>();
+    const InUse inUse(device_->busy);
+    const BatchRow row = rowOf(a, poseRequest(a, weights, time, animation), camera);
+    sm::PosedScene& scene = sceneFor(asset, single_, 1);
+    scene.setNodeWorlds(row.worlds);  // what bounds() reads; render() sets its own again
+    const float aspect = float(settings_.width) / float(settings_.height);
+    const sm::CameraMatrices m = sm::frameCamera(row.camera, scene.bounds(row.meshWeights), aspect);
+    const auto toArray = [](const glm::mat4& matrix) {
+      py::array_t<float> out({4, 4});
+      for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) *out.mutable_data(r, c) = matrix[c][r];  // glm is column-major
+      }
+      return out;
+    };
+    return py::make_tuple(toArray(m.view), toArray(m.projection));
+  }
+
   std::uint32_t width() const { return settings_.width; }
   std::uint32_t height() const { return settings_.height; }
   const std::string& method() const { return method_; }
@@ -298,23 +319,30 @@ class Renderer {
 
   // Poses rows into `kept` (a scene of as many poses as a submission draws, made or grown) and
   // draws them, a submission at a time: each submission one evaluation of its poses.
-  void draw(const py::object& asset, KeptScene& kept, const std::vector<BatchRow>& rows, BatchOutputs& out) {
-    const Asset& a = asset.cast<const Asset&>();
-    if (rows.empty()) return;
-    const std::uint32_t poses = std::min<std::uint32_t>(settings_.batchFrames, std::uint32_t(rows.size()));
+  // `kept`'s scene for this asset with at least `poses` poses, made (or made again) as needed.
+  // With the GIL let go: making one uploads the asset.
+  sm::PosedScene& sceneFor(const py::object& asset, KeptScene& kept, std::uint32_t poses) {
     if (asset.ptr() != kept.asset.ptr() || !kept.scene || kept.scene->poseCount() < poses) {
       kept.scene.reset();  // the old scene goes first
       kept.asset = asset;
     }
-    py::gil_scoped_release release;
     if (!kept.scene) {
+      const Asset& a = asset.cast<const Asset&>();
+      py::gil_scoped_release release;
       sm::SceneOptions options;
       options.method = method_;
       options.poses = poses;
       kept.scene = std::make_unique<sm::PosedScene>(device_->context->device(), a.asset, options);
     }
+    return *kept.scene;
+  }
+
+  void draw(const py::object& asset, KeptScene& kept, const std::vector<BatchRow>& rows, BatchOutputs& out) {
+    if (rows.empty()) return;
+    sm::PosedScene& scene =
+        sceneFor(asset, kept, std::min<std::uint32_t>(settings_.batchFrames, std::uint32_t(rows.size())));
+    py::gil_scoped_release release;
     if (!target_) target_ = std::make_unique<sm::OffscreenRenderer>(device_->context->device(), settings_);
-    sm::PosedScene& scene = *kept.scene;
     for (std::size_t first = 0; first < rows.size(); first += scene.poseCount()) {
       const std::size_t count = std::min<std::size_t>(scene.poseCount(), rows.size() - first);
       std::vector<sm::FrameRequest> frames;
@@ -469,6 +497,10 @@ PYBIND11_MODULE(_sparsemorph, m) {
            "each equal to render's: the poses of a submission evaluated once together, batch_frames "
            "images to a submission; cameras and time one for all or one per row (without weights, a row per "
            "time or camera); depth and mask as render")
+      .def("camera_matrices", &Renderer::cameraMatrices, py::arg("asset"), py::arg("weights") = py::none(),
+           py::arg("time") = py::none(), py::arg("animation") = py::none(), py::arg("camera") = py::none(),
+           "(view, projection), float32 (4, 4) each, for column vectors: the camera render() frames this pose "
+           "with; projection to Vulkan clip space (y down, depth 0 to 1)")
       .def_property_readonly("width", &Renderer::width)
       .def_property_readonly("height", &Renderer::height)
       .def_property_readonly("method", &Renderer::method)

@@ -113,3 +113,24 @@ def test_a_row_per_time_renders_the_animation_as_render_does(sample, device):
     assert not np.array_equal(images[0], images[2]), "the animation moves"
     with pytest.raises(ValueError, match="2 times for 3 rows"):
         renderer.render_batch(asset, [{}, {}, {}], time=[0.0, 0.5])
+
+
+def test_camera_matrices_project_the_pose_onto_its_pixels_and_depth(device):
+    asset = sparsemorph.load(str(HEAD))
+    renderer = sparsemorph.Renderer(device, width=96, height=64)
+    pose, camera = {"jawOpen": 1.0}, (25, 5)
+    view, projection = renderer.camera_matrices(asset, pose, camera=camera)
+    assert view.shape == (4, 4) and projection.shape == (4, 4) and view.dtype == np.float32
+    image, depth = renderer.render(asset, pose, camera=camera, depth=True)
+    positions = asset.pose(pose, device=device)[0][0].astype(np.float64)
+    eye = (view.astype(np.float64) @ np.c_[positions, np.ones(len(positions))].T).T
+    clip = (projection.astype(np.float64) @ eye.T).T
+    ndc = clip[:, :3] / clip[:, 3:]
+    assert np.all(np.abs(ndc[:, :2]) <= 1.0) and np.all((ndc[:, 2] >= 0) & (ndc[:, 2] <= 1)), "the pose is framed"
+    nearest = np.argmin(-eye[:, 2])  # the vertex nearest the camera is seen, at its own depth
+    x = int((ndc[nearest, 0] + 1) / 2 * 96)
+    y = int((ndc[nearest, 1] + 1) / 2 * 64)
+    radius = np.linalg.norm(positions.max(0) - positions.min(0)) / 2
+    assert depth[y, x] > 0
+    assert abs(depth[y, x] - (-eye[nearest, 2])) < 0.03 * radius
+    assert np.all(depth[depth > 0] >= -eye[nearest, 2] - 0.03 * radius), "nothing nearer than the nearest vertex"
