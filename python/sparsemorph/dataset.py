@@ -1,11 +1,15 @@
 """Renders one PNG per pose row of a CSV, fanned out on Dask, resumable:
 
     python3 -m sparsemorph.dataset ASSET --poses POSES.csv --out DIR [--size WxH] [--method M]
+        [--camera YAW,PITCH[,DISTANCE[,FOV]]] [--depth] [--mask]
         [--scheduler ADDRESS] [--workers N] [--batch N] [--quiet]
 
 POSES.csv: a header of target names (any spelling weights_from() matches), or Audio2Face's
 `timeCode` and `blendShapes.<Name>` columns; a row a pose. DIR gets 000000.png, 000001.png, ...
-and manifest.jsonl, a line per row: {"row", "file", "sha256", "weights"} or {"row", "error"}.
+and manifest.jsonl, a line per row: {"row", "file", "sha256", "weights"} or {"row", "error"};
+with --depth or --mask also <row>.depth.npy / <row>.mask.png and their "depth_file",
+"depth_sha256" / "mask_file", "mask_sha256", and with --depth or --camera the row's "view" and
+"projection" matrices (Renderer.camera_matrices).
 Without --scheduler a local cluster of N worker processes is started; with one, that cluster is
 used as it is. Each worker process keeps one Device and Renderer and renders its rows in batches.
 A rerun skips the rows whose manifest line names a file with that sha256; a row that fails is
@@ -63,10 +67,37 @@ def _renderer(asset_path, size, method):
     return _worker[key]
 
 
-def render_rows(asset_path, size, method, rows, out):
-    """On a worker: renders (row, pose) pairs to out/<row>.png, the batch in one render_batch (one
-    evaluation); a manifest entry for each. A row whose pose is bad gets its error; should the
-    batch fail, its rows are drawn one by one so that only the bad ones fail."""
+def _save_row(out, row, asset, weights, renderer, image, depth, mask, camera):
+    """Writes one row's files; its manifest entry (each file with its sha256)."""
+    name = f"{row:06d}"
+    entry = {"row": row, "file": f"{name}.png", "sha256": write_png(pathlib.Path(out) / f"{name}.png", image),
+             "weights": {n: float(v) for n, v in zip(asset.target_names, weights.tolist()) if v != 0.0}}
+    if depth is not None:
+        entry["depth_file"] = f"{name}.depth.npy"
+        entry["depth_sha256"] = _write_npy(pathlib.Path(out) / entry["depth_file"], depth)
+    if mask is not None:
+        entry["mask_file"] = f"{name}.mask.png"
+        entry["mask_sha256"] = write_png(pathlib.Path(out) / entry["mask_file"], mask.astype(np.uint8) * 255)
+    if depth is not None or camera is not None:  # what the depth (or a landmark's pixel) needs
+        view, projection = renderer.camera_matrices(asset, weights, camera=camera)
+        entry["view"], entry["projection"] = view.tolist(), projection.tolist()
+    return entry
+
+
+def _write_npy(path, array):
+    """A .npy written beside and renamed (no reader sees half a file); its sha256."""
+    tmp = pathlib.Path(str(path) + f".{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        np.save(f, array)
+    os.replace(tmp, path)
+    return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
+
+
+def render_rows(asset_path, size, method, rows, out, camera=None, depth=False, mask=False):
+    """On a worker: renders (row, pose) pairs to out/<row>.png (and <row>.depth.npy, <row>.mask.png
+    when asked), the batch in one render_batch (one evaluation); a manifest entry for each. A row
+    whose pose is bad gets its error; should the batch fail, its rows are drawn one by one so that
+    only the bad ones fail."""
     import sparsemorph
     asset, renderer = _renderer(asset_path, size, method)
     entries = {}
@@ -76,24 +107,30 @@ def render_rows(asset_path, size, method, rows, out):
             good.append((row, sparsemorph.weights_from(pose, asset)))
         except (ValueError, RuntimeError) as e:
             entries[row] = {"row": row, "error": str(e)}
+
+    def outputs(result):  # (images, depth or None, mask or None) whatever render returned
+        result = result if isinstance(result, tuple) else (result,)
+        return result[0], result[1] if depth else None, result[-1] if mask else None
+
     try:
-        images = renderer.render_batch(asset, np.stack([w for _, w in good])) if good else []
+        batch = outputs(renderer.render_batch(asset, np.stack([w for _, w in good]), cameras=camera, depth=depth,
+                                              mask=mask)) if good else None
     except (ValueError, RuntimeError):
-        images = None
+        batch = None
     for i, (row, weights) in enumerate(good):
         try:
-            image = images[i] if images is not None else renderer.render(asset, weights)
-            name = f"{row:06d}.png"
-            digest = write_png(pathlib.Path(out) / name, image)
-            named = {n: float(v) for n, v in zip(asset.target_names, weights.tolist()) if v != 0.0}
-            entries[row] = {"row": row, "file": name, "sha256": digest, "weights": named}
+            if batch is not None:
+                image, d, m = (None if x is None else x[i] for x in batch)
+            else:
+                image, d, m = outputs(renderer.render(asset, weights, camera=camera, depth=depth, mask=mask))
+            entries[row] = _save_row(out, row, asset, weights, renderer, image, d, m, camera)
         except (ValueError, RuntimeError) as e:
             entries[row] = {"row": row, "error": str(e)}
     return [entries[row] for row, _ in rows]
 
 
 def _done_rows(out):
-    """The rows the manifest has with their file on disk and its sha256 matching."""
+    """The rows the manifest has with every file on disk and its sha256 matching."""
     manifest = pathlib.Path(out) / "manifest.jsonl"
     done = {}
     if not manifest.exists():
@@ -103,16 +140,19 @@ def _done_rows(out):
             e = json.loads(line)
         except json.JSONDecodeError:
             continue  # a line cut short by a crash of this process
-        f = pathlib.Path(out) / e.get("file", "")
-        if "sha256" in e and f.is_file() and hashlib.sha256(f.read_bytes()).hexdigest() == e["sha256"]:
+        files = [(e.get(k + "file", ""), e.get(k + "sha256")) for k in ("", "depth_", "mask_") if k + "sha256" in e]
+        if files and all((pathlib.Path(out) / f).is_file() and
+                         hashlib.sha256((pathlib.Path(out) / f).read_bytes()).hexdigest() == digest
+                         for f, digest in files):
             done[e["row"]] = e
     return done
 
 
 def render_poses(asset, poses, out, size=(256, 256), method="sparse", client=None, workers=2, batch=8,
-                 quiet=False, on_progress=None):
+                 quiet=False, on_progress=None, camera=None, depth=False, mask=False):
     """Renders every pose (a list of dicts, or a CSV path) not already in out/manifest.jsonl, on
-    `client` (a distributed.Client) or a local cluster of `workers` processes. Returns
+    `client` (a distributed.Client) or a local cluster of `workers` processes; `camera` as
+    Renderer.render takes it, `depth` / `mask` add <row>.depth.npy / <row>.mask.png. Returns
     {"rendered", "skipped", "failed"}. on_progress(done, total) is called as batches finish."""
     import distributed
     if isinstance(poses, (str, os.PathLike)):
@@ -129,7 +169,9 @@ def render_poses(asset, poses, out, size=(256, 256), method="sparse", client=Non
                                        dashboard_address=None)
         client = distributed.Client(own)
     try:
-        futures = [client.submit(render_rows, asset, tuple(size), method, todo[i:i + batch], str(out), pure=False)
+        camera = tuple(camera) if camera is not None else None
+        futures = [client.submit(render_rows, asset, tuple(size), method, todo[i:i + batch], str(out), camera, depth,
+                                 mask, pure=False)
                    for i in range(0, len(todo), batch)]
         start, finished = time.monotonic(), 0
         with open(out / "manifest.jsonl", "a") as manifest:
@@ -163,6 +205,11 @@ def main(argv=None):
     p.add_argument("--scheduler", help="a Dask scheduler's address; none: a local cluster")
     p.add_argument("--workers", type=int, default=2, help="local worker processes (2)")
     p.add_argument("--batch", type=int, default=8, help="rows per task (8)")
+    p.add_argument("--camera", help="YAW,PITCH[,DISTANCE[,FOV]] in degrees, as morphrender's (distance 0 frames "
+                                    "each pose)")
+    p.add_argument("--depth", action="store_true", help="also <row>.depth.npy: float32 distances along the view "
+                                                        "axis, 0 where nothing was drawn")
+    p.add_argument("--mask", action="store_true", help="also <row>.mask.png: 255 where something was drawn")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
     try:
@@ -170,11 +217,18 @@ def main(argv=None):
         if not (0 < w <= 16384 and 0 < h <= 16384) or a.workers < 1 or a.batch < 1:
             raise ValueError
     except ValueError:
-        p.error(f"--size takes WxH, each 1 to 16384, and --workers and --batch at least 1")
+        p.error("--size takes WxH, each 1 to 16384, and --workers and --batch at least 1")
+    try:
+        camera = tuple(float(x) for x in a.camera.split(",")) if a.camera else None
+        if camera is not None and not 2 <= len(camera) <= 4:
+            raise ValueError
+    except ValueError:
+        p.error(f"--camera takes YAW,PITCH[,DISTANCE[,FOV]], not '{a.camera}'")
     import distributed
     try:
         client = distributed.Client(a.scheduler) if a.scheduler else None
-        counts = render_poses(a.asset, a.poses, a.out, (w, h), a.method, client, a.workers, a.batch, a.quiet)
+        counts = render_poses(a.asset, a.poses, a.out, (w, h), a.method, client, a.workers, a.batch, a.quiet,
+                              camera=camera, depth=a.depth, mask=a.mask)
     except ValueError as e:
         print(f"dataset: {e}", file=sys.stderr)
         return 2

@@ -12,7 +12,7 @@ import pytest
 
 import sparsemorph
 from sparsemorph import dataset
-from conftest import HEAD
+from conftest import HEAD, read_png
 
 distributed = pytest.importorskip("distributed")
 
@@ -105,3 +105,29 @@ def test_a_bad_row_is_reported_and_the_run_goes_on(client, tmp_path, capsys):
     with pytest.raises(ValueError, match=r"short.csv:2: 2 values for 3 columns"):
         (tmp_path / "short.csv").write_text("a,b,c\n1,2\n")
         dataset.read_poses(tmp_path / "short.csv")
+
+
+def test_depth_masks_and_a_camera_come_with_their_matrices_and_resume_by_file(poses, device, client, tmp_path):
+    out = tmp_path / "set"
+    rows = dataset.read_poses(poses)[:6]
+    camera = (30.0, 5.0)
+    assert dataset.render_poses(str(HEAD), rows, out, size=(48, 40), client=client, batch=4, quiet=True,
+                                camera=camera, depth=True, mask=True) == {"rendered": 6, "skipped": 0, "failed": 0}
+    head = sparsemorph.load(str(HEAD))
+    renderer = sparsemorph.Renderer(device, 48, 40)
+    for e in sorted(manifest(out), key=lambda e: e["row"]):
+        weights = sparsemorph.weights_from(rows[e["row"]], head)
+        image, depth, mask = renderer.render(head, weights, camera=camera, depth=True, mask=True)
+        assert np.array_equal(read_png(out / e["file"]), image)
+        assert np.array_equal(np.load(out / e["depth_file"]), depth)
+        assert np.array_equal(read_png(out / e["mask_file"]), mask.astype(np.uint8) * 255)
+        view, projection = renderer.camera_matrices(head, weights, camera=camera)
+        assert np.allclose(e["view"], view) and np.allclose(e["projection"], projection)
+    assert dataset.render_poses(str(HEAD), rows, out, size=(48, 40), client=client, quiet=True, camera=camera,
+                                depth=True, mask=True)["skipped"] == 6
+    (out / "000002.depth.npy").unlink()  # a row missing one of its files is rendered again, alone
+    assert dataset.render_poses(str(HEAD), rows, out, size=(48, 40), client=client, quiet=True, camera=camera,
+                                depth=True, mask=True)["rendered"] == 1
+    with pytest.raises(SystemExit) as usage:
+        dataset.main([str(HEAD), "--poses", str(poses), "--out", str(out), "--camera", "1,2,x"])
+    assert usage.value.code == 2
