@@ -506,6 +506,8 @@ PYBIND11_MODULE(_sparsemorph, m) {
       .def_property_readonly("method", &Renderer::method)
       .def_property_readonly("batch_frames", &Renderer::batchFrames,
                              "the most images one submission of render_batch draws (and evaluates together)");
+  const sm::Camera defaults;
+  m.attr("DEFAULT_CAMERA") = py::make_tuple(defaults.yawDegrees, defaults.pitchDegrees, defaults.distance, defaults.fovDegrees);
   m.def("compare", &compare, py::arg("image"), py::arg("golden"), py::arg("threshold") = 2.5f / 255.0f,
         py::arg("fail_fraction") = 0.002, "morphrender --compare's rule: a dict with 'passed' and the errors");
   py::register_exception_translator([](std::exception_ptr p) {

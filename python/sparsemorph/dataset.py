@@ -5,7 +5,9 @@
         [--scheduler ADDRESS] [--workers N] [--batch N] [--quiet]
 
 POSES.csv: a header of target names (any spelling weights_from() matches), or Audio2Face's
-`timeCode` and `blendShapes.<Name>` columns; a row a pose. DIR gets 000000.png, 000001.png, ...
+`timeCode` and `blendShapes.<Name>` columns; a row a pose. Optional columns `camera.yaw`,
+`camera.pitch`, `camera.distance`, `camera.fov` set a row's camera (over --camera) and `time` its
+animation time (a skinned character's walk). DIR gets 000000.png, 000001.png, ...
 and manifest.jsonl, a line per row: {"row", "file", "sha256", "weights"} or {"row", "error"};
 with --depth or --mask also <row>.depth.npy / <row>.mask.png and their "depth_file",
 "depth_sha256" / "mask_file", "mask_sha256", and with --depth or --camera the row's "view" and
@@ -67,7 +69,7 @@ def _renderer(asset_path, size, method):
     return _worker[key]
 
 
-def _save_row(out, row, asset, weights, renderer, image, depth, mask, camera):
+def _save_row(out, row, asset, weights, renderer, image, depth, mask, camera, time_):
     """Writes one row's files; its manifest entry (each file with its sha256)."""
     name = f"{row:06d}"
     entry = {"row": row, "file": f"{name}.png", "sha256": write_png(pathlib.Path(out) / f"{name}.png", image),
@@ -78,8 +80,12 @@ def _save_row(out, row, asset, weights, renderer, image, depth, mask, camera):
     if mask is not None:
         entry["mask_file"] = f"{name}.mask.png"
         entry["mask_sha256"] = write_png(pathlib.Path(out) / entry["mask_file"], mask.astype(np.uint8) * 255)
+    if camera is not None:
+        entry["camera"] = [float(x) for x in camera]
+    if time_ is not None:
+        entry["time"] = float(time_)
     if depth is not None or camera is not None:  # what the depth (or a landmark's pixel) needs
-        view, projection = renderer.camera_matrices(asset, weights, camera=camera)
+        view, projection = renderer.camera_matrices(asset, weights, time=time_, camera=camera)
         entry["view"], entry["projection"] = view.tolist(), projection.tolist()
     return entry
 
@@ -93,6 +99,21 @@ def _write_npy(path, array):
     return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
 
 
+CAMERA_COLUMNS = ("camera.yaw", "camera.pitch", "camera.distance", "camera.fov")
+TIME_COLUMN = "time"
+
+
+def _split_row(pose, camera):
+    """A CSV row's weights, camera (its camera.* columns over `camera`, over DEFAULT_CAMERA) and
+    animation time (its time column, else None)."""
+    import sparsemorph
+    weights = {k: v for k, v in pose.items() if k not in CAMERA_COLUMNS and k != TIME_COLUMN}
+    if any(k in pose for k in CAMERA_COLUMNS):
+        base = list(camera or ()) + list(sparsemorph.DEFAULT_CAMERA[len(camera or ()):])
+        camera = tuple(pose.get(k, base[i]) for i, k in enumerate(CAMERA_COLUMNS))
+    return weights, camera, pose.get(TIME_COLUMN)
+
+
 def render_rows(asset_path, size, method, rows, out, camera=None, depth=False, mask=False):
     """On a worker: renders (row, pose) pairs to out/<row>.png (and <row>.depth.npy, <row>.mask.png
     when asked), the batch in one render_batch (one evaluation); a manifest entry for each. A row
@@ -101,10 +122,11 @@ def render_rows(asset_path, size, method, rows, out, camera=None, depth=False, m
     import sparsemorph
     asset, renderer = _renderer(asset_path, size, method)
     entries = {}
-    good = []
+    good = []  # (row, weights, camera, time)
     for row, pose in rows:
         try:
-            good.append((row, sparsemorph.weights_from(pose, asset)))
+            weights, row_camera, row_time = _split_row(pose, camera)
+            good.append((row, sparsemorph.weights_from(weights, asset), row_camera, row_time))
         except (ValueError, RuntimeError) as e:
             entries[row] = {"row": row, "error": str(e)}
 
@@ -113,17 +135,22 @@ def render_rows(asset_path, size, method, rows, out, camera=None, depth=False, m
         return result[0], result[1] if depth else None, result[-1] if mask else None
 
     try:
-        batch = outputs(renderer.render_batch(asset, np.stack([w for _, w in good]), cameras=camera, depth=depth,
-                                              mask=mask)) if good else None
+        batch = None
+        if good:
+            times = [g[3] for g in good]
+            batch = outputs(renderer.render_batch(
+                asset, np.stack([g[1] for g in good]), cameras=[g[2] for g in good] if good[0][2] is not None else None,
+                time=times if times[0] is not None else None, depth=depth, mask=mask))
     except (ValueError, RuntimeError):
         batch = None
-    for i, (row, weights) in enumerate(good):
+    for i, (row, weights, row_camera, row_time) in enumerate(good):
         try:
             if batch is not None:
                 image, d, m = (None if x is None else x[i] for x in batch)
             else:
-                image, d, m = outputs(renderer.render(asset, weights, camera=camera, depth=depth, mask=mask))
-            entries[row] = _save_row(out, row, asset, weights, renderer, image, d, m, camera)
+                image, d, m = outputs(renderer.render(asset, weights, time=row_time, camera=row_camera, depth=depth,
+                                                      mask=mask))
+            entries[row] = _save_row(out, row, asset, weights, renderer, image, d, m, row_camera, row_time)
         except (ValueError, RuntimeError) as e:
             entries[row] = {"row": row, "error": str(e)}
     return [entries[row] for row, _ in rows]

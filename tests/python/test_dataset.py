@@ -5,6 +5,7 @@ import csv
 import hashlib
 import json
 import os
+import pathlib
 import signal
 
 import numpy as np
@@ -131,3 +132,28 @@ def test_depth_masks_and_a_camera_come_with_their_matrices_and_resume_by_file(po
     with pytest.raises(SystemExit) as usage:
         dataset.main([str(HEAD), "--poses", str(poses), "--out", str(out), "--camera", "1,2,x"])
     assert usage.value.code == 2
+
+
+def test_camera_and_time_columns_pose_each_row(device, client, tmp_path):
+    path = tmp_path / "turntable.csv"
+    path.write_text("jawOpen,camera.yaw,camera.distance\n1,0,0\n0.5,90,0.9\n0,180,0\n")
+    out = tmp_path / "turntable"
+    assert dataset.render_poses(str(HEAD), str(path), out, size=(40, 40), client=client, quiet=True,
+                                camera=(0, 12))["rendered"] == 3
+    head = sparsemorph.load(str(HEAD))
+    renderer = sparsemorph.Renderer(device, 40, 40)
+    entries = sorted(manifest(out), key=lambda e: e["row"])
+    cameras = [(0, 12, 0, 30), (90, 12, 0.9, 30), (180, 12, 0, 30)]
+    for e, jaw, camera in zip(entries, (1.0, 0.5, 0.0), cameras):
+        assert e["camera"] == list(camera)
+        assert np.array_equal(read_png(out / e["file"]), renderer.render(head, {"jawOpen": jaw}, camera=camera))
+    samples = pathlib.Path(os.environ.get("SPARSEMORPH_GLTF_SAMPLES", ""))
+    walker = samples / "CesiumMan/glTF-Binary/CesiumMan.glb"
+    if not walker.is_file():
+        pytest.skip(f"{walker} is absent")
+    path.write_text("time\n0\n0.5\n1.0\n")
+    out = tmp_path / "walk"
+    assert dataset.render_poses(str(walker), str(path), out, size=(40, 40), client=client, quiet=True)["rendered"] == 3
+    man = sparsemorph.load(str(walker))
+    for e in sorted(manifest(out), key=lambda e: e["row"]):
+        assert np.array_equal(read_png(out / e["file"]), renderer.render(man, time=e["time"])), e
