@@ -171,7 +171,7 @@ TEST_F(GpuTest, BatchSizesAndPosesOutOfRangeAreClearErrors) {
   EXPECT_EQ(scene.poseCount(), 2u);
   const auto weights = resolveMeshWeights(head, {});
   EXPECT_THAT([&] { scene.setWeights(weights, 2); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("pose 2 of a scene of 2 poses")));
+              ::testing::ThrowsMessage<Error>(HasSubstr("pose 2 is out of range: the scene holds 2 (SceneOptions::poses)")));
   EXPECT_THROW(scene.drawItems(5), Error);
   scene.setWeights(weights, 1);  // and the scene goes on
   EXPECT_EQ(scene.drawItems(1).size(), scene.drawItems(0).size());

@@ -245,7 +245,8 @@ struct PosedScene::Impl {
 
   const Pose& pose(std::uint32_t p) const {
     if (p >= poses.size()) {
-      throw Error("pose " + std::to_string(p) + " of a scene of " + std::to_string(poses.size()) + " poses");
+      throw Error("pose " + std::to_string(p) + " is out of range: the scene holds " + std::to_string(poses.size()) +
+                  " (SceneOptions::poses)");
     }
     return poses[p];
   }
