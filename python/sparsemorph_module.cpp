@@ -143,10 +143,12 @@ struct BatchOutputs {
   py::array_t<float> depth;
   py::array_t<bool> mask;
   bool wantDepth = false, wantMask = false;
-  BatchOutputs(std::size_t count, std::uint32_t width, std::uint32_t height, bool depth, bool mask)
-      : color({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width), py::ssize_t(4)}), wantDepth(depth), wantMask(mask) {
-    if (depth) this->depth = py::array_t<float>({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width)});
-    if (mask) this->mask = py::array_t<bool>({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width)});
+  BatchOutputs(std::size_t count, std::uint32_t width, std::uint32_t height, bool withDepth, bool withMask)
+      : color({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width), py::ssize_t(4)}),
+        wantDepth(withDepth),
+        wantMask(withMask) {
+    if (withDepth) depth = py::array_t<float>({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width)});
+    if (withMask) mask = py::array_t<bool>({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width)});
   }
   void write(std::size_t row, const sm::FrameReadback& frame, const HalfToByte& bytesOf) {
     const std::size_t values = frame.rgbaHalf.size();

@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test_support.h"
+#include "run_command.h"
 #include "sample_files.h"
+#include "temp_dir.h"
 
 namespace sparsemorph::test {
 namespace {
@@ -19,6 +21,7 @@ namespace {
 using ::testing::HasSubstr;
 
 const std::filesystem::path kRoot = SPARSEMORPH_SOURCE_DIR;
+const std::string kMorphrender = SPARSEMORPH_MORPHRENDER;
 
 struct PosedFrame {
   PoseRequest request;
@@ -176,6 +179,41 @@ TEST_F(GpuTest, BatchSizesAndPosesOutOfRangeAreClearErrors) {
   scene.setWeights(weights, 1);  // and the scene goes on
   EXPECT_EQ(scene.drawItems(1).size(), scene.drawItems(0).size());
   EXPECT_NE(scene.drawItems(1)[0].morph, scene.drawItems(0)[0].morph);
+}
+
+// The CLI's --depth and --mask: the depth renderBatch reads for the same pose, as 32-bit floats,
+// and where it is nonzero.
+TEST_F(GpuTest, MorphrenderWritesTheDepthAndMaskOfItsPose) {
+  const MorphAsset head = loadAsset(kRoot / "assets/head/head.glb");
+  TempDir dir;
+  const std::string common = kMorphrender + " " + (kRoot / "assets/head/head.glb").string() +
+                             " --weight jawOpen=1 --size 48x40 --camera 30,5";
+  const CommandResult r = runCommand(common + " --depth " + (dir.path() / "d.exr").string() + " --mask " +
+                                     (dir.path() / "m.png").string());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  std::vector<PosedFrame> frames(1);
+  frames[0].request.namedWeights = {{"jawOpen", 1.0f}};
+  frames[0].camera = {.yawDegrees = 30.0f, .pitchDegrees = 5.0f};
+  RenderSettings settings;
+  settings.width = 48;
+  settings.height = 40;
+  const auto expected = renderTogether(context().device(), head, frames, settings, "sparse", true);
+  const Image depth = loadImage(dir.path() / "d.exr");
+  const Image mask = loadImage(dir.path() / "m.png");
+  ASSERT_EQ(depth.rgba.size(), std::size_t(48) * 40 * 4);
+  std::size_t covered = 0;
+  for (std::size_t p = 0; p < expected[0].depth.size(); ++p) {
+    ASSERT_EQ(depth.rgba[p * 4], expected[0].depth[p]) << "pixel " << p;
+    ASSERT_EQ(mask.rgba[p * 4], expected[0].depth[p] > 0.0f ? 1.0f : 0.0f) << "pixel " << p;
+    covered += expected[0].depth[p] > 0.0f;
+  }
+  EXPECT_GT(covered, 0u);
+  const CommandResult png = runCommand(common + " --depth " + (dir.path() / "d.png").string());
+  EXPECT_EQ(png.exitCode, 1);
+  EXPECT_THAT(png.output, HasSubstr("d.png: depth is written as 32-bit floats: name an .exr or .tif file"));
+  const CommandResult sheet = runCommand(common + " --contact-sheet - --mask " + (dir.path() / "m2.png").string());
+  EXPECT_EQ(sheet.exitCode, 2);
+  EXPECT_THAT(sheet.output, HasSubstr("--depth and --mask go with a pose's render"));
 }
 
 }  // namespace

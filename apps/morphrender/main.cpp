@@ -3,7 +3,8 @@
 //
 //   morphrender ASSET [--targets DIR | --targets A.obj B.obj ...] [--weight NAME=VALUE]...
 //               [--weight-index I=VALUE]... [--time T [--animation NAME]]
-//               [--out IMAGE] [--compare GOLDEN] [--export-obj OUT.obj] [--info]
+//               [--out IMAGE] [--depth DEPTH.exr] [--mask MASK.png] [--compare GOLDEN]
+//               [--export-obj OUT.obj] [--info]
 //
 // Exit codes: 0 success, 1 bad input or failure (the message names the file), 2 bad arguments.
 #include <cstdio>
@@ -26,6 +27,8 @@ struct Args {
   std::string exportObj;
   bool info = false;
   std::string out;      // rendered image
+  std::string depth;    // its depth (float EXR or TIFF)
+  std::string mask;     // where it drew (8-bit grey)
   std::string compare;  // golden image
   std::string reportDir;
   std::string method = "sparse";
@@ -43,7 +46,8 @@ void usage(FILE* to) {
       "usage: morphrender ASSET [--targets DIR | --targets A.obj B.obj ...]\n"
       "                   [--weight NAME=VALUE]... [--weight-index I=VALUE]...\n"
       "                   [--time T [--animation NAME|INDEX]] [--epsilon E|P%]\n"
-      "                   [--out IMAGE] [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
+      "                   [--out IMAGE] [--depth DEPTH.exr] [--mask MASK.png]\n"
+      "                   [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
       "                   [--shading lit|normals|heat] [--wireframe] [--path fused|finalized] [--background R,G,B]\n"
@@ -51,6 +55,8 @@ void usage(FILE* to) {
       "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
       "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
       "from GOLDEN; with --report DIR it writes <golden>.actual.png and <golden>.diff.png there.\n"
+      "--depth writes the distance along the view axis of each pixel's nearest surface (0 where nothing was\n"
+      "drawn; one float channel, .exr or .tif); --mask writes 255 where something was drawn, 0 elsewhere.\n"
       "--contact-sheet renders one labelled tile per target at weight 1, plus the base; --size is the tile\n"
       "size, and --compare then compares the sheet. --epsilon drops deltas shorter than E (model units)\n"
       "or P% of the bounding-box diagonal at load; --info then reports how many and the worst error.\n",
@@ -72,9 +78,11 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
     args.exportObj = list.value(a, "a file");
   } else if (a == "--info") {
     args.info = true;
-  } else if (a == "--out" || a == "--compare" || a == "--report" || a == "--method" || a == "--contact-sheet") {
+  } else if (a == "--out" || a == "--compare" || a == "--report" || a == "--method" || a == "--contact-sheet" ||
+             a == "--depth" || a == "--mask") {
     (a == "--out" ? args.out : a == "--compare" ? args.compare : a == "--report" ? args.reportDir
-     : a == "--method" ? args.method : args.contactSheet) = list.value(a, "a value");
+     : a == "--method" ? args.method : a == "--depth" ? args.depth : a == "--mask" ? args.mask : args.contactSheet) =
+        list.value(a, "a value");
   } else if (a == "--columns") {
     args.columns = sparsemorph::cli::parseCount(a, list.value(a, "a count"));
   } else if (a == "--wireframe") {
@@ -115,6 +123,11 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
   return true;
 }
 
+bool renders(const Args& args) {
+  return !args.out.empty() || !args.depth.empty() || !args.mask.empty() || !args.compare.empty() ||
+         !args.contactSheet.empty();
+}
+
 // Throws UsageError for anything the tool cannot run.
 void parse(int argc, char** argv, Args& args) {
   if (argc < 2) {
@@ -138,10 +151,13 @@ void parse(int argc, char** argv, Args& args) {
     throw UsageError("unknown --method '" + args.method + "' (" + sparsemorph::morphMethodNames(", ", true) + ")");
   }
   args.scene.method = args.method;
-  if (args.asset.empty() ||
-      (!args.info && args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty())) {
+  if (args.asset.empty() || (!args.info && args.exportObj.empty() && !renders(args))) {
     throw UsageError(args.asset.empty() ? "no asset given"
-                                        : "nothing to do: name an output (--out, --compare, --export-obj, --contact-sheet or --info)");
+                                        : "nothing to do: name an output (--out, --depth, --mask, --compare, --export-obj, "
+                                          "--contact-sheet or --info)");
+  }
+  if (!args.contactSheet.empty() && (!args.depth.empty() || !args.mask.empty())) {
+    throw UsageError("--depth and --mask go with a pose's render, not with --contact-sheet");
   }
   if (!args.pose.animation.empty() && !args.pose.time) throw UsageError("--animation goes with --time");
 }
@@ -188,6 +204,21 @@ void exportObj(const sparsemorph::Context& context, const sparsemorph::MorphAsse
                context.deviceName().c_str(), path.c_str());
 }
 
+// The pose drawn offscreen, framed on its bounds, with its depth when --depth or --mask asks.
+sparsemorph::RenderedFrame renderPose(const sparsemorph::Context& context, const sparsemorph::MorphAsset& asset,
+                                      const std::vector<std::vector<float>>& weights, const Args& args,
+                                      const sparsemorph::SceneOptions& options, std::uint32_t& dropped) {
+  using namespace sparsemorph;
+  PosedScene scene(context.device(), asset, options);
+  OffscreenRenderer renderer(context.device(), args.render);
+  scene.setWeights(weights);
+  scene.setNodeWorlds(resolveNodeWorlds(asset, args.pose));
+  const FrameRequest frame{scene.drawItems(), scene.bounds(weights), args.render.camera};
+  std::vector<RenderedFrame> frames = renderer.renderBatch({&frame, 1}, !args.depth.empty() || !args.mask.empty());
+  dropped = scene.droppedTargets();
+  return std::move(frames.front());
+}
+
 int run(const Args& args) {
   using namespace sparsemorph;
   MorphAsset loaded = loadAsset(args.asset, args.targets);
@@ -198,7 +229,7 @@ int run(const Args& args) {
   const MorphAsset& asset = loaded;
   for (const std::string& warning : asset.warnings) std::fprintf(stderr, "morphrender: warning: %s\n", warning.c_str());
   if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
-  if (args.exportObj.empty() && args.out.empty() && args.compare.empty() && args.contactSheet.empty()) return 0;
+  if (args.exportObj.empty() && !renders(args)) return 0;
   const auto weights = resolveMeshWeights(asset, args.pose);
   Context context(args.context);
   SceneOptions scene = args.scene;
@@ -212,12 +243,13 @@ int run(const Args& args) {
   }
   if (!args.exportObj.empty()) exportObj(context, asset, weights, args.pose, args.exportObj);
   int status = 0;
-  if (!args.out.empty() || !args.compare.empty() || !args.contactSheet.empty()) {
+  if (renders(args)) {
     const bool sheet = !args.contactSheet.empty();
     std::uint32_t dropped = 0;
-    const Image image = sheet ? renderContactSheet(context.device(), asset, args.render, args.columns)
-                              : renderAssetPose(context.device(), asset, weights, args.render, scene, &dropped,
-                                                resolveNodeWorlds(asset, args.pose));
+    const RenderedFrame frame =
+        sheet ? RenderedFrame{renderContactSheet(context.device(), asset, args.render, args.columns), {}}
+              : renderPose(context, asset, weights, args, scene, dropped);
+    const Image& image = frame.color;
     if (dropped > 0) {
       std::fprintf(stderr, "morphrender: %s left %u active targets out (largest |w| kept)\n", args.method.c_str(),
                    dropped);
@@ -227,10 +259,12 @@ int run(const Args& args) {
       std::fprintf(stderr, "morphrender: %ux%u contact sheet written to %s\n", image.width, image.height,
                    args.contactSheet.c_str());
     }
-    if (!args.out.empty()) {
-      saveImage(image, args.out);
-      std::fprintf(stderr, "morphrender: %ux%u image written to %s\n", image.width, image.height, args.out.c_str());
-    }
+    const auto wrote = [&](const char* what, const std::string& path) {
+      std::fprintf(stderr, "morphrender: %ux%u %s written to %s\n", image.width, image.height, what, path.c_str());
+    };
+    if (!args.out.empty()) saveImage(image, args.out), wrote("image", args.out);
+    if (!args.depth.empty()) saveDepthImage(frame.depth, image.width, image.height, args.depth), wrote("depth", args.depth);
+    if (!args.mask.empty()) saveMaskImage(frame.depth, image.width, image.height, args.mask), wrote("mask", args.mask);
     if (!args.compare.empty()) status = compareWithGolden(image, args);
   }
   if (context.validationEnabled() && context.validationErrors() + context.validationWarnings() > 0) {

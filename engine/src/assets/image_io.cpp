@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -65,6 +67,44 @@ void saveImage(const Image& image, const std::filesystem::path& path) {
   if (!out->open(file, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !out->close()) {
     throw Error(file + ": cannot be written: " + out->geterror());
   }
+}
+
+namespace {
+
+// One channel of `values` (width * height of them) written as `format`.
+void saveChannel(std::span<const float> values, std::uint32_t width, std::uint32_t height,
+                 const std::filesystem::path& path, OIIO::TypeDesc format, const char* channel) {
+  const std::string file = path.string();
+  if (values.size() != std::size_t(width) * height) {
+    throw Error(file + ": " + std::to_string(values.size()) + " values for a " + std::to_string(width) + "x" +
+                std::to_string(height) + " image");
+  }
+  auto out = OIIO::ImageOutput::create(file);
+  if (!out) throw Error(file + ": no image format for the extension '" + lowerExtension(path) + "' (" + OIIO::geterror() + ")");
+  OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), 1, format);
+  spec.channelnames = {channel};
+  spec.attribute("Software", "sparsemorph");
+  if (!out->open(file, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, values.data()) || !out->close()) {
+    throw Error(file + ": cannot be written: " + out->geterror());
+  }
+}
+
+}  // namespace
+
+void saveDepthImage(std::span<const float> depth, std::uint32_t width, std::uint32_t height,
+                    const std::filesystem::path& path) {
+  const std::string ext = lowerExtension(path);
+  if (ext != ".exr" && ext != ".tif" && ext != ".tiff") {
+    throw Error(path.string() + ": depth is written as 32-bit floats: name an .exr or .tif file, not '" + ext + "'");
+  }
+  saveChannel(depth, width, height, path, OIIO::TypeDesc::FLOAT, "Z");
+}
+
+void saveMaskImage(std::span<const float> depth, std::uint32_t width, std::uint32_t height,
+                   const std::filesystem::path& path) {
+  std::vector<float> covered(depth.size());
+  std::transform(depth.begin(), depth.end(), covered.begin(), [](float d) { return d > 0.0f ? 1.0f : 0.0f; });
+  saveChannel(covered, width, height, path, OIIO::TypeDesc::UINT8, "Y");
 }
 
 Image loadImage(const std::filesystem::path& path) {

@@ -25,7 +25,10 @@ std::size_t chosenAnimation(const MorphAsset& asset, const PoseRequest& request)
   std::vector<std::string> names;
   for (std::size_t a = 0; a < asset.animations.size(); ++a) {
     if (asset.animations[a].name == request.animation) return a;
-    names.push_back(asset.animations[a].name.empty() ? "#" + std::to_string(a) + " (unnamed)" : asset.animations[a].name);
+    // Appended, not `"#" + ... + "..."`: GCC 12 warns falsely (-Wrestrict) on that chain inlined here.
+    std::string name = asset.animations[a].name;
+    if (name.empty()) name.append("#").append(std::to_string(a)).append(" (unnamed)");
+    names.push_back(std::move(name));
   }
   const std::string& a = request.animation;
   if (!a.empty() && a.size() < 10 && std::all_of(a.begin(), a.end(), [](char c) { return c >= '0' && c <= '9'; })) {

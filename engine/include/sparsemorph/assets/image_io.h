@@ -2,6 +2,7 @@
 // Saving, loading and comparing rendered images through OpenImageIO.
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 
 #include "sparsemorph/render/image.h"
@@ -17,6 +18,15 @@ float decodeSrgb(float encoded);
 // floats; 8-bit formats get the sRGB transfer function; JPEG drops alpha. Throws Error naming the
 // file on an unknown extension or a failed write.
 void saveImage(const Image& image, const std::filesystem::path& path);
+
+// A depth image (RenderedFrame::depth: distances along the view axis, 0 where nothing was drawn)
+// as one 32-bit float channel named Z, in a float format (.exr, .tif/.tiff); anything else is an
+// Error naming the file. saveMaskImage writes where something was drawn (depth > 0) as an 8-bit
+// grey image, 255 there and 0 elsewhere, in any 8-bit format (.png, .tif, ...).
+void saveDepthImage(std::span<const float> depth, std::uint32_t width, std::uint32_t height,
+                    const std::filesystem::path& path);
+void saveMaskImage(std::span<const float> depth, std::uint32_t width, std::uint32_t height,
+                   const std::filesystem::path& path);
 
 // Any format OpenImageIO reads, as linear RGBA (8/16-bit files are decoded from sRGB).
 Image loadImage(const std::filesystem::path& path);
