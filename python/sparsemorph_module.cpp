@@ -68,6 +68,13 @@ struct Device {
 struct Asset {
   sm::MorphAsset asset;
   std::string path;
+  std::size_t vertexCount() const {  // every primitive's, in the file
+    std::size_t n = 0;
+    for (const sm::AssetMesh& mesh : asset.meshes) {
+      for (const auto& p : mesh.primitives) n += p.geometry.vertexCount();
+    }
+    return n;
+  }
   // The names --weight takes, in --weight-index order: the mesh with the most targets (an index
   // sets that target of every mesh that has it).
   std::vector<std::string> targetNames() const {
@@ -279,6 +286,7 @@ class Renderer {
  private:
   static constexpr std::uint64_t kBatchBytes = 256ull << 20;
   static constexpr std::uint64_t kMaxBatch = 64;
+  static constexpr std::uint64_t kSceneBytes = 512ull << 20;
 
   // A scene kept between calls: the asset it poses (kept alive with it) and its poses.
   struct KeptScene {
@@ -341,8 +349,13 @@ class Renderer {
 
   void draw(const py::object& asset, KeptScene& kept, const std::vector<BatchRow>& rows, BatchOutputs& out) {
     if (rows.empty()) return;
-    sm::PosedScene& scene =
-        sceneFor(asset, kept, std::min<std::uint32_t>(settings_.batchFrames, std::uint32_t(rows.size())));
+    // Poses a scene holds: a submission's frames, the batch's rows, and what kSceneBytes of the
+    // per-pose morph state holds (about 64 bytes a vertex: accumulator, output, tangents), so that
+    // a large mesh batches fewer poses rather than running out of device memory.
+    const std::uint64_t vertices = asset.cast<const Asset&>().vertexCount();
+    const std::uint64_t byMemory = std::max<std::uint64_t>(1, kSceneBytes / std::max<std::uint64_t>(1, vertices * 64));
+    sm::PosedScene& scene = sceneFor(
+        asset, kept, std::uint32_t(std::min<std::uint64_t>({settings_.batchFrames, rows.size(), byMemory})));
     py::gil_scoped_release release;
     if (!target_) target_ = std::make_unique<sm::OffscreenRenderer>(device_->context->device(), settings_);
     for (std::size_t first = 0; first < rows.size(); first += scene.poseCount()) {
@@ -461,14 +474,7 @@ PYBIND11_MODULE(_sparsemorph, m) {
                                for (const auto& anim : a.asset.animations) names.push_back(anim.name);
                                return names;
                              })
-      .def_property_readonly("vertex_count",
-                             [](const Asset& a) {
-                               std::size_t n = 0;
-                               for (const auto& mesh : a.asset.meshes) {
-                                 for (const auto& p : mesh.primitives) n += p.geometry.vertexCount();
-                               }
-                               return n;
-                             })
+      .def_property_readonly("vertex_count", &Asset::vertexCount)
       .def("pose", &pose, py::arg("weights") = py::none(), py::arg("time") = py::none(),
            py::arg("animation") = py::none(), py::arg("device") = py::none(),
            "every drawn primitive posed, as --export-obj writes it: a list of (positions, normals)");
