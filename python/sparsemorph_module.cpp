@@ -458,7 +458,12 @@ PYBIND11_MODULE(_sparsemorph, m) {
   py::class_<Device>(m, "Device")
       .def(py::init<const py::object&>(), py::arg("device") = py::none(),
            "lavapipe (the default), or a GPU by name substring or index, as --device")
-      .def_property_readonly("name", &Device::name);
+      .def_property_readonly("name", &Device::name)
+      .def_property_readonly("validation", [](const Device& d) { return d.context->validationEnabled(); },
+                             "whether the Khronos validation layer is on (SPARSEMORPH_VALIDATION=1)")
+      .def_property_readonly("validation_messages", [](const Device& d) { return d.context->validationMessages(); },
+                             "the validation layer's errors and warnings since the last clear")
+      .def("clear_validation_messages", [](Device& d) { d.context->clearValidationMessages(); });
   py::class_<Asset>(m, "Asset")
       .def_property_readonly("path", [](const Asset& a) { return a.path; })
       .def_property_readonly("target_names", &Asset::targetNames)

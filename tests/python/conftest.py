@@ -27,6 +27,19 @@ def device():
     return sparsemorph.Device()
 
 
+@pytest.fixture(autouse=True)
+def validation_is_clean(request):
+    """With SPARSEMORPH_VALIDATION=1 (as ctest runs them) the session's device has the Khronos
+    validation layer on, synchronization validation included: a test that made it report an error
+    or a warning fails."""
+    yield
+    if "device" in request.fixturenames:
+        d = request.getfixturevalue("device")
+        messages = d.validation_messages
+        d.clear_validation_messages()
+        assert not messages, "the validation layer reported:\n" + "\n".join(messages)
+
+
 def need_samples():
     if not SAMPLES.is_dir():
         pytest.skip(f"{SAMPLES} is absent")

@@ -172,6 +172,14 @@ def test_the_readme_example_runs_as_written(monkeypatch):
     assert scope["weights"][scope["head"].target_names.index("jawOpen")] == pytest.approx(0.8)
 
 
+def test_the_validation_layer_watches_the_session_device_under_ctest(device):
+    """ctest sets SPARSEMORPH_VALIDATION=1: every test on `device` then fails on a validation
+    message (conftest.validation_is_clean)."""
+    import os
+    assert device.validation == (os.environ.get("SPARSEMORPH_VALIDATION") == "1")
+    assert device.validation_messages == []
+
+
 def test_threads_share_no_renderer_and_are_told_so(device):
     """A Device drawn on from two threads at once refuses the second call, saying why (its queue
     takes one thread at a time); a Device and Renderer per thread draw what one thread draws."""
