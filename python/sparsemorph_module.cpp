@@ -150,24 +150,31 @@ struct BatchOutputs {
   py::array_t<float> depth;
   py::array_t<bool> mask;
   bool wantDepth = false, wantMask = false;
+  // Their memory, taken while the GIL is held: write() runs without it.
+  std::uint8_t* colorData = nullptr;
+  float* depthData = nullptr;
+  bool* maskData = nullptr;
   BatchOutputs(std::size_t count, std::uint32_t width, std::uint32_t height, bool withDepth, bool withMask)
       : color({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width), py::ssize_t(4)}),
         wantDepth(withDepth),
-        wantMask(withMask) {
+        wantMask(withMask),
+        colorData(color.mutable_data()) {
     if (withDepth) depth = py::array_t<float>({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width)});
     if (withMask) mask = py::array_t<bool>({py::ssize_t(count), py::ssize_t(height), py::ssize_t(width)});
+    if (withDepth) depthData = depth.mutable_data();
+    if (withMask) maskData = mask.mutable_data();
   }
   void write(std::size_t row, const sm::FrameReadback& frame, const HalfToByte& bytesOf) {
     const std::size_t values = frame.rgbaHalf.size();
-    std::uint8_t* bytes = color.mutable_data() + row * values;
+    std::uint8_t* bytes = colorData + row * values;
     for (std::size_t i = 0; i < values; i += 4) {
       for (std::size_t c = 0; c < 3; ++c) bytes[i + c] = bytesOf.color[frame.rgbaHalf[i + c]];
       bytes[i + 3] = bytesOf.alpha[frame.rgbaHalf[i + 3]];
     }
     const std::size_t pixels = frame.depth.size();
-    if (wantDepth) std::memcpy(depth.mutable_data() + row * pixels, frame.depth.data(), pixels * sizeof(float));
+    if (wantDepth) std::memcpy(depthData + row * pixels, frame.depth.data(), pixels * sizeof(float));
     if (wantMask) {
-      bool* covered = mask.mutable_data() + row * pixels;
+      bool* covered = maskData + row * pixels;
       for (std::size_t i = 0; i < pixels; ++i) covered[i] = frame.depth[i] > 0.0f;
     }
   }
