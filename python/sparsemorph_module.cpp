@@ -304,7 +304,9 @@ class Renderer {
   static bool isCamera(const py::object& o) {
     if (!py::isinstance<py::sequence>(o) || py::isinstance<py::str>(o)) return false;
     const py::sequence s = o.cast<py::sequence>();
-    return s.size() > 0 && (py::isinstance<py::float_>(s[0]) || py::isinstance<py::int_>(s[0]));
+    if (s.size() == 0) return false;
+    const py::object first = s[0];  // a number (numpy scalars too), not a row: one camera
+    return PyNumber_Check(first.ptr()) == 1 && PySequence_Check(first.ptr()) == 0;
   }
 
   // The rows of a batch: each row of a 2-D array, or each item of a sequence (dicts, 1-D arrays).

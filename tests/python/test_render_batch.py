@@ -41,6 +41,11 @@ def test_render_batch_takes_a_list_of_dicts_and_one_camera_for_all(device):
     images = renderer.render_batch(asset, poses, cameras=(45, 0))
     for i, pose in enumerate(poses):
         assert np.array_equal(images[i], renderer.render(asset, pose, camera=(45, 0))), f"row {i}"
+    # Cameras as numpy: one float32 camera for all, or a (B, 2) array, a row each.
+    assert np.array_equal(renderer.render_batch(asset, poses, cameras=np.float32([45, 0])), images)
+    per_row = renderer.render_batch(asset, poses, cameras=np.array([[45, 0], [0, 0], [45, 0]]))
+    assert np.array_equal(per_row[0], images[0]) and np.array_equal(per_row[2], images[2])
+    assert np.array_equal(per_row[1], renderer.render(asset, poses[1], camera=(0, 0)))
 
 
 def test_a_skinned_character_at_a_time_batches_like_it_renders(device):
