@@ -6,6 +6,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include <glm/gtc/packing.hpp>
 
@@ -494,10 +495,13 @@ PYBIND11_MODULE(_sparsemorph, m) {
            "every drawn primitive posed, as --export-obj writes it: a list of (positions, normals)");
   m.def(
       "load",
-      [](const std::string& path, const std::optional<std::vector<std::string>>& targets) {
+      [](const std::filesystem::path& path, const py::object& targets) {
+        // targets: one path (a directory of .obj files) or a list of them; str or os.PathLike.
         std::vector<std::filesystem::path> objTargets;
-        if (targets) objTargets.assign(targets->begin(), targets->end());
-        return asValueError([&] { return Asset{sm::loadAsset(path, objTargets), path}; });
+        const bool one = py::isinstance<py::str>(targets) || py::hasattr(targets, "__fspath__");
+        if (one) objTargets.push_back(targets.cast<std::filesystem::path>());
+        if (!one && !targets.is_none()) objTargets = targets.cast<std::vector<std::filesystem::path>>();
+        return asValueError([&] { return Asset{sm::loadAsset(path, objTargets), path.string()}; });
       },
       py::arg("path"), py::arg("targets") = py::none(),
       "a .gltf, .glb or .vrm, or a base .obj with its targets (a directory or a list of .obj files)");

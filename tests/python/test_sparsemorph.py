@@ -66,6 +66,14 @@ def test_pose_equals_export_obj(case, device, tmp_path):
     assert np.array_equal(normals, vn)
 
 
+def test_paths_may_be_pathlib_and_a_target_set_one_directory(device):
+    head = sparsemorph.load(HEAD)  # a pathlib.Path
+    assert head.path == str(HEAD) and head.vertex_count > 0
+    by_dir = sparsemorph.load(ROOT / "assets/head/head.obj", ROOT / "assets/head/targets")
+    by_list = sparsemorph.load(str(ROOT / "assets/head/head.obj"), [str(ROOT / "assets/head/targets")])
+    assert by_dir.target_names == by_list.target_names and len(by_dir.target_names) > 0
+
+
 def test_weights_by_array_equal_weights_by_name(device):
     head = sparsemorph.load(str(HEAD))
     assert len(head.target_names) == 52 and head.vertex_count == 25773 and head.animations == ["loop"]
