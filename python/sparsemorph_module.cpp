@@ -368,12 +368,13 @@ class Renderer {
         asset, kept, std::uint32_t(std::min<std::uint64_t>({settings_.batchFrames, rows.size(), byMemory})));
     py::gil_scoped_release release;
     if (!target_) target_ = std::make_unique<sm::OffscreenRenderer>(device_->context->device(), settings_);
+    const std::vector<std::vector<float>> idle = idleWeights(rows[0].meshWeights);
     for (std::size_t first = 0; first < rows.size(); first += scene.poseCount()) {
       const std::size_t count = std::min<std::size_t>(scene.poseCount(), rows.size() - first);
       std::vector<sm::FrameRequest> frames;
       for (std::uint32_t p = 0; p < scene.poseCount(); ++p) {
         if (p >= count) {  // a pose this submission leaves out: idle, so that its evaluation costs nothing
-          scene.setWeights(idleWeights(rows[0].meshWeights), p);
+          scene.setWeights(idle, p);
           continue;
         }
         const BatchRow& row = rows[first + p];

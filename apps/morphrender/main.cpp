@@ -204,21 +204,6 @@ void exportObj(const sparsemorph::Context& context, const sparsemorph::MorphAsse
                context.deviceName().c_str(), path.c_str());
 }
 
-// The pose drawn offscreen, framed on its bounds, with its depth when --depth or --mask asks.
-sparsemorph::RenderedFrame renderPose(const sparsemorph::Context& context, const sparsemorph::MorphAsset& asset,
-                                      const std::vector<std::vector<float>>& weights, const Args& args,
-                                      const sparsemorph::SceneOptions& options, std::uint32_t& dropped) {
-  using namespace sparsemorph;
-  PosedScene scene(context.device(), asset, options);
-  OffscreenRenderer renderer(context.device(), args.render);
-  scene.setWeights(weights);
-  scene.setNodeWorlds(resolveNodeWorlds(asset, args.pose));
-  const FrameRequest frame{scene.drawItems(), scene.bounds(weights), args.render.camera};
-  std::vector<RenderedFrame> frames = renderer.renderBatch({&frame, 1}, !args.depth.empty() || !args.mask.empty());
-  dropped = scene.droppedTargets();
-  return std::move(frames.front());
-}
-
 int run(const Args& args) {
   using namespace sparsemorph;
   MorphAsset loaded = loadAsset(args.asset, args.targets);
@@ -246,10 +231,11 @@ int run(const Args& args) {
   if (renders(args)) {
     const bool sheet = !args.contactSheet.empty();
     std::uint32_t dropped = 0;
-    const RenderedFrame frame =
-        sheet ? RenderedFrame{renderContactSheet(context.device(), asset, args.render, args.columns), {}}
-              : renderPose(context, asset, weights, args, scene, dropped);
-    const Image& image = frame.color;
+    std::vector<float> depth;
+    const bool wantDepth = !args.depth.empty() || !args.mask.empty();
+    const Image image = sheet ? renderContactSheet(context.device(), asset, args.render, args.columns)
+                              : renderAssetPose(context.device(), asset, weights, args.render, scene, &dropped,
+                                                resolveNodeWorlds(asset, args.pose), wantDepth ? &depth : nullptr);
     if (dropped > 0) {
       std::fprintf(stderr, "morphrender: %s left %u active targets out (largest |w| kept)\n", args.method.c_str(),
                    dropped);
@@ -263,8 +249,8 @@ int run(const Args& args) {
       std::fprintf(stderr, "morphrender: %ux%u %s written to %s\n", image.width, image.height, what, path.c_str());
     };
     if (!args.out.empty()) saveImage(image, args.out), wrote("image", args.out);
-    if (!args.depth.empty()) saveDepthImage(frame.depth, image.width, image.height, args.depth), wrote("depth", args.depth);
-    if (!args.mask.empty()) saveMaskImage(frame.depth, image.width, image.height, args.mask), wrote("mask", args.mask);
+    if (!args.depth.empty()) saveDepthImage(depth, image.width, image.height, args.depth), wrote("depth", args.depth);
+    if (!args.mask.empty()) saveMaskImage(depth, image.width, image.height, args.mask), wrote("mask", args.mask);
     if (!args.compare.empty()) status = compareWithGolden(image, args);
   }
   if (context.validationEnabled() && context.validationErrors() + context.validationWarnings() > 0) {

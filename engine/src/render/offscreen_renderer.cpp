@@ -277,6 +277,7 @@ struct OffscreenRenderer::Impl {
     const std::size_t perSubmit = settings.batchFrames;
     reserveReadback(frameBytes * std::min<std::size_t>(perSubmit, std::max<std::size_t>(frames.size(), 1)));
     std::vector<float> depthValues;  // reused: allocated (and its pages touched) once
+    std::vector<DrawView> views(std::min<std::size_t>(perSubmit, frames.size()));  // a submission's, for its depth
     for (std::size_t first = 0; first < frames.size(); first += perSubmit) {
       const std::size_t count = std::min(perSubmit, frames.size() - first);
       commands.run([&](VkCommandBuffer cmd) {
@@ -287,8 +288,9 @@ struct OffscreenRenderer::Impl {
         }
         for (std::size_t i = 0; i < count; ++i) {
           const FrameRequest& f = frames[first + i];
+          views[i] = viewOf(f.camera, f.framing);
           beginTargets(cmd, withDepth);
-          renderer.record(cmd, f.items, viewOf(f.camera, f.framing), static_cast<std::uint32_t>(i));
+          renderer.record(cmd, f.items, views[i], static_cast<std::uint32_t>(i));
           vkCmdEndRendering(cmd);
           const VkDeviceSize depthAt = i * frameBytes + colorBytes();
           copyToReadback(cmd, i * frameBytes, withDepth ? &depthAt : nullptr);
@@ -296,12 +298,11 @@ struct OffscreenRenderer::Impl {
         barrierToHost(cmd);
       });
       for (std::size_t i = 0; i < count; ++i) {
-        const FrameRequest& f = frames[first + i];
         const char* at = static_cast<const char*>(readbackBuffer.mapped()) + i * frameBytes;
         FrameReadback frame{settings.width, settings.height,
                             {reinterpret_cast<const std::uint16_t*>(at), static_cast<std::size_t>(pixels() * 4)}, {}};
         if (withDepth) {
-          viewDepth(at + colorBytes(), viewOf(f.camera, f.framing).camera, depthValues);
+          viewDepth(at + colorBytes(), views[i].camera, depthValues);
           frame.depth = depthValues;
         }
         onFrame(first + i, frame);

@@ -360,14 +360,17 @@ MethodChoice chooseAssetMethod(const GpuDevice& device, const CostModel& model, 
 
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset,
                       const std::vector<std::vector<float>>& meshWeights, const RenderSettings& settings,
-                      const SceneOptions& options, std::uint32_t* droppedTargets, std::vector<glm::mat4> nodeWorlds) {
+                      const SceneOptions& options, std::uint32_t* droppedTargets, std::vector<glm::mat4> nodeWorlds,
+                      std::vector<float>* depth) {
   PosedScene scene(device, asset, options);
   OffscreenRenderer renderer(device, settings);
   scene.setWeights(meshWeights);
   if (!nodeWorlds.empty()) scene.setNodeWorlds(std::move(nodeWorlds));
-  Image image = renderer.render(scene.drawItems(), scene.bounds(meshWeights));
+  const FrameRequest frame{scene.drawItems(), scene.bounds(meshWeights), settings.camera};
+  std::vector<RenderedFrame> frames = renderer.renderBatch({&frame, 1}, depth != nullptr);
   if (droppedTargets) *droppedTargets = scene.droppedTargets();
-  return image;
+  if (depth) *depth = std::move(frames.front().depth);
+  return std::move(frames.front().color);
 }
 
 }  // namespace sparsemorph
