@@ -65,6 +65,7 @@ add_library(sparsemorph_assets
   src/assets/obj_loader.cpp
   src/assets/pose_obj.cpp
   src/assets/weight_animation.cpp
+  src/scene/framing.cpp
   src/scene/posed_scene.cpp)
 target_link_libraries(sparsemorph_assets
   PUBLIC sparsemorph_core

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,6 +36,49 @@ auto asValueError(F&& f) -> decltype(f()) {
   } catch (const sm::Error& e) {
     throw py::value_error(e.what());
   }
+}
+
+std::string typeName(const py::handle& v) { return py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>(); }
+
+// A Python number (int, float, a numpy scalar; not bool, str or None) as a double: TypeError
+// naming `what` for anything else, ValueError for a value that is not finite.
+double numberOf(const py::handle& v, const std::string& what) {
+  if (v.is_none() || py::isinstance<py::str>(v) || py::isinstance<py::bytes>(v) || PyBool_Check(v.ptr()) ||
+      PyNumber_Check(v.ptr()) != 1 || PySequence_Check(v.ptr()) == 1) {
+    throw py::type_error(what + ": expected a number, not " + typeName(v));
+  }
+  const double d = PyFloat_AsDouble(v.ptr());
+  if (d == -1.0 && PyErr_Occurred()) throw py::error_already_set();
+  if (!std::isfinite(d)) throw py::value_error(what + " is not finite");
+  return d;
+}
+
+// A weight: a number within the library's bound (MeshLimits::maxAbsWeight).
+float weightOf(const py::handle& v, const std::string& what) {
+  const double d = numberOf(v, what);
+  if (std::fabs(d) > double(sm::MeshLimits::maxAbsWeight)) {
+    throw py::value_error(what + " is " + py::repr(v).cast<std::string>() + ", past the bound of |w| <= 1e6");
+  }
+  return float(d);
+}
+
+// An int (a numpy integer too; not bool) in [lo, hi]: TypeError or ValueError naming `what`.
+std::int64_t integerOf(const py::handle& v, const std::string& what, std::int64_t lo, std::int64_t hi) {
+  if (PyBool_Check(v.ptr()) || PyIndex_Check(v.ptr()) != 1) {
+    throw py::type_error(what + ": expected an int, not " + typeName(v));
+  }
+  const std::int64_t i = PyLong_AsLongLong(py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr())).ptr());
+  if (PyErr_Occurred()) PyErr_Clear();
+  if (i < lo || i > hi) {
+    throw py::value_error(what + " must be " + std::to_string(lo) + " to " + std::to_string(hi) + ", not " +
+                          py::repr(v).cast<std::string>());
+  }
+  return i;
+}
+
+std::string stringOf(const py::handle& v, const std::string& what) {
+  if (!py::isinstance<py::str>(v)) throw py::type_error(what + ": expected a str, not " + typeName(v));
+  return v.cast<std::string>();
 }
 
 // Marks a device busy for one call that lets the GIL go: its queue takes one thread at a time
@@ -85,6 +129,20 @@ struct Asset {
     }
     return names;
   }
+  // A weight's name as the library knows it: itself where a target or expression has it, else
+  // the one name it matches with case, separators and the side's spelling ignored (the rule of
+  // weights_from, sparsemorph.conventions.match_name); else itself (the library's error, with
+  // its did-you-mean, follows).
+  std::string canonical(const std::string& name) const {
+    if (names_.empty()) {
+      for (const sm::AssetMesh& m : asset.meshes) names_.insert(names_.end(), m.targetNames.begin(), m.targetNames.end());
+      for (const sm::AssetExpression& e : asset.expressions) names_.push_back(e.name);
+    }
+    if (std::find(names_.begin(), names_.end(), name) != names_.end()) return name;
+    const py::object match = py::module_::import("sparsemorph.conventions").attr("match_name")(name, names_);
+    return match.is_none() ? name : match.cast<std::string>();
+  }
+  mutable std::vector<std::string> names_ = {};  // every target and expression name, made on first use
 };
 
 // weights: None, a dict of name -> value, or a 1-D array in target_names order; time and
@@ -93,8 +151,12 @@ sm::PoseRequest poseRequest(const Asset& a, const py::object& weights, const py:
   sm::PoseRequest pose;
   if (py::isinstance<py::dict>(weights)) {
     for (const auto& [name, value] : weights.cast<py::dict>()) {
-      pose.namedWeights.emplace_back(py::str(name).cast<std::string>(), value.cast<float>());
+      const std::string n = stringOf(name, "weights: a target's name");
+      pose.namedWeights.emplace_back(a.canonical(n), weightOf(value, "weights: the value of '" + n + "'"));
     }
+  } else if (py::isinstance<py::str>(weights) || (!weights.is_none() && PyNumber_Check(weights.ptr()) == 1 &&
+                                                  PySequence_Check(weights.ptr()) != 1)) {
+    throw py::type_error("weights: expected a dict of target names or a 1-D array, not " + typeName(weights));
   } else if (!weights.is_none()) {
     const auto array = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(weights);
     const std::size_t count = a.targetNames().size();
@@ -104,9 +166,11 @@ sm::PoseRequest poseRequest(const Asset& a, const py::object& weights, const py:
     }
     for (std::size_t i = 0; i < count; ++i) pose.indexedWeights.emplace_back(std::uint32_t(i), array.at(i));
   }
-  if (!time.is_none()) pose.time = time.cast<float>();
+  if (!time.is_none()) pose.time = float(numberOf(time, "time"));
   if (!animation.is_none()) {
-    pose.animation = py::isinstance<py::int_>(animation) ? std::to_string(animation.cast<int>()) : animation.cast<std::string>();
+    pose.animation = PyIndex_Check(animation.ptr()) == 1 && !PyBool_Check(animation.ptr())
+                         ? std::to_string(integerOf(animation, "animation", 0, 1 << 30))
+                         : stringOf(animation, "animation (a name or an index)");
     if (!pose.time) pose.time = 0.0f;
   }
   return pose;
@@ -191,21 +255,51 @@ struct BatchOutputs {
   }
 };
 
-// One row of a batch, resolved before any GPU work: its weights, node worlds and camera.
+// One row of a batch, resolved before any GPU work: its weights, node worlds, camera and the
+// bounds that camera frames.
 struct BatchRow {
   std::vector<std::vector<float>> meshWeights;
   std::vector<glm::mat4> worlds;
   sm::Camera camera;
+  sm::Bounds framing;
 };
+
+// frame ("rest" or "pose") and look_at (None, a node or mesh name, or a point (x, y, z)).
+sm::Framing framingOf(const py::object& frame, const py::object& lookAt) {
+  sm::Framing f;
+  const std::string mode = stringOf(frame, "frame");
+  const auto m = sm::frameModeNamed(mode);
+  if (!m) throw py::value_error("frame must be 'rest' (the asset at rest: only the mesh moves) or 'pose', not '" + mode + "'");
+  f.mode = *m;
+  if (lookAt.is_none()) return f;
+  if (py::isinstance<py::str>(lookAt)) {
+    f.lookAt = lookAt.cast<std::string>();
+    if (f.lookAt.empty()) throw py::value_error("look_at: a node or mesh name, not ''");
+    return f;
+  }
+  if (!py::isinstance<py::sequence>(lookAt) || py::len(lookAt) != 3) {
+    throw py::type_error("look_at: expected a node or mesh name or a point (x, y, z), not " + typeName(lookAt));
+  }
+  const py::sequence xyz = lookAt.cast<py::sequence>();
+  f.point = glm::vec3(float(numberOf(xyz[0], "look_at x")), float(numberOf(xyz[1], "look_at y")),
+                      float(numberOf(xyz[2], "look_at z")));
+  return f;
+}
 
 class Renderer {
  public:
-  Renderer(py::object device, std::uint32_t width, std::uint32_t height, std::string method, const std::string& shading,
-           std::uint32_t samples)
-      : deviceObject_(std::move(device)), device_(deviceObject_.cast<Device*>()) {
-    if (width == 0 || height == 0 || width > 16384 || height > 16384) {
-      throw py::value_error("Renderer: width and height must be 1 to 16384");
+  Renderer(py::object device, const py::object& widthObject, const py::object& heightObject, const py::object& methodObject,
+           const py::object& shadingObject, const py::object& samplesObject)
+      : deviceObject_(std::move(device)) {
+    if (!py::isinstance<Device>(deviceObject_)) {
+      throw py::type_error("Renderer: expected a sparsemorph.Device, not " + typeName(deviceObject_));
     }
+    device_ = deviceObject_.cast<Device*>();
+    const auto width = std::uint32_t(integerOf(widthObject, "Renderer: width", 1, 16384));
+    const auto height = std::uint32_t(integerOf(heightObject, "Renderer: height", 1, 16384));
+    const auto samples = std::uint32_t(integerOf(samplesObject, "Renderer: samples", 1, 8));
+    std::string method = stringOf(methodObject, "Renderer: method");
+    const std::string shading = stringOf(shadingObject, "Renderer: shading");
     if (samples != 1 && samples != 2 && samples != 4 && samples != 8) throw py::value_error("Renderer: samples must be 1, 2, 4 or 8");
     if (!sm::isMorphMethodName(method)) {
       throw py::value_error("Renderer: unknown method '" + method + "' (" + sm::morphMethodNames(", ", true) + ")");
@@ -224,11 +318,13 @@ class Renderer {
   }
 
   py::object render(const py::object& asset, const py::object& weights, const py::object& time,
-                    const py::object& animation, const py::object& camera, bool depth, bool mask) {
-    const Asset& a = asset.cast<const Asset&>();
+                    const py::object& animation, const py::object& camera, const py::object& frame,
+                    const py::object& lookAt, bool depth, bool mask) {
+    const Asset& a = assetOf(asset);
     const InUse inUse(device_->busy);  // the GIL is let go below: a second thread must not come in
+    const sm::Framing framing = framingOf(frame, lookAt);
     std::vector<BatchRow> rows(1);
-    rows[0] = rowOf(a, poseRequest(a, weights, time, animation), camera);
+    rows[0] = rowOf(asset, poseRequest(a, weights, time, animation), camera, framing);
     BatchOutputs out(1, settings_.width, settings_.height, depth, mask);
     draw(asset, single_, rows, out);
     return out.result(true);
@@ -237,9 +333,11 @@ class Renderer {
   // weights: a (B, K) array in target_names order, or a sequence of what render() takes;
   // cameras: None, one camera for every row, or one per row.
   py::object renderBatch(const py::object& asset, const py::object& weights, const py::object& cameras,
-                         const py::object& time, const py::object& animation, bool depth, bool mask) {
-    const Asset& a = asset.cast<const Asset&>();
+                         const py::object& time, const py::object& animation, const py::object& frame,
+                         const py::object& lookAt, bool depth, bool mask) {
+    const Asset& a = assetOf(asset);
     const InUse inUse(device_->busy);
+    const sm::Framing framing = framingOf(frame, lookAt);
     const bool oneCamera = cameras.is_none() || isCamera(cameras);
     const bool oneTime = time.is_none() || !py::isinstance<py::sequence>(time);
     // Without weights, a row per time (or per camera): an animation, or a turntable, at its defaults.
@@ -257,8 +355,8 @@ class Renderer {
     std::vector<BatchRow> rows;
     for (std::size_t i = 0; i < poses.size(); ++i) {
       const py::object rowTime = oneTime ? time : py::object(time[py::int_(i)]);
-      rows.push_back(rowOf(a, poseRequest(a, poses[i], rowTime, animation),
-                           oneCamera ? cameras : py::object(cameras[py::int_(i)])));
+      rows.push_back(rowOf(asset, poseRequest(a, poses[i], rowTime, animation),
+                           oneCamera ? cameras : py::object(cameras[py::int_(i)]), framing));
     }
     BatchOutputs out(rows.size(), settings_.width, settings_.height, depth, mask);
     draw(asset, batch_, rows, out);
@@ -268,14 +366,12 @@ class Renderer {
   // The matrices render() draws this pose with: world -> view (right-handed, looking down -z) and
   // view -> Vulkan clip space (y down, depth 0 to 1), float32 (4, 4) each, for column vectors.
   py::tuple cameraMatrices(const py::object& asset, const py::object& weights, const py::object& time,
-                           const py::object& animation, const py::object& camera) {
-    const Asset& a = asset.cast<const Asset&>();
-    const InUse inUse(device_->busy);
-    const BatchRow row = rowOf(a, poseRequest(a, weights, time, animation), camera);
-    sm::PosedScene& scene = sceneFor(asset, single_, 1);
-    scene.setNodeWorlds(row.worlds);  // what bounds() reads; render() sets its own again
+                           const py::object& animation, const py::object& camera, const py::object& frame,
+                           const py::object& lookAt) {
+    const Asset& a = assetOf(asset);
+    const BatchRow row = rowOf(asset, poseRequest(a, weights, time, animation), camera, framingOf(frame, lookAt));
     const float aspect = float(settings_.width) / float(settings_.height);
-    const sm::CameraMatrices m = sm::frameCamera(row.camera, scene.bounds(row.meshWeights), aspect);
+    const sm::CameraMatrices m = sm::frameCamera(row.camera, row.framing, aspect);
     const auto toArray = [](const glm::mat4& matrix) {
       py::array_t<float> out({4, 4});
       for (int r = 0; r < 4; ++r) {
@@ -329,12 +425,42 @@ class Renderer {
     return rows;
   }
 
-  BatchRow rowOf(const Asset& a, const sm::PoseRequest& pose, const py::object& camera) const {
+  static const Asset& assetOf(const py::object& asset) {
+    if (!py::isinstance<Asset>(asset)) {
+      throw py::type_error("expected a sparsemorph.Asset (sparsemorph.load), not " + typeName(asset));
+    }
+    return asset.cast<const Asset&>();
+  }
+
+  BatchRow rowOf(const py::object& asset, const sm::PoseRequest& pose, const py::object& camera,
+                 const sm::Framing& framing) {
+    const Asset& a = asset.cast<const Asset&>();
     BatchRow row;
     row.meshWeights = asValueError([&] { return sm::resolveMeshWeights(a.asset, pose); });
     row.worlds = asValueError([&] { return sm::resolveNodeWorlds(a.asset, pose); });
-    row.camera = camera.is_none() ? settings_.camera : cameraOf(camera);
+    row.camera = sm::facingFront(a.asset, camera.is_none() ? settings_.camera : cameraOf(camera));
+    row.framing = framingFor(asset, pose, framing);
     return row;
+  }
+
+  // What a row's camera frames. At rest the bounds are the same for every pose of an asset (and
+  // of an animation): worked out once and kept for the asset last drawn.
+  sm::Bounds framingFor(const py::object& asset, const sm::PoseRequest& pose, const sm::Framing& framing) {
+    const Asset& a = asset.cast<const Asset&>();
+    if (framing.mode == sm::FrameMode::Pose) return asValueError([&] { return sm::framingBounds(a.asset, pose, framing); });
+    if (asset.ptr() != framedAsset_.ptr()) {
+      restFraming_.clear();
+      framedAsset_ = asset;
+    }
+    const std::size_t clip = asValueError([&] { return sm::chosenAnimation(a.asset, pose); });
+    std::string key = std::to_string(clip) + "|" + framing.lookAt;
+    if (framing.point) {
+      key += "|" + std::to_string(framing.point->x) + "," + std::to_string(framing.point->y) + "," +
+             std::to_string(framing.point->z);
+    }
+    const auto kept = restFraming_.find(key);
+    if (kept != restFraming_.end()) return kept->second;
+    return restFraming_[key] = asValueError([&] { return sm::framingBounds(a.asset, pose, framing); });
   }
 
   // Poses rows into `kept` (a scene of as many poses as a submission draws, made or grown) and
@@ -380,7 +506,7 @@ class Renderer {
         const BatchRow& row = rows[first + p];
         scene.setWeights(row.meshWeights, p);
         scene.setNodeWorlds(row.worlds, p);
-        frames.push_back({scene.drawItems(p), scene.bounds(row.meshWeights, p), row.camera});
+        frames.push_back({scene.drawItems(p), row.framing, row.camera});
       }
       target_->renderBatch(frames, out.wantDepth || out.wantMask,
                            [&](std::size_t i, const sm::FrameReadback& frame) { out.write(first + i, frame, bytesOf_); });
@@ -392,12 +518,21 @@ class Renderer {
     return weights;
   }
 
-  // (yaw, pitch[, distance[, fov]]) in degrees, as --camera; distance 0 frames the pose.
+  // (yaw, pitch[, distance[, fov]]) in degrees, as --camera; distance 0 frames the asset.
   static sm::Camera cameraOf(const py::object& camera) {
-    const auto values = camera.cast<std::vector<float>>();
-    if (values.size() < 2 || values.size() > 4) throw py::value_error("camera: expected (yaw, pitch[, distance[, fov]])");
-    for (float v : values) {
-      if (!std::isfinite(v)) throw py::value_error("camera: values must be finite");
+    if (!py::isinstance<py::sequence>(camera) || py::isinstance<py::str>(camera)) {
+      throw py::type_error("camera: expected (yaw, pitch[, distance[, fov]]) in degrees, not " + typeName(camera));
+    }
+    const py::sequence s = camera.cast<py::sequence>();
+    if (s.size() < 2 || s.size() > 4) {
+      throw py::value_error("camera: expected (yaw, pitch[, distance[, fov]]), not " + std::to_string(s.size()) + " values");
+    }
+    static const char* const names[] = {"camera yaw", "camera pitch", "camera distance", "camera fov"};
+    std::vector<float> values;
+    for (std::size_t i = 0; i < s.size(); ++i) values.push_back(float(numberOf(s[i], names[i])));
+    if (values.size() > 2 && values[2] < 0.0f) throw py::value_error("camera distance must be 0 (frame) or more");
+    if (values.size() > 3 && !(values[3] > 0.0f && values[3] < 180.0f)) {
+      throw py::value_error("camera fov must be in (0, 180) degrees, not " + py::repr(s[3]).cast<std::string>());
     }
     sm::Camera c;
     c.yawDegrees = values[0];
@@ -411,6 +546,8 @@ class Renderer {
   Device* device_;
   sm::RenderSettings settings_;
   std::string method_;
+  py::object framedAsset_;                          // the asset restFraming_ holds bounds of
+  std::map<std::string, sm::Bounds> restFraming_;  // by animation, look-at and point
   KeptScene single_;  // render()'s: one pose
   KeptScene batch_;   // render_batch()'s: as many poses as a submission draws
   std::unique_ptr<sm::OffscreenRenderer> target_;
@@ -507,25 +644,29 @@ PYBIND11_MODULE(_sparsemorph, m) {
       py::arg("path"), py::arg("targets") = py::none(),
       "a .gltf, .glb or .vrm, or a base .obj with its targets (a directory or a list of .obj files)");
   py::class_<Renderer>(m, "Renderer")
-      .def(py::init<py::object, std::uint32_t, std::uint32_t, std::string, const std::string&, std::uint32_t>(),
+      .def(py::init<py::object, const py::object&, const py::object&, const py::object&, const py::object&,
+                    const py::object&>(),
            py::arg("device"), py::arg("width") = 512, py::arg("height") = 512, py::arg("method") = "sparse",
            py::arg("shading") = "lit", py::arg("samples") = 1)
       .def("render", &Renderer::render, py::arg("asset"), py::arg("weights") = py::none(), py::arg("time") = py::none(),
-           py::arg("animation") = py::none(), py::arg("camera") = py::none(), py::arg("depth") = false,
-           py::arg("mask") = false,
+           py::arg("animation") = py::none(), py::arg("camera") = py::none(), py::arg("frame") = "rest",
+           py::arg("look_at") = py::none(), py::arg("depth") = false, py::arg("mask") = false,
            "the asset posed and drawn: uint8 (H, W, 4), the bytes morphrender --out writes; with depth "
            "and/or mask a tuple (image, depth, mask) of those asked for: float32 (H, W) distances along "
-           "the view axis (0 where nothing was drawn), bool (H, W) where something was")
+           "the view axis (0 where nothing was drawn), bool (H, W) where something was. The camera frames the "
+           "asset at rest (with a time, its whole animation) so that only the mesh moves; frame='pose' frames "
+           "this pose's own bounds; look_at a node or mesh name, or a point (x, y, z)")
       .def("render_batch", &Renderer::renderBatch, py::arg("asset"), py::arg("weights") = py::none(),
            py::arg("cameras") = py::none(),
-           py::arg("time") = py::none(), py::arg("animation") = py::none(), py::arg("depth") = false,
-           py::arg("mask") = false,
+           py::arg("time") = py::none(), py::arg("animation") = py::none(), py::arg("frame") = "rest",
+           py::arg("look_at") = py::none(), py::arg("depth") = false, py::arg("mask") = false,
            "a (B, K) array of weights (or a list of what render takes) drawn as B images, uint8 (B, H, W, 4), "
            "each equal to render's: the poses of a submission evaluated once together, batch_frames "
            "images to a submission; cameras and time one for all or one per row (without weights, a row per "
            "time or camera); depth and mask as render")
       .def("camera_matrices", &Renderer::cameraMatrices, py::arg("asset"), py::arg("weights") = py::none(),
            py::arg("time") = py::none(), py::arg("animation") = py::none(), py::arg("camera") = py::none(),
+           py::arg("frame") = "rest", py::arg("look_at") = py::none(),
            "(view, projection), float32 (4, 4) each, for column vectors: the camera render() frames this pose "
            "with; projection to Vulkan clip space (y down, depth 0 to 1)")
       .def_property_readonly("width", &Renderer::width)
@@ -533,6 +674,17 @@ PYBIND11_MODULE(_sparsemorph, m) {
       .def_property_readonly("method", &Renderer::method)
       .def_property_readonly("batch_frames", &Renderer::batchFrames,
                              "the most images one submission of render_batch draws (and evaluates together)");
+  m.attr("__version__") = SPARSEMORPH_VERSION;
+  {  // every name Renderer's method takes, auto last: the registry's, so the tools check before any work
+    py::list methods;
+    const std::string names = sm::morphMethodNames(",", true);
+    for (std::size_t start = 0; start <= names.size();) {
+      const std::size_t end = std::min(names.find(',', start), names.size());
+      methods.append(names.substr(start, end - start));
+      start = end + 1;
+    }
+    m.attr("METHODS") = py::tuple(methods);
+  }
   const sm::Camera defaults;
   m.attr("DEFAULT_CAMERA") = py::make_tuple(defaults.yawDegrees, defaults.pitchDegrees, defaults.distance, defaults.fovDegrees);
   m.def("compare", &compare, py::arg("image"), py::arg("golden"), py::arg("threshold") = 2.5f / 255.0f,

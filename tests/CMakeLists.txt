@@ -21,6 +21,7 @@ endif()
 
 add_executable(cpu_tests
   bundled_asset_test.cpp
+  framing_test.cpp
   cost_model_test.cpp
   delta_encoding_test.cpp
   gltf_corpus_test.cpp

@@ -187,7 +187,7 @@ TEST_F(GpuTest, MorphrenderWritesTheDepthAndMaskOfItsPose) {
   const MorphAsset head = loadAsset(kRoot / "assets/head/head.glb");
   TempDir dir;
   const std::string common = kMorphrender + " " + (kRoot / "assets/head/head.glb").string() +
-                             " --weight jawOpen=1 --size 48x40 --camera 30,5";
+                             " --weight jawOpen=1 --size 48x40 --camera 30,5 --frame pose";  // as renderTogether frames
   const CommandResult r = runCommand(common + " --depth " + (dir.path() / "d.exr").string() + " --mask " +
                                      (dir.path() / "m.png").string());
   ASSERT_EQ(r.exitCode, 0) << r.output;

@@ -48,6 +48,11 @@ bool parseRenderOption(const std::string& option, ArgumentList& args, RenderSett
     if (std::sscanf(v.c_str(), "%f,%f,%f,%f", &c.yawDegrees, &c.pitchDegrees, &c.distance, &c.fovDegrees) < 2) {
       throw UsageError("--camera takes YAW,PITCH[,DISTANCE[,FOV]] in degrees (distance 0: frame), not '" + v + "'");
     }
+    if (!std::isfinite(c.yawDegrees) || !std::isfinite(c.pitchDegrees) || !(c.distance >= 0.0f) ||
+        !std::isfinite(c.distance) || !(c.fovDegrees > 0.0f && c.fovDegrees < 180.0f)) {
+      throw UsageError("--camera: yaw and pitch finite, distance 0 (frame) or more, the field of view in (0, 180) "
+                       "degrees, not '" + v + "'");
+    }
   } else {
     return false;
   }

@@ -7,6 +7,7 @@
 //               [--export-obj OUT.obj] [--info]
 //
 // Exit codes: 0 success, 1 bad input or failure (the message names the file), 2 bad arguments.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -39,6 +40,7 @@ struct Args {
   sparsemorph::CompareSettings compareSettings;
   sparsemorph::ContextOptions context;
   sparsemorph::DeltaEpsilon epsilon;
+  sparsemorph::Framing framing;  // --frame, --look-at
 };
 
 void usage(FILE* to) {
@@ -50,6 +52,7 @@ void usage(FILE* to) {
       "                   [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
+      "                   [--frame rest|pose] [--look-at NAME|X,Y,Z]\n"
       "                   [--shading lit|normals|heat] [--wireframe] [--path fused|finalized] [--background R,G,B]\n"
       "                   [--method METHOD] [--device NAME|INDEX] [--validation]\n"
       "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
@@ -59,7 +62,10 @@ void usage(FILE* to) {
       "drawn; one float channel, .exr or .tif); --mask writes 255 where something was drawn, 0 elsewhere.\n"
       "--contact-sheet renders one labelled tile per target at weight 1, plus the base; --size is the tile\n"
       "size, and --compare then compares the sheet. --epsilon drops deltas shorter than E (model units)\n"
-      "or P% of the bounding-box diagonal at load; --info then reports how many and the worst error.\n",
+      "or P% of the bounding-box diagonal at load; --info then reports how many and the worst error.\n"
+      "The camera frames the asset at rest (with --time, its whole animation), so that only the mesh moves\n"
+      "between poses; --frame pose frames each pose's own bounds. --look-at frames one node or mesh, or aims\n"
+      "at a point (world space). Yaw 0 looks at the model's front (+Z in glTF, -Z for a VRM 0.x avatar).\n",
       to);
   std::fprintf(to,
                "METHOD: %s (default sparse), or auto: the cheapest for the pose on this device, from a cost\n"
@@ -83,6 +89,25 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
     (a == "--out" ? args.out : a == "--compare" ? args.compare : a == "--report" ? args.reportDir
      : a == "--method" ? args.method : a == "--depth" ? args.depth : a == "--mask" ? args.mask : args.contactSheet) =
         list.value(a, "a value");
+  } else if (a == "--frame") {
+    const std::string v = list.value(a, "rest or pose");
+    const auto mode = sparsemorph::frameModeNamed(v);
+    if (!mode) throw UsageError("--frame takes rest or pose, not '" + v + "'");
+    args.framing.mode = *mode;
+  } else if (a == "--look-at") {
+    const std::string v = list.value(a, "a node or mesh name, or X,Y,Z");
+    glm::vec3 p;
+    char tail = 0;
+    if (std::sscanf(v.c_str(), "%f,%f,%f%c", &p.x, &p.y, &p.z, &tail) == 3) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+        throw UsageError("--look-at X,Y,Z takes finite numbers, not '" + v + "'");
+      }
+      args.framing.point = p;
+    } else if (v.empty()) {
+      throw UsageError("--look-at takes a node or mesh name, or X,Y,Z");
+    } else {
+      args.framing.lookAt = v;
+    }
   } else if (a == "--columns") {
     args.columns = sparsemorph::cli::parseCount(a, list.value(a, "a count"));
   } else if (a == "--wireframe") {
@@ -233,9 +258,13 @@ int run(const Args& args) {
     std::uint32_t dropped = 0;
     std::vector<float> depth;
     const bool wantDepth = !args.depth.empty() || !args.mask.empty();
-    const Image image = sheet ? renderContactSheet(context.device(), asset, args.render, args.columns)
-                              : renderAssetPose(context.device(), asset, weights, args.render, scene, &dropped,
-                                                resolveNodeWorlds(asset, args.pose), wantDepth ? &depth : nullptr);
+    RenderSettings render = args.render;
+    render.camera = facingFront(asset, render.camera);
+    const Bounds framing = sheet ? Bounds{} : framingBounds(asset, args.pose, args.framing);
+    const Image image = sheet ? renderContactSheet(context.device(), asset, render, args.columns)
+                              : renderAssetPose(context.device(), asset, weights, render, scene, &dropped,
+                                                resolveNodeWorlds(asset, args.pose), wantDepth ? &depth : nullptr,
+                                                &framing);
     if (dropped > 0) {
       std::fprintf(stderr, "morphrender: %s left %u active targets out (largest |w| kept)\n", args.method.c_str(),
                    dropped);

@@ -225,8 +225,18 @@ std::vector<std::vector<float>> App::Model::drawnWeights() const {
   return weights;
 }
 
+// As morphrender frames: the asset at rest, over the whole of the animation chosen.
+sm::Bounds App::Model::restFraming() const {
+  sm::PoseRequest rest;
+  if (animation >= 0) {
+    rest.time = time;
+    rest.animation = std::to_string(animation);
+  }
+  return sm::framingBounds(asset, rest);
+}
+
 void App::Model::frame() {
-  framing = scenes.at(0)->bounds(state.weights());
+  framing = restFraming();
   zoom = 1.0f;
   pan = glm::vec3(0.0f);
 }

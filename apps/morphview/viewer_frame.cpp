@@ -84,7 +84,8 @@ void App::recordFrame(VkCommandBuffer cmd, std::uint32_t image, std::uint32_t sl
   sm::DrawView view;
   // Framed, and orbiting, in the part of the window the panel leaves free.
   const ViewArea area = freeViewArea(extent.width, panelX0_, panelX1_, options_.showUi && panelShown_);
-  view.camera = sm::frameCamera(camera, model_->view(), float(area.width) / float(extent.height));
+  view.camera = sm::frameCamera(sm::facingFront(model_->asset, camera), model_->view(),
+                                float(area.width) / float(extent.height));
   view.viewport = {float(area.x), 0.0f, float(area.width), float(extent.height), 0.0f, 1.0f};
   view.scissor = {{static_cast<std::int32_t>(area.x), 0}, {area.width, extent.height}};
   vkCmdBeginRendering(cmd, &rendering);

@@ -70,11 +70,12 @@ struct App::Model {
   float speed = 1.0f;
   bool playing = false;
   bool loop = true;
-  bool follow = false;  // re-frame on the pose every frame (keeping zoom and pan): a walk stays in view
+  bool follow = false;  // re-frame on the pose every frame (keeping zoom and pan): the camera moves with it
 
   Model(const sparsemorph::GpuDevice& device, sparsemorph::MorphAsset loaded, const std::string& methodName,
         const sparsemorph::PoseRequest& pose, std::string source);
-  void frame();  // the framing on the current pose (F)
+  void frame();  // the framing of morphrender (F): the asset at rest, over the animation chosen
+  sparsemorph::Bounds restFraming() const;
   // While playing: advances the animation by dt seconds (looping, or stopping at its end) and
   // moves the sliders that are not held. Paused, only a scrub (a new time) moves them.
   void animate(float dt, bool scrubbed = false);

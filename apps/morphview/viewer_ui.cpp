@@ -130,7 +130,11 @@ void App::exportPng(const std::filesystem::path& path, int width, int height) {
   settings.wireframe = gpu_->wireframe;
   sm::SceneOptions scene;
   scene.method = model_->scenes.front()->method();  // auto as resolved for the scenes on screen
-  sm::saveImage(sm::renderAssetPose(gpu_->device(), model_->asset, model_->state.weights(), settings, scene), path);
+  settings.camera = sm::facingFront(model_->asset, settings.camera);
+  const sm::Bounds framing = model_->restFraming();  // as morphrender frames it
+  sm::saveImage(sm::renderAssetPose(gpu_->device(), model_->asset, model_->state.weights(), settings, scene, nullptr,
+                                    model_->nodeWorlds, nullptr, &framing),
+                path);
   status_ = "written " + path.string();
 }
 

@@ -12,8 +12,8 @@ Bad input raises ValueError with the library's message (naming the file, target 
 device failure raises RuntimeError. Objects share nothing global: one Device and Renderer per
 thread or process.
 """
-from ._sparsemorph import DEFAULT_CAMERA, Asset, Device, Renderer, compare, load
+from ._sparsemorph import DEFAULT_CAMERA, METHODS, Asset, Device, Renderer, __version__, compare, load
 from .conventions import ARKIT_NAMES, MEDIAPIPE_NAMES, read_audio2face_csv, weights_from
 
-__all__ = ["DEFAULT_CAMERA", "Asset", "Device", "Renderer", "compare", "load", "weights_from", "read_audio2face_csv",
+__all__ = ["DEFAULT_CAMERA", "METHODS", "__version__", "Asset", "Device", "Renderer", "compare", "load", "weights_from", "read_audio2face_csv",
            "ARKIT_NAMES", "MEDIAPIPE_NAMES"]

@@ -34,6 +34,15 @@ def _key(name):
     return re.sub(r"[^0-9a-z]", "", name.lower())
 
 
+def match_name(name, names):
+    """The one of `names` that `name` spells (case, separators and the side's spelling ignored),
+    else None. An exact match wins; two names that differ only so match neither."""
+    if name in names:
+        return name
+    found = [n for n in dict.fromkeys(names) if _key(n) == _key(name)]
+    return found[0] if len(found) == 1 else None
+
+
 def weights_from(coefficients, asset, convention="arkit"):
     """A weight array in asset.target_names order from a dict of name -> value (any convention),
     or a list of scores by position (MediaPipe's 52, ARKit's 52 in ARKIT_NAMES order). Targets the

@@ -4,14 +4,18 @@
 
 MANIFEST: JSON lines, each {"asset": PATH, "golden": PNG, "weights": {NAME: W} (optional),
 "time": T, "animation": NAME|INDEX, "size": [W, H] (256x256), "camera": [YAW, PITCH, ...],
-"method": M (sparse), "threshold": T, "fail_fraction": F}; relative paths are the manifest's
-directory's. Each row is rendered and compared as `morphrender --compare` compares; DIR gets
+"method": M (sparse), "threshold": T (0 to 1), "fail_fraction": F (0 to 1), "frame": "rest"|"pose",
+"look_at": NAME|[X, Y, Z]}; relative paths are the manifest's directory's. Every key and type is
+checked before any work (exit 2, file:line, the form expected). The camera frames each asset at
+rest, as the dataset tool does, unless a row says "frame": "pose". Each row is rendered and compared as `morphrender --compare` compares; DIR gets
 report.json (a line of figures per row, and the counts) and, for each row that fails, its render
 (<row>.actual.png) and an amplified difference (<row>.diff.png). Exit code 0 when every row
 passes, 1 when one fails or cannot be rendered, 2 for bad usage.
 """
 import argparse
+import difflib
 import json
+import math
 import pathlib
 import sys
 import struct
@@ -20,12 +24,64 @@ import zlib
 
 import numpy as np
 
-from .dataset import _renderer
+from .dataset import _at_least_one, _positive_seconds, _renderer, connect
 from .png import read_png, write_png
 
 
+def _number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _names_to_numbers(v):
+    return isinstance(v, dict) and all(isinstance(k, str) and _number(x) and abs(x) <= 1e6 for k, x in v.items())
+
+
+# Each key a row may have: (its check, the form a row must give it in).
+ROW_KEYS = {
+    "asset": (lambda v: isinstance(v, str) and v != "", "a path (a string)"),
+    "golden": (lambda v: isinstance(v, str) and v != "", "a path to a PNG (a string)"),
+    "weights": (_names_to_numbers, "{NAME: WEIGHT, ...}, finite numbers, |w| <= 1e6"),
+    "time": (_number, "seconds (a number)"),
+    "animation": (lambda v: isinstance(v, str) or (isinstance(v, int) and not isinstance(v, bool) and v >= 0),
+                  "a name or an index"),
+    "size": (lambda v: isinstance(v, list) and len(v) == 2 and
+             all(isinstance(x, int) and not isinstance(x, bool) and 1 <= x <= 16384 for x in v),
+             "[W, H], two whole numbers 1 to 16384"),
+    "camera": (lambda v: isinstance(v, list) and 2 <= len(v) <= 4 and all(_number(x) for x in v) and
+               (len(v) < 3 or v[2] >= 0) and (len(v) < 4 or 0 < v[3] < 180),
+               "[YAW, PITCH[, DISTANCE[, FOV]]] in degrees, distance >= 0, fov in (0, 180)"),
+    "method": (lambda v: isinstance(v, str), "a method's name"),
+    "threshold": (lambda v: _number(v) and 0 <= v <= 1, "a number 0 to 1 (a channel's error, 1 = full scale)"),
+    "fail_fraction": (lambda v: _number(v) and 0 <= v <= 1, "a fraction of the pixels, 0 to 1"),
+    "frame": (lambda v: v in ("rest", "pose"), "\"rest\" or \"pose\""),
+    "look_at": (lambda v: (isinstance(v, str) and v != "") or (isinstance(v, list) and len(v) == 3 and
+                                                              all(_number(x) for x in v)),
+                "a node or mesh name, or [X, Y, Z]"),
+}
+
+
+def check_row(row, where):
+    """Raises ValueError ("<where>: ...") for a key a row cannot have or a value of the wrong form."""
+    import sparsemorph
+    if not isinstance(row, dict):
+        raise ValueError(f"{where}: a row is a JSON object, not {type(row).__name__}")
+    for key in ("asset", "golden"):
+        if key not in row:
+            raise ValueError(f"{where}: a row needs \"asset\" and \"golden\"")
+    for key, value in row.items():
+        if key not in ROW_KEYS:
+            close = difflib.get_close_matches(key, list(ROW_KEYS), n=1)
+            raise ValueError(f"{where}: unknown key \"{key}\"" + (f" (did you mean \"{close[0]}\"?)" if close else "") +
+                             f"; a row takes {', '.join(ROW_KEYS)}")
+        check, form = ROW_KEYS[key]
+        if not check(value):
+            raise ValueError(f"{where}: \"{key}\" must be {form}, not {json.dumps(value)}")
+    if row.get("method", "sparse") not in sparsemorph.METHODS:
+        raise ValueError(f"{where}: unknown method \"{row['method']}\" ({', '.join(sparsemorph.METHODS)})")
+
+
 def read_manifest(path):
-    """The rows of a regression manifest, paths made absolute."""
+    """The rows of a regression manifest, each checked (check_row), paths made absolute."""
     path = pathlib.Path(path)
     try:
         lines = path.read_text().splitlines()
@@ -39,8 +95,7 @@ def read_manifest(path):
             row = json.loads(line)
         except json.JSONDecodeError as e:
             raise ValueError(f"{path}:{n}: not JSON ({e.msg})") from None
-        if not isinstance(row, dict) or "asset" not in row or "golden" not in row:
-            raise ValueError(f"{path}:{n}: a row needs \"asset\" and \"golden\"")
+        check_row(row, f"{path}:{n}")
         for key in ("asset", "golden"):
             row[key] = str((path.parent / row[key]).resolve())
         rows.append(row)
@@ -56,7 +111,8 @@ def check_rows(rows, out):
         try:
             size = tuple(row.get("size", (256, 256)))
             asset, renderer = _renderer(row["asset"], size, row.get("method", "sparse"))
-            image = renderer.render(asset, row.get("weights"), row.get("time"), row.get("animation"), row.get("camera"))
+            image = renderer.render(asset, row.get("weights"), row.get("time"), row.get("animation"), row.get("camera"),
+                                    frame=row.get("frame", "rest"), look_at=row.get("look_at"))
             result = sparsemorph.compare(image, row["golden"], row.get("threshold", 2.5 / 255.0),
                                          row.get("fail_fraction", 0.002))
             entry.update(result)
@@ -69,7 +125,7 @@ def check_rows(rows, out):
                     diff[..., 3] = 255
                     entry["diff"] = f"{index:06d}.diff.png"
                     write_png(pathlib.Path(out) / entry["diff"], diff)
-        except (ValueError, RuntimeError) as e:
+        except (ValueError, TypeError, RuntimeError) as e:
             entry["error"] = str(e)
         entries.append(entry)
     return entries
@@ -88,7 +144,12 @@ def run(manifest, out, client=None, workers=2, quiet=False):
     """Checks every row of `manifest` (a path or a list of rows) on `client` or a local cluster;
     writes out/report.json and returns it."""
     import distributed
-    rows = read_manifest(manifest) if isinstance(manifest, (str, pathlib.Path)) else manifest
+    if isinstance(manifest, (str, pathlib.Path)):
+        rows = read_manifest(manifest)
+    else:
+        rows = list(manifest)
+        for n, row in enumerate(rows):
+            check_row(row, f"row {n}")
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     own = None
@@ -97,7 +158,8 @@ def run(manifest, out, client=None, workers=2, quiet=False):
         client = distributed.Client(own)
     try:
         indexed = list(enumerate(rows))
-        futures = [client.submit(check_rows, indexed[i:i + 4], str(out), pure=False) for i in range(0, len(indexed), 4)]
+        from sparsemorph.regress import check_rows as task  # by module name, also under `python3 -m`
+        futures = [client.submit(task, indexed[i:i + 4], str(out), pure=False) for i in range(0, len(indexed), 4)]
         entries, start = [], time.monotonic()
         for future in distributed.as_completed(futures):
             entries += future.result()
@@ -121,18 +183,31 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog="python3 -m sparsemorph.regress", description=__doc__.split("\n\n")[0])
     p.add_argument("manifest")
     p.add_argument("--out", required=True)
-    p.add_argument("--scheduler")
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--scheduler", help="a running Dask scheduler's address; none: a local cluster")
+    p.add_argument("--connect-timeout", type=_positive_seconds, default=10.0,
+                   help="seconds to wait for --scheduler to answer (10)")
+    p.add_argument("--workers", type=_at_least_one, help="local worker processes (2); not with --scheduler")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
-    if a.workers < 1:
-        p.error("--workers must be at least 1")
-    import distributed
+    if a.scheduler and a.workers is not None:
+        p.error("--workers starts a local cluster; with --scheduler the cluster's own workers render")
+    client = None
     try:
-        report = run(a.manifest, a.out, distributed.Client(a.scheduler) if a.scheduler else None, a.workers, a.quiet)
+        rows = read_manifest(a.manifest)  # checked before anything waits on the network
+        if a.scheduler:
+            client = connect("regress", a.scheduler, a.connect_timeout)
+            if client is None:
+                return 1
+        report = run(rows, a.out, client, a.workers or 2, a.quiet)
     except ValueError as e:
         print(f"regress: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("regress: stopped by SIGINT", file=sys.stderr)
+        return 130
+    finally:
+        if client is not None:
+            client.close()
     print(f"regress: {report['passed']} passed, {report['failed']} failed, {report['errors']} could not be rendered "
           f"(see {a.out}/report.json)")
     return 0 if report["failed"] == 0 and report["errors"] == 0 else 1

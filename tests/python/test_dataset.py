@@ -47,6 +47,11 @@ def manifest(out):
     return [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
 
 
+def counted(counts):
+    """The row counts of a render_poses result, without its reasons."""
+    return {k: counts[k] for k in ("rendered", "skipped", "failed")}
+
+
 @pytest.fixture
 def client():
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
@@ -58,7 +63,7 @@ def client():
 
 def test_two_workers_give_one_process_bytes_and_a_rerun_renders_nothing(poses, expected, client, tmp_path):
     out = tmp_path / "set"
-    assert dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, batch=4, quiet=True) == {
+    assert counted(dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, batch=4, quiet=True)) == {
         "rendered": 64, "skipped": 0, "failed": 0}
     entries = sorted(manifest(out), key=lambda e: e["row"])
     assert [e["row"] for e in entries] == list(range(64))
@@ -66,10 +71,11 @@ def test_two_workers_give_one_process_bytes_and_a_rerun_renders_nothing(poses, e
     for e in entries:
         assert hashlib.sha256((out / e["file"]).read_bytes()).hexdigest() == e["sha256"]
     stamps = {f: (out / f).stat().st_mtime_ns for f in os.listdir(out)}
-    assert dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, quiet=True) == {
+    assert counted(dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, quiet=True)) == {
         "rendered": 0, "skipped": 64, "failed": 0}
-    assert {f: (out / f).stat().st_mtime_ns for f in os.listdir(out) if f != "manifest.jsonl"} == {
-        f: t for f, t in stamps.items() if f != "manifest.jsonl"}
+    written = ("manifest.jsonl", "dataset.json")  # what every run writes again
+    assert {f: (out / f).stat().st_mtime_ns for f in os.listdir(out) if f not in written} == {
+        f: t for f, t in stamps.items() if f not in written}
     # A file changed since is rendered again, alone.
     (out / "000005.png").write_bytes(b"not a png")
     assert dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, quiet=True)["rendered"] == 1
@@ -88,7 +94,7 @@ def test_a_killed_worker_loses_nothing_and_renders_nothing_twice(poses, expected
     counts = dataset.render_poses(str(HEAD), str(poses), out, size=(64, 64), client=client, batch=2, quiet=True,
                                   on_progress=kill_one)
     assert killed, "the run ended before a worker could be killed"
-    assert counts == {"rendered": 64, "skipped": 0, "failed": 0}
+    assert counted(counts) == {"rendered": 64, "skipped": 0, "failed": 0}
     entries = sorted(manifest(out), key=lambda e: e["row"])
     assert [e["row"] for e in entries] == list(range(64)), "each row once"
     assert [e["sha256"] for e in entries] == expected
@@ -99,10 +105,10 @@ def test_a_bad_row_is_reported_and_the_run_goes_on(client, tmp_path, capsys):
     path.write_text("timeCode,blendShapes.JawOpen,blendShapes.EyeBlinkLeft\n0,0.5,0\n0.033,nan,1\n0.066,0,1\n")
     out = tmp_path / "set"
     counts = dataset.render_poses(str(HEAD), str(path), out, size=(32, 32), client=client, batch=1)
-    assert counts == {"rendered": 2, "skipped": 0, "failed": 1}
+    assert counted(counts) == {"rendered": 2, "skipped": 0, "failed": 1}
     bad = [e for e in manifest(out) if "error" in e]
     assert len(bad) == 1 and bad[0]["row"] == 1 and "not finite" in bad[0]["error"]
-    assert "dataset: 3/3 rows" in capsys.readouterr().err
+    assert "dataset: 2 rendered, 1 failed of 3 rows" in capsys.readouterr().err
     with pytest.raises(ValueError, match=r"short.csv:2: 2 values for 3 columns"):
         (tmp_path / "short.csv").write_text("a,b,c\n1,2\n")
         dataset.read_poses(tmp_path / "short.csv")
@@ -112,8 +118,8 @@ def test_depth_masks_and_a_camera_come_with_their_matrices_and_resume_by_file(po
     out = tmp_path / "set"
     rows = dataset.read_poses(poses)[:6]
     camera = (30.0, 5.0)
-    assert dataset.render_poses(str(HEAD), rows, out, size=(48, 40), client=client, batch=4, quiet=True,
-                                camera=camera, depth=True, mask=True) == {"rendered": 6, "skipped": 0, "failed": 0}
+    assert counted(dataset.render_poses(str(HEAD), rows, out, size=(48, 40), client=client, batch=4, quiet=True,
+                                        camera=camera, depth=True, mask=True)) == {"rendered": 6, "skipped": 0, "failed": 0}
     head = sparsemorph.load(str(HEAD))
     renderer = sparsemorph.Renderer(device, 48, 40)
     for e in sorted(manifest(out), key=lambda e: e["row"]):

@@ -128,7 +128,7 @@ def test_bad_input_raises_with_the_librarys_message_and_the_renderer_goes_on(dev
         renderer.render(head, {"jawOpn": 1.0})
     with pytest.raises(ValueError, match="expected a dict of target names or 52 values"):
         renderer.render(head, np.zeros(51))
-    with pytest.raises(ValueError, match="weight for 'jawOpen' is not finite"):
+    with pytest.raises(ValueError, match="the value of 'jawOpen' is not finite"):
         renderer.render(head, {"jawOpen": float("nan")})
     with pytest.raises(ValueError, match=r"is not finite"):
         renderer.render(head, np.full(52, np.inf, np.float32))

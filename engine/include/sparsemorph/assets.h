@@ -8,4 +8,5 @@
 #include "sparsemorph/assets/morph_asset.h"
 #include "sparsemorph/assets/pose_obj.h"
 #include "sparsemorph/assets/skinning.h"
+#include "sparsemorph/scene/framing.h"
 #include "sparsemorph/scene/posed_scene.h"

@@ -81,8 +81,9 @@ void loadVrmExpressions(const tinygltf::Model& model, const std::string& file, M
   Binder binder{model, file, asset};
   if (const auto it = model.extensions.find("VRMC_vrm"); it != model.extensions.end() && it->second.Has("expressions")) {
     binder.vrm1(it->second.Get("expressions"));
-  } else if (const auto old = model.extensions.find("VRM"); old != model.extensions.end() && old->second.Has("blendShapeMaster")) {
-    binder.vrm0(old->second.Get("blendShapeMaster"));
+  } else if (const auto old = model.extensions.find("VRM"); old != model.extensions.end()) {
+    asset.front = glm::vec3(0.0f, 0.0f, -1.0f);  // VRM 0.x avatars face -Z
+    if (old->second.Has("blendShapeMaster")) binder.vrm0(old->second.Get("blendShapeMaster"));
   }
 }
 

@@ -8,6 +8,7 @@
 
 #include "sparsemorph/error.h"
 #include "sparsemorph/render/cost_calibration.h"
+#include "sparsemorph/scene/framing.h"
 #include "sparsemorph/vulkan/memory_budget.h"
 #include "util/text_format.h"
 #include "vulkan/gpu_buffer.h"
@@ -304,19 +305,7 @@ void PosedScene::setNodeWorlds(std::vector<glm::mat4> nodeWorlds, std::uint32_t 
 std::span<const DrawItem> PosedScene::drawItems(std::uint32_t pose) const { return impl_->pose(pose).items; }
 
 Bounds PosedScene::bounds(const std::vector<std::vector<float>>& meshWeights, std::uint32_t pose) const {
-  const Impl& s = *impl_;
-  const Impl::Pose& at = impl_->pose(pose);
-  Bounds b;
-  std::size_t next = 0;
-  for (std::size_t n = 0; n < s.nodes.size(); ++n) {
-    const AssetNode& node = s.nodes[n];
-    for (const AssetPrimitive& prim : s.asset.meshes[node.mesh].primitives) {
-      const DrawItem& item = at.items[next++];
-      b.add(item.skin ? skinnedBounds(prim.geometry, *item.skin, meshWeights.at(node.mesh), item.joints)
-                      : conservativeBounds(prim.geometry, meshWeights.at(node.mesh)).transformed(item.model));
-    }
-  }
-  return b;
+  return assetBounds(impl_->asset, meshWeights, impl_->pose(pose).nodeWorlds);
 }
 
 std::uint32_t PosedScene::droppedTargets(std::uint32_t pose) const { return impl_->pose(pose).dropped; }
@@ -361,12 +350,12 @@ MethodChoice chooseAssetMethod(const GpuDevice& device, const CostModel& model, 
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset,
                       const std::vector<std::vector<float>>& meshWeights, const RenderSettings& settings,
                       const SceneOptions& options, std::uint32_t* droppedTargets, std::vector<glm::mat4> nodeWorlds,
-                      std::vector<float>* depth) {
+                      std::vector<float>* depth, const Bounds* framing) {
   PosedScene scene(device, asset, options);
   OffscreenRenderer renderer(device, settings);
   scene.setWeights(meshWeights);
   if (!nodeWorlds.empty()) scene.setNodeWorlds(std::move(nodeWorlds));
-  const FrameRequest frame{scene.drawItems(), scene.bounds(meshWeights), settings.camera};
+  const FrameRequest frame{scene.drawItems(), framing ? *framing : scene.bounds(meshWeights), settings.camera};
   std::vector<RenderedFrame> frames = renderer.renderBatch({&frame, 1}, depth != nullptr);
   if (droppedTargets) *droppedTargets = scene.droppedTargets();
   if (depth) *depth = std::move(frames.front().depth);

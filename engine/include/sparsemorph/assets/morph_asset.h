@@ -138,6 +138,9 @@ struct MorphAsset {
   std::vector<AssetSkin> skins;
   std::vector<AssetExpression> expressions;  // VRM avatars
   std::vector<std::string> warnings;  // what was skipped (points and lines), each naming the file and the object
+  // The way the model faces: +Z by glTF 2.0's convention, -Z for a VRM 0.x avatar (VRM 0.x
+  // specification, "the model faces -Z"; VRM 1.0 returned to +Z). Cameras measure yaw from it.
+  glm::vec3 front{0.0f, 0.0f, 1.0f};
 
   std::size_t primitiveCount() const;
 };

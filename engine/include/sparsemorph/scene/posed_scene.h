@@ -125,13 +125,14 @@ Bounds skinnedBounds(const MorphMesh& mesh, const SkinWeights& skin, std::span<c
 std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device, const MorphAsset& asset,
                                                         const std::vector<std::vector<float>>& meshWeights);
 
-// Renders the posed asset offscreen, framed on the conservative bounds of the pose. With
-// dense-attribute, `droppedTargets` (optional) receives how many active targets did not fit.
-// `nodeWorlds` (resolveNodeWorlds): the scene's node transforms; empty, the static pose.
-// `depth` (optional) receives the image's depth (RenderedFrame::depth).
+// Renders the posed asset offscreen, framed on `framing` (framingBounds in scene/framing.h; null:
+// the conservative bounds of this pose). With dense-attribute, `droppedTargets` (optional)
+// receives how many active targets did not fit. `nodeWorlds` (resolveNodeWorlds): the scene's
+// node transforms; empty, the static pose. `depth` (optional) receives the image's depth
+// (RenderedFrame::depth).
 Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights,
                       const RenderSettings& settings, const SceneOptions& options = {},
                       std::uint32_t* droppedTargets = nullptr, std::vector<glm::mat4> nodeWorlds = {},
-                      std::vector<float>* depth = nullptr);
+                      std::vector<float>* depth = nullptr, const Bounds* framing = nullptr);
 
 }  // namespace sparsemorph
