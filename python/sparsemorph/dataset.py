@@ -325,7 +325,8 @@ def load_manifest(out):
     except (OSError, ValueError, KeyError, TypeError):
         raise ValueError(f"{out / DATASET}: missing or not a dataset's description (rendered by an older version? "
                          "rerun the dataset tool into it)") from None
-    rows = [_previous_entries(out)[r] for r in sorted(_previous_entries(out))]
+    entries = _previous_entries(out)
+    rows = [entries[r] for r in sorted(entries)]
     index = {n: i for i, n in enumerate(names)}
     weights = np.zeros((len(rows), len(names)))
     for i, e in enumerate(rows):

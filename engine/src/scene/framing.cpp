@@ -63,9 +63,9 @@ Bounds assetBounds(const MorphAsset& asset, const std::vector<std::vector<float>
     }
   }
   if (!only.empty() && !any) {
-    throw RequestError(asset.source + ": no drawn node or mesh named '" + only + "'" +
-                       util::didYouMean(only, nodeAndMeshNames(asset)) + " (" +
-                       util::listNames(nodeAndMeshNames(asset), "names") + ")");
+    const std::vector<std::string> names = nodeAndMeshNames(asset);
+    throw RequestError(asset.source + ": no drawn node or mesh named '" + only + "'" + util::didYouMean(only, names) +
+                       " (" + util::listNames(names, "names") + ")");
   }
   return b;
 }
