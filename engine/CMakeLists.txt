@@ -35,7 +35,10 @@ add_library(sparsemorph_core
   src/render/render_pipelines.cpp
   src/util/base64.cpp
   src/util/text_format.cpp
+  src/vulkan/device_info.cpp
+  src/vulkan/device_memory.cpp
   src/vulkan/device_objects.cpp
+  src/vulkan/device_profiles.cpp
   src/vulkan/device_requirements.cpp
   src/vulkan/gpu_buffer.cpp
   src/vulkan/gpu_image.cpp

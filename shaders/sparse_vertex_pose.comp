@@ -11,9 +11,7 @@ layout(set = 1, binding = SM_SV_POSE_BINDING_OUTPUT, std430) writeonly buffer Ou
 layout(set = 1, binding = SM_SV_POSE_BINDING_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
 layout(set = 1, binding = SM_SV_POSE_BINDING_TANGENTS_OUT, std430) writeonly buffer TangentsOut { vec4 posedTangents[]; };
 
-void main() {
-  const uint v = gl_GlobalInvocationID.x;
-  if (v >= svParams.vertexCount) return;
+void pose(uint v) {
   vec3 dp, dn, dt;
   sm_sv_gather(v, sm_sv_first(v), dp, dn, dt);
   const vec3 position = vec3(base[6 * v], base[6 * v + 1], base[6 * v + 2]) + dp;
@@ -25,4 +23,11 @@ void main() {
 #if SM_SV_IS_TANGENTS
   posedTangents[v] = vec4(sm_sv_direction(tangents[v].xyz, dt), tangents[v].w);
 #endif
+}
+
+// A grid-stride loop: the dispatch is clamped to maxComputeWorkGroupCount[0] (65535 on many
+// devices, fewer than a large mesh's workgroups), each invocation poses every stride-th vertex.
+void main() {
+  const uint stride = gl_NumWorkGroups.x * SM_SV_POSE_WG_SIZE;
+  for (uint v = gl_GlobalInvocationID.x; v < svParams.vertexCount; v += stride) pose(v);
 }

@@ -1,6 +1,10 @@
 # GoogleTest suites, run by ctest. GPU suites run on lavapipe under the validation layer.
 include(GoogleTest)
 
+# The tests and goldens run on lavapipe, whatever else the machine has (the library's default is
+# the fastest device present, docs/devices.md; the goldens are lavapipe's pixels):
+# SPARSEMORPH_DEVICE=llvmpipe, set here for the tests ctest runs itself and by gpu_test_support.cpp
+# for gpu_tests and every tool it starts.
 set(SPARSEMORPH_TEST_ENVIRONMENT "")
 set(SPARSEMORPH_TEST_SOURCES "")
 if(SPARSEMORPH_SANITIZE)
@@ -71,6 +75,7 @@ add_executable(gpu_tests
   gpu_skinning_test.cpp
   gpu_finalize_skin_test.cpp
   gpu_device_fault_test.cpp
+  gpu_profile_test.cpp
   gpu_concurrency_test.cpp
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})
@@ -132,8 +137,23 @@ if(TARGET sparsemorph_python)
   add_test(NAME python_tests COMMAND ${SPARSEMORPH_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_tests PROPERTIES TIMEOUT 900 LABELS gpu ENVIRONMENT
-    "SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
+    "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
 endif()
+# Device profiles (docs/devices.md): lavapipe presented as other devices, each GPU suite that
+# matters run under each: every method matches the reference or is refused by name, the goldens,
+# batches, and Python's render. Label `profiles` (ctest -L profiles).
+set(SPARSEMORPH_PROFILE_SUITES "DeviceProfiles.*:GpuTest.EveryMethodMatches*:GpuTest.AutoNever*:GpuTest.TheProfiles*:Workloads/*:Goldens/*:Methods/*:GpuTest.EveryBatchMember*:GpuTest.BatchRecordsInOneView*:GpuTest.BatchMembersTakeMapped*:GpuTest.MorphsMadeTogether*:GpuTest.EverySamplePrimitive*:GpuTest.DenseComputeAndCpuMatchTheReference:GpuTest.SparseVertexMatchesTheReference")
+foreach(profile vulkan-minimum nvidia-like amd-like intel-like mobile-like)
+  add_test(NAME profile_${profile} COMMAND gpu_tests --gtest_filter=${SPARSEMORPH_PROFILE_SUITES})
+  set_tests_properties(profile_${profile} PROPERTIES TIMEOUT 900 LABELS "gpu;profiles" ENVIRONMENT
+    "${SPARSEMORPH_TEST_ENVIRONMENT};SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_DEVICE_PROFILE=${profile};SPARSEMORPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/profile-cache")
+  if(TARGET sparsemorph_python)
+    add_test(NAME profile_${profile}_python COMMAND ${SPARSEMORPH_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                                    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sparsemorph.py -k render_equals)
+    set_tests_properties(profile_${profile}_python PROPERTIES TIMEOUT 600 LABELS "gpu;profiles" ENVIRONMENT
+      "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_DEVICE_PROFILE=${profile};SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
+  endif()
+endforeach()
 # The README a newcomer reads: short, its example the file the install test builds, links that resolve.
 add_test(NAME readme_and_docs COMMAND ${SPARSEMORPH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.py ${PROJECT_SOURCE_DIR})
 # No source file over 500 lines, no function over 80 (docs/ARCHITECTURE.md, "Size").
@@ -145,7 +165,9 @@ add_test(NAME cost_model_names_no_method COMMAND bash -c
 if(SPARSEMORPH_SANITIZE)
   # Tools run straight by ctest get the leak suppressions from the environment.
   set_tests_properties(${tool_tests} PROPERTIES ENVIRONMENT
-    "${SPARSEMORPH_TEST_ENVIRONMENT};LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+    "${SPARSEMORPH_TEST_ENVIRONMENT};SPARSEMORPH_DEVICE=llvmpipe;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+else()
+  set_tests_properties(${tool_tests} PROPERTIES ENVIRONMENT "SPARSEMORPH_DEVICE=llvmpipe")
 endif()
 
 if(SPARSEMORPH_INSTALL AND NOT SPARSEMORPH_SANITIZE)

@@ -38,6 +38,7 @@ const char* kSampleFiles[] = {
 };
 
 TEST_F(GpuTest, EverySamplePrimitiveMatchesTheReference) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   REQUIRE_SAMPLES();
   for (const char* file : kSampleFiles) {
     SCOPED_TRACE(file);

@@ -38,6 +38,7 @@ struct Meshes {
 // A crowd of one mesh mixed with a tangent mesh and a mesh with nothing to move, evaluated twice
 // in a row (the range counter starts the second at zero): every member equals its own instance.
 TEST_F(GpuTest, EveryBatchMemberEqualsItsInstanceBitForBit) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const Meshes m;
   // Spill: at most 3 workgroups per dispatch row, so the batch's dispatch takes several rows.
   const MorphEvaluator plain(context().device(), m.plain, {.maxWorkgroupsX = 3});
@@ -91,6 +92,7 @@ TEST_F(GpuTest, EveryBatchMemberEqualsItsInstanceBitForBit) {
 // from their storage-buffer segments where they do not: the same bits either way, and the same as
 // each instance alone (which reads its own single segment's texels).
 TEST_F(GpuTest, BatchRecordsInOneViewOrInStorageSegmentsGiveTheSameBits) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const Meshes m;
   const MorphEvaluator plain(context().device(), m.plain);
   const VkDeviceSize tight = 128 << 10;  // holds each mesh's records, not both
@@ -124,6 +126,7 @@ TEST_F(GpuTest, BatchRecordsInOneViewOrInStorageSegmentsGiveTheSameBits) {
 
 // Weights written through the mapping reach the batch; a member left at zero adds nothing.
 TEST_F(GpuTest, BatchMembersTakeMappedWeightsAndStayIndependent) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const MorphMesh mesh = makeProceduralMesh({.vertices = 800, .targets = 4, .density = 0.5, .seed = 8});
   const MorphEvaluator evaluator(context().device(), mesh);
   const std::vector<const MorphEvaluator*> members(3, &evaluator);
@@ -182,6 +185,7 @@ TEST_F(GpuTest, BatchRefusesWhatItCannotHoldWithClearErrors) {
 // The method layer: morphs made together share one batch and render exactly what morphs made
 // one by one render, fused and finalized.
 TEST_F(GpuTest, MorphsMadeTogetherRenderWhatMorphsMadeAloneRender) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const MorphMesh mesh = makeProceduralMesh({.vertices = 2000, .targets = 6, .density = 0.3, .seed = 12});
   const GpuMesh gpu(context().device(), mesh);
   RenderSettings settings;

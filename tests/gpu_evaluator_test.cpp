@@ -32,6 +32,7 @@ void PrintTo(const Workload& w, std::ostream* os) {
 class RandomMeshes : public GpuTest, public ::testing::WithParamInterface<Workload> {};
 
 TEST_P(RandomMeshes, MatchReferenceWithinStatedPrecision) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const Workload w = GetParam();
   const MorphMesh mesh = makeProceduralMesh(
       {.vertices = w.vertices, .targets = w.targets, .density = w.density, .seed = w.vertices + w.targets});

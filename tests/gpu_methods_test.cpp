@@ -184,6 +184,7 @@ TEST_F(GpuTest, DenseComputeAndCpuMatchTheReference) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 3001, .targets = 12, .density = 0.2, .seed = 21});
   const std::vector<float> weights = makeRandomWeights(12, 7, 5, -1.5f, 2.0f);
   const GpuMesh gpu(context().device(), mesh);
+  SKIP_IF_THE_PROFILE_REFUSES(DenseMorphTargets probe(gpu, mesh));
   DenseMorphTargets dense(gpu, mesh);
   dense.setWeights(weights);
   EXPECT_EQ(dense.activeCount(), 7u);

@@ -27,7 +27,7 @@ Image renderIntoOwnTarget(const GpuDevice& device, MeshRenderer& renderer, std::
   vk::GpuImage depth = vk::createImage(device, format.depth, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                                        VK_SAMPLE_COUNT_1_BIT, kWidth, kHeight, VK_IMAGE_ASPECT_DEPTH_BIT, "test depth");
   vk::GpuBuffer readback(device, std::uint64_t(kWidth) * kHeight * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                         vk::MemoryUse::HostVisible, "test read-back");
+                         vk::MemoryUse::ReadBack, "test read-back");
   DrawView view;
   view.camera = frameCamera(settings.camera, framing, float(kWidth) / float(kHeight));
   view.viewport = {0.0f, 0.0f, float(kWidth), float(kHeight), 0.0f, 1.0f};
@@ -96,7 +96,7 @@ TEST_F(GpuTest, RecordingIntoTheCallersRenderingGivesTheOffscreenPixels) {
     scene.setWeights(weights);
     OffscreenRenderer offscreen(context().device(), settings);
     const Image expected = offscreen.render(scene.drawItems(), scene.bounds(weights));
-    MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(1), .wireframe = true});
+    MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(context().device(), 1), .wireframe = true});
     const Image own = renderIntoOwnTarget(context().device(), renderer, scene.drawItems(), settings, scene.bounds(weights));
     EXPECT_EQ(own.rgba, expected.rgba) << method;
     // Not trivially equal: the pose is visible.
@@ -113,7 +113,7 @@ TEST_F(GpuTest, RecordingRefusesAFrameIndexPastItsFramesInFlight) {
   const GpuMesh gpu(context().device(), mesh);
   const auto morph = createMorph("sparse", {mesh, gpu});
   morph->setWeights(std::vector<float>{1.0f, 0.0f});
-  MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(1), .framesInFlight = 2});
+  MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(context().device(), 1), .framesInFlight = 2});
   const DrawItem item{morph.get()};
   EXPECT_THAT([&] { renderer.record(VK_NULL_HANDLE, {&item, 1}, DrawView{}, 2); },
               ::testing::ThrowsMessage<Error>(::testing::HasSubstr("frame index 2 with 2 frames in flight")));

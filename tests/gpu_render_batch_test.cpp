@@ -72,13 +72,15 @@ class RenderBatchMethods : public GpuTest, public ::testing::WithParamInterface<
 // Two to a submission: the third frame is drawn in a second submission, from the evaluation the
 // first recorded for all three.
 TEST_P(RenderBatchMethods, EveryPoseOfABatchHasThePixelsOfItsOwnRender) {
+  SKIP_UNLESS_DEVICE_HAS(morphMethod(GetParam()).needs);
   const MorphAsset head = loadAsset(kRoot / "assets/head/head.glb");
   const std::vector<PosedFrame> frames = headFrames();
   RenderSettings settings;
   settings.width = 96;
   settings.height = 80;
   settings.batchFrames = 2;
-  const auto together = renderTogether(context().device(), head, frames, settings, GetParam());
+  std::vector<RenderedFrame> together;
+  SKIP_IF_THE_PROFILE_REFUSES(together = renderTogether(context().device(), head, frames, settings, GetParam()));
   ASSERT_EQ(together.size(), frames.size());
   for (std::size_t f = 0; f < frames.size(); ++f) {
     EXPECT_EQ(together[f].color.rgba, renderAlone(context().device(), head, frames[f], settings, GetParam()).rgba)

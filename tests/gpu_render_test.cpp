@@ -76,7 +76,23 @@ TEST_P(GoldenImage, RenderMatchesTheGolden) {
   const std::string command = "cd '" + kRoot.string() + "' && '" + kMorphrender + "' '" + asset + "' --size 256x256 " +
                               g.args + " --validation --compare 'tests/golden/" + g.name + ".png' --report '" +
                               report.path().string() + "'";
-  EXPECT_EQ(run(command, &output), 0) << command << "\n" << output;
+  int status = run(command, &output);
+  // Under a device profile the golden's method may be refused by name (a feature the profile's
+  // device lacks): the golden must then render with what auto picks there, which is never a
+  // refused method. A renderer feature the device lacks (the wireframe's) skips, saying so.
+  const auto refusedBy = [&](const char* who) {
+    return status != 0 && !deviceProfile().empty() && output.find("(the device does not support it)") != std::string::npos &&
+           output.find(who) != std::string::npos;
+  };
+  if (refusedBy("the method '")) {
+    ASSERT_EQ(g.args.find("--method"), std::string::npos) << output;
+    status = run(command + " --method auto", &output);
+    if (status == 0) EXPECT_THAT(output, HasSubstr("--method auto: ")) << output;
+  }
+  if (refusedBy(" needs ") && output.find("the method '") == std::string::npos) {
+    GTEST_SKIP() << "refused on this device: " << output;
+  }
+  EXPECT_EQ(status, 0) << command << "\n" << output;
   EXPECT_THAT(output, HasSubstr("PASS"));
 }
 

@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 
 namespace sparsemorph::test {
 namespace {
+
+// The GPU tests, and every tool they start, run on lavapipe unless told otherwise: the library's
+// default is the fastest device present, and the goldens are lavapipe's pixels.
+[[maybe_unused]] const bool kLavapipePinned = setenv("SPARSEMORPH_DEVICE", "llvmpipe", 0) == 0;
 
 std::unique_ptr<Context>& contextSlot() {
   static std::unique_ptr<Context> context;
@@ -29,6 +34,25 @@ Context& gpuContext() {
     slot = std::make_unique<Context>(options);
   }
   return *slot;
+}
+
+std::string missingOnThisDevice(const DeviceFeatures& needs) {
+  std::string out;
+  for (const std::string& m : missingFeatures(gpuContext().device(), needs)) out += (out.empty() ? "" : ", ") + m;
+  return out;
+}
+
+std::string deviceProfile() {
+  const char* env = std::getenv("SPARSEMORPH_DEVICE_PROFILE");
+  return env ? env : "";
+}
+
+bool isProfileRefusal(const std::string& message) {
+  if (deviceProfile().empty()) return false;
+  for (const char* mark : {"(the device does not support it)", "the device allows", "the device's"}) {
+    if (message.find(mark) != std::string::npos) return true;
+  }
+  return false;
 }
 
 void GpuTest::SetUp() { context().clearValidationMessages(); }

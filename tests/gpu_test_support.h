@@ -2,6 +2,7 @@
 // GPU test support: one Context per test process with the Khronos validation layer and
 // synchronization validation on; every test fails on any error or warning it reports.
 #include <span>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -39,5 +40,26 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
 // the stated precision bound, normals within four times theirs; not every vertex exact.
 void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, const std::vector<MorphVertex>& got,
                        const char* what);
+
+// Under a device profile (SPARSEMORPH_DEVICE_PROFILE, the ctest label `profiles`) the device may
+// lack what a test's method needs: the method is then refused by name, and the test skips with
+// that refusal. Empty: the device has it all.
+std::string missingOnThisDevice(const DeviceFeatures& needs);
+#define SKIP_UNLESS_DEVICE_HAS(needs)                                              \
+  do {                                                                             \
+    const std::string missing_ = ::sparsemorph::test::missingOnThisDevice(needs);  \
+    if (!missing_.empty()) GTEST_SKIP() << "the device lacks " << missing_;       \
+  } while (0)
+// The name of the device profile the tests run under, empty for none.
+std::string deviceProfile();
+// Under a profile: whether `message` is a refusal by name of a feature or limit the device lacks.
+bool isProfileRefusal(const std::string& message);
+#define SKIP_IF_THE_PROFILE_REFUSES(...)                                                   \
+  try {                                                                                    \
+    __VA_ARGS__;                                                                           \
+  } catch (const ::sparsemorph::Error& e) {                                                \
+    if (::sparsemorph::test::isProfileRefusal(e.what())) GTEST_SKIP() << "refused: " << e.what(); \
+    throw;                                                                                 \
+  }
 
 }  // namespace sparsemorph::test

@@ -21,7 +21,7 @@ class OffsetMorph final : public MeshMorph {
   OffsetMorph(const GpuMesh& gpu, glm::vec3 offset)
       : MeshMorph(gpu.geometry()),
         gpu_(gpu),
-        uniform_(gpu.device(), 16, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::HostVisible, "offset") {
+        uniform_(gpu.device(), 16, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::PerFrame, "offset") {
     const glm::vec4 value(offset, 0.0f);
     std::memcpy(uniform_.mapped(), &value, sizeof value);
     const VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT,
@@ -31,7 +31,7 @@ class OffsetMorph final : public MeshMorph {
     set_ = vk::allocateSingleSet(gpu.device().device, layout_.get(), {&size, 1});
     const VkDescriptorBufferInfo info{uniform_.get(), 0, VK_WHOLE_SIZE};
     const vk::DescriptorWrite write{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&info, 1}};
-    vk::writeDescriptors(gpu.device().device, set_.set, {&write, 1});
+    vk::writeDescriptors(gpu.device(), set_.set, {&write, 1});
     program_ = {k_offset_program_vert_spv, layout_.get(), set_.set};
   }
 
@@ -104,7 +104,7 @@ TEST_F(GpuTest, AVertexProgramWithoutAShaderIsRefused) {
     VkBuffer base;
     VertexProgram program;
   } broken(gpu);
-  MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(1)});
+  MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(context().device(), 1)});
   const DrawItem item{&broken};
   EXPECT_THAT([&] { renderer.prepare({&item, 1}); },
               ::testing::ThrowsMessage<Error>(::testing::HasSubstr("vertex program without a shader")));

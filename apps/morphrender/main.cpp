@@ -261,7 +261,7 @@ int run(const Args& args) {
     RenderSettings render = args.render;
     render.camera = facingFront(asset, render.camera);
     const Bounds framing = sheet ? Bounds{} : framingBounds(asset, args.pose, args.framing);
-    const Image image = sheet ? renderContactSheet(context.device(), asset, render, args.columns)
+    const Image image = sheet ? renderContactSheet(context.device(), asset, render, args.columns, scene)
                               : renderAssetPose(context.device(), asset, weights, render, scene, &dropped,
                                                 resolveNodeWorlds(asset, args.pose), wantDepth ? &depth : nullptr,
                                                 &framing);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include <sparsemorph/error.h>
+#include <sparsemorph/render/offscreen_renderer.h>
 
 #include "viewer_check.h"
 
@@ -32,6 +33,7 @@ Swapchain::Swapchain(const sparsemorph::GpuDevice& device, VkSurfaceKHR surface,
   vkGetPhysicalDeviceSurfaceSupportKHR(device.physicalDevice, device.queueFamilyIndex, surface, &present);
   if (!present) throw sparsemorph::Error("the device's queue cannot present to this window");
   format_ = chooseFormat(device.physicalDevice, surface).format;
+  depthFormat_ = sparsemorph::depthFormat(device);
   createUiPass();
   VkSurfaceCapabilitiesKHR caps;
   VK_CHECK(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(device.physicalDevice, surface, &caps));
@@ -168,7 +170,7 @@ void Swapchain::createImageResources(std::uint32_t i) {
   view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   VK_CHECK(vkCreateImageView(device_.device, &view, nullptr, &views_.emplace_back()));
 
-  depth_.emplace_back(device_, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_SAMPLE_COUNT_1_BIT, width,
+  depth_.emplace_back(device_, depthFormat_, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_SAMPLE_COUNT_1_BIT, width,
                       height, VK_IMAGE_ASPECT_DEPTH_BIT, "depth image");
 
   VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};

@@ -31,7 +31,7 @@ class Swapchain {
 
   VkSwapchainKHR handle() const { return swapchain_; }
   VkFormat colorFormat() const { return format_; }
-  static constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+  VkFormat depthFormat() const { return depthFormat_; }  // the renderer's choice for this device
   VkExtent2D extent() const { return extent_; }
   std::uint32_t imageCount() const { return static_cast<std::uint32_t>(images_.size()); }
   std::uint32_t minImageCount() const { return minImages_; }
@@ -53,6 +53,7 @@ class Swapchain {
   VkSurfaceKHR surface_;
   VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
   VkFormat format_ = VK_FORMAT_UNDEFINED;
+  VkFormat depthFormat_ = VK_FORMAT_UNDEFINED;
   VkExtent2D extent_{};
   std::uint32_t minImages_ = 2;
   VkRenderPass uiPass_ = VK_NULL_HANDLE;

@@ -141,7 +141,7 @@ App::Gpu::~Gpu() {
 void App::Gpu::makeRenderer() {
   vkDeviceWaitIdle(device().device);
   sm::MeshRendererOptions o;
-  o.target = {swapchain->colorFormat(), Swapchain::kDepthFormat, VK_SAMPLE_COUNT_1_BIT};
+  o.target = {swapchain->colorFormat(), swapchain->depthFormat(), VK_SAMPLE_COUNT_1_BIT};
   o.shading = shading;
   o.wireframe = wireframe;
   o.framesInFlight = kFramesInFlight;

@@ -77,7 +77,7 @@ void usage(std::FILE* out) {
       "Output:   a table on stdout; --json FILE, --csv FILE; --quiet drops the progress on stderr\n"
       "Auto:     each workload reports what --method auto picks and how close it came to the best;\n"
       "          --no-auto skips it (and the one-time calibration of the device's cost model)\n"
-      "Device:   --device NAME|INDEX (default lavapipe, or SPARSEMORPH_DEVICE) --validation --list-devices\n",
+      "Device:   --device NAME|INDEX (default the fastest present, or SPARSEMORPH_DEVICE) --validation --list-devices\n",
       out);
 }
 

@@ -31,10 +31,17 @@ def test_render_equals_morphrender_bytes(case, device, tmp_path):
         asset_args, kwargs, args = [SAMPLES / "CesiumMan/glTF-Binary/CesiumMan.glb"], {"time": 0.5}, ["--time", "0.5"]
     targets = [str(asset_args[2])] if len(asset_args) > 1 else None
     asset = sparsemorph.load(str(asset_args[0]), targets)
-    renderer = sparsemorph.Renderer(device, width=96, height=80, method="sparse")
-    image = renderer.render(asset, camera=(30, 10), **kwargs)
+    method = "sparse"
+    try:
+        image = sparsemorph.Renderer(device, width=96, height=80, method=method).render(asset, camera=(30, 10), **kwargs)
+    except Exception as e:  # under a device profile without sparse's features: refused by name
+        if "the method 'sparse' needs" not in str(e) or "(the device does not support it)" not in str(e):
+            raise
+        method = "cpu"
+        image = sparsemorph.Renderer(device, width=96, height=80, method=method).render(asset, camera=(30, 10), **kwargs)
     assert image.shape == (80, 96, 4) and image.dtype == np.uint8
-    expected = rendered_by_morphrender(tmp_path, asset_args, *args, "--size", "96x80", "--camera", "30,10")
+    expected = rendered_by_morphrender(tmp_path, asset_args, *args, "--size", "96x80", "--camera", "30,10",
+                                       "--method", method)
     assert np.array_equal(image, expected), f"{np.count_nonzero(image != expected)} bytes differ"
 
 

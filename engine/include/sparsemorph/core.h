@@ -27,4 +27,5 @@
 #include "sparsemorph/render/image.h"
 #include "sparsemorph/render/offscreen_renderer.h"
 #include "sparsemorph/vulkan/context.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "sparsemorph/vulkan/device_objects.h"

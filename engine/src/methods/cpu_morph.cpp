@@ -152,7 +152,7 @@ CpuMorphTargets::CpuMorphTargets(const GpuDevice& device, const MorphMesh& mesh,
   d.sums.resize(std::size_t(d.vertexCount) * 6);
   d.output = vk::GpuBuffer(device, std::max<std::uint64_t>(d.vertexCount, 1) * sizeof(MorphVertex),
                            VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                           vk::MemoryUse::HostVisible, d.name + " CPU-morphed vertices");
+                           vk::MemoryUse::PerFrame, d.name + " CPU-morphed vertices");
   setWeights(std::vector<float>(mesh.targets.size(), 0.0f));
 }
 

@@ -1,4 +1,5 @@
 #include "util/text_format.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "sparsemorph/methods/dense_morph.h"
 
 #include <algorithm>
@@ -32,8 +33,7 @@ struct DenseLayout {
 };
 
 DenseLayout planDense(const GpuDevice& device, const MorphMesh& mesh) {
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
+  const VkPhysicalDeviceProperties props = describeDevice(device).properties;
   const std::string name = mesh.name.empty() ? std::string("mesh") : mesh.name;
   DenseLayout out;
   out.recordsPerTarget = mesh.vertexCount();
@@ -48,6 +48,17 @@ DenseLayout planDense(const GpuDevice& device, const MorphMesh& mesh) {
     out.refusal = what + "; one target (" + util::formatBytes(targetBytes) +
                   ") is more than one storage-buffer binding holds (" + util::formatBytes(range) +
                   "); the dense baselines cannot run this workload";
+    return out;
+  }
+  // The compute pass binds the base, the output and SM_DENSE_MAX_SEGMENTS delta segments.
+  const std::uint32_t bindings = 2 + SM_DENSE_MAX_SEGMENTS;
+  const std::uint32_t allowed =
+      std::min(props.limits.maxPerStageDescriptorStorageBuffers, props.limits.maxDescriptorSetStorageBuffers);
+  if (allowed < bindings) {
+    out.refusal = name + ": the dense baselines (dense-compute, dense-attribute) bind " + std::to_string(bindings) +
+                  " storage buffers in their compute pass; the device allows " + std::to_string(allowed) +
+                  " (maxPerStageDescriptorStorageBuffers " + std::to_string(props.limits.maxPerStageDescriptorStorageBuffers) +
+                  ") on '" + props.deviceName + "'";
     return out;
   }
   out.targetsPerSegment = static_cast<std::uint32_t>(perSegment);
@@ -100,8 +111,8 @@ struct DenseMorphTargets::Impl {
   }
 };
 
-// 64-bit integers in the record decoding, an array of storage buffers for the segments.
-DeviceFeatures denseFeatures() { return {.shaderInt64 = true, .storageBufferArrayDynamicIndexing = true}; }
+// An array of storage buffers for the segments; the records decode in 32-bit words (no shaderInt64).
+DeviceFeatures denseFeatures() { return {.storageBufferArrayDynamicIndexing = true}; }
 
 std::string DenseMorphTargets::refusal(const GpuDevice& device, const MorphMesh& mesh) {
   return planDense(device, mesh).refusal;
@@ -153,8 +164,7 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
   for (const MorphTarget& t : mesh.targets) d.moves.push_back(t.deltas.empty() ? 0 : 1);
   d.plan = planDense(device, mesh);
   if (!d.plan.refusal.empty()) throw Error(d.plan.refusal);
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
+  const VkPhysicalDeviceProperties props = describeDevice(device).properties;
   d.maxGroupsX = props.limits.maxComputeWorkGroupCount[0];
   // Two attributes and one binding per slot after position, normal, uv (and the fused path's
   // accumulator): 14 on lavapipe's 32 attributes, fewer on a device with fewer.
@@ -169,7 +179,7 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
 
   d.base = base;  // MorphVertex: the vec2 triples the compute pass reads
   d.active = vk::GpuBuffer(device, sizeof(gpu::DenseActiveList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                           vk::MemoryUse::HostVisible, d.name + " dense active list");
+                           vk::MemoryUse::PerFrame, d.name + " dense active list");
   std::memset(d.active.mapped(), 0, d.active.size());
   d.output = vk::GpuBuffer(
       device, std::max<std::uint64_t>(d.vertexCount, 1) * 24,
@@ -203,7 +213,7 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
       {SM_DENSE_BINDING_ACTIVE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&infos[1], 1}},
       {SM_DENSE_BINDING_OUTPUT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[2], 1}},
       {SM_DENSE_BINDING_DELTAS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[3], SM_DENSE_MAX_SEGMENTS}}};
-  vk::writeDescriptors(device.device, d.set, writes);
+  vk::writeDescriptors(device, d.set, writes);
 }
 
 DenseMorphTargets::~DenseMorphTargets() = default;

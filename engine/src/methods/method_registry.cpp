@@ -65,7 +65,13 @@ std::string resolveMorphMethod(std::string_view name, std::span<const MethodSetu
   }
   std::vector<MeshLoad> loads;
   for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights, s.options.evaluator.weightThreshold));
-  return chooseMethod(*model, loads, setups[0].options.binding).method;
+  // Never a method the device would refuse: a model made elsewhere (or before a feature was
+  // turned off) may price one the device lacks features for.
+  CostModel usable = *model;
+  for (const MethodInfo& m : morphMethods()) {
+    if (!missingFeatures(setups[0].gpu.device(), m.needs).empty()) usable.methods.erase(std::string(m.name));
+  }
+  return chooseMethod(usable, loads, setups[0].options.binding).method;
 }
 
 namespace {

@@ -2,6 +2,7 @@
 // vertex shader adds the accumulator to the base; finalized, the finalize pass writes the vertices.
 // Morphs made together (createMorphs) are members of one MorphBatch: one set of passes for all.
 #include <algorithm>
+#include "sparsemorph/vulkan/device_info.h"
 #include <memory>
 #include <string>
 
@@ -56,7 +57,9 @@ class SparseMorph final : public MeshMorph {
     RecordOptions options;
     options.finalize = finalize_;
     options.dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
-    options.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
+    // Vertex attributes (finalized vertices, the fused accumulator), storage reads, and the
+    // MorphState uniform block the fused vertex stage reads.
+    options.dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_UNIFORM_READ_BIT;
     batch_->record(cmd, options);
   }
 
@@ -113,8 +116,7 @@ std::unique_ptr<MeshMorph> createSparse(const MethodSetup& s) {
 // Consecutive setups fill a batch until one more would pass its limits (morph_batch.h): the
 // distinct meshes' delta segments, the accumulator binding, the compaction workgroups.
 std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const MethodSetup> setups) {
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(setups[0].gpu.device().physicalDevice, &props);
+  const VkPhysicalDeviceProperties props = describeDevice(setups[0].gpu.device()).properties;
   std::vector<std::shared_ptr<const MorphEvaluator>> evaluators;
   for (const MethodSetup& s : setups) evaluators.push_back(sharedEvaluator(s));
   std::vector<std::unique_ptr<MeshMorph>> morphs;

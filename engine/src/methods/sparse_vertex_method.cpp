@@ -6,6 +6,7 @@
 // (shared/docs/LAVAPIPE.md). Finalized (MethodOptions::fused off), its pose pass writes the posed
 // vertices for engines that draw a mesh in several passes; read-backs use that pass too.
 #include <algorithm>
+#include "sparsemorph/vulkan/device_info.h"
 #include <iterator>
 #include <cstring>
 #include <memory>
@@ -114,8 +115,7 @@ Encoded encode(const MorphMesh& mesh, SparseVertexMesh& m) {
 }
 
 void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* what) {
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(m.base.device().physicalDevice, &props);
+  const VkPhysicalDeviceProperties props = describeDevice(m.base.device()).properties;
   if (texels > props.limits.maxTexelBufferElements) {
     throw Error(m.name + ": the sparse-vertex " + what + " needs " + std::to_string(texels) +
                 " texels; the device's maxTexelBufferElements is " + std::to_string(props.limits.maxTexelBufferElements));
@@ -226,10 +226,10 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   m->stepBuffer = vk::GpuBuffer(device, steps.size() * sizeof(glm::vec4), usage, vk::MemoryUse::DeviceLocal,
                                 m->name + " sparse-vertex steps");
   m->stepBuffer.upload(std::as_bytes(std::span(steps)));
-  m->tableView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32G32B32A32_UINT);
-  m->tableWordView = vk::createBufferView(device.device, m->table.get(), VK_FORMAT_R32_UINT);
-  m->recordView = vk::createBufferView(device.device, m->recordBuffer.get(), VK_FORMAT_R32G32B32A32_UINT);
-  m->stepView = vk::createBufferView(device.device, m->stepBuffer.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
+  m->tableView = vk::createBufferView(device, m->table, VK_FORMAT_R32G32B32A32_UINT);
+  m->tableWordView = vk::createBufferView(device, m->table, VK_FORMAT_R32_UINT);
+  m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT);
+  m->stepView = vk::createBufferView(device, m->stepBuffer, VK_FORMAT_R32G32B32A32_SFLOAT);
   splitTriangles(*m, mesh, e.table);
   createPipelines(*m);
   return m;
@@ -241,15 +241,16 @@ class SparseVertexMorph final : public MeshMorph {
       : MeshMorph(s.gpu.geometry()), mesh_(std::move(mesh)), fused_(s.options.fused) {
     const GpuDevice& device = mesh_->base.device();
     const std::string& name = mesh_->name;
+    maxGroupsX_ = describeDevice(device).properties.limits.maxComputeWorkGroupCount[0];
     const VkBufferUsageFlags texel = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
-    active_ = vk::GpuBuffer(device, std::size_t(mesh_->maskWords) * 4, texel, vk::MemoryUse::HostVisible,
+    active_ = vk::GpuBuffer(device, std::size_t(mesh_->maskWords) * 4, texel, vk::MemoryUse::PerFrame,
                             name + " sparse-vertex active mask");
     scales_ = vk::GpuBuffer(device, std::max<std::size_t>(mesh_->targetCount, 1) * sizeof(glm::vec4), texel,
-                            vk::MemoryUse::HostVisible, name + " sparse-vertex scales");
+                            vk::MemoryUse::PerFrame, name + " sparse-vertex scales");
     params_ = vk::GpuBuffer(device, sizeof(gpu::SparseVertexParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                            vk::MemoryUse::HostVisible, name + " sparse-vertex parameters");
+                            vk::MemoryUse::PerFrame, name + " sparse-vertex parameters");
     weights_ = vk::GpuBuffer(device, std::max<std::size_t>(mesh_->targetCount, 1) * sizeof(float), texel,
-                             vk::MemoryUse::HostVisible, name + " sparse-vertex mapped weights");
+                             vk::MemoryUse::PerFrame, name + " sparse-vertex mapped weights");
     std::memset(active_.mapped(), 0, active_.size());
     std::memset(scales_.mapped(), 0, scales_.size());
     std::memset(weights_.mapped(), 0, weights_.size());
@@ -258,9 +259,9 @@ class SparseVertexMorph final : public MeshMorph {
     params.recordTexels = mesh_->recordTexels;
     params.vertexCount = mesh_->vertexCount;
     std::memcpy(params_.mapped(), &params, sizeof params);
-    activeView_ = vk::createBufferView(device.device, active_.get(), VK_FORMAT_R32_UINT);
-    scalesView_ = vk::createBufferView(device.device, scales_.get(), VK_FORMAT_R32G32B32A32_SFLOAT);
-    weightsView_ = vk::createBufferView(device.device, weights_.get(), VK_FORMAT_R32_SFLOAT);
+    activeView_ = vk::createBufferView(device, active_, VK_FORMAT_R32_UINT);
+    scalesView_ = vk::createBufferView(device, scales_, VK_FORMAT_R32G32B32A32_SFLOAT);
+    weightsView_ = vk::createBufferView(device, weights_, VK_FORMAT_R32_SFLOAT);
     writeSet();
     program_ = {kSparseVertexShaders[variantOf(*mesh_, false)], mesh_->setLayout.get(), set_.set, mesh_->vertexData};
     if (!fused_) createPose();
@@ -357,7 +358,7 @@ class SparseVertexMorph final : public MeshMorph {
     if (frameSplit_ && active == frameMask_) return;
     if (!frameIndices_.get()) {
       frameIndices_ = vk::GpuBuffer(mesh_->base.device(), mesh_->groups.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
-                                    vk::MemoryUse::HostVisible, mesh_->name + " sparse-vertex frame split indices");
+                                    vk::MemoryUse::PerFrame, mesh_->name + " sparse-vertex frame split indices");
     }
     framePlain_ = mesh_->groups.split(active, static_cast<std::uint32_t*>(frameIndices_.mapped()));
     frameMask_ = active;
@@ -392,7 +393,7 @@ class SparseVertexMorph final : public MeshMorph {
         {SM_SV_BINDING_WEIGHTS, texel, {}, nullptr, {&weights, 1}},
         {SM_SV_BINDING_STEPS, texel, {}, nullptr, {&steps, 1}},
         {SM_SV_BINDING_WORDS, texel, {}, nullptr, {&words, 1}}};
-    vk::writeDescriptors(device.device, set_.set, writes);
+    vk::writeDescriptors(device, set_.set, writes);
   }
 
   // The pose pass's output (MorphVertex, and morphed tangents where the mesh has them) and set.
@@ -415,20 +416,22 @@ class SparseVertexMorph final : public MeshMorph {
         {tangentsOut_.get(), 0, VK_WHOLE_SIZE}};
     vk::DescriptorWrite writes[SM_SV_POSE_BINDING_COUNT];
     for (std::uint32_t b = 0; b < SM_SV_POSE_BINDING_COUNT; ++b) writes[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[b], 1}};
-    vk::writeDescriptors(device.device, poseSet_.set, writes);
+    vk::writeDescriptors(device, poseSet_.set, writes);
   }
 
   void recordPose(VkCommandBuffer cmd, VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) const {
     const VkDescriptorSet sets[2] = {set_.set, poseSet_.set};
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh_->pose[mapped_ ? 1 : 0].get());
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh_->posePipelineLayout.get(), 0, 2, sets, 0, nullptr);
-    vkCmdDispatch(cmd, std::max<std::uint32_t>((mesh_->vertexCount + SM_SV_POSE_WG_SIZE - 1) / SM_SV_POSE_WG_SIZE, 1), 1, 1);
+    const std::uint32_t groups = (mesh_->vertexCount + SM_SV_POSE_WG_SIZE - 1) / SM_SV_POSE_WG_SIZE;
+    vkCmdDispatch(cmd, std::clamp<std::uint32_t>(groups, 1, maxGroupsX_), 1, 1);  // the shader loops past it
     VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_SHADER_WRITE_BIT, dstAccess};
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, dstStage, 0, 1, &barrier, 0, nullptr, 0, nullptr);
   }
 
   std::shared_ptr<const SparseVertexMesh> mesh_;
   bool fused_;
+  std::uint32_t maxGroupsX_ = 65535;  // maxComputeWorkGroupCount[0]: the pose dispatch is clamped to it
   bool idle_ = true;
   vk::GpuBuffer active_, scales_, params_, weights_;
   vk::BufferView activeView_, scalesView_, weightsView_;

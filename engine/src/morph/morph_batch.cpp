@@ -122,7 +122,7 @@ struct MorphBatch::Impl {
         vkCmdCopyBuffer(cmd, meshes[withDeltas[k]]->segments[0].get(), mergedRecords.get(), 1, &region);
       }
     });
-    mergedTexels = vk::createBufferView(device.device, mergedRecords.get(), VK_FORMAT_R32G32B32A32_UINT);
+    mergedTexels = vk::createBufferView(device, mergedRecords, VK_FORMAT_R32G32B32A32_UINT);
     recordTexels = mergedTexels.get();
     for (std::size_t k = 0; k < withDeltas.size(); ++k) {
       const MorphEvaluator::Shared& mesh = *meshes[withDeltas[k]];
@@ -201,7 +201,7 @@ struct MorphBatch::Impl {
     const std::string name = members.size() == 1 ? meshes[0]->name : "morph batch";
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT;
     const VkDeviceSize totalTargets = std::max<VkDeviceSize>(members.back().gpu.weightBase + meshOf(size() - 1).targetCount(), 1);
-    weights = vk::GpuBuffer(device, totalTargets * sizeof(float), storage, vk::MemoryUse::HostVisible, name + " weights");
+    weights = vk::GpuBuffer(device, totalTargets * sizeof(float), storage, vk::MemoryUse::PerFrame, name + " weights");
     if (!weights.hostVisible()) throw Error(name + ": the device offers no host-visible memory for weights");
     std::memset(weights.mapped(), 0, weights.size());
     std::vector<gpu::BatchMember> table;
@@ -228,7 +228,7 @@ struct MorphBatch::Impl {
                                    storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
                                    name + " finalized tangents");
     joints = vk::GpuBuffer(device, std::max<VkDeviceSize>(last.jointOffset + last.jointBytes, 16),
-                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::HostVisible, name + " joint matrices");
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::PerFrame, name + " joint matrices");
     if (!joints.hostVisible()) throw Error(name + ": the device offers no host-visible memory for joint matrices");
     std::memset(joints.mapped(), 0, joints.size());
     for (const Member& m : members) {  // jointCount 0: nothing is skinned until joints are set
@@ -304,7 +304,7 @@ struct MorphBatch::Impl {
       writes.push_back({b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::span(infos).subspan(b, count)});
     }
     writes.push_back({SM_BINDING_DELTA_TEXELS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, {}, nullptr, {&texels, 1}});
-    vk::writeDescriptors(device.device, set, writes);
+    vk::writeDescriptors(device, set, writes);
   }
 
   std::uint32_t size() const { return static_cast<std::uint32_t>(members.size()); }

@@ -1,4 +1,5 @@
 #include "util/text_format.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "sparsemorph/morph/morph_evaluator.h"
 
 #include <algorithm>
@@ -46,8 +47,7 @@ std::span<const std::byte> bytesOf(const std::vector<T>& v) {
 }  // namespace
 
 void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
+  const VkPhysicalDeviceProperties props = describeDevice(device).properties;
   limits = props.limits;
   const std::string where = name + " on '" + props.deviceName + "'";
   requireFeatures(device, evaluatorFeatures(), where + ": the sparse evaluator");
@@ -101,7 +101,7 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   if (segments.empty()) {
     segments.emplace_back(device, 16, records, vk::MemoryUse::DeviceLocal, name + " empty delta segment");
   }
-  firstSegmentTexels = vk::createBufferView(device.device, segments[0].get(), VK_FORMAT_R32G32B32A32_UINT);
+  firstSegmentTexels = vk::createBufferView(device, segments[0], VK_FORMAT_R32G32B32A32_UINT);
   memory.targetTableBytes = targetTable.size();
   memory.baseBytes = VkDeviceSize(vertexCount) * (sizeof(MorphVertex) + (tangents ? sizeof(glm::vec4) : 0));
   memory.segments = static_cast<std::uint32_t>(encoded.segments.size());

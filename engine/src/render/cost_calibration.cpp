@@ -1,5 +1,6 @@
 // Measuring the cost model behind `auto` on a device, and its cache (render/cost_calibration.h).
 #include "sparsemorph/render/cost_calibration.h"
+#include "sparsemorph/vulkan/device_info.h"
 
 #include <algorithm>
 #include <array>
@@ -93,8 +94,7 @@ std::map<std::string, double, std::less<>> measureCase(const GpuDevice& device, 
 }
 
 std::string deviceKey(const GpuDevice& device) {
-  VkPhysicalDeviceProperties p;
-  vkGetPhysicalDeviceProperties(device.physicalDevice, &p);
+  const VkPhysicalDeviceProperties p = describeDevice(device).properties;
   return std::string(p.deviceName) + " driver " + std::to_string(p.driverVersion) + " id " +
          std::to_string(p.vendorID) + ":" + std::to_string(p.deviceID);
 }
@@ -105,7 +105,23 @@ CostModel calibrateCostModel(const GpuDevice& device) {
   RenderSettings settings;
   settings.width = settings.height = 256;
   OffscreenRenderer renderer(device, settings);
-  const std::vector<const MethodInfo*> methods = measuredMethods(device);
+  std::vector<const MethodInfo*> methods = measuredMethods(device);
+  // A method refused on this device by a limit (sparse-vertex's texel table past
+  // maxTexelBufferElements, say) on the largest calibration mesh is left out of the model, so
+  // that auto never picks it.
+  {
+    const MorphMesh largest = makeProceduralMesh({.vertices = 30000, .targets = kTargets, .density = 0.4, .seed = 11});
+    const GpuMesh gpu(device, largest);
+    std::erase_if(methods, [&](const MethodInfo* m) {
+      if (m->cost.role == AutoRole::Floor) return false;
+      try {
+        (void)createMorph(m->name, {largest, gpu, {.binding = AttributeBinding::ActiveTargets}});
+        return false;
+      } catch (const Error&) {
+        return true;
+      }
+    });
+  }
   CostModel model;
   model.device = deviceKey(device);
   std::vector<std::array<double, 4>> rows;

@@ -1,4 +1,5 @@
 #include "sparsemorph/render/mesh_renderer.h"
+#include "sparsemorph/vulkan/device_info.h"
 
 #include <algorithm>
 #include <iterator>
@@ -30,9 +31,11 @@ namespace {
 constexpr VkShaderStageFlags kPushStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
 
 // What the caller enabled, not only what the device supports: a pipeline made without it would
-// draw on some drivers and be invalid on all.
+// draw on some drivers and be invalid on all. No vertex stage uses 64-bit integers (the fused one
+// decodes the accumulator in 32-bit words), so a device without shaderInt64 draws every method
+// that does not need it itself.
 void checkDevice(const GpuDevice& d, const MeshRendererOptions& options) {
-  requireFeatures(d, {.shaderInt64 = true, .dynamicRendering = true}, "the renderer");
+  requireFeatures(d, {.dynamicRendering = true}, "the renderer");
   if (options.wireframe) requireFeatures(d, {.fillModeNonSolid = true}, "the wireframe overlay");
   if (options.framesInFlight == 0) throw Error("MeshRendererOptions::framesInFlight must be at least 1");
 }
@@ -75,10 +78,11 @@ struct MeshRenderer::Impl {
 
   Impl(const GpuDevice& d, const MeshRendererOptions& o) : device(d), options(o), frames(o.framesInFlight) {
     checkDevice(d, o);
-    VkPhysicalDeviceProperties props;
-    vkGetPhysicalDeviceProperties(d.physicalDevice, &props);
-    uniformAlignment =
-        std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, sizeof(gpu::DenseSlotWeights));
+    const VkPhysicalDeviceProperties props = describeDevice(d).properties;
+    // Item i's slot weights start at i * uniformAlignment: the struct's size rounded up to a
+    // multiple of minUniformBufferOffsetAlignment (a power of two), not the larger of the two.
+    const VkDeviceSize align = std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, 1);
+    uniformAlignment = (sizeof(gpu::DenseSlotWeights) + align - 1) / align * align;
     storageAlignment = std::max<VkDeviceSize>(props.limits.minStorageBufferOffsetAlignment, 16);
     const VkDescriptorSetLayoutBinding bindings[5] = {
         {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
@@ -259,7 +263,7 @@ struct MeshRenderer::Impl {
     }
     if (size == 0) return;
     if (frame.joints.size() < size) {
-      frame.joints = vk::GpuBuffer(device, size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::HostVisible,
+      frame.joints = vk::GpuBuffer(device, size, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::PerFrame,
                                    "the joint-matrix buffer");
     }
     for (std::size_t i = 0; i < draws.size(); ++i) {
@@ -278,7 +282,7 @@ struct MeshRenderer::Impl {
     const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(draws.size(), 1));
     if (frame.slotWeights.size() < uniformAlignment * setCount) {
       frame.slotWeights = vk::GpuBuffer(device, uniformAlignment * setCount, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                                        vk::MemoryUse::HostVisible, "the slot-weight buffer");
+                                        vk::MemoryUse::PerFrame, "the slot-weight buffer");
     }
     if (frame.poolSets < setCount) {
       const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
@@ -316,7 +320,7 @@ struct MeshRenderer::Impl {
           {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&slots, 1}},
           {SM_RENDER_SET_INFLUENCES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&influence, 1}},
           {SM_RENDER_SET_JOINTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&joints, 1}}};
-      vk::writeDescriptors(device.device, draws[i].set, writes);
+      vk::writeDescriptors(device, draws[i].set, writes);
     }
   }
 

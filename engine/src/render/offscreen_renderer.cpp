@@ -10,6 +10,7 @@
 #include <glm/gtc/packing.hpp>
 
 #include "sparsemorph/error.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "vulkan/gpu_buffer.h"
 #include "vulkan/gpu_image.h"
 #include "vulkan/vk_check.h"
@@ -18,19 +19,23 @@ namespace sparsemorph {
 
 namespace {
 
-constexpr VkFormat kColorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // linear, enough for EXR
-constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr VkFormat kColorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // linear, enough for EXR; required
+constexpr VkDeviceSize kColorTexel = 8;
 
 VkSampleCountFlagBits checkedSamples(const GpuDevice& d, const RenderSettings& s) {
-  if (s.width == 0 || s.height == 0 || s.width > 16384 || s.height > 16384) {
-    throw Error("render size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
-                " is out of range (1 to 16384 each way)");
+  const DeviceInfo info = describeDevice(d);
+  const VkPhysicalDeviceLimits& limits = info.properties.limits;
+  const std::uint32_t maxWidth = std::min(limits.maxImageDimension2D, limits.maxFramebufferWidth);
+  const std::uint32_t maxHeight = std::min(limits.maxImageDimension2D, limits.maxFramebufferHeight);
+  if (s.width == 0 || s.height == 0 || s.width > maxWidth || s.height > maxHeight) {
+    throw Error("render size " + std::to_string(s.width) + "x" + std::to_string(s.height) + " is out of range (1 to " +
+                std::to_string(maxWidth) + "x" + std::to_string(maxHeight) + ": maxImageDimension2D " +
+                std::to_string(limits.maxImageDimension2D) + " of '" + info.properties.deviceName + "')");
   }
   if (s.samples != 1 && s.samples != 2 && s.samples != 4 && s.samples != 8) {
     throw Error("MSAA sample count " + std::to_string(s.samples) + " is not 1, 2, 4 or 8");
   }
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(d.physicalDevice, &props);
+  const VkPhysicalDeviceProperties& props = info.properties;
   const VkSampleCountFlags supported =
       props.limits.framebufferColorSampleCounts & props.limits.framebufferDepthSampleCounts;
   const auto samples = static_cast<VkSampleCountFlagBits>(s.samples);
@@ -45,10 +50,10 @@ VkSampleCountFlagBits checkedSamples(const GpuDevice& d, const RenderSettings& s
   return samples;
 }
 
-MeshRendererOptions meshOptions(const RenderSettings& s) {
+MeshRendererOptions meshOptions(const GpuDevice& d, const RenderSettings& s) {
   MeshRendererOptions o;
   o.framesInFlight = s.batchFrames;  // a set of per-frame descriptors for each frame of a submission
-  o.target = offscreenTargetFormat(s.samples);
+  o.target = offscreenTargetFormat(d, s.samples);
   o.shading = s.shading;
   o.wireframe = s.wireframe;
   return o;
@@ -58,14 +63,12 @@ MeshRendererOptions meshOptions(const RenderSettings& s) {
 class FrameClock {
  public:
   explicit FrameClock(const GpuDevice& d) : device_(d.device) {
-    VkPhysicalDeviceProperties props;
-    vkGetPhysicalDeviceProperties(d.physicalDevice, &props);
-    std::uint32_t families = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(d.physicalDevice, &families, nullptr);
-    std::vector<VkQueueFamilyProperties> familyProps(families);
-    vkGetPhysicalDeviceQueueFamilyProperties(d.physicalDevice, &families, familyProps.data());
-    if (d.queueFamilyIndex >= families || familyProps[d.queueFamilyIndex].timestampValidBits == 0) return;
-    periodNs_ = props.limits.timestampPeriod;
+    const DeviceInfo device = describeDevice(d);
+    if (d.queueFamilyIndex >= device.queueFamilies.size()) return;
+    const std::uint32_t validBits = device.queueFamilies[d.queueFamilyIndex].timestampValidBits;
+    if (validBits == 0) return;  // no timestamps on this queue: untimed, wall clock only
+    mask_ = validBits >= 64 ? ~0ull : (1ull << validBits) - 1;
+    periodNs_ = device.properties.limits.timestampPeriod;
     VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     info.queryType = VK_QUERY_TYPE_TIMESTAMP;
     info.queryCount = 3;
@@ -86,8 +89,10 @@ class FrameClock {
     VK_CHECK(vkGetQueryPoolResults(device_, queries_.get(), 0, 3, sizeof ticks, ticks, sizeof(std::uint64_t),
                                    VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     const double toMs = periodNs_ * 1e-6;
-    t.morphMs = static_cast<double>(ticks[1] - ticks[0]) * toMs;
-    t.drawMs = static_cast<double>(ticks[2] - ticks[1]) * toMs;
+    // Only timestampValidBits of each value count; the difference is taken within them (a wrap
+    // between two marks stays a small positive difference).
+    t.morphMs = static_cast<double>((ticks[1] - ticks[0]) & mask_) * toMs;
+    t.drawMs = static_cast<double>((ticks[2] - ticks[1]) & mask_) * toMs;
     t.gpuTimestamps = true;
   }
 
@@ -95,6 +100,7 @@ class FrameClock {
   VkDevice device_;
   vk::QueryPool queries_;
   double periodNs_ = 0.0;
+  std::uint64_t mask_ = ~0ull;
 };
 
 }  // namespace
@@ -105,14 +111,22 @@ Image FrameReadback::color() const {
   return image;
 }
 
-RenderTargetFormat offscreenTargetFormat(std::uint32_t samples) {
-  return {kColorFormat, kDepthFormat, static_cast<VkSampleCountFlagBits>(samples)};
+VkFormat depthFormat(const GpuDevice& device) {
+  const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_FORMAT_FEATURE_TRANSFER_SRC_BIT;
+  const bool d32 = (formatProperties(device, VK_FORMAT_D32_SFLOAT).optimalTilingFeatures & need) == need;
+  return d32 ? VK_FORMAT_D32_SFLOAT : VK_FORMAT_D16_UNORM;
+}
+
+RenderTargetFormat offscreenTargetFormat(const GpuDevice& device, std::uint32_t samples) {
+  return {kColorFormat, depthFormat(device), static_cast<VkSampleCountFlagBits>(samples)};
 }
 
 struct OffscreenRenderer::Impl {
   GpuDevice device;
   RenderSettings settings;
   VkSampleCountFlagBits samples;
+  VkFormat depthFormat;
+  VkDeviceSize depthTexel;  // bytes per depth value as copied out: 4 (D32_SFLOAT) or 2 (D16_UNORM)
   vk::GpuImage color;  // resolved (or only) colour image
   vk::GpuImage msaa;   // multisampled colour, when samples > 1
   vk::GpuImage depth;
@@ -123,7 +137,14 @@ struct OffscreenRenderer::Impl {
   FrameClock clock;
 
   Impl(const GpuDevice& d, const RenderSettings& s)
-      : device(d), settings(s), samples(checkedSamples(d, s)), renderer(d, meshOptions(s)), commands(d), clock(d) {
+      : device(d),
+        settings(s),
+        samples(checkedSamples(d, s)),
+        depthFormat(sparsemorph::depthFormat(d)),
+        depthTexel(depthFormat == VK_FORMAT_D32_SFLOAT ? 4 : 2),
+        renderer(d, meshOptions(d, s)),
+        commands(d),
+        clock(d) {
     color = vk::createImage(d, kColorFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                             VK_SAMPLE_COUNT_1_BIT, s.width, s.height, VK_IMAGE_ASPECT_COLOR_BIT, "colour target");
     if (s.samples > 1) {
@@ -131,7 +152,7 @@ struct OffscreenRenderer::Impl {
                              VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT, samples,
                              s.width, s.height, VK_IMAGE_ASPECT_COLOR_BIT, "multisampled colour target");
     }
-    depth = vk::createImage(d, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+    depth = vk::createImage(d, depthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                             samples, s.width, s.height, VK_IMAGE_ASPECT_DEPTH_BIT, "depth target");
     reserveReadback(colorBytes());
   }
@@ -141,7 +162,7 @@ struct OffscreenRenderer::Impl {
   void reserveReadback(std::uint64_t bytes) {
     if (readbackBuffer.size() >= bytes) return;
     readbackBuffer = {};  // the old one goes first: the budget holds one
-    readbackBuffer = vk::GpuBuffer(device, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::HostVisible,
+    readbackBuffer = vk::GpuBuffer(device, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::ReadBack,
                                    "the image read-back buffer");
   }
   // The image depth is copied from: the depth target, or its sample-0 resolve under MSAA.
@@ -179,7 +200,9 @@ struct OffscreenRenderer::Impl {
     colorAttachment.imageView = settings.samples > 1 ? msaa.view.get() : color.view.get();
     colorAttachment.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     colorAttachment.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-    colorAttachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    // Under MSAA only the resolve is kept: the samples need not be written out (on a tiled GPU
+    // that is the whole multisampled image's bandwidth saved).
+    colorAttachment.storeOp = settings.samples > 1 ? VK_ATTACHMENT_STORE_OP_DONT_CARE : VK_ATTACHMENT_STORE_OP_STORE;
     std::memcpy(colorAttachment.clearValue.color.float32, &settings.background, sizeof(float) * 4);
     if (settings.samples > 1) {
       colorAttachment.resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;
@@ -212,6 +235,7 @@ struct OffscreenRenderer::Impl {
     vk::imageBarrier(cmd, color.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
                      VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    vk::checkAlignment(device, "vkCmdCopyImageToBuffer (colour)", colorAt, kColorTexel, "the RGBA16F texel size");
     VkBufferImageCopy region{};
     region.bufferOffset = colorAt;
     region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -224,6 +248,7 @@ struct OffscreenRenderer::Impl {
                      VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
                      VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+    vk::checkAlignment(device, "vkCmdCopyImageToBuffer (depth)", *depthAt, 4, "4 bytes for depth");
     region.bufferOffset = *depthAt;
     region.imageSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
     vkCmdCopyImageToBuffer(cmd, depthSource(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readbackBuffer.get(), 1, &region);
@@ -268,12 +293,14 @@ struct OffscreenRenderer::Impl {
   void renderBatch(std::span<const FrameRequest> frames, bool withDepth,
                    const std::function<void(std::size_t, const FrameReadback&)>& onFrame) {
     if (withDepth && settings.samples > 1 && !depthResolved.image) {
-      depthResolved = vk::createImage(device, kDepthFormat,
+      depthResolved = vk::createImage(device, depthFormat,
                                       VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                                       VK_SAMPLE_COUNT_1_BIT, settings.width, settings.height, VK_IMAGE_ASPECT_DEPTH_BIT,
                                       "resolved depth target");
     }
-    const std::uint64_t frameBytes = colorBytes() + (withDepth ? pixels() * 4 : 0);
+    // Each frame's colour starts at a multiple of 16 bytes: a whole RGBA16F texel, and 4 for the
+    // depth that follows it (an odd pixel count would leave it at 4 mod 8 otherwise).
+    const std::uint64_t frameBytes = (colorBytes() + (withDepth ? pixels() * depthTexel : 0) + 15) / 16 * 16;
     const std::size_t perSubmit = settings.batchFrames;
     reserveReadback(frameBytes * std::min<std::size_t>(perSubmit, std::max<std::size_t>(frames.size(), 1)));
     std::vector<float> depthValues;  // reused: allocated (and its pages touched) once
@@ -297,6 +324,7 @@ struct OffscreenRenderer::Impl {
         }
         barrierToHost(cmd);
       });
+      readbackBuffer.invalidate(0, frameBytes * count);
       for (std::size_t i = 0; i < count; ++i) {
         const char* at = static_cast<const char*>(readbackBuffer.mapped()) + i * frameBytes;
         FrameReadback frame{settings.width, settings.height,
@@ -314,7 +342,13 @@ struct OffscreenRenderer::Impl {
   // d = (A z + B) / -z with A = P[2][2], B = P[3][2], so -z = B / (d + A). Cleared (1): nothing.
   void viewDepth(const char* at, const CameraMatrices& camera, std::vector<float>& depthValues) const {
     depthValues.resize(pixels());
-    std::memcpy(depthValues.data(), at, depthValues.size() * sizeof(float));
+    if (depthTexel == 4) {
+      std::memcpy(depthValues.data(), at, depthValues.size() * sizeof(float));
+    } else {  // D16_UNORM: value / 65535
+      std::vector<std::uint16_t> raw(pixels());
+      std::memcpy(raw.data(), at, raw.size() * sizeof(std::uint16_t));
+      for (std::size_t i = 0; i < raw.size(); ++i) depthValues[i] = raw[i] == 0xFFFF ? 1.0f : float(raw[i]) / 65535.0f;
+    }
     const double a = camera.projection[2][2];
     const double b = camera.projection[3][2];
     for (float& d : depthValues) d = d < 1.0f ? static_cast<float>(b / (double(d) + a)) : 0.0f;

@@ -26,7 +26,7 @@ const char* findLabelFont() {
 }  // namespace
 
 Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& tile,
-                         std::uint32_t columns) {
+                         std::uint32_t columns, const SceneOptions& sceneOptions) {
   // The tiles: the base (all weights zero), then every target of every mesh at weight 1.
   std::vector<std::vector<float>> zero;
   for (const AssetMesh& mesh : asset.meshes) zero.emplace_back(mesh.targetNames.size(), 0.0f);
@@ -50,7 +50,7 @@ Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const
   const char* font = findLabelFont();
   if (!font) throw Error("the contact sheet labels need DejaVu Sans (Debian package fonts-dejavu-core)");
 
-  PosedScene scene(device, asset);
+  PosedScene scene(device, asset, sceneOptions);
   OffscreenRenderer renderer(device, tile);
   Bounds framing;  // one camera for every tile, so that tiles compare
   for (const auto& [label, weights] : tiles) framing.add(scene.bounds(weights));

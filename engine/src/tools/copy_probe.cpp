@@ -1,4 +1,5 @@
 #include "sparsemorph/tools/copy_probe.h"
+#include "sparsemorph/vulkan/device_info.h"
 
 #include <algorithm>
 #include <chrono>
@@ -12,8 +13,7 @@ namespace sparsemorph {
 
 std::vector<double> measureCopyShaderMs(const GpuDevice& device, std::uint64_t elements, std::uint32_t batch,
                                         std::uint32_t repeats) {
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(device.physicalDevice, &props);
+  const VkPhysicalDeviceProperties props = describeDevice(device).properties;
   elements = std::max<std::uint64_t>(elements, 1);
   if (elements * 16 > props.limits.maxStorageBufferRange) return {};
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
@@ -30,7 +30,7 @@ std::vector<double> measureCopyShaderMs(const GpuDevice& device, std::uint64_t e
   const vk::SingleDescriptorSet set = vk::allocateSingleSet(device.device, setLayout.get(), {&size, 1});
   const VkDescriptorBufferInfo infos[2] = {{source.get(), 0, VK_WHOLE_SIZE}, {destination.get(), 0, VK_WHOLE_SIZE}};
   const vk::DescriptorWrite write{0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, infos};
-  vk::writeDescriptors(device.device, set.set, {&write, 1});
+  vk::writeDescriptors(device, set.set, {&write, 1});
   vk::CommandRunner commands(device);
   const auto count = static_cast<std::uint32_t>(elements);
   const auto groups =

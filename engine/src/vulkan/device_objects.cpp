@@ -37,7 +37,8 @@ struct HostBuffer::Impl {
 };
 
 HostBuffer::HostBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFlags usage, const std::string& label)
-    : impl_(std::make_unique<Impl>(Impl{vk::GpuBuffer(device, size, usage, vk::MemoryUse::HostVisible, label)})) {}
+    : impl_(std::make_unique<Impl>(Impl{vk::GpuBuffer(device, size, usage,
+                    (usage & VK_BUFFER_USAGE_TRANSFER_DST_BIT) ? vk::MemoryUse::ReadBack : vk::MemoryUse::PerFrame, label)})) {}
 HostBuffer::~HostBuffer() = default;
 HostBuffer::HostBuffer(HostBuffer&&) noexcept = default;
 HostBuffer& HostBuffer::operator=(HostBuffer&&) noexcept = default;

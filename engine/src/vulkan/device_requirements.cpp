@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "sparsemorph/error.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {
@@ -25,12 +26,6 @@ bool hasSubgroupArithmetic(VkPhysicalDevice physicalDevice) {
   const VkPhysicalDeviceSubgroupProperties subgroup = subgroupProperties(physicalDevice);
   const VkSubgroupFeatureFlags ops = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT;
   return (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) && (subgroup.supportedOperations & ops) == ops;
-}
-
-std::string deviceName(VkPhysicalDevice physicalDevice) {
-  VkPhysicalDeviceProperties props;
-  vkGetPhysicalDeviceProperties(physicalDevice, &props);
-  return props.deviceName;
 }
 
 }  // namespace
@@ -103,7 +98,7 @@ DeviceFeatures enabledFeatures(VkPhysicalDevice physicalDevice, const VkDeviceCr
 }
 
 std::vector<std::string> missingFeatures(const GpuDevice& device, const DeviceFeatures& needs) {
-  const DeviceFeatures supported = supportedFeatures(device.physicalDevice);
+  const DeviceFeatures supported = supportedFeatures(device);
   const DeviceFeatures enabled = device.enabled.value_or(supported);
   std::vector<std::string> missing;
   for (const FeatureField& f : kFields) {
@@ -122,7 +117,7 @@ void requireFeatures(const GpuDevice& device, const DeviceFeatures& needs, const
   if (missing.empty()) return;
   std::string list;
   for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
-  throw Error(who + " needs " + list + " on '" + deviceName(device.physicalDevice) +
+  throw Error(who + " needs " + list + " on '" + describeDevice(device).properties.deviceName +
               "' (enableRequiredFeatures() turns on what the library uses)");
 }
 

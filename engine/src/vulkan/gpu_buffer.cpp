@@ -17,55 +17,9 @@ constexpr std::uint64_t kFenceTimeoutNs = 120ull * 1000 * 1000 * 1000;
 
 }  // namespace
 
-BudgetCharge::BudgetCharge(DeviceMemoryBudget* budget, std::uint64_t bytes, const std::string& what) {
-  if (!budget) return;
-  if (!budget->reserve(bytes)) {
-    throw Error("cannot allocate " + util::formatBytes(bytes) + " for " + what + ": out of device memory (budget of " +
-                util::formatBytes(budget->limit()) + ", " + util::formatBytes(budget->used()) + " in use)");
-  }
-  budget_ = budget;
-  bytes_ = bytes;
-}
-BudgetCharge::~BudgetCharge() {
-  if (budget_) budget_->release(bytes_);
-}
-BudgetCharge::BudgetCharge(BudgetCharge&& other) noexcept
-    : budget_(std::exchange(other.budget_, nullptr)), bytes_(other.bytes_) {}
-BudgetCharge& BudgetCharge::operator=(BudgetCharge&& other) noexcept {
-  if (this != &other) {
-    if (budget_) budget_->release(bytes_);
-    budget_ = std::exchange(other.budget_, nullptr);
-    bytes_ = other.bytes_;
-  }
-  return *this;
-}
-
-MemoryChoice chooseMemory(VkPhysicalDevice physical, std::uint32_t allowedTypes, MemoryUse use) {
-  VkPhysicalDeviceMemoryProperties props;
-  vkGetPhysicalDeviceMemoryProperties(physical, &props);
-  const VkMemoryPropertyFlags hostFlags = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  // Preference lists, best first. Drivers list memory types in order of performance.
-  std::vector<std::pair<VkMemoryPropertyFlags, VkMemoryPropertyFlags>> wanted;  // (required, avoid)
-  if (use == MemoryUse::DeviceLocal) {
-    wanted = {{VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0}, {0, 0}};
-  } else {
-    wanted = {
-        {hostFlags | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0}, {hostFlags, 0}, {VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, 0}};
-  }
-  for (const auto& [required, avoid] : wanted) {
-    for (std::uint32_t i = 0; i < props.memoryTypeCount; ++i) {
-      const VkMemoryPropertyFlags f = props.memoryTypes[i].propertyFlags;
-      if ((allowedTypes & (1u << i)) && (f & required) == required && !(f & avoid)) {
-        return {i, f, props.memoryHeaps[props.memoryTypes[i].heapIndex].size};
-      }
-    }
-  }
-  return {};
-}
-
 GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use,
                      const std::string& label)
-    : device_(device), size_(std::max<VkDeviceSize>(size, 16)) {
+    : device_(device), size_(std::max<VkDeviceSize>(size, 16)), label_(label) {
   VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   info.size = size_;
   info.usage = usage;
@@ -78,38 +32,13 @@ GpuBuffer::GpuBuffer(const GpuDevice& device, VkDeviceSize size, VkBufferUsageFl
   }
   VK_CHECK(created);
   buffer_ = Buffer(device.device, buffer);
-
   VkMemoryRequirements req;
   vkGetBufferMemoryRequirements(device.device, buffer, &req);
-  const MemoryChoice choice = chooseMemory(device.physicalDevice, req.memoryTypeBits, use);
-  if (choice.type == UINT32_MAX) {
-    throw Error("cannot allocate " + util::formatBytes(req.size) + " for " + label +
-                ": the device has no suitable memory type");
-  }
-  VkPhysicalDeviceMaintenance3Properties m3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
-  VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &m3};
-  vkGetPhysicalDeviceProperties2(device.physicalDevice, &props2);
-  if (req.size > choice.heapSize || req.size > m3.maxMemoryAllocationSize) {
-    throw Error("cannot allocate " + util::formatBytes(req.size) + " for " + label + ": too little device memory (heap of " +
-                util::formatBytes(choice.heapSize) + ", largest single allocation " +
-                util::formatBytes(m3.maxMemoryAllocationSize) + ")");
-  }
-  charge_ = BudgetCharge(device.budget, req.size, label);
-  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  alloc.allocationSize = req.size;
-  alloc.memoryTypeIndex = choice.type;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  const VkResult result = vkAllocateMemory(device.device, &alloc, nullptr, &memory);
-  if (result == VK_ERROR_OUT_OF_DEVICE_MEMORY || result == VK_ERROR_OUT_OF_HOST_MEMORY) {
-    throw Error("cannot allocate " + util::formatBytes(req.size) + " for " + label + ": " + resultName(result) +
-                " (heap of " + util::formatBytes(choice.heapSize) + ")");
-  }
-  VK_CHECK(result);
-  memory_ = DeviceMemory(device.device, memory);
-  VK_CHECK(vkBindBufferMemory(device.device, buffer, memory, 0));
-  if (choice.flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) {
-    VK_CHECK(vkMapMemory(device.device, memory, 0, VK_WHOLE_SIZE, 0, &mapped_));
-    coherent_ = (choice.flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
+  memory_ = allocateMemory(device, req, use, label);
+  // One allocation per buffer, bound at 0: every offset alignment holds.
+  VK_CHECK(vkBindBufferMemory(device.device, buffer, memory_.memory.get(), 0));
+  if (use != MemoryUse::DeviceLocal || (memory_.flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)) {
+    mapped_ = mapMemory(device, memory_, label);
   }
 }
 
@@ -117,22 +46,27 @@ GpuBuffer::~GpuBuffer() = default;  // unmapped implicitly by vkFreeMemory
 GpuBuffer::GpuBuffer(GpuBuffer&& other) noexcept
     : device_(other.device_),
       size_(other.size_),
-      charge_(std::move(other.charge_)),
+      label_(std::move(other.label_)),
       memory_(std::move(other.memory_)),
       buffer_(std::move(other.buffer_)),
-      mapped_(std::exchange(other.mapped_, nullptr)),
-      coherent_(other.coherent_) {}
+      mapped_(std::exchange(other.mapped_, nullptr)) {}
 GpuBuffer& GpuBuffer::operator=(GpuBuffer&& other) noexcept {
   if (this != &other) {
     buffer_ = std::move(other.buffer_);
     memory_ = std::move(other.memory_);
-    charge_ = std::move(other.charge_);
     device_ = other.device_;
     size_ = other.size_;
+    label_ = std::move(other.label_);
     mapped_ = std::exchange(other.mapped_, nullptr);
-    coherent_ = other.coherent_;
   }
   return *this;
+}
+
+void GpuBuffer::flush(VkDeviceSize offset, VkDeviceSize size) const {
+  flushMemory(device_, memory_, offset, std::min(size, size_ - std::min(offset, size_)));
+}
+void GpuBuffer::invalidate(VkDeviceSize offset, VkDeviceSize size) const {
+  invalidateMemory(device_, memory_, offset, std::min(size, size_ - std::min(offset, size_)));
 }
 
 void GpuBuffer::upload(std::span<const std::byte> bytes, bool forceStaging) {
@@ -140,14 +74,11 @@ void GpuBuffer::upload(std::span<const std::byte> bytes, bool forceStaging) {
   if (bytes.empty()) return;
   if (mapped_ && !forceStaging) {
     std::memcpy(mapped_, bytes.data(), bytes.size());
-    if (!coherent_) {
-      VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, memory_.get(), 0, VK_WHOLE_SIZE};
-      VK_CHECK(vkFlushMappedMemoryRanges(device_.device, 1, &range));
-    }
+    flush(0, bytes.size());
     return;
   }
-  GpuBuffer staging(device_, bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::HostVisible,
-                    "a staging buffer");
+  GpuBuffer staging(device_, bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload,
+                    "a staging buffer for " + label_);
   staging.upload(bytes);
   submitOneShot(device_, [&](VkCommandBuffer cmd) {
     const VkBufferCopy region{0, 0, bytes.size()};
@@ -168,7 +99,8 @@ std::vector<std::byte> GpuBuffer::download(VkDeviceSize size, VkDeviceSize offse
   // a fence wait alone does not make them visible (Vulkan spec, "Host Write Ordering Guarantees").
   GpuBuffer staging;
   if (!mapped_) {
-    staging = GpuBuffer(device_, size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::HostVisible, "a read-back buffer");
+    staging = GpuBuffer(device_, size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::ReadBack,
+                        "a read-back buffer for " + label_);
   }
   submitOneShot(device_, [&](VkCommandBuffer cmd) {
     VkMemoryBarrier before{VK_STRUCTURE_TYPE_MEMORY_BARRIER, nullptr, VK_ACCESS_MEMORY_WRITE_BIT,
@@ -186,10 +118,7 @@ std::vector<std::byte> GpuBuffer::download(VkDeviceSize size, VkDeviceSize offse
     }
   });
   const GpuBuffer& source = mapped_ ? *this : staging;
-  if (!source.coherent_) {
-    VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE, nullptr, source.memory_.get(), 0, VK_WHOLE_SIZE};
-    VK_CHECK(vkInvalidateMappedMemoryRanges(device_.device, 1, &range));
-  }
+  source.invalidate(mapped_ ? offset : 0, size);
   std::memcpy(out.data(), static_cast<const std::byte*>(source.mapped_) + (mapped_ ? offset : 0), size);
   return out;
 }

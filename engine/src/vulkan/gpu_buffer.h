@@ -1,5 +1,6 @@
 #pragma once
-// A VkBuffer with its own memory allocation, plus upload and read-back through a one-shot submit.
+// A VkBuffer with its own memory allocation (device_memory.h places it), plus upload and read-back
+// through a one-shot submit.
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -9,39 +10,10 @@
 
 #include "sparsemorph/vulkan/gpu_device.h"
 #include "sparsemorph/vulkan/memory_budget.h"
+#include "vulkan/device_memory.h"
 #include "vulkan/vk_handles.h"
 
 namespace sparsemorph::vk {
-
-enum class MemoryUse {
-  DeviceLocal,  // GPU-only data; host-visible only where the device offers it (lavapipe, ReBAR)
-  HostVisible,  // written by the host every frame (weights)
-};
-
-// The one memory-type chooser (buffers and images): the first type, in the driver's order of
-// preference, that `allowedTypes` permits and that suits `use`. type is UINT32_MAX when none does.
-struct MemoryChoice {
-  std::uint32_t type = UINT32_MAX;
-  VkMemoryPropertyFlags flags = 0;
-  VkDeviceSize heapSize = 0;
-};
-MemoryChoice chooseMemory(VkPhysicalDevice physical, std::uint32_t allowedTypes, MemoryUse use);
-
-// One allocation's share of a DeviceMemoryBudget (GpuDevice::budget), given back when it goes.
-class BudgetCharge {
- public:
-  BudgetCharge() = default;
-  // Throws Error "cannot allocate <size> for <what>: out of device memory (budget ...)" when the
-  // budget refuses; nothing when `budget` is null.
-  BudgetCharge(DeviceMemoryBudget* budget, std::uint64_t bytes, const std::string& what);
-  ~BudgetCharge();
-  BudgetCharge(BudgetCharge&& other) noexcept;
-  BudgetCharge& operator=(BudgetCharge&& other) noexcept;
-
- private:
-  DeviceMemoryBudget* budget_ = nullptr;
-  std::uint64_t bytes_ = 0;
-};
 
 class GpuBuffer {
  public:
@@ -57,6 +29,10 @@ class GpuBuffer {
   VkDeviceSize size() const { return size_; }
   bool hostVisible() const { return mapped_ != nullptr; }
   void* mapped() const { return mapped_; }
+  // After host writes through mapped() / before host reads of what the device wrote: a flush or
+  // an invalidation of the range where the memory is not coherent, nothing where it is.
+  void flush(VkDeviceSize offset = 0, VkDeviceSize size = VK_WHOLE_SIZE) const;
+  void invalidate(VkDeviceSize offset = 0, VkDeviceSize size = VK_WHOLE_SIZE) const;
 
   // Copies `bytes` to the start of the buffer: a memcpy when host-visible (and not forced),
   // else a staging buffer and a copy on the device's queue. Needs TRANSFER_DST usage for staging.
@@ -67,11 +43,10 @@ class GpuBuffer {
  private:
   GpuDevice device_{};
   VkDeviceSize size_ = 0;
-  BudgetCharge charge_;  // released after the memory (members go in reverse order)
-  DeviceMemory memory_;
+  std::string label_;        // names the buffer in the errors of its staging and read-back
+  MemoryAllocation memory_;  // released after the buffer (members go in reverse order)
   Buffer buffer_;
   void* mapped_ = nullptr;
-  bool coherent_ = true;
 };
 
 // Records with `record` into a one-time command buffer on the device's queue, submits, waits.

@@ -25,19 +25,9 @@ GpuImage createImage(const GpuDevice& device, VkFormat format, VkImageUsageFlags
   out.image = Image(device.device, raw);
   VkMemoryRequirements req;
   vkGetImageMemoryRequirements(device.device, raw, &req);
-  const MemoryChoice choice = chooseMemory(device.physicalDevice, req.memoryTypeBits, MemoryUse::DeviceLocal);
-  const std::string what = util::formatBytes(req.size) + " for the " + label + " (" + std::to_string(width) + "x" +
-                           std::to_string(height) + ")";
-  if (choice.type == UINT32_MAX) throw Error("cannot allocate " + what + ": the device has no suitable memory type");
-  out.charge = BudgetCharge(device.budget, req.size, "the " + label);
-  VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-  alloc.allocationSize = req.size;
-  alloc.memoryTypeIndex = choice.type;
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  const VkResult result = vkAllocateMemory(device.device, &alloc, nullptr, &memory);
-  if (result != VK_SUCCESS) throw Error("cannot allocate " + what + ": " + resultName(result));
-  out.memory = DeviceMemory(device.device, memory);
-  VK_CHECK(vkBindImageMemory(device.device, raw, memory, 0));
+  out.memory = allocateMemory(device, req, MemoryUse::DeviceLocal,
+                              "the " + label + " (" + std::to_string(width) + "x" + std::to_string(height) + ")");
+  VK_CHECK(vkBindImageMemory(device.device, raw, out.memory.memory.get(), 0));
   VkImageViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
   viewInfo.image = raw;
   viewInfo.viewType = VK_IMAGE_VIEW_TYPE_2D;
@@ -68,7 +58,7 @@ GpuImage uploadSampledImage(const GpuDevice& device, std::uint32_t width, std::u
                             std::span<const std::uint8_t> rgba, const std::string& label) {
   GpuImage image = createImage(device, VK_FORMAT_R8G8B8A8_SRGB, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                                VK_SAMPLE_COUNT_1_BIT, width, height, VK_IMAGE_ASPECT_COLOR_BIT, label);
-  GpuBuffer staging(device, rgba.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::HostVisible,
+  GpuBuffer staging(device, rgba.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload,
                     "a staging buffer for the " + label);
   staging.upload(std::as_bytes(rgba));
   submitOneShot(device, [&](VkCommandBuffer cmd) {

@@ -6,15 +6,14 @@
 #include <string>
 
 #include "sparsemorph/vulkan/gpu_device.h"
-#include "vulkan/gpu_buffer.h"  // BudgetCharge
+#include "vulkan/device_memory.h"
 #include "vulkan/vk_handles.h"
 
 namespace sparsemorph::vk {
 
 struct GpuImage {
-  BudgetCharge charge;  // released after the memory
+  MemoryAllocation memory;  // freed after the image
   Image image;
-  DeviceMemory memory;
   ImageView view;
 };
 

@@ -2,6 +2,9 @@
 
 #include <vector>
 
+#include "sparsemorph/error.h"
+#include "sparsemorph/vulkan/device_info.h"
+#include "vulkan/device_memory.h"
 #include "vulkan/vk_check.h"
 
 namespace sparsemorph::vk {
@@ -78,20 +81,48 @@ SingleDescriptorSet allocateSingleSet(VkDevice device, VkDescriptorSetLayout lay
   return out;
 }
 
-BufferView createBufferView(VkDevice device, VkBuffer buffer, VkFormat format) {
+BufferView createBufferView(const GpuDevice& device, const GpuBuffer& buffer, VkFormat format) {
+  const std::uint64_t texelBytes = format == VK_FORMAT_R32G32B32A32_UINT || format == VK_FORMAT_R32G32B32A32_SFLOAT ? 16 : 4;
+  if (device.info) {
+    const DeviceInfo& info = *device.info;
+    if (!(formatProperties(device, format).bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT)) {
+      throw Error("vkCreateBufferView: '" + std::string(info.properties.deviceName) + "' cannot read format " +
+                  std::to_string(format) + " as a uniform texel buffer");
+    }
+    checkLimit(device, "vkCreateBufferView (" + std::to_string(buffer.size() / texelBytes) + " texels)",
+               "maxTexelBufferElements", info.properties.limits.maxTexelBufferElements, buffer.size() / texelBytes);
+  }
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-  info.buffer = buffer;
+  info.buffer = buffer.get();
   info.format = format;
   info.range = VK_WHOLE_SIZE;
   VkBufferView raw = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateBufferView(device, &info, nullptr, &raw));
-  return BufferView(device, raw);
+  VK_CHECK(vkCreateBufferView(device.device, &info, nullptr, &raw));
+  return BufferView(device.device, raw);
 }
 
-void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const DescriptorWrite> writes) {
+namespace {
+void checkBufferInfo(const GpuDevice& device, VkDescriptorType type, const VkDescriptorBufferInfo& b) {
+  const VkPhysicalDeviceLimits& limits = device.info->properties.limits;
+  const bool uniform = type == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER || type == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
+  checkAlignment(device, "vkUpdateDescriptorSets", b.offset,
+                 uniform ? limits.minUniformBufferOffsetAlignment : limits.minStorageBufferOffsetAlignment,
+                 uniform ? "minUniformBufferOffsetAlignment" : "minStorageBufferOffsetAlignment");
+  if (b.range != VK_WHOLE_SIZE) {
+    checkLimit(device, "vkUpdateDescriptorSets (a range of " + std::to_string(b.range) + " bytes)",
+               uniform ? "maxUniformBufferRange" : "maxStorageBufferRange",
+               uniform ? limits.maxUniformBufferRange : limits.maxStorageBufferRange, b.range);
+  }
+}
+}  // namespace
+
+void writeDescriptors(const GpuDevice& device, VkDescriptorSet set, std::span<const DescriptorWrite> writes) {
   std::vector<VkWriteDescriptorSet> out;
   out.reserve(writes.size());
   for (const DescriptorWrite& w : writes) {
+    if (device.info) {
+      for (const VkDescriptorBufferInfo& b : w.buffers) checkBufferInfo(device, w.type, b);
+    }
     VkWriteDescriptorSet v{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     v.dstSet = set;
     v.dstBinding = w.binding;
@@ -103,7 +134,7 @@ void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const Desc
     v.pTexelBufferView = texel ? w.texels.data() : nullptr;
     out.push_back(v);
   }
-  vkUpdateDescriptorSets(device, static_cast<std::uint32_t>(out.size()), out.data(), 0, nullptr);
+  vkUpdateDescriptorSets(device.device, static_cast<std::uint32_t>(out.size()), out.data(), 0, nullptr);
 }
 
 }  // namespace sparsemorph::vk

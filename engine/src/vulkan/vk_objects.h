@@ -5,6 +5,8 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sparsemorph/vulkan/gpu_device.h"
+#include "vulkan/gpu_buffer.h"
 #include "vulkan/vk_handles.h"
 
 namespace sparsemorph::vk {
@@ -17,8 +19,10 @@ PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLa
 Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                const VkSpecializationInfo* specialization = nullptr);
 
-// A texel-buffer view of the whole of `buffer` as `format` (uniform texel buffer usage).
-BufferView createBufferView(VkDevice device, VkBuffer buffer, VkFormat format);
+// A texel-buffer view of the whole of `buffer` as `format` (uniform texel buffer usage). Error when
+// the device cannot read `format` as a uniform texel buffer or the buffer holds more texels than
+// maxTexelBufferElements (the device as its profile presents it).
+BufferView createBufferView(const GpuDevice& device, const GpuBuffer& buffer, VkFormat format);
 
 DescriptorPool createDescriptorPool(VkDevice device, std::uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes);
 VkDescriptorSet allocateSet(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout);
@@ -40,6 +44,8 @@ struct DescriptorWrite {
   const VkDescriptorImageInfo* image = nullptr;
   std::span<const VkBufferView> texels;
 };
-void writeDescriptors(VkDevice device, VkDescriptorSet set, std::span<const DescriptorWrite> writes);
+// Under a device profile each buffer's offset and range are checked against its alignment and
+// range limits first (the validation layer checks only the real device's).
+void writeDescriptors(const GpuDevice& device, VkDescriptorSet set, std::span<const DescriptorWrite> writes);
 
 }  // namespace sparsemorph::vk

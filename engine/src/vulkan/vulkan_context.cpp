@@ -1,6 +1,7 @@
 #include "sparsemorph/vulkan/context.h"
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -36,6 +37,11 @@ bool envFlag(const char* name) {
   return value && *value && std::strcmp(value, "0") != 0;
 }
 
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
 bool layerAvailable(const char* name) {
   std::uint32_t count = 0;
   vkEnumerateInstanceLayerProperties(&count, nullptr);
@@ -62,7 +68,8 @@ struct Context::Impl {
   VkInstance instance = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
   GpuDevice device{};
-  VkPhysicalDeviceProperties properties{};
+  DeviceInfo info;  // the device as presented (GpuDevice::info points here under a profile)
+  VkPhysicalDeviceProperties& properties = info.properties;
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
   bool validation = false;
   bool printMessages = true;
@@ -135,10 +142,14 @@ struct Context::Impl {
                                 VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     messengerInfo.pfnUserCallback = &Impl::onMessage;
     messengerInfo.pUserData = this;
-    const VkValidationFeatureEnableEXT syncValidation = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+    // SPARSEMORPH_GPU_VALIDATION=1: GPU-assisted validation (shader out-of-bounds reads of storage
+    // and texel buffers) in place of synchronization validation, which the layer runs apart.
+    const bool gpuAssisted = envFlag("SPARSEMORPH_GPU_VALIDATION");
+    const VkValidationFeatureEnableEXT enables[] = {gpuAssisted ? VK_VALIDATION_FEATURE_ENABLE_GPU_ASSISTED_EXT
+                                                                : VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
     VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
     features.enabledValidationFeatureCount = 1;
-    features.pEnabledValidationFeatures = &syncValidation;
+    features.pEnabledValidationFeatures = enables;
 
     VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     info.pApplicationInfo = &app;
@@ -146,7 +157,7 @@ struct Context::Impl {
       layers.push_back(kValidationLayer);
       extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
       // The messenger in pNext also reports what happens inside vkCreate/DestroyInstance.
-      if (options.synchronizationValidation) {
+      if (options.synchronizationValidation || gpuAssisted) {
         features.pNext = &messengerInfo;
         info.pNext = &features;
       } else {
@@ -207,20 +218,55 @@ struct Context::Impl {
       for (VkPhysicalDevice d : devices) {
         VkPhysicalDeviceProperties p;
         vkGetPhysicalDeviceProperties(d, &p);
-        if (std::strstr(p.deviceName, name.c_str())) return d;
+        if (lower(p.deviceName).find(lower(name)) != std::string::npos) return d;
       }
       throw Error("no Vulkan device's name contains '" + name + "'; devices:" + available);
     }
-    for (VkPhysicalDevice d : devices) {  // lavapipe by default: the same results on every machine
-      VkPhysicalDeviceProperties p;
-      vkGetPhysicalDeviceProperties(d, &p);
-      if (p.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) return d;
+    // The fastest kind present; of one kind, the most device-local memory.
+    const auto rank = [](VkPhysicalDevice d) {
+      const DeviceInfo info = queryPhysicalDevice(d);
+      int kind = 0;
+      switch (info.properties.deviceType) {
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: kind = 4; break;
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: kind = 3; break;
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: kind = 2; break;
+        case VK_PHYSICAL_DEVICE_TYPE_CPU: kind = 1; break;
+        default: break;
+      }
+      VkDeviceSize local = 0;
+      for (std::uint32_t h = 0; h < info.memory.memoryHeapCount; ++h) {
+        if (info.memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) local += info.memory.memoryHeaps[h].size;
+      }
+      return std::pair<int, VkDeviceSize>(kind, local);
+    };
+    return *std::max_element(devices.begin(), devices.end(),
+                             [&](VkPhysicalDevice a, VkPhysicalDevice b) { return rank(a) < rank(b); });
+  }
+
+  // The extensions the caller asked for (an Error naming a missing one), and VK_EXT_memory_budget
+  // where offered (heap room for memory placement). The strings live in `options` and static data.
+  std::vector<const char*> deviceExtensions(VkPhysicalDevice physical, const ContextOptions& options) const {
+    std::uint32_t available = 0;
+    vkEnumerateDeviceExtensionProperties(physical, nullptr, &available, nullptr);
+    std::vector<VkExtensionProperties> offered(available);
+    vkEnumerateDeviceExtensionProperties(physical, nullptr, &available, offered.data());
+    std::vector<const char*> extensions;
+    if (info.memoryBudgetExtension) extensions.push_back(VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);  // heap room
+    for (const std::string& e : options.deviceExtensions) {
+      if (e == VK_EXT_MEMORY_BUDGET_EXTENSION_NAME && info.memoryBudgetExtension) continue;
+      const bool has = std::any_of(offered.begin(), offered.end(),
+                                   [&](const VkExtensionProperties& p) { return e == p.extensionName; });
+      if (!has) throw Error(std::string("device '") + properties.deviceName + "' lacks the extension " + e);
+      extensions.push_back(e.c_str());
     }
-    return devices.front();
+    return extensions;
   }
 
   void createDevice(VkPhysicalDevice physical, const ContextOptions& options) {
-    vkGetPhysicalDeviceProperties(physical, &properties);
+    info = queryPhysicalDevice(physical);
+    std::string profile = options.profile;
+    if (const char* env = std::getenv("SPARSEMORPH_DEVICE_PROFILE"); profile.empty() && env && *env) profile = env;
+    if (!profile.empty()) info = applyDeviceProfile(info, profile);
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &driver};
     vkGetPhysicalDeviceProperties2(physical, &props2);
     if (properties.apiVersion < VK_API_VERSION_1_2) {
@@ -231,7 +277,7 @@ struct Context::Impl {
     // Everything the library can use that the device offers, or exactly what the caller asked for
     // (a test standing in for a device without some feature). A method that needs more refuses
     // by name when it is made (MethodInfo::needs).
-    const DeviceFeatures supported = supportedFeatures(physical);
+    const DeviceFeatures supported = info.supported;  // under a profile, what it has
     DeviceFeatures enable = options.features.value_or(DeviceFeatures{});
     if (!options.features) {
       enable = libraryFeatures();
@@ -244,13 +290,12 @@ struct Context::Impl {
     } else {
       GpuDevice probe;
       probe.physicalDevice = physical;
+      probe.info = &info;
       requireFeatures(probe, enable, "the context");
     }
     enable.subgroupArithmetic = supported.subgroupArithmetic;
-    std::uint32_t familyCount = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(physical, &familyCount, nullptr);
-    std::vector<VkQueueFamilyProperties> families(familyCount);
-    vkGetPhysicalDeviceQueueFamilyProperties(physical, &familyCount, families.data());
+    const std::vector<VkQueueFamilyProperties>& families = info.queueFamilies;
+    const auto familyCount = static_cast<std::uint32_t>(families.size());
     std::uint32_t family = UINT32_MAX;
     for (std::uint32_t i = 0; i < familyCount && family == UINT32_MAX; ++i) {
       const VkQueueFlags want = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
@@ -274,25 +319,20 @@ struct Context::Impl {
     features.features.shaderInt64 = enable.shaderInt64;
     features.features.shaderStorageBufferArrayDynamicIndexing = enable.storageBufferArrayDynamicIndexing;
     features.features.fillModeNonSolid = enable.fillModeNonSolid;
-    VkDeviceCreateInfo info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
-    info.queueCreateInfoCount = 1;
-    info.pQueueCreateInfos = &queueInfo;
-    std::uint32_t available = 0;
-    vkEnumerateDeviceExtensionProperties(physical, nullptr, &available, nullptr);
-    std::vector<VkExtensionProperties> offered(available);
-    vkEnumerateDeviceExtensionProperties(physical, nullptr, &available, offered.data());
-    std::vector<const char*> extensions;
-    for (const std::string& e : options.deviceExtensions) {
-      const bool has = std::any_of(offered.begin(), offered.end(),
-                                   [&](const VkExtensionProperties& p) { return e == p.extensionName; });
-      if (!has) throw Error(std::string("device '") + properties.deviceName + "' lacks the extension " + e);
-      extensions.push_back(e.c_str());
-    }
-    info.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
-    info.ppEnabledExtensionNames = extensions.data();
-    VK_CHECK(vkCreateDevice(physical, &info, nullptr, &device.device));
+    VkDeviceCreateInfo createInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    createInfo.queueCreateInfoCount = 1;
+    createInfo.pQueueCreateInfos = &queueInfo;
+    const std::vector<const char*> extensions = deviceExtensions(physical, options);
+    createInfo.enabledExtensionCount = static_cast<std::uint32_t>(extensions.size());
+    createInfo.ppEnabledExtensionNames = extensions.data();
+    VK_CHECK(vkCreateDevice(physical, &createInfo, nullptr, &device.device));
     device.physicalDevice = physical;
-    device.enabled = enabledFeatures(physical, info);
+    device.enabled = enabledFeatures(physical, createInfo);
+    if (!info.profile.empty()) {
+      device.info = &info;
+      const std::string presented = std::string(info.properties.deviceName) + " as " + info.profile;
+      std::snprintf(info.properties.deviceName, sizeof info.properties.deviceName, "%s", presented.c_str());
+    }
     device.queueFamilyIndex = family;
     vkGetDeviceQueue(device.device, family, 0, &device.queue);
   }
@@ -308,6 +348,7 @@ Context::~Context() = default;
 const GpuDevice& Context::device() const { return impl_->device; }
 VkInstance Context::instance() const { return impl_->instance; }
 const VkPhysicalDeviceProperties& Context::properties() const { return impl_->properties; }
+const DeviceInfo& Context::info() const { return impl_->info; }
 std::string Context::deviceName() const { return impl_->properties.deviceName; }
 std::string Context::driverDescription() const {
   return std::string(impl_->driver.driverName) + " " + impl_->driver.driverInfo;

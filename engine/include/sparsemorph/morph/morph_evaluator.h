@@ -56,10 +56,12 @@ struct RecordOptions {
   bool finalize = true;  // write outputVertexBuffer(); off when a vertex shader adds the deltas
   bool skin = true;      // finalize skins the instances whose joints were set; off: the morph alone
   // Who reads the results after record(); a barrier from the morph passes to these is recorded.
+  // The renderer's vertex stage reads MorphState as a uniform block: UNIFORM_READ, which
+  // SHADER_READ does not cover (it covers storage and sampled reads).
   VkPipelineStageFlags dstStageMask = VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
                                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
-  VkAccessFlags dstAccessMask =
-      VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+  VkAccessFlags dstAccessMask = VK_ACCESS_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_SHADER_READ_BIT |
+                                VK_ACCESS_UNIFORM_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
 };
 
 // Bytes of one sparse delta record on the GPU: 16, or 32 for a mesh with tangents.

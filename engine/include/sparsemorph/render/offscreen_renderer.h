@@ -69,12 +69,16 @@ struct FrameTimings {
   bool gpuTimestamps = false;
 };
 
+// The depth format the renderer uses: D32_SFLOAT where the device has it as a depth attachment it
+// can copy from, else D16_UNORM (the one depth format every device has).
+VkFormat depthFormat(const GpuDevice& device);
 // The offscreen targets' formats, and so those the renderer's pipelines are made for.
-RenderTargetFormat offscreenTargetFormat(std::uint32_t samples);
+RenderTargetFormat offscreenTargetFormat(const GpuDevice& device, std::uint32_t samples);
 
 class OffscreenRenderer {
  public:
-  // Throws Error for a size outside 1..16384 each way, an unsupported sample count, or a device
+  // Throws Error for a size outside 1..maxImageDimension2D (and the framebuffer's limits) each
+  // way, an unsupported sample count, or a device
   // without what the renderer needs (the message names the setting and the device).
   OffscreenRenderer(const GpuDevice& device, const RenderSettings& settings);
   ~OffscreenRenderer();

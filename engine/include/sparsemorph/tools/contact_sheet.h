@@ -9,6 +9,7 @@
 #include "sparsemorph/assets/morph_asset.h"
 #include "sparsemorph/render/image.h"
 #include "sparsemorph/render/offscreen_renderer.h"
+#include "sparsemorph/scene/posed_scene.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {
@@ -17,7 +18,8 @@ namespace sparsemorph {
 // of `columns` (0: about square), each labelled with the target's name. Every tile uses one
 // camera, framed on all the poses. Throws Error when the sheet would exceed 16384 pixels a side
 // or the label font (DejaVu Sans) is missing.
+// `scene` says how the poses are morphed (its method: the tools' --method).
 Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const RenderSettings& tile,
-                         std::uint32_t columns = 0);
+                         std::uint32_t columns = 0, const SceneOptions& scene = {});
 
 }  // namespace sparsemorph

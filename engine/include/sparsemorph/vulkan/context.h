@@ -1,5 +1,5 @@
 #pragma once
-// A headless Context that makes a device the library can use (lavapipe by default), with the
+// A headless Context that makes a device the library can use (the fastest present by default), with the
 // Khronos validation layer on request, for tools and tests. Engines bring their own GpuDevice.
 #include <cstdint>
 #include <functional>
@@ -10,6 +10,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include "sparsemorph/vulkan/device_info.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {
@@ -21,11 +22,16 @@ enum class Validation {
 };
 
 struct ContextOptions {
-  // Device choice: a substring of the device name, or an index in vkEnumeratePhysicalDevices
-  // order. Empty / -1: SPARSEMORPH_DEVICE (name or index) if set, else the first CPU device
-  // (lavapipe), else the first device.
+  // Device choice: a substring of the device name (case ignored), or an index in
+  // vkEnumeratePhysicalDevices order. Empty / -1: SPARSEMORPH_DEVICE (name or index) if set, else
+  // the fastest kind present: a discrete GPU, then integrated, virtual, CPU (lavapipe); devices of
+  // one kind by the size of their device-local memory. The tests pin lavapipe (SPARSEMORPH_DEVICE).
   std::string deviceName;
   int deviceIndex = -1;
+  // A device profile (device_info.h) the device is presented as: "vulkan-minimum",
+  // "nvidia-like", ... Empty: SPARSEMORPH_DEVICE_PROFILE if set, else the device as it is. An
+  // unknown name is a RequestError listing them.
+  std::string profile;
   Validation validation = Validation::FromEnvironment;
   bool synchronizationValidation = true;  // applies when validation is on
   bool printMessages = true;              // echo validation messages to stderr
@@ -48,7 +54,8 @@ class Context {
 
   const GpuDevice& device() const;
   VkInstance instance() const;
-  const VkPhysicalDeviceProperties& properties() const;
+  const VkPhysicalDeviceProperties& properties() const;  // as the profile presents it, if any
+  const DeviceInfo& info() const;                         // everything the library reads of the device
   std::string deviceName() const;
   std::string driverDescription() const;  // driver name and info, e.g. "llvmpipe Mesa 22.3.6 ..."
 

@@ -14,6 +14,7 @@
 namespace sparsemorph {
 
 class DeviceMemoryBudget;  // memory_budget.h
+struct DeviceInfo;          // device_info.h
 
 // Device features the library's shaders and pipelines may use. Each morph method says which it
 // needs (MethodInfo::needs); a GpuDevice says which its VkDevice was created with.
@@ -40,11 +41,16 @@ struct GpuDevice {
   // info), checked before a method or the renderer makes a pipeline that uses one. Unset: what
   // the physical device supports is assumed enabled. Context sets it.
   std::optional<DeviceFeatures> enabled;
+  // Optional: the device as a profile presents it (device_info.h); Context sets it under
+  // SPARSEMORPH_DEVICE_PROFILE. Null: the physical device as it is. Must outlive the device.
+  const DeviceInfo* info = nullptr;
 };
 
 // What the physical device supports (subgroupArithmetic: basic and arithmetic subgroup operations
 // in compute shaders; dynamicRendering: Vulkan 1.3 or VK_KHR_dynamic_rendering's feature).
 DeviceFeatures supportedFeatures(VkPhysicalDevice physicalDevice);
+// The same, as the device's profile presents it (GpuDevice::info), else of its physical device.
+DeviceFeatures supportedFeatures(const GpuDevice& device);
 // The features a VkDeviceCreateInfo enables: pEnabledFeatures or a VkPhysicalDeviceFeatures2 in
 // its pNext chain, and the Vulkan 1.2 / 1.3 feature structs there. Subgroup arithmetic, a
 // property, is taken from `physicalDevice`.
