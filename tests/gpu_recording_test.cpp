@@ -17,9 +17,9 @@ constexpr std::uint32_t kWidth = 160;
 constexpr std::uint32_t kHeight = 120;
 
 // Draws `items` with `renderer` into colour and depth images created here, in a command buffer
-// recorded here, and reads the colour back.
+// recorded here, and reads the colour back; prepare() first unless told not to.
 Image renderIntoOwnTarget(const GpuDevice& device, MeshRenderer& renderer, std::span<const DrawItem> items,
-                          const RenderSettings& settings, const Bounds& framing) {
+                          const RenderSettings& settings, const Bounds& framing, bool prepareFirst = true) {
   const RenderTargetFormat format = renderer.options().target;
   vk::GpuImage color = vk::createImage(device, format.color,
                                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
@@ -32,7 +32,7 @@ Image renderIntoOwnTarget(const GpuDevice& device, MeshRenderer& renderer, std::
   view.camera = frameCamera(settings.camera, framing, float(kWidth) / float(kHeight));
   view.viewport = {0.0f, 0.0f, float(kWidth), float(kHeight), 0.0f, 1.0f};
   view.scissor = {{0, 0}, {kWidth, kHeight}};
-  renderer.prepare(items);
+  if (prepareFirst) renderer.prepare(items);
   vk::submitOneShot(device, [&](VkCommandBuffer cmd) {
     MeshRenderer::recordMorphs(cmd, items);
     vk::imageBarrier(cmd, color.image.get(), VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
@@ -105,6 +105,36 @@ TEST_F(GpuTest, RecordingIntoTheCallersRenderingGivesTheOffscreenPixels) {
     EXPECT_NE(renderIntoOwnTarget(context().device(), renderer, rest.drawItems(), settings, scene.bounds(weights)).rgba,
               own.rgba)
         << method;
+  }
+}
+
+// prepare() makes every pipeline a morph can switch to (its vertexInputVariants and the plain
+// one): an animation through idle, one-target, every-target and animated poses then creates none.
+TEST_F(GpuTest, AfterPrepareNoFrameOfAnAnimationMakesAPipeline) {
+  const MorphAsset asset = loadGltf(std::filesystem::path(SPARSEMORPH_SOURCE_DIR) / "assets/head/head.glb");
+  std::vector<std::vector<std::vector<float>>> poses = {resolveMeshWeights(asset, {})};
+  poses.push_back(resolveMeshWeights(asset, {.namedWeights = {{"jawOpen", 1.0f}}}));
+  poses.push_back(poses[0]);
+  for (float& w : poses.back()[0]) w = 1.0f;  // every target: sparse-vertex takes records in pairs
+  for (float t = 0.0f; t < 4.0f; t += 0.5f) poses.push_back(resolveMeshWeights(asset, {.time = t}));
+  poses.push_back(poses[0]);  // idle again
+  RenderSettings settings;
+  settings.width = kWidth;
+  settings.height = kHeight;
+  for (const char* method : {"sparse", "sparse-vertex", "dense-attribute", "dense-compute", "cpu"}) {
+    SceneOptions options{method};
+    options.methodOptions.binding = AttributeBinding::ActiveTargets;  // dense-attribute: slot counts vary
+    PosedScene scene(context().device(), asset, options);
+    scene.setWeights(poses[0]);
+    MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(context().device(), 1), .wireframe = true});
+    renderer.prepare(scene.drawItems());
+    const std::size_t prepared = renderer.pipelineCount();
+    EXPECT_GE(prepared, 2u) << method << ": fill and wireframe at least";
+    for (std::size_t p = 0; p < poses.size(); ++p) {
+      scene.setWeights(poses[p]);
+      renderIntoOwnTarget(context().device(), renderer, scene.drawItems(), settings, scene.bounds(poses[p]), false);
+      EXPECT_EQ(renderer.pipelineCount(), prepared) << method << ", pose " << p;
+    }
   }
 }
 

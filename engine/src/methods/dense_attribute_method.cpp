@@ -36,6 +36,20 @@ class DenseAttributeMorph final : public MeshMorph {
     return in;
   }
 
+  // One pipeline per bound-slot count: as weights change, 1 to the slot limit may be bound
+  // (the slots' contents are the draw's, not the pipeline's).
+  std::vector<VertexInputs> vertexInputVariants() const override {
+    variantSlots_.assign(dense_.attributeSlotLimit(), AttributeSlot{});
+    std::vector<VertexInputs> out;
+    for (std::size_t n = 1; n <= variantSlots_.size(); ++n) {
+      VertexInputs in{VertexInputs::Kind::AddAttributes, gpu_.baseVertexBuffer()};
+      in.slots = std::span<const AttributeSlot>(variantSlots_.data(), n);
+      in.attributeLayout = layout_;
+      out.push_back(in);
+    }
+    return out;
+  }
+
   // The vertex shader's sum is stored nowhere. The same records, scales and order run through the
   // dense compute pass with only the bound targets' weights give what it drew.
   std::vector<MorphVertex> readBack() override {
@@ -68,6 +82,7 @@ class DenseAttributeMorph final : public MeshMorph {
   GpuMesh gpu_;
   AttributeBinding binding_;
   AttributeLayout layout_;
+  mutable std::vector<AttributeSlot> variantSlots_;  // vertexInputVariants()' slot counts
   std::uint32_t targets_;
   DenseMorphTargets dense_;
   std::vector<float> weights_;

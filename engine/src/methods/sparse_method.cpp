@@ -65,6 +65,13 @@ class SparseMorph final : public MeshMorph {
 
   VertexInputs vertexInputs() const override {
     if (batch_->idle(member_)) return {VertexInputs::Kind::Vertices, evaluator_->baseVertexBuffer()};
+    return morphedInputs();
+  }
+  // Idle weights draw the plain base (which MeshRenderer::prepare makes anyway); any other the
+  // finalized vertices or the fused accumulator.
+  std::vector<VertexInputs> vertexInputVariants() const override { return {morphedInputs()}; }
+
+  VertexInputs morphedInputs() const {
     if (!fused_) {
       VertexInputs in{VertexInputs::Kind::Vertices, batch_->outputVertexBuffer()};
       in.verticesOffset = batch_->outputOffset(member_);

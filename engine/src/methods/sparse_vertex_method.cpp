@@ -325,6 +325,27 @@ class SparseVertexMorph final : public MeshMorph {
     return in;
   }
 
+  // Fused: the shader variant for mapped or host-set weights, records one or two at a time
+  // (setVariant switches between them with the weights).
+  std::vector<VertexInputs> vertexInputVariants() const override {
+    if (!fused_) return {VertexInputs{VertexInputs::Kind::Vertices, output_.get()}};
+    variantPrograms_.clear();
+    for (const bool mapped : {false, true}) {
+      for (const bool pairs : {false, true}) {
+        VertexProgram p = program_;
+        p.spirv = kSparseVertexShaders[variantOf(*mesh_, mapped, pairs)];
+        variantPrograms_.push_back(p);
+      }
+    }
+    std::vector<VertexInputs> out;
+    for (const VertexProgram& p : variantPrograms_) {
+      VertexInputs in{VertexInputs::Kind::Program, mesh_->base.baseVertexBuffer()};
+      in.program = &p;
+      out.push_back(in);
+    }
+    return out;
+  }
+
   std::vector<MorphVertex> readBack() override {
     if (!output_.get()) createPose();
     vk::submitOneShot(mesh_->base.device(), [&](VkCommandBuffer cmd) {
@@ -431,6 +452,7 @@ class SparseVertexMorph final : public MeshMorph {
 
   std::shared_ptr<const SparseVertexMesh> mesh_;
   bool fused_;
+  mutable std::vector<VertexProgram> variantPrograms_;  // vertexInputVariants()' programs
   std::uint32_t maxGroupsX_ = 65535;  // maxComputeWorkGroupCount[0]: the pose dispatch is clamped to it
   bool idle_ = true;
   vk::GpuBuffer active_, scales_, params_, weights_;

@@ -397,15 +397,22 @@ MeshRenderer::~MeshRenderer() = default;
 
 void MeshRenderer::prepare(std::span<const DrawItem> items) {
   impl_->prepare(items);
-  // The plain-vertices pipelines too: a sparse morph whose weights go idle draws its base with
-  // them, and creating one mid-animation would stall that frame.
+  // Every variant the morph may switch to as weights change, and the plain-vertices pipelines (a
+  // morph whose weights go idle draws its base with them; a split draw its still triangles):
+  // creating one mid-animation would stall that frame.
   for (const DrawItem& item : items) {
-    const bool uvs = Impl::morphOf(item).geometry().uvs != VK_NULL_HANDLE;
-    const VertexInputs plain{VertexInputs::Kind::Vertices};
-    impl_->pipeline(render::pipelineKeyOf(plain, item, uvs, false), plain);
-    if (impl_->options.wireframe) impl_->pipeline(render::pipelineKeyOf(plain, item, uvs, true), plain);
+    const MeshMorph& morph = Impl::morphOf(item);
+    const bool uvs = morph.geometry().uvs != VK_NULL_HANDLE;
+    std::vector<VertexInputs> variants = morph.vertexInputVariants();
+    variants.push_back({VertexInputs::Kind::Vertices});
+    for (const VertexInputs& in : variants) {
+      impl_->pipeline(render::pipelineKeyOf(in, item, uvs, false), in);
+      if (impl_->options.wireframe) impl_->pipeline(render::pipelineKeyOf(in, item, uvs, true), in);
+    }
   }
 }
+
+std::size_t MeshRenderer::pipelineCount() const { return impl_->pipelines.size(); }
 
 void MeshRenderer::recordMorphs(VkCommandBuffer cmd, std::span<const DrawItem> items) {
   // One record per pass group (a batch of sparse morphs records all of them); each ends in a

@@ -177,6 +177,10 @@ class MeshMorph {
   // records one of each key per frame (MeshRenderer::recordMorphs does). Alone: the morph itself.
   virtual const void* passGroup() const { return this; }
   virtual VertexInputs vertexInputs() const = 0;
+  // Every vertex input vertexInputs() may give for some weights (the shader variants a method
+  // switches between as weights change), so that MeshRenderer::prepare() makes all their
+  // pipelines ahead and no frame of an animation compiles one. Default: the current one.
+  virtual std::vector<VertexInputs> vertexInputVariants() const { return {vertexInputs()}; }
   // The vertices this method draws for the weights last set, evaluated and read back (blocking,
   // on the device's queue), before any skinning: for tests, tools and morphbench's check against
   // the reference.

@@ -85,6 +85,9 @@ class MeshRenderer {
   // falls back to) and uploads their textures (blocking, on the device's queue). record() does it for anything missing; calling it first keeps that work out
   // of a frame.
   void prepare(std::span<const DrawItem> items);
+  // The graphics pipelines made so far: after prepare(), record() makes no more for the same
+  // items, whatever their weights (tests/gpu_recording_test.cpp counts them).
+  std::size_t pipelineCount() const;
 
   // Outside any render pass, before the rendering that draws the items: every item's morph
   // passes, each ending in a barrier to the vertex stages; morphs of one pass group (a batch,
