@@ -34,6 +34,7 @@ add_library(sparsemorph_core
   src/render/offscreen_renderer.cpp
   src/render/render_pipelines.cpp
   src/util/base64.cpp
+  src/util/cache_dir.cpp
   src/util/text_format.cpp
   src/vulkan/device_info.cpp
   src/vulkan/device_memory.cpp

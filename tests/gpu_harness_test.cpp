@@ -3,7 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
 #include "gpu_test_support.h"
+#include "temp_dir.h"
 #include "vulkan/vk_check.h"
 
 namespace sparsemorph::test {
@@ -93,6 +98,62 @@ TEST(DeviceChoice, ByIndexAndByName) {
   EXPECT_FALSE(a.deviceName().empty());
   EXPECT_TRUE(missingDeviceFeatures(a.device().physicalDevice).empty());
   EXPECT_FALSE(Context::listDevices().empty());
+  // Names match ignoring case.
+  ContextOptions upper;
+  upper.deviceName = "LLVMPIPE";
+  upper.validation = Validation::Off;
+  EXPECT_THAT(Context(upper).deviceName(), HasSubstr("llvmpipe"));
+}
+
+// The pipeline cache is written to the cache directory when a Context goes and read by the next;
+// a file that is not this device's cache is ignored with a warning, and the device works on.
+TEST(PipelineCache, IsKeptBetweenRunsAndAForeignFileIsIgnored) {
+  TempDir dir;
+  const char* before = std::getenv("SPARSEMORPH_CACHE_DIR");
+  const std::string saved = before ? before : "";
+  setenv("SPARSEMORPH_CACHE_DIR", dir.path().c_str(), 1);
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 300, .targets = 2, .density = 0.5, .seed = 3});
+  const auto drawWith = [&](Context& context) {
+    const GpuMesh gpu(context.device(), mesh);
+    const auto morph = createMorph("sparse-vertex", {mesh, gpu});
+    MeshRenderer renderer(context.device(), {.target = offscreenTargetFormat(context.device(), 1)});
+    const DrawItem item{morph.get()};
+    renderer.prepare({&item, 1});
+    return renderer.pipelineCount();
+  };
+  ContextOptions options;
+  options.validation = Validation::On;
+  options.printMessages = false;
+  {
+    Context first(options);
+    EXPECT_THAT(first.pipelineCacheStatus(), HasSubstr("none yet"));
+    EXPECT_GT(drawWith(first), 0u);
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+    if (e.path().filename().string().rfind("pipeline-cache-", 0) == 0) files.push_back(e.path());
+  }
+  ASSERT_EQ(files.size(), 1u);
+  // A header at least (lavapipe keeps no pipeline binaries in it; a GPU driver does).
+  EXPECT_GE(std::filesystem::file_size(files[0]), sizeof(VkPipelineCacheHeaderVersionOne));
+  {
+    Context second(options);
+    EXPECT_THAT(second.pipelineCacheStatus(), HasSubstr("loaded"));
+    EXPECT_GT(drawWith(second), 0u);
+    EXPECT_EQ(second.validationErrors(), 0u);
+  }
+  std::ofstream(files[0], std::ios::binary | std::ios::trunc) << "not a pipeline cache";
+  {
+    Context third(options);
+    EXPECT_THAT(third.pipelineCacheStatus(), AllOf(HasSubstr("ignored"), HasSubstr("not a pipeline cache")));
+    EXPECT_GT(drawWith(third), 0u);
+    EXPECT_EQ(third.validationErrors(), 0u);
+  }
+  if (before) {
+    setenv("SPARSEMORPH_CACHE_DIR", saved.c_str(), 1);
+  } else {
+    unsetenv("SPARSEMORPH_CACHE_DIR");
+  }
 }
 
 }  // namespace

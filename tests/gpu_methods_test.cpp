@@ -222,7 +222,7 @@ nlohmann::json readJson(const std::filesystem::path& file) {
 const std::vector<std::string> kJsonFields = {
     "method", "workload", "vertices", "targets", "active", "deltas", "morph_ms_median", "morph_ms_min",
     "morph_ms_max", "draw_ms_median", "draw_ms_min", "draw_ms_max", "frame_ms_median", "frame_ms_min",
-    "frame_ms_max", "wall_ms_median", "morph_cost_ms", "wall_cost_ms", "costs_agree", "auto_method", "auto_vs_best", "morph_batched_ms",
+    "frame_ms_max", "wall_ms_median", "wall_ms_max", "first_frame_wall_ms", "morph_cost_ms", "wall_cost_ms", "costs_agree", "auto_method", "auto_vs_best", "morph_batched_ms",
     "bytes", "bytes_per_frame", "deltas_per_second", "max_position_error", "position_bound", "within_bound",
     "dropped_targets", "copy_shader_ms", "memcpy_ms", "device", "driver"};
 
@@ -240,6 +240,7 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("dense-attribute: bound the 14 largest-|w| targets, 2 active ones did not fit"));
   EXPECT_THAT(r.output, Not(HasSubstr("cannot bind all 10 targets")));
+  EXPECT_THAT(r.output, AllOf(HasSubstr("first frame, wall ms"), HasSubstr("worst frame after warm-up")));
   const nlohmann::json root = readJson(json);
   EXPECT_THAT(root.at("device").get<std::string>(), HasSubstr("llvmpipe"));
   const auto& records = root.at("records");
@@ -256,6 +257,8 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
     EXPECT_GT(rec.at("frame_ms_median").get<double>(), 0.0) << method;
     EXPECT_LE(rec.at("frame_ms_min").get<double>(), rec.at("frame_ms_median").get<double>());
     EXPECT_LE(rec.at("frame_ms_median").get<double>(), rec.at("frame_ms_max").get<double>());
+    EXPECT_GT(rec.at("first_frame_wall_ms").get<double>(), 0.0) << method;
+    EXPECT_LE(rec.at("wall_ms_median").get<double>(), rec.at("wall_ms_max").get<double>()) << method;
     const bool dropped = rec.at("dropped_targets").get<int>() > 0;
     if (method == "none") {
       EXPECT_GT(rec.at("max_position_error").get<double>(), rec.at("position_bound").get<double>());  // unmorphed

@@ -26,6 +26,7 @@ struct MethodState {
   std::vector<sm::DrawItem> items;
   std::vector<double> morph, draw, frame, wall, wallCost;
   std::vector<double> cost;  // frame - none's frame, per round
+  double firstWall = 0.0;    // frame 0, before any warm-up
 };
 
 void setWeights(MethodState& m, const std::vector<std::vector<float>>& weights) {
@@ -183,6 +184,7 @@ std::vector<std::vector<float>> measureFrames(const sm::GpuDevice& device, const
       setWeights(m, weights);
       const double hostMs = msSince(t0);
       const sm::FrameTimings t = renderer.drawFrame(m.items, framing);
+      if (f == 0) m.firstWall = hostMs + t.wallMs;
       if (f < options.warmup) continue;
       const double morphMs = m.morphs.front()->stage() == sm::MorphStage::Host ? hostMs : t.morphMs;
       m.morph.push_back(morphMs);
@@ -367,6 +369,7 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
     r.draw = statsOf(m.draw);
     r.frame = statsOf(m.frame);
     r.wall = statsOf(m.wall);
+    r.firstFrameWallMs = m.firstWall;
     const sm::MorphStage stage = m.morphs.front()->stage();
     r.morphOnHost = stage == sm::MorphStage::Host;
     r.morphCostMs = statsOf(m.cost).median;

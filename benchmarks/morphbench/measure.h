@@ -42,7 +42,8 @@ struct MethodResult {
   Stats morph;          // GPU timestamps of the compute passes; host time for cpu
   Stats draw;           // GPU timestamps of the rendering
   Stats frame;          // morph + draw
-  Stats wall;           // host: weights set + record + submit + wait
+  Stats wall;           // host: weights set + record + submit + wait (max: the worst frame after warm-up)
+  double firstFrameWallMs = 0.0;  // frame 0 by wall clock: what it creates first (pipelines, uploads) included
   bool morphOnHost = false;
   // Median over frames of (this frame - none's frame of the same round): the morph's whole cost,
   // vertex-shader work included. 0 when none did not run.

@@ -85,6 +85,14 @@ void printTable(std::ostream& out, const WorkloadResult& r) {
           << format("%.3f", m.morphCostMs) << " ms, wall " << format("%.3f", m.wallCostMs) << " ms): trust the wall\n";
     }
   }
+  std::string first, worst;
+  for (const MethodResult& m : r.methods) {
+    if (!m.skipped.empty()) continue;
+    first += (first.empty() ? "" : ", ") + m.method + " " + format("%.2f", m.firstFrameWallMs);
+    worst += (worst.empty() ? "" : ", ") + m.method + " " + format("%.2f", m.wall.max);
+  }
+  out << "   first frame, wall ms (what it makes first included): " << first << "\n"
+      << "   worst frame after warm-up, wall ms (median above): " << worst << "\n";
   out << "   morph: GPU timestamps (host time for cpu); batched: the morph passes alone, back to back; cost: median\n"
          "   of (frame - none's frame) per round; vs d-attr: dense-attribute's cost / this cost; wall: the same by\n"
          "   wall clock, submit to fence (the figure to trust where the two disagree); Mdeltas/s: active deltas / cost\n";
@@ -215,6 +223,7 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       statsJson("draw_ms", m.draw, j);
       statsJson("frame_ms", m.frame, j);
       statsJson("wall_ms", m.wall, j);
+      j["first_frame_wall_ms"] = m.firstFrameWallMs;
       j["morph_on_host"] = m.morphOnHost;
       j["morph_cost_ms"] = m.morphCostMs;
       const auto speedup = speedupVsDenseAttribute(r, m);

@@ -1,5 +1,4 @@
 #include "util/text_format.h"
-#include "sparsemorph/vulkan/device_info.h"
 #include "sparsemorph/methods/dense_morph.h"
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 #include "vulkan/gpu_buffer.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "vulkan/vk_check.h"
 #include "vulkan/vk_objects.h"
 #include "morph/weights_check.h"
@@ -195,7 +195,7 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
   d.setLayout = vk::createDescriptorSetLayout(device.device, bindings);
   d.layout = vk::createPipelineLayout(device.device, d.setLayout.get(),
                                       {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::DenseParams)});
-  d.pipeline = vk::createComputePipeline(device.device, d.layout.get(), k_dense_compute_comp_spv);
+  d.pipeline = vk::createComputePipeline(device, d.layout.get(), k_dense_compute_comp_spv);
   const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + SM_DENSE_MAX_SEGMENTS},
                                          {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}};
   vk::SingleDescriptorSet single = vk::allocateSingleSet(device.device, d.setLayout.get(), sizes);

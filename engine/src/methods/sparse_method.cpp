@@ -2,13 +2,13 @@
 // vertex shader adds the accumulator to the base; finalized, the finalize pass writes the vertices.
 // Morphs made together (createMorphs) are members of one MorphBatch: one set of passes for all.
 #include <algorithm>
-#include "sparsemorph/vulkan/device_info.h"
 #include <memory>
 #include <string>
 
 #include "morph_interface.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/morph/morph_batch.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "vulkan/gpu_buffer.h"
 
 namespace sparsemorph {

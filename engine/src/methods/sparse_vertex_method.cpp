@@ -6,7 +6,6 @@
 // (shared/docs/LAVAPIPE.md). Finalized (MethodOptions::fused off), its pose pass writes the posed
 // vertices for engines that draw a mesh in several passes; read-backs use that pass too.
 #include <algorithm>
-#include "sparsemorph/vulkan/device_info.h"
 #include <iterator>
 #include <cstring>
 #include <memory>
@@ -17,6 +16,7 @@
 #include "sparse_vertex_interface.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/methods/morph_method.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "util/text_format.h"
 #include "vulkan/gpu_buffer.h"
 #include "vulkan/vk_check.h"
@@ -166,7 +166,7 @@ void createPipelines(SparseVertexMesh& m) {
   VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &raw));
   m.posePipelineLayout = vk::PipelineLayout(device, raw);
   for (int mapped = 0; mapped < 2; ++mapped) {
-    m.pose[mapped] = vk::createComputePipeline(device, m.posePipelineLayout.get(),
+    m.pose[mapped] = vk::createComputePipeline(m.base.device(), m.posePipelineLayout.get(),
                                                kSparseVertexPoseShaders[variantOf(m, mapped != 0)]);
   }
 }

@@ -1,5 +1,4 @@
 #include "util/text_format.h"
-#include "sparsemorph/vulkan/device_info.h"
 #include "sparsemorph/morph/morph_evaluator.h"
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 #include "vulkan/gpu_buffer.h"
 #include "morph_interface.h"
 #include "sparsemorph/error.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "vulkan/vk_check.h"
 #include "vulkan/vk_objects.h"
 #include "morph/weights_check.h"
@@ -28,7 +28,7 @@ constexpr std::uint32_t kStorageBindings = kEvaluatorStorageBindings;
 
 // Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED and SM_SPEC_STORAGE_RECORDS
 // (shaders that do not declare one ignore it).
-vk::Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
+vk::Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                    bool tangents, bool skinned = false, bool storageRecords = false) {
   const VkBool32 values[3] = {tangents, skinned, storageRecords};
   const VkSpecializationMapEntry entries[3] = {{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)},
@@ -150,13 +150,13 @@ void MorphEvaluator::Shared::createPipelines() {
       std::clamp<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 4, SM_COMPACT_MAX_WG_SIZE);
   const VkSpecializationMapEntry entry{SM_SPEC_COMPACT_WG_SIZE, 0, sizeof width};
   const VkSpecializationInfo compactSpec{1, &entry, sizeof width, &width};
-  compact = vk::createComputePipeline(device.device, rawLayout, k_morph_compact_comp_spv, &compactSpec);
+  compact = vk::createComputePipeline(device, rawLayout, k_morph_compact_comp_spv, &compactSpec);
   accumulate = createAccumulate(recordsSpanSegments());
-  finalize = createComputePipeline(device.device, rawLayout, k_morph_finalize_comp_spv, tangents, skinned());
+  finalize = createComputePipeline(device, rawLayout, k_morph_finalize_comp_spv, tangents, skinned());
 }
 
 vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords) const {
-  return createComputePipeline(device.device, pipelineLayout.get(), k_morph_accumulate_comp_spv, tangents, false,
+  return createComputePipeline(device, pipelineLayout.get(), k_morph_accumulate_comp_spv, tangents, false,
                                storageRecords);
 }
 

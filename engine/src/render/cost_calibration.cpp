@@ -1,6 +1,5 @@
 // Measuring the cost model behind `auto` on a device, and its cache (render/cost_calibration.h).
 #include "sparsemorph/render/cost_calibration.h"
-#include "sparsemorph/vulkan/device_info.h"
 
 #include <algorithm>
 #include <array>
@@ -18,6 +17,8 @@
 #include "sparsemorph/morph/procedural_mesh.h"
 #include "sparsemorph/render/camera.h"
 #include "sparsemorph/render/offscreen_renderer.h"
+#include "sparsemorph/vulkan/device_info.h"
+#include "util/cache_dir.h"
 #include "util/text_format.h"
 
 namespace sparsemorph {
@@ -148,20 +149,7 @@ CostModel calibrateCostModel(const GpuDevice& device) {
 }
 
 std::filesystem::path costModelCachePath(const GpuDevice& device) {
-  std::filesystem::path dir;
-  if (const char* d = std::getenv("SPARSEMORPH_CACHE_DIR"); d && *d) {
-    dir = d;
-  } else if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) {
-    dir = std::filesystem::path(x) / "sparsemorph";
-  } else {
-    const char* home = std::getenv("HOME");
-    dir = std::filesystem::path(home && *home ? home : "/tmp") / ".cache" / "sparsemorph";
-  }
-  std::string name = "cost-model-" + deviceKey(device) + ".txt";
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-') c = '_';
-  }
-  return dir / name;
+  return util::cacheDirectory() / util::cacheFileName("cost-model-" + deviceKey(device) + ".txt");
 }
 
 CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated) {
@@ -185,15 +173,8 @@ CostModel loadOrCalibrateCostModel(const GpuDevice& device, bool* calibrated) {
   }
   CostModel model = calibrateCostModel(device);
   if (calibrated) *calibrated = true;
-  std::error_code ec;
-  std::filesystem::create_directories(path.parent_path(), ec);
   // Written beside and renamed: processes that calibrate at once never read half a file.
-  const std::filesystem::path temp = path.string() + "." + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
-  if (std::ofstream out(temp); out && (out << serializeCostModel(model))) {
-    out.close();
-    std::filesystem::rename(temp, path, ec);
-  }
-  std::filesystem::remove(temp, ec);
+  (void)util::writeFileAtomically(path, serializeCostModel(model));
   return model;
 }
 

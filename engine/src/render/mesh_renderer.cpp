@@ -1,5 +1,4 @@
 #include "sparsemorph/render/mesh_renderer.h"
-#include "sparsemorph/vulkan/device_info.h"
 
 #include <algorithm>
 #include <iterator>
@@ -19,6 +18,7 @@
 #include "render/render_pipelines.h"
 #include "render_interface.h"
 #include "sparsemorph/error.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "vulkan/gpu_buffer.h"
 #include "vulkan/gpu_image.h"
 #include "vulkan/vk_check.h"
@@ -175,7 +175,7 @@ struct MeshRenderer::Impl {
       }
       shaders.program = it->second.get();
     }
-    return pipelines.emplace(key, render::createMeshPipeline(device.device, layoutOf(in), key, shaders, options))
+    return pipelines.emplace(key, render::createMeshPipeline(device.device, device.pipelineCache, layoutOf(in), key, shaders, options))
         .first->second.get();
   }
 

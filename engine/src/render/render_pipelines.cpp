@@ -145,7 +145,7 @@ PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool
   return key;
 }
 
-vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const PipelineKey& key,
+vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineCache cache, VkPipelineLayout layout, const PipelineKey& key,
                                 const PipelineShaders& shaders, const MeshRendererOptions& options) {
   const std::int32_t shading = key.wire                                 ? SM_SHADING_WIRE
                                : options.shading == Shading::Normals ? SM_SHADING_NORMALS
@@ -193,7 +193,7 @@ vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const 
   info.pDynamicState = &fixed.dynamic;
   info.layout = layout;
   VkPipeline raw = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateGraphicsPipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &raw));
+  VK_CHECK(vkCreateGraphicsPipelines(device, cache, 1, &info, nullptr, &raw));
   return vk::Pipeline(device, raw);
 }
 

@@ -41,7 +41,8 @@ struct PipelineShaders {
   VkShaderModule program = VK_NULL_HANDLE;         // Program: the method's vertex shader
 };
 
-vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineLayout layout, const PipelineKey& key,
+// Through `cache` (the device's pipeline cache; may be null).
+vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineCache cache, VkPipelineLayout layout, const PipelineKey& key,
                                 const PipelineShaders& shaders, const MeshRendererOptions& options);
 
 }  // namespace sparsemorph::render

@@ -1,11 +1,11 @@
 #include "sparsemorph/tools/copy_probe.h"
-#include "sparsemorph/vulkan/device_info.h"
 
 #include <algorithm>
 #include <chrono>
 #include <vector>
 
 #include "copy_probe.comp.spv.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "vulkan/gpu_buffer.h"
 #include "vulkan/vk_objects.h"
 
@@ -25,7 +25,7 @@ std::vector<double> measureCopyShaderMs(const GpuDevice& device, std::uint64_t e
   const vk::DescriptorSetLayout setLayout = vk::createDescriptorSetLayout(device.device, bindings);
   const vk::PipelineLayout layout =
       vk::createPipelineLayout(device.device, setLayout.get(), {VK_SHADER_STAGE_COMPUTE_BIT, 0, 4});
-  const vk::Pipeline pipeline = vk::createComputePipeline(device.device, layout.get(), k_copy_probe_comp_spv);
+  const vk::Pipeline pipeline = vk::createComputePipeline(device, layout.get(), k_copy_probe_comp_spv);
   const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2};
   const vk::SingleDescriptorSet set = vk::allocateSingleSet(device.device, setLayout.get(), {&size, 1});
   const VkDescriptorBufferInfo infos[2] = {{source.get(), 0, VK_WHOLE_SIZE}, {destination.get(), 0, VK_WHOLE_SIZE}};

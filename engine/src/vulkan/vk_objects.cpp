@@ -38,9 +38,9 @@ PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLa
   return PipelineLayout(device, layout);
 }
 
-Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
+Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                const VkSpecializationInfo* specialization) {
-  const ShaderModule module = createShaderModule(device, spirv);
+  const ShaderModule module = createShaderModule(device.device, spirv);
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -49,8 +49,8 @@ Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::sp
   info.stage.pSpecializationInfo = specialization;
   info.layout = layout;
   VkPipeline pipeline = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
-  return Pipeline(device, pipeline);
+  VK_CHECK(vkCreateComputePipelines(device.device, device.pipelineCache, 1, &info, nullptr, &pipeline));
+  return Pipeline(device.device, pipeline);
 }
 
 DescriptorPool createDescriptorPool(VkDevice device, std::uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes) {

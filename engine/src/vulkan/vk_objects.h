@@ -15,8 +15,9 @@ ShaderModule createShaderModule(VkDevice device, std::span<const std::uint32_t> 
 DescriptorSetLayout createDescriptorSetLayout(VkDevice device, std::span<const VkDescriptorSetLayoutBinding> bindings);
 PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLayout, const VkPushConstantRange& push);
 
-// A compute pipeline from embedded SPIR-V; `specialization` may be null.
-Pipeline createComputePipeline(VkDevice device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
+// A compute pipeline from embedded SPIR-V, through the device's pipeline cache (GpuDevice::
+// pipelineCache, where it has one); `specialization` may be null.
+Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                const VkSpecializationInfo* specialization = nullptr);
 
 // A texel-buffer view of the whole of `buffer` as `format` (uniform texel buffer usage). Error when

@@ -6,8 +6,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 
+#include "util/cache_dir.h"
 #include "vulkan/gpu_buffer.h"
 #include "sparsemorph/error.h"
 #include "vulkan/vk_check.h"
@@ -73,6 +77,8 @@ struct Context::Impl {
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
   bool validation = false;
   bool printMessages = true;
+  std::filesystem::path pipelineCachePath;  // empty: no cache kept between runs
+  std::string pipelineCacheStatus;
 
   std::atomic<std::uint32_t> errors{0};
   std::atomic<std::uint32_t> warnings{0};
@@ -82,6 +88,7 @@ struct Context::Impl {
   ~Impl() {
     if (device.device) {
       vkDeviceWaitIdle(device.device);
+      savePipelineCache();
       vkDestroyDevice(device.device, nullptr);
     }
     if (messenger) {
@@ -243,6 +250,60 @@ struct Context::Impl {
                              [&](VkPhysicalDevice a, VkPhysicalDevice b) { return rank(a) < rank(b); });
   }
 
+  // The pipeline cache, from the cache directory where a file for this device and driver is
+  // (keyed by pipelineCacheUUID). A file whose header is not this device's, or is cut short, is
+  // ignored with a warning: the driver would reject it anyway, and saying so explains a slow start.
+  void createPipelineCache() {
+    VkPhysicalDeviceProperties real;
+    vkGetPhysicalDeviceProperties(device.physicalDevice, &real);
+    std::string uuid;
+    for (const std::uint8_t b : real.pipelineCacheUUID) {
+      static const char* hex = "0123456789abcdef";
+      uuid += hex[b >> 4];
+      uuid += hex[b & 15];
+    }
+    pipelineCachePath = util::cacheDirectory() / util::cacheFileName("pipeline-cache-" + std::string(real.deviceName) +
+                                                                     "-" + uuid + ".bin");
+    std::string data;
+    if (std::ifstream in(pipelineCachePath, std::ios::binary); in) {
+      data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      VkPipelineCacheHeaderVersionOne header{};
+      const bool whole = data.size() >= sizeof header;
+      if (whole) std::memcpy(&header, data.data(), sizeof header);
+      const bool ours = whole && header.headerSize >= sizeof header &&
+                        header.headerVersion == VK_PIPELINE_CACHE_HEADER_VERSION_ONE && header.vendorID == real.vendorID &&
+                        header.deviceID == real.deviceID &&
+                        std::memcmp(header.pipelineCacheUUID, real.pipelineCacheUUID, VK_UUID_SIZE) == 0;
+      if (!ours) {
+        pipelineCacheStatus = "ignored " + pipelineCachePath.string() + ": not a pipeline cache of this device and driver";
+        std::fprintf(stderr, "sparsemorph: warning: %s\n", pipelineCacheStatus.c_str());
+        data.clear();
+      } else {
+        pipelineCacheStatus = "loaded " + std::to_string(data.size()) + " bytes from " + pipelineCachePath.string();
+      }
+    } else {
+      pipelineCacheStatus = "none yet at " + pipelineCachePath.string();
+    }
+    VkPipelineCacheCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
+    info.initialDataSize = data.size();
+    info.pInitialData = data.empty() ? nullptr : data.data();
+    VK_CHECK(vkCreatePipelineCache(device.device, &info, nullptr, &device.pipelineCache));
+  }
+
+  void savePipelineCache() {
+    if (!device.pipelineCache) return;
+    std::size_t size = 0;
+    if (vkGetPipelineCacheData(device.device, device.pipelineCache, &size, nullptr) == VK_SUCCESS && size > 0) {
+      std::string data(size, '\0');
+      if (vkGetPipelineCacheData(device.device, device.pipelineCache, &size, data.data()) == VK_SUCCESS) {
+        data.resize(size);
+        (void)util::writeFileAtomically(pipelineCachePath, data);  // a read-only cache directory: no cache
+      }
+    }
+    vkDestroyPipelineCache(device.device, device.pipelineCache, nullptr);
+    device.pipelineCache = VK_NULL_HANDLE;
+  }
+
   // The extensions the caller asked for (an Error naming a missing one), and VK_EXT_memory_budget
   // where offered (heap room for memory placement). The strings live in `options` and static data.
   std::vector<const char*> deviceExtensions(VkPhysicalDevice physical, const ContextOptions& options) const {
@@ -341,6 +402,7 @@ struct Context::Impl {
 Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->createInstance(options);
   impl_->createDevice(impl_->chooseDevice(options), options);
+  impl_->createPipelineCache();
 }
 
 Context::~Context() = default;
@@ -349,6 +411,7 @@ const GpuDevice& Context::device() const { return impl_->device; }
 VkInstance Context::instance() const { return impl_->instance; }
 const VkPhysicalDeviceProperties& Context::properties() const { return impl_->properties; }
 const DeviceInfo& Context::info() const { return impl_->info; }
+std::string Context::pipelineCacheStatus() const { return impl_->pipelineCacheStatus; }
 std::string Context::deviceName() const { return impl_->properties.deviceName; }
 std::string Context::driverDescription() const {
   return std::string(impl_->driver.driverName) + " " + impl_->driver.driverInfo;

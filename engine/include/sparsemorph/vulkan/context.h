@@ -56,6 +56,10 @@ class Context {
   VkInstance instance() const;
   const VkPhysicalDeviceProperties& properties() const;  // as the profile presents it, if any
   const DeviceInfo& info() const;                         // everything the library reads of the device
+  // Its VkPipelineCache (GpuDevice::pipelineCache), read from the cache directory when made and
+  // written back when the Context goes: "loaded N bytes from ...", "none yet at ...", or
+  // "ignored ...: not a pipeline cache of this device and driver" (also warned on stderr).
+  std::string pipelineCacheStatus() const;
   std::string deviceName() const;
   std::string driverDescription() const;  // driver name and info, e.g. "llvmpipe Mesa 22.3.6 ..."
 

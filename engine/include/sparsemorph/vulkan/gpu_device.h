@@ -44,6 +44,9 @@ struct GpuDevice {
   // Optional: the device as a profile presents it (device_info.h); Context sets it under
   // SPARSEMORPH_DEVICE_PROFILE. Null: the physical device as it is. Must outlive the device.
   const DeviceInfo* info = nullptr;
+  // Optional: every pipeline the library makes goes through this cache (Context makes one and
+  // keeps it in the cache directory between runs, docs/devices.md). Null: none.
+  VkPipelineCache pipelineCache = VK_NULL_HANDLE;
 };
 
 // What the physical device supports (subgroupArithmetic: basic and arithmetic subgroup operations
