@@ -3,12 +3,16 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include "gpu_test_support.h"
+#include "out_of_bounds.comp.spv.h"
 #include "temp_dir.h"
+#include "vulkan/gpu_buffer.h"
+#include "vulkan/vk_objects.h"
 #include "vulkan/vk_check.h"
 
 namespace sparsemorph::test {
@@ -154,6 +158,50 @@ TEST(PipelineCache, IsKeptBetweenRunsAndAForeignFileIsIgnored) {
   } else {
     unsetenv("SPARSEMORPH_CACHE_DIR");
   }
+}
+
+// GPU-assisted validation on lavapipe reports a shader's read past a storage buffer's end (the
+// planted read of tests/shaders/out_of_bounds.comp), and nothing for the same read in bounds: the
+// mode .ci/run runs the GPU suite under once.
+TEST(GpuAssistedValidation, ReportsAPlantedOutOfBoundsRead) {
+  const auto messagesFor = [](std::uint32_t index) {
+    ContextOptions options;
+    options.validation = Validation::On;
+    options.gpuAssistedValidation = true;
+    options.printMessages = false;
+    Context context(options);
+    const GpuDevice& device = context.device();
+    vk::GpuBuffer source(device, 64, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal, "source");
+    vk::GpuBuffer destination(device, 16, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal, "destination");
+    const VkDescriptorSetLayoutBinding bindings[2] = {
+        {0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}};
+    const vk::DescriptorSetLayout setLayout = vk::createDescriptorSetLayout(device.device, bindings);
+    const vk::PipelineLayout layout =
+        vk::createPipelineLayout(device.device, setLayout.get(), {VK_SHADER_STAGE_COMPUTE_BIT, 0, 4});
+    const vk::Pipeline pipeline = vk::createComputePipeline(device, layout.get(), k_out_of_bounds_comp_spv);
+    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2};
+    const vk::SingleDescriptorSet set = vk::allocateSingleSet(device.device, setLayout.get(), {&size, 1});
+    const VkDescriptorBufferInfo infos[2] = {{source.get(), 0, VK_WHOLE_SIZE}, {destination.get(), 0, VK_WHOLE_SIZE}};
+    const vk::DescriptorWrite writes[2] = {{0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[0], 1}},
+                                           {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[1], 1}}};
+    vk::writeDescriptors(device, set.set, writes);
+    context.submitAndWait([&](VkCommandBuffer cmd) {
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.get());
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout.get(), 0, 1, &set.set, 0, nullptr);
+      vkCmdPushConstants(cmd, layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, 4, &index);
+      vkCmdDispatch(cmd, 1, 1, 1);
+    });
+    vkDeviceWaitIdle(device.device);
+    return context.validationMessages();
+  };
+  EXPECT_TRUE(messagesFor(3).empty()) << "word 3 of 16 is in bounds";
+  const std::vector<std::string> planted = messagesFor(1000);  // byte 4000 of a 64-byte buffer
+  ASSERT_FALSE(planted.empty()) << "GPU-assisted validation reported nothing";
+  std::string all;
+  for (const std::string& m : planted) all += m + "\n";
+  EXPECT_THAT(all, ::testing::ContainsRegex("[Oo]ut of bounds|OOB|out-of-bounds")) << all;
+  std::printf("GPU-assisted validation reported: %s", all.c_str());
 }
 
 }  // namespace

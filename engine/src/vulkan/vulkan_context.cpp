@@ -149,9 +149,9 @@ struct Context::Impl {
                                 VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     messengerInfo.pfnUserCallback = &Impl::onMessage;
     messengerInfo.pUserData = this;
-    // SPARSEMORPH_GPU_VALIDATION=1: GPU-assisted validation (shader out-of-bounds reads of storage
-    // and texel buffers) in place of synchronization validation, which the layer runs apart.
-    const bool gpuAssisted = envFlag("SPARSEMORPH_GPU_VALIDATION");
+    // ContextOptions::gpuAssistedValidation: GPU-assisted validation in place of synchronization
+    // validation (the layer runs the two apart).
+    const bool gpuAssisted = options.gpuAssistedValidation || envFlag("SPARSEMORPH_GPU_VALIDATION");
     const VkValidationFeatureEnableEXT enables[] = {gpuAssisted ? VK_VALIDATION_FEATURE_ENABLE_GPU_ASSISTED_EXT
                                                                 : VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
     VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};

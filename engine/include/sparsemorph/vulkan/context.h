@@ -34,6 +34,10 @@ struct ContextOptions {
   std::string profile;
   Validation validation = Validation::FromEnvironment;
   bool synchronizationValidation = true;  // applies when validation is on
+  // GPU-assisted validation (shader reads and writes of storage and texel buffers out of bounds)
+  // in place of synchronization validation, which the layer runs apart; also
+  // SPARSEMORPH_GPU_VALIDATION=1. Applies when validation is on.
+  bool gpuAssistedValidation = false;
   bool printMessages = true;              // echo validation messages to stderr
   // Extra extensions, e.g. a window system's (glfwGetRequiredInstanceExtensions, VK_KHR_swapchain)
   // for an interactive viewer. A missing one is an Error naming it and the device.

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The GPU suites that matter once under GPU-assisted validation (shader reads and writes of
+# storage and texel buffers out of bounds, docs/TESTING.md), on an existing build: the methods
+# against the reference, batches, the goldens. About 4 minutes on lavapipe with 2 cores.
+# GpuAssistedValidation.ReportsAPlantedOutOfBoundsRead shows the mode active.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${SPARSEMORPH_BUILD_DIR:-$root/build}
+SPARSEMORPH_GPU_VALIDATION=1 SPARSEMORPH_DEVICE=${SPARSEMORPH_DEVICE:-llvmpipe} \
+  "$build/tests/gpu_tests" --gtest_filter='GpuTest.*:Workloads/*:Methods/*:Goldens/*:GpuAssistedValidation.*' --gtest_brief=1
