@@ -142,7 +142,7 @@ endif()
 # Device profiles (docs/devices.md): lavapipe presented as other devices, each GPU suite that
 # matters run under each: every method matches the reference or is refused by name, the goldens,
 # batches, and Python's render. Label `profiles` (ctest -L profiles).
-set(SPARSEMORPH_PROFILE_SUITES "DeviceProfiles.*:GpuTest.EveryMethodMatches*:GpuTest.AutoNever*:GpuTest.TheProfiles*:Workloads/*:Goldens/*:Methods/*:GpuTest.EveryBatchMember*:GpuTest.BatchRecordsInOneView*:GpuTest.BatchMembersTakeMapped*:GpuTest.MorphsMadeTogether*:GpuTest.EverySamplePrimitive*:GpuTest.DenseComputeAndCpuMatchTheReference:GpuTest.SparseVertexMatchesTheReference")
+set(SPARSEMORPH_PROFILE_SUITES "DeviceProfiles.*:GpuTest.ACrowd*:GpuTest.EveryMethodMatches*:GpuTest.AutoNever*:GpuTest.TheProfiles*:Workloads/*:Goldens/*:Methods/*:GpuTest.EveryBatchMember*:GpuTest.BatchRecordsInOneView*:GpuTest.BatchMembersTakeMapped*:GpuTest.MorphsMadeTogether*:GpuTest.EverySamplePrimitive*:GpuTest.DenseComputeAndCpuMatchTheReference:GpuTest.SparseVertexMatchesTheReference")
 foreach(profile vulkan-minimum nvidia-like amd-like intel-like mobile-like)
   add_test(NAME profile_${profile} COMMAND gpu_tests --gtest_filter=${SPARSEMORPH_PROFILE_SUITES})
   set_tests_properties(profile_${profile} PROPERTIES TIMEOUT 900 LABELS "gpu;profiles" ENVIRONMENT

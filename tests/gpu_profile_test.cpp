@@ -149,6 +149,39 @@ TEST_F(GpuTest, TheProfilesOwnChecksRefuseWhatItsDeviceWould) {
   (void)cached;
 }
 
+// A crowd of 64 heads, each method's morphs made together, stays far below the allocation count
+// every device allows (4,096, the spec's minimum and NVIDIA's): one allocation per buffer is
+// enough, no suballocation needed. The counts go to the closing note.
+TEST_F(GpuTest, ACrowdStaysFarBelowTheAllocationCount) {
+  const MorphAsset head = loadGltf(kRoot / "assets/head/head.glb");
+  const MorphMesh& mesh = head.meshes[0].primitives[0].geometry;
+  std::vector<float> pose(mesh.targetCount(), 0.0f);
+  pose[17] = 1.0f;
+  for (const MethodInfo& m : morphMethods()) {
+    if (!missingOnThisDevice(m.needs).empty()) continue;
+    DeviceMemoryBudget budget(8ull << 30);
+    GpuDevice counted = context().device();
+    counted.budget = &budget;
+    const GpuMesh gpu(counted, mesh);
+    std::vector<std::unique_ptr<MeshMorph>> crowd;
+    try {
+      crowd = createMorphs(m.name, std::vector<MethodSetup>(64, {mesh, gpu}));
+    } catch (const Error& e) {
+      if (isProfileRefusal(e.what())) continue;
+      throw;
+    }
+    for (auto& morph : crowd) morph->setWeights(pose);
+    MeshRenderer renderer(counted, {.target = offscreenTargetFormat(counted, 1), .framesInFlight = 2});
+    std::vector<DrawItem> items;
+    for (auto& morph : crowd) items.push_back({morph.get()});
+    renderer.prepare(items);
+    const std::uint64_t live = budget.liveAllocations();
+    std::printf("%s: 64 heads hold %llu allocations (%s)\n", std::string(m.name).c_str(),
+                static_cast<unsigned long long>(live), context().deviceName().c_str());
+    EXPECT_LT(live, 1024u) << m.name << ": a quarter of the 4,096 every device allows";
+  }
+}
+
 TEST(DeviceProfiles, PresentTheStricterLimitsAndTheProfilesMemory) {
   DeviceInfo real = queryPhysicalDevice(gpuContext().device().physicalDevice);
   EXPECT_TRUE(real.profile.empty());
