@@ -14,6 +14,7 @@
 #include "run_command.h"
 #include "vulkan/device_memory.h"
 #include "vulkan/gpu_buffer.h"
+#include "vulkan/gpu_image.h"
 
 namespace sparsemorph::test {
 namespace {
@@ -121,6 +122,14 @@ TEST_F(GpuTest, TheProfilesOwnChecksRefuseWhatItsDeviceWould) {
   if (storageAlign > 16) {
     EXPECT_THAT([&] { vk::checkAlignment(device, "vkUpdateDescriptorSets", 16, storageAlign, "minStorageBufferOffsetAlignment"); },
                 ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("vkUpdateDescriptorSets"), HasSubstr("offset 16"),
+                                                      HasSubstr(context().deviceName()))));
+  }
+  // A texture past the profile's maxImageDimension2D (within lavapipe's own) is refused by name.
+  const std::uint32_t wide = info.properties.limits.maxImageDimension2D + 1;
+  if (wide <= 16384) {
+    const std::vector<std::uint8_t> row(std::size_t(wide) * 4, 255);
+    EXPECT_THAT([&] { vk::uploadSampledImage(device, wide, 1, row, "base-colour texture wide.png"); },
+                ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("wide.png"), HasSubstr("maxImageDimension2D"),
                                                       HasSubstr(context().deviceName()))));
   }
   // Device-local data never lands in memory the profile says is host-visible when a device-only

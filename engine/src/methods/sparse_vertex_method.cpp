@@ -118,7 +118,8 @@ void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* wh
   const VkPhysicalDeviceProperties props = describeDevice(m.base.device()).properties;
   if (texels > props.limits.maxTexelBufferElements) {
     throw Error(m.name + ": the sparse-vertex " + what + " needs " + std::to_string(texels) +
-                " texels; the device's maxTexelBufferElements is " + std::to_string(props.limits.maxTexelBufferElements));
+                " texels; the device's maxTexelBufferElements is " + std::to_string(props.limits.maxTexelBufferElements) +
+                " on '" + props.deviceName + "'");
   }
 }
 

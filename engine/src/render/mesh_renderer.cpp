@@ -138,7 +138,7 @@ struct MeshRenderer::Impl {
         throw Error(texture->source + ": texture has no pixels");
       }
       it = textures.emplace(texture, vk::uploadSampledImage(device, texture->width, texture->height, texture->rgba,
-                                                            "base-colour texture"))
+                                                            "base-colour texture " + texture->source))
                .first;
     }
     return it->second.view.get();

@@ -1,6 +1,7 @@
 #include "vulkan/gpu_image.h"
 
 #include "sparsemorph/error.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "util/text_format.h"
 #include "vulkan/gpu_buffer.h"
 #include "vulkan/vk_check.h"
@@ -56,6 +57,12 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
 
 GpuImage uploadSampledImage(const GpuDevice& device, std::uint32_t width, std::uint32_t height,
                             std::span<const std::uint8_t> rgba, const std::string& label) {
+  const DeviceInfo info = describeDevice(device);
+  const std::uint32_t limit = info.properties.limits.maxImageDimension2D;
+  if (width > limit || height > limit) {
+    throw Error("the " + label + " is " + std::to_string(width) + "x" + std::to_string(height) +
+                ", past maxImageDimension2D (" + std::to_string(limit) + ") of '" + info.properties.deviceName + "'");
+  }
   GpuImage image = createImage(device, VK_FORMAT_R8G8B8A8_SRGB, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                                VK_SAMPLE_COUNT_1_BIT, width, height, VK_IMAGE_ASPECT_COLOR_BIT, label);
   GpuBuffer staging(device, rgba.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload,
