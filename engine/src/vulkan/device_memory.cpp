@@ -153,6 +153,7 @@ MemoryAllocation allocateMemory(const GpuDevice& device, const VkMemoryRequireme
     if (info.usage) out.profile = ProfileCharge(info.usage, heap, req.size);
     out.flags = info.memory.memoryTypes[type].propertyFlags;
     out.size = req.size;
+    out.atom = std::max<VkDeviceSize>(info.properties.limits.nonCoherentAtomSize, 1);
     return out;
   }
   throw Error("cannot allocate " + what + ": too little device memory (" + tried + ")");
@@ -169,9 +170,8 @@ void* mapMemory(const GpuDevice& device, const MemoryAllocation& allocation, con
 }
 
 namespace {
-VkMappedMemoryRange atomRange(const GpuDevice& device, const MemoryAllocation& allocation, VkDeviceSize offset,
-                              VkDeviceSize size) {
-  const VkDeviceSize atom = std::max<VkDeviceSize>(describeDevice(device).properties.limits.nonCoherentAtomSize, 1);
+VkMappedMemoryRange atomRange(const MemoryAllocation& allocation, VkDeviceSize offset, VkDeviceSize size) {
+  const VkDeviceSize atom = allocation.atom;
   const VkDeviceSize begin = offset / atom * atom;
   const VkDeviceSize end = std::min(allocation.size, (offset + size + atom - 1) / atom * atom);
   // The range ends at a multiple of the atom or at the end of the memory, as the spec requires.
@@ -182,14 +182,14 @@ VkMappedMemoryRange atomRange(const GpuDevice& device, const MemoryAllocation& a
 
 void flushMemory(const GpuDevice& device, const MemoryAllocation& allocation, VkDeviceSize offset, VkDeviceSize size) {
   if (allocation.flags & HC || size == 0) return;
-  const VkMappedMemoryRange range = atomRange(device, allocation, offset, size);
+  const VkMappedMemoryRange range = atomRange(allocation, offset, size);
   VK_CHECK(vkFlushMappedMemoryRanges(device.device, 1, &range));
 }
 
 void invalidateMemory(const GpuDevice& device, const MemoryAllocation& allocation, VkDeviceSize offset,
                       VkDeviceSize size) {
   if (allocation.flags & HC || size == 0) return;
-  const VkMappedMemoryRange range = atomRange(device, allocation, offset, size);
+  const VkMappedMemoryRange range = atomRange(allocation, offset, size);
   VK_CHECK(vkInvalidateMappedMemoryRanges(device.device, 1, &range));
 }
 

@@ -61,6 +61,7 @@ struct MemoryAllocation {
   DeviceMemory memory;
   VkMemoryPropertyFlags flags = 0;  // of the type as presented
   VkDeviceSize size = 0;
+  VkDeviceSize atom = 1;  // nonCoherentAtomSize, kept so that a flush queries nothing
 };
 
 // Memory for `req` placed for `use`; Error naming `label`, the size and why when none can be had.

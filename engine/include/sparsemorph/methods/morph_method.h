@@ -179,7 +179,8 @@ class MeshMorph {
   virtual VertexInputs vertexInputs() const = 0;
   // Every vertex input vertexInputs() may give for some weights (the shader variants a method
   // switches between as weights change), so that MeshRenderer::prepare() makes all their
-  // pipelines ahead and no frame of an animation compiles one. Default: the current one.
+  // pipelines ahead and no frame of an animation compiles one. Default: the current one. What
+  // they point at (slots, programs) lives in the morph until the next call.
   virtual std::vector<VertexInputs> vertexInputVariants() const { return {vertexInputs()}; }
   // The vertices this method draws for the weights last set, evaluated and read back (blocking,
   // on the device's queue), before any skinning: for tests, tools and morphbench's check against
