@@ -17,6 +17,15 @@ std::unique_ptr<Context>& contextSlot() {
   return context;
 }
 
+// The shared Context goes when the tests end, before static destruction: the validation layer's
+// GPU-assisted mode keeps state of its own that is gone by then (a crash at exit otherwise).
+class SharedContextTeardown : public ::testing::Environment {
+ public:
+  void TearDown() override { contextSlot().reset(); }
+};
+[[maybe_unused]] ::testing::Environment* const kSharedContextTeardown =
+    ::testing::AddGlobalTestEnvironment(new SharedContextTeardown);
+
 std::string joined(const std::vector<std::string>& lines) {
   std::string out;
   for (const auto& l : lines) out += l + "\n";
