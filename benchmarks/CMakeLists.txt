@@ -7,7 +7,7 @@ add_executable(morphbench
   morphbench/report.cpp
   morphbench/workload.cpp
   morphbench/procedural_skin.cpp)
-target_link_libraries(morphbench PRIVATE sparsemorph sparsemorph_cli nlohmann_json::nlohmann_json)
+target_link_libraries(morphbench PRIVATE sparsemorph sparsemorph_testing sparsemorph_cli nlohmann_json::nlohmann_json)
 target_compile_options(morphbench PRIVATE ${SPARSEMORPH_WARNINGS})
 target_compile_definitions(morphbench PRIVATE SPARSEMORPH_BUNDLED_ASSET="${PROJECT_SOURCE_DIR}/assets/head/head.glb")
 

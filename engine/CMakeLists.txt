@@ -1,8 +1,11 @@
-# The sparsemorph library, in three parts a consumer picks (docs/ARCHITECTURE.md):
+# The sparsemorph library, in parts a consumer picks (docs/ARCHITECTURE.md, "Parts"):
 #   sparsemorph::core    util, vulkan, morph, methods, render: Vulkan, GLM and threads only
-#   sparsemorph::assets  assets + scene: glTF (tinygltf with Draco), meshopt, OBJ, image files
-#   sparsemorph::tools   contact sheets, asset summaries, the copy probe, the host-allocator setting
-# sparsemorph::sparsemorph is all three. Explicit source lists, no globbing; one folder per layer,
+#   sparsemorph::scene   scene: the asset data model, animation sampling, skinning, posed scenes
+#                        (the core's dependencies alone)
+#   sparsemorph::assets  assets: glTF (tinygltf with Draco), meshopt, OBJ, image files (SPARSEMORPH_BUILD_ASSETS)
+#   sparsemorph::tools   contact sheets, asset summaries (SPARSEMORPH_BUILD_TOOLS)
+# sparsemorph::sparsemorph is every part built. Not installed: sparsemorph_testing (testing/: the
+# measuring probes the benchmarks use, the fault injection and white-box hooks of the tests). Explicit source lists, no globbing; one folder per layer,
 # each using only the layers before it.
 add_library(sparsemorph_core
   src/methods/cost_model.cpp
@@ -30,11 +33,14 @@ add_library(sparsemorph_core
   src/morph/weights_check.cpp
   src/render/camera.cpp
   src/render/cost_calibration.cpp
+  src/render/image.cpp
+  src/render/interleaved_rounds.cpp
   src/render/mesh_renderer.cpp
   src/render/offscreen_renderer.cpp
   src/render/render_pipelines.cpp
   src/util/base64.cpp
   src/util/cache_dir.cpp
+  src/util/statistics.cpp
   src/util/text_format.cpp
   src/vulkan/device_info.cpp
   src/vulkan/device_memory.cpp
@@ -51,6 +57,17 @@ target_link_libraries(sparsemorph_core
   PUBLIC Vulkan::Vulkan glm::glm Threads::Threads
   PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders>)
 
+add_library(sparsemorph_scene
+  src/scene/asset.cpp
+  src/scene/asset_renderer.cpp
+  src/scene/framing.cpp
+  src/scene/posed_scene.cpp
+  src/scene/skinning.cpp
+  src/scene/weight_animation.cpp)
+target_link_libraries(sparsemorph_scene PUBLIC sparsemorph_core)
+set(sparsemorph_parts core scene)
+
+if(SPARSEMORPH_BUILD_ASSETS)
 add_library(sparsemorph_assets
   src/assets/gltf_loader.cpp
   src/assets/gltf_draco.cpp
@@ -61,33 +78,32 @@ add_library(sparsemorph_assets
   src/assets/gltf_scene.cpp
   src/assets/gltf_targets.cpp
   src/assets/image_io.cpp
-  src/assets/skinning.cpp
   src/assets/tinygltf_build.cpp
   src/assets/vrm_expressions.cpp
   src/assets/load_asset.cpp
   src/assets/mesh_normals.cpp
   src/assets/obj_loader.cpp
-  src/assets/pose_obj.cpp
-  src/assets/weight_animation.cpp
-  src/scene/framing.cpp
-  src/scene/posed_scene.cpp)
+  src/assets/pose_obj.cpp)
 target_link_libraries(sparsemorph_assets
-  PUBLIC sparsemorph_core
+  PUBLIC sparsemorph_scene
   PRIVATE draco::draco meshoptimizer::meshoptimizer OpenImageIO::OpenImageIO)
 # tinygltf's implementation is ours (src/assets/tinygltf_build.cpp, with Draco): every file that
 # includes its header must see the same configuration. Images go through OpenImageIO.
 target_compile_definitions(sparsemorph_assets PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
+list(APPEND sparsemorph_parts assets)
+endif()
 
+if(SPARSEMORPH_BUILD_TOOLS)
 add_library(sparsemorph_tools
   src/tools/asset_summary.cpp
-  src/tools/contact_sheet.cpp
-  src/tools/copy_probe.cpp
-  src/tools/host_allocator.cpp)
+  src/tools/contact_sheet.cpp)
 target_link_libraries(sparsemorph_tools
   PUBLIC sparsemorph_assets
-  PRIVATE $<BUILD_INTERFACE:sparsemorph_shaders> OpenImageIO::OpenImageIO)
+  PRIVATE OpenImageIO::OpenImageIO)
+list(APPEND sparsemorph_parts tools)
+endif()
 
-foreach(part core assets tools)
+foreach(part IN LISTS sparsemorph_parts)
   target_include_directories(sparsemorph_${part}
     PUBLIC
       $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -97,29 +113,35 @@ foreach(part core assets tools)
       ${PROJECT_SOURCE_DIR}/shaders)
   # C++20 is a usage requirement: the public headers use std::span and designated initializers.
   target_compile_features(sparsemorph_${part} PUBLIC cxx_std_20)
-  target_compile_options(sparsemorph_${part} PRIVATE ${SPARSEMORPH_WARNINGS})
+  target_compile_options(sparsemorph_${part} PRIVATE ${SPARSEMORPH_WARNINGS} ${SPARSEMORPH_PATH_MAP})
   set_target_properties(sparsemorph_${part} PROPERTIES EXPORT_NAME ${part} POSITION_INDEPENDENT_CODE ON
                                                         VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
   add_library(sparsemorph::${part} ALIAS sparsemorph_${part})
 endforeach()
 
-# Everything, for the project's own tools and for consumers that want it all.
+# Every part built, for the project's own tools and for consumers that want it all.
 add_library(sparsemorph INTERFACE)
-target_link_libraries(sparsemorph INTERFACE sparsemorph_tools)
+foreach(part IN LISTS sparsemorph_parts)
+  target_link_libraries(sparsemorph INTERFACE sparsemorph_${part})
+endforeach()
 add_library(sparsemorph::sparsemorph ALIAS sparsemorph)
 
-# Internal headers for white-box tests of the encoder and the GPU plumbing.
-add_library(sparsemorph_internal INTERFACE)
-target_include_directories(sparsemorph_internal INTERFACE src ${PROJECT_SOURCE_DIR}/shaders)
-target_link_libraries(sparsemorph_internal INTERFACE sparsemorph)
+# What ships nothing: the measuring probes morphbench uses, the tests' fault injection and
+# white-box hooks (testing/), and the internal headers (src/) for white-box tests of the encoder
+# and the GPU plumbing. Linked by the tests and benchmarks, never installed.
+add_library(sparsemorph_testing STATIC testing/copy_probe.cpp)
+target_include_directories(sparsemorph_testing PUBLIC testing src ${PROJECT_SOURCE_DIR}/shaders)
+target_link_libraries(sparsemorph_testing PUBLIC sparsemorph PRIVATE sparsemorph_shaders)
+target_compile_options(sparsemorph_testing PRIVATE ${SPARSEMORPH_WARNINGS})
 
 if(SPARSEMORPH_INSTALL)
   include(CMakePackageConfigHelpers)
   # One export set per part, so that a consumer of the core loads no target that names Draco,
-  # meshoptimizer or OpenImageIO.
-  foreach(part core assets tools)
+  # meshoptimizer or OpenImageIO. The umbrella target goes with the last part built.
+  list(GET sparsemorph_parts -1 last_part)
+  foreach(part IN LISTS sparsemorph_parts)
     set(part_targets sparsemorph_${part})
-    if(part STREQUAL "tools")
+    if(part STREQUAL last_part)
       list(APPEND part_targets sparsemorph)
     endif()
     install(TARGETS ${part_targets} EXPORT sparsemorph-${part}
@@ -129,10 +151,21 @@ if(SPARSEMORPH_INSTALL)
     install(EXPORT sparsemorph-${part} NAMESPACE sparsemorph:: FILE sparsemorph-${part}-targets.cmake
             DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sparsemorph)
   endforeach()
-  install(DIRECTORY include/sparsemorph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  # The headers of the parts built (a core-only install has no assets.h that would not link).
+  set(unbuilt_headers)
+  foreach(part assets tools)
+    if(NOT part IN_LIST sparsemorph_parts)
+      list(APPEND unbuilt_headers PATTERN ${part} EXCLUDE PATTERN ${part}.h EXCLUDE)
+    endif()
+  endforeach()
+  if(NOT "tools" IN_LIST sparsemorph_parts)
+    list(APPEND unbuilt_headers PATTERN sparsemorph.h EXCLUDE)  # the umbrella of every part
+  endif()
+  install(DIRECTORY include/sparsemorph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${unbuilt_headers})
   # The interface headers shared by C++ and GLSL, for embedders that read the accumulator in their own shaders.
   install(FILES ${PROJECT_SOURCE_DIR}/shaders/morph_interface.h ${PROJECT_SOURCE_DIR}/shaders/morph_decode.glsl
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sparsemorph/shaders)
+  string(REPLACE ";" " " SPARSEMORPH_INSTALLED_PARTS "${sparsemorph_parts}")
   configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sparsemorphConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/sparsemorphConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sparsemorph)

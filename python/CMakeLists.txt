@@ -1,9 +1,11 @@
-# The Python module `sparsemorph` (python3-pybind11, numpy): built against Debian's own
-# /usr/bin/python3, whatever python3 comes first in PATH (a pyenv one without numpy on this
-# project's machines). The package lands in <build>/python/sparsemorph, importable with
-# PYTHONPATH=<build>/python; `cmake --install` puts it in that Python's site-packages.
-set(SPARSEMORPH_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
-set(Python3_EXECUTABLE ${SPARSEMORPH_PYTHON_EXECUTABLE})
+# The Python module `sparsemorph` (python3-pybind11, numpy), for the Python that
+# -DPython3_EXECUTABLE names; unset, Debian's own /usr/bin/python3 where it exists, whatever
+# python3 comes first in PATH (a pyenv one without numpy on this project's machines). The package
+# lands in <build>/python/sparsemorph, importable with PYTHONPATH=<build>/python; `cmake --install`
+# puts it in that Python's platform library directory (SPARSEMORPH_PYTHON_INSTALL_DIR).
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module)
 if(NOT Python3_FOUND)
   message(STATUS "sparsemorph: no Python 3 development files (python3-dev): the Python module is not built")
@@ -31,8 +33,14 @@ endforeach()
 set(SPARSEMORPH_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR} PARENT_SCOPE)
 
 if(SPARSEMORPH_INSTALL)
-  # Debian's python3 looks in <prefix>/lib/python3.X/dist-packages for prefix /usr/local.
-  set(_site lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
+  # That Python's platlib (sysconfig), relative to the install prefix where it lies under it (Debian's
+  # python3 with prefix /usr/local: lib/python3.X/dist-packages), else to its own prefix (a venv:
+  # lib/python3.X/site-packages).
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c
+    "import os, sys, sysconfig; p = sysconfig.get_path('platlib'); b = sys.argv[1]; print(os.path.relpath(p, b if p.startswith(b.rstrip('/') + '/') else sys.prefix))"
+    ${CMAKE_INSTALL_PREFIX} OUTPUT_VARIABLE _platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(SPARSEMORPH_PYTHON_INSTALL_DIR "${_platlib}" CACHE STRING "Where the Python package is installed, relative to the install prefix")
+  set(_site ${SPARSEMORPH_PYTHON_INSTALL_DIR})
   install(TARGETS sparsemorph_python LIBRARY DESTINATION ${_site}/sparsemorph)
   foreach(_file IN LISTS _package_files)
     install(FILES sparsemorph/${_file} DESTINATION ${_site}/sparsemorph)

@@ -190,24 +190,6 @@ sm::Image fromBytes(const py::object& image, const char* what) {
   return out;
 }
 
-// What saveImage writes to an 8-bit PNG for each value the target can hold (RGBA16F): colour
-// sRGB-encoded, alpha as is, each scaled by 255 and rounded half up (OpenImageIO's float to uint8
-// conversion). A table over the 65536 half-float bit patterns: the same bytes as the formula, at a
-// lookup a value.
-struct HalfToByte {
-  std::vector<std::uint8_t> color = table(true);
-  std::vector<std::uint8_t> alpha = table(false);
-  static std::vector<std::uint8_t> table(bool srgb) {
-    std::vector<std::uint8_t> out(65536);
-    for (std::uint32_t h = 0; h < out.size(); ++h) {
-      const float linear = glm::unpackHalf1x16(static_cast<std::uint16_t>(h));
-      const float v = srgb ? sm::encodeSrgb(linear) : linear;
-      out[h] = std::isnan(v) ? 0 : static_cast<std::uint8_t>(std::clamp(v * 255.0f + 0.5f, 0.0f, 255.0f));
-    }
-    return out;
-  }
-};
-
 // A batch's images (uint8 (B, H, W, 4)) and, when asked for, depth (float32 (B, H, W)) and mask
 // (bool (B, H, W)), written while the GIL is let go: the arrays are made before.
 struct BatchOutputs {
@@ -229,13 +211,9 @@ struct BatchOutputs {
     if (withDepth) depthData = depth.mutable_data();
     if (withMask) maskData = mask.mutable_data();
   }
-  void write(std::size_t row, const sm::FrameReadback& frame, const HalfToByte& bytesOf) {
+  void write(std::size_t row, const sm::FrameReadback& frame) {
     const std::size_t values = frame.rgbaHalf.size();
-    std::uint8_t* bytes = colorData + row * values;
-    for (std::size_t i = 0; i < values; i += 4) {
-      for (std::size_t c = 0; c < 3; ++c) bytes[i + c] = bytesOf.color[frame.rgbaHalf[i + c]];
-      bytes[i + 3] = bytesOf.alpha[frame.rgbaHalf[i + 3]];
-    }
+    sm::encodeSrgb8(frame.rgbaHalf, {colorData + row * values, values});
     const std::size_t pixels = frame.depth.size();
     if (wantDepth) std::memcpy(depthData + row * pixels, frame.depth.data(), pixels * sizeof(float));
     if (wantMask) {
@@ -257,12 +235,7 @@ struct BatchOutputs {
 
 // One row of a batch, resolved before any GPU work: its weights, node worlds, camera and the
 // bounds that camera frames.
-struct BatchRow {
-  std::vector<std::vector<float>> meshWeights;
-  std::vector<glm::mat4> worlds;
-  sm::Camera camera;
-  sm::Bounds framing;
-};
+using BatchRow = sm::AssetFrame;
 
 // frame ("rest" or "pose") and look_at (None, a node or mesh name, or a point (x, y, z)).
 sm::Framing framingOf(const py::object& frame, const py::object& lookAt) {
@@ -298,23 +271,22 @@ class Renderer {
     const auto width = std::uint32_t(integerOf(widthObject, "Renderer: width", 1, 16384));
     const auto height = std::uint32_t(integerOf(heightObject, "Renderer: height", 1, 16384));
     const auto samples = std::uint32_t(integerOf(samplesObject, "Renderer: samples", 1, 8));
-    std::string method = stringOf(methodObject, "Renderer: method");
+    const std::string method = stringOf(methodObject, "Renderer: method");
     const std::string shading = stringOf(shadingObject, "Renderer: shading");
     if (samples != 1 && samples != 2 && samples != 4 && samples != 8) throw py::value_error("Renderer: samples must be 1, 2, 4 or 8");
-    if (!sm::isMorphMethodName(method)) {
-      throw py::value_error("Renderer: unknown method '" + method + "' (" + sm::morphMethodNames(", ", true) + ")");
-    }
-    if (shading != "lit" && shading != "normals" && shading != "heat") {
-      throw py::value_error("Renderer: shading must be lit, normals or heat, not '" + shading + "'");
-    }
-    settings_.width = width;
-    settings_.height = height;
-    settings_.samples = samples;
-    settings_.shading = shading == "lit" ? sm::Shading::Lit : shading == "heat" ? sm::Shading::Heat : sm::Shading::Normals;
-    // As many frames to a submission as fit kBatchBytes of read-back (colour and depth).
-    const std::uint64_t frameBytes = std::uint64_t(width) * height * 12;
-    settings_.batchFrames = std::uint32_t(std::clamp<std::uint64_t>(kBatchBytes / frameBytes, 1, kMaxBatch));
-    method_ = std::move(method);
+    const auto mode = sm::shadingNamed(shading);
+    if (!mode) throw py::value_error("Renderer: shading must be lit, normals or heat, not '" + shading + "'");
+    sm::AssetRendererOptions options;
+    options.render.width = width;
+    options.render.height = height;
+    options.render.samples = samples;
+    options.render.shading = *mode;
+    options.render.batchFrames = 0;  // sized by the read-back memory
+    options.scene.method = method;
+    renderer_ = asValueError([&] {
+      return std::make_unique<sm::AssetRenderer>(device_->context->device(), options);
+    });
+    settings_ = renderer_->settings();
   }
 
   py::object render(const py::object& asset, const py::object& weights, const py::object& time,
@@ -326,7 +298,7 @@ class Renderer {
     std::vector<BatchRow> rows(1);
     rows[0] = rowOf(asset, poseRequest(a, weights, time, animation), camera, framing);
     BatchOutputs out(1, settings_.width, settings_.height, depth, mask);
-    draw(asset, single_, rows, out);
+    draw(asset, rows, out);
     return out.result(true);
   }
 
@@ -359,7 +331,7 @@ class Renderer {
                            oneCamera ? cameras : py::object(cameras[py::int_(i)]), framing));
     }
     BatchOutputs out(rows.size(), settings_.width, settings_.height, depth, mask);
-    draw(asset, batch_, rows, out);
+    draw(asset, rows, out);
     return out.result(false);
   }
 
@@ -384,19 +356,10 @@ class Renderer {
 
   std::uint32_t width() const { return settings_.width; }
   std::uint32_t height() const { return settings_.height; }
-  const std::string& method() const { return method_; }
+  const std::string& method() const { return renderer_->method(); }
   std::uint32_t batchFrames() const { return settings_.batchFrames; }
 
  private:
-  static constexpr std::uint64_t kBatchBytes = 256ull << 20;
-  static constexpr std::uint64_t kMaxBatch = 64;
-  static constexpr std::uint64_t kSceneBytes = 512ull << 20;
-
-  // A scene kept between calls: the asset it poses (kept alive with it) and its poses.
-  struct KeptScene {
-    py::object asset;
-    std::unique_ptr<sm::PosedScene> scene;
-  };
 
   static bool isCamera(const py::object& o) {
     if (!py::isinstance<py::sequence>(o) || py::isinstance<py::str>(o)) return false;
@@ -437,7 +400,7 @@ class Renderer {
     const Asset& a = asset.cast<const Asset&>();
     BatchRow row;
     row.meshWeights = asValueError([&] { return sm::resolveMeshWeights(a.asset, pose); });
-    row.worlds = asValueError([&] { return sm::resolveNodeWorlds(a.asset, pose); });
+    row.nodeWorlds = asValueError([&] { return sm::resolveNodeWorlds(a.asset, pose); });
     row.camera = sm::facingFront(a.asset, camera.is_none() ? settings_.camera : cameraOf(camera));
     row.framing = framingFor(asset, pose, framing);
     return row;
@@ -463,59 +426,18 @@ class Renderer {
     return restFraming_[key] = asValueError([&] { return sm::framingBounds(a.asset, pose, framing); });
   }
 
-  // Poses rows into `kept` (a scene of as many poses as a submission draws, made or grown) and
-  // draws them, a submission at a time: each submission one evaluation of its poses.
-  // `kept`'s scene for this asset with at least `poses` poses, made (or made again) as needed.
-  // With the GIL let go: making one uploads the asset.
-  sm::PosedScene& sceneFor(const py::object& asset, KeptScene& kept, std::uint32_t poses) {
-    if (asset.ptr() != kept.asset.ptr() || !kept.scene || kept.scene->poseCount() < poses) {
-      kept.scene.reset();  // the old scene goes first
-      kept.asset = asset;
-    }
-    if (!kept.scene) {
-      const Asset& a = asset.cast<const Asset&>();
-      py::gil_scoped_release release;
-      sm::SceneOptions options;
-      options.method = method_;
-      options.poses = poses;
-      kept.scene = std::make_unique<sm::PosedScene>(device_->context->device(), a.asset, options);
-    }
-    return *kept.scene;
-  }
-
-  void draw(const py::object& asset, KeptScene& kept, const std::vector<BatchRow>& rows, BatchOutputs& out) {
+  // Draws the rows, a submission at a time, with the GIL let go (the asset is kept alive with
+  // the renderer's kept scene: the library keeps it by address).
+  void draw(const py::object& asset, const std::vector<BatchRow>& rows, BatchOutputs& out) {
     if (rows.empty()) return;
-    // Poses a scene holds: a submission's frames, the batch's rows, and what kSceneBytes of the
-    // per-pose morph state holds (about 64 bytes a vertex: accumulator, output, tangents), so that
-    // a large mesh batches fewer poses rather than running out of device memory.
-    const std::uint64_t vertices = asset.cast<const Asset&>().vertexCount();
-    const std::uint64_t byMemory = std::max<std::uint64_t>(1, kSceneBytes / std::max<std::uint64_t>(1, vertices * 64));
-    sm::PosedScene& scene = sceneFor(
-        asset, kept, std::uint32_t(std::min<std::uint64_t>({settings_.batchFrames, rows.size(), byMemory})));
-    py::gil_scoped_release release;
-    if (!target_) target_ = std::make_unique<sm::OffscreenRenderer>(device_->context->device(), settings_);
-    const std::vector<std::vector<float>> idle = idleWeights(rows[0].meshWeights);
-    for (std::size_t first = 0; first < rows.size(); first += scene.poseCount()) {
-      const std::size_t count = std::min<std::size_t>(scene.poseCount(), rows.size() - first);
-      std::vector<sm::FrameRequest> frames;
-      for (std::uint32_t p = 0; p < scene.poseCount(); ++p) {
-        if (p >= count) {  // a pose this submission leaves out: idle, so that its evaluation costs nothing
-          scene.setWeights(idle, p);
-          continue;
-        }
-        const BatchRow& row = rows[first + p];
-        scene.setWeights(row.meshWeights, p);
-        scene.setNodeWorlds(row.worlds, p);
-        frames.push_back({scene.drawItems(p), row.framing, row.camera});
-      }
-      target_->renderBatch(frames, out.wantDepth || out.wantMask,
-                           [&](std::size_t i, const sm::FrameReadback& frame) { out.write(first + i, frame, bytesOf_); });
+    if (asset.ptr() != drawnAsset_.ptr()) {
+      renderer_->forget();
+      drawnAsset_ = asset;
     }
-  }
-
-  static std::vector<std::vector<float>> idleWeights(std::vector<std::vector<float>> weights) {
-    for (auto& mesh : weights) std::fill(mesh.begin(), mesh.end(), 0.0f);
-    return weights;
+    const sm::MorphAsset& a = asset.cast<const Asset&>().asset;
+    py::gil_scoped_release release;
+    renderer_->render(a, rows, out.wantDepth || out.wantMask,
+                      [&](std::size_t i, const sm::FrameReadback& frame) { out.write(i, frame); });
   }
 
   // (yaw, pitch[, distance[, fov]]) in degrees, as --camera; distance 0 frames the asset.
@@ -544,14 +466,11 @@ class Renderer {
 
   py::object deviceObject_;  // keeps the device alive as long as the renderer
   Device* device_;
-  sm::RenderSettings settings_;
-  std::string method_;
+  std::unique_ptr<sm::AssetRenderer> renderer_;
+  sm::RenderSettings settings_;  // renderer_'s
+  py::object drawnAsset_;        // the asset renderer_ keeps scenes of, kept alive with them
   py::object framedAsset_;                          // the asset restFraming_ holds bounds of
   std::map<std::string, sm::Bounds> restFraming_;  // by animation, look-at and point
-  KeptScene single_;  // render()'s: one pose
-  KeptScene batch_;   // render_batch()'s: as many poses as a submission draws
-  std::unique_ptr<sm::OffscreenRenderer> target_;
-  HalfToByte bytesOf_;
 };
 
 // Every drawn primitive posed, as --export-obj writes it: skinned primitives skinned in world

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Configures and builds into build/ (Release). Extra arguments go to the CMake configure step.
+# Configures (the `release` preset of CMakePresets.json) and builds into build/, or
+# $SPARSEMORPH_BUILD_DIR. SPARSEMORPH_PRESET picks another preset; extra arguments go to the
+# CMake configure step.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${SPARSEMORPH_BUILD_DIR:-$root/build}
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@"  # later -D flags win
+cmake -S "$root" --preset "${SPARSEMORPH_PRESET:-release}" -B "$build" "$@"  # later -D flags win
 cmake --build "$build" --parallel "$(nproc)"

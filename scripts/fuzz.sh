@@ -12,8 +12,8 @@ seconds=${SPARSEMORPH_FUZZ_SECONDS:-45}
 runs=${SPARSEMORPH_FUZZ_RUNS:-}
 targets=${SPARSEMORPH_FUZZ_TARGETS:-gltf glb obj sparse animation}
 
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DSPARSEMORPH_FUZZ=ON > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
+mkdir -p "$build"
+cmake -S "$root" --preset fuzz -B "$build" > "$build/configure.log" 2>&1 || { cat "$build/configure.log"; exit 1; }
 cmake --build "$build" -j "$(nproc)"
 rm -rf "$out/seeds"
 mkdir -p "$out/crashes"

@@ -7,5 +7,5 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${SPARSEMORPH_SANITIZE_BUILD_DIR:-${SPARSEMORPH_BUILD_DIR:-$root/build}-sanitize}
 bash "$root/scripts/setup.sh"
-SPARSEMORPH_BUILD_DIR=$build bash "$root/scripts/build.sh" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPARSEMORPH_SANITIZE=ON
+SPARSEMORPH_BUILD_DIR=$build SPARSEMORPH_PRESET=asan bash "$root/scripts/build.sh"
 ctest --test-dir "$build" --output-on-failure --timeout 900 -j "$(nproc)"

@@ -42,7 +42,7 @@ add_executable(cpu_tests
   fuzz_regression_test.cpp
   fuzz/fuzz_entries.cpp
   ${SPARSEMORPH_TEST_SOURCES})
-target_link_libraries(cpu_tests PRIVATE sparsemorph_internal morphview_state GTest::gtest_main GTest::gmock)
+target_link_libraries(cpu_tests PRIVATE sparsemorph_testing morphview_state GTest::gtest_main GTest::gmock)
 # Third-party samples stay in ../shared (never copied here); tests skip where it is absent.
 target_compile_definitions(cpu_tests PRIVATE
   SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples"
@@ -86,7 +86,7 @@ sparsemorph_embed_shaders(
   OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/spirv"
   INCLUDE_DIRS "${PROJECT_SOURCE_DIR}/shaders"
   SOURCES shaders/offset_program.vert shaders/out_of_bounds.comp)
-target_link_libraries(gpu_tests PRIVATE sparsemorph_internal sparsemorph_test_shaders GTest::gtest_main GTest::gmock
+target_link_libraries(gpu_tests PRIVATE sparsemorph_testing sparsemorph_test_shaders GTest::gtest_main GTest::gmock
                                         nlohmann_json::nlohmann_json)
 target_compile_definitions(gpu_tests PRIVATE
   SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>"
@@ -134,7 +134,7 @@ add_test(NAME morphdemo_exit_codes COMMAND bash -c
   "'$<TARGET_FILE:morphdemo>' --device no-such-device --frames 1; [ $? -eq 1 ] && { '$<TARGET_FILE:morphdemo>' --vertices abc; [ $? -eq 2 ]; }")
 # The Python module (python/), by pytest under Debian's /usr/bin/python3, against morphrender.
 if(TARGET sparsemorph_python)
-  add_test(NAME python_tests COMMAND ${SPARSEMORPH_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+  add_test(NAME python_tests COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_tests PROPERTIES TIMEOUT 900 LABELS gpu ENVIRONMENT
     "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
@@ -148,7 +148,7 @@ foreach(profile vulkan-minimum nvidia-like amd-like intel-like mobile-like)
   set_tests_properties(profile_${profile} PROPERTIES TIMEOUT 900 LABELS "gpu;profiles" ENVIRONMENT
     "${SPARSEMORPH_TEST_ENVIRONMENT};SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_DEVICE_PROFILE=${profile};SPARSEMORPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/profile-cache")
   if(TARGET sparsemorph_python)
-    add_test(NAME profile_${profile}_python COMMAND ${SPARSEMORPH_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+    add_test(NAME profile_${profile}_python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sparsemorph.py -k render_equals)
     set_tests_properties(profile_${profile}_python PROPERTIES TIMEOUT 600 LABELS "gpu;profiles" ENVIRONMENT
       "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_DEVICE_PROFILE=${profile};SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
@@ -174,6 +174,10 @@ if(SPARSEMORPH_INSTALL AND NOT SPARSEMORPH_SANITIZE)
   add_test(NAME install_and_consume
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
+  # The core and scene parts alone: configured with every other package unfindable, installed,
+  # consumed, and added as a subproject (tests/core_only_test.sh).
+  add_test(NAME core_only_configure COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/core_only_test.sh)
+  set_tests_properties(core_only_configure PROPERTIES TIMEOUT 900 ENVIRONMENT "SPARSEMORPH_DEVICE=llvmpipe")
 endif()
 
 add_custom_target(update_goldens

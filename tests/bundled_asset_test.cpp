@@ -11,7 +11,7 @@
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
-#include <sparsemorph/assets/morph_asset.h>
+#include <sparsemorph/assets/load_asset.h>
 
 #include "temp_dir.h"
 

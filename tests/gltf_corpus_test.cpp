@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sparsemorph/error.h>
-#include <sparsemorph/assets/morph_asset.h>
+#include <sparsemorph/assets/load_asset.h>
 
 #include "gltf_builder.h"
 #include "temp_dir.h"

@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
-#include <sparsemorph/assets/morph_asset.h>
+#include <sparsemorph/assets/load_asset.h>
 
 #include "sample_files.h"
 

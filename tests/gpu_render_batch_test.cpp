@@ -40,22 +40,27 @@ Image renderAlone(const GpuDevice& device, const MorphAsset& asset, const PosedF
   return renderer.render(scene.drawItems(), scene.bounds(weights));
 }
 
-// The frames as poses of one scene, drawn by one renderBatch of `batchFrames` to a submission.
+// The frames drawn together by the library's batch renderer (AssetRenderer: a scene of as many
+// poses as a submission draws, `batchFrames` to a submission), each framed as renderAlone frames it.
 std::vector<RenderedFrame> renderTogether(const GpuDevice& device, const MorphAsset& asset,
                                           const std::vector<PosedFrame>& frames, RenderSettings settings,
                                           const std::string& method, bool depth = false) {
-  SceneOptions options{.method = method};
-  options.poses = static_cast<std::uint32_t>(frames.size());
-  PosedScene scene(device, asset, options);
-  std::vector<FrameRequest> requests;
-  for (std::uint32_t p = 0; p < frames.size(); ++p) {
-    const auto weights = resolveMeshWeights(asset, frames[p].request);
-    scene.setWeights(weights, p);
-    scene.setNodeWorlds(resolveNodeWorlds(asset, frames[p].request), p);
-    requests.push_back({scene.drawItems(p), scene.bounds(weights, p), frames[p].camera});
+  AssetRenderer renderer(device, {.render = settings, .scene = {.method = method}});
+  PosedScene framing(device, asset, {.method = method});
+  std::vector<AssetFrame> batch;
+  for (const PosedFrame& f : frames) {
+    const auto weights = resolveMeshWeights(asset, f.request);
+    std::vector<glm::mat4> worlds = resolveNodeWorlds(asset, f.request);
+    framing.setWeights(weights);
+    framing.setNodeWorlds(worlds);
+    batch.push_back({weights, std::move(worlds), f.camera, framing.bounds(weights)});
   }
-  OffscreenRenderer renderer(device, settings);
-  return renderer.renderBatch(requests, depth);
+  std::vector<RenderedFrame> out(frames.size());
+  renderer.render(asset, batch, depth, [&](std::size_t i, const FrameReadback& frame) {
+    out[i].color = frame.color();
+    out[i].depth.assign(frame.depth.begin(), frame.depth.end());
+  });
+  return out;
 }
 
 std::vector<PosedFrame> headFrames() {

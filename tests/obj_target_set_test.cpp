@@ -4,7 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sparsemorph/error.h>
-#include <sparsemorph/assets/morph_asset.h>
+#include <sparsemorph/assets/load_asset.h>
 
 #include "temp_dir.h"
 

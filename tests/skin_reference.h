@@ -8,8 +8,8 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <sparsemorph/assets/morph_asset.h>
-#include <sparsemorph/assets/skinning.h>
+#include <sparsemorph/scene/asset.h>
+#include <sparsemorph/scene/skinning.h>
 #include <sparsemorph/error.h>
 
 #include "gltf_builder.h"

@@ -7,8 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sparsemorph/assets/morph_asset.h>
-#include <sparsemorph/assets/skinning.h>
+#include <sparsemorph/assets/load_asset.h>
+#include <sparsemorph/scene/skinning.h>
 #include <sparsemorph/error.h>
 #include <sparsemorph/scene/posed_scene.h>
 

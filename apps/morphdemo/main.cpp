@@ -13,6 +13,7 @@
 #include <sparsemorph/sparsemorph.h>
 
 #include "cli_options.h"
+#include "host_allocator.h"
 
 namespace {
 
@@ -121,8 +122,7 @@ int run(const Args& args) {
       context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd, options); });
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
-    std::sort(ms.begin(), ms.end());
-    return ms[ms.size() / 2];
+    return median(ms);
   };
 
   // 1. All weights zero: the output must be the base, bit for bit.

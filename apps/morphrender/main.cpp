@@ -18,6 +18,7 @@
 #include <sparsemorph/sparsemorph.h>
 
 #include "cli_options.h"
+#include "host_allocator.h"
 
 namespace {
 

@@ -6,6 +6,7 @@
 
 #include <cli_options.h>
 
+#include "host_allocator.h"
 #include "viewer_app.h"
 
 namespace {

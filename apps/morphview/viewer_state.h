@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include <sparsemorph/assets/morph_asset.h>
+#include <sparsemorph/scene/asset.h>
 
 namespace morphview {
 

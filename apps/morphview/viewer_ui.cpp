@@ -338,8 +338,8 @@ int App::run() {
   if (!options_.screenshot.empty() && options_.frames == 0) frame(&options_.screenshot);
   vkDeviceWaitIdle(gpu_->device().device);
   if (options_.reportFps && !all.empty()) {
-    std::sort(all.begin(), all.end());
-    const float median = all[all.size() / 2];
+    const std::vector<double> frameMs(all.begin(), all.end());
+    const double median = sm::median(frameMs);
     std::printf("morphview: %u frames at %ux%u, median %.2f ms (%.1f fps), method %s, on %s\n", rendered,
                 gpu_->swapchain->extent().width, gpu_->swapchain->extent().height, median, 1000.0f / median,
                 model_->method.c_str(), gpu_->context->deviceName().c_str());

@@ -10,7 +10,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <sparsemorph/error.h>
-#include <sparsemorph/assets/morph_asset.h>
+#include <sparsemorph/assets/load_asset.h>
 
 #include "assets/gltf_raw.h"  // the library's GLB writer (internal headers)
 #include "head_model.h"

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include <glm/geometric.hpp>
-#include <sparsemorph/assets/morph_asset.h>
+#include <sparsemorph/assets/load_asset.h>
 
 #include "head_features.h"
 #include "head_surface.h"

@@ -19,6 +19,7 @@
 #include <sparsemorph/sparsemorph.h>
 
 #include "cli_options.h"
+#include "host_allocator.h"
 #include "measure.h"
 #include "report.h"
 #include "workload.h"

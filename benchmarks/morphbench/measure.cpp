@@ -8,6 +8,8 @@
 #include <memory>
 #include <random>
 
+#include <sparsemorph/render/interleaved_rounds.h>
+
 namespace morphbench {
 
 namespace sm = sparsemorph;
@@ -28,10 +30,6 @@ struct MethodState {
   std::vector<double> cost;  // frame - none's frame, per round
   double firstWall = 0.0;    // frame 0, before any warm-up
 };
-
-void setWeights(MethodState& m, const std::vector<std::vector<float>>& weights) {
-  for (std::size_t p = 0; p < weights.size(); ++p) m.morphs[p]->setWeights(weights[p]);
-}
 
 // Active targets and the deltas they move in one part, for the weights of a frame.
 std::pair<std::uint32_t, std::uint64_t> activeLoad(const sm::MorphMesh& mesh, const std::vector<float>& weights) {
@@ -158,50 +156,53 @@ std::vector<std::vector<float>> measureFrames(const sm::GpuDevice& device, const
   const std::uint32_t total = options.warmup + options.frames;
   auto lastReport = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> weights;
-  std::vector<std::size_t> order(states.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::mt19937 shuffle(12345);
-  const MethodState* floor = nullptr;
-  for (const MethodState& m : states) {
-    if (m.method == kFloorMethod && m.skipped.empty()) floor = &m;
+  std::vector<MethodState*> running;  // the methods that could hold the workload
+  std::vector<sm::RoundCandidate> candidates;
+  for (MethodState& m : states) {
+    if (!m.skipped.empty()) continue;
+    running.push_back(&m);
+    sm::RoundCandidate& c = candidates.emplace_back();
+    for (const auto& morph : m.morphs) c.morphs.push_back(morph.get());
+    c.items = m.items;
   }
-  for (std::uint32_t f = 0; f < total; ++f) {
-    weights = workload.weightsAt(f);
-    // The frame's node transforms and joints, the same for every method (host work outside the
-    // timed part, as an engine's animation system would have done it).
-    const PartPoses poses = workload.posesAt(f);
-    for (MethodState& m : states) {
-      for (std::size_t p = 0; p < m.items.size(); ++p) {
-        m.items[p].model = poses.worlds[p];
-        m.items[p].joints = poses.joints[p];
+  const auto samples = sm::measureInterleavedRounds(
+      renderer, candidates, framing,
+      {.warmup = options.warmup,
+       .rounds = options.frames,
+       .weights = [&](std::uint32_t, std::size_t part) { return std::span<const float>(weights[part]); },
+       // The frame's weights, node transforms and joints, the same for every method (host work
+       // outside the timed part, as an engine's animation system would have done it).
+       .beforeRound = [&](std::uint32_t f) {
+         weights = workload.weightsAt(f);
+         const PartPoses poses = workload.posesAt(f);
+         for (sm::RoundCandidate& c : candidates) {
+           for (std::size_t p = 0; p < c.items.size(); ++p) {
+             c.items[p].model = poses.worlds[p];
+             c.items[p].joints = poses.joints[p];
+           }
+         }
+         if (msSince(lastReport) > 2000.0) {
+           lastReport = std::chrono::steady_clock::now();
+           progress("frame " + std::to_string(f + 1) + " of " + std::to_string(total));
+         }
+       }});
+  const sm::CandidateSamples* floor = nullptr;
+  for (std::size_t k = 0; k < running.size(); ++k) {
+    if (running[k]->method == kFloorMethod) floor = &samples[k];
+  }
+  for (std::size_t k = 0; k < running.size(); ++k) {
+    MethodState& m = *running[k];
+    m.firstWall = samples[k].first.wallMs();
+    for (std::size_t r = 0; r < samples[k].rounds.size(); ++r) {
+      const sm::RoundSample& t = samples[k].rounds[r];
+      m.morph.push_back(t.morphMs());
+      m.draw.push_back(t.timings.drawMs);
+      m.frame.push_back(t.frameMs());
+      m.wall.push_back(t.wallMs());
+      if (floor) {
+        m.cost.push_back(t.frameMs() - floor->rounds[r].frameMs());
+        m.wallCost.push_back(t.wallMs() - floor->rounds[r].wallMs());
       }
-    }
-    std::shuffle(order.begin(), order.end(), shuffle);
-    for (std::size_t index : order) {
-      MethodState& m = states[index];
-      if (!m.skipped.empty()) continue;
-      const auto t0 = std::chrono::steady_clock::now();
-      setWeights(m, weights);
-      const double hostMs = msSince(t0);
-      const sm::FrameTimings t = renderer.drawFrame(m.items, framing);
-      if (f == 0) m.firstWall = hostMs + t.wallMs;
-      if (f < options.warmup) continue;
-      const double morphMs = m.morphs.front()->stage() == sm::MorphStage::Host ? hostMs : t.morphMs;
-      m.morph.push_back(morphMs);
-      m.draw.push_back(t.drawMs);
-      m.frame.push_back(morphMs + t.drawMs);
-      m.wall.push_back(hostMs + t.wallMs);
-    }
-    if (f >= options.warmup && floor) {
-      for (MethodState& m : states) {
-        if (!m.skipped.empty()) continue;
-        m.cost.push_back(m.frame.back() - floor->frame.back());
-        m.wallCost.push_back(m.wall.back() - floor->wall.back());
-      }
-    }
-    if (msSince(lastReport) > 2000.0) {
-      lastReport = std::chrono::steady_clock::now();
-      progress("frame " + std::to_string(f + 1) + " of " + std::to_string(total));
     }
   }
   return weights;

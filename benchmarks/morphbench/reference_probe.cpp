@@ -5,7 +5,7 @@
 #include <cstring>
 #include <vector>
 
-#include <sparsemorph/tools/copy_probe.h>
+#include "copy_probe.h"
 
 #include "stats.h"
 

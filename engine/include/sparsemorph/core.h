@@ -5,8 +5,9 @@
 // (GpuMesh), the sparse evaluator and its batches, the morph-method interface and the recording
 // renderer. Then the rest of the core: the headless Context, the CPU reference, delta pruning,
 // procedural meshes, the dense and cpu methods' data, cameras, the offscreen renderer and the
-// cost model behind `auto`. Loaders and the scene are in assets.h, tools in tools.h.
+// cost model behind `auto`. The scene is in scene.h, loaders in assets.h, tools in tools.h.
 #include "sparsemorph/error.h"
+#include "sparsemorph/statistics.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/morph/gpu_mesh.h"
 #include "sparsemorph/morph/morph_batch.h"
@@ -25,6 +26,7 @@
 #include "sparsemorph/render/camera.h"
 #include "sparsemorph/render/cost_calibration.h"
 #include "sparsemorph/render/image.h"
+#include "sparsemorph/render/interleaved_rounds.h"
 #include "sparsemorph/render/offscreen_renderer.h"
 #include "sparsemorph/vulkan/context.h"
 #include "sparsemorph/vulkan/device_info.h"

@@ -5,5 +5,3 @@
 
 #include "sparsemorph/tools/asset_summary.h"
 #include "sparsemorph/tools/contact_sheet.h"
-#include "sparsemorph/tools/copy_probe.h"
-#include "sparsemorph/tools/host_allocator.h"

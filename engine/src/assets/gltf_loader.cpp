@@ -19,7 +19,7 @@
 #include "sparsemorph/error.h"
 #include "assets/gltf_reader.h"
 #include "assets/gltf_scene.h"
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/assets/load_asset.h"
 #include "util/open_failure.h"
 
 namespace sparsemorph {
@@ -257,7 +257,7 @@ void loadNodes(const GltfReader& reader, const tinygltf::Model& model, MorphAsse
     }
     if (depth > model.nodes.size()) reader.fail("the node hierarchy has a cycle through node " + std::to_string(index));
     const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(index)];
-    const glm::mat4 world = parent * gltf::localTransform(asset.sceneNodes[static_cast<std::size_t>(index)]);
+    const glm::mat4 world = parent * localTransform(asset.sceneNodes[static_cast<std::size_t>(index)]);
     if (node.mesh >= 0) {
       if (static_cast<std::size_t>(node.mesh) >= asset.meshes.size()) {
         reader.fail("node " + std::to_string(index) + " refers to mesh " + std::to_string(node.mesh) + ", which does not exist");
@@ -349,12 +349,6 @@ TextureImage loadTexture(const tinygltf::Model& model, const std::filesystem::pa
 }
 
 }  // namespace
-
-std::size_t MorphAsset::primitiveCount() const {
-  std::size_t n = 0;
-  for (const auto& m : meshes) n += m.primitives.size();
-  return n;
-}
 
 MorphAsset loadGltf(const std::filesystem::path& path, const LoadOptions& options) {
   const std::string file = path.string();

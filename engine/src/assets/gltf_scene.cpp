@@ -203,11 +203,4 @@ NodeTrack loadNodeTrack(const GltfReader& reader, const tinygltf::Model& model, 
   return track;
 }
 
-glm::mat4 localTransform(const SceneNode& node) {
-  if (node.hasMatrix) return node.matrix;
-  glm::mat4 m = glm::translate(glm::mat4(1.0f), node.translation);
-  m *= glm::mat4_cast(glm::normalize(node.rotation));
-  return glm::scale(m, node.scale);
-}
-
 }  // namespace sparsemorph::gltf

@@ -12,7 +12,7 @@
 
 #include "assets/gltf_raw.h"
 #include "assets/gltf_reader.h"
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/assets/load_asset.h"
 
 namespace sparsemorph::gltf {
 
@@ -106,7 +106,5 @@ std::optional<PreparedGltf> decodeMeshopt(RawGltf& raw);
 // mesh and the primitive (gltf_draco.cpp).
 void checkDraco(RawGltf& raw);
 
-// The local transform of a node (its matrix, or T * R * S with R normalized).
-glm::mat4 localTransform(const SceneNode& node);
 
 }  // namespace sparsemorph::gltf

@@ -4,7 +4,7 @@
 #include <utility>
 
 #include "assets/gltf_scene.h"
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/assets/load_asset.h"
 
 namespace sparsemorph::gltf {
 namespace {

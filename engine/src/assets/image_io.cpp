@@ -14,16 +14,6 @@
 
 namespace sparsemorph {
 
-// IEC 61966-2-1 sRGB transfer functions.
-float encodeSrgb(float linear) {
-  const float x = std::clamp(linear, 0.0f, 1.0f);
-  return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
-}
-float decodeSrgb(float encoded) {
-  const float x = std::clamp(encoded, 0.0f, 1.0f);
-  return x <= 0.04045f ? x / 12.92f : std::pow((x + 0.055f) / 1.055f, 2.4f);
-}
-
 namespace {
 
 std::string lowerExtension(const std::filesystem::path& path) {

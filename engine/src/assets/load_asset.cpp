@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cctype>
 
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/assets/load_asset.h"
 #include "sparsemorph/error.h"
 
 namespace sparsemorph {
@@ -20,34 +20,6 @@ MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::fil
   if (!objTargets.empty()) throw Error(path.string() + ": OBJ targets were given, but only a base .obj takes them");
   if (ext == ".gltf" || ext == ".glb" || ext == ".vrm") return loadGltf(path, options);  // VRM 0.x and 1.0 are GLB files
   throw Error(path.string() + ": unknown asset type '" + ext + "' (expected .gltf, .glb, .vrm or .obj)");
-}
-
-PruneReport pruneSmallDeltas(MorphAsset& asset, const DeltaEpsilon& epsilon) {
-  PruneReport total;
-  for (AssetMesh& mesh : asset.meshes) {
-    for (AssetPrimitive& prim : mesh.primitives) {
-      const PruneReport r = pruneSmallDeltas(prim.geometry, epsilon);
-      total.examined += r.examined;
-      total.dropped += r.dropped;
-      total.positionEpsilon = std::max(total.positionEpsilon, r.positionEpsilon);
-      total.directionEpsilon = std::max(total.directionEpsilon, r.directionEpsilon);
-      total.maxPositionError = std::max(total.maxPositionError, r.maxPositionError);
-      total.maxNormalError = std::max(total.maxNormalError, r.maxNormalError);
-    }
-  }
-  return total;
-}
-
-std::vector<AssetNode> drawnNodes(const MorphAsset& asset) {
-  std::vector<AssetNode> nodes = asset.nodes;
-  if (nodes.empty()) {
-    for (std::uint32_t m = 0; m < asset.meshes.size(); ++m) {
-      AssetNode n;
-      n.mesh = m;
-      nodes.push_back(n);
-    }
-  }
-  return nodes;
 }
 
 }  // namespace sparsemorph

@@ -4,7 +4,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/assets/load_asset.h"
 
 namespace sparsemorph {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "assets/host_budget.h"
 #include "sparsemorph/error.h"
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/assets/load_asset.h"
 #include "util/open_failure.h"
 
 namespace sparsemorph {

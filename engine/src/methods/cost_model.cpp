@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sparsemorph/error.h"
+#include "sparsemorph/statistics.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "util/text_format.h"
 
@@ -124,9 +125,7 @@ double medianRelativeError(const MethodCostTerms& t, const std::vector<std::arra
                            const std::vector<double>& y) {
   std::vector<double> e;
   for (std::size_t r = 0; r < rows.size(); ++r) e.push_back(std::fabs(predicted(t, rows[r]) - y[r]) / std::max(y[r], 0.02));
-  if (e.empty()) return 0.0;
-  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
-  return e[e.size() / 2];
+  return median(e);
 }
 
 }  // namespace

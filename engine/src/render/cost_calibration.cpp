@@ -16,7 +16,9 @@
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/morph/procedural_mesh.h"
 #include "sparsemorph/render/camera.h"
+#include "sparsemorph/render/interleaved_rounds.h"
 #include "sparsemorph/render/offscreen_renderer.h"
+#include "sparsemorph/statistics.h"
 #include "sparsemorph/vulkan/device_info.h"
 #include "util/cache_dir.h"
 #include "util/text_format.h"
@@ -53,11 +55,6 @@ std::vector<const MethodInfo*> measuredMethods(const GpuDevice& device) {
   return methods;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
 // One calibration mesh: every measured method's median added cost over interleaved rounds.
 std::map<std::string, double, std::less<>> measureCase(const GpuDevice& device, OffscreenRenderer& renderer,
                                                        std::span<const MethodInfo* const> methods,
@@ -71,22 +68,17 @@ std::map<std::string, double, std::less<>> measureCase(const GpuDevice& device, 
   std::vector<std::unique_ptr<MeshMorph>> morphs;
   for (const MethodInfo* m : methods) morphs.push_back(createMorph(m->name, {mesh, gpu, options}));
   const Bounds framing = conservativeBounds(mesh, weights);
-  std::vector<std::vector<double>> frames(methods.size());
-  for (int round = 0; round < kWarmup + kRounds; ++round) {
-    for (std::size_t m = 0; m < morphs.size(); ++m) {
-      const auto start = std::chrono::steady_clock::now();
-      morphs[m]->setWeights(weights);
-      const double hostMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-      const DrawItem item{morphs[m].get()};
-      const FrameTimings t = renderer.drawFrame(std::span<const DrawItem>(&item, 1), framing);
-      const double morphMs = morphs[m]->stage() == MorphStage::Host ? hostMs : t.morphMs;
-      if (round >= kWarmup) frames[m].push_back(t.gpuTimestamps ? morphMs + t.drawMs : t.wallMs + hostMs);
-    }
-  }
+  std::vector<RoundCandidate> candidates;
+  for (const auto& morph : morphs) candidates.push_back({{morph.get()}, {DrawItem{morph.get()}}});
+  const auto samples = measureInterleavedRounds(
+      renderer, candidates, framing,
+      {.warmup = kWarmup, .rounds = kRounds, .weights = [&](std::uint32_t, std::size_t) { return std::span<const float>(weights); }});
+  // By GPU timestamps where the device has them, else by the host's clock.
+  const auto frame = [](const RoundSample& s) { return s.timings.gpuTimestamps ? s.frameMs() : s.wallMs(); };
   std::map<std::string, double, std::less<>> cost;
   for (std::size_t m = 1; m < methods.size(); ++m) {
     std::vector<double> added;
-    for (int r = 0; r < kRounds; ++r) added.push_back(frames[m][r] - frames[0][r]);
+    for (int r = 0; r < kRounds; ++r) added.push_back(frame(samples[m].rounds[r]) - frame(samples[0].rounds[r]));
     cost[std::string(methods[m]->name)] = median(added);
   }
   slotLimit = 0;
@@ -232,33 +224,33 @@ struct TrialMeasure {
 // the budget once `minRounds` are done.
 TrialMeasure measureTrial(const GpuDevice& device, std::span<const MethodSetup> setups, const std::vector<std::string>& names,
                           const TrialOptions& options) {
-  int rounds = 0;
   const TrialInputs in(options, setups);
   Bounds framing;
   for (std::size_t i = 0; i < setups.size(); ++i) {
     framing.add(conservativeBounds(setups[i].mesh, in.weights(0, i)).transformed(in.item(i, nullptr).model));
   }
   OffscreenRenderer renderer(device, options.render);
-  struct Candidate {
-    std::vector<std::unique_ptr<MeshMorph>> morphs;
-    std::vector<DrawItem> items;
-    std::vector<double> frames;
-  };
-  std::vector<Candidate> candidates;
+  std::vector<std::vector<std::unique_ptr<MeshMorph>>> morphs;
+  std::vector<RoundCandidate> candidates;
   for (const std::string& name : names) {
-    Candidate c{createMorphs(name, setups), {}, {}};
-    for (std::size_t i = 0; i < c.morphs.size(); ++i) c.items.push_back(in.item(i, c.morphs[i].get()));
-    candidates.push_back(std::move(c));
+    RoundCandidate& c = candidates.emplace_back();
+    for (auto& morph : morphs.emplace_back(createMorphs(name, setups))) c.morphs.push_back(morph.get());
+    for (std::size_t i = 0; i < c.morphs.size(); ++i) c.items.push_back(in.item(i, c.morphs[i]));
   }
-  const auto started = std::chrono::steady_clock::now();
-  std::vector<std::size_t> order(candidates.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::mt19937 shuffle(12345);  // no method always follows the same one; the same trial twice draws alike
-  const auto ranked = [&] {
+  // Each candidate's frames by the host's clock (setting the weights, recording, submitting,
+  // waiting), which holds wherever the morph runs.
+  const auto frames = [](const CandidateSamples& c) {
+    std::vector<double> ms;
+    for (const RoundSample& s : c.rounds) ms.push_back(s.wallMs());
+    return ms;
+  };
+  const auto ranked = [&](std::span<const CandidateSamples> samples) {
     std::vector<std::pair<double, std::string>> measured;
-    for (std::size_t k = 1; k < candidates.size(); ++k) {
+    const std::vector<double> floor = frames(samples[0]);
+    for (std::size_t k = 1; k < samples.size(); ++k) {
+      const std::vector<double> mine = frames(samples[k]);
       std::vector<double> added;
-      for (int r = 0; r < rounds; ++r) added.push_back(candidates[k].frames[r] - candidates[0].frames[r]);
+      for (std::size_t r = 0; r < mine.size(); ++r) added.push_back(mine[r] - floor[r]);
       measured.emplace_back(median(added), names[k]);
     }
     std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -269,33 +261,30 @@ TrialMeasure measureTrial(const GpuDevice& device, std::span<const MethodSetup> 
   // larger than what they measure; seen on lavapipe: the bundled head's sparse at -0.2 ms after 41
   // rounds). Unsettled, the trial goes on; a gap told apart still decides without the model (seen
   // on a loaded CI machine: cpu at -0.67 ms, 68 ms below the second).
-  const auto measure = [&] {
-    TrialMeasure t{ranked(), {}, true, true, rounds};
+  const auto measure = [&](std::span<const CandidateSamples> samples) {
+    TrialMeasure t{ranked(samples), {}, true, true, int(samples[0].rounds.size())};
     if (t.ranked.size() < 2) return t;
-    const auto frames = [&](const std::string& name) -> const std::vector<double>& {
-      return candidates[std::size_t(std::find(names.begin(), names.end(), name) - names.begin())].frames;
+    const auto framesOf = [&](const std::string& name) {
+      return frames(samples[std::size_t(std::find(names.begin(), names.end(), name) - names.begin())]);
     };
-    t.gap = pairedDifference(frames(t.ranked[0].second), frames(t.ranked[1].second));
+    t.gap = pairedDifference(framesOf(t.ranked[0].second), framesOf(t.ranked[1].second));
     t.apart = t.gap.median > options.apartErrors * t.gap.error;
     t.settled = t.apart && t.ranked[0].first >= -0.02;
     return t;
   };
-  for (int round = 0; round < options.warmup + std::max(options.rounds, options.maxRounds); ++round) {
-    std::shuffle(order.begin(), order.end(), shuffle);
-    for (const std::size_t k : order) {
-      Candidate& c = candidates[k];
-      const auto start = std::chrono::steady_clock::now();
-      for (std::size_t i = 0; i < c.morphs.size(); ++i) c.morphs[i]->setWeights(in.weights(round, i));
-      const double hostMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-      const FrameTimings t = renderer.drawFrame(c.items, framing);
-      if (round >= options.warmup) c.frames.push_back(t.wallMs + hostMs);
-    }
-    if (round >= options.warmup) ++rounds;
-    const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    if (round >= options.warmup + options.minRounds - 1 && spent > options.budgetSeconds) break;
-    if (rounds >= options.rounds && measure().settled) break;
-  }
-  return measure();
+  const auto started = std::chrono::steady_clock::now();
+  const auto samples = measureInterleavedRounds(
+      renderer, candidates, framing,
+      {.warmup = std::uint32_t(options.warmup),
+       .rounds = std::uint32_t(std::max(options.rounds, options.maxRounds)),
+       .weights = [&](std::uint32_t round, std::size_t i) { return std::span<const float>(in.weights(int(round), i)); },
+       .done = [&](std::span<const CandidateSamples> soFar) {
+         const int rounds = int(soFar[0].rounds.size());
+         const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+         if (rounds >= options.minRounds && spent > options.budgetSeconds) return true;
+         return rounds >= options.rounds && measure(soFar).settled;
+       }});
+  return measure(samples);
 }
 
 }  // namespace

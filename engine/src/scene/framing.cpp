@@ -5,7 +5,7 @@
 
 #include <glm/trigonometric.hpp>
 
-#include "sparsemorph/assets/skinning.h"
+#include "sparsemorph/scene/skinning.h"
 #include "sparsemorph/error.h"
 #include "util/text_format.h"
 

@@ -8,6 +8,7 @@
 
 #include "sparsemorph/error.h"
 #include "sparsemorph/render/cost_calibration.h"
+#include "sparsemorph/scene/asset_renderer.h"
 #include "sparsemorph/scene/framing.h"
 #include "sparsemorph/vulkan/memory_budget.h"
 #include "util/text_format.h"
@@ -351,15 +352,22 @@ Image renderAssetPose(const GpuDevice& device, const MorphAsset& asset,
                       const std::vector<std::vector<float>>& meshWeights, const RenderSettings& settings,
                       const SceneOptions& options, std::uint32_t* droppedTargets, std::vector<glm::mat4> nodeWorlds,
                       std::vector<float>* depth, const Bounds* framing) {
-  PosedScene scene(device, asset, options);
-  OffscreenRenderer renderer(device, settings);
-  scene.setWeights(meshWeights);
-  if (!nodeWorlds.empty()) scene.setNodeWorlds(std::move(nodeWorlds));
-  const FrameRequest frame{scene.drawItems(), framing ? *framing : scene.bounds(meshWeights), settings.camera};
-  std::vector<RenderedFrame> frames = renderer.renderBatch({&frame, 1}, depth != nullptr);
-  if (droppedTargets) *droppedTargets = scene.droppedTargets();
-  if (depth) *depth = std::move(frames.front().depth);
-  return std::move(frames.front().color);
+  AssetRendererOptions rendererOptions{.render = settings, .scene = options};
+  rendererOptions.render.batchFrames = 1;
+  AssetRenderer renderer(device, rendererOptions);
+  AssetFrame frame{meshWeights, std::move(nodeWorlds), settings.camera, {}};
+  if (framing) {
+    frame.framing = *framing;
+  } else {  // the conservative bounds of this pose, as the scene poses it
+    PosedScene scene(device, asset, options);
+    scene.setWeights(meshWeights);
+    if (!frame.nodeWorlds.empty()) scene.setNodeWorlds(frame.nodeWorlds);
+    frame.framing = scene.bounds(meshWeights);
+  }
+  RenderedFrame out = renderer.render(asset, frame, depth != nullptr);
+  if (droppedTargets) *droppedTargets = renderer.droppedTargets();
+  if (depth) *depth = std::move(out.depth);
+  return std::move(out.color);
 }
 
 }  // namespace sparsemorph

@@ -9,10 +9,7 @@
 
 namespace sparsemorph {
 
-// The sRGB transfer function (IEC 61966-2-1) and its inverse, on values clamped to [0, 1]: what
-// 8-bit files and sRGB swapchain images hold versus the linear values an Image holds.
-float encodeSrgb(float linear);
-float decodeSrgb(float encoded);
+// encodeSrgb / decodeSrgb: render/image.h.
 
 // The extension picks the format (.png, .exr, .tif/.tiff, .jpg/.jpeg, ...). EXR keeps linear half
 // floats; 8-bit formats get the sRGB transfer function; JPEG drops alpha. Throws Error naming the

@@ -3,7 +3,7 @@
 #include <ostream>
 #include <vector>
 
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/scene/asset.h"
 #include "sparsemorph/morph/gpu_mesh.h"
 
 namespace sparsemorph {

@@ -12,7 +12,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/scene/asset.h"
 #include "sparsemorph/render/camera.h"
 #include "sparsemorph/scene/posed_scene.h"
 

@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "sparsemorph/assets/morph_asset.h"
-#include "sparsemorph/assets/skinning.h"
+#include "sparsemorph/scene/asset.h"
+#include "sparsemorph/scene/skinning.h"
 #include "sparsemorph/methods/cost_model.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/morph/morph_evaluator.h"

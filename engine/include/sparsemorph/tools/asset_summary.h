@@ -2,7 +2,7 @@
 // A readable summary of an asset, for --info style output.
 #include <string>
 
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/scene/asset.h"
 
 namespace sparsemorph {
 

@@ -6,7 +6,7 @@
 // use every layer below; nothing in the library uses it.
 #include <cstdint>
 
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/scene/asset.h"
 #include "sparsemorph/render/image.h"
 #include "sparsemorph/render/offscreen_renderer.h"
 #include "sparsemorph/scene/posed_scene.h"

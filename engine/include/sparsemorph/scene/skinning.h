@@ -13,7 +13,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
 
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/scene/asset.h"
 #include "sparsemorph/morph/gpu_mesh.h"
 
 namespace sparsemorph {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sparsemorph/assets/morph_asset.h"
+#include "sparsemorph/scene/asset.h"
 #include "sparsemorph/error.h"
 
 namespace sparsemorph {

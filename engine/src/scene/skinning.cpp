@@ -1,6 +1,6 @@
 // Node animation, joint matrices and linear blend skinning on the host (glTF 2.0 specification,
 // "Animations", Appendix C "Interpolation", and "Skins").
-#include "sparsemorph/assets/skinning.h"
+#include "sparsemorph/scene/skinning.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,6 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
 
-#include "assets/gltf_scene.h"
 #include "sparsemorph/error.h"
 
 namespace sparsemorph {
@@ -91,7 +90,7 @@ std::vector<glm::mat4> poseNodes(const MorphAsset& asset, std::size_t animation,
     }
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       const int parent = local[*it].parent;
-      world[*it] = (parent >= 0 ? world[static_cast<std::size_t>(parent)] : glm::mat4(1.0f)) * gltf::localTransform(local[*it]);
+      world[*it] = (parent >= 0 ? world[static_cast<std::size_t>(parent)] : glm::mat4(1.0f)) * localTransform(local[*it]);
       done[*it] = 1;
     }
   }

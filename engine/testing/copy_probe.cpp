@@ -1,4 +1,4 @@
-#include "sparsemorph/tools/copy_probe.h"
+#include "copy_probe.h"
 
 #include <algorithm>
 #include <chrono>

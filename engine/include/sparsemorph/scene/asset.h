@@ -1,12 +1,13 @@
 #pragma once
-// Assets with morph targets: glTF 2.0 (.gltf, .glb) and OBJ target sets, loaded into MorphMeshes
-// (one per glTF primitive), with their nodes, default weights and weight animations.
+// The asset data model: meshes with morph targets (one MorphMesh per glTF primitive), nodes,
+// skins, weight and node animations, VRM expressions, decoded textures. What a loader fills
+// (assets/load_asset.h) and a posed scene draws (scene/posed_scene.h).
 //
-// Layer `assets/` owns reading files from strangers (every accessor bounds-checked), animation
-// sampling and derived normals, and writing baked poses (pose_obj.h). It uses `morph/` and the
-// core's image types (render/image.h: decoded textures), in the library's assets part.
+// Layer `scene/` owns the data model, animation sampling, skinning on the host and posing a
+// scene for the renderer. It uses `morph/`, `methods/` and `render/` (the core) and no file
+// format: a scene can be built by hand and posed with the core's dependencies alone (Vulkan,
+// GLM), in the library's scene part.
 #include <cstdint>
-#include <filesystem>
 #include <span>
 #include <string>
 #include <vector>
@@ -145,37 +146,12 @@ struct MorphAsset {
   std::size_t primitiveCount() const;
 };
 
-// What one load may claim. hostBytes: the host memory of the files read and the data decoded from
-// them (accessors as floats, textures as RGBA8), each charged before it is allocated; a file past
-// it is refused with an Error naming the field and the budget. The default holds a character of
-// a few million vertices with dozens of dense targets and 4K textures.
-struct LoadOptions {
-  std::uint64_t hostBytes = 4ull << 30;
-};
-
-// Loads .gltf or .glb (by content: binary glTF starts with "glTF"). Throws Error naming the file
-// and the offending object, e.g. "f.gltf: accessor 12 (mesh 0 primitive 1 target 3 NORMAL): ...".
-MorphAsset loadGltf(const std::filesystem::path& path, const LoadOptions& options = {});
-
-// An OBJ target set: a base OBJ plus one OBJ per target (the target's name is its file stem).
-// Every target must have exactly the base's `v` lines in the same order: anything else is an
-// error naming the file, the expected and the found count. Faces may be polygons (fan-
-// triangulated). Normals are computed (smooth, per `v`) for the base where it has none and for
-// every target; the difference of the computed normals is the normal delta.
-MorphAsset loadObjTargetSet(const std::filesystem::path& base, std::span<const std::filesystem::path> targets,
-                            const LoadOptions& options = {});
-// Every other .obj file in `directory`, in name order, is a target.
-MorphAsset loadObjTargetSet(const std::filesystem::path& base, const std::filesystem::path& directory,
-                            const LoadOptions& options = {});
+// A node's local transform: its matrix, or translation * rotation * scale (glTF 2.0, "Transformations").
+glm::mat4 localTransform(const SceneNode& node);
 
 // The nodes that draw the asset: its nodes, or for an asset without nodes one untransformed node
 // per mesh.
 std::vector<AssetNode> drawnNodes(const MorphAsset& asset);
-
-// Picks the loader by extension: .gltf / .glb, or .obj (then `targets` are its OBJ targets, or a
-// single directory of them).
-MorphAsset loadAsset(const std::filesystem::path& path, std::span<const std::filesystem::path> objTargets = {},
-                     const LoadOptions& options = {});
 
 // pruneSmallDeltas (morph/delta_pruning.h) on every primitive; each primitive's bounding box
 // sets its own epsilon when it is relative. The report sums the counts and keeps the worst errors.
@@ -194,11 +170,5 @@ void checkTrack(const NodeTrack& track, const std::string& where);
 // Weights of every AssetNode (same order as asset.nodes) at time t of one animation: animated
 // nodes take the sampled values, the others their default weights.
 std::vector<std::vector<float>> sampleAnimation(const MorphAsset& asset, std::size_t animation, float time);
-
-// Smooth area-weighted vertex normals. Vertices at bit-identical positions are welded for the
-// average, so seams split for uvs stay smooth. Triangles come from `indices`, or from consecutive
-// vertex triples when it is empty. Vertices on no triangle get (0, 0, 1).
-std::vector<glm::vec3> computeSmoothNormals(std::span<const glm::vec3> positions,
-                                            std::span<const std::uint32_t> indices);
 
 }  // namespace sparsemorph

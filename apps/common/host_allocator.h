@@ -5,8 +5,9 @@
 // malloc: about 345 blocks, 28 MiB, for a 25k-vertex mesh. With glibc's default thresholds the
 // blocks above 128 KiB are mmap'ed and unmapped again every frame, and their page faults cost
 // more than the draw (measured: 2,771 faults a frame, a 4.6 ms draw taking 7.6 ms; 40 ms instead
-// of 9 in a bigger case). Every sparsemorph tool calls this first; embedders that render on
-// lavapipe should too, or set MALLOC_MMAP_THRESHOLD_/MALLOC_TRIM_THRESHOLD_ in the environment.
+// of 9 in a bigger case). Process-wide, so it is the tools' choice, made in their main(), never
+// the library's; embedders that render on lavapipe can do the same, or set
+// MALLOC_MMAP_THRESHOLD_/MALLOC_TRIM_THRESHOLD_ in the environment (docs/embedding.md).
 namespace sparsemorph {
 
 // Keeps freed heap memory in the process (glibc mallopt: mmap threshold 1 GiB, no trimming,

@@ -1,4 +1,4 @@
-#include "sparsemorph/tools/host_allocator.h"
+#include "host_allocator.h"
 
 #include <limits>
 
