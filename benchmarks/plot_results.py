@@ -21,8 +21,24 @@ import matplotlib
 matplotlib.use("Agg")  # headless
 import matplotlib.pyplot as plt  # noqa: E402
 
-METHODS = ["none", "sparse", "dense-compute", "dense-attribute", "cpu"]
-STYLE = {"none": "k:", "sparse": "C0o-", "dense-compute": "C1s-", "dense-attribute": "C2^-", "cpu": "C3d-"}
+MARKERS = "os^dvP*Xh<>"
+
+
+def methods_of(records):
+    """The methods in the order morphbench measured them (its registry's order), none first."""
+    names = []
+    for r in records:
+        if r["method"] not in names:
+            names.append(r["method"])
+    return sorted(names, key=lambda m: m != "none")
+
+
+def style(method, methods):
+    """none dotted black; every other method its own colour and marker, by its place in the run."""
+    if method == "none":
+        return "k:"
+    i = [m for m in methods if m != "none"].index(method)
+    return f"C{i % 10}{MARKERS[i % len(MARKERS)]}-"
 
 
 def load(paths):
@@ -54,12 +70,13 @@ def sweep(records, key):
 
 def line_chart(series, column, xlabel, ylabel, title, path):
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for method in METHODS:
-        if method not in series or (column == 2 and method == "none"):
+    methods = sorted(series, key=lambda m: m != "none")
+    for method in methods:
+        if column == 2 and method == "none":
             continue
         xs = [p[0] for p in series[method]]
         ys = [p[column] for p in series[method]]
-        ax.plot(xs, ys, STYLE[method], label=method)
+        ax.plot(xs, ys, style(method, methods), label=method)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
@@ -76,7 +93,7 @@ def bar_chart(records, device, path):
     for r in records:
         if r["workload"] not in workloads:
             workloads.append(r["workload"])
-    methods = [m for m in METHODS if m != "none" and any(r["method"] == m for r in records)]
+    methods = [m for m in methods_of(records) if m != "none"]
     fig, ax = plt.subplots(figsize=(max(6, 1.4 * len(workloads) + 2), 4.5))
     width = 0.8 / max(len(methods), 1)
     for i, method in enumerate(methods):
@@ -84,7 +101,7 @@ def bar_chart(records, device, path):
         for w in workloads:
             match = [r for r in records if r["workload"] == w and r["method"] == method]
             costs.append(max(match[0]["morph_cost_ms"], 0.0) if match else 0.0)
-        ax.bar([k + i * width for k in range(len(workloads))], costs, width, label=method, color=STYLE[method][:2])
+        ax.bar([k + i * width for k in range(len(workloads))], costs, width, label=method, color=style(method, methods)[:2])
     ax.set_xticks([k + width * (len(methods) - 1) / 2 for k in range(len(workloads))])
     ax.set_xticklabels(workloads, rotation=20, ha="right")
     ax.set_ylabel("morph cost, ms (frame - none's frame)")

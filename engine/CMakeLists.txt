@@ -9,22 +9,22 @@
 # each using only the layers before it.
 add_library(sparsemorph_core
   src/methods/cost_model.cpp
-  src/methods/cpu_method.cpp
-  src/methods/cpu_morph.cpp
-  src/methods/dense_attribute_method.cpp
-  src/methods/dense_compute_method.cpp
-  src/methods/dense_morph.cpp
+  src/methods/cpu/cpu_method.cpp
+  src/methods/cpu/cpu_morph.cpp
+  src/methods/dense_attribute/dense_attribute_method.cpp
+  src/methods/dense_compute/dense_compute_method.cpp
+  src/methods/dense_compute/dense_morph.cpp
   src/methods/method_registry.cpp
-  src/methods/none_method.cpp
-  src/methods/sparse_method.cpp
-  src/methods/sparse_vertex_method.cpp
-  src/methods/still_triangles.cpp
+  src/methods/none/none_method.cpp
+  src/methods/sparse/morph_batch.cpp
+  src/methods/sparse/morph_evaluator.cpp
+  src/methods/sparse/morph_interface_checks.cpp
+  src/methods/sparse/sparse_method.cpp
+  src/methods/sparse_vertex/sparse_vertex_method.cpp
+  src/methods/sparse_vertex/still_triangles.cpp
   src/morph/delta_encoding.cpp
   src/morph/delta_pruning.cpp
   src/morph/gpu_mesh.cpp
-  src/morph/morph_batch.cpp
-  src/morph/morph_evaluator.cpp
-  src/morph/morph_interface_checks.cpp
   src/morph/morph_mesh.cpp
   src/morph/procedural_mesh.cpp
   src/morph/reference_evaluator.cpp
@@ -162,8 +162,12 @@ if(SPARSEMORPH_INSTALL)
     list(APPEND unbuilt_headers PATTERN sparsemorph.h EXCLUDE)  # the umbrella of every part
   endif()
   install(DIRECTORY include/sparsemorph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${unbuilt_headers})
-  # The interface headers shared by C++ and GLSL, for embedders that read the accumulator in their own shaders.
+  # The GLSL interfaces: the accumulator's (for engines that read it in their own shaders) and
+  # the renderer's vertex interface a method's own vertex program is written against.
   install(FILES ${PROJECT_SOURCE_DIR}/shaders/morph_interface.h ${PROJECT_SOURCE_DIR}/shaders/morph_decode.glsl
+                ${PROJECT_SOURCE_DIR}/shaders/render_interface.h ${PROJECT_SOURCE_DIR}/shaders/skin_interface.h
+                ${PROJECT_SOURCE_DIR}/shaders/mesh_vertex_interface.glsl ${PROJECT_SOURCE_DIR}/shaders/mesh_skin.glsl
+                ${PROJECT_SOURCE_DIR}/shaders/skin_blend.glsl
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sparsemorph/shaders)
   string(REPLACE ";" " " SPARSEMORPH_INSTALLED_PARTS "${sparsemorph_parts}")
   configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sparsemorphConfig.cmake.in

@@ -11,6 +11,7 @@
 #include <glm/gtc/packing.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -36,6 +37,17 @@ auto asValueError(F&& f) -> decltype(f()) {
   } catch (const sm::Error& e) {
     throw py::value_error(e.what());
   }
+}
+
+// A file the call reads: FileNotFoundError (errno ENOENT, the path as filename) where there is
+// none, as Python's own open() says it; what is in a file that is there is the library's to check.
+void requireFile(const std::filesystem::path& path) {
+  std::error_code ignored;
+  if (std::filesystem::exists(path, ignored)) return;
+  const py::object error = py::module_::import("builtins").attr("FileNotFoundError")(
+      ENOENT, path.string() + ": cannot open the file (no such file)", path.string());
+  PyErr_SetObject(PyExc_FileNotFoundError, error.ptr());
+  throw py::error_already_set();
 }
 
 std::string typeName(const py::handle& v) { return py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>(); }
@@ -95,9 +107,18 @@ struct InUse {
   InUse& operator=(const InUse&) = delete;
 };
 
+class Renderer;
+
 struct Device {
   std::unique_ptr<sm::Context> context;
   std::atomic<bool> busy{false};
+  std::vector<Renderer*> renderers;  // open on this device: closed with it
+  // The device's context, or a clear error once close() has released it.
+  sm::Context& live() const {
+    if (!context) throw std::runtime_error("this Device was closed: make a new one");
+    return *context;
+  }
+  void close();
   explicit Device(const py::object& device) {
     sm::ContextOptions options;
     if (py::isinstance<py::int_>(device)) {
@@ -107,7 +128,7 @@ struct Device {
     }
     context = std::make_unique<sm::Context>(options);
   }
-  std::string name() const { return context->deviceName(); }
+  std::string name() const { return live().deviceName(); }
 };
 
 struct Asset {
@@ -268,6 +289,7 @@ class Renderer {
       throw py::type_error("Renderer: expected a sparsemorph.Device, not " + typeName(deviceObject_));
     }
     device_ = deviceObject_.cast<Device*>();
+    device_->live();  // a closed device is refused here
     const auto width = std::uint32_t(integerOf(widthObject, "Renderer: width", 1, 16384));
     const auto height = std::uint32_t(integerOf(heightObject, "Renderer: height", 1, 16384));
     const auto samples = std::uint32_t(integerOf(samplesObject, "Renderer: samples", 1, 8));
@@ -284,15 +306,40 @@ class Renderer {
     options.render.batchFrames = 0;  // sized by the read-back memory
     options.scene.method = method;
     renderer_ = asValueError([&] {
-      return std::make_unique<sm::AssetRenderer>(device_->context->device(), options);
+      return std::make_unique<sm::AssetRenderer>(device_->live().device(), options);
     });
     settings_ = renderer_->settings();
+    device_->renderers.push_back(this);
+  }
+  ~Renderer() { close(); }
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Releases the GPU objects (scenes, targets, pipelines) now rather than at garbage collection;
+  // any later call is a clear error. Closing twice is harmless.
+  void close() {
+    if (!renderer_) return;
+    renderer_.reset();
+    drawnAsset_ = py::none();
+    std::erase(device_->renderers, this);
+  }
+  bool closed() const { return !renderer_; }
+  sm::AssetRenderer& live() const {
+    if (!renderer_) throw std::runtime_error("this Renderer was closed: make a new one");
+    return *renderer_;
+  }
+  std::string repr() const {
+    if (!renderer_) return "<sparsemorph.Renderer (closed)>";
+    return "<sparsemorph.Renderer " + std::to_string(settings_.width) + "x" + std::to_string(settings_.height) + " " +
+           renderer_->method() + (settings_.samples > 1 ? " " + std::to_string(settings_.samples) + "x MSAA" : "") +
+           " on '" + device_->live().deviceName() + "'>";
   }
 
   py::object render(const py::object& asset, const py::object& weights, const py::object& time,
                     const py::object& animation, const py::object& camera, const py::object& frame,
                     const py::object& lookAt, bool depth, bool mask) {
     const Asset& a = assetOf(asset);
+    live();
     const InUse inUse(device_->busy);  // the GIL is let go below: a second thread must not come in
     const sm::Framing framing = framingOf(frame, lookAt);
     std::vector<BatchRow> rows(1);
@@ -308,6 +355,7 @@ class Renderer {
                          const py::object& time, const py::object& animation, const py::object& frame,
                          const py::object& lookAt, bool depth, bool mask) {
     const Asset& a = assetOf(asset);
+    live();
     const InUse inUse(device_->busy);
     const sm::Framing framing = framingOf(frame, lookAt);
     const bool oneCamera = cameras.is_none() || isCamera(cameras);
@@ -356,7 +404,7 @@ class Renderer {
 
   std::uint32_t width() const { return settings_.width; }
   std::uint32_t height() const { return settings_.height; }
-  const std::string& method() const { return renderer_->method(); }
+  const std::string& method() const { return live().method(); }
   std::uint32_t batchFrames() const { return settings_.batchFrames; }
 
  private:
@@ -430,13 +478,14 @@ class Renderer {
   // the renderer's kept scene: the library keeps it by address).
   void draw(const py::object& asset, const std::vector<BatchRow>& rows, BatchOutputs& out) {
     if (rows.empty()) return;
+    sm::AssetRenderer& renderer = live();
     if (asset.ptr() != drawnAsset_.ptr()) {
-      renderer_->forget();
+      renderer.forget();
       drawnAsset_ = asset;
     }
     const sm::MorphAsset& a = asset.cast<const Asset&>().asset;
     py::gil_scoped_release release;
-    renderer_->render(a, rows, out.wantDepth || out.wantMask,
+    renderer.render(a, rows, out.wantDepth || out.wantMask,
                       [&](std::size_t i, const sm::FrameReadback& frame) { out.write(i, frame); });
   }
 
@@ -473,6 +522,11 @@ class Renderer {
   std::map<std::string, sm::Bounds> restFraming_;  // by animation, look-at and point
 };
 
+void Device::close() {
+  while (!renderers.empty()) renderers.back()->close();  // their GPU objects go before the device
+  context.reset();
+}
+
 // Every drawn primitive posed, as --export-obj writes it: skinned primitives skinned in world
 // space, the others mesh-local. A list of (positions, normals), float32 (V, 3) each.
 py::list pose(const Asset& a, const py::object& weights, const py::object& time, const py::object& animation,
@@ -482,11 +536,12 @@ py::list pose(const Asset& a, const py::object& weights, const py::object& time,
   const auto worlds = asValueError([&] { return sm::resolveNodeWorlds(a.asset, request); });
   if (device.is_none()) device = py::cast(std::make_unique<Device>(py::none()));
   Device& d = device.cast<Device&>();
+  d.live();
   const InUse inUse(d.busy);
   std::vector<std::vector<sm::MorphVertex>> posed;
   {
     py::gil_scoped_release release;
-    posed = sm::evaluateAssetPose(d.context->device(), a.asset, meshWeights);
+    posed = sm::evaluateAssetPose(d.live().device(), a.asset, meshWeights);
     sm::skinAssetPose(a.asset, posed, worlds);
   }
   py::list out;
@@ -504,9 +559,10 @@ py::list pose(const Asset& a, const py::object& weights, const py::object& time,
 
 py::dict compare(const py::object& image, const py::object& golden, float threshold, double failFraction) {
   const sm::Image a = fromBytes(image, "compare: image");
-  const sm::Image b = py::isinstance<py::str>(golden) || py::hasattr(golden, "__fspath__")
-                          ? asValueError([&] { return sm::loadImage(py::str(golden).cast<std::string>()); })
-                          : fromBytes(golden, "compare: golden");
+  const bool isPath = py::isinstance<py::str>(golden) || py::hasattr(golden, "__fspath__");
+  if (isPath) requireFile(golden.cast<std::filesystem::path>());
+  const sm::Image b = isPath ? asValueError([&] { return sm::loadImage(golden.cast<std::filesystem::path>()); })
+                             : fromBytes(golden, "compare: golden");
   const sm::CompareResult r = sm::compareImages(a, b, {threshold, failFraction});
   py::dict out;
   out["passed"] = r.pass;
@@ -526,11 +582,19 @@ PYBIND11_MODULE(_sparsemorph, m) {
       .def(py::init<const py::object&>(), py::arg("device") = py::none(),
            "lavapipe (the default), or a GPU by name substring or index, as --device")
       .def_property_readonly("name", &Device::name)
-      .def_property_readonly("validation", [](const Device& d) { return d.context->validationEnabled(); },
+      .def_property_readonly("validation", [](const Device& d) { return d.live().validationEnabled(); },
                              "whether the Khronos validation layer is on (SPARSEMORPH_VALIDATION=1)")
-      .def_property_readonly("validation_messages", [](const Device& d) { return d.context->validationMessages(); },
+      .def_property_readonly("validation_messages", [](const Device& d) { return d.live().validationMessages(); },
                              "the validation layer's errors and warnings since the last clear")
-      .def("clear_validation_messages", [](Device& d) { d.context->clearValidationMessages(); });
+      .def("clear_validation_messages", [](Device& d) { d.live().clearValidationMessages(); })
+      .def("close", &Device::close,
+           "releases the device now, and every Renderer made on it; using either afterwards is a RuntimeError")
+      .def_property_readonly("closed", [](const Device& d) { return !d.context; })
+      .def("__enter__", [](py::object self) { return self; })
+      .def("__exit__", [](Device& d, const py::args&) { d.close(); })
+      .def("__repr__", [](const Device& d) {
+        return d.context ? "<sparsemorph.Device '" + d.context->deviceName() + "'>" : std::string("<sparsemorph.Device (closed)>");
+      });
   py::class_<Asset>(m, "Asset")
       .def_property_readonly("path", [](const Asset& a) { return a.path; })
       .def_property_readonly("target_names", &Asset::targetNames)
@@ -547,6 +611,11 @@ PYBIND11_MODULE(_sparsemorph, m) {
                                return names;
                              })
       .def_property_readonly("vertex_count", &Asset::vertexCount)
+      .def("__repr__",
+           [](const Asset& a) {
+             return "<sparsemorph.Asset '" + a.path + "': " + std::to_string(a.targetNames().size()) + " targets, " +
+                    std::to_string(a.asset.meshes.size()) + " meshes, " + std::to_string(a.vertexCount()) + " vertices>";
+           })
       .def("pose", &pose, py::arg("weights") = py::none(), py::arg("time") = py::none(),
            py::arg("animation") = py::none(), py::arg("device") = py::none(),
            "every drawn primitive posed, as --export-obj writes it: a list of (positions, normals)");
@@ -558,6 +627,9 @@ PYBIND11_MODULE(_sparsemorph, m) {
         const bool one = py::isinstance<py::str>(targets) || py::hasattr(targets, "__fspath__");
         if (one) objTargets.push_back(targets.cast<std::filesystem::path>());
         if (!one && !targets.is_none()) objTargets = targets.cast<std::vector<std::filesystem::path>>();
+        objTargets.insert(objTargets.begin(), path);
+        for (const std::filesystem::path& file : objTargets) requireFile(file);
+        objTargets.erase(objTargets.begin());
         return asValueError([&] { return Asset{sm::loadAsset(path, objTargets), path.string()}; });
       },
       py::arg("path"), py::arg("targets") = py::none(),
@@ -592,7 +664,12 @@ PYBIND11_MODULE(_sparsemorph, m) {
       .def_property_readonly("height", &Renderer::height)
       .def_property_readonly("method", &Renderer::method)
       .def_property_readonly("batch_frames", &Renderer::batchFrames,
-                             "the most images one submission of render_batch draws (and evaluates together)");
+                             "the most images one submission of render_batch draws (and evaluates together)")
+      .def("close", &Renderer::close, "releases its GPU objects now; using it afterwards is a RuntimeError")
+      .def_property_readonly("closed", &Renderer::closed)
+      .def("__enter__", [](py::object self) { return self; })
+      .def("__exit__", [](Renderer& r, const py::args&) { r.close(); })
+      .def("__repr__", &Renderer::repr);
   m.attr("__version__") = SPARSEMORPH_VERSION;
   {  // every name Renderer's method takes, auto last: the registry's, so the tools check before any work
     py::list methods;

@@ -30,12 +30,14 @@ using vec4 = glm::vec4;
 #define SM_DENSE_MAX_SEGMENTS 8
 #define SM_DENSE_MAX_ACTIVE 1024   // entries the host may list per evaluation (16 KiB uniform block)
 
-// dense-attribute: target slots bound as vertex attribute pairs after position, normal and uv.
+// dense-attribute: target slots bound as vertex attribute pairs after position, normal and uv,
+// its vertex program's own inputs: from the renderer's first program location and binding
+// (SM_RENDER_LOCATION_PROGRAM, SM_RENDER_BINDING_PROGRAM in render_interface.h; static_asserts in
+// methods/dense_attribute/dense_attribute_method.cpp), slot i's records at FIRST_BINDING + i.
 #define SM_DENSE_ATTRIBUTE_SLOTS 14
 #define SM_DENSE_ATTRIBUTE_FIRST_LOCATION 4
-// The vertex-buffer binding of slot 0 (slot i at FIRST_BINDING + i): the method's layout, which
-// the renderer follows (render_interface.h), so that the method needs nothing from the renderer.
 #define SM_DENSE_ATTRIBUTE_FIRST_BINDING 3
+#define SM_DENSE_SET_SLOT_WEIGHTS 0  // set 1 of its vertex program: uniform DenseSlotWeights
 
 struct DenseActiveEntry {
   uint segment;         // binding holding the target's records

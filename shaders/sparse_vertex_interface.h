@@ -38,14 +38,15 @@ using uvec4 = glm::uvec4;
 // word, the same for every lane; the rest come from the texel buffer.
 #define SM_SV_UNIFORM_WORDS 64
 
-// Shader variants (the SM_SV_VARIANT each module is compiled with): a bit for mapped weights, one
-// for records with tangents, one for rows past one texel (more than three mask words), one for
-// records taken two at a time (narrow rows only; the host picks it for dense poses).
+// The variant, a specialization constant of the vertex stage and the pose pass (constant_id
+// SM_SV_SPEC_VARIANT, past the renderer's own): a bit for mapped weights, one for records with
+// tangents, one for rows past one texel (more than three mask words), one for records taken two
+// at a time (narrow rows only; the host picks it for dense poses).
+#define SM_SV_SPEC_VARIANT 16
 #define SM_SV_VARIANT_MAPPED 1
 #define SM_SV_VARIANT_TANGENTS 2
 #define SM_SV_VARIANT_WIDE 4
 #define SM_SV_VARIANT_PAIRS 8
-#define SM_SV_VARIANT_COUNT 16
 
 // A vertex's row: ceil((maskWords + 1) / 4) texels of [offset, mask word 0, 1, ...], zero-padded:
 // up to three mask words (96 targets) in one fetch.

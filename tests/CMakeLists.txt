@@ -64,7 +64,6 @@ add_executable(gpu_tests
   gpu_harness_test.cpp
   gpu_heat_map_test.cpp
   gpu_device_features_test.cpp
-  gpu_vertex_program_test.cpp
   gpu_sparse_vertex_test.cpp
   gpu_methods_test.cpp
   morphview_test.cpp
@@ -80,7 +79,7 @@ add_executable(gpu_tests
   gpu_test_support.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 find_package(nlohmann_json REQUIRED)
-# A method's own vertex stage, written as a method outside the library would (gpu_vertex_program_test).
+# A method's own vertex stage, written as a method outside the library would (external_method_test).
 sparsemorph_embed_shaders(
   TARGET sparsemorph_test_shaders
   OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/spirv"
@@ -94,6 +93,14 @@ target_compile_definitions(gpu_tests PRIVATE
   SPARSEMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
 add_dependencies(gpu_tests determinism_helper morphrender)
+# Methods written outside the library: this executable sees the installed headers only (it links
+# sparsemorph, not sparsemorph_testing, so no engine/src header is on its include path), and its
+# shader includes only the GLSL interface the package installs.
+add_executable(external_method_tests external_method_test.cpp gpu_test_support.cpp ${SPARSEMORPH_TEST_SOURCES})
+target_link_libraries(external_method_tests PRIVATE sparsemorph sparsemorph_test_shaders GTest::gtest_main GTest::gmock)
+target_compile_options(external_method_tests PRIVATE ${SPARSEMORPH_WARNINGS})
+gtest_discover_tests(external_method_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 LABELS gpu ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
 # morphbench's own tests (gpu_methods_test.cpp) skip, saying so, when it is not built.
 if(TARGET morphbench)
   target_compile_definitions(gpu_tests PRIVATE SPARSEMORPH_MORPHBENCH="$<TARGET_FILE:morphbench>")

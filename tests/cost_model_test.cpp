@@ -40,7 +40,7 @@ TEST(CostModel, PredictsByTheFormulaWithEachMethodsSlots) {
   // 14 targets fit: the classic binding binds all of them, the active binding only the active.
   const MeshLoad small[] = {{25000, 14, 4, 8000}};
   EXPECT_NEAR(predictCostMs(m, "dense-attribute", small), 8e-6 * 25000 * 14, 1e-12);
-  EXPECT_NEAR(predictCostMs(m, "dense-attribute", small, AttributeBinding::ActiveTargets), 8e-6 * 25000 * 4, 1e-12);
+  EXPECT_NEAR(predictCostMs(m, "dense-attribute", small, {{"dense-attribute", {{"binding", "active"}}}}), 8e-6 * 25000 * 4, 1e-12);
   EXPECT_EQ(predictCostMs(m, "unknown", loads), std::numeric_limits<double>::infinity());
   // An idle sparse mesh records nothing; two meshes add up.
   const MeshLoad two[] = {face, {25000, 50, 0, 0}};

@@ -5,7 +5,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sparsemorph/morph/morph_batch.h>
+#include <sparsemorph/methods/sparse/morph_batch.h>
 #include <sparsemorph/morph/procedural_mesh.h>
 
 #include "gpu_test_support.h"
@@ -174,7 +174,7 @@ TEST_F(GpuTest, BatchRefusesWhatItCannotHoldWithClearErrors) {
 
   // createMorphs splits what one batch cannot hold instead of failing.
   const GpuMesh g1(context().device(), mesh), g2(context().device(), mesh);
-  const MethodOptions tiny{.evaluator = {.maxSegmentBytes = 4800}};
+  const MethodOptions tiny{.settings = {{"sparse", {{"segment-bytes", "4800"}}}}};
   const std::vector<MethodSetup> setups = {{mesh, g1, tiny}, {mesh, g2, tiny}, {mesh, g2, tiny}};
   const auto morphs = createMorphs("sparse", setups);
   ASSERT_EQ(morphs.size(), 3u);
@@ -193,7 +193,7 @@ TEST_F(GpuTest, MorphsMadeTogetherRenderWhatMorphsMadeAloneRender) {
   OffscreenRenderer renderer(context().device(), settings);
   for (const bool fused : {true, false}) {
     SCOPED_TRACE(fused ? "fused" : "finalized");
-    const MethodSetup setup{mesh, gpu, {.fused = fused}};
+    const MethodSetup setup{mesh, gpu, {.settings = {{"sparse", {{"path", fused ? "fused" : "finalized"}}}}}};
     const std::vector<MethodSetup> setups(3, setup);
     const auto together = createMorphs("sparse", setups);
     std::vector<std::unique_ptr<MeshMorph>> alone;

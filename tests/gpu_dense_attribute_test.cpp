@@ -33,11 +33,11 @@ TEST_F(GpuTest, DenseAttributeBindsEveryTargetOrOnlyTheActiveOnes) {
   const Bounds framing = conservativeBounds(mesh, w);
   const auto allMorph = createMorph("dense-attribute", {mesh, gpu});
   const auto activeMorph =
-      createMorph("dense-attribute", {mesh, gpu, {.binding = AttributeBinding::ActiveTargets}});
+      createMorph("dense-attribute:binding=active", {mesh, gpu});
   allMorph->setWeights(w);
   activeMorph->setWeights(w);
-  EXPECT_EQ(allMorph->report().boundTargets, 6u);
-  EXPECT_EQ(activeMorph->report().boundTargets, 2u);
+  EXPECT_EQ(allMorph->report().detail("bound targets"), 6.0);
+  EXPECT_EQ(activeMorph->report().detail("bound targets"), 2.0);
   DrawItem item{allMorph.get(), glm::mat4(1.0f), glm::vec4(0.8f), nullptr};
   const Image a = renderer.render(std::span<const DrawItem>(&item, 1), framing);
   item.morph = activeMorph.get();
@@ -57,15 +57,17 @@ TEST_F(GpuTest, DenseAttributePackedLayoutDrawsWhatTheClassicOneDraws) {
     SCOPED_TRACE(std::to_string(active) + " bound");
     const std::vector<float> w = makeRandomWeights(14, active, 60 + active, -1.2f, 1.8f);
     const Bounds framing = conservativeBounds(mesh, w);
-    const MethodOptions classicOptions{.binding = AttributeBinding::ActiveTargets};
-    const MethodOptions packedOptions{.binding = AttributeBinding::ActiveTargets,
-                                      .attributeLayout = AttributeLayout::Packed};
+    const MethodOptions classicOptions{.settings = {{"dense-attribute", {{"binding", "active"}}}}};
+    const MethodOptions packedOptions{.settings = {{"dense-attribute", {{"binding", "active"}, {"layout", "packed"}}}}};
     const auto classic = createMorph("dense-attribute", {mesh, gpu, classicOptions});
     const auto packed = createMorph("dense-attribute", {mesh, gpu, packedOptions});
     const auto none = createMorph("none", {mesh, gpu});
     for (MeshMorph* m : {classic.get(), packed.get(), none.get()}) m->setWeights(w);
-    EXPECT_EQ(packed->vertexInputs().attributeLayout, AttributeLayout::Packed);
-    EXPECT_EQ(packed->report().boundTargets, active);
+    // Packed: one uvec4 attribute a bound slot; classic: two snorm16 attributes.
+    ASSERT_EQ(packed->vertexInputs().kind, VertexInputs::Kind::Program);
+    EXPECT_EQ(packed->vertexInputs().program->attributes.size(), active);
+    EXPECT_EQ(classic->vertexInputs().program->attributes.size(), 2 * active);
+    EXPECT_EQ(packed->report().detail("bound targets"), double(active));
     DrawItem item{classic.get(), glm::mat4(1.0f), glm::vec4(0.8f), nullptr};
     const Image a = renderer.render(std::span<const DrawItem>(&item, 1), framing);
     item.morph = packed.get();
@@ -90,7 +92,7 @@ TEST_F(GpuTest, DenseBaselinesSkipTargetsThatMoveNothing) {
   ASSERT_EQ(active.attributeSlots().size(), 2u);
   EXPECT_EQ(active.activeCount(), 2u);
   for (const AttributeSlot& slot : active.attributeSlots()) EXPECT_NE(slot.target, 2u);
-  const auto morph = createMorph("dense-attribute", {mesh, gpu, {.binding = AttributeBinding::ActiveTargets}});
+  const auto morph = createMorph("dense-attribute:binding=active", {mesh, gpu});
   morph->setWeights(w);
   expectWithinBound(mesh, w, morph->readBack(), "dense-attribute");
 }

@@ -39,14 +39,14 @@ TEST_F(GpuTest, IdleWeightsSkipTheSparsePassesAndDrawTheBase) {
   EXPECT_FALSE(instance.idle()) << "written through the mapping: the host cannot know";
 
   const GpuMesh gpu(context().device(), mesh);
-  const auto sparse = createMorph("sparse", {mesh, gpu, {.evaluator = {.weightThreshold = 0.01f}}});
+  const auto sparse = createMorph("sparse:threshold=0.01", {mesh, gpu});
   sparse->setWeights(std::vector<float>{0.0f, 0.01f, 0.0f, 5.0f});  // at the threshold, or on an empty target
   EXPECT_EQ(sparse->vertexInputs().kind, VertexInputs::Kind::Vertices);
   EXPECT_EQ(sparse->vertexInputs().vertices, gpu.baseVertexBuffer());
   const auto base = sparse->readBack();
   for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) ASSERT_EQ(glm::vec3(base[v].position[0], base[v].position[1], base[v].position[2]), mesh.positions[v]);
   sparse->setWeights(std::vector<float>{0.5f, 0.0f, 0.0f, 0.0f});
-  EXPECT_EQ(sparse->vertexInputs().kind, VertexInputs::Kind::AddAccumulator);
+  EXPECT_EQ(sparse->vertexInputs().kind, VertexInputs::Kind::Program);  // the fused program: base plus accumulator
 }
 
 // auto is a method name every entry point takes: the cheapest candidate by the cost model for the
@@ -418,6 +418,50 @@ TEST(Morphbench, BadArgumentsAndFilesGetClearErrors) {
   const auto few = runCommand("'" + kMorphbench + "' --procedural vertices=1000,targets=4" + quick);
   EXPECT_EQ(few.exitCode, 0) << few.output;
   EXPECT_THAT(few.output, HasSubstr("4 targets (8.0% mean density), 4 active"));
+}
+
+}  // namespace
+}  // namespace sparsemorph::test
+
+namespace sparsemorph::test {
+namespace {
+
+// Each method's settings are its own: written after its name or given per method in
+// MethodOptions::settings, checked by the method (an unknown key or a bad value is an Error
+// naming the method and what it takes), and another method's settings do not reach it.
+TEST_F(GpuTest, MethodSettingsAreTheMethodsOwnAndChecked) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 400, .targets = 4, .density = 0.3, .seed = 31});
+  const GpuMesh gpu(context().device(), mesh);
+  using ::testing::HasSubstr;
+  using ::testing::ThrowsMessage;
+  EXPECT_THAT([&] { createMorph("dense-attribute:bindng=active", {mesh, gpu}); },
+              ThrowsMessage<Error>(HasSubstr("'dense-attribute' takes no setting 'bindng' (it takes binding=all|active, layout=classic|packed)")));
+  EXPECT_THAT([&] { createMorph("dense-attribute:layout=wide", {mesh, gpu}); },
+              ThrowsMessage<Error>(HasSubstr("layout takes classic|packed, not 'wide'")));
+  EXPECT_THAT([&] { createMorph("cpu:threads=many", {mesh, gpu}); },
+              ThrowsMessage<Error>(HasSubstr("threads takes a number from 0 to 1024, not 'many'")));
+  EXPECT_THAT([&] { createMorph("dense-attribute:layout", {mesh, gpu}); },
+              ThrowsMessage<Error>(HasSubstr("'layout' is not key=value")));
+  EXPECT_THAT([&] { createMorph("none:x=1", {mesh, gpu}); }, ThrowsMessage<Error>(HasSubstr("(it takes no settings)")));
+  EXPECT_TRUE(isMorphMethodName("dense-attribute:layout=packed"));
+  EXPECT_FALSE(isMorphMethodName("magic:layout=packed"));
+
+  const MethodSpec spec = parseMethodSpec("dense-attribute:binding=active,layout=packed");
+  EXPECT_EQ(spec.name, "dense-attribute");
+  EXPECT_EQ(spec.settings, (MethodSettings{{"binding", "active"}, {"layout", "packed"}}));
+
+  // Per method through the options: the spec wins over them; another method's do not reach it.
+  const std::vector<float> two = {1.0f, 0.5f, 0.0f, 0.0f};
+  MethodOptions options;
+  options.settings["dense-attribute"] = {{"binding", "all"}};
+  options.settings["cpu"] = {{"threads", "2"}};
+  const auto all = createMorph("dense-attribute", {mesh, gpu, options});
+  const auto active = createMorph("dense-attribute:binding=active", {mesh, gpu, options});
+  const auto sparse = createMorph("sparse", {mesh, gpu, options});
+  for (MeshMorph* m : {all.get(), active.get(), sparse.get()}) m->setWeights(two);
+  EXPECT_EQ(all->report().detail("bound targets"), 4.0);
+  EXPECT_EQ(active->report().detail("bound targets"), 2.0);
+  EXPECT_EQ(all->vertexInputs().program->attributes.size(), 8u);
 }
 
 }  // namespace

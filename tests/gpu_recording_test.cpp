@@ -123,7 +123,7 @@ TEST_F(GpuTest, AfterPrepareNoFrameOfAnAnimationMakesAPipeline) {
   settings.height = kHeight;
   for (const char* method : {"sparse", "sparse-vertex", "dense-attribute", "dense-compute", "cpu"}) {
     SceneOptions options{method};
-    options.methodOptions.binding = AttributeBinding::ActiveTargets;  // dense-attribute: slot counts vary
+    options.methodOptions.settings["dense-attribute"]["binding"] = "active";  // slot counts vary
     PosedScene scene(context().device(), asset, options);
     scene.setWeights(poses[0]);
     MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(context().device(), 1), .wireframe = true});

@@ -173,7 +173,8 @@ TEST_F(GpuTest, FusedAndFinalizedPathsGiveTheSameImage) {
   RenderSettings settings;
   settings.width = settings.height = 192;
   const Image fused = renderMesh(context(), scene.mesh(), scene.pose(), settings);
-  const Image finalized = renderMesh(context(), scene.mesh(), scene.pose(), settings, nullptr, {.fused = false});
+  const Image finalized = renderMesh(context(), scene.mesh(), scene.pose(), settings, nullptr,
+                                     {.settings = {{"sparse", {{"path", "finalized"}}}}});
   // The vertex shader and the finalize pass share one decode (shaders/morph_decode.glsl).
   EXPECT_EQ(fused.rgba, finalized.rgba);
   const Image rest = renderMesh(context(), scene.mesh(), std::vector<float>(scene.mesh().targetCount(), 0.0f), settings);

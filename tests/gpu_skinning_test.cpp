@@ -58,7 +58,9 @@ MorphAsset bakedOnTheHost(const MorphAsset& asset, const std::vector<std::vector
 Image draw(Context& context, const MorphAsset& asset, const std::string& method, const std::vector<std::vector<float>>& w,
            const std::vector<glm::mat4>& worlds, const Bounds& framing, bool fused = true,
            std::size_t* skinnedByMorph = nullptr) {
-  PosedScene scene(context.device(), asset, {.method = method, .methodOptions = {.fused = fused}});
+  SceneOptions options{.method = method};
+  for (const char* m : {"sparse", "sparse-vertex"}) options.methodOptions.settings[m]["path"] = fused ? "fused" : "finalized";
+  PosedScene scene(context.device(), asset, options);
   scene.setWeights(w);
   if (!worlds.empty()) scene.setNodeWorlds(worlds);
   OffscreenRenderer renderer(context.device(), RenderSettings{.width = 192, .height = 192});

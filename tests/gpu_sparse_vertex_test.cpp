@@ -137,7 +137,7 @@ void expectSparseVertexDrawsAsTheComputePath(Context& context, std::uint32_t tar
   const Bounds framing = conservativeBounds(mesh, weights);
   const auto sparse = createMorph("sparse", {mesh, gpu});
   const auto vertex = createMorph("sparse-vertex", {mesh, gpu});
-  const auto posed = createMorph("sparse-vertex", {mesh, gpu, {.fused = false}});
+  const auto posed = createMorph("sparse-vertex:path=finalized", {mesh, gpu});
   for (MeshMorph* m : {sparse.get(), vertex.get(), posed.get()}) m->setWeights(weights);
   EXPECT_EQ(posed->vertexInputs().kind, VertexInputs::Kind::Vertices);
   const Image reference = draw(renderer, *sparse, framing);

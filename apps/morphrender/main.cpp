@@ -130,7 +130,7 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
                             : mode == "heat" ? sparsemorph::Shading::Heat
                                              : sparsemorph::Shading::Normals;
     } else if (a == "--path" && (mode == "fused" || mode == "finalized")) {
-      args.scene.methodOptions.fused = mode == "fused";
+      for (const char* method : {"sparse", "sparse-vertex"}) args.scene.methodOptions.settings[method]["path"] = mode;
     } else {
       throw UsageError(a + (a == "--shading" ? " takes lit, normals or heat" : " takes fused or finalized") + ", not '" +
                        mode + "'");

@@ -87,12 +87,14 @@ std::vector<std::pair<std::uint32_t, std::uint64_t>> meanLoads(const Workload& w
   return out;
 }
 
-// The methods' options from morphbench's (auto resolved by the cost model where named).
+// The methods' settings from morphbench's flags (auto resolved by the cost model where named).
 sm::MethodOptions methodOptionsOf(const RunOptions& options) {
-  return {.binding = options.binding,
-          .attributeLayout = options.layout,
-          .cpuThreads = options.cpuThreads,
-          .costModel = options.costModel};
+  sm::MethodOptions out{.costModel = options.costModel};
+  out.settings["dense-attribute"] = {
+      {"binding", options.binding == sm::AttributeBinding::AllTargets ? "all" : "active"},
+      {"layout", options.layout == sm::AttributeLayout::Classic ? "classic" : "packed"}};
+  out.settings["cpu"] = {{"threads", std::to_string(options.cpuThreads)}};
+  return out;
 }
 
 // One state per method, its morphs built for every part; a method that cannot hold the
@@ -216,7 +218,7 @@ void addReports(MethodResult& r, const MethodState& m, const Workload& workload,
     const sm::MethodReport report = m.morphs[p]->report();
     r.deviceBytes += report.deviceBytes;
     r.hostBytes += report.hostBytes;
-    r.boundTargets += report.boundTargets;
+    r.boundTargets += static_cast<std::uint32_t>(report.detail("bound targets"));
     r.droppedTargets += report.droppedTargets;
     slotLimit = std::max(slotLimit, report.slotLimit);
     r.bytesPerFrame += m.morphs[p]->modelBytesPerFrame(loads[p].second, loads[p].first);

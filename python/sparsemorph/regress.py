@@ -125,7 +125,7 @@ def check_rows(rows, out):
                     diff[..., 3] = 255
                     entry["diff"] = f"{index:06d}.diff.png"
                     write_png(pathlib.Path(out) / entry["diff"], diff)
-        except (ValueError, TypeError, RuntimeError) as e:
+        except (ValueError, TypeError, RuntimeError, FileNotFoundError) as e:
             entry["error"] = str(e)
         entries.append(entry)
     return entries

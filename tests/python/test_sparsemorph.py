@@ -141,8 +141,11 @@ def test_bad_input_raises_with_the_librarys_message_and_the_renderer_goes_on(dev
         renderer.render(head, np.full(52, np.inf, np.float32))
     with pytest.raises(ValueError, match="no animation named 'walk'"):
         renderer.render(head, time=0.5, animation="walk")
-    with pytest.raises(ValueError, match=r"absent.glb: cannot open the file \(no such file\)"):
+    with pytest.raises(FileNotFoundError, match=r"absent.glb: cannot open the file \(no such file\)") as missing:
         sparsemorph.load(str(tmp_path / "absent.glb"))
+    assert missing.value.filename == str(tmp_path / "absent.glb") and missing.value.errno == 2
+    with pytest.raises(FileNotFoundError, match="gone.png"):
+        sparsemorph.compare(before, tmp_path / "gone.png")
     broken = tmp_path / "broken.gltf"
     broken.write_text("{ nope")
     with pytest.raises(ValueError, match="broken.gltf: not a valid glTF file"):
@@ -227,3 +230,26 @@ def test_threads_share_no_renderer_and_are_told_so(device):
     for t in threads:
         t.join()
     assert len(own[0]) == len(own[1]) == 12 and all(np.array_equal(i, expected) for i in own[0] + own[1])
+
+
+def test_device_and_renderer_close_with_with_and_say_so_after(tmp_path):
+    """`with Device() as d, Renderer(d) as r:` releases the GPU objects at the block's end; a call
+    on either afterwards is a RuntimeError saying it was closed; closing a device closes its
+    renderers first; reprs say what each is."""
+    head = sparsemorph.load(str(HEAD))
+    assert repr(head).startswith("<sparsemorph.Asset '") and "52 targets" in repr(head)
+    with sparsemorph.Device() as device, sparsemorph.Renderer(device, 32, 24) as renderer:
+        assert renderer.render(head).shape == (24, 32, 4)
+        assert "32x24 sparse" in repr(renderer) and repr(device).startswith("<sparsemorph.Device '")
+    assert renderer.closed and device.closed and repr(renderer) == "<sparsemorph.Renderer (closed)>"
+    with pytest.raises(RuntimeError, match="this Renderer was closed"):
+        renderer.render(head)
+    with pytest.raises(RuntimeError, match="this Device was closed"):
+        sparsemorph.Renderer(device)
+    with pytest.raises(RuntimeError, match="this Device was closed"):
+        head.pose(device=device)
+    other = sparsemorph.Device()
+    kept = sparsemorph.Renderer(other, 16, 16)
+    other.close()
+    assert kept.closed
+    kept.close()  # twice: harmless

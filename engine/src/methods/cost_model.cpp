@@ -29,7 +29,7 @@ MeshLoad meshLoad(const MorphMesh& mesh, std::span<const float> weights, float t
 }
 
 double predictCostMs(const CostModel& model, std::string_view method, std::span<const MeshLoad> meshes,
-                     AttributeBinding binding) {
+                     const std::map<std::string, MethodSettings, std::less<>>& settings) {
   const auto it = model.methods.find(method);
   const MethodInfo* info = findMorphMethod(method);
   if (it == model.methods.end() || !info) return std::numeric_limits<double>::infinity();
@@ -38,18 +38,22 @@ double predictCostMs(const CostModel& model, std::string_view method, std::span<
   double ms = 0.0;
   for (const MeshLoad& m : meshes) {
     if (m.activeTargets == 0 && traits.idleIsFree) continue;
-    const double slots = traits.slotsPerVertex ? traits.slotsPerVertex(m, model.attributeSlots, binding) : 0.0;
+    const auto mine = settings.find(method);
+    const double slots =
+        traits.slotsPerVertex ? traits.slotsPerVertex(m, model.attributeSlots, mine != settings.end() ? mine->second : MethodSettings{})
+                              : 0.0;
     ms += k.fixedMs + k.perDeltaMs * static_cast<double>(m.activeDeltas) + k.perVertexMs * m.vertices +
           k.perVertexSlotMs * m.vertices * slots;
   }
   return ms;
 }
 
-MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> meshes, AttributeBinding binding) {
+MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> meshes,
+                          const std::map<std::string, MethodSettings, std::less<>>& settings) {
   std::vector<std::pair<double, std::string>> ranked;
   for (const MethodInfo& m : morphMethods()) {
     if (m.cost.role != AutoRole::Candidate || !model.methods.count(m.name)) continue;
-    ranked.emplace_back(predictCostMs(model, m.name, meshes, binding), std::string(m.name));
+    ranked.emplace_back(predictCostMs(model, m.name, meshes, settings), std::string(m.name));
   }
   if (ranked.empty()) throw Error("the cost model of " + model.device + " has no method to choose from");
   std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });

@@ -55,6 +55,15 @@ std::vector<const MethodInfo*> measuredMethods(const GpuDevice& device) {
   return methods;
 }
 
+// Every measured method with the settings its traits ask to be calibrated with.
+MethodOptions calibrationOptions(std::span<const MethodInfo* const> methods) {
+  MethodOptions options;
+  for (const MethodInfo* m : methods) {
+    if (!m->cost.calibrationSettings.empty()) options.settings[std::string(m->name)] = m->cost.calibrationSettings;
+  }
+  return options;
+}
+
 // One calibration mesh: every measured method's median added cost over interleaved rounds.
 std::map<std::string, double, std::less<>> measureCase(const GpuDevice& device, OffscreenRenderer& renderer,
                                                        std::span<const MethodInfo* const> methods,
@@ -64,7 +73,7 @@ std::map<std::string, double, std::less<>> measureCase(const GpuDevice& device, 
   const std::vector<float> weights = makeRandomWeights(kTargets, c.active, 12);
   load = meshLoad(mesh, weights);
   const GpuMesh gpu(device, mesh);
-  const MethodOptions options{.binding = AttributeBinding::ActiveTargets};
+  const MethodOptions options = calibrationOptions(methods);
   std::vector<std::unique_ptr<MeshMorph>> morphs;
   for (const MethodInfo* m : methods) morphs.push_back(createMorph(m->name, {mesh, gpu, options}));
   const Bounds framing = conservativeBounds(mesh, weights);
@@ -108,7 +117,7 @@ CostModel calibrateCostModel(const GpuDevice& device) {
     std::erase_if(methods, [&](const MethodInfo* m) {
       if (m->cost.role == AutoRole::Floor) return false;
       try {
-        (void)createMorph(m->name, {largest, gpu, {.binding = AttributeBinding::ActiveTargets}});
+        (void)createMorph(m->name, {largest, gpu, calibrationOptions(methods)});
         return false;
       } catch (const Error&) {
         return true;
@@ -131,7 +140,7 @@ CostModel calibrateCostModel(const GpuDevice& device) {
     for (std::size_t i = 0; i < r.size(); ++i) {
       const MeshLoad load{std::uint32_t(r[i][2]), kTargets, kCases[i].active, std::uint64_t(r[i][1])};
       const double slots =
-          traits.slotsPerVertex ? traits.slotsPerVertex(load, model.attributeSlots, AttributeBinding::ActiveTargets) : 0.0;
+          traits.slotsPerVertex ? traits.slotsPerVertex(load, model.attributeSlots, traits.calibrationSettings) : 0.0;
       r[i][3] = r[i][2] * slots;
     }
     const std::string name(methods[m]->name);
@@ -293,8 +302,8 @@ MethodChoice chooseMethodByTrial(const GpuDevice& device, const CostModel& model
                                  const TrialOptions& options) {
   if (setups.empty()) throw Error("choosing a method by trial: no meshes");
   std::vector<MeshLoad> loads;
-  for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights, s.options.evaluator.weightThreshold));
-  MethodChoice predicted = chooseMethod(model, loads, setups[0].options.binding);
+  for (const MethodSetup& s : setups) loads.push_back(meshLoad(s.mesh, s.typicalWeights));
+  MethodChoice predicted = chooseMethod(model, loads, setups[0].options.settings);
   if (std::all_of(loads.begin(), loads.end(), [](const MeshLoad& l) { return l.activeTargets == 0; })) return predicted;
   const double best = predicted.ranked[0].second;
   // The floor first: each round's cost of a candidate is its frame minus the floor's frame of the

@@ -9,12 +9,8 @@
 #include <glm/gtc/matrix_access.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
 
-#include "dense_attribute_variants.h"
-#include "dense_interface.h"
-#include "morph_interface.h"
 #include "mesh.frag.spv.h"
-#include "mesh_finalized.vert.spv.h"
-#include "mesh_fused.vert.spv.h"
+#include "mesh_vertices.vert.spv.h"
 #include "render/render_pipelines.h"
 #include "render_interface.h"
 #include "sparsemorph/error.h"
@@ -31,18 +27,16 @@ namespace {
 constexpr VkShaderStageFlags kPushStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
 
 // What the caller enabled, not only what the device supports: a pipeline made without it would
-// draw on some drivers and be invalid on all. No vertex stage uses 64-bit integers (the fused one
-// decodes the accumulator in 32-bit words), so a device without shaderInt64 draws every method
-// that does not need it itself.
+// draw on some drivers and be invalid on all. The renderer's own vertex stage uses no 64-bit
+// integers, so a device without shaderInt64 draws every method that does not need it itself.
 void checkDevice(const GpuDevice& d, const MeshRendererOptions& options) {
   requireFeatures(d, {.dynamicRendering = true}, "the renderer");
   if (options.wireframe) requireFeatures(d, {.fillModeNonSolid = true}, "the wireframe overlay");
   if (options.framesInFlight == 0) throw Error("MeshRendererOptions::framesInFlight must be at least 1");
 }
 
-// Per frame in flight: the dense slot-weight uniforms and the descriptor sets, kept and grown.
+// Per frame in flight: the joint matrices and the descriptor sets, kept and grown.
 struct FrameResources {
-  vk::GpuBuffer slotWeights;
   vk::GpuBuffer joints;  // SkinHeader + joint matrices per skinned item, at storage-offset alignment
   vk::DescriptorPool pool;
   std::uint32_t poolSets = 0;
@@ -56,17 +50,14 @@ struct MeshRenderer::Impl {
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout layout;
   vk::ShaderModule verticesShader;
-  vk::ShaderModule accumulatorShader;
-  std::vector<vk::ShaderModule> attributeShaders;  // index: bound slots - 1
-  std::vector<vk::ShaderModule> packedShaders;     // the same, one attribute a slot
   vk::ShaderModule fragmentShader;
   std::map<render::PipelineKey, vk::Pipeline> pipelines;
   // Methods' own vertex stages (VertexInputs::Kind::Program): a module per shader, a pipeline
-  // layout (set 0 as the renderer's, set 1 the method's, the same push range) per set-1 layout.
+  // layout (set 0 as the renderer's, set 1 the method's, the same push range) per set-1 layout
+  // (by PipelineKey::programSet: a compatible-layout id or the handle).
   std::map<const std::uint32_t*, vk::ShaderModule> programShaders;
-  std::map<VkDescriptorSetLayout, vk::PipelineLayout> programLayouts;
-  VkDeviceSize uniformAlignment = 256;
-  vk::GpuBuffer placeholderState;  // SM_RENDER_SET_STATE for meshes without a sparse state
+  std::map<std::pair<bool, std::uint64_t>, vk::PipelineLayout> programLayouts;
+  VkPhysicalDeviceLimits limits{};
   vk::GpuBuffer zeroUv;            // bound with stride 0 for meshes without uvs
   vk::Sampler sampler;
   std::map<const TextureImage*, vk::GpuImage> textures;  // uploaded once per TextureImage
@@ -78,33 +69,16 @@ struct MeshRenderer::Impl {
 
   Impl(const GpuDevice& d, const MeshRendererOptions& o) : device(d), options(o), frames(o.framesInFlight) {
     checkDevice(d, o);
-    const VkPhysicalDeviceProperties props = describeDevice(d).properties;
-    // Item i's slot weights start at i * uniformAlignment: the struct's size rounded up to a
-    // multiple of minUniformBufferOffsetAlignment (a power of two), not the larger of the two.
-    const VkDeviceSize align = std::max<VkDeviceSize>(props.limits.minUniformBufferOffsetAlignment, 1);
-    uniformAlignment = (sizeof(gpu::DenseSlotWeights) + align - 1) / align * align;
-    storageAlignment = std::max<VkDeviceSize>(props.limits.minStorageBufferOffsetAlignment, 16);
-    const VkDescriptorSetLayoutBinding bindings[5] = {
-        {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+    limits = describeDevice(d).properties.limits;
+    storageAlignment = std::max<VkDeviceSize>(limits.minStorageBufferOffsetAlignment, 16);
+    const VkDescriptorSetLayoutBinding bindings[3] = {
         {SM_RENDER_SET_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
         {SM_RENDER_SET_INFLUENCES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
         {SM_RENDER_SET_JOINTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}};
     setLayout = vk::createDescriptorSetLayout(d.device, bindings);
     layout = vk::createPipelineLayout(d.device, setLayout.get(), {kPushStages, 0, sizeof(gpu::RenderPush)});
-    verticesShader = vk::createShaderModule(d.device, k_mesh_finalized_vert_spv);
-    accumulatorShader = vk::createShaderModule(d.device, k_mesh_fused_vert_spv);
-    static_assert(std::size(kDenseAttributeVertexShaders) == SM_DENSE_ATTRIBUTE_SLOTS &&
-                  std::size(kDensePackedVertexShaders) == SM_DENSE_ATTRIBUTE_SLOTS);
-    for (std::span<const std::uint32_t> code : kDenseAttributeVertexShaders) {
-      attributeShaders.push_back(vk::createShaderModule(d.device, code));
-    }
-    for (std::span<const std::uint32_t> code : kDensePackedVertexShaders) {
-      packedShaders.push_back(vk::createShaderModule(d.device, code));
-    }
+    verticesShader = vk::createShaderModule(d.device, k_mesh_vertices_vert_spv);
     fragmentShader = vk::createShaderModule(d.device, k_mesh_frag_spv);
-    placeholderState = vk::GpuBuffer(d, 64, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
-                                     "the placeholder morph state");
     zeroUv = vk::GpuBuffer(d, 16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                            vk::MemoryUse::DeviceLocal, "the zero-uv buffer");
     zeroUv.upload(std::vector<std::byte>(16, std::byte{0}));
@@ -147,7 +121,9 @@ struct MeshRenderer::Impl {
   // The pipeline layout an item draws with: the renderer's, or set 0 + the method's set 1.
   VkPipelineLayout layoutOf(const VertexInputs& in) {
     if (in.kind != VertexInputs::Kind::Program || !in.program) return layout.get();
-    auto it = programLayouts.find(in.program->setLayout);
+    const bool byId = in.program->compatibleLayout != 0;
+    const std::pair<bool, std::uint64_t> key{byId, byId ? in.program->compatibleLayout : (std::uint64_t)(in.program->setLayout)};
+    auto it = programLayouts.find(key);
     if (it == programLayouts.end()) {
       const VkDescriptorSetLayout sets[2] = {setLayout.get(), in.program->setLayout};
       static_assert(SM_RENDER_PROGRAM_SET == 1);
@@ -159,15 +135,14 @@ struct MeshRenderer::Impl {
       info.pPushConstantRanges = &push;
       VkPipelineLayout raw = VK_NULL_HANDLE;
       VK_CHECK(vkCreatePipelineLayout(device.device, &info, nullptr, &raw));
-      it = programLayouts.emplace(in.program->setLayout, vk::PipelineLayout(device.device, raw)).first;
+      it = programLayouts.emplace(key, vk::PipelineLayout(device.device, raw)).first;
     }
     return it->second.get();
   }
 
   VkPipeline pipeline(const render::PipelineKey& key, const VertexInputs& in) {
     if (auto it = pipelines.find(key); it != pipelines.end()) return it->second.get();
-    render::PipelineShaders shaders{verticesShader.get(), accumulatorShader.get(), attributeShaders, packedShaders,
-                                    fragmentShader.get()};
+    render::PipelineShaders shaders{verticesShader.get(), fragmentShader.get()};
     if (key.kind == VertexInputs::Kind::Program) {
       auto it = programShaders.find(in.program->spirv.data());
       if (it == programShaders.end()) {
@@ -214,15 +189,15 @@ struct MeshRenderer::Impl {
       const bool uvs = morph.geometry().uvs != VK_NULL_HANDLE;
       ItemDraw& d = draws[i];
       d.in = morph.vertexInputs();
-      d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, items[i], uvs, false), d.in);
+      d.pipelines[0] = pipeline(render::pipelineKeyOf(d.in, items[i], uvs, false, limits), d.in);
       d.pipelines[1] =
-          options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true), d.in) : VK_NULL_HANDLE;
+          options.wireframe ? pipeline(render::pipelineKeyOf(d.in, items[i], uvs, true, limits), d.in) : VK_NULL_HANDLE;
       d.layout = layoutOf(d.in);
       if (splits(d.in)) {
         const VertexInputs plain{VertexInputs::Kind::Vertices, d.in.vertices};
-        d.plainPipelines[0] = pipeline(render::pipelineKeyOf(plain, items[i], uvs, false), plain);
+        d.plainPipelines[0] = pipeline(render::pipelineKeyOf(plain, items[i], uvs, false, limits), plain);
         d.plainPipelines[1] =
-            options.wireframe ? pipeline(render::pipelineKeyOf(plain, items[i], uvs, true), plain) : VK_NULL_HANDLE;
+            options.wireframe ? pipeline(render::pipelineKeyOf(plain, items[i], uvs, true, limits), plain) : VK_NULL_HANDLE;
       }
       d.texture = textureView(items[i].baseColorTexture);
       d.influences = d.in.skinned ? VK_NULL_HANDLE : influenceBuffer(items[i]);  // skinned by the morph's own pass
@@ -275,38 +250,20 @@ struct MeshRenderer::Impl {
     }
   }
 
-  // The per-item descriptor sets of frame `f` (into draws[i].set): the morph state, the texture,
-  // the slot weights.
+  // The per-item descriptor sets of frame `f` (into draws[i].set): the texture and the skin.
   void writeSets(std::uint32_t f) {
     FrameResources& frame = frames.at(f);
     const auto setCount = static_cast<std::uint32_t>(std::max<std::size_t>(draws.size(), 1));
-    if (frame.slotWeights.size() < uniformAlignment * setCount) {
-      frame.slotWeights = vk::GpuBuffer(device, uniformAlignment * setCount, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                                        vk::MemoryUse::PerFrame, "the slot-weight buffer");
-    }
     if (frame.poolSets < setCount) {
-      const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
-                                             {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2 * setCount},
+      const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, setCount},
                                              {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 * setCount}};
       frame.pool = vk::createDescriptorPool(device.device, setCount, sizes);
       frame.poolSets = setCount;
     }
     VK_CHECK(vkResetDescriptorPool(device.device, frame.pool.get(), 0));
-    std::memset(frame.slotWeights.mapped(), 0, frame.slotWeights.size());
     writeJoints(frame);
     for (std::size_t i = 0; i < draws.size(); ++i) {
-      const VertexInputs& in = draws[i].in;
-      gpu::DenseSlotWeights w{};
-      for (std::size_t k = 0; k < in.slots.size() && k < 2 * SM_DENSE_SLOT_WEIGHT_VEC4S; ++k) {
-        const auto lane = static_cast<glm::length_t>((k % 2) * 2);
-        w.weight[k / 2][lane] = in.slots[k].positionScale;
-        w.weight[k / 2][lane + 1] = in.slots[k].normalScale;
-      }
-      std::memcpy(static_cast<char*>(frame.slotWeights.mapped()) + i * uniformAlignment, &w, sizeof w);
       draws[i].set = vk::allocateSet(device.device, frame.pool.get(), setLayout.get());
-      const VkDescriptorBufferInfo state = in.state ? VkDescriptorBufferInfo{in.state, in.stateOffset, sizeof(gpu::MorphState)}
-                                                    : VkDescriptorBufferInfo{placeholderState.get(), 0, VK_WHOLE_SIZE};
-      const VkDescriptorBufferInfo slots{frame.slotWeights.get(), i * uniformAlignment, sizeof(gpu::DenseSlotWeights)};
       const VkDescriptorImageInfo image{sampler.get(), draws[i].texture, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
       const bool skinned = draws[i].influences != VK_NULL_HANDLE;
       const VkDescriptorBufferInfo influence = skinned ? VkDescriptorBufferInfo{draws[i].influences, 0, VK_WHOLE_SIZE}
@@ -314,36 +271,32 @@ struct MeshRenderer::Impl {
       const VkDescriptorBufferInfo joints =
           skinned ? VkDescriptorBufferInfo{frame.joints.get(), draws[i].jointOffset, sizeof(gpu::SkinHeader) + draws[i].joints.size_bytes()}
                   : VkDescriptorBufferInfo{placeholderStorage.get(), 0, VK_WHOLE_SIZE};
-      const vk::DescriptorWrite writes[5] = {
-          {SM_RENDER_SET_STATE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&state, 1}},
+      const vk::DescriptorWrite writes[3] = {
           {SM_RENDER_SET_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, {}, &image},
-          {SM_RENDER_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&slots, 1}},
           {SM_RENDER_SET_INFLUENCES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&influence, 1}},
           {SM_RENDER_SET_JOINTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&joints, 1}}};
       vk::writeDescriptors(device, draws[i].set, writes);
     }
   }
 
+  // The base (or morphed vertices), the uvs, and a program's own buffers at its bindings.
   void bindVertexInputs(VkCommandBuffer cmd, const VertexInputs& in, VkBuffer uvs) const {
     const VkDeviceSize zero = 0;
     vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_VERTICES, 1, &in.vertices, &in.verticesOffset);
-    if (in.kind == VertexInputs::Kind::AddAccumulator) {
-      vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_ACCUM, 1, &in.accumulator, &in.accumulatorOffset);
-    }
     const VkBuffer uvBuffer = uvs != VK_NULL_HANDLE ? uvs : zeroUv.get();
     vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_UV, 1, &uvBuffer, &zero);
-    if (in.kind == VertexInputs::Kind::Program && in.program && in.program->vertexData != VK_NULL_HANDLE) {
+    if (in.kind != VertexInputs::Kind::Program || !in.program) return;
+    if (in.program->vertexData != VK_NULL_HANDLE) {
       vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_PROGRAM, 1, &in.program->vertexData, &zero);
     }
-    if (in.kind == VertexInputs::Kind::AddAttributes) {
-      VkBuffer buffers[SM_DENSE_ATTRIBUTE_SLOTS];
-      VkDeviceSize offsets[SM_DENSE_ATTRIBUTE_SLOTS];
-      const auto count = static_cast<std::uint32_t>(std::min<std::size_t>(in.slots.size(), SM_DENSE_ATTRIBUTE_SLOTS));
-      for (std::uint32_t i = 0; i < count; ++i) {
-        buffers[i] = in.slots[i].buffer;
-        offsets[i] = in.slots[i].offset;
-      }
-      vkCmdBindVertexBuffers(cmd, SM_RENDER_BINDING_FIRST_SLOT, count, buffers, offsets);
+    const std::vector<VkVertexInputBindingDescription>& bindings = in.program->bindings;
+    if (in.programBuffers.size() != bindings.size() || in.programOffsets.size() != bindings.size()) {
+      throw Error("render: a vertex program has " + std::to_string(bindings.size()) + " bindings but its morph gives " +
+                  std::to_string(in.programBuffers.size()) + " buffers and " + std::to_string(in.programOffsets.size()) +
+                  " offsets");
+    }
+    for (std::size_t i = 0; i < bindings.size(); ++i) {
+      vkCmdBindVertexBuffers(cmd, bindings[i].binding, 1, &in.programBuffers[i], &in.programOffsets[i]);
     }
   }
 
@@ -406,8 +359,8 @@ void MeshRenderer::prepare(std::span<const DrawItem> items) {
     std::vector<VertexInputs> variants = morph.vertexInputVariants();
     variants.push_back({VertexInputs::Kind::Vertices});
     for (const VertexInputs& in : variants) {
-      impl_->pipeline(render::pipelineKeyOf(in, item, uvs, false), in);
-      if (impl_->options.wireframe) impl_->pipeline(render::pipelineKeyOf(in, item, uvs, true), in);
+      impl_->pipeline(render::pipelineKeyOf(in, item, uvs, false, impl_->limits), in);
+      if (impl_->options.wireframe) impl_->pipeline(render::pipelineKeyOf(in, item, uvs, true, impl_->limits), in);
     }
   }
 }

@@ -6,7 +6,6 @@
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
 
-#include "dense_interface.h"
 #include "render_interface.h"
 #include "sparsemorph/error.h"
 #include "vulkan/vk_check.h"
@@ -16,8 +15,7 @@ namespace sparsemorph::render {
 static_assert(sizeof(gpu::RenderPush) == 128 && offsetof(gpu::RenderPush, viewNormalRow0) == 64 &&
               offsetof(gpu::RenderPush, baseColor) == 112);
 static_assert(sizeof(MorphVertex) == 24 && offsetof(MorphVertex, normal) == 12);
-static_assert(SM_RENDER_BINDING_FIRST_SLOT + SM_DENSE_ATTRIBUTE_SLOTS <= 32 &&
-              SM_DENSE_ATTRIBUTE_FIRST_LOCATION == SM_RENDER_LOCATION_UV + 1);
+static_assert(SM_RENDER_LOCATION_PROGRAM > SM_RENDER_LOCATION_UV && SM_RENDER_BINDING_PROGRAM > SM_RENDER_BINDING_UV);
 
 namespace {
 
@@ -26,10 +24,8 @@ struct VertexLayout {
   std::vector<VkVertexInputAttributeDescription> attributes;
 };
 
-// Binding VERTICES: MorphVertex (base or morphed). ACCUM (fused): the accumulator words. UV: uvs,
-// or one zero uv for every vertex (stride 0). FIRST_SLOT + i (dense-attribute): slot i's records
-// (dense_interface.h), delta position and delta normal as two snorm16 vec4s; only the bound
-// slots are declared.
+// Binding VERTICES: MorphVertex (base or morphed). UV: uvs, or one zero uv for every vertex
+// (stride 0). From PROGRAM on: a program's own bindings and attributes (key.programInputs).
 VertexLayout vertexLayout(const PipelineKey& key) {
   VertexLayout l;
   l.bindings.push_back({SM_RENDER_BINDING_VERTICES, sizeof(MorphVertex), VK_VERTEX_INPUT_RATE_VERTEX});
@@ -37,51 +33,27 @@ VertexLayout vertexLayout(const PipelineKey& key) {
                           offsetof(MorphVertex, position)});
   l.attributes.push_back({SM_RENDER_LOCATION_NORMAL, SM_RENDER_BINDING_VERTICES, VK_FORMAT_R32G32B32_SFLOAT,
                           offsetof(MorphVertex, normal)});
-  if (key.kind == VertexInputs::Kind::AddAccumulator) {
-    l.bindings.push_back({SM_RENDER_BINDING_ACCUM, key.variant * 8u, VK_VERTEX_INPUT_RATE_VERTEX});
-    l.attributes.push_back({SM_RENDER_LOCATION_ACCUM, SM_RENDER_BINDING_ACCUM, VK_FORMAT_R32G32B32A32_UINT, 0});
-  }
   l.bindings.push_back({SM_RENDER_BINDING_UV, key.uvs ? 8u : 0u, VK_VERTEX_INPUT_RATE_VERTEX});
   l.attributes.push_back({SM_RENDER_LOCATION_UV, SM_RENDER_BINDING_UV, VK_FORMAT_R32G32_SFLOAT, 0});
-  if (key.kind == VertexInputs::Kind::Program && key.programData) {
-    l.bindings.push_back({SM_RENDER_BINDING_PROGRAM, 16, VK_VERTEX_INPUT_RATE_VERTEX});
-    l.attributes.push_back({SM_RENDER_LOCATION_PROGRAM, SM_RENDER_BINDING_PROGRAM, VK_FORMAT_R32G32B32A32_UINT, 0});
+  const std::vector<std::uint32_t>& w = key.programInputs;
+  std::size_t at = 0;
+  const auto next = [&] { return at < w.size() ? w[at++] : 0u; };
+  for (std::uint32_t n = next(); n > 0; --n) {
+    const std::uint32_t binding = next(), stride = next();
+    l.bindings.push_back({binding, stride, static_cast<VkVertexInputRate>(next())});
   }
-  if (key.kind == VertexInputs::Kind::AddAttributes) {
-    for (std::uint32_t i = 0; i < key.variant; ++i) {
-      const std::uint32_t binding = SM_RENDER_BINDING_FIRST_SLOT + i;
-      l.bindings.push_back({binding, SM_DENSE_RECORD_BYTES, VK_VERTEX_INPUT_RATE_VERTEX});
-      if (key.packedSlots) {  // the whole record in one attribute (dense_interface.h)
-        l.attributes.push_back({SM_DENSE_ATTRIBUTE_FIRST_LOCATION + i, binding, VK_FORMAT_R32G32B32A32_UINT, 0});
-        continue;
-      }
-      const std::uint32_t location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION + 2 * i;
-      l.attributes.push_back({location, binding, VK_FORMAT_R16G16B16A16_SNORM, 0});
-      l.attributes.push_back({location + 1, binding, VK_FORMAT_R16G16B16A16_SNORM, 8});
-    }
+  for (std::uint32_t n = next(); n > 0; --n) {
+    const std::uint32_t location = next(), binding = next();
+    const auto format = static_cast<VkFormat>(next());
+    l.attributes.push_back({location, binding, format, next()});
   }
   return l;
 }
 
 VkShaderModule vertexShaderOf(const PipelineKey& key, const PipelineShaders& shaders) {
-  switch (key.kind) {
-    case VertexInputs::Kind::AddAccumulator:
-      return shaders.addAccumulator;
-    case VertexInputs::Kind::AddAttributes: {
-      const std::span<const vk::ShaderModule> modules = key.packedSlots ? shaders.addPacked : shaders.addAttributes;
-      if (key.variant == 0 || key.variant > modules.size()) {
-        throw Error("render: " + std::to_string(key.variant) + " attribute slots, the renderer has shaders for 1 to " +
-                    std::to_string(modules.size()));
-      }
-      return modules[key.variant - 1].get();
-    }
-    case VertexInputs::Kind::Program:
-      if (shaders.program == VK_NULL_HANDLE) throw Error("render: a method's vertex program has no shader");
-      return shaders.program;
-    case VertexInputs::Kind::Vertices:
-      break;
-  }
-  return shaders.vertices;
+  if (key.kind != VertexInputs::Kind::Program) return shaders.vertices;
+  if (shaders.program == VK_NULL_HANDLE) throw Error("render: a method's vertex program has no shader");
+  return shaders.program;
 }
 
 // Everything fixed-function: triangles, depth test, no blending; lines pulled towards the camera
@@ -126,21 +98,56 @@ struct FixedState {
 
 }  // namespace
 
-PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool uvs, bool wire) {
-  PipelineKey key{inputs.kind, 0, wire, uvs, !item.doubleSided, glm::determinant(glm::mat3(item.model)) < 0.0f,
-                  item.baseColorTexture != nullptr, item.skin != nullptr && !item.skin->empty() && !inputs.skinned};
-  if (inputs.kind == VertexInputs::Kind::AddAccumulator) key.variant = inputs.accumulatorStride;
-  if (inputs.kind == VertexInputs::Kind::AddAttributes) {
-    key.variant = static_cast<std::uint32_t>(inputs.slots.size());
-    key.packedSlots = inputs.attributeLayout == AttributeLayout::Packed;
+std::vector<std::uint32_t> programInputsOf(const VertexProgram& program, const VkPhysicalDeviceLimits& limits) {
+  std::vector<VkVertexInputBindingDescription> bindings = program.bindings;
+  std::vector<VkVertexInputAttributeDescription> attributes = program.attributes;
+  if (program.vertexData != VK_NULL_HANDLE) {
+    if (!bindings.empty()) throw Error("render: a vertex program gives both vertexData and bindings");
+    bindings.push_back({SM_RENDER_BINDING_PROGRAM, 16, VK_VERTEX_INPUT_RATE_VERTEX});
+    attributes.push_back({SM_RENDER_LOCATION_PROGRAM, SM_RENDER_BINDING_PROGRAM, VK_FORMAT_R32G32B32A32_UINT, 0});
   }
+  std::vector<std::uint32_t> words{static_cast<std::uint32_t>(bindings.size())};
+  for (const VkVertexInputBindingDescription& b : bindings) {
+    if (b.binding < SM_RENDER_BINDING_PROGRAM || b.binding >= limits.maxVertexInputBindings ||
+        b.stride > limits.maxVertexInputBindingStride) {
+      throw Error("render: a vertex program's binding " + std::to_string(b.binding) + " (stride " +
+                  std::to_string(b.stride) + ") is outside " + std::to_string(SM_RENDER_BINDING_PROGRAM) + ".." +
+                  std::to_string(limits.maxVertexInputBindings - 1) + " or past the stride limit " +
+                  std::to_string(limits.maxVertexInputBindingStride));
+    }
+    words.insert(words.end(), {b.binding, b.stride, static_cast<std::uint32_t>(b.inputRate)});
+  }
+  words.push_back(static_cast<std::uint32_t>(attributes.size()));
+  for (const VkVertexInputAttributeDescription& a : attributes) {
+    if (a.location < SM_RENDER_LOCATION_PROGRAM || a.location >= limits.maxVertexInputAttributes) {
+      throw Error("render: a vertex program's attribute location " + std::to_string(a.location) + " is outside " +
+                  std::to_string(SM_RENDER_LOCATION_PROGRAM) + ".." + std::to_string(limits.maxVertexInputAttributes - 1));
+    }
+    words.insert(words.end(), {a.location, a.binding, static_cast<std::uint32_t>(a.format), a.offset});
+  }
+  return words;
+}
+
+PipelineKey pipelineKeyOf(const VertexInputs& inputs, const DrawItem& item, bool uvs, bool wire,
+                          const VkPhysicalDeviceLimits& limits) {
+  PipelineKey key{inputs.kind, wire, uvs, !item.doubleSided, glm::determinant(glm::mat3(item.model)) < 0.0f,
+                  item.baseColorTexture != nullptr, item.skin != nullptr && !item.skin->empty() && !inputs.skinned};
   if (inputs.kind == VertexInputs::Kind::Program) {
     if (!inputs.program || inputs.program->spirv.empty() || inputs.program->setLayout == VK_NULL_HANDLE) {
       throw Error("render: a morph's vertex inputs name a vertex program without a shader or a set layout");
     }
     key.program = reinterpret_cast<std::uintptr_t>(inputs.program->spirv.data());
-    key.programSet = (std::uint64_t)(inputs.program->setLayout);  // a non-dispatchable handle
-    key.programData = inputs.program->vertexData != VK_NULL_HANDLE;
+    key.programSetById = inputs.program->compatibleLayout != 0;
+    key.programSet = key.programSetById ? inputs.program->compatibleLayout
+                                        : (std::uint64_t)(inputs.program->setLayout);  // a non-dispatchable handle
+    key.programInputs = programInputsOf(*inputs.program, limits);
+    for (const auto& [id, value] : inputs.program->specialization) {
+      if (id < SM_RENDER_SPEC_PROGRAM) {
+        throw Error("render: a vertex program's specialization constant " + std::to_string(id) + " is one of the renderer's (below " +
+                    std::to_string(SM_RENDER_SPEC_PROGRAM) + ")");
+      }
+    }
+    key.programSpecialization = inputs.program->specialization;
   }
   return key;
 }
@@ -160,9 +167,15 @@ vk::Pipeline createMeshPipeline(VkDevice device, VkPipelineCache cache, VkPipeli
   stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
   stages[0].module = vertexShaderOf(key, shaders);
   stages[0].pName = "main";
-  const std::int32_t skinned = key.skinned ? 1 : 0;
-  const VkSpecializationMapEntry vertexEntry{SM_RENDER_SPEC_SKINNED, 0, sizeof(std::int32_t)};
-  const VkSpecializationInfo vertexSpec{1, &vertexEntry, sizeof skinned, &skinned};
+  // The renderer's constant (skinned), then the program's own.
+  std::vector<std::int32_t> vertexValues{key.skinned ? 1 : 0};
+  std::vector<VkSpecializationMapEntry> vertexEntries{{SM_RENDER_SPEC_SKINNED, 0, sizeof(std::int32_t)}};
+  for (const auto& [id, value] : key.programSpecialization) {
+    vertexEntries.push_back({id, static_cast<std::uint32_t>(vertexValues.size() * sizeof(std::int32_t)), sizeof(std::int32_t)});
+    vertexValues.push_back(value);
+  }
+  const VkSpecializationInfo vertexSpec{static_cast<std::uint32_t>(vertexEntries.size()), vertexEntries.data(),
+                                        vertexValues.size() * sizeof(std::int32_t), vertexValues.data()};
   stages[0].pSpecializationInfo = &vertexSpec;
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
   stages[1].module = shaders.fragment;

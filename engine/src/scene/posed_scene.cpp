@@ -200,7 +200,10 @@ struct PosedScene::Impl {
       }
     }
     MethodOptions methodOptions = options.methodOptions;
-    if (options.method == kAutoMethod && !methodOptions.costModel) {
+    // Settings written after the method's name ("dense-attribute:layout=packed") go with its options.
+    const MethodSpec spec = parseMethodSpec(options.method);
+    for (const auto& [key, value] : spec.settings) methodOptions.settings[spec.name][key] = value;
+    if (spec.name == kAutoMethod && !methodOptions.costModel) {
       costModel = std::make_unique<CostModel>(loadOrCalibrateCostModel(device));
       methodOptions.costModel = costModel.get();
     }
@@ -216,7 +219,7 @@ struct PosedScene::Impl {
     }
     // The method as for one pose (a scene of many poses draws each as a scene of one would), then
     // every pose's morphs made together: the sparse method evaluates them all in one batch.
-    method = resolveMorphMethod(options.method, setups);
+    method = resolveMorphMethod(spec.name, setups);
     std::vector<MethodSetup> all;
     all.reserve(setups.size() * options.poses);
     for (std::uint32_t p = 0; p < options.poses; ++p) {

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "sparsemorph/morph/delta_pruning.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/methods/sparse/morph_evaluator.h"
 #include "util/text_format.h"
 
 namespace sparsemorph {

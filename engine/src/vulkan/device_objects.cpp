@@ -1,6 +1,7 @@
 // The public Vulkan helpers (device_objects.h) over the library's own owners.
 #include "sparsemorph/vulkan/device_objects.h"
 
+#include <cstring>
 #include <string>
 
 #include "sparsemorph/error.h"
@@ -45,6 +46,14 @@ HostBuffer& HostBuffer::operator=(HostBuffer&&) noexcept = default;
 VkBuffer HostBuffer::buffer() const { return impl_->buffer.get(); }
 VkDeviceSize HostBuffer::size() const { return impl_->buffer.size(); }
 std::vector<std::byte> HostBuffer::read() const { return impl_->buffer.download(impl_->buffer.size()); }
+void HostBuffer::write(std::span<const std::byte> bytes, VkDeviceSize offset) {
+  if (offset > impl_->buffer.size() || bytes.size() > impl_->buffer.size() - offset) {
+    throw Error("HostBuffer::write: " + std::to_string(bytes.size()) + " bytes at " + std::to_string(offset) +
+                " past its " + std::to_string(impl_->buffer.size()));
+  }
+  std::memcpy(static_cast<std::byte*>(impl_->buffer.mapped()) + offset, bytes.data(), bytes.size());
+  impl_->buffer.flush(offset, bytes.size());
+}
 
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
                   VkPipelineStageFlags srcStage, VkAccessFlags srcAccess, VkPipelineStageFlags dstStage,

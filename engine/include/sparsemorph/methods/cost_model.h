@@ -38,8 +38,9 @@ struct CostModel {
 };
 
 // The predicted cost of `method` for these meshes (ms); +infinity for a method the model lacks.
+// `settings`: each method's own (MethodOptions::settings), which its slotsPerVertex reads.
 double predictCostMs(const CostModel& model, std::string_view method, std::span<const MeshLoad> meshes,
-                     AttributeBinding binding = AttributeBinding::AllTargets);
+                     const std::map<std::string, MethodSettings, std::less<>>& settings = {});
 
 struct MethodChoice {
   std::string method;
@@ -50,7 +51,7 @@ struct MethodChoice {
 // The candidate (MethodCostTraits::role) with the lowest predicted cost for these meshes together
 // (one method per scene), of those the model has.
 MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> meshes,
-                          AttributeBinding binding = AttributeBinding::AllTargets);
+                          const std::map<std::string, MethodSettings, std::less<>>& settings = {});
 
 // Least-squares fit of one method's terms to measured costs: rows are (1, deltas, vertices,
 // vertices x slots) per sample, `use` says which terms the method has. No term comes out

@@ -4,28 +4,17 @@
 // and the tools read these; none of them names a method.
 #include <array>
 #include <cstdint>
+#include <map>
 #include <span>
+#include <string>
 
 #include "sparsemorph/morph/morph_mesh.h"
 
 namespace sparsemorph {
 
-enum class AttributeBinding {
-  // The classic renderer: every target is bound, whatever its weight, when they all fit the slots.
-  AllTargets,
-  // Only targets with a nonzero weight are bound (three.js's choice): fewer fetches per vertex.
-  ActiveTargets,
-};
-
-// How dense-attribute lays out one target's deltas in the vertex input.
-enum class AttributeLayout {
-  // Two R16G16B16A16_SNORM attributes per target, position then normal (the classic renderer's).
-  Classic,
-  // One R32G32B32A32_UINT attribute per target holding both, unpacked in the shader: half the
-  // attributes, which matters on lavapipe, whose vertex fetch costs jump past about 12 attributes
-  // (../shared/docs/LAVAPIPE.md).
-  Packed,
-};
+// A method's own settings, key to value as the tools spell them after its name
+// ("dense-attribute:binding=active,layout=packed"; MethodInfo::settings lists what a method takes).
+using MethodSettings = std::map<std::string, std::string, std::less<>>;
 
 // One mesh's load for a pose: what a method's cost terms multiply.
 struct MeshLoad {
@@ -53,10 +42,13 @@ struct MethodCostTraits {
   AutoRole role = AutoRole::Excluded;
   std::array<bool, kCostTermCount> terms = {true, false, true, false};  // which terms the fit uses
   // The targets it reads per vertex (perVertexSlot's factor) for a load on a device with
-  // `slotLimit` attribute slots; nullptr: none.
-  double (*slotsPerVertex)(const MeshLoad& load, std::uint32_t slotLimit, AttributeBinding binding) = nullptr;
+  // `slotLimit` attribute slots, with the method's own settings; nullptr: none.
+  double (*slotsPerVertex)(const MeshLoad& load, std::uint32_t slotLimit, const MethodSettings& settings) = nullptr;
   // Weights that activate nothing record no pass and draw the base: such a mesh costs nothing.
   bool idleIsFree = false;
+  // The settings calibration measures it with (dense-attribute binds only the active targets,
+  // so that its per-slot term varies apart from its per-vertex one); empty: its defaults.
+  MethodSettings calibrationSettings = {};
 };
 
 }  // namespace sparsemorph

@@ -8,22 +8,27 @@
 //
 // The methods, by the names every tool shares (morphMethods() lists them in this order):
 //   none             the base mesh drawn unmorphed (the benchmark's floor)
-//   sparse           the GPU-driven sparse evaluator (morph/morph_evaluator.h)
+//   sparse           the GPU-driven sparse evaluator (methods/sparse/morph_evaluator.h)
 //   sparse-vertex    the sparse deltas fetched in the vertex stage, active targets only, no
-//                    compute pass (sparse_vertex_method.cpp, shaders/sparse_vertex_interface.h)
-//   dense-compute    dense per-target deltas, a compute pass per vertex (dense_morph.h)
-//   dense-attribute  dense deltas as vertex attributes summed in the vertex shader (dense_morph.h)
-//   cpu              multi-threaded sparse accumulate on the CPU plus upload (cpu_morph.h)
+//                    compute pass (methods/sparse_vertex/, shaders/sparse_vertex_interface.h)
+//   dense-compute    dense per-target deltas, a compute pass per vertex (methods/dense_compute/dense_morph.h)
+//   dense-attribute  dense deltas as vertex attributes summed in the vertex shader (its own vertex program)
+//   cpu              multi-threaded sparse accumulate on the CPU plus upload (methods/cpu/cpu_morph.h)
 //   auto             not a method: the cheapest of the candidates for the mesh's load on this
 //                    device, by its measured cost model (cost_model.h); every entry point takes it
-// Adding a method: one file under engine/src/methods/ defining `MethodInfo <name>Method()` (its
+// Adding a method: from outside the library, registerMorphMethod() and nothing else; in the
+// library, its folder engine/src/methods/<name>/ defining `MethodInfo <name>Method()` (its
 // factory, what it needs from the device, its cost traits), one line in the list of
-// engine/src/methods/method_registry.cpp, and its file in engine/CMakeLists.txt.
+// engine/src/methods/method_registry.cpp, its files in engine/CMakeLists.txt, and its shaders (if
+// any) under shaders/methods/<name>/ with their lines in shaders/CMakeLists.txt. The renderer
+// knows a morph only by its VertexInputs: vertices, or a method's own VertexProgram.
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <glm/mat4x4.hpp>
@@ -31,7 +36,6 @@
 
 #include "sparsemorph/methods/method_traits.h"
 #include "sparsemorph/morph/gpu_mesh.h"
-#include "sparsemorph/morph/morph_evaluator.h"
 #include "sparsemorph/morph/morph_mesh.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
@@ -39,21 +43,41 @@ namespace sparsemorph {
 
 struct CostModel;  // cost_model.h
 
-// Per-method choices; each method reads the ones that concern it.
+// How morphs are made: each method's own settings, by method name, and auto's cost model.
 struct MethodOptions {
-  // sparse: the vertex shader adds the accumulator to the base (no pass over all vertices).
-  // Otherwise the finalize pass runs and the finalized buffer is drawn.
-  bool fused = true;
-  AttributeBinding binding = AttributeBinding::AllTargets;  // dense-attribute
-  AttributeLayout attributeLayout = AttributeLayout::Classic;  // dense-attribute
-  unsigned cpuThreads = 0;                                  // cpu: 0 picks every core
-  // sparse: the evaluator's threshold and limits (its skin is the GpuMesh's). Morphs of one
-  // GpuMesh with the same options share one evaluator.
-  EvaluatorOptions evaluator = {};
+  // Per method, its settings (MethodInfo::settings says which keys and values it takes), e.g.
+  // {{"dense-attribute", {{"binding", "active"}}}, {"cpu", {{"threads", "4"}}}}. A method name
+  // may carry settings too ("dense-attribute:layout=packed"): those win over these. A method
+  // sees only its own; a key it does not take is an Error naming the method and the keys it takes.
+  std::map<std::string, MethodSettings, std::less<>> settings;
   // auto: the device's cost model (loadOrCalibrateCostModel() in render/cost_calibration.h);
   // createMorphs("auto", ...) without one is an Error.
   const CostModel* costModel = nullptr;
 };
+
+// One setting a method takes, for checks, messages and --help.
+struct MethodSetting {
+  std::string_view key;
+  std::string_view values;   // what it takes: "all|active", "an integer >= 0"
+  std::string_view summary;  // one line
+};
+
+// A method's name and the settings written after it: "name" or "name:key=value,key=value".
+struct MethodSpec {
+  std::string name;
+  MethodSettings settings;
+};
+// Throws Error naming the spec for an empty name, key or value, or a part without '='.
+MethodSpec parseMethodSpec(std::string_view spec);
+// The setting's value, or `fallback` where it is not set.
+std::string_view settingOr(const MethodSettings& settings, std::string_view key, std::string_view fallback);
+// The setting as the index of one of `choices` (`fallback` where unset), or as a number in
+// [min, max] (`fallback` where unset). Either throws Error naming the method, the key, the value
+// and what it takes.
+std::size_t settingChoice(const MethodSettings& settings, std::string_view method, std::string_view key,
+                          std::span<const std::string_view> choices, std::size_t fallback);
+double settingNumber(const MethodSettings& settings, std::string_view method, std::string_view key, double fallback,
+                     double min, double max);
 
 // What a method is built from: the mesh's data and its GpuMesh (base vertices, tangents,
 // indices, uvs, skin), which every morph of it shares and draws; methods keep a copy of the
@@ -65,6 +89,8 @@ struct MethodSetup {
   // auto: the weights the morph will mostly be drawn with, to predict its load (empty: every
   // target at weight 1).
   std::span<const float> typicalWeights = {};
+  // A method's own settings (in `create`: what createMorph checked for it, the spec's included).
+  const MethodSettings& settings(std::string_view method) const;
 };
 
 // Where a method's morph work runs, for reports: what its cost consists of.
@@ -75,58 +101,57 @@ enum class MorphStage {
   Host,          // on the CPU, in setWeights()
 };
 
-// One dense-attribute slot: which target, its weight, and where its records are.
-struct AttributeSlot {
-  std::uint32_t target = 0;
-  float weight = 0.0f;
-  VkBuffer buffer = VK_NULL_HANDLE;  // vertex buffer holding the target's records
-  VkDeviceSize offset = 0;           // of the target's record for vertex 0
-  float positionScale = 0.0f;        // weight * step * 32767: the snorm16 attribute's factor
-  float normalScale = 0.0f;
-};
-
-// A method's own vertex stage (VertexInputs::Kind::Program), so that a method that morphs while
-// drawing needs nothing from the renderer but this: a vertex shader written against the
-// renderer's vertex interface (shaders/mesh_vertex_interface.glsl: the base at binding VERTICES
-// and the uvs as for every kind, the push block, set 0, sm_emit_vertex()), which reads what else
-// it needs from descriptor set SM_RENDER_PROGRAM_SET (1), owned by the method.
+// A method's own vertex stage, so that a method that morphs while drawing needs nothing from the
+// renderer but this: a vertex shader written against the renderer's vertex interface
+// (shaders/mesh_vertex_interface.glsl: the base at binding VERTICES and the uvs as for every
+// morph, the push block, set 0, sm_emit_vertex()), which reads what else it needs from descriptor
+// set SM_RENDER_PROGRAM_SET (1), owned by the method, and from vertex inputs of its own.
 struct VertexProgram {
   std::span<const std::uint32_t> spirv;              // the vertex shader; its address keys the renderer's caches
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;  // set 1's layout; lives as long as the method
   VkDescriptorSet set = VK_NULL_HANDLE;              // set 1 for this morph's draw (the weights last set)
-  // Optional: one uvec4 per vertex (R32G32B32A32_UINT, 16-byte stride) read as the vertex input at
-  // SM_RENDER_LOCATION_PROGRAM (binding SM_RENDER_BINDING_PROGRAM): per-vertex data the vertex
-  // input stage fetches for the shader (on lavapipe far cheaper than a fetch in the shader).
+  // Programs whose set layouts are identically defined (Vulkan's rule for compatible pipeline
+  // layouts) may say so with one nonzero id: the renderer then makes one pipeline for all of them
+  // (a crowd or a whole asset of one method, whatever object made their layouts). 0: by handle.
+  std::uint64_t compatibleLayout = 0;
+  // The program's own vertex inputs, part of its pipeline: bindings numbered from
+  // SM_RENDER_BINDING_PROGRAM, attribute locations from SM_RENDER_LOCATION_PROGRAM (checked
+  // against the device's maxVertexInputBindings and maxVertexInputAttributes). Each binding's
+  // buffer and offset for a draw come with VertexInputs::programBuffers, in the same order.
+  std::vector<VkVertexInputBindingDescription> bindings;
+  std::vector<VkVertexInputAttributeDescription> attributes;
+  // The shader's specialization constants (constant_id, 32-bit value), ids from
+  // SM_RENDER_SPEC_PROGRAM on (below are the renderer's): variants of one shader that keep its
+  // interfaces, each its own pipeline.
+  std::vector<std::pair<std::uint32_t, std::int32_t>> specialization;
+  // Shorthand for the commonest input: one uvec4 per vertex (R32G32B32A32_UINT, 16-byte stride)
+  // at SM_RENDER_LOCATION_PROGRAM, binding SM_RENDER_BINDING_PROGRAM, read from this buffer (on
+  // lavapipe a vertex-input fetch is far cheaper than one in the shader). Not with `bindings`.
   VkBuffer vertexData = VK_NULL_HANDLE;
 };
 
 // What the renderer's vertex stage reads for one morphed mesh (bindings in
-// shaders/render_interface.h).
+// shaders/render_interface.h): MorphVertex as they are (the base, or a method's morphed
+// vertices), or the base through the method's own vertex program. The renderer knows no other.
 struct VertexInputs {
   enum class Kind {
-    Vertices,         // MorphVertex as they are (the base, or a method's morphed vertices)
-    AddAccumulator,   // the base plus the sparse accumulator, decoded with the state's units
-    AddAttributes,    // the base plus dense attribute slots times their weights
-    Program,          // the base through the method's own vertex shader (`program`)
+    Vertices,  // MorphVertex as they are
+    Program,   // the base (at `vertices`) through `program`
   };
   Kind kind = Kind::Vertices;
-  VkBuffer vertices = VK_NULL_HANDLE;     // MorphVertex[vertexCount]
-  VkBuffer accumulator = VK_NULL_HANDLE;  // AddAccumulator: packed sums, accumulatorStride uint64 a vertex
-  std::uint32_t accumulatorStride = 0;
-  VkBuffer state = VK_NULL_HANDLE;        // AddAccumulator: MorphState, read as a uniform block
-  std::span<const AttributeSlot> slots;   // AddAttributes: the bound slots
-  AttributeLayout attributeLayout = AttributeLayout::Classic;  // AddAttributes: how a slot's record is read
+  VkBuffer vertices = VK_NULL_HANDLE;  // MorphVertex[vertexCount]
   const VertexProgram* program = nullptr;  // Program: the method's shader and set 1 (lives as long as the method)
+  // Program: a buffer and an offset per program->bindings entry, for this draw (they may change
+  // with the weights, the pipeline does not).
+  std::span<const VkBuffer> programBuffers;
+  std::span<const VkDeviceSize> programOffsets;
   // Program, optional: the method's own index buffer, the mesh's triangles reordered so that the
   // first `plainIndexCount` indices are triangles no target moves. Those are drawn with the
   // renderer's plain vertex stage (the base as it is), the rest through the program: only the
   // vertices that can move pay for it. VK_NULL_HANDLE: the mesh's indices, all through it.
   VkBuffer splitIndices = VK_NULL_HANDLE;
   std::uint32_t plainIndexCount = 0;
-  // Where each buffer's data starts (a batch member's region; multiples of 256 bytes).
-  VkDeviceSize verticesOffset = 0;
-  VkDeviceSize accumulatorOffset = 0;
-  VkDeviceSize stateOffset = 0;
+  VkDeviceSize verticesOffset = 0;  // where the vertices start (a batch member's region)
   // The vertices are skinned already (the finalized sparse path skins in its finalize pass):
   // the vertex stage must not skin them again. Otherwise a skinned item skins in the vertex stage.
   bool skinned = false;
@@ -136,12 +161,19 @@ struct VertexInputs {
 struct MethodReport {
   std::uint64_t deviceBytes = 0;  // device memory beyond the shared base mesh
   std::uint64_t hostBytes = 0;    // host memory its evaluation reads
-  // Attribute-slot methods: targets bound, active ones left out, the device's slot count, and
-  // whether the rig has more targets than slots (then only active targets are bound).
-  std::uint32_t boundTargets = 0;
+  // A method with a capacity: the active targets it left out of what it draws (then not the pose
+  // asked for), and the per-vertex slots it reads targets from, the cost model's slotsPerVertex
+  // limit (0: no such limit).
   std::uint32_t droppedTargets = 0;
   std::uint32_t slotLimit = 0;
-  bool bindsActiveOnly = false;
+  // The method's own figures, by name, for reports (dense-attribute: "bound targets").
+  std::vector<std::pair<std::string, double>> details;
+  double detail(std::string_view name) const {  // 0 where the method gives none
+    for (const auto& [key, value] : details) {
+      if (key == name) return value;
+    }
+    return 0.0;
+  }
 };
 
 class MeshMorph {
@@ -210,21 +242,31 @@ struct MethodInfo {
   // What the device must have enabled (beside what the renderer needs), checked before create.
   DeviceFeatures needs = {};
   MethodCostTraits cost = {};  // for auto
+  // The settings it takes (MethodOptions::settings), checked before create: any other is an Error.
+  std::span<const MethodSetting> settings = {};
 };
 
 inline constexpr std::string_view kAutoMethod = "auto";
 
-std::span<const MethodInfo> morphMethods();           // in the order listed above
+std::span<const MethodInfo> morphMethods();           // in the order listed above, then the registered ones
+// Adds a method from outside the library (an engine's own, a test's) to the table, after the
+// others: createMorph(s), every tool's --method, the scene, morphbench's code, auto's
+// calibration and choice then take it by name. Its name must be new, not "auto", and free of
+// spaces, ',', ':' and '='; `create` is required. Throws Error otherwise, or past 64 methods.
+// Call it at start-up, before other threads look methods up (the table is not locked).
+void registerMorphMethod(const MethodInfo& method);
 const MethodInfo* findMorphMethod(std::string_view name);  // nullptr for an unknown name (and for auto)
 // The methods' names; with `withAuto`, "auto" after them: what every tool's --method takes.
 std::string morphMethodNames(std::string_view separator = ", ", bool withAuto = false);
-bool isMorphMethodName(std::string_view name);  // a method's name, or auto
+// A method's name, or auto, with or without settings ("dense-attribute:layout=packed"); the
+// settings themselves are checked when morphs are made.
+bool isMorphMethodName(std::string_view name);
 // Throws Error naming an unknown method and the known ones.
 const MethodInfo& morphMethod(std::string_view name);
 // The method `name` stands for with these setups: itself, or for auto the cheapest candidate by
 // setups[0].options.costModel for the setups' loads together (their typicalWeights). Throws
 // Error for an unknown name, or auto without a cost model.
-std::string resolveMorphMethod(std::string_view name, std::span<const MethodSetup> setups);
+std::string resolveMorphMethod(std::string_view spec, std::span<const MethodSetup> setups);
 // Both check what the method needs of the device first (an Error naming the method, the mesh and
 // each missing feature), then make the morphs. auto is resolved as resolveMorphMethod() says.
 std::unique_ptr<MeshMorph> createMorph(std::string_view method, const MethodSetup& setup);

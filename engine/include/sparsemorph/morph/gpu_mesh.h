@@ -2,7 +2,7 @@
 // A mesh on the device, whatever the morph method: the base vertices, tangents, indices, uvs and
 // skin influences, uploaded once and shared by every method and every morph of that mesh.
 //
-// A method builds what it needs beside it: the sparse method its evaluator (morph_evaluator.h,
+// A method builds what it needs beside it: the sparse method its evaluator (methods/sparse/morph_evaluator.h,
 // the quantized sparse records and the compute pipelines), the dense methods their dense records,
 // the cpu method its host deltas. Nothing here needs more of the device than storage and vertex
 // buffers, so a device without 64-bit atomics holds a GpuMesh and runs the dense and cpu methods.

@@ -3,7 +3,7 @@
 // every method guarantees against it.
 //
 // Layer `morph/` owns the data model (morph_mesh.h), its validation and building, the GPU delta
-// encoding and the sparse evaluator (morph_evaluator.h). It uses `vulkan/` and nothing above.
+// encoding and the sparse evaluator (methods/sparse/morph_evaluator.h). It uses `vulkan/` and nothing above.
 #include <cstdint>
 #include <span>
 #include <vector>

@@ -17,7 +17,7 @@
 #include "sparsemorph/scene/skinning.h"
 #include "sparsemorph/methods/cost_model.h"
 #include "sparsemorph/methods/morph_method.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/methods/sparse/morph_evaluator.h"
 #include "sparsemorph/render/camera.h"
 #include "sparsemorph/render/mesh_renderer.h"
 #include "sparsemorph/render/offscreen_renderer.h"

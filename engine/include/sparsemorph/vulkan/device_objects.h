@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,10 @@ class HostBuffer {
   // Its bytes as the device last wrote them (made visible to the host first where the memory is
   // not coherent). The work that wrote them must have completed.
   std::vector<std::byte> read() const;
+  // Writes bytes at `offset` from the host (flushed where the memory is not coherent): per-frame
+  // data such as a method's uniforms or host-evaluated vertices. The device must not be reading
+  // the range. Throws Error past the buffer's end.
+  void write(std::span<const std::byte> bytes, VkDeviceSize offset = 0);
 
  private:
   struct Impl;

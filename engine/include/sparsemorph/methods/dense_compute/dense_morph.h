@@ -33,6 +33,33 @@ inline constexpr int kDenseAttributeSlots = 14;
 // What the dense compute pass needs enabled (dense-compute, and dense-attribute's read-back).
 DeviceFeatures denseFeatures();
 
+enum class AttributeBinding {
+  // The classic renderer: every target is bound, whatever its weight, when they all fit the slots.
+  AllTargets,
+  // Only targets with a nonzero weight are bound (three.js's choice): fewer fetches per vertex.
+  ActiveTargets,
+};
+
+// How dense-attribute lays out one target's deltas in the vertex input.
+enum class AttributeLayout {
+  // Two R16G16B16A16_SNORM attributes per target, position then normal (the classic renderer's).
+  Classic,
+  // One R32G32B32A32_UINT attribute per target holding both, unpacked in the shader: half the
+  // attributes, which matters on lavapipe, whose vertex fetch costs jump past about 12 attributes
+  // (../shared/docs/LAVAPIPE.md).
+  Packed,
+};
+
+// One dense-attribute slot: which target, its weight, and where its records are.
+struct AttributeSlot {
+  std::uint32_t target = 0;
+  float weight = 0.0f;
+  VkBuffer buffer = VK_NULL_HANDLE;  // vertex buffer holding the target's records
+  VkDeviceSize offset = 0;           // of the target's record for vertex 0
+  float positionScale = 0.0f;        // weight * step * 32767: the snorm16 attribute's factor
+  float normalScale = 0.0f;
+};
+
 struct DenseOptions {
   AttributeBinding binding = AttributeBinding::AllTargets;
 };

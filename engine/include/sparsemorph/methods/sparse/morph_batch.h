@@ -23,7 +23,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
 
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/methods/sparse/morph_evaluator.h"
 #include "sparsemorph/vulkan/gpu_device.h"
 
 namespace sparsemorph {

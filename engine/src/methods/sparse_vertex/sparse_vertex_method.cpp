@@ -3,14 +3,14 @@
 // one texel fetch per mask word and one per active delta of each drawn vertex, where the compute
 // path pays a fill, a compaction, an indirect accumulate and their barriers (on lavapipe, fence
 // waits), and lavapipe vectorizes texel fetches where it runs storage-buffer loads lane by lane
-// (shared/docs/LAVAPIPE.md). Finalized (MethodOptions::fused off), its pose pass writes the posed
+// (shared/docs/LAVAPIPE.md). Finalized (setting path=finalized), its pose pass writes the posed
 // vertices for engines that draw a mesh in several passes; read-backs use that pass too.
 #include <algorithm>
 #include <iterator>
 #include <cstring>
 #include <memory>
 
-#include "methods/still_triangles.h"
+#include "methods/sparse_vertex/still_triangles.h"
 #include "morph/delta_encoding.h"
 #include "morph/weights_check.h"
 #include "sparse_vertex_interface.h"
@@ -22,10 +22,15 @@
 #include "vulkan/vk_check.h"
 #include "vulkan/vk_objects.h"
 
-#include "sparse_vertex_variants.h"
+#include "mesh_sparse_vertex.vert.spv.h"
+#include "sparse_vertex_pose.comp.spv.h"
 
 namespace sparsemorph {
 namespace {
+
+constexpr std::string_view kPaths[] = {"fused", "finalized"};
+constexpr MethodSetting kSettings[] = {
+    {"path", "fused|finalized", "fused: the vertex stage sums the active deltas; finalized: a pose pass writes the vertices"}};
 
 constexpr VkShaderStageFlags kStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
 
@@ -123,10 +128,7 @@ void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* wh
   }
 }
 
-static_assert(std::size(kSparseVertexShaders) == SM_SV_VARIANT_COUNT &&
-              std::size(kSparseVertexPoseShaders) == SM_SV_VARIANT_COUNT);
-
-// The shader variant (SM_SV_VARIANT) for this mesh and weights. `pairs`: a vertex takes its
+// The shader variant (the specialization constant SM_SV_SPEC_VARIANT) for this mesh and weights. `pairs`: a vertex takes its
 // records two at a time (sparse_vertex_gather.glsl), for poses with more than about one active
 // record a vertex.
 int variantOf(const SparseVertexMesh& m, bool mapped, bool pairs = false) {
@@ -167,8 +169,10 @@ void createPipelines(SparseVertexMesh& m) {
   VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &raw));
   m.posePipelineLayout = vk::PipelineLayout(device, raw);
   for (int mapped = 0; mapped < 2; ++mapped) {
-    m.pose[mapped] = vk::createComputePipeline(m.base.device(), m.posePipelineLayout.get(),
-                                               kSparseVertexPoseShaders[variantOf(m, mapped != 0)]);
+    const std::int32_t variant = variantOf(m, mapped != 0);
+    const VkSpecializationMapEntry entry{SM_SV_SPEC_VARIANT, 0, sizeof variant};
+    const VkSpecializationInfo spec{1, &entry, sizeof variant, &variant};
+    m.pose[mapped] = vk::createComputePipeline(m.base.device(), m.posePipelineLayout.get(), k_sparse_vertex_pose_comp_spv, &spec);
   }
 }
 
@@ -239,7 +243,7 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
 class SparseVertexMorph final : public MeshMorph {
  public:
   SparseVertexMorph(const MethodSetup& s, std::shared_ptr<const SparseVertexMesh> mesh)
-      : MeshMorph(s.gpu.geometry()), mesh_(std::move(mesh)), fused_(s.options.fused) {
+      : MeshMorph(s.gpu.geometry()), mesh_(std::move(mesh)), fused_(settingChoice(s.settings("sparse-vertex"), "sparse-vertex", "path", kPaths, 0) == 0) {
     const GpuDevice& device = mesh_->base.device();
     const std::string& name = mesh_->name;
     maxGroupsX_ = describeDevice(device).properties.limits.maxComputeWorkGroupCount[0];
@@ -264,7 +268,8 @@ class SparseVertexMorph final : public MeshMorph {
     scalesView_ = vk::createBufferView(device, scales_, VK_FORMAT_R32G32B32A32_SFLOAT);
     weightsView_ = vk::createBufferView(device, weights_, VK_FORMAT_R32_SFLOAT);
     writeSet();
-    program_ = {kSparseVertexShaders[variantOf(*mesh_, false)], mesh_->setLayout.get(), set_.set, mesh_->vertexData};
+    program_ = {.spirv = k_mesh_sparse_vertex_vert_spv, .setLayout = mesh_->setLayout.get(), .set = set_.set,
+                .specialization = {{SM_SV_SPEC_VARIANT, variantOf(*mesh_, false)}}, .vertexData = mesh_->vertexData};
     if (!fused_) createPose();
   }
 
@@ -334,7 +339,7 @@ class SparseVertexMorph final : public MeshMorph {
     for (const bool mapped : {false, true}) {
       for (const bool pairs : {false, true}) {
         VertexProgram p = program_;
-        p.spirv = kSparseVertexShaders[variantOf(*mesh_, mapped, pairs)];
+        p.specialization = {{SM_SV_SPEC_VARIANT, variantOf(*mesh_, mapped, pairs)}};
         variantPrograms_.push_back(p);
       }
     }
@@ -392,7 +397,7 @@ class SparseVertexMorph final : public MeshMorph {
     static_cast<gpu::SparseVertexParams*>(params_.mapped())->mapped = mapped ? 1u : 0u;
     mapped_ = mapped;
     const bool pairs = double(records) > kPairsAboveRecordsPerVertex * mesh_->vertexCount;
-    program_.spirv = kSparseVertexShaders[variantOf(*mesh_, mapped, pairs)];  // another pipeline in the renderer's cache
+    program_.specialization = {{SM_SV_SPEC_VARIANT, variantOf(*mesh_, mapped, pairs)}};  // another pipeline in the renderer's cache
   }
 
   void writeSet() {
@@ -480,7 +485,8 @@ MethodInfo sparseVertexMethod() {
   return {.name = "sparse-vertex",
           .summary = "sparse deltas fetched in the vertex stage, active targets only, no compute pass",
           .create = createSparseVertex,
-          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}, .idleIsFree = true}};
+          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}, .idleIsFree = true},
+          .settings = kSettings};
 }
 
 }  // namespace sparsemorph

@@ -1,15 +1,17 @@
 // The `cpu` method: the sparse deltas accumulated on the host, written into a host-visible
 // vertex buffer (cpu_morph.h).
-#include "sparsemorph/methods/cpu_morph.h"
+#include "sparsemorph/methods/cpu/cpu_morph.h"
 #include "sparsemorph/methods/morph_method.h"
 
 namespace sparsemorph {
 namespace {
 
+constexpr MethodSetting kSettings[] = {{"threads", "an integer >= 0", "the worker threads; 0: one per core"}};
+
 class CpuMorph final : public MeshMorph {
  public:
   explicit CpuMorph(const MethodSetup& s)
-      : MeshMorph(s.gpu.geometry()), gpu_(s.gpu), cpu_(s.gpu.device(), s.mesh, s.options.cpuThreads) {}
+      : MeshMorph(s.gpu.geometry()), gpu_(s.gpu), cpu_(s.gpu.device(), s.mesh, unsigned(settingNumber(s.settings("cpu"), "cpu", "threads", 0.0, 0.0, 1024.0))) {}
 
   std::string_view name() const override { return "cpu"; }
   MorphStage stage() const override { return MorphStage::Host; }
@@ -39,7 +41,8 @@ MethodInfo cpuMethod() {
   return {.name = "cpu",
           .summary = "multi-threaded sparse accumulate on the CPU, then the upload",
           .create = [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<CpuMorph>(s); },
-          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}}};
+          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}},
+          .settings = kSettings};
 }
 
 }  // namespace sparsemorph

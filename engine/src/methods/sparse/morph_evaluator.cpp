@@ -1,13 +1,13 @@
 #include "util/text_format.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/methods/sparse/morph_evaluator.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "morph/delta_encoding.h"
-#include "morph/evaluator_shared.h"
-#include "sparsemorph/morph/morph_batch.h"
+#include "methods/sparse/evaluator_shared.h"
+#include "sparsemorph/methods/sparse/morph_batch.h"
 #include "vulkan/gpu_buffer.h"
 #include "morph_interface.h"
 #include "sparsemorph/error.h"

@@ -1,5 +1,5 @@
 // The `dense-compute` method: dense per-target records, a compute pass over every vertex.
-#include "sparsemorph/methods/dense_morph.h"
+#include "sparsemorph/methods/dense_compute/dense_morph.h"
 #include "vulkan/gpu_buffer.h"
 
 namespace sparsemorph {
@@ -45,7 +45,7 @@ MethodInfo denseComputeMethod() {
           .cost = {.role = AutoRole::Candidate,
                    .terms = {true, false, true, true},
                    // one record per vertex and active target
-                   .slotsPerVertex = [](const MeshLoad& m, std::uint32_t, AttributeBinding) {
+                   .slotsPerVertex = [](const MeshLoad& m, std::uint32_t, const MethodSettings&) {
                      return double(m.activeTargets);
                    }}};
 }

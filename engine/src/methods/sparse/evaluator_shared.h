@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "morph_interface.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/methods/sparse/morph_evaluator.h"
 #include "vulkan/gpu_buffer.h"
 #include "vulkan/vk_objects.h"
 

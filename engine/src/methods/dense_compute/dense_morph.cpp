@@ -1,5 +1,5 @@
 #include "util/text_format.h"
-#include "sparsemorph/methods/dense_morph.h"
+#include "sparsemorph/methods/dense_compute/dense_morph.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "dense_interface.h"
 #include "vulkan/gpu_buffer.h"
 #include "sparsemorph/error.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/methods/sparse/morph_evaluator.h"
 #include "sparsemorph/vulkan/device_info.h"
 #include "vulkan/vk_check.h"
 #include "vulkan/vk_objects.h"

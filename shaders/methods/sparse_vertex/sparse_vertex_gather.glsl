@@ -12,26 +12,24 @@ layout(set = SM_SV_SET, binding = SM_SV_BINDING_WEIGHTS) uniform samplerBuffer s
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_STEPS) uniform samplerBuffer svSteps;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_WORDS) uniform usamplerBuffer svWords;
 
-// Compiled in variants (SM_SV_VARIANT, sparse_vertex_interface.h): mapped weights, tangents, and
-// rows past one texel each a bit of it, so that no shader carries a branch it never takes. On
-// lavapipe a branch is not skipped: both sides run under a lane mask, and a loop's body runs once
-// even when no lane enters it, so what a loop body holds costs every vertex.
-#ifndef SM_SV_VARIANT
-#error "sparse_vertex_gather.glsl: compile with SM_SV_VARIANT"
-#endif
-#define SM_SV_IS_MAPPED ((SM_SV_VARIANT & SM_SV_VARIANT_MAPPED) != 0)
-#define SM_SV_IS_TANGENTS ((SM_SV_VARIANT & SM_SV_VARIANT_TANGENTS) != 0)
-#define SM_SV_IS_WIDE ((SM_SV_VARIANT & SM_SV_VARIANT_WIDE) != 0)
-#define SM_SV_IS_PAIRS ((SM_SV_VARIANT & SM_SV_VARIANT_PAIRS) != 0)
+// The variant (sparse_vertex_interface.h): mapped weights, tangents, rows past one texel and
+// records two at a time, each a bit of a specialization constant, so that no pipeline carries a
+// branch it never takes: the driver folds the constant's branches when it makes the pipeline. On
+// lavapipe a branch left in is not skipped: both sides run under a lane mask, and a loop's body
+// runs once even when no lane enters it, so what a loop body holds costs every vertex.
+layout(constant_id = SM_SV_SPEC_VARIANT) const int SM_SV_VARIANT = 0;
+const bool SM_SV_IS_MAPPED = (SM_SV_VARIANT & SM_SV_VARIANT_MAPPED) != 0;
+const bool SM_SV_IS_TANGENTS = (SM_SV_VARIANT & SM_SV_VARIANT_TANGENTS) != 0;
+const bool SM_SV_IS_WIDE = (SM_SV_VARIANT & SM_SV_VARIANT_WIDE) != 0;
+const bool SM_SV_IS_PAIRS = (SM_SV_VARIANT & SM_SV_VARIANT_PAIRS) != 0;
 
 // Target t's weight times its steps (a weight that adds nothing: zero).
 vec4 sm_sv_scales(int t) {
-#if SM_SV_IS_MAPPED
-  const float w = texelFetch(svWeights, t).x;
-  return isnan(w) || isinf(w) ? vec4(0.0) : w * texelFetch(svSteps, t);
-#else
+  if (SM_SV_IS_MAPPED) {
+    const float w = texelFetch(svWeights, t).x;
+    return isnan(w) || isinf(w) ? vec4(0.0) : w * texelFetch(svSteps, t);
+  }
   return texelFetch(svScales, t);
-#endif
 }
 
 vec2 sm_sv_halves(uint word) {  // the two signed 16-bit halves, low first
@@ -44,14 +42,15 @@ uvec4 sm_sv_first(uint v) { return texelFetch(svVertices, int(v * ((svParams.mas
 // Record `record` of target t, added.
 void sm_sv_add(uint record, int t, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
   const vec4 s = sm_sv_scales(t);
-#if SM_SV_IS_TANGENTS
-  const uvec4 r = texelFetch(svRecords, int(record * 2u));
-  const uvec4 q = texelFetch(svRecords, int(record * 2u + 1u));
-  const vec2 f = sm_sv_halves(q.x), g = sm_sv_halves(q.y);
-  dt += s.z * vec3(f.x, f.y, g.x);
-#else
-  const uvec4 r = texelFetch(svRecords, int(record));
-#endif
+  uvec4 r;
+  if (SM_SV_IS_TANGENTS) {
+    r = texelFetch(svRecords, int(record * 2u));
+    const uvec4 q = texelFetch(svRecords, int(record * 2u + 1u));
+    const vec2 f = sm_sv_halves(q.x), g = sm_sv_halves(q.y);
+    dt += s.z * vec3(f.x, f.y, g.x);
+  } else {
+    r = texelFetch(svRecords, int(record));
+  }
   const vec2 a = sm_sv_halves(r.x), c = sm_sv_halves(r.y), e = sm_sv_halves(r.z);
   dp += s.x * vec3(a.x, a.y, c.x);
   dn += s.y * vec3(c.y, e.x, e.y);
@@ -76,47 +75,44 @@ void sm_sv_gather(uint v, uvec4 first, out vec3 dp, out vec3 dn, out vec3 dt) {
   dp = vec3(0.0);
   dn = vec3(0.0);
   dt = vec3(0.0);
-#if !SM_SV_IS_WIDE
-  // Up to three mask words (96 targets): the row is `first` alone, and one loop takes the set
-  // bits of all three, lowest word first (one loop body per vertex at least, not one per word):
-  // one record an iteration, or two (the pairs variant: half the iterations where a vertex has
-  // many, one more fetch in the body every vertex runs once). The same sums in the same order.
-  const uvec3 mask = first.yzw;  // words past maskWords are zero
-#if SM_SV_IS_MAPPED
-  uvec3 bits = mask;  // every target that moves the vertex; its weight is read as written
-#else
-  uvec3 bits = mask & svParams.activeWords[0].xyz;
-#endif
-  const uint below1 = first.x + uint(bitCount(mask.x));
-  const uint below2 = below1 + uint(bitCount(mask.y));
-  const uvec3 starts = uvec3(first.x, below1, below2);
-  while ((bits.x | bits.y | bits.z) != 0u) {
-    uint record;
-    int target;
-    sm_sv_next(bits, mask, starts, record, target);
-#if SM_SV_IS_PAIRS
-    const bool two = (bits.x | bits.y | bits.z) != 0u;
-    uint second = record;
-    int other = target;
-    if (two) sm_sv_next(bits, mask, starts, second, other);
-    sm_sv_add(record, target, dp, dn, dt);
-    if (two) sm_sv_add(second, other, dp, dn, dt);
-#else
-    sm_sv_add(record, target, dp, dn, dt);
-#endif
+if (!SM_SV_IS_WIDE) {
+    // Up to three mask words (96 targets): the row is `first` alone, and one loop takes the set
+    // bits of all three, lowest word first (one loop body per vertex at least, not one per word):
+    // one record an iteration, or two (the pairs variant: half the iterations where a vertex has
+    // many, one more fetch in the body every vertex runs once). The same sums in the same order.
+    const uvec3 mask = first.yzw;  // words past maskWords are zero
+    uvec3 bits = mask;  // mapped: every target that moves the vertex; its weight is read as written
+    if (!SM_SV_IS_MAPPED) bits &= svParams.activeWords[0].xyz;
+    const uint below1 = first.x + uint(bitCount(mask.x));
+    const uint below2 = below1 + uint(bitCount(mask.y));
+    const uvec3 starts = uvec3(first.x, below1, below2);
+    while ((bits.x | bits.y | bits.z) != 0u) {
+      uint record;
+      int target;
+      sm_sv_next(bits, mask, starts, record, target);
+      if (SM_SV_IS_PAIRS) {
+        const bool two = (bits.x | bits.y | bits.z) != 0u;
+        uint second = record;
+        int other = target;
+        if (two) sm_sv_next(bits, mask, starts, second, other);
+        sm_sv_add(record, target, dp, dn, dt);
+        if (two) sm_sv_add(second, other, dp, dn, dt);
+      } else {
+        sm_sv_add(record, target, dp, dn, dt);
+      }
+    }
+    return;
   }
-#else
   // Rows past one texel: word by word through the R32_UINT view, a loop per word.
   uint offset = first.x;
   const uint words = svParams.maskWords;
   const int row = int(v * ((words + 4u) / 4u) * 4u);  // in words
   for (uint w = 0u; w < words; ++w) {
     const uint mask = texelFetch(svWords, row + 1 + int(w)).x;
-#if SM_SV_IS_MAPPED
-    uint bits = mask;
-#else
-    uint bits = mask & (w < uint(SM_SV_UNIFORM_WORDS) ? svParams.activeWords[w / 4u][w % 4u] : texelFetch(svActive, int(w)).x);
-#endif
+    uint bits = mask;  // mapped: every target that moves the vertex
+    if (!SM_SV_IS_MAPPED) {
+      bits &= w < uint(SM_SV_UNIFORM_WORDS) ? svParams.activeWords[w / 4u][w % 4u] : texelFetch(svActive, int(w)).x;
+    }
     while (bits != 0u) {
       const int b = findLSB(bits);
       bits &= bits - 1u;
@@ -124,7 +120,6 @@ void sm_sv_gather(uint v, uvec4 first, out vec3 dp, out vec3 dn, out vec3 dt) {
     }
     offset += uint(bitCount(mask));
   }
-#endif
 }
 
 // The base direction plus its delta, renormalized; a zero-length sum keeps the base (as the

@@ -20,7 +20,8 @@ float sm_dense_hi(uint word) { return float(int(word) >> 16); }
 layout(location = SM_DENSE_ATTRIBUTE_FIRST_LOCATION) in vec4 inDelta[2 * SM_DENSE_SLOTS];
 #endif
 
-layout(set = 0, binding = SM_RENDER_SET_SLOT_WEIGHTS, std140) uniform Slots { DenseSlotWeights slots; };
+// Set 1 (the method's own, methods/dense_attribute/): the bound slots' factors.
+layout(set = SM_RENDER_PROGRAM_SET, binding = SM_DENSE_SET_SLOT_WEIGHTS, std140) uniform Slots { DenseSlotWeights slots; };
 
 void main() {
   vec3 dp = vec3(0.0);

@@ -1,4 +1,4 @@
-#include "sparsemorph/methods/cpu_morph.h"
+#include "sparsemorph/methods/cpu/cpu_morph.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 
 #include "vulkan/gpu_buffer.h"
 #include "sparsemorph/error.h"
-#include "sparsemorph/morph/morph_evaluator.h"
+#include "sparsemorph/methods/sparse/morph_evaluator.h"
 #include "morph/weights_check.h"
 
 namespace sparsemorph {

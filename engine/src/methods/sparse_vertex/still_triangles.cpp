@@ -1,4 +1,4 @@
-#include "methods/still_triangles.h"
+#include "methods/sparse_vertex/still_triangles.h"
 
 #include <algorithm>
 #include <cstring>

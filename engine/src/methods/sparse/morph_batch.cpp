@@ -1,13 +1,13 @@
 // MorphBatch: one compaction and one indirect accumulate for many members (morph_batch.h). A
 // MorphInstance is a batch of one (morph_evaluator.cpp).
-#include "sparsemorph/morph/morph_batch.h"
+#include "sparsemorph/methods/sparse/morph_batch.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
 
-#include "morph/evaluator_shared.h"
+#include "methods/sparse/evaluator_shared.h"
 #include "morph/weights_check.h"
 #include "skin_interface.h"
 #include "sparsemorph/error.h"

@@ -5,19 +5,45 @@
 #include <memory>
 #include <string>
 
+#include "mesh_fused.vert.spv.h"
 #include "morph_interface.h"
+#include "render_interface.h"
 #include "sparsemorph/methods/morph_method.h"
-#include "sparsemorph/morph/morph_batch.h"
+#include "sparsemorph/methods/sparse/morph_batch.h"
 #include "sparsemorph/vulkan/device_info.h"
 #include "vulkan/gpu_buffer.h"
+#include "vulkan/vk_objects.h"
 
 namespace sparsemorph {
 namespace {
 
+constexpr std::string_view kName = "sparse";
+constexpr std::string_view kPaths[] = {"fused", "finalized"};
+constexpr MethodSetting kSettings[] = {
+    {"path", "fused|finalized", "fused: the vertex stage adds the accumulator; finalized: a pass writes the vertices"},
+    {"threshold", "a number >= 0", "weights at or below it in magnitude count as zero"},
+    {"segment-bytes", "bytes", "the most delta bytes a storage binding holds (tests: several segments)"},
+    {"workgroups", "a count", "the most accumulate workgroups a dispatch has in x (tests: the grid-stride loop)"},
+    {"staging", "0|1", "1: upload through a staging buffer even where memory is host-visible (tests)"},
+};
+
+bool fusedOf(const MethodSetup& s) { return settingChoice(s.settings(kName), kName, "path", kPaths, 0) == 0; }
+
+// The evaluator's options from the method's settings (EvaluatorOptions' defaults where unset).
+EvaluatorOptions evaluatorOptionsOf(const MethodSetup& s) {
+  const MethodSettings& mine = s.settings(kName);
+  EvaluatorOptions o;
+  o.weightThreshold = float(settingNumber(mine, kName, "threshold", o.weightThreshold, 0.0, 1e6));
+  o.maxSegmentBytes = std::uint64_t(settingNumber(mine, kName, "segment-bytes", double(o.maxSegmentBytes), 16.0, 1e15));
+  o.maxWorkgroupsX = std::uint32_t(settingNumber(mine, kName, "workgroups", o.maxWorkgroupsX, 0.0, 4294967295.0));
+  o.uploadThroughStaging = settingNumber(mine, kName, "staging", o.uploadThroughStaging ? 1.0 : 0.0, 0.0, 1.0) != 0.0;
+  return o;
+}
+
 // The mesh's evaluator: one per GpuMesh and evaluator options, shared by every sparse morph of it
 // (a crowd uploads its deltas once), and gone with the last of them.
 std::shared_ptr<const MorphEvaluator> sharedEvaluator(const MethodSetup& s) {
-  const EvaluatorOptions& o = s.options.evaluator;
+  const EvaluatorOptions o = evaluatorOptionsOf(s);
   const std::string key = "sparse " + std::to_string(o.weightThreshold) + " " + std::to_string(o.maxSegmentBytes) +
                           " " + std::to_string(o.maxWorkgroupsX) + (o.uploadThroughStaging ? " staged" : "");
   return s.gpu.methodData<MorphEvaluator>(key, [&] {
@@ -27,18 +53,36 @@ std::shared_ptr<const MorphEvaluator> sharedEvaluator(const MethodSetup& s) {
   });
 }
 
+// The fused vertex program's set 1 (shaders/methods/sparse/mesh_fused.vert): the member's
+// MorphState as a uniform block. One layout per batch, identically defined in every batch, so
+// that one pipeline draws every batch's members (VertexProgram::compatibleLayout).
+constexpr std::uint64_t kFusedLayout = 0x5350415253450001ull;  // "SPARSE" 1
+vk::DescriptorSetLayout fusedSetLayout(VkDevice device) {
+  const VkDescriptorSetLayoutBinding state{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr};
+  return vk::createDescriptorSetLayout(device, {&state, 1});
+}
+
+// What the members of one batch share: the batch and the fused program's set layout.
+struct SparseGroup {
+  std::shared_ptr<MorphBatch> batch;
+  vk::DescriptorSetLayout fusedLayout;
+};
+
 class SparseMorph final : public MeshMorph {
  public:
   // `finalize`: some member of the batch draws finalized vertices (the batch's record runs it).
-  SparseMorph(const MethodSetup& s, std::shared_ptr<const MorphEvaluator> evaluator, std::shared_ptr<MorphBatch> batch,
+  SparseMorph(const MethodSetup& s, std::shared_ptr<const MorphEvaluator> evaluator, std::shared_ptr<SparseGroup> group,
               std::uint32_t member, bool finalize)
       : MeshMorph(s.gpu.geometry()),
         device_(s.gpu.device()),
         evaluator_(std::move(evaluator)),
-        batch_(std::move(batch)),
+        group_(std::move(group)),
+        batch_(group_->batch.get()),
         member_(member),
-        fused_(s.options.fused),
-        finalize_(finalize) {}
+        fused_(fusedOf(s)),
+        finalize_(finalize) {
+    if (fused_) makeFusedProgram();
+  }
 
   std::string_view name() const override { return "sparse"; }
   MorphStage stage() const override { return MorphStage::Compute; }
@@ -48,7 +92,7 @@ class SparseMorph final : public MeshMorph {
   void setJoints(std::span<const glm::mat4> joints) override {
     if (!fused_ && evaluator_->skinJointCount() > 0) batch_->setJointMatrices(member_, joints);
   }
-  const void* passGroup() const override { return batch_.get(); }
+  const void* passGroup() const override { return batch_; }
 
   // Weights that activate nothing in the whole batch (the host knows: it set them) draw the base
   // as `none` does, with no pass recorded: an idle face costs nothing.
@@ -78,13 +122,29 @@ class SparseMorph final : public MeshMorph {
       in.skinned = batch_->skinned(member_);
       return in;
     }
-    VertexInputs in{VertexInputs::Kind::AddAccumulator, evaluator_->baseVertexBuffer()};
-    in.accumulator = batch_->accumulatorBuffer();
-    in.accumulatorOffset = batch_->accumulatorOffset(member_);
-    in.accumulatorStride = batch_->accumulatorStride(member_);
-    in.state = batch_->stateBuffer();
-    in.stateOffset = batch_->stateOffset(member_);
+    VertexInputs in{VertexInputs::Kind::Program, evaluator_->baseVertexBuffer()};
+    in.program = &program_;
+    in.programBuffers = {&accumulator_, 1};
+    in.programOffsets = {&accumulatorOffset_, 1};
     return in;
+  }
+
+  // The base plus the accumulator: its first 16 bytes a vertex at the program's first location,
+  // the member's state in set 1. One pipeline per accumulator stride (2 words, 3 with tangents).
+  void makeFusedProgram() {
+    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1};
+    set_ = vk::allocateSingleSet(device_.device, group_->fusedLayout.get(), {&size, 1});
+    const VkDescriptorBufferInfo state{batch_->stateBuffer(), batch_->stateOffset(member_), sizeof(gpu::MorphState)};
+    const vk::DescriptorWrite write{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&state, 1}};
+    vk::writeDescriptors(device_, set_.set, {&write, 1});
+    program_.spirv = k_mesh_fused_vert_spv;
+    program_.setLayout = group_->fusedLayout.get();
+    program_.set = set_.set;
+    program_.compatibleLayout = kFusedLayout;
+    program_.bindings = {{SM_RENDER_BINDING_PROGRAM, batch_->accumulatorStride(member_) * 8u, VK_VERTEX_INPUT_RATE_VERTEX}};
+    program_.attributes = {{SM_RENDER_LOCATION_PROGRAM, SM_RENDER_BINDING_PROGRAM, VK_FORMAT_R32G32B32A32_UINT, 0}};
+    accumulator_ = batch_->accumulatorBuffer();
+    accumulatorOffset_ = batch_->accumulatorOffset(member_);
   }
 
   std::vector<MorphVertex> readBack() override {
@@ -107,17 +167,29 @@ class SparseMorph final : public MeshMorph {
  private:
   GpuDevice device_;
   std::shared_ptr<const MorphEvaluator> evaluator_;
-  std::shared_ptr<MorphBatch> batch_;
+  std::shared_ptr<SparseGroup> group_;
+  MorphBatch* batch_;  // group_'s
   std::uint32_t member_;
   bool fused_;
   bool finalize_;
+  VertexProgram program_;  // fused
+  vk::SingleDescriptorSet set_;
+  VkBuffer accumulator_ = VK_NULL_HANDLE;
+  VkDeviceSize accumulatorOffset_ = 0;
 };
+
+std::shared_ptr<SparseGroup> makeGroup(const GpuDevice& device, std::span<const MorphEvaluator* const> members) {
+  auto group = std::make_shared<SparseGroup>();
+  group->batch = std::make_shared<MorphBatch>(device, members);
+  group->fusedLayout = fusedSetLayout(device.device);
+  return group;
+}
 
 std::unique_ptr<MeshMorph> createSparse(const MethodSetup& s) {
   std::shared_ptr<const MorphEvaluator> evaluator = sharedEvaluator(s);
   const MorphEvaluator* e = evaluator.get();
-  auto batch = std::make_shared<MorphBatch>(s.gpu.device(), std::span(&e, 1));
-  return std::make_unique<SparseMorph>(s, std::move(evaluator), std::move(batch), 0, !s.options.fused);
+  return std::make_unique<SparseMorph>(s, std::move(evaluator), makeGroup(s.gpu.device(), std::span(&e, 1)), 0,
+                                       !fusedOf(s));
 }
 
 // Consecutive setups fill a batch until one more would pass its limits (morph_batch.h): the
@@ -148,11 +220,11 @@ std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const Method
       accumulator += bytes;
       members.push_back(e);
     }
-    auto batch = std::make_shared<MorphBatch>(setups[begin].gpu.device(), members);
+    const std::shared_ptr<SparseGroup> group = makeGroup(setups[begin].gpu.device(), members);
     const bool finalize = std::any_of(setups.begin() + begin, setups.begin() + end,
-                                      [](const MethodSetup& s) { return !s.options.fused; });
+                                      [](const MethodSetup& s) { return !fusedOf(s); });
     for (std::size_t i = begin; i < end; ++i) {
-      morphs.push_back(std::make_unique<SparseMorph>(setups[i], evaluators[i], batch, static_cast<std::uint32_t>(i - begin),
+      morphs.push_back(std::make_unique<SparseMorph>(setups[i], evaluators[i], group, static_cast<std::uint32_t>(i - begin),
                                                      finalize));
     }
     begin = end;
@@ -168,7 +240,8 @@ MethodInfo sparseMethod() {
           .create = createSparse,
           .createGroup = createSparseGroup,
           .needs = evaluatorFeatures(),
-          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}, .idleIsFree = true}};
+          .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}, .idleIsFree = true},
+          .settings = kSettings};
 }
 
 }  // namespace sparsemorph
