@@ -16,6 +16,7 @@ add_library(sparsemorph_core
   src/methods/dense_compute/dense_morph.cpp
   src/methods/method_registry.cpp
   src/methods/none/none_method.cpp
+  src/methods/sparse/batch_rule.cpp
   src/methods/sparse/morph_batch.cpp
   src/methods/sparse/morph_evaluator.cpp
   src/methods/sparse/morph_interface_checks.cpp

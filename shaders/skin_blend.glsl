@@ -12,7 +12,7 @@ layout(set = SM_SKIN_SET, binding = SM_SKIN_BINDING_JOINTS, std430) readonly buf
 };
 
 // The blended matrix of vertex v. False when no influence with a weight names one of the joints:
-// the vertex is left where it is, as the host does (assets/skinning.h).
+// the vertex is left where it is, as the host does (scene/skinning.h).
 bool sm_skin_matrix(uint v, out mat4 m) {
   const uint n = skinHeader.influences;
   const uint first = v * n;

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "util/base64.h"  // the library's own (internal headers: sparsemorph_internal)
+#include "util/base64.h"  // the library's own (internal headers: sparsemorph_testing)
 
 namespace sparsemorph::test {
 

@@ -1,6 +1,6 @@
 // The finalize pass of a skinned mesh: the morph, then linear blend skinning of the position,
 // normal and tangent by each instance's joint matrices, checked against the CPU reference morph
-// skinned on the host (assets/skinning.h), which follows the glTF formulas.
+// skinned on the host (scene/skinning.h), which follows the glTF formulas.
 #include <cmath>
 #include <limits>
 

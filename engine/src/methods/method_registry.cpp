@@ -193,7 +193,8 @@ const MethodInfo& checkedMethod(std::string_view spec, std::span<const MethodSet
     if (given != setups[0].options.settings.end()) settings = given->second;
   }
   for (const auto& [key, value] : parsed.settings) settings[key] = value;
-  for (const auto& [key, value] : settings) {
+  for (const auto& entry : settings) {
+    const std::string& key = entry.first;  // a name, not a structured binding: clang 14 captures none
     const bool known = std::any_of(info.settings.begin(), info.settings.end(), [&](const MethodSetting& k) { return k.key == key; });
     if (!known) {
       throw Error("the method '" + std::string(info.name) + "' takes no setting '" + key + "' (it takes " + settingList(info) + ")");

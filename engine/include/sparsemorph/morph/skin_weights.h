@@ -1,7 +1,7 @@
 #pragma once
 // Joint influences of a skinned mesh: what linear blend skinning reads per vertex. Mesh data like
 // the uvs, so the evaluator's finalize pass (methods/sparse/morph_evaluator.h), the renderer's vertex stage and
-// the host (assets/skinning.h) all take the same struct.
+// the host (scene/skinning.h) all take the same struct.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -58,7 +58,7 @@ struct DrawItem {
   bool doubleSided = false;
   // Skinned (glTF skins): the primitive's joint influences (uploaded once per SkinWeights, which
   // must outlive the renderer) and this frame's joint matrices in world space (skinMatrices() in
-  // assets/skinning.h), copied when the item is recorded. The vertex stage skins after the morph,
+  // scene/skinning.h), copied when the item is recorded. The vertex stage skins after the morph,
   // unless the morph skinned in its own pass (VertexInputs::skinned: the finalized sparse path,
   // given the same matrices by MeshMorph::setJoints, as PosedScene does); `model` should then be
   // the identity, as glTF ignores a skinned mesh's node transform. Null: not skinned.

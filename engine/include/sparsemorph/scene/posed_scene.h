@@ -43,7 +43,7 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
 std::size_t chosenAnimation(const MorphAsset& asset, const PoseRequest& request);
 
 // Every scene node's world transform for the request: the chosen animation's node channels at
-// its time, or the static transforms (poseNodes in assets/skinning.h).
+// its time, or the static transforms (poseNodes in scene/skinning.h).
 std::vector<glm::mat4> resolveNodeWorlds(const MorphAsset& asset, const PoseRequest& request);
 
 struct SceneOptions {

@@ -1,6 +1,7 @@
 #pragma once
 // What a MorphEvaluator shares with every batch that evaluates its mesh (morph_evaluator.cpp,
 // morph_batch.cpp): the uploaded deltas, the target table and the pipelines.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -60,6 +61,13 @@ struct MorphEvaluator::Shared {
 // Storage-buffer descriptors of the evaluator's set layout (the delta array counts SM_MAX_SEGMENTS);
 // the one other descriptor is the texel view of the records.
 constexpr std::uint32_t kEvaluatorStorageBindings = SM_BINDING_COUNT - 2 + SM_MAX_SEGMENTS;
+
+// A batch member's region of a shared buffer: a multiple of the state slot, which is at least
+// every device's offset alignment (morph_batch.cpp lays them out, batch_rule.cpp plans by them).
+constexpr VkDeviceSize kRegionAlignment = SM_STATE_SLOT_BYTES;
+inline VkDeviceSize alignRegion(VkDeviceSize bytes) {
+  return std::max<VkDeviceSize>((bytes + kRegionAlignment - 1) / kRegionAlignment * kRegionAlignment, kRegionAlignment);
+}
 
 namespace detail {
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags srcStage, VkAccessFlags srcAccess,

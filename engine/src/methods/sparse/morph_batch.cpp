@@ -14,15 +14,6 @@
 #include "util/text_format.h"
 
 namespace sparsemorph {
-namespace {
-
-constexpr VkDeviceSize kRegionAlignment = SM_STATE_SLOT_BYTES;  // >= every device's offset alignment
-
-VkDeviceSize alignRegion(VkDeviceSize bytes) {
-  return std::max<VkDeviceSize>((bytes + kRegionAlignment - 1) / kRegionAlignment * kRegionAlignment, kRegionAlignment);
-}
-
-}  // namespace
 
 struct MorphBatch::Impl {
   using Mesh = std::shared_ptr<const MorphEvaluator::Shared>;

@@ -192,34 +192,20 @@ std::unique_ptr<MeshMorph> createSparse(const MethodSetup& s) {
                                        !fusedOf(s));
 }
 
-// Consecutive setups fill a batch until one more would pass its limits (morph_batch.h): the
-// distinct meshes' delta segments, the accumulator binding, the compaction workgroups.
+// Consecutive setups fill a batch until one more would pass its limits (MorphBatch::fittingMembers,
+// the rule its constructor enforces).
 std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const MethodSetup> setups) {
-  const VkPhysicalDeviceProperties props = describeDevice(setups[0].gpu.device()).properties;
   std::vector<std::shared_ptr<const MorphEvaluator>> evaluators;
-  for (const MethodSetup& s : setups) evaluators.push_back(sharedEvaluator(s));
+  std::vector<const MorphEvaluator*> all;
+  for (const MethodSetup& s : setups) {
+    evaluators.push_back(sharedEvaluator(s));
+    all.push_back(evaluators.back().get());
+  }
   std::vector<std::unique_ptr<MeshMorph>> morphs;
   std::size_t begin = 0;
   while (begin < setups.size()) {
-    std::vector<const MorphEvaluator*> members, distinct;
-    std::uint32_t segments = 0;
-    VkDeviceSize accumulator = 0;
-    std::size_t end = begin;
-    for (; end < setups.size(); ++end) {
-      const MorphEvaluator* e = evaluators[end].get();
-      const bool fresh = std::find(distinct.begin(), distinct.end(), e) == distinct.end();
-      const EvaluatorMemory m = e->memory();
-      const std::uint32_t more = fresh && m.storedDeltas > 0 ? m.segments : 0;
-      // Accumulator regions are rounded up to 256 bytes (tangent meshes: 24 bytes a vertex).
-      const VkDeviceSize bytes = (VkDeviceSize(e->vertexCount()) * 24 + 255) / 256 * 256 + 256;
-      const bool fits = segments + more <= SM_MAX_SEGMENTS && accumulator + bytes <= props.limits.maxStorageBufferRange &&
-                        members.size() < props.limits.maxComputeWorkGroupCount[0];
-      if (!fits && !members.empty()) break;
-      if (fresh) distinct.push_back(e);
-      segments += more;
-      accumulator += bytes;
-      members.push_back(e);
-    }
+    const std::size_t end = begin + MorphBatch::fittingMembers(std::span(all).subspan(begin));
+    const std::span<const MorphEvaluator* const> members = std::span(all).subspan(begin, end - begin);
     const std::shared_ptr<SparseGroup> group = makeGroup(setups[begin].gpu.device(), members);
     const bool finalize = std::any_of(setups.begin() + begin, setups.begin() + end,
                                       [](const MethodSetup& s) { return !fusedOf(s); });

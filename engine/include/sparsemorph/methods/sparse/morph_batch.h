@@ -33,6 +33,11 @@ class MorphBatch {
   // One member per entry, in order; an evaluator may appear any number of times. The evaluators
   // must outlive nothing: the batch keeps their shared data alive.
   MorphBatch(const GpuDevice& device, std::span<const MorphEvaluator* const> members);
+  // The batch rule, the one the constructor enforces: how many of the leading `candidates` one
+  // batch holds (at least one): their distinct meshes' delta segments within SM_MAX_SEGMENTS,
+  // their accumulators within one storage-buffer binding, one compaction workgroup each within
+  // maxComputeWorkGroupCount[0]. createMorphs("sparse", ...) cuts a crowd into batches by it.
+  static std::size_t fittingMembers(std::span<const MorphEvaluator* const> candidates);
   ~MorphBatch();
   MorphBatch(MorphBatch&&) noexcept;
   MorphBatch& operator=(MorphBatch&&) noexcept;
