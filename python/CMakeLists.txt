@@ -19,7 +19,9 @@ if(NOT pybind11_FOUND)
   return()
 endif()
 
-pybind11_add_module(sparsemorph_python MODULE sparsemorph_module.cpp)
+# One file per object (python/binding/): marshalling only, the work is the library's.
+pybind11_add_module(sparsemorph_python MODULE binding/module.cpp binding/asset.cpp binding/renderer.cpp)
+target_include_directories(sparsemorph_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(sparsemorph_python PROPERTIES OUTPUT_NAME _sparsemorph
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/sparsemorph)
 target_link_libraries(sparsemorph_python PRIVATE sparsemorph::sparsemorph)

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Reports source files over 500 lines and functions over 80 lines (docs/ARCHITECTURE.md, "Size").
+"""Reports source files over 500 lines and functions over 80 lines (docs/ARCHITECTURE.md, "Size"): the
+C++ and GLSL of the library, the tools, the tests and the Python binding.
 
 Functions are found with Universal Ctags (`ctags --fields=+ne`), which gives each definition's
 first and last line. Generated sources (build folders) and the asset generator's data are not
@@ -11,7 +12,7 @@ import subprocess
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-FOLDERS = ["engine", "apps", "benchmarks", "tests", "shaders", "assets/generator"]
+FOLDERS = ["engine", "apps", "benchmarks", "tests", "shaders", "python", "assets/generator"]
 SUFFIXES = {".cpp", ".h", ".comp", ".vert", ".frag", ".glsl"}
 MAX_FILE_LINES = 500
 MAX_FUNCTION_LINES = 80

@@ -1,4 +1,4 @@
-"""Types of the native part of sparsemorph (python/sparsemorph_module.cpp); tests/python/test_stub.py
+"""Types of the native part of sparsemorph (python/binding/); tests/python/test_stub.py
 checks that every name and parameter here is the module's and the other way round.
 
 Weights: None (the asset's defaults), a dict of target (or expression) name -> weight, or a 1-D

@@ -1,0 +1,80 @@
+// The Python module's native part (`sparsemorph._sparsemorph`), over the public C++ API, one file
+// per object: marshalling only, the work is the library's. No global state: every object holds
+// what it uses. The GIL is released while the GPU works. Bad input raises ValueError with the
+// library's message (naming the file, target or field), a file that is not there
+// FileNotFoundError, a device failure RuntimeError.
+#include <string>
+#include <vector>
+
+#include "binding/asset.h"
+#include "binding/device.h"
+#include "binding/renderer.h"
+
+namespace sparsemorph_python {
+namespace {
+
+sm::Image fromBytes(const py::object& image, const char* what) {
+  const auto array = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(image);
+  if (!array || array.ndim() != 3 || array.shape(2) != 4) {
+    throw py::value_error(std::string(what) + ": expected a uint8 array of shape (H, W, 4)");
+  }
+  sm::Image out{std::uint32_t(array.shape(1)), std::uint32_t(array.shape(0)), std::vector<float>(std::size_t(array.size()))};
+  const std::uint8_t* bytes = array.data();
+  for (std::size_t i = 0; i < out.rgba.size(); ++i) {
+    const float encoded = float(bytes[i]) / 255.0f;
+    out.rgba[i] = i % 4 == 3 ? encoded : sm::decodeSrgb(encoded);
+  }
+  return out;
+}
+
+py::dict compare(const py::object& image, const py::object& golden, float threshold, double failFraction) {
+  const sm::Image a = fromBytes(image, "compare: image");
+  const bool isPath = py::isinstance<py::str>(golden) || py::hasattr(golden, "__fspath__");
+  if (isPath) requireFile(golden.cast<std::filesystem::path>());
+  const sm::Image b = isPath ? asValueError([&] { return sm::loadImage(golden.cast<std::filesystem::path>()); })
+                             : fromBytes(golden, "compare: golden");
+  const sm::CompareResult r = sm::compareImages(a, b, {threshold, failFraction});
+  py::dict out;
+  out["passed"] = r.pass;
+  out["mean_error"] = r.meanError;
+  out["max_error"] = r.maxError;
+  out["failing_pixels"] = r.failingPixels;
+  out["pixels"] = r.pixels;
+  out["summary"] = r.summary;
+  return out;
+}
+
+}  // namespace
+}  // namespace sparsemorph_python
+
+PYBIND11_MODULE(_sparsemorph, m) {
+  using namespace sparsemorph_python;
+  m.doc() = "Blend shapes evaluated on the GPU from sparse deltas (the native part of sparsemorph)";
+  bindDevice(m);
+  bindAsset(m);
+  bindRenderer(m);
+  m.attr("__version__") = SPARSEMORPH_VERSION;
+  {  // every name Renderer's method takes, auto last: the registry's, so the tools check before any work
+    py::list methods;
+    const std::string names = sm::morphMethodNames(",", true);
+    for (std::size_t start = 0; start <= names.size();) {
+      const std::size_t end = std::min(names.find(',', start), names.size());
+      methods.append(names.substr(start, end - start));
+      start = end + 1;
+    }
+    m.attr("METHODS") = py::tuple(methods);
+  }
+  const sm::Camera defaults;
+  m.attr("DEFAULT_CAMERA") = py::make_tuple(defaults.yawDegrees, defaults.pitchDegrees, defaults.distance, defaults.fovDegrees);
+  m.def("compare", &compare, py::arg("image"), py::arg("golden"), py::arg("threshold") = 2.5f / 255.0f,
+        py::arg("fail_fraction") = 0.002, "morphrender --compare's rule: a dict with 'passed' and the errors");
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const sm::RequestError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const sm::Error& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+  });
+}
