@@ -91,7 +91,8 @@ void bindAsset(py::module_& m) {
       .def("__repr__",
            [](const Asset& a) {
              return "<sparsemorph.Asset '" + a.path + "': " + std::to_string(a.targetNames().size()) + " targets, " +
-                    std::to_string(a.asset.meshes.size()) + " meshes, " + std::to_string(a.vertexCount()) + " vertices>";
+                    std::to_string(a.asset.meshes.size()) + (a.asset.meshes.size() == 1 ? " mesh, " : " meshes, ") +
+                    std::to_string(a.vertexCount()) + " vertices>";
            })
       .def("pose", &pose, py::arg("weights") = py::none(), py::arg("time") = py::none(),
            py::arg("animation") = py::none(), py::arg("device") = py::none(),

@@ -163,9 +163,11 @@ class Renderer {
     const bool oneCamera = cameras.is_none() || isCamera(cameras);
     const bool oneTime = time.is_none() || !py::isinstance<py::sequence>(time);
     // Without weights, a row per time (or per camera): an animation, or a turntable, at its defaults.
+    // Without weights, or with one pose (a dict, a 1-D array): a row per time (or per camera),
+    // that pose in each: an animation, or a turntable.
+    const std::size_t broadcast = !oneTime ? py::len(time) : !oneCamera ? py::len(cameras) : 1;
     const std::vector<py::object> poses =
-        !weights.is_none() ? batchPoses(a, weights)
-                           : std::vector<py::object>(!oneTime ? py::len(time) : !oneCamera ? py::len(cameras) : 1, py::none());
+        weights.is_none() || isOnePose(weights) ? std::vector<py::object>(broadcast, weights) : batchPoses(a, weights);
     const auto perRow = [&](const py::object& values, const char* what) {
       if (py::len(values) != poses.size()) {
         throw py::value_error(std::string(what) + ": " + std::to_string(py::len(values)) + " " + what + " for " +
@@ -220,6 +222,11 @@ class Renderer {
   }
 
   // The rows of a batch: each row of a 2-D array, or each item of a sequence (dicts, 1-D arrays).
+  static bool isOnePose(const py::object& weights) {
+    if (py::isinstance<py::dict>(weights)) return true;
+    return py::isinstance<py::array>(weights) && weights.cast<py::array>().ndim() == 1;
+  }
+
   static std::vector<py::object> batchPoses(const Asset& a, const py::object& weights) {
     std::vector<py::object> rows;
     if (py::isinstance<py::array>(weights)) {

@@ -8,12 +8,15 @@
     images, depth = renderer.render_batch(head, [{"jawOpen": 1.0}, {}], depth=True)  # (B, H, W, ...)
     positions, normals = head.pose({"jawOpen": 1.0}, device=device)[0]
 
-Bad input raises ValueError with the library's message (naming the file, target or field); a
-device failure raises RuntimeError. Objects share nothing global: one Device and Renderer per
-thread or process.
+Bad input raises ValueError with the library's message (naming the file, target or field), a
+missing file FileNotFoundError, a device failure RuntimeError. Objects share nothing global: one
+Device and Renderer per thread or process; `with Device() as d, Renderer(d) as r:` releases the
+GPU objects at the block's end. `write_png` / `read_png` write and read the 8-bit PNGs the tools
+write.
 """
 from ._sparsemorph import DEFAULT_CAMERA, METHODS, Asset, Device, Renderer, __version__, compare, load
 from .conventions import ARKIT_NAMES, MEDIAPIPE_NAMES, read_audio2face_csv, weights_from
+from .png import read_png, write_png
 
 __all__ = ["DEFAULT_CAMERA", "METHODS", "__version__", "Asset", "Device", "Renderer", "compare", "load", "weights_from", "read_audio2face_csv",
-           "ARKIT_NAMES", "MEDIAPIPE_NAMES"]
+           "ARKIT_NAMES", "MEDIAPIPE_NAMES", "read_png", "write_png"]

@@ -34,6 +34,20 @@ def test_render_batch_equals_render_row_by_row(device):
     assert np.array_equal(again, images[:2])
 
 
+def test_one_pose_is_drawn_from_every_camera(device):
+    """A dict or a 1-D array of weights with a list of cameras: that pose once per camera (a
+    turntable), each image render's for that camera."""
+    asset = sparsemorph.load(str(HEAD))
+    renderer = sparsemorph.Renderer(device, width=32, height=32)
+    cameras = [(0, 0), (40, 10), (80, -5)]
+    images = renderer.render_batch(asset, {"jawOpen": 1.0}, cameras=cameras)
+    assert images.shape == (3, 32, 32, 4)
+    for i, camera in enumerate(cameras):
+        assert np.array_equal(images[i], renderer.render(asset, {"jawOpen": 1.0}, camera=camera)), f"camera {i}"
+    vector = sparsemorph.weights_from({"jawOpen": 1.0}, asset)
+    assert np.array_equal(renderer.render_batch(asset, vector, cameras=cameras), images)
+
+
 def test_render_batch_takes_a_list_of_dicts_and_one_camera_for_all(device):
     asset = sparsemorph.load(str(HEAD))
     renderer = sparsemorph.Renderer(device, width=40, height=40)
@@ -90,8 +104,9 @@ def test_bad_batches_raise_and_the_renderer_goes_on(device):
     k = len(asset.target_names)
     with pytest.raises(ValueError, match=rf"expected a \(B, {k}\) array"):
         renderer.render_batch(asset, np.zeros((2, k + 1), np.float32))
-    with pytest.raises(ValueError, match="expected a"):
-        renderer.render_batch(asset, np.zeros(k, np.float32))
+    assert renderer.render_batch(asset, np.zeros(k, np.float32)).shape == (1, 32, 32, 4)  # one pose, one row
+    with pytest.raises(ValueError, match="expected a dict of target names or 52 values"):
+        renderer.render_batch(asset, np.zeros(k - 1, np.float32))
     bad = np.zeros((2, k), np.float32)
     bad[1, 3] = np.nan
     with pytest.raises(ValueError, match="finite"):
