@@ -12,6 +12,8 @@
 #include <sparsemorph/render/cost_calibration.h>
 #include <sparsemorph/morph/procedural_mesh.h>
 
+#include "methods/cost_fit.h"  // white box (sparsemorph_testing)
+
 namespace sparsemorph {
 namespace {
 

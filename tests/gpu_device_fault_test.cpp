@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "fault_injection.h"
 #include "gpu_test_support.h"
 
 namespace sparsemorph::test {
@@ -51,7 +52,7 @@ TEST_F(GpuTest, RunningOutOfDeviceMemoryAnywhereIsAnErrorThatLeavesNothingBehind
     for (std::uint64_t n = 0; n < allocations; ++n) {
       SCOPED_TRACE(n);
       DeviceMemoryBudget budget(1ull << 40);
-      budget.failAllocation(n);
+      FaultInjection::failAllocation(budget, n);
       device.budget = &budget;
       try {
         drawWith(device, asset, method);

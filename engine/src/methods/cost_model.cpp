@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "methods/cost_fit.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/statistics.h"
 #include "sparsemorph/methods/morph_method.h"

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <vector>
 
+#include "methods/cost_fit.h"
 #include "sparsemorph/error.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/morph/procedural_mesh.h"

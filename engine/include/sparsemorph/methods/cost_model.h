@@ -53,12 +53,6 @@ struct MethodChoice {
 MethodChoice chooseMethod(const CostModel& model, std::span<const MeshLoad> meshes,
                           const std::map<std::string, MethodSettings, std::less<>>& settings = {});
 
-// Least-squares fit of one method's terms to measured costs: rows are (1, deltas, vertices,
-// vertices x slots) per sample, `use` says which terms the method has. No term comes out
-// negative (a negative one is refitted as zero). Exposed for tests; calibrateCostModel() uses it.
-MethodCostTerms fitCostTerms(const std::vector<std::array<double, 4>>& rows, const std::vector<double>& costMs,
-                             std::array<bool, 4> use);
-
 // Text form of the cache file, and back (throws Error naming `source` on a malformed file).
 std::string serializeCostModel(const CostModel& model);
 CostModel parseCostModel(const std::string& text, const std::string& source);

@@ -10,6 +10,8 @@
 
 namespace sparsemorph {
 
+struct FaultInjection;  // the tests' hook (engine/testing/fault_injection.h, not installed)
+
 class DeviceMemoryBudget {
  public:
   explicit DeviceMemoryBudget(std::uint64_t limitBytes) : limit_(limitBytes) {}
@@ -22,15 +24,12 @@ class DeviceMemoryBudget {
   std::uint64_t liveAllocations() const { return live_.load(); }  // allocations held now
   std::uint64_t allocationsMade() const { return made_.load(); }  // ever granted
 
-  // For tests of the failure paths: the n-th allocation from now (0: the next one) is refused as
-  // if the device were out of memory, whatever the limit.
-  void failAllocation(std::uint64_t n) { failIn_.store(static_cast<std::int64_t>(n)); }
-
   // The allocator's side (engine/src/vulkan): true and counted, or false when refused.
   bool reserve(std::uint64_t bytes);
   void release(std::uint64_t bytes);
 
  private:
+  friend struct FaultInjection;
   std::uint64_t limit_;
   std::atomic<std::uint64_t> used_{0}, peak_{0}, live_{0}, made_{0};
   std::atomic<std::int64_t> failIn_{-1};
