@@ -158,6 +158,7 @@ std::vector<std::vector<float>> measureFrames(const sm::GpuDevice& device, const
   const std::uint32_t total = options.warmup + options.frames;
   auto lastReport = std::chrono::steady_clock::now();
   std::vector<std::vector<float>> weights;
+  PartPoses poses;  // this round's node transforms and joints (beforeRound)
   std::vector<MethodState*> running;  // the methods that could hold the workload
   std::vector<sm::RoundCandidate> candidates;
   for (MethodState& m : states) {
@@ -174,9 +175,10 @@ std::vector<std::vector<float>> measureFrames(const sm::GpuDevice& device, const
        .weights = [&](std::uint32_t, std::size_t part) { return std::span<const float>(weights[part]); },
        // The frame's weights, node transforms and joints, the same for every method (host work
        // outside the timed part, as an engine's animation system would have done it).
+       // The poses live until the next round: the items' joints are spans into them.
        .beforeRound = [&](std::uint32_t f) {
          weights = workload.weightsAt(f);
-         const PartPoses poses = workload.posesAt(f);
+         poses = workload.posesAt(f);
          for (sm::RoundCandidate& c : candidates) {
            for (std::size_t p = 0; p < c.items.size(); ++p) {
              c.items[p].model = poses.worlds[p];
