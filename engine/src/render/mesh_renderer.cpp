@@ -295,8 +295,13 @@ struct MeshRenderer::Impl {
                   std::to_string(in.programBuffers.size()) + " buffers and " + std::to_string(in.programOffsets.size()) +
                   " offsets");
     }
-    for (std::size_t i = 0; i < bindings.size(); ++i) {
-      vkCmdBindVertexBuffers(cmd, bindings[i].binding, 1, &in.programBuffers[i], &in.programOffsets[i]);
+    // Runs of consecutive binding numbers in one call (dense-attribute's slots: one, not fourteen).
+    for (std::size_t first = 0; first < bindings.size();) {
+      std::size_t end = first + 1;
+      while (end < bindings.size() && bindings[end].binding == bindings[end - 1].binding + 1) ++end;
+      vkCmdBindVertexBuffers(cmd, bindings[first].binding, static_cast<std::uint32_t>(end - first), &in.programBuffers[first],
+                             &in.programOffsets[first]);
+      first = end;
     }
   }
 
