@@ -130,7 +130,7 @@ add_library(sparsemorph::sparsemorph ALIAS sparsemorph)
 # What ships nothing: the measuring probes morphbench uses, the tests' fault injection and
 # white-box hooks (testing/), and the internal headers (src/) for white-box tests of the encoder
 # and the GPU plumbing. Linked by the tests and benchmarks, never installed.
-add_library(sparsemorph_testing STATIC testing/copy_probe.cpp)
+add_library(sparsemorph_testing STATIC testing/copy_probe.cpp testing/sparse_inspection.cpp)
 target_include_directories(sparsemorph_testing PUBLIC testing src ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(sparsemorph_testing PUBLIC sparsemorph PRIVATE sparsemorph_shaders)
 target_compile_options(sparsemorph_testing PRIVATE ${SPARSEMORPH_WARNINGS})

@@ -53,7 +53,7 @@ add_dependencies(cpu_tests make_head_asset)
 gtest_discover_tests(cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
 
 add_executable(determinism_helper determinism_helper.cpp ${SPARSEMORPH_TEST_SOURCES})
-target_link_libraries(determinism_helper PRIVATE sparsemorph)
+target_link_libraries(determinism_helper PRIVATE sparsemorph_testing)
 
 add_executable(gpu_tests
   gpu_asset_test.cpp
@@ -77,6 +77,7 @@ add_executable(gpu_tests
   gpu_profile_test.cpp
   gpu_concurrency_test.cpp
   gpu_test_support.cpp
+  gpu_sparse_checks.cpp
   ${SPARSEMORPH_TEST_SOURCES})
 find_package(nlohmann_json REQUIRED)
 # A method's own vertex stage, written as a method outside the library would (external_method_test).

@@ -7,6 +7,8 @@
 
 #include <sparsemorph/sparsemorph.h>
 
+#include "sparse_inspection.h"
+
 namespace sparsemorph::test {
 
 inline MorphMesh determinismMesh() {
@@ -22,7 +24,7 @@ inline std::vector<std::byte> evaluationBytes(Context& context, const MorphMesh&
   MorphInstance instance = evaluator.createInstance();
   instance.setWeights(weights);
   context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd); });
-  const auto accum = instance.readAccumulator();
+  const auto accum = SparseInspection::readAccumulator(instance);
   const auto out = instance.readOutput();
   const GpuMesh gpu(context.device(), mesh);
   const auto vertex = createMorph("sparse-vertex", {mesh, gpu});

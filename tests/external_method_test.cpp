@@ -79,7 +79,6 @@ class OffsetMorph final : public MeshMorph {
   }
   std::vector<MorphVertex> readBack() override { return {}; }
   MethodReport report() const override { return {}; }
-  std::uint64_t modelBytesPerFrame(std::uint64_t, std::uint32_t) const override { return 0; }
 
  private:
   GpuMesh gpu_;
@@ -115,8 +114,9 @@ class HostReferenceMorph final : public MeshMorph {
   void record(VkCommandBuffer) const override {}
   VertexInputs vertexInputs() const override { return {VertexInputs::Kind::Vertices, vertices_.buffer()}; }
   std::vector<MorphVertex> readBack() override { return pose_; }
-  MethodReport report() const override { return {.deviceBytes = vertices_.size()}; }
-  std::uint64_t modelBytesPerFrame(std::uint64_t, std::uint32_t) const override { return vertices_.size(); }
+  MethodReport report() const override {
+    return {.deviceBytes = vertices_.size(), .traffic = {.fixedBytes = vertices_.size()}};
+  }
 
  private:
   MorphMesh mesh_;
@@ -178,8 +178,7 @@ TEST_F(GpuTest, AVertexProgramWithoutAShaderIsRefused) {
     }
     std::vector<MorphVertex> readBack() override { return {}; }
     MethodReport report() const override { return {}; }
-    std::uint64_t modelBytesPerFrame(std::uint64_t, std::uint32_t) const override { return 0; }
-    VkBuffer base;
+      VkBuffer base;
     VertexProgram program;
   } broken(gpu);
   MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(context().device(), 1)});

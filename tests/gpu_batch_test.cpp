@@ -9,6 +9,7 @@
 #include <sparsemorph/morph/procedural_mesh.h>
 
 #include "gpu_test_support.h"
+#include "sparse_inspection.h"
 #include "sparsemorph/error.h"
 
 namespace sparsemorph::test {
@@ -74,10 +75,10 @@ TEST_F(GpuTest, EveryBatchMemberEqualsItsInstanceBitForBit) {
       alone.setWeights(weights[i]);
       evaluate(alone);
       expectMatchesReference(*meshes[i], alone, weights[i]);
-      EXPECT_EQ(batch.readAccumulator(i), alone.readAccumulator());
+      EXPECT_EQ(SparseInspection::readAccumulator(batch, i), SparseInspection::readAccumulator(alone));
       EXPECT_TRUE(sameBits(batch.readOutput(i), alone.readOutput()));
       EXPECT_TRUE(sameBits(batch.readOutputTangents(i), alone.readOutputTangents()));
-      const MorphStateInfo a = batch.readState(i), b = alone.readState();
+      const MorphStateInfo a = SparseInspection::readState(batch, i), b = SparseInspection::readState(alone);
       EXPECT_EQ(a.activeCount, b.activeCount);
       EXPECT_EQ(a.activeDeltaCount, b.activeDeltaCount);
       EXPECT_EQ(a.workgroupCount, b.workgroupCount);
@@ -118,8 +119,8 @@ TEST_F(GpuTest, BatchRecordsInOneViewOrInStorageSegmentsGiveTheSameBits) {
   expectMatchesReference(m.plain, alone0, w0);
   expectMatchesReference(m.tangents, alone1, w1);
   for (MorphBatch* batch : {&a, &b}) {
-    EXPECT_EQ(batch->readAccumulator(0), alone0.readAccumulator());
-    EXPECT_EQ(batch->readAccumulator(1), alone1.readAccumulator());
+    EXPECT_EQ(SparseInspection::readAccumulator(*batch, 0), SparseInspection::readAccumulator(alone0));
+    EXPECT_EQ(SparseInspection::readAccumulator(*batch, 1), SparseInspection::readAccumulator(alone1));
     EXPECT_TRUE(sameBits(batch->readOutputTangents(1), alone1.readOutputTangents()));
   }
 }
@@ -138,14 +139,14 @@ TEST_F(GpuTest, BatchMembersTakeMappedWeightsAndStayIndependent) {
   EXPECT_FALSE(batch.idle(1));
   context().submitAndWait([&](VkCommandBuffer cmd) { batch.record(cmd); });
   for (std::uint32_t i : {0u, 2u}) {
-    for (std::uint64_t sum : batch.readAccumulator(i)) ASSERT_EQ(sum, 0u) << "member " << i;
+    for (std::uint64_t sum : SparseInspection::readAccumulator(batch, i)) ASSERT_EQ(sum, 0u) << "member " << i;
   }
   MorphInstance alone = evaluator.createInstance();
   alone.setWeights(std::vector<float>{0.0f, 0.0f, 0.75f, 0.0f});
   evaluate(alone);
-  EXPECT_EQ(batch.readAccumulator(1), alone.readAccumulator());
-  EXPECT_EQ(batch.readState(1).activeCount, 1u);
-  EXPECT_EQ(batch.readState(0).activeCount, 0u);
+  EXPECT_EQ(SparseInspection::readAccumulator(batch, 1), SparseInspection::readAccumulator(alone));
+  EXPECT_EQ(SparseInspection::readState(batch, 1).activeCount, 1u);
+  EXPECT_EQ(SparseInspection::readState(batch, 0).activeCount, 0u);
 }
 
 TEST_F(GpuTest, BatchRefusesWhatItCannotHoldWithClearErrors) {
@@ -170,7 +171,7 @@ TEST_F(GpuTest, BatchRefusesWhatItCannotHoldWithClearErrors) {
               ::testing::ThrowsMessage<Error>(HasSubstr("member 2 of 2")));
   EXPECT_THAT([&] { batch.setWeights(1, std::vector<float>(7, 0.0f)); },
               ::testing::ThrowsMessage<Error>(HasSubstr("setWeights")));
-  EXPECT_THAT([&] { batch.readState(5); }, ::testing::ThrowsMessage<Error>(HasSubstr("member 5 of 2")));
+  EXPECT_THAT([&] { SparseInspection::readState(batch, 5); }, ::testing::ThrowsMessage<Error>(HasSubstr("member 5 of 2")));
 
   // createMorphs splits what one batch cannot hold instead of failing.
   const GpuMesh g1(context().device(), mesh), g2(context().device(), mesh);

@@ -8,6 +8,7 @@
 
 #include "vulkan/gpu_buffer.h"
 #include "gpu_test_support.h"
+#include "sparse_inspection.h"
 #include "test_meshes.h"
 
 namespace sparsemorph::test {
@@ -79,8 +80,8 @@ TEST_F(GpuTest, AllWeightsZeroGiveTheBaseExactly) {
     ASSERT_EQ(std::memcmp(out[v].position, &mesh.positions[v], 12), 0) << "vertex " << v;
     ASSERT_EQ(std::memcmp(out[v].normal, &mesh.normals[v], 12), 0) << "vertex " << v;
   }
-  for (std::uint64_t a : instance.readAccumulator()) ASSERT_EQ(a, 0u);
-  const MorphStateInfo state = instance.readState();
+  for (std::uint64_t a : SparseInspection::readAccumulator(instance)) ASSERT_EQ(a, 0u);
+  const MorphStateInfo state = SparseInspection::readState(instance);
   EXPECT_EQ(state.activeCount, 0u);
   EXPECT_EQ(state.workgroupCount, 0u);
   EXPECT_EQ(state.dispatch[0], 0u);  // the accumulate pass dispatches nothing
@@ -112,7 +113,7 @@ TEST_F(GpuTest, ThresholdSkipsSmallWeights) {
   instance.setWeights(w);
   evaluate(instance);
   expectMatchesReference(mesh, instance, w, 0.25f);
-  EXPECT_EQ(instance.readState().activeCount, 20u);
+  EXPECT_EQ(SparseInspection::readState(instance).activeCount, 20u);
 }
 
 // A delta that quantizes to zero in every component adds nothing: not stored, not dispatched,
@@ -149,7 +150,7 @@ TEST_F(GpuTest, DeltasThatQuantizeToZeroAreNotStoredAndChangeNoBit) {
   b.setWeights(w);
   evaluate(a);
   evaluate(b);
-  EXPECT_EQ(a.readState().activeDeltaCount, b.readState().activeDeltaCount);
+  EXPECT_EQ(SparseInspection::readState(a).activeDeltaCount, SparseInspection::readState(b).activeDeltaCount);
   const auto outA = a.readOutput();
   const auto outB = b.readOutput();
   ASSERT_EQ(outA.size(), outB.size());
@@ -165,7 +166,7 @@ TEST_F(GpuTest, EmptyTargetsAndNoTargets) {
   instance.setWeights(w);
   evaluate(instance);
   expectMatchesReference(mesh, instance, w);
-  EXPECT_EQ(instance.readState().activeCount, 1u);  // an empty target is never active
+  EXPECT_EQ(SparseInspection::readState(instance).activeCount, 1u);  // an empty target is never active
 
   MorphMesh bare = makeTriangleMesh();
   bare.targets.clear();
@@ -235,7 +236,7 @@ TEST_F(GpuTest, WorkgroupsBeyondOneDispatchRowSpillIntoY) {
   const auto w = makeRandomWeights(10, 10, 13);
   instance.setWeights(w);
   evaluate(instance);
-  const MorphStateInfo state = instance.readState();
+  const MorphStateInfo state = SparseInspection::readState(instance);
   EXPECT_EQ(state.dispatch[0], 7u);
   EXPECT_EQ(state.dispatch[1], 58u);
   expectMatchesReference(mesh, instance, w);
@@ -253,7 +254,7 @@ TEST_F(GpuTest, MappedWeightsSkipTheHostCheckAndTheGpuIgnoresNonFiniteOnes) {
   mapped[3] = std::numeric_limits<float>::infinity();
   evaluate(instance);
   expectMatchesReference(mesh, instance, w);  // as if the NaN/Inf weights were zero
-  EXPECT_EQ(instance.readState().activeCount, 3u);
+  EXPECT_EQ(SparseInspection::readState(instance).activeCount, 3u);
 }
 
 TEST_F(GpuTest, TangentsAreMorphedRenormalizedAndKeepTheirHandedness) {

@@ -32,7 +32,8 @@ struct Comparison {
 
 // Checks the finalized output, the decoded accumulator and the compaction state of `instance`
 // (already evaluated with `weights`) against the CPU reference and the stated precision bound.
-// Adds gtest failures; returns the largest errors seen.
+// Adds gtest failures; returns the largest errors seen. In gpu_sparse_checks.cpp (white-box:
+// links sparsemorph_testing).
 Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance, std::span<const float> weights,
                                   float threshold = 0.0f);
 

@@ -1,3 +1,4 @@
 add_executable(morphdemo main.cpp)
-target_link_libraries(morphdemo PRIVATE sparsemorph::sparsemorph sparsemorph_cli)
+# sparsemorph_testing: the demo prints what the GPU compaction decided (SparseInspection).
+target_link_libraries(morphdemo PRIVATE sparsemorph::sparsemorph sparsemorph_testing sparsemorph_cli)
 target_compile_options(morphdemo PRIVATE ${SPARSEMORPH_WARNINGS})

@@ -14,6 +14,7 @@
 
 #include "cli_options.h"
 #include "host_allocator.h"
+#include "sparse_inspection.h"
 
 namespace {
 
@@ -142,7 +143,7 @@ int run(const Args& args) {
   const double poseMs = medianEvaluationMs({.finalize = false});
   const double poseFinalizedMs = medianEvaluationMs({});
   context.submitAndWait([&](VkCommandBuffer cmd) { instance.record(cmd); });
-  const MorphStateInfo state = instance.readState();
+  const MorphStateInfo state = SparseInspection::readState(instance);
   const auto out = instance.readOutput();
   const ReferencePose ref = evaluateReference(mesh, weights);
   const PrecisionBound bound = precisionBound(mesh, weights);

@@ -223,7 +223,7 @@ void addReports(MethodResult& r, const MethodState& m, const Workload& workload,
     r.boundTargets += static_cast<std::uint32_t>(report.detail("bound targets"));
     r.droppedTargets += report.droppedTargets;
     slotLimit = std::max(slotLimit, report.slotLimit);
-    r.bytesPerFrame += m.morphs[p]->modelBytesPerFrame(loads[p].second, loads[p].first);
+    r.bytesPerFrame += report.traffic.bytes(loads[p].second, loads[p].first);
   }
   if (m.morphs.front()->stage() == sm::MorphStage::Nothing) r.note = "the base, unmorphed (error = the whole morph)";
   if (slotLimit == 0) return;  // not an attribute-slot method

@@ -122,7 +122,10 @@ std::size_t settingChoice(const MethodSettings& settings, std::string_view metho
     if (choices[i] == it->second) return i;
   }
   std::string list;
-  for (const std::string_view c : choices) list += (list.empty() ? "" : "|") + std::string(c);
+  for (const std::string_view c : choices) {
+    if (!list.empty()) list += '|';
+    list += c;
+  }
   throw Error("the method '" + std::string(method) + "': " + std::string(key) + " takes " + list + ", not '" + it->second + "'");
 }
 

@@ -157,6 +157,18 @@ struct VertexInputs {
   bool skinned = false;
 };
 
+// The bytes a morph reads and writes per frame, as a model linear in the frame's load (each
+// method's terms: docs/morphbench.md): morphbench divides it by the measured cost for an
+// effective bandwidth (bytes_per_second).
+struct FrameTraffic {
+  std::uint64_t fixedBytes = 0;      // per frame whatever the weights (per-vertex reads and writes)
+  std::uint64_t perActiveDelta = 0;  // per stored delta of an active target
+  std::uint64_t perActiveTarget = 0;  // per active target (dense methods: a record per vertex)
+  std::uint64_t bytes(std::uint64_t activeDeltas, std::uint32_t activeTargets) const {
+    return fixedBytes + perActiveDelta * activeDeltas + perActiveTarget * activeTargets;
+  }
+};
+
 // What a method reports about itself after setWeights(), for morphbench and the tools.
 struct MethodReport {
   std::uint64_t deviceBytes = 0;  // device memory beyond the shared base mesh
@@ -168,6 +180,7 @@ struct MethodReport {
   std::uint32_t slotLimit = 0;
   // The method's own figures, by name, for reports (dense-attribute: "bound targets").
   std::vector<std::pair<std::string, double>> details;
+  FrameTraffic traffic;  // zero: the method models none
   double detail(std::string_view name) const {  // 0 where the method gives none
     for (const auto& [key, value] : details) {
       if (key == name) return value;
@@ -219,9 +232,6 @@ class MeshMorph {
   // the reference.
   virtual std::vector<MorphVertex> readBack() = 0;
   virtual MethodReport report() const = 0;
-  // The bytes the morph reads and writes per frame with this many active deltas and targets of
-  // this mesh: a model, explained in benchmarks/RESULTS.md.
-  virtual std::uint64_t modelBytesPerFrame(std::uint64_t activeDeltas, std::uint32_t activeTargets) const = 0;
 
   const MeshGeometry& geometry() const { return geometry_; }
 

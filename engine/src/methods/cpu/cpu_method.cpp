@@ -23,11 +23,9 @@ class CpuMorph final : public MeshMorph {
     MethodReport r;
     r.deviceBytes = cpu_.deviceBytes();
     r.hostBytes = cpu_.hostBytes();
+    // Per active delta its index, deltas and sums; per vertex the base, the sums and the upload.
+    r.traffic = {.fixedBytes = std::uint64_t(geometry().vertexCount) * 96, .perActiveDelta = 76};
     return r;
-  }
-  // Per active delta its index, deltas and sums; per vertex the base, the sums and the upload.
-  std::uint64_t modelBytesPerFrame(std::uint64_t activeDeltas, std::uint32_t) const override {
-    return activeDeltas * 76 + std::uint64_t(geometry().vertexCount) * 96;
   }
 
  private:

@@ -150,11 +150,9 @@ class DenseAttributeMorph final : public MeshMorph {
     r.slotLimit = dense_.attributeSlotLimit();
     const bool activeOnly = binding_ == AttributeBinding::ActiveTargets || targets_ > r.slotLimit;
     r.details = {{"bound targets", double(dense_.attributeSlots().size())}, {"binds active only", activeOnly ? 1.0 : 0.0}};
+    // One record per vertex and bound slot, fetched by the vertex stage.
+    r.traffic.fixedBytes = std::uint64_t(geometry().vertexCount) * dense_.attributeSlots().size() * 16;
     return r;
-  }
-  // One record per vertex and bound slot, fetched by the vertex stage.
-  std::uint64_t modelBytesPerFrame(std::uint64_t, std::uint32_t) const override {
-    return std::uint64_t(geometry().vertexCount) * dense_.attributeSlots().size() * 16;
   }
 
  private:

@@ -22,11 +22,10 @@ class DenseComputeMorph final : public MeshMorph {
   MethodReport report() const override {
     MethodReport r;
     r.deviceBytes = dense_.deviceBytes();
+    // One record per vertex and active target, the base read and the output written.
+    const std::uint64_t vertices = geometry().vertexCount;
+    r.traffic = {.fixedBytes = vertices * 48, .perActiveTarget = vertices * 16};
     return r;
-  }
-  // One record per vertex and active target, the base read and the output written.
-  std::uint64_t modelBytesPerFrame(std::uint64_t, std::uint32_t activeTargets) const override {
-    return std::uint64_t(geometry().vertexCount) * (std::uint64_t(activeTargets) * 16 + 48);
   }
 
  private:

@@ -28,7 +28,6 @@ class NoneMorph final : public MeshMorph {
   VertexInputs vertexInputs() const override { return {VertexInputs::Kind::Vertices, gpu_.baseVertexBuffer()}; }
   std::vector<MorphVertex> readBack() override { return vertices_; }
   MethodReport report() const override { return {}; }
-  std::uint64_t modelBytesPerFrame(std::uint64_t, std::uint32_t) const override { return 0; }
 
  private:
   GpuMesh gpu_;

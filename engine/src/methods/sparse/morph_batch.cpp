@@ -8,6 +8,7 @@
 #include <string>
 
 #include "methods/sparse/evaluator_shared.h"
+#include "methods/sparse/morph_state_info.h"
 #include "morph/weights_check.h"
 #include "skin_interface.h"
 #include "sparsemorph/error.h"

@@ -7,6 +7,7 @@
 
 #include "morph/delta_encoding.h"
 #include "methods/sparse/evaluator_shared.h"
+#include "methods/sparse/morph_state_info.h"
 #include "sparsemorph/methods/sparse/morph_batch.h"
 #include "vulkan/gpu_buffer.h"
 #include "morph_interface.h"
@@ -270,12 +271,5 @@ VkBuffer MorphInstance::outputTangentBuffer() const {
 }
 std::uint32_t MorphInstance::accumulatorStride() const { return impl_->batch.accumulatorStride(0); }
 MorphStateInfo MorphInstance::readState() const { return impl_->batch.readState(0); }
-
-glm::dvec3 decodeAccumulated(std::uint64_t packed, float unit) {
-  return glm::dvec3(static_cast<double>(gpu::sm_accum_field(packed, 0)),
-                    static_cast<double>(gpu::sm_accum_field(packed, 1)),
-                    static_cast<double>(gpu::sm_accum_field(packed, 2))) *
-         static_cast<double>(unit);
-}
 
 }  // namespace sparsemorph

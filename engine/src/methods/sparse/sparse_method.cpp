@@ -22,9 +22,9 @@ constexpr std::string_view kPaths[] = {"fused", "finalized"};
 constexpr MethodSetting kSettings[] = {
     {"path", "fused|finalized", "fused: the vertex stage adds the accumulator; finalized: a pass writes the vertices"},
     {"threshold", "a number >= 0", "weights at or below it in magnitude count as zero"},
-    {"segment-bytes", "bytes", "the most delta bytes a storage binding holds (tests: several segments)"},
-    {"workgroups", "a count", "the most accumulate workgroups a dispatch has in x (tests: the grid-stride loop)"},
-    {"staging", "0|1", "1: upload through a staging buffer even where memory is host-visible (tests)"},
+    {"segment-bytes", "bytes", "the most delta bytes a storage binding holds (below a driver's stated range)"},
+    {"workgroups", "a count", "the most accumulate workgroups a dispatch has in x (more spill into y)"},
+    {"staging", "0|1", "1: upload through a staging buffer even where memory is host-visible (BAR memory)"},
 };
 
 bool fusedOf(const MethodSetup& s) { return settingChoice(s.settings(kName), kName, "path", kPaths, 0) == 0; }
@@ -157,11 +157,9 @@ class SparseMorph final : public MeshMorph {
     MethodReport r;
     // The mesh's deltas and table, plus this member's share of the batch's buffers.
     r.deviceBytes = m.deltaBytes + m.targetTableBytes + batch_->deviceBytes() / batch_->memberCount();
+    // Records and their two atomics per active delta; the accumulator's clear and its fetch per vertex.
+    r.traffic = {.fixedBytes = std::uint64_t(geometry().vertexCount) * 16 * 2, .perActiveDelta = 48};
     return r;
-  }
-  // Records and their two atomics per active delta; the accumulator's clear and its fetch per vertex.
-  std::uint64_t modelBytesPerFrame(std::uint64_t activeDeltas, std::uint32_t) const override {
-    return activeDeltas * 48 + std::uint64_t(geometry().vertexCount) * 16 * 2;
   }
 
  private:

@@ -368,11 +368,10 @@ class SparseVertexMorph final : public MeshMorph {
     r.deviceBytes = mesh_->table.size() + mesh_->firsts.size() + mesh_->recordBuffer.size() + mesh_->stepBuffer.size() +
                     mesh_->split.indices.size() + frameIndices_.size() + active_.size() + scales_.size() + params_.size() + weights_.size() +
                     output_.size() + tangentsOut_.size();
+    // Per vertex its row of offset and mask words; per active delta its record and its scales.
+    r.traffic = {.fixedBytes = std::uint64_t(mesh_->vertexCount) * rowWords(mesh_->maskWords) * 4,
+                 .perActiveDelta = 16 * std::uint64_t(mesh_->recordTexels) + 16};
     return r;
-  }
-  // Per vertex its row of offset and mask words; per active delta its record and its scales.
-  std::uint64_t modelBytesPerFrame(std::uint64_t activeDeltas, std::uint32_t) const override {
-    return std::uint64_t(mesh_->vertexCount) * rowWords(mesh_->maskWords) * 4 + activeDeltas * (16 * mesh_->recordTexels + 16);
   }
 
  private:

@@ -73,9 +73,7 @@ class MorphBatch {
 
   // Blocking read-backs of one member, for tests and tools (the evaluation must have completed).
   std::vector<MorphVertex> readOutput(std::uint32_t member) const;
-  std::vector<std::uint64_t> readAccumulator(std::uint32_t member) const;
   std::vector<glm::vec4> readOutputTangents(std::uint32_t member) const;  // empty without tangents
-  MorphStateInfo readState(std::uint32_t member) const;
 
   // Device memory the batch allocates (weights, active lists, states, accumulators, outputs, joints).
   VkDeviceSize deviceBytes() const;
@@ -83,6 +81,10 @@ class MorphBatch {
   struct Impl;
 
  private:
+  friend struct SparseInspection;
+  friend class MorphInstance;  // its read-backs are its one member's
+  std::vector<std::uint64_t> readAccumulator(std::uint32_t member) const;
+  MorphStateInfo readState(std::uint32_t member) const;
   std::unique_ptr<Impl> impl_;
 };
 

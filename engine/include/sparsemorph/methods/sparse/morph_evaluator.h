@@ -27,12 +27,18 @@
 
 namespace sparsemorph {
 
+// The sparse method's settings (`sparse:threshold=...,segment-bytes=...,workgroups=...,staging=1`
+// through createMorph), for an evaluator made directly.
 struct EvaluatorOptions {
   float weightThreshold = 0.0f;       // a target is active when |weight| > threshold
-  VkDeviceSize maxSegmentBytes = 0;   // per delta binding; 0: the device's maxStorageBufferRange
-  bool uploadThroughStaging = false;  // use a staging copy even where memory is host-visible
+  // Per delta binding; 0: the device's maxStorageBufferRange. Lower for a driver whose stated
+  // range is more than it handles well (the tests use it to spread deltas over segments).
+  VkDeviceSize maxSegmentBytes = 0;
+  // A staging copy even where memory is host-visible: device-local host-visible memory (BAR) is
+  // written over the bus at a fraction of a copy's speed on some systems.
+  bool uploadThroughStaging = false;
   // Workgroups per dispatch row of the accumulate pass; more spill into Y. 0: the device's
-  // maxComputeWorkGroupCount[0]. Lower it only to exercise the spill path in tests.
+  // maxComputeWorkGroupCount[0] (the tests lower it to exercise the spill path).
   std::uint32_t maxWorkgroupsX = 0;
   // A skinned mesh's joint influences, for the constructor that uploads its own GpuMesh (the
   // other takes the GpuMesh's). The finalize pass skins each instance whose joint matrices were
@@ -41,16 +47,8 @@ struct EvaluatorOptions {
   const SkinWeights* skin = nullptr;
 };
 
-// What the compact pass decided (read back for tests and tools).
-struct MorphStateInfo {
-  std::uint32_t dispatch[3] = {0, 0, 0};
-  std::uint32_t activeCount = 0;
-  std::uint32_t workgroupCount = 0;
-  std::uint32_t activeDeltaCount = 0;
-  float positionUnit = 0.0f;
-  float normalUnit = 0.0f;
-  float tangentUnit = 0.0f;
-};
+struct MorphStateInfo;     // what the compact pass decided: read back by the tests' SparseInspection
+struct SparseInspection;
 
 struct RecordOptions {
   bool finalize = true;  // write outputVertexBuffer(); off when a vertex shader adds the deltas
@@ -161,19 +159,16 @@ class MorphInstance {
   // Blocking read-backs through GpuDevice::queue, for tests and tools. The evaluation must have
   // completed (e.g. after Context::submitAndWait).
   std::vector<MorphVertex> readOutput() const;
-  std::vector<std::uint64_t> readAccumulator() const;
   std::vector<glm::vec4> readOutputTangents() const;  // empty for meshes without tangents
-  MorphStateInfo readState() const;
 
  private:
   friend class MorphEvaluator;
+  friend struct SparseInspection;
+  std::vector<std::uint64_t> readAccumulator() const;
+  MorphStateInfo readState() const;
   struct Impl;
   explicit MorphInstance(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
-
-// Decodes one packed accumulator entry (layout in shaders/morph_interface.h) into the summed
-// delta, with the unit from MorphStateInfo. Used by tests; a vertex shader does the same in GLSL.
-glm::dvec3 decodeAccumulated(std::uint64_t packed, float unit);
 
 }  // namespace sparsemorph
