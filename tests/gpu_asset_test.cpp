@@ -221,7 +221,13 @@ TEST(Morphrender, ATypoGetsTheNearestTargetAndAnAnimationGoesByIndex) {
   EXPECT_THAT(nothing.output, Not(HasSubstr("usage:")));
   const auto samples = runCommand(head + "--samples 3" + scratch);
   EXPECT_EQ(samples.exitCode, 2);
-  EXPECT_THAT(samples.output, HasSubstr("--samples takes 1, 2, 4 or 8, not '3'"));
+  EXPECT_THAT(samples.output, HasSubstr("--samples: MSAA samples must be 1, 2, 4 or 8, not 3"));  // the library's rule
+  const auto shading = runCommand(head + "--shading flat" + scratch);
+  EXPECT_EQ(shading.exitCode, 2);
+  EXPECT_THAT(shading.output, HasSubstr("--shading: shading takes lit, normals or heat, not 'flat'"));
+  const auto camera = runCommand(head + "--camera 0,0,0,200" + scratch);
+  EXPECT_EQ(camera.exitCode, 2);
+  EXPECT_THAT(camera.output, HasSubstr("--camera: camera: yaw and pitch finite"));
 }
 
 TEST(Morphrender, BadFileFailsWithItsName) {

@@ -423,9 +423,12 @@ TEST(Morphrender, RenderErrorsAreClear) {
   std::string output;
   // A size out of range is a bad argument (exit 2); the library refuses it too, naming it.
   EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() + "' --size 0x10 --out /tmp/x.png", &output), 2);
-  EXPECT_THAT(output, HasSubstr("--size takes WxH, each 1 to 16384, not '0x10'"));
+  EXPECT_THAT(output, HasSubstr("--size: render size 0x10: each side 1 or more"));  // the library's rule
   EXPECT_THAT([&] { OffscreenRenderer(gpuContext().device(), RenderSettings{.width = 0, .height = 10}); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("render size 0x10 is out of range")));
+              ::testing::ThrowsMessage<RequestError>(HasSubstr("render size 0x10: each side 1 or more")));
+  // Past the device's own limit: the constructor's, naming it.
+  EXPECT_THAT([&] { OffscreenRenderer(gpuContext().device(), RenderSettings{.width = 1u << 30, .height = 10}); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("maxImageDimension2D")));
   TempDir dir;
   const std::string out = (dir.path() / "dense.png").string();
   EXPECT_EQ(run("'" + kMorphrender + "' '" + (kRoot / "assets/head/head.glb").string() +

@@ -7,6 +7,15 @@
 #include <cstdlib>
 
 namespace sparsemorph::cli {
+
+void checkedAs(const std::string& option, const std::function<void()>& check) {
+  try {
+    check();
+  } catch (const Error& e) {
+    throw UsageError(option + ": " + e.what());
+  }
+}
+
 namespace {
 
 // "NAME=VALUE", split at the last '='.
@@ -37,22 +46,17 @@ bool parseRenderOption(const std::string& option, ArgumentList& args, RenderSett
     const std::string v = args.value(option, "WxH");
     unsigned w = 0, h = 0;
     char tail = 0;
-    if (std::sscanf(v.c_str(), "%ux%u%c", &w, &h, &tail) != 2 || w == 0 || h == 0 || w > 16384 || h > 16384) {
-      throw UsageError("--size takes WxH, each 1 to 16384, not '" + v + "'");
-    }
+    if (std::sscanf(v.c_str(), "%ux%u%c", &w, &h, &tail) != 2) throw UsageError("--size takes WxH, not '" + v + "'");
     render.width = w;
     render.height = h;
+    checkedAs(option, [&] { checkRenderSettings(render); });
   } else if (option == "--camera") {
     const std::string v = args.value(option, "YAW,PITCH[,DISTANCE[,FOV]]");
     Camera& c = render.camera;
     if (std::sscanf(v.c_str(), "%f,%f,%f,%f", &c.yawDegrees, &c.pitchDegrees, &c.distance, &c.fovDegrees) < 2) {
       throw UsageError("--camera takes YAW,PITCH[,DISTANCE[,FOV]] in degrees (distance 0: frame), not '" + v + "'");
     }
-    if (!std::isfinite(c.yawDegrees) || !std::isfinite(c.pitchDegrees) || !(c.distance >= 0.0f) ||
-        !std::isfinite(c.distance) || !(c.fovDegrees > 0.0f && c.fovDegrees < 180.0f)) {
-      throw UsageError("--camera: yaw and pitch finite, distance 0 (frame) or more, the field of view in (0, 180) "
-                       "degrees, not '" + v + "'");
-    }
+    checkedAs(option, [&] { checkCamera(c); });
   } else {
     return false;
   }

@@ -52,6 +52,11 @@ class ArgumentList {
   std::size_t next_ = 0;
 };
 
+// Runs the library's check of an option's value (checkRenderSettings, checkCamera, shadingNamed):
+// its Error becomes the UsageError "<option>: <the library's message>", so the rule is the
+// library's and the exit code a usage error's.
+void checkedAs(const std::string& option, const std::function<void()>& check);
+
 // Whole-string numbers; UsageError "<option> takes <what>, not '<text>'" otherwise.
 float parseFloat(const std::string& option, const std::string& text, const char* what = "a number");
 std::uint32_t parseCount(const std::string& option, const std::string& text, const char* what = "a non-negative integer");

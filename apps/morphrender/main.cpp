@@ -114,27 +114,21 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
   } else if (a == "--wireframe") {
     args.render.wireframe = true;
   } else if (a == "--samples") {
-    const std::string v = list.value(a, "1, 2, 4 or 8");
-    args.render.samples = sparsemorph::cli::parseCount(a, v, "1, 2, 4 or 8");
-    if (args.render.samples != 1 && args.render.samples != 2 && args.render.samples != 4 && args.render.samples != 8) {
-      throw UsageError("--samples takes 1, 2, 4 or 8, not '" + v + "'");
-    }
+    args.render.samples = sparsemorph::cli::parseCount(a, list.value(a, "1, 2, 4 or 8"), "1, 2, 4 or 8");
+    sparsemorph::cli::checkedAs(a, [&] { sparsemorph::checkRenderSettings(args.render); });
   } else if (a == "--background") {
     const std::string v = list.value(a, "R,G,B");
     glm::vec4& b = args.render.background;
     if (std::sscanf(v.c_str(), "%f,%f,%f", &b.r, &b.g, &b.b) != 3) throw UsageError("--background takes R,G,B (linear, 0 to 1)");
-  } else if (a == "--shading" || a == "--path") {
-    const std::string mode = list.value(a, "a mode");
-    if (a == "--shading" && (mode == "lit" || mode == "normals" || mode == "heat")) {
-      args.render.shading = mode == "lit"     ? sparsemorph::Shading::Lit
-                            : mode == "heat" ? sparsemorph::Shading::Heat
-                                             : sparsemorph::Shading::Normals;
-    } else if (a == "--path" && (mode == "fused" || mode == "finalized")) {
-      for (const char* method : {"sparse", "sparse-vertex"}) args.scene.methodOptions.settings[method]["path"] = mode;
-    } else {
-      throw UsageError(a + (a == "--shading" ? " takes lit, normals or heat" : " takes fused or finalized") + ", not '" +
-                       mode + "'");
-    }
+  } else if (a == "--shading") {
+    const std::string mode = list.value(a, "lit, normals or heat");
+    sparsemorph::cli::checkedAs(a, [&] { args.render.shading = sparsemorph::shadingNamed(mode); });
+  } else if (a == "--path") {
+    // Both sparse methods' `path` setting (sparse:path=...), checked here because the method
+    // drawn may take none.
+    const std::string mode = list.value(a, "fused or finalized");
+    if (mode != "fused" && mode != "finalized") throw UsageError("--path takes fused or finalized, not '" + mode + "'");
+    for (const char* method : {"sparse", "sparse-vertex"}) args.scene.methodOptions.settings[method]["path"] = mode;
   } else if (a == "--threshold" || a == "--fail-fraction") {
     const float x = sparsemorph::cli::parseFloat(a, list.value(a, "a number"), "a number >= 0");
     if (!(x >= 0.0f)) throw UsageError(a + " takes a number >= 0");

@@ -3,6 +3,7 @@
 // resolved from Python's weights, times, cameras and framing, and its frames written into numpy
 // arrays.
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -92,22 +93,17 @@ class Renderer {
     }
     device_ = deviceObject_.cast<Device*>();
     device_->live();  // a closed device is refused here
-    const auto width = std::uint32_t(integerOf(widthObject, "Renderer: width", 1, 16384));
-    const auto height = std::uint32_t(integerOf(heightObject, "Renderer: height", 1, 16384));
-    const auto samples = std::uint32_t(integerOf(samplesObject, "Renderer: samples", 1, 8));
-    const std::string method = stringOf(methodObject, "Renderer: method");
-    const std::string shading = stringOf(shadingObject, "Renderer: shading");
-    if (samples != 1 && samples != 2 && samples != 4 && samples != 8) throw py::value_error("Renderer: samples must be 1, 2, 4 or 8");
-    const auto mode = sm::shadingNamed(shading);
-    if (!mode) throw py::value_error("Renderer: shading must be lit, normals or heat, not '" + shading + "'");
+    // Types here; the values are the library's to check (as for the tools): ValueError with its message.
+    constexpr std::int64_t kAny = std::numeric_limits<std::uint32_t>::max();
     sm::AssetRendererOptions options;
-    options.render.width = width;
-    options.render.height = height;
-    options.render.samples = samples;
-    options.render.shading = *mode;
+    options.render.width = std::uint32_t(integerOf(widthObject, "Renderer: width", 0, kAny));
+    options.render.height = std::uint32_t(integerOf(heightObject, "Renderer: height", 0, kAny));
+    options.render.samples = std::uint32_t(integerOf(samplesObject, "Renderer: samples", 0, kAny));
     options.render.batchFrames = 0;  // sized by the read-back memory
-    options.scene.method = method;
+    options.scene.method = stringOf(methodObject, "Renderer: method");
+    const std::string shading = stringOf(shadingObject, "Renderer: shading");
     renderer_ = asValueError([&] {
+      options.render.shading = sm::shadingNamed(shading);
       return std::make_unique<sm::AssetRenderer>(device_->live().device(), options);
     });
     settings_ = renderer_->settings();
@@ -310,15 +306,12 @@ class Renderer {
     static const char* const names[] = {"camera yaw", "camera pitch", "camera distance", "camera fov"};
     std::vector<float> values;
     for (std::size_t i = 0; i < s.size(); ++i) values.push_back(float(numberOf(s[i], names[i])));
-    if (values.size() > 2 && values[2] < 0.0f) throw py::value_error("camera distance must be 0 (frame) or more");
-    if (values.size() > 3 && !(values[3] > 0.0f && values[3] < 180.0f)) {
-      throw py::value_error("camera fov must be in (0, 180) degrees, not " + py::repr(s[3]).cast<std::string>());
-    }
     sm::Camera c;
     c.yawDegrees = values[0];
     c.pitchDegrees = values[1];
     if (values.size() > 2) c.distance = values[2];
     if (values.size() > 3) c.fovDegrees = values[3];
+    asValueError([&] { sm::checkCamera(c); });  // the library's rule, as --camera's
     return c;
   }
 

@@ -5,6 +5,9 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "sparsemorph/error.h"
+#include "util/text_format.h"
+
 namespace sparsemorph {
 
 void Bounds::add(const glm::vec3& p) {
@@ -49,7 +52,18 @@ Bounds conservativeBounds(const MorphMesh& mesh, std::span<const float> weights)
   return base;
 }
 
+void checkCamera(const Camera& c) {
+  if (std::isfinite(c.yawDegrees) && std::isfinite(c.pitchDegrees) && std::isfinite(c.distance) && c.distance >= 0.0f &&
+      c.fovDegrees > 0.0f && c.fovDegrees < 180.0f) {
+    return;
+  }
+  throw RequestError("camera: yaw and pitch finite, distance 0 (frame) or more, the field of view in (0, 180) degrees; not " +
+                     util::formatNumbers("yaw %g, pitch %g, distance %g", c.yawDegrees, c.pitchDegrees, c.distance) +
+                     util::formatNumbers(", fov %g", c.fovDegrees));
+}
+
 CameraMatrices frameCamera(const Camera& camera, const Bounds& framing, float aspect) {
+  checkCamera(camera);
   const glm::vec3 center = framing.empty() ? glm::vec3(0.0f) : 0.5f * (framing.min + framing.max);
   const float radius = framing.empty() ? 1.0f : std::max(0.5f * glm::length(framing.max - framing.min), 1e-6f);
   const float fov = glm::radians(std::clamp(camera.fovDegrees, 1.0f, 170.0f));

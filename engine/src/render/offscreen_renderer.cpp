@@ -17,23 +17,51 @@
 
 namespace sparsemorph {
 
+void checkRenderSettings(const RenderSettings& s) {
+  if (s.width == 0 || s.height == 0) {
+    throw RequestError("render size " + std::to_string(s.width) + "x" + std::to_string(s.height) + ": each side 1 or more");
+  }
+  if (s.samples != 1 && s.samples != 2 && s.samples != 4 && s.samples != 8) {
+    throw RequestError("MSAA samples must be 1, 2, 4 or 8, not " + std::to_string(s.samples));
+  }
+  if (s.batchFrames == 0 || s.batchFrames > kMaxBatchFrames) {
+    throw RequestError("RenderSettings::batchFrames must be 1 to " + std::to_string(kMaxBatchFrames) + ", not " +
+                       std::to_string(s.batchFrames));
+  }
+  checkCamera(s.camera);
+}
+
+Shading shadingNamed(std::string_view name) {
+  if (name == "lit") return Shading::Lit;
+  if (name == "normals") return Shading::Normals;
+  if (name == "heat") return Shading::Heat;
+  throw RequestError("shading takes lit, normals or heat, not '" + std::string(name) + "'");
+}
+
+std::string_view shadingName(Shading shading) {
+  switch (shading) {
+    case Shading::Lit: return "lit";
+    case Shading::Normals: return "normals";
+    case Shading::Heat: return "heat";
+  }
+  return "lit";
+}
+
 namespace {
 
 constexpr VkFormat kColorFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // linear, enough for EXR; required
 constexpr VkDeviceSize kColorTexel = 8;
 
 VkSampleCountFlagBits checkedSamples(const GpuDevice& d, const RenderSettings& s) {
+  checkRenderSettings(s);
   const DeviceInfo info = describeDevice(d);
   const VkPhysicalDeviceLimits& limits = info.properties.limits;
   const std::uint32_t maxWidth = std::min(limits.maxImageDimension2D, limits.maxFramebufferWidth);
   const std::uint32_t maxHeight = std::min(limits.maxImageDimension2D, limits.maxFramebufferHeight);
-  if (s.width == 0 || s.height == 0 || s.width > maxWidth || s.height > maxHeight) {
+  if (s.width > maxWidth || s.height > maxHeight) {
     throw Error("render size " + std::to_string(s.width) + "x" + std::to_string(s.height) + " is out of range (1 to " +
                 std::to_string(maxWidth) + "x" + std::to_string(maxHeight) + ": maxImageDimension2D " +
                 std::to_string(limits.maxImageDimension2D) + " of '" + info.properties.deviceName + "')");
-  }
-  if (s.samples != 1 && s.samples != 2 && s.samples != 4 && s.samples != 8) {
-    throw Error("MSAA sample count " + std::to_string(s.samples) + " is not 1, 2, 4 or 8");
   }
   const VkPhysicalDeviceProperties& props = info.properties;
   const VkSampleCountFlags supported =
@@ -42,10 +70,6 @@ VkSampleCountFlagBits checkedSamples(const GpuDevice& d, const RenderSettings& s
   if (!(supported & samples)) {
     throw Error(std::string("device '") + props.deviceName + "' does not support " + std::to_string(s.samples) +
                 "x MSAA");
-  }
-  if (s.batchFrames == 0 || s.batchFrames > kMaxBatchFrames) {
-    throw Error("RenderSettings::batchFrames must be 1 to " + std::to_string(kMaxBatchFrames) + ", not " +
-                std::to_string(s.batchFrames));
   }
   return samples;
 }

@@ -34,22 +34,6 @@ struct KeptScene {
 
 }  // namespace
 
-std::optional<Shading> shadingNamed(std::string_view name) {
-  if (name == "lit") return Shading::Lit;
-  if (name == "normals") return Shading::Normals;
-  if (name == "heat") return Shading::Heat;
-  return std::nullopt;
-}
-
-std::string_view shadingName(Shading shading) {
-  switch (shading) {
-    case Shading::Lit: return "lit";
-    case Shading::Normals: return "normals";
-    case Shading::Heat: return "heat";
-  }
-  return "lit";
-}
-
 struct AssetRenderer::Impl {
   const GpuDevice& device;
   AssetRendererOptions options;

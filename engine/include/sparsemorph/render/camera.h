@@ -36,7 +36,13 @@ struct CameraMatrices {
   glm::mat4 projection{1.0f};  // Vulkan clip space: depth 0..1, y down
 };
 
-// The camera looking at `framing` (world space) with this aspect (width / height).
+// The rule every caller's camera meets (the tools' --camera, Python's camera=, C++): yaw and pitch
+// finite, distance 0 (frame the bounds) or more and finite, the field of view in (0, 180)
+// degrees. RequestError naming the values otherwise.
+void checkCamera(const Camera& camera);
+
+// The camera looking at `framing` (world space) with this aspect (width / height); checkCamera's
+// rule holds or it throws.
 CameraMatrices frameCamera(const Camera& camera, const Bounds& framing, float aspect);
 
 }  // namespace sparsemorph

@@ -32,6 +32,17 @@ struct RenderSettings {
 
 inline constexpr std::uint32_t kMaxBatchFrames = 256;
 
+// The rules of RenderSettings that hold on every device, checked by OffscreenRenderer's
+// constructor and by the tools as they parse (so a bad --samples is a usage error): size 1 or
+// more, samples 1, 2, 4 or 8, batchFrames 1 to kMaxBatchFrames, the camera as checkCamera.
+// RequestError naming the setting. The device's own limits (largest size, sample counts it has)
+// are the constructor's.
+void checkRenderSettings(const RenderSettings& settings);
+
+// The names shading takes: "lit", "normals", "heat"; RequestError listing them for any other.
+Shading shadingNamed(std::string_view name);
+std::string_view shadingName(Shading shading);
+
 // One image of a batch: what to draw (say, PosedScene::drawItems(pose)), framed on `framing`,
 // seen from `camera` (in place of RenderSettings::camera).
 struct FrameRequest {

@@ -44,9 +44,6 @@ struct AssetRendererOptions {
 
 inline constexpr std::uint32_t kDefaultBatchFrames = 64;
 
-// The names shading takes ("lit", "normals", "heat") and back; nullopt for any other.
-std::optional<Shading> shadingNamed(std::string_view name);
-std::string_view shadingName(Shading shading);
 
 class AssetRenderer {
  public:
