@@ -246,6 +246,23 @@ TEST_F(GpuTest, ContactSheetHasALabelledTilePerTargetPlusTheBase) {
   };
   EXPECT_TRUE(tileDiffers(0, 1));  // base vs lift
   EXPECT_TRUE(tileDiffers(1, 2));  // lift vs push
+  // Each tile (drawn in one batch of the asset renderer) is the pose drawn alone, framed on the
+  // bounds of every tile: below its label, the same pixels.
+  const std::vector<std::vector<std::vector<float>>> poses = {{{0.0f, 0.0f}}, {{1.0f, 0.0f}}, {{0.0f, 1.0f}}};
+  PosedScene scene(context().device(), rig);
+  Bounds framing;
+  for (const auto& pose : poses) framing.add(scene.bounds(pose));
+  for (std::uint32_t t = 0; t < 3; ++t) {
+    const std::vector<std::vector<float>>& weights = poses[t];
+    const Image alone = renderAssetPose(context().device(), rig, weights, tile, {}, nullptr, {}, nullptr, &framing);
+    std::size_t differ = 0;
+    for (std::uint32_t y = 20; y < tile.height; ++y) {
+      for (std::uint32_t x = 0; x < tile.width; ++x) {
+        for (int c = 0; c < 4; ++c) differ += pixel((t % 2) * tile.width + x, (t / 2) * tile.height + y, c) != alone.rgba[(std::size_t(y) * tile.width + x) * 4 + c];
+      }
+    }
+    EXPECT_EQ(differ, 0u) << "tile " << t;
+  }
   // Each used tile carries a white label in its top-left corner; the unused fourth tile is empty.
   for (std::uint32_t t = 0; t < 4; ++t) {
     bool white = false;

@@ -10,6 +10,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 
 #include "sparsemorph/error.h"
+#include "sparsemorph/scene/asset_renderer.h"
 #include "sparsemorph/scene/posed_scene.h"
 
 namespace sparsemorph {
@@ -50,10 +51,18 @@ Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const
   const char* font = findLabelFont();
   if (!font) throw Error("the contact sheet labels need DejaVu Sans (Debian package fonts-dejavu-core)");
 
-  PosedScene scene(device, asset, sceneOptions);
-  OffscreenRenderer renderer(device, tile);
-  Bounds framing;  // one camera for every tile, so that tiles compare
-  for (const auto& [label, weights] : tiles) framing.add(scene.bounds(weights));
+  // The tiles in as few submissions as the renderer batches (one camera for every tile, framing
+  // every tile's bounds, so that tiles compare).
+  std::vector<AssetFrame> frames(count);
+  Bounds framing;
+  {
+    PosedScene bounds(device, asset, sceneOptions);
+    for (const auto& [label, weights] : tiles) framing.add(bounds.bounds(weights));
+  }
+  for (std::uint32_t i = 0; i < count; ++i) frames[i] = {tiles[i].second, {}, tile.camera, framing};
+  AssetRendererOptions options{.render = tile, .scene = sceneOptions};
+  options.render.batchFrames = 0;  // sized by the read-back memory
+  AssetRenderer renderer(device, options);
   Image sheet;
   sheet.width = columns * tile.width;
   sheet.height = rows * tile.height;
@@ -61,16 +70,15 @@ Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const
   for (std::size_t p = 0; p < std::size_t(sheet.width) * sheet.height; ++p) {
     std::memcpy(&sheet.rgba[p * 4], &tile.background, sizeof(float) * 4);
   }
-  for (std::uint32_t i = 0; i < count; ++i) {
-    scene.setWeights(tiles[i].second);
-    const Image image = renderer.render(scene.drawItems(), framing);
-    const std::uint32_t x0 = (i % columns) * tile.width;
-    const std::uint32_t y0 = (i / columns) * tile.height;
+  renderer.render(asset, frames, false, [&](std::size_t i, const FrameReadback& frame) {
+    const Image image = frame.color();
+    const std::uint32_t x0 = std::uint32_t(i % columns) * tile.width;
+    const std::uint32_t y0 = std::uint32_t(i / columns) * tile.height;
     for (std::uint32_t y = 0; y < tile.height; ++y) {
       std::memcpy(&sheet.rgba[((std::size_t(y0) + y) * sheet.width + x0) * 4],
                   &image.rgba[std::size_t(y) * tile.width * 4], std::size_t(tile.width) * 4 * sizeof(float));
     }
-  }
+  });
   // Labels: white text with a shadow at the top left of each tile (OpenImageIO render_text).
   OIIO::ImageBuf buf(
       OIIO::ImageSpec(static_cast<int>(sheet.width), static_cast<int>(sheet.height), 4, OIIO::TypeDesc::FLOAT),
