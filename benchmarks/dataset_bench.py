@@ -54,7 +54,7 @@ def use_one_locked_device():
             state["device"] = sparsemorph.Device()
         key = (asset_path, tuple(size), method)
         if key not in state:
-            state[key] = (sparsemorph.load(asset_path), sparsemorph.Renderer(state["device"], size[0], size[1], method))
+            state[key] = (sparsemorph.load(asset_path), sparsemorph.Renderer(state["device"], size[0], size[1], method=method))
         return state[key]
 
     def locked(*args, **kwargs):
@@ -100,7 +100,7 @@ def main():
             out.mkdir()
             start = time.monotonic()
             for i, pose in enumerate(rows):
-                write_png(out / f"{i:06d}.png", renderer.render(head, pose))
+                write_png(out / f"{i:06d}.png", renderer.render(head, pose).image)
             results["loop"].append(a.rows / (time.monotonic() - start))
             start = time.monotonic()
             c = dataset.render_poses(HEAD, str(poses), tmp / f"local{r}", size, workers=2, quiet=True)

@@ -72,7 +72,9 @@ py::list pose(const Asset& a, const py::object& weights, const py::object& time,
 }  // namespace
 
 void bindAsset(py::module_& m) {
-  py::class_<Asset>(m, "Asset")
+  py::class_<Asset>(m, "Asset",
+                    "A loaded glTF, GLB, VRM or OBJ target set (load()): its targets, expressions (VRM) and "
+                    "animations by name, and pose() for the posed vertices of every drawn primitive.")
       .def_property_readonly("path", [](const Asset& a) { return a.path; })
       .def_property_readonly("target_names", &Asset::targetNames)
       .def_property_readonly("expressions",
@@ -94,7 +96,7 @@ void bindAsset(py::module_& m) {
                     std::to_string(a.asset.meshes.size()) + (a.asset.meshes.size() == 1 ? " mesh, " : " meshes, ") +
                     std::to_string(a.vertexCount()) + " vertices>";
            })
-      .def("pose", &pose, py::arg("weights") = py::none(), py::arg("time") = py::none(),
+      .def("pose", &pose, py::arg("weights") = py::none(), py::kw_only(), py::arg("time") = py::none(),
            py::arg("animation") = py::none(), py::arg("device") = py::none(),
            "every drawn primitive posed, as --export-obj writes it: a list of (positions, normals)");
   m.def(

@@ -27,13 +27,16 @@ sm::Image fromBytes(const py::object& image, const char* what) {
   return out;
 }
 
-py::dict compare(const py::object& image, const py::object& golden, float threshold, double failFraction) {
+sm::CompareResult compare(const py::object& image, const py::object& golden, float threshold, double failFraction) {
   const sm::Image a = fromBytes(image, "compare: image");
   const bool isPath = py::isinstance<py::str>(golden) || py::hasattr(golden, "__fspath__");
   if (isPath) requireFile(golden.cast<std::filesystem::path>());
   const sm::Image b = isPath ? asValueError([&] { return sm::loadImage(golden.cast<std::filesystem::path>()); })
                              : fromBytes(golden, "compare: golden");
-  const sm::CompareResult r = sm::compareImages(a, b, {threshold, failFraction});
+  return asValueError([&] { return sm::compareImages(a, b, {threshold, failFraction}); });
+}
+
+py::dict asDict(const sm::CompareResult& r) {
   py::dict out;
   out["passed"] = r.pass;
   out["mean_error"] = r.meanError;
@@ -42,6 +45,24 @@ py::dict compare(const py::object& image, const py::object& golden, float thresh
   out["pixels"] = r.pixels;
   out["summary"] = r.summary;
   return out;
+}
+
+void bindComparison(py::module_& m) {
+  py::class_<sm::CompareResult>(m, "Comparison",
+                                "compare()'s verdict, truthy when the image passed: morphrender --compare's rule "
+                                "(a pixel fails where a channel differs by more than threshold, in 0..1 of the "
+                                "8-bit range; the image fails past fail_fraction of failing pixels).")
+      .def_property_readonly("passed", [](const sm::CompareResult& r) { return r.pass; })
+      .def_readonly("mean_error", &sm::CompareResult::meanError, "mean absolute channel difference, 0..1")
+      .def_readonly("max_error", &sm::CompareResult::maxError, "largest channel difference, 0..1")
+      .def_readonly("failing_pixels", &sm::CompareResult::failingPixels)
+      .def_readonly("pixels", &sm::CompareResult::pixels)
+      .def_readonly("summary", &sm::CompareResult::summary, "one line, as morphrender prints it")
+      .def("as_dict", &asDict, "the fields as a dict (for JSON reports)")
+      .def("__bool__", [](const sm::CompareResult& r) { return r.pass; })
+      .def("__repr__", [](const sm::CompareResult& r) {
+        return std::string("<sparsemorph.Comparison ") + (r.pass ? "passed" : "FAILED") + ": " + r.summary + ">";
+      });
 }
 
 }  // namespace
@@ -53,6 +74,7 @@ PYBIND11_MODULE(_sparsemorph, m) {
   bindDevice(m);
   bindAsset(m);
   bindRenderer(m);
+  bindComparison(m);
   m.attr("__version__") = SPARSEMORPH_VERSION;
   {  // every name Renderer's method takes, auto last: the registry's, so the tools check before any work
     py::list methods;
@@ -66,8 +88,10 @@ PYBIND11_MODULE(_sparsemorph, m) {
   }
   const sm::Camera defaults;
   m.attr("DEFAULT_CAMERA") = py::make_tuple(defaults.yawDegrees, defaults.pitchDegrees, defaults.distance, defaults.fovDegrees);
-  m.def("compare", &compare, py::arg("image"), py::arg("golden"), py::arg("threshold") = 2.5f / 255.0f,
-        py::arg("fail_fraction") = 0.002, "morphrender --compare's rule: a dict with 'passed' and the errors");
+  m.def("compare", &compare, py::arg("image"), py::arg("golden"), py::kw_only(), py::arg("threshold") = 2.5f / 255.0f,
+        py::arg("fail_fraction") = 0.002,
+        "image (uint8 (H, W, 4), as Rendered.image) against golden (a PNG path or such an array), by "
+        "morphrender --compare's rule: a Comparison, truthy when it passed");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

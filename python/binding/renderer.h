@@ -16,6 +16,12 @@ namespace sparsemorph_python {
 
 // A batch's images (uint8 (B, H, W, 4)) and, when asked for, depth (float32 (B, H, W)) and mask
 // (bool (B, H, W)), written while the GIL is let go: the arrays are made before.
+// What render and render_batch return, whatever was asked: the image, and the depth and mask
+// where asked for (None otherwise); a batch's with a leading B.
+struct Rendered {
+  py::object image, depth, mask;
+};
+
 struct BatchOutputs {
   py::array_t<std::uint8_t> color;
   py::array_t<float> depth;
@@ -45,15 +51,10 @@ struct BatchOutputs {
       for (std::size_t i = 0; i < pixels; ++i) covered[i] = frame.depth[i] > 0.0f;
     }
   }
-  // One image: (H, W, 4), or a tuple with its depth and mask where asked for; a batch keeps B.
-  py::object result(bool single) const {
-    const auto one = [&](const py::object& a) { return single ? a[py::int_(0)] : a; };
-    if (!wantDepth && !wantMask) return one(color);
-    py::list out;
-    out.append(one(color));
-    if (wantDepth) out.append(one(depth));
-    if (wantMask) out.append(one(mask));
-    return py::tuple(out);
+  // One image (H, W, ...) or a batch (B, H, W, ...).
+  Rendered result(bool single) const {
+    const auto one = [&](const py::object& a) { return single ? py::object(a[py::int_(0)]) : a; };
+    return {one(color), wantDepth ? one(depth) : py::none(), wantMask ? one(mask) : py::none()};
   }
 };
 
@@ -133,7 +134,7 @@ class Renderer {
            " on '" + device_->live().deviceName() + "'>";
   }
 
-  py::object render(const py::object& asset, const py::object& weights, const py::object& time,
+  Rendered render(const py::object& asset, const py::object& weights, const py::object& time,
                     const py::object& animation, const py::object& camera, const py::object& frame,
                     const py::object& lookAt, bool depth, bool mask) {
     const Asset& a = assetOf(asset);
@@ -149,7 +150,7 @@ class Renderer {
 
   // weights: a (B, K) array in target_names order, or a sequence of what render() takes;
   // cameras: None, one camera for every row, or one per row.
-  py::object renderBatch(const py::object& asset, const py::object& weights, const py::object& cameras,
+  Rendered renderBatch(const py::object& asset, const py::object& weights, const py::object& cameras,
                          const py::object& time, const py::object& animation, const py::object& frame,
                          const py::object& lookAt, bool depth, bool mask) {
     const Asset& a = assetOf(asset);

@@ -7,7 +7,7 @@ degrees, as morphrender --camera; distance 0 frames the asset. Time: seconds int
 name, or None for the first).
 """
 import os
-from typing import Mapping, Sequence, Union
+from typing import Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -51,24 +51,57 @@ class Asset:
     def animations(self) -> list[str]: ...
     @property
     def vertex_count(self) -> int: ...
-    def pose(self, weights: Weights = None, time: Union[None, float] = None, animation: Union[None, str, int] = None,
-             device: Union[None, Device] = None) -> list[tuple[np.ndarray, np.ndarray]]: ...
+    def pose(self, weights: Weights = None, *, time: Union[None, float] = None,
+             animation: Union[None, str, int] = None,
+             device: Union[None, Device] = None) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Every drawn primitive posed, as --export-obj writes it: a list of (positions, normals),
+        float32 (N, 3) each."""
+
+class Rendered:
+    """What render and render_batch return, whatever was asked: image uint8 (H, W, 4) (sRGB RGBA,
+    row 0 at the top: the bytes morphrender --out writes); depth float32 (H, W), the distance along
+    the view axis, 0 where nothing was drawn; mask bool (H, W), where something was. depth and mask
+    are None unless asked for; a batch's arrays have a leading B."""
+
+    @property
+    def image(self) -> np.ndarray: ...
+    @property
+    def depth(self) -> Optional[np.ndarray]: ...
+    @property
+    def mask(self) -> Optional[np.ndarray]: ...
+
+class Comparison:
+    """compare()'s verdict: truthy when the image passed."""
+
+    @property
+    def passed(self) -> bool: ...
+    @property
+    def mean_error(self) -> float: ...
+    @property
+    def max_error(self) -> float: ...
+    @property
+    def failing_pixels(self) -> int: ...
+    @property
+    def pixels(self) -> int: ...
+    @property
+    def summary(self) -> str: ...
+    def as_dict(self) -> dict[str, object]: ...
+    def __bool__(self) -> bool: ...
 
 class Renderer:
     """Draws assets offscreen on a Device: uint8 RGBA images, the bytes morphrender writes."""
 
-    def __init__(self, device: Device, width: int = 512, height: int = 512, method: str = "sparse",
+    def __init__(self, device: Device, width: int = 512, height: int = 512, *, method: str = "sparse",
                  shading: str = "lit", samples: int = 1) -> None: ...
-    def render(self, asset: Asset, weights: Weights = None, time: Union[None, float] = None,
+    def render(self, asset: Asset, weights: Weights = None, *, time: Union[None, float] = None,
                animation: Union[None, str, int] = None, camera: Union[None, Camera] = None, frame: str = "rest",
-               look_at: LookAt = None, depth: bool = False,
-               mask: bool = False) -> Union[np.ndarray, tuple[np.ndarray, ...]]: ...
-    def render_batch(self, asset: Asset, weights: Union[None, npt.ArrayLike, Sequence[Weights]] = None,
+               look_at: LookAt = None, depth: bool = False, mask: bool = False) -> Rendered: ...
+    def render_batch(self, asset: Asset, weights: Union[None, npt.ArrayLike, Sequence[Weights]] = None, *,
                      cameras: Union[None, Camera, Sequence[Camera]] = None,
                      time: Union[None, float, Sequence[float]] = None, animation: Union[None, str, int] = None,
                      frame: str = "rest", look_at: LookAt = None, depth: bool = False,
-                     mask: bool = False) -> Union[np.ndarray, tuple[np.ndarray, ...]]: ...
-    def camera_matrices(self, asset: Asset, weights: Weights = None, time: Union[None, float] = None,
+                     mask: bool = False) -> Rendered: ...
+    def camera_matrices(self, asset: Asset, weights: Weights = None, *, time: Union[None, float] = None,
                         animation: Union[None, str, int] = None, camera: Union[None, Camera] = None,
                         frame: str = "rest", look_at: LookAt = None) -> tuple[np.ndarray, np.ndarray]: ...
     @property
@@ -86,5 +119,5 @@ class Renderer:
     def __exit__(self, *args: object) -> None: ...
 
 def load(path: PathLike, targets: Union[None, PathLike, Sequence[PathLike]] = None) -> Asset: ...
-def compare(image: npt.ArrayLike, golden: Union[PathLike, npt.ArrayLike], threshold: float = ...,
-            fail_fraction: float = 0.002) -> dict[str, object]: ...
+def compare(image: npt.ArrayLike, golden: Union[PathLike, npt.ArrayLike], *, threshold: float = ...,
+            fail_fraction: float = 0.002) -> Comparison: ...

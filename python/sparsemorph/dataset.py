@@ -144,7 +144,7 @@ def _renderer(asset_path, size, method):
         state = _local.state = {"device": sparsemorph.Device()}
     key = (asset_path, tuple(size), method)
     if key not in state:
-        state[key] = (sparsemorph.load(asset_path), sparsemorph.Renderer(state["device"], size[0], size[1], method))
+        state[key] = (sparsemorph.load(asset_path), sparsemorph.Renderer(state["device"], size[0], size[1], method=method))
     return state[key]
 
 
@@ -213,9 +213,8 @@ def render_rows(asset_path, size, method, rows, out, camera=None, depth=False, m
             entries[row] = {"row": row, "error": str(e), "weights": {k: v for k, v in pose.items()
                                                                      if k not in CAMERA_COLUMNS and k != TIME_COLUMN}}
 
-    def outputs(result):  # (images, depth or None, mask or None) whatever render returned
-        result = result if isinstance(result, tuple) else (result,)
-        return result[0], result[1] if depth else None, result[-1] if mask else None
+    def outputs(result):  # (images, depth or None, mask or None)
+        return result.image, result.depth, result.mask
 
     batch = None
     try:

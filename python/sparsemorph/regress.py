@@ -111,12 +111,13 @@ def check_rows(rows, out):
         try:
             size = tuple(row.get("size", (256, 256)))
             asset, renderer = _renderer(row["asset"], size, row.get("method", "sparse"))
-            image = renderer.render(asset, row.get("weights"), row.get("time"), row.get("animation"), row.get("camera"),
-                                    frame=row.get("frame", "rest"), look_at=row.get("look_at"))
-            result = sparsemorph.compare(image, row["golden"], row.get("threshold", 2.5 / 255.0),
-                                         row.get("fail_fraction", 0.002))
-            entry.update(result)
-            if not result["passed"]:
+            image = renderer.render(asset, row.get("weights"), time=row.get("time"), animation=row.get("animation"),
+                                    camera=row.get("camera"), frame=row.get("frame", "rest"),
+                                    look_at=row.get("look_at")).image
+            result = sparsemorph.compare(image, row["golden"], threshold=row.get("threshold", 2.5 / 255.0),
+                                         fail_fraction=row.get("fail_fraction", 0.002))
+            entry.update(result.as_dict())
+            if not result:
                 entry["actual"] = f"{index:06d}.actual.png"
                 write_png(pathlib.Path(out) / entry["actual"], image)
                 golden = renderer_golden(row["golden"], image.shape)

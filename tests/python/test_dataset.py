@@ -39,7 +39,7 @@ def expected(poses, device, tmp_path_factory):
     head = sparsemorph.load(str(HEAD))
     renderer = sparsemorph.Renderer(device, 64, 64)
     out = tmp_path_factory.mktemp("alone")
-    return [dataset.write_png(out / f"{i}.png", renderer.render(head, sparsemorph.weights_from(p, head)))
+    return [dataset.write_png(out / f"{i}.png", renderer.render(head, sparsemorph.weights_from(p, head)).image)
             for i, p in enumerate(dataset.read_poses(poses))]
 
 
@@ -124,10 +124,10 @@ def test_depth_masks_and_a_camera_come_with_their_matrices_and_resume_by_file(po
     renderer = sparsemorph.Renderer(device, 48, 40)
     for e in sorted(manifest(out), key=lambda e: e["row"]):
         weights = sparsemorph.weights_from(rows[e["row"]], head)
-        image, depth, mask = renderer.render(head, weights, camera=camera, depth=True, mask=True)
-        assert np.array_equal(read_png(out / e["file"]), image)
-        assert np.array_equal(np.load(out / e["depth_file"]), depth)
-        assert np.array_equal(read_png(out / e["mask_file"]), mask.astype(np.uint8) * 255)
+        r = renderer.render(head, weights, camera=camera, depth=True, mask=True)
+        assert np.array_equal(read_png(out / e["file"]), r.image)
+        assert np.array_equal(np.load(out / e["depth_file"]), r.depth)
+        assert np.array_equal(read_png(out / e["mask_file"]), r.mask.astype(np.uint8) * 255)
         view, projection = renderer.camera_matrices(head, weights, camera=camera)
         assert np.allclose(e["view"], view) and np.allclose(e["projection"], projection)
     assert dataset.render_poses(str(HEAD), rows, out, size=(48, 40), client=client, quiet=True, camera=camera,
@@ -152,7 +152,7 @@ def test_camera_and_time_columns_pose_each_row(device, client, tmp_path):
     cameras = [(0, 12, 0, 30), (90, 12, 0.9, 30), (180, 12, 0, 30)]
     for e, jaw, camera in zip(entries, (1.0, 0.5, 0.0), cameras):
         assert e["camera"] == list(camera)
-        assert np.array_equal(read_png(out / e["file"]), renderer.render(head, {"jawOpen": jaw}, camera=camera))
+        assert np.array_equal(read_png(out / e["file"]), renderer.render(head, {"jawOpen": jaw}, camera=camera).image)
     samples = pathlib.Path(os.environ.get("SPARSEMORPH_GLTF_SAMPLES", ""))
     walker = samples / "CesiumMan/glTF-Binary/CesiumMan.glb"
     if not walker.is_file():
@@ -162,4 +162,4 @@ def test_camera_and_time_columns_pose_each_row(device, client, tmp_path):
     assert dataset.render_poses(str(walker), str(path), out, size=(40, 40), client=client, quiet=True)["rendered"] == 3
     man = sparsemorph.load(str(walker))
     for e in sorted(manifest(out), key=lambda e: e["row"]):
-        assert np.array_equal(read_png(out / e["file"]), renderer.render(man, time=e["time"])), e
+        assert np.array_equal(read_png(out / e["file"]), renderer.render(man, time=e["time"]).image), e

@@ -100,7 +100,7 @@ def test_a_cluster_of_its_own_with_default_threads_renders_every_row_and_survive
     assert [e["row"] for e in rows] == list(range(40))
     renderer = sparsemorph.Renderer(device, 48, 48)
     for e, pose in zip(rows[::7], dataset.read_poses(poses)[::7]):
-        assert np.array_equal(read_png(out / e["file"]), renderer.render(head, pose)), e["row"]
+        assert np.array_equal(read_png(out / e["file"]), renderer.render(head, pose).image), e["row"]
 
 
 def test_the_cli_on_a_scheduler_counts_rendered_rows_and_refuses_workers(poses, tmp_path):
@@ -177,7 +177,7 @@ def test_the_camera_holds_still_unless_asked_and_faces_the_model(head, device):
     assert not np.allclose(renderer.camera_matrices(head, {"jawOpen": 1.0}, frame="pose")[0], rest[0])
     # At rest the head's silhouette moves only where the mesh does: the mask areas agree within 2%,
     # where the pose's own framing shrinks the head by more (13,750 against 11,745 px at 256x256).
-    area = lambda **kw: int(renderer.render(head, kw.pop("w", {}), mask=True, **kw)[1].sum())  # noqa: E731
+    area = lambda **kw: int(renderer.render(head, kw.pop("w", {}), mask=True, **kw).mask.sum())  # noqa: E731
     neutral, opened = area(), area(w={"jawOpen": 1.0})
     assert abs(opened - neutral) <= 0.02 * neutral
     assert area(w={"jawOpen": 1.0}, frame="pose") < 0.95 * neutral
@@ -185,7 +185,7 @@ def test_the_camera_holds_still_unless_asked_and_faces_the_model(head, device):
     view, projection = renderer.camera_matrices(head, {}, look_at=(0.0, 0.1, 0.0))
     clip = projection @ view @ np.array([0.0, 0.1, 0.0, 1.0])
     assert np.allclose(clip[:2] / clip[3], 0.0, atol=1e-5)
-    assert np.array_equal(renderer.render(head, look_at="head"), renderer.render(head))
+    assert np.array_equal(renderer.render(head, look_at="head").image, renderer.render(head).image)
     with pytest.raises(ValueError, match="no drawn node or mesh named 'nose'"):
         renderer.render(head, look_at="nose")
     # glTF models face +Z, the default camera sees them from the front.
@@ -314,9 +314,9 @@ def test_the_python_api_says_type_or_value(head, device):
         assert message in str(raised.value), (message, str(raised.value))
         assert "incompatible function arguments" not in str(raised.value)
     # render takes the spellings weights_from takes.
-    expected = renderer.render(head, {"jawOpen": 1.0, "eyeBlinkLeft": 1.0})
-    assert np.array_equal(renderer.render(head, {"JawOpen": 1.0, "eye_blink_L": 1.0}), expected)
-    assert np.array_equal(renderer.render(head, sparsemorph.weights_from({"JawOpen": 1, "eyeBlink.L": 1}, head)),
+    expected = renderer.render(head, {"jawOpen": 1.0, "eyeBlinkLeft": 1.0}).image
+    assert np.array_equal(renderer.render(head, {"JawOpen": 1.0, "eye_blink_L": 1.0}).image, expected)
+    assert np.array_equal(renderer.render(head, sparsemorph.weights_from({"JawOpen": 1, "eyeBlink.L": 1}, head)).image,
                           expected)
     assert sparsemorph.__version__ and "sparse" in sparsemorph.METHODS and "auto" in sparsemorph.METHODS
 
@@ -352,7 +352,7 @@ def test_morphrender_frames_as_python_does(head, device, tmp_path):
                                                                            {"look_at": (0, 0.1, 0)})]:
         code, text = morphrender(HEAD, "--weight", "jawOpen=1", "--size", "64x64", *args, "--out", tmp_path / "a.png")
         assert code == 0, text
-        assert np.array_equal(read_png(tmp_path / "a.png"), renderer.render(head, {"jawOpen": 1.0}, **kw)), args
+        assert np.array_equal(read_png(tmp_path / "a.png"), renderer.render(head, {"jawOpen": 1.0}, **kw).image), args
     code, text = morphrender(HEAD, "--frame", "moving", "--out", tmp_path / "b.png")
     assert code == 2 and "--frame takes rest or pose, not 'moving'" in text
     code, text = morphrender(HEAD, "--look-at", "nose", "--out", tmp_path / "b.png")

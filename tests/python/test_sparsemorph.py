@@ -33,12 +33,12 @@ def test_render_equals_morphrender_bytes(case, device, tmp_path):
     asset = sparsemorph.load(str(asset_args[0]), targets)
     method = "sparse"
     try:
-        image = sparsemorph.Renderer(device, width=96, height=80, method=method).render(asset, camera=(30, 10), **kwargs)
+        image = sparsemorph.Renderer(device, width=96, height=80, method=method).render(asset, camera=(30, 10), **kwargs).image
     except Exception as e:  # under a device profile without sparse's features: refused by name
         if "the method 'sparse' needs" not in str(e) or "(the device does not support it)" not in str(e):
             raise
         method = "cpu"
-        image = sparsemorph.Renderer(device, width=96, height=80, method=method).render(asset, camera=(30, 10), **kwargs)
+        image = sparsemorph.Renderer(device, width=96, height=80, method=method).render(asset, camera=(30, 10), **kwargs).image
     assert image.shape == (80, 96, 4) and image.dtype == np.uint8
     expected = rendered_by_morphrender(tmp_path, asset_args, *args, "--size", "96x80", "--camera", "30,10",
                                        "--method", method)
@@ -87,8 +87,8 @@ def test_weights_by_array_equal_weights_by_name(device):
     array = np.zeros(52, np.float32)
     array[head.target_names.index("jawOpen")] = 1.0
     renderer = sparsemorph.Renderer(device, width=64, height=64)
-    assert np.array_equal(renderer.render(head, array), renderer.render(head, {"jawOpen": 1.0}))
-    assert np.array_equal(renderer.render(head, time=1.0, animation=0), renderer.render(head, time=1.0, animation="loop"))
+    assert np.array_equal(renderer.render(head, array).image, renderer.render(head, {"jawOpen": 1.0}).image)
+    assert np.array_equal(renderer.render(head, time=1.0, animation=0).image, renderer.render(head, time=1.0, animation="loop").image)
 
 
 def test_naming_conventions_map_onto_the_targets():
@@ -130,7 +130,7 @@ def test_audio2face_csv(tmp_path):
 def test_bad_input_raises_with_the_librarys_message_and_the_renderer_goes_on(device, tmp_path):
     head = sparsemorph.load(str(HEAD))
     renderer = sparsemorph.Renderer(device, width=48, height=48)
-    before = renderer.render(head)
+    before = renderer.render(head).image
     with pytest.raises(ValueError, match=r"no target named 'jawOpn'; did you mean 'jawOpen'\?"):
         renderer.render(head, {"jawOpn": 1.0})
     with pytest.raises(ValueError, match="expected a dict of target names or 52 values"):
@@ -156,19 +156,28 @@ def test_bad_input_raises_with_the_librarys_message_and_the_renderer_goes_on(dev
         sparsemorph.Renderer(device, method="magic")
     with pytest.raises(ValueError, match="camera: expected"):
         renderer.render(head, camera=(1,))
-    assert np.array_equal(renderer.render(head), before)
+    assert np.array_equal(renderer.render(head).image, before)
 
 
 def test_compare_follows_morphrenders_rule(device, tmp_path):
     head = sparsemorph.load(str(HEAD))
     renderer = sparsemorph.Renderer(device, width=64, height=64)
-    base, open_ = renderer.render(head), renderer.render(head, {"jawOpen": 1.0})
-    assert sparsemorph.compare(base, base)["passed"]
+    base, open_ = renderer.render(head).image, renderer.render(head, {"jawOpen": 1.0}).image
+    same = sparsemorph.compare(base, base)
+    assert same and same.passed and same.failing_pixels == 0 and same.pixels == 64 * 64
     result = sparsemorph.compare(open_, base)
-    assert not result["passed"] and result["failing_pixels"] > 0 and "fail" in result["summary"].lower()
+    assert not result and not result.passed and result.failing_pixels > 0 and "fail" in result.summary.lower()
+    assert repr(result).startswith("<sparsemorph.Comparison FAILED: ")
+    assert result.as_dict() == {"passed": False, "mean_error": result.mean_error, "max_error": result.max_error,
+                                "failing_pixels": result.failing_pixels, "pixels": 64 * 64,
+                                "summary": result.summary}
+    # The threshold and the failing fraction are keyword-only: loose enough, the jaw passes.
+    assert sparsemorph.compare(open_, base, threshold=1.0)
+    with pytest.raises(TypeError):
+        sparsemorph.compare(open_, base, 1.0)
     code, output = morphrender(HEAD, "--size", "64x64", "--out", tmp_path / "golden.png")
     assert code == 0, output
-    assert sparsemorph.compare(base, str(tmp_path / "golden.png"))["passed"]
+    assert sparsemorph.compare(base, str(tmp_path / "golden.png"))
 
 
 def test_the_readme_example_runs_as_written(monkeypatch):
@@ -186,7 +195,9 @@ def test_the_readme_example_runs_as_written(monkeypatch):
     scope = {}
     exec(compile("\n".join(lines), "README.md", "exec"), scope)
     assert scope["image"].shape == (256, 256, 4)
-    assert scope["images"].shape == (2, 256, 256, 4) and np.array_equal(scope["images"][0], scope["image"])
+    batch = scope["batch"]
+    assert batch.image.shape == (2, 256, 256, 4) and np.array_equal(batch.image[0], scope["image"])
+    assert batch.depth.shape == (2, 256, 256) and batch.mask is None
     assert scope["weights"][scope["head"].target_names.index("jawOpen")] == pytest.approx(0.8)
 
 
@@ -209,7 +220,7 @@ def test_threads_share_no_renderer_and_are_told_so(device):
     def draw(renderer, out):
         for _ in range(12):
             try:
-                out.append(renderer.render(head, {"jawOpen": 0.5}))
+                out.append(renderer.render(head, {"jawOpen": 0.5}).image)
             except RuntimeError as e:
                 errors.append(str(e))
 
@@ -220,7 +231,7 @@ def test_threads_share_no_renderer_and_are_told_so(device):
         t.join()
     assert errors, "two threads on one Renderer were never told"
     assert all("give each thread its own Device and Renderer" in e for e in errors)
-    expected = sparsemorph.Renderer(device, 48, 48).render(head, {"jawOpen": 0.5})
+    expected = sparsemorph.Renderer(device, 48, 48).render(head, {"jawOpen": 0.5}).image
     assert all(np.array_equal(i, expected) for i in images)
     own = [[], []]
     threads = [threading.Thread(target=draw, args=(sparsemorph.Renderer(sparsemorph.Device(), 48, 48), own[k]))
@@ -239,7 +250,7 @@ def test_device_and_renderer_close_with_with_and_say_so_after(tmp_path):
     head = sparsemorph.load(str(HEAD))
     assert repr(head).startswith("<sparsemorph.Asset '") and "52 targets" in repr(head)
     with sparsemorph.Device() as device, sparsemorph.Renderer(device, 32, 24) as renderer:
-        assert renderer.render(head).shape == (24, 32, 4)
+        assert renderer.render(head).image.shape == (24, 32, 4)
         assert "32x24 sparse" in repr(renderer) and repr(device).startswith("<sparsemorph.Device '")
     assert renderer.closed and device.closed and repr(renderer) == "<sparsemorph.Renderer (closed)>"
     with pytest.raises(RuntimeError, match="this Renderer was closed"):

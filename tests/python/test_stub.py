@@ -17,8 +17,8 @@ def stub_tree():
     tree = ast.parse(STUB.read_text())
     functions, classes, values = {}, {}, set()
 
-    def params(f):
-        names = [a.arg for a in f.args.args + f.args.kwonlyargs]
+    def params(f):  # "*" where the keyword-only ones start
+        names = [a.arg for a in f.args.args] + (["*"] if f.args.kwonlyargs else []) + [a.arg for a in f.args.kwonlyargs]
         return [n for n in names if n != "self"]
 
     for node in tree.body:
@@ -40,7 +40,8 @@ def native_params(f):
     """Parameter names from pybind11's signature line, `name(self: T, a: T = d, ...) -> R`."""
     line = (f.__doc__ or "").splitlines()[0]
     inside = line[line.index("(") + 1:line.rindex(")")]
-    names = [re.match(r"\s*\*{0,2}(\w+)", part).group(1) for part in inside.split(",") if part.strip()]
+    names = [part.strip() if part.strip() == "*" else re.match(r"\s*\*{0,2}(\w+)", part).group(1)
+             for part in inside.split(",") if part.strip()]
     return [n for n in names if n != "self"]
 
 
@@ -53,7 +54,7 @@ def test_the_stub_names_what_the_module_has():
         assert native_params(getattr(_sparsemorph, name)) == params, name
     for cls_name, members in classes.items():
         cls = getattr(_sparsemorph, cls_name)
-        native = {n for n, v in vars(cls).items() if not n.startswith("_") or n in ("__init__", "__enter__", "__exit__")}
+        native = {n for n, v in vars(cls).items() if not n.startswith("_") or n in ("__init__", "__enter__", "__exit__", "__bool__")}
         if not (cls.__init__.__doc__ or "").startswith("__init__("):
             native.discard("__init__")  # made by load(), not constructed: pybind11's placeholder
         assert native == set(members) - {"__repr__"}, (cls_name, native ^ set(members))
@@ -61,7 +62,7 @@ def test_the_stub_names_what_the_module_has():
             member = inspect.getattr_static(cls, name)
             if params == "property":
                 assert isinstance(member, property), (cls_name, name)
-            elif name not in ("__enter__", "__exit__"):
+            elif name not in ("__enter__", "__exit__", "__bool__"):
                 assert native_params(getattr(cls, name)) == params, (cls_name, name)
 
 
