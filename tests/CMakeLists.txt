@@ -146,6 +146,11 @@ if(TARGET sparsemorph_python)
                                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_tests PROPERTIES TIMEOUT 900 LABELS gpu ENVIRONMENT
     "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
+  # `pip install --no-build-isolation ./python` into a venv, offline, and the installed package drawn.
+  add_test(NAME python_pip_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_install_test.sh ${PROJECT_SOURCE_DIR}
+                                           ${SPARSEMORPH_PYTHON_DIR})
+  set_tests_properties(python_pip_install PROPERTIES TIMEOUT 1500 LABELS gpu ENVIRONMENT
+    "SPARSEMORPH_DEVICE=llvmpipe;PYTHON=${Python3_EXECUTABLE}")
 endif()
 # Device profiles (docs/devices.md): lavapipe presented as other devices, each GPU suite that
 # matters run under each: every method matches the reference or is refused by name, the goldens,
