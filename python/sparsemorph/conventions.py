@@ -78,28 +78,49 @@ def weights_from(coefficients, asset, convention="arkit"):
     return weights
 
 
+def read_number_csv(path):
+    """A CSV of named columns of numbers: (header, rows), rows a list of (line, values). The one
+    reader of the tools' CSVs (Audio2Face's, the dataset's poses). A missing file raises
+    FileNotFoundError; an unreadable one, an empty or duplicated column name, a short row or a
+    value that is not a number ValueError naming the file and line."""
+    try:
+        with open(path, newline="") as f:
+            lines = [(n, r) for n, r in enumerate(csv.reader(f), start=1) if r]
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: cannot open the file (no such file)") from None
+    except OSError as e:
+        raise ValueError(f"{path}: cannot be read ({e.strerror})") from None
+    except (UnicodeDecodeError, csv.Error) as e:
+        raise ValueError(f"{path}: not a CSV file ({e})") from None
+    if not lines:
+        raise ValueError(f"{path}: no header")
+    header = [h.strip() for h in lines[0][1]]
+    seen = {}
+    for c, h in enumerate(header):
+        if not h:
+            raise ValueError(f"{path}:1: column {c + 1} has no name (an index column? write the CSV without it)")
+        if h in seen:
+            raise ValueError(f"{path}:1: columns {seen[h] + 1} and {c + 1} are both '{h}'")
+        seen[h] = c
+    rows = []
+    for line, row in lines[1:]:
+        if len(row) != len(header):
+            raise ValueError(f"{path}:{line}: {len(row)} values for {len(header)} columns")
+        try:
+            rows.append((line, [float(v) for v in row]))
+        except ValueError:
+            raise ValueError(f"{path}:{line}: not a row of numbers") from None
+    return header, rows
+
+
 def read_audio2face_csv(path):
     """An Audio2Face-3D CSV: (times, frames), times a float64 array and frames a list of dicts
     of shape name -> value, one per row (the `blendShapes.` prefix dropped)."""
-    try:
-        with open(path, newline="") as f:
-            rows = list(csv.reader(f))
-    except OSError as e:
-        raise ValueError(f"{path}: cannot be read ({e.strerror})") from None
-    if not rows or "timeCode" not in rows[0]:
+    header, rows = read_number_csv(path)
+    if "timeCode" not in header:
         raise ValueError(f"{path}: no timeCode column: not an Audio2Face CSV")
-    header = rows[0]
     shapes = [(c, h[len("blendShapes."):]) for c, h in enumerate(header) if h.startswith("blendShapes.")]
     if not shapes:
         raise ValueError(f"{path}: no blendShapes.<Name> columns")
     t = header.index("timeCode")
-    times, frames = [], []
-    for line, row in enumerate(rows[1:], start=2):
-        if not row:
-            continue
-        try:
-            times.append(float(row[t]))
-            frames.append({name: float(row[c]) for c, name in shapes})
-        except (ValueError, IndexError):
-            raise ValueError(f"{path}:{line}: not a row of numbers") from None
-    return np.asarray(times), frames
+    return np.asarray([r[t] for _, r in rows]), [{name: r[c] for c, name in shapes} for _, r in rows]

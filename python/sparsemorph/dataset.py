@@ -37,7 +37,6 @@ failed or the scheduler did not answer, 2 for bad usage or input.
 """
 import argparse
 import collections
-import csv
 import difflib
 import hashlib
 import json
@@ -50,7 +49,7 @@ import time
 
 import numpy as np
 
-from .conventions import CONVENTIONS, _key, match_name
+from .conventions import CONVENTIONS, _key, match_name, read_number_csv
 from .png import write_png
 
 MANIFEST = "manifest.jsonl"
@@ -63,40 +62,21 @@ FRAMES = ("rest", "pose")
 def read_poses(path, convention="arkit"):
     """The rows of a poses CSV as dicts of column -> value, in file order. Audio2Face's
     `blendShapes.` prefix is dropped and its `timeCode` left out; with convention "mediapipe" its
-    `_neutral` is left out. An empty or duplicated column name, a short row or a value that is not
-    a number raises ValueError naming the file and line."""
+    `_neutral` is left out. Read by read_number_csv: a missing file raises FileNotFoundError; an
+    empty or duplicated column name, a short row or a value that is not a number ValueError naming
+    the file and line."""
     if convention not in CONVENTIONS:
         raise ValueError(f"unknown convention '{convention}' ({', '.join(CONVENTIONS)})")
-    try:
-        with open(path, newline="") as f:
-            rows = [r for r in csv.reader(f) if r]
-    except OSError as e:
-        raise ValueError(f"{path}: cannot be read ({e.strerror})") from None
-    except (UnicodeDecodeError, csv.Error) as e:
-        raise ValueError(f"{path}: not a CSV file ({e})") from None
-    if not rows:
-        raise ValueError(f"{path}: no header")
-    header = [h.strip() for h in rows[0]]
-    for c, h in enumerate(header):
-        if not h:
-            raise ValueError(f"{path}:1: column {c + 1} has no name (an index column? write the CSV without it)")
+    header, rows = read_number_csv(path)
     names = [h[len("blendShapes."):] if h.startswith("blendShapes.") else h for h in header]
     seen = {}
-    for c, n in enumerate(names):
+    for c, n in enumerate(names):  # "blendShapes.JawOpen" and "JawOpen" are one column
         if n in seen:
             raise ValueError(f"{path}:1: columns {seen[n] + 1} and {c + 1} are both '{n}'")
         seen[n] = c
     dropped = {"timeCode"} | ({"_neutral"} if convention == "mediapipe" else set())
     columns = [(c, n) for c, n in enumerate(names) if n not in dropped]
-    poses = []
-    for line, row in enumerate(rows[1:], start=2):
-        if len(row) != len(header):
-            raise ValueError(f"{path}:{line}: {len(row)} values for {len(header)} columns")
-        try:
-            poses.append({n: float(row[c]) for c, n in columns})
-        except ValueError:
-            raise ValueError(f"{path}:{line}: not a row of numbers") from None
-    return poses
+    return [{n: values[c] for c, n in columns} for _, values in rows]
 
 
 def check_names(names, asset, where, convention="arkit"):
@@ -562,7 +542,7 @@ def main(argv=None):
         counts = render_poses(a.asset, a.poses, a.out, a.size, a.method, client, a.workers or 2, a.batch, a.quiet,
                               camera=a.camera, depth=a.depth, mask=a.mask, frame=a.frame, look_at=a.look_at,
                               convention=a.convention, force=a.force)
-    except ValueError as e:
+    except (ValueError, FileNotFoundError) as e:
         print(f"dataset: {e}", file=sys.stderr)
         return 2
     except (Interrupted, KeyboardInterrupt) as e:

@@ -85,6 +85,8 @@ def read_manifest(path):
     path = pathlib.Path(path)
     try:
         lines = path.read_text().splitlines()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: cannot open the file (no such file)") from None
     except OSError as e:
         raise ValueError(f"{path}: cannot be read ({e.strerror})") from None
     rows = []
@@ -200,7 +202,7 @@ def main(argv=None):
             if client is None:
                 return 1
         report = run(rows, a.out, client, a.workers or 2, a.quiet)
-    except ValueError as e:
+    except (ValueError, FileNotFoundError) as e:
         print(f"regress: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -125,6 +125,16 @@ def test_audio2face_csv(tmp_path):
     (tmp_path / "bad.csv").write_text("time,JawOpen\n0,1\n")
     with pytest.raises(ValueError, match="no timeCode column"):
         sparsemorph.read_audio2face_csv(str(tmp_path / "bad.csv"))
+    # One reader for every CSV: the dataset's poses of the same file are these frames, and both
+    # refuse what it refuses, naming the file and line.
+    from sparsemorph import dataset
+    assert dataset.read_poses(csv, "audio2face") == frames
+    (tmp_path / "short.csv").write_text("timeCode,blendShapes.JawOpen\n0,1\n0.033\n")
+    for read in (sparsemorph.read_audio2face_csv, dataset.read_poses):
+        with pytest.raises(ValueError, match=r"short.csv:3: 1 values for 2 columns"):
+            read(tmp_path / "short.csv")
+        with pytest.raises(FileNotFoundError, match=r"absent.csv: cannot open the file \(no such file\)"):
+            read(tmp_path / "absent.csv")
 
 
 def test_bad_input_raises_with_the_librarys_message_and_the_renderer_goes_on(device, tmp_path):
