@@ -103,7 +103,7 @@ def main():
                 write_png(out / f"{i:06d}.png", renderer.render(head, pose).image)
             results["loop"].append(a.rows / (time.monotonic() - start))
             start = time.monotonic()
-            c = dataset.render_poses(HEAD, str(poses), tmp / f"local{r}", size, workers=2, quiet=True)
+            c = dataset.render_poses(HEAD, str(poses), tmp / f"local{r}", size=size, workers=2, quiet=True)
             assert c["rendered"] == a.rows, c
             results["dataset 2 workers"].append(a.rows / (time.monotonic() - start))
             for case in ("worker of 2 threads: Device per thread", "worker of 2 threads: one Device, locked"):
@@ -113,7 +113,7 @@ def main():
                 if "locked" in case:
                     client.run(use_one_locked_device)
                 start = time.monotonic()
-                c = dataset.render_poses(HEAD, str(poses), tmp / f"{case[-6:]}{r}", size, client=client, quiet=True)
+                c = dataset.render_poses(HEAD, str(poses), tmp / f"{case[-6:]}{r}", size=size, client=client, quiet=True)
                 assert c["rendered"] == a.rows, c
                 results[case].append(a.rows / (time.monotonic() - start))
                 client.close()

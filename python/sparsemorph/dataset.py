@@ -348,7 +348,7 @@ class Interrupted(Exception):
         self.signum, self.counts = signum, counts
 
 
-def render_poses(asset, poses, out, size=(256, 256), method="sparse", client=None, workers=2, batch=8,
+def render_poses(asset, poses, out, *, size=(256, 256), method="sparse", client=None, workers=2, batch=8,
                  quiet=False, on_progress=None, camera=None, depth=False, mask=False, frame="rest", look_at=None,
                  convention="arkit", force=False):
     """Renders every pose (a list of dicts, or a CSV path) that out/manifest.jsonl does not hold as
@@ -539,8 +539,8 @@ def main(argv=None):
             client = connect("dataset", a.scheduler, a.connect_timeout)
             if client is None:
                 return 1
-        counts = render_poses(a.asset, a.poses, a.out, a.size, a.method, client, a.workers or 2, a.batch, a.quiet,
-                              camera=a.camera, depth=a.depth, mask=a.mask, frame=a.frame, look_at=a.look_at,
+        counts = render_poses(a.asset, a.poses, a.out, size=a.size, method=a.method, client=client,
+                              workers=a.workers or 2, batch=a.batch, quiet=a.quiet, camera=a.camera, depth=a.depth, mask=a.mask, frame=a.frame, look_at=a.look_at,
                               convention=a.convention, force=a.force)
     except (ValueError, FileNotFoundError) as e:
         print(f"dataset: {e}", file=sys.stderr)

@@ -143,7 +143,7 @@ def renderer_golden(path, shape):
     return golden if golden.shape == shape else None
 
 
-def run(manifest, out, client=None, workers=2, quiet=False):
+def run(manifest, out, *, client=None, workers=2, quiet=False):
     """Checks every row of `manifest` (a path or a list of rows) on `client` or a local cluster;
     writes out/report.json and returns it."""
     import distributed
@@ -201,7 +201,7 @@ def main(argv=None):
             client = connect("regress", a.scheduler, a.connect_timeout)
             if client is None:
                 return 1
-        report = run(rows, a.out, client, a.workers or 2, a.quiet)
+        report = run(rows, a.out, client=client, workers=a.workers or 2, quiet=a.quiet)
     except (ValueError, FileNotFoundError) as e:
         print(f"regress: {e}", file=sys.stderr)
         return 2
