@@ -1,5 +1,18 @@
 # morphbench: dense versus sparse morphing, measured (issue 5). It uses the public API only.
 find_package(nlohmann_json REQUIRED)
+# Two runs compared (--compare): the statistics and the comparison, apart so that the unit tests
+# (tests/morphbench_compare_test.cpp) link them without a device.
+add_library(morphbench_compare STATIC morphbench/significance.cpp morphbench/compare_runs.cpp)
+target_include_directories(morphbench_compare PUBLIC morphbench)
+target_link_libraries(morphbench_compare PUBLIC sparsemorph::core nlohmann_json::nlohmann_json)
+target_compile_options(morphbench_compare PRIVATE ${SPARSEMORPH_WARNINGS})
+# The build a --json run records: the commit (marked +dirty with uncommitted changes), the build
+# type and compiler, written at every build and rewritten only when it changes.
+add_custom_target(morphbench_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/build_info.h
+          "-DDESCRIPTION=${CMAKE_BUILD_TYPE} ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}$<$<BOOL:${SPARSEMORPH_SANITIZE}>: asan+ubsan>"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/morphbench/build_info.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/build_info.h VERBATIM)
 add_executable(morphbench
   morphbench/main.cpp
   morphbench/measure.cpp
@@ -7,7 +20,10 @@ add_executable(morphbench
   morphbench/report.cpp
   morphbench/workload.cpp
   morphbench/procedural_skin.cpp)
-target_link_libraries(morphbench PRIVATE sparsemorph sparsemorph_testing sparsemorph_cli nlohmann_json::nlohmann_json)
+add_dependencies(morphbench morphbench_build_info)
+target_include_directories(morphbench PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(morphbench PRIVATE sparsemorph sparsemorph_testing sparsemorph_cli morphbench_compare
+                                         nlohmann_json::nlohmann_json)
 target_compile_options(morphbench PRIVATE ${SPARSEMORPH_WARNINGS})
 target_compile_definitions(morphbench PRIVATE SPARSEMORPH_BUNDLED_ASSET="${PROJECT_SOURCE_DIR}/assets/head/head.glb")
 

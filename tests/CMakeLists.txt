@@ -102,6 +102,13 @@ target_link_libraries(external_method_tests PRIVATE sparsemorph sparsemorph_test
 target_compile_options(external_method_tests PRIVATE ${SPARSEMORPH_WARNINGS})
 gtest_discover_tests(external_method_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 LABELS gpu ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
+# morphbench --compare's statistics and comparison, without a device.
+if(TARGET morphbench_compare)
+  add_executable(morphbench_compare_tests morphbench_compare_test.cpp ${SPARSEMORPH_TEST_SOURCES})
+  target_link_libraries(morphbench_compare_tests PRIVATE morphbench_compare GTest::gtest_main GTest::gmock)
+  target_compile_options(morphbench_compare_tests PRIVATE ${SPARSEMORPH_WARNINGS})
+  gtest_discover_tests(morphbench_compare_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SPARSEMORPH_TEST_ENVIRONMENT}")
+endif()
 # morphbench's own tests (gpu_methods_test.cpp) skip, saying so, when it is not built.
 if(TARGET morphbench)
   target_compile_definitions(gpu_tests PRIVATE SPARSEMORPH_MORPHBENCH="$<TARGET_FILE:morphbench>")

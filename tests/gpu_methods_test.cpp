@@ -243,6 +243,10 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   EXPECT_THAT(r.output, AllOf(HasSubstr("first frame, wall ms"), HasSubstr("worst frame after warm-up")));
   const nlohmann::json root = readJson(json);
   EXPECT_THAT(root.at("device").get<std::string>(), HasSubstr("llvmpipe"));
+  // What a later --compare needs: the machine, the build, and every measured round's cost.
+  EXPECT_FALSE(root.at("machine").at("cpu").get<std::string>().empty());
+  EXPECT_GE(root.at("machine").at("cores").get<int>(), 1);
+  EXPECT_THAT(root.at("build").at("commit").get<std::string>(), ::testing::MatchesRegex("[0-9a-f]+(\\+dirty)?|unknown"));
   const auto& records = root.at("records");
   std::set<std::string> every;
   for (const MethodInfo& info : morphMethods()) every.emplace(info.name);
@@ -258,6 +262,13 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
     EXPECT_LE(rec.at("frame_ms_min").get<double>(), rec.at("frame_ms_median").get<double>());
     EXPECT_LE(rec.at("frame_ms_median").get<double>(), rec.at("frame_ms_max").get<double>());
     EXPECT_GT(rec.at("first_frame_wall_ms").get<double>(), 0.0) << method;
+    if (method != "none") {  // the floor's own cost is 0 by definition and not kept
+      ASSERT_EQ(rec.at("wall_cost_samples_ms").size(), 3u) << method;  // --frames 3
+      ASSERT_EQ(rec.at("cost_samples_ms").size(), 3u) << method;
+      std::vector<double> wall = rec.at("wall_cost_samples_ms");
+      std::sort(wall.begin(), wall.end());
+      EXPECT_DOUBLE_EQ(wall[1], rec.at("wall_cost_ms").get<double>()) << method << ": the median of its samples";
+    }
     EXPECT_LE(rec.at("wall_ms_median").get<double>(), rec.at("wall_ms_max").get<double>()) << method;
     const bool dropped = rec.at("dropped_targets").get<int>() > 0;
     if (method == "none") {

@@ -91,7 +91,7 @@ if [[ -d $scratch/prefix/lib/python3.11/dist-packages/sparsemorph || -n $(ls -d 
   PYTHONPATH=$site /usr/bin/python3 -c "
 import sparsemorph
 head = sparsemorph.load('$source_root/assets/head/head.glb')
-image = sparsemorph.Renderer(sparsemorph.Device(), 32, 32).render(head, {'jawOpen': 1.0})
+image = sparsemorph.Renderer(sparsemorph.Device(), 32, 32).render(head, {'jawOpen': 1.0}).image
 assert image.shape == (32, 32, 4), image.shape
 print('installed python module:', sparsemorph.__file__)
 " || { echo "install_consumer_test: the installed Python module does not work" >&2; exit 1; }

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -18,7 +19,10 @@
 
 #include <sparsemorph/sparsemorph.h>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_options.h"
+#include "compare_runs.h"
 #include "host_allocator.h"
 #include "measure.h"
 #include "report.h"
@@ -46,6 +50,11 @@ struct Args {
   std::string csv;
   sm::ContextOptions context;
   bool listDevices = false;
+  // --compare BASE.json [NEW.json]: two runs compared (one file: against this run).
+  std::vector<std::string> compare;
+  CompareOptions compareOptions;
+  std::string compareJson;
+  bool compareOptionGiven = false;  // a comparison option, which needs --compare
 };
 
 void usage(std::FILE* out) {
@@ -78,7 +87,13 @@ void usage(std::FILE* out) {
       "Output:   a table on stdout; --json FILE, --csv FILE; --quiet drops the progress on stderr\n"
       "Auto:     each workload reports what --method auto picks and how close it came to the best;\n"
       "          --no-auto skips it (and the one-time calibration of the device's cost model)\n"
-      "Device:   --device NAME|INDEX (default the fastest present, or SPARSEMORPH_DEVICE) --validation --list-devices\n",
+      "Device:   --device NAME|INDEX (default the fastest present, or SPARSEMORPH_DEVICE) --validation --list-devices\n"
+      "Compare:  --compare BASE.json NEW.json  two --json runs: per workload and method in both, the median\n"
+      "          cost's change with a 95% bootstrap interval and a Mann-Whitney U test; faster, slower or\n"
+      "          no change (runs nothing); --compare BASE.json with workloads: this run against BASE\n"
+      "          --figure wall|gpu (wall: the wall-clock cost, default; gpu: the timestamps') --alpha A (0.05)\n"
+      "          --allow-different-devices  --fail-on-slower PCT (exit 1 when a method got significantly\n"
+      "          slower by more than PCT%)  --compare-json FILE (the comparison as JSON)\n",
       out);
 }
 
@@ -194,6 +209,35 @@ bool parseWorkloadOption(const std::string& a, ArgumentList& list, Args& args, A
   return true;
 }
 
+// --compare and its options.
+bool parseCompareOption(const std::string& a, ArgumentList& list, Args& args) {
+  CompareOptions& o = args.compareOptions;
+  if (a == "--compare") {
+    args.compare = list.values(a, "BASE.json [NEW.json]");
+    if (args.compare.size() > 2) throw UsageError("--compare takes BASE.json and at most one NEW.json");
+    return true;
+  }
+  if (a == "--figure") {
+    o.figure = list.value(a, "wall or gpu");
+    if (o.figure != "wall" && o.figure != "gpu") throw UsageError("--figure takes wall or gpu, not '" + o.figure + "'");
+  } else if (a == "--alpha") {
+    o.alpha = sm::cli::parseFloat(a, list.value(a, "a number in (0, 0.5]"), "a number in (0, 0.5]");
+    if (!(o.alpha > 0.0 && o.alpha <= 0.5)) throw UsageError("--alpha takes a number in (0, 0.5], a significance level");
+  } else if (a == "--fail-on-slower") {
+    const float pct = sm::cli::parseFloat(a, list.value(a, "a per cent"), "a per cent >= 0");
+    if (!(pct >= 0.0f)) throw UsageError("--fail-on-slower takes a per cent >= 0 (5 for 5%)");
+    o.failOnSlowerPercent = pct;
+  } else if (a == "--allow-different-devices") {
+    o.allowDifferentDevices = true;
+  } else if (a == "--compare-json") {
+    args.compareJson = list.value(a, "a file");
+  } else {
+    return false;
+  }
+  args.compareOptionGiven = true;
+  return true;
+}
+
 // Methods, measurement and output options.
 bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
   if (a == "--methods") {
@@ -273,13 +317,35 @@ void parse(int argc, char** argv, Args& args) {
       usage(stdout);
       std::exit(0);
     }
-    if (parseWorkloadOption(a, list, args, asset) || parseRunOption(a, list, args)) continue;
+    if (parseWorkloadOption(a, list, args, asset) || parseCompareOption(a, list, args) || parseRunOption(a, list, args)) {
+      continue;
+    }
     throw UsageError("unknown argument '" + a + "'");
+  }
+  if (args.compareOptionGiven && args.compare.empty()) throw UsageError("--figure, --alpha, --fail-on-slower, "
+                                                                        "--allow-different-devices and --compare-json go with --compare");
+  if (args.compare.size() == 2 && !args.workloads.empty()) {
+    throw UsageError("--compare BASE.json NEW.json compares two files and runs nothing: drop the workloads, or NEW.json");
   }
   finishArgs(args);
 }
 
+// The comparison printed (and written with --compare-json); 1 when it fails --fail-on-slower.
+int compared(const Args& args, const nlohmann::json& base, const nlohmann::json& next, const std::string& nextName) {
+  const RunComparison c = compareRuns(base, args.compare[0], next, nextName, args.compareOptions);
+  printComparison(std::cout, c, args.compareOptions);
+  if (!args.compareJson.empty()) {
+    std::ofstream(args.compareJson) << comparisonJson(c, args.compareOptions);
+    if (!std::ifstream(args.compareJson)) throw sm::Error(args.compareJson + ": cannot write the JSON file");
+  }
+  if (c.failsGate) std::fprintf(stderr, "morphbench: a method got slower than --fail-on-slower allows\n");
+  return c.failsGate ? 1 : 0;
+}
+
 int run(const Args& args, const std::string& command) {
+  if (args.compare.size() == 2) return compared(args, readRun(args.compare[0]), readRun(args.compare[1]), args.compare[1]);
+  const std::optional<nlohmann::json> base =
+      args.compare.empty() ? std::nullopt : std::optional<nlohmann::json>(readRun(args.compare[0]));  // before the run
   if (args.listDevices) {
     for (const auto& d : sm::Context::listDevices()) std::puts(d.c_str());
     return 0;
@@ -333,6 +399,7 @@ int run(const Args& args, const std::string& command) {
     status = 1;
   }
   if (status == 1) std::fprintf(stderr, "morphbench: a result fell outside the stated precision (see the table)\n");
+  if (base) status = std::max(status, compared(args, *base, nlohmann::json::parse(toJson(info, results)), "this run"));
   return status;
 }
 

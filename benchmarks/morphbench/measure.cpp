@@ -313,6 +313,30 @@ void addAutoChoice(WorkloadResult& result, const sm::MethodChoice& choice) {
   }
 }
 
+
+// The method's measured frames summed up: their statistics, its cost against the floor's rounds
+// (and every round's, for --compare), and its passes timed back to back.
+void addTimings(sm::Context& context, MethodResult& r, const MethodState& m) {
+  r.morph = statsOf(m.morph);
+  r.draw = statsOf(m.draw);
+  r.frame = statsOf(m.frame);
+  r.wall = statsOf(m.wall);
+  r.firstFrameWallMs = m.firstWall;
+  const sm::MorphStage stage = m.morphs.front()->stage();
+  r.morphOnHost = stage == sm::MorphStage::Host;
+  r.morphCostMs = statsOf(m.cost).median;
+  r.wallCostMs = statsOf(m.wallCost).median;
+  r.costSamples = m.cost;
+  r.wallCostSamples = m.wallCost;
+  const double larger = std::max(std::fabs(r.morphCostMs), std::fabs(r.wallCostMs));
+  r.costsAgree = larger < 0.05 || std::fabs(r.morphCostMs - r.wallCostMs) <= 0.2 * larger;  // 0.05 ms: noise
+  if (stage == sm::MorphStage::Compute) {
+    r.morphBatchedMs = batchedMs(
+        context, [&](VkCommandBuffer cmd) { sm::MeshRenderer::recordMorphs(cmd, m.items); }, 20, 7);
+  }
+  if (stage == sm::MorphStage::Host) r.morphBatchedMs = r.morph.median;
+}
+
 }  // namespace
 
 WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const RunOptions& options) {
@@ -370,22 +394,7 @@ WorkloadResult runWorkload(sm::Context& context, const Workload& workload, const
     r.method = m.method;
     r.skipped = m.skipped;
     if (!m.skipped.empty()) continue;
-    r.morph = statsOf(m.morph);
-    r.draw = statsOf(m.draw);
-    r.frame = statsOf(m.frame);
-    r.wall = statsOf(m.wall);
-    r.firstFrameWallMs = m.firstWall;
-    const sm::MorphStage stage = m.morphs.front()->stage();
-    r.morphOnHost = stage == sm::MorphStage::Host;
-    r.morphCostMs = statsOf(m.cost).median;
-    r.wallCostMs = statsOf(m.wallCost).median;
-    const double larger = std::max(std::fabs(r.morphCostMs), std::fabs(r.wallCostMs));
-    r.costsAgree = larger < 0.05 || std::fabs(r.morphCostMs - r.wallCostMs) <= 0.2 * larger;  // 0.05 ms: noise
-    if (stage == sm::MorphStage::Compute) {
-      r.morphBatchedMs = batchedMs(
-          context, [&](VkCommandBuffer cmd) { sm::MeshRenderer::recordMorphs(cmd, m.items); }, 20, 7);
-    }
-    if (stage == sm::MorphStage::Host) r.morphBatchedMs = r.morph.median;
+    addTimings(context, r, m);
     addReports(r, m, workload, loads, options);
     addErrors(r, m, workload, weights);
   }

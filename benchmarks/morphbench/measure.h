@@ -53,6 +53,9 @@ struct MethodResult {
   // is trusted where the two agree (costsAgree: within 20%).
   double wallCostMs = 0.0;
   bool costsAgree = true;
+  // Every round's cost (GPU and wall; the medians above are theirs), kept in --json so that two
+  // runs can be compared (--compare).
+  std::vector<double> costSamples, wallCostSamples;
   // The morph passes alone, back to back: 20 evaluations recorded in one command buffer, wall
   // time / 20, median of 7. lavapipe's timestamps are taken by its rasterizer threads, out of
   // step with its compute work, so this is the figure for compute throughput there.

@@ -1,11 +1,15 @@
 #include "report.h"
 
 #include <cmath>
+#include <fstream>
+#include <thread>
 #include <cstdio>
 #include <sstream>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
+
+#include "build_info.h"
 
 namespace morphbench {
 
@@ -201,6 +205,17 @@ nlohmann::json statsJson(const std::string& prefix, const Stats& s, nlohmann::js
   return record;
 }
 
+// lscpu's "Model name": /proc/cpuinfo's "model name" (x86; "unknown" where it has none).
+std::string cpuModelName() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  for (std::string line; std::getline(cpuinfo, line);) {
+    if (line.rfind("model name", 0) != 0) continue;
+    const auto colon = line.find(':');
+    if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
+  }
+  return "unknown";
+}
+
 std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<WorkloadResult>& results) {
   std::vector<nlohmann::json> out;
   for (const WorkloadResult& r : results) {
@@ -232,6 +247,8 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       const auto wallSpeedup = speedupVsDenseAttribute(r, m, &MethodResult::wallCostMs);
       j["wall_speedup_vs_dense_attribute"] = wallSpeedup ? nlohmann::json(*wallSpeedup) : nlohmann::json(nullptr);
       j["costs_agree"] = m.costsAgree;
+      j["cost_samples_ms"] = m.costSamples;
+      j["wall_cost_samples_ms"] = m.wallCostSamples;
       j["bytes"] = m.deviceBytes;
       j["host_bytes"] = m.hostBytes;
       j["bytes_per_frame"] = m.bytesPerFrame;
@@ -270,6 +287,8 @@ std::string toJson(const RunInfo& info, const std::vector<WorkloadResult>& resul
   root["device"] = info.device;
   root["driver"] = info.driver;
   root["command"] = info.command;
+  root["machine"] = {{"cpu", cpuModelName()}, {"cores", std::thread::hardware_concurrency()}};
+  root["build"] = {{"commit", MORPHBENCH_COMMIT}, {"build", MORPHBENCH_BUILD}};
   root["records"] = records(info, results);
   return root.dump(2) + "\n";
 }
@@ -279,7 +298,9 @@ std::string toCsv(const RunInfo& info, const std::vector<WorkloadResult>& result
   std::ostringstream out;
   if (rows.empty()) return "";
   std::vector<std::string> keys;
-  for (const auto& [key, value] : rows.front().items()) keys.push_back(key);
+  for (const auto& [key, value] : rows.front().items()) {
+    if (!value.is_array()) keys.push_back(key);  // the per-round samples are the JSON's alone
+  }
   for (std::size_t i = 0; i < keys.size(); ++i) out << (i ? "," : "") << keys[i];
   out << "\n";
   for (const auto& row : rows) {
