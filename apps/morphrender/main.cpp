@@ -33,6 +33,8 @@ struct Args {
   std::string mask;     // where it drew (8-bit grey)
   std::string compare;  // golden image
   std::string reportDir;
+  bool accept = false;            // --accept: the render becomes the golden where it fails or is missing
+  bool compareOptionGiven = false;  // --threshold, --fail-fraction, --report or --accept: need --compare
   std::string method = "sparse";
   std::string contactSheet;  // "-": render it for --compare without writing a file
   std::uint32_t columns = 0;
@@ -50,7 +52,7 @@ void usage(FILE* to) {
       "                   [--weight NAME=VALUE]... [--weight-index I=VALUE]...\n"
       "                   [--time T [--animation NAME|INDEX]] [--epsilon E|P%]\n"
       "                   [--out IMAGE] [--depth DEPTH.exr] [--mask MASK.png]\n"
-      "                   [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR]]\n"
+      "                   [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR] [--accept]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
       "                   [--frame rest|pose] [--look-at NAME|X,Y,Z]\n"
@@ -58,7 +60,9 @@ void usage(FILE* to) {
       "                   [--method METHOD] [--device NAME|INDEX] [--validation]\n"
       "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
       "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
-      "from GOLDEN; with --report DIR it writes <golden>.actual.png and <golden>.diff.png there.\n"
+      "from GOLDEN (T per channel on the 0..1 scale, 2.5/255 by default; F the share of pixels allowed\n"
+      "past it, 0.002) or GOLDEN is missing; with --report DIR it writes <golden>.actual.png,\n"
+      "<golden>.expected.png and <golden>.diff.png there; --accept writes the render as GOLDEN instead.\n"
       "--depth writes the distance along the view axis of each pixel's nearest surface (0 where nothing was\n"
       "drawn; one float channel, .exr or .tif); --mask writes 255 where something was drawn, 0 elsewhere.\n"
       "--contact-sheet renders one labelled tile per target at weight 1, plus the base; --size is the tile\n"
@@ -130,13 +134,16 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
     if (mode != "fused" && mode != "finalized") throw UsageError("--path takes fused or finalized, not '" + mode + "'");
     for (const char* method : {"sparse", "sparse-vertex"}) args.scene.methodOptions.settings[method]["path"] = mode;
   } else if (a == "--threshold" || a == "--fail-fraction") {
-    const float x = sparsemorph::cli::parseFloat(a, list.value(a, "a number"), "a number >= 0");
-    if (!(x >= 0.0f)) throw UsageError(a + " takes a number >= 0");
+    const float x = sparsemorph::cli::parseFloat(a, list.value(a, "a number"), "a number from 0 to 1");
     if (a == "--threshold") {
       args.compareSettings.threshold = x;
     } else {
       args.compareSettings.failFraction = x;
     }
+    sparsemorph::cli::checkedAs(a, [&] { sparsemorph::checkCompareSettings(args.compareSettings); });
+    args.compareOptionGiven = true;
+  } else if (a == "--accept") {
+    args.accept = args.compareOptionGiven = true;
   } else {
     return false;
   }
@@ -180,30 +187,54 @@ void parse(int argc, char** argv, Args& args) {
     throw UsageError("--depth and --mask go with a pose's render, not with --contact-sheet");
   }
   if (!args.pose.animation.empty() && !args.pose.time) throw UsageError("--animation goes with --time");
+  if ((args.compareOptionGiven || !args.reportDir.empty()) && args.compare.empty()) {
+    throw UsageError("--threshold, --fail-fraction, --report and --accept go with --compare GOLDEN");
+  }
 }
 
-// Compares with the golden image; 1 when they differ. Report images go to --report only: a
-// directory nobody named is never written to.
+// Compares with the golden image; 1 when they differ or it is missing. --accept writes the render
+// as the golden instead (then 0). Report images go to --report only: a directory nobody named is
+// never written to.
 int compareWithGolden(const sparsemorph::Image& image, const Args& args) {
   using namespace sparsemorph;
-  const Image golden = loadImage(args.compare);
-  const CompareResult result = compareImages(image, golden, args.compareSettings);
-  std::printf("compare %s: %s\n", args.compare.c_str(), result.summary.c_str());
+  const char* golden = args.compare.c_str();
+  if (!std::filesystem::exists(args.compare)) {
+    if (args.accept) {
+      saveImage(image, args.compare);
+      std::printf("compare %s: ACCEPTED: there was no golden; wrote this render as it\n", golden);
+      return 0;
+    }
+    std::printf("compare %s: MISSING: no golden at that path; create it from this render with --accept (or --out %s)\n",
+                golden, golden);
+    return 1;
+  }
+  const Image expected = loadImage(args.compare);
+  const CompareResult result = compareImages(image, expected, args.compareSettings);
+  std::printf("compare %s: %s\n", golden, result.summary.c_str());
   if (result.pass) return 0;
+  if (args.accept) {
+    saveImage(image, args.compare);
+    std::printf("compare %s: ACCEPTED: wrote this render over the golden\n", golden);
+    return 0;
+  }
   if (args.reportDir.empty()) {
-    std::printf("compare %s: give --report DIR to keep the render and a difference image\n", args.compare.c_str());
+    std::printf("compare %s: give --report DIR to keep the render and a difference image, --accept to take it\n", golden);
     return 1;
   }
   const std::filesystem::path dir(args.reportDir);
   std::filesystem::create_directories(dir);
   const std::string stem = std::filesystem::path(args.compare).stem().string();
-  saveImage(image, dir / (stem + ".actual.png"));
-  std::string wrote = (dir / (stem + ".actual.png")).string();
-  if (golden.width == image.width && golden.height == image.height) {
-    saveImage(diffImage(image, golden, args.compareSettings), dir / (stem + ".diff.png"));
-    wrote += " and " + (dir / (stem + ".diff.png")).string();
+  std::string wrote;
+  const auto write = [&](const Image& what, const std::string& suffix) {
+    saveImage(what, dir / (stem + suffix));
+    wrote += (wrote.empty() ? "" : ", ") + (dir / (stem + suffix)).string();
+  };
+  write(image, ".actual.png");
+  write(expected, ".expected.png");
+  if (expected.width == image.width && expected.height == image.height) {
+    write(diffImage(image, expected, args.compareSettings), ".diff.png");
   }
-  std::printf("compare %s: wrote %s\n", args.compare.c_str(), wrote.c_str());
+  std::printf("compare %s: wrote %s\n", golden, wrote.c_str());
   return 1;
 }
 

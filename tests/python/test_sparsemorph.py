@@ -187,7 +187,16 @@ def test_compare_follows_morphrenders_rule(device, tmp_path):
         sparsemorph.compare(open_, base, 1.0)
     code, output = morphrender(HEAD, "--size", "64x64", "--out", tmp_path / "golden.png")
     assert code == 0, output
-    assert sparsemorph.compare(base, str(tmp_path / "golden.png"))
+    # One rule, one set of figures: Python's array against the file morphrender wrote, as the CLI
+    # compares its own render with it.
+    same_file = sparsemorph.compare(base, str(tmp_path / "golden.png"))
+    assert same_file and same_file.max_error == 0 and same_file.mean_error == 0
+    code, output = morphrender(HEAD, "--size", "64x64", "--compare", tmp_path / "golden.png")
+    assert code == 0 and "max error 0.00000" in output, output
+    with pytest.raises(ValueError, match="the threshold is per channel on the 0..1 scale"):
+        sparsemorph.compare(base, base, threshold=2.5)
+    with pytest.raises(ValueError, match="the fail fraction is the share of pixels"):
+        sparsemorph.compare(base, base, fail_fraction=5)
 
 
 def test_the_readme_example_runs_as_written(monkeypatch):

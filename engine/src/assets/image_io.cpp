@@ -24,11 +24,16 @@ std::string lowerExtension(const std::filesystem::path& path) {
 
 bool isLinearFormat(const std::string& ext) { return ext == ".exr" || ext == ".hdr"; }
 
-// RGBA, sRGB-encoded (colour) with alpha as is, as an ImageBuf.
+// RGBA as an 8-bit file holds it: colour sRGB-encoded, alpha as is, each rounded to the nearest
+// of 256 levels (NaN: 0), as an ImageBuf. A float render and the PNG written from it are the same
+// image here, and so are Python's uint8 array and the file: every caller gets one set of figures.
 OIIO::ImageBuf encodedBuffer(const Image& image) {
   OIIO::ImageBuf buf(OIIO::ImageSpec(static_cast<int>(image.width), static_cast<int>(image.height), 4, OIIO::TypeDesc::FLOAT));
   std::vector<float> data(image.rgba.size());
-  for (std::size_t i = 0; i < data.size(); ++i) data[i] = (i % 4 == 3) ? image.rgba[i] : encodeSrgb(image.rgba[i]);
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const float encoded = (i % 4 == 3) ? image.rgba[i] : encodeSrgb(image.rgba[i]);
+    data[i] = encoded >= 0.0f ? std::round(std::min(encoded, 1.0f) * 255.0f) / 255.0f : 0.0f;
+  }
   buf.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, data.data());
   return buf;
 }
@@ -125,7 +130,19 @@ Image loadImage(const std::filesystem::path& path) {
   return image;
 }
 
+void checkCompareSettings(const CompareSettings& s) {
+  if (!(s.threshold > 0.0f && s.threshold <= 1.0f)) {
+    throw RequestError("the threshold is per channel on the 0..1 scale (2.5/255 = 0.0098 allows 2.5 of 255 levels), "
+                       "more than 0 and at most 1, not " + std::to_string(s.threshold));
+  }
+  if (!(s.failFraction >= 0.0 && s.failFraction <= 1.0)) {
+    throw RequestError("the fail fraction is the share of pixels allowed past the threshold, 0 to 1 (0.002 = 0.2%), not " +
+                       std::to_string(s.failFraction));
+  }
+}
+
 CompareResult compareImages(const Image& actual, const Image& golden, const CompareSettings& settings) {
+  checkCompareSettings(settings);
   CompareResult r;
   r.pixels = std::uint64_t(golden.width) * golden.height;
   char line[256];

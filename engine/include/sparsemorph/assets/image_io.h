@@ -42,7 +42,12 @@ struct CompareResult {
   std::string summary;  // one line, for reports
 };
 
-// Compares on sRGB-encoded values (what a reviewer sees), with ImageBufAlgo::compare.
+// The one rule of CompareSettings (the tools' --threshold and --fail-fraction, Python's compare):
+// threshold in (0, 1] on the 0..1 scale, failFraction in [0, 1]. RequestError naming the units.
+void checkCompareSettings(const CompareSettings& settings);
+
+// Compares the images as an 8-bit file holds them (sRGB-encoded colour, 256 levels: what a
+// reviewer sees), with ImageBufAlgo::compare; checkCompareSettings first.
 CompareResult compareImages(const Image& actual, const Image& golden, const CompareSettings& settings = {});
 
 // |actual - golden| scaled so that the threshold is mid-grey, for reports.
