@@ -28,7 +28,7 @@ target_link_libraries(sparsemorph_python PRIVATE sparsemorph::sparsemorph)
 target_compile_options(sparsemorph_python PRIVATE ${SPARSEMORPH_WARNINGS})
 # __version__, and what a dataset's manifest records as the library that made each row.
 target_compile_definitions(sparsemorph_python PRIVATE SPARSEMORPH_VERSION="${PROJECT_VERSION}")
-set(_package_files __init__.py conventions.py dataset.py png.py regress.py _sparsemorph.pyi py.typed)
+set(_package_files __init__.py conventions.py dataset.py junit.py png.py regress.py _sparsemorph.pyi py.typed)
 foreach(_file IN LISTS _package_files)
   configure_file(sparsemorph/${_file} ${CMAKE_CURRENT_BINARY_DIR}/sparsemorph/${_file} COPYONLY)
 endforeach()

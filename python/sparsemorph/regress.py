@@ -1,16 +1,21 @@
 """Image regression over many (asset, pose, golden) rows, fanned out on Dask:
 
-    python3 -m sparsemorph.regress MANIFEST --out DIR [--scheduler ADDRESS] [--workers N] [--quiet]
+    python3 -m sparsemorph.regress MANIFEST --out DIR [--accept [--goldens DIR]] [--junit FILE]
+        [--scheduler ADDRESS] [--workers N] [--quiet]
 
 MANIFEST: JSON lines, each {"asset": PATH, "golden": PNG, "weights": {NAME: W} (optional),
 "time": T, "animation": NAME|INDEX, "size": [W, H] (256x256), "camera": [YAW, PITCH, ...],
-"method": M (sparse), "threshold": T (0 to 1), "fail_fraction": F (0 to 1), "frame": "rest"|"pose",
+"method": M (sparse), "threshold": T (in (0, 1]), "fail_fraction": F (0 to 1), "frame": "rest"|"pose",
 "look_at": NAME|[X, Y, Z]}; relative paths are the manifest's directory's. Every key and type is
 checked before any work (exit 2, file:line, the form expected). The camera frames each asset at
 rest, as the dataset tool does, unless a row says "frame": "pose". Each row is rendered and compared as `morphrender --compare` compares; DIR gets
-report.json (a line of figures per row, and the counts) and, for each row that fails, its render
-(<row>.actual.png) and an amplified difference (<row>.diff.png). Exit code 0 when every row
-passes, 1 when one fails or cannot be rendered, 2 for bad usage.
+report.json (per row its figures and pose, and the counts) and, for each row that fails, its render
+(<row>.actual.png), the golden's pixels (<row>.expected.png) and an amplified difference
+(<row>.diff.png). A row whose golden is missing is its own outcome ("missing"). --accept writes
+each failing or missing row's render as its golden, only under --goldens (default: the manifest's
+folder; a path or link out of it is refused), and counts it "accepted": a rerun passes. --junit
+FILE writes JUnit XML, a testcase per row. Exit code 0 when every row passes (or was accepted), 1
+when one fails, is missing or cannot be rendered, 2 for bad usage.
 """
 import argparse
 import difflib
@@ -25,6 +30,7 @@ import zlib
 import numpy as np
 
 from .dataset import _at_least_one, _positive_seconds, _renderer, connect
+from .junit import write_junit
 from .png import read_png, write_png
 
 
@@ -51,7 +57,7 @@ ROW_KEYS = {
                (len(v) < 3 or v[2] >= 0) and (len(v) < 4 or 0 < v[3] < 180),
                "[YAW, PITCH[, DISTANCE[, FOV]]] in degrees, distance >= 0, fov in (0, 180)"),
     "method": (lambda v: isinstance(v, str), "a method's name"),
-    "threshold": (lambda v: _number(v) and 0 <= v <= 1, "a number 0 to 1 (a channel's error, 1 = full scale)"),
+    "threshold": (lambda v: _number(v) and 0 < v <= 1, "a number in (0, 1] (a channel's error, 1 = full scale)"),
     "fail_fraction": (lambda v: _number(v) and 0 <= v <= 1, "a fraction of the pixels, 0 to 1"),
     "frame": (lambda v: v in ("rest", "pose"), "\"rest\" or \"pose\""),
     "look_at": (lambda v: (isinstance(v, str) and v != "") or (isinstance(v, list) and len(v) == 3 and
@@ -104,34 +110,73 @@ def read_manifest(path):
     return rows
 
 
-def check_rows(rows, out):
-    """On a worker: renders and compares (index, row) pairs; a report entry for each."""
+def _inside(path, root):
+    """Whether `path`, links followed, lies under `root`."""
+    try:
+        pathlib.Path(path).resolve().relative_to(pathlib.Path(root).resolve())
+        return True
+    except ValueError:
+        return False
+
+
+def _pose(row):
+    """What the row drew, for the report: the nonzero weights, time, animation, camera, method, size."""
+    pose = {"weights": {k: v for k, v in (row.get("weights") or {}).items() if v != 0},
+            "method": row.get("method", "sparse"), "size": list(row.get("size", (256, 256)))}
+    for key in ("time", "animation", "camera", "frame", "look_at"):
+        if key in row:
+            pose[key] = row[key]
+    return pose
+
+
+def check_rows(rows, out, accept_root=None):
+    """On a worker: renders and compares (index, row) pairs; a report entry for each. With
+    accept_root, a failing or missing golden under it is replaced by the render ("accepted")."""
     import sparsemorph
     entries = []
     for index, row in rows:
-        entry = {"row": index, "asset": row["asset"], "golden": row["golden"]}
+        entry = {"row": index, "asset": row["asset"], "golden": row["golden"], "pose": _pose(row)}
         try:
             size = tuple(row.get("size", (256, 256)))
             asset, renderer = _renderer(row["asset"], size, row.get("method", "sparse"))
             image = renderer.render(asset, row.get("weights"), time=row.get("time"), animation=row.get("animation"),
                                     camera=row.get("camera"), frame=row.get("frame", "rest"),
                                     look_at=row.get("look_at")).image
-            result = sparsemorph.compare(image, row["golden"], threshold=row.get("threshold", 2.5 / 255.0),
-                                         fail_fraction=row.get("fail_fraction", 0.002))
-            entry.update(result.as_dict())
-            if not result:
-                entry["actual"] = f"{index:06d}.actual.png"
-                write_png(pathlib.Path(out) / entry["actual"], image)
-                golden = renderer_golden(row["golden"], image.shape)
-                if golden is not None:
-                    diff = np.clip(np.abs(image.astype(np.int16) - golden.astype(np.int16)) * 4, 0, 255).astype(np.uint8)
-                    diff[..., 3] = 255
-                    entry["diff"] = f"{index:06d}.diff.png"
-                    write_png(pathlib.Path(out) / entry["diff"], diff)
+            if not pathlib.Path(row["golden"]).exists():
+                entry.update({"passed": False, "missing": True,
+                              "summary": "MISSING: no golden at that path; --accept creates it from this render"})
+            else:
+                result = sparsemorph.compare(image, row["golden"], threshold=row.get("threshold", 2.5 / 255.0),
+                                             fail_fraction=row.get("fail_fraction", 0.002))
+                entry.update(result.as_dict())
+            if not entry["passed"] and accept_root is not None:
+                if not _inside(row["golden"], accept_root):
+                    raise ValueError(f"{row['golden']}: outside {accept_root}: --accept writes goldens only under it")
+                write_png(row["golden"], image)
+                entry["accepted"] = True
+            elif not entry["passed"]:
+                _write_report_images(pathlib.Path(out), index, image, row["golden"], entry)
         except (ValueError, TypeError, RuntimeError, FileNotFoundError) as e:
             entry["error"] = str(e)
         entries.append(entry)
     return entries
+
+
+def _write_report_images(out, index, image, golden_path, entry):
+    """<row>.actual.png, and where the golden is an RGBA PNG of the render's size <row>.expected.png
+    and <row>.diff.png (|actual - expected| x 4 per channel, alpha opaque). Named by the row, so
+    two goldens of one name never share a file."""
+    entry["actual"] = f"{index:06d}.actual.png"
+    write_png(out / entry["actual"], image)
+    golden = renderer_golden(golden_path, image.shape) if pathlib.Path(golden_path).exists() else None
+    if golden is None:
+        return
+    entry["expected"] = f"{index:06d}.expected.png"
+    write_png(out / entry["expected"], golden)
+    diff = np.clip(np.abs(image.astype(np.int16) - golden.astype(np.int16)) * 4, 0, 255).astype(np.uint8)
+    diff[..., 3] = 255
+    entry["diff"] = f"{index:06d}.diff.png"
+    write_png(out / entry["diff"], diff)
 
 
 def renderer_golden(path, shape):
@@ -143,10 +188,14 @@ def renderer_golden(path, shape):
     return golden if golden.shape == shape else None
 
 
-def run(manifest, out, *, client=None, workers=2, quiet=False):
+def run(manifest, out, *, client=None, workers=2, quiet=False, accept=False, goldens=None, junit=None):
     """Checks every row of `manifest` (a path or a list of rows) on `client` or a local cluster;
-    writes out/report.json and returns it."""
+    writes out/report.json (and `junit`, JUnit XML) and returns it. accept: a failing or missing
+    golden is replaced by the render, only under `goldens` (default: the manifest's folder, or the
+    current one for a list of rows)."""
     import distributed
+    root = pathlib.Path(goldens) if goldens else (pathlib.Path(manifest).parent if isinstance(manifest, (str, pathlib.Path))
+                                                  else pathlib.Path.cwd())
     if isinstance(manifest, (str, pathlib.Path)):
         rows = read_manifest(manifest)
     else:
@@ -162,7 +211,9 @@ def run(manifest, out, *, client=None, workers=2, quiet=False):
     try:
         indexed = list(enumerate(rows))
         from sparsemorph.regress import check_rows as task  # by module name, also under `python3 -m`
-        futures = [client.submit(task, indexed[i:i + 4], str(out), pure=False) for i in range(0, len(indexed), 4)]
+        accept_root = str(root.resolve()) if accept else None
+        futures = [client.submit(task, indexed[i:i + 4], str(out), accept_root, pure=False)
+                   for i in range(0, len(indexed), 4)]
         entries, start = [], time.monotonic()
         for future in distributed.as_completed(futures):
             entries += future.result()
@@ -174,12 +225,33 @@ def run(manifest, out, *, client=None, workers=2, quiet=False):
             client.close()
             own.close()
     entries.sort(key=lambda e: e["row"])
+    failing = [e for e in entries if "error" not in e and not e.get("passed") and not e.get("accepted")]
     report = {"rows": entries,
               "passed": sum(1 for e in entries if e.get("passed")),
-              "failed": sum(1 for e in entries if "error" not in e and not e.get("passed")),
+              "failed": sum(1 for e in failing if not e.get("missing")),
+              "missing": sum(1 for e in failing if e.get("missing")),
+              "accepted": sum(1 for e in entries if e.get("accepted")),
               "errors": sum(1 for e in entries if "error" in e)}
     (out / "report.json").write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
+    if junit:
+        write_junit(junit, "sparsemorph.regress", [_junit_case(e, out, root) for e in entries],
+                    time.monotonic() - start)
     return report
+
+
+def _junit_case(entry, out, root):
+    """A report entry as a JUnit test case: named by its golden (under the goldens' root where it lies there)."""
+    golden = pathlib.Path(entry["golden"])
+    name = str(golden.relative_to(root.resolve())) if _inside(golden, root) else str(golden)
+    case = {"name": name, "classname": "regress." + pathlib.Path(entry["asset"]).stem,
+            "attachments": [str((out / entry[k]).resolve()) for k in ("actual", "expected", "diff") if k in entry]}
+    if "error" in entry:
+        case["error"] = entry["error"]
+    elif entry.get("accepted"):
+        case["warning"] = f"accepted: the render was written as {golden}"
+    elif not entry.get("passed"):
+        case["failure"] = f"{entry['summary']}\nrow {entry['row']}: {entry['asset']}, pose {json.dumps(entry['pose'])}"
+    return case
 
 
 def main(argv=None):
@@ -190,8 +262,14 @@ def main(argv=None):
     p.add_argument("--connect-timeout", type=_positive_seconds, default=10.0,
                    help="seconds to wait for --scheduler to answer (10)")
     p.add_argument("--workers", type=_at_least_one, help="local worker processes (2); not with --scheduler")
+    p.add_argument("--accept", action="store_true",
+                   help="write each failing (or missing) row's render as its golden, under --goldens only")
+    p.add_argument("--goldens", help="the folder --accept may write in (default: the manifest's)")
+    p.add_argument("--junit", help="also write JUnit XML here (a testcase per row)")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
+    if a.goldens and not a.accept:
+        p.error("--goldens is where --accept writes: give --accept with it")
     if a.scheduler and a.workers is not None:
         p.error("--workers starts a local cluster; with --scheduler the cluster's own workers render")
     client = None
@@ -201,7 +279,8 @@ def main(argv=None):
             client = connect("regress", a.scheduler, a.connect_timeout)
             if client is None:
                 return 1
-        report = run(rows, a.out, client=client, workers=a.workers or 2, quiet=a.quiet)
+        report = run(rows, a.out, client=client, workers=a.workers or 2, quiet=a.quiet, accept=a.accept,
+                     goldens=a.goldens or pathlib.Path(a.manifest).parent, junit=a.junit)
     except (ValueError, FileNotFoundError) as e:
         print(f"regress: {e}", file=sys.stderr)
         return 2
@@ -211,9 +290,11 @@ def main(argv=None):
     finally:
         if client is not None:
             client.close()
-    print(f"regress: {report['passed']} passed, {report['failed']} failed, {report['errors']} could not be rendered "
-          f"(see {a.out}/report.json)")
-    return 0 if report["failed"] == 0 and report["errors"] == 0 else 1
+    accepted = f", {report['accepted']} accepted (their goldens rewritten)" if report["accepted"] else ""
+    missing = f", {report['missing']} without a golden (--accept creates them)" if report["missing"] else ""
+    print(f"regress: {report['passed']} passed, {report['failed']} failed{missing}{accepted}, {report['errors']} could "
+          f"not be rendered (see {a.out}/report.json)")
+    return 0 if report["failed"] == 0 and report["missing"] == 0 and report["errors"] == 0 else 1
 
 
 if __name__ == "__main__":
