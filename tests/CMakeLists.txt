@@ -144,9 +144,10 @@ if(TARGET morphsoak)
 endif()
 
 add_test(NAME morphdemo_runs COMMAND morphdemo --validation --frames 3)
-# Every tool's exit codes (apps/common/cli_options.h): 1 when the work fails (no such device), 2 for bad usage.
+# Every tool's exit codes (apps/common/cli_options.h): 2 for bad usage, a device that is not there
+# included (a bad request); 1 when the work fails.
 add_test(NAME morphdemo_exit_codes COMMAND bash -c
-  "'$<TARGET_FILE:morphdemo>' --device no-such-device --frames 1; [ $? -eq 1 ] && { '$<TARGET_FILE:morphdemo>' --vertices abc; [ $? -eq 2 ]; }")
+  "'$<TARGET_FILE:morphdemo>' --device no-such-device --frames 1; [ $? -eq 2 ] && { '$<TARGET_FILE:morphdemo>' --vertices abc; [ $? -eq 2 ]; }")
 # The Python module (python/), by pytest under Debian's /usr/bin/python3, against morphrender.
 if(TARGET sparsemorph_python)
   add_test(NAME python_tests COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider

@@ -86,8 +86,13 @@ TEST(DeviceChoice, UnknownDeviceNameListsTheDevices) {
   ContextOptions options;
   options.deviceName = "no such device";
   options.validation = Validation::Off;
+  // A bad request (the tools exit 2 on it, Python raises ValueError), listing what there is.
   EXPECT_THAT([&] { Context c(options); },
-              ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("no such device"), HasSubstr("llvmpipe"))));
+              ::testing::ThrowsMessage<RequestError>(AllOf(HasSubstr("no such device"), HasSubstr("llvmpipe"))));
+  options.deviceName.clear();
+  options.deviceIndex = 99;
+  EXPECT_THAT([&] { Context c(options); },
+              ::testing::ThrowsMessage<RequestError>(HasSubstr("device index 99 is out of range; devices:")));
 }
 
 TEST(DeviceChoice, ByIndexAndByName) {

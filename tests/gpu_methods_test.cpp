@@ -417,6 +417,15 @@ TEST(Morphbench, BadArgumentsAndFilesGetClearErrors) {
   expectError("--frames abc", "--frames takes an integer from 1 to 100000, not 'abc'");
   expectError("--asset a.glb --active 2 --active-weight 0", "--active-weight needs a finite, nonzero number");
   expectError("--procedural weight=0", "weight=0 must be nonzero");
+  expectError("--device no-such-gpu --no-auto", "no Vulkan device's name contains 'no-such-gpu'");
+  {  // Nothing to measure is refused, not measured: no targets; --animate without an animation.
+    TempDir dir;
+    const auto base = dir.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    dir.write("set/up.obj", "v 0 0 1\nv 1 0 0\nv 0 1 0\n");
+    expectError("--asset '" + base.string() + "' --no-auto --frames 1", "flat.obj: the asset has no morph targets: nothing to measure");
+    expectError("--asset '" + base.string() + "' --targets '" + (dir.path() / "set").string() + "' --animate --no-auto --frames 1",
+                "--animate: the asset has no animation");
+  }
   // A target the file does not have is bad usage, as in morphrender; the pose options before any
   // workload pose the bundled head.
   expectError("--weight jawOpn=1 --no-auto --frames 1", "did you mean 'jawOpen'?");

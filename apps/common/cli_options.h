@@ -24,7 +24,8 @@ inline constexpr int kExitDone = 0;    // done, every check and comparison withi
 inline constexpr int kExitFailed = 1;  // the work failed: a file unreadable or malformed, a result
                                        // outside its bound, a comparison that differs, a device error
 inline constexpr int kExitUsage = 2;   // bad usage: an unknown option, a bad value, a target,
-                                       // animation or index the input does not have
+                                       // animation, index or --device the input or machine does
+                                       // not have, nothing to measure
 
 // A tool's main(): `parse`, then `run`'s exit code. Prints "<tool>: <message>" for what either
 // throws: anything from `parse`, or a RequestError from `run`, exits kExitUsage; anything else

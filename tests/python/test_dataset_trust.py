@@ -308,6 +308,7 @@ def test_the_python_api_says_type_or_value(head, device):
         (lambda: sparsemorph.Renderer(device, "a"), TypeError, "width: expected an int, not str"),
         (lambda: sparsemorph.Renderer(device, 8, 8, samples=3), ValueError, "MSAA samples must be 1, 2, 4 or 8, not 3"),
         (lambda: sparsemorph.Renderer("gpu"), TypeError, "expected a sparsemorph.Device"),
+        (lambda: sparsemorph.Device("no such gpu"), ValueError, "no Vulkan device's name contains 'no such gpu'"),
     ]:
         with pytest.raises(error) as raised:
             call()
@@ -332,7 +333,7 @@ def test_a_regress_manifest_is_checked_before_any_work(tmp_path):
          ':1: unknown key "weight" (did you mean "weights"?)'),
         ({"asset": str(HEAD), "golden": "g.png", "weights": {"jawOpen": "1"}}, ':1: "weights" must be'),
         ({"asset": str(HEAD), "golden": "g.png", "method": "sparce"}, ':1: unknown method "sparce"'),
-        ({"asset": str(HEAD), "golden": "g.png", "threshold": 2.5}, ':1: "threshold" must be a number 0 to 1'),
+        ({"asset": str(HEAD), "golden": "g.png", "threshold": 2.5}, ':1: "threshold" must be a number in (0, 1]'),
         ({"asset": str(HEAD)}, ':1: a row needs "asset" and "golden"'),
     ]:
         manifest = tmp_path / "m.jsonl"

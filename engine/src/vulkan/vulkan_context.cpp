@@ -217,7 +217,7 @@ struct Context::Impl {
     }
     if (index >= 0) {
       if (static_cast<std::size_t>(index) >= devices.size()) {
-        throw Error("device index " + std::to_string(index) + " is out of range; devices:" + available);
+        throw RequestError("device index " + std::to_string(index) + " is out of range; devices:" + available);
       }
       return devices[static_cast<std::size_t>(index)];
     }
@@ -227,7 +227,7 @@ struct Context::Impl {
         vkGetPhysicalDeviceProperties(d, &p);
         if (lower(p.deviceName).find(lower(name)) != std::string::npos) return d;
       }
-      throw Error("no Vulkan device's name contains '" + name + "'; devices:" + available);
+      throw RequestError("no Vulkan device's name contains '" + name + "'; devices:" + available);
     }
     // The fastest kind present; of one kind, the most device-local memory.
     const auto rank = [](VkPhysicalDevice d) {
