@@ -408,6 +408,20 @@ TEST(ImageCompare, CatchesChangesAndSizeMismatches) {
   EXPECT_FALSE(one.pass);
   EXPECT_EQ(one.failingPixels, 1u);
   EXPECT_TRUE(compareImages(a, b, {.threshold = 0.01f, .failFraction = 0.02}).pass);
+  // Warn and fail thresholds, as idiff's: past the warn threshold but within the failure's, the
+  // image passes with a warning unless the warn fraction allows that many pixels.
+  const CompareResult warned = compareImages(a, b, {.threshold = 1.0f, .failFraction = 0.0, .warnThreshold = 0.01f});
+  EXPECT_TRUE(warned.pass);
+  EXPECT_TRUE(warned.warning);
+  EXPECT_EQ(warned.warningPixels, 1u);
+  EXPECT_THAT(warned.summary, HasSubstr("PASS with a WARNING: mean error"));
+  EXPECT_THAT(warned.summary, HasSubstr("WARNING: 1 pixels past 0.0100"));
+  EXPECT_FALSE(compareImages(a, b, {.threshold = 1.0f, .failFraction = 0.0, .warnThreshold = 0.01f, .warnFraction = 0.02}).warning);
+  EXPECT_FALSE(compareImages(a, b, {.threshold = 1.0f}).warning);  // warnThreshold 0: no warnings
+  EXPECT_FALSE(compareImages(a, b, {.threshold = 0.01f, .failFraction = 0.0, .warnThreshold = 0.005f}).warning)
+      << "a failure is not also a warning";
+  EXPECT_THAT([&] { compareImages(a, b, {.threshold = 0.01f, .failFraction = 0.0, .warnThreshold = 0.02f}); },
+              ::testing::ThrowsMessage<RequestError>(HasSubstr("at most the threshold")));
   Image c = a;
   c.width = 5;
   c.rgba.resize(200);
@@ -457,6 +471,9 @@ TEST(Morphrender, AMissingGoldenSaysHowToMakeItAndAcceptMakesIt) {
   EXPECT_EQ(run(head + "--weight jawOpen=1 --compare '" + golden + "'", &output), 0) << output;
   EXPECT_THAT(output, HasSubstr("PASS: mean error 0.00000, max error 0.00000, 0 of 4096 pixels"));
   EXPECT_EQ(run(head + "--compare '" + golden + "'", &output), 1) << output;  // the base is not the jaw
+  // Within a loose failure but past a tight warning: a pass (exit 0) that says so.
+  EXPECT_EQ(run(head + "--compare '" + golden + "' --fail-threshold 1 --warn-threshold 0.01", &output), 0) << output;
+  EXPECT_THAT(output, HasSubstr("PASS with a WARNING"));
   EXPECT_EQ(run(head + "--compare '" + golden + "' --accept", &output), 0) << output;
   EXPECT_THAT(output, HasSubstr("ACCEPTED: wrote this render over the golden"));
   EXPECT_EQ(run(head + "--compare '" + golden + "'", &output), 0) << output;
@@ -466,7 +483,9 @@ TEST(Morphrender, AMissingGoldenSaysHowToMakeItAndAcceptMakesIt) {
            {"--compare g.png --fail-fraction 5", "--fail-fraction: the fail fraction is the share of pixels"},
            {"--out x.png --report out", "--report and --accept go with --compare GOLDEN"},
            {"--out x.png --accept", "go with --compare GOLDEN"},
-           {"--out x.png --threshold 0.01", "go with --compare GOLDEN"}}) {
+           {"--out x.png --threshold 0.01", "go with --compare GOLDEN"},
+           {"--compare g.png --warn-threshold 0.5", "--warn-threshold: the warn threshold is 0 (no warnings)"},
+           {"--compare g.png --warn-fraction -1", "--warn-fraction: the warn fraction is the share"}}) {
     EXPECT_EQ(run(head + args, &output), 2) << args << "\n" << output;
     EXPECT_THAT(output, HasSubstr(message)) << args;
   }

@@ -52,7 +52,8 @@ void usage(FILE* to) {
       "                   [--weight NAME=VALUE]... [--weight-index I=VALUE]...\n"
       "                   [--time T [--animation NAME|INDEX]] [--epsilon E|P%]\n"
       "                   [--out IMAGE] [--depth DEPTH.exr] [--mask MASK.png]\n"
-      "                   [--compare GOLDEN [--threshold T] [--fail-fraction F] [--report DIR] [--accept]]\n"
+      "                   [--compare GOLDEN [--threshold T] [--fail-fraction F] [--warn-threshold W]\n"
+      "                    [--warn-fraction G] [--report DIR] [--accept]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
       "                   [--frame rest|pose] [--look-at NAME|X,Y,Z]\n"
@@ -61,7 +62,8 @@ void usage(FILE* to) {
       "ASSET is .gltf, .glb, or a base .obj whose targets follow --targets. The image format follows the\n"
       "extension (.png, .exr keeps linear floats, .tif, .jpg). --compare exits 1 when the render differs\n"
       "from GOLDEN (T per channel on the 0..1 scale, 2.5/255 by default; F the share of pixels allowed\n"
-      "past it, 0.002) or GOLDEN is missing; with --report DIR it writes <golden>.actual.png,\n"
+      "past it, 0.002; --fail-threshold is --threshold) or GOLDEN is missing; it passes with a WARNING\n"
+      "where more than G (0) of the pixels are past W (0: none). With --report DIR it writes <golden>.actual.png,\n"
       "<golden>.expected.png and <golden>.diff.png there; --accept writes the render as GOLDEN instead.\n"
       "--depth writes the distance along the view axis of each pixel's nearest surface (0 where nothing was\n"
       "drawn; one float channel, .exr or .tif); --mask writes 255 where something was drawn, 0 elsewhere.\n"
@@ -133,13 +135,14 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
     const std::string mode = list.value(a, "fused or finalized");
     if (mode != "fused" && mode != "finalized") throw UsageError("--path takes fused or finalized, not '" + mode + "'");
     for (const char* method : {"sparse", "sparse-vertex"}) args.scene.methodOptions.settings[method]["path"] = mode;
-  } else if (a == "--threshold" || a == "--fail-fraction") {
+  } else if (a == "--threshold" || a == "--fail-threshold" || a == "--fail-fraction" || a == "--warn-threshold" ||
+             a == "--warn-fraction") {
     const float x = sparsemorph::cli::parseFloat(a, list.value(a, "a number"), "a number from 0 to 1");
-    if (a == "--threshold") {
-      args.compareSettings.threshold = x;
-    } else {
-      args.compareSettings.failFraction = x;
-    }
+    sparsemorph::CompareSettings& c = args.compareSettings;
+    if (a == "--threshold" || a == "--fail-threshold") c.threshold = x;
+    if (a == "--fail-fraction") c.failFraction = x;
+    if (a == "--warn-threshold") c.warnThreshold = x;
+    if (a == "--warn-fraction") c.warnFraction = x;
     sparsemorph::cli::checkedAs(a, [&] { sparsemorph::checkCompareSettings(args.compareSettings); });
     args.compareOptionGiven = true;
   } else if (a == "--accept") {
@@ -188,7 +191,8 @@ void parse(int argc, char** argv, Args& args) {
   }
   if (!args.pose.animation.empty() && !args.pose.time) throw UsageError("--animation goes with --time");
   if ((args.compareOptionGiven || !args.reportDir.empty()) && args.compare.empty()) {
-    throw UsageError("--threshold, --fail-fraction, --report and --accept go with --compare GOLDEN");
+    throw UsageError("--threshold, --fail-fraction, --warn-threshold, --warn-fraction, --report and --accept go with "
+                     "--compare GOLDEN");
   }
 }
 

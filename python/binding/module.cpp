@@ -27,13 +27,14 @@ sm::Image fromBytes(const py::object& image, const char* what) {
   return out;
 }
 
-sm::CompareResult compare(const py::object& image, const py::object& golden, float threshold, double failFraction) {
+sm::CompareResult compare(const py::object& image, const py::object& golden, float threshold, double failFraction,
+                          float warnThreshold, double warnFraction) {
   const sm::Image a = fromBytes(image, "compare: image");
   const bool isPath = py::isinstance<py::str>(golden) || py::hasattr(golden, "__fspath__");
   if (isPath) requireFile(golden.cast<std::filesystem::path>());
   const sm::Image b = isPath ? asValueError([&] { return sm::loadImage(golden.cast<std::filesystem::path>()); })
                              : fromBytes(golden, "compare: golden");
-  return asValueError([&] { return sm::compareImages(a, b, {threshold, failFraction}); });
+  return asValueError([&] { return sm::compareImages(a, b, {threshold, failFraction, warnThreshold, warnFraction}); });
 }
 
 py::dict asDict(const sm::CompareResult& r) {
@@ -42,6 +43,8 @@ py::dict asDict(const sm::CompareResult& r) {
   out["mean_error"] = r.meanError;
   out["max_error"] = r.maxError;
   out["failing_pixels"] = r.failingPixels;
+  out["warning"] = r.warning;
+  out["warning_pixels"] = r.warningPixels;
   out["pixels"] = r.pixels;
   out["summary"] = r.summary;
   return out;
@@ -56,12 +59,15 @@ void bindComparison(py::module_& m) {
       .def_readonly("mean_error", &sm::CompareResult::meanError, "mean absolute channel difference, 0..1")
       .def_readonly("max_error", &sm::CompareResult::maxError, "largest channel difference, 0..1")
       .def_readonly("failing_pixels", &sm::CompareResult::failingPixels)
+      .def_readonly("warning", &sm::CompareResult::warning, "passed, with more than warn_fraction past warn_threshold")
+      .def_readonly("warning_pixels", &sm::CompareResult::warningPixels)
       .def_readonly("pixels", &sm::CompareResult::pixels)
       .def_readonly("summary", &sm::CompareResult::summary, "one line, as morphrender prints it")
       .def("as_dict", &asDict, "the fields as a dict (for JSON reports)")
       .def("__bool__", [](const sm::CompareResult& r) { return r.pass; })
       .def("__repr__", [](const sm::CompareResult& r) {
-        return std::string("<sparsemorph.Comparison ") + (r.pass ? "passed" : "FAILED") + ": " + r.summary + ">";
+        return std::string("<sparsemorph.Comparison ") + (!r.pass ? "FAILED" : r.warning ? "passed with a warning" : "passed") +
+               ": " + r.summary + ">";
       });
 }
 
@@ -89,9 +95,10 @@ PYBIND11_MODULE(_sparsemorph, m) {
   const sm::Camera defaults;
   m.attr("DEFAULT_CAMERA") = py::make_tuple(defaults.yawDegrees, defaults.pitchDegrees, defaults.distance, defaults.fovDegrees);
   m.def("compare", &compare, py::arg("image"), py::arg("golden"), py::kw_only(), py::arg("threshold") = 2.5f / 255.0f,
-        py::arg("fail_fraction") = 0.002,
+        py::arg("fail_fraction") = 0.002, py::arg("warn_threshold") = 0.0f, py::arg("warn_fraction") = 0.0,
         "image (uint8 (H, W, 4), as Rendered.image) against golden (a PNG path or such an array), by "
-        "morphrender --compare's rule: a Comparison, truthy when it passed");
+        "morphrender --compare's rule: a Comparison, truthy when it passed (a warning too: see .warning; "
+        "warn_threshold 0 gives none)");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

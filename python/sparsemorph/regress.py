@@ -5,7 +5,8 @@
 
 MANIFEST: JSON lines, each {"asset": PATH, "golden": PNG, "weights": {NAME: W} (optional),
 "time": T, "animation": NAME|INDEX, "size": [W, H] (256x256), "camera": [YAW, PITCH, ...],
-"method": M (sparse), "threshold": T (in (0, 1]), "fail_fraction": F (0 to 1), "frame": "rest"|"pose",
+"method": M (sparse), "threshold": T (in (0, 1]), "fail_fraction": F (0 to 1), "warn_threshold": W
+(0: none, else at most T), "warn_fraction": G (0 to 1), "frame": "rest"|"pose",
 "look_at": NAME|[X, Y, Z]}; relative paths are the manifest's directory's. Every key and type is
 checked before any work (exit 2, file:line, the form expected). The camera frames each asset at
 rest, as the dataset tool does, unless a row says "frame": "pose". Each row is rendered and compared as `morphrender --compare` compares; DIR gets
@@ -59,6 +60,8 @@ ROW_KEYS = {
     "method": (lambda v: isinstance(v, str), "a method's name"),
     "threshold": (lambda v: _number(v) and 0 < v <= 1, "a number in (0, 1] (a channel's error, 1 = full scale)"),
     "fail_fraction": (lambda v: _number(v) and 0 <= v <= 1, "a fraction of the pixels, 0 to 1"),
+    "warn_threshold": (lambda v: _number(v) and 0 <= v <= 1, "0 (no warnings) or a number up to the threshold"),
+    "warn_fraction": (lambda v: _number(v) and 0 <= v <= 1, "a fraction of the pixels, 0 to 1"),
     "frame": (lambda v: v in ("rest", "pose"), "\"rest\" or \"pose\""),
     "look_at": (lambda v: (isinstance(v, str) and v != "") or (isinstance(v, list) and len(v) == 3 and
                                                               all(_number(x) for x in v)),
@@ -147,7 +150,9 @@ def check_rows(rows, out, accept_root=None):
                               "summary": "MISSING: no golden at that path; --accept creates it from this render"})
             else:
                 result = sparsemorph.compare(image, row["golden"], threshold=row.get("threshold", 2.5 / 255.0),
-                                             fail_fraction=row.get("fail_fraction", 0.002))
+                                             fail_fraction=row.get("fail_fraction", 0.002),
+                                             warn_threshold=row.get("warn_threshold", 0.0),
+                                             warn_fraction=row.get("warn_fraction", 0.0))
                 entry.update(result.as_dict())
             if not entry["passed"] and accept_root is not None:
                 if not _inside(row["golden"], accept_root):
@@ -231,6 +236,7 @@ def run(manifest, out, *, client=None, workers=2, quiet=False, accept=False, gol
               "failed": sum(1 for e in failing if not e.get("missing")),
               "missing": sum(1 for e in failing if e.get("missing")),
               "accepted": sum(1 for e in entries if e.get("accepted")),
+              "warnings": sum(1 for e in entries if e.get("passed") and e.get("warning")),
               "errors": sum(1 for e in entries if "error" in e)}
     (out / "report.json").write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
     if junit:
@@ -249,6 +255,8 @@ def _junit_case(entry, out, root):
         case["error"] = entry["error"]
     elif entry.get("accepted"):
         case["warning"] = f"accepted: the render was written as {golden}"
+    elif entry.get("warning"):
+        case["warning"] = entry["summary"]
     elif not entry.get("passed"):
         case["failure"] = f"{entry['summary']}\nrow {entry['row']}: {entry['asset']}, pose {json.dumps(entry['pose'])}"
     return case
@@ -292,6 +300,7 @@ def main(argv=None):
             client.close()
     accepted = f", {report['accepted']} accepted (their goldens rewritten)" if report["accepted"] else ""
     missing = f", {report['missing']} without a golden (--accept creates them)" if report["missing"] else ""
+    missing += f", {report['warnings']} of the passes with a warning" if report["warnings"] else ""
     print(f"regress: {report['passed']} passed, {report['failed']} failed{missing}{accepted}, {report['errors']} could "
           f"not be rendered (see {a.out}/report.json)")
     return 0 if report["failed"] == 0 and report["missing"] == 0 and report["errors"] == 0 else 1

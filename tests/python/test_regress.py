@@ -98,3 +98,23 @@ def test_accept_makes_and_replaces_goldens_inside_the_root_only_and_junit_says_w
     assert regress.main([str(manifest), "--out", str(out), "--workers", "1", "--quiet", "--accept"]) == 1
     assert "outside" in json.loads((out / "report.json").read_text())["rows"][0]["error"]
     assert not (tmp_path / "via.png").exists()
+
+
+def test_a_row_within_its_failure_but_past_its_warning_passes_with_a_warning(tmp_path):
+    import xml.etree.ElementTree as ET
+    code, output = morphrender(HEAD, "--size", "48x40", "--out", tmp_path / "base.png")
+    assert code == 0, output
+    rows = [{"asset": str(HEAD), "golden": "base.png", "size": [48, 40], "weights": {"jawOpen": 0.5},
+             "threshold": 1.0, "warn_threshold": 0.01},
+            {"asset": str(HEAD), "golden": "base.png", "size": [48, 40], "threshold": 1.0, "warn_threshold": 0.01}]
+    manifest = tmp_path / "m.jsonl"
+    manifest.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    out, junit = tmp_path / "report", tmp_path / "j.xml"
+    assert regress.main([str(manifest), "--out", str(out), "--workers", "1", "--quiet", "--junit", str(junit)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert (report["passed"], report["warnings"], report["failed"]) == (2, 1, 0)
+    assert report["rows"][0]["warning"] and report["rows"][0]["warning_pixels"] > 0
+    assert not report["rows"][1]["warning"]
+    cases = ET.parse(junit).getroot().findall(".//testcase")
+    assert cases[0].find("failure") is None and "WARNING" in cases[0].find("system-out").text
+    assert cases[1].find("system-out") is None

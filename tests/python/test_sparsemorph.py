@@ -180,9 +180,13 @@ def test_compare_follows_morphrenders_rule(device, tmp_path):
     assert repr(result).startswith("<sparsemorph.Comparison FAILED: ")
     assert result.as_dict() == {"passed": False, "mean_error": result.mean_error, "max_error": result.max_error,
                                 "failing_pixels": result.failing_pixels, "pixels": 64 * 64,
-                                "summary": result.summary}
+                                "summary": result.summary, "warning": False, "warning_pixels": 0}
     # The threshold and the failing fraction are keyword-only: loose enough, the jaw passes.
     assert sparsemorph.compare(open_, base, threshold=1.0)
+    warned = sparsemorph.compare(open_, base, threshold=1.0, warn_threshold=0.01)
+    assert warned and warned.warning and warned.warning_pixels > 0 and "WARNING" in warned.summary
+    assert repr(warned).startswith("<sparsemorph.Comparison passed with a warning: ")
+    assert not sparsemorph.compare(open_, base, threshold=1.0).warning
     with pytest.raises(TypeError):
         sparsemorph.compare(open_, base, 1.0)
     code, output = morphrender(HEAD, "--size", "64x64", "--out", tmp_path / "golden.png")

@@ -139,6 +139,14 @@ void checkCompareSettings(const CompareSettings& s) {
     throw RequestError("the fail fraction is the share of pixels allowed past the threshold, 0 to 1 (0.002 = 0.2%), not " +
                        std::to_string(s.failFraction));
   }
+  if (!(s.warnThreshold >= 0.0f && s.warnThreshold <= s.threshold)) {
+    throw RequestError("the warn threshold is 0 (no warnings) or on the threshold's 0..1 scale, at most the threshold (" +
+                       std::to_string(s.threshold) + "), not " + std::to_string(s.warnThreshold));
+  }
+  if (!(s.warnFraction >= 0.0 && s.warnFraction <= 1.0)) {
+    throw RequestError("the warn fraction is the share of pixels allowed past the warn threshold, 0 to 1, not " +
+                       std::to_string(s.warnFraction));
+  }
 }
 
 CompareResult compareImages(const Image& actual, const Image& golden, const CompareSettings& settings) {
@@ -159,12 +167,23 @@ CompareResult compareImages(const Image& actual, const Image& golden, const Comp
   r.failingPixels = static_cast<std::uint64_t>(cmp.nfail);
   // (CompareResults::error is also set when pixels fail; the fraction decides here.)
   r.pass = static_cast<double>(r.failingPixels) <= settings.failFraction * static_cast<double>(r.pixels);
+  const double pixels = std::max<double>(1.0, static_cast<double>(r.pixels));
   std::snprintf(line, sizeof line, "%s: mean error %.5f, max error %.5f, %llu of %llu pixels past %.4f (%.3f%%, allowed %.3f%%)",
                 r.pass ? "PASS" : "FAIL", r.meanError, r.maxError, static_cast<unsigned long long>(r.failingPixels),
                 static_cast<unsigned long long>(r.pixels), settings.threshold,
-                100.0 * static_cast<double>(r.failingPixels) / std::max<double>(1.0, static_cast<double>(r.pixels)),
-                100.0 * settings.failFraction);
+                100.0 * static_cast<double>(r.failingPixels) / pixels, 100.0 * settings.failFraction);
   r.summary = line;
+  if (settings.warnThreshold > 0.0f) {
+    const auto warn = OIIO::ImageBufAlgo::compare(a, b, settings.warnThreshold, settings.warnThreshold);
+    r.warningPixels = static_cast<std::uint64_t>(warn.nfail);
+    r.warning = r.pass && static_cast<double>(r.warningPixels) > settings.warnFraction * static_cast<double>(r.pixels);
+    if (r.warning) {
+      std::snprintf(line, sizeof line, "; WARNING: %llu pixels past %.4f (%.3f%%, allowed %.3f%%)",
+                    static_cast<unsigned long long>(r.warningPixels), settings.warnThreshold,
+                    100.0 * static_cast<double>(r.warningPixels) / pixels, 100.0 * settings.warnFraction);
+      r.summary = "PASS with a WARNING" + r.summary.substr(4) + line;
+    }
+  }
   return r;
 }
 

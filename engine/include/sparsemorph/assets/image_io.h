@@ -28,22 +28,30 @@ void saveMaskImage(std::span<const float> depth, std::uint32_t width, std::uint3
 // Any format OpenImageIO reads, as linear RGBA (8/16-bit files are decoded from sRGB).
 Image loadImage(const std::filesystem::path& path);
 
+// A failure and, as OpenImageIO's idiff has them, a warning: an image fails when more than
+// failFraction of its pixels differ by more than threshold in a channel, and passes with a
+// warning when more than warnFraction differ by more than warnThreshold (0: no warnings).
 struct CompareSettings {
   float threshold = 2.5f / 255.0f;  // per channel, on sRGB-encoded values in [0, 1]
   double failFraction = 0.002;      // share of pixels allowed past the threshold
+  float warnThreshold = 0.0f;       // 0: off; else at most threshold
+  double warnFraction = 0.0;        // share of pixels allowed past warnThreshold without a warning
 };
 
 struct CompareResult {
   bool pass = false;
+  bool warning = false;    // passed, with more than warnFraction of the pixels past warnThreshold
   double meanError = 0.0;  // on sRGB-encoded values
   double maxError = 0.0;
   std::uint64_t failingPixels = 0;
+  std::uint64_t warningPixels = 0;  // past warnThreshold (0 without warnings)
   std::uint64_t pixels = 0;
   std::string summary;  // one line, for reports
 };
 
-// The one rule of CompareSettings (the tools' --threshold and --fail-fraction, Python's compare):
-// threshold in (0, 1] on the 0..1 scale, failFraction in [0, 1]. RequestError naming the units.
+// The one rule of CompareSettings (the tools' --threshold, --fail-fraction, --warn-threshold and
+// --warn-fraction, Python's compare): threshold in (0, 1] on the 0..1 scale, failFraction in
+// [0, 1], warnThreshold 0 or in (0, threshold], warnFraction in [0, 1]. RequestError naming the units.
 void checkCompareSettings(const CompareSettings& settings);
 
 // Compares the images as an 8-bit file holds them (sRGB-encoded colour, 256 levels: what a
