@@ -76,6 +76,8 @@ add_executable(gpu_tests
   gpu_device_fault_test.cpp
   gpu_profile_test.cpp
   gpu_concurrency_test.cpp
+  morphrender_compare_test.cpp
+  morphbench_runs_test.cpp
   gpu_test_support.cpp
   gpu_sparse_checks.cpp
   ${SPARSEMORPH_TEST_SOURCES})

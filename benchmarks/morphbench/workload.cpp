@@ -192,6 +192,17 @@ std::function<std::vector<std::vector<float>>(std::uint32_t)> randomActiveWeight
   };
 }
 
+// Nothing to measure is a bad request, not a row of ratios of noise.
+void refuseNothingToMeasure(const AssetSpec& spec, const sparsemorph::MorphAsset& asset, const std::vector<Part>& parts) {
+  std::size_t targets = 0;
+  for (const Part& part : parts) targets += part.mesh->targetCount();
+  if (targets == 0) throw sparsemorph::RequestError(spec.path.string() + ": the asset has no morph targets: nothing to measure");
+  if (spec.animate && !spec.active && asset.animations.empty()) {
+    throw sparsemorph::RequestError(spec.path.string() + ": --animate: the asset has no animation (pose it with --weight, "
+                                    "--active or --time instead)");
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSpec& spec) {
@@ -215,14 +226,7 @@ std::unique_ptr<Workload> Workload::asset(const std::string& name, const AssetSp
     }
   }
   if (w->parts_.empty()) throw Error(spec.path.string() + ": the asset has no primitives to morph");
-  // Nothing to measure is a bad request, not a row of ratios of noise.
-  std::size_t targets = 0;
-  for (const Part& part : w->parts_) targets += part.mesh->targetCount();
-  if (targets == 0) throw sparsemorph::RequestError(spec.path.string() + ": the asset has no morph targets: nothing to measure");
-  if (spec.animate && !spec.active && asset.animations.empty()) {
-    throw sparsemorph::RequestError(spec.path.string() + ": --animate: the asset has no animation (pose it with --weight, "
-                                    "--active or --time instead)");
-  }
+  refuseNothingToMeasure(spec, asset, w->parts_);
   std::vector<std::uint32_t> partMesh;
   for (std::uint32_t n : w->partNode_) partMesh.push_back(nodes[n].mesh);
 
