@@ -1,6 +1,8 @@
 // morphrender --compare as a CI user meets it: a failure's report (actual, expected, difference),
 // a missing golden and --accept, warn and fail thresholds checked in their units.
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +21,11 @@ using ::testing::HasSubstr;
 
 const std::filesystem::path kRoot = SPARSEMORPH_SOURCE_DIR;
 const std::string kMorphrender = SPARSEMORPH_MORPHRENDER;
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
 
 int run(const std::string& command, std::string* output = nullptr) {
   const CommandResult r = runCommand(command);
@@ -68,8 +75,21 @@ TEST(Morphrender, AMissingGoldenSaysHowToMakeItAndAcceptMakesIt) {
   EXPECT_THAT(output, HasSubstr("PASS: mean error 0.00000, max error 0.00000, 0 of 4096 pixels"));
   EXPECT_EQ(run(head + "--compare '" + golden + "'", &output), 1) << output;  // the base is not the jaw
   // Within a loose failure but past a tight warning: a pass (exit 0) that says so.
-  EXPECT_EQ(run(head + "--compare '" + golden + "' --fail-threshold 1 --warn-threshold 0.01", &output), 0) << output;
+  const std::string junit = (dir.path() / "junit.xml").string();
+  EXPECT_EQ(run(head + "--compare '" + golden + "' --fail-threshold 1 --warn-threshold 0.01 --junit '" + junit + "'", &output), 0)
+      << output;
   EXPECT_THAT(output, HasSubstr("PASS with a WARNING"));
+  std::string xml = readText(junit);
+  EXPECT_THAT(xml, HasSubstr("<testsuites tests=\"1\" failures=\"0\""));
+  EXPECT_THAT(xml, HasSubstr("<testcase name=\"" + golden + "\" classname=\"morphrender.head\""));
+  EXPECT_THAT(xml, HasSubstr("<system-out>WARNING: PASS with a WARNING"));
+  // A failure: its message with the figures, and the report's images attached.
+  const std::string reportDir = (dir.path() / "report").string();
+  EXPECT_EQ(run(head + "--compare '" + golden + "' --report '" + reportDir + "' --junit '" + junit + "'", &output), 1) << output;
+  xml = readText(junit);
+  EXPECT_THAT(xml, HasSubstr("failures=\"1\""));
+  EXPECT_THAT(xml, HasSubstr("<failure message=\"FAIL: mean error"));
+  EXPECT_THAT(xml, HasSubstr("[[ATTACHMENT|" + reportDir + "/ah.diff.png]]"));
   EXPECT_EQ(run(head + "--compare '" + golden + "' --accept", &output), 0) << output;
   EXPECT_THAT(output, HasSubstr("ACCEPTED: wrote this render over the golden"));
   EXPECT_EQ(run(head + "--compare '" + golden + "'", &output), 0) << output;
@@ -77,8 +97,9 @@ TEST(Morphrender, AMissingGoldenSaysHowToMakeItAndAcceptMakesIt) {
            {"--compare g.png --threshold 2.5", "--threshold: the threshold is per channel on the 0..1 scale"},
            {"--compare g.png --threshold 0", "more than 0 and at most 1, not 0"},
            {"--compare g.png --fail-fraction 5", "--fail-fraction: the fail fraction is the share of pixels"},
-           {"--out x.png --report out", "--report and --accept go with --compare GOLDEN"},
+           {"--out x.png --report out", "--report, --accept and --junit go with --compare GOLDEN"},
            {"--out x.png --accept", "go with --compare GOLDEN"},
+           {"--out x.png --junit j.xml", "go with --compare GOLDEN"},
            {"--out x.png --threshold 0.01", "go with --compare GOLDEN"},
            {"--compare g.png --warn-threshold 0.5", "--warn-threshold: the warn threshold is 0 (no warnings)"},
            {"--compare g.png --warn-fraction -1", "--warn-fraction: the warn fraction is the share"}}) {

@@ -18,6 +18,7 @@
 #include <sparsemorph/sparsemorph.h>
 
 #include "cli_options.h"
+#include "golden_compare.h"
 #include "host_allocator.h"
 
 namespace {
@@ -33,6 +34,7 @@ struct Args {
   std::string mask;     // where it drew (8-bit grey)
   std::string compare;  // golden image
   std::string reportDir;
+  std::string junit;              // --junit FILE: the comparison as JUnit XML
   bool accept = false;            // --accept: the render becomes the golden where it fails or is missing
   bool compareOptionGiven = false;  // --threshold, --fail-fraction, --report or --accept: need --compare
   std::string method = "sparse";
@@ -53,7 +55,7 @@ void usage(FILE* to) {
       "                   [--time T [--animation NAME|INDEX]] [--epsilon E|P%]\n"
       "                   [--out IMAGE] [--depth DEPTH.exr] [--mask MASK.png]\n"
       "                   [--compare GOLDEN [--threshold T] [--fail-fraction F] [--warn-threshold W]\n"
-      "                    [--warn-fraction G] [--report DIR] [--accept]]\n"
+      "                    [--warn-fraction G] [--report DIR] [--accept] [--junit FILE]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
       "                   [--frame rest|pose] [--look-at NAME|X,Y,Z]\n"
@@ -64,7 +66,8 @@ void usage(FILE* to) {
       "from GOLDEN (T per channel on the 0..1 scale, 2.5/255 by default; F the share of pixels allowed\n"
       "past it, 0.002; --fail-threshold is --threshold) or GOLDEN is missing; it passes with a WARNING\n"
       "where more than G (0) of the pixels are past W (0: none). With --report DIR it writes <golden>.actual.png,\n"
-      "<golden>.expected.png and <golden>.diff.png there; --accept writes the render as GOLDEN instead.\n"
+      "<golden>.expected.png and <golden>.diff.png there; --accept writes the render as GOLDEN instead;\n"
+      "--junit FILE writes the comparison as JUnit XML (a testcase named by GOLDEN) for CI.\n"
       "--depth writes the distance along the view axis of each pixel's nearest surface (0 where nothing was\n"
       "drawn; one float channel, .exr or .tif); --mask writes 255 where something was drawn, 0 elsewhere.\n"
       "--contact-sheet renders one labelled tile per target at weight 1, plus the base; --size is the tile\n"
@@ -91,6 +94,9 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
     args.exportObj = list.value(a, "a file");
   } else if (a == "--info") {
     args.info = true;
+  } else if (a == "--junit") {
+    args.junit = list.value(a, "a file");
+    args.compareOptionGiven = true;
   } else if (a == "--out" || a == "--compare" || a == "--report" || a == "--method" || a == "--contact-sheet" ||
              a == "--depth" || a == "--mask") {
     (a == "--out" ? args.out : a == "--compare" ? args.compare : a == "--report" ? args.reportDir
@@ -191,55 +197,9 @@ void parse(int argc, char** argv, Args& args) {
   }
   if (!args.pose.animation.empty() && !args.pose.time) throw UsageError("--animation goes with --time");
   if ((args.compareOptionGiven || !args.reportDir.empty()) && args.compare.empty()) {
-    throw UsageError("--threshold, --fail-fraction, --warn-threshold, --warn-fraction, --report and --accept go with "
-                     "--compare GOLDEN");
+    throw UsageError("--threshold, --fail-fraction, --warn-threshold, --warn-fraction, --report, --accept and --junit go "
+                     "with --compare GOLDEN");
   }
-}
-
-// Compares with the golden image; 1 when they differ or it is missing. --accept writes the render
-// as the golden instead (then 0). Report images go to --report only: a directory nobody named is
-// never written to.
-int compareWithGolden(const sparsemorph::Image& image, const Args& args) {
-  using namespace sparsemorph;
-  const char* golden = args.compare.c_str();
-  if (!std::filesystem::exists(args.compare)) {
-    if (args.accept) {
-      saveImage(image, args.compare);
-      std::printf("compare %s: ACCEPTED: there was no golden; wrote this render as it\n", golden);
-      return 0;
-    }
-    std::printf("compare %s: MISSING: no golden at that path; create it from this render with --accept (or --out %s)\n",
-                golden, golden);
-    return 1;
-  }
-  const Image expected = loadImage(args.compare);
-  const CompareResult result = compareImages(image, expected, args.compareSettings);
-  std::printf("compare %s: %s\n", golden, result.summary.c_str());
-  if (result.pass) return 0;
-  if (args.accept) {
-    saveImage(image, args.compare);
-    std::printf("compare %s: ACCEPTED: wrote this render over the golden\n", golden);
-    return 0;
-  }
-  if (args.reportDir.empty()) {
-    std::printf("compare %s: give --report DIR to keep the render and a difference image, --accept to take it\n", golden);
-    return 1;
-  }
-  const std::filesystem::path dir(args.reportDir);
-  std::filesystem::create_directories(dir);
-  const std::string stem = std::filesystem::path(args.compare).stem().string();
-  std::string wrote;
-  const auto write = [&](const Image& what, const std::string& suffix) {
-    saveImage(what, dir / (stem + suffix));
-    wrote += (wrote.empty() ? "" : ", ") + (dir / (stem + suffix)).string();
-  };
-  write(image, ".actual.png");
-  write(expected, ".expected.png");
-  if (expected.width == image.width && expected.height == image.height) {
-    write(diffImage(image, expected, args.compareSettings), ".diff.png");
-  }
-  std::printf("compare %s: wrote %s\n", golden, wrote.c_str());
-  return 1;
 }
 
 // Skinned primitives are written skinned, in world space (glTF ignores a skinned mesh's node
@@ -310,7 +270,10 @@ int run(const Args& args) {
     if (!args.out.empty()) saveImage(image, args.out), wrote("image", args.out);
     if (!args.depth.empty()) saveDepthImage(depth, image.width, image.height, args.depth), wrote("depth", args.depth);
     if (!args.mask.empty()) saveMaskImage(depth, image.width, image.height, args.mask), wrote("mask", args.mask);
-    if (!args.compare.empty()) status = compareWithGolden(image, args);
+    if (!args.compare.empty()) {
+      status = checkAgainstGolden(image, {args.compare, args.reportDir, args.junit, args.asset, args.accept,
+                                          args.compareSettings});
+    }
   }
   if (context.validationEnabled() && context.validationErrors() + context.validationWarnings() > 0) {
     std::fprintf(stderr, "morphrender: the validation layer reported %u errors and %u warnings\n",

@@ -1,0 +1,120 @@
+#include "golden_compare.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+namespace {
+
+using namespace sparsemorph;
+
+std::string xmlEscaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+struct Outcome {
+  int status = 0;
+  std::string failure;  // a failure's message ("" passed)
+  std::string note;     // a warning or an accept, for the test case's output
+  std::vector<std::string> files;  // the report's images
+};
+
+// One <testcase> named by the golden, in the form GitLab, Jenkins and GitHub's reporters read
+// (the images as Jenkins' [[ATTACHMENT|path]] lines). Written beside and renamed.
+void writeJunit(const GoldenCheck& check, const Outcome& o) {
+  std::string out = "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<testsuites tests=\"1\" failures=\"" +
+                    std::to_string(o.failure.empty() ? 0 : 1) + "\" errors=\"0\">\n  <testsuite name=\"morphrender --compare\" tests=\"1\" failures=\"" +
+                    std::to_string(o.failure.empty() ? 0 : 1) + "\" errors=\"0\" skipped=\"0\">\n    <testcase name=\"" +
+                    xmlEscaped(check.golden) + "\" classname=\"morphrender." +
+                    xmlEscaped(std::filesystem::path(check.asset).stem().string()) + "\" time=\"0\">\n";
+  if (!o.failure.empty()) {
+    out += "      <failure message=\"" + xmlEscaped(o.failure) + "\">" + xmlEscaped(o.failure) + "</failure>\n";
+  }
+  std::string lines;
+  if (!o.note.empty()) lines = "WARNING: " + o.note;
+  for (const std::string& f : o.files) {
+    if (!lines.empty()) lines += '\n';
+    lines += "[[ATTACHMENT|" + f + "]]";
+  }
+  if (!lines.empty()) out += "      <system-out>" + xmlEscaped(lines) + "</system-out>\n";
+  out += "    </testcase>\n  </testsuite>\n</testsuites>\n";
+  const std::string partial = check.junit + ".partial";
+  std::ofstream(partial) << out;
+  std::error_code ec;
+  std::filesystem::rename(partial, check.junit, ec);
+  if (ec) throw Error(check.junit + ": cannot write the JUnit file (" + ec.message() + ")");
+}
+
+Outcome compared(const Image& image, const GoldenCheck& check) {
+  const char* golden = check.golden.c_str();
+  Outcome o;
+  if (!std::filesystem::exists(check.golden)) {
+    if (check.accept) {
+      saveImage(image, check.golden);
+      o.note = "ACCEPTED: there was no golden; wrote this render as it";
+      std::printf("compare %s: %s\n", golden, o.note.c_str());
+      return o;
+    }
+    o.failure = "MISSING: no golden at that path; create it from this render with --accept (or --out " + check.golden + ")";
+    std::printf("compare %s: %s\n", golden, o.failure.c_str());
+    o.status = 1;
+    return o;
+  }
+  const Image expected = loadImage(check.golden);
+  const CompareResult result = compareImages(image, expected, check.settings);
+  std::printf("compare %s: %s\n", golden, result.summary.c_str());
+  if (result.pass) {
+    if (result.warning) o.note = result.summary;
+    return o;
+  }
+  if (check.accept) {
+    saveImage(image, check.golden);
+    o.note = "ACCEPTED: wrote this render over the golden (" + result.summary + ")";
+    std::printf("compare %s: ACCEPTED: wrote this render over the golden\n", golden);
+    return o;
+  }
+  o.status = 1;
+  o.failure = result.summary;
+  if (check.reportDir.empty()) {
+    std::printf("compare %s: give --report DIR to keep the render and a difference image, --accept to take it\n", golden);
+    return o;
+  }
+  const std::filesystem::path dir(check.reportDir);
+  std::filesystem::create_directories(dir);
+  const std::string stem = std::filesystem::path(check.golden).stem().string();
+  const auto write = [&](const Image& what, const std::string& suffix) {
+    saveImage(what, dir / (stem + suffix));
+    o.files.push_back(std::filesystem::absolute(dir / (stem + suffix)).string());
+  };
+  write(image, ".actual.png");
+  write(expected, ".expected.png");
+  if (expected.width == image.width && expected.height == image.height) {
+    write(diffImage(image, expected, check.settings), ".diff.png");
+  }
+  std::string wrote;
+  for (const std::string& f : o.files) {
+    if (!wrote.empty()) wrote += ", ";
+    wrote += f;
+  }
+  std::printf("compare %s: wrote %s\n", golden, wrote.c_str());
+  return o;
+}
+
+}  // namespace
+
+int checkAgainstGolden(const Image& image, const GoldenCheck& check) {
+  const Outcome o = compared(image, check);
+  if (!check.junit.empty()) writeJunit(check, o);
+  return o.status;
+}
