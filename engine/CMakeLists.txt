@@ -97,6 +97,7 @@ endif()
 if(SPARSEMORPH_BUILD_TOOLS)
 add_library(sparsemorph_tools
   src/tools/asset_summary.cpp
+  src/tools/compare_report.cpp
   src/tools/contact_sheet.cpp)
 target_link_libraries(sparsemorph_tools
   PUBLIC sparsemorph_assets

@@ -25,6 +25,7 @@ std::string xmlEscaped(const std::string& text) {
 
 struct Outcome {
   int status = 0;
+  CompareReportRow row;  // for the report page
   std::string failure;  // a failure's message ("" passed)
   std::string note;     // a warning or an accept, for the test case's output
   std::vector<std::string> files;  // the report's images
@@ -56,30 +57,70 @@ void writeJunit(const GoldenCheck& check, const Outcome& o) {
   if (ec) throw Error(check.junit + ": cannot write the JUnit file (" + ec.message() + ")");
 }
 
+// The report's images: actual, and with a golden expected and difference (when sizes agree).
+void writeImages(const Image& image, const Image* expected, const GoldenCheck& check, Outcome& o) {
+  const std::filesystem::path dir(check.reportDir);
+  std::filesystem::create_directories(dir);
+  const std::string stem = std::filesystem::path(check.golden).stem().string();
+  const auto write = [&](const Image& what, const std::string& suffix, std::filesystem::path& shown) {
+    shown = std::filesystem::absolute(dir / (stem + suffix));
+    saveImage(what, shown);
+    o.files.push_back(shown.string());
+  };
+  write(image, ".actual.png", o.row.actual);
+  if (expected) write(*expected, ".expected.png", o.row.expected);
+  if (expected && expected->width == image.width && expected->height == image.height) {
+    write(diffImage(image, *expected, check.settings), ".diff.png", o.row.diff);
+  }
+  std::string wrote;
+  for (const std::string& f : o.files) {
+    if (!wrote.empty()) wrote += ", ";
+    wrote += f;
+  }
+  std::printf("compare %s: wrote %s\n", check.golden.c_str(), wrote.c_str());
+}
+
 Outcome compared(const Image& image, const GoldenCheck& check) {
   const char* golden = check.golden.c_str();
   Outcome o;
+  o.row.name = check.golden;
+  o.row.asset = check.asset;
+  o.row.pose = check.pose;
+  o.row.method = check.method;
+  o.row.threshold = check.settings.threshold;
   if (!std::filesystem::exists(check.golden)) {
     if (check.accept) {
       saveImage(image, check.golden);
-      o.note = "ACCEPTED: there was no golden; wrote this render as it";
+      o.row.outcome = "accepted";
+      o.note = o.row.summary = "ACCEPTED: there was no golden; wrote this render as it";
       std::printf("compare %s: %s\n", golden, o.note.c_str());
       return o;
     }
     o.failure = "MISSING: no golden at that path; create it from this render with --accept (or --out " + check.golden + ")";
     std::printf("compare %s: %s\n", golden, o.failure.c_str());
     o.status = 1;
+    o.row.outcome = "missing";
+    o.row.summary = o.failure;
+    if (!check.reportDir.empty()) writeImages(image, nullptr, check, o);
     return o;
   }
   const Image expected = loadImage(check.golden);
   const CompareResult result = compareImages(image, expected, check.settings);
   std::printf("compare %s: %s\n", golden, result.summary.c_str());
+  o.row.summary = result.summary;
+  o.row.meanError = result.meanError;
+  o.row.maxError = result.maxError;
+  o.row.failingPixels = result.failingPixels;
+  o.row.pixels = result.pixels;
+  o.row.outcome = !result.pass ? "failed" : result.warning ? "warning" : "passed";
+  o.row.thumbnail = check.golden;
   if (result.pass) {
     if (result.warning) o.note = result.summary;
     return o;
   }
   if (check.accept) {
     saveImage(image, check.golden);
+    o.row.outcome = "accepted";
     o.note = "ACCEPTED: wrote this render over the golden (" + result.summary + ")";
     std::printf("compare %s: ACCEPTED: wrote this render over the golden\n", golden);
     return o;
@@ -90,24 +131,7 @@ Outcome compared(const Image& image, const GoldenCheck& check) {
     std::printf("compare %s: give --report DIR to keep the render and a difference image, --accept to take it\n", golden);
     return o;
   }
-  const std::filesystem::path dir(check.reportDir);
-  std::filesystem::create_directories(dir);
-  const std::string stem = std::filesystem::path(check.golden).stem().string();
-  const auto write = [&](const Image& what, const std::string& suffix) {
-    saveImage(what, dir / (stem + suffix));
-    o.files.push_back(std::filesystem::absolute(dir / (stem + suffix)).string());
-  };
-  write(image, ".actual.png");
-  write(expected, ".expected.png");
-  if (expected.width == image.width && expected.height == image.height) {
-    write(diffImage(image, expected, check.settings), ".diff.png");
-  }
-  std::string wrote;
-  for (const std::string& f : o.files) {
-    if (!wrote.empty()) wrote += ", ";
-    wrote += f;
-  }
-  std::printf("compare %s: wrote %s\n", golden, wrote.c_str());
+  writeImages(image, &expected, check, o);
   return o;
 }
 
@@ -116,5 +140,13 @@ Outcome compared(const Image& image, const GoldenCheck& check) {
 int checkAgainstGolden(const Image& image, const GoldenCheck& check) {
   const Outcome o = compared(image, check);
   if (!check.junit.empty()) writeJunit(check, o);
+  if (!check.reportDir.empty()) {  // the page, whatever the outcome: what --report DIR is looked at in
+    const std::filesystem::path page =
+        std::filesystem::path(check.reportDir) / (std::filesystem::path(check.golden).stem().string() + ".html");
+    std::filesystem::create_directories(check.reportDir);
+    const CompareReportRow rows[] = {o.row};
+    writeCompareReport("morphrender --compare " + check.golden, rows, page);
+    std::printf("compare %s: the report page is %s\n", check.golden.c_str(), page.c_str());
+  }
   return o.status;
 }

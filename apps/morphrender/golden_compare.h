@@ -9,7 +9,9 @@ struct GoldenCheck {
   std::string golden;     // the golden image's path
   std::string reportDir;  // --report: where a failure's images go ("" none)
   std::string junit;      // --junit: where the JUnit XML goes ("" none)
-  std::string asset;      // for the test case's class name
+  std::string asset;      // for the test case's class name and the report page
+  std::string pose;       // what was drawn, for the report page
+  std::string method;
   bool accept = false;    // --accept: a missing or failing golden becomes the render
   sparsemorph::CompareSettings settings;
 };

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -202,6 +203,18 @@ void parse(int argc, char** argv, Args& args) {
   }
 }
 
+// What was drawn, for the report page: the weights and time asked for, and the camera.
+std::string describePose(const Args& args) {
+  std::ostringstream out;
+  for (const auto& [name, w] : args.pose.namedWeights) out << name << "=" << w << " ";
+  for (const auto& [index, w] : args.pose.indexedWeights) out << "#" << index << "=" << w << " ";
+  if (args.pose.time) out << "time " << *args.pose.time << (args.pose.animation.empty() ? "" : " of " + args.pose.animation) << " ";
+  const sparsemorph::Camera& c = args.render.camera;
+  out << "camera " << c.yawDegrees << "," << c.pitchDegrees << "," << c.distance << "," << c.fovDegrees << " "
+      << args.render.width << "x" << args.render.height;
+  return out.str();
+}
+
 // Skinned primitives are written skinned, in world space (glTF ignores a skinned mesh's node
 // transform); the others mesh-local, as they are stored.
 void exportObj(const sparsemorph::Context& context, const sparsemorph::MorphAsset& asset,
@@ -271,8 +284,8 @@ int run(const Args& args) {
     if (!args.depth.empty()) saveDepthImage(depth, image.width, image.height, args.depth), wrote("depth", args.depth);
     if (!args.mask.empty()) saveMaskImage(depth, image.width, image.height, args.mask), wrote("mask", args.mask);
     if (!args.compare.empty()) {
-      status = checkAgainstGolden(image, {args.compare, args.reportDir, args.junit, args.asset, args.accept,
-                                          args.compareSettings});
+      status = checkAgainstGolden(image, {args.compare, args.reportDir, args.junit, args.asset, describePose(args),
+                                          args.method, args.accept, args.compareSettings});
     }
   }
   if (context.validationEnabled() && context.validationErrors() + context.validationWarnings() > 0) {

@@ -50,6 +50,33 @@ py::dict asDict(const sm::CompareResult& r) {
   return out;
 }
 
+// rows: dicts with the report's keys (regress.py's entries, mapped there); paths as str.
+void writeReport(const std::string& title, const py::list& rows, const std::filesystem::path& file) {
+  std::vector<sm::CompareReportRow> out;
+  for (const py::handle item : rows) {
+    const py::dict d = py::reinterpret_borrow<py::dict>(item);
+    sm::CompareReportRow r;
+    const auto text = [&](const char* key) { return d.contains(key) ? py::str(d[key]).cast<std::string>() : std::string(); };
+    r.name = text("name");
+    r.asset = text("asset");
+    r.pose = text("pose");
+    r.method = text("method");
+    r.outcome = text("outcome");
+    r.summary = text("summary");
+    if (d.contains("mean_error")) r.meanError = d["mean_error"].cast<double>();
+    if (d.contains("max_error")) r.maxError = d["max_error"].cast<double>();
+    if (d.contains("failing_pixels")) r.failingPixels = d["failing_pixels"].cast<std::uint64_t>();
+    if (d.contains("pixels")) r.pixels = d["pixels"].cast<std::uint64_t>();
+    if (d.contains("threshold")) r.threshold = d["threshold"].cast<float>();
+    r.actual = text("actual");
+    r.expected = text("expected");
+    r.diff = text("diff");
+    r.thumbnail = text("thumbnail");
+    out.push_back(std::move(r));
+  }
+  asValueError([&] { sm::writeCompareReport(title, out, file); });
+}
+
 void bindComparison(py::module_& m) {
   py::class_<sm::CompareResult>(m, "Comparison",
                                 "compare()'s verdict, truthy when the image passed: morphrender --compare's rule "
@@ -99,6 +126,10 @@ PYBIND11_MODULE(_sparsemorph, m) {
         "image (uint8 (H, W, 4), as Rendered.image) against golden (a PNG path or such an array), by "
         "morphrender --compare's rule: a Comparison, truthy when it passed (a warning too: see .warning; "
         "warn_threshold 0 gives none)");
+  m.def("write_compare_report", &writeReport, py::arg("title"), py::arg("rows"), py::arg("file"),
+        "the regression report page (sparsemorph/tools/compare_report.h): rows of dicts with name, asset, "
+        "pose, method, outcome (passed, warning, failed, missing, accepted, error), summary, the figures and "
+        "the PNG paths actual, expected, diff, thumbnail");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

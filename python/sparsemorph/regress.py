@@ -1,6 +1,6 @@
 """Image regression over many (asset, pose, golden) rows, fanned out on Dask:
 
-    python3 -m sparsemorph.regress MANIFEST --out DIR [--accept [--goldens DIR]] [--junit FILE]
+    python3 -m sparsemorph.regress MANIFEST --out DIR [--accept [--goldens DIR]] [--junit FILE] [--html]
         [--scheduler ADDRESS] [--workers N] [--quiet]
 
 MANIFEST: JSON lines, each {"asset": PATH, "golden": PNG, "weights": {NAME: W} (optional),
@@ -15,7 +15,8 @@ report.json (per row its figures and pose, and the counts) and, for each row tha
 (<row>.diff.png). A row whose golden is missing is its own outcome ("missing"). --accept writes
 each failing or missing row's render as its golden, only under --goldens (default: the manifest's
 folder; a path or link out of it is refused), and counts it "accepted": a rerun passes. --junit
-FILE writes JUnit XML, a testcase per row. Exit code 0 when every row passes (or was accepted), 1
+FILE writes JUnit XML, a testcase per row; --html writes DIR/report.html, one self-contained page
+(counts, failing rows with golden, actual, difference and a toggle, passing rows with thumbnails). Exit code 0 when every row passes (or was accepted), 1
 when one fails, is missing or cannot be rendered, 2 for bad usage.
 """
 import argparse
@@ -154,6 +155,7 @@ def check_rows(rows, out, accept_root=None):
                                              warn_threshold=row.get("warn_threshold", 0.0),
                                              warn_fraction=row.get("warn_fraction", 0.0))
                 entry.update(result.as_dict())
+                entry["threshold"] = row.get("threshold", 2.5 / 255.0)
             if not entry["passed"] and accept_root is not None:
                 if not _inside(row["golden"], accept_root):
                     raise ValueError(f"{row['golden']}: outside {accept_root}: --accept writes goldens only under it")
@@ -193,9 +195,9 @@ def renderer_golden(path, shape):
     return golden if golden.shape == shape else None
 
 
-def run(manifest, out, *, client=None, workers=2, quiet=False, accept=False, goldens=None, junit=None):
+def run(manifest, out, *, client=None, workers=2, quiet=False, accept=False, goldens=None, junit=None, html=None):
     """Checks every row of `manifest` (a path or a list of rows) on `client` or a local cluster;
-    writes out/report.json (and `junit`, JUnit XML) and returns it. accept: a failing or missing
+    writes out/report.json (and `junit`, JUnit XML; `html`, the report page) and returns it. accept: a failing or missing
     golden is replaced by the render, only under `goldens` (default: the manifest's folder, or the
     current one for a list of rows)."""
     import distributed
@@ -242,7 +244,42 @@ def run(manifest, out, *, client=None, workers=2, quiet=False, accept=False, gol
     if junit:
         write_junit(junit, "sparsemorph.regress", [_junit_case(e, out, root) for e in entries],
                     time.monotonic() - start)
+    if html:
+        import sparsemorph
+        sparsemorph.write_compare_report(f"sparsemorph.regress: {len(entries)} rows", [_page_row(e, out, root) for e in entries],
+                                         str(html))
     return report
+
+
+def _outcome(entry):
+    if "error" in entry:
+        return "error"
+    if entry.get("accepted"):
+        return "accepted"
+    if entry.get("missing"):
+        return "missing"
+    if entry.get("passed"):
+        return "warning" if entry.get("warning") else "passed"
+    return "failed"
+
+
+def _page_row(entry, out, root):
+    """A report entry as a row of the page (sparsemorph.write_compare_report)."""
+    golden = pathlib.Path(entry["golden"])
+    row = {"name": str(golden.relative_to(root.resolve())) if _inside(golden, root) else str(golden),
+           "asset": entry["asset"], "pose": json.dumps(entry["pose"]["weights"]) + "".join(
+               f", {k} {json.dumps(v)}" for k, v in entry["pose"].items() if k not in ("weights", "method")),
+           "method": entry["pose"]["method"], "outcome": _outcome(entry),
+           "summary": entry.get("error") or entry.get("summary", "")}
+    for key in ("mean_error", "max_error", "failing_pixels", "pixels", "threshold"):
+        if key in entry:
+            row[key] = entry[key]
+    for key in ("actual", "expected", "diff"):
+        if key in entry:
+            row[key] = str(pathlib.Path(out) / entry[key])
+    if row["outcome"] in ("passed", "warning") and golden.exists():
+        row["thumbnail"] = str(golden)
+    return row
 
 
 def _junit_case(entry, out, root):
@@ -274,6 +311,7 @@ def main(argv=None):
                    help="write each failing (or missing) row's render as its golden, under --goldens only")
     p.add_argument("--goldens", help="the folder --accept may write in (default: the manifest's)")
     p.add_argument("--junit", help="also write JUnit XML here (a testcase per row)")
+    p.add_argument("--html", action="store_true", help="also write DIR/report.html, the page to look at")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
     if a.goldens and not a.accept:
@@ -288,7 +326,8 @@ def main(argv=None):
             if client is None:
                 return 1
         report = run(rows, a.out, client=client, workers=a.workers or 2, quiet=a.quiet, accept=a.accept,
-                     goldens=a.goldens or pathlib.Path(a.manifest).parent, junit=a.junit)
+                     goldens=a.goldens or pathlib.Path(a.manifest).parent, junit=a.junit,
+                     html=pathlib.Path(a.out) / "report.html" if a.html else None)
     except (ValueError, FileNotFoundError) as e:
         print(f"regress: {e}", file=sys.stderr)
         return 2

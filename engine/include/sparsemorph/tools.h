@@ -4,4 +4,5 @@
 #include "sparsemorph/assets.h"
 
 #include "sparsemorph/tools/asset_summary.h"
+#include "sparsemorph/tools/compare_report.h"
 #include "sparsemorph/tools/contact_sheet.h"
