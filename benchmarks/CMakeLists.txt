@@ -2,7 +2,7 @@
 find_package(nlohmann_json REQUIRED)
 # Two runs compared (--compare): the statistics and the comparison, apart so that the unit tests
 # (tests/morphbench_compare_test.cpp) link them without a device.
-add_library(morphbench_compare STATIC morphbench/significance.cpp morphbench/compare_runs.cpp)
+add_library(morphbench_compare STATIC morphbench/significance.cpp morphbench/compare_runs.cpp morphbench/html_report.cpp)
 target_include_directories(morphbench_compare PUBLIC morphbench)
 target_link_libraries(morphbench_compare PUBLIC sparsemorph::core nlohmann_json::nlohmann_json)
 target_compile_options(morphbench_compare PRIVATE ${SPARSEMORPH_WARNINGS})

@@ -154,8 +154,12 @@ add_test(NAME morphdemo_exit_codes COMMAND bash -c
 if(TARGET sparsemorph_python)
   add_test(NAME python_tests COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set(_morphbench_for_python "")
+  if(TARGET morphbench)  # the benchmark page's browser test (test_report_pages.py)
+    set(_morphbench_for_python ";SPARSEMORPH_MORPHBENCH=$<TARGET_FILE:morphbench>")
+  endif()
   set_tests_properties(python_tests PROPERTIES TIMEOUT 900 LABELS gpu ENVIRONMENT
-    "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
+    "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples${_morphbench_for_python}")
   # `pip install --no-build-isolation ./python` into a venv, offline, and the installed package drawn.
   add_test(NAME python_pip_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_install_test.sh ${PROJECT_SOURCE_DIR}
                                            ${SPARSEMORPH_PYTHON_DIR})

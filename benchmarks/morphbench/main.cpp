@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -23,6 +24,7 @@
 
 #include "cli_options.h"
 #include "compare_runs.h"
+#include "html_report.h"
 #include "host_allocator.h"
 #include "measure.h"
 #include "report.h"
@@ -48,6 +50,7 @@ struct Args {
   std::uint32_t instances = 1;  // --instances N: every workload as a crowd of N
   std::string json;
   std::string csv;
+  std::string html;  // --html FILE: the run's page (with --compare, beside the base's)
   sm::ContextOptions context;
   bool listDevices = false;
   // --compare BASE.json [NEW.json]: two runs compared (one file: against this run).
@@ -84,7 +87,8 @@ void usage(std::FILE* out) {
       "                         copies out of step); the evaluator's shared data is uploaded once\n"
       "          --unbatched    sparse evaluates each part (instance, primitive) alone instead of all\n"
       "                         of them in one batch (one compaction, one accumulate dispatch)\n"
-      "Output:   a table on stdout; --json FILE, --csv FILE; --quiet drops the progress on stderr\n"
+      "Output:   a table on stdout; --json FILE, --csv FILE; --html FILE (a page of charts: cost per method,\n"
+      "          dense-attribute the baseline; with --compare, the base beside); --quiet drops the progress\n"
       "Auto:     each workload reports what --method auto picks and how close it came to the best;\n"
       "          --no-auto skips it (and the one-time calibration of the device's cost model)\n"
       "Device:   --device NAME|INDEX (default the fastest present, or SPARSEMORPH_DEVICE) --validation --list-devices\n"
@@ -265,8 +269,8 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
       throw UsageError(a + " takes " + what + ", not '" + v + "'");
     }
     (a == "--threads" ? args.run.cpuThreads : a == "--frames" ? args.run.frames : args.run.warmup) = n;
-  } else if (a == "--json" || a == "--csv") {
-    (a == "--json" ? args.json : args.csv) = list.value(a, "a file");
+  } else if (a == "--json" || a == "--csv" || a == "--html") {
+    (a == "--json" ? args.json : a == "--csv" ? args.csv : args.html) = list.value(a, "a file");
   } else if (a == "--quiet") {
     args.run.progress = false;
   } else if (a == "--no-auto") {
@@ -285,12 +289,23 @@ bool parseRunOption(const std::string& a, ArgumentList& list, Args& args) {
   return true;
 }
 
+// Two workloads of one name (two --procedural) become "name", "name #2", ...: the JSON, --compare
+// and the page tell workloads apart by name.
+void uniqueNames(std::vector<WorkloadArg>& workloads) {
+  std::map<std::string, int> seen;
+  for (WorkloadArg& w : workloads) {
+    const int n = ++seen[w.name];
+    if (n > 1) w.name += " #" + std::to_string(n);
+  }
+}
+
 // The defaults (every method; the bundled asset, animated) and the sweep's copies of the last workload.
 void finishArgs(Args& args) {
   if (args.run.methods.empty()) {
     for (const sm::MethodInfo& m : sm::morphMethods()) args.run.methods.emplace_back(m.name);
   }
   if (args.workloads.empty()) args.workloads.push_back(defaultHead(true));
+  uniqueNames(args.workloads);
   if (args.sweepKey.empty()) return;
   const WorkloadArg base = args.workloads.back();
   args.workloads.pop_back();
@@ -330,6 +345,11 @@ void parse(int argc, char** argv, Args& args) {
   finishArgs(args);
 }
 
+void writePage(const std::string& file, const std::string& page) {
+  std::ofstream(file) << page;
+  if (!std::ifstream(file)) throw sm::Error(file + ": cannot write the HTML file");
+}
+
 // The comparison printed (and written with --compare-json); 1 when it fails --fail-on-slower.
 int compared(const Args& args, const nlohmann::json& base, const nlohmann::json& next, const std::string& nextName) {
   const RunComparison c = compareRuns(base, args.compare[0], next, nextName, args.compareOptions);
@@ -338,6 +358,7 @@ int compared(const Args& args, const nlohmann::json& base, const nlohmann::json&
     std::ofstream(args.compareJson) << comparisonJson(c, args.compareOptions);
     if (!std::ifstream(args.compareJson)) throw sm::Error(args.compareJson + ": cannot write the JSON file");
   }
+  if (!args.html.empty()) writePage(args.html, benchmarkPage(next, &base, args.compareOptions.figure));
   if (c.failsGate) std::fprintf(stderr, "morphbench: a method got slower than --fail-on-slower allows\n");
   return c.failsGate ? 1 : 0;
 }
@@ -399,7 +420,9 @@ int run(const Args& args, const std::string& command) {
     status = 1;
   }
   if (status == 1) std::fprintf(stderr, "morphbench: a result fell outside the stated precision (see the table)\n");
-  if (base) status = std::max(status, compared(args, *base, nlohmann::json::parse(toJson(info, results)), "this run"));
+  const nlohmann::json thisRun = nlohmann::json::parse(toJson(info, results));
+  if (!args.html.empty() && !base) writePage(args.html, benchmarkPage(thisRun, nullptr, args.compareOptions.figure));
+  if (base) status = std::max(status, compared(args, *base, thisRun, "this run"));
   return status;
 }
 

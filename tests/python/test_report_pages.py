@@ -84,3 +84,33 @@ def test_morphrenders_report_page_opens_in_the_browser(tmp_path):
     assert 'data-failed="1"' in html and "jawOpen=1" in html
     check_self_contained(html)
     assert [attribute(s, "data-showing") for s in re.findall(r'<div class="stack"[^>]*>', html)] == ["actual"]
+
+
+def test_the_benchmark_page_charts_every_method_with_its_ratio_and_the_base_beside(tmp_path):
+    import os
+    morphbench = os.environ.get("SPARSEMORPH_MORPHBENCH", "")
+    if not morphbench:
+        pytest.skip("morphbench is not built (SPARSEMORPH_BUILD_BENCHMARKS=OFF)")
+    quick = ["--procedural", "vertices=1500,targets=8,density=0.2,active=3", "--procedural",
+             "vertices=800,targets=4,density=0.5,active=2", "--methods", "none,cpu,dense-attribute,sparse",
+             "--no-auto", "--quiet", "--frames", "8", "--warmup", "1", "--size", "32x32"]
+    run = lambda *a: subprocess.run([morphbench, *quick, *map(str, a)], capture_output=True, text=True, timeout=300)  # noqa: E731
+    r = run("--json", tmp_path / "base.json", "--html", tmp_path / "run.html")
+    assert r.returncode == 0, r.stdout + r.stderr
+    html = dom(tmp_path / "run.html", tmp_path)
+    check_self_contained(html)
+    charts = re.findall(r'<figure class="workload" data-workload="([^"]+)"', html)
+    assert len(charts) == 2 and len(re.findall(r"<svg", html)) == 2
+    bars = re.findall(r'<rect class="([^"]+)" data-method="([^"]+)"', html)
+    assert sorted(m for _, m in bars) == sorted(["cpu", "dense-attribute", "sparse"] * 2)
+    assert all("baseline" in c for c, m in bars if m == "dense-attribute")
+    assert len(re.findall(r"ms baseline</text>", html)) == 2
+    assert len(re.findall(r"ms, [0-9.]+x</text>", html)) == 4  # cpu and sparse, against dense-attribute
+    assert "AMD" in html or "model name" not in html  # the machine line (lscpu's model name)
+    # Against a base: its bars beside the new run's, marked.
+    r = run("--compare", tmp_path / "base.json", "--html", tmp_path / "compared.html")
+    assert r.returncode == 0, r.stdout + r.stderr
+    compared = dom(tmp_path / "compared.html", tmp_path)
+    assert len(re.findall(r'class="bar[^"]* base-run"', compared)) == 6
+    assert len(re.findall(r'class="bar[^"]* new-run"', compared)) == 6
+    assert "compared with" in compared
