@@ -181,6 +181,18 @@ foreach(profile vulkan-minimum nvidia-like amd-like intel-like mobile-like)
       "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_DEVICE_PROFILE=${profile};SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
   endif()
 endforeach()
+# docs/ci.md's run-time package list against what the tools and the module link.
+set(_runtime_binaries $<TARGET_FILE:morphrender>)
+if(TARGET morphbench)
+  list(APPEND _runtime_binaries $<TARGET_FILE:morphbench>)
+endif()
+if(TARGET sparsemorph_python)
+  list(APPEND _runtime_binaries $<TARGET_FILE:sparsemorph_python>)
+endif()
+if(NOT SPARSEMORPH_SANITIZE)  # an instrumented binary links the sanitizers' runtimes too
+  add_test(NAME runtime_packages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runtime_packages_test.sh ${PROJECT_SOURCE_DIR}
+                                         ${_runtime_binaries})
+endif()
 # The README a newcomer reads: short, its example the file the install test builds, links that resolve.
 add_test(NAME readme_and_docs COMMAND ${SPARSEMORPH_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.py ${PROJECT_SOURCE_DIR})
 # No source file over 500 lines, no function over 80 (docs/ARCHITECTURE.md, "Size").

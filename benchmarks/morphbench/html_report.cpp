@@ -69,7 +69,7 @@ void chart(std::ostream& out, const std::string& workload, std::vector<Bar> bars
   const double height = kTop + kRow * double(bars.size()) + 24.0;
   out << "<figure class=\"workload\" data-workload=\"" << escaped(workload) << "\"><figcaption>" << escaped(workload)
       << ": " << figure << " cost per frame, ms (bar: median of the rounds; line: 10th to 90th percentile)</figcaption>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kLabel + kWidth + 90 << "\" height=\"" << height
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kLabel + kWidth + 170 << "\" height=\"" << height
       << "\" role=\"img\">\n";
   for (std::size_t i = 0; i < bars.size(); ++i) {
     const Bar& b = bars[i];
@@ -91,7 +91,8 @@ void chart(std::ostream& out, const std::string& workload, std::vector<Bar> bars
     } else if (baseline > 0.0 && b.median > 0.0 && !b.base) {
       label += ", " + number(baseline / b.median, "%.2f") + "x";
     }
-    out << "<text class=\"value\" x=\"" << number(kLabel + w + 6, "%.1f") << "\" y=\"" << y + 14 << "\">" << label
+    const double end = std::max(w, kWidth * std::max(b.high, 0.0) / scale);  // past the bar and its line
+    out << "<text class=\"value\" x=\"" << number(kLabel + end + 6, "%.1f") << "\" y=\"" << y + 14 << "\">" << label
         << "</text>\n";
   }
   out << "</svg></figure>\n";

@@ -60,7 +60,8 @@ std::string image(const std::filesystem::path& path, const char* role, std::uint
 constexpr const char* kStyle = R"(
 body { font: 14px/1.4 sans-serif; margin: 1.5em; color: #222; }
 #counts span { margin-right: 1.2em; font-weight: bold; }
-.failed, .missing, .error { color: #b00020; } .warning, .accepted { color: #9a6700; } .passed { color: #116329; }
+span.failed, span.missing, span.error { color: #b00020; } span.warning, span.accepted { color: #9a6700; }
+span.passed { color: #116329; }
 article { border-top: 1px solid #ccc; padding: 0.8em 0; }
 article h2 { font-size: 15px; margin: 0 0 0.3em; }
 dl { display: grid; grid-template-columns: max-content auto; gap: 0 1em; margin: 0.3em 0; }
