@@ -94,6 +94,21 @@ TEST(CompareRuns, SaysFasterSlowerNoChangeAndFreeAndGatesOnSlower) {
   EXPECT_EQ(by.at("dense-attribute")->verdict, "faster");
   EXPECT_EQ(by.at("none-like")->verdict, "free");
   EXPECT_THAT(c.unmatched, ::testing::ElementsAre("head / only-base"));
+  // From a cost at or below 0 (a tiny workload under the floor's noise) there is no per cent, and
+  // a significant slow-down from it fails any gate.
+  std::vector<double> nothing, something;
+  for (int i = 0; i < 30; ++i) {
+    nothing.push_back(0.01 * ((i * 7) % 10) - 0.05);
+    something.push_back(1.0 + 0.01 * (i % 5));
+  }
+  CompareOptions gate;
+  gate.failOnSlowerPercent = 1000.0;
+  const RunComparison fromNothing =
+      compareRuns(run("llvmpipe", {{"sparse", nothing}}), "a", run("llvmpipe", {{"sparse", something}}), "b", gate);
+  ASSERT_EQ(fromNothing.rows.size(), 1u);
+  EXPECT_FALSE(fromNothing.rows[0].change.has_value());
+  EXPECT_EQ(fromNothing.rows[0].verdict, "slower");
+  EXPECT_TRUE(fromNothing.failsGate);
   EXPECT_FALSE(c.failsGate);  // +25% is within the 30% allowed
   options.failOnSlowerPercent = 20.0;
   c = compareRuns(a, "a.json", b, "b.json", options);

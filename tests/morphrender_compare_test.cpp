@@ -41,11 +41,11 @@ TEST(Morphrender, CompareFailureWritesActualAndDiffAndExitsOne) {
                               " --report '" + report.path().string() + "'";
   EXPECT_EQ(run(command, &output), 1) << output;
   EXPECT_THAT(output, HasSubstr("FAIL"));
-  EXPECT_TRUE(std::filesystem::exists(report.path() / "head_base.actual.png"));
-  EXPECT_TRUE(std::filesystem::exists(report.path() / "head_base.diff.png"));
+  EXPECT_TRUE(std::filesystem::exists(report.path() / "tests_golden_head_base.actual.png"));
+  EXPECT_TRUE(std::filesystem::exists(report.path() / "tests_golden_head_base.diff.png"));
   // The expected image beside them, as the golden's pixels.
-  ASSERT_TRUE(std::filesystem::exists(report.path() / "head_base.expected.png"));
-  EXPECT_TRUE(compareImages(loadImage(report.path() / "head_base.expected.png"), loadImage(kRoot / "tests/golden/head_base.png"),
+  ASSERT_TRUE(std::filesystem::exists(report.path() / "tests_golden_head_base.expected.png"));
+  EXPECT_TRUE(compareImages(loadImage(report.path() / "tests_golden_head_base.expected.png"), loadImage(kRoot / "tests/golden/head_base.png"),
                             {.threshold = 1e-6f, .failFraction = 0.0}).pass);
   // Without --report nothing is written: not into the current directory, nor anywhere else.
   TempDir cwd;
@@ -89,7 +89,14 @@ TEST(Morphrender, AMissingGoldenSaysHowToMakeItAndAcceptMakesIt) {
   xml = readText(junit);
   EXPECT_THAT(xml, HasSubstr("failures=\"1\""));
   EXPECT_THAT(xml, HasSubstr("<failure message=\"FAIL: mean error"));
-  EXPECT_THAT(xml, HasSubstr("[[ATTACHMENT|" + reportDir + "/ah.diff.png]]"));
+  EXPECT_THAT(xml, ::testing::ContainsRegex("\\[\\[ATTACHMENT\\|" + reportDir + "/[^]]*_faces_ah.diff.png\\]\\]"));
+  // Named by the golden's path: another folder's ah.png has report files of its own.
+  std::filesystem::create_directories(dir.path() / "other");
+  std::filesystem::copy_file(golden, dir.path() / "other" / "ah.png");
+  EXPECT_EQ(run("cd '" + dir.path().string() + "' && " + head + "--compare other/ah.png --report '" +
+                reportDir + "'", &output), 1) << output;
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(reportDir) / "other_ah.diff.png"));
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(reportDir) / "other_ah.html"));
   EXPECT_EQ(run(head + "--compare '" + golden + "' --accept", &output), 0) << output;
   EXPECT_THAT(output, HasSubstr("ACCEPTED: wrote this render over the golden"));
   EXPECT_EQ(run(head + "--compare '" + golden + "'", &output), 0) << output;

@@ -23,6 +23,20 @@ std::string xmlEscaped(const std::string& text) {
   return out;
 }
 
+// The report files' common name: the golden's path as given, without its extension, each folder
+// joined by '_' ("faces/a/ah.png": faces_a_ah): goldens of one name in two folders never share a
+// report file.
+std::string reportName(const std::string& golden) {
+  std::string name;
+  for (const auto& part : std::filesystem::path(golden).replace_extension().relative_path()) {
+    const std::string p = part.string();
+    if (p.empty() || p == ".") continue;
+    if (!name.empty()) name += '_';
+    name += p == ".." ? "up" : p;
+  }
+  return name.empty() ? "golden" : name;
+}
+
 struct Outcome {
   int status = 0;
   CompareReportRow row;  // for the report page
@@ -61,7 +75,7 @@ void writeJunit(const GoldenCheck& check, const Outcome& o) {
 void writeImages(const Image& image, const Image* expected, const GoldenCheck& check, Outcome& o) {
   const std::filesystem::path dir(check.reportDir);
   std::filesystem::create_directories(dir);
-  const std::string stem = std::filesystem::path(check.golden).stem().string();
+  const std::string stem = reportName(check.golden);
   const auto write = [&](const Image& what, const std::string& suffix, std::filesystem::path& shown) {
     shown = std::filesystem::absolute(dir / (stem + suffix));
     saveImage(what, shown);
@@ -142,7 +156,7 @@ int checkAgainstGolden(const Image& image, const GoldenCheck& check) {
   if (!check.junit.empty()) writeJunit(check, o);
   if (!check.reportDir.empty()) {  // the page, whatever the outcome: what --report DIR is looked at in
     const std::filesystem::path page =
-        std::filesystem::path(check.reportDir) / (std::filesystem::path(check.golden).stem().string() + ".html");
+        std::filesystem::path(check.reportDir) / (reportName(check.golden) + ".html");
     std::filesystem::create_directories(check.reportDir);
     const CompareReportRow rows[] = {o.row};
     writeCompareReport("morphrender --compare " + check.golden, rows, page);

@@ -81,8 +81,10 @@ RunComparison compareRuns(const nlohmann::json& base, const std::string& baseNam
                    std::nullopt, mannWhitneyU(other->second, samples), "", false};
     if (c.baseMs > 0.0 && c.nextMs > 0.0) c.change = medianChange(samples, other->second, options.confidence);
     c.verdict = verdictOf(c, options.alpha);
-    c.failsGate = options.failOnSlowerPercent && c.verdict == "slower" && c.change &&
-                  c.change->percent > *options.failOnSlowerPercent;
+    // A base cost at or below 0 (the floor's noise on a tiny workload) has no per cent: a
+    // significant slow-down from it is past any gate.
+    c.failsGate = options.failOnSlowerPercent && c.verdict == "slower" &&
+                  (!c.change || c.change->percent > *options.failOnSlowerPercent);
     out.failsGate = out.failsGate || c.failsGate;
     out.rows.push_back(std::move(c));
   }

@@ -37,6 +37,23 @@ sm::CompareResult compare(const py::object& image, const py::object& golden, flo
   return asValueError([&] { return sm::compareImages(a, b, {threshold, failFraction, warnThreshold, warnFraction}); });
 }
 
+// morphrender --report's difference image (the library's diffImage: |actual - golden| per channel
+// on the 8-bit scale, the threshold mid-grey, alpha opaque) as uint8 (H, W, 4).
+py::array_t<std::uint8_t> difference(const py::object& image, const py::object& golden, float threshold) {
+  const sm::Image a = fromBytes(image, "difference: image"), b = fromBytes(golden, "difference: golden");
+  sm::CompareSettings settings;
+  settings.threshold = threshold;
+  asValueError([&] { sm::checkCompareSettings(settings); });
+  const sm::Image d = sm::diffImage(a, b, settings);
+  py::array_t<std::uint8_t> out({py::ssize_t(d.height), py::ssize_t(d.width), py::ssize_t(4)});
+  std::uint8_t* bytes = out.mutable_data();
+  for (std::size_t i = 0; i < d.rgba.size(); ++i) {
+    const float encoded = i % 4 == 3 ? d.rgba[i] : sm::encodeSrgb(d.rgba[i]);
+    bytes[i] = static_cast<std::uint8_t>(std::lround(std::clamp(encoded, 0.0f, 1.0f) * 255.0f));
+  }
+  return out;
+}
+
 py::dict asDict(const sm::CompareResult& r) {
   py::dict out;
   out["passed"] = r.pass;
@@ -126,6 +143,10 @@ PYBIND11_MODULE(_sparsemorph, m) {
         "image (uint8 (H, W, 4), as Rendered.image) against golden (a PNG path or such an array), by "
         "morphrender --compare's rule: a Comparison, truthy when it passed (a warning too: see .warning; "
         "warn_threshold 0 gives none)");
+  m.def("difference", &difference, py::arg("image"), py::arg("golden"), py::kw_only(),
+        py::arg("threshold") = 2.5f / 255.0f,
+        "morphrender --report's difference image of two uint8 (H, W, 4) arrays: per channel |image - golden| "
+        "on the 8-bit scale with the threshold at mid-grey, alpha opaque; uint8 (H, W, 4)");
   m.def("write_compare_report", &writeReport, py::arg("title"), py::arg("rows"), py::arg("file"),
         "the regression report page (sparsemorph/tools/compare_report.h): rows of dicts with name, asset, "
         "pose, method, outcome (passed, warning, failed, missing, accepted, error), summary, the figures and "

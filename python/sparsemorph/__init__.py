@@ -16,9 +16,9 @@ GPU objects at the block's end. `write_png` / `read_png` write and read the 8-bi
 write.
 """
 from ._sparsemorph import (DEFAULT_CAMERA, METHODS, Asset, Comparison, Device, Rendered, Renderer, __version__, compare,
-                           load, write_compare_report)
+                           difference, load, write_compare_report)
 from .conventions import ARKIT_NAMES, MEDIAPIPE_NAMES, read_audio2face_csv, weights_from
 from .png import read_png, write_png
 
 __all__ = ["DEFAULT_CAMERA", "METHODS", "__version__", "Asset", "Comparison", "Device", "Rendered", "Renderer", "compare",
-           "load", "write_compare_report", "weights_from", "read_audio2face_csv", "ARKIT_NAMES", "MEDIAPIPE_NAMES", "read_png", "write_png"]
+           "difference", "load", "write_compare_report", "weights_from", "read_audio2face_csv", "ARKIT_NAMES", "MEDIAPIPE_NAMES", "read_png", "write_png"]

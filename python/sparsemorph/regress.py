@@ -29,7 +29,6 @@ import struct
 import time
 import zlib
 
-import numpy as np
 
 from .dataset import _at_least_one, _positive_seconds, _renderer, connect
 from .junit import write_junit
@@ -162,17 +161,19 @@ def check_rows(rows, out, accept_root=None):
                 write_png(row["golden"], image)
                 entry["accepted"] = True
             elif not entry["passed"]:
-                _write_report_images(pathlib.Path(out), index, image, row["golden"], entry)
+                _write_report_images(pathlib.Path(out), index, image, row["golden"], entry,
+                                     row.get("threshold", 2.5 / 255.0))
         except (ValueError, TypeError, RuntimeError, FileNotFoundError) as e:
             entry["error"] = str(e)
         entries.append(entry)
     return entries
 
 
-def _write_report_images(out, index, image, golden_path, entry):
+def _write_report_images(out, index, image, golden_path, entry, threshold):
     """<row>.actual.png, and where the golden is an RGBA PNG of the render's size <row>.expected.png
-    and <row>.diff.png (|actual - expected| x 4 per channel, alpha opaque). Named by the row, so
-    two goldens of one name never share a file."""
+    and <row>.diff.png (morphrender --report's: per channel |actual - expected| with the threshold at
+    mid-grey, alpha opaque). Named by the row, so two goldens of one name never share a file."""
+    import sparsemorph
     entry["actual"] = f"{index:06d}.actual.png"
     write_png(out / entry["actual"], image)
     golden = renderer_golden(golden_path, image.shape) if pathlib.Path(golden_path).exists() else None
@@ -180,8 +181,7 @@ def _write_report_images(out, index, image, golden_path, entry):
         return
     entry["expected"] = f"{index:06d}.expected.png"
     write_png(out / entry["expected"], golden)
-    diff = np.clip(np.abs(image.astype(np.int16) - golden.astype(np.int16)) * 4, 0, 255).astype(np.uint8)
-    diff[..., 3] = 255
+    diff = sparsemorph.difference(image, golden, threshold=threshold)
     entry["diff"] = f"{index:06d}.diff.png"
     write_png(out / entry["diff"], diff)
 

@@ -80,7 +80,9 @@ def test_morphrenders_report_page_opens_in_the_browser(tmp_path):
     code, output = morphrender(HEAD, "--size", "48x40", "--weight", "jawOpen=1", "--compare", tmp_path / "base.png",
                                "--report", tmp_path / "report")
     assert code == 1 and "the report page is" in output, output
-    html = dom(tmp_path / "report" / "base.html", tmp_path, "#show=actual")
+    pages = list((tmp_path / "report").glob("*_base.html"))  # named by the golden's path
+    assert len(pages) == 1, pages
+    html = dom(pages[0], tmp_path, "#show=actual")
     assert 'data-failed="1"' in html and "jawOpen=1" in html
     check_self_contained(html)
     assert [attribute(s, "data-showing") for s in re.findall(r'<div class="stack"[^>]*>', html)] == ["actual"]
@@ -105,7 +107,10 @@ def test_the_benchmark_page_charts_every_method_with_its_ratio_and_the_base_besi
     assert sorted(m for _, m in bars) == sorted(["cpu", "dense-attribute", "sparse"] * 2)
     assert all("baseline" in c for c, m in bars if m == "dense-attribute")
     assert len(re.findall(r"ms baseline</text>", html)) == 2
-    assert len(re.findall(r"ms, [0-9.]+x</text>", html)) == 4  # cpu and sparse, against dense-attribute
+    # cpu and sparse carry their ratio to dense-attribute (where their median cost is above 0: on
+    # so small a workload a method can cost less than the floor's noise).
+    values = re.findall(r'<text class="value"[^>]*>(-?[0-9.]+) ms(, [0-9.]+x| baseline)?</text>', html)
+    assert len(values) == 6 and all(suffix or float(v) <= 0 for v, suffix in values), values
     assert "AMD" in html or "model name" not in html  # the machine line (lscpu's model name)
     # Against a base: its bars beside the new run's, marked.
     r = run("--compare", tmp_path / "base.json", "--html", tmp_path / "compared.html")

@@ -199,6 +199,13 @@ def test_compare_follows_morphrenders_rule(device, tmp_path):
     assert code == 0 and "max error 0.00000" in output, output
     with pytest.raises(ValueError, match="the threshold is per channel on the 0..1 scale"):
         sparsemorph.compare(base, base, threshold=2.5)
+    # One difference image: Python's is the one morphrender --report writes for the same pair.
+    code, output = morphrender(HEAD, "--size", "64x64", "--weight", "jawOpen=1", "--compare", tmp_path / "golden.png",
+                               "--report", tmp_path / "report")
+    assert code == 1, output
+    written = read_png(next((tmp_path / "report").glob("*golden.diff.png")))
+    assert np.array_equal(sparsemorph.difference(open_, read_png(tmp_path / "golden.png")), written)
+    assert sparsemorph.difference(base, base)[..., :3].max() == 0 and (written[..., 3] == 255).all()
     with pytest.raises(ValueError, match="the fail fraction is the share of pixels"):
         sparsemorph.compare(base, base, fail_fraction=5)
 

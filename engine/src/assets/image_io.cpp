@@ -27,13 +27,12 @@ bool isLinearFormat(const std::string& ext) { return ext == ".exr" || ext == ".h
 // RGBA as an 8-bit file holds it: colour sRGB-encoded, alpha as is, each rounded to the nearest
 // of 256 levels (NaN: 0), as an ImageBuf. A float render and the PNG written from it are the same
 // image here, and so are Python's uint8 array and the file: every caller gets one set of figures.
+float as8Bit(float encoded) { return encoded >= 0.0f ? std::round(std::min(encoded, 1.0f) * 255.0f) / 255.0f : 0.0f; }
+
 OIIO::ImageBuf encodedBuffer(const Image& image) {
   OIIO::ImageBuf buf(OIIO::ImageSpec(static_cast<int>(image.width), static_cast<int>(image.height), 4, OIIO::TypeDesc::FLOAT));
   std::vector<float> data(image.rgba.size());
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    const float encoded = (i % 4 == 3) ? image.rgba[i] : encodeSrgb(image.rgba[i]);
-    data[i] = encoded >= 0.0f ? std::round(std::min(encoded, 1.0f) * 255.0f) / 255.0f : 0.0f;
-  }
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = as8Bit((i % 4 == 3) ? image.rgba[i] : encodeSrgb(image.rgba[i]));
   buf.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, data.data());
   return buf;
 }
@@ -196,8 +195,9 @@ Image diffImage(const Image& actual, const Image& golden, const CompareSettings&
   for (std::uint32_t y = 0; y < d.height; ++y) {
     for (std::uint32_t x = 0; x < d.width; ++x) {
       for (int c = 0; c < 3; ++c) {
-        const float a = encodeSrgb(actual.rgba[(std::size_t(y) * actual.width + x) * 4 + c]);
-        const float b = encodeSrgb(golden.rgba[(std::size_t(y) * golden.width + x) * 4 + c]);
+        // On the 8-bit values, as compareImages compares: a float render and its PNG differ by nothing.
+        const float a = as8Bit(encodeSrgb(actual.rgba[(std::size_t(y) * actual.width + x) * 4 + c]));
+        const float b = as8Bit(encodeSrgb(golden.rgba[(std::size_t(y) * golden.width + x) * 4 + c]));
         d.rgba[(std::size_t(y) * d.width + x) * 4 + c] = decodeSrgb(std::min(1.0f, std::fabs(a - b) * scale));
       }
     }
