@@ -4,7 +4,7 @@ find_package(nlohmann_json REQUIRED)
 # (tests/morphbench_compare_test.cpp) link them without a device.
 add_library(morphbench_compare STATIC morphbench/significance.cpp morphbench/compare_runs.cpp morphbench/html_report.cpp)
 target_include_directories(morphbench_compare PUBLIC morphbench)
-target_link_libraries(morphbench_compare PUBLIC sparsemorph::core nlohmann_json::nlohmann_json)
+target_link_libraries(morphbench_compare PUBLIC sparsemorph::core sparsemorph::tools nlohmann_json::nlohmann_json)
 target_compile_options(morphbench_compare PRIVATE ${SPARSEMORPH_WARNINGS})
 # The build a --json run records: the commit (marked +dirty with uncommitted changes), the build
 # type and compiler, written at every build and rewritten only when it changes.

@@ -13,6 +13,7 @@
 
 #include "gpu_test_support.h"
 #include "sample_files.h"
+#include "morphbench_binary.h"
 #include "run_command.h"
 #include "temp_dir.h"
 
@@ -203,19 +204,6 @@ TEST_F(GpuTest, DenseComputeAndCpuMatchTheReference) {
   CpuMorphTargets cpu(context().device(), mesh);
   EXPECT_THAT([&] { cpu.setWeights(std::vector<float>(11, 0.0f)); },
               ::testing::ThrowsMessage<Error>(HasSubstr("setWeights")));
-}
-
-#ifdef SPARSEMORPH_MORPHBENCH
-const std::string kMorphbench = SPARSEMORPH_MORPHBENCH;
-#define REQUIRE_MORPHBENCH() (void)0
-#else
-const std::string kMorphbench;
-#define REQUIRE_MORPHBENCH() GTEST_SKIP() << "morphbench is not built (SPARSEMORPH_BUILD_BENCHMARKS=OFF)"
-#endif
-
-nlohmann::json readJson(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in);
 }
 
 // Every record of morphbench --json (and every CSV column) has these.

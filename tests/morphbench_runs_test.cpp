@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "morphbench_binary.h"
 #include "run_command.h"
 #include "temp_dir.h"
 
@@ -15,19 +16,6 @@ namespace sparsemorph::test {
 namespace {
 
 using ::testing::HasSubstr;
-
-#ifdef SPARSEMORPH_MORPHBENCH
-const std::string kMorphbench = SPARSEMORPH_MORPHBENCH;
-#define REQUIRE_MORPHBENCH() (void)0
-#else
-const std::string kMorphbench;
-#define REQUIRE_MORPHBENCH() GTEST_SKIP() << "morphbench is not built (SPARSEMORPH_BUILD_BENCHMARKS=OFF)"
-#endif
-
-nlohmann::json readJson(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in);
-}
 
 // Two real runs of one binary compared, then the second with one method's rounds made twice as
 // slow: the change is found, named and gates; runs of two devices and stray options are refused.

@@ -9,20 +9,6 @@ namespace {
 
 using namespace sparsemorph;
 
-std::string xmlEscaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 // The report files' common name: the golden's path as given, without its extension, each folder
 // joined by '_' ("faces/a/ah.png": faces_a_ah): goldens of one name in two folders never share a
 // report file.
@@ -51,10 +37,10 @@ void writeJunit(const GoldenCheck& check, const Outcome& o) {
   std::string out = "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<testsuites tests=\"1\" failures=\"" +
                     std::to_string(o.failure.empty() ? 0 : 1) + "\" errors=\"0\">\n  <testsuite name=\"morphrender --compare\" tests=\"1\" failures=\"" +
                     std::to_string(o.failure.empty() ? 0 : 1) + "\" errors=\"0\" skipped=\"0\">\n    <testcase name=\"" +
-                    xmlEscaped(check.golden) + "\" classname=\"morphrender." +
-                    xmlEscaped(std::filesystem::path(check.asset).stem().string()) + "\" time=\"0\">\n";
+                    escapeMarkup(check.golden) + "\" classname=\"morphrender." +
+                    escapeMarkup(std::filesystem::path(check.asset).stem().string()) + "\" time=\"0\">\n";
   if (!o.failure.empty()) {
-    out += "      <failure message=\"" + xmlEscaped(o.failure) + "\">" + xmlEscaped(o.failure) + "</failure>\n";
+    out += "      <failure message=\"" + escapeMarkup(o.failure) + "\">" + escapeMarkup(o.failure) + "</failure>\n";
   }
   std::string lines;
   if (!o.note.empty()) lines = "WARNING: " + o.note;
@@ -62,7 +48,7 @@ void writeJunit(const GoldenCheck& check, const Outcome& o) {
     if (!lines.empty()) lines += '\n';
     lines += "[[ATTACHMENT|" + f + "]]";
   }
-  if (!lines.empty()) out += "      <system-out>" + xmlEscaped(lines) + "</system-out>\n";
+  if (!lines.empty()) out += "      <system-out>" + escapeMarkup(lines) + "</system-out>\n";
   out += "    </testcase>\n  </testsuite>\n</testsuites>\n";
   const std::string partial = check.junit + ".partial";
   std::ofstream(partial) << out;

@@ -7,22 +7,10 @@
 #include <sstream>
 #include <vector>
 
+#include <sparsemorph/tools/compare_report.h>
+
 namespace morphbench {
 namespace {
-
-std::string escaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string number(double v, const char* format = "%.3f") {
   char text[64];
@@ -67,7 +55,7 @@ void chart(std::ostream& out, const std::string& workload, std::vector<Bar> bars
   scale = scale > 0.0 ? scale : 1.0;
   std::stable_sort(bars.begin(), bars.end(), [](const Bar& a, const Bar& b) { return a.method < b.method; });
   const double height = kTop + kRow * double(bars.size()) + 24.0;
-  out << "<figure class=\"workload\" data-workload=\"" << escaped(workload) << "\"><figcaption>" << escaped(workload)
+  out << "<figure class=\"workload\" data-workload=\"" << sparsemorph::escapeMarkup(workload) << "\"><figcaption>" << sparsemorph::escapeMarkup(workload)
       << ": " << figure << " cost per frame, ms (bar: median of the rounds; line: 10th to 90th percentile)</figcaption>\n"
       << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kLabel + kWidth + 170 << "\" height=\"" << height
       << "\" role=\"img\">\n";
@@ -77,10 +65,10 @@ void chart(std::ostream& out, const std::string& workload, std::vector<Bar> bars
     const double w = std::max(1.0, kWidth * std::max(b.median, 0.0) / scale);
     const bool isBaseline = b.method == "dense-attribute";
     const std::string cls = std::string("bar") + (isBaseline ? " baseline" : "") + (b.base ? " base-run" : " new-run");
-    out << "<text x=\"" << kLabel - 6 << "\" y=\"" << y + 14 << "\" text-anchor=\"end\">" << escaped(b.method)
+    out << "<text x=\"" << kLabel - 6 << "\" y=\"" << y + 14 << "\" text-anchor=\"end\">" << sparsemorph::escapeMarkup(b.method)
         << (b.base ? " (base)" : "") << "</text>";
-    out << "<rect class=\"" << cls << "\" data-method=\"" << escaped(b.method) << "\" x=\"" << kLabel << "\" y=\"" << y + 3
-        << "\" width=\"" << number(w, "%.1f") << "\" height=\"" << kRow - 6 << "\"><title>" << escaped(b.method)
+    out << "<rect class=\"" << cls << "\" data-method=\"" << sparsemorph::escapeMarkup(b.method) << "\" x=\"" << kLabel << "\" y=\"" << y + 3
+        << "\" width=\"" << number(w, "%.1f") << "\" height=\"" << kRow - 6 << "\"><title>" << sparsemorph::escapeMarkup(b.method)
         << ": median " << number(b.median) << " ms</title></rect>";
     out << "<line x1=\"" << number(kLabel + kWidth * std::max(b.low, 0.0) / scale, "%.1f") << "\" x2=\""
         << number(kLabel + kWidth * std::max(b.high, 0.0) / scale, "%.1f") << "\" y1=\"" << y + 11 << "\" y2=\"" << y + 11
@@ -121,9 +109,9 @@ std::string benchmarkPage(const nlohmann::json& run, const nlohmann::json* base,
   }
   std::ostringstream out;
   out << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>morphbench on "
-      << escaped(run.value("device", "")) << "</title><style>" << kStyle << "</style></head>\n<body>\n<h1>morphbench on "
-      << escaped(run.value("device", "")) << "</h1>\n<dl>";
-  const auto item = [&](const char* k, const std::string& v) { out << "<dt>" << k << "</dt><dd>" << escaped(v) << "</dd>"; };
+      << sparsemorph::escapeMarkup(run.value("device", "")) << "</title><style>" << kStyle << "</style></head>\n<body>\n<h1>morphbench on "
+      << sparsemorph::escapeMarkup(run.value("device", "")) << "</h1>\n<dl>";
+  const auto item = [&](const char* k, const std::string& v) { out << "<dt>" << k << "</dt><dd>" << sparsemorph::escapeMarkup(v) << "</dd>"; };
   item("driver", run.value("driver", ""));
   if (run.contains("machine")) {
     item("machine", run["machine"].value("cpu", "") + ", " + std::to_string(run["machine"].value("cores", 0)) + " cores");

@@ -16,20 +16,6 @@
 namespace sparsemorph {
 namespace {
 
-std::string escaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 struct Png {
   std::string dataUri;
   std::uint32_t width = 0, height = 0;
@@ -94,10 +80,10 @@ showing();
 )";
 
 void writeFailing(std::ostream& out, const CompareReportRow& r, std::size_t index) {
-  out << "<article class=\"row " << escaped(r.outcome) << "\" data-outcome=\"" << escaped(r.outcome) << "\">\n<h2>"
-      << escaped(r.name) << " <span class=\"" << escaped(r.outcome) << "\">" << escaped(r.outcome) << "</span></h2>\n<dl>";
+  out << "<article class=\"row " << escapeMarkup(r.outcome) << "\" data-outcome=\"" << escapeMarkup(r.outcome) << "\">\n<h2>"
+      << escapeMarkup(r.name) << " <span class=\"" << escapeMarkup(r.outcome) << "\">" << escapeMarkup(r.outcome) << "</span></h2>\n<dl>";
   const auto item = [&](const char* key, const std::string& value) {
-    if (!value.empty()) out << "<dt>" << key << "</dt><dd>" << escaped(value) << "</dd>";
+    if (!value.empty()) out << "<dt>" << key << "</dt><dd>" << escapeMarkup(value) << "</dd>";
   };
   item("asset", r.asset);
   item("pose", r.pose);
@@ -130,13 +116,27 @@ void writeFailing(std::ostream& out, const CompareReportRow& r, std::size_t inde
 
 }  // namespace
 
+std::string escapeMarkup(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
 void writeCompareReport(const std::string& title, std::span<const CompareReportRow> rows,
                         const std::filesystem::path& file) {
   std::map<std::string, std::size_t> counts;
   for (const CompareReportRow& r : rows) ++counts[r.outcome];
   std::ostringstream out;
-  out << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << escaped(title)
-      << "</title>\n<style>" << kStyle << "</style></head>\n<body>\n<h1>" << escaped(title) << "</h1>\n<p id=\"counts\"";
+  out << "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << escapeMarkup(title)
+      << "</title>\n<style>" << kStyle << "</style></head>\n<body>\n<h1>" << escapeMarkup(title) << "</h1>\n<p id=\"counts\"";
   for (const char* k : {"passed", "warning", "failed", "missing", "accepted", "error"}) {
     out << " data-" << k << "=\"" << (counts.count(k) ? counts[k] : 0) << "\"";
   }
@@ -152,7 +152,7 @@ void writeCompareReport(const std::string& title, std::span<const CompareReportR
   for (const CompareReportRow& r : rows) {
     if (r.outcome != "passed" && r.outcome != "warning") continue;
     out << "<li class=\"" << r.outcome << "\">" << (r.thumbnail.empty() ? "" : image(r.thumbnail, "thumb", 48)) << "<span>"
-        << escaped(r.name) << "</span> <span class=\"" << r.outcome << "\">" << escaped(r.summary) << "</span></li>\n";
+        << escapeMarkup(r.name) << "</span> <span class=\"" << r.outcome << "\">" << escapeMarkup(r.summary) << "</span></li>\n";
   }
   out << "</ul></section>\n<script>" << kScript << "</script>\n</body></html>\n";
   const std::filesystem::path partial = file.string() + ".partial";

@@ -26,6 +26,9 @@ struct CompareReportRow {
   std::filesystem::path actual, expected, diff, thumbnail;
 };
 
+// Text made safe inside HTML and XML, in content and in quoted attributes: & < > " escaped.
+std::string escapeMarkup(const std::string& text);
+
 // Writes the page (beside and renamed); Error naming the file when it cannot, or when an image
 // named cannot be read.
 void writeCompareReport(const std::string& title, std::span<const CompareReportRow> rows,
