@@ -107,10 +107,16 @@ def test_the_benchmark_page_charts_every_method_with_its_ratio_and_the_base_besi
     assert sorted(m for _, m in bars) == sorted(["cpu", "dense-attribute", "sparse"] * 2)
     assert all("baseline" in c for c, m in bars if m == "dense-attribute")
     assert len(re.findall(r"ms baseline</text>", html)) == 2
-    # cpu and sparse carry their ratio to dense-attribute (where their median cost is above 0: on
-    # so small a workload a method can cost less than the floor's noise).
-    values = re.findall(r'<text class="value"[^>]*>(-?[0-9.]+) ms(, [0-9.]+x| baseline)?</text>', html)
-    assert len(values) == 6 and all(suffix or float(v) <= 0 for v, suffix in values), values
+    # cpu and sparse carry their ratio to dense-attribute, where both medians are above 0 (on so
+    # small a workload a method can cost less than the floor's noise, and then there is no ratio).
+    for chart in html.split('<figure class="workload"')[1:]:
+        values = re.findall(r'<text class="value"[^>]*>(-?[0-9.]+) ms(, [0-9.]+x| baseline)?</text>', chart)
+        assert len(values) == 3, values
+        baseline = [float(v) for v, suffix in values if suffix == " baseline"]
+        assert len(baseline) == 1, values
+        for v, suffix in values:
+            if suffix != " baseline":
+                assert bool(suffix) == (float(v) > 0 and baseline[0] > 0), values
     assert "AMD" in html or "model name" not in html  # the machine line (lscpu's model name)
     # Against a base: its bars beside the new run's, marked.
     r = run("--compare", tmp_path / "base.json", "--html", tmp_path / "compared.html")
