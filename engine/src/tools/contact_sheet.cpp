@@ -11,6 +11,7 @@
 
 #include "sparsemorph/error.h"
 #include "sparsemorph/scene/asset_renderer.h"
+#include "sparsemorph/scene/framing.h"
 #include "sparsemorph/scene/posed_scene.h"
 
 namespace sparsemorph {
@@ -54,11 +55,8 @@ Image renderContactSheet(const GpuDevice& device, const MorphAsset& asset, const
   // The tiles in as few submissions as the renderer batches (one camera for every tile, framing
   // every tile's bounds, so that tiles compare).
   std::vector<AssetFrame> frames(count);
-  Bounds framing;
-  {
-    PosedScene bounds(device, asset, sceneOptions);
-    for (const auto& [label, weights] : tiles) framing.add(bounds.bounds(weights));
-  }
+  Bounds framing;  // the file's static pose (no node worlds), as the frames draw it
+  for (const auto& [label, weights] : tiles) framing.add(assetBounds(asset, weights, {}));
   for (std::uint32_t i = 0; i < count; ++i) frames[i] = {tiles[i].second, {}, tile.camera, framing};
   AssetRendererOptions options{.render = tile, .scene = sceneOptions};
   options.render.batchFrames = 0;  // sized by the read-back memory
