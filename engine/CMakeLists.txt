@@ -21,9 +21,11 @@ add_library(sparsemorph_core
   src/methods/sparse/morph_evaluator.cpp
   src/methods/sparse/morph_interface_checks.cpp
   src/methods/sparse/sparse_method.cpp
+  src/methods/sparse_vertex/sparse_vertex_encoding.cpp
   src/methods/sparse_vertex/sparse_vertex_method.cpp
   src/methods/sparse_vertex/still_triangles.cpp
   src/morph/delta_encoding.cpp
+  src/morph/target_encoding.cpp
   src/morph/delta_pruning.cpp
   src/morph/gpu_mesh.cpp
   src/morph/morph_mesh.cpp

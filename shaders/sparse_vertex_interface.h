@@ -5,6 +5,10 @@
 // active mask (bit set: the weight is nonzero) and each target's weight times its steps. A vertex
 // fetches one record per set bit of (its mask AND the active mask), at offset + the number of its
 // mask bits below: only the active targets' deltas, in the vertex stage, no compute pass.
+// Targets that move much of the mesh are dense rows instead (engine/src/morph/target_encoding.h):
+// one record per vertex of the target's range, after the sparse records, no mask bit; every
+// vertex loops over the frame's dense entries in the parameter block (a loop of the same length
+// in every lane) and fetches its record of each whose range holds it.
 #ifndef SPARSEMORPH_SPARSE_VERTEX_INTERFACE_H
 #define SPARSEMORPH_SPARSE_VERTEX_INTERFACE_H
 
@@ -14,6 +18,7 @@
 namespace sparsemorph::gpu {
 using uint = std::uint32_t;
 using uvec4 = glm::uvec4;
+using vec4 = glm::vec4;
 #endif
 
 // Descriptor bindings of the method's set (set 1 of the renderer's pipeline; set 0 of the pose pass).
@@ -37,16 +42,32 @@ using uvec4 = glm::uvec4;
 // Active mask words held in the parameter block itself (2,048 targets): one uniform read per
 // word, the same for every lane; the rest come from the texel buffer.
 #define SM_SV_UNIFORM_WORDS 64
+// Dense rows a mesh keeps at most (the densest targets; the rest stay sparse), all listed in the
+// parameter block with mapped weights.
+#define SM_SV_MAX_DENSE 256
 
 // The variant, a specialization constant of the vertex stage and the pose pass (constant_id
 // SM_SV_SPEC_VARIANT, past the renderer's own): a bit for mapped weights, one for records with
 // tangents, one for rows past one texel (more than three mask words), one for records taken two
-// at a time (narrow rows only; the host picks it for dense poses).
+// at a time (narrow rows only; the host picks it for dense poses), one for dense rows.
 #define SM_SV_SPEC_VARIANT 16
 #define SM_SV_VARIANT_MAPPED 1
 #define SM_SV_VARIANT_TANGENTS 2
 #define SM_SV_VARIANT_WIDE 4
 #define SM_SV_VARIANT_PAIRS 8
+// Some dense entry is listed: the dense loop is compiled in (lavapipe runs a loop's body once
+// even where no lane enters it, so a mesh or frame without dense rows leaves it out).
+#define SM_SV_VARIANT_DENSE 16
+// No sparse target is active (host weights): the mask gather is compiled out, as the dense loop
+// is without dense entries.
+#define SM_SV_VARIANT_NO_SPARSE 32
+// Specialization constant: the dense loop's length where it is fixed, 0 where it runs to
+// denseCount. Fixed, the driver unrolls it and reads each entry from a constant offset of the
+// parameter block: on lavapipe (AMD EPYC, the scan preset, 8 dense rows) 0.95 ms a frame against
+// the loop's 2.2. The host lists the frame's entries padded to one of SM_SV_DENSE_UNROLLED's
+// lengths with empty ranges; past the longest, the loop runs to denseCount.
+#define SM_SV_SPEC_DENSE_LENGTH 17
+#define SM_SV_DENSE_LENGTHS 1, 2, 3, 4, 6, 8, 12, 16, 24, 32
 
 // A vertex's row: ceil((maskWords + 1) / 4) texels of [offset, mask word 0, 1, ...], zero-padded:
 // up to three mask words (96 targets) in one fetch.
@@ -56,16 +77,24 @@ using uvec4 = glm::uvec4;
 // Host weights: the active mask and the scales as setWeights made them. Mapped weights (the
 // mapped variant; `mapped` = 1 for the record): every mask bit taken, each record's weight read as written (zero, NaN and
 // Inf skipped) and multiplied by its target's steps here: no host pass over the targets.
+// Dense entries: host weights list the frame's active dense targets with their scales; mapped
+// weights list every dense target, each weight read as written.
 struct SparseVertexParams {
   uint maskWords;      // mask words per vertex: ceil(targets / 32)
   uint recordTexels;   // texels per record: 1, or 2 with tangents
   uint vertexCount;
   uint mapped;
+  uint denseCount;     // entries listed in denseRows
+  uint pad0;
+  uint pad1;
+  uint pad2;
   uvec4 activeWords[SM_SV_UNIFORM_WORDS / 4];  // the first active mask words
+  uvec4 denseRows[SM_SV_MAX_DENSE];   // x: the record of its first vertex, y: that vertex, z: vertices, w: target
+  vec4 denseScales[SM_SV_MAX_DENSE];  // host weights: entry i's weight x its (position, normal, tangent) steps
 };
 
 #ifdef __cplusplus
-static_assert(sizeof(SparseVertexParams) == 16 + SM_SV_UNIFORM_WORDS * 4);
+static_assert(sizeof(SparseVertexParams) == 32 + SM_SV_UNIFORM_WORDS * 4 + SM_SV_MAX_DENSE * 32);
 }  // namespace sparsemorph::gpu
 #endif
 

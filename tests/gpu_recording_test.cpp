@@ -138,6 +138,35 @@ TEST_F(GpuTest, AfterPrepareNoFrameOfAnAnimationMakesAPipeline) {
   }
 }
 
+// sparse-vertex's dense rows: a fixed loop length per count of the frame's dense targets (and the
+// loop to denseCount past the longest), with and without sparse ones active, host and mapped
+// weights: prepare() makes every one, and no pose makes another.
+TEST_F(GpuTest, AfterPrepareNoCountOfDenseTargetsMakesAPipeline) {
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 48, .density = 0.02, .densityMax = 0.6, .seed = 4});
+  const GpuMesh gpu(context().device(), mesh);
+  const auto morph = createMorph("sparse-vertex:dense-above=0.05", {mesh, gpu});
+  ASSERT_GT(morph->report().encodings.denseTargets, 32u);
+  ASSERT_GT(morph->report().encodings.sparseTargets, 0u);
+  RenderSettings settings;
+  settings.width = kWidth;
+  settings.height = kHeight;
+  MeshRenderer renderer(context().device(), {.target = offscreenTargetFormat(context().device(), 1)});
+  const DrawItem item{morph.get()};
+  morph->setWeights(std::vector<float>(mesh.targetCount(), 0.0f));
+  renderer.prepare({&item, 1});
+  const std::size_t prepared = renderer.pipelineCount();
+  std::vector<float> all(mesh.targetCount(), 1.0f);
+  const Bounds framing = conservativeBounds(mesh, all);
+  for (const std::uint32_t active : {1u, 2u, 3u, 5u, 7u, 11u, 14u, 20u, 30u, 40u, 48u}) {
+    morph->setWeights(makeRandomWeights(mesh.targetCount(), active, active));
+    renderIntoOwnTarget(context().device(), renderer, {&item, 1}, settings, framing, false);
+    EXPECT_EQ(renderer.pipelineCount(), prepared) << active << " active";
+  }
+  std::fill_n(morph->mappedWeights().begin(), mesh.targetCount(), 0.5f);
+  renderIntoOwnTarget(context().device(), renderer, {&item, 1}, settings, framing, false);
+  EXPECT_EQ(renderer.pipelineCount(), prepared) << "mapped weights";
+}
+
 TEST_F(GpuTest, RecordingRefusesAFrameIndexPastItsFramesInFlight) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 300, .targets = 2, .density = 0.5, .seed = 3});
   const GpuMesh gpu(context().device(), mesh);

@@ -12,8 +12,8 @@ layout(set = SM_SV_SET, binding = SM_SV_BINDING_WEIGHTS) uniform samplerBuffer s
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_STEPS) uniform samplerBuffer svSteps;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_WORDS) uniform usamplerBuffer svWords;
 
-// The variant (sparse_vertex_interface.h): mapped weights, tangents, rows past one texel and
-// records two at a time, each a bit of a specialization constant, so that no pipeline carries a
+// The variant (sparse_vertex_interface.h): mapped weights, tangents, rows past one texel,
+// records two at a time and dense rows, each a bit of a specialization constant, so that no pipeline carries a
 // branch it never takes: the driver folds the constant's branches when it makes the pipeline. On
 // lavapipe a branch left in is not skipped: both sides run under a lane mask, and a loop's body
 // runs once even when no lane enters it, so what a loop body holds costs every vertex.
@@ -22,6 +22,9 @@ const bool SM_SV_IS_MAPPED = (SM_SV_VARIANT & SM_SV_VARIANT_MAPPED) != 0;
 const bool SM_SV_IS_TANGENTS = (SM_SV_VARIANT & SM_SV_VARIANT_TANGENTS) != 0;
 const bool SM_SV_IS_WIDE = (SM_SV_VARIANT & SM_SV_VARIANT_WIDE) != 0;
 const bool SM_SV_IS_PAIRS = (SM_SV_VARIANT & SM_SV_VARIANT_PAIRS) != 0;
+const bool SM_SV_IS_DENSE = (SM_SV_VARIANT & SM_SV_VARIANT_DENSE) != 0;
+const bool SM_SV_IS_NO_SPARSE = (SM_SV_VARIANT & SM_SV_VARIANT_NO_SPARSE) != 0;
+layout(constant_id = SM_SV_SPEC_DENSE_LENGTH) const uint SM_SV_DENSE_LENGTH = 0u;
 
 // Target t's weight times its steps (a weight that adds nothing: zero).
 vec4 sm_sv_scales(int t) {
@@ -39,9 +42,8 @@ vec2 sm_sv_halves(uint word) {  // the two signed 16-bit halves, low first
 // The first texel of vertex v's row, fetched (the pose pass; the vertex stage gets it as an input).
 uvec4 sm_sv_first(uint v) { return texelFetch(svVertices, int(v * ((svParams.maskWords + 4u) / 4u))); }
 
-// Record `record` of target t, added.
-void sm_sv_add(uint record, int t, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
-  const vec4 s = sm_sv_scales(t);
+// Record `record`, scaled by `s` (its target's weight x steps), added.
+void sm_sv_add_scaled(uint record, vec4 s, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
   uvec4 r;
   if (SM_SV_IS_TANGENTS) {
     r = texelFetch(svRecords, int(record * 2u));
@@ -54,6 +56,24 @@ void sm_sv_add(uint record, int t, inout vec3 dp, inout vec3 dn, inout vec3 dt) 
   const vec2 a = sm_sv_halves(r.x), c = sm_sv_halves(r.y), e = sm_sv_halves(r.z);
   dp += s.x * vec3(a.x, a.y, c.x);
   dn += s.y * vec3(c.y, e.x, e.y);
+}
+
+// Record `record` of target t, added.
+void sm_sv_add(uint record, int t, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
+  sm_sv_add_scaled(record, sm_sv_scales(t), dp, dn, dt);
+}
+
+// The listed dense rows whose range holds vertex v, in list order (target order).
+void sm_sv_dense(uint v, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
+  const uint count = SM_SV_DENSE_LENGTH > 0u ? SM_SV_DENSE_LENGTH : svParams.denseCount;
+  for (uint i = 0u; i < count; ++i) {
+    const uvec4 row = svParams.denseRows[i];
+    const uint k = v - row.y;  // wraps past the range below it
+    // Selects, not a branch: lavapipe runs a branch's body under a lane mask anyway.
+    const bool inside = k < row.z;
+    const vec4 s = SM_SV_IS_MAPPED ? sm_sv_scales(int(row.w)) : svParams.denseScales[i];
+    sm_sv_add_scaled(row.x + (inside ? k : 0u), inside ? s : vec4(0.0), dp, dn, dt);
+  }
 }
 
 // Takes the lowest set bit of `bits` (lowest word first; words are picked by selects, as a vector
@@ -69,12 +89,15 @@ void sm_sv_next(inout uvec3 bits, uvec3 mask, uvec3 starts, out uint record, out
   target = b + (inX ? 0 : inY ? 32 : 64);
 }
 
-// `first` is the vertex's first row texel (the vertex stage has it as a vertex input). Deltas in
-// target order, so that every run and every stage sums alike.
+// `first` is the vertex's first row texel (the vertex stage has it as a vertex input). The dense
+// rows first, then the sparse records, each in target order, so that every run and every stage
+// sums alike.
 void sm_sv_gather(uint v, uvec4 first, out vec3 dp, out vec3 dn, out vec3 dt) {
   dp = vec3(0.0);
   dn = vec3(0.0);
   dt = vec3(0.0);
+  if (SM_SV_IS_DENSE) sm_sv_dense(v, dp, dn, dt);
+  if (SM_SV_IS_NO_SPARSE) return;
 if (!SM_SV_IS_WIDE) {
     // Up to three mask words (96 targets): the row is `first` alone, and one loop takes the set
     // bits of all three, lowest word first (one loop body per vertex at least, not one per word):

@@ -20,9 +20,8 @@ void pose(uint v) {
     posed[6 * v + c] = position[c];
     posed[6 * v + 3 + c] = normal[c];
   }
-#if SM_SV_IS_TANGENTS
-  posedTangents[v] = vec4(sm_sv_direction(tangents[v].xyz, dt), tangents[v].w);
-#endif
+  // A specialization constant, not a macro: `#if` would read it as 0 and never write them.
+  if (SM_SV_IS_TANGENTS) posedTangents[v] = vec4(sm_sv_direction(tangents[v].xyz, dt), tangents[v].w);
 }
 
 // A grid-stride loop: the dispatch is clamped to maxComputeWorkGroupCount[0] (65535 on many

@@ -169,6 +169,16 @@ struct FrameTraffic {
   }
 };
 
+// How a sparse method stores the mesh's targets, each in its cheapest encoding: dense rows (an
+// entry per vertex of the target's vertex range, no indices) or sparse records (one per moved
+// vertex). A target that moves no vertex is neither.
+struct TargetEncodings {
+  std::uint32_t denseTargets = 0;
+  std::uint32_t sparseTargets = 0;
+  std::uint64_t denseBytes = 0;
+  std::uint64_t sparseBytes = 0;
+};
+
 // What a method reports about itself after setWeights(), for morphbench and the tools.
 struct MethodReport {
   std::uint64_t deviceBytes = 0;  // device memory beyond the shared base mesh
@@ -181,6 +191,7 @@ struct MethodReport {
   // The method's own figures, by name, for reports (dense-attribute: "bound targets").
   std::vector<std::pair<std::string, double>> details;
   FrameTraffic traffic;  // zero: the method models none
+  TargetEncodings encodings;  // methods that choose an encoding per target; zero elsewhere
   double detail(std::string_view name) const {  // 0 where the method gives none
     for (const auto& [key, value] : details) {
       if (key == name) return value;

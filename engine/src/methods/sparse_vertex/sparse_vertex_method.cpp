@@ -10,6 +10,7 @@
 #include <cstring>
 #include <memory>
 
+#include "methods/sparse_vertex/sparse_vertex_encoding.h"
 #include "methods/sparse_vertex/still_triangles.h"
 #include "morph/delta_encoding.h"
 #include "morph/weights_check.h"
@@ -30,7 +31,15 @@ namespace {
 
 constexpr std::string_view kPaths[] = {"fused", "finalized"};
 constexpr MethodSetting kSettings[] = {
-    {"path", "fused|finalized", "fused: the vertex stage sums the active deltas; finalized: a pose pass writes the vertices"}};
+    {"path", "fused|finalized", "fused: the vertex stage sums the active deltas; finalized: a pose pass writes the vertices"},
+    {"dense-above", "a fraction 0-1",
+     "targets moving more than this share of the vertices are dense rows (default: the device class's measured crossover; 1: none)"}};
+
+// The crossover of the mesh's device unless the setting names one.
+double denseAboveOf(const MethodSetup& s) {
+  const double fallback = detail::defaultDenseAbove(describeDevice(s.gpu.device()).properties.deviceType);
+  return settingNumber(s.settings("sparse-vertex"), "sparse-vertex", "dense-above", fallback, 0.0, 1.0);
+}
 
 constexpr VkShaderStageFlags kStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
 
@@ -44,8 +53,11 @@ struct SparseVertexMesh {
   std::uint32_t maskWords = 0;
   std::uint32_t recordTexels = 1;
   std::vector<glm::vec4> steps;        // per target: position, normal, tangent step
-  std::vector<std::uint32_t> stored;   // per target: its records
-  std::uint64_t records = 0;
+  std::vector<std::uint32_t> stored;   // per target: its deltas that are not zero (records or row entries)
+  std::vector<detail::DenseRow> dense;  // the dense targets' rows, after the records
+  std::vector<std::uint32_t> denseOf;   // per target: its entry in `dense`, or UINT32_MAX
+  std::uint64_t records = 0;           // the sparse targets' records
+  std::uint64_t denseEntries = 0;
   vk::GpuBuffer table;                 // R32G32B32A32_UINT: per vertex [offset, mask words], whole texels
   vk::GpuBuffer recordBuffer;          // R32G32B32A32_UINT records
   vk::GpuBuffer stepBuffer;            // R32G32B32A32_SFLOAT: `steps`, for mapped weights
@@ -65,60 +77,6 @@ struct SparseVertexMesh {
   explicit SparseVertexMesh(GpuMesh gpu) : base(std::move(gpu)) {}
 };
 
-// A vertex's row in the table: its offset and mask words, rounded up to whole 16-byte texels.
-std::uint32_t rowWords(std::uint32_t maskWords) { return (maskWords + 4) / 4 * 4; }
-
-struct Encoded {
-  std::vector<std::uint32_t> table;
-  std::vector<std::uint32_t> records;
-};
-
-// Vertex-major: each vertex's records in target order, and its mask bits in the same order, so
-// that a record's index is the vertex's offset plus the mask bits below its target.
-Encoded encode(const MorphMesh& mesh, SparseVertexMesh& m) {
-  const std::uint32_t stride = rowWords(m.maskWords);
-  std::vector<detail::TargetQuantizers> q;
-  q.reserve(mesh.targets.size());
-  std::vector<std::uint32_t> count(mesh.vertexCount(), 0);
-  for (const MorphTarget& t : mesh.targets) {
-    const auto& tq = q.emplace_back(t, m.recordTexels > 1);
-    for (const SparseDelta& d : t.deltas) count[d.vertex] += tq.isZero(d) ? 0 : 1;
-  }
-  Encoded e;
-  e.table.assign(std::size_t(m.vertexCount) * stride, 0u);
-  std::vector<std::uint32_t> cursor(m.vertexCount);
-  std::uint64_t offset = 0;
-  for (std::uint32_t v = 0; v < m.vertexCount; ++v) {
-    e.table[std::size_t(v) * stride] = cursor[v] = static_cast<std::uint32_t>(offset);
-    offset += count[v];
-  }
-  m.records = offset;
-  // A record's six 16-bit values would fit three words, but three-word texels (R32G32B32_UINT)
-  // measured no faster on lavapipe than four (the scan preset, AMD EPYC): 16-byte records.
-  constexpr std::uint32_t w = 4;
-  e.records.assign(std::max<std::uint64_t>(offset, 1) * w * m.recordTexels, 0u);
-  for (std::uint32_t t = 0; t < mesh.targetCount(); ++t) {
-    const detail::TargetQuantizers& tq = q[t];
-    m.steps.emplace_back(tq.position.step, tq.normal.step, tq.tangent.step, 0.0f);
-    m.stored.push_back(0u);
-    for (const SparseDelta& d : mesh.targets[t].deltas) {
-      if (tq.isZero(d)) continue;
-      ++m.stored.back();
-      e.table[std::size_t(d.vertex) * stride + 1 + t / 32] |= 1u << (t % 32);
-      std::uint32_t* r = &e.records[std::size_t(cursor[d.vertex]++) * w * m.recordTexels];
-      const auto half = [](std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); };
-      r[0] = half(tq.position.quantize(d.position.x), tq.position.quantize(d.position.y));
-      r[1] = half(tq.position.quantize(d.position.z), tq.normal.quantize(d.normal.x));
-      r[2] = half(tq.normal.quantize(d.normal.y), tq.normal.quantize(d.normal.z));
-      if (m.recordTexels > 1) {
-        r[w] = half(tq.tangent.quantize(d.tangent.x), tq.tangent.quantize(d.tangent.y));
-        r[w + 1] = tq.tangent.quantize(d.tangent.z) & 0xFFFFu;
-      }
-    }
-  }
-  return e;
-}
-
 void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* what) {
   const VkPhysicalDeviceProperties props = describeDevice(m.base.device()).properties;
   if (texels > props.limits.maxTexelBufferElements) {
@@ -128,12 +86,30 @@ void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* wh
   }
 }
 
-// The shader variant (the specialization constant SM_SV_SPEC_VARIANT) for this mesh and weights. `pairs`: a vertex takes its
-// records two at a time (sparse_vertex_gather.glsl), for poses with more than about one active
-// record a vertex.
-int variantOf(const SparseVertexMesh& m, bool mapped, bool pairs = false) {
-  return (mapped ? SM_SV_VARIANT_MAPPED : 0) | (m.recordTexels > 1 ? SM_SV_VARIANT_TANGENTS : 0) |
-         (m.maskWords > 3 ? SM_SV_VARIANT_WIDE : 0) | (pairs && m.maskWords <= 3 ? SM_SV_VARIANT_PAIRS : 0);
+// A shader variant: the specialization constants SM_SV_SPEC_VARIANT and SM_SV_SPEC_DENSE_LENGTH.
+// `pairs`: a vertex takes its records two at a time (sparse_vertex_gather.glsl), for poses with
+// more than about one active record a vertex. `dense`: some dense entry is listed, `denseLength`
+// the fixed length of their loop (0: to denseCount); `noSparse`: no sparse target is active.
+struct Variant {
+  bool mapped = false, pairs = false, dense = false, noSparse = false;
+  std::uint32_t denseLength = 0;
+};
+
+std::vector<std::pair<std::uint32_t, std::int32_t>> specializationOf(const SparseVertexMesh& m, const Variant& v) {
+  const int bits = (v.mapped ? SM_SV_VARIANT_MAPPED : 0) | (m.recordTexels > 1 ? SM_SV_VARIANT_TANGENTS : 0) |
+                   (m.maskWords > 3 ? SM_SV_VARIANT_WIDE : 0) | (v.pairs && m.maskWords <= 3 ? SM_SV_VARIANT_PAIRS : 0) |
+                   (v.dense ? SM_SV_VARIANT_DENSE : 0) | (v.noSparse ? SM_SV_VARIANT_NO_SPARSE : 0);
+  return {{SM_SV_SPEC_VARIANT, bits}, {SM_SV_SPEC_DENSE_LENGTH, std::int32_t(v.dense ? v.denseLength : 0)}};
+}
+
+// The fixed dense-loop lengths (sparse_vertex_interface.h): the shortest that holds `count`
+// entries, 0 past the longest (the loop runs to denseCount).
+constexpr std::uint32_t kDenseLengths[] = {SM_SV_DENSE_LENGTHS};
+std::uint32_t denseLengthFor(std::uint32_t count) {
+  for (const std::uint32_t n : kDenseLengths) {
+    if (n >= count) return n;
+  }
+  return 0;
 }
 
 // Above this many active records a vertex, on average, records two at a time cost less: measured
@@ -169,33 +145,36 @@ void createPipelines(SparseVertexMesh& m) {
   VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &raw));
   m.posePipelineLayout = vk::PipelineLayout(device, raw);
   for (int mapped = 0; mapped < 2; ++mapped) {
-    const std::int32_t variant = variantOf(m, mapped != 0);
-    const VkSpecializationMapEntry entry{SM_SV_SPEC_VARIANT, 0, sizeof variant};
-    const VkSpecializationInfo spec{1, &entry, sizeof variant, &variant};
+    // The dense loop runs to denseCount: one pipeline for every frame's list.
+    const auto constants = specializationOf(m, {.mapped = mapped != 0, .dense = !m.dense.empty()});
+    const std::int32_t values[2] = {constants[0].second, constants[1].second};
+    const VkSpecializationMapEntry entries[2] = {{constants[0].first, 0, 4}, {constants[1].first, 4, 4}};
+    const VkSpecializationInfo spec{2, entries, sizeof values, values};
     m.pose[mapped] = vk::createComputePipeline(m.base.device(), m.posePipelineLayout.get(), k_sparse_vertex_pose_comp_spv, &spec);
   }
 }
 
-void splitTriangles(SparseVertexMesh& m, const MorphMesh& mesh, const std::vector<std::uint32_t>& table) {
-  const std::uint32_t stride = rowWords(m.maskWords);
+// `moves`: per vertex, every target that moves it (dense rows' too).
+void splitTriangles(SparseVertexMesh& m, const MorphMesh& mesh, const std::vector<std::uint32_t>& moves) {
+  const std::uint32_t words = m.maskWords;
   m.split = splitStillTriangles(
       m.base.device(), mesh.indices,
       [&](std::uint32_t v) {
-        for (std::uint32_t w = 0; w < m.maskWords; ++w) {
-          if (table[std::size_t(v) * stride + 1 + w] != 0) return true;
+        for (std::uint32_t w = 0; w < words; ++w) {
+          if (moves[std::size_t(v) * words + w] != 0) return true;
         }
         return false;
       },
       m.name + " sparse-vertex");
-  if (m.maskWords > 3) return;  // the frame's split takes up to three mask words; past them, the stored split
+  if (words > 3) return;  // the frame's split takes up to three mask words; past them, the stored split
   m.groups = groupTriangles(mesh.indices, [&](std::uint32_t v) {
     TriangleGroups::Mask mask{};
-    for (std::uint32_t w = 0; w < m.maskWords; ++w) mask[w] = table[std::size_t(v) * stride + 1 + w];
+    for (std::uint32_t w = 0; w < words; ++w) mask[w] = moves[std::size_t(v) * words + w];
     return mask;
   });
 }
 
-std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
+std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s, double denseAbove) {
   auto m = std::make_shared<SparseVertexMesh>(s.gpu);
   const MorphMesh& mesh = s.mesh;
   m->name = s.gpu.name();
@@ -203,9 +182,16 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   m->targetCount = mesh.targetCount();
   m->maskWords = std::max<std::uint32_t>((m->targetCount + 31) / 32, 1);
   m->recordTexels = mesh.tangents.empty() ? 1 : 2;
-  checkTexels(*m, std::uint64_t(m->vertexCount) * rowWords(m->maskWords), "vertex table");  // its word view
+  checkTexels(*m, std::uint64_t(m->vertexCount) * detail::rowWords(m->maskWords), "vertex table");  // its word view
   checkTexels(*m, mesh.totalDeltaCount() * m->recordTexels, "records");
-  const Encoded e = encode(mesh, *m);
+  detail::SparseVertexData e = detail::encodeSparseVertex(mesh, denseAbove, SM_SV_MAX_DENSE);
+  checkTexels(*m, (e.sparseRecords + e.denseEntries) * m->recordTexels, "records and dense rows");
+  m->steps = std::move(e.steps);
+  m->stored = std::move(e.stored);
+  m->dense = std::move(e.dense);
+  m->denseOf = std::move(e.denseOf);
+  m->records = e.sparseRecords;
+  m->denseEntries = e.denseEntries;
   const GpuDevice& device = s.gpu.device();
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   m->table = vk::GpuBuffer(device, std::max<std::size_t>(e.table.size(), 4) * 4,
@@ -215,7 +201,7 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   // The vertex stage reads each row's first texel as a vertex input: the vertex input stage
   // fetches it, where a fetch in the shader costs lavapipe about 50 ns a vertex.
   m->vertexData = m->table.get();
-  if (const std::uint32_t row = rowWords(m->maskWords); row > 4) {
+  if (const std::uint32_t row = detail::rowWords(m->maskWords); row > 4) {
     std::vector<std::uint32_t> firsts(std::max<std::size_t>(std::size_t(m->vertexCount) * 4, 4), 0u);
     for (std::size_t v = 0; v < m->vertexCount; ++v) std::memcpy(&firsts[4 * v], &e.table[v * row], 16);
     m->firsts = vk::GpuBuffer(device, firsts.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
@@ -235,7 +221,7 @@ std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s) {
   m->tableWordView = vk::createBufferView(device, m->table, VK_FORMAT_R32_UINT);
   m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT);
   m->stepView = vk::createBufferView(device, m->stepBuffer, VK_FORMAT_R32G32B32A32_SFLOAT);
-  splitTriangles(*m, mesh, e.table);
+  splitTriangles(*m, mesh, e.moves);
   createPipelines(*m);
   return m;
 }
@@ -269,7 +255,7 @@ class SparseVertexMorph final : public MeshMorph {
     weightsView_ = vk::createBufferView(device, weights_, VK_FORMAT_R32_SFLOAT);
     writeSet();
     program_ = {.spirv = k_mesh_sparse_vertex_vert_spv, .setLayout = mesh_->setLayout.get(), .set = set_.set,
-                .specialization = {{SM_SV_SPEC_VARIANT, variantOf(*mesh_, false)}}, .vertexData = mesh_->vertexData};
+                .specialization = specializationOf(*mesh_, {}), .vertexData = mesh_->vertexData};
     if (!fused_) createPose();
   }
 
@@ -282,28 +268,48 @@ class SparseVertexMorph final : public MeshMorph {
     auto* mask = static_cast<std::uint32_t*>(active_.mapped());
     auto* scales = static_cast<glm::vec4*>(scales_.mapped());
     std::fill(mask, mask + mesh_->maskWords, 0u);
+    auto* params = static_cast<gpu::SparseVertexParams*>(params_.mapped());
     idle_ = true;
     std::uint64_t records = 0;
+    std::uint32_t dense = 0;
     for (std::uint32_t t = 0; t < mesh_->targetCount; ++t) {
       const float w = weights[t];
       scales[t] = w * mesh_->steps[t];
-      if (w != 0.0f && mesh_->stored[t] > 0) {
-        mask[t / 32] |= 1u << (t % 32);
-        idle_ = false;
+      if (w == 0.0f || mesh_->stored[t] == 0) continue;
+      // Dense targets' bits too: the table has none for them (no record is fetched), and the
+      // frame's split must keep the triangles they move out of the still ones.
+      mask[t / 32] |= 1u << (t % 32);
+      idle_ = false;
+      if (const std::uint32_t d = mesh_->denseOf[t]; d != UINT32_MAX) {
+        params->denseRows[dense] = rowOf(mesh_->dense[d]);
+        params->denseScales[dense++] = scales[t];
+      } else {
         records += mesh_->stored[t];
       }
     }
-    setVariant(false, records);
+    const std::uint32_t length = denseLengthFor(dense);
+    for (std::uint32_t d = dense; d < length; ++d) {  // padding: empty ranges, nothing added
+      params->denseRows[d] = glm::uvec4(0u);
+      params->denseScales[d] = glm::vec4(0.0f);
+    }
+    params->denseCount = dense;
+    setVariant({.pairs = pairsFor(records), .dense = dense > 0, .noSparse = records == 0, .denseLength = length});
     if (!idle_) splitForFrame({mask[0], mesh_->maskWords > 1 ? mask[1] : 0u, mesh_->maskWords > 2 ? mask[2] : 0u});
     // The first words again in the parameter block, where every lane reads them as one uniform.
-    auto* params = static_cast<gpu::SparseVertexParams*>(params_.mapped());
     std::memcpy(params->activeWords, mask, std::min<std::size_t>(mesh_->maskWords, SM_SV_UNIFORM_WORDS) * 4);
   }
 
   // The weights texel buffer, read as written: every mask bit is taken and each record's weight
   // is read in the shader; the host no longer knows which targets are active (never idle).
   std::span<float> mappedWeights() override {
-    setVariant(true, mesh_->records);
+    auto* params = static_cast<gpu::SparseVertexParams*>(params_.mapped());
+    const auto dense = static_cast<std::uint32_t>(mesh_->dense.size());
+    const std::uint32_t length = denseLengthFor(dense);
+    for (std::uint32_t d = 0; d < std::max(dense, length); ++d) {
+      params->denseRows[d] = d < dense ? rowOf(mesh_->dense[d]) : glm::uvec4(0u);
+    }
+    params->denseCount = dense;
+    setVariant({.mapped = true, .pairs = pairsFor(mesh_->records), .dense = dense > 0, .denseLength = length});
     idle_ = false;
     return {static_cast<float*>(weights_.mapped()), mesh_->targetCount};
   }
@@ -336,12 +342,26 @@ class SparseVertexMorph final : public MeshMorph {
   std::vector<VertexInputs> vertexInputVariants() const override {
     if (!fused_) return {VertexInputs{VertexInputs::Kind::Vertices, output_.get()}};
     variantPrograms_.clear();
-    for (const bool mapped : {false, true}) {
-      for (const bool pairs : {false, true}) {
-        VertexProgram p = program_;
-        p.specialization = {{SM_SV_SPEC_VARIANT, variantOf(*mesh_, mapped, pairs)}};
-        variantPrograms_.push_back(p);
-      }
+    const auto add = [&](const Variant& v) {
+      VertexProgram p = program_;
+      p.specialization = specializationOf(*mesh_, v);
+      variantPrograms_.push_back(p);
+    };
+    // Host weights: every dense-loop length up to the one that holds all dense rows.
+    const auto dense = static_cast<std::uint32_t>(mesh_->dense.size());
+    const std::uint32_t fits = denseLengthFor(dense);  // 0: past the longest
+    std::vector<std::uint32_t> lengths;
+    for (const std::uint32_t n : kDenseLengths) {
+      if (dense > 0 && (fits == 0 || n <= fits)) lengths.push_back(n);
+    }
+    if (dense > 0 && fits == 0) lengths.push_back(0);
+    for (const bool pairs : {false, true}) {
+      add({.pairs = pairs});
+      for (const std::uint32_t n : lengths) add({.pairs = pairs, .dense = true, .denseLength = n});
+    }
+    for (const std::uint32_t n : lengths) add({.dense = true, .noSparse = true, .denseLength = n});
+    for (const bool pairs : {false, true}) {  // mapped weights: every dense row listed
+      add({.mapped = true, .pairs = pairs, .dense = dense > 0, .denseLength = denseLengthFor(dense)});
     }
     std::vector<VertexInputs> out;
     for (const VertexProgram& p : variantPrograms_) {
@@ -369,7 +389,14 @@ class SparseVertexMorph final : public MeshMorph {
                     mesh_->split.indices.size() + frameIndices_.size() + active_.size() + scales_.size() + params_.size() + weights_.size() +
                     output_.size() + tangentsOut_.size();
     // Per vertex its row of offset and mask words; per active delta its record and its scales.
-    r.traffic = {.fixedBytes = std::uint64_t(mesh_->vertexCount) * rowWords(mesh_->maskWords) * 4,
+    const std::uint64_t recordBytes = 16ull * mesh_->recordTexels;
+    r.encodings = {.denseTargets = static_cast<std::uint32_t>(mesh_->dense.size()),
+                   .sparseTargets = static_cast<std::uint32_t>(
+                       std::count_if(mesh_->stored.begin(), mesh_->stored.end(), [](std::uint32_t n) { return n > 0; }) -
+                       std::ptrdiff_t(mesh_->dense.size())),
+                   .denseBytes = mesh_->denseEntries * recordBytes,
+                   .sparseBytes = mesh_->records * recordBytes};
+    r.traffic = {.fixedBytes = std::uint64_t(mesh_->vertexCount) * detail::rowWords(mesh_->maskWords) * 4,
                  .perActiveDelta = 16 * std::uint64_t(mesh_->recordTexels) + 16};
     return r;
   }
@@ -392,11 +419,18 @@ class SparseVertexMorph final : public MeshMorph {
   }
 
   // `records`: the records the pose reads (mapped weights: every one).
-  void setVariant(bool mapped, std::uint64_t records) {
-    static_cast<gpu::SparseVertexParams*>(params_.mapped())->mapped = mapped ? 1u : 0u;
-    mapped_ = mapped;
-    const bool pairs = double(records) > kPairsAboveRecordsPerVertex * mesh_->vertexCount;
-    program_.specialization = {{SM_SV_SPEC_VARIANT, variantOf(*mesh_, mapped, pairs)}};  // another pipeline in the renderer's cache
+  bool pairsFor(std::uint64_t records) const {
+    return double(records) > kPairsAboveRecordsPerVertex * mesh_->vertexCount;
+  }
+
+  void setVariant(const Variant& v) {
+    static_cast<gpu::SparseVertexParams*>(params_.mapped())->mapped = v.mapped ? 1u : 0u;
+    mapped_ = v.mapped;
+    program_.specialization = specializationOf(*mesh_, v);  // another pipeline in the renderer's cache
+  }
+
+  static glm::uvec4 rowOf(const detail::DenseRow& row) {
+    return {row.firstRecord, row.firstVertex, row.vertices, row.target};
   }
 
   void writeSet() {
@@ -474,7 +508,9 @@ class SparseVertexMorph final : public MeshMorph {
 };
 
 std::unique_ptr<MeshMorph> createSparseVertex(const MethodSetup& s) {
-  auto mesh = s.gpu.methodData<SparseVertexMesh>("sparse-vertex", [&] { return buildMesh(s); });
+  const double denseAbove = denseAboveOf(s);
+  auto mesh = s.gpu.methodData<SparseVertexMesh>("sparse-vertex " + std::to_string(denseAbove),
+                                                 [&] { return buildMesh(s, denseAbove); });
   return std::make_unique<SparseVertexMorph>(s, std::move(mesh));
 }
 
