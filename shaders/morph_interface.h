@@ -29,6 +29,13 @@ using std::uint64_t;
 #define SM_DELTAS_PER_WORKGROUP (SM_ACCUMULATE_WG_SIZE * SM_DELTAS_PER_THREAD)
 #define SM_FINALIZE_WG_SIZE 64
 
+// A member's dense pass runs where it reads at most this many times the active dense rows'
+// records: it visits every vertex of their span for each of them (lavapipe runs a lane's
+// skipped iteration anyway), so rows far apart in the mesh cost less as the records they are
+// (a row keeps each record's index) in the sparse workgroups. Measured on lavapipe (AMD EPYC,
+// RESULTS.md, "Each target in its cheapest encoding").
+#define SM_DENSE_PASS_MAX_READS 2u
+
 // Delta records may be split over this many storage-buffer bindings ("segments"), so a delta set
 // larger than maxStorageBufferRange (128 MiB on lavapipe) still works. No target straddles two.
 #define SM_MAX_SEGMENTS 8
@@ -82,18 +89,22 @@ using std::uint64_t;
 #define SM_ACCUM_FIELD_BITS 21
 #define SM_ACCUM_RANGE 1048576.0
 
+// A target is stored as sparse records (one per vertex it moves, its index in x) or, where it
+// moves much of the mesh (engine/src/morph/target_encoding.h), as a dense row: one record per
+// vertex of [firstVertex, firstVertex + deltaCount), zero where it moves none, summed per vertex
+// by the accumulate pass with one atomic per vertex for all the dense targets, not one per delta.
 struct TargetInfo {
   uint segment;     // which delta binding holds this target's records
   uint firstDelta;  // first record within that segment
-  uint deltaCount;  // number of records (vertices this target moves)
-  uint pad0;
+  uint deltaCount;  // number of records (sparse: vertices this target moves; dense: the row's length)
+  uint dense;       // 1: a dense row
   float positionStep;   // position delta = quantized value * positionStep
   float normalStep;     // normal delta = quantized value * normalStep
   float positionBound;  // >= largest |position delta component| of this target
   float normalBound;    // >= largest |normal delta component| of this target
   float tangentStep;    // tangent delta = quantized value * tangentStep (0 without tangents)
   float tangentBound;
-  uint pad1;
+  uint firstVertex;     // a dense row's first vertex (0 for sparse records)
   uint pad2;
 };
 
@@ -101,7 +112,7 @@ struct ActiveTarget {
   uint segment;
   uint firstDelta;
   uint deltaCount;
-  uint firstWorkgroup;   // exclusive prefix sum of the workgroups of earlier active targets
+  uint firstWorkgroup;   // sparse: exclusive prefix sum of the workgroups of earlier ones; dense: the row's first vertex
   float positionFactor;  // weight * positionStep / positionUnit
   float normalFactor;    // weight * normalStep / normalUnit
   uint target;           // index into the target table, for debugging and tools
@@ -112,11 +123,11 @@ struct MorphState {
   uint dispatchX;  // VkDispatchIndirectCommand for the accumulate pass (offset 0)
   uint dispatchY;
   uint dispatchZ;
-  uint activeCount;       // targets with |weight| > threshold and at least one delta
+  uint activeCount;       // targets with |weight| > threshold and at least one delta (sparse and dense)
   uint workgroupCount;    // accumulate workgroups that carry work (dispatchX * dispatchY >= this)
   float positionUnit;     // value of one accumulator step for positions
   float normalUnit;       // value of one accumulator step for normals
-  uint activeDeltaCount;  // deltas the accumulate pass touches
+  uint activeDeltaCount;  // records the accumulate pass reads (a dense row's every entry)
   float tangentUnit;      // value of one accumulator step for tangents
   uint pad0;
   uint pad1;
@@ -136,16 +147,18 @@ struct BatchMember {
 };
 
 // The accumulate workgroups of one member: compact allocates [firstWorkgroup, + its count) with
-// one atomic per member, so the ranges are sorted by firstWorkgroup in allocation order.
+// one atomic per member, so the ranges are sorted by firstWorkgroup in allocation order. Its
+// first denseWorkgroups sum the active dense rows over [denseFirstVertex, + SM_DELTAS_PER_WORKGROUP
+// per workgroup), the rest its sparse active targets' records.
 struct WorkRange {
   uint firstWorkgroup;
-  uint activeBase;   // its BatchMember.weightBase: its ActiveTargets start there
-  uint activeCount;
+  uint activeBase;   // its BatchMember.weightBase: its sparse ActiveTargets start there
+  uint activeCount;  // sparse active targets; the dense ones follow them
   uint accumBase;
   uint tangents;
-  uint pad0;
-  uint pad1;
-  uint pad2;
+  uint denseCount;        // active dense rows
+  uint denseWorkgroups;
+  uint denseFirstVertex;  // the lowest first vertex of the active dense rows
 };
 // The ranges binding starts with a uint64 allocation counter, (ranges << 44) | workgroups, zero
 // between evaluations (the member taking the last range resets it); the WorkRanges follow here.

@@ -231,7 +231,7 @@ TEST_F(GpuTest, DeltaSetLargerThanOneStorageBufferBinding) {
 TEST_F(GpuTest, WorkgroupsBeyondOneDispatchRowSpillIntoY) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 50000, .targets = 10, .density = 0.2, .seed = 12});
   // 10 targets x 10,000 deltas = 400 workgroups; rows of 7 need 58 rows, the last one partial.
-  MorphEvaluator evaluator(context().device(), mesh, {.maxWorkgroupsX = 7});
+  MorphEvaluator evaluator(context().device(), mesh, {.maxWorkgroupsX = 7, .denseAbove = 1.0});  // sparse records only
   MorphInstance instance = evaluator.createInstance();
   const auto w = makeRandomWeights(10, 10, 13);
   instance.setWeights(w);

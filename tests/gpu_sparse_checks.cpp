@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "gpu_test_support.h"
+#include "morph_interface.h"
 #include "sparse_inspection.h"
 
 namespace sparsemorph::test {
@@ -59,14 +60,39 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
   std::uint32_t active = 0;
   std::uint32_t activeDeltas = 0;
   std::uint32_t groups = 0;
-  for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
-    // The records the evaluator stores: deltas that quantize to zero are left out (delta_pruning.h).
+  std::uint32_t denseFirst = UINT32_MAX, denseEnd = 0;  // the span of the active dense rows
+  std::uint32_t denseActive = 0, denseRecords = 0, denseAsSparse = 0;
+  EXPECT_EQ(state.targets.size(), mesh.targets.size());
+  for (std::size_t t = 0; t < mesh.targets.size() && t < state.targets.size(); ++t) {
+    // The records the evaluator stores: deltas that quantize to zero are left out (delta_pruning.h);
+    // a dense row holds every vertex from the first to the last of those.
     const auto n = static_cast<std::uint32_t>(storedDeltaCount(mesh.targets[t], !mesh.tangents.empty()));
+    const MorphStateInfo::TargetRecords& stored = state.targets[t];
+    if (stored.dense) {
+      EXPECT_GE(stored.records, n) << "target " << t;
+      EXPECT_LE(stored.firstVertex + stored.records, mesh.vertexCount()) << "target " << t;
+    } else {
+      EXPECT_EQ(stored.records, n) << "target " << t;
+    }
     if (isActiveWeight(weights[t], threshold) && n > 0) {
       ++active;
-      activeDeltas += n;
-      groups += (n + 255) / 256;
+      activeDeltas += stored.records;
+      if (stored.dense) {
+        denseFirst = std::min(denseFirst, stored.firstVertex);
+        denseEnd = std::max(denseEnd, stored.firstVertex + stored.records);
+        ++denseActive;
+        denseRecords += stored.records;
+        denseAsSparse += (stored.records + 255) / 256;
+      } else {
+        groups += (n + 255) / 256;
+      }
     }
+  }
+  // The dense pass (one workgroup per 256 vertices of the span) where it reads at most
+  // SM_DENSE_PASS_MAX_READS times the rows' records; otherwise the rows as sparse records.
+  if (denseActive > 0) {
+    const bool densePass = std::uint64_t(denseEnd - denseFirst) * denseActive <= std::uint64_t(SM_DENSE_PASS_MAX_READS) * denseRecords;
+    groups += densePass ? (denseEnd - denseFirst + 255) / 256 : denseAsSparse;
   }
   EXPECT_EQ(state.activeCount, active);
   EXPECT_EQ(state.activeDeltaCount, activeDeltas);

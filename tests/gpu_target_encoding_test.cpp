@@ -2,7 +2,9 @@
 // that move much of the mesh) beside its sparse records, against the CPU reference and against
 // the compute path's image, at every dense-loop length (sparse_vertex_interface.h: fixed lengths
 // padded with empty entries, and the loop to denseCount past the longest), with host and mapped
-// weights, with and without tangents; what it reports of the split.
+// weights, with and without tangents; what it reports of the split. The compute path's dense
+// rows (one dense workgroup per 256 vertices of the active rows' span, one atomic per vertex for
+// all of them): the same integer sums as sparse records, bit for bit, alone and in a batch.
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -10,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu_test_support.h"
+#include "sparse_inspection.h"
 
 namespace sparsemorph::test {
 namespace {
@@ -102,6 +105,87 @@ TEST_F(GpuTest, MappedWeightsReadEveryDenseRowAndSumWhatHostWeightsSum) {
   }
 }
 
+// Half-full ranges and more (the compute path's rule): targets of 2-60% in localized bumps.
+MorphMesh computeMixedMesh(bool tangents, std::uint64_t seed) {
+  return makeProceduralMesh(
+      {.vertices = 4000, .targets = 24, .density = 0.02, .densityMax = 0.6, .seed = seed, .tangents = tangents});
+}
+
+TEST_F(GpuTest, ComputeDenseRowsGiveTheSparseRecordsSumsBitForBit) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
+  for (const bool tangents : {false, true}) {
+    SCOPED_TRACE(tangents ? "tangents" : "no tangents");
+    const MorphMesh mesh = computeMixedMesh(tangents, 17);
+    const MorphEvaluator rows(context().device(), mesh, {.denseAbove = 0.0});
+    const MorphEvaluator records(context().device(), mesh, {.denseAbove = 1.0});
+    ASSERT_GT(rows.memory().denseTargets, 0u);
+    ASSERT_GT(rows.memory().sparseTargets, 0u) << "some ranges are less than half full";
+    EXPECT_EQ(records.memory().denseTargets, 0u);
+    EXPECT_EQ(rows.memory().denseTargets + rows.memory().sparseTargets, targetsWithDeltas(mesh));
+    MorphInstance a = rows.createInstance(), b = records.createInstance();
+    // Random poses, then only dense rows: one (the dense pass), and every one (rows far apart:
+    // the dense pass or, past SM_DENSE_PASS_MAX_READS, the rows as sparse records; the
+    // reference check counts the workgroups of whichever compact chose).
+    std::vector<std::vector<float>> poses;
+    for (const std::uint32_t active : {1u, 3u, 10u, 24u}) {
+      poses.push_back(makeRandomWeights(mesh.targetCount(), active, 90 + active, -1.5f, 2.0f));
+    }
+    a.setWeights(poses[0]);
+    evaluate(a);
+    const MorphStateInfo info = SparseInspection::readState(a);
+    std::vector<float> one(mesh.targetCount(), 0.0f), all = one;
+    bool first = true;
+    for (std::size_t t = 0; t < info.targets.size(); ++t) {
+      if (!info.targets[t].dense) continue;
+      all[t] = t % 2 ? -0.7f : 1.3f;
+      if (first) {
+        one[t] = 1.5f;
+        first = false;
+      }
+    }
+    poses.push_back(one);
+    poses.push_back(all);
+    for (const std::vector<float>& w : poses) {
+      SCOPED_TRACE(std::to_string(std::count_if(w.begin(), w.end(), [](float x) { return x != 0.0f; })) + " active");
+      a.setWeights(w);
+      b.setWeights(w);
+      evaluate(a);
+      evaluate(b);
+      expectMatchesReference(mesh, a, w);
+      EXPECT_EQ(SparseInspection::readAccumulator(a), SparseInspection::readAccumulator(b)) << "the same integer sums";
+      const std::vector<MorphVertex> va = a.readOutput(), vb = b.readOutput();
+      EXPECT_EQ(std::memcmp(va.data(), vb.data(), va.size() * sizeof(MorphVertex)), 0);
+    }
+  }
+}
+
+// A batch of members with dense rows, sparse records and both (dense spans of several members
+// in one indirect dispatch, a member's dense workgroups before its sparse ones).
+TEST_F(GpuTest, BatchMembersWithDenseRowsEqualTheirInstances) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
+  const MorphMesh plain = computeMixedMesh(false, 23), tangents = computeMixedMesh(true, 29);
+  const MorphEvaluator rows(context().device(), plain, {.denseAbove = 0.0});
+  const MorphEvaluator records(context().device(), plain, {.denseAbove = 1.0});
+  const MorphEvaluator tangentRows(context().device(), tangents, {.maxWorkgroupsX = 2, .denseAbove = 0.0});
+  const std::vector<const MorphEvaluator*> members = {&rows, &records, &tangentRows, &rows};
+  const std::vector<const MorphMesh*> meshes = {&plain, &plain, &tangents, &plain};
+  MorphBatch batch(context().device(), members);
+  std::vector<std::vector<float>> weights;
+  for (std::uint32_t i = 0; i < members.size(); ++i) {
+    weights.push_back(makeRandomWeights(meshes[i]->targetCount(), 4 + 5 * i, 40 + i, -1.0f, 2.0f));
+    batch.setWeights(i, weights.back());
+  }
+  context().submitAndWait([&](VkCommandBuffer cmd) { batch.record(cmd, {.finalize = true}); });
+  for (std::uint32_t i = 0; i < members.size(); ++i) {
+    SCOPED_TRACE("member " + std::to_string(i));
+    MorphInstance alone = members[i]->createInstance();
+    alone.setWeights(weights[i]);
+    evaluate(alone);
+    expectMatchesReference(*meshes[i], alone, weights[i]);
+    EXPECT_EQ(SparseInspection::readAccumulator(batch, i), SparseInspection::readAccumulator(alone));
+  }
+}
+
 TEST_F(GpuTest, TheDenseShareIsAMethodSettingAndChecked) {
   const MorphMesh mesh = mixedMesh(false);
   const GpuMesh gpu(context().device(), mesh);
@@ -114,6 +198,15 @@ TEST_F(GpuTest, TheDenseShareIsAMethodSettingAndChecked) {
       EXPECT_NE(std::string(e.what()).find("dense-above takes a number from 0 to 1"), std::string::npos) << e.what();
     }
   }
+  try {
+    createMorph("sparse:dense-above=2", {mesh, gpu});
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("dense-above takes a number from 0 to 1"), std::string::npos) << e.what();
+  }
+  const TargetEncodings compute = createMorph("sparse", {mesh, gpu})->report().encodings;
+  EXPECT_EQ(compute.denseTargets + compute.sparseTargets, targetsWithDeltas(mesh));
+  EXPECT_EQ(createMorph("sparse:dense-above=1", {mesh, gpu})->report().encodings.denseTargets, 0u);
   // More dense targets, more device memory: a row per vertex of each one's range.
   EXPECT_GT(createMorph("sparse-vertex:dense-above=0", {mesh, gpu})->report().deviceBytes,
             createMorph("sparse-vertex:dense-above=1", {mesh, gpu})->report().deviceBytes);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "morph/target_encoding.h"
 #include "vulkan/gpu_buffer.h"
 #include "sparsemorph/error.h"
 
@@ -50,7 +51,8 @@ float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member)
   return m;
 }
 
-EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments) {
+EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments,
+                           double denseAbove) {
   const std::string where = mesh.name.empty() ? std::string("mesh") : mesh.name;
   EncodedDeltas out;
   const bool tangents = !mesh.tangents.empty();
@@ -58,9 +60,14 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
   const std::uint64_t recordBytes = out.recordWords * 4ull;
   const std::uint64_t perSegment = maxSegmentBytes / recordBytes;
   out.targets.resize(mesh.targets.size());
+  std::vector<TargetQuantizers> allQuantizers;
+  for (const MorphTarget& target : mesh.targets) allQuantizers.emplace_back(target, tangents);
+  EncodingPlan plan = planEncodings(mesh, allQuantizers, denseAbove, UINT32_MAX, kComputeMinFill);
   for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
     const MorphTarget& target = mesh.targets[t];
-    const std::uint64_t count = target.deltas.size();
+    TargetPlan& tp = plan.targets[t];
+    if (tp.dense && tp.vertices > perSegment) tp.dense = false;  // its records may still fit one binding
+    const std::uint64_t count = tp.dense ? tp.vertices : target.deltas.size();
     if (count > perSegment) {
       throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " + std::to_string(count) +
                   " deltas (" + util::formatBytes(count * recordBytes) +
@@ -76,7 +83,7 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
       }
       out.segments.emplace_back();
     }
-    const TargetQuantizers quantizers(target, tangents);
+    const TargetQuantizers& quantizers = allQuantizers[t];
     const Quantizer& qp = quantizers.position;
     const Quantizer& qn = quantizers.normal;
     const Quantizer& qt = quantizers.tangent;
@@ -91,11 +98,23 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
     info.normalBound = qn.bound;
     info.tangentStep = qt.step;
     info.tangentBound = qt.bound;
+    // A dense row: a record for every vertex of its range, in order (its index kept in x, unread).
+    std::uint32_t nextVertex = tp.firstVertex;
+    const auto fillTo = [&](std::uint32_t vertex) {
+      for (; nextVertex < vertex; ++nextVertex, ++stored) {
+        segment.insert(segment.end(), {nextVertex, 0u, 0u, 0u});
+        if (tangents) segment.insert(segment.end(), {0u, 0u, 0u, 0u});
+      }
+    };
     for (const SparseDelta& d : target.deltas) {
       // Exact: it would add 0 to every field of its vertex's sums.
       if (quantizers.isZero(d)) {
         ++out.zeroDeltas;
         continue;
+      }
+      if (tp.dense) {
+        fillTo(d.vertex);
+        ++nextVertex;
       }
       ++stored;
       segment.insert(segment.end(), {d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
@@ -107,6 +126,12 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
       }
     }
     info.deltaCount = stored;
+    if (tp.dense) {
+      info.dense = 1;
+      info.firstVertex = tp.firstVertex;
+      ++out.denseTargets;
+      out.denseRecords += stored;
+    }
   }
   return out;
 }

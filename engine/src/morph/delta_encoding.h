@@ -35,13 +35,18 @@ struct EncodedDeltas {
   std::vector<gpu::TargetInfo> targets;              // one per mesh target
   std::vector<std::vector<std::uint32_t>> segments;  // each fits one binding
   std::uint64_t zeroDeltas = 0;                      // deltas left out: every component quantized to 0
+  std::uint32_t denseTargets = 0;                    // targets stored as dense rows
+  std::uint64_t denseRecords = 0;                    // their records (zeros where a row's vertex does not move)
 };
 
 // Quantizes every target to 16-bit multiples of its own steps (largest |component| / 32767) and
 // packs targets whole into segments (leaving out deltas that quantize to zero) of at most maxSegmentBytes. Meshes with tangents get 32-byte
 // records. Throws Error naming the mesh and the limit when a target exceeds one segment or more
 // than maxSegments are needed.
-EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments);
+// Targets that move more than `denseAbove` of the vertices (morph/target_encoding.h) are dense
+// rows: a record for every vertex of their range (TargetInfo.dense); 1: none.
+EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments,
+                           double denseAbove = 1.0);
 
 // The delta record `index` of `segment` stands for (what the GPU adds per unit weight).
 SparseDelta decodeRecord(const EncodedDeltas& encoded, std::uint32_t segment, std::uint32_t index,

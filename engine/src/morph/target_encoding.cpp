@@ -21,7 +21,7 @@ double defaultDenseAbove(VkPhysicalDeviceType type) {
 }
 
 EncodingPlan planEncodings(const MorphMesh& mesh, const std::vector<TargetQuantizers>& quantizers, double denseAbove,
-                           std::uint32_t maxDense) {
+                           std::uint32_t maxDense, double minFill) {
   EncodingPlan plan;
   plan.targets.resize(mesh.targets.size());
   const double vertexCount = std::max<double>(mesh.vertexCount(), 1.0);
@@ -38,7 +38,9 @@ EncodingPlan planEncodings(const MorphMesh& mesh, const std::vector<TargetQuanti
     if (p.stored == 0) continue;
     p.firstVertex = lo;
     p.vertices = hi - lo + 1;
-    if (denseAbove < 1.0 && p.stored > denseAbove * vertexCount) candidates.push_back(static_cast<std::uint32_t>(t));
+    if (denseAbove < 1.0 && p.stored > denseAbove * vertexCount && p.stored >= minFill * p.vertices) {
+      candidates.push_back(static_cast<std::uint32_t>(t));
+    }
   }
   std::stable_sort(candidates.begin(), candidates.end(), [&](std::uint32_t a, std::uint32_t b) {
     return plan.targets[a].stored > plan.targets[b].stored;

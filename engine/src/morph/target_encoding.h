@@ -35,10 +35,20 @@ struct EncodingPlan {
   std::uint64_t sparseEntries = 0;  // records of the sparse ones
 };
 
-// `quantizers`: one per target (the deltas that quantize to zero are left out either way). At
-// most `maxDense` targets go dense, the densest first (ties: the lower index). denseAbove >= 1:
-// none; <= 0: every target that moves a vertex.
+// `quantizers`: one per target (the deltas that quantize to zero are left out either way). A
+// target goes dense where it moves more than `denseAbove` of the mesh's vertices and at least
+// `minFill` of its range's (a row holds every vertex of the range). At most `maxDense` targets go
+// dense, the densest first (ties: the lower index). denseAbove >= 1: none; <= 0 with minFill 0:
+// every target that moves a vertex.
 EncodingPlan planEncodings(const MorphMesh& mesh, const std::vector<TargetQuantizers>& quantizers, double denseAbove,
-                           std::uint32_t maxDense);
+                           std::uint32_t maxDense, double minFill = 0.0);
+
+// The compute path's minFill: its dense pass reads every vertex of a row's range, where sparse
+// records are read only where a target moves a vertex, but each with two atomics where a dense
+// row adds one per vertex for all its rows. Half full, a row reads two records for each sparse
+// one it replaces and saves both atomics: an atomic costs more than a load on every device
+// (../shared/docs/LAVAPIPE.md: a 64-bit atomic 1.15-1.26x a storage load on lavapipe, a texel
+// read 0.6x), and the rows' memory stays within twice the records'.
+constexpr double kComputeMinFill = 0.5;
 
 }  // namespace sparsemorph::detail

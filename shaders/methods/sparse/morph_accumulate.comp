@@ -1,11 +1,13 @@
 #version 460
 // Pass 2, one indirect dispatch for the whole batch with the arguments compact wrote: every
-// workgroup takes SM_DELTAS_PER_WORKGROUP consecutive deltas of one active target of one member
-// and adds them into that member's packed fixed-point accumulator. Per delta: one 16-byte load
+// workgroup takes SM_DELTAS_PER_WORKGROUP consecutive deltas of one sparse active target of one
+// member, or as many vertices of its active dense rows, and adds them into that member's packed
+// fixed-point accumulator. Per delta: one 16-byte load
 // and at most two 64-bit atomics, the fewest buffer accesses we found for a deterministic scatter.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
+#extension GL_KHR_shader_subgroup_ballot : require
 #include "morph_interface.h"
 
 layout(local_size_x = SM_ACCUMULATE_WG_SIZE) in;
@@ -27,14 +29,73 @@ layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uv
 layout(set = 0, binding = SM_BINDING_DELTA_TEXELS) uniform usamplerBuffer deltaTexels;
 layout(push_constant) uniform Push { CompactParams params; };
 
-// Rounds to the nearest step; roundEven is exactly defined, so every device rounds alike.
-int64_t toSteps(int q, float factor) { return int64_t(roundEven(float(q) * factor)); }
+// Rounds to the nearest step; roundEven is exactly defined, so every device rounds alike. A step
+// count fits 32 bits (|value| <= 2^21, compact's units): int, where an int64 conversion is
+// emulated on many devices (lavapipe on AVX2 among them).
+int toSteps(int q, float factor) { return int(roundEven(float(q) * factor)); }
 
 // Record `index` of a segment; the texel view holds the batch's records with no segments
 // (its target table's firstDelta counts from the view's start).
 uvec4 loadRecord(uint segment, uint index) {
   if (kStorageRecords) return deltas[segment].records[index];
   return texelFetch(deltaTexels, int(index));
+}
+
+// The step counts of record r (position, normal; tangent from its second texel t) for a factor.
+ivec3 positionSteps(uvec4 r, float f) {
+  return ivec3(toSteps(sm_unpack_lo16(r.y), f), toSteps(sm_unpack_hi16(r.y), f), toSteps(sm_unpack_lo16(r.z), f));
+}
+ivec3 normalSteps(uvec4 r, float f) {
+  return ivec3(toSteps(sm_unpack_hi16(r.z), f), toSteps(sm_unpack_lo16(r.w), f), toSteps(sm_unpack_hi16(r.w), f));
+}
+ivec3 tangentSteps(uvec4 t, float f) {
+  return ivec3(toSteps(sm_unpack_lo16(t.x), f), toSteps(sm_unpack_hi16(t.x), f), toSteps(sm_unpack_lo16(t.y), f));
+}
+uint64_t packed(ivec3 s) { return sm_pack_accum(s.x, s.y, s.z); }
+
+// A dense workgroup: SM_DELTAS_PER_WORKGROUP consecutive vertices of the member's dense span,
+// each summing every active dense row that holds it in registers (the same rounded steps a
+// sparse record adds, so the same integer sums), then one atomic per accumulator word and
+// vertex for all of them.
+void accumulateDense(WorkRange range, uint local, bool tangents) {
+  const uint first = range.denseFirstVertex + local * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
+  // Per vertex the step counts summed in 32 bits: a subset of the vertex's contributions stays
+  // within the bound compact sized the units for (2^20 steps), packed once at the end.
+  ivec3 p[SM_DELTAS_PER_THREAD], nrm[SM_DELTAS_PER_THREAD], tan[SM_DELTAS_PER_THREAD];
+  for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
+    p[k] = ivec3(0);
+    nrm[k] = ivec3(0);
+    tan[k] = ivec3(0);
+  }
+  const uint base = range.activeBase + range.activeCount;
+  for (uint i = 0u; i < range.denseCount; ++i) {
+    // The same entry in every invocation: one lane loads it (lavapipe runs a storage load lane
+    // by lane, each lane of the mask), the subgroup shares it.
+    ActiveTarget e;
+    if (subgroupElect()) e = activeTargets[base + i];
+    e.segment = subgroupBroadcastFirst(e.segment);
+    e.firstDelta = subgroupBroadcastFirst(e.firstDelta);
+    e.deltaCount = subgroupBroadcastFirst(e.deltaCount);
+    e.firstWorkgroup = subgroupBroadcastFirst(e.firstWorkgroup);
+    e.positionFactor = subgroupBroadcastFirst(e.positionFactor);
+    e.normalFactor = subgroupBroadcastFirst(e.normalFactor);
+    e.tangentFactor = subgroupBroadcastFirst(e.tangentFactor);
+    for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
+      const uint j = first + k * SM_ACCUMULATE_WG_SIZE - e.firstWorkgroup;  // wraps below the row
+      if (j >= e.deltaCount) continue;
+      const uint record = tangents ? 2u * (e.firstDelta + j) : e.firstDelta + j;
+      const uvec4 r = loadRecord(e.segment, record);
+      p[k] += positionSteps(r, e.positionFactor);
+      nrm[k] += normalSteps(r, e.normalFactor);
+      if (tangents) tan[k] += tangentSteps(loadRecord(e.segment, record + 1u), e.tangentFactor);
+    }
+  }
+  for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
+    const uint slot = range.accumBase + (tangents ? 3u : 2u) * (first + k * SM_ACCUMULATE_WG_SIZE);
+    if (p[k] != ivec3(0)) atomicAdd(accum[slot], packed(p[k]));
+    if (nrm[k] != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm[k]));
+    if (tangents && tan[k] != ivec3(0)) atomicAdd(accum[slot + 2u], packed(tan[k]));
+  }
 }
 
 void main() {
@@ -51,7 +112,13 @@ void main() {
   }
   const WorkRange range = ranges[lo];
   const uint local = group - range.firstWorkgroup;
-  // The member's active target that owns it, the same way.
+  const bool tangents = kTangents && range.tangents != 0u;  // uniform over the workgroup
+  if (local < range.denseWorkgroups) {
+    accumulateDense(range, local, tangents);
+    return;
+  }
+  // The member's sparse active target that owns it, the same way (their workgroups follow the
+  // dense ones).
   lo = range.activeBase;
   hi = range.activeBase + range.activeCount;
   while (hi - lo > 1u) {
@@ -60,7 +127,6 @@ void main() {
   }
   const ActiveTarget entry = activeTargets[lo];
   const uint begin = (local - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
-  const bool tangents = kTangents && range.tangents != 0u;  // uniform over the workgroup
 
   for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
     const uint j = begin + k * SM_ACCUMULATE_WG_SIZE;
@@ -69,20 +135,13 @@ void main() {
     const uint record = tangents ? 2u * (entry.firstDelta + j) : entry.firstDelta + j;
     const uvec4 r = loadRecord(entry.segment, record);
     const uint slot = range.accumBase + (tangents ? 3u : 2u) * r.x;
-    const uint64_t p = sm_pack_accum(toSteps(sm_unpack_lo16(r.y), entry.positionFactor),
-                                     toSteps(sm_unpack_hi16(r.y), entry.positionFactor),
-                                     toSteps(sm_unpack_lo16(r.z), entry.positionFactor));
-    const uint64_t nrm = sm_pack_accum(toSteps(sm_unpack_hi16(r.z), entry.normalFactor),
-                                       toSteps(sm_unpack_lo16(r.w), entry.normalFactor),
-                                       toSteps(sm_unpack_hi16(r.w), entry.normalFactor));
-    if (p != 0ul) atomicAdd(accum[slot], p);
-    if (nrm != 0ul) atomicAdd(accum[slot + 1u], nrm);
+    const ivec3 p = positionSteps(r, entry.positionFactor);
+    const ivec3 nrm = normalSteps(r, entry.normalFactor);
+    if (p != ivec3(0)) atomicAdd(accum[slot], packed(p));
+    if (nrm != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm));
     if (tangents) {
-      const uvec4 t = loadRecord(entry.segment, record + 1u);
-      const uint64_t tan = sm_pack_accum(toSteps(sm_unpack_lo16(t.x), entry.tangentFactor),
-                                         toSteps(sm_unpack_hi16(t.x), entry.tangentFactor),
-                                         toSteps(sm_unpack_lo16(t.y), entry.tangentFactor));
-      if (tan != 0ul) atomicAdd(accum[slot + 2u], tan);
+      const ivec3 tan = tangentSteps(loadRecord(entry.segment, record + 1u), entry.tangentFactor);
+      if (tan != ivec3(0)) atomicAdd(accum[slot + 2u], packed(tan));
     }
   }
 }

@@ -36,7 +36,8 @@ layout(push_constant) uniform Push { CompactParams params; };
 
 // Per-subgroup partial results, used only where the workgroup holds more than one subgroup.
 shared vec4 sPartial[SM_COMPACT_MAX_WG_SIZE];
-shared uvec2 sCounts[SM_COMPACT_MAX_WG_SIZE];
+shared uvec4 sCounts[SM_COMPACT_MAX_WG_SIZE];
+shared uvec2 sRange[SM_COMPACT_MAX_WG_SIZE];
 
 // Non-finite weights never activate a target (the host API refuses them; this guards raw writes).
 bool activeWeight(BatchMember m, uint t, out float w) {
@@ -54,34 +55,40 @@ void writeDispatch(uint slot, uint workgroups) {
   slots[slot].state.workgroupCount = workgroups;
 }
 
-// Workgroup sums of (bounds xyz, unused) and (count, deltas).
-void workgroupSums(inout vec4 bounds, inout uvec2 counts) {
+// Workgroup sums of (bounds xyz, unused) and (sparse active, dense active, records, dense records),
+// the dense rows' span (lowest first vertex, highest end).
+void workgroupSums(inout vec4 bounds, inout uvec4 counts, inout uvec2 span) {
   bounds = subgroupAdd(bounds);
   counts = subgroupAdd(counts);
+  span = uvec2(subgroupMin(span.x), subgroupMax(span.y));
   if (gl_NumSubgroups == 1u) return;
   if (subgroupElect()) {
     sPartial[gl_SubgroupID] = bounds;
     sCounts[gl_SubgroupID] = counts;
+    sRange[gl_SubgroupID] = span;
   }
   barrier();
   bounds = vec4(0.0);
-  counts = uvec2(0u);
+  counts = uvec4(0u);
+  span = uvec2(0xFFFFFFFFu, 0u);
   for (uint s = 0u; s < gl_NumSubgroups; ++s) {
     bounds += sPartial[s];
     counts += sCounts[s];
+    span = uvec2(min(span.x, sRange[s].x), max(span.y, sRange[s].y));
   }
   barrier();
 }
 
-// Inclusive workgroup scan of (active, workgroups); `total` gets the workgroup's sums.
-uvec2 workgroupInclusiveScan(uvec2 value, out uvec2 total) {
-  uvec2 scan = subgroupInclusiveAdd(value);
+// Inclusive workgroup scan of (sparse active, dense active, workgroups, unused); `total` gets the
+// workgroup's sums.
+uvec4 workgroupInclusiveScan(uvec4 value, out uvec4 total) {
+  uvec4 scan = subgroupInclusiveAdd(value);
   total = subgroupAdd(value);
   if (gl_NumSubgroups == 1u) return scan;
   if (subgroupElect()) sCounts[gl_SubgroupID] = total;
   barrier();
-  uvec2 before = uvec2(0u);
-  total = uvec2(0u);
+  uvec4 before = uvec4(0u);
+  total = uvec4(0u);
   for (uint s = 0u; s < gl_NumSubgroups; ++s) {
     if (s < gl_SubgroupID) before += sCounts[s];
     total += sCounts[s];
@@ -96,20 +103,31 @@ void main() {
   const BatchMember member = members[gl_WorkGroupID.x];
   const uint n = member.targetCount;
 
-  // Phase 1: bounds of the accumulated sums, active count and active delta count.
+  // Phase 1: bounds of the accumulated sums, active counts, active delta count and the span of
+  // the active dense rows.
   vec4 bounds = vec4(0.0);
-  uvec2 counts = uvec2(0u);  // active targets, active deltas
+  uvec4 counts = uvec4(0u);  // sparse active, dense active, records read, dense records
+  uvec2 span = uvec2(0xFFFFFFFFu, 0u);
   for (uint t = lid; t < n; t += size) {
     float w;
     if (activeWeight(member, t, w)) {
       const TargetInfo info = targets[member.targetBase + t];
       bounds.xyz += abs(w) * vec3(info.positionBound, info.normalBound, info.tangentBound);
-      counts += uvec2(1u, info.deltaCount);
+      counts += uvec4(info.dense == 0u ? 1u : 0u, info.dense, info.deltaCount, info.dense != 0u ? info.deltaCount : 0u);
+      if (info.dense != 0u) span = uvec2(min(span.x, info.firstVertex), max(span.y, info.firstVertex + info.deltaCount));
     }
   }
-  workgroupSums(bounds, counts);
-  const uint activeCount = counts.x;
-  const uint activeDeltas = counts.y;
+  workgroupSums(bounds, counts, span);
+  const uint activeCount = counts.x + counts.y;
+  const uint activeDeltas = counts.z;
+  // The dense pass, where it reads few more records than the rows hold (SM_DENSE_PASS_MAX_READS);
+  // otherwise the rows' records go through the sparse workgroups.
+  const bool densePass = counts.y > 0u && uint64_t(span.y - span.x) * counts.y <= uint64_t(SM_DENSE_PASS_MAX_READS) * counts.w;
+  const uint denseCount = densePass ? counts.y : 0u;
+  const uint sparseCount = activeCount - denseCount;
+  // The dense rows' workgroups come first in the member's range: each sums every active dense
+  // row over SM_DELTAS_PER_WORKGROUP consecutive vertices of the span.
+  const uint denseGroups = densePass ? (span.y - span.x + SM_DELTAS_PER_WORKGROUP - 1u) / SM_DELTAS_PER_WORKGROUP : 0u;
   // Each active target adds at most one rounded contribution (error <= 1 step, see the factor
   // computation) per vertex, so leave activeCount + 2 steps of head-room below 2^20.
   const float steps = float(SM_ACCUM_RANGE) - float(activeCount) - 2.0;
@@ -117,31 +135,37 @@ void main() {
   const float normalUnit = bounds.y > 0.0 ? bounds.y / steps : 1.0;
   const float tangentUnit = bounds.z > 0.0 ? bounds.z / steps : 1.0;
 
-  // Phase 2: stream compaction in chunks of one workgroup; workgroups counted from the member's own.
-  uint activeBase = 0u;
-  uint workBase = 0u;
+  // Phase 2: stream compaction in chunks of one workgroup, the sparse entries first and the dense
+  // ones after them; workgroups counted from the member's own, after its dense ones.
+  uint sparseBase = 0u;
+  uint denseBase = 0u;
+  uint workBase = denseGroups;
   for (uint chunk = 0u; chunk < n; chunk += size) {
     const uint t = chunk + lid;
     float w = 0.0;
     const bool isActive = t < n && activeWeight(member, t, w);
-    const uint groups = isActive ? (targets[member.targetBase + t].deltaCount + SM_DELTAS_PER_WORKGROUP - 1u) / SM_DELTAS_PER_WORKGROUP : 0u;
-    uvec2 total;
-    const uvec2 scan = workgroupInclusiveScan(uvec2(isActive ? 1u : 0u, groups), total);
+    const bool isDense = densePass && isActive && targets[member.targetBase + t].dense != 0u;
+    const bool isSparse = isActive && !isDense;
+    const uint groups = isSparse ? (targets[member.targetBase + t].deltaCount + SM_DELTAS_PER_WORKGROUP - 1u) / SM_DELTAS_PER_WORKGROUP : 0u;
+    uvec4 total;
+    const uvec4 scan = workgroupInclusiveScan(uvec4(isSparse ? 1u : 0u, isDense ? 1u : 0u, groups, 0u), total);
     if (isActive) {
       TargetInfo info = targets[member.targetBase + t];
       ActiveTarget entry;
       entry.segment = info.segment;
       entry.firstDelta = info.firstDelta;
       entry.deltaCount = info.deltaCount;
-      entry.firstWorkgroup = workBase + scan.y - groups;
+      entry.firstWorkgroup = isDense ? info.firstVertex : workBase + scan.z - groups;
       entry.positionFactor = w * info.positionStep / positionUnit;
       entry.normalFactor = w * info.normalStep / normalUnit;
       entry.target = t;
       entry.tangentFactor = w * info.tangentStep / tangentUnit;
-      activeTargets[member.weightBase + activeBase + scan.x - 1u] = entry;
+      const uint at = isDense ? sparseCount + denseBase + scan.y - 1u : sparseBase + scan.x - 1u;
+      activeTargets[member.weightBase + at] = entry;
     }
-    activeBase += total.x;
-    workBase += total.y;
+    sparseBase += total.x;
+    denseBase += total.y;
+    workBase += total.z;
   }
 
   if (lid == 0u) {
@@ -162,12 +186,12 @@ void main() {
     WorkRange r;
     r.firstWorkgroup = first;
     r.activeBase = member.weightBase;
-    r.activeCount = activeCount;
+    r.activeCount = sparseCount;
     r.accumBase = member.accumBase;
     r.tangents = member.tangents;
-    r.pad0 = 0u;
-    r.pad1 = 0u;
-    r.pad2 = 0u;
+    r.denseCount = denseCount;
+    r.denseWorkgroups = denseGroups;
+    r.denseFirstVertex = denseCount > 0u ? span.x : 0u;
     ranges[range] = r;
     // The last range: every other member has added its workgroups to `taken` (one atomic
     // location, so its order is total). In a batch of one this overwrites the member's dispatch

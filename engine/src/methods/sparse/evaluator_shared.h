@@ -24,6 +24,7 @@ struct MorphEvaluator::Shared {
   std::uint32_t influencesPerVertex = 0;  // skinned meshes (EvaluatorOptions::skin); 0 otherwise
   std::uint32_t skinJoints = 0;           // matrices the influences name: maxJoint + 1
   VkPhysicalDeviceLimits limits{};
+  VkPhysicalDeviceType deviceType = VK_PHYSICAL_DEVICE_TYPE_OTHER;  // the dense rows' default share
   EvaluatorMemory memory{};
 
   std::vector<gpu::TargetInfo> table;  // the target table as uploaded (segments of this mesh)

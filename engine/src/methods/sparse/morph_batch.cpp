@@ -471,6 +471,7 @@ MorphStateInfo MorphBatch::readState(std::uint32_t m) const {
   info.positionUnit = s.positionUnit;
   info.normalUnit = s.normalUnit;
   info.tangentUnit = s.tangentUnit;
+  for (const gpu::TargetInfo& t : impl_->meshOf(m).table) info.targets.push_back({t.dense != 0, t.deltaCount, t.firstVertex});
   return info;
 }
 

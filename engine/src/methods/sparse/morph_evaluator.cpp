@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "morph/delta_encoding.h"
+#include "morph/target_encoding.h"
 #include "methods/sparse/evaluator_shared.h"
 #include "methods/sparse/morph_state_info.h"
 #include "sparsemorph/methods/sparse/morph_batch.h"
@@ -50,6 +51,7 @@ std::span<const std::byte> bytesOf(const std::vector<T>& v) {
 void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
   const VkPhysicalDeviceProperties props = describeDevice(device).properties;
   limits = props.limits;
+  deviceType = props.deviceType;
   const std::string where = name + " on '" + props.deviceName + "'";
   requireFeatures(device, evaluatorFeatures(), where + ": the sparse evaluator");
   if (limits.maxPerStageDescriptorStorageBuffers < kStorageBindings ||
@@ -76,7 +78,8 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   if (options.maxSegmentBytes) segmentBytes = std::min(segmentBytes, options.maxSegmentBytes);
   segmentBytes -= segmentBytes % 32;
   if (segmentBytes < 32) throw Error(name + ": maxSegmentBytes must be at least 32");
-  const detail::EncodedDeltas encoded = detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS);
+  const double denseAbove = options.denseAbove >= 0.0 ? options.denseAbove : detail::defaultDenseAbove(deviceType);
+  const detail::EncodedDeltas encoded = detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS, denseAbove);
 
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   // Texel reads, and copies into a batch's merged records (morph_batch.cpp).
@@ -107,6 +110,10 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   memory.baseBytes = VkDeviceSize(vertexCount) * (sizeof(MorphVertex) + (tangents ? sizeof(glm::vec4) : 0));
   memory.segments = static_cast<std::uint32_t>(encoded.segments.size());
   memory.zeroDeltas = encoded.zeroDeltas;
+  memory.denseTargets = encoded.denseTargets;
+  memory.sparseTargets = static_cast<std::uint32_t>(
+      std::count_if(table.begin(), table.end(), [](const gpu::TargetInfo& i) { return i.deltaCount > 0 && !i.dense; }));
+  memory.denseRecords = encoded.denseRecords;
   memory.storedDeltas = memory.deltaBytes / (std::uint64_t(encoded.recordWords) * 4);
   memory.segmentLimit = segmentBytes;
   const std::uint64_t t = std::max<std::uint32_t>(targetCount(), 1);

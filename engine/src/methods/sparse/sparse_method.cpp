@@ -25,6 +25,8 @@ constexpr MethodSetting kSettings[] = {
     {"segment-bytes", "bytes", "the most delta bytes a storage binding holds (below a driver's stated range)"},
     {"workgroups", "a count", "the most accumulate workgroups a dispatch has in x (more spill into y)"},
     {"staging", "0|1", "1: upload through a staging buffer even where memory is host-visible (BAR memory)"},
+    {"dense-above", "a fraction 0-1",
+     "targets moving more than this share of the vertices are dense rows (default: the device class's measured crossover; 1: none)"},
 };
 
 bool fusedOf(const MethodSetup& s) { return settingChoice(s.settings(kName), kName, "path", kPaths, 0) == 0; }
@@ -37,6 +39,7 @@ EvaluatorOptions evaluatorOptionsOf(const MethodSetup& s) {
   o.maxSegmentBytes = std::uint64_t(settingNumber(mine, kName, "segment-bytes", double(o.maxSegmentBytes), 16.0, 1e15));
   o.maxWorkgroupsX = std::uint32_t(settingNumber(mine, kName, "workgroups", o.maxWorkgroupsX, 0.0, 4294967295.0));
   o.uploadThroughStaging = settingNumber(mine, kName, "staging", o.uploadThroughStaging ? 1.0 : 0.0, 0.0, 1.0) != 0.0;
+  o.denseAbove = settingNumber(mine, kName, "dense-above", o.denseAbove, 0.0, 1.0);
   return o;
 }
 
@@ -45,7 +48,8 @@ EvaluatorOptions evaluatorOptionsOf(const MethodSetup& s) {
 std::shared_ptr<const MorphEvaluator> sharedEvaluator(const MethodSetup& s) {
   const EvaluatorOptions o = evaluatorOptionsOf(s);
   const std::string key = "sparse " + std::to_string(o.weightThreshold) + " " + std::to_string(o.maxSegmentBytes) +
-                          " " + std::to_string(o.maxWorkgroupsX) + (o.uploadThroughStaging ? " staged" : "");
+                          " " + std::to_string(o.maxWorkgroupsX) + (o.uploadThroughStaging ? " staged" : "") + " " +
+                          std::to_string(o.denseAbove);
   return s.gpu.methodData<MorphEvaluator>(key, [&] {
     EvaluatorOptions options = o;
     options.skin = nullptr;  // the GpuMesh's influences
@@ -159,6 +163,11 @@ class SparseMorph final : public MeshMorph {
     r.deviceBytes = m.deltaBytes + m.targetTableBytes + batch_->deviceBytes() / batch_->memberCount();
     // Records and their two atomics per active delta; the accumulator's clear and its fetch per vertex.
     r.traffic = {.fixedBytes = std::uint64_t(geometry().vertexCount) * 16 * 2, .perActiveDelta = 48};
+    const std::uint64_t recordBytes = m.storedDeltas > 0 ? m.deltaBytes / m.storedDeltas : 0;
+    r.encodings = {.denseTargets = m.denseTargets,
+                   .sparseTargets = m.sparseTargets,
+                   .denseBytes = m.denseRecords * recordBytes,
+                   .sparseBytes = (m.storedDeltas - m.denseRecords) * recordBytes};
     return r;
   }
 

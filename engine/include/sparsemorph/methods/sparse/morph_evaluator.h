@@ -27,7 +27,7 @@
 
 namespace sparsemorph {
 
-// The sparse method's settings (`sparse:threshold=...,segment-bytes=...,workgroups=...,staging=1`
+// The sparse method's settings (`sparse:threshold=...,segment-bytes=...,workgroups=...,staging=1,dense-above=...`
 // through createMorph), for an evaluator made directly.
 struct EvaluatorOptions {
   float weightThreshold = 0.0f;       // a target is active when |weight| > threshold
@@ -40,6 +40,10 @@ struct EvaluatorOptions {
   // Workgroups per dispatch row of the accumulate pass; more spill into Y. 0: the device's
   // maxComputeWorkGroupCount[0] (the tests lower it to exercise the spill path).
   std::uint32_t maxWorkgroupsX = 0;
+  // Targets that move more than this share of the vertices are dense rows, summed per vertex
+  // with one atomic for all of them (morph_interface.h, TargetInfo); 1: none. Below 0: the
+  // crossover measured for the device's type (benchmarks/RESULTS.md).
+  double denseAbove = -1.0;
   // A skinned mesh's joint influences, for the constructor that uploads its own GpuMesh (the
   // other takes the GpuMesh's). The finalize pass skins each instance whose joint matrices were
   // set (setJointMatrices) after the morph, as glTF orders it: position, normal and tangent. The
@@ -75,6 +79,9 @@ struct EvaluatorMemory {
   VkDeviceSize segmentLimit = 0;   // bytes per binding
   std::uint64_t storedDeltas = 0;  // delta records uploaded
   std::uint64_t zeroDeltas = 0;    // deltas not stored: every component quantizes to 0 (delta_pruning.h)
+  std::uint32_t denseTargets = 0;  // targets stored as dense rows (EvaluatorOptions::denseAbove)
+  std::uint32_t sparseTargets = 0; // targets stored as sparse records (one that moves nothing is neither)
+  std::uint64_t denseRecords = 0;  // their records, of storedDeltas (zero where a row's vertex does not move)
 };
 
 // What the evaluator's shaders need enabled on the device (checked by both constructors).
