@@ -224,8 +224,20 @@ void addReports(MethodResult& r, const MethodState& m, const Workload& workload,
     r.droppedTargets += report.droppedTargets;
     slotLimit = std::max(slotLimit, report.slotLimit);
     r.bytesPerFrame += report.traffic.bytes(loads[p].second, loads[p].first);
+    r.encodings.denseTargets += report.encodings.denseTargets;
+    r.encodings.sparseTargets += report.encodings.sparseTargets;
+    r.encodings.denseBytes += report.encodings.denseBytes;
+    r.encodings.sparseBytes += report.encodings.sparseBytes;
+    r.storedDeltas += workload.parts()[p].mesh->totalDeltaCount();
   }
   if (m.morphs.front()->stage() == sm::MorphStage::Nothing) r.note = "the base, unmorphed (error = the whole morph)";
+  if (const sm::TargetEncodings& e = r.encodings; e.denseTargets + e.sparseTargets > 0) {
+    char line[200];
+    std::snprintf(line, sizeof line, "%u targets as dense rows (%.2f MiB), %u as sparse records (%.2f MiB); %.1f B per stored delta",
+                  e.denseTargets, double(e.denseBytes) / (1 << 20), e.sparseTargets, double(e.sparseBytes) / (1 << 20),
+                  double(e.denseBytes + e.sparseBytes) / double(std::max<std::uint64_t>(r.storedDeltas, 1)));
+    r.note = line;
+  }
   if (slotLimit == 0) return;  // not an attribute-slot method
   std::uint32_t unbindable = 0;  // parts with more targets than attribute slots
   for (const Part& part : workload.parts()) unbindable += part.mesh->targetCount() > slotLimit;

@@ -64,6 +64,8 @@ struct MethodResult {
   std::uint64_t hostBytes = 0;      // host memory it reads per frame (cpu)
   std::uint64_t bytesPerFrame = 0;  // bytes the morph touches per frame (model, see RESULTS.md)
   std::uint32_t boundTargets = 0;   // dense-attribute: targets bound as attributes
+  sparsemorph::TargetEncodings encodings;  // the sparse methods: targets as dense rows and as records
+  std::uint64_t storedDeltas = 0;   // the workload's deltas (for bytes per stored delta)
   std::uint32_t droppedTargets = 0;
   double maxPositionError = 0.0;  // against the CPU reference, last measured frame's pose
   double maxNormalError = 0.0;

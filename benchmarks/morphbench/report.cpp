@@ -258,6 +258,12 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       j["morph_batched_ms"] = m.morphBatchedMs;
       j["pass_deltas_per_second"] = m.method == kFloorMethod ? 0.0 : perSecond(r.activeDeltas, m.morphBatchedMs);
       j["bound_targets"] = m.boundTargets;
+      j["dense_targets"] = m.encodings.denseTargets;
+      j["sparse_targets"] = m.encodings.sparseTargets;
+      j["dense_row_bytes"] = m.encodings.denseBytes;
+      j["sparse_record_bytes"] = m.encodings.sparseBytes;
+      j["bytes_per_stored_delta"] =
+          m.storedDeltas > 0 ? double(m.encodings.denseBytes + m.encodings.sparseBytes) / double(m.storedDeltas) : 0.0;
       j["dropped_targets"] = m.droppedTargets;
       j["max_position_error"] = m.maxPositionError;
       j["max_normal_error"] = m.maxNormalError;

@@ -5,9 +5,37 @@
 
 #include "sparsemorph/morph/delta_pruning.h"
 #include "sparsemorph/methods/sparse/morph_evaluator.h"
+#include "morph/target_encoding.h"
+#include "sparse_vertex_interface.h"
 #include "util/text_format.h"
 
 namespace sparsemorph {
+namespace {
+
+// How the sparse methods store the primitive's targets (morph/target_encoding.h) with each
+// device class's default share: dense rows and sparse records.
+std::string describeEncodings(const MorphMesh& g) {
+  std::vector<detail::TargetQuantizers> q;
+  for (const MorphTarget& t : g.targets) q.emplace_back(t, !g.tangents.empty());
+  std::ostringstream s;
+  s << "    encodings (dense rows / sparse records):";
+  const struct {
+    const char* name;
+    VkPhysicalDeviceType type;
+  } classes[] = {{"CPU devices", VK_PHYSICAL_DEVICE_TYPE_CPU}, {"GPUs", VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU}};
+  for (const auto& c : classes) {
+    const double above = detail::defaultDenseAbove(c.type);
+    const detail::EncodingPlan vertex = detail::planEncodings(g, q, above, SM_SV_MAX_DENSE);
+    const detail::EncodingPlan compute = detail::planEncodings(g, q, above, UINT32_MAX, detail::kComputeMinFill);
+    s << (c.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? " " : "; ") << c.name << " (above "
+      << util::formatNumbers("%.0f%%", 100.0 * above) << " of the vertices): sparse-vertex " << vertex.denseTargets << " / "
+      << vertex.sparseTargets << ", sparse " << compute.denseTargets << " / " << compute.sparseTargets;
+  }
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace
 
 std::string describeAsset(const MorphAsset& asset) {
   std::ostringstream s;
@@ -33,6 +61,7 @@ std::string describeAsset(const MorphAsset& asset) {
           << (prim.normalDeltasDerived.size() > t && prim.normalDeltasDerived[t] ? ", normal deltas derived" : "")
           << (kept < n ? ", " + std::to_string(n - kept) + " quantize to zero (not stored)" : std::string()) << "\n";
       }
+      s << describeEncodings(g);
       sparseBytes += stored * deltaRecordBytes(g);
       denseBytes += std::uint64_t(g.vertexCount()) * g.targets.size() * 2 * sizeof(glm::vec3);
     }
