@@ -22,6 +22,7 @@ add_library(sparsemorph_core
   src/methods/sparse/morph_interface_checks.cpp
   src/methods/sparse/sparse_method.cpp
   src/methods/sparse_vertex/sparse_vertex_encoding.cpp
+  src/methods/sparse_vertex/sparse_vertex_mesh.cpp
   src/methods/sparse_vertex/sparse_vertex_method.cpp
   src/methods/sparse_vertex/still_triangles.cpp
   src/morph/delta_encoding.cpp

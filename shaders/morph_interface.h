@@ -70,6 +70,10 @@ using std::uint64_t;
 // records all fit one view reads it (faster on lavapipe); lavapipe offers no dynamic indexing of
 // texel-buffer arrays, so records spread over several segments are read as storage buffers.
 #define SM_SPEC_STORAGE_RECORDS 3
+// Specialization constant 4 of accumulate: some member has dense rows. Without, the dense pass is
+// compiled out: lavapipe runs a branch's body under a lane mask even where no lane takes it,
+// and a crowd of sparse records measured 20% slower with it left in.
+#define SM_SPEC_DENSE_ROWS 4
 
 // ---- delta record: 16 bytes (32 with tangents), one uvec4 load (two) per delta ----------------
 // x: vertex index

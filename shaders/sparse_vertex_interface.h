@@ -64,7 +64,7 @@ using vec4 = glm::vec4;
 // Specialization constant: the dense loop's length where it is fixed, 0 where it runs to
 // denseCount. Fixed, the driver unrolls it and reads each entry from a constant offset of the
 // parameter block: on lavapipe (AMD EPYC, the scan preset, 8 dense rows) 0.95 ms a frame against
-// the loop's 2.2. The host lists the frame's entries padded to one of SM_SV_DENSE_UNROLLED's
+// the loop's 2.2. The host lists the frame's entries padded to one of SM_SV_DENSE_LENGTHS'
 // lengths with empty ranges; past the longest, the loop runs to denseCount.
 #define SM_SV_SPEC_DENSE_LENGTH 17
 #define SM_SV_DENSE_LENGTHS 1, 2, 3, 4, 6, 8, 12, 16, 24, 32

@@ -23,6 +23,7 @@ layout(set = 0, binding = SM_BINDING_RANGES, std430) readonly buffer Ranges {
   WorkRange ranges[];
 };
 layout(constant_id = SM_SPEC_STORAGE_RECORDS) const bool kStorageRecords = false;
+layout(constant_id = SM_SPEC_DENSE_ROWS) const bool kDenseRows = false;
 layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_MAX_SEGMENTS];
 // llvmpipe reads a texel buffer with vector loads and a storage buffer lane by lane, a branch per
 // lane (Mesa gallivm); the whole pass measured faster with texel records (morphbench, RESULTS.md).
@@ -113,7 +114,7 @@ void main() {
   const WorkRange range = ranges[lo];
   const uint local = group - range.firstWorkgroup;
   const bool tangents = kTangents && range.tangents != 0u;  // uniform over the workgroup
-  if (local < range.denseWorkgroups) {
+  if (kDenseRows && local < range.denseWorkgroups) {
     accumulateDense(range, local, tangents);
     return;
   }

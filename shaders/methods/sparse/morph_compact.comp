@@ -21,6 +21,9 @@
 #include "morph_interface.h"
 
 layout(local_size_x_id = SM_SPEC_COMPACT_WG_SIZE) in;
+// Some member has dense rows: without, every target is listed as sparse records and the dense
+// bookkeeping is compiled out.
+layout(constant_id = SM_SPEC_DENSE_ROWS) const bool kDenseRows = false;
 
 layout(set = 0, binding = SM_BINDING_WEIGHTS, std430) readonly buffer Weights { float weights[]; };
 layout(set = 0, binding = SM_BINDING_TARGETS, std430) readonly buffer Targets { TargetInfo targets[]; };
@@ -79,19 +82,20 @@ void workgroupSums(inout vec4 bounds, inout uvec4 counts, inout uvec2 span) {
   barrier();
 }
 
-// Inclusive workgroup scan of (sparse active, dense active, workgroups, unused); `total` gets the
-// workgroup's sums.
-uvec4 workgroupInclusiveScan(uvec4 value, out uvec4 total) {
-  uvec4 scan = subgroupInclusiveAdd(value);
+// Inclusive workgroup scan of (active: sparse ones + dense ones << 16, workgroups); `total` gets
+// the workgroup's sums. One chunk holds at most SM_COMPACT_MAX_WG_SIZE targets, so neither half
+// of the first word carries into the other.
+uvec2 workgroupInclusiveScan(uvec2 value, out uvec2 total) {
+  uvec2 scan = subgroupInclusiveAdd(value);
   total = subgroupAdd(value);
   if (gl_NumSubgroups == 1u) return scan;
-  if (subgroupElect()) sCounts[gl_SubgroupID] = total;
+  if (subgroupElect()) sCounts[gl_SubgroupID].xy = total;
   barrier();
-  uvec4 before = uvec4(0u);
-  total = uvec4(0u);
+  uvec2 before = uvec2(0u);
+  total = uvec2(0u);
   for (uint s = 0u; s < gl_NumSubgroups; ++s) {
-    if (s < gl_SubgroupID) before += sCounts[s];
-    total += sCounts[s];
+    if (s < gl_SubgroupID) before += sCounts[s].xy;
+    total += sCounts[s].xy;
   }
   barrier();
   return scan + before;
@@ -113,8 +117,9 @@ void main() {
     if (activeWeight(member, t, w)) {
       const TargetInfo info = targets[member.targetBase + t];
       bounds.xyz += abs(w) * vec3(info.positionBound, info.normalBound, info.tangentBound);
-      counts += uvec4(info.dense == 0u ? 1u : 0u, info.dense, info.deltaCount, info.dense != 0u ? info.deltaCount : 0u);
-      if (info.dense != 0u) span = uvec2(min(span.x, info.firstVertex), max(span.y, info.firstVertex + info.deltaCount));
+      const bool dense = kDenseRows && info.dense != 0u;
+      counts += uvec4(dense ? 0u : 1u, dense ? 1u : 0u, info.deltaCount, dense ? info.deltaCount : 0u);
+      if (dense) span = uvec2(min(span.x, info.firstVertex), max(span.y, info.firstVertex + info.deltaCount));
     }
   }
   workgroupSums(bounds, counts, span);
@@ -122,7 +127,7 @@ void main() {
   const uint activeDeltas = counts.z;
   // The dense pass, where it reads few more records than the rows hold (SM_DENSE_PASS_MAX_READS);
   // otherwise the rows' records go through the sparse workgroups.
-  const bool densePass = counts.y > 0u && uint64_t(span.y - span.x) * counts.y <= uint64_t(SM_DENSE_PASS_MAX_READS) * counts.w;
+  const bool densePass = kDenseRows && counts.y > 0u && uint64_t(span.y - span.x) * counts.y <= uint64_t(SM_DENSE_PASS_MAX_READS) * counts.w;
   const uint denseCount = densePass ? counts.y : 0u;
   const uint sparseCount = activeCount - denseCount;
   // The dense rows' workgroups come first in the member's range: each sums every active dense
@@ -147,25 +152,25 @@ void main() {
     const bool isDense = densePass && isActive && targets[member.targetBase + t].dense != 0u;
     const bool isSparse = isActive && !isDense;
     const uint groups = isSparse ? (targets[member.targetBase + t].deltaCount + SM_DELTAS_PER_WORKGROUP - 1u) / SM_DELTAS_PER_WORKGROUP : 0u;
-    uvec4 total;
-    const uvec4 scan = workgroupInclusiveScan(uvec4(isSparse ? 1u : 0u, isDense ? 1u : 0u, groups, 0u), total);
+    uvec2 total;
+    const uvec2 scan = workgroupInclusiveScan(uvec2((isSparse ? 1u : 0u) | (isDense ? 0x10000u : 0u), groups), total);
     if (isActive) {
       TargetInfo info = targets[member.targetBase + t];
       ActiveTarget entry;
       entry.segment = info.segment;
       entry.firstDelta = info.firstDelta;
       entry.deltaCount = info.deltaCount;
-      entry.firstWorkgroup = isDense ? info.firstVertex : workBase + scan.z - groups;
+      entry.firstWorkgroup = isDense ? info.firstVertex : workBase + scan.y - groups;
       entry.positionFactor = w * info.positionStep / positionUnit;
       entry.normalFactor = w * info.normalStep / normalUnit;
       entry.target = t;
       entry.tangentFactor = w * info.tangentStep / tangentUnit;
-      const uint at = isDense ? sparseCount + denseBase + scan.y - 1u : sparseBase + scan.x - 1u;
+      const uint at = isDense ? sparseCount + denseBase + (scan.x >> 16) - 1u : sparseBase + (scan.x & 0xFFFFu) - 1u;
       activeTargets[member.weightBase + at] = entry;
     }
-    sparseBase += total.x;
-    denseBase += total.y;
-    workBase += total.z;
+    sparseBase += total.x & 0xFFFFu;
+    denseBase += total.x >> 16;
+    workBase += total.y;
   }
 
   if (lid == 0u) {

@@ -38,8 +38,8 @@ struct MorphEvaluator::Shared {
   vk::BufferView firstSegmentTexels;    // segments[0] as R32G32B32A32_UINT texels, one a record (two with tangents)
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout pipelineLayout;
-  vk::Pipeline compact;
-  vk::Pipeline accumulate;  // reads texels where the mesh has one segment, else the storage segments
+  vk::Pipeline compact;     // lists dense rows apart where the mesh has them
+  vk::Pipeline accumulate;  // reads texels where the mesh has one segment, else the storage segments; its dense pass where it has rows
   vk::Pipeline finalize;
 
   std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }
@@ -53,8 +53,11 @@ struct MorphEvaluator::Shared {
   void upload(const MorphMesh& mesh);
   void bindBase();
   void createPipelines();
-  // The accumulate pass; `storageRecords`: it reads the storage-buffer segments, not the texel view.
-  vk::Pipeline createAccumulate(bool storageRecords) const;
+  // The compact pass; `denseRows`: it lists dense rows apart (some member has them).
+  vk::Pipeline createCompact(bool denseRows) const;
+  // The accumulate pass; `storageRecords`: it reads the storage-buffer segments, not the texel
+  // view; `denseRows`: with the dense pass (some member has dense rows).
+  vk::Pipeline createAccumulate(bool storageRecords, bool denseRows) const;
   // The records span several segments: no one texel view holds them (`accumulate` reads storage).
   bool recordsSpanSegments() const { return segments.size() > 1; }
 };

@@ -41,6 +41,8 @@ struct MorphBatch::Impl {
   // layout); without tangents its specialization compiles that path out.
   VkPipeline accumulate = VK_NULL_HANDLE;
   vk::Pipeline ownAccumulate;  // where that mesh's own pipeline reads the records the other way
+  VkPipeline compact = VK_NULL_HANDLE;  // the first mesh's, or one that lists dense rows apart where another has them
+  vk::Pipeline ownCompact;
   // Where accumulate reads the records: one texel view (the one mesh's single segment, or a copy
   // of every mesh's records in one buffer) or, past what one view holds, the storage segments.
   bool storageRecords = false;
@@ -70,12 +72,15 @@ struct MorphBatch::Impl {
     writeSets();
     const auto withTangents = std::find_if(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->tangents; });
     const MorphEvaluator::Shared& chosen = withTangents != meshes.end() ? **withTangents : *meshes[0];
-    if (chosen.recordsSpanSegments() == storageRecords) {
+    const bool dense = std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->memory.denseTargets > 0; });
+    if (chosen.recordsSpanSegments() == storageRecords && (chosen.memory.denseTargets > 0) == dense) {
       accumulate = chosen.accumulate.get();
     } else {
-      ownAccumulate = chosen.createAccumulate(storageRecords);
+      ownAccumulate = chosen.createAccumulate(storageRecords, dense);
       accumulate = ownAccumulate.get();
     }
+    if ((meshes[0]->memory.denseTargets > 0) != dense) ownCompact = meshes[0]->createCompact(dense);
+    compact = ownCompact.get() ? ownCompact.get() : meshes[0]->compact.get();
   }
 
   // One mesh with deltas reads its one segment's texels; several are copied into one buffer
@@ -393,7 +398,7 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
 
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &d.batchSet, 0, nullptr);
   const gpu::CompactParams params{d.size(), d.maxGroupsX, 0, 0};
-  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, first.compact.get());
+  vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.compact);
   vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof params, &params);
   vkCmdDispatch(cmd, d.size(), 1, 1);
 

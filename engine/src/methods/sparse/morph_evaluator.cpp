@@ -28,15 +28,18 @@ namespace {
 
 constexpr std::uint32_t kStorageBindings = kEvaluatorStorageBindings;
 
-// Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED and SM_SPEC_STORAGE_RECORDS
-// (shaders that do not declare one ignore it).
+// Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED, SM_SPEC_STORAGE_RECORDS and
+// SM_SPEC_DENSE_ROWS (shaders that do not declare one ignore it).
 vk::Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
-                                   bool tangents, bool skinned = false, bool storageRecords = false) {
-  const VkBool32 values[3] = {tangents, skinned, storageRecords};
-  const VkSpecializationMapEntry entries[3] = {{SM_SPEC_TANGENTS, 0, sizeof(VkBool32)},
-                                               {SM_SPEC_SKINNED, sizeof(VkBool32), sizeof(VkBool32)},
-                                               {SM_SPEC_STORAGE_RECORDS, 2 * sizeof(VkBool32), sizeof(VkBool32)}};
-  const VkSpecializationInfo specialization{3, entries, sizeof values, values};
+                                   bool tangents, bool skinned = false, bool storageRecords = false,
+                                   bool denseRows = false) {
+  const VkBool32 values[4] = {tangents, skinned, storageRecords, denseRows};
+  constexpr std::uint32_t b = sizeof(VkBool32);
+  const VkSpecializationMapEntry entries[4] = {{SM_SPEC_TANGENTS, 0, b},
+                                               {SM_SPEC_SKINNED, b, b},
+                                               {SM_SPEC_STORAGE_RECORDS, 2 * b, b},
+                                               {SM_SPEC_DENSE_ROWS, 3 * b, b}};
+  const VkSpecializationInfo specialization{4, entries, sizeof values, values};
   return vk::createComputePipeline(device, layout, spirv, &specialization);
 }
 
@@ -153,19 +156,24 @@ void MorphEvaluator::Shared::createPipelines() {
   pipelineLayout = vk::createPipelineLayout(device.device, setLayout.get(), push);
   const VkPipelineLayout rawLayout = pipelineLayout.get();
 
-  // One subgroup wide (morph_compact.comp): the device's subgroup size, within the shader's bounds.
-  const std::uint32_t width =
-      std::clamp<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 4, SM_COMPACT_MAX_WG_SIZE);
-  const VkSpecializationMapEntry entry{SM_SPEC_COMPACT_WG_SIZE, 0, sizeof width};
-  const VkSpecializationInfo compactSpec{1, &entry, sizeof width, &width};
-  compact = vk::createComputePipeline(device, rawLayout, k_morph_compact_comp_spv, &compactSpec);
-  accumulate = createAccumulate(recordsSpanSegments());
+  compact = createCompact(memory.denseTargets > 0);
+  accumulate = createAccumulate(recordsSpanSegments(), memory.denseTargets > 0);
   finalize = createComputePipeline(device, rawLayout, k_morph_finalize_comp_spv, tangents, skinned());
 }
 
-vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords) const {
+vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
+  // One subgroup wide (morph_compact.comp): the device's subgroup size, within the shader's bounds.
+  const std::uint32_t values[2] = {
+      std::clamp<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 4, SM_COMPACT_MAX_WG_SIZE),
+      denseRows ? 1u : 0u};
+  const VkSpecializationMapEntry entries[2] = {{SM_SPEC_COMPACT_WG_SIZE, 0, 4}, {SM_SPEC_DENSE_ROWS, 4, 4}};
+  const VkSpecializationInfo spec{2, entries, sizeof values, values};
+  return vk::createComputePipeline(device, pipelineLayout.get(), k_morph_compact_comp_spv, &spec);
+}
+
+vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool denseRows) const {
   return createComputePipeline(device, pipelineLayout.get(), k_morph_accumulate_comp_spv, tangents, false,
-                               storageRecords);
+                               storageRecords, denseRows);
 }
 
 // A MorphInstance is a batch of one: its state slot 0 is both the batch's dispatch and its own.

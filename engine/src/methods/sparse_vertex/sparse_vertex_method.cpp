@@ -10,8 +10,7 @@
 #include <cstring>
 #include <memory>
 
-#include "methods/sparse_vertex/sparse_vertex_encoding.h"
-#include "methods/sparse_vertex/still_triangles.h"
+#include "methods/sparse_vertex/sparse_vertex_mesh.h"
 #include "morph/delta_encoding.h"
 #include "morph/weights_check.h"
 #include "sparse_vertex_interface.h"
@@ -24,10 +23,11 @@
 #include "vulkan/vk_objects.h"
 
 #include "mesh_sparse_vertex.vert.spv.h"
-#include "sparse_vertex_pose.comp.spv.h"
 
 namespace sparsemorph {
 namespace {
+
+using namespace sparse_vertex;  // the mesh's data and the shader variants
 
 constexpr std::string_view kPaths[] = {"fused", "finalized"};
 constexpr MethodSetting kSettings[] = {
@@ -41,77 +41,6 @@ double denseAboveOf(const MethodSetup& s) {
   return settingNumber(s.settings("sparse-vertex"), "sparse-vertex", "dense-above", fallback, 0.0, 1.0);
 }
 
-constexpr VkShaderStageFlags kStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
-
-// What every morph of one mesh shares: the vertex table and the records on the device, the
-// targets' steps, the method's set layout and the pose pipeline.
-struct SparseVertexMesh {
-  GpuMesh base;
-  std::string name;
-  std::uint32_t vertexCount = 0;
-  std::uint32_t targetCount = 0;
-  std::uint32_t maskWords = 0;
-  std::uint32_t recordTexels = 1;
-  std::vector<glm::vec4> steps;        // per target: position, normal, tangent step
-  std::vector<std::uint32_t> stored;   // per target: its deltas that are not zero (records or row entries)
-  std::vector<detail::DenseRow> dense;  // the dense targets' rows, after the records
-  std::vector<std::uint32_t> denseOf;   // per target: its entry in `dense`, or UINT32_MAX
-  std::uint64_t records = 0;           // the sparse targets' records
-  std::uint64_t denseEntries = 0;
-  vk::GpuBuffer table;                 // R32G32B32A32_UINT: per vertex [offset, mask words], whole texels
-  vk::GpuBuffer recordBuffer;          // R32G32B32A32_UINT records
-  vk::GpuBuffer stepBuffer;            // R32G32B32A32_SFLOAT: `steps`, for mapped weights
-  vk::GpuBuffer firsts;                // each row's first texel, where rows are longer than one
-  VkBuffer vertexData = VK_NULL_HANDLE;  // the first texels as a vertex buffer (the table itself for one-texel rows)
-  vk::BufferView tableView;
-  vk::BufferView tableWordView;        // the same table as R32_UINT words
-  vk::BufferView recordView;
-  StillTriangles split;  // the triangles no record moves, drawn without the gather
-  TriangleGroups groups;  // host weights: the triangles the frame's active targets leave still, per frame
-  vk::BufferView stepView;
-  vk::DescriptorSetLayout setLayout;   // the method's set: vertex stage and pose pass
-  vk::DescriptorSetLayout poseLayout;  // the pose pass's own set
-  vk::PipelineLayout posePipelineLayout;
-  vk::Pipeline pose[2];  // the pose pass for host weights, and for mapped weights
-
-  explicit SparseVertexMesh(GpuMesh gpu) : base(std::move(gpu)) {}
-};
-
-void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* what) {
-  const VkPhysicalDeviceProperties props = describeDevice(m.base.device()).properties;
-  if (texels > props.limits.maxTexelBufferElements) {
-    throw Error(m.name + ": the sparse-vertex " + what + " needs " + std::to_string(texels) +
-                " texels; the device's maxTexelBufferElements is " + std::to_string(props.limits.maxTexelBufferElements) +
-                " on '" + props.deviceName + "'");
-  }
-}
-
-// A shader variant: the specialization constants SM_SV_SPEC_VARIANT and SM_SV_SPEC_DENSE_LENGTH.
-// `pairs`: a vertex takes its records two at a time (sparse_vertex_gather.glsl), for poses with
-// more than about one active record a vertex. `dense`: some dense entry is listed, `denseLength`
-// the fixed length of their loop (0: to denseCount); `noSparse`: no sparse target is active.
-struct Variant {
-  bool mapped = false, pairs = false, dense = false, noSparse = false;
-  std::uint32_t denseLength = 0;
-};
-
-std::vector<std::pair<std::uint32_t, std::int32_t>> specializationOf(const SparseVertexMesh& m, const Variant& v) {
-  const int bits = (v.mapped ? SM_SV_VARIANT_MAPPED : 0) | (m.recordTexels > 1 ? SM_SV_VARIANT_TANGENTS : 0) |
-                   (m.maskWords > 3 ? SM_SV_VARIANT_WIDE : 0) | (v.pairs && m.maskWords <= 3 ? SM_SV_VARIANT_PAIRS : 0) |
-                   (v.dense ? SM_SV_VARIANT_DENSE : 0) | (v.noSparse ? SM_SV_VARIANT_NO_SPARSE : 0);
-  return {{SM_SV_SPEC_VARIANT, bits}, {SM_SV_SPEC_DENSE_LENGTH, std::int32_t(v.dense ? v.denseLength : 0)}};
-}
-
-// The fixed dense-loop lengths (sparse_vertex_interface.h): the shortest that holds `count`
-// entries, 0 past the longest (the loop runs to denseCount).
-constexpr std::uint32_t kDenseLengths[] = {SM_SV_DENSE_LENGTHS};
-std::uint32_t denseLengthFor(std::uint32_t count) {
-  for (const std::uint32_t n : kDenseLengths) {
-    if (n >= count) return n;
-  }
-  return 0;
-}
-
 // Above this many active records a vertex, on average, records two at a time cost less: measured
 // on lavapipe (AMD EPYC) 10% less on the scan preset (3.2 a vertex), 15% more on the bundled
 // head (0.1 a vertex), where every vertex pays one loop body at least (RESULTS.md).
@@ -122,109 +51,6 @@ constexpr double kPairsAboveRecordsPerVertex = 1.0;
 // frame split (33% still) cost 0.09-0.10 ms against one draw's 0.06-0.07; face-14's (64%) and the
 // bundled head's (72%) saved 0.1-0.15 ms a frame.
 constexpr double kSplitMinStillFraction = 0.5;
-
-void createPipelines(SparseVertexMesh& m) {
-  const VkDevice device = m.base.device().device;
-  VkDescriptorSetLayoutBinding bindings[SM_SV_BINDING_COUNT];
-  for (std::uint32_t b = 0; b < SM_SV_BINDING_COUNT; ++b) {
-    const VkDescriptorType type =
-        b == SM_SV_BINDING_PARAMS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-    bindings[b] = {b, type, 1, kStages, nullptr};
-  }
-  m.setLayout = vk::createDescriptorSetLayout(device, bindings);
-  VkDescriptorSetLayoutBinding pose[SM_SV_POSE_BINDING_COUNT];
-  for (std::uint32_t b = 0; b < SM_SV_POSE_BINDING_COUNT; ++b) {
-    pose[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-  }
-  m.poseLayout = vk::createDescriptorSetLayout(device, pose);
-  const VkDescriptorSetLayout sets[2] = {m.setLayout.get(), m.poseLayout.get()};
-  VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-  info.setLayoutCount = 2;
-  info.pSetLayouts = sets;
-  VkPipelineLayout raw = VK_NULL_HANDLE;
-  VK_CHECK(vkCreatePipelineLayout(device, &info, nullptr, &raw));
-  m.posePipelineLayout = vk::PipelineLayout(device, raw);
-  for (int mapped = 0; mapped < 2; ++mapped) {
-    // The dense loop runs to denseCount: one pipeline for every frame's list.
-    const auto constants = specializationOf(m, {.mapped = mapped != 0, .dense = !m.dense.empty()});
-    const std::int32_t values[2] = {constants[0].second, constants[1].second};
-    const VkSpecializationMapEntry entries[2] = {{constants[0].first, 0, 4}, {constants[1].first, 4, 4}};
-    const VkSpecializationInfo spec{2, entries, sizeof values, values};
-    m.pose[mapped] = vk::createComputePipeline(m.base.device(), m.posePipelineLayout.get(), k_sparse_vertex_pose_comp_spv, &spec);
-  }
-}
-
-// `moves`: per vertex, every target that moves it (dense rows' too).
-void splitTriangles(SparseVertexMesh& m, const MorphMesh& mesh, const std::vector<std::uint32_t>& moves) {
-  const std::uint32_t words = m.maskWords;
-  m.split = splitStillTriangles(
-      m.base.device(), mesh.indices,
-      [&](std::uint32_t v) {
-        for (std::uint32_t w = 0; w < words; ++w) {
-          if (moves[std::size_t(v) * words + w] != 0) return true;
-        }
-        return false;
-      },
-      m.name + " sparse-vertex");
-  if (words > 3) return;  // the frame's split takes up to three mask words; past them, the stored split
-  m.groups = groupTriangles(mesh.indices, [&](std::uint32_t v) {
-    TriangleGroups::Mask mask{};
-    for (std::uint32_t w = 0; w < words; ++w) mask[w] = moves[std::size_t(v) * words + w];
-    return mask;
-  });
-}
-
-std::shared_ptr<SparseVertexMesh> buildMesh(const MethodSetup& s, double denseAbove) {
-  auto m = std::make_shared<SparseVertexMesh>(s.gpu);
-  const MorphMesh& mesh = s.mesh;
-  m->name = s.gpu.name();
-  m->vertexCount = mesh.vertexCount();
-  m->targetCount = mesh.targetCount();
-  m->maskWords = std::max<std::uint32_t>((m->targetCount + 31) / 32, 1);
-  m->recordTexels = mesh.tangents.empty() ? 1 : 2;
-  checkTexels(*m, std::uint64_t(m->vertexCount) * detail::rowWords(m->maskWords), "vertex table");  // its word view
-  checkTexels(*m, mesh.totalDeltaCount() * m->recordTexels, "records");
-  detail::SparseVertexData e = detail::encodeSparseVertex(mesh, denseAbove, SM_SV_MAX_DENSE);
-  checkTexels(*m, (e.sparseRecords + e.denseEntries) * m->recordTexels, "records and dense rows");
-  m->steps = std::move(e.steps);
-  m->stored = std::move(e.stored);
-  m->dense = std::move(e.dense);
-  m->denseOf = std::move(e.denseOf);
-  m->records = e.sparseRecords;
-  m->denseEntries = e.denseEntries;
-  const GpuDevice& device = s.gpu.device();
-  const VkBufferUsageFlags usage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  m->table = vk::GpuBuffer(device, std::max<std::size_t>(e.table.size(), 4) * 4,
-                           usage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
-                           m->name + " sparse-vertex table");
-  if (!e.table.empty()) m->table.upload(std::as_bytes(std::span(e.table)));
-  // The vertex stage reads each row's first texel as a vertex input: the vertex input stage
-  // fetches it, where a fetch in the shader costs lavapipe about 50 ns a vertex.
-  m->vertexData = m->table.get();
-  if (const std::uint32_t row = detail::rowWords(m->maskWords); row > 4) {
-    std::vector<std::uint32_t> firsts(std::max<std::size_t>(std::size_t(m->vertexCount) * 4, 4), 0u);
-    for (std::size_t v = 0; v < m->vertexCount; ++v) std::memcpy(&firsts[4 * v], &e.table[v * row], 16);
-    m->firsts = vk::GpuBuffer(device, firsts.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                              vk::MemoryUse::DeviceLocal, m->name + " sparse-vertex first texels");
-    m->firsts.upload(std::as_bytes(std::span(firsts)));
-    m->vertexData = m->firsts.get();
-  }
-  m->recordBuffer = vk::GpuBuffer(device, e.records.size() * 4, usage, vk::MemoryUse::DeviceLocal,
-                                  m->name + " sparse-vertex records");
-  m->recordBuffer.upload(std::as_bytes(std::span(e.records)));
-  std::vector<glm::vec4> steps = m->steps;
-  if (steps.empty()) steps.emplace_back(0.0f);
-  m->stepBuffer = vk::GpuBuffer(device, steps.size() * sizeof(glm::vec4), usage, vk::MemoryUse::DeviceLocal,
-                                m->name + " sparse-vertex steps");
-  m->stepBuffer.upload(std::as_bytes(std::span(steps)));
-  m->tableView = vk::createBufferView(device, m->table, VK_FORMAT_R32G32B32A32_UINT);
-  m->tableWordView = vk::createBufferView(device, m->table, VK_FORMAT_R32_UINT);
-  m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT);
-  m->stepView = vk::createBufferView(device, m->stepBuffer, VK_FORMAT_R32G32B32A32_SFLOAT);
-  splitTriangles(*m, mesh, e.moves);
-  createPipelines(*m);
-  return m;
-}
 
 class SparseVertexMorph final : public MeshMorph {
  public:
@@ -510,7 +336,7 @@ class SparseVertexMorph final : public MeshMorph {
 std::unique_ptr<MeshMorph> createSparseVertex(const MethodSetup& s) {
   const double denseAbove = denseAboveOf(s);
   auto mesh = s.gpu.methodData<SparseVertexMesh>("sparse-vertex " + std::to_string(denseAbove),
-                                                 [&] { return buildMesh(s, denseAbove); });
+                                                 [&] { return buildSparseVertexMesh(s, denseAbove); });
   return std::make_unique<SparseVertexMorph>(s, std::move(mesh));
 }
 
