@@ -47,16 +47,10 @@ void expectTangentsMatch(const MorphMesh& mesh, const MorphInstance& instance, c
   }
 }
 
-}  // namespace
-
-Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance, std::span<const float> weights,
-                                  float threshold) {
-  const ReferencePose ref = evaluateReference(mesh, weights, threshold);
-  const PrecisionBound bound = precisionBound(mesh, weights, threshold);
-  const MorphStateInfo state = SparseInspection::readState(instance);
-  const std::vector<MorphVertex> out = instance.readOutput();
-  const std::vector<std::uint64_t> accum = SparseInspection::readAccumulator(instance);
-
+// What compact decided: its active targets, records and workgroups, from the mesh and the
+// targets as stored (sparse records, or dense rows through the dense pass or as records).
+void expectStateMatches(const MorphMesh& mesh, const MorphStateInfo& state, std::span<const float> weights,
+                        float threshold) {
   std::uint32_t active = 0;
   std::uint32_t activeDeltas = 0;
   std::uint32_t groups = 0;
@@ -98,6 +92,19 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
   EXPECT_EQ(state.activeDeltaCount, activeDeltas);
   EXPECT_EQ(state.workgroupCount, groups);
   EXPECT_GE(std::uint64_t(state.dispatch[0]) * state.dispatch[1], groups);
+}
+
+}  // namespace
+
+Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance, std::span<const float> weights,
+                                  float threshold) {
+  const ReferencePose ref = evaluateReference(mesh, weights, threshold);
+  const PrecisionBound bound = precisionBound(mesh, weights, threshold);
+  const MorphStateInfo state = SparseInspection::readState(instance);
+  const std::vector<MorphVertex> out = instance.readOutput();
+  const std::vector<std::uint64_t> accum = SparseInspection::readAccumulator(instance);
+
+  expectStateMatches(mesh, state, weights, threshold);
 
   Comparison c;
   std::size_t failures = 0;

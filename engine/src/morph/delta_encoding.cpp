@@ -13,6 +13,43 @@ namespace {
 
 std::uint32_t pack16(std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); }
 
+// One target's records at the end of `segment`: a record per stored delta, or a dense row's
+// record for every vertex of its range, in order (its index kept in x). Returns how many.
+std::uint32_t appendRecords(const MorphTarget& target, const TargetQuantizers& quantizers, const TargetPlan& tp,
+                            bool tangents, std::vector<std::uint32_t>& segment, std::uint64_t& zeroDeltas) {
+  const Quantizer& qp = quantizers.position;
+  const Quantizer& qn = quantizers.normal;
+  const Quantizer& qt = quantizers.tangent;
+  std::uint32_t stored = 0;
+  std::uint32_t nextVertex = tp.firstVertex;
+  const auto fillTo = [&](std::uint32_t vertex) {
+    for (; nextVertex < vertex; ++nextVertex, ++stored) {
+      segment.insert(segment.end(), {nextVertex, 0u, 0u, 0u});
+      if (tangents) segment.insert(segment.end(), {0u, 0u, 0u, 0u});
+    }
+  };
+  for (const SparseDelta& d : target.deltas) {
+    // Exact: it would add 0 to every field of its vertex's sums.
+    if (quantizers.isZero(d)) {
+      ++zeroDeltas;
+      continue;
+    }
+    if (tp.dense) {
+      fillTo(d.vertex);
+      ++nextVertex;
+    }
+    ++stored;
+    segment.insert(segment.end(), {d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
+                                   pack16(qp.quantize(d.position.z), qn.quantize(d.normal.x)),
+                                   pack16(qn.quantize(d.normal.y), qn.quantize(d.normal.z))});
+    if (tangents) {
+      segment.insert(segment.end(), {pack16(qt.quantize(d.tangent.x), qt.quantize(d.tangent.y)),
+                                     pack16(qt.quantize(d.tangent.z), 0), 0u, 0u});
+    }
+  }
+  return stored;
+}
+
 }  // namespace
 
 Quantizer::Quantizer(float maxAbs) {
@@ -83,48 +120,17 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
       }
       out.segments.emplace_back();
     }
-    const TargetQuantizers& quantizers = allQuantizers[t];
-    const Quantizer& qp = quantizers.position;
-    const Quantizer& qn = quantizers.normal;
-    const Quantizer& qt = quantizers.tangent;
-    std::vector<std::uint32_t>& segment = out.segments.back();
     gpu::TargetInfo& info = out.targets[t];
     info.segment = static_cast<std::uint32_t>(out.segments.size() - 1);
-    info.firstDelta = static_cast<std::uint32_t>(segment.size() / out.recordWords);
-    std::uint32_t stored = 0;
-    info.positionStep = qp.step;
-    info.normalStep = qn.step;
-    info.positionBound = qp.bound;
-    info.normalBound = qn.bound;
-    info.tangentStep = qt.step;
-    info.tangentBound = qt.bound;
-    // A dense row: a record for every vertex of its range, in order (its index kept in x, unread).
-    std::uint32_t nextVertex = tp.firstVertex;
-    const auto fillTo = [&](std::uint32_t vertex) {
-      for (; nextVertex < vertex; ++nextVertex, ++stored) {
-        segment.insert(segment.end(), {nextVertex, 0u, 0u, 0u});
-        if (tangents) segment.insert(segment.end(), {0u, 0u, 0u, 0u});
-      }
-    };
-    for (const SparseDelta& d : target.deltas) {
-      // Exact: it would add 0 to every field of its vertex's sums.
-      if (quantizers.isZero(d)) {
-        ++out.zeroDeltas;
-        continue;
-      }
-      if (tp.dense) {
-        fillTo(d.vertex);
-        ++nextVertex;
-      }
-      ++stored;
-      segment.insert(segment.end(), {d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
-                                     pack16(qp.quantize(d.position.z), qn.quantize(d.normal.x)),
-                                     pack16(qn.quantize(d.normal.y), qn.quantize(d.normal.z))});
-      if (tangents) {
-        segment.insert(segment.end(), {pack16(qt.quantize(d.tangent.x), qt.quantize(d.tangent.y)),
-                                       pack16(qt.quantize(d.tangent.z), 0), 0u, 0u});
-      }
-    }
+    info.firstDelta = static_cast<std::uint32_t>(out.segments.back().size() / out.recordWords);
+    const std::uint32_t stored = appendRecords(target, allQuantizers[t], tp, tangents, out.segments.back(), out.zeroDeltas);
+    const TargetQuantizers& q = allQuantizers[t];
+    info.positionStep = q.position.step;
+    info.normalStep = q.normal.step;
+    info.positionBound = q.position.bound;
+    info.normalBound = q.normal.bound;
+    info.tangentStep = q.tangent.step;
+    info.tangentBound = q.tangent.bound;
     info.deltaCount = stored;
     if (tp.dense) {
       info.dense = 1;
