@@ -28,6 +28,13 @@ tests_rc=$?
 echo "== benchmark presets on device $device"
 timeout 150 "$bench" --preset all --frames 60 --warmup 10 --quiet --json "$out/presets.json" > "$out/presets.txt" 2>&1
 bench_rc=$?
+# Each target's encoding on this device: dense rows against records only (the dense-above share
+# for GPUs is not yet measured on one: docs/format.md).
+echo "== dense rows against records on device $device"
+timeout 90 "$bench" --preset scan --procedural vertices=29000,targets=57,density=0.1,active=8 --frames 60 --warmup 10 --quiet \
+  --methods none,sparse,sparse:dense-above=1,sparse:dense-above=0,sparse-vertex,sparse-vertex:dense-above=1,sparse-vertex:dense-above=0,dense-attribute,dense-attribute:layout=packed \
+  --dense-binding active > "$out/encodings.txt" 2>&1
+grep -E '^(==|   (sparse|dense))' "$out/encodings.txt"
 
 python3 - "$out" "$tests_rc" "$bench_rc" <<'EOF'
 import json, re, sys
@@ -40,7 +47,7 @@ for name in failed[:20]:
     print(f"  failed: {name}{'  (a golden: lavapipe pixels)' if name.startswith('Goldens/') else ''}")
 try:
     records = json.load(open(f"{out}/presets.json"))
-    records = records.get("results", records) if isinstance(records, dict) else records
+    records = records.get("records", records.get("results", records)) if isinstance(records, dict) else records
 except Exception as e:
     print(f"benchmark presets: no JSON (rc {bench_rc}): {e}")
     sys.exit(0)
