@@ -7,7 +7,8 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
-#extension GL_KHR_shader_subgroup_ballot : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_basic : require
 #include "morph_interface.h"
 
 layout(local_size_x = SM_ACCUMULATE_WG_SIZE) in;
@@ -71,16 +72,18 @@ void accumulateDense(WorkRange range, uint local, bool tangents) {
   const uint base = range.activeBase + range.activeCount;
   for (uint i = 0u; i < range.denseCount; ++i) {
     // The same entry in every invocation: one lane loads it (lavapipe runs a storage load lane
-    // by lane, each lane of the mask), the subgroup shares it.
+    // by lane, each lane of the mask), the subgroup shares it by a sum with the others' zeros
+    // (exact; subgroup arithmetic is what the evaluator requires of a device, ballot is not).
     ActiveTarget e;
-    if (subgroupElect()) e = activeTargets[base + i];
-    e.segment = subgroupBroadcastFirst(e.segment);
-    e.firstDelta = subgroupBroadcastFirst(e.firstDelta);
-    e.deltaCount = subgroupBroadcastFirst(e.deltaCount);
-    e.firstWorkgroup = subgroupBroadcastFirst(e.firstWorkgroup);
-    e.positionFactor = subgroupBroadcastFirst(e.positionFactor);
-    e.normalFactor = subgroupBroadcastFirst(e.normalFactor);
-    e.tangentFactor = subgroupBroadcastFirst(e.tangentFactor);
+    const bool elected = subgroupElect();
+    if (elected) e = activeTargets[base + i];
+    e.segment = subgroupAdd(elected ? e.segment : 0u);
+    e.firstDelta = subgroupAdd(elected ? e.firstDelta : 0u);
+    e.deltaCount = subgroupAdd(elected ? e.deltaCount : 0u);
+    e.firstWorkgroup = subgroupAdd(elected ? e.firstWorkgroup : 0u);
+    e.positionFactor = subgroupAdd(elected ? e.positionFactor : 0.0);
+    e.normalFactor = subgroupAdd(elected ? e.normalFactor : 0.0);
+    e.tangentFactor = subgroupAdd(elected ? e.tangentFactor : 0.0);
     for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
       const uint j = first + k * SM_ACCUMULATE_WG_SIZE - e.firstWorkgroup;  // wraps below the row
       if (j >= e.deltaCount) continue;
