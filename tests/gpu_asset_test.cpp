@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -136,6 +137,26 @@ TEST(Morphrender, InfoListsTargetsAndMemory) {
   EXPECT_THAT(r.output, HasSubstr("target 1 'target_1'"));
   EXPECT_THAT(r.output, HasSubstr("LINEAR"));
   EXPECT_THAT(r.output, HasSubstr("memory: sparse deltas"));
+}
+
+// --info says how the sparse methods store each primitive's targets on CPU devices and GPUs:
+// dense rows and sparse records, every target with deltas one or the other, and no more rows
+// on GPUs, whose share is higher.
+TEST(Morphrender, InfoSaysHowEachTargetIsStored) {
+  const auto r = runCommand("'" + kMorphrender + "' '" +
+                            (std::filesystem::path(SPARSEMORPH_SOURCE_DIR) / "assets/head/head.glb").string() + "' --info");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const std::regex line(
+      "encodings \\(dense rows / sparse records\\): CPU devices \\(above ([0-9]+)% of the vertices\\): sparse-vertex "
+      "([0-9]+) / ([0-9]+), sparse ([0-9]+) / ([0-9]+); GPUs \\(above ([0-9]+)% of the vertices\\): sparse-vertex "
+      "([0-9]+) / ([0-9]+), sparse ([0-9]+) / ([0-9]+)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.output, m, line)) << r.output;
+  const auto n = [&](int i) { return std::stoi(m[i].str()); };
+  for (const int first : {2, 4, 7, 9}) EXPECT_EQ(n(first) + n(first + 1), 52) << "the head's 52 targets, each one way";
+  EXPECT_LT(n(1), n(6)) << "a lower share on CPU devices";
+  EXPECT_GE(n(2), n(7));
+  EXPECT_GT(n(2), 0) << "some of the head's targets move more than the CPU share";
 }
 
 // An OBJ export carries float noise on the vertices a target does not move; --epsilon drops it
