@@ -212,7 +212,8 @@ const std::vector<std::string> kJsonFields = {
     "morph_ms_max", "draw_ms_median", "draw_ms_min", "draw_ms_max", "frame_ms_median", "frame_ms_min",
     "frame_ms_max", "wall_ms_median", "wall_ms_max", "first_frame_wall_ms", "morph_cost_ms", "wall_cost_ms", "costs_agree", "auto_method", "auto_vs_best", "morph_batched_ms",
     "bytes", "bytes_per_frame", "deltas_per_second", "max_position_error", "position_bound", "within_bound",
-    "dropped_targets", "copy_shader_ms", "memcpy_ms", "device", "driver"};
+    "dropped_targets", "copy_shader_ms", "memcpy_ms", "device", "driver", "dense_targets", "sparse_targets",
+    "dense_row_bytes", "sparse_record_bytes", "bytes_per_stored_delta", "stored_deltas"};
 
 TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   REQUIRE_MORPHBENCH();
@@ -271,6 +272,18 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
       EXPECT_EQ(rec.at("bound_targets").get<int>(), rec.at("targets").get<int>() == 10 ? 10 : 14);
     }
     if (method == "sparse") EXPECT_GT(rec.at("morph_batched_ms").get<double>(), 0.0);
+    // The sparse methods say how they stored the targets (every one moves vertices here), and
+    // the bytes per stored delta are their rows' and records' bytes over the workload's deltas.
+    if (method == "sparse" || method == "sparse-vertex") {
+      EXPECT_EQ(rec.at("dense_targets").get<int>() + rec.at("sparse_targets").get<int>(), rec.at("targets").get<int>()) << method;
+      const double stored = rec.at("dense_row_bytes").get<double>() + rec.at("sparse_record_bytes").get<double>();
+      EXPECT_GT(stored, 0.0) << method;
+      EXPECT_NEAR(rec.at("bytes_per_stored_delta").get<double>() * rec.at("stored_deltas").get<double>(), stored, 1e-6 * stored)
+          << method;
+      EXPECT_GE(rec.at("stored_deltas").get<double>(), rec.at("deltas").get<double>()) << "the active deltas are some of them";
+    } else {
+      EXPECT_EQ(rec.at("dense_targets").get<int>() + rec.at("sparse_targets").get<int>(), 0) << method;
+    }
   }
   EXPECT_EQ(methods, every);
   // The CSV holds the same records under the same names.

@@ -262,6 +262,7 @@ std::vector<nlohmann::json> records(const RunInfo& info, const std::vector<Workl
       j["sparse_targets"] = m.encodings.sparseTargets;
       j["dense_row_bytes"] = m.encodings.denseBytes;
       j["sparse_record_bytes"] = m.encodings.sparseBytes;
+      j["stored_deltas"] = m.storedDeltas;
       j["bytes_per_stored_delta"] =
           m.storedDeltas > 0 ? double(m.encodings.denseBytes + m.encodings.sparseBytes) / double(m.storedDeltas) : 0.0;
       j["dropped_targets"] = m.droppedTargets;
