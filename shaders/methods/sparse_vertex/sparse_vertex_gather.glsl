@@ -13,8 +13,9 @@ layout(set = SM_SV_SET, binding = SM_SV_BINDING_STEPS) uniform samplerBuffer svS
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_WORDS) uniform usamplerBuffer svWords;
 
 // The variant (sparse_vertex_interface.h): mapped weights, tangents, rows past one texel,
-// records two at a time and dense rows, each a bit of a specialization constant, so that no pipeline carries a
-// branch it never takes: the driver folds the constant's branches when it makes the pipeline. On
+// records two at a time, dense rows and no sparse target, each a bit of a specialization
+// constant (and the dense loop's length another), so that no pipeline carries a branch it never
+// takes: the driver folds the constant's branches when it makes the pipeline. On
 // lavapipe a branch left in is not skipped: both sides run under a lane mask, and a loop's body
 // runs once even when no lane enters it, so what a loop body holds costs every vertex.
 layout(constant_id = SM_SV_SPEC_VARIANT) const int SM_SV_VARIANT = 0;
