@@ -233,7 +233,8 @@ void addReports(MethodResult& r, const MethodState& m, const Workload& workload,
   if (m.morphs.front()->stage() == sm::MorphStage::Nothing) r.note = "the base, unmorphed (error = the whole morph)";
   if (const sm::TargetEncodings& e = r.encodings; e.denseTargets + e.sparseTargets > 0) {
     char line[200];
-    std::snprintf(line, sizeof line, "%u targets as dense rows (%.2f MiB), %u as sparse records (%.2f MiB); %.1f B per stored delta",
+    std::snprintf(line, sizeof line,
+                  "%u targets as dense rows (%.2f MiB), %u as sparse records (%.2f MiB); %.1f B per stored delta",
                   e.denseTargets, double(e.denseBytes) / (1 << 20), e.sparseTargets, double(e.sparseBytes) / (1 << 20),
                   double(e.denseBytes + e.sparseBytes) / double(std::max<std::uint64_t>(r.storedDeltas, 1)));
     r.note = line;

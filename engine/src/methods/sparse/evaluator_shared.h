@@ -39,7 +39,9 @@ struct MorphEvaluator::Shared {
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout pipelineLayout;
   vk::Pipeline compact;     // lists dense rows apart where the mesh has them
-  vk::Pipeline accumulate;  // reads texels where the mesh has one segment, else the storage segments; its dense pass where it has rows
+  // Reads texels where the mesh has one segment, else the storage segments; with the dense pass
+  // where the mesh has rows.
+  vk::Pipeline accumulate;
   vk::Pipeline finalize;
 
   std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }

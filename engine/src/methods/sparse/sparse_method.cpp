@@ -26,7 +26,8 @@ constexpr MethodSetting kSettings[] = {
     {"workgroups", "a count", "the most accumulate workgroups a dispatch has in x (more spill into y)"},
     {"staging", "0|1", "1: upload through a staging buffer even where memory is host-visible (BAR memory)"},
     {"dense-above", "a fraction 0-1",
-     "targets moving more than this share of the vertices are dense rows (default: the device class's measured crossover; 1: none)"},
+     "targets moving more than this share of the vertices are dense rows "
+     "(default: the device class's measured crossover; 1: none)"},
 };
 
 bool fusedOf(const MethodSetup& s) { return settingChoice(s.settings(kName), kName, "path", kPaths, 0) == 0; }
