@@ -17,8 +17,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// Two real runs of one binary compared, then the second with one method's rounds made twice as
-// slow: the change is found, named and gates; runs of two devices and stray options are refused.
+// Two real runs of one binary compared, then the first with one method's rounds made 5 ms
+// slower: the change is found, named and gates; runs of two devices and stray options are refused.
 TEST(Morphbench, TwoRunsAreComparedAndASlowerMethodFailsTheGate) {
   REQUIRE_MORPHBENCH();
   TempDir dir;
@@ -39,10 +39,12 @@ TEST(Morphbench, TwoRunsAreComparedAndASlowerMethodFailsTheGate) {
     EXPECT_EQ(row.at("base_rounds"), 20u);
     EXPECT_THAT(row.at("verdict").get<std::string>(), ::testing::AnyOf("no change", "faster", "slower", "free"));
   }
-  nlohmann::json slowed = readJson(b);
+  // The base's own rounds 5 ms slower: past any round-to-round noise of a loaded machine (a
+  // second run's rounds, doubled, once spread over the base's: p 0.11 under a parallel build).
+  nlohmann::json slowed = readJson(a);
   for (auto& record : slowed.at("records")) {
     if (record.at("method") != "dense-attribute") continue;
-    for (auto& v : record.at("wall_cost_samples_ms")) v = 2.0 * v.get<double>() + 1.0;  // +100% and 1 ms
+    for (auto& v : record.at("wall_cost_samples_ms")) v = v.get<double>() + 5.0;
   }
   const auto c = dir.write("c.json", slowed.dump());
   const auto gate = runCommand("'" + kMorphbench + "' --compare '" + a + "' '" + c.string() + "' --fail-on-slower 50");
