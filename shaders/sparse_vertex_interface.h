@@ -95,6 +95,8 @@ struct SparseVertexParams {
 
 #ifdef __cplusplus
 static_assert(sizeof(SparseVertexParams) == 32 + SM_SV_UNIFORM_WORDS * 4 + SM_SV_MAX_DENSE * 32);
+// One uniform block on every device: within maxUniformBufferRange's required minimum (16384).
+static_assert(sizeof(SparseVertexParams) <= 16384);
 }  // namespace sparsemorph::gpu
 #endif
 

@@ -17,9 +17,6 @@ std::uint32_t pack16(std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu)
 // record for every vertex of its range, in order (its index kept in x). Returns how many.
 std::uint32_t appendRecords(const MorphTarget& target, const TargetQuantizers& quantizers, const TargetPlan& tp,
                             bool tangents, std::vector<std::uint32_t>& segment, std::uint64_t& zeroDeltas) {
-  const Quantizer& qp = quantizers.position;
-  const Quantizer& qn = quantizers.normal;
-  const Quantizer& qt = quantizers.tangent;
   std::uint32_t stored = 0;
   std::uint32_t nextVertex = tp.firstVertex;
   const auto fillTo = [&](std::uint32_t vertex) {
@@ -39,13 +36,9 @@ std::uint32_t appendRecords(const MorphTarget& target, const TargetQuantizers& q
       ++nextVertex;
     }
     ++stored;
-    segment.insert(segment.end(), {d.vertex, pack16(qp.quantize(d.position.x), qp.quantize(d.position.y)),
-                                   pack16(qp.quantize(d.position.z), qn.quantize(d.normal.x)),
-                                   pack16(qn.quantize(d.normal.y), qn.quantize(d.normal.z))});
-    if (tangents) {
-      segment.insert(segment.end(), {pack16(qt.quantize(d.tangent.x), qt.quantize(d.tangent.y)),
-                                     pack16(qt.quantize(d.tangent.z), 0), 0u, 0u});
-    }
+    const std::array<std::uint32_t, 5> w = quantizers.packed(d);
+    segment.insert(segment.end(), {d.vertex, w[0], w[1], w[2]});
+    if (tangents) segment.insert(segment.end(), {w[3], w[4], 0u, 0u});
   }
   return stored;
 }
@@ -78,6 +71,13 @@ bool TargetQuantizers::isZero(const SparseDelta& d) const {
     if (tangents && tangent.quantize(d.tangent[c]) != 0) return false;
   }
   return true;
+}
+
+std::array<std::uint32_t, 5> TargetQuantizers::packed(const SparseDelta& d) const {
+  return {pack16(position.quantize(d.position.x), position.quantize(d.position.y)),
+          pack16(position.quantize(d.position.z), normal.quantize(d.normal.x)),
+          pack16(normal.quantize(d.normal.y), normal.quantize(d.normal.z)),
+          pack16(tangent.quantize(d.tangent.x), tangent.quantize(d.tangent.y)), tangent.quantize(d.tangent.z) & 0xFFFFu};
 }
 
 float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member) {

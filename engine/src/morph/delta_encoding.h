@@ -1,6 +1,7 @@
 #pragma once
 // Sparse targets -> the GPU's delta records and target table (layout in shaders/morph_interface.h),
 // split into storage-buffer segments. Pure CPU code, tested directly.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -28,6 +29,9 @@ struct TargetQuantizers {
   bool tangents;
   TargetQuantizers(const MorphTarget& target, bool withTangents);
   bool isZero(const SparseDelta& d) const;
+  // The delta's quantized values as the records' words (morph_interface.h, and the sparse-vertex
+  // records, which lack the index): px | py << 16, pz | nx << 16, ny | nz << 16, tx | ty << 16, tz.
+  std::array<std::uint32_t, 5> packed(const SparseDelta& d) const;
 };
 
 struct EncodedDeltas {

@@ -5,17 +5,16 @@
 namespace sparsemorph::detail {
 namespace {
 
-std::uint32_t half(std::uint32_t lo, std::uint32_t hi) { return (lo & 0xFFFFu) | (hi << 16); }
-
 // One delta's texel(s) at `r`: x = px | py << 16, y = pz | nx << 16, z = ny | nz << 16; with
 // tangents a second texel x = tx | ty << 16, y = tz.
 void writeRecord(std::uint32_t* r, const TargetQuantizers& tq, const SparseDelta& d, bool tangents) {
-  r[0] = half(tq.position.quantize(d.position.x), tq.position.quantize(d.position.y));
-  r[1] = half(tq.position.quantize(d.position.z), tq.normal.quantize(d.normal.x));
-  r[2] = half(tq.normal.quantize(d.normal.y), tq.normal.quantize(d.normal.z));
+  const std::array<std::uint32_t, 5> w = tq.packed(d);
+  r[0] = w[0];
+  r[1] = w[1];
+  r[2] = w[2];
   if (tangents) {
-    r[4] = half(tq.tangent.quantize(d.tangent.x), tq.tangent.quantize(d.tangent.y));
-    r[5] = tq.tangent.quantize(d.tangent.z) & 0xFFFFu;
+    r[4] = w[3];
+    r[5] = w[4];
   }
 }
 
