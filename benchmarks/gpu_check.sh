@@ -35,6 +35,13 @@ timeout 90 "$bench" --preset scan --procedural vertices=29000,targets=57,density
   --methods none,sparse,sparse:dense-above=1,sparse:dense-above=0,sparse-vertex,sparse-vertex:dense-above=1,sparse-vertex:dense-above=0,dense-attribute,dense-attribute:layout=packed \
   --dense-binding active > "$out/encodings.txt" 2>&1
 grep -E '^(==|   (sparse|dense))' "$out/encodings.txt"
+# The sparse method's records plain against packed (the default for GPUs, reasoned from lavapipe's
+# figures, not measured on one: benchmarks/RESULTS.md, "Packed records").
+echo "== plain against packed records on device $device"
+timeout 60 "$bench" --preset scan --frames 60 --warmup 10 --quiet \
+  --methods none,sparse:records=plain,sparse:records=packed,dense-attribute:layout=packed \
+  --dense-binding active > "$out/records.txt" 2>&1
+grep -E '^(==|   (sparse|dense))' "$out/records.txt"
 
 python3 - "$out" "$tests_rc" "$bench_rc" <<'EOF'
 import json, re, sys

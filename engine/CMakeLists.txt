@@ -26,6 +26,7 @@ add_library(sparsemorph_core
   src/methods/sparse_vertex/sparse_vertex_method.cpp
   src/methods/sparse_vertex/still_triangles.cpp
   src/morph/delta_encoding.cpp
+  src/morph/packed_records.cpp
   src/morph/target_encoding.cpp
   src/morph/delta_pruning.cpp
   src/morph/gpu_mesh.cpp

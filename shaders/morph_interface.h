@@ -74,6 +74,9 @@ using std::uint64_t;
 // compiled out: lavapipe runs a branch's body under a lane mask even where no lane takes it,
 // and a crowd of sparse records measured 20% slower with it left in.
 #define SM_SPEC_DENSE_ROWS 4
+// Specialization constant 5 of accumulate: some member's records are packed batches
+// (SM_RECORDS_PACKED); without, their decoder is compiled out.
+#define SM_SPEC_PACKED_RECORDS 5
 
 // ---- delta record: 16 bytes (32 with tangents), one uvec4 load (two) per delta ----------------
 // x: vertex index
@@ -85,6 +88,33 @@ using std::uint64_t;
 #define SM_QUANT_MAX 32767
 #define SM_RECORD_BYTES 16          // a delta record
 #define SM_TANGENT_RECORD_BYTES 32  // a delta record of a mesh with tangents
+
+// ---- packed records: the same entries, lossless, in batches of SM_PACKED_BATCH ----------------
+// A mesh without tangents stores each target's records (sparse or a dense row, in order) as a
+// stream of uvec4 from its TargetInfo.firstDelta, after the scheme of Unreal's morph target
+// codec (batches of 64, bits per field chosen per batch from the data), here with each field
+// coded as its difference from the entry before (one workgroup scan decodes a batch):
+//   offsets: ceil(batches / 4) uvec4, batch b's start (uvec4 from the stream's) in word b % 4
+//   a batch of n <= SM_PACKED_BATCH entries, at its start:
+//     H0: its first entry, a record exactly as above
+//     H1: ivec4(min1, min2, min3, min4)  min_c: the least difference entry[i].c - entry[i - 1].c
+//     H2: ivec4(min5, min6, widths0123, widths456)  over the batch's fields c = 1..6 (the six
+//         16-bit values in record order); widths: a byte per field, its bits per entry; field 0
+//         is the index step - 1 (no minimum; indices strictly increase)
+//     payload: entries 1..n-1, entry i at bit (i - 1) * (sum of widths) from the payload's start
+//         (after H2), its fields 0..6 in order, each (difference - min) in its width, least
+//         significant bit first, words in order (x, y, z, w of each uvec4)
+// Widths are at most 32 (field 0) and 17 (the rest: two 16-bit values differ by < 2^17), so an
+// entry spans at most 134 bits and three uvec4 hold it from any start; each segment ends with
+// SM_PACKED_TAIL_TEXELS zero uvec4 so that every such read stays in the buffer.
+#define SM_PACKED_BATCH 64
+#define SM_PACKED_HEADER_TEXELS 3
+#define SM_PACKED_TAIL_TEXELS 3
+
+// WorkRange.records: how a member's records are laid out.
+#define SM_RECORDS_PLAIN 0u     // 16-byte records
+#define SM_RECORDS_TANGENTS 1u  // 32-byte records (the mesh has tangents)
+#define SM_RECORDS_PACKED 2u    // packed batches (above)
 
 // ---- accumulator: three 21-bit two's-complement fields in one uint64 -------------------------
 // Integer addition is associative, so the sum is the same whatever order the atomics land in:
@@ -99,7 +129,7 @@ using std::uint64_t;
 // by the accumulate pass with one atomic per vertex for all the dense targets, not one per delta.
 struct TargetInfo {
   uint segment;     // which delta binding holds this target's records
-  uint firstDelta;  // first record within that segment
+  uint firstDelta;  // first record within that segment (packed: its stream's first uvec4)
   uint deltaCount;  // number of records (sparse: vertices this target moves; dense: the row's length)
   uint dense;       // 1: a dense row
   float positionStep;   // position delta = quantized value * positionStep
@@ -108,7 +138,7 @@ struct TargetInfo {
   float normalBound;    // >= largest |normal delta component| of this target
   float tangentStep;    // tangent delta = quantized value * tangentStep (0 without tangents)
   float tangentBound;
-  uint firstVertex;     // a dense row's first vertex (0 for sparse records)
+  uint firstVertex;     // a dense row's first vertex (0 for sparse records); packed: a multiple of SM_PACKED_BATCH
   uint pad2;
 };
 
@@ -147,7 +177,7 @@ struct BatchMember {
   uint stateSlot;    // MorphStateSlot holding its MorphState (0 for a batch of one)
   uint tangents;     // 1: 32-byte records, three accumulator words per vertex
   float threshold;   // a target is active when |weight| > threshold
-  uint pad0;
+  uint packed;       // 1: its records are packed batches (SM_RECORDS_PACKED)
 };
 
 // The accumulate workgroups of one member: compact allocates [firstWorkgroup, + its count) with
@@ -159,7 +189,7 @@ struct WorkRange {
   uint activeBase;   // its BatchMember.weightBase: its sparse ActiveTargets start there
   uint activeCount;  // sparse active targets; the dense ones follow them
   uint accumBase;
-  uint tangents;
+  uint records;           // SM_RECORDS_PLAIN, _TANGENTS or _PACKED
   uint denseCount;        // active dense rows
   uint denseWorkgroups;
   uint denseFirstVertex;  // the lowest first vertex of the active dense rows

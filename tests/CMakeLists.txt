@@ -29,6 +29,7 @@ add_executable(cpu_tests
   cost_model_test.cpp
   delta_encoding_test.cpp
   target_encoding_test.cpp
+  packed_records_test.cpp
   gltf_corpus_test.cpp
   skinning_test.cpp
   character_files_test.cpp
@@ -67,6 +68,7 @@ add_executable(gpu_tests
   gpu_device_features_test.cpp
   gpu_sparse_vertex_test.cpp
   gpu_target_encoding_test.cpp
+  gpu_packed_records_test.cpp
   gpu_methods_test.cpp
   morphview_test.cpp
   gpu_recording_test.cpp

@@ -199,12 +199,14 @@ TEST_F(GpuTest, InstancesOfOneEvaluatorAreIndependent) {
 
 TEST_F(GpuTest, DeltaSetSplitOverSeveralBindingsWithStagingUploads) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 20000, .targets = 30, .density = 0.01, .seed = 6});
-  // 200 deltas (3,200 bytes) per target, at most 4 KiB per binding: 30 segments would be needed...
-  EXPECT_THAT([&] { MorphEvaluator(context().device(), mesh, {.maxSegmentBytes = 4096}); },
+  // 200 deltas (3,200 bytes as plain records) per target, at most 4 KiB per binding: 30 segments
+  // would be needed...
+  EXPECT_THAT([&] { MorphEvaluator(context().device(), mesh, {.maxSegmentBytes = 4096, .records = RecordEncoding::Plain}); },
               ::testing::ThrowsMessage<Error>(
                   AllOf(HasSubstr("need more than 8 storage-buffer bindings"), HasSubstr("the limit is 32.00 KiB"))));
   // ...and 16 KiB bindings hold 5 targets each: 6 segments.
-  MorphEvaluator evaluator(context().device(), mesh, {.maxSegmentBytes = 16384, .uploadThroughStaging = true});
+  MorphEvaluator evaluator(context().device(), mesh,
+                           {.maxSegmentBytes = 16384, .uploadThroughStaging = true, .records = RecordEncoding::Plain});
   EXPECT_EQ(evaluator.memory().segments, 6u);
   MorphInstance instance = evaluator.createInstance();
   const auto w = makeRandomWeights(30, 30, 3);
@@ -214,10 +216,11 @@ TEST_F(GpuTest, DeltaSetSplitOverSeveralBindingsWithStagingUploads) {
 }
 
 TEST_F(GpuTest, DeltaSetLargerThanOneStorageBufferBinding) {
-  // 9 targets x 1M deltas x 16 bytes = 144 MB, more than lavapipe's 128 MiB maxStorageBufferRange.
+  // 9 targets x 1M deltas x 16 bytes = 144 MB as plain records, more than lavapipe's 128 MiB
+  // maxStorageBufferRange (packed, these smooth targets take 16 MB).
   const MorphMesh mesh =
       makeProceduralMesh({.vertices = 1000000, .targets = 9, .density = 1.0, .seed = 2, .normalDeltas = false});
-  MorphEvaluator evaluator(context().device(), mesh);
+  MorphEvaluator evaluator(context().device(), mesh, {.records = RecordEncoding::Plain});
   const VkDeviceSize limit = context().properties().limits.maxStorageBufferRange;
   EXPECT_GT(evaluator.memory().deltaBytes, limit);
   EXPECT_GE(evaluator.memory().segments, 2u);

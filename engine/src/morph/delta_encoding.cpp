@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "morph/packed_records.h"
 #include "morph/target_encoding.h"
 #include "vulkan/gpu_buffer.h"
 #include "sparsemorph/error.h"
@@ -89,41 +90,53 @@ float maxAbsComponent(const MorphTarget& target, glm::vec3 SparseDelta::*member)
 }
 
 EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments,
-                           double denseAbove) {
+                           double denseAbove, bool packed) {
   const std::string where = mesh.name.empty() ? std::string("mesh") : mesh.name;
   EncodedDeltas out;
   const bool tangents = !mesh.tangents.empty();
+  out.packed = packed && !tangents;
   out.recordWords = (tangents ? SM_TANGENT_RECORD_BYTES : SM_RECORD_BYTES) / 4;
-  const std::uint64_t recordBytes = out.recordWords * 4ull;
-  const std::uint64_t perSegment = maxSegmentBytes / recordBytes;
+  // Packed segments end with SM_PACKED_TAIL_TEXELS zero uvec4 (morph_interface.h).
+  const std::uint64_t tailWords = out.packed ? SM_PACKED_TAIL_TEXELS * 4 : 0;
+  const std::uint64_t segmentWords = maxSegmentBytes / 4 > tailWords ? maxSegmentBytes / 4 - tailWords : 0;
   out.targets.resize(mesh.targets.size());
   std::vector<TargetQuantizers> allQuantizers;
   for (const MorphTarget& target : mesh.targets) allQuantizers.emplace_back(target, tangents);
   EncodingPlan plan = planEncodings(mesh, allQuantizers, denseAbove, UINT32_MAX, kComputeMinFill);
+  std::vector<std::uint32_t> records;
   for (std::size_t t = 0; t < mesh.targets.size(); ++t) {
     const MorphTarget& target = mesh.targets[t];
     TargetPlan& tp = plan.targets[t];
-    if (tp.dense && tp.vertices > perSegment) tp.dense = false;  // its records may still fit one binding
-    const std::uint64_t count = tp.dense ? tp.vertices : target.deltas.size();
-    if (count > perSegment) {
-      throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " + std::to_string(count) +
-                  " deltas (" + util::formatBytes(count * recordBytes) +
+    if (tp.dense && out.packed) {
+      // A packed row starts at a batch boundary: the dense pass's lanes then meet its batches whole.
+      tp.vertices += tp.firstVertex % SM_PACKED_BATCH;
+      tp.firstVertex -= tp.firstVertex % SM_PACKED_BATCH;
+    }
+    if (tp.dense && std::uint64_t(tp.vertices) * out.recordWords > segmentWords) tp.dense = false;  // its records may still fit one binding
+    records.clear();
+    const std::uint32_t stored = appendRecords(target, allQuantizers[t], tp, tangents, records, out.zeroDeltas);
+    const std::vector<std::uint32_t> stream = out.packed ? packRecords(records) : std::vector<std::uint32_t>{};
+    const std::vector<std::uint32_t>& words = out.packed ? stream : records;
+    if (words.size() > segmentWords) {
+      throw Error(where + ": target " + std::to_string(t) + " '" + target.name + "' has " + std::to_string(stored) +
+                  " deltas (" + util::formatBytes(words.size() * 4) +
                   "), more than one storage-buffer binding holds (" + util::formatBytes(maxSegmentBytes) +
                   ", maxStorageBufferRange)");
     }
-    if (out.segments.empty() || out.segments.back().size() / out.recordWords + count > perSegment) {
+    if (out.segments.empty() || out.segments.back().size() + words.size() > segmentWords) {
       if (out.segments.size() == maxSegments) {
-        throw Error(where + ": the sparse deltas (" + util::formatBytes(mesh.totalDeltaCount() * recordBytes) +
-                    ") need more than " + std::to_string(maxSegments) + " storage-buffer bindings of " +
-                    util::formatBytes(perSegment * recordBytes) + " each; the limit is " +
-                    util::formatBytes(perSegment * recordBytes * maxSegments));
+        throw Error(where + ": the sparse deltas (" +
+                    util::formatBytes(mesh.totalDeltaCount() * out.recordWords * 4) + ") need more than " +
+                    std::to_string(maxSegments) + " storage-buffer bindings of " +
+                    util::formatBytes(segmentWords * 4) + " each; the limit is " +
+                    util::formatBytes(segmentWords * 4 * maxSegments));
       }
       out.segments.emplace_back();
     }
     gpu::TargetInfo& info = out.targets[t];
     info.segment = static_cast<std::uint32_t>(out.segments.size() - 1);
-    info.firstDelta = static_cast<std::uint32_t>(out.segments.back().size() / out.recordWords);
-    const std::uint32_t stored = appendRecords(target, allQuantizers[t], tp, tangents, out.segments.back(), out.zeroDeltas);
+    info.firstDelta = static_cast<std::uint32_t>(out.segments.back().size() / (out.packed ? 4 : out.recordWords));
+    out.segments.back().insert(out.segments.back().end(), words.begin(), words.end());
     const TargetQuantizers& q = allQuantizers[t];
     info.positionStep = q.position.step;
     info.normalStep = q.normal.step;
@@ -132,14 +145,28 @@ EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes,
     info.tangentStep = q.tangent.step;
     info.tangentBound = q.tangent.bound;
     info.deltaCount = stored;
+    out.storedDeltas += stored;
     if (tp.dense) {
       info.dense = 1;
       info.firstVertex = tp.firstVertex;
       ++out.denseTargets;
       out.denseRecords += stored;
+      out.denseBytes += words.size() * 4;
+    } else {
+      out.sparseBytes += words.size() * 4;
     }
   }
+  for (auto& segment : out.segments) segment.resize(segment.size() + tailWords, 0u);
   return out;
+}
+
+std::vector<std::uint32_t> plainRecords(const EncodedDeltas& encoded, const gpu::TargetInfo& info) {
+  const std::vector<std::uint32_t>& segment = encoded.segments.at(info.segment);
+  if (encoded.packed) {
+    return unpackRecords(std::span(segment).subspan(std::size_t(info.firstDelta) * 4), info.deltaCount);
+  }
+  const auto first = segment.begin() + std::ptrdiff_t(info.firstDelta) * encoded.recordWords;
+  return {first, first + std::ptrdiff_t(info.deltaCount) * encoded.recordWords};
 }
 
 SparseDelta decodeRecord(const EncodedDeltas& encoded, std::uint32_t segment, std::uint32_t index,

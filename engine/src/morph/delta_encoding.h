@@ -36,8 +36,12 @@ struct TargetQuantizers {
 
 struct EncodedDeltas {
   std::uint32_t recordWords = SM_RECORD_BYTES / 4;  // uint32 words per delta (SM_TANGENT_RECORD_BYTES / 4 with tangents)
+  bool packed = false;                               // the segments hold packed batches (morph/packed_records.h)
   std::vector<gpu::TargetInfo> targets;              // one per mesh target
   std::vector<std::vector<std::uint32_t>> segments;  // each fits one binding
+  std::uint64_t storedDeltas = 0;                    // records of all targets (a dense row's every entry)
+  std::uint64_t denseBytes = 0;                      // the dense rows' share of the segments
+  std::uint64_t sparseBytes = 0;                     // the sparse records'
   std::uint64_t zeroDeltas = 0;                      // deltas left out: every component quantized to 0
   std::uint32_t denseTargets = 0;                    // targets stored as dense rows
   std::uint64_t denseRecords = 0;                    // their records (zeros where a row's vertex does not move)
@@ -49,8 +53,13 @@ struct EncodedDeltas {
 // than maxSegments are needed.
 // Targets that move more than `denseAbove` of the vertices (morph/target_encoding.h) are dense
 // rows: a record for every vertex of their range (TargetInfo.dense); 1: none.
+// `packed`: a mesh without tangents stores packed batches (morph_interface.h), its dense rows
+// starting at multiples of SM_PACKED_BATCH; a mesh with tangents keeps its 32-byte records.
 EncodedDeltas encodeDeltas(const MorphMesh& mesh, std::uint64_t maxSegmentBytes, std::uint32_t maxSegments,
-                           double denseAbove = 1.0);
+                           double denseAbove = 1.0, bool packed = false);
+
+// One target's records as 16-byte (32 with tangents) records, unpacked where they are packed.
+std::vector<std::uint32_t> plainRecords(const EncodedDeltas& encoded, const gpu::TargetInfo& info);
 
 // The delta record `index` of `segment` stands for (what the GPU adds per unit weight).
 SparseDelta decodeRecord(const EncodedDeltas& encoded, std::uint32_t segment, std::uint32_t index,

@@ -25,6 +25,7 @@ layout(set = 0, binding = SM_BINDING_RANGES, std430) readonly buffer Ranges {
 };
 layout(constant_id = SM_SPEC_STORAGE_RECORDS) const bool kStorageRecords = false;
 layout(constant_id = SM_SPEC_DENSE_ROWS) const bool kDenseRows = false;
+layout(constant_id = SM_SPEC_PACKED_RECORDS) const bool kPacked = false;
 layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_MAX_SEGMENTS];
 // llvmpipe reads a texel buffer with vector loads and a storage buffer lane by lane, a branch per
 // lane (Mesa gallivm); the whole pass measured faster with texel records (morphbench, RESULTS.md).
@@ -55,12 +56,19 @@ ivec3 tangentSteps(uvec4 t, float f) {
 }
 uint64_t packed(ivec3 s) { return sm_pack_accum(s.x, s.y, s.z); }
 
+#include "packed_records.glsl"
+
+// This invocation's entry within each SM_ACCUMULATE_WG_SIZE of a workgroup: the packed decoder's
+// scan order where some member is packed (any one-to-one order serves plain records too).
+uint gLane = 0u;
+
 // A dense workgroup: SM_DELTAS_PER_WORKGROUP consecutive vertices of the member's dense span,
 // each summing every active dense row that holds it in registers (the same rounded steps a
 // sparse record adds, so the same integer sums), then one atomic per accumulator word and
 // vertex for all of them.
-void accumulateDense(WorkRange range, uint local, bool tangents) {
-  const uint first = range.denseFirstVertex + local * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
+void accumulateDense(WorkRange range, uint local, bool tangents, bool isPacked) {
+  const uint first0 = range.denseFirstVertex + local * SM_DELTAS_PER_WORKGROUP;
+  const uint first = first0 + gLane;
   // Per vertex the step counts summed in 32 bits: a subset of the vertex's contributions stays
   // within the bound compact sized the units for (2^20 steps), packed once at the end.
   ivec3 p[SM_DELTAS_PER_THREAD], nrm[SM_DELTAS_PER_THREAD], tan[SM_DELTAS_PER_THREAD];
@@ -85,6 +93,19 @@ void accumulateDense(WorkRange range, uint local, bool tangents) {
     e.normalFactor = subgroupAdd(elected ? e.normalFactor : 0.0);
     e.tangentFactor = subgroupAdd(elected ? e.tangentFactor : 0.0);
     for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
+      if (kPacked && isPacked) {
+        // Packed rows start at multiples of SM_PACKED_BATCH, as the span does: these lanes meet
+        // one batch whole, or none (the same for the whole workgroup).
+        const uint jb = first0 + k * SM_ACCUMULATE_WG_SIZE - e.firstWorkgroup;  // wraps below the row
+        if (jb >= e.deltaCount) continue;
+        const uint n = min(uint(SM_PACKED_BATCH), e.deltaCount - jb);
+        const uvec4 r = packedRecord(e.segment, e.firstDelta, jb / SM_PACKED_BATCH, gLane, n);
+        if (gLane < n) {
+          p[k] += positionSteps(r, e.positionFactor);
+          nrm[k] += normalSteps(r, e.normalFactor);
+        }
+        continue;
+      }
       const uint j = first + k * SM_ACCUMULATE_WG_SIZE - e.firstWorkgroup;  // wraps below the row
       if (j >= e.deltaCount) continue;
       const uint record = tangents ? 2u * (e.firstDelta + j) : e.firstDelta + j;
@@ -116,9 +137,12 @@ void main() {
   }
   const WorkRange range = ranges[lo];
   const uint local = group - range.firstWorkgroup;
-  const bool tangents = kTangents && range.tangents != 0u;  // uniform over the workgroup
+  // Uniform over the workgroup:
+  const bool tangents = kTangents && range.records == SM_RECORDS_TANGENTS;
+  const bool isPacked = kPacked && range.records == SM_RECORDS_PACKED;
+  gLane = kPacked ? workgroupLane() : gl_LocalInvocationID.x;
   if (kDenseRows && local < range.denseWorkgroups) {
-    accumulateDense(range, local, tangents);
+    accumulateDense(range, local, tangents, isPacked);
     return;
   }
   // The member's sparse active target that owns it, the same way (their workgroups follow the
@@ -130,7 +154,23 @@ void main() {
     if (activeTargets[mid].firstWorkgroup <= local) lo = mid; else hi = mid;
   }
   const ActiveTarget entry = activeTargets[lo];
-  const uint begin = (local - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
+  if (isPacked) {
+    const uint firstBatch = (local - entry.firstWorkgroup) * SM_DELTAS_PER_THREAD;
+    for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
+      const uint jb = (firstBatch + k) * SM_PACKED_BATCH;
+      if (jb >= entry.deltaCount) break;  // the same for the whole workgroup
+      const uint n = min(uint(SM_PACKED_BATCH), entry.deltaCount - jb);
+      const uvec4 r = packedRecord(entry.segment, entry.firstDelta, firstBatch + k, gLane, n);
+      if (gLane >= n) continue;
+      const uint slot = range.accumBase + 2u * r.x;
+      const ivec3 p = positionSteps(r, entry.positionFactor);
+      const ivec3 nrm = normalSteps(r, entry.normalFactor);
+      if (p != ivec3(0)) atomicAdd(accum[slot], packed(p));
+      if (nrm != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm));
+    }
+    return;
+  }
+  const uint begin = (local - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gLane;
 
   for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
     const uint j = begin + k * SM_ACCUMULATE_WG_SIZE;

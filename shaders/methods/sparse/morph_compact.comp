@@ -193,7 +193,7 @@ void main() {
     r.activeBase = member.weightBase;
     r.activeCount = sparseCount;
     r.accumBase = member.accumBase;
-    r.tangents = member.tangents;
+    r.records = member.tangents != 0u ? SM_RECORDS_TANGENTS : member.packed != 0u ? SM_RECORDS_PACKED : SM_RECORDS_PLAIN;
     r.denseCount = denseCount;
     r.denseWorkgroups = denseGroups;
     r.denseFirstVertex = denseCount > 0u ? span.x : 0u;

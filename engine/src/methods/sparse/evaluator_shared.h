@@ -35,7 +35,7 @@ struct MorphEvaluator::Shared {
   VkBuffer influences = VK_NULL_HANDLE;    // packed joint influences (skin_interface.h), or the placeholder
   vk::GpuBuffer placeholder;   // 16 bytes bound where the mesh has no tangents or no skin
   std::vector<vk::GpuBuffer> segments;  // at least one (a dummy when the mesh has no deltas)
-  vk::BufferView firstSegmentTexels;    // segments[0] as R32G32B32A32_UINT texels, one a record (two with tangents)
+  vk::BufferView firstSegmentTexels;    // segments[0] as R32G32B32A32_UINT texels, one a record (two with tangents; packed: uvec4 of the streams)
   vk::DescriptorSetLayout setLayout;
   vk::PipelineLayout pipelineLayout;
   vk::Pipeline compact;     // lists dense rows apart where the mesh has them
@@ -58,8 +58,9 @@ struct MorphEvaluator::Shared {
   // The compact pass; `denseRows`: it lists dense rows apart (some member has them).
   vk::Pipeline createCompact(bool denseRows) const;
   // The accumulate pass; `storageRecords`: it reads the storage-buffer segments, not the texel
-  // view; `denseRows`: with the dense pass (some member has dense rows).
-  vk::Pipeline createAccumulate(bool storageRecords, bool denseRows) const;
+  // view; `denseRows`: with the dense pass (some member has dense rows); `packed`: with the
+  // packed records' decoder (some member has them).
+  vk::Pipeline createAccumulate(bool storageRecords, bool denseRows, bool packed) const;
   // The records span several segments: no one texel view holds them (`accumulate` reads storage).
   bool recordsSpanSegments() const { return segments.size() > 1; }
 };

@@ -73,10 +73,12 @@ struct MorphBatch::Impl {
     const auto withTangents = std::find_if(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->tangents; });
     const MorphEvaluator::Shared& chosen = withTangents != meshes.end() ? **withTangents : *meshes[0];
     const bool dense = std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->memory.denseTargets > 0; });
-    if (chosen.recordsSpanSegments() == storageRecords && (chosen.memory.denseTargets > 0) == dense) {
+    const bool packed = std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->memory.packed; });
+    if (chosen.recordsSpanSegments() == storageRecords && (chosen.memory.denseTargets > 0) == dense &&
+        chosen.memory.packed == packed) {
       accumulate = chosen.accumulate.get();
     } else {
-      ownAccumulate = chosen.createAccumulate(storageRecords, dense);
+      ownAccumulate = chosen.createAccumulate(storageRecords, dense, packed);
       accumulate = ownAccumulate.get();
     }
     if ((meshes[0]->memory.denseTargets > 0) != dense) ownCompact = meshes[0]->createCompact(dense);
@@ -123,6 +125,7 @@ struct MorphBatch::Impl {
     recordTexels = mergedTexels.get();
     for (std::size_t k = 0; k < withDeltas.size(); ++k) {
       const MorphEvaluator::Shared& mesh = *meshes[withDeltas[k]];
+      // Packed streams count uvec4 (16 bytes), as plain records do without tangents.
       const VkDeviceSize recordBytes = mesh.tangents ? SM_TANGENT_RECORD_BYTES : SM_RECORD_BYTES;
       const auto shift = static_cast<std::uint32_t>(offsets[k] / recordBytes);
       for (std::uint32_t t = 0; t < mesh.targetCount(); ++t) ownTable[meshTargetBase[withDeltas[k]] + t].firstDelta += shift;
@@ -159,7 +162,7 @@ struct MorphBatch::Impl {
       m.mesh = static_cast<std::uint32_t>(found - meshes.begin());
       const std::uint32_t stride = mesh->accumulatorStride();
       m.gpu = {weightBase, targetBase[m.mesh], mesh->targetCount(), static_cast<std::uint32_t>(accum / 8), stateSlot,
-               mesh->tangents ? 1u : 0u, mesh->options.weightThreshold, 0};
+               mesh->tangents ? 1u : 0u, mesh->options.weightThreshold, mesh->memory.packed ? 1u : 0u};
       m.accumOffset = accum;
       m.accumBytes = alignRegion(VkDeviceSize(mesh->vertexCount) * stride * 8);
       m.stateOffset = VkDeviceSize(stateSlot) * SM_STATE_SLOT_BYTES;

@@ -28,21 +28,33 @@ namespace {
 
 constexpr std::uint32_t kStorageBindings = kEvaluatorStorageBindings;
 
-// Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED, SM_SPEC_STORAGE_RECORDS and
-// SM_SPEC_DENSE_ROWS (shaders that do not declare one ignore it).
+// Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED, SM_SPEC_STORAGE_RECORDS,
+// SM_SPEC_DENSE_ROWS and SM_SPEC_PACKED_RECORDS (shaders that do not declare one ignore it).
 vk::Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                    bool tangents, bool skinned = false, bool storageRecords = false,
-                                   bool denseRows = false) {
-  const VkBool32 values[4] = {tangents, skinned, storageRecords, denseRows};
+                                   bool denseRows = false, bool packed = false) {
+  const VkBool32 values[5] = {tangents, skinned, storageRecords, denseRows, packed};
   constexpr std::uint32_t b = sizeof(VkBool32);
-  const VkSpecializationMapEntry entries[4] = {{SM_SPEC_TANGENTS, 0, b},
+  const VkSpecializationMapEntry entries[5] = {{SM_SPEC_TANGENTS, 0, b},
                                                {SM_SPEC_SKINNED, b, b},
                                                {SM_SPEC_STORAGE_RECORDS, 2 * b, b},
-                                               {SM_SPEC_DENSE_ROWS, 3 * b, b}};
-  const VkSpecializationInfo specialization{4, entries, sizeof values, values};
+                                               {SM_SPEC_DENSE_ROWS, 3 * b, b},
+                                               {SM_SPEC_PACKED_RECORDS, 4 * b, b}};
+  const VkSpecializationInfo specialization{5, entries, sizeof values, values};
   return vk::createComputePipeline(device, layout, spirv, &specialization);
 }
 
+
+// Packed records by default on GPUs only: on lavapipe (AMD EPYC) their decode made the
+// accumulate pass 2-4x slower on sparse records and 6-9x on dense rows (benchmarks/RESULTS.md,
+// "Packed records"): a CPU reads 16-byte records from its caches at little cost, where the
+// decode's scan and barrier per batch run as scalar code. On a GPU the pass is bound by memory
+// traffic that packing halves or better, and a barrier per batch is cheap; not measured here
+// (no GPU was at hand): RESULTS.md says how to check.
+bool packedRecordsOn(RecordEncoding choice, VkPhysicalDeviceType type) {
+  if (choice == RecordEncoding::DeviceDefault) return type != VK_PHYSICAL_DEVICE_TYPE_CPU;
+  return choice == RecordEncoding::Packed;
+}
 
 template <typename T>
 std::span<const std::byte> bytesOf(const std::vector<T>& v) {
@@ -82,7 +94,8 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   segmentBytes -= segmentBytes % 32;
   if (segmentBytes < 32) throw Error(name + ": maxSegmentBytes must be at least 32");
   const double denseAbove = options.denseAbove >= 0.0 ? options.denseAbove : detail::defaultDenseAbove(deviceType);
-  const detail::EncodedDeltas encoded = detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS, denseAbove);
+  const detail::EncodedDeltas encoded =
+      detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS, denseAbove, packedRecordsOn(options.records, deviceType));
 
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   // Texel reads, and copies into a batch's merged records (morph_batch.cpp).
@@ -117,7 +130,10 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   memory.sparseTargets = static_cast<std::uint32_t>(
       std::count_if(table.begin(), table.end(), [](const gpu::TargetInfo& i) { return i.deltaCount > 0 && !i.dense; }));
   memory.denseRecords = encoded.denseRecords;
-  memory.storedDeltas = memory.deltaBytes / (std::uint64_t(encoded.recordWords) * 4);
+  memory.storedDeltas = encoded.storedDeltas;
+  memory.packed = encoded.packed;
+  memory.denseBytes = encoded.denseBytes;
+  memory.sparseBytes = encoded.sparseBytes;
   memory.segmentLimit = segmentBytes;
   const std::uint64_t t = std::max<std::uint32_t>(targetCount(), 1);
   // What a batch of one allocates (morph_batch.cpp): per-vertex regions rounded to 256 bytes.
@@ -157,7 +173,7 @@ void MorphEvaluator::Shared::createPipelines() {
   const VkPipelineLayout rawLayout = pipelineLayout.get();
 
   compact = createCompact(memory.denseTargets > 0);
-  accumulate = createAccumulate(recordsSpanSegments(), memory.denseTargets > 0);
+  accumulate = createAccumulate(recordsSpanSegments(), memory.denseTargets > 0, memory.packed);
   finalize = createComputePipeline(device, rawLayout, k_morph_finalize_comp_spv, tangents, skinned());
 }
 
@@ -171,9 +187,9 @@ vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
   return vk::createComputePipeline(device, pipelineLayout.get(), k_morph_compact_comp_spv, &spec);
 }
 
-vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool denseRows) const {
+vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool denseRows, bool packed) const {
   return createComputePipeline(device, pipelineLayout.get(), k_morph_accumulate_comp_spv, tangents, false,
-                               storageRecords, denseRows);
+                               storageRecords, denseRows, packed);
 }
 
 // A MorphInstance is a batch of one: its state slot 0 is both the batch's dispatch and its own.

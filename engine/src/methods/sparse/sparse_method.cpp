@@ -28,7 +28,11 @@ constexpr MethodSetting kSettings[] = {
     {"dense-above", "a fraction 0-1",
      "targets moving more than this share of the vertices are dense rows "
      "(default: the device class's measured crossover; 1: none)"},
+    {"records", "default|plain|packed",
+     "plain: 16 bytes a record; packed: batches at the bits they need, the same sums, decoded in the pass "
+     "(meshes with tangents keep plain); default: packed on GPUs, plain on CPU devices"},
 };
+constexpr std::string_view kRecordChoices[] = {"default", "plain", "packed"};  // RecordEncoding's order
 
 bool fusedOf(const MethodSetup& s) { return settingChoice(s.settings(kName), kName, "path", kPaths, 0) == 0; }
 
@@ -41,6 +45,7 @@ EvaluatorOptions evaluatorOptionsOf(const MethodSetup& s) {
   o.maxWorkgroupsX = std::uint32_t(settingNumber(mine, kName, "workgroups", o.maxWorkgroupsX, 0.0, 4294967295.0));
   o.uploadThroughStaging = settingNumber(mine, kName, "staging", o.uploadThroughStaging ? 1.0 : 0.0, 0.0, 1.0) != 0.0;
   o.denseAbove = settingNumber(mine, kName, "dense-above", o.denseAbove, 0.0, 1.0);
+  o.records = static_cast<RecordEncoding>(settingChoice(mine, kName, "records", kRecordChoices, 0));
   return o;
 }
 
@@ -50,7 +55,7 @@ std::shared_ptr<const MorphEvaluator> sharedEvaluator(const MethodSetup& s) {
   const EvaluatorOptions o = evaluatorOptionsOf(s);
   const std::string key = "sparse " + std::to_string(o.weightThreshold) + " " + std::to_string(o.maxSegmentBytes) +
                           " " + std::to_string(o.maxWorkgroupsX) + (o.uploadThroughStaging ? " staged" : "") + " " +
-                          std::to_string(o.denseAbove);
+                          std::to_string(o.denseAbove) + " records " + std::to_string(int(o.records));
   return s.gpu.methodData<MorphEvaluator>(key, [&] {
     EvaluatorOptions options = o;
     options.skin = nullptr;  // the GpuMesh's influences
@@ -164,11 +169,10 @@ class SparseMorph final : public MeshMorph {
     r.deviceBytes = m.deltaBytes + m.targetTableBytes + batch_->deviceBytes() / batch_->memberCount();
     // Records and their two atomics per active delta; the accumulator's clear and its fetch per vertex.
     r.traffic = {.fixedBytes = std::uint64_t(geometry().vertexCount) * 16 * 2, .perActiveDelta = 48};
-    const std::uint64_t recordBytes = m.storedDeltas > 0 ? m.deltaBytes / m.storedDeltas : 0;
     r.encodings = {.denseTargets = m.denseTargets,
                    .sparseTargets = m.sparseTargets,
-                   .denseBytes = m.denseRecords * recordBytes,
-                   .sparseBytes = (m.storedDeltas - m.denseRecords) * recordBytes};
+                   .denseBytes = m.denseBytes,
+                   .sparseBytes = m.sparseBytes};
     return r;
   }
 

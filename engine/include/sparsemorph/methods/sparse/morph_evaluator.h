@@ -27,8 +27,15 @@
 
 namespace sparsemorph {
 
-// The sparse method's settings (`sparse:threshold=...,segment-bytes=...,workgroups=...,staging=1,dense-above=...`
-// through createMorph), for an evaluator made directly.
+// How the delta records are stored (EvaluatorOptions::records).
+enum class RecordEncoding {
+  DeviceDefault,  // packed on GPUs, plain on CPU devices (benchmarks/RESULTS.md, "Packed records")
+  Plain,          // 16 bytes a record (32 with tangents)
+  Packed,         // batches of 64 at the bits each needs (shaders/morph_interface.h), lossless
+};
+
+// The sparse method's settings (`sparse:threshold=...,segment-bytes=...,workgroups=...,staging=1,dense-above=...,
+// records=...` through createMorph), for an evaluator made directly.
 struct EvaluatorOptions {
   float weightThreshold = 0.0f;       // a target is active when |weight| > threshold
   // Per delta binding; 0: the device's maxStorageBufferRange. Lower for a driver whose stated
@@ -44,6 +51,11 @@ struct EvaluatorOptions {
   // with one atomic for all of them (morph_interface.h, TargetInfo); 1: none. Below 0: the
   // crossover measured for the device's type (benchmarks/RESULTS.md).
   double denseAbove = -1.0;
+  // Packed: records in batches of 64 at the bits each batch needs (shaders/morph_interface.h,
+  // "packed records"), decoded in the accumulate pass: the same sums bit for bit in 40-80% of the
+  // memory, for a decode (a workgroup scan a batch) that lavapipe pays 2-9x the pass's time for.
+  // A mesh with tangents keeps 32-byte records either way.
+  RecordEncoding records = RecordEncoding::DeviceDefault;
   // A skinned mesh's joint influences, for the constructor that uploads its own GpuMesh (the
   // other takes the GpuMesh's). The finalize pass skins each instance whose joint matrices were
   // set (setJointMatrices) after the morph, as glTF orders it: position, normal and tangent. The
@@ -66,11 +78,11 @@ struct RecordOptions {
                                 VK_ACCESS_UNIFORM_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT;
 };
 
-// Bytes of one sparse delta record on the GPU: 16, or 32 for a mesh with tangents.
+// Bytes of one plain sparse delta record on the GPU: 16, or 32 for a mesh with tangents.
 std::uint32_t deltaRecordBytes(const MorphMesh& mesh);
 
 struct EvaluatorMemory {
-  VkDeviceSize deltaBytes = 0;  // all delta records (deltaRecordBytes() each)
+  VkDeviceSize deltaBytes = 0;  // all delta records (deltaRecordBytes() each, or packed)
   VkDeviceSize targetTableBytes = 0;
   VkDeviceSize baseBytes = 0;
   VkDeviceSize skinBytes = 0;      // the joint influences of a skinned mesh
@@ -82,6 +94,9 @@ struct EvaluatorMemory {
   std::uint32_t denseTargets = 0;  // targets stored as dense rows (EvaluatorOptions::denseAbove)
   std::uint32_t sparseTargets = 0; // targets stored as sparse records (one that moves nothing is neither)
   std::uint64_t denseRecords = 0;  // their records, of storedDeltas (zero where a row's vertex does not move)
+  bool packed = false;             // the records are packed batches (EvaluatorOptions::records)
+  VkDeviceSize denseBytes = 0;     // the dense rows' share of deltaBytes
+  VkDeviceSize sparseBytes = 0;    // the sparse records' (the rest is the segments' tails)
 };
 
 // What the evaluator's shaders need enabled on the device (checked by both constructors).
