@@ -77,6 +77,9 @@ using std::uint64_t;
 // Specialization constant 5 of accumulate: some member's records are packed batches
 // (SM_RECORDS_PACKED); without, their decoder is compiled out.
 #define SM_SPEC_PACKED_RECORDS 5
+// Specialization constant 6 of accumulate: entries of a packed batch each invocation keeps in
+// registers, SM_PACKED_BATCH / the device's subgroup size (packed_records.glsl).
+#define SM_SPEC_PACKED_RUN 6
 
 // ---- delta record: 16 bytes (32 with tangents), one uvec4 load (two) per delta ----------------
 // x: vertex index
@@ -93,7 +96,7 @@ using std::uint64_t;
 // A mesh without tangents stores each target's records (sparse or a dense row, in order) as a
 // stream of uvec4 from its TargetInfo.firstDelta, after the scheme of Unreal's morph target
 // codec (batches of 64, bits per field chosen per batch from the data), here with each field
-// coded as its difference from the entry before (one workgroup scan decodes a batch):
+// coded as its difference from the entry before (a subgroup decodes a batch, packed_records.glsl):
 //   offsets: ceil(batches / 4) uvec4, batch b's start (uvec4 from the stream's) in word b % 4
 //   a batch of n <= SM_PACKED_BATCH entries, at its start:
 //     H0: its first entry, a record exactly as above

@@ -141,7 +141,7 @@ TEST(Morphrender, InfoListsTargetsAndMemory) {
 
 // --info says how the sparse methods store each primitive's targets on CPU devices and GPUs:
 // dense rows and sparse records, every target with deltas one or the other, and no more rows
-// on GPUs, whose share is higher.
+// on GPUs, whose share is higher; and the size of sparse's packed records there.
 TEST(Morphrender, InfoSaysHowEachTargetIsStored) {
   const auto r = runCommand("'" + kMorphrender + "' '" +
                             (std::filesystem::path(SPARSEMORPH_SOURCE_DIR) / "assets/head/head.glb").string() + "' --info");
@@ -149,7 +149,7 @@ TEST(Morphrender, InfoSaysHowEachTargetIsStored) {
   const std::regex line(
       "encodings \\(dense rows / sparse records\\): CPU devices \\(above ([0-9]+)% of the vertices\\): sparse-vertex "
       "([0-9]+) / ([0-9]+), sparse ([0-9]+) / ([0-9]+); GPUs \\(above ([0-9]+)% of the vertices\\): sparse-vertex "
-      "([0-9]+) / ([0-9]+), sparse ([0-9]+) / ([0-9]+)");
+      "([0-9]+) / ([0-9]+), sparse ([0-9]+) / ([0-9]+); sparse's packed records \\(GPUs\\): ([0-9.]+) B a delta");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.output, m, line)) << r.output;
   const auto n = [&](int i) { return std::stoi(m[i].str()); };
@@ -157,6 +157,9 @@ TEST(Morphrender, InfoSaysHowEachTargetIsStored) {
   EXPECT_LT(n(1), n(6)) << "a lower share on CPU devices";
   EXPECT_GE(n(2), n(7));
   EXPECT_GT(n(2), 0) << "some of the head's targets move more than the CPU share";
+  const double packedBytes = std::stod(m[11].str());
+  EXPECT_GT(packedBytes, 4.0);
+  EXPECT_LT(packedBytes, 12.0) << "well under the 16 bytes of a plain record";
 }
 
 // An OBJ export carries float noise on the vertices a target does not move; --epsilon drops it

@@ -5,6 +5,7 @@
 
 #include "sparsemorph/morph/delta_pruning.h"
 #include "sparsemorph/methods/sparse/morph_evaluator.h"
+#include "morph/delta_encoding.h"
 #include "morph/target_encoding.h"
 #include "sparse_vertex_interface.h"
 #include "util/text_format.h"
@@ -30,6 +31,16 @@ std::string describeEncodings(const MorphMesh& g) {
     s << (c.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? " " : "; ") << c.name << " (above "
       << util::formatNumbers("%.0f%%", 100.0 * above) << " of the vertices): sparse-vertex " << vertex.denseTargets << " / "
       << vertex.sparseTargets << ", sparse " << compute.denseTargets << " / " << compute.sparseTargets;
+  }
+  // sparse's records on GPUs: packed batches (EvaluatorOptions::records), their size per delta.
+  const detail::EncodedDeltas packed = detail::encodeDeltas(
+      g, std::uint64_t(1) << 40, SM_MAX_SEGMENTS, detail::defaultDenseAbove(VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU), true);
+  std::uint64_t deltas = 0;
+  for (const MorphTarget& t : g.targets) deltas += t.deltas.size();
+  if (packed.packed && deltas > 0) {
+    s << "; sparse's packed records (GPUs): "
+      << util::formatNumbers("%.1f", double(packed.denseBytes + packed.sparseBytes) / double(deltas))
+      << " B a delta (plain: 16)";
   }
   s << "\n";
   return s.str();

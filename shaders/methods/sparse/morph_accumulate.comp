@@ -56,19 +56,109 @@ ivec3 tangentSteps(uvec4 t, float f) {
 }
 uint64_t packed(ivec3 s) { return sm_pack_accum(s.x, s.y, s.z); }
 
+// Active target `index`, the same in every invocation of the subgroup: one lane loads it
+// (lavapipe runs a storage load lane by lane, each lane of the mask), the subgroup shares it by a
+// sum with the others' zeros (exact; subgroup arithmetic is what the evaluator requires of a
+// device, ballot is not).
+ActiveTarget subgroupEntry(uint index) {
+  ActiveTarget e;
+  const bool elected = subgroupElect();
+  if (elected) e = activeTargets[index];
+  e.segment = subgroupAdd(elected ? e.segment : 0u);
+  e.firstDelta = subgroupAdd(elected ? e.firstDelta : 0u);
+  e.deltaCount = subgroupAdd(elected ? e.deltaCount : 0u);
+  e.firstWorkgroup = subgroupAdd(elected ? e.firstWorkgroup : 0u);
+  e.positionFactor = subgroupAdd(elected ? e.positionFactor : 0.0);
+  e.normalFactor = subgroupAdd(elected ? e.normalFactor : 0.0);
+  e.tangentFactor = subgroupAdd(elected ? e.tangentFactor : 0.0);
+  return e;
+}
+
 #include "packed_records.glsl"
 
-// This invocation's entry within each SM_ACCUMULATE_WG_SIZE of a workgroup: the packed decoder's
-// scan order where some member is packed (any one-to-one order serves plain records too).
-uint gLane = 0u;
+// One decoded record's two atomics, as the plain records' loop adds them.
+void addPackedRecord(WorkRange range, ActiveTarget entry, uvec4 r) {
+  const uint slot = range.accumBase + 2u * r.x;
+  const ivec3 p = positionSteps(r, entry.positionFactor);
+  const ivec3 nrm = normalSteps(r, entry.normalFactor);
+  if (p != ivec3(0)) atomicAdd(accum[slot], packed(p));
+  if (nrm != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm));
+}
+
+// Packed sparse records (no tangents: a mesh with tangents keeps 32-byte records). The
+// workgroup's four batches go to its subgroups in turn, each decoding one batch at a time.
+void accumulatePackedSparse(WorkRange range, ActiveTarget entry, uint local) {
+  const uint firstBatch = (local - entry.firstWorkgroup) * SM_DELTAS_PER_THREAD;
+  for (uint k = gl_SubgroupID; k < SM_DELTAS_PER_THREAD; k += gl_NumSubgroups) {
+    const uint jb = (firstBatch + k) * SM_PACKED_BATCH;
+    if (jb >= entry.deltaCount) break;  // the same for the whole subgroup
+    const PackedBatch h = packedBatch(entry.segment, entry.firstDelta, firstBatch + k,
+                                      min(uint(SM_PACKED_BATCH), entry.deltaCount - jb));
+    uvec4 sum = packedRunStart(h, entry.segment);
+    // The run's kept entries (a loop of constant length, unrolled: gRunSteps stays in registers),
+    // then any past kRun.
+    for (uint i = 0u; i < kRun; ++i) {
+      sum += gRunSteps[i];
+      if (i < gRunLength && gRunFirst + i < h.count) addPackedRecord(range, entry, packedRecordOf(sum));
+    }
+    for (uint i = kRun; i < gRunLength; ++i) {
+      sum += packedSteps(h, entry.segment, gRunFirst + i);
+      if (gRunFirst + i < h.count) addPackedRecord(range, entry, packedRecordOf(sum));
+    }
+  }
+}
+
+// Packed dense rows: as accumulateDense, a subgroup summing every active row over one batch of
+// vertices (rows and the span start at multiples of SM_PACKED_BATCH), each invocation over its
+// run, in registers; then one atomic per vertex and word.
+void accumulatePackedDense(WorkRange range, uint local) {
+  const uint base = range.activeBase + range.activeCount;
+  for (uint k = gl_SubgroupID; k < SM_DELTAS_PER_THREAD; k += gl_NumSubgroups) {
+    const uint vertex0 = range.denseFirstVertex + local * SM_DELTAS_PER_WORKGROUP + k * SM_PACKED_BATCH;
+    // In chunks of kRun entries of the run: one, unless the subgroup runs fewer invocations than
+    // the device states.
+    for (uint chunk = 0u; chunk < gRunLength; chunk += kRun) {
+      ivec3 p[kRun], nrm[kRun];
+      for (uint j = 0u; j < kRun; ++j) {
+        p[j] = ivec3(0);
+        nrm[j] = ivec3(0);
+      }
+      for (uint i = 0u; i < range.denseCount; ++i) {
+        const ActiveTarget e = subgroupEntry(base + i);
+        const uint jb = vertex0 - e.firstWorkgroup;  // wraps below the row; a multiple of the batch
+        if (jb >= e.deltaCount) continue;              // the same for the whole subgroup
+        const PackedBatch h = packedBatch(e.segment, e.firstDelta, jb / SM_PACKED_BATCH,
+                                          min(uint(SM_PACKED_BATCH), e.deltaCount - jb));
+        uvec4 sum = packedRunStart(h, e.segment);
+        for (uint c = 0u; c < chunk; ++c) sum += packedSteps(h, e.segment, gRunFirst + c);
+        for (uint j = 0u; j < kRun; ++j) {
+          const uint at = chunk + j;
+          sum += chunk == 0u ? gRunSteps[j] : (at < gRunLength ? packedSteps(h, e.segment, gRunFirst + at) : uvec4(0u));
+          if (at >= gRunLength || gRunFirst + at >= h.count) continue;
+          const uvec4 r = packedRecordOf(sum);
+          p[j] += positionSteps(r, e.positionFactor);
+          nrm[j] += normalSteps(r, e.normalFactor);
+        }
+      }
+      for (uint j = 0u; j < kRun; ++j) {
+        if (chunk + j >= gRunLength) continue;
+        const uint slot = range.accumBase + 2u * (vertex0 + gRunFirst + chunk + j);
+        if (p[j] != ivec3(0)) atomicAdd(accum[slot], packed(p[j]));
+        if (nrm[j] != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm[j]));
+      }
+    }
+  }
+}
+
+#include "packed_records.glsl"
+
 
 // A dense workgroup: SM_DELTAS_PER_WORKGROUP consecutive vertices of the member's dense span,
 // each summing every active dense row that holds it in registers (the same rounded steps a
 // sparse record adds, so the same integer sums), then one atomic per accumulator word and
 // vertex for all of them.
-void accumulateDense(WorkRange range, uint local, bool tangents, bool isPacked) {
-  const uint first0 = range.denseFirstVertex + local * SM_DELTAS_PER_WORKGROUP;
-  const uint first = first0 + gLane;
+void accumulateDense(WorkRange range, uint local, bool tangents) {
+  const uint first = range.denseFirstVertex + local * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
   // Per vertex the step counts summed in 32 bits: a subset of the vertex's contributions stays
   // within the bound compact sized the units for (2^20 steps), packed once at the end.
   ivec3 p[SM_DELTAS_PER_THREAD], nrm[SM_DELTAS_PER_THREAD], tan[SM_DELTAS_PER_THREAD];
@@ -79,33 +169,8 @@ void accumulateDense(WorkRange range, uint local, bool tangents, bool isPacked) 
   }
   const uint base = range.activeBase + range.activeCount;
   for (uint i = 0u; i < range.denseCount; ++i) {
-    // The same entry in every invocation: one lane loads it (lavapipe runs a storage load lane
-    // by lane, each lane of the mask), the subgroup shares it by a sum with the others' zeros
-    // (exact; subgroup arithmetic is what the evaluator requires of a device, ballot is not).
-    ActiveTarget e;
-    const bool elected = subgroupElect();
-    if (elected) e = activeTargets[base + i];
-    e.segment = subgroupAdd(elected ? e.segment : 0u);
-    e.firstDelta = subgroupAdd(elected ? e.firstDelta : 0u);
-    e.deltaCount = subgroupAdd(elected ? e.deltaCount : 0u);
-    e.firstWorkgroup = subgroupAdd(elected ? e.firstWorkgroup : 0u);
-    e.positionFactor = subgroupAdd(elected ? e.positionFactor : 0.0);
-    e.normalFactor = subgroupAdd(elected ? e.normalFactor : 0.0);
-    e.tangentFactor = subgroupAdd(elected ? e.tangentFactor : 0.0);
+    const ActiveTarget e = subgroupEntry(base + i);
     for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
-      if (kPacked && isPacked) {
-        // Packed rows start at multiples of SM_PACKED_BATCH, as the span does: these lanes meet
-        // one batch whole, or none (the same for the whole workgroup).
-        const uint jb = first0 + k * SM_ACCUMULATE_WG_SIZE - e.firstWorkgroup;  // wraps below the row
-        if (jb >= e.deltaCount) continue;
-        const uint n = min(uint(SM_PACKED_BATCH), e.deltaCount - jb);
-        const uvec4 r = packedRecord(e.segment, e.firstDelta, jb / SM_PACKED_BATCH, gLane, n);
-        if (gLane < n) {
-          p[k] += positionSteps(r, e.positionFactor);
-          nrm[k] += normalSteps(r, e.normalFactor);
-        }
-        continue;
-      }
       const uint j = first + k * SM_ACCUMULATE_WG_SIZE - e.firstWorkgroup;  // wraps below the row
       if (j >= e.deltaCount) continue;
       const uint record = tangents ? 2u * (e.firstDelta + j) : e.firstDelta + j;
@@ -140,9 +205,13 @@ void main() {
   // Uniform over the workgroup:
   const bool tangents = kTangents && range.records == SM_RECORDS_TANGENTS;
   const bool isPacked = kPacked && range.records == SM_RECORDS_PACKED;
-  gLane = kPacked ? workgroupLane() : gl_LocalInvocationID.x;
+  if (isPacked) packedRuns();
   if (kDenseRows && local < range.denseWorkgroups) {
-    accumulateDense(range, local, tangents, isPacked);
+    if (isPacked) {
+      accumulatePackedDense(range, local);
+    } else {
+      accumulateDense(range, local, tangents);
+    }
     return;
   }
   // The member's sparse active target that owns it, the same way (their workgroups follow the
@@ -155,22 +224,10 @@ void main() {
   }
   const ActiveTarget entry = activeTargets[lo];
   if (isPacked) {
-    const uint firstBatch = (local - entry.firstWorkgroup) * SM_DELTAS_PER_THREAD;
-    for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
-      const uint jb = (firstBatch + k) * SM_PACKED_BATCH;
-      if (jb >= entry.deltaCount) break;  // the same for the whole workgroup
-      const uint n = min(uint(SM_PACKED_BATCH), entry.deltaCount - jb);
-      const uvec4 r = packedRecord(entry.segment, entry.firstDelta, firstBatch + k, gLane, n);
-      if (gLane >= n) continue;
-      const uint slot = range.accumBase + 2u * r.x;
-      const ivec3 p = positionSteps(r, entry.positionFactor);
-      const ivec3 nrm = normalSteps(r, entry.normalFactor);
-      if (p != ivec3(0)) atomicAdd(accum[slot], packed(p));
-      if (nrm != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm));
-    }
+    accumulatePackedSparse(range, entry, local);
     return;
   }
-  const uint begin = (local - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gLane;
+  const uint begin = (local - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
 
   for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
     const uint j = begin + k * SM_ACCUMULATE_WG_SIZE;

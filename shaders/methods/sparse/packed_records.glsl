@@ -1,93 +1,121 @@
-// The accumulate pass's decoder of packed records (morph_interface.h, "packed records"). A
-// batch is decoded by the whole workgroup at once: each invocation unpacks one entry's
-// differences, a workgroup scan sums them. Every function here must be called by every
-// invocation of the workgroup (barriers). Include after loadRecord().
+// The accumulate pass's decoder of packed records (morph_interface.h, "packed records"), with no
+// barrier and no shared memory: one subgroup decodes a batch. Each invocation unpacks a run of
+// consecutive entries (64 / the subgroup's invocations: 8 on lavapipe, 2 on a 32-wide GPU), one
+// subgroup scan of the runs' sums places each run, and the invocation walks its run adding the
+// differences. (A workgroup scan, with a barrier a batch, measured 2-9x the pass's time on
+// lavapipe, which runs a shader with barriers as coroutines that keep their arrays in memory.)
+// The functions with subgroup operations must be called by every invocation of the subgroup.
+// Include after loadRecord().
 #ifndef SPARSEMORPH_PACKED_RECORDS_GLSL
 #define SPARSEMORPH_PACKED_RECORDS_GLSL
 
-// Per subgroup: its count (workgroupLane), then each scan's totals, two scans' worth so that one
-// barrier per scan suffices (a scan writes the half the one before did not read).
-shared uint smTotals[2][4][SM_ACCUMULATE_WG_SIZE];
-uint gScanHalf = 0u;
-bool gLastInSubgroup = false;
+// Entries of a run kept in registers: SM_PACKED_BATCH / the device's subgroup size (a run longer
+// than this, in a subgroup with fewer invocations than the device states, decodes the rest twice).
+layout(constant_id = SM_SPEC_PACKED_RUN) const uint kRun = 8u;
 
-// This invocation's place in the workgroup's scan order: subgroups by gl_SubgroupID, invocations
-// within one by gl_SubgroupInvocationID. Vulkan does not promise gl_LocalInvocationIndex that
-// order, so an entry is assigned by this place, not by the local index.
-uint workgroupLane() {
-  const uint inSubgroup = subgroupExclusiveAdd(1u);
-  const uint count = subgroupAdd(1u);
-  gLastInSubgroup = inSubgroup + 1u == count;
-  if (gLastInSubgroup) smTotals[0][0][gl_SubgroupID] = count;
-  barrier();
-  uint base = 0u;
-  for (uint g = 0u; g < gl_SubgroupID; ++g) base += smTotals[0][0][g];
-  gScanHalf = 1u;  // the first scan writes the other half: no barrier needed before it
-  return base + inSubgroup;
+uint gRunFirst = 0u;  // this invocation's run: [gRunFirst, gRunFirst + gRunLength) of each batch
+uint gRunLength = 1u;
+
+// Once, before any decode.
+void packedRuns() {
+  const uint invocations = subgroupAdd(1u);
+  gRunLength = (SM_PACKED_BATCH + invocations - 1u) / invocations;
+  gRunFirst = subgroupExclusiveAdd(1u) * gRunLength;
 }
 
-// Inclusive sum of v over the invocations before and at this one, in workgroupLane's order.
-uvec4 workgroupInclusiveAdd(uvec4 v) {
-  uvec4 s = subgroupInclusiveAdd(v);
-  if (gLastInSubgroup) {
-    for (uint c = 0u; c < 4u; ++c) smTotals[gScanHalf][c][gl_SubgroupID] = s[c];
-  }
-  barrier();
-  for (uint g = 0u; g < gl_SubgroupID; ++g) {
-    s += uvec4(smTotals[gScanHalf][0][g], smTotals[gScanHalf][1][g], smTotals[gScanHalf][2][g], smTotals[gScanHalf][3][g]);
-  }
-  gScanHalf ^= 1u;
-  return s;
-}
+struct PackedBatch {
+  uvec4 first;     // entry 0, sum form (below)
+  ivec4 mins;      // the least differences of fields 1-4
+  ivec2 mins56;    // of fields 5 and 6
+  uvec4 widths;    // bits of fields 0-3
+  uvec3 widths456;
+  uint entryBits;  // the sum of the widths
+  uint payload;    // its first uvec4
+  uint count;      // entries in the batch
+};
 
-// `width` (0..32) bits from bit `at` of the twelve words (at + width <= 384).
-uint packedBits(uint words[12], uint at, uint width) {
-  const uint p = at >> 5u;
-  const uint r = at & 31u;
-  uint v = words[p] >> r;
-  if (r != 0u && p < 11u) v |= words[p + 1u] << (32u - r);
-  return width >= 32u ? v : v & ((1u << width) - 1u);
-}
-
-// Two 16-bit values as a + b * 2^16 (mod 2^32), a form in which packed sums of differences are
-// exact, and back to the record's bit pattern.
+// Two 16-bit values as a + b * 2^16 (mod 2^32): a form in which packed sums of differences are
+// exact; and back to the record's bit pattern.
 uint packedSumForm(uint w) { return uint(sm_unpack_lo16(w)) + (uint(sm_unpack_hi16(w)) << 16u); }
 uint packedRecordForm(uint s) {
   const int lo = int(s << 16u) >> 16;
   const int hi = (int(s) - lo) >> 16;
   return (uint(lo) & 0xFFFFu) | (uint(hi) << 16u);
 }
-
-// Entry `lane` (< n, the batch's entries) of batch `b` of the stream starting at uvec4 `stream`
-// of `segment`, as a record. Lanes at or past n get one of the batch's records; ignore it.
-uvec4 packedRecord(uint segment, uint stream, uint b, uint lane, uint n) {
-  const uint start = stream + loadRecord(segment, stream + (b >> 2u))[b & 3u];
-  const uvec4 h0 = loadRecord(segment, start);
-  const uvec4 h1 = loadRecord(segment, start + 1u);
-  const uvec4 h2 = loadRecord(segment, start + 2u);
-  const uint widths[7] = uint[7](h2.z & 0xFFu, (h2.z >> 8u) & 0xFFu, (h2.z >> 16u) & 0xFFu, h2.z >> 24u, h2.w & 0xFFu,
-                                 (h2.w >> 8u) & 0xFFu, (h2.w >> 16u) & 0xFFu);
-  const int mins[7] = int[7](1, int(h1.x), int(h1.y), int(h1.z), int(h1.w), int(h2.x), int(h2.y));
-  uint entryBits = 0u;
-  for (uint c = 0u; c < 7u; ++c) entryBits += widths[c];
-  // Payload entry e holds this lane's differences from the one before (entry 0 is the header's).
-  const uint e = min(max(lane, 1u), max(n, 2u) - 1u) - 1u;
-  const uint at = e * entryBits;
-  const uint q = start + SM_PACKED_HEADER_TEXELS + (at >> 7u);
-  const uvec4 t0 = loadRecord(segment, q), t1 = loadRecord(segment, q + 1u), t2 = loadRecord(segment, q + 2u);
-  const uint words[12] = uint[12](t0.x, t0.y, t0.z, t0.w, t1.x, t1.y, t1.z, t1.w, t2.x, t2.y, t2.z, t2.w);
-  int d[7];
-  uint bit = at & 127u;
-  for (uint c = 0u; c < 7u; ++c) {
-    d[c] = int(packedBits(words, bit, widths[c])) + mins[c];
-    bit += widths[c];
-  }
-  uvec4 steps = uvec4(uint(d[0]), uint(d[1]) + (uint(d[2]) << 16u), uint(d[3]) + (uint(d[4]) << 16u),
-                      uint(d[5]) + (uint(d[6]) << 16u));
-  if (lane == 0u || lane >= n) steps = uvec4(0u);
-  const uvec4 sum = uvec4(h0.x, packedSumForm(h0.y), packedSumForm(h0.z), packedSumForm(h0.w)) +
-                    workgroupInclusiveAdd(steps);
+uvec4 packedRecordOf(uvec4 sum) {
   return uvec4(sum.x, packedRecordForm(sum.y), packedRecordForm(sum.z), packedRecordForm(sum.w));
+}
+
+// Batch b (of `count` entries) of the stream starting at uvec4 `stream` of `segment`.
+PackedBatch packedBatch(uint segment, uint stream, uint b, uint count) {
+  PackedBatch h;
+  const uint start = stream + loadRecord(segment, stream + (b >> 2u))[b & 3u];
+  const uvec4 h0 = loadRecord(segment, start), h1 = loadRecord(segment, start + 1u), h2 = loadRecord(segment, start + 2u);
+  h.first = uvec4(h0.x, packedSumForm(h0.y), packedSumForm(h0.z), packedSumForm(h0.w));
+  h.mins = ivec4(h1);
+  h.mins56 = ivec2(h2.xy);
+  h.widths = (uvec4(h2.z) >> uvec4(0u, 8u, 16u, 24u)) & 0xFFu;
+  h.widths456 = (uvec3(h2.w) >> uvec3(0u, 8u, 16u)) & 0xFFu;
+  h.entryBits = h.widths.x + h.widths.y + h.widths.z + h.widths.w + h.widths456.x + h.widths456.y + h.widths456.z;
+  h.payload = start + SM_PACKED_HEADER_TEXELS;
+  h.count = count;
+  return h;
+}
+
+// Word i (0..11) of three uvec4, by selects: a local array indexed per invocation is memory on
+// lavapipe.
+uint packedWord(uvec4 t0, uvec4 t1, uvec4 t2, uint i) {
+  const uvec4 t = i < 4u ? t0 : (i < 8u ? t1 : t2);
+  const uint j = i & 3u;
+  return j < 2u ? (j == 0u ? t.x : t.y) : (j == 2u ? t.z : t.w);
+}
+
+// `width` (0..32) bits from bit `at` (at + width <= 384).
+uint packedField(uvec4 t0, uvec4 t1, uvec4 t2, uint at, uint width) {
+  const uint p = at >> 5u;
+  const uint r = at & 31u;
+  const uint lo = packedWord(t0, t1, t2, p) >> r;
+  const uint hi = r != 0u ? packedWord(t0, t1, t2, min(p + 1u, 11u)) << (32u - r) : 0u;
+  return width >= 32u ? (lo | hi) : (lo | hi) & ((1u << width) - 1u);
+}
+
+// Entry e's differences from entry e - 1 in sum form; zero for entry 0 and past the batch.
+uvec4 packedSteps(PackedBatch h, uint segment, uint e) {
+  // Entries outside [1, count) read a real entry's bits (in the buffer) and give zero.
+  const uint at = (clamp(e, 1u, max(h.count, 2u) - 1u) - 1u) * h.entryBits;
+  const uint q = h.payload + (at >> 7u);
+  const uvec4 t0 = loadRecord(segment, q), t1 = loadRecord(segment, q + 1u), t2 = loadRecord(segment, q + 2u);
+  uint bit = at & 127u;
+  const uint d0 = packedField(t0, t1, t2, bit, h.widths.x) + 1u;
+  bit += h.widths.x;
+  const int d1 = int(packedField(t0, t1, t2, bit, h.widths.y)) + h.mins.x;
+  bit += h.widths.y;
+  const int d2 = int(packedField(t0, t1, t2, bit, h.widths.z)) + h.mins.y;
+  bit += h.widths.z;
+  const int d3 = int(packedField(t0, t1, t2, bit, h.widths.w)) + h.mins.z;
+  bit += h.widths.w;
+  const int d4 = int(packedField(t0, t1, t2, bit, h.widths456.x)) + h.mins.w;
+  bit += h.widths456.x;
+  const int d5 = int(packedField(t0, t1, t2, bit, h.widths456.y)) + h.mins56.x;
+  bit += h.widths456.y;
+  const int d6 = int(packedField(t0, t1, t2, bit, h.widths456.z)) + h.mins56.y;
+  const uvec4 steps = uvec4(d0, uint(d1) + (uint(d2) << 16u), uint(d3) + (uint(d4) << 16u), uint(d5) + (uint(d6) << 16u));
+  return e >= 1u && e < h.count ? steps : uvec4(0u);
+}
+
+// The first kRun entries' differences of this invocation's run, kept for packedRunStart's caller.
+uvec4 gRunSteps[kRun];
+
+// Decodes this invocation's run of batch h: gRunSteps, and the sum form of the entry before the
+// run's first (the run's first record is that plus gRunSteps[0]). Subgroup-uniform.
+uvec4 packedRunStart(PackedBatch h, uint segment) {
+  uvec4 total = uvec4(0u);
+  for (uint i = 0u; i < kRun; ++i) {
+    gRunSteps[i] = i < gRunLength ? packedSteps(h, segment, gRunFirst + i) : uvec4(0u);
+    total += gRunSteps[i];
+  }
+  for (uint i = kRun; i < gRunLength; ++i) total += packedSteps(h, segment, gRunFirst + i);
+  return h.first + subgroupExclusiveAdd(total);
 }
 
 #endif

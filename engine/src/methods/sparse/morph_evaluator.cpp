@@ -29,28 +29,30 @@ namespace {
 constexpr std::uint32_t kStorageBindings = kEvaluatorStorageBindings;
 
 // Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED, SM_SPEC_STORAGE_RECORDS,
-// SM_SPEC_DENSE_ROWS and SM_SPEC_PACKED_RECORDS (shaders that do not declare one ignore it).
+// SM_SPEC_DENSE_ROWS, SM_SPEC_PACKED_RECORDS and SM_SPEC_PACKED_RUN (shaders that do not declare
+// one ignore it).
 vk::Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                    bool tangents, bool skinned = false, bool storageRecords = false,
-                                   bool denseRows = false, bool packed = false) {
-  const VkBool32 values[5] = {tangents, skinned, storageRecords, denseRows, packed};
-  constexpr std::uint32_t b = sizeof(VkBool32);
-  const VkSpecializationMapEntry entries[5] = {{SM_SPEC_TANGENTS, 0, b},
+                                   bool denseRows = false, bool packed = false, std::uint32_t packedRun = 1) {
+  const std::uint32_t values[6] = {tangents, skinned, storageRecords, denseRows, packed, packedRun};
+  constexpr std::uint32_t b = sizeof(std::uint32_t);  // a VkBool32 or a uint
+  const VkSpecializationMapEntry entries[6] = {{SM_SPEC_TANGENTS, 0, b},
                                                {SM_SPEC_SKINNED, b, b},
                                                {SM_SPEC_STORAGE_RECORDS, 2 * b, b},
                                                {SM_SPEC_DENSE_ROWS, 3 * b, b},
-                                               {SM_SPEC_PACKED_RECORDS, 4 * b, b}};
-  const VkSpecializationInfo specialization{5, entries, sizeof values, values};
+                                               {SM_SPEC_PACKED_RECORDS, 4 * b, b},
+                                               {SM_SPEC_PACKED_RUN, 5 * b, b}};
+  const VkSpecializationInfo specialization{6, entries, sizeof values, values};
   return vk::createComputePipeline(device, layout, spirv, &specialization);
 }
 
 
 // Packed records by default on GPUs only: on lavapipe (AMD EPYC) their decode made the
-// accumulate pass 2-4x slower on sparse records and 6-9x on dense rows (benchmarks/RESULTS.md,
-// "Packed records"): a CPU reads 16-byte records from its caches at little cost, where the
-// decode's scan and barrier per batch run as scalar code. On a GPU the pass is bound by memory
-// traffic that packing halves or better, and a barrier per batch is cheap; not measured here
-// (no GPU was at hand): RESULTS.md says how to check.
+// accumulate pass several times slower (benchmarks/RESULTS.md, "Packed records"): a CPU reads
+// 16-byte records from its caches at little cost, where unpacking seven bit fields an entry runs
+// as 8-wide vector code. On a GPU the pass is bound by memory traffic, which packing cuts to a
+// third to a half, and the arithmetic is cheap; not measured here (no GPU was at hand):
+// benchmarks/gpu_check.sh compares both.
 bool packedRecordsOn(RecordEncoding choice, VkPhysicalDeviceType type) {
   if (choice == RecordEncoding::DeviceDefault) return type != VK_PHYSICAL_DEVICE_TYPE_CPU;
   return choice == RecordEncoding::Packed;
@@ -188,8 +190,11 @@ vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
 }
 
 vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool denseRows, bool packed) const {
+  // A packed batch's run per invocation: 64 entries over the subgroup (packed_records.glsl).
+  const std::uint32_t run = std::clamp<std::uint32_t>(
+      SM_PACKED_BATCH / std::max<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 1), 1, 16);
   return createComputePipeline(device, pipelineLayout.get(), k_morph_accumulate_comp_spv, tangents, false,
-                               storageRecords, denseRows, packed);
+                               storageRecords, denseRows, packed, run);
 }
 
 // A MorphInstance is a batch of one: its state slot 0 is both the batch's dispatch and its own.

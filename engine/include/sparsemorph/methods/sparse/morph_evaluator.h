@@ -53,7 +53,8 @@ struct EvaluatorOptions {
   double denseAbove = -1.0;
   // Packed: records in batches of 64 at the bits each batch needs (shaders/morph_interface.h,
   // "packed records"), decoded in the accumulate pass: the same sums bit for bit in 40-80% of the
-  // memory, for a decode (a workgroup scan a batch) that lavapipe pays 2-9x the pass's time for.
+  // memory, for a decode (a subgroup scan a batch, bit arithmetic per entry) that costs lavapipe
+  // several times the pass's time (benchmarks/RESULTS.md, "Packed records").
   // A mesh with tangents keeps 32-byte records either way.
   RecordEncoding records = RecordEncoding::DeviceDefault;
   // A skinned mesh's joint influences, for the constructor that uploads its own GpuMesh (the
