@@ -220,5 +220,54 @@ TEST_F(GpuTest, MorphsMadeTogetherRenderWhatMorphsMadeAloneRender) {
   }
 }
 
+// A batch drawn only fused needs no finalized vertices: made without them it allocates 24 bytes a
+// vertex a member (and 16 for tangents) less, refuses to finalize, and sums what one with them
+// sums. The `sparse` method's fused morphs are made so; their read-back finalizes a batch of the
+// member alone, and gives what the finalized path gives, mapped weights included.
+TEST_F(GpuTest, ABatchDrawnFusedHoldsNoFinalizedVertices) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 3000, .targets = 8, .density = 0.2, .seed = 14});
+  const MorphMesh tangents = makeProceduralMesh({.vertices = 1000, .targets = 4, .density = 0.3, .seed = 15, .tangents = true});
+  const MorphEvaluator a(context().device(), mesh), b(context().device(), tangents);
+  const std::vector<const MorphEvaluator*> members = {&a, &b, &a};
+  MorphBatch with(context().device(), members);
+  MorphBatch without(context().device(), members, {.finalizedOutput = false});
+  const auto region = [](VkDeviceSize bytes) { return (bytes + 255) / 256 * 256; };
+  EXPECT_EQ(with.deviceBytes() - without.deviceBytes(),
+            2 * region(3000 * sizeof(MorphVertex)) + region(1000 * sizeof(MorphVertex)) + region(1000 * 16) - 16 - 16);
+  EXPECT_EQ(without.outputVertexBuffer(), VkBuffer(VK_NULL_HANDLE));
+  for (std::uint32_t m = 0; m < 3; ++m) {
+    const auto w = makeRandomWeights(with.targetCount(m), 3, 60 + m, -1.0f, 2.0f);
+    with.setWeights(m, w);
+    without.setWeights(m, w);
+  }
+  context().submitAndWait([&](VkCommandBuffer cmd) {
+    with.record(cmd, {.finalize = false});
+    without.record(cmd, {.finalize = false});
+  });
+  for (std::uint32_t m = 0; m < 3; ++m) {
+    EXPECT_EQ(SparseInspection::readAccumulator(with, m), SparseInspection::readAccumulator(without, m));
+  }
+  EXPECT_THAT([&] { context().submitAndWait([&](VkCommandBuffer cmd) { without.record(cmd); }); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("without finalized output")));
+  EXPECT_THAT([&] { without.readOutput(0); }, ::testing::ThrowsMessage<Error>(HasSubstr("without finalized output")));
+
+  const GpuMesh gpu(context().device(), mesh);
+  const auto fused = createMorph("sparse", {mesh, gpu});
+  const auto finalized = createMorph("sparse:path=finalized", {mesh, gpu});
+  EXPECT_EQ(finalized->report().deviceBytes - fused->report().deviceBytes, region(3000 * sizeof(MorphVertex)) - 16);
+  const auto w = makeRandomWeights(8, 4, 70, -1.0f, 2.0f);
+  fused->setWeights(w);
+  finalized->setWeights(w);
+  EXPECT_TRUE(sameBits(fused->readBack(), finalized->readBack()));
+  std::span<float> mapped = fused->mappedWeights();
+  std::fill(mapped.begin(), mapped.end(), 0.0f);
+  mapped[3] = 1.25f;
+  std::vector<float> one(8, 0.0f);
+  one[3] = 1.25f;
+  finalized->setWeights(one);
+  EXPECT_TRUE(sameBits(fused->readBack(), finalized->readBack())) << "the mapped weights as they are";
+}
+
 }  // namespace
 }  // namespace sparsemorph::test

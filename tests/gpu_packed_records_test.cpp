@@ -34,16 +34,11 @@ std::vector<std::vector<float>> posesOf(const MorphMesh& mesh) {
   return poses;
 }
 
-class PackedRecordsTest : public GpuTest {
- protected:
-  void expectPackedEqualsPlain(const MorphMesh& mesh, EvaluatorOptions options);
-};
-
-void PackedRecordsTest::expectPackedEqualsPlain(const MorphMesh& mesh, EvaluatorOptions options) {
+void expectPackedEqualsPlain(const MorphMesh& mesh, EvaluatorOptions options) {
   options.records = RecordEncoding::Packed;
-  const MorphEvaluator packed(context().device(), mesh, options);
+  const MorphEvaluator packed(gpuContext().device(), mesh, options);
   options.records = RecordEncoding::Plain;
-  const MorphEvaluator plain(context().device(), mesh, options);
+  const MorphEvaluator plain(gpuContext().device(), mesh, options);
   ASSERT_TRUE(packed.memory().packed);
   EXPECT_EQ(packed.memory().segments > 1, options.maxSegmentBytes > 0) << "several segments where they are limited";
   EXPECT_FALSE(plain.memory().packed);
@@ -51,19 +46,10 @@ void PackedRecordsTest::expectPackedEqualsPlain(const MorphMesh& mesh, Evaluator
   EXPECT_LE(packed.memory().storedDeltas, plain.memory().storedDeltas + 63 * plain.memory().denseTargets);
   EXPECT_LT(packed.memory().deltaBytes * 10, plain.memory().deltaBytes * 7) << "under 70% of the memory";
   MorphInstance a = packed.createInstance(), b = plain.createInstance();
-  for (const std::vector<float>& w : posesOf(mesh)) {
-    a.setWeights(w);
-    b.setWeights(w);
-    evaluate(a);
-    evaluate(b);
-    expectMatchesReference(mesh, a, w);
-    EXPECT_EQ(SparseInspection::readAccumulator(a), SparseInspection::readAccumulator(b)) << "the same integer sums";
-    const std::vector<MorphVertex> va = a.readOutput(), vb = b.readOutput();
-    EXPECT_EQ(std::memcmp(va.data(), vb.data(), va.size() * sizeof(MorphVertex)), 0);
-  }
+  for (const std::vector<float>& w : posesOf(mesh)) expectSameSums(mesh, a, b, w);
 }
 
-TEST_F(PackedRecordsTest, PackedRecordsGiveThePlainRecordsSumsBitForBit) {
+TEST_F(GpuTest, PackedRecordsGiveThePlainRecordsSumsBitForBit) {
   SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   {
     SCOPED_TRACE("the bundled head");

@@ -3,6 +3,7 @@
 // from the installed headers alone).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "gpu_test_support.h"
 #include "morph_interface.h"
@@ -146,6 +147,19 @@ Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& in
   }
   expectTangentsMatch(mesh, instance, ref, bound, state, accum, c);
   return c;
+}
+
+void expectSameSums(const MorphMesh& mesh, MorphInstance& a, MorphInstance& b, std::span<const float> weights) {
+  a.setWeights(weights);
+  b.setWeights(weights);
+  gpuContext().submitAndWait([&](VkCommandBuffer cmd) {
+    a.record(cmd);
+    b.record(cmd);
+  });
+  expectMatchesReference(mesh, a, weights);
+  EXPECT_EQ(SparseInspection::readAccumulator(a), SparseInspection::readAccumulator(b)) << "the same integer sums";
+  const std::vector<MorphVertex> va = a.readOutput(), vb = b.readOutput();
+  EXPECT_EQ(std::memcmp(va.data(), vb.data(), va.size() * sizeof(MorphVertex)), 0);
 }
 
 }  // namespace sparsemorph::test

@@ -147,14 +147,7 @@ TEST_F(GpuTest, ComputeDenseRowsGiveTheSparseRecordsSumsBitForBit) {
     poses.push_back(all);
     for (const std::vector<float>& w : poses) {
       SCOPED_TRACE(std::to_string(std::count_if(w.begin(), w.end(), [](float x) { return x != 0.0f; })) + " active");
-      a.setWeights(w);
-      b.setWeights(w);
-      evaluate(a);
-      evaluate(b);
-      expectMatchesReference(mesh, a, w);
-      EXPECT_EQ(SparseInspection::readAccumulator(a), SparseInspection::readAccumulator(b)) << "the same integer sums";
-      const std::vector<MorphVertex> va = a.readOutput(), vb = b.readOutput();
-      EXPECT_EQ(std::memcmp(va.data(), vb.data(), va.size() * sizeof(MorphVertex)), 0);
+      expectSameSums(mesh, a, b, w);
     }
   }
 }

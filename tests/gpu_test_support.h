@@ -37,6 +37,10 @@ struct Comparison {
 Comparison expectMatchesReference(const MorphMesh& mesh, const MorphInstance& instance, std::span<const float> weights,
                                   float threshold = 0.0f);
 
+// Evaluates `a` and `b` (instances of two encodings of `mesh`) with `weights`: `a` matches the
+// reference, and both have the same accumulator and finalized vertices, bit for bit.
+void expectSameSums(const MorphMesh& mesh, MorphInstance& a, MorphInstance& b, std::span<const float> weights);
+
 // A method's read-back (`got`, posed with `weights`) against the CPU reference: positions within
 // the stated precision bound, normals within four times theirs; not every vertex exact.
 void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, const std::vector<MorphVertex>& got,

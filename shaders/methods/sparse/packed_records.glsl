@@ -25,10 +25,8 @@ void packedRuns() {
 
 struct PackedBatch {
   uvec4 first;     // entry 0, sum form (below)
-  ivec4 mins;      // the least differences of fields 1-4
-  ivec2 mins56;    // of fields 5 and 6
-  uvec4 widths;    // bits of fields 0-3
-  uvec3 widths456;
+  int mins[7];     // the least differences (field 0, the index step: 1)
+  uint widths[7];  // bits per field
   uint entryBits;  // the sum of the widths
   uint payload;    // its first uvec4
   uint count;      // entries in the batch
@@ -52,11 +50,12 @@ PackedBatch packedBatch(uint segment, uint stream, uint b, uint count) {
   const uint start = stream + loadRecord(segment, stream + (b >> 2u))[b & 3u];
   const uvec4 h0 = loadRecord(segment, start), h1 = loadRecord(segment, start + 1u), h2 = loadRecord(segment, start + 2u);
   h.first = uvec4(h0.x, packedSumForm(h0.y), packedSumForm(h0.z), packedSumForm(h0.w));
-  h.mins = ivec4(h1);
-  h.mins56 = ivec2(h2.xy);
-  h.widths = (uvec4(h2.z) >> uvec4(0u, 8u, 16u, 24u)) & 0xFFu;
-  h.widths456 = (uvec3(h2.w) >> uvec3(0u, 8u, 16u)) & 0xFFu;
-  h.entryBits = h.widths.x + h.widths.y + h.widths.z + h.widths.w + h.widths456.x + h.widths456.y + h.widths456.z;
+  h.mins = int[7](1, int(h1.x), int(h1.y), int(h1.z), int(h1.w), int(h2.x), int(h2.y));
+  h.entryBits = 0u;
+  for (uint c = 0u; c < 7u; ++c) {  // constant bounds: unrolled, the arrays stay in registers
+    h.widths[c] = ((c < 4u ? h2.z : h2.w) >> (8u * (c & 3u))) & 0xFFu;
+    h.entryBits += h.widths[c];
+  }
   h.payload = start + SM_PACKED_HEADER_TEXELS;
   h.count = count;
   return h;
@@ -86,20 +85,13 @@ uvec4 packedSteps(PackedBatch h, uint segment, uint e) {
   const uint q = h.payload + (at >> 7u);
   const uvec4 t0 = loadRecord(segment, q), t1 = loadRecord(segment, q + 1u), t2 = loadRecord(segment, q + 2u);
   uint bit = at & 127u;
-  const uint d0 = packedField(t0, t1, t2, bit, h.widths.x) + 1u;
-  bit += h.widths.x;
-  const int d1 = int(packedField(t0, t1, t2, bit, h.widths.y)) + h.mins.x;
-  bit += h.widths.y;
-  const int d2 = int(packedField(t0, t1, t2, bit, h.widths.z)) + h.mins.y;
-  bit += h.widths.z;
-  const int d3 = int(packedField(t0, t1, t2, bit, h.widths.w)) + h.mins.z;
-  bit += h.widths.w;
-  const int d4 = int(packedField(t0, t1, t2, bit, h.widths456.x)) + h.mins.w;
-  bit += h.widths456.x;
-  const int d5 = int(packedField(t0, t1, t2, bit, h.widths456.y)) + h.mins56.x;
-  bit += h.widths456.y;
-  const int d6 = int(packedField(t0, t1, t2, bit, h.widths456.z)) + h.mins56.y;
-  const uvec4 steps = uvec4(d0, uint(d1) + (uint(d2) << 16u), uint(d3) + (uint(d4) << 16u), uint(d5) + (uint(d6) << 16u));
+  int d[7];
+  for (uint c = 0u; c < 7u; ++c) {
+    d[c] = int(packedField(t0, t1, t2, bit, h.widths[c])) + h.mins[c];
+    bit += h.widths[c];
+  }
+  const uvec4 steps = uvec4(uint(d[0]), uint(d[1]) + (uint(d[2]) << 16u), uint(d[3]) + (uint(d[4]) << 16u),
+                            uint(d[5]) + (uint(d[6]) << 16u));
   return e >= 1u && e < h.count ? steps : uvec4(0u);
 }
 

@@ -33,6 +33,7 @@ struct MorphBatch::Impl {
   std::vector<Mesh> meshes;  // distinct, in order of first appearance
   std::vector<Member> members;
   std::uint32_t maxGroupsX = 1;
+  bool finalizedOutput = true;  // BatchOptions
   vk::GpuBuffer weights, memberTable, targetTable, active, state, ranges, accumulator, output, outputTangents;
   vk::GpuBuffer joints;  // host-visible: each skinned member's joint region (a placeholder without any)
   vk::DescriptorPool pool;
@@ -59,7 +60,7 @@ struct MorphBatch::Impl {
     return members[m];
   }
 
-  Impl(const GpuDevice& d, std::vector<Mesh> perMember) : device(d) {
+  Impl(const GpuDevice& d, std::vector<Mesh> perMember, bool withOutput) : device(d), finalizedOutput(withOutput) {
     if (perMember.empty()) throw Error("morph batch: no members");
     const VkPhysicalDeviceLimits& limits = perMember[0]->limits;
     if (perMember.size() > limits.maxComputeWorkGroupCount[0]) {
@@ -167,9 +168,9 @@ struct MorphBatch::Impl {
       m.accumBytes = alignRegion(VkDeviceSize(mesh->vertexCount) * stride * 8);
       m.stateOffset = VkDeviceSize(stateSlot) * SM_STATE_SLOT_BYTES;
       m.outputOffset = out;
-      m.outputBytes = alignRegion(VkDeviceSize(mesh->vertexCount) * sizeof(MorphVertex));
+      m.outputBytes = finalizedOutput ? alignRegion(VkDeviceSize(mesh->vertexCount) * sizeof(MorphVertex)) : 0;
       m.tangentOffset = tan;
-      m.tangentBytes = mesh->tangents ? alignRegion(VkDeviceSize(mesh->vertexCount) * 16) : 0;
+      m.tangentBytes = finalizedOutput && mesh->tangents ? alignRegion(VkDeviceSize(mesh->vertexCount) * 16) : 0;
       m.jointOffset = joint;
       m.jointBytes = mesh->skinned() ? alignRegion(mesh->jointBytes()) : 0;
       joint += m.jointBytes;
@@ -222,7 +223,7 @@ struct MorphBatch::Impl {
     accumulator = vk::GpuBuffer(device, last.accumOffset + last.accumBytes,
                                 storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                                 vk::MemoryUse::DeviceLocal, name + " accumulator");
-    output = vk::GpuBuffer(device, last.outputOffset + last.outputBytes, storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+    output = vk::GpuBuffer(device, std::max<VkDeviceSize>(last.outputOffset + last.outputBytes, 16), storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
                            vk::MemoryUse::DeviceLocal, name + " finalized vertices");
     outputTangents = vk::GpuBuffer(device, std::max<VkDeviceSize>(last.tangentOffset + last.tangentBytes, 16),
                                    storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
@@ -262,7 +263,7 @@ struct MorphBatch::Impl {
     write(batchSet, {{weights.get(), 0, VK_WHOLE_SIZE}, {table, 0, VK_WHOLE_SIZE}, {active.get(), 0, VK_WHOLE_SIZE},
                      {state.get(), 0, VK_WHOLE_SIZE}, {accumulator.get(), 0, VK_WHOLE_SIZE},
                      {meshes[0]->baseVertices, 0, VK_WHOLE_SIZE},
-                     {output.get(), first.outputOffset, first.outputBytes},
+                     outputInfo(first),
                      {meshes[0]->baseTangents, 0, VK_WHOLE_SIZE}, {outputTangents.get(), 0, VK_WHOLE_SIZE},
                      {memberTable.get(), 0, VK_WHOLE_SIZE}, {ranges.get(), 0, VK_WHOLE_SIZE},
                      {meshes[0]->influences, 0, VK_WHOLE_SIZE}, jointInfo(first)},
@@ -277,11 +278,20 @@ struct MorphBatch::Impl {
       for (const auto& s : mesh.segments) own.push_back({s.get(), 0, VK_WHOLE_SIZE});
       write(m.set, {{weights.get(), 0, VK_WHOLE_SIZE}, {table, 0, VK_WHOLE_SIZE}, {active.get(), 0, VK_WHOLE_SIZE},
                     {state.get(), m.stateOffset, SM_STATE_SLOT_BYTES}, {accumulator.get(), m.accumOffset, m.accumBytes},
-                    {mesh.baseVertices, 0, VK_WHOLE_SIZE}, {output.get(), m.outputOffset, m.outputBytes},
+                    {mesh.baseVertices, 0, VK_WHOLE_SIZE}, outputInfo(m),
                     {mesh.baseTangents, 0, VK_WHOLE_SIZE}, tangents, {memberTable.get(), 0, VK_WHOLE_SIZE},
                     {ranges.get(), 0, VK_WHOLE_SIZE}, {mesh.influences, 0, VK_WHOLE_SIZE}, jointInfo(m)},
             own, mesh.firstSegmentTexels.get());
     }
+  }
+
+  // A member's finalized vertices, or the 16-byte placeholder of a batch without (never written).
+  VkDescriptorBufferInfo outputInfo(const Member& m) const {
+    return m.outputBytes ? VkDescriptorBufferInfo{output.get(), m.outputOffset, m.outputBytes}
+                         : VkDescriptorBufferInfo{output.get(), 0, VK_WHOLE_SIZE};
+  }
+  void requireOutput() const {
+    if (!finalizedOutput) throw Error("morph batch: made without finalized output (BatchOptions::finalizedOutput)");
   }
 
   VkDescriptorBufferInfo jointInfo(const Member& m) const {
@@ -312,13 +322,14 @@ struct MorphBatch::Impl {
   std::vector<gpu::TargetInfo> ownTable;  // the concatenated table of a batch of several meshes
 };
 
-MorphBatch::MorphBatch(const GpuDevice& device, std::span<const MorphEvaluator* const> members) {
+MorphBatch::MorphBatch(const GpuDevice& device, std::span<const MorphEvaluator* const> members,
+                       const BatchOptions& options) {
   std::vector<Impl::Mesh> perMember;
   for (const MorphEvaluator* e : members) {
     if (!e) throw Error("morph batch: a null evaluator");
     perMember.push_back(e->shared_);
   }
-  impl_ = std::make_unique<Impl>(device, std::move(perMember));
+  impl_ = std::make_unique<Impl>(device, std::move(perMember), options.finalizedOutput);
   const auto& limits = impl_->limits();
   impl_->maxGroupsX = limits.maxComputeWorkGroupCount[0];
   for (const auto& mesh : impl_->meshes) {
@@ -357,6 +368,11 @@ std::span<float> MorphBatch::mappedWeights(std::uint32_t m) {
   return {static_cast<float*>(impl_->weights.mapped()) + member.gpu.weightBase, member.gpu.targetCount};
 }
 
+std::span<const float> MorphBatch::weights(std::uint32_t m) const {
+  const Impl::Member& member = impl_->member(m);
+  return {static_cast<const float*>(impl_->weights.mapped()) + member.gpu.weightBase, member.gpu.targetCount};
+}
+
 bool MorphBatch::idle(std::uint32_t m) const { return impl_->member(m).idle; }
 bool MorphBatch::idle() const {
   return std::all_of(impl_->members.begin(), impl_->members.end(), [](const Impl::Member& m) { return m.idle; });
@@ -389,6 +405,7 @@ bool MorphBatch::skinned(std::uint32_t m) const { return impl_->member(m).joints
 
 void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const {
   const Impl& d = *impl_;
+  if (options.finalize) d.requireOutput();
   const MorphEvaluator::Shared& first = *d.meshes[0];
   const VkPipelineLayout layout = first.pipelineLayout.get();
 
@@ -436,51 +453,40 @@ VkDeviceSize MorphBatch::accumulatorOffset(std::uint32_t m) const { return impl_
 std::uint32_t MorphBatch::accumulatorStride(std::uint32_t m) const { return impl_->meshOf(m).accumulatorStride(); }
 VkBuffer MorphBatch::stateBuffer() const { return impl_->state.get(); }
 VkDeviceSize MorphBatch::stateOffset(std::uint32_t m) const { return impl_->member(m).stateOffset; }
-VkBuffer MorphBatch::outputVertexBuffer() const { return impl_->output.get(); }
+VkBuffer MorphBatch::outputVertexBuffer() const { return impl_->finalizedOutput ? impl_->output.get() : VK_NULL_HANDLE; }
 VkDeviceSize MorphBatch::outputOffset(std::uint32_t m) const { return impl_->member(m).outputOffset; }
 VkBuffer MorphBatch::outputTangentBuffer() const { return impl_->outputTangents.get(); }
 VkDeviceSize MorphBatch::outputTangentOffset(std::uint32_t m) const { return impl_->member(m).tangentOffset; }
 
-std::vector<MorphVertex> MorphBatch::readOutput(std::uint32_t m) const {
-  const auto bytes = impl_->output.download(std::uint64_t(vertexCount(m)) * sizeof(MorphVertex), outputOffset(m));
-  std::vector<MorphVertex> out(vertexCount(m));
+namespace {
+template <typename T>
+std::vector<T> downloadAs(const vk::GpuBuffer& buffer, std::size_t count, VkDeviceSize offset) {
+  const auto bytes = buffer.download(count * sizeof(T), offset);
+  std::vector<T> out(count);
   std::memcpy(out.data(), bytes.data(), bytes.size());
   return out;
+}
+}  // namespace
+
+std::vector<MorphVertex> MorphBatch::readOutput(std::uint32_t m) const {
+  impl_->requireOutput();
+  return downloadAs<MorphVertex>(impl_->output, vertexCount(m), outputOffset(m));
 }
 
 std::vector<std::uint64_t> MorphBatch::readAccumulator(std::uint32_t m) const {
-  const std::size_t words = std::size_t(vertexCount(m)) * accumulatorStride(m);
-  const auto bytes = impl_->accumulator.download(words * sizeof(std::uint64_t), accumulatorOffset(m));
-  std::vector<std::uint64_t> out(words);
-  std::memcpy(out.data(), bytes.data(), bytes.size());
-  return out;
+  return downloadAs<std::uint64_t>(impl_->accumulator, std::size_t(vertexCount(m)) * accumulatorStride(m),
+                                   accumulatorOffset(m));
 }
 
 std::vector<glm::vec4> MorphBatch::readOutputTangents(std::uint32_t m) const {
+  impl_->requireOutput();
   if (!impl_->meshOf(m).tangents) return {};
-  const auto bytes = impl_->outputTangents.download(std::uint64_t(vertexCount(m)) * sizeof(glm::vec4),
-                                                    outputTangentOffset(m));
-  std::vector<glm::vec4> out(vertexCount(m));
-  std::memcpy(out.data(), bytes.data(), bytes.size());
-  return out;
+  return downloadAs<glm::vec4>(impl_->outputTangents, vertexCount(m), outputTangentOffset(m));
 }
 
 MorphStateInfo MorphBatch::readState(std::uint32_t m) const {
-  const auto bytes = impl_->state.download(sizeof(gpu::MorphState), stateOffset(m));
-  gpu::MorphState s;
-  std::memcpy(&s, bytes.data(), sizeof s);
-  MorphStateInfo info;
-  info.dispatch[0] = s.dispatchX;
-  info.dispatch[1] = s.dispatchY;
-  info.dispatch[2] = s.dispatchZ;
-  info.activeCount = s.activeCount;
-  info.workgroupCount = s.workgroupCount;
-  info.activeDeltaCount = s.activeDeltaCount;
-  info.positionUnit = s.positionUnit;
-  info.normalUnit = s.normalUnit;
-  info.tangentUnit = s.tangentUnit;
-  for (const gpu::TargetInfo& t : impl_->meshOf(m).table) info.targets.push_back({t.dense != 0, t.deltaCount, t.firstVertex});
-  return info;
+  const VkDeviceSize offset = stateOffset(m);  // checks m
+  return describeState(downloadAs<gpu::MorphState>(impl_->state, 1, offset)[0], impl_->meshOf(m).table);
 }
 
 VkDeviceSize MorphBatch::deviceBytes() const {

@@ -280,6 +280,21 @@ VkBuffer MorphEvaluator::indexBuffer() const { return shared_->base.indexBuffer(
 std::uint32_t MorphEvaluator::indexCount() const { return shared_->base.indexCount(); }
 VkBuffer MorphEvaluator::uvBuffer() const { return shared_->base.uvBuffer(); }
 EvaluatorMemory MorphEvaluator::memory() const { return shared_->memory; }
+
+MorphStateInfo describeState(const gpu::MorphState& s, std::span<const gpu::TargetInfo> table) {
+  MorphStateInfo info;
+  info.dispatch[0] = s.dispatchX;
+  info.dispatch[1] = s.dispatchY;
+  info.dispatch[2] = s.dispatchZ;
+  info.activeCount = s.activeCount;
+  info.workgroupCount = s.workgroupCount;
+  info.activeDeltaCount = s.activeDeltaCount;
+  info.positionUnit = s.positionUnit;
+  info.normalUnit = s.normalUnit;
+  info.tangentUnit = s.tangentUnit;
+  for (const gpu::TargetInfo& t : table) info.targets.push_back({t.dense != 0, t.deltaCount, t.firstVertex});
+  return info;
+}
 MeshGeometry MorphEvaluator::geometry() const { return shared_->base.geometry(); }
 const GpuMesh& MorphEvaluator::gpuMesh() const { return shared_->base; }
 

@@ -2,7 +2,10 @@
 // The host's copy of one MorphState (shaders/morph_interface.h): what the compact pass decided.
 // Read back only by SparseInspection (engine/testing/), so not in the installed headers.
 #include <cstdint>
+#include <span>
 #include <vector>
+
+#include "morph_interface.h"
 
 namespace sparsemorph {
 
@@ -22,5 +25,8 @@ struct MorphStateInfo {
   float normalUnit = 0.0f;
   float tangentUnit = 0.0f;
 };
+
+// A read-back MorphState and the mesh's target table as the host's MorphStateInfo.
+MorphStateInfo describeState(const gpu::MorphState& state, std::span<const gpu::TargetInfo> table);
 
 }  // namespace sparsemorph

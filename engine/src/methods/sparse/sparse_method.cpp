@@ -158,8 +158,18 @@ class SparseMorph final : public MeshMorph {
   }
 
   std::vector<MorphVertex> readBack() override {
-    vk::submitOneShot(device_, [&](VkCommandBuffer cmd) { batch_->record(cmd, {.finalize = true, .skin = false}); });
-    return batch_->readOutput(member_);
+    if (finalize_) {
+      vk::submitOneShot(device_, [&](VkCommandBuffer cmd) { batch_->record(cmd, {.finalize = true, .skin = false}); });
+      return batch_->readOutput(member_);
+    }
+    // A batch drawn only fused has no finalized output: this member alone, with its weights as
+    // they are (mapped ones too), in a batch that has one (the same sums, bit for bit).
+    const MorphEvaluator* e = evaluator_.get();
+    MorphBatch once(device_, std::span(&e, 1));
+    const std::span<const float> w = batch_->weights(member_);
+    std::copy(w.begin(), w.end(), once.mappedWeights(0).begin());
+    vk::submitOneShot(device_, [&](VkCommandBuffer cmd) { once.record(cmd, {.finalize = true, .skin = false}); });
+    return once.readOutput(0);
   }
 
   MethodReport report() const override {
@@ -190,9 +200,12 @@ class SparseMorph final : public MeshMorph {
   VkDeviceSize accumulatorOffset_ = 0;
 };
 
-std::shared_ptr<SparseGroup> makeGroup(const GpuDevice& device, std::span<const MorphEvaluator* const> members) {
+// `finalize`: some member draws finalized vertices; a batch drawn only fused has no output buffer
+// (24 bytes a vertex a member).
+std::shared_ptr<SparseGroup> makeGroup(const GpuDevice& device, std::span<const MorphEvaluator* const> members,
+                                       bool finalize) {
   auto group = std::make_shared<SparseGroup>();
-  group->batch = std::make_shared<MorphBatch>(device, members);
+  group->batch = std::make_shared<MorphBatch>(device, members, BatchOptions{.finalizedOutput = finalize});
   group->fusedLayout = fusedSetLayout(device.device);
   return group;
 }
@@ -200,8 +213,8 @@ std::shared_ptr<SparseGroup> makeGroup(const GpuDevice& device, std::span<const 
 std::unique_ptr<MeshMorph> createSparse(const MethodSetup& s) {
   std::shared_ptr<const MorphEvaluator> evaluator = sharedEvaluator(s);
   const MorphEvaluator* e = evaluator.get();
-  return std::make_unique<SparseMorph>(s, std::move(evaluator), makeGroup(s.gpu.device(), std::span(&e, 1)), 0,
-                                       !fusedOf(s));
+  return std::make_unique<SparseMorph>(s, std::move(evaluator), makeGroup(s.gpu.device(), std::span(&e, 1), !fusedOf(s)),
+                                       0, !fusedOf(s));
 }
 
 // Consecutive setups fill a batch until one more would pass its limits (MorphBatch::fittingMembers,
@@ -218,9 +231,9 @@ std::vector<std::unique_ptr<MeshMorph>> createSparseGroup(std::span<const Method
   while (begin < setups.size()) {
     const std::size_t end = begin + MorphBatch::fittingMembers(std::span(all).subspan(begin));
     const std::span<const MorphEvaluator* const> members = std::span(all).subspan(begin, end - begin);
-    const std::shared_ptr<SparseGroup> group = makeGroup(setups[begin].gpu.device(), members);
     const bool finalize = std::any_of(setups.begin() + begin, setups.begin() + end,
                                       [](const MethodSetup& s) { return !fusedOf(s); });
+    const std::shared_ptr<SparseGroup> group = makeGroup(setups[begin].gpu.device(), members, finalize);
     for (std::size_t i = begin; i < end; ++i) {
       morphs.push_back(std::make_unique<SparseMorph>(setups[i], evaluators[i], group, static_cast<std::uint32_t>(i - begin),
                                                      finalize));

@@ -28,11 +28,18 @@
 
 namespace sparsemorph {
 
+struct BatchOptions {
+  // The finalized vertices (24 bytes a vertex a member, and 16 more for tangents). A batch whose
+  // members are only drawn fused (a vertex stage that adds the accumulator) does without:
+  // record() with finalize and the output read-backs are then an Error.
+  bool finalizedOutput = true;
+};
+
 class MorphBatch {
  public:
   // One member per entry, in order; an evaluator may appear any number of times. The evaluators
   // must outlive nothing: the batch keeps their shared data alive.
-  MorphBatch(const GpuDevice& device, std::span<const MorphEvaluator* const> members);
+  MorphBatch(const GpuDevice& device, std::span<const MorphEvaluator* const> members, const BatchOptions& options = {});
   // The batch rule, the one the constructor enforces: how many of the leading `candidates` one
   // batch holds (at least one): their distinct meshes' delta segments within SM_MAX_SEGMENTS,
   // their accumulators within one storage-buffer binding, one compaction workgroup each within
@@ -50,6 +57,7 @@ class MorphBatch {
   // index out of range.
   void setWeights(std::uint32_t member, std::span<const float> weights);
   std::span<float> mappedWeights(std::uint32_t member);
+  std::span<const float> weights(std::uint32_t member) const;  // as the next evaluation reads them
   bool idle(std::uint32_t member) const;
   bool idle() const;  // every member idle: record() would add nothing anywhere
   // As MorphInstance::setJointMatrices / skinned, for one member of a skinned mesh.
@@ -66,7 +74,7 @@ class MorphBatch {
   std::uint32_t accumulatorStride(std::uint32_t member) const;  // 2, or 3 for meshes with tangents
   VkBuffer stateBuffer() const;        // MorphState of each member, SM_STATE_SLOT_BYTES apart
   VkDeviceSize stateOffset(std::uint32_t member) const;
-  VkBuffer outputVertexBuffer() const;  // MorphVertex per vertex, after a finalizing record()
+  VkBuffer outputVertexBuffer() const;  // MorphVertex per vertex, after a finalizing record(); VK_NULL_HANDLE without
   VkDeviceSize outputOffset(std::uint32_t member) const;
   VkBuffer outputTangentBuffer() const;  // vec4 per vertex of tangent meshes
   VkDeviceSize outputTangentOffset(std::uint32_t member) const;
