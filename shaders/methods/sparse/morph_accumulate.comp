@@ -4,6 +4,8 @@
 // member, or as many vertices of its active dense rows, and adds them into that member's packed
 // fixed-point accumulator. Per delta: one 16-byte load
 // and at most two 64-bit atomics, the fewest buffer accesses we found for a deterministic scatter.
+// Packed records (morph_interface.h) are decoded a batch of 64 per subgroup first
+// (packed_records.glsl), then added alike.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
@@ -149,9 +151,6 @@ void accumulatePackedDense(WorkRange range, uint local) {
     }
   }
 }
-
-#include "packed_records.glsl"
-
 
 // A dense workgroup: SM_DELTAS_PER_WORKGROUP consecutive vertices of the member's dense span,
 // each summing every active dense row that holds it in registers (the same rounded steps a
