@@ -2,7 +2,8 @@
 // decodes them into the very sums the 16-byte records give, bit for bit, on the bundled head, on
 // sparse records beside dense rows (the dense pass and the sparse workgroups), over several
 // storage segments, with the dispatch spilling into y, and in a batch beside plain and tangent
-// members; in less memory. The setting is checked.
+// members; in less memory; by default where plain records would not fit the bindings. The
+// setting is checked.
 #include <cstring>
 #include <filesystem>
 
@@ -94,6 +95,28 @@ TEST_F(GpuTest, PackedMembersBatchBesidePlainAndTangentMembers) {
     expectMatchesReference(*meshes[i], alone, weights[i]);
     EXPECT_EQ(SparseInspection::readAccumulator(batch, i), SparseInspection::readAccumulator(alone));
   }
+}
+
+// Where plain records would not fit the bindings, the default packs them rather than refuse.
+TEST_F(GpuTest, RecordsThatPlainWouldNotFitArePackedByDefault) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
+  // 30 targets of 200 deltas: 3,200 bytes each as plain records, two to an 8 KiB binding (15
+  // bindings, more than 8); packed, several to one.
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 20000, .targets = 30, .density = 0.01, .seed = 6});
+  try {
+    MorphEvaluator(context().device(), mesh, {.maxSegmentBytes = 8192, .records = RecordEncoding::Plain});
+    ADD_FAILURE() << "plain records fit";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("need more than 8 storage-buffer bindings"), std::string::npos) << e.what();
+  }
+  const MorphEvaluator evaluator(context().device(), mesh, {.maxSegmentBytes = 8192});
+  EXPECT_TRUE(evaluator.memory().packed);
+  EXPECT_LE(evaluator.memory().segments, 8u);
+  MorphInstance instance = evaluator.createInstance();
+  const auto w = makeRandomWeights(30, 30, 3);
+  instance.setWeights(w);
+  evaluate(instance);
+  expectMatchesReference(mesh, instance, w);
 }
 
 TEST_F(GpuTest, TheRecordsEncodingIsAMethodSettingAndChecked) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "morph/delta_encoding.h"
 #include "morph_interface.h"
 #include "sparsemorph/methods/sparse/morph_evaluator.h"
 #include "vulkan/gpu_buffer.h"
@@ -53,6 +54,7 @@ struct MorphEvaluator::Shared {
   explicit Shared(GpuMesh mesh) : base(std::move(mesh)) {}
   void checkDevice(const MorphMesh& mesh);
   void upload(const MorphMesh& mesh);
+  detail::EncodedDeltas encodeRecords(const MorphMesh& mesh, VkDeviceSize segmentBytes, double denseAbove) const;
   void bindBase();
   void createPipelines();
   // The compact pass; `denseRows`: it lists dense rows apart (some member has them).

@@ -88,6 +88,23 @@ void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
   }
 }
 
+// By default, records that plain would not fit the bindings are packed instead (at about half
+// the bytes or less, the same sums): a mesh is refused only where neither fits.
+detail::EncodedDeltas MorphEvaluator::Shared::encodeRecords(const MorphMesh& mesh, VkDeviceSize segmentBytes,
+                                                            double denseAbove) const {
+  const bool packed = packedRecordsOn(options.records, deviceType);
+  try {
+    return detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS, denseAbove, packed);
+  } catch (const Error&) {
+    if (packed || options.records != RecordEncoding::DeviceDefault || !mesh.tangents.empty()) throw;
+    try {
+      return detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS, denseAbove, true);
+    } catch (const Error&) {
+    }
+    throw;  // the plain encoding's error, which names the limit
+  }
+}
+
 void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   // A segment is a storage-buffer binding and, where it is the only one, a texel view.
   VkDeviceSize segmentBytes =
@@ -96,8 +113,7 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   segmentBytes -= segmentBytes % 32;
   if (segmentBytes < 32) throw Error(name + ": maxSegmentBytes must be at least 32");
   const double denseAbove = options.denseAbove >= 0.0 ? options.denseAbove : detail::defaultDenseAbove(deviceType);
-  const detail::EncodedDeltas encoded =
-      detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS, denseAbove, packedRecordsOn(options.records, deviceType));
+  const detail::EncodedDeltas encoded = encodeRecords(mesh, segmentBytes, denseAbove);
 
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   // Texel reads, and copies into a batch's merged records (morph_batch.cpp).

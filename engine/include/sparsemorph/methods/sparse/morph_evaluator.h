@@ -29,7 +29,8 @@ namespace sparsemorph {
 
 // How the delta records are stored (EvaluatorOptions::records).
 enum class RecordEncoding {
-  DeviceDefault,  // packed on GPUs, plain on CPU devices (benchmarks/RESULTS.md, "Packed records")
+  DeviceDefault,  // packed on GPUs, plain on CPU devices (benchmarks/RESULTS.md, "Packed records"),
+                  // and packed wherever plain would not fit the bindings
   Plain,          // 16 bytes a record (32 with tangents)
   Packed,         // batches of 64 at the bits each needs (shaders/morph_interface.h), lossless
 };
