@@ -206,9 +206,11 @@ vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
 }
 
 vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool denseRows, bool packed) const {
-  // A packed batch's run per invocation: 64 entries over the subgroup (packed_records.glsl).
-  const std::uint32_t run = std::clamp<std::uint32_t>(
-      SM_PACKED_BATCH / std::max<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 1), 1, 16);
+  // A packed batch's run per invocation: 64 entries over the subgroup (packed_records.glsl), by
+  // the size the device states (through its profile: a subgroup that runs fewer invocations than
+  // stated decodes the rest of its runs in chunks, which the profiles' runs on lavapipe exercise).
+  const std::uint32_t subgroup = std::max<std::uint32_t>(describeDevice(device).subgroup.subgroupSize, 1);
+  const std::uint32_t run = std::clamp<std::uint32_t>(SM_PACKED_BATCH / subgroup, 1, 16);
   return createComputePipeline(device, pipelineLayout.get(), k_morph_accumulate_comp_spv, tangents, false,
                                storageRecords, denseRows, packed, run);
 }
