@@ -29,9 +29,14 @@ using gltf::attributeIndex;
 using gltf::checkCountOf;
 using gltf::GltfReader;
 
-std::vector<glm::vec3> toVec3(const std::vector<float>& f) {
-  std::vector<glm::vec3> out(f.size() / 3);
-  std::memcpy(out.data(), f.data(), out.size() * sizeof(glm::vec3));
+// Groups the floats an accessor read into vectors of N. An element-wise copy, not memcpy: an
+// accessor with count 0 reads as an empty vector whose data() may be null.
+template <int N>
+std::vector<glm::vec<N, float>> toVectors(const std::vector<float>& f, std::size_t count) {
+  std::vector<glm::vec<N, float>> out(count);
+  for (std::size_t v = 0; v < count && N * v + N <= f.size(); ++v) {
+    for (int c = 0; c < N; ++c) out[v][c] = f[N * v + c];
+  }
   return out;
 }
 
@@ -98,7 +103,8 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   }
   MorphMesh& mesh = out.geometry;
   mesh.name = file + ": " + where;
-  mesh.positions = toVec3(reader.readFloats(positionIndex, TINYGLTF_TYPE_VEC3, where + " POSITION"));
+  const auto positions = reader.readFloats(positionIndex, TINYGLTF_TYPE_VEC3, where + " POSITION");
+  mesh.positions = toVectors<3>(positions, positions.size() / 3);
   const std::size_t vertices = mesh.positions.size();
   checkMeshCounts(mesh.name, vertices, prim.targets.size(), 0);
   const auto checkCount = [&](int index, const std::string& role) { checkCountOf(reader, index, role, vertices); };
@@ -108,19 +114,17 @@ AssetPrimitive loadPrimitive(const GltfReader& reader, const tinygltf::Model& mo
   }
   if (const int n = attributeIndex(prim.attributes, "NORMAL"); n >= 0) {
     checkCount(n, where + " NORMAL");
-    mesh.normals = toVec3(reader.readFloats(n, TINYGLTF_TYPE_VEC3, where + " NORMAL"));
+    mesh.normals = toVectors<3>(reader.readFloats(n, TINYGLTF_TYPE_VEC3, where + " NORMAL"), vertices);
   }
   if (const int t = attributeIndex(prim.attributes, "TANGENT"); t >= 0) {
     checkCount(t, where + " TANGENT");
     const auto f = reader.readFloats(t, TINYGLTF_TYPE_VEC4, where + " TANGENT");
-    mesh.tangents.resize(vertices);
-    std::memcpy(mesh.tangents.data(), f.data(), f.size() * sizeof(float));
+    mesh.tangents = toVectors<4>(f, vertices);
   }
   if (const int uv = attributeIndex(prim.attributes, "TEXCOORD_0"); uv >= 0) {
     checkCount(uv, where + " TEXCOORD_0");
     const auto f = reader.readFloats(uv, TINYGLTF_TYPE_VEC2, where + " TEXCOORD_0");
-    mesh.uvs.resize(vertices);
-    std::memcpy(mesh.uvs.data(), f.data(), f.size() * sizeof(float));
+    mesh.uvs = toVectors<2>(f, vertices);
   }
   for (std::uint32_t i : mesh.indices) {
     if (i >= vertices) {
