@@ -246,7 +246,8 @@ struct MeshRenderer::Impl {
       char* at = static_cast<char*>(frame.joints.mapped()) + draws[i].jointOffset;
       const gpu::SkinHeader header{draws[i].influencesPerVertex, static_cast<std::uint32_t>(draws[i].joints.size()), 0, 0};
       std::memcpy(at, &header, sizeof header);
-      std::memcpy(at + sizeof header, draws[i].joints.data(), draws[i].joints.size_bytes());
+      const auto& joints = draws[i].joints;
+      if (!joints.empty()) std::memcpy(at + sizeof header, joints.data(), joints.size_bytes());
     }
   }
 

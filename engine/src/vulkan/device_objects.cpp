@@ -51,6 +51,7 @@ void HostBuffer::write(std::span<const std::byte> bytes, VkDeviceSize offset) {
     throw Error("HostBuffer::write: " + std::to_string(bytes.size()) + " bytes at " + std::to_string(offset) +
                 " past its " + std::to_string(impl_->buffer.size()));
   }
+  if (bytes.empty()) return;  // memcpy from a null data() is undefined even for 0 bytes
   std::memcpy(static_cast<std::byte*>(impl_->buffer.mapped()) + offset, bytes.data(), bytes.size());
   impl_->buffer.flush(offset, bytes.size());
 }

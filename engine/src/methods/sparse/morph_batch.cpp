@@ -397,7 +397,7 @@ void MorphBatch::setJointMatrices(std::uint32_t m, std::span<const glm::mat4> ma
   char* at = static_cast<char*>(impl_->joints.mapped()) + member.jointOffset;
   const gpu::SkinHeader header{mesh.influencesPerVertex, mesh.skinJoints, 0, 0};
   std::memcpy(at, &header, sizeof header);
-  std::memcpy(at + sizeof header, used.data(), used.size_bytes());
+  if (!used.empty()) std::memcpy(at + sizeof header, used.data(), used.size_bytes());
   member.jointsSet = true;
 }
 
