@@ -95,23 +95,27 @@ using std::uint64_t;
 // ---- packed records: the same entries, lossless, in batches of SM_PACKED_BATCH ----------------
 // A mesh without tangents stores each target's records (sparse or a dense row, in order) as a
 // stream of uvec4 from its TargetInfo.firstDelta, after the scheme of Unreal's morph target
-// codec (batches of 64, bits per field chosen per batch from the data), here with each field
-// coded as its difference from the entry before (a subgroup decodes a batch, packed_records.glsl):
+// codec (batches of 64, bits per field chosen from the data), here with each field coded as its
+// difference from the entry before, and the bits chosen per group of SM_PACKED_GROUP entries of a
+// batch (a subgroup decodes a batch, packed_records.glsl):
 //   offsets: ceil(batches / 4) uvec4, batch b's start (uvec4 from the stream's) in word b % 4
 //   a batch of n <= SM_PACKED_BATCH entries, at its start:
 //     H0: its first entry, a record exactly as above
-//     H1: ivec4(min1, min2, min3, min4)  min_c: the least difference entry[i].c - entry[i - 1].c
-//     H2: ivec4(min5, min6, widths0123, widths456)  over the batch's fields c = 1..6 (the six
-//         16-bit values in record order); widths: a byte per field, its bits per entry; field 0
-//         is the index step - 1 (no minimum; indices strictly increase)
-//     payload: entries 1..n-1, entry i at bit (i - 1) * (sum of widths) from the payload's start
-//         (after H2), its fields 0..6 in order, each (difference - min) in its width, least
-//         significant bit first, words in order (x, y, z, w of each uvec4)
-// Widths are at most 32 (field 0) and 17 (the rest: two 16-bit values differ by < 2^17), so an
-// entry spans at most 134 bits and three uvec4 hold it from any start; each segment ends with
-// SM_PACKED_TAIL_TEXELS zero uvec4 so that every such read stays in the buffer.
+//     H1: uvec4 of the widths of groups 0..3 (entries [16g, 16g + 16)): bits 0..4 field 0's code,
+//         bits 5 + 4 (c - 1) .. field c's (c = 1..6, the six 16-bit values in record order);
+//         field 0 is the index step - 1 (code 31: 32 bits), the others the difference zigzagged
+//         (2d for d >= 0, -2d - 1 below: code 15 is 17 bits, for differences of up to 65535)
+//     payload: entries 1..n-1 in order, each at its group's widths, its fields 0..6 in order,
+//         least significant bit first, words in order (x, y, z, w of each uvec4); group 0 holds
+//         entries 1..15 (entry 0 is H0)
+// An entry spans at most 32 + 6 * 17 = 134 bits, so three uvec4 hold it from any start; each
+// segment ends with SM_PACKED_TAIL_TEXELS zero uvec4 so that every such read stays in the buffer.
+// Widths per 16 entries rather than per 64 took the bundled head from 8.7 to 7.5 bytes a delta
+// (a field's width is set by its largest difference, and an index jump or a normal's crease
+// widened a whole batch); zigzag instead of a minimum per field keeps the header at 32 bytes.
 #define SM_PACKED_BATCH 64
-#define SM_PACKED_HEADER_TEXELS 3
+#define SM_PACKED_GROUP 16
+#define SM_PACKED_HEADER_TEXELS 2
 #define SM_PACKED_TAIL_TEXELS 3
 
 // WorkRange.records: how a member's records are laid out.

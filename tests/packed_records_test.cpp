@@ -59,8 +59,8 @@ TEST(PackedRecords, TheExtremesOfEveryFieldSurvive) {
 }
 
 TEST(PackedRecords, ABatchOfEqualStepsIsItsHeaderAlone) {
-  // A dense row of 640 vertices whose values repeat: every difference is its batch's minimum,
-  // so each of the 10 batches is its three header uvec4, after 3 uvec4 of batch offsets.
+  // A dense row of 640 vertices whose values repeat: every difference is zero and every index
+  // step 1, so each of the 10 batches is its header uvec4 alone, after 3 uvec4 of batch offsets.
   std::vector<std::uint32_t> records;
   for (std::uint32_t v = 0; v < 640; ++v) records.insert(records.end(), {1000 + v, pack16(5, -5), pack16(7, 0), 0u});
   const std::vector<std::uint32_t> stream = detail::packRecords(records);
@@ -68,6 +68,22 @@ TEST(PackedRecords, ABatchOfEqualStepsIsItsHeaderAlone) {
   EXPECT_EQ(detail::unpackRecords(stream, 640), records);
   // Each batch's offset (uvec4 from the stream's start) in the table before them.
   for (std::uint32_t b = 0; b < 10; ++b) EXPECT_EQ(stream[b], 3 + b * SM_PACKED_HEADER_TEXELS);
+}
+
+TEST(PackedRecords, AJumpWidensOnlyItsGroup) {
+  // 64 entries of index steps 1 and equal values but for entry 50, whose first value is 1000 more
+  // (differences +1000 and -1000: zigzagged 2000 and 1999, 11 bits): only group 3 (entries
+  // 48..63) pays them, 16 entries of 11 bits in 2 uvec4, where widths per batch would take 6.
+  std::vector<std::uint32_t> records;
+  for (std::uint32_t v = 0; v < 64; ++v) records.insert(records.end(), {v, pack16(v == 50 ? 1003 : 3, -9), 0u, 0u});
+  const std::vector<std::uint32_t> stream = detail::packRecords(records);
+  EXPECT_EQ(stream.size(), (1 + SM_PACKED_HEADER_TEXELS + 2) * 4u);
+  const std::uint32_t* widths = stream.data() + 4 * (1 + 1);  // after the offsets and H0
+  EXPECT_EQ(widths[0], 0u);
+  EXPECT_EQ(widths[1], 0u);
+  EXPECT_EQ(widths[2], 0u);
+  EXPECT_EQ(widths[3], 11u << 5) << "field 1 (the first 16-bit value): 11 bits, the rest none";
+  EXPECT_EQ(detail::unpackRecords(stream, 64), records);
 }
 
 TEST(PackedRecords, AnIndexThatDoesNotIncreaseIsRefused) {
@@ -126,6 +142,18 @@ TEST(PackedRecords, PackedSegmentsHoldThePlainRecords) {
   const std::filesystem::path head = std::filesystem::path(SPARSEMORPH_ASSETS_DIR) / "head" / "head.glb";
   const MorphAsset asset = loadGltf(head);
   expectSameRecords(asset.meshes.at(0).primitives.at(0).geometry, 0.1, 1ull << 30);
+}
+
+TEST(PackedRecords, TheHeadsRecordsTakeAtMostEightBytesADelta) {
+  // Issue 32's goal for the bundled head (plain records: 16): its packed batches, header and
+  // offsets included, over its stored deltas. The first layout (widths per batch) took 8.6.
+  const MorphAsset asset = loadGltf(std::filesystem::path(SPARSEMORPH_ASSETS_DIR) / "head" / "head.glb");
+  const MorphMesh& head = asset.meshes.at(0).primitives.at(0).geometry;
+  const detail::EncodedDeltas packed = detail::encodeDeltas(head, 1ull << 30, 8, 0.25, true);
+  std::uint64_t deltas = 0;
+  for (const MorphTarget& t : head.targets) deltas += t.deltas.size();
+  ASSERT_GT(deltas, 0u);
+  EXPECT_LE(double(packed.denseBytes + packed.sparseBytes) / double(deltas), 8.0);
 }
 
 TEST(PackedRecords, MeshesWithTangentsKeepTheirRecords) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <string>
+#include <utility>
 
 #include "morph_interface.h"
 #include "sparsemorph/error.h"
@@ -50,9 +51,63 @@ std::uint64_t getBits(std::span<const std::uint32_t> words, std::size_t base, st
   return v;
 }
 
-// A field's difference from the entry before: an index steps by at least 1.
-std::int64_t difference(const Entry& e, const Entry& before, std::uint32_t c) {
-  return c == 0 ? e[0] - before[0] - 1 : e[c] - before[c];
+// A field's difference from the entry before, as stored: the index step - 1, the 16-bit values'
+// differences zigzagged (0, -1, 1, -2, ... as 0, 1, 2, 3, ...).
+std::uint64_t coded(const Entry& e, const Entry& before, std::uint32_t c) {
+  if (c == 0) return std::uint64_t(e[0] - before[0] - 1);
+  const std::int64_t d = e[c] - before[c];
+  return d >= 0 ? std::uint64_t(2 * d) : std::uint64_t(-2 * d - 1);
+}
+
+std::int64_t decoded(std::uint64_t u, std::uint32_t c) {
+  if (c == 0) return std::int64_t(u) + 1;
+  return (u & 1) ? -std::int64_t(u >> 1) - 1 : std::int64_t(u >> 1);
+}
+
+// A group's widths word (morph_interface.h): field 0's code in 5 bits, the others' in 4.
+constexpr std::uint32_t kTopCode[kFields] = {31, 15, 15, 15, 15, 15, 15};
+constexpr std::uint32_t kTopWidth[kFields] = {32, 17, 17, 17, 17, 17, 17};
+
+std::uint32_t codeShift(std::uint32_t c) { return c == 0 ? 0 : 5 + 4 * (c - 1); }
+
+std::uint32_t widthOf(std::uint32_t word, std::uint32_t c) {
+  const std::uint32_t code = (word >> codeShift(c)) & kTopCode[c];
+  return code == kTopCode[c] ? kTopWidth[c] : code;
+}
+
+// The entries of group g of a batch of n that the payload holds: [first, end).
+std::pair<std::size_t, std::size_t> groupEntries(std::size_t g, std::size_t n) {
+  return {std::max<std::size_t>(g * SM_PACKED_GROUP, 1), std::min<std::size_t>((g + 1) * SM_PACKED_GROUP, n)};
+}
+
+constexpr std::size_t kGroups = SM_PACKED_BATCH / SM_PACKED_GROUP;
+
+// The widths words of a batch's groups, from the entries' largest stored differences.
+std::array<std::uint32_t, kGroups> groupWidths(std::span<const std::uint32_t> records, std::size_t first, std::size_t n) {
+  std::array<std::uint32_t, kGroups> words{};
+  for (std::size_t g = 0; g < kGroups; ++g) {
+    const auto [begin, end] = groupEntries(g, n);
+    std::array<std::uint64_t, kFields> top{};
+    for (std::size_t i = begin; i < end; ++i) {
+      const Entry e = entryAt(records, first + i), before = entryAt(records, first + i - 1);
+      if (e[0] <= before[0]) {
+        throw Error("packed records: index " + std::to_string(e[0]) + " of entry " + std::to_string(first + i) +
+                    " does not increase (the one before is " + std::to_string(before[0]) + ")");
+      }
+      for (std::uint32_t c = 0; c < kFields; ++c) top[c] = std::max(top[c], coded(e, before, c));
+    }
+    for (std::uint32_t c = 0; c < kFields; ++c) {
+      const std::uint32_t bits = bitsFor(top[c]);
+      words[g] |= std::min(bits, kTopCode[c]) << codeShift(c);  // below the top code, a code is its width
+    }
+  }
+  return words;
+}
+
+std::uint32_t entryBits(std::uint32_t word) {
+  std::uint32_t bits = 0;
+  for (std::uint32_t c = 0; c < kFields; ++c) bits += widthOf(word, c);
+  return bits;
 }
 
 }  // namespace
@@ -64,47 +119,26 @@ std::vector<std::uint32_t> packRecords(std::span<const std::uint32_t> records) {
   for (std::size_t b = 0; b < batches; ++b) {
     const std::size_t first = b * SM_PACKED_BATCH;
     const std::size_t n = std::min<std::size_t>(SM_PACKED_BATCH, count - first);
-    std::array<std::int64_t, kFields> lo{}, hi{};
-    lo.fill(INT64_MAX);
-    hi.fill(INT64_MIN);
-    Entry before = entryAt(records, first);
-    for (std::size_t i = 1; i < n; ++i) {
-      const Entry e = entryAt(records, first + i);
-      if (e[0] <= before[0]) {
-        throw Error("packed records: index " + std::to_string(e[0]) + " of entry " + std::to_string(first + i) +
-                    " does not increase (the one before is " + std::to_string(before[0]) + ")");
-      }
-      for (std::uint32_t c = 0; c < kFields; ++c) {
-        lo[c] = std::min(lo[c], difference(e, before, c));
-        hi[c] = std::max(hi[c], difference(e, before, c));
-      }
-      before = e;
-    }
-    std::array<std::uint32_t, kFields> width{};
-    std::uint32_t entryBits = 0;
-    for (std::uint32_t c = 0; c < kFields; ++c) {
-      if (c == 0 || n == 1) lo[c] = 0;  // the index step has no minimum
-      width[c] = n > 1 ? bitsFor(std::uint64_t(hi[c] - lo[c])) : 0;
-      entryBits += width[c];
+    const std::array<std::uint32_t, kGroups> words = groupWidths(records, first, n);
+    std::uint64_t payloadBits = 0;
+    for (std::size_t g = 0; g < kGroups; ++g) {
+      const auto [begin, end] = groupEntries(g, n);
+      if (end > begin) payloadBits += std::uint64_t(end - begin) * entryBits(words[g]);
     }
     const std::size_t start = out.size();
     out[b] = static_cast<std::uint32_t>(start / 4);
-    const std::uint64_t payloadBits = std::uint64_t(n - 1) * entryBits;
     out.resize(start + 4 * SM_PACKED_HEADER_TEXELS + (payloadBits + 127) / 128 * 4, 0u);
     std::copy_n(records.data() + 4 * first, 4, out.begin() + start);
-    for (std::uint32_t c = 1; c < kFields; ++c) out[start + 3 + c] = static_cast<std::uint32_t>(std::int32_t(lo[c]));
-    out[start + 10] = width[0] | width[1] << 8 | width[2] << 16 | width[3] << 24;
-    out[start + 11] = width[4] | width[5] << 8 | width[6] << 16;
+    std::copy(words.begin(), words.end(), out.begin() + start + 4);
     const std::size_t payload = start + 4 * SM_PACKED_HEADER_TEXELS;
     std::uint64_t at = 0;
-    before = entryAt(records, first);
     for (std::size_t i = 1; i < n; ++i) {
-      const Entry e = entryAt(records, first + i);
+      const Entry e = entryAt(records, first + i), before = entryAt(records, first + i - 1);
+      const std::uint32_t word = words[i / SM_PACKED_GROUP];
       for (std::uint32_t c = 0; c < kFields; ++c) {
-        putBits(out, payload, at, std::uint64_t(difference(e, before, c) - lo[c]), width[c]);
-        at += width[c];
+        putBits(out, payload, at, coded(e, before, c), widthOf(word, c));
+        at += widthOf(word, c);
       }
-      before = e;
     }
   }
   return out;
@@ -117,18 +151,14 @@ std::vector<std::uint32_t> unpackRecords(std::span<const std::uint32_t> stream, 
     const std::size_t start = std::size_t(stream[b]) * 4;
     const std::uint32_t n = std::min<std::uint32_t>(SM_PACKED_BATCH, count - b * SM_PACKED_BATCH);
     const std::uint32_t* h = stream.data() + start;
-    std::array<std::int64_t, kFields> lo{0, std::int32_t(h[4]), std::int32_t(h[5]), std::int32_t(h[6]),
-                                         std::int32_t(h[7]), std::int32_t(h[8]), std::int32_t(h[9])};
-    std::array<std::uint32_t, kFields> width{h[10] & 0xFF, h[10] >> 8 & 0xFF, h[10] >> 16 & 0xFF, h[10] >> 24,
-                                             h[11] & 0xFF, h[11] >> 8 & 0xFF, h[11] >> 16 & 0xFF};
     Entry e = entryAt({h, 4}, 0);
     out.insert(out.end(), h, h + 4);
     std::uint64_t at = 0;
     for (std::uint32_t i = 1; i < n; ++i) {
+      const std::uint32_t word = h[4 + i / SM_PACKED_GROUP];
       for (std::uint32_t c = 0; c < kFields; ++c) {
-        const std::int64_t d = std::int64_t(getBits(stream, start + 4 * SM_PACKED_HEADER_TEXELS, at, width[c])) + lo[c];
-        e[c] += c == 0 ? d + 1 : d;
-        at += width[c];
+        e[c] += decoded(getBits(stream, start + 4 * SM_PACKED_HEADER_TEXELS, at, widthOf(word, c)), c);
+        at += widthOf(word, c);
       }
       const auto pack = [&](int c) { return (std::uint32_t(e[c]) & 0xFFFFu) | (std::uint32_t(e[c + 1]) << 16); };
       out.insert(out.end(), {std::uint32_t(e[0]), pack(1), pack(3), pack(5)});

@@ -1,7 +1,7 @@
 #pragma once
 // Packed records (shaders/morph_interface.h, "packed records"): a target's 16-byte records in
-// batches of SM_PACKED_BATCH, each field its difference from the entry before at the bits the
-// batch needs, lossless. The GPU decodes them in the accumulate pass; this is the encoder and a
+// batches of SM_PACKED_BATCH, each field its difference from the entry before at the bits its
+// group of SM_PACKED_GROUP entries needs, lossless. The GPU decodes them in the accumulate pass; this is the encoder and a
 // CPU decoder that mirrors the shader's arithmetic (the tests compare both with the records).
 // Pure CPU code, tested directly.
 #include <cstdint>

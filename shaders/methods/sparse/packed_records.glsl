@@ -24,12 +24,12 @@ void packedRuns() {
 }
 
 struct PackedBatch {
-  uvec4 first;     // entry 0, sum form (below)
-  int mins[7];     // the least differences (field 0, the index step: 1)
-  uint widths[7];  // bits per field
-  uint entryBits;  // the sum of the widths
-  uint payload;    // its first uvec4
-  uint count;      // entries in the batch
+  uvec4 first;   // entry 0, sum form (below)
+  uvec4 widths;  // the widths words of groups 0..3
+  uvec4 starts;  // the bit of each group's first payload entry
+  uvec4 bits;    // each group's bits an entry
+  uint payload;  // its first uvec4
+  uint count;    // entries in the batch
 };
 
 // Two 16-bit values as a + b * 2^16 (mod 2^32): a form in which packed sums of differences are
@@ -44,18 +44,37 @@ uvec4 packedRecordOf(uvec4 sum) {
   return uvec4(sum.x, packedRecordForm(sum.y), packedRecordForm(sum.z), packedRecordForm(sum.w));
 }
 
+// Component i (0..3) by selects: a local array indexed per invocation is memory on lavapipe.
+uint packedPick(uvec4 v, uint i) { return i < 2u ? (i == 0u ? v.x : v.y) : (i == 2u ? v.z : v.w); }
+
+// Field c's width in a group's widths word: field 0's code in 5 bits (31: 32 bits), the others'
+// in 4 (15: 17 bits). Called with constant c, in unrolled loops.
+uint packedWidth(uint word, uint c) {
+  const uint top = c == 0u ? 31u : 15u;
+  const uint code = (word >> (c == 0u ? 0u : 1u + 4u * c)) & top;
+  return code == top ? (c == 0u ? 32u : 17u) : code;
+}
+
+uint packedEntryBits(uint word) {
+  uint bits = 0u;
+  for (uint c = 0u; c < 7u; ++c) bits += packedWidth(word, c);
+  return bits;
+}
+
 // Batch b (of `count` entries) of the stream starting at uvec4 `stream` of `segment`.
 PackedBatch packedBatch(uint segment, uint stream, uint b, uint count) {
   PackedBatch h;
   const uint start = stream + loadRecord(segment, stream + (b >> 2u))[b & 3u];
-  const uvec4 h0 = loadRecord(segment, start), h1 = loadRecord(segment, start + 1u), h2 = loadRecord(segment, start + 2u);
+  const uvec4 h0 = loadRecord(segment, start);
   h.first = uvec4(h0.x, packedSumForm(h0.y), packedSumForm(h0.z), packedSumForm(h0.w));
-  h.mins = int[7](1, int(h1.x), int(h1.y), int(h1.z), int(h1.w), int(h2.x), int(h2.y));
-  h.entryBits = 0u;
-  for (uint c = 0u; c < 7u; ++c) {  // constant bounds: unrolled, the arrays stay in registers
-    h.widths[c] = ((c < 4u ? h2.z : h2.w) >> (8u * (c & 3u))) & 0xFFu;
-    h.entryBits += h.widths[c];
-  }
+  h.widths = loadRecord(segment, start + 1u);
+  h.bits = uvec4(packedEntryBits(h.widths.x), packedEntryBits(h.widths.y), packedEntryBits(h.widths.z),
+                 packedEntryBits(h.widths.w));
+  const uint group = SM_PACKED_GROUP;
+  h.starts.x = 0u;
+  h.starts.y = (group - 1u) * h.bits.x;  // group 0 holds entries 1..15
+  h.starts.z = h.starts.y + group * h.bits.y;
+  h.starts.w = h.starts.z + group * h.bits.z;
   h.payload = start + SM_PACKED_HEADER_TEXELS;
   h.count = count;
   return h;
@@ -81,14 +100,19 @@ uint packedField(uvec4 t0, uvec4 t1, uvec4 t2, uint at, uint width) {
 // Entry e's differences from entry e - 1 in sum form; zero for entry 0 and past the batch.
 uvec4 packedSteps(PackedBatch h, uint segment, uint e) {
   // Entries outside [1, count) read a real entry's bits (in the buffer) and give zero.
-  const uint at = (clamp(e, 1u, max(h.count, 2u) - 1u) - 1u) * h.entryBits;
+  const uint entry = clamp(e, 1u, max(h.count, 2u) - 1u);
+  const uint g = entry / SM_PACKED_GROUP;
+  const uint word = packedPick(h.widths, g);
+  const uint at = packedPick(h.starts, g) + (entry - max(g * SM_PACKED_GROUP, 1u)) * packedPick(h.bits, g);
   const uint q = h.payload + (at >> 7u);
   const uvec4 t0 = loadRecord(segment, q), t1 = loadRecord(segment, q + 1u), t2 = loadRecord(segment, q + 2u);
   uint bit = at & 127u;
   int d[7];
-  for (uint c = 0u; c < 7u; ++c) {
-    d[c] = int(packedField(t0, t1, t2, bit, h.widths[c])) + h.mins[c];
-    bit += h.widths[c];
+  for (uint c = 0u; c < 7u; ++c) {  // constant bounds: unrolled, the array stays in registers
+    const uint width = packedWidth(word, c);
+    const uint u = packedField(t0, t1, t2, bit, width);
+    d[c] = c == 0u ? int(u) + 1 : int(u >> 1u) ^ -int(u & 1u);  // the index step; a zigzagged difference
+    bit += width;
   }
   const uvec4 steps = uvec4(uint(d[0]), uint(d[1]) + (uint(d[2]) << 16u), uint(d[3]) + (uint(d[4]) << 16u),
                             uint(d[5]) + (uint(d[6]) << 16u));

@@ -18,6 +18,7 @@ static_assert(sizeof(MorphState) == 48 && offsetof(MorphState, dispatchX) == 0 &
 static_assert(sizeof(BatchMember) == 32 && offsetof(BatchMember, threshold) == 24);
 static_assert(sizeof(WorkRange) == 32 && SM_RANGES_HEADER_BYTES % 8 == 0 && SM_RANGES_HEADER_BYTES >= 8);
 static_assert(SM_PACKED_BATCH == SM_ACCUMULATE_WG_SIZE, "a packed batch is one accumulate iteration: one entry per invocation");
+static_assert(SM_PACKED_BATCH == 4 * SM_PACKED_GROUP, "a batch's group widths are one uvec4 (packed_records.glsl)");
 static_assert(sizeof(MorphStateSlot) == SM_STATE_SLOT_BYTES);
 static_assert(sizeof(CompactParams) == 16 && sizeof(FinalizeParams) == 16);
 static_assert(sizeof(SkinHeader) == 16);  // the joint matrices follow it at a 16-byte offset

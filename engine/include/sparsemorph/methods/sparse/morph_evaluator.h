@@ -52,7 +52,7 @@ struct EvaluatorOptions {
   // with one atomic for all of them (morph_interface.h, TargetInfo); 1: none. Below 0: the
   // crossover measured for the device's type (benchmarks/RESULTS.md).
   double denseAbove = -1.0;
-  // Packed: records in batches of 64 at the bits each batch needs (shaders/morph_interface.h,
+  // Packed: records in batches of 64 at the bits each 16 of them need (shaders/morph_interface.h,
   // "packed records"), decoded in the accumulate pass: the same sums bit for bit in 40-80% of the
   // memory, for a decode (a subgroup scan a batch, bit arithmetic per entry) that costs lavapipe
   // several times the pass's time (benchmarks/RESULTS.md, "Packed records").
