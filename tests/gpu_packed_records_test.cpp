@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sparsemorph/assets/load_asset.h>
 
@@ -103,12 +104,8 @@ TEST_F(GpuTest, RecordsThatPlainWouldNotFitArePackedByDefault) {
   // 30 targets of 200 deltas: 3,200 bytes each as plain records, two to an 8 KiB binding (15
   // bindings, more than 8); packed, several to one.
   const MorphMesh mesh = makeProceduralMesh({.vertices = 20000, .targets = 30, .density = 0.01, .seed = 6});
-  try {
-    MorphEvaluator(context().device(), mesh, {.maxSegmentBytes = 8192, .records = RecordEncoding::Plain});
-    ADD_FAILURE() << "plain records fit";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("need more than 8 storage-buffer bindings"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT([&] { MorphEvaluator(context().device(), mesh, {.maxSegmentBytes = 8192, .records = RecordEncoding::Plain}); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("need more than 8 storage-buffer bindings")));
   const MorphEvaluator evaluator(context().device(), mesh, {.maxSegmentBytes = 8192});
   EXPECT_TRUE(evaluator.memory().packed);
   EXPECT_LE(evaluator.memory().segments, 8u);
@@ -132,12 +129,8 @@ TEST_F(GpuTest, TheRecordsEncodingIsAMethodSettingAndChecked) {
   const bool cpuDevice = context().properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
   EXPECT_EQ(storedBytes("sparse"), cpuDevice ? plain : packed) << "plain on CPU devices, packed on GPUs";
   EXPECT_EQ(storedBytes("sparse:records=default"), storedBytes("sparse"));
-  try {
-    createMorph("sparse:records=zip", {mesh, gpu});
-    ADD_FAILURE() << "accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("records"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT([&] { createMorph("sparse:records=zip", {mesh, gpu}); },
+              ::testing::ThrowsMessage<Error>(::testing::HasSubstr("records")));
 }
 
 }  // namespace

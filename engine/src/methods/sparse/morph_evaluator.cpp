@@ -298,6 +298,8 @@ VkBuffer MorphEvaluator::indexBuffer() const { return shared_->base.indexBuffer(
 std::uint32_t MorphEvaluator::indexCount() const { return shared_->base.indexCount(); }
 VkBuffer MorphEvaluator::uvBuffer() const { return shared_->base.uvBuffer(); }
 EvaluatorMemory MorphEvaluator::memory() const { return shared_->memory; }
+MeshGeometry MorphEvaluator::geometry() const { return shared_->base.geometry(); }
+const GpuMesh& MorphEvaluator::gpuMesh() const { return shared_->base; }
 
 MorphStateInfo describeState(const gpu::MorphState& s, std::span<const gpu::TargetInfo> table) {
   MorphStateInfo info;
@@ -313,8 +315,6 @@ MorphStateInfo describeState(const gpu::MorphState& s, std::span<const gpu::Targ
   for (const gpu::TargetInfo& t : table) info.targets.push_back({t.dense != 0, t.deltaCount, t.firstVertex});
   return info;
 }
-MeshGeometry MorphEvaluator::geometry() const { return shared_->base.geometry(); }
-const GpuMesh& MorphEvaluator::gpuMesh() const { return shared_->base; }
 
 // ---- MorphInstance ----------------------------------------------------------------------------
 
