@@ -1,5 +1,6 @@
 // The one definition of every struct, constant and bit-level helper shared by the C++ engine and
-// the GLSL shaders. It is valid C++20 and valid GLSL 4.60 (with the int64 extensions); the engine
+// the GLSL shaders. It is valid C++20 and valid GLSL 4.60 (with the int64 extensions, or with
+// SM_INT32 defined: then its 64-bit helpers are left out); the engine
 // checks sizes and offsets with static_asserts in engine/src/morph_interface_checks.cpp.
 //
 // Data flow of one evaluation of a batch of M members (instances of one or several meshes; a
@@ -45,7 +46,7 @@ using std::uint64_t;
 #define SM_BINDING_TARGETS 1          // TargetInfo[targetCount]
 #define SM_BINDING_ACTIVE 2           // ActiveTarget[targetCount], written by compact
 #define SM_BINDING_STATE 3            // MorphState, written by compact; also the indirect-dispatch buffer
-#define SM_BINDING_ACCUM 4            // uint64_t[stride * vertexCount]: packed position, normal (, tangent) sums
+#define SM_BINDING_ACCUM 4            // stride * vertexCount sums: packed position, normal (, tangent) (accumulator_words.glsl)
 #define SM_BINDING_BASE 5             // float[6 * vertexCount]: base position xyz, base normal xyz
 #define SM_BINDING_OUTPUT 6           // float[6 * vertexCount]: morphed position xyz, normal xyz
 #define SM_BINDING_BASE_TANGENTS 7    // vec4[vertexCount]: base tangent xyz, handedness w (tangent meshes)
@@ -201,8 +202,10 @@ struct WorkRange {
   uint denseWorkgroups;
   uint denseFirstVertex;  // the lowest first vertex of the active dense rows
 };
-// The ranges binding starts with a uint64 allocation counter, (ranges << 44) | workgroups, zero
-// between evaluations (the member taking the last range resets it); the WorkRanges follow here.
+// The ranges binding starts with an allocation counter, (ranges << 44) | workgroups in a uint64,
+// or (ranges << CompactParams.workgroupBits) | workgroups in a uint in the 32-bit variants (the
+// batch keeps both fields within their bits: batch_rule.cpp), zero between evaluations (the
+// member taking the last range resets it); the WorkRanges follow here.
 #define SM_RANGES_HEADER_BYTES 32
 #define SM_RANGE_WORKGROUP_BITS 44
 
@@ -217,8 +220,8 @@ struct MorphStateSlot {
 
 struct CompactParams {  // push constants of morph_compact.comp and morph_accumulate.comp
   uint memberCount;
-  uint maxGroupsX;  // maxComputeWorkGroupCount[0] of the device
-  uint pad0;
+  uint maxGroupsX;     // maxComputeWorkGroupCount[0] of the device
+  uint workgroupBits;  // 32-bit variants: the allocation counter's low bits that count workgroups
   uint pad1;
 };
 
@@ -235,6 +238,8 @@ SM_INLINE int sm_unpack_lo16(uint v) { return int(v << 16) >> 16; }
 SM_INLINE int sm_unpack_hi16(uint v) { return int(v) >> 16; }
 
 // Three signed fixed-point values packed into one uint64 so that packed sums stay exact sums.
+// (GLSL without 64-bit integers, the 32-bit variants of shaders/methods/sparse/, has none of these.)
+#if defined(__cplusplus) || !defined(SM_INT32)
 SM_INLINE uint64_t sm_pack_accum(int64_t c0, int64_t c1, int64_t c2) {
   return uint64_t(c0) + (uint64_t(c1) << 21) + (uint64_t(c2) << 42);
 }
@@ -248,6 +253,7 @@ SM_INLINE int64_t sm_accum_field(uint64_t sum, uint k) {
   if (k == 1) return f1;
   return (rest - f1) >> 21;
 }
+#endif
 
 // The same fields from the sum's two 32-bit halves with 32-bit arithmetic only, for shaders that
 // decode per vertex: 64-bit shifts and int64 -> float conversions are emulated on many devices

@@ -29,7 +29,7 @@ using vec4 = glm::vec4;
 #define SM_SV_BINDING_PARAMS 4    // uniform SparseVertexParams
 #define SM_SV_BINDING_WEIGHTS 5   // samplerBuffer R32_SFLOAT: the weights as written (mapped weights)
 #define SM_SV_BINDING_STEPS 6     // samplerBuffer R32G32B32A32_SFLOAT: per target (position, normal, tangent) step
-#define SM_SV_BINDING_WORDS 7     // usamplerBuffer R32_UINT: the vertex table again, word by word (rows past one texel)
+#define SM_SV_BINDING_RECORD_STORAGE 7  // readonly buffer uvec4[]: the same records, read past a view's limit
 #define SM_SV_BINDING_COUNT 8
 
 // The pose pass (sparse_vertex_pose.comp): its own set, after the method's.
@@ -61,6 +61,9 @@ using vec4 = glm::vec4;
 // No sparse target is active (host weights): the mask gather is compiled out, as the dense loop
 // is without dense entries.
 #define SM_SV_VARIANT_NO_SPARSE 32
+// The records are more texels than the device's maxTexelBufferElements: read from the storage
+// buffer at SM_SV_BINDING_RECORD_STORAGE instead of the view.
+#define SM_SV_VARIANT_STORAGE_RECORDS 64
 // Specialization constant: the dense loop's length where it is fixed, 0 where it runs to
 // denseCount. Fixed, the driver unrolls it and reads each entry from a constant offset of the
 // parameter block: on lavapipe (AMD EPYC, the scan preset, 8 dense rows) 0.95 ms a frame against

@@ -69,6 +69,7 @@ add_executable(gpu_tests
   gpu_sparse_vertex_test.cpp
   gpu_target_encoding_test.cpp
   gpu_packed_records_test.cpp
+  gpu_kernel_builds_test.cpp
   gpu_methods_test.cpp
   morphview_test.cpp
   gpu_recording_test.cpp
@@ -185,6 +186,17 @@ foreach(profile vulkan-minimum nvidia-like amd-like intel-like mobile-like)
       "SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_DEVICE_PROFILE=${profile};SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
   endif()
 endforeach()
+# SwiftShader, Chromium's Vulkan driver (docs/devices.md): a second conformant driver, with no
+# 64-bit integers, 4-wide subgroups, 256-byte alignments and the spec's minimum texel count. The
+# sparse methods' suites run on it under validation (label `swiftshader`, ctest -L swiftshader);
+# absent where Chromium is not installed.
+set(SPARSEMORPH_SWIFTSHADER_ICD "/usr/lib/chromium/vk_swiftshader_icd.json" CACHE FILEPATH "SwiftShader's ICD manifest")
+set(SPARSEMORPH_SWIFTSHADER_SUITES "Workloads/*:GpuTest.EverySparseBuild*:GpuTest.TheSparseBuildsBatchAlike:GpuTest.TheFusedPathDrawsEveryBuildAlike:GpuTest.ABatchOfTwoSparseBuildsIsRefused:GpuTest.SparseVertex*:GpuTest.AllWeightsZero*:GpuTest.EveryBatchMember*:GpuTest.DenseComputeAndCpuMatchTheReference")
+if(EXISTS "${SPARSEMORPH_SWIFTSHADER_ICD}")
+  add_test(NAME swiftshader_sparse COMMAND gpu_tests --gtest_filter=${SPARSEMORPH_SWIFTSHADER_SUITES})
+  set_tests_properties(swiftshader_sparse PROPERTIES TIMEOUT 900 LABELS "gpu;swiftshader" ENVIRONMENT
+    "${SPARSEMORPH_TEST_ENVIRONMENT};VK_ICD_FILENAMES=${SPARSEMORPH_SWIFTSHADER_ICD};SPARSEMORPH_DEVICE=swiftshader;SPARSEMORPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/swiftshader-cache")
+endif()
 # docs/ci.md's run-time package list against what the tools and the module link.
 set(_runtime_binaries $<TARGET_FILE:morphrender>)
 if(TARGET morphbench)

@@ -1,7 +1,7 @@
 // What each method needs of the device, checked against what the VkDevice was created with: a
-// device made without 64-bit atomics still runs the dense and cpu methods (checked against the
-// reference) and refuses the sparse one by name; a device without dynamic rendering refuses the
-// renderer. The devices are lavapipe, created with those features left out, validation on.
+// device made without 64-bit atomics runs every method (checked against the reference), the
+// sparse one through its 32-bit build, and refuses the 64-bit build by name when it is asked for;
+// a device without dynamic rendering refuses the renderer. The devices are lavapipe, created with those features left out, validation on.
 #include <string>
 #include <vector>
 
@@ -44,12 +44,14 @@ TEST(DeviceFeatures, EnabledFeaturesAreReadFromTheCreateInfo) {
   EXPECT_TRUE(on.shaderInt64);
   EXPECT_TRUE(on.dynamicRendering);
   EXPECT_TRUE(supportedFeatures(context.device().physicalDevice).shaderBufferInt64Atomics) << "lavapipe has them";
-  EXPECT_EQ(missingFeatures(context.device(), evaluatorFeatures()),
+  EXPECT_TRUE(missingFeatures(context.device(), evaluatorFeatures()).empty()) << "the basic build needs neither";
+  EXPECT_EQ(missingFeatures(context.device(), evaluatorFeatures(SparseKernels::Int64)),
             std::vector<std::string>{"shaderBufferInt64Atomics (not enabled on the VkDevice)"});
+  EXPECT_EQ(defaultSparseKernels(context.device()), SparseKernels::Int32);
   EXPECT_TRUE(missingFeatures(context.device(), denseFeatures()).empty());
 }
 
-TEST(DeviceFeatures, WithoutInt64AtomicsTheDenseAndCpuMethodsRunAndSparseIsRefusedByName) {
+TEST(DeviceFeatures, WithoutInt64AtomicsEveryMethodRunsAndTheInt64BuildIsRefusedByName) {
   Context context(without(&DeviceFeatures::shaderBufferInt64Atomics));
   const MorphMesh mesh = makeProceduralMesh({.vertices = 1500, .targets = 6, .density = 0.2, .seed = 4});
   const std::vector<float> weights = makeRandomWeights(6, 3, 9, -1.0f, 2.0f);
@@ -59,7 +61,8 @@ TEST(DeviceFeatures, WithoutInt64AtomicsTheDenseAndCpuMethodsRunAndSparseIsRefus
   RenderSettings settings;
   settings.width = settings.height = 64;
   OffscreenRenderer renderer(context.device(), settings);
-  for (const char* method : {"none", "sparse-vertex", "dense-compute", "dense-attribute", "cpu"}) {
+  for (const char* method : {"none", "sparse", "sparse:path=finalized", "sparse-vertex", "dense-compute",
+                             "dense-attribute", "cpu"}) {
     SCOPED_TRACE(method);
     const auto morph = createMorph(method, {mesh, gpu});
     morph->setWeights(weights);
@@ -76,11 +79,13 @@ TEST(DeviceFeatures, WithoutInt64AtomicsTheDenseAndCpuMethodsRunAndSparseIsRefus
     const Image image = renderer.render(std::span<const DrawItem>(&item, 1), conservativeBounds(mesh, weights));
     EXPECT_EQ(image.width, 64u);
   }
-  const auto refused = AllOf(HasSubstr("the method 'sparse' needs shaderBufferInt64Atomics (not enabled on the VkDevice)"),
+  EXPECT_EQ(MorphEvaluator(context.device(), mesh).memory().kernels, SparseKernels::Int32);
+  const auto refused = AllOf(HasSubstr("the sparse evaluator's int64 build needs shaderBufferInt64Atomics (not "
+                                       "enabled on the VkDevice)"),
                              HasSubstr(context.deviceName()));
-  EXPECT_THAT([&] { createMorph("sparse", {mesh, gpu}); }, ::testing::ThrowsMessage<Error>(refused));
-  EXPECT_THAT([&] { MorphEvaluator(context.device(), mesh); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("the sparse evaluator needs shaderBufferInt64Atomics")));
+  EXPECT_THAT([&] { createMorph("sparse:kernels=int64", {mesh, gpu}); }, ::testing::ThrowsMessage<Error>(refused));
+  EXPECT_THAT([&] { MorphEvaluator(context.device(), mesh, {.kernels = SparseKernels::Int64}); },
+              ::testing::ThrowsMessage<Error>(refused));
   expectNoValidationMessages(context);
 }
 

@@ -44,6 +44,14 @@ TEST_P(RandomMeshes, MatchReferenceWithinStatedPrecision) {
   evaluate(instance);
   const Comparison c = expectMatchesReference(mesh, instance, weights);
   RecordProperty("max_position_error", std::to_string(c.maxPositionError));
+  // Every build the device runs gives the same sums and vertices bit for bit (integer sums).
+  for (SparseKernels k : {SparseKernels::Int64, SparseKernels::Int32, SparseKernels::Basic}) {
+    if (!missingOnThisDevice(evaluatorFeatures(k)).empty() || k == evaluator.memory().kernels) continue;
+    SCOPED_TRACE(sparseKernelsName(k));
+    MorphEvaluator other(context().device(), mesh, {.kernels = k});
+    MorphInstance b = other.createInstance();
+    expectSameSums(mesh, instance, b, weights);
+  }
 }
 
 // Vertex counts 1 to 200k, target counts 1 to 300, densities 0.1% to 100%, negative weights and

@@ -38,7 +38,7 @@ struct Args {
   std::string junit;              // --junit FILE: the comparison as JUnit XML
   bool accept = false;            // --accept: the render becomes the golden where it fails or is missing
   bool compareOptionGiven = false;  // --threshold, --fail-fraction, --report or --accept: need --compare
-  std::string method = "sparse";
+  std::string method = std::string(sparsemorph::kDefaultMethod);  // the first exact method the device takes
   std::string contactSheet;  // "-": render it for --compare without writing a file
   std::uint32_t columns = 0;
   sparsemorph::RenderSettings render;
@@ -219,9 +219,9 @@ std::string describePose(const Args& args) {
 // transform); the others mesh-local, as they are stored.
 void exportObj(const sparsemorph::Context& context, const sparsemorph::MorphAsset& asset,
                const std::vector<std::vector<float>>& weights, const sparsemorph::PoseRequest& request,
-               const std::string& path) {
+               const std::string& path, const std::string& method) {
   using namespace sparsemorph;
-  auto pose = evaluateAssetPose(context.device(), asset, weights);
+  auto pose = evaluateAssetPose(context.device(), asset, weights, method);
   skinAssetPose(asset, pose, resolveNodeWorlds(asset, request));
   std::ofstream out(path, std::ios::binary);
   if (!out) throw Error(path + ": cannot be written");
@@ -242,6 +242,18 @@ int run(const Args& args) {
   const MorphAsset& asset = loaded;
   for (const std::string& warning : asset.warnings) std::fprintf(stderr, "morphrender: warning: %s\n", warning.c_str());
   if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
+  if (args.info) {  // which build of the sparse passes this device runs (docs/format.md, "Three builds")
+    try {
+      const Context probe(args.context);
+      const SparseKernels k = defaultSparseKernels(probe.device());
+      std::printf("sparse on '%s': its %s build%s\n", probe.deviceName().c_str(), sparseKernelsName(k),
+                  k == SparseKernels::Int64   ? " (64-bit atomics)"
+                  : k == SparseKernels::Int32 ? " (32-bit atomics: no shaderInt64 or 64-bit atomics)"
+                                              : " (32-bit atomics, no subgroup arithmetic, plain records)");
+    } catch (const Error& e) {
+      std::printf("sparse: no device to name a build for (%s)\n", e.what());
+    }
+  }
   if (args.exportObj.empty() && !renders(args)) return 0;
   const auto weights = resolveMeshWeights(asset, args.pose);
   Context context(args.context);
@@ -254,7 +266,15 @@ int run(const Args& args) {
                  calibrated ? "; calibrated now and cached" : "");
     scene.method = choice.method;
   }
-  if (!args.exportObj.empty()) exportObj(context, asset, weights, args.pose, args.exportObj);
+  if (scene.method == kDefaultMethod) {  // named once, for every render and the export alike
+    const PosedScene probe(context.device(), asset, scene);
+    for (const std::string& why : probe.refusedMethods()) std::fprintf(stderr, "morphrender: refused: %s\n", why.c_str());
+    if (!probe.refusedMethods().empty()) {
+      std::fprintf(stderr, "morphrender: drawing with %s, the first method this device takes\n", probe.method().c_str());
+    }
+    scene.method = probe.method();
+  }
+  if (!args.exportObj.empty()) exportObj(context, asset, weights, args.pose, args.exportObj, scene.method);
   int status = 0;
   if (renders(args)) {
     const bool sheet = !args.contactSheet.empty();

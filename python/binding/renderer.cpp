@@ -63,7 +63,7 @@ void bindRenderer(py::module_& m) {
       .def(py::init<py::object, const py::object&, const py::object&, const py::object&, const py::object&,
                     const py::object&>(),
            py::arg("device"), py::arg("width") = 512, py::arg("height") = 512, py::kw_only(),
-           py::arg("method") = "sparse", py::arg("shading") = "lit", py::arg("samples") = 1)
+           py::arg("method") = "default", py::arg("shading") = "lit", py::arg("samples") = 1)
       .def("render", &Renderer::render, py::arg("asset"), py::arg("weights") = py::none(), py::kw_only(),
            py::arg("time") = py::none(), py::arg("animation") = py::none(), py::arg("camera") = py::none(),
            py::arg("frame") = "rest", py::arg("look_at") = py::none(), py::arg("depth") = false,

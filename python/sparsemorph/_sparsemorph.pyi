@@ -95,7 +95,7 @@ class Comparison:
 class Renderer:
     """Draws assets offscreen on a Device: uint8 RGBA images, the bytes morphrender writes."""
 
-    def __init__(self, device: Device, width: int = 512, height: int = 512, *, method: str = "sparse",
+    def __init__(self, device: Device, width: int = 512, height: int = 512, *, method: str = "default",
                  shading: str = "lit", samples: int = 1) -> None: ...
     def render(self, asset: Asset, weights: Weights = None, *, time: Union[None, float] = None,
                animation: Union[None, str, int] = None, camera: Union[None, Camera] = None, frame: str = "rest",

@@ -315,7 +315,7 @@ def load_manifest(out):
     return rows, weights
 
 
-def checked_inputs(asset, poses, out, method="sparse", frame="rest", convention="arkit"):
+def checked_inputs(asset, poses, out, method="default", frame="rest", convention="arkit"):
     """Everything a run can check before any work, each a ValueError saying what is wrong: the
     method, the framing, --out, the asset (loaded) and the poses' names against it. Returns
     (the asset's absolute path, the loaded asset, the poses with target names for their keys)."""
@@ -348,7 +348,7 @@ class Interrupted(Exception):
         self.signum, self.counts = signum, counts
 
 
-def render_poses(asset, poses, out, *, size=(256, 256), method="sparse", client=None, workers=2, batch=8,
+def render_poses(asset, poses, out, *, size=(256, 256), method="default", client=None, workers=2, batch=8,
                  quiet=False, on_progress=None, camera=None, depth=False, mask=False, frame="rest", look_at=None,
                  convention="arkit", force=False):
     """Renders every pose (a list of dicts, or a CSV path) that out/manifest.jsonl does not hold as
@@ -505,7 +505,7 @@ def main(argv=None):
     p.add_argument("--poses", required=True, help="a CSV: a header of target names, a row a pose")
     p.add_argument("--out", required=True, help="the directory for the PNGs and manifest.jsonl")
     p.add_argument("--size", type=_size, default=(256, 256), help="WxH, each 1 to 16384 (256x256)")
-    p.add_argument("--method", default="sparse", help="a Renderer method (sparse)")
+    p.add_argument("--method", default="default", help="a Renderer method (default: the first exact one the device takes)")
     p.add_argument("--convention", choices=CONVENTIONS, default="arkit",
                    help="the CSV's naming: mediapipe ignores its _neutral column (arkit)")
     p.add_argument("--scheduler", help="a running Dask scheduler's address; none: a local cluster")

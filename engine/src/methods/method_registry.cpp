@@ -55,7 +55,7 @@ std::span<const MethodInfo> morphMethods() { return table().methods; }
 void registerMorphMethod(const MethodInfo& method) {
   MethodTable& t = table();
   const std::string name(method.name);
-  if (name.empty() || name == kAutoMethod || name.find_first_of(" ,:=") != std::string::npos) {
+  if (name.empty() || name == kAutoMethod || name == kDefaultMethod || name.find_first_of(" ,:=") != std::string::npos) {
     throw Error("registerMorphMethod: '" + name + "' cannot name a method (empty, 'auto', or with a space, ',', ':' or '=')");
   }
   if (findMorphMethod(name)) throw Error("registerMorphMethod: a method named '" + name + "' exists already");
@@ -82,7 +82,7 @@ std::string morphMethodNames(std::string_view separator, bool withAuto) {
     if (!out.empty()) out += separator;
     out += m.name;
   }
-  if (withAuto) out += std::string(separator) + std::string(kAutoMethod);
+  if (withAuto) out += std::string(separator) + std::string(kDefaultMethod) + std::string(separator) + std::string(kAutoMethod);
   return out;
 }
 
@@ -144,7 +144,7 @@ double settingNumber(const MethodSettings& settings, std::string_view method, st
 
 bool isMorphMethodName(std::string_view name) {
   const std::string_view bare = name.substr(0, name.find(':'));
-  return bare == kAutoMethod || findMorphMethod(bare);
+  return bare == kAutoMethod || bare == kDefaultMethod || findMorphMethod(bare);
 }
 
 const MethodInfo& morphMethod(std::string_view name) {
@@ -217,12 +217,31 @@ std::vector<MethodSetup> withSettings(std::span<const MethodSetup> setups, std::
 }  // namespace
 
 std::unique_ptr<MeshMorph> createMorph(std::string_view method, const MethodSetup& setup) {
+  if (parseMethodSpec(method).name == kDefaultMethod) return std::move(createDefaultMorphs({&setup, 1}).at(0));
   MethodSettings settings;
   const MethodInfo& info = checkedMethod(method, {&setup, 1}, settings);
   return info.create(withSettings({&setup, 1}, info.name, settings)[0]);
 }
 
+std::vector<std::unique_ptr<MeshMorph>> createDefaultMorphs(std::span<const MethodSetup> setups,
+                                                            std::vector<std::string>* refused) {
+  std::vector<std::string> why;
+  for (const std::string_view candidate : kDefaultCandidates) {
+    try {
+      std::vector<std::unique_ptr<MeshMorph>> morphs = createMorphs(candidate, setups);
+      if (refused) *refused = why;
+      return morphs;
+    } catch (const Error& e) {  // a refusal by feature or limit, named; the next candidate may run
+      why.push_back(std::string(candidate) + ": " + e.what());
+    }
+  }
+  std::string all;
+  for (const std::string& w : why) all += (all.empty() ? "" : "; ") + w;
+  throw Error("no method runs here: " + all);
+}
+
 std::vector<std::unique_ptr<MeshMorph>> createMorphs(std::string_view method, std::span<const MethodSetup> setups) {
+  if (parseMethodSpec(method).name == kDefaultMethod) return createDefaultMorphs(setups);
   MethodSettings settings;
   const MethodInfo& info = checkedMethod(method, setups, settings);
   const std::vector<MethodSetup> mine = withSettings(setups, info.name, settings);

@@ -124,15 +124,15 @@ std::vector<std::vector<float>> resolveMeshWeights(const MorphAsset& asset, cons
 }
 
 std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device, const MorphAsset& asset,
-                                                        const std::vector<std::vector<float>>& meshWeights) {
+                                                        const std::vector<std::vector<float>>& meshWeights,
+                                                        std::string_view method) {
   std::vector<std::vector<MorphVertex>> pose;
   for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
     for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
-      MorphEvaluator evaluator(device, prim.geometry);
-      MorphInstance instance = evaluator.createInstance();
-      instance.setWeights(meshWeights.at(m));
-      vk::submitOneShot(device, [&](VkCommandBuffer cmd) { instance.record(cmd); });
-      pose.push_back(instance.readOutput());
+      const GpuMesh base(device, prim.geometry);
+      const std::unique_ptr<MeshMorph> morph = createMorph(method, {prim.geometry, base});
+      morph->setWeights(meshWeights.at(m));
+      pose.push_back(morph->readBack());
     }
   }
   return pose;
@@ -179,6 +179,7 @@ struct PosedScene::Impl {
   std::vector<std::unique_ptr<MeshMorph>> morphs;  // per pose, then (node, primitive)
   std::unique_ptr<CostModel> costModel;            // auto without a model given: the device's
   std::string method;                              // the method's name (auto resolved)
+  std::vector<std::string> refused;                // default: the candidates refused before it
   std::vector<Pose> poses;
   std::size_t perPose = 0;  // morphs (drawn primitives) of one pose
 
@@ -219,13 +220,18 @@ struct PosedScene::Impl {
     }
     // The method as for one pose (a scene of many poses draws each as a scene of one would), then
     // every pose's morphs made together: the sparse method evaluates them all in one batch.
-    method = resolveMorphMethod(spec.name, setups);
     std::vector<MethodSetup> all;
     all.reserve(setups.size() * options.poses);
     for (std::uint32_t p = 0; p < options.poses; ++p) {
       for (const MethodSetup& setup : setups) all.push_back(setup);  // MethodSetup holds references: no insert
     }
-    morphs = createMorphs(method, all);
+    if (spec.name == kDefaultMethod) {
+      morphs = createDefaultMorphs(all, &refused);
+      method = morphs.empty() ? std::string(kDefaultCandidates[0]) : std::string(morphs[0]->name());
+    } else {
+      method = resolveMorphMethod(spec.name, setups);
+      morphs = createMorphs(method, all);
+    }
     perPose = setups.size();
     poses.resize(options.poses);
     for (std::uint32_t p = 0; p < options.poses; ++p) {
@@ -316,6 +322,7 @@ std::uint32_t PosedScene::droppedTargets(std::uint32_t pose) const { return impl
 std::uint32_t PosedScene::poseCount() const { return static_cast<std::uint32_t>(impl_->poses.size()); }
 const MorphAsset& PosedScene::asset() const { return impl_->asset; }
 const std::string& PosedScene::method() const { return impl_->method; }
+const std::vector<std::string>& PosedScene::refusedMethods() const { return impl_->refused; }
 
 std::vector<MeshLoad> assetLoads(const MorphAsset& asset, const std::vector<std::vector<float>>& meshWeights) {
   std::vector<MeshLoad> loads;

@@ -81,21 +81,21 @@ SingleDescriptorSet allocateSingleSet(VkDevice device, VkDescriptorSetLayout lay
   return out;
 }
 
-BufferView createBufferView(const GpuDevice& device, const GpuBuffer& buffer, VkFormat format) {
+BufferView createBufferView(const GpuDevice& device, const GpuBuffer& buffer, VkFormat format, VkDeviceSize range) {
   const std::uint64_t texelBytes = format == VK_FORMAT_R32G32B32A32_UINT || format == VK_FORMAT_R32G32B32A32_SFLOAT ? 16 : 4;
-  if (device.info) {
-    const DeviceInfo& info = *device.info;
-    if (!(formatProperties(device, format).bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT)) {
-      throw Error("vkCreateBufferView: '" + std::string(info.properties.deviceName) + "' cannot read format " +
-                  std::to_string(format) + " as a uniform texel buffer");
-    }
-    checkLimit(device, "vkCreateBufferView (" + std::to_string(buffer.size() / texelBytes) + " texels)",
-               "maxTexelBufferElements", info.properties.limits.maxTexelBufferElements, buffer.size() / texelBytes);
+  const VkDeviceSize bytes = range == VK_WHOLE_SIZE ? buffer.size() : range;
+  // Always, not only under a profile: past the limit the view is undefined behaviour, not an error.
+  const DeviceInfo& described = describeDevice(device);
+  if (!(formatProperties(device, format).bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT)) {
+    throw Error("vkCreateBufferView: '" + std::string(described.properties.deviceName) + "' cannot read format " +
+                std::to_string(format) + " as a uniform texel buffer");
   }
+  checkLimit(device, "vkCreateBufferView (" + std::to_string(bytes / texelBytes) + " texels)", "maxTexelBufferElements",
+             described.properties.limits.maxTexelBufferElements, bytes / texelBytes);
   VkBufferViewCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   info.buffer = buffer.get();
   info.format = format;
-  info.range = VK_WHOLE_SIZE;
+  info.range = range;
   VkBufferView raw = VK_NULL_HANDLE;
   VK_CHECK(vkCreateBufferView(device.device, &info, nullptr, &raw));
   return BufferView(device.device, raw);

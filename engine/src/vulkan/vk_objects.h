@@ -23,7 +23,9 @@ Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout,
 // A texel-buffer view of the whole of `buffer` as `format` (uniform texel buffer usage). Error when
 // the device cannot read `format` as a uniform texel buffer or the buffer holds more texels than
 // maxTexelBufferElements (the device as its profile presents it).
-BufferView createBufferView(const GpuDevice& device, const GpuBuffer& buffer, VkFormat format);
+// Checks the format's texel-buffer support and maxTexelBufferElements (an Error naming both).
+BufferView createBufferView(const GpuDevice& device, const GpuBuffer& buffer, VkFormat format,
+                            VkDeviceSize range = VK_WHOLE_SIZE);
 
 DescriptorPool createDescriptorPool(VkDevice device, std::uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes);
 VkDescriptorSet allocateSet(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout);

@@ -3,14 +3,16 @@
 // workgroup takes SM_DELTAS_PER_WORKGROUP consecutive deltas of one sparse active target of one
 // member, or as many vertices of its active dense rows, and adds them into that member's packed
 // fixed-point accumulator. Per delta: one 16-byte load
-// and at most two 64-bit atomics, the fewest buffer accesses we found for a deterministic scatter.
+// and at most two 64-bit atomics (six 32-bit ones in the 32-bit variants), the fewest buffer accesses we found for a deterministic scatter.
 // Packed records (morph_interface.h) are decoded a batch of 64 per subgroup first
 // (packed_records.glsl), then added alike.
+// Built in three variants (sparse_variant.glsl): 64-bit atomics, 32-bit atomics (a component a
+// word, the same integer sums), and 32-bit without subgroup arithmetic or packed records.
 #extension GL_GOOGLE_include_directive : require
-#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#include "sparse_variant.glsl"
+#ifndef SM_INT32
 #extension GL_EXT_shader_atomic_int64 : require
-#extension GL_KHR_shader_subgroup_arithmetic : require
-#extension GL_KHR_shader_subgroup_basic : require
+#endif
 #include "morph_interface.h"
 
 layout(local_size_x = SM_ACCUMULATE_WG_SIZE) in;
@@ -19,15 +21,19 @@ layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
 
 layout(set = 0, binding = SM_BINDING_ACTIVE, std430) readonly buffer Active { ActiveTarget activeTargets[]; };
 layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState batch; };  // slot 0
-layout(set = 0, binding = SM_BINDING_ACCUM, std430) buffer Accum { uint64_t accum[]; };
+#define SM_ACCUM_QUALIFIER
+#include "accumulator_words.glsl"
 layout(set = 0, binding = SM_BINDING_RANGES, std430) readonly buffer Ranges {
-  uint64_t allocated;
-  uint rangesPad[(SM_RANGES_HEADER_BYTES - 8) / 4];
+  uint rangesHeader[SM_RANGES_HEADER_BYTES / 4];  // compact's allocation counter
   WorkRange ranges[];
 };
 layout(constant_id = SM_SPEC_STORAGE_RECORDS) const bool kStorageRecords = false;
 layout(constant_id = SM_SPEC_DENSE_ROWS) const bool kDenseRows = false;
+#ifdef SM_BASIC
+const bool kPacked = false;  // the packed decoder needs subgroup arithmetic
+#else
 layout(constant_id = SM_SPEC_PACKED_RECORDS) const bool kPacked = false;
+#endif
 layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_MAX_SEGMENTS];
 // llvmpipe reads a texel buffer with vector loads and a storage buffer lane by lane, a branch per
 // lane (Mesa gallivm); the whole pass measured faster with texel records (morphbench, RESULTS.md).
@@ -56,13 +62,26 @@ ivec3 normalSteps(uvec4 r, float f) {
 ivec3 tangentSteps(uvec4 t, float f) {
   return ivec3(toSteps(sm_unpack_lo16(t.x), f), toSteps(sm_unpack_hi16(t.x), f), toSteps(sm_unpack_lo16(t.y), f));
 }
-uint64_t packed(ivec3 s) { return sm_pack_accum(s.x, s.y, s.z); }
+// Adds step counts s to sum `word` (accumulator_words.glsl): one 64-bit atomic, or one 32-bit
+// atomic per nonzero component.
+void accumAdd(uint word, ivec3 s) {
+#ifdef SM_INT32
+  if (s.x != 0) atomicAdd(accum[3u * word], uint(s.x));
+  if (s.y != 0) atomicAdd(accum[3u * word + 1u], uint(s.y));
+  if (s.z != 0) atomicAdd(accum[3u * word + 2u], uint(s.z));
+#else
+  if (s != ivec3(0)) atomicAdd(accum[word], sm_pack_accum(s.x, s.y, s.z));
+#endif
+}
 
 // Active target `index`, the same in every invocation of the subgroup: one lane loads it
 // (lavapipe runs a storage load lane by lane, each lane of the mask), the subgroup shares it by a
 // sum with the others' zeros (exact; subgroup arithmetic is what the evaluator requires of a
 // device, ballot is not).
 ActiveTarget subgroupEntry(uint index) {
+#ifdef SM_BASIC
+  return activeTargets[index];  // without subgroup arithmetic every invocation loads it
+#else
   ActiveTarget e;
   const bool elected = subgroupElect();
   if (elected) e = activeTargets[index];
@@ -74,8 +93,10 @@ ActiveTarget subgroupEntry(uint index) {
   e.normalFactor = subgroupAdd(elected ? e.normalFactor : 0.0);
   e.tangentFactor = subgroupAdd(elected ? e.tangentFactor : 0.0);
   return e;
+#endif
 }
 
+#ifndef SM_BASIC
 #include "packed_records.glsl"
 
 // One decoded record's two atomics, as the plain records' loop adds them.
@@ -83,8 +104,8 @@ void addPackedRecord(WorkRange range, ActiveTarget entry, uvec4 r) {
   const uint slot = range.accumBase + 2u * r.x;
   const ivec3 p = positionSteps(r, entry.positionFactor);
   const ivec3 nrm = normalSteps(r, entry.normalFactor);
-  if (p != ivec3(0)) atomicAdd(accum[slot], packed(p));
-  if (nrm != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm));
+  accumAdd(slot, p);
+  accumAdd(slot + 1u, nrm);
 }
 
 // Packed sparse records (no tangents: a mesh with tangents keeps 32-byte records). The
@@ -145,12 +166,13 @@ void accumulatePackedDense(WorkRange range, uint local) {
       for (uint j = 0u; j < kRun; ++j) {
         if (chunk + j >= gRunLength) continue;
         const uint slot = range.accumBase + 2u * (vertex0 + gRunFirst + chunk + j);
-        if (p[j] != ivec3(0)) atomicAdd(accum[slot], packed(p[j]));
-        if (nrm[j] != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm[j]));
+        accumAdd(slot, p[j]);
+        accumAdd(slot + 1u, nrm[j]);
       }
     }
   }
 }
+#endif  // SM_BASIC
 
 // A dense workgroup: SM_DELTAS_PER_WORKGROUP consecutive vertices of the member's dense span,
 // each summing every active dense row that holds it in registers (the same rounded steps a
@@ -181,9 +203,9 @@ void accumulateDense(WorkRange range, uint local, bool tangents) {
   }
   for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
     const uint slot = range.accumBase + (tangents ? 3u : 2u) * (first + k * SM_ACCUMULATE_WG_SIZE);
-    if (p[k] != ivec3(0)) atomicAdd(accum[slot], packed(p[k]));
-    if (nrm[k] != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm[k]));
-    if (tangents && tan[k] != ivec3(0)) atomicAdd(accum[slot + 2u], packed(tan[k]));
+    accumAdd(slot, p[k]);
+    accumAdd(slot + 1u, nrm[k]);
+    if (tangents) accumAdd(slot + 2u, tan[k]);
   }
 }
 
@@ -204,13 +226,17 @@ void main() {
   // Uniform over the workgroup:
   const bool tangents = kTangents && range.records == SM_RECORDS_TANGENTS;
   const bool isPacked = kPacked && range.records == SM_RECORDS_PACKED;
+#ifndef SM_BASIC
   if (isPacked) packedRuns();
+#endif
   if (kDenseRows && local < range.denseWorkgroups) {
+#ifndef SM_BASIC
     if (isPacked) {
       accumulatePackedDense(range, local);
-    } else {
-      accumulateDense(range, local, tangents);
+      return;
     }
+#endif
+    accumulateDense(range, local, tangents);
     return;
   }
   // The member's sparse active target that owns it, the same way (their workgroups follow the
@@ -222,10 +248,12 @@ void main() {
     if (activeTargets[mid].firstWorkgroup <= local) lo = mid; else hi = mid;
   }
   const ActiveTarget entry = activeTargets[lo];
+#ifndef SM_BASIC
   if (isPacked) {
     accumulatePackedSparse(range, entry, local);
     return;
   }
+#endif
   const uint begin = (local - entry.firstWorkgroup) * SM_DELTAS_PER_WORKGROUP + gl_LocalInvocationID.x;
 
   for (uint k = 0u; k < SM_DELTAS_PER_THREAD; ++k) {
@@ -237,11 +265,8 @@ void main() {
     const uint slot = range.accumBase + (tangents ? 3u : 2u) * r.x;
     const ivec3 p = positionSteps(r, entry.positionFactor);
     const ivec3 nrm = normalSteps(r, entry.normalFactor);
-    if (p != ivec3(0)) atomicAdd(accum[slot], packed(p));
-    if (nrm != ivec3(0)) atomicAdd(accum[slot + 1u], packed(nrm));
-    if (tangents) {
-      const ivec3 tan = tangentSteps(loadRecord(entry.segment, record + 1u), entry.tangentFactor);
-      if (tan != ivec3(0)) atomicAdd(accum[slot + 2u], packed(tan));
-    }
+    accumAdd(slot, p);
+    accumAdd(slot + 1u, nrm);
+    if (tangents) accumAdd(slot + 2u, tangentSteps(loadRecord(entry.segment, record + 1u), entry.tangentFactor));
   }
 }

@@ -13,11 +13,14 @@
 // barrier. lavapipe runs every barrier as a switch between the workgroup's 8-lane slices, and
 // the 64-wide shared-memory version spent most of its time there. A device that splits the
 // workgroup into several subgroups anyway combines them through shared memory (a uniform branch).
+//
+// In the 32-bit variants (sparse_variant.glsl) the counter is a uint; without subgroup arithmetic
+// (SM_BASIC) the workgroup's sums and scans go through shared memory.
 #extension GL_GOOGLE_include_directive : require
-#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#include "sparse_variant.glsl"
+#ifndef SM_INT32
 #extension GL_EXT_shader_atomic_int64 : require
-#extension GL_KHR_shader_subgroup_arithmetic : require
-#extension GL_KHR_shader_subgroup_basic : require
+#endif
 #include "morph_interface.h"
 
 layout(local_size_x_id = SM_SPEC_COMPACT_WG_SIZE) in;
@@ -31,8 +34,13 @@ layout(set = 0, binding = SM_BINDING_ACTIVE, std430) writeonly buffer Active { A
 layout(set = 0, binding = SM_BINDING_STATE, std430) writeonly buffer State { MorphStateSlot slots[]; };
 layout(set = 0, binding = SM_BINDING_MEMBERS, std430) readonly buffer Members { BatchMember members[]; };
 layout(set = 0, binding = SM_BINDING_RANGES, std430) buffer Ranges {
+#ifdef SM_INT32
+  uint allocated;  // (ranges << params.workgroupBits) | workgroups; zero between evaluations
+  uint rangesPad[(SM_RANGES_HEADER_BYTES - 4) / 4];
+#else
   uint64_t allocated;  // (ranges << SM_RANGE_WORKGROUP_BITS) | workgroups; zero between evaluations
   uint rangesPad[(SM_RANGES_HEADER_BYTES - 8) / 4];
+#endif
   WorkRange ranges[];
 };
 layout(push_constant) uniform Push { CompactParams params; };
@@ -58,24 +66,76 @@ void writeDispatch(uint slot, uint workgroups) {
   slots[slot].state.workgroupCount = workgroups;
 }
 
-// Workgroup sums of (bounds xyz, unused) and (sparse active, dense active, records, dense records),
+// Workgroup maxima of (largest terms xyz, unused), sums of (sparse active, dense active, records, dense records),
 // the dense rows' span (lowest first vertex, highest end).
-void workgroupSums(inout vec4 bounds, inout uvec4 counts, inout uvec2 span) {
-  bounds = subgroupAdd(bounds);
+#ifdef SM_BASIC
+// Without subgroup arithmetic: a tree over the workgroup (its size a power of two, the host's).
+void workgroupSums(inout vec4 largest, inout uvec4 counts, inout uvec2 span) {
+  const uint lid = gl_LocalInvocationID.x;
+  sPartial[lid] = largest;
+  sCounts[lid] = counts;
+  sRange[lid] = span;
+  barrier();
+  for (uint width = gl_WorkGroupSize.x >> 1; width > 0u; width >>= 1) {
+    if (lid < width) {
+      sPartial[lid] = max(sPartial[lid], sPartial[lid + width]);
+      sCounts[lid] += sCounts[lid + width];
+      sRange[lid] = uvec2(min(sRange[lid].x, sRange[lid + width].x), max(sRange[lid].y, sRange[lid + width].y));
+    }
+    barrier();
+  }
+  largest = sPartial[0];
+  counts = sCounts[0];
+  span = sRange[0];
+  barrier();
+}
+
+uvec4 workgroupAdd(uvec4 value) {
+  const uint lid = gl_LocalInvocationID.x;
+  sCounts[lid] = value;
+  barrier();
+  for (uint width = gl_WorkGroupSize.x >> 1; width > 0u; width >>= 1) {
+    if (lid < width) sCounts[lid] += sCounts[lid + width];
+    barrier();
+  }
+  const uvec4 total = sCounts[0];
+  barrier();
+  return total;
+}
+
+// Inclusive scan (Hillis-Steele, in shared memory) and the workgroup's total.
+uvec2 workgroupInclusiveScan(uvec2 value, out uvec2 total) {
+  const uint lid = gl_LocalInvocationID.x;
+  sRange[lid] = value;
+  barrier();
+  for (uint d = 1u; d < gl_WorkGroupSize.x; d <<= 1) {
+    const uvec2 before = lid >= d ? sRange[lid - d] : uvec2(0u);
+    barrier();
+    sRange[lid] += before;
+    barrier();
+  }
+  const uvec2 scan = sRange[lid];
+  total = sRange[gl_WorkGroupSize.x - 1u];
+  barrier();
+  return scan;
+}
+#else
+void workgroupSums(inout vec4 largest, inout uvec4 counts, inout uvec2 span) {
+  largest = subgroupMax(largest);
   counts = subgroupAdd(counts);
   span = uvec2(subgroupMin(span.x), subgroupMax(span.y));
   if (gl_NumSubgroups == 1u) return;
   if (subgroupElect()) {
-    sPartial[gl_SubgroupID] = bounds;
+    sPartial[gl_SubgroupID] = largest;
     sCounts[gl_SubgroupID] = counts;
     sRange[gl_SubgroupID] = span;
   }
   barrier();
-  bounds = vec4(0.0);
+  largest = vec4(0.0);
   counts = uvec4(0u);
   span = uvec2(0xFFFFFFFFu, 0u);
   for (uint s = 0u; s < gl_NumSubgroups; ++s) {
-    bounds += sPartial[s];
+    largest = max(largest, sPartial[s]);
     counts += sCounts[s];
     span = uvec2(min(span.x, sRange[s].x), max(span.y, sRange[s].y));
   }
@@ -101,6 +161,42 @@ uvec2 workgroupInclusiveScan(uvec2 value, out uvec2 total) {
   return scan + before;
 }
 
+uvec4 workgroupAdd(uvec4 value) {
+  value = subgroupAdd(value);
+  if (gl_NumSubgroups == 1u) return value;
+  if (subgroupElect()) sCounts[gl_SubgroupID] = value;
+  barrier();
+  value = uvec4(0u);
+  for (uint s = 0u; s < gl_NumSubgroups; ++s) value += sCounts[s];
+  barrier();
+  return value;
+}
+#endif
+
+// |w| * each bound of target t: computed alike in both loops over the targets.
+vec3 boundTerms(float w, TargetInfo info) {
+  precise vec3 terms = abs(w) * vec3(info.positionBound, info.normalBound, info.tangentBound);
+  return terms;
+}
+
+// The unit of one accumulator step: the least power of two 2^k with bound <= steps * 2^k, as its
+// exponent k. A power of two makes every later step exact on every device (a factor is
+// ldexp(w * step, -k), a decode steps * 2^k; a division is only within 2.5 ulp in Vulkan).
+int unitExponent(float bound, float steps) {
+  if (!(bound > 0.0)) return 0;  // unit 1: nothing to accumulate
+  int e;
+  const float m = frexp(bound, e);  // bound = m * 2^e, m in [0.5, 1); steps in [2^19, 2^20)
+  return max(ldexp(m, 20) <= steps ? e - 20 : e - 19, -126);
+}
+
+// a * b <= c * d, exactly, in 32-bit arithmetic.
+bool productAtMost(uint a, uint b, uint c, uint d) {
+  uint abHi, abLo, cdHi, cdLo;
+  umulExtended(a, b, abHi, abLo);
+  umulExtended(c, d, cdHi, cdLo);
+  return abHi < cdHi || (abHi == cdHi && abLo <= cdLo);
+}
+
 void main() {
   const uint lid = gl_LocalInvocationID.x;
   const uint size = gl_WorkGroupSize.x;
@@ -109,25 +205,38 @@ void main() {
 
   // Phase 1: bounds of the accumulated sums, active counts, active delta count and the span of
   // the active dense rows.
-  vec4 bounds = vec4(0.0);
+  vec4 largest = vec4(0.0);  // the largest term |w| * bound of positions, normals, tangents
   uvec4 counts = uvec4(0u);  // sparse active, dense active, records read, dense records
   uvec2 span = uvec2(0xFFFFFFFFu, 0u);
   for (uint t = lid; t < n; t += size) {
     float w;
     if (activeWeight(member, t, w)) {
       const TargetInfo info = targets[member.targetBase + t];
-      bounds.xyz += abs(w) * vec3(info.positionBound, info.normalBound, info.tangentBound);
+      largest.xyz = max(largest.xyz, boundTerms(w, info));
       const bool dense = kDenseRows && info.dense != 0u;
       counts += uvec4(dense ? 0u : 1u, dense ? 1u : 0u, info.deltaCount, dense ? info.deltaCount : 0u);
       if (dense) span = uvec2(min(span.x, info.firstVertex), max(span.y, info.firstVertex + info.deltaCount));
     }
   }
-  workgroupSums(bounds, counts, span);
+  workgroupSums(largest, counts, span);
+  // The bounds of the sums: each term rounded up to a multiple of 2^(e - bits) (e: the largest
+  // term's exponent) and added as integers, so that the sum is the same whatever the order and
+  // the subgroup size; n * 2^bits stays within 32 bits.
+  ivec3 e;
+  frexp(largest.xyz, e);
+  const int bits = 20 - max(int(findMSB(max(n, 1u))) - 10, 0);
+  uvec4 q = uvec4(0u);
+  for (uint t = lid; t < n; t += size) {
+    float w;
+    if (activeWeight(member, t, w)) q.xyz += uvec3(ceil(ldexp(boundTerms(w, targets[member.targetBase + t]), bits - e)));
+  }
+  q = workgroupAdd(q);
+  const vec3 bounds = ldexp(vec3(q.xyz), e - bits);
   const uint activeCount = counts.x + counts.y;
   const uint activeDeltas = counts.z;
   // The dense pass, where it reads few more records than the rows hold (SM_DENSE_PASS_MAX_READS);
   // otherwise the rows' records go through the sparse workgroups.
-  const bool densePass = kDenseRows && counts.y > 0u && uint64_t(span.y - span.x) * counts.y <= uint64_t(SM_DENSE_PASS_MAX_READS) * counts.w;
+  const bool densePass = kDenseRows && counts.y > 0u && productAtMost(span.y - span.x, counts.y, SM_DENSE_PASS_MAX_READS, counts.w);
   const uint denseCount = densePass ? counts.y : 0u;
   const uint sparseCount = activeCount - denseCount;
   // The dense rows' workgroups come first in the member's range: each sums every active dense
@@ -136,9 +245,9 @@ void main() {
   // Each active target adds at most one rounded contribution (error <= 1 step, see the factor
   // computation) per vertex, so leave activeCount + 2 steps of head-room below 2^20.
   const float steps = float(SM_ACCUM_RANGE) - float(activeCount) - 2.0;
-  const float positionUnit = bounds.x > 0.0 ? bounds.x / steps : 1.0;
-  const float normalUnit = bounds.y > 0.0 ? bounds.y / steps : 1.0;
-  const float tangentUnit = bounds.z > 0.0 ? bounds.z / steps : 1.0;
+  const ivec3 unitExp = ivec3(unitExponent(bounds.x, steps), unitExponent(bounds.y, steps), unitExponent(bounds.z, steps));
+  const vec3 units = ldexp(vec3(1.0), unitExp);
+  const float positionUnit = units.x, normalUnit = units.y, tangentUnit = units.z;
 
   // Phase 2: stream compaction in chunks of one workgroup, the sparse entries first and the dense
   // ones after them; workgroups counted from the member's own, after its dense ones.
@@ -161,10 +270,10 @@ void main() {
       entry.firstDelta = info.firstDelta;
       entry.deltaCount = info.deltaCount;
       entry.firstWorkgroup = isDense ? info.firstVertex : workBase + scan.y - groups;
-      entry.positionFactor = w * info.positionStep / positionUnit;
-      entry.normalFactor = w * info.normalStep / normalUnit;
+      entry.positionFactor = ldexp(w * info.positionStep, -unitExp.x);
+      entry.normalFactor = ldexp(w * info.normalStep, -unitExp.y);
       entry.target = t;
-      entry.tangentFactor = w * info.tangentStep / tangentUnit;
+      entry.tangentFactor = ldexp(w * info.tangentStep, -unitExp.z);
       const uint at = isDense ? sparseCount + denseBase + (scan.x >> 16) - 1u : sparseBase + (scan.x & 0xFFFFu) - 1u;
       activeTargets[member.weightBase + at] = entry;
     }
@@ -185,9 +294,15 @@ void main() {
     slots[slot].state.pad1 = 0u;
     slots[slot].state.pad2 = 0u;
 
+#ifdef SM_INT32
+    const uint taken = atomicAdd(allocated, (1u << params.workgroupBits) | workBase);
+    const uint range = taken >> params.workgroupBits;
+    const uint first = taken & ((1u << params.workgroupBits) - 1u);
+#else
     const uint64_t taken = atomicAdd(allocated, (uint64_t(1) << SM_RANGE_WORKGROUP_BITS) | uint64_t(workBase));
     const uint range = uint(taken >> SM_RANGE_WORKGROUP_BITS);
     const uint first = uint(taken & ((uint64_t(1) << SM_RANGE_WORKGROUP_BITS) - 1ul));
+#endif
     WorkRange r;
     r.firstWorkgroup = first;
     r.activeBase = member.weightBase;
@@ -205,7 +320,11 @@ void main() {
       writeDispatch(0u, first + workBase);
       // Every member has taken its range: the counter starts the next evaluation at zero (a
       // reset here needs no transfer and no extra barrier; the batch creates it zeroed).
+#ifdef SM_INT32
+      atomicExchange(allocated, 0u);
+#else
       atomicExchange(allocated, 0ul);
+#endif
     }
   }
 }

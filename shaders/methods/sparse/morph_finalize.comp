@@ -3,8 +3,9 @@
 // normal) that any pipeline can bind. The only pass that walks every vertex; renderers that add
 // the accumulator in their vertex shader skip it. For a skinned mesh it then skins (glTF: the
 // morph first, then the skin), so the buffer holds what is drawn, ready for any later pass.
+// Built 64-bit and 32-bit (sparse_variant.glsl: the accumulator's two forms, the same values).
 #extension GL_GOOGLE_include_directive : require
-#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#include "sparse_variant.glsl"
 #include "morph_interface.h"
 #include "morph_decode.glsl"
 
@@ -18,7 +19,8 @@ layout(constant_id = SM_SPEC_SKINNED) const bool kSkinned = false;
 #include "skin_blend.glsl"
 
 layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState state; };
-layout(set = 0, binding = SM_BINDING_ACCUM, std430) readonly buffer Accum { uint64_t accum[]; };
+#define SM_ACCUM_QUALIFIER readonly
+#include "accumulator_words.glsl"
 layout(set = 0, binding = SM_BINDING_BASE, std430) readonly buffer Base { float base[]; };
 layout(set = 0, binding = SM_BINDING_OUTPUT, std430) writeonly buffer Output { float outputs[]; };
 layout(set = 0, binding = SM_BINDING_BASE_TANGENTS, std430) readonly buffer BaseTangents { vec4 baseTangents[]; };
@@ -29,11 +31,9 @@ void finalizeVertex(uint v) {
   vec3 position = vec3(base[6u * v + 0u], base[6u * v + 1u], base[6u * v + 2u]);
   vec3 normal = vec3(base[6u * v + 3u], base[6u * v + 4u], base[6u * v + 5u]);
   const uint stride = kTangents ? 3u : 2u;
-  const uvec2 p = unpackUint2x32(accum[stride * v]);
-  const uvec2 n = unpackUint2x32(accum[stride * v + 1u]);
   // Untouched vertices keep their base values bit for bit (all weights zero: output == base).
-  position = sm_morph_position(position, p, state.positionUnit);
-  normal = sm_morph_direction(normal, n, state.normalUnit);
+  position = sm_morph_position(position, accumSteps(stride * v), state.positionUnit);
+  normal = sm_morph_direction(normal, accumSteps(stride * v + 1u), state.normalUnit);
   mat4 m = mat4(1.0);
   const bool skinned = kSkinned && params.skin != 0u && sm_skin_matrix(v, m);
   if (skinned) {
@@ -50,7 +50,7 @@ void finalizeVertex(uint v) {
     // Tangent xyz is morphed and renormalized like the normal (then skinned by the matrix); w
     // (handedness) is kept.
     vec4 tangent = baseTangents[v];
-    tangent.xyz = sm_morph_direction(tangent.xyz, unpackUint2x32(accum[stride * v + 2u]), state.tangentUnit);
+    tangent.xyz = sm_morph_direction(tangent.xyz, accumSteps(stride * v + 2u), state.tangentUnit);
     if (skinned) tangent.xyz = sm_skin_tangent(m, tangent.xyz);
     outputTangents[v] = tangent;
   }

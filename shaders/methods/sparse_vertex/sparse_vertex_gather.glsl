@@ -10,7 +10,6 @@ layout(set = SM_SV_SET, binding = SM_SV_BINDING_SCALES) uniform samplerBuffer sv
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_PARAMS, std140) uniform SvParams { SparseVertexParams svParams; };
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_WEIGHTS) uniform samplerBuffer svWeights;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_STEPS) uniform samplerBuffer svSteps;
-layout(set = SM_SV_SET, binding = SM_SV_BINDING_WORDS) uniform usamplerBuffer svWords;
 
 // The variant (sparse_vertex_interface.h): mapped weights, tangents, rows past one texel,
 // records two at a time, dense rows and no sparse target, each a bit of a specialization
@@ -25,6 +24,15 @@ const bool SM_SV_IS_WIDE = (SM_SV_VARIANT & SM_SV_VARIANT_WIDE) != 0;
 const bool SM_SV_IS_PAIRS = (SM_SV_VARIANT & SM_SV_VARIANT_PAIRS) != 0;
 const bool SM_SV_IS_DENSE = (SM_SV_VARIANT & SM_SV_VARIANT_DENSE) != 0;
 const bool SM_SV_IS_NO_SPARSE = (SM_SV_VARIANT & SM_SV_VARIANT_NO_SPARSE) != 0;
+const bool SM_SV_IS_STORAGE_RECORDS = (SM_SV_VARIANT & SM_SV_VARIANT_STORAGE_RECORDS) != 0;
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_RECORD_STORAGE, std430) readonly buffer SvRecordStorage {
+  uvec4 svRecordWords[];
+};
+
+// Texel `i` of the records, from the view or, past its limit, the storage buffer.
+uvec4 sm_sv_record_texel(uint i) {
+  return SM_SV_IS_STORAGE_RECORDS ? svRecordWords[i] : texelFetch(svRecords, int(i));
+}
 layout(constant_id = SM_SV_SPEC_DENSE_LENGTH) const uint SM_SV_DENSE_LENGTH = 0u;
 
 // Target t's weight times its steps (a weight that adds nothing: zero).
@@ -47,12 +55,12 @@ uvec4 sm_sv_first(uint v) { return texelFetch(svVertices, int(v * ((svParams.mas
 void sm_sv_add_scaled(uint record, vec4 s, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
   uvec4 r;
   if (SM_SV_IS_TANGENTS) {
-    r = texelFetch(svRecords, int(record * 2u));
-    const uvec4 q = texelFetch(svRecords, int(record * 2u + 1u));
+    r = sm_sv_record_texel(record * 2u);
+    const uvec4 q = sm_sv_record_texel(record * 2u + 1u);
     const vec2 f = sm_sv_halves(q.x), g = sm_sv_halves(q.y);
     dt += s.z * vec3(f.x, f.y, g.x);
   } else {
-    r = texelFetch(svRecords, int(record));
+    r = sm_sv_record_texel(record);
   }
   const vec2 a = sm_sv_halves(r.x), c = sm_sv_halves(r.y), e = sm_sv_halves(r.z);
   dp += s.x * vec3(a.x, a.y, c.x);
@@ -127,12 +135,14 @@ if (!SM_SV_IS_WIDE) {
     }
     return;
   }
-  // Rows past one texel: word by word through the R32_UINT view, a loop per word.
+  // Rows past one texel: word by word, a loop per word, each from its 16-byte texel (a texel a
+  // fetch, not a word: the table then fits maxTexelBufferElements four times as large a mesh).
   uint offset = first.x;
   const uint words = svParams.maskWords;
-  const int row = int(v * ((words + 4u) / 4u) * 4u);  // in words
+  const uint row = v * ((words + 4u) / 4u) * 4u;  // in words
   for (uint w = 0u; w < words; ++w) {
-    const uint mask = texelFetch(svWords, row + 1 + int(w)).x;
+    const uint word = row + 1u + w;
+    const uint mask = texelFetch(svVertices, int(word >> 2u))[word & 3u];
     uint bits = mask;  // mapped: every target that moves the vertex
     if (!SM_SV_IS_MAPPED) {
       bits &= w < uint(SM_SV_UNIFORM_WORDS) ? svParams.activeWords[w / 4u][w % 4u] : texelFetch(svActive, int(w)).x;

@@ -268,6 +268,11 @@ struct MethodInfo {
 };
 
 inline constexpr std::string_view kAutoMethod = "auto";
+// What a tool or the Python module draws with when the user names no method: the first of
+// kDefaultCandidates that the device and the meshes take (features and limits), each exact
+// (never one that drops targets); createMorphs("default", ...) tries them in this order.
+inline constexpr std::string_view kDefaultMethod = "default";
+inline constexpr std::string_view kDefaultCandidates[] = {"sparse", "sparse-vertex", "dense-compute", "cpu"};
 
 std::span<const MethodInfo> morphMethods();           // in the order listed above, then the registered ones
 // Adds a method from outside the library (an engine's own, a test's) to the table, after the
@@ -295,5 +300,9 @@ std::unique_ptr<MeshMorph> createMorph(std::string_view method, const MethodSetu
 // for all: one compaction and one accumulate dispatch for a crowd or every primitive of an asset;
 // setups beyond one batch's limits make several). Draw them with one MeshRenderer::recordMorphs.
 std::vector<std::unique_ptr<MeshMorph>> createMorphs(std::string_view method, std::span<const MethodSetup> setups);
+// createMorphs("default", setups): the first candidate that is made, and in `refused` (when not
+// null) why each before it was not ("sparse: ... needs ..."). Throws the first refusal when none is.
+std::vector<std::unique_ptr<MeshMorph>> createDefaultMorphs(std::span<const MethodSetup> setups,
+                                                            std::vector<std::string>* refused = nullptr);
 
 }  // namespace sparsemorph

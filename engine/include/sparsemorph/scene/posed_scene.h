@@ -48,8 +48,10 @@ std::vector<glm::mat4> resolveNodeWorlds(const MorphAsset& asset, const PoseRequ
 
 struct SceneOptions {
   // A name from morphMethods(), or auto: the cheapest for typicalWeights by methodOptions.costModel,
-  // else by this device's cost model (loadOrCalibrateCostModel: measured once, a few seconds).
-  std::string method = "sparse";
+  // else by this device's cost model (loadOrCalibrateCostModel: measured once, a few seconds); or
+  // default: the first of kDefaultCandidates the device and the asset take (refusedMethods() says
+  // why each before it was not).
+  std::string method = std::string(kDefaultMethod);
   MethodOptions methodOptions;
   // auto: per asset mesh, the weights the scene will mostly be drawn with (resolveMeshWeights);
   // a mesh without them counts every target at weight 1.
@@ -98,7 +100,9 @@ class PosedScene {
   std::uint32_t droppedTargets(std::uint32_t pose = 0) const;
   std::uint32_t poseCount() const;
   const MorphAsset& asset() const;
-  const std::string& method() const;  // the method drawing it (auto resolved)
+  const std::string& method() const;  // the method drawing it (auto and default resolved)
+  // With method default: why each candidate before method() was refused ("sparse: ..."); else empty.
+  const std::vector<std::string>& refusedMethods() const;
 
  private:
   struct Impl;
@@ -120,10 +124,12 @@ MethodChoice chooseAssetMethod(const GpuDevice& device, const CostModel& model, 
 Bounds skinnedBounds(const MorphMesh& mesh, const SkinWeights& skin, std::span<const float> weights,
                      std::span<const glm::mat4> joints);
 
-// Evaluates every primitive on the GPU with its mesh's weights (the sparse evaluator, finalized);
-// returns the vertices per primitive, meshes and primitives in file order.
+// Evaluates every primitive with its mesh's weights by `method` (createMorph, its read-back; by
+// default the first of kDefaultCandidates the device takes); returns the vertices per primitive,
+// meshes and primitives in file order.
 std::vector<std::vector<MorphVertex>> evaluateAssetPose(const GpuDevice& device, const MorphAsset& asset,
-                                                        const std::vector<std::vector<float>>& meshWeights);
+                                                        const std::vector<std::vector<float>>& meshWeights,
+                                                        std::string_view method = kDefaultMethod);
 
 // Renders the posed asset offscreen, framed on `framing` (framingBounds in scene/framing.h; null:
 // the conservative bounds of this pose). With dense-attribute, `droppedTargets` (optional)

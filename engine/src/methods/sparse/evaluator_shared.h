@@ -27,6 +27,8 @@ struct MorphEvaluator::Shared {
   VkPhysicalDeviceLimits limits{};
   VkPhysicalDeviceType deviceType = VK_PHYSICAL_DEVICE_TYPE_OTHER;  // the dense rows' default share
   EvaluatorMemory memory{};
+  SparseKernels kernels = SparseKernels::Int64;  // the build that runs (options.kernels resolved)
+  std::uint64_t maxWorkgroups = 0;  // the most accumulate workgroups one member can take
 
   std::vector<gpu::TargetInfo> table;  // the target table as uploaded (segments of this mesh)
   vk::GpuBuffer targetTable;
@@ -47,6 +49,8 @@ struct MorphEvaluator::Shared {
 
   std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }
   std::uint32_t accumulatorStride() const { return tangents ? 3u : 2u; }
+  // Bytes of one sum (accumulator_words.glsl): a uint64, or three uint32 in the 32-bit builds.
+  std::uint32_t accumulatorWordBytes() const { return kernels == SparseKernels::Int64 ? 8u : 12u; }
   bool skinned() const { return influencesPerVertex > 0; }
   // A member's joint region: SkinHeader + skinJoints matrices (0 bytes for an unskinned mesh).
   VkDeviceSize jointBytes() const { return skinned() ? 16 + VkDeviceSize(skinJoints) * 64 : 0; }
@@ -76,6 +80,25 @@ constexpr std::uint32_t kEvaluatorStorageBindings = SM_BINDING_COUNT - 2 + SM_MA
 constexpr VkDeviceSize kRegionAlignment = SM_STATE_SLOT_BYTES;
 inline VkDeviceSize alignRegion(VkDeviceSize bytes) {
   return std::max<VkDeviceSize>((bytes + kRegionAlignment - 1) / kRegionAlignment * kRegionAlignment, kRegionAlignment);
+}
+
+// A member's accumulator region: a multiple of the region alignment and, in the 32-bit builds,
+// of the 12-byte sum too (768 bytes), so that its first sum has a whole index (accumBase).
+inline VkDeviceSize accumulatorRegion(const MorphEvaluator::Shared& mesh) {
+  const VkDeviceSize bytes = VkDeviceSize(mesh.vertexCount) * mesh.accumulatorStride() * mesh.accumulatorWordBytes();
+  const VkDeviceSize unit = mesh.accumulatorWordBytes() == 8 ? kRegionAlignment : 3 * kRegionAlignment;
+  return std::max<VkDeviceSize>((bytes + unit - 1) / unit * unit, unit);
+}
+
+// The 32-bit builds' allocation counter (morph_compact.comp): the range index above the low
+// `bits` that count workgroups; a batch's members' workgroups together must stay below 2^bits.
+inline std::uint32_t rangeWorkgroupBits(std::size_t members) {
+  std::uint32_t rangeBits = 1;
+  while (rangeBits < 31 && (std::uint64_t(1) << rangeBits) < members) ++rangeBits;
+  return 32 - rangeBits;
+}
+inline bool workgroupsFitCounter(const MorphEvaluator::Shared& mesh, std::uint64_t workgroups, std::size_t members) {
+  return mesh.kernels == SparseKernels::Int64 || workgroups < (std::uint64_t(1) << rangeWorkgroupBits(members));
 }
 
 namespace detail {

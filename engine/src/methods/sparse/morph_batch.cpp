@@ -141,6 +141,7 @@ struct MorphBatch::Impl {
     const bool single = perMember.size() == 1;
     std::uint32_t weightBase = 0, stateSlot = single ? 0 : 1;
     VkDeviceSize accum = 0, out = 0, tan = 0, joint = 0;
+    std::uint64_t workgroups = 0;
     for (const Mesh& mesh : perMember) {
       if (mesh->device.device != perMember[0]->device.device) {
         throw Error("morph batch: " + mesh->name + " was uploaded to another device than " + perMember[0]->name);
@@ -159,13 +160,19 @@ struct MorphBatch::Impl {
         meshes.push_back(mesh);
         found = meshes.end() - 1;
       }
+      if (mesh->kernels != perMember[0]->kernels) {
+        throw Error("morph batch: " + mesh->name + " runs the sparse evaluator's " + sparseKernelsName(mesh->kernels) +
+                    " build, " + perMember[0]->name + " the " + sparseKernelsName(perMember[0]->kernels) +
+                    " build: one batch runs one (EvaluatorOptions::kernels)");
+      }
       Member m;
       m.mesh = static_cast<std::uint32_t>(found - meshes.begin());
-      const std::uint32_t stride = mesh->accumulatorStride();
-      m.gpu = {weightBase, targetBase[m.mesh], mesh->targetCount(), static_cast<std::uint32_t>(accum / 8), stateSlot,
+      m.gpu = {weightBase, targetBase[m.mesh], mesh->targetCount(),
+               static_cast<std::uint32_t>(accum / mesh->accumulatorWordBytes()), stateSlot,
                mesh->tangents ? 1u : 0u, mesh->options.weightThreshold, mesh->memory.packed ? 1u : 0u};
       m.accumOffset = accum;
-      m.accumBytes = alignRegion(VkDeviceSize(mesh->vertexCount) * stride * 8);
+      m.accumBytes = accumulatorRegion(*mesh);
+      workgroups += mesh->maxWorkgroups;
       m.stateOffset = VkDeviceSize(stateSlot) * SM_STATE_SLOT_BYTES;
       m.outputOffset = out;
       m.outputBytes = finalizedOutput ? alignRegion(VkDeviceSize(mesh->vertexCount) * sizeof(MorphVertex)) : 0;
@@ -186,7 +193,13 @@ struct MorphBatch::Impl {
                   " delta segments, one batch binds at most " + std::to_string(SM_MAX_SEGMENTS) +
                   ": split it into several batches");
     }
-    const std::uint64_t accumWords = accum / 8;
+    if (!workgroupsFitCounter(*perMember[0], workgroups, perMember.size())) {
+      throw Error("morph batch: " + std::to_string(perMember.size()) + " members may take " + std::to_string(workgroups) +
+                  " accumulate workgroups, more than the 32-bit build's counter holds with " +
+                  std::to_string(perMember.size()) + " ranges (2^" + std::to_string(rangeWorkgroupBits(perMember.size())) +
+                  "): split it into several batches");
+    }
+    const std::uint64_t accumWords = accum / perMember[0]->accumulatorWordBytes();
     const VkDeviceSize range = limits().maxStorageBufferRange;
     if (accum > range || accumWords > UINT32_MAX || std::uint64_t(weightBase) * sizeof(gpu::ActiveTarget) > range) {
       throw Error("morph batch: " + std::to_string(members.size()) + " members need " + util::formatBytes(accum) +
@@ -409,15 +422,21 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
   const MorphEvaluator::Shared& first = *d.meshes[0];
   const VkPipelineLayout layout = first.pipelineLayout.get();
 
-  // Whoever used the batch's buffers before (the previous evaluation, the draws that read its
-  // results) must be done before they are overwritten.
-  detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_MEMORY_WRITE_BIT,
+  // Whoever used the batch's buffers before must be done before they are overwritten, and no one
+  // else: the previous evaluation (its fill and compute writes), the draws that read its results
+  // (vertex input, vertex shader: reads, so an execution dependency) and copies out of them
+  // (transfer). Not ALL_COMMANDS: the morph would wait for every earlier command of the queue
+  // (docs/embedding.md, "Barriers"). Host writes of the weights are made visible by the submit.
+  detail::memoryBarrier(cmd,
+                        VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
+                            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                        VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                         VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                         VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   vkCmdFillBuffer(cmd, d.accumulator.get(), 0, VK_WHOLE_SIZE, 0);
 
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &d.batchSet, 0, nullptr);
-  const gpu::CompactParams params{d.size(), d.maxGroupsX, 0, 0};
+  const gpu::CompactParams params{d.size(), d.maxGroupsX, rangeWorkgroupBits(d.size()), 0};
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.compact);
   vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof params, &params);
   vkCmdDispatch(cmd, d.size(), 1, 1);
@@ -473,10 +492,21 @@ std::vector<MorphVertex> MorphBatch::readOutput(std::uint32_t m) const {
   return downloadAs<MorphVertex>(impl_->output, vertexCount(m), outputOffset(m));
 }
 
+// In the packed uint64 form whichever build ran: the 32-bit builds' three step counts a sum are
+// packed as the 64-bit build adds them (the same value within the accumulator's ranges).
 std::vector<std::uint64_t> MorphBatch::readAccumulator(std::uint32_t m) const {
-  return downloadAs<std::uint64_t>(impl_->accumulator, std::size_t(vertexCount(m)) * accumulatorStride(m),
-                                   accumulatorOffset(m));
+  const std::size_t sums = std::size_t(vertexCount(m)) * accumulatorStride(m);
+  if (impl_->meshOf(m).accumulatorWordBytes() == 8) {
+    return downloadAs<std::uint64_t>(impl_->accumulator, sums, accumulatorOffset(m));
+  }
+  const std::vector<std::int32_t> steps = downloadAs<std::int32_t>(impl_->accumulator, sums * 3, accumulatorOffset(m));
+  std::vector<std::uint64_t> out(sums);
+  for (std::size_t i = 0; i < sums; ++i) out[i] = gpu::sm_pack_accum(steps[3 * i], steps[3 * i + 1], steps[3 * i + 2]);
+  return out;
 }
+
+SparseKernels MorphBatch::kernels() const { return impl_->meshes[0]->kernels; }
+std::uint32_t MorphBatch::accumulatorSumBytes() const { return impl_->meshes[0]->accumulatorWordBytes(); }
 
 std::vector<glm::vec4> MorphBatch::readOutputTangents(std::uint32_t m) const {
   impl_->requireOutput();

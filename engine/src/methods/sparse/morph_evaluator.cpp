@@ -19,8 +19,13 @@
 #include "morph/weights_check.h"
 
 // SPIR-V compiled from shaders/ at build time (cmake/EmbedShaders.cmake).
+#include "morph_accumulate.comp.basic.spv.h"
+#include "morph_accumulate.comp.int32.spv.h"
 #include "morph_accumulate.comp.spv.h"
+#include "morph_compact.comp.basic.spv.h"
+#include "morph_compact.comp.int32.spv.h"
 #include "morph_compact.comp.spv.h"
+#include "morph_finalize.comp.int32.spv.h"
 #include "morph_finalize.comp.spv.h"
 
 namespace sparsemorph {
@@ -58,6 +63,22 @@ bool packedRecordsOn(RecordEncoding choice, VkPhysicalDeviceType type) {
   return choice == RecordEncoding::Packed;
 }
 
+// The module of a pass in the build `k` (shaders/CMakeLists.txt compiles each variant).
+std::span<const std::uint32_t> compactModule(SparseKernels k) {
+  return k == SparseKernels::Basic ? std::span<const std::uint32_t>(k_morph_compact_comp_basic_spv)
+         : k == SparseKernels::Int32 ? std::span<const std::uint32_t>(k_morph_compact_comp_int32_spv)
+                                     : std::span<const std::uint32_t>(k_morph_compact_comp_spv);
+}
+std::span<const std::uint32_t> accumulateModule(SparseKernels k) {
+  return k == SparseKernels::Basic ? std::span<const std::uint32_t>(k_morph_accumulate_comp_basic_spv)
+         : k == SparseKernels::Int32 ? std::span<const std::uint32_t>(k_morph_accumulate_comp_int32_spv)
+                                     : std::span<const std::uint32_t>(k_morph_accumulate_comp_spv);
+}
+std::span<const std::uint32_t> finalizeModule(SparseKernels k) {
+  return k == SparseKernels::Int64 ? std::span<const std::uint32_t>(k_morph_finalize_comp_spv)
+                                   : std::span<const std::uint32_t>(k_morph_finalize_comp_int32_spv);
+}
+
 template <typename T>
 std::span<const std::byte> bytesOf(const std::vector<T>& v) {
   return std::as_bytes(std::span<const T>(v));
@@ -70,7 +91,9 @@ void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
   limits = props.limits;
   deviceType = props.deviceType;
   const std::string where = name + " on '" + props.deviceName + "'";
-  requireFeatures(device, evaluatorFeatures(), where + ": the sparse evaluator");
+  kernels = options.kernels == SparseKernels::DeviceDefault ? defaultSparseKernels(device) : options.kernels;
+  requireFeatures(device, evaluatorFeatures(kernels),
+                  where + ": the sparse evaluator's " + sparseKernelsName(kernels) + " build");
   if (limits.maxPerStageDescriptorStorageBuffers < kStorageBindings ||
       limits.maxDescriptorSetStorageBuffers < kStorageBindings) {
     throw Error(where + ": the evaluator binds " + std::to_string(kStorageBindings) +
@@ -92,11 +115,17 @@ void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
 // the bytes or less, the same sums): a mesh is refused only where neither fits.
 detail::EncodedDeltas MorphEvaluator::Shared::encodeRecords(const MorphMesh& mesh, VkDeviceSize segmentBytes,
                                                             double denseAbove) const {
-  const bool packed = packedRecordsOn(options.records, deviceType);
+  if (kernels == SparseKernels::Basic && options.records == RecordEncoding::Packed) {
+    throw Error(name + ": packed records need subgroup arithmetic, which the basic build does without");
+  }
+  const bool packed = kernels != SparseKernels::Basic && packedRecordsOn(options.records, deviceType);
   try {
     return detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS, denseAbove, packed);
   } catch (const Error&) {
-    if (packed || options.records != RecordEncoding::DeviceDefault || !mesh.tangents.empty()) throw;
+    if (packed || options.records != RecordEncoding::DeviceDefault || !mesh.tangents.empty() ||
+        kernels == SparseKernels::Basic) {
+      throw;
+    }
     try {
       return detail::encodeDeltas(mesh, segmentBytes, SM_MAX_SEGMENTS, denseAbove, true);
     } catch (const Error&) {
@@ -153,12 +182,19 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   memory.denseBytes = encoded.denseBytes;
   memory.sparseBytes = encoded.sparseBytes;
   memory.segmentLimit = segmentBytes;
+  memory.kernels = kernels;
+  // The most accumulate workgroups one member can take (every target active, dense rows through
+  // the sparse workgroups or the dense pass, whichever is more): the 32-bit range counter's bound.
+  maxWorkgroups = (std::uint64_t(vertexCount) + SM_DELTAS_PER_WORKGROUP - 1) / SM_DELTAS_PER_WORKGROUP;
+  for (const gpu::TargetInfo& info : table) {
+    maxWorkgroups += (std::uint64_t(info.deltaCount) + SM_DELTAS_PER_WORKGROUP - 1) / SM_DELTAS_PER_WORKGROUP;
+  }
   const std::uint64_t t = std::max<std::uint32_t>(targetCount(), 1);
   // What a batch of one allocates (morph_batch.cpp): per-vertex regions rounded to 256 bytes.
   const auto region = [](std::uint64_t bytes) { return std::max<std::uint64_t>((bytes + 255) / 256 * 256, 256); };
   memory.instanceBytes = t * sizeof(float) + t * sizeof(gpu::ActiveTarget) + SM_STATE_SLOT_BYTES +
                          SM_RANGES_HEADER_BYTES + sizeof(gpu::WorkRange) + sizeof(gpu::BatchMember) +
-                         region(std::uint64_t(vertexCount) * accumulatorStride() * sizeof(std::uint64_t)) +
+                         region(std::uint64_t(vertexCount) * accumulatorStride() * accumulatorWordBytes()) +
                          region(std::uint64_t(vertexCount) * sizeof(MorphVertex)) +
                          (tangents ? region(std::uint64_t(vertexCount) * sizeof(glm::vec4)) : 16);
 }
@@ -192,17 +228,21 @@ void MorphEvaluator::Shared::createPipelines() {
 
   compact = createCompact(memory.denseTargets > 0);
   accumulate = createAccumulate(recordsSpanSegments(), memory.denseTargets > 0, memory.packed);
-  finalize = createComputePipeline(device, rawLayout, k_morph_finalize_comp_spv, tangents, skinned());
+  finalize = createComputePipeline(device, rawLayout, finalizeModule(kernels), tangents, skinned());
 }
 
 vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
   // One subgroup wide (morph_compact.comp): the device's subgroup size, within the shader's bounds.
-  const std::uint32_t values[2] = {
-      std::clamp<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 4, SM_COMPACT_MAX_WG_SIZE),
-      denseRows ? 1u : 0u};
+  // The basic build's shared-memory tree wants a power of two: 64, within the spec's minimum
+  // maxComputeWorkGroupInvocations (128).
+  const std::uint32_t width =
+      kernels == SparseKernels::Basic
+          ? 64u
+          : std::clamp<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 4, SM_COMPACT_MAX_WG_SIZE);
+  const std::uint32_t values[2] = {width, denseRows ? 1u : 0u};
   const VkSpecializationMapEntry entries[2] = {{SM_SPEC_COMPACT_WG_SIZE, 0, 4}, {SM_SPEC_DENSE_ROWS, 4, 4}};
   const VkSpecializationInfo spec{2, entries, sizeof values, values};
-  return vk::createComputePipeline(device, pipelineLayout.get(), k_morph_compact_comp_spv, &spec);
+  return vk::createComputePipeline(device, pipelineLayout.get(), compactModule(kernels), &spec);
 }
 
 vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool denseRows, bool packed) const {
@@ -211,7 +251,7 @@ vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool 
   // stated decodes the rest of its runs in chunks, which the profiles' runs on lavapipe exercise).
   const std::uint32_t subgroup = std::max<std::uint32_t>(describeDevice(device).subgroup.subgroupSize, 1);
   const std::uint32_t run = std::clamp<std::uint32_t>(SM_PACKED_BATCH / subgroup, 1, 16);
-  return createComputePipeline(device, pipelineLayout.get(), k_morph_accumulate_comp_spv, tangents, false,
+  return createComputePipeline(device, pipelineLayout.get(), accumulateModule(kernels), tangents, false,
                                storageRecords, denseRows, packed, run);
 }
 
@@ -232,11 +272,38 @@ std::uint32_t deltaRecordBytes(const MorphMesh& mesh) {
   return mesh.tangents.empty() ? SM_RECORD_BYTES : SM_TANGENT_RECORD_BYTES;
 }
 
-DeviceFeatures evaluatorFeatures() {
-  return {.shaderInt64 = true,
-          .storageBufferArrayDynamicIndexing = true,
-          .shaderBufferInt64Atomics = true,
-          .subgroupArithmetic = true};
+DeviceFeatures evaluatorFeatures() { return evaluatorFeatures(SparseKernels::Basic); }
+
+DeviceFeatures evaluatorFeatures(SparseKernels kernels) {
+  switch (kernels) {
+    case SparseKernels::Basic:
+      return {.storageBufferArrayDynamicIndexing = true};
+    case SparseKernels::Int32:
+      return {.storageBufferArrayDynamicIndexing = true, .subgroupArithmetic = true};
+    default:
+      return {.shaderInt64 = true,
+              .storageBufferArrayDynamicIndexing = true,
+              .shaderBufferInt64Atomics = true,
+              .subgroupArithmetic = true};
+  }
+}
+
+// Int64 where it runs: one atomic a sum instead of three (on lavapipe the 64-bit build measured
+// faster, benchmarks/RESULTS.md, "Without 64-bit integers").
+SparseKernels defaultSparseKernels(const GpuDevice& device) {
+  for (SparseKernels k : {SparseKernels::Int64, SparseKernels::Int32}) {
+    if (missingFeatures(device, evaluatorFeatures(k)).empty()) return k;
+  }
+  return SparseKernels::Basic;
+}
+
+const char* sparseKernelsName(SparseKernels kernels) {
+  switch (kernels) {
+    case SparseKernels::Int64: return "int64";
+    case SparseKernels::Int32: return "int32";
+    case SparseKernels::Basic: return "basic";
+    default: return "default";
+  }
 }
 
 namespace {
@@ -250,7 +317,9 @@ std::string checkedName(const MorphMesh& mesh, const EvaluatorOptions& options) 
 
 // The device first: a device without the evaluator's features gets that error, not a base upload.
 GpuMesh ownBase(const GpuDevice& device, const MorphMesh& mesh, const EvaluatorOptions& options) {
-  requireFeatures(device, evaluatorFeatures(), checkedName(mesh, options) + ": the sparse evaluator");
+  const SparseKernels k = options.kernels == SparseKernels::DeviceDefault ? defaultSparseKernels(device) : options.kernels;
+  requireFeatures(device, evaluatorFeatures(k),
+                  checkedName(mesh, options) + ": the sparse evaluator's " + sparseKernelsName(k) + " build");
   return GpuMesh(device, mesh, {.skin = options.skin, .uploadThroughStaging = options.uploadThroughStaging});
 }
 }  // namespace

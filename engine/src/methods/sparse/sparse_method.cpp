@@ -5,9 +5,11 @@
 #include <memory>
 #include <string>
 
+#include "mesh_fused.vert.int32.spv.h"
 #include "mesh_fused.vert.spv.h"
 #include "morph_interface.h"
 #include "render_interface.h"
+#include "sparsemorph/error.h"
 #include "sparsemorph/methods/morph_method.h"
 #include "sparsemorph/methods/sparse/morph_batch.h"
 #include "sparsemorph/vulkan/device_info.h"
@@ -31,8 +33,12 @@ constexpr MethodSetting kSettings[] = {
     {"records", "default|plain|packed",
      "plain: 16 bytes a record; packed: batches at the bits they need, the same sums, decoded in the pass "
      "(meshes with tangents keep plain); default: packed on GPUs, plain on CPU devices"},
+    {"kernels", "default|int64|int32|basic",
+     "the passes' build: int64 atomics, int32 atomics (no 64-bit integers), basic (int32, no subgroup "
+     "arithmetic, plain records); the same sums bit for bit; default: the first the device has"},
 };
 constexpr std::string_view kRecordChoices[] = {"default", "plain", "packed"};  // RecordEncoding's order
+constexpr std::string_view kKernelChoices[] = {"default", "int64", "int32", "basic"};  // SparseKernels' order
 
 bool fusedOf(const MethodSetup& s) { return settingChoice(s.settings(kName), kName, "path", kPaths, 0) == 0; }
 
@@ -46,6 +52,7 @@ EvaluatorOptions evaluatorOptionsOf(const MethodSetup& s) {
   o.uploadThroughStaging = settingNumber(mine, kName, "staging", o.uploadThroughStaging ? 1.0 : 0.0, 0.0, 1.0) != 0.0;
   o.denseAbove = settingNumber(mine, kName, "dense-above", o.denseAbove, 0.0, 1.0);
   o.records = static_cast<RecordEncoding>(settingChoice(mine, kName, "records", kRecordChoices, 0));
+  o.kernels = static_cast<SparseKernels>(settingChoice(mine, kName, "kernels", kKernelChoices, 0));
   return o;
 }
 
@@ -55,7 +62,8 @@ std::shared_ptr<const MorphEvaluator> sharedEvaluator(const MethodSetup& s) {
   const EvaluatorOptions o = evaluatorOptionsOf(s);
   const std::string key = "sparse " + std::to_string(o.weightThreshold) + " " + std::to_string(o.maxSegmentBytes) +
                           " " + std::to_string(o.maxWorkgroupsX) + (o.uploadThroughStaging ? " staged" : "") + " " +
-                          std::to_string(o.denseAbove) + " records " + std::to_string(int(o.records));
+                          std::to_string(o.denseAbove) + " records " + std::to_string(int(o.records)) +
+                          " kernels " + std::to_string(int(o.kernels));
   return s.gpu.methodData<MorphEvaluator>(key, [&] {
     EvaluatorOptions options = o;
     options.skin = nullptr;  // the GpuMesh's influences
@@ -147,14 +155,33 @@ class SparseMorph final : public MeshMorph {
     const VkDescriptorBufferInfo state{batch_->stateBuffer(), batch_->stateOffset(member_), sizeof(gpu::MorphState)};
     const vk::DescriptorWrite write{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&state, 1}};
     vk::writeDescriptors(device_, set_.set, {&write, 1});
-    program_.spirv = k_mesh_fused_vert_spv;
+    const bool int64 = batch_->kernels() == SparseKernels::Int64;
+    program_.spirv = int64 ? std::span<const std::uint32_t>(k_mesh_fused_vert_spv)
+                           : std::span<const std::uint32_t>(k_mesh_fused_vert_int32_spv);
     program_.setLayout = group_->fusedLayout.get();
     program_.set = set_.set;
     program_.compatibleLayout = kFusedLayout;
-    program_.bindings = {{SM_RENDER_BINDING_PROGRAM, batch_->accumulatorStride(member_) * 8u, VK_VERTEX_INPUT_RATE_VERTEX}};
-    program_.attributes = {{SM_RENDER_LOCATION_PROGRAM, SM_RENDER_BINDING_PROGRAM, VK_FORMAT_R32G32B32A32_UINT, 0}};
+    const std::uint32_t sum = batch_->accumulatorSumBytes();
+    program_.bindings = {{SM_RENDER_BINDING_PROGRAM, batch_->accumulatorStride(member_) * sum, VK_VERTEX_INPUT_RATE_VERTEX}};
+    if (int64) {
+      program_.attributes = {{SM_RENDER_LOCATION_PROGRAM, SM_RENDER_BINDING_PROGRAM, VK_FORMAT_R32G32B32A32_UINT, 0}};
+    } else {  // the position and normal sums, three step counts each
+      requireVertexFormat(VK_FORMAT_R32G32B32_SINT);
+      program_.attributes = {{SM_RENDER_LOCATION_PROGRAM, SM_RENDER_BINDING_PROGRAM, VK_FORMAT_R32G32B32_SINT, 0},
+                             {SM_RENDER_LOCATION_PROGRAM + 1, SM_RENDER_BINDING_PROGRAM, VK_FORMAT_R32G32B32_SINT, sum}};
+    }
     accumulator_ = batch_->accumulatorBuffer();
     accumulatorOffset_ = batch_->accumulatorOffset(member_);
+  }
+
+  // Vulkan requires vertex-buffer support of the 96-bit formats; checked all the same.
+  void requireVertexFormat(VkFormat format) const {
+    VkFormatProperties props{};
+    vkGetPhysicalDeviceFormatProperties(device_.physicalDevice, format, &props);
+    if (!(props.bufferFeatures & VK_FORMAT_FEATURE_VERTEX_BUFFER_BIT)) {
+      throw Error("sparse: the fused vertex stage reads the accumulator as R32G32B32_SINT attributes, which the "
+                  "device does not offer for vertex buffers; use sparse:path=finalized");
+    }
   }
 
   std::vector<MorphVertex> readBack() override {

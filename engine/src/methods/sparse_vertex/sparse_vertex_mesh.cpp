@@ -27,8 +27,9 @@ void createPipelines(SparseVertexMesh& m) {
   const VkDevice device = m.base.device().device;
   VkDescriptorSetLayoutBinding bindings[SM_SV_BINDING_COUNT];
   for (std::uint32_t b = 0; b < SM_SV_BINDING_COUNT; ++b) {
-    const VkDescriptorType type =
-        b == SM_SV_BINDING_PARAMS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    const VkDescriptorType type = b == SM_SV_BINDING_PARAMS           ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+                                  : b == SM_SV_BINDING_RECORD_STORAGE ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                                                      : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     bindings[b] = {b, type, 1, kStages, nullptr};
   }
   m.setLayout = vk::createDescriptorSetLayout(device, bindings);
@@ -79,7 +80,8 @@ void splitTriangles(SparseVertexMesh& m, const MorphMesh& mesh, const std::vecto
 std::vector<std::pair<std::uint32_t, std::int32_t>> specializationOf(const SparseVertexMesh& m, const Variant& v) {
   const int bits = (v.mapped ? SM_SV_VARIANT_MAPPED : 0) | (m.recordTexels > 1 ? SM_SV_VARIANT_TANGENTS : 0) |
                    (m.maskWords > 3 ? SM_SV_VARIANT_WIDE : 0) | (v.pairs && m.maskWords <= 3 ? SM_SV_VARIANT_PAIRS : 0) |
-                   (v.dense ? SM_SV_VARIANT_DENSE : 0) | (v.noSparse ? SM_SV_VARIANT_NO_SPARSE : 0);
+                   (v.dense ? SM_SV_VARIANT_DENSE : 0) | (v.noSparse ? SM_SV_VARIANT_NO_SPARSE : 0) |
+                   (m.storageRecords ? SM_SV_VARIANT_STORAGE_RECORDS : 0);
   return {{SM_SV_SPEC_VARIANT, bits}, {SM_SV_SPEC_DENSE_LENGTH, std::int32_t(v.dense ? v.denseLength : 0)}};
 }
 
@@ -98,10 +100,20 @@ std::shared_ptr<SparseVertexMesh> buildSparseVertexMesh(const MethodSetup& s, do
   m->targetCount = mesh.targetCount();
   m->maskWords = std::max<std::uint32_t>((m->targetCount + 31) / 32, 1);
   m->recordTexels = mesh.tangents.empty() ? 1 : 2;
-  checkTexels(*m, std::uint64_t(m->vertexCount) * detail::rowWords(m->maskWords), "vertex table");  // its word view
-  checkTexels(*m, mesh.totalDeltaCount() * m->recordTexels, "records");
+  // Texels as the shaders read them: the table's rows in 16-byte texels (a wide row's mask
+  // words too, sparse_vertex_gather.glsl), a record a texel (two with tangents).
+  checkTexels(*m, std::uint64_t(m->vertexCount) * detail::rowWords(m->maskWords) / 4, "vertex table");
   detail::SparseVertexData e = detail::encodeSparseVertex(mesh, denseAbove, SM_SV_MAX_DENSE);
-  checkTexels(*m, (e.sparseRecords + e.denseEntries) * m->recordTexels, "records and dense rows");
+  // Records past one texel view (maxTexelBufferElements: 65,536 on SwiftShader and in the spec's
+  // minimum) are read from the same buffer bound as storage; the storage range bounds them then.
+  const VkPhysicalDeviceLimits& limits = describeDevice(s.gpu.device()).properties.limits;
+  const std::uint64_t recordBytes = (e.sparseRecords + e.denseEntries) * m->recordTexels * 16;
+  m->storageRecords = recordBytes / 16 > limits.maxTexelBufferElements;
+  if (recordBytes > limits.maxStorageBufferRange) {
+    throw Error(m->name + ": the sparse-vertex records and dense rows need " + std::to_string(recordBytes) +
+                " bytes in one binding; the device's maxStorageBufferRange is " +
+                std::to_string(limits.maxStorageBufferRange) + " on '" + describeDevice(s.gpu.device()).properties.deviceName + "'");
+  }
   m->steps = std::move(e.steps);
   m->stored = std::move(e.stored);
   m->dense = std::move(e.dense);
@@ -125,7 +137,8 @@ std::shared_ptr<SparseVertexMesh> buildSparseVertexMesh(const MethodSetup& s, do
     m->firsts.upload(std::as_bytes(std::span(firsts)));
     m->vertexData = m->firsts.get();
   }
-  m->recordBuffer = vk::GpuBuffer(device, e.records.size() * 4, usage, vk::MemoryUse::DeviceLocal,
+  m->recordBuffer = vk::GpuBuffer(device, std::max<std::size_t>(e.records.size(), 4) * 4, usage | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                                  vk::MemoryUse::DeviceLocal,
                                   m->name + " sparse-vertex records");
   m->recordBuffer.upload(std::as_bytes(std::span(e.records)));
   std::vector<glm::vec4> steps = m->steps;
@@ -134,8 +147,9 @@ std::shared_ptr<SparseVertexMesh> buildSparseVertexMesh(const MethodSetup& s, do
                                 m->name + " sparse-vertex steps");
   m->stepBuffer.upload(std::as_bytes(std::span(steps)));
   m->tableView = vk::createBufferView(device, m->table, VK_FORMAT_R32G32B32A32_UINT);
-  m->tableWordView = vk::createBufferView(device, m->table, VK_FORMAT_R32_UINT);
-  m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT);
+  // Past the limit the view covers its first texels only (bound, not read: SM_SV_VARIANT_STORAGE_RECORDS).
+  m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT,
+                                       std::min<VkDeviceSize>(m->recordBuffer.size(), VkDeviceSize(limits.maxTexelBufferElements) * 16));
   m->stepView = vk::createBufferView(device, m->stepBuffer, VK_FORMAT_R32G32B32A32_SFLOAT);
   splitTriangles(*m, mesh, e.moves);
   createPipelines(*m);

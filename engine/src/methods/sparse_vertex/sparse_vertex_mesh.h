@@ -41,8 +41,8 @@ struct SparseVertexMesh {
   vk::GpuBuffer firsts;                // each row's first texel, where rows are longer than one
   VkBuffer vertexData = VK_NULL_HANDLE;  // the first texels as a vertex buffer (the table itself for one-texel rows)
   vk::BufferView tableView;
-  vk::BufferView tableWordView;        // the same table as R32_UINT words
   vk::BufferView recordView;
+  bool storageRecords = false;  // more records than one texel view holds: read as storage
   StillTriangles split;  // the triangles no record moves, drawn without the gather
   TriangleGroups groups;  // host weights: the triangles the frame's active targets leave still, per frame
   vk::BufferView stepView;

@@ -261,14 +261,15 @@ class SparseVertexMorph final : public MeshMorph {
 
   void writeSet() {
     const GpuDevice& device = mesh_->base.device();
-    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, SM_SV_BINDING_COUNT - 1},
-                                           {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}};
+    const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, SM_SV_BINDING_COUNT - 2},
+                                           {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
+                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
     set_ = vk::allocateSingleSet(device.device, mesh_->setLayout.get(), sizes);
     const VkBufferView table = mesh_->tableView.get(), records = mesh_->recordView.get();
     const VkBufferView active = activeView_.get(), scales = scalesView_.get();
     const VkBufferView weights = weightsView_.get(), steps = mesh_->stepView.get();
-    const VkBufferView words = mesh_->tableWordView.get();
     const VkDescriptorBufferInfo params{params_.get(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo recordStorage{mesh_->recordBuffer.get(), 0, VK_WHOLE_SIZE};
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     const vk::DescriptorWrite writes[SM_SV_BINDING_COUNT] = {
         {SM_SV_BINDING_VERTICES, texel, {}, nullptr, {&table, 1}},
@@ -278,7 +279,7 @@ class SparseVertexMorph final : public MeshMorph {
         {SM_SV_BINDING_PARAMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&params, 1}},
         {SM_SV_BINDING_WEIGHTS, texel, {}, nullptr, {&weights, 1}},
         {SM_SV_BINDING_STEPS, texel, {}, nullptr, {&steps, 1}},
-        {SM_SV_BINDING_WORDS, texel, {}, nullptr, {&words, 1}}};
+        {SM_SV_BINDING_RECORD_STORAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&recordStorage, 1}}};
     vk::writeDescriptors(device, set_.set, writes);
   }
 

@@ -9,9 +9,11 @@
 //
 // Each member's results are regions of the batch's buffers: bind them at the offsets given
 // (accumulatorOffset() as a vertex buffer offset, stateOffset() as a uniform-buffer offset; both
-// are multiples of 256 bytes, which satisfies every device's alignment).
+// are multiples of 256 bytes, which satisfies every device's alignment; accumulator regions are
+// 768 bytes apart in the 32-bit builds).
 //
-// Limits (Error at construction): every evaluator on the same VkDevice; the distinct meshes' delta
+// Limits (Error at construction): every evaluator on the same VkDevice and build (SparseKernels);
+// in the 32-bit builds, the members' workgroups within the range counter; the distinct meshes' delta
 // segments together at most SM_MAX_SEGMENTS (8) bindings (one per mesh below 128 MiB of deltas);
 // at most maxComputeWorkGroupCount[0] members.
 #include <cstdint>
@@ -69,9 +71,13 @@ class MorphBatch {
   void record(VkCommandBuffer cmd, const RecordOptions& options = {}) const;
 
   // Per member: regions of shared buffers.
-  VkBuffer accumulatorBuffer() const;  // uint64 sums, accumulatorStride(member) words a vertex
+  // accumulatorStride(member) sums a vertex of accumulatorSumBytes() each: a uint64 (three 21-bit
+  // fields) in the int64 build, three int32 step counts (x, y, z) in the 32-bit builds.
+  VkBuffer accumulatorBuffer() const;
   VkDeviceSize accumulatorOffset(std::uint32_t member) const;
   std::uint32_t accumulatorStride(std::uint32_t member) const;  // 2, or 3 for meshes with tangents
+  std::uint32_t accumulatorSumBytes() const;                     // 8, or 12 in the 32-bit builds
+  SparseKernels kernels() const;                                  // the build every member runs
   VkBuffer stateBuffer() const;        // MorphState of each member, SM_STATE_SLOT_BYTES apart
   VkDeviceSize stateOffset(std::uint32_t member) const;
   VkBuffer outputVertexBuffer() const;  // MorphVertex per vertex, after a finalizing record(); VK_NULL_HANDLE without

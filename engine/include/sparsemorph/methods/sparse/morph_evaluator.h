@@ -35,8 +35,20 @@ enum class RecordEncoding {
   Packed,         // batches of 64 at the bits each needs (shaders/morph_interface.h), lossless
 };
 
+// Which build of the evaluator's passes runs (EvaluatorOptions::kernels; shaders/methods/sparse/
+// sparse_variant.glsl). Every one gives the same integer sums and so the same vertices bit for bit.
+enum class SparseKernels {
+  DeviceDefault,  // Int64 where the device has (and enabled) shaderInt64, shaderBufferInt64Atomics
+                  // and subgroup arithmetic; else Int32 where it has subgroup arithmetic; else Basic
+  Int64,          // one 64-bit atomic a sum (three 21-bit fields): the fewest atomics
+  Int32,          // three 32-bit atomics a sum, a component a word: no 64-bit integers at all
+  Basic,          // Int32 with no subgroup arithmetic (compact's scans in shared memory); plain records
+};
+// "int64", "int32" or "basic": what `--info` and morphbench print.
+const char* sparseKernelsName(SparseKernels kernels);
+
 // The sparse method's settings (`sparse:threshold=...,segment-bytes=...,workgroups=...,staging=1,dense-above=...,
-// records=...` through createMorph), for an evaluator made directly.
+// records=...,kernels=...` through createMorph), for an evaluator made directly.
 struct EvaluatorOptions {
   float weightThreshold = 0.0f;       // a target is active when |weight| > threshold
   // Per delta binding; 0: the device's maxStorageBufferRange. Lower for a driver whose stated
@@ -58,6 +70,9 @@ struct EvaluatorOptions {
   // several times the pass's time (benchmarks/RESULTS.md, "Packed records").
   // A mesh with tangents keeps 32-byte records either way.
   RecordEncoding records = RecordEncoding::DeviceDefault;
+  // The passes' build; one the device lacks a feature for is refused by name. Basic stores plain
+  // records (the packed decoder is a subgroup scan).
+  SparseKernels kernels = SparseKernels::DeviceDefault;
   // A skinned mesh's joint influences, for the constructor that uploads its own GpuMesh (the
   // other takes the GpuMesh's). The finalize pass skins each instance whose joint matrices were
   // set (setJointMatrices) after the morph, as glTF orders it: position, normal and tangent. The
@@ -99,10 +114,15 @@ struct EvaluatorMemory {
   bool packed = false;             // the records are packed batches (EvaluatorOptions::records)
   VkDeviceSize denseBytes = 0;     // the dense rows' share of deltaBytes
   VkDeviceSize sparseBytes = 0;    // the sparse records' (the rest is the segments' tails)
+  SparseKernels kernels = SparseKernels::Int64;  // the build that runs (never DeviceDefault)
 };
 
-// What the evaluator's shaders need enabled on the device (checked by both constructors).
+// What the evaluator's shaders need enabled on the device (checked by both constructors): the
+// least, that of SparseKernels::Basic; each build's own through the second.
 DeviceFeatures evaluatorFeatures();
+DeviceFeatures evaluatorFeatures(SparseKernels kernels);
+// The build DeviceDefault picks on `device` (the fastest whose features it has).
+SparseKernels defaultSparseKernels(const GpuDevice& device);
 
 class MorphInstance;
 
@@ -173,7 +193,8 @@ class MorphInstance {
   void record(VkCommandBuffer cmd, const RecordOptions& options = {}) const;
 
   VkBuffer outputVertexBuffer() const;  // MorphVertex[vertexCount], after a finalizing record()
-  // uint64[stride * vertexCount]: packed position, normal (and, for meshes with tangents, tangent) sums
+  // stride * vertexCount sums (position, normal and, for meshes with tangents, tangent): a uint64
+  // each (three 21-bit fields), or three uint32 each in the 32-bit builds (memory().kernels)
   VkBuffer accumulatorBuffer() const;
   std::uint32_t accumulatorStride() const;  // 2, or 3 for meshes with tangents
   // vec4[vertexCount]: morphed tangent (xyz renormalized, w kept); VK_NULL_HANDLE without tangents
