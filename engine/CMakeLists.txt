@@ -18,6 +18,7 @@ add_library(sparsemorph_core
   src/methods/none/none_method.cpp
   src/methods/sparse/batch_rule.cpp
   src/methods/sparse/morph_batch.cpp
+  src/methods/sparse/morph_batch_readback.cpp
   src/methods/sparse/morph_evaluator.cpp
   src/methods/sparse/morph_interface_checks.cpp
   src/methods/sparse/sparse_method.cpp

@@ -215,6 +215,33 @@ std::string describePose(const Args& args) {
   return out.str();
 }
 
+// The method `default` stands for with this device and asset, named once for every render and
+// the export alike; said on stderr where a candidate before it was refused.
+std::string defaultMethod(const sparsemorph::Context& context, const sparsemorph::MorphAsset& asset,
+                          const sparsemorph::SceneOptions& scene) {
+  const sparsemorph::PosedScene probe(context.device(), asset, scene);
+  for (const std::string& why : probe.refusedMethods()) std::fprintf(stderr, "morphrender: refused: %s\n", why.c_str());
+  if (!probe.refusedMethods().empty()) {
+    std::fprintf(stderr, "morphrender: drawing with %s, the first method this device takes\n", probe.method().c_str());
+  }
+  return probe.method();
+}
+
+// --info: which build of the sparse passes this device runs (docs/format.md, "Three builds").
+void printSparseBuild(const sparsemorph::ContextOptions& options) {
+  using namespace sparsemorph;
+  try {
+    const Context probe(options);
+    const SparseKernels k = defaultSparseKernels(probe.device());
+    std::printf("sparse on '%s': its %s build%s\n", probe.deviceName().c_str(), sparseKernelsName(k),
+                k == SparseKernels::Int64   ? " (64-bit atomics)"
+                : k == SparseKernels::Int32 ? " (32-bit atomics: no shaderInt64 or 64-bit atomics)"
+                                            : " (32-bit atomics, no subgroup arithmetic, plain records)");
+  } catch (const Error& e) {
+    std::printf("sparse: no device to name a build for (%s)\n", e.what());
+  }
+}
+
 // Skinned primitives are written skinned, in world space (glTF ignores a skinned mesh's node
 // transform); the others mesh-local, as they are stored.
 void exportObj(const sparsemorph::Context& context, const sparsemorph::MorphAsset& asset,
@@ -242,18 +269,7 @@ int run(const Args& args) {
   const MorphAsset& asset = loaded;
   for (const std::string& warning : asset.warnings) std::fprintf(stderr, "morphrender: warning: %s\n", warning.c_str());
   if (args.info) std::fputs(describeAsset(asset).c_str(), stdout);
-  if (args.info) {  // which build of the sparse passes this device runs (docs/format.md, "Three builds")
-    try {
-      const Context probe(args.context);
-      const SparseKernels k = defaultSparseKernels(probe.device());
-      std::printf("sparse on '%s': its %s build%s\n", probe.deviceName().c_str(), sparseKernelsName(k),
-                  k == SparseKernels::Int64   ? " (64-bit atomics)"
-                  : k == SparseKernels::Int32 ? " (32-bit atomics: no shaderInt64 or 64-bit atomics)"
-                                              : " (32-bit atomics, no subgroup arithmetic, plain records)");
-    } catch (const Error& e) {
-      std::printf("sparse: no device to name a build for (%s)\n", e.what());
-    }
-  }
+  if (args.info) printSparseBuild(args.context);
   if (args.exportObj.empty() && !renders(args)) return 0;
   const auto weights = resolveMeshWeights(asset, args.pose);
   Context context(args.context);
@@ -266,14 +282,7 @@ int run(const Args& args) {
                  calibrated ? "; calibrated now and cached" : "");
     scene.method = choice.method;
   }
-  if (scene.method == kDefaultMethod) {  // named once, for every render and the export alike
-    const PosedScene probe(context.device(), asset, scene);
-    for (const std::string& why : probe.refusedMethods()) std::fprintf(stderr, "morphrender: refused: %s\n", why.c_str());
-    if (!probe.refusedMethods().empty()) {
-      std::fprintf(stderr, "morphrender: drawing with %s, the first method this device takes\n", probe.method().c_str());
-    }
-    scene.method = probe.method();
-  }
+  if (scene.method == kDefaultMethod) scene.method = defaultMethod(context, asset, scene);
   if (!args.exportObj.empty()) exportObj(context, asset, weights, args.pose, args.exportObj, scene.method);
   int status = 0;
   if (renders(args)) {

@@ -31,17 +31,10 @@ def test_render_equals_morphrender_bytes(case, device, tmp_path):
         asset_args, kwargs, args = [SAMPLES / "CesiumMan/glTF-Binary/CesiumMan.glb"], {"time": 0.5}, ["--time", "0.5"]
     targets = [str(asset_args[2])] if len(asset_args) > 1 else None
     asset = sparsemorph.load(str(asset_args[0]), targets)
-    method = "sparse"
-    try:
-        image = sparsemorph.Renderer(device, width=96, height=80, method=method).render(asset, camera=(30, 10), **kwargs).image
-    except Exception as e:  # under a device profile without sparse's features: refused by name
-        if "the method 'sparse' needs" not in str(e) or "(the device does not support it)" not in str(e):
-            raise
-        method = "cpu"
-        image = sparsemorph.Renderer(device, width=96, height=80, method=method).render(asset, camera=(30, 10), **kwargs).image
+    # Both with the default method: the first exact one the device (or its profile) takes.
+    image = sparsemorph.Renderer(device, width=96, height=80).render(asset, camera=(30, 10), **kwargs).image
     assert image.shape == (80, 96, 4) and image.dtype == np.uint8
-    expected = rendered_by_morphrender(tmp_path, asset_args, *args, "--size", "96x80", "--camera", "30,10",
-                                       "--method", method)
+    expected = rendered_by_morphrender(tmp_path, asset_args, *args, "--size", "96x80", "--camera", "30,10")
     assert np.array_equal(image, expected), f"{np.count_nonzero(image != expected)} bytes differ"
 
 
@@ -281,7 +274,7 @@ def test_device_and_renderer_close_with_with_and_say_so_after(tmp_path):
     assert repr(head).startswith("<sparsemorph.Asset '") and "52 targets" in repr(head)
     with sparsemorph.Device() as device, sparsemorph.Renderer(device, 32, 24) as renderer:
         assert renderer.render(head).image.shape == (24, 32, 4)
-        assert "32x24 sparse" in repr(renderer) and repr(device).startswith("<sparsemorph.Device '")
+        assert "32x24 default" in repr(renderer) and repr(device).startswith("<sparsemorph.Device '")
     assert renderer.closed and device.closed and repr(renderer) == "<sparsemorph.Renderer (closed)>"
     with pytest.raises(RuntimeError, match="this Renderer was closed"):
         renderer.render(head)

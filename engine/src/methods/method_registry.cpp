@@ -9,6 +9,7 @@
 
 #include "sparsemorph/error.h"
 #include "sparsemorph/methods/cost_model.h"
+#include "sparsemorph/vulkan/device_info.h"
 #include "util/text_format.h"
 
 namespace sparsemorph {
@@ -169,7 +170,10 @@ std::string resolveMorphMethod(std::string_view spec, std::span<const MethodSetu
   // turned off) may price one the device lacks features for.
   CostModel usable = *model;
   for (const MethodInfo& m : morphMethods()) {
-    if (!missingFeatures(setups[0].gpu.device(), m.needs).empty()) usable.methods.erase(std::string(m.name));
+    const std::uint32_t stage = describeDevice(setups[0].gpu.device()).properties.limits.maxPerStageDescriptorStorageBuffers;
+    if (!missingFeatures(setups[0].gpu.device(), m.needs).empty() || m.storageBuffersPerStage > stage) {
+      usable.methods.erase(std::string(m.name));
+    }
   }
   return chooseMethod(usable, loads, setups[0].options.settings).method;
 }

@@ -262,6 +262,9 @@ struct MethodInfo {
   std::vector<std::unique_ptr<MeshMorph>> (*createGroup)(std::span<const MethodSetup> setups) = nullptr;
   // What the device must have enabled (beside what the renderer needs), checked before create.
   DeviceFeatures needs = {};
+  // Storage buffers one of its stages binds: a device whose maxPerStageDescriptorStorageBuffers
+  // is lower refuses it when it is made, and auto and default never pick it there.
+  std::uint32_t storageBuffersPerStage = 0;
   MethodCostTraits cost = {};  // for auto
   // The settings it takes (MethodOptions::settings), checked before create: any other is an Error.
   std::span<const MethodSetting> settings = {};

@@ -96,7 +96,7 @@ void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
                   where + ": the sparse evaluator's " + sparseKernelsName(kernels) + " build");
   if (limits.maxPerStageDescriptorStorageBuffers < kStorageBindings ||
       limits.maxDescriptorSetStorageBuffers < kStorageBindings) {
-    throw Error(where + ": the evaluator binds " + std::to_string(kStorageBindings) +
+    throw Error(where + ": the sparse evaluator binds " + std::to_string(kStorageBindings) +
                 " storage buffers, the device allows " + std::to_string(limits.maxPerStageDescriptorStorageBuffers) +
                 " per stage");
   }

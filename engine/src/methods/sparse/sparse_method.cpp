@@ -278,6 +278,7 @@ MethodInfo sparseMethod() {
           .create = createSparse,
           .createGroup = createSparseGroup,
           .needs = evaluatorFeatures(),
+          .storageBuffersPerStage = SM_BINDING_COUNT - 2 + SM_MAX_SEGMENTS,  // kEvaluatorStorageBindings
           .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}, .idleIsFree = true},
           .settings = kSettings};
 }
