@@ -39,6 +39,9 @@ sparsemorph_embed_shaders(
     copy_probe.comp
     methods/sparse_vertex/mesh_sparse_vertex.vert
     methods/sparse_vertex/sparse_vertex_pose.comp
+    # records past one texel view, read from a storage buffer
+    methods/sparse_vertex/mesh_sparse_vertex.vert@SM_SV_STORAGE_RECORDS=storage
+    methods/sparse_vertex/sparse_vertex_pose.comp@SM_SV_STORAGE_RECORDS=storage
     ${dense_attribute_variants})
 
 # One header listing the dense-attribute modules by slot count, for the method.

@@ -23,14 +23,14 @@ using vec4 = glm::vec4;
 
 // Descriptor bindings of the method's set (set 1 of the renderer's pipeline; set 0 of the pose pass).
 #define SM_SV_BINDING_VERTICES 0  // usamplerBuffer R32G32B32A32_UINT: per vertex [offset, mask words...], whole texels
-#define SM_SV_BINDING_RECORDS 1   // usamplerBuffer R32G32B32A32_UINT: a record a texel (two with tangents)
+#define SM_SV_BINDING_RECORDS 1   // usamplerBuffer R32G32B32A32_UINT: a record a texel (two with tangents);
+                                  // past maxTexelBufferElements a storage buffer (SM_SV_STORAGE_RECORDS builds)
 #define SM_SV_BINDING_ACTIVE 2    // usamplerBuffer R32_UINT: the frame's active mask words past SM_SV_UNIFORM_WORDS
 #define SM_SV_BINDING_SCALES 3    // samplerBuffer R32G32B32A32_SFLOAT: per target weight x (position, normal, tangent) step
 #define SM_SV_BINDING_PARAMS 4    // uniform SparseVertexParams
 #define SM_SV_BINDING_WEIGHTS 5   // samplerBuffer R32_SFLOAT: the weights as written (mapped weights)
 #define SM_SV_BINDING_STEPS 6     // samplerBuffer R32G32B32A32_SFLOAT: per target (position, normal, tangent) step
-#define SM_SV_BINDING_RECORD_STORAGE 7  // readonly buffer uvec4[]: the same records, read past a view's limit
-#define SM_SV_BINDING_COUNT 8
+#define SM_SV_BINDING_COUNT 7
 
 // The pose pass (sparse_vertex_pose.comp): its own set, after the method's.
 #define SM_SV_POSE_BINDING_BASE 0          // MorphVertex[]: the base
@@ -61,9 +61,7 @@ using vec4 = glm::vec4;
 // No sparse target is active (host weights): the mask gather is compiled out, as the dense loop
 // is without dense entries.
 #define SM_SV_VARIANT_NO_SPARSE 32
-// The records are more texels than the device's maxTexelBufferElements: read from the storage
-// buffer at SM_SV_BINDING_RECORD_STORAGE instead of the view.
-#define SM_SV_VARIANT_STORAGE_RECORDS 64
+
 // Specialization constant: the dense loop's length where it is fixed, 0 where it runs to
 // denseCount. Fixed, the driver unrolls it and reads each entry from a constant offset of the
 // parameter block: on lavapipe (AMD EPYC, the scan preset, 8 dense rows) 0.95 ms a frame against

@@ -4,7 +4,15 @@
 #include "sparse_vertex_interface.h"
 
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_VERTICES) uniform usamplerBuffer svVertices;
+#ifdef SM_SV_STORAGE_RECORDS
+// Records past maxTexelBufferElements (65,536 on SwiftShader and in the spec's minimum): the same
+// binding as a storage buffer (this module's own build, shaders/CMakeLists.txt).
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_RECORDS, std430) readonly buffer SvRecords { uvec4 svRecordTexels[]; };
+uvec4 sm_sv_record_texel(uint i) { return svRecordTexels[i]; }
+#else
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_RECORDS) uniform usamplerBuffer svRecords;
+uvec4 sm_sv_record_texel(uint i) { return texelFetch(svRecords, int(i)); }
+#endif
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_ACTIVE) uniform usamplerBuffer svActive;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_SCALES) uniform samplerBuffer svScales;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_PARAMS, std140) uniform SvParams { SparseVertexParams svParams; };
@@ -24,15 +32,7 @@ const bool SM_SV_IS_WIDE = (SM_SV_VARIANT & SM_SV_VARIANT_WIDE) != 0;
 const bool SM_SV_IS_PAIRS = (SM_SV_VARIANT & SM_SV_VARIANT_PAIRS) != 0;
 const bool SM_SV_IS_DENSE = (SM_SV_VARIANT & SM_SV_VARIANT_DENSE) != 0;
 const bool SM_SV_IS_NO_SPARSE = (SM_SV_VARIANT & SM_SV_VARIANT_NO_SPARSE) != 0;
-const bool SM_SV_IS_STORAGE_RECORDS = (SM_SV_VARIANT & SM_SV_VARIANT_STORAGE_RECORDS) != 0;
-layout(set = SM_SV_SET, binding = SM_SV_BINDING_RECORD_STORAGE, std430) readonly buffer SvRecordStorage {
-  uvec4 svRecordWords[];
-};
 
-// Texel `i` of the records, from the view or, past its limit, the storage buffer.
-uvec4 sm_sv_record_texel(uint i) {
-  return SM_SV_IS_STORAGE_RECORDS ? svRecordWords[i] : texelFetch(svRecords, int(i));
-}
 layout(constant_id = SM_SV_SPEC_DENSE_LENGTH) const uint SM_SV_DENSE_LENGTH = 0u;
 
 // Target t's weight times its steps (a weight that adds nothing: zero).

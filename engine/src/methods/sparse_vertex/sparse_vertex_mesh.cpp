@@ -8,6 +8,7 @@
 #include "vulkan/vk_check.h"
 
 #include "sparse_vertex_pose.comp.spv.h"
+#include "sparse_vertex_pose.comp.storage.spv.h"
 
 namespace sparsemorph::sparse_vertex {
 namespace {
@@ -27,9 +28,9 @@ void createPipelines(SparseVertexMesh& m) {
   const VkDevice device = m.base.device().device;
   VkDescriptorSetLayoutBinding bindings[SM_SV_BINDING_COUNT];
   for (std::uint32_t b = 0; b < SM_SV_BINDING_COUNT; ++b) {
-    const VkDescriptorType type = b == SM_SV_BINDING_PARAMS           ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
-                                  : b == SM_SV_BINDING_RECORD_STORAGE ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-                                                                      : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    const VkDescriptorType type = b == SM_SV_BINDING_PARAMS                        ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+                                  : b == SM_SV_BINDING_RECORDS && m.storageRecords ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                                                                   : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     bindings[b] = {b, type, 1, kStages, nullptr};
   }
   m.setLayout = vk::createDescriptorSetLayout(device, bindings);
@@ -51,7 +52,10 @@ void createPipelines(SparseVertexMesh& m) {
     const std::int32_t values[2] = {constants[0].second, constants[1].second};
     const VkSpecializationMapEntry entries[2] = {{constants[0].first, 0, 4}, {constants[1].first, 4, 4}};
     const VkSpecializationInfo spec{2, entries, sizeof values, values};
-    m.pose[mapped] = vk::createComputePipeline(m.base.device(), m.posePipelineLayout.get(), k_sparse_vertex_pose_comp_spv, &spec);
+    const std::span<const std::uint32_t> module = m.storageRecords
+                                                      ? std::span<const std::uint32_t>(k_sparse_vertex_pose_comp_storage_spv)
+                                                      : std::span<const std::uint32_t>(k_sparse_vertex_pose_comp_spv);
+    m.pose[mapped] = vk::createComputePipeline(m.base.device(), m.posePipelineLayout.get(), module, &spec);
   }
 }
 
@@ -80,8 +84,7 @@ void splitTriangles(SparseVertexMesh& m, const MorphMesh& mesh, const std::vecto
 std::vector<std::pair<std::uint32_t, std::int32_t>> specializationOf(const SparseVertexMesh& m, const Variant& v) {
   const int bits = (v.mapped ? SM_SV_VARIANT_MAPPED : 0) | (m.recordTexels > 1 ? SM_SV_VARIANT_TANGENTS : 0) |
                    (m.maskWords > 3 ? SM_SV_VARIANT_WIDE : 0) | (v.pairs && m.maskWords <= 3 ? SM_SV_VARIANT_PAIRS : 0) |
-                   (v.dense ? SM_SV_VARIANT_DENSE : 0) | (v.noSparse ? SM_SV_VARIANT_NO_SPARSE : 0) |
-                   (m.storageRecords ? SM_SV_VARIANT_STORAGE_RECORDS : 0);
+                   (v.dense ? SM_SV_VARIANT_DENSE : 0) | (v.noSparse ? SM_SV_VARIANT_NO_SPARSE : 0);
   return {{SM_SV_SPEC_VARIANT, bits}, {SM_SV_SPEC_DENSE_LENGTH, std::int32_t(v.dense ? v.denseLength : 0)}};
 }
 
@@ -109,6 +112,13 @@ std::shared_ptr<SparseVertexMesh> buildSparseVertexMesh(const MethodSetup& s, do
   const VkPhysicalDeviceLimits& limits = describeDevice(s.gpu.device()).properties.limits;
   const std::uint64_t recordBytes = (e.sparseRecords + e.denseEntries) * m->recordTexels * 16;
   m->storageRecords = recordBytes / 16 > limits.maxTexelBufferElements;
+  // Then the pose pass binds its four storage buffers and the records.
+  if (m->storageRecords && limits.maxPerStageDescriptorStorageBuffers < SM_SV_POSE_BINDING_COUNT + 1) {
+    throw Error(m->name + ": the sparse-vertex records need " + std::to_string(recordBytes / 16) +
+                " texels, past the device's maxTexelBufferElements (" + std::to_string(limits.maxTexelBufferElements) +
+                "), and a storage binding then, beside the pose pass's " + std::to_string(SM_SV_POSE_BINDING_COUNT) +
+                "; the device allows " + std::to_string(limits.maxPerStageDescriptorStorageBuffers) + " a stage");
+  }
   if (recordBytes > limits.maxStorageBufferRange) {
     throw Error(m->name + ": the sparse-vertex records and dense rows need " + std::to_string(recordBytes) +
                 " bytes in one binding; the device's maxStorageBufferRange is " +
@@ -147,9 +157,7 @@ std::shared_ptr<SparseVertexMesh> buildSparseVertexMesh(const MethodSetup& s, do
                                 m->name + " sparse-vertex steps");
   m->stepBuffer.upload(std::as_bytes(std::span(steps)));
   m->tableView = vk::createBufferView(device, m->table, VK_FORMAT_R32G32B32A32_UINT);
-  // Past the limit the view covers its first texels only (bound, not read: SM_SV_VARIANT_STORAGE_RECORDS).
-  m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT,
-                                       std::min<VkDeviceSize>(m->recordBuffer.size(), VkDeviceSize(limits.maxTexelBufferElements) * 16));
+  if (!m->storageRecords) m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT);
   m->stepView = vk::createBufferView(device, m->stepBuffer, VK_FORMAT_R32G32B32A32_SFLOAT);
   splitTriangles(*m, mesh, e.moves);
   createPipelines(*m);

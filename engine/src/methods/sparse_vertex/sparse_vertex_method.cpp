@@ -23,6 +23,7 @@
 #include "vulkan/vk_objects.h"
 
 #include "mesh_sparse_vertex.vert.spv.h"
+#include "mesh_sparse_vertex.vert.storage.spv.h"
 
 namespace sparsemorph {
 namespace {
@@ -80,7 +81,8 @@ class SparseVertexMorph final : public MeshMorph {
     scalesView_ = vk::createBufferView(device, scales_, VK_FORMAT_R32G32B32A32_SFLOAT);
     weightsView_ = vk::createBufferView(device, weights_, VK_FORMAT_R32_SFLOAT);
     writeSet();
-    program_ = {.spirv = k_mesh_sparse_vertex_vert_spv, .setLayout = mesh_->setLayout.get(), .set = set_.set,
+    program_ = {.spirv = mesh_->storageRecords ? std::span<const std::uint32_t>(k_mesh_sparse_vertex_vert_storage_spv)
+                                               : std::span<const std::uint32_t>(k_mesh_sparse_vertex_vert_spv), .setLayout = mesh_->setLayout.get(), .set = set_.set,
                 .specialization = specializationOf(*mesh_, {}), .vertexData = mesh_->vertexData};
     if (!fused_) createPose();
   }
@@ -263,7 +265,8 @@ class SparseVertexMorph final : public MeshMorph {
     const GpuDevice& device = mesh_->base.device();
     const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, SM_SV_BINDING_COUNT - 2},
                                            {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
-                                           {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
+                                           {mesh_->storageRecords ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                                                  : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1}};
     set_ = vk::allocateSingleSet(device.device, mesh_->setLayout.get(), sizes);
     const VkBufferView table = mesh_->tableView.get(), records = mesh_->recordView.get();
     const VkBufferView active = activeView_.get(), scales = scalesView_.get();
@@ -271,15 +274,17 @@ class SparseVertexMorph final : public MeshMorph {
     const VkDescriptorBufferInfo params{params_.get(), 0, VK_WHOLE_SIZE};
     const VkDescriptorBufferInfo recordStorage{mesh_->recordBuffer.get(), 0, VK_WHOLE_SIZE};
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    const vk::DescriptorWrite recordWrite =
+        mesh_->storageRecords ? vk::DescriptorWrite{SM_SV_BINDING_RECORDS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&recordStorage, 1}}
+                              : vk::DescriptorWrite{SM_SV_BINDING_RECORDS, texel, {}, nullptr, {&records, 1}};
     const vk::DescriptorWrite writes[SM_SV_BINDING_COUNT] = {
         {SM_SV_BINDING_VERTICES, texel, {}, nullptr, {&table, 1}},
-        {SM_SV_BINDING_RECORDS, texel, {}, nullptr, {&records, 1}},
+        recordWrite,
         {SM_SV_BINDING_ACTIVE, texel, {}, nullptr, {&active, 1}},
         {SM_SV_BINDING_SCALES, texel, {}, nullptr, {&scales, 1}},
         {SM_SV_BINDING_PARAMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&params, 1}},
         {SM_SV_BINDING_WEIGHTS, texel, {}, nullptr, {&weights, 1}},
-        {SM_SV_BINDING_STEPS, texel, {}, nullptr, {&steps, 1}},
-        {SM_SV_BINDING_RECORD_STORAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&recordStorage, 1}}};
+        {SM_SV_BINDING_STEPS, texel, {}, nullptr, {&steps, 1}}};
     vk::writeDescriptors(device, set_.set, writes);
   }
 
