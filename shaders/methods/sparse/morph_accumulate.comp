@@ -110,13 +110,18 @@ void addPackedRecord(WorkRange range, ActiveTarget entry, uvec4 r) {
 
 // Packed sparse records (no tangents: a mesh with tangents keeps 32-byte records). The
 // workgroup's four batches go to its subgroups in turn, each decoding one batch at a time.
+// Every invocation of the workgroup runs every round and reaches each subgroup scan (a loop the
+// same for the whole workgroup, no break): core Vulkan defines subgroup operations in
+// workgroup-uniform control flow only (without VK_KHR_shader_subgroup_uniform_control_flow). A
+// subgroup past the target's batches decodes its first one as zero entries.
 void accumulatePackedSparse(WorkRange range, ActiveTarget entry, uint local) {
   const uint firstBatch = (local - entry.firstWorkgroup) * SM_DELTAS_PER_THREAD;
-  for (uint k = gl_SubgroupID; k < SM_DELTAS_PER_THREAD; k += gl_NumSubgroups) {
+  for (uint round = 0u; round < SM_DELTAS_PER_THREAD; round += gl_NumSubgroups) {
+    const uint k = round + gl_SubgroupID;
     const uint jb = (firstBatch + k) * SM_PACKED_BATCH;
-    if (jb >= entry.deltaCount) break;  // the same for the whole subgroup
-    const PackedBatch h = packedBatch(entry.segment, entry.firstDelta, firstBatch + k,
-                                      min(uint(SM_PACKED_BATCH), entry.deltaCount - jb));
+    const bool live = k < SM_DELTAS_PER_THREAD && jb < entry.deltaCount;
+    const PackedBatch h = packedBatch(entry.segment, entry.firstDelta, live ? firstBatch + k : firstBatch,
+                                      live ? min(uint(SM_PACKED_BATCH), entry.deltaCount - jb) : 0u);
     uvec4 sum = packedRunStart(h, entry.segment);
     // The run's kept entries (a loop of constant length, unrolled: gRunSteps stays in registers),
     // then any past kRun.
@@ -133,10 +138,13 @@ void accumulatePackedSparse(WorkRange range, ActiveTarget entry, uint local) {
 
 // Packed dense rows: as accumulateDense, a subgroup summing every active row over one batch of
 // vertices (rows and the span start at multiples of SM_PACKED_BATCH), each invocation over its
-// run, in registers; then one atomic per vertex and word.
+// run, in registers; then one atomic per vertex and word. Workgroup-uniform as above: a row that
+// does not hold the subgroup's batch is decoded as zero entries of its first batch.
 void accumulatePackedDense(WorkRange range, uint local) {
   const uint base = range.activeBase + range.activeCount;
-  for (uint k = gl_SubgroupID; k < SM_DELTAS_PER_THREAD; k += gl_NumSubgroups) {
+  for (uint round = 0u; round < SM_DELTAS_PER_THREAD; round += gl_NumSubgroups) {
+    const uint k = round + gl_SubgroupID;
+    const bool liveBatch = k < SM_DELTAS_PER_THREAD;
     const uint vertex0 = range.denseFirstVertex + local * SM_DELTAS_PER_WORKGROUP + k * SM_PACKED_BATCH;
     // In chunks of kRun entries of the run: one, unless the subgroup runs fewer invocations than
     // the device states.
@@ -149,9 +157,9 @@ void accumulatePackedDense(WorkRange range, uint local) {
       for (uint i = 0u; i < range.denseCount; ++i) {
         const ActiveTarget e = subgroupEntry(base + i);
         const uint jb = vertex0 - e.firstWorkgroup;  // wraps below the row; a multiple of the batch
-        if (jb >= e.deltaCount) continue;              // the same for the whole subgroup
-        const PackedBatch h = packedBatch(e.segment, e.firstDelta, jb / SM_PACKED_BATCH,
-                                          min(uint(SM_PACKED_BATCH), e.deltaCount - jb));
+        const bool live = liveBatch && jb < e.deltaCount;
+        const PackedBatch h = packedBatch(e.segment, e.firstDelta, live ? jb / SM_PACKED_BATCH : 0u,
+                                          live ? min(uint(SM_PACKED_BATCH), e.deltaCount - jb) : 0u);
         uvec4 sum = packedRunStart(h, e.segment);
         for (uint c = 0u; c < chunk; ++c) sum += packedSteps(h, e.segment, gRunFirst + c);
         for (uint j = 0u; j < kRun; ++j) {
@@ -164,7 +172,7 @@ void accumulatePackedDense(WorkRange range, uint local) {
         }
       }
       for (uint j = 0u; j < kRun; ++j) {
-        if (chunk + j >= gRunLength) continue;
+        if (!liveBatch || chunk + j >= gRunLength) continue;
         const uint slot = range.accumBase + 2u * (vertex0 + gRunFirst + chunk + j);
         accumAdd(slot, p[j]);
         accumAdd(slot + 1u, nrm[j]);

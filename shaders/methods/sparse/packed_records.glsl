@@ -4,7 +4,8 @@
 // subgroup scan of the runs' sums places each run, and the invocation walks its run adding the
 // differences. (A workgroup scan, with a barrier a batch, measured 2-9x the pass's time on
 // lavapipe, which runs a shader with barriers as coroutines that keep their arrays in memory.)
-// The functions with subgroup operations must be called by every invocation of the subgroup.
+// The functions with subgroup operations must be called by every invocation of the workgroup
+// (workgroup-uniform control flow: what core Vulkan defines them in; morph_accumulate.comp).
 // Include after loadRecord().
 #ifndef SPARSEMORPH_PACKED_RECORDS_GLSL
 #define SPARSEMORPH_PACKED_RECORDS_GLSL

@@ -232,13 +232,15 @@ void MorphEvaluator::Shared::createPipelines() {
 }
 
 vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
-  // One subgroup wide (morph_compact.comp): the device's subgroup size, within the shader's bounds.
-  // The basic build's shared-memory tree wants a power of two: 64, within the spec's minimum
+  // One subgroup wide (morph_compact.comp): the device's subgroup size, within the shader's bounds,
+  // and at least 8: a 4-wide device (SwiftShader) runs two subgroups, combined through shared
+  // memory (the path a GPU that splits the workgroup takes; the SwiftShader tests run it). The
+  // basic build's shared-memory tree wants a power of two: 64, within the spec's minimum
   // maxComputeWorkGroupInvocations (128).
   const std::uint32_t width =
       kernels == SparseKernels::Basic
           ? 64u
-          : std::clamp<std::uint32_t>(subgroupProperties(device.physicalDevice).subgroupSize, 4, SM_COMPACT_MAX_WG_SIZE);
+          : std::clamp<std::uint32_t>(describeDevice(device).subgroup.subgroupSize, 8, SM_COMPACT_MAX_WG_SIZE);
   const std::uint32_t values[2] = {width, denseRows ? 1u : 0u};
   const VkSpecializationMapEntry entries[2] = {{SM_SPEC_COMPACT_WG_SIZE, 0, 4}, {SM_SPEC_DENSE_ROWS, 4, 4}};
   const VkSpecializationInfo spec{2, entries, sizeof values, values};
