@@ -99,6 +99,23 @@ TEST(DeviceFeatures, WithoutDynamicRenderingTheRendererIsRefusedBeforeAnyPipelin
   expectNoValidationMessages(context);
 }
 
+// The sparse passes ask for the subgroup size their scans and the packed decoder's runs are
+// specialized for, in whole subgroups, where the device lets them (Vulkan 1.3 requires it).
+TEST(DeviceFeatures, TheSparsePassesAskForTheStatedSubgroupSize) {
+  const Context context;
+  const GpuDevice& device = context.device();
+  if (!supportedFeatures(device.physicalDevice).subgroupSizeControl) GTEST_SKIP() << "no subgroupSizeControl";
+  const std::uint32_t stated = describeDevice(device).subgroup.subgroupSize;
+  const ComputeSubgroupSize whole = computeSubgroupSize(device, 64);
+  EXPECT_EQ(whole.required, stated);
+  EXPECT_EQ(whole.full, supportedFeatures(device.physicalDevice).computeFullSubgroups);
+  EXPECT_FALSE(computeSubgroupSize(device, stated + 1).full) << "a workgroup that is no multiple of it";
+  GpuDevice without = device;
+  without.enabled = libraryFeatures();
+  without.enabled->subgroupSizeControl = false;
+  EXPECT_EQ(computeSubgroupSize(without, 64).required, 0u) << "not enabled: the driver's choice";
+}
+
 TEST(DeviceFeatures, AFeatureTheDeviceLacksIsRefusedWhenAsked) {
   const Context context;
   GpuDevice device = context.device();

@@ -149,12 +149,18 @@ std::vector<Profile> profiles() {
                            .shaderBufferInt64Atomics = true,
                            .subgroupArithmetic = true,
                            .dynamicRendering = true,
-                           .fillModeNonSolid = true};
+                           .fillModeNonSolid = true,
+                           .subgroupSizeControl = true,
+                           .computeFullSubgroups = true};
   DeviceFeatures noInt64Atomics = all;
   noInt64Atomics.shaderBufferInt64Atomics = false;
   // What the spec makes required in Vulkan 1.3: dynamicRendering and dynamic indexing of storage
   // buffer arrays; no 64-bit integers, no subgroup arithmetic, no wireframe.
-  const DeviceFeatures required{.storageBufferArrayDynamicIndexing = true, .dynamicRendering = true};
+  // subgroupSizeControl and computeFullSubgroups are required in 1.3 too.
+  const DeviceFeatures required{.storageBufferArrayDynamicIndexing = true,
+                                .dynamicRendering = true,
+                                .subgroupSizeControl = true,
+                                .computeFullSubgroups = true};
   DeviceFeatures mobile = required;
   mobile.subgroupArithmetic = true;
   // A discrete GPU without resizable BAR (vendor heap order: device, system, then the BAR window).
@@ -221,11 +227,13 @@ void present(DeviceInfo& out, const Profile& p) {
   out.maxMemoryAllocationSize = std::min(out.maxMemoryAllocationSize, p.maxAllocation);
   for (bool DeviceFeatures::*f : {&DeviceFeatures::shaderInt64, &DeviceFeatures::storageBufferArrayDynamicIndexing,
                                   &DeviceFeatures::shaderBufferInt64Atomics, &DeviceFeatures::subgroupArithmetic,
-                                  &DeviceFeatures::dynamicRendering, &DeviceFeatures::fillModeNonSolid}) {
+                                  &DeviceFeatures::dynamicRendering, &DeviceFeatures::fillModeNonSolid,
+                                  &DeviceFeatures::subgroupSizeControl, &DeviceFeatures::computeFullSubgroups}) {
     out.supported.*f = out.supported.*f && p.features.*f;
   }
-  // The size the profile's device reports; shaders still run as wide as the real device does
-  // (the compact pass sizes itself from the physical device, not from this).
+  // The size the profile's device reports; shaders still run as wide as the real device does (the
+  // sparse passes specialize for this size, ask for it only where the real device runs it, and
+  // decode in chunks where a subgroup is narrower: computeSubgroupSize()).
   out.subgroup.subgroupSize = p.subgroupSize;
   out.subgroup.supportedOperations &= p.subgroupOps;
   out.properties.deviceType = p.type;

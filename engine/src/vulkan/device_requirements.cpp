@@ -20,6 +20,8 @@ constexpr FeatureField kFields[] = {
     {&DeviceFeatures::subgroupArithmetic, "subgroup arithmetic in compute shaders"},
     {&DeviceFeatures::dynamicRendering, "dynamicRendering"},
     {&DeviceFeatures::fillModeNonSolid, "fillModeNonSolid"},
+    {&DeviceFeatures::subgroupSizeControl, "subgroupSizeControl"},
+    {&DeviceFeatures::computeFullSubgroups, "computeFullSubgroups"},
 };
 
 bool hasSubgroupArithmetic(VkPhysicalDevice physicalDevice) {
@@ -60,6 +62,8 @@ DeviceFeatures supportedFeatures(VkPhysicalDevice physicalDevice) {
   f.shaderBufferInt64Atomics = v12.shaderBufferInt64Atomics;
   f.subgroupArithmetic = hasSubgroupArithmetic(physicalDevice);
   f.dynamicRendering = v13.dynamicRendering;
+  f.subgroupSizeControl = v13.subgroupSizeControl;
+  f.computeFullSubgroups = v13.computeFullSubgroups;
   return f;
 }
 
@@ -83,9 +87,19 @@ DeviceFeatures enabledFeatures(VkPhysicalDevice physicalDevice, const VkDeviceCr
         f.shaderBufferInt64Atomics =
             reinterpret_cast<const VkPhysicalDeviceShaderAtomicInt64Features*>(s)->shaderBufferInt64Atomics;
         break;
-      case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES:
-        f.dynamicRendering = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(s)->dynamicRendering;
+      case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES: {
+        const auto* v13 = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(s);
+        f.dynamicRendering = v13->dynamicRendering;
+        f.subgroupSizeControl = v13->subgroupSizeControl;
+        f.computeFullSubgroups = v13->computeFullSubgroups;
         break;
+      }
+      case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_FEATURES: {
+        const auto* control = reinterpret_cast<const VkPhysicalDeviceSubgroupSizeControlFeatures*>(s);
+        f.subgroupSizeControl = control->subgroupSizeControl;
+        f.computeFullSubgroups = control->computeFullSubgroups;
+        break;
+      }
       case VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES:
         f.dynamicRendering = reinterpret_cast<const VkPhysicalDeviceDynamicRenderingFeatures*>(s)->dynamicRendering;
         break;
@@ -126,7 +140,30 @@ DeviceFeatures libraryFeatures() {
           .storageBufferArrayDynamicIndexing = true,
           .shaderBufferInt64Atomics = true,
           .subgroupArithmetic = true,
-          .dynamicRendering = true};
+          .dynamicRendering = true,
+          .subgroupSizeControl = true,
+          .computeFullSubgroups = true};
+}
+
+ComputeSubgroupSize computeSubgroupSize(const GpuDevice& device, std::uint32_t workgroupSize) {
+  const DeviceFeatures on = device.enabled.value_or(supportedFeatures(device.physicalDevice));
+  VkPhysicalDeviceProperties base;
+  vkGetPhysicalDeviceProperties(device.physicalDevice, &base);
+  if (!on.subgroupSizeControl || base.apiVersion < VK_API_VERSION_1_3) return {};
+  VkPhysicalDeviceVulkan13Properties v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_PROPERTIES};
+  VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &v13};
+  vkGetPhysicalDeviceProperties2(device.physicalDevice, &props);
+  // The size stated (a profile's, under one), where the real device can run it.
+  const std::uint32_t stated = describeDevice(device).subgroup.subgroupSize;
+  if (!(v13.requiredSubgroupSizeStages & VK_SHADER_STAGE_COMPUTE_BIT) || stated < v13.minSubgroupSize ||
+      stated > v13.maxSubgroupSize) {
+    return {};
+  }
+  ComputeSubgroupSize out;
+  out.required = stated;
+  out.full = on.computeFullSubgroups && workgroupSize % stated == 0 &&
+             workgroupSize / stated <= v13.maxComputeWorkgroupSubgroups;
+  return out;
 }
 
 std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice) {

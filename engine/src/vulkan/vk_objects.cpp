@@ -39,10 +39,14 @@ PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLa
 }
 
 Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
-                               const VkSpecializationInfo* specialization) {
+                               const VkSpecializationInfo* specialization, const ComputeSubgroupSize& subgroups) {
   const ShaderModule module = createShaderModule(device.device, spirv);
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  VkPipelineShaderStageRequiredSubgroupSizeCreateInfo size{
+      VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_REQUIRED_SUBGROUP_SIZE_CREATE_INFO, nullptr, subgroups.required};
+  if (subgroups.required) info.stage.pNext = &size;
+  if (subgroups.full) info.stage.flags |= VK_PIPELINE_SHADER_STAGE_CREATE_REQUIRE_FULL_SUBGROUPS_BIT;
   info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
   info.stage.module = module.get();
   info.stage.pName = "main";

@@ -16,9 +16,11 @@ DescriptorSetLayout createDescriptorSetLayout(VkDevice device, std::span<const V
 PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLayout, const VkPushConstantRange& push);
 
 // A compute pipeline from embedded SPIR-V, through the device's pipeline cache (GpuDevice::
-// pipelineCache, where it has one); `specialization` may be null.
+// pipelineCache, where it has one); `specialization` may be null; `subgroups`: a required
+// subgroup size and full subgroups (computeSubgroupSize()), none by default.
 Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
-                               const VkSpecializationInfo* specialization = nullptr);
+                               const VkSpecializationInfo* specialization = nullptr,
+                               const ComputeSubgroupSize& subgroups = {});
 
 // A texel-buffer view of the whole of `buffer` as `format` (uniform texel buffer usage). Error when
 // the device cannot read `format` as a uniform texel buffer or the buffer holds more texels than

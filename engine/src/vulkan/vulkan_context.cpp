@@ -345,7 +345,8 @@ struct Context::Impl {
       enable.fillModeNonSolid = true;
       for (bool DeviceFeatures::*f : {&DeviceFeatures::shaderInt64, &DeviceFeatures::storageBufferArrayDynamicIndexing,
                                       &DeviceFeatures::shaderBufferInt64Atomics, &DeviceFeatures::dynamicRendering,
-                                      &DeviceFeatures::fillModeNonSolid}) {
+                                      &DeviceFeatures::fillModeNonSolid, &DeviceFeatures::subgroupSizeControl,
+                                      &DeviceFeatures::computeFullSubgroups}) {
         enable.*f = enable.*f && supported.*f;
       }
     } else {
@@ -373,6 +374,8 @@ struct Context::Impl {
 
     VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     v13.dynamicRendering = enable.dynamicRendering;
+    v13.subgroupSizeControl = enable.subgroupSizeControl;
+    v13.computeFullSubgroups = enable.computeFullSubgroups;
     VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     if (properties.apiVersion >= VK_API_VERSION_1_3) v12.pNext = &v13;
     v12.shaderBufferInt64Atomics = enable.shaderBufferInt64Atomics;

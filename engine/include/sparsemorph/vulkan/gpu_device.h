@@ -25,6 +25,11 @@ struct DeviceFeatures {
   bool subgroupArithmetic = false;                 // a property of the compute stage, nothing to enable
   bool dynamicRendering = false;                   // Vulkan 1.3: the renderer draws inside vkCmdBeginRendering
   bool fillModeNonSolid = false;                   // the renderer's wireframe overlay
+  // Vulkan 1.3 (required there): the sparse passes ask for the subgroup size they are specialized
+  // for (requiredSubgroupSize) and for full subgroups, where the device has these; else they run
+  // at whatever size the driver picks, which the packed decoder's chunks handle.
+  bool subgroupSizeControl = false;
+  bool computeFullSubgroups = false;
 };
 
 // What the library needs from a device it does not own. An engine passes its own handles; the
@@ -63,6 +68,16 @@ DeviceFeatures enabledFeatures(VkPhysicalDevice physicalDevice, const VkDeviceCr
 std::vector<std::string> missingFeatures(const GpuDevice& device, const DeviceFeatures& needs);
 // Throws Error "<who> needs <features> ... on '<device>'" when missingFeatures() is not empty.
 void requireFeatures(const GpuDevice& device, const DeviceFeatures& needs, const std::string& who);
+
+// A compute pipeline's subgroup size (VK_EXT_subgroup_size_control, core in Vulkan 1.3):
+// `required` (0: the driver's choice) the size the device states, where subgroupSizeControl is
+// enabled and the real device runs it in compute; `full` every subgroup whole, where
+// computeFullSubgroups is enabled and `workgroupSize` is a multiple of it.
+struct ComputeSubgroupSize {
+  std::uint32_t required = 0;
+  bool full = false;
+};
+ComputeSubgroupSize computeSubgroupSize(const GpuDevice& device, std::uint32_t workgroupSize);
 
 // Everything any method and the renderer use: what enableRequiredFeatures() turns on.
 DeviceFeatures libraryFeatures();

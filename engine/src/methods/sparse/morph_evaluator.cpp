@@ -38,7 +38,8 @@ constexpr std::uint32_t kStorageBindings = kEvaluatorStorageBindings;
 // one ignore it).
 vk::Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                    bool tangents, bool skinned = false, bool storageRecords = false,
-                                   bool denseRows = false, bool packed = false, std::uint32_t packedRun = 1) {
+                                   bool denseRows = false, bool packed = false, std::uint32_t packedRun = 1,
+                                   const ComputeSubgroupSize& subgroups = {}) {
   const std::uint32_t values[6] = {tangents, skinned, storageRecords, denseRows, packed, packedRun};
   constexpr std::uint32_t b = sizeof(std::uint32_t);  // a VkBool32 or a uint
   const VkSpecializationMapEntry entries[6] = {{SM_SPEC_TANGENTS, 0, b},
@@ -48,7 +49,7 @@ vk::Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout lay
                                                {SM_SPEC_PACKED_RECORDS, 4 * b, b},
                                                {SM_SPEC_PACKED_RUN, 5 * b, b}};
   const VkSpecializationInfo specialization{6, entries, sizeof values, values};
-  return vk::createComputePipeline(device, layout, spirv, &specialization);
+  return vk::createComputePipeline(device, layout, spirv, &specialization, subgroups);
 }
 
 
@@ -244,7 +245,9 @@ vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
   const std::uint32_t values[2] = {width, denseRows ? 1u : 0u};
   const VkSpecializationMapEntry entries[2] = {{SM_SPEC_COMPACT_WG_SIZE, 0, 4}, {SM_SPEC_DENSE_ROWS, 4, 4}};
   const VkSpecializationInfo spec{2, entries, sizeof values, values};
-  return vk::createComputePipeline(device, pipelineLayout.get(), compactModule(kernels), &spec);
+  // The size its scans are written for, in whole subgroups, where the device can be asked.
+  const ComputeSubgroupSize subgroups = kernels == SparseKernels::Basic ? ComputeSubgroupSize{} : computeSubgroupSize(device, width);
+  return vk::createComputePipeline(device, pipelineLayout.get(), compactModule(kernels), &spec, subgroups);
 }
 
 vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool denseRows, bool packed) const {
@@ -253,8 +256,10 @@ vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool 
   // stated decodes the rest of its runs in chunks, which the profiles' runs on lavapipe exercise).
   const std::uint32_t subgroup = std::max<std::uint32_t>(describeDevice(device).subgroup.subgroupSize, 1);
   const std::uint32_t run = std::clamp<std::uint32_t>(SM_PACKED_BATCH / subgroup, 1, 16);
+  // The packed decoder's runs are sized for the stated subgroup: ask for it (and whole subgroups)
+  // where the device can be (Intel may otherwise compile 8 or 16 wide where it states 32).
   return createComputePipeline(device, pipelineLayout.get(), accumulateModule(kernels), tangents, false,
-                               storageRecords, denseRows, packed, run);
+                               storageRecords, denseRows, packed, run, computeSubgroupSize(device, SM_ACCUMULATE_WG_SIZE));
 }
 
 // A MorphInstance is a batch of one: its state slot 0 is both the batch's dispatch and its own.
