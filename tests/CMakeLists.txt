@@ -175,7 +175,7 @@ endif()
 # matters run under each: every method matches the reference or is refused by name, the goldens,
 # batches, and Python's render. Label `profiles` (ctest -L profiles).
 set(SPARSEMORPH_PROFILE_SUITES "DeviceProfiles.*:GpuTest.ACrowd*:GpuTest.EveryMethodMatches*:GpuTest.AutoNever*:GpuTest.TheProfiles*:Workloads/*:Goldens/*:Methods/*:GpuTest.EveryBatchMember*:GpuTest.BatchRecordsInOneView*:GpuTest.BatchMembersTakeMapped*:GpuTest.MorphsMadeTogether*:GpuTest.EverySamplePrimitive*:GpuTest.DenseComputeAndCpuMatchTheReference:GpuTest.SparseVertexMatchesTheReference")
-foreach(profile vulkan-minimum nvidia-like amd-like intel-like mobile-like)
+foreach(profile vulkan-minimum nvidia-like amd-like intel-like apple-like mobile-like)
   add_test(NAME profile_${profile} COMMAND gpu_tests --gtest_filter=${SPARSEMORPH_PROFILE_SUITES})
   set_tests_properties(profile_${profile} PROPERTIES TIMEOUT 900 LABELS "gpu;profiles" ENVIRONMENT
     "${SPARSEMORPH_TEST_ENVIRONMENT};SPARSEMORPH_DEVICE=llvmpipe;SPARSEMORPH_DEVICE_PROFILE=${profile};SPARSEMORPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/profile-cache")

@@ -64,10 +64,14 @@ TEST_F(GpuTest, DenseAttributePackedLayoutDrawsWhatTheClassicOneDraws) {
     const auto none = createMorph("none", {mesh, gpu});
     for (MeshMorph* m : {classic.get(), packed.get(), none.get()}) m->setWeights(w);
     // Packed: one uvec4 attribute a bound slot; classic: two snorm16 attributes.
+    // As many as the device's vertex attributes leave slots for (14 on lavapipe, fewer elsewhere).
+    const std::uint32_t packedBound = std::min(active, packed->report().slotLimit);
+    const std::uint32_t classicBound = std::min(active, classic->report().slotLimit);
     ASSERT_EQ(packed->vertexInputs().kind, VertexInputs::Kind::Program);
-    EXPECT_EQ(packed->vertexInputs().program->attributes.size(), active);
-    EXPECT_EQ(classic->vertexInputs().program->attributes.size(), 2 * active);
-    EXPECT_EQ(packed->report().detail("bound targets"), double(active));
+    EXPECT_EQ(packed->vertexInputs().program->attributes.size(), packedBound);
+    EXPECT_EQ(classic->vertexInputs().program->attributes.size(), 2 * classicBound);
+    EXPECT_EQ(packed->report().detail("bound targets"), double(packedBound));
+    if (packedBound < active || classicBound < active) continue;  // they drop different targets
     DrawItem item{classic.get(), glm::mat4(1.0f), glm::vec4(0.8f), nullptr};
     const Image a = renderer.render(std::span<const DrawItem>(&item, 1), framing);
     item.morph = packed.get();
@@ -104,12 +108,15 @@ TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
   std::vector<float> w(20);
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = (i % 2 ? -1.0f : 1.0f) * static_cast<float>(i + 1) / 20.0f;
   dense.setWeights(w);
-  EXPECT_EQ(dense.droppedTargets(), 6u);
-  EXPECT_EQ(dense.attributeSlotLimit(), static_cast<std::uint32_t>(kDenseAttributeSlots));  // lavapipe: 32 attributes
+  // The slots the device's vertex attributes leave (lavapipe's 32: all 14 the shaders have).
+  const std::uint32_t limit = dense.attributeSlotLimit();
+  ASSERT_GT(limit, 0u);
+  EXPECT_LE(limit, static_cast<std::uint32_t>(kDenseAttributeSlots));
+  EXPECT_EQ(dense.droppedTargets(), 20u - limit);
   const auto slots = dense.attributeSlots();
-  ASSERT_EQ(slots.size(), static_cast<std::size_t>(kDenseAttributeSlots));
+  ASSERT_EQ(slots.size(), static_cast<std::size_t>(limit));
   EXPECT_EQ(slots[0].target, 19u);  // |w| = 1 first
-  EXPECT_EQ(slots.back().target, 6u);
+  EXPECT_EQ(slots.back().target, 20u - limit);
   ASSERT_NE(findMorphMethod("dense-attribute"), nullptr);
   EXPECT_EQ(findMorphMethod("dense-attribute")->name, "dense-attribute");
   EXPECT_EQ(findMorphMethod("magic"), nullptr);

@@ -55,6 +55,7 @@ void expectBuildsAgree(const MorphMesh& mesh, EvaluatorOptions options) {
 }
 
 TEST_F(GpuTest, EverySparseBuildGivesTheSameSumsOnTheHead) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const MorphMesh head = headMesh();
   {
     SCOPED_TRACE("plain records");
@@ -67,6 +68,7 @@ TEST_F(GpuTest, EverySparseBuildGivesTheSameSumsOnTheHead) {
 }
 
 TEST_F(GpuTest, EverySparseBuildGivesTheSameSumsWithTangentsAndSegments) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const MorphMesh tangents = makeProceduralMesh(
       {.vertices = 4000, .targets = 24, .density = 0.02, .densityMax = 0.6, .seed = 43, .tangents = true});
   {
@@ -82,6 +84,7 @@ TEST_F(GpuTest, EverySparseBuildGivesTheSameSumsWithTangentsAndSegments) {
 // A batch of two meshes, four members: the 32-bit builds' range counter shares its word between
 // range index and workgroups; every member's sums equal its 64-bit ones.
 TEST_F(GpuTest, TheSparseBuildsBatchAlike) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const MorphMesh a = makeProceduralMesh({.vertices = 3000, .targets = 12, .density = 0.05, .seed = 51});
   const MorphMesh b = makeProceduralMesh({.vertices = 900, .targets = 30, .density = 0.3, .seed = 53});
   const std::vector<const MorphMesh*> meshes = {&a, &b, &a, &b};
@@ -128,6 +131,7 @@ TEST_F(GpuTest, ABatchOfTwoSparseBuildsIsRefused) {
 
 // Drawn fused, the vertex stage decodes either accumulator form into the same image.
 TEST_F(GpuTest, TheFusedPathDrawsEveryBuildAlike) {
+  SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const MorphMesh mesh = makeProceduralMesh({.vertices = 4000, .targets = 10, .density = 0.2, .seed = 59});
   const auto weights = makeRandomWeights(10, 6, 61, -1.0f, 2.0f);
   const GpuMesh gpu(context().device(), mesh);

@@ -134,6 +134,22 @@ std::vector<Count> intelCounts() {
                               {&Limits::maxMemoryAllocationCount, 1509031}};
 }
 
+// Apple M1 through MoltenVK 0.2.2209, macOS 26.5.1 (gpuinfo report): its counts.
+std::vector<Count> appleCounts() {
+  return {{&Limits::maxImageDimension2D, 16384},
+          {&Limits::maxPushConstantsSize, 4096},
+          {&Limits::maxBoundDescriptorSets, 8},
+          {&Limits::maxPerStageDescriptorUniformBuffers, 31},
+          {&Limits::maxPerStageDescriptorStorageBuffers, 31},
+          {&Limits::maxPerStageDescriptorSampledImages, 256},
+          {&Limits::maxPerStageResources, 287},
+          {&Limits::maxDescriptorSetStorageBuffers, 155},
+          {&Limits::maxVertexInputAttributes, 31},
+          {&Limits::maxVertexInputBindings, 31},
+          {&Limits::maxComputeSharedMemorySize, 32768},
+          {&Limits::maxComputeWorkGroupInvocations, 1024}};
+}
+
 std::vector<Profile> profiles() {
   const std::vector<Alignment> strictest = {{&Limits::minUniformBufferOffsetAlignment, 256},
                                             {&Limits::minStorageBufferOffsetAlignment, 256},
@@ -196,6 +212,15 @@ std::vector<Profile> profiles() {
         {&Limits::minTexelBufferOffsetAlignment, 64}, {&Limits::optimalBufferCopyOffsetAlignment, 64}},
        {65536, 65536, 65536}, {1024, 1024, 64}, 16384, kSamples1248 | VK_SAMPLE_COUNT_16_BIT, true, 36, 6046775296ull,
        noInt64Atomics, 32, kArithmetic, {{0, HEAP_DL}}, {{DL, 0}, {DL | HV | HC, 0}, {DL | HV | HC | CACHED, 0}}, false},
+      {"apple-like",
+       "Apple M1 through MoltenVK 0.2.2209, macOS 26.5.1 (gpuinfo report): no 64-bit atomics, subgroups of 32; "
+       "unified memory (the report lists no heaps: one device-local heap, as Apple silicon has)",
+       VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU, appleCounts(),
+       {{&Limits::minUniformBufferOffsetAlignment, 16}, {&Limits::minStorageBufferOffsetAlignment, 16},
+        {&Limits::minTexelBufferOffsetAlignment, 16}, {&Limits::nonCoherentAtomSize, 16}},
+       {1073741824u, 1073741824u, 1073741824u}, {1024, 1024, 1024}, 16384,
+       VK_SAMPLE_COUNT_1_BIT | VK_SAMPLE_COUNT_2_BIT | VK_SAMPLE_COUNT_4_BIT, true, 64, 4 * GiB, noInt64Atomics, 32,
+       kArithmetic, {{0, HEAP_DL}}, {{DL, 0}, {DL | HV | HC, 0}, {DL | HV | HC | CACHED, 0}}, false},
       {"mobile-like",
        "the Android Baseline 2022 profile (what Android devices of 2022 guarantee) at Vulkan 1.3, subgroups of 16 "
        "(Arm Mali-G78), unified memory with a cached type that is not coherent",
