@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The check to run on a machine with a GPU (docs/devices.md): builds, runs the GPU tests on the
 # first non-CPU device (not lavapipe), then the benchmark presets there, and prints one summary
-# table. Aimed at 8 minutes. Writes its logs and JSON to OUTDIR (default gpu-check/).
+# table. Within 10 minutes with the build: each step's timeout below, ctest's per-test one under
+# its own, so that no step is cut by the next one's clock. Writes its logs and JSON to OUTDIR
+# (default gpu-check/).
 # The goldens are lavapipe's pixels: on a GPU they may differ within rasterization, which the
 # summary shows apart from the morph tests.
 set -uo pipefail
@@ -23,22 +25,31 @@ fi
 "$bench" --list-devices | tee "$out/devices.txt"
 export SPARSEMORPH_DEVICE=$device SPARSEMORPH_CACHE_DIR=$out/cache
 echo "== GPU tests on device $device"
-timeout 300 ctest --test-dir "$build" -L gpu -LE profiles -j4 --timeout 240 > "$out/ctest.log" 2>&1
+# The Python tests are pinned to llvmpipe in ctest (and the pip install is a packaging test):
+# they run below on this device instead. SwiftShader's and the profiles' runs are lavapipe's.
+timeout 200 ctest --test-dir "$build" -L gpu -LE 'profiles|swiftshader' -E 'python_tests|python_pip_install' -j4 \
+  --timeout 150 > "$out/ctest.log" 2>&1
 tests_rc=$?
+echo "== Python tests on device $device"
+PYTHONPATH=$build/python SPARSEMORPH_MORPHRENDER=$build/apps/morphrender/morphrender SPARSEMORPH_SOURCE_DIR=$root \
+  SPARSEMORPH_MORPHBENCH=$bench SPARSEMORPH_GLTF_SAMPLES=$root/../shared/gltf-samples \
+  timeout 120 /usr/bin/python3 -m pytest -q -p no:cacheprovider "$root/tests/python" > "$out/python.log" 2>&1
+python_rc=$?
+tail -1 "$out/python.log"
 echo "== benchmark presets on device $device"
-timeout 150 "$bench" --preset all --frames 60 --warmup 10 --quiet --json "$out/presets.json" > "$out/presets.txt" 2>&1
+timeout 100 "$bench" --preset all --frames 60 --warmup 10 --quiet --json "$out/presets.json" > "$out/presets.txt" 2>&1
 bench_rc=$?
 # Each target's encoding on this device: dense rows against records only (the dense-above share
 # for GPUs is not yet measured on one: docs/format.md).
 echo "== dense rows against records on device $device"
-timeout 90 "$bench" --preset scan --procedural vertices=29000,targets=57,density=0.1,active=8 --frames 60 --warmup 10 --quiet \
+timeout 45 "$bench" --preset scan --procedural vertices=29000,targets=57,density=0.1,active=8 --frames 60 --warmup 10 --quiet \
   --methods none,sparse,sparse:dense-above=1,sparse:dense-above=0,sparse-vertex,sparse-vertex:dense-above=1,sparse-vertex:dense-above=0,dense-attribute,dense-attribute:layout=packed \
   --dense-binding active > "$out/encodings.txt" 2>&1
 grep -E '^(==|   (sparse|dense))' "$out/encodings.txt"
 # The sparse method's records plain against packed (the default for GPUs, reasoned from lavapipe's
 # figures, not measured on one: benchmarks/RESULTS.md, "Packed records").
 echo "== plain against packed records on device $device"
-timeout 60 "$bench" --preset scan --frames 60 --warmup 10 --quiet \
+timeout 30 "$bench" --preset scan --frames 60 --warmup 10 --quiet \
   --methods none,sparse:records=plain,sparse:records=packed,dense-attribute:layout=packed \
   --dense-binding active > "$out/records.txt" 2>&1
 grep -E '^(==|   (sparse|dense))' "$out/records.txt"
@@ -67,4 +78,4 @@ for r in records:
           f"{ratio:>13} {str(r['within_bound']):>8}")
 print(f"\ndevice: {records[0].get('device', '?')}, driver {records[0].get('driver', '?')}" if records else "")
 EOF
-exit $(( tests_rc != 0 || bench_rc != 0 ))
+exit $(( tests_rc != 0 || python_rc != 0 || bench_rc != 0 ))

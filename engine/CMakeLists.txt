@@ -58,6 +58,7 @@ add_library(sparsemorph_core
   src/vulkan/memory_budget.cpp
   src/vulkan/vk_check.cpp
   src/vulkan/vk_objects.cpp
+  src/vulkan/compute_shape.cpp
   src/vulkan/vulkan_context.cpp)
 target_link_libraries(sparsemorph_core
   PUBLIC Vulkan::Vulkan glm::glm Threads::Threads

@@ -92,7 +92,7 @@ sparsemorph_embed_shaders(
   TARGET sparsemorph_test_shaders
   OUTPUT_DIR "${CMAKE_CURRENT_BINARY_DIR}/spirv"
   INCLUDE_DIRS "${PROJECT_SOURCE_DIR}/shaders"
-  SOURCES shaders/offset_program.vert shaders/out_of_bounds.comp)
+  SOURCES shaders/offset_program.vert shaders/out_of_bounds.comp shaders/wide_workgroup.comp)
 target_link_libraries(gpu_tests PRIVATE sparsemorph_testing sparsemorph_test_shaders GTest::gtest_main GTest::gmock
                                         nlohmann_json::nlohmann_json)
 target_compile_definitions(gpu_tests PRIVATE

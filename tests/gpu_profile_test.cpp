@@ -15,6 +15,9 @@
 #include "vulkan/device_memory.h"
 #include "vulkan/gpu_buffer.h"
 #include "vulkan/gpu_image.h"
+#include "vulkan/compute_shape.h"
+#include "vulkan/vk_objects.h"
+#include "wide_workgroup.comp.spv.h"
 
 namespace sparsemorph::test {
 namespace {
@@ -231,6 +234,51 @@ TEST(DeviceProfiles, AnUnknownProfileIsBadUsageListingThem) {
                                      "' '" + (kRoot / "assets/head/head.glb").string() + "' --out /dev/null");
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_THAT(r.output, AllOf(HasSubstr("a-phone"), HasSubstr("nvidia-like"), HasSubstr("intel-like")));
+}
+
+}  // namespace
+}  // namespace sparsemorph::test
+
+namespace sparsemorph::test {
+namespace {
+
+// Under a profile every compute pipeline is checked against its workgroup and shared-memory
+// limits before it is made (the validation layer checks the real device's): a planted one past
+// vulkan-minimum's is refused by name, the same one within them is made, and every sparse pass
+// fits the spec's minimum.
+TEST(DeviceProfiles, APipelinePastTheProfilesLimitsIsRefusedByName) {
+  const GpuDevice real = gpuContext().device();
+  const DeviceInfo minimum = applyDeviceProfile(queryPhysicalDevice(real.physicalDevice), "vulkan-minimum");
+  GpuDevice device = real;
+  device.info = &minimum;
+  const vk::DescriptorSetLayout setLayout = [&] {
+    const VkDescriptorSetLayoutBinding b{0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    return vk::createDescriptorSetLayout(real.device, {&b, 1});
+  }();
+  const vk::PipelineLayout layout =
+      vk::createPipelineLayout(real.device, setLayout.get(), VkPushConstantRange{VK_SHADER_STAGE_COMPUTE_BIT, 0, 4});
+  const auto make = [&](std::uint32_t width) {
+    const VkSpecializationMapEntry entry{0, 0, 4};
+    const VkSpecializationInfo spec{1, &entry, 4, &width};
+    return vk::createComputePipeline(device, layout.get(), k_wide_workgroup_comp_spv, &spec);
+  };
+  EXPECT_THAT([&] { make(256); },
+              ::testing::ThrowsMessage<Error>(AllOf(HasSubstr("a 256x1x1 workgroup, 20480 bytes shared"),
+                                                    HasSubstr("needs maxComputeWorkGroupSize[0] >= 256"),
+                                                    HasSubstr("has 128"))));
+  EXPECT_THAT([&] { make(64); }, ::testing::ThrowsMessage<Error>(HasSubstr("maxComputeSharedMemorySize >= 20480")))
+      << "within the invocations, past the shared memory";
+  const vk::ComputeShape shape = vk::computeShapeOf(k_wide_workgroup_comp_spv, nullptr);
+  EXPECT_EQ(shape.sharedBytes, 20480u);
+  // The evaluator's passes under the same limits (its compact 64 wide in the basic build, and
+  // about 5 KiB of shared memory).
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 300, .targets = 3, .density = 0.5, .seed = 71});
+  DeviceInfo roomy = minimum;
+  roomy.properties.limits.maxPerStageDescriptorStorageBuffers = 32;  // its bindings apart
+  roomy.properties.limits.maxDescriptorSetStorageBuffers = 64;
+  device.info = &roomy;
+  const MorphEvaluator evaluator(device, mesh);
+  EXPECT_EQ(evaluator.memory().kernels, SparseKernels::Basic);
 }
 
 }  // namespace

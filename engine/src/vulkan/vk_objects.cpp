@@ -1,5 +1,7 @@
 #include "vulkan/vk_objects.h"
 
+#include "vulkan/compute_shape.h"
+
 #include <vector>
 
 #include "sparsemorph/error.h"
@@ -38,8 +40,25 @@ PipelineLayout createPipelineLayout(VkDevice device, VkDescriptorSetLayout setLa
   return PipelineLayout(device, layout);
 }
 
+// Under a profile, what the shader asks of the device against the profile's limits (the
+// validation layer checks the real device's): an Error naming the limit before the call.
+static void checkComputeShape(const GpuDevice& device, std::span<const std::uint32_t> spirv,
+                              const VkSpecializationInfo* specialization) {
+  const ComputeShape shape = computeShapeOf(spirv, specialization);
+  const VkPhysicalDeviceLimits& limits = device.info->properties.limits;
+  const std::array<std::uint32_t, 3>& size = shape.workgroupSize;
+  const std::string what = "vkCreateComputePipelines (a " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" +
+                           std::to_string(size[2]) + " workgroup, " + std::to_string(shape.sharedBytes) + " bytes shared)";
+  const char* dims[3] = {"maxComputeWorkGroupSize[0]", "maxComputeWorkGroupSize[1]", "maxComputeWorkGroupSize[2]"};
+  for (int d = 0; d < 3; ++d) checkLimit(device, what, dims[d], limits.maxComputeWorkGroupSize[d], size[d]);
+  checkLimit(device, what, "maxComputeWorkGroupInvocations", limits.maxComputeWorkGroupInvocations,
+             std::uint64_t(size[0]) * size[1] * size[2]);
+  checkLimit(device, what, "maxComputeSharedMemorySize", limits.maxComputeSharedMemorySize, shape.sharedBytes);
+}
+
 Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
                                const VkSpecializationInfo* specialization, const ComputeSubgroupSize& subgroups) {
+  if (device.info) checkComputeShape(device, spirv, specialization);
   const ShaderModule module = createShaderModule(device.device, spirv);
   VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};

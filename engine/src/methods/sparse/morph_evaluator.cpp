@@ -136,9 +136,11 @@ detail::EncodedDeltas MorphEvaluator::Shared::encodeRecords(const MorphMesh& mes
 }
 
 void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
-  // A segment is a storage-buffer binding and, where it is the only one, a texel view.
+  // A segment is a storage-buffer binding and, where it is the only one, a texel view, and one
+  // allocation (maxMemoryAllocationSize: 2 GiB on an RX 5700, 1 GiB on SwiftShader).
   VkDeviceSize segmentBytes =
       std::min<VkDeviceSize>(limits.maxStorageBufferRange, VkDeviceSize(limits.maxTexelBufferElements) * 16);
+  segmentBytes = std::min<VkDeviceSize>(segmentBytes, describeDevice(device).maxMemoryAllocationSize);
   if (options.maxSegmentBytes) segmentBytes = std::min(segmentBytes, options.maxSegmentBytes);
   segmentBytes -= segmentBytes % 32;
   if (segmentBytes < 32) throw Error(name + ": maxSegmentBytes must be at least 32");
