@@ -21,15 +21,35 @@ std::string joined(const std::vector<std::string>& lines) {
   return out;
 }
 
+// What the tests' device supports (SPARSEMORPH_DEVICE: lavapipe, SwiftShader, ...).
+DeviceFeatures supportedHere() {
+  static const DeviceFeatures supported = [] {
+    const Context probe;
+    return supportedFeatures(probe.device().physicalDevice);
+  }();
+  return supported;
+}
+
+// Every feature the library uses that the device has, but `left`.
 ContextOptions without(bool DeviceFeatures::*left) {
   ContextOptions options;
   options.validation = Validation::On;
   DeviceFeatures f = libraryFeatures();
   f.fillModeNonSolid = true;
+  const DeviceFeatures s = supportedHere();
+  for (bool DeviceFeatures::*g : {&DeviceFeatures::shaderInt64, &DeviceFeatures::storageBufferArrayDynamicIndexing,
+                                  &DeviceFeatures::shaderBufferInt64Atomics, &DeviceFeatures::dynamicRendering,
+                                  &DeviceFeatures::fillModeNonSolid, &DeviceFeatures::subgroupSizeControl,
+                                  &DeviceFeatures::computeFullSubgroups}) {
+    f.*g = f.*g && s.*g;
+  }
+  f.subgroupArithmetic = false;  // a property, not enabled
   f.*left = false;
   options.features = f;
   return options;
 }
+#define SKIP_UNLESS_SUPPORTED(feature) \
+  if (!supportedHere().feature) GTEST_SKIP() << "the device has no " #feature " to leave out"
 
 void expectNoValidationMessages(const Context& context) {
   EXPECT_EQ(context.validationErrors(), 0u) << joined(context.validationMessages());
@@ -37,6 +57,7 @@ void expectNoValidationMessages(const Context& context) {
 }
 
 TEST(DeviceFeatures, EnabledFeaturesAreReadFromTheCreateInfo) {
+  SKIP_UNLESS_SUPPORTED(shaderBufferInt64Atomics);
   Context context(without(&DeviceFeatures::shaderBufferInt64Atomics));
   ASSERT_TRUE(context.device().enabled.has_value());
   const DeviceFeatures& on = *context.device().enabled;
@@ -52,6 +73,7 @@ TEST(DeviceFeatures, EnabledFeaturesAreReadFromTheCreateInfo) {
 }
 
 TEST(DeviceFeatures, WithoutInt64AtomicsEveryMethodRunsAndTheInt64BuildIsRefusedByName) {
+  SKIP_UNLESS_SUPPORTED(shaderBufferInt64Atomics);
   Context context(without(&DeviceFeatures::shaderBufferInt64Atomics));
   const MorphMesh mesh = makeProceduralMesh({.vertices = 1500, .targets = 6, .density = 0.2, .seed = 4});
   const std::vector<float> weights = makeRandomWeights(6, 3, 9, -1.0f, 2.0f);
@@ -120,12 +142,13 @@ TEST(DeviceFeatures, AFeatureTheDeviceLacksIsRefusedWhenAsked) {
   const Context context;
   GpuDevice device = context.device();
   device.enabled = DeviceFeatures{};
-  EXPECT_THAT(missingFeatures(device, {.shaderInt64 = true}),
-              ::testing::ElementsAre("shaderInt64 (not enabled on the VkDevice)"));
-  EXPECT_THAT([&] { requireFeatures(device, {.shaderInt64 = true}, "the test"); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("the test needs shaderInt64")));
+  // A feature every device the library takes has (essentialFeatures), left off the VkDevice.
+  EXPECT_THAT(missingFeatures(device, {.storageBufferArrayDynamicIndexing = true}),
+              ::testing::ElementsAre("shaderStorageBufferArrayDynamicIndexing (not enabled on the VkDevice)"));
+  EXPECT_THAT([&] { requireFeatures(device, {.storageBufferArrayDynamicIndexing = true}, "the test"); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("the test needs shaderStorageBufferArrayDynamicIndexing")));
   device.enabled.reset();  // unknown: what the device supports
-  EXPECT_TRUE(missingFeatures(device, libraryFeatures()).empty());
+  EXPECT_TRUE(missingFeatures(device, essentialFeatures()).empty());
 }
 
 }  // namespace

@@ -62,7 +62,7 @@ TEST(Embedding, EvaluatorRecordsIntoAnEnginesOwnDeviceAndCommandBuffer) {
   VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &v13};
   v12.timelineSemaphore = VK_TRUE;
   VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
-  enableRequiredFeatures(features2.features, v12);
+  enableRequiredFeatures(physical, features2.features, v12, &v13);
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
   queueInfo.queueFamilyIndex = 0;

@@ -228,8 +228,9 @@ TEST_F(GpuTest, DeltaSetLargerThanOneStorageBufferBinding) {
   // maxStorageBufferRange (packed, these smooth targets take 16 MB).
   const MorphMesh mesh =
       makeProceduralMesh({.vertices = 1000000, .targets = 9, .density = 1.0, .seed = 2, .normalDeltas = false});
-  MorphEvaluator evaluator(context().device(), mesh, {.records = RecordEncoding::Plain});
-  const VkDeviceSize limit = context().properties().limits.maxStorageBufferRange;
+  // lavapipe's range, or the device's where it is smaller (SwiftShader's is 1 GiB: held to 128 MiB).
+  const VkDeviceSize limit = std::min<VkDeviceSize>(context().properties().limits.maxStorageBufferRange, 128ull << 20);
+  MorphEvaluator evaluator(context().device(), mesh, {.maxSegmentBytes = limit, .records = RecordEncoding::Plain});
   EXPECT_GT(evaluator.memory().deltaBytes, limit);
   EXPECT_GE(evaluator.memory().segments, 2u);
   MorphInstance instance = evaluator.createInstance();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -87,8 +88,9 @@ TEST(DeviceChoice, UnknownDeviceNameListsTheDevices) {
   options.deviceName = "no such device";
   options.validation = Validation::Off;
   // A bad request (the tools exit 2 on it, Python raises ValueError), listing what there is.
+  const std::string first = Context::listDevices().at(0).substr(0, 6);  // "0: llv", "0: Swi"
   EXPECT_THAT([&] { Context c(options); },
-              ::testing::ThrowsMessage<RequestError>(AllOf(HasSubstr("no such device"), HasSubstr("llvmpipe"))));
+              ::testing::ThrowsMessage<RequestError>(AllOf(HasSubstr("no such device"), HasSubstr(first.substr(3)))));
   options.deviceName.clear();
   options.deviceIndex = 99;
   EXPECT_THAT([&] { Context c(options); },
@@ -109,9 +111,9 @@ TEST(DeviceChoice, ByIndexAndByName) {
   EXPECT_FALSE(Context::listDevices().empty());
   // Names match ignoring case.
   ContextOptions upper;
-  upper.deviceName = "LLVMPIPE";
+  for (char c : a.deviceName().substr(0, 6)) upper.deviceName += char(std::toupper(static_cast<unsigned char>(c)));
   upper.validation = Validation::Off;
-  EXPECT_THAT(Context(upper).deviceName(), HasSubstr("llvmpipe"));
+  EXPECT_THAT(Context(upper).deviceName(), HasSubstr(a.deviceName().substr(0, 6)));
 }
 
 // The pipeline cache is written to the cache directory when a Context goes and read by the next;

@@ -151,7 +151,7 @@ TEST_F(GpuTest, TheCostModelIsCalibratedOnceAndCached) {
   EXPECT_TRUE(calibrated);
   EXPECT_TRUE(std::filesystem::exists(costModelCachePath(context().device())));
   EXPECT_THAT(model.device, HasSubstr(context().deviceName()));
-  EXPECT_EQ(model.attributeSlots, 14u);  // lavapipe's 32 vertex attributes
+  EXPECT_EQ(model.attributeSlots, denseAttributeSlots(context().device()));  // 14 of lavapipe's 32 attributes
   for (const MethodInfo& info : morphMethods()) {  // every candidate, by its traits
     if (info.cost.role != AutoRole::Candidate) continue;
     const std::string m(info.name);
@@ -227,11 +227,13 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
                             "--validation --json '" +
                             json.string() + "' --csv '" + csv.string() + "'");
   ASSERT_EQ(r.exitCode, 0) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("dense-attribute: bound the 14 largest-|w| targets, 2 active ones did not fit"));
-  EXPECT_THAT(r.output, Not(HasSubstr("cannot bind all 10 targets")));
+  const std::uint32_t slots = denseAttributeSlots(gpuContext().device());  // 14 on lavapipe
+  EXPECT_THAT(r.output, HasSubstr("dense-attribute: bound the " + std::to_string(slots) + " largest-|w| targets, " +
+                                  std::to_string(16 - std::min(16u, slots)) + " active ones did not fit"));
+  if (slots >= 10) EXPECT_THAT(r.output, Not(HasSubstr("cannot bind all 10 targets")));
   EXPECT_THAT(r.output, AllOf(HasSubstr("first frame, wall ms"), HasSubstr("worst frame after warm-up")));
   const nlohmann::json root = readJson(json);
-  EXPECT_THAT(root.at("device").get<std::string>(), HasSubstr("llvmpipe"));
+  EXPECT_THAT(root.at("device").get<std::string>(), HasSubstr(gpuContext().deviceName()));
   // What a later --compare needs: the machine, the build, and every measured round's cost.
   EXPECT_FALSE(root.at("machine").at("cpu").get<std::string>().empty());
   EXPECT_GE(root.at("machine").at("cores").get<int>(), 1);
@@ -268,8 +270,11 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
       EXPECT_GT(rec.at("bytes").get<double>(), 0.0) << method;
     }
     if (method == "dense-attribute") {
-      EXPECT_EQ(rec.at("dropped_targets").get<int>(), rec.at("targets").get<int>() == 10 ? 0 : 2);
-      EXPECT_EQ(rec.at("bound_targets").get<int>(), rec.at("targets").get<int>() == 10 ? 10 : 14);
+      const int slots = int(denseAttributeSlots(gpuContext().device())), targets = rec.at("targets").get<int>();
+      // Every target where they fit the slots, else the active ones, else the largest |w| of them.
+      const int active = rec.at("active").get<int>();
+      EXPECT_EQ(rec.at("dropped_targets").get<int>(), targets > slots ? std::max(active - slots, 0) : 0);
+      EXPECT_EQ(rec.at("bound_targets").get<int>(), targets <= slots ? targets : std::min(active, slots));
     }
     if (method == "sparse") EXPECT_GT(rec.at("morph_batched_ms").get<double>(), 0.0);
     // The sparse methods say how they stored the targets (every one moves vertices here), and

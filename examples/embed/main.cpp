@@ -70,7 +70,8 @@ void createDevice(EngineDevice& e) {
   v13.dynamicRendering = VK_TRUE;  // the renderer draws inside vkCmdBeginRendering
   VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &v13};
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
-  enableRequiredFeatures(features.features, v12);  // 64-bit integers and atomics, ...
+  // What the library uses and this device has: 64-bit atomics where present, ...
+  enableRequiredFeatures(e.physical, features.features, v12, &v13);
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
   queueInfo.queueFamilyIndex = e.family;

@@ -172,17 +172,32 @@ std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice) 
   std::vector<std::string> missing;
   if (props.apiVersion < VK_API_VERSION_1_2) missing.emplace_back("Vulkan 1.2");
   const DeviceFeatures supported = supportedFeatures(physicalDevice);
-  const DeviceFeatures needs = libraryFeatures();
+  const DeviceFeatures needs = essentialFeatures();
   for (const FeatureField& f : kFields) {
     if (needs.*f.field && !(supported.*f.field)) missing.emplace_back(f.name);
   }
   return missing;
 }
 
+DeviceFeatures essentialFeatures() { return {.storageBufferArrayDynamicIndexing = true, .dynamicRendering = true}; }
+
 void enableRequiredFeatures(VkPhysicalDeviceFeatures& core, VkPhysicalDeviceVulkan12Features& v12) {
   core.shaderInt64 = VK_TRUE;
   core.shaderStorageBufferArrayDynamicIndexing = VK_TRUE;
   v12.shaderBufferInt64Atomics = VK_TRUE;
+}
+
+void enableRequiredFeatures(VkPhysicalDevice physicalDevice, VkPhysicalDeviceFeatures& core,
+                            VkPhysicalDeviceVulkan12Features& v12, VkPhysicalDeviceVulkan13Features* v13) {
+  const DeviceFeatures s = supportedFeatures(physicalDevice);
+  if (s.shaderInt64) core.shaderInt64 = VK_TRUE;
+  if (s.storageBufferArrayDynamicIndexing) core.shaderStorageBufferArrayDynamicIndexing = VK_TRUE;
+  if (s.fillModeNonSolid) core.fillModeNonSolid = VK_TRUE;
+  if (s.shaderBufferInt64Atomics) v12.shaderBufferInt64Atomics = VK_TRUE;
+  if (!v13) return;
+  if (s.dynamicRendering) v13->dynamicRendering = VK_TRUE;
+  if (s.subgroupSizeControl) v13->subgroupSizeControl = VK_TRUE;
+  if (s.computeFullSubgroups) v13->computeFullSubgroups = VK_TRUE;
 }
 
 }  // namespace sparsemorph

@@ -79,15 +79,24 @@ struct ComputeSubgroupSize {
 };
 ComputeSubgroupSize computeSubgroupSize(const GpuDevice& device, std::uint32_t workgroupSize);
 
-// Everything any method and the renderer use: what enableRequiredFeatures() turns on.
+// Everything any method and the renderer use where the device has it.
 DeviceFeatures libraryFeatures();
-// missingDeviceFeatures() names those of libraryFeatures() a physical device lacks (empty: all
-// supported; "Vulkan 1.2" first when it is older); enableRequiredFeatures() sets the evaluator's
-// in the structs an engine passes to vkCreateDevice (shaderInt64,
-// shaderStorageBufferArrayDynamicIndexing, shaderBufferInt64Atomics; the renderer also needs
-// Vulkan 1.3 dynamicRendering).
+// What the library cannot do without: dynamic indexing of storage-buffer arrays (the delta
+// segments) and dynamicRendering (the renderer). The rest of libraryFeatures() is used where
+// present (64-bit integers and atomics: sparse's fastest build; subgroup size control; the
+// wireframe), and a method that needs one refuses by name where it is not.
+DeviceFeatures essentialFeatures();
+// Those of essentialFeatures() a physical device lacks (empty: the library runs there; "Vulkan
+// 1.2" first when it is older).
 std::vector<std::string> missingDeviceFeatures(VkPhysicalDevice physicalDevice);
 VkPhysicalDeviceSubgroupProperties subgroupProperties(VkPhysicalDevice physicalDevice);
+// Sets in the structs an engine passes to vkCreateDevice every feature of libraryFeatures() that
+// `physicalDevice` supports (v13: dynamicRendering, subgroupSizeControl, computeFullSubgroups,
+// where given), leaving the engine's own flags as they are.
+void enableRequiredFeatures(VkPhysicalDevice physicalDevice, VkPhysicalDeviceFeatures& core,
+                            VkPhysicalDeviceVulkan12Features& v12, VkPhysicalDeviceVulkan13Features* v13 = nullptr);
+// The same without asking the device: shaderInt64, shaderStorageBufferArrayDynamicIndexing and
+// shaderBufferInt64Atomics, for a device known to have them (vkCreateDevice fails where it does not).
 void enableRequiredFeatures(VkPhysicalDeviceFeatures& core, VkPhysicalDeviceVulkan12Features& v12);
 
 }  // namespace sparsemorph

@@ -166,14 +166,7 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
   if (!d.plan.refusal.empty()) throw Error(d.plan.refusal);
   const VkPhysicalDeviceProperties props = describeDevice(device).properties;
   d.maxGroupsX = props.limits.maxComputeWorkGroupCount[0];
-  // Two attributes and one binding per slot after position, normal, uv (and the fused path's
-  // accumulator): 14 on lavapipe's 32 attributes, fewer on a device with fewer.
-  const std::uint32_t attributes = props.limits.maxVertexInputAttributes;
-  const std::uint32_t bindingsLimit = props.limits.maxVertexInputBindings;
-  d.slotLimit = std::min<std::uint32_t>(
-      {SM_DENSE_ATTRIBUTE_SLOTS,
-       attributes > SM_DENSE_ATTRIBUTE_FIRST_LOCATION ? (attributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / 2 : 0u,
-       bindingsLimit > SM_DENSE_ATTRIBUTE_FIRST_BINDING ? bindingsLimit - SM_DENSE_ATTRIBUTE_FIRST_BINDING : 0u});
+  d.slotLimit = denseAttributeSlots(device);
 
   d.uploadRecords(device, mesh);
 
@@ -290,6 +283,17 @@ std::uint32_t DenseMorphTargets::activeCount() const { return impl_->activeCount
 std::span<const AttributeSlot> DenseMorphTargets::attributeSlots() const { return impl_->slots; }
 std::uint32_t DenseMorphTargets::droppedTargets() const { return impl_->dropped; }
 std::uint32_t DenseMorphTargets::attributeSlotLimit() const { return impl_->slotLimit; }
+
+// Two attributes and one binding per slot after position, normal, uv (and the fused path's
+// accumulator): 14 on lavapipe's 32 attributes, 6 on SwiftShader's and the spec's minimum 16.
+std::uint32_t denseAttributeSlots(const GpuDevice& device) {
+  const VkPhysicalDeviceLimits limits = describeDevice(device).properties.limits;
+  const std::uint32_t attributes = limits.maxVertexInputAttributes, bindings = limits.maxVertexInputBindings;
+  return std::min<std::uint32_t>(
+      {SM_DENSE_ATTRIBUTE_SLOTS,
+       attributes > SM_DENSE_ATTRIBUTE_FIRST_LOCATION ? (attributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / 2 : 0u,
+       bindings > SM_DENSE_ATTRIBUTE_FIRST_BINDING ? bindings - SM_DENSE_ATTRIBUTE_FIRST_BINDING : 0u});
+}
 std::uint32_t DenseMorphTargets::vertexCount() const { return impl_->vertexCount; }
 std::uint64_t DenseMorphTargets::deltaBytes() const { return impl_->plan.bytes; }
 std::uint64_t DenseMorphTargets::deviceBytes() const {

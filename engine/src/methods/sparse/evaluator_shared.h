@@ -67,8 +67,10 @@ struct MorphEvaluator::Shared {
   // view; `denseRows`: with the dense pass (some member has dense rows); `packed`: with the
   // packed records' decoder (some member has them).
   vk::Pipeline createAccumulate(bool storageRecords, bool denseRows, bool packed) const;
-  // The records span several segments: no one texel view holds them (`accumulate` reads storage).
-  bool recordsSpanSegments() const { return segments.size() > 1; }
+  // The records span several segments, or one larger than a texel view: `accumulate` reads storage.
+  bool recordsSpanSegments() const { return !texelRecords; }
+  bool texelRecords = true;     // one segment within one texel view (firstSegmentTexels reads it)
+  VkDeviceSize texelBytes = 0;  // the most bytes one texel view holds (a batch's merged copy too)
 };
 
 // Storage-buffer descriptors of the evaluator's set layout (the delta array counts SM_MAX_SEGMENTS);

@@ -104,7 +104,7 @@ struct MorphBatch::Impl {
     VkDeviceSize limit = UINT64_MAX, total = 0;
     std::vector<VkDeviceSize> offsets;
     for (std::uint32_t i : withDeltas) {
-      limit = std::min(limit, meshes[i]->memory.segmentLimit);
+      limit = std::min(limit, meshes[i]->texelBytes);
       total = (total + 31) / 32 * 32;
       offsets.push_back(total);
       total += meshes[i]->memory.deltaBytes;

@@ -136,16 +136,26 @@ detail::EncodedDeltas MorphEvaluator::Shared::encodeRecords(const MorphMesh& mes
 }
 
 void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
-  // A segment is a storage-buffer binding and, where it is the only one, a texel view, and one
-  // allocation (maxMemoryAllocationSize: 2 GiB on an RX 5700, 1 GiB on SwiftShader).
-  VkDeviceSize segmentBytes =
-      std::min<VkDeviceSize>(limits.maxStorageBufferRange, VkDeviceSize(limits.maxTexelBufferElements) * 16);
-  segmentBytes = std::min<VkDeviceSize>(segmentBytes, describeDevice(device).maxMemoryAllocationSize);
+  // A segment is a storage-buffer binding and one allocation (maxMemoryAllocationSize: 2 GiB on an
+  // RX 5700, 1 GiB on SwiftShader). Records that fit one texel view (maxTexelBufferElements: 2^27
+  // on lavapipe, 65,536 on SwiftShader and in the spec's minimum) are one segment read as texels;
+  // others are laid out for storage bindings alone, which the spec's minimum lets hold 128 MiB.
+  VkDeviceSize segmentBytes = std::min<VkDeviceSize>(limits.maxStorageBufferRange, describeDevice(device).maxMemoryAllocationSize);
   if (options.maxSegmentBytes) segmentBytes = std::min(segmentBytes, options.maxSegmentBytes);
   segmentBytes -= segmentBytes % 32;
   if (segmentBytes < 32) throw Error(name + ": maxSegmentBytes must be at least 32");
+  texelBytes = std::min<VkDeviceSize>(segmentBytes, VkDeviceSize(limits.maxTexelBufferElements) * 16);
+  texelBytes -= texelBytes % 32;
   const double denseAbove = options.denseAbove >= 0.0 ? options.denseAbove : detail::defaultDenseAbove(deviceType);
-  const detail::EncodedDeltas encoded = encodeRecords(mesh, segmentBytes, denseAbove);
+  detail::EncodedDeltas encoded = encodeRecords(mesh, segmentBytes, denseAbove);
+  if (texelBytes < segmentBytes && encoded.segments.size() == 1 && encoded.segments[0].size() * 4 > texelBytes) {
+    try {  // one view's worth in several segments, where that fits the bindings (the faster reads on CPUs)
+      encoded = encodeRecords(mesh, texelBytes, denseAbove);
+    } catch (const Error&) {
+    }
+  }
+  texelRecords = encoded.segments.size() <= 1 &&
+                 (encoded.segments.empty() || encoded.segments[0].size() * 4 <= texelBytes);
 
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   // Texel reads, and copies into a batch's merged records (morph_batch.cpp).
@@ -171,7 +181,10 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   if (segments.empty()) {
     segments.emplace_back(device, 16, records, vk::MemoryUse::DeviceLocal, name + " empty delta segment");
   }
-  firstSegmentTexels = vk::createBufferView(device, segments[0], VK_FORMAT_R32G32B32A32_UINT);
+  // Bound where records are read as storage too (every descriptor must be valid), read only where
+  // they are one view's worth.
+  firstSegmentTexels = vk::createBufferView(device, segments[0], VK_FORMAT_R32G32B32A32_UINT,
+                                            std::min<VkDeviceSize>(segments[0].size(), texelBytes));
   memory.targetTableBytes = targetTable.size();
   memory.baseBytes = VkDeviceSize(vertexCount) * (sizeof(MorphVertex) + (tangents ? sizeof(glm::vec4) : 0));
   memory.segments = static_cast<std::uint32_t>(encoded.segments.size());

@@ -107,4 +107,8 @@ class DenseMorphTargets {
   std::unique_ptr<Impl> impl_;
 };
 
+// The dense-attribute slots `device`'s vertex attributes and bindings leave (at most
+// kDenseAttributeSlots): what every DenseMorphTargets on it binds at most.
+std::uint32_t denseAttributeSlots(const GpuDevice& device);
+
 }  // namespace sparsemorph
