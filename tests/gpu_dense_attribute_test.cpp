@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "dense_interface.h"
 #include "gpu_test_support.h"
 
 namespace sparsemorph::test {
@@ -124,6 +125,10 @@ TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
 
 TEST_F(GpuTest, DenseStorageBeyondItsBindingsIsRefusedUpFront) {
   // 70 targets x 1M vertices x 16 bytes = 1.12 GB: more than 8 bindings of 128 MiB on lavapipe.
+  const VkDeviceSize range = context().properties().limits.maxStorageBufferRange;
+  if (range * SM_DENSE_MAX_SEGMENTS >= 70ull * 1000000 * 16) {
+    GTEST_SKIP() << "the device's " << SM_DENSE_MAX_SEGMENTS << " bindings of " << range << " bytes hold 1.12 GB";
+  }
   const MorphMesh mesh = makeProceduralMesh({.vertices = 1000000, .targets = 70, .density = 0.0001, .seed = 3,
                                              .normalDeltas = false});
   const auto refused = AllOf(HasSubstr("dense storage of 70 targets x 1000000 vertices needs"),

@@ -200,7 +200,13 @@ TEST(GpuAssistedValidation, ReportsAPlantedOutOfBoundsRead) {
       vkCmdDispatch(cmd, 1, 1, 1);
     });
     vkDeviceWaitIdle(device.device);
-    return context.validationMessages();
+    // The layer's word that it checks no buffer device addresses on a device without shaderInt64
+    // (SwiftShader) says what the layer cannot do there, not what the test did.
+    std::vector<std::string> messages;
+    for (const std::string& m : context.validationMessages()) {
+      if (m.find("No buffer device address checking will be attempted") == std::string::npos) messages.push_back(m);
+    }
+    return messages;
   };
   EXPECT_TRUE(messagesFor(3).empty()) << "word 3 of 16 is in bounds";
   const std::vector<std::string> planted = messagesFor(1000);  // byte 4000 of a 64-byte buffer

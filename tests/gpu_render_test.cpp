@@ -62,6 +62,13 @@ int run(const std::string& command, std::string* output = nullptr) {
 
 class GoldenImage : public ::testing::TestWithParam<Golden> {};
 
+// The goldens are lavapipe's pixels: another driver (SwiftShader, a GPU) compares with the one
+// stated tolerance for its raster edges (kOtherDriverEdgePixels), lavapipe pixel for pixel.
+std::string otherDriverTolerance() {
+  if (gpuContext().deviceName().find("llvmpipe") != std::string::npos) return "";
+  return " --edge-pixels " + std::to_string(kOtherDriverEdgePixels);
+}
+
 TEST_P(GoldenImage, RenderMatchesTheGolden) {
   const Golden& g = GetParam();
   std::string asset = g.asset;
@@ -75,7 +82,7 @@ TEST_P(GoldenImage, RenderMatchesTheGolden) {
   std::string output;
   const std::string command = "cd '" + kRoot.string() + "' && '" + kMorphrender + "' '" + asset + "' --size 256x256 " +
                               g.args + " --validation --compare 'tests/golden/" + g.name + ".png' --report '" +
-                              report.path().string() + "'";
+                              report.path().string() + "'" + otherDriverTolerance();
   int status = run(command, &output);
   // Under a device profile the golden's method may be refused by name (a feature the profile's
   // device lacks): the golden must then render with what auto picks there, which is never a
@@ -395,6 +402,34 @@ TEST(ImageFiles, PngRoundTripsWithinQuantizationAndExrKeepsLinearFloats) {
   EXPECT_EQ(loadImage(dir.path() / "a.jpg").width, 3u);
   EXPECT_THAT([&] { saveImage(image, dir.path() / "a.nope"); }, ::testing::ThrowsMessage<Error>(HasSubstr("a.nope")));
   EXPECT_THAT([&] { loadImage(dir.path() / "missing.png"); }, ::testing::ThrowsMessage<Error>(HasSubstr("missing.png")));
+}
+
+// Another driver's edges (CompareSettings::edgePixels): an edge drawn one pixel over passes, a
+// wrong colour where the golden is flat does not, nor an edge three pixels over.
+TEST(ImageCompare, AnotherDriversEdgesOnePixelOverPassAndWrongColoursFail) {
+  const auto stripes = [](std::uint32_t edge, float right) {
+    Image im;
+    im.width = im.height = 16;
+    im.rgba.assign(16 * 16 * 4, 1.0f);
+    for (std::uint32_t y = 0; y < 16; ++y) {
+      for (std::uint32_t x = 0; x < 16; ++x) {
+        for (int c = 0; c < 3; ++c) im.rgba[(y * 16 + x) * 4 + c] = x < edge ? 0.1f : right;
+      }
+    }
+    return im;
+  };
+  const Image golden = stripes(8, 0.8f);
+  const CompareSettings pixelwise{.failFraction = 0.0}, edges{.failFraction = 0.0, .edgePixels = kOtherDriverEdgePixels};
+  EXPECT_FALSE(compareImages(stripes(9, 0.8f), golden, pixelwise).pass) << "16 pixels moved";
+  const CompareResult moved = compareImages(stripes(9, 0.8f), golden, edges);
+  EXPECT_TRUE(moved.pass) << moved.summary;
+  EXPECT_THAT(moved.summary, HasSubstr("beyond 1 pixel of edge"));
+  EXPECT_FALSE(compareImages(stripes(11, 0.8f), golden, edges).pass) << "three pixels over";
+  const CompareResult wrong = compareImages(stripes(8, 0.7f), golden, edges);
+  EXPECT_FALSE(wrong.pass);
+  EXPECT_EQ(wrong.failingPixels, 16u * 7u) << "every pixel right of the edge but the column beside it";
+  EXPECT_THAT([&] { compareImages(golden, golden, {.edgePixels = 3}); },
+              ::testing::ThrowsMessage<RequestError>(HasSubstr("edge tolerance is 0, 1 or 2 pixels")));
 }
 
 TEST(ImageCompare, CatchesChangesAndSizeMismatches) {

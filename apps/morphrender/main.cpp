@@ -56,7 +56,7 @@ void usage(FILE* to) {
       "                   [--time T [--animation NAME|INDEX]] [--epsilon E|P%]\n"
       "                   [--out IMAGE] [--depth DEPTH.exr] [--mask MASK.png]\n"
       "                   [--compare GOLDEN [--threshold T] [--fail-fraction F] [--warn-threshold W]\n"
-      "                    [--warn-fraction G] [--report DIR] [--accept] [--junit FILE]]\n"
+      "                    [--warn-fraction G] [--edge-pixels N] [--report DIR] [--accept] [--junit FILE]]\n"
       "                   [--export-obj OUT.obj] [--info] [--contact-sheet FILE|- [--columns N]]\n"
       "                   [--size WxH] [--samples N] [--camera YAW,PITCH[,DISTANCE[,FOV]]]\n"
       "                   [--frame rest|pose] [--look-at NAME|X,Y,Z]\n"
@@ -142,6 +142,10 @@ bool parseOwnOption(const std::string& a, ArgumentList& list, Args& args) {
     const std::string mode = list.value(a, "fused or finalized");
     if (mode != "fused" && mode != "finalized") throw UsageError("--path takes fused or finalized, not '" + mode + "'");
     for (const char* method : {"sparse", "sparse-vertex"}) args.scene.methodOptions.settings[method]["path"] = mode;
+  } else if (a == "--edge-pixels") {  // another driver's raster edges (image_io.h)
+    args.compareSettings.edgePixels = sparsemorph::cli::parseCount(a, list.value(a, "0, 1 or 2"), "0, 1 or 2");
+    sparsemorph::cli::checkedAs(a, [&] { sparsemorph::checkCompareSettings(args.compareSettings); });
+    args.compareOptionGiven = true;
   } else if (a == "--threshold" || a == "--fail-threshold" || a == "--fail-fraction" || a == "--warn-threshold" ||
              a == "--warn-fraction") {
     const float x = sparsemorph::cli::parseFloat(a, list.value(a, "a number"), "a number from 0 to 1");

@@ -142,11 +142,48 @@ void checkCompareSettings(const CompareSettings& s) {
     throw RequestError("the warn threshold is 0 (no warnings) or on the threshold's 0..1 scale, at most the threshold (" +
                        std::to_string(s.threshold) + "), not " + std::to_string(s.warnThreshold));
   }
+  if (s.edgePixels > 2) {
+    throw RequestError("the edge tolerance is 0, 1 or 2 pixels, not " + std::to_string(s.edgePixels));
+  }
   if (!(s.warnFraction >= 0.0 && s.warnFraction <= 1.0)) {
     throw RequestError("the warn fraction is the share of pixels allowed past the warn threshold, 0 to 1, not " +
                        std::to_string(s.warnFraction));
   }
 }
+
+namespace {
+// Pixels of `a` outside, by more than `threshold` in some channel (sRGB-encoded), the range the
+// golden spans within `radius` pixels of them: what fails once another driver may put an edge,
+// of a triangle or of a texture's texels, up to `radius` pixels over (a value between the two
+// sides of an edge lies in the range; a wrong colour in a flat region does not).
+std::uint64_t failingBeyondEdges(const OIIO::ImageBuf& a, const OIIO::ImageBuf& b, float threshold, int radius) {
+  const int w = a.spec().width, h = a.spec().height, channels = std::min(a.nchannels(), b.nchannels());
+  std::vector<float> pa(std::size_t(w) * h * channels), pb(pa.size());
+  a.get_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, channels), OIIO::TypeDesc::FLOAT, pa.data());
+  b.get_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, channels), OIIO::TypeDesc::FLOAT, pb.data());
+  std::uint64_t failing = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t p = std::size_t(y) * w + x;
+      bool inside = true;
+      for (int c = 0; c < channels && inside; ++c) {
+        float lo = pb[p * channels + c], hi = lo;
+        for (int ny = std::max(y - radius, 0); ny <= std::min(y + radius, h - 1); ++ny) {
+          for (int nx = std::max(x - radius, 0); nx <= std::min(x + radius, w - 1); ++nx) {
+            const float v = pb[(std::size_t(ny) * w + nx) * channels + c];
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+          }
+        }
+        const float v = pa[p * channels + c];
+        inside = v >= lo - threshold && v <= hi + threshold;
+      }
+      failing += inside ? 0 : 1;
+    }
+  }
+  return failing;
+}
+}  // namespace
 
 CompareResult compareImages(const Image& actual, const Image& golden, const CompareSettings& settings) {
   checkCompareSettings(settings);
@@ -164,12 +201,16 @@ CompareResult compareImages(const Image& actual, const Image& golden, const Comp
   r.meanError = cmp.meanerror;
   r.maxError = cmp.maxerror;
   r.failingPixels = static_cast<std::uint64_t>(cmp.nfail);
+  if (settings.edgePixels > 0 && r.failingPixels > 0) {
+    r.failingPixels = failingBeyondEdges(a, b, settings.threshold, int(settings.edgePixels));
+  }
   // (CompareResults::error is also set when pixels fail; the fraction decides here.)
   r.pass = static_cast<double>(r.failingPixels) <= settings.failFraction * static_cast<double>(r.pixels);
   const double pixels = std::max<double>(1.0, static_cast<double>(r.pixels));
-  std::snprintf(line, sizeof line, "%s: mean error %.5f, max error %.5f, %llu of %llu pixels past %.4f (%.3f%%, allowed %.3f%%)",
+  std::snprintf(line, sizeof line, "%s: mean error %.5f, max error %.5f, %llu of %llu pixels past %.4f%s (%.3f%%, allowed %.3f%%)",
                 r.pass ? "PASS" : "FAIL", r.meanError, r.maxError, static_cast<unsigned long long>(r.failingPixels),
                 static_cast<unsigned long long>(r.pixels), settings.threshold,
+                settings.edgePixels ? (settings.edgePixels == 1 ? " beyond 1 pixel of edge" : " beyond 2 pixels of edge") : "",
                 100.0 * static_cast<double>(r.failingPixels) / pixels, 100.0 * settings.failFraction);
   r.summary = line;
   if (settings.warnThreshold > 0.0f) {

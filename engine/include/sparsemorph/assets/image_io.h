@@ -36,7 +36,16 @@ struct CompareSettings {
   double failFraction = 0.002;      // share of pixels allowed past the threshold
   float warnThreshold = 0.0f;       // 0: off; else at most threshold
   double warnFraction = 0.0;        // share of pixels allowed past warnThreshold without a warning
+  // Another driver's raster edges: a pixel past the threshold still passes where it lies, within
+  // the threshold, in the range of the golden's values within this many pixels (an edge of a
+  // triangle or of a texture's texels one pixel over, as SwiftShader draws lavapipe's goldens;
+  // a wrong colour in a flat region still fails). 0: pixel for pixel; at most 2.
+  std::uint32_t edgePixels = 0;
 };
+
+// The one tolerance for a golden made on another driver (lavapipe's goldens on SwiftShader or a
+// GPU): its raster edges one pixel over, the threshold and fraction as they are.
+inline constexpr std::uint32_t kOtherDriverEdgePixels = 1;
 
 struct CompareResult {
   bool pass = false;
