@@ -57,6 +57,8 @@ gtest_discover_tests(cpu_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${SP
 add_executable(determinism_helper determinism_helper.cpp ${SPARSEMORPH_TEST_SOURCES})
 target_link_libraries(determinism_helper PRIVATE sparsemorph_testing)
 
+# Chromium's SwiftShader, the second test driver (docs/devices.md; its tests skip where it is absent).
+set(SPARSEMORPH_SWIFTSHADER_ICD "/usr/lib/chromium/vk_swiftshader_icd.json" CACHE FILEPATH "SwiftShader's ICD manifest")
 add_executable(gpu_tests
   gpu_asset_test.cpp
   gpu_batch_test.cpp
@@ -70,6 +72,7 @@ add_executable(gpu_tests
   gpu_target_encoding_test.cpp
   gpu_packed_records_test.cpp
   gpu_kernel_builds_test.cpp
+  gpu_two_drivers_test.cpp
   gpu_methods_test.cpp
   morphview_test.cpp
   gpu_recording_test.cpp
@@ -99,7 +102,8 @@ target_compile_definitions(gpu_tests PRIVATE
   SPARSEMORPH_DETERMINISM_HELPER="$<TARGET_FILE:determinism_helper>"
   SPARSEMORPH_MORPHRENDER="$<TARGET_FILE:morphrender>"
   SPARSEMORPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples")
+  SPARSEMORPH_GLTF_SAMPLES="${PROJECT_SOURCE_DIR}/../shared/gltf-samples"
+  SPARSEMORPH_SWIFTSHADER_ICD="${SPARSEMORPH_SWIFTSHADER_ICD}")
 add_dependencies(gpu_tests determinism_helper morphrender)
 # Methods written outside the library: this executable sees the installed headers only (it links
 # sparsemorph, not sparsemorph_testing, so no engine/src header is on its include path), and its
@@ -190,7 +194,6 @@ endforeach()
 # 64-bit integers, 4-wide subgroups, 256-byte alignments and the spec's minimum texel count. The
 # sparse methods' suites run on it under validation (label `swiftshader`, ctest -L swiftshader);
 # absent where Chromium is not installed.
-set(SPARSEMORPH_SWIFTSHADER_ICD "/usr/lib/chromium/vk_swiftshader_icd.json" CACHE FILEPATH "SwiftShader's ICD manifest")
 set(SPARSEMORPH_SWIFTSHADER_SUITES "Workloads/*:GpuTest.EverySparseBuild*:GpuTest.TheSparseBuildsBatchAlike:GpuTest.TheFusedPathDrawsEveryBuildAlike:GpuTest.ABatchOfTwoSparseBuildsIsRefused:GpuTest.SparseVertex*:GpuTest.AllWeightsZero*:GpuTest.EveryBatchMember*:GpuTest.DenseComputeAndCpuMatchTheReference")
 if(EXISTS "${SPARSEMORPH_SWIFTSHADER_ICD}")
   add_test(NAME swiftshader_sparse COMMAND gpu_tests --gtest_filter=${SPARSEMORPH_SWIFTSHADER_SUITES})
