@@ -194,7 +194,7 @@ endforeach()
 # 64-bit integers, 4-wide subgroups, 256-byte alignments and the spec's minimum texel count. The
 # sparse methods' suites run on it under validation (label `swiftshader`, ctest -L swiftshader);
 # absent where Chromium is not installed.
-set(SPARSEMORPH_SWIFTSHADER_SUITES "Workloads/*:GpuTest.EverySparseBuild*:GpuTest.TheSparseBuildsBatchAlike:GpuTest.TheFusedPathDrawsEveryBuildAlike:GpuTest.ABatchOfTwoSparseBuildsIsRefused:GpuTest.SparseVertex*:GpuTest.AllWeightsZero*:GpuTest.EveryBatchMember*:GpuTest.DenseComputeAndCpuMatchTheReference")
+set(SPARSEMORPH_SWIFTSHADER_SUITES "Workloads/*:GpuTest.EverySparseBuild*:GpuTest.TheSparseBuildsBatchAlike:GpuTest.TheFusedPathDrawsEveryBuildAlike:GpuTest.ABatchOfTwoSparseBuildsIsRefused:GpuTest.TheDefaultMethod*:GpuTest.SparseVertex*:GpuTest.AllWeightsZero*:GpuTest.EveryBatchMember*:GpuTest.PackedRecordsGiveThePlainRecordsSumsBitForBit:GpuTest.PackedMembersBatch*:GpuTest.EveryMethodMatches*:GpuTest.DenseComputeAndCpuMatchTheReference")
 if(EXISTS "${SPARSEMORPH_SWIFTSHADER_ICD}")
   add_test(NAME swiftshader_sparse COMMAND gpu_tests --gtest_filter=${SPARSEMORPH_SWIFTSHADER_SUITES})
   set_tests_properties(swiftshader_sparse PROPERTIES TIMEOUT 900 LABELS "gpu;swiftshader" ENVIRONMENT
