@@ -24,11 +24,13 @@ sparsemorph_embed_shaders(
   SOURCES
     methods/sparse/morph_compact.comp
     methods/sparse/morph_accumulate.comp
+    methods/sparse/morph_accumulate_packed.comp
     methods/sparse/morph_finalize.comp
     methods/sparse/mesh_fused.vert
     # the sparse passes' 32-bit builds (methods/sparse/sparse_variant.glsl)
     methods/sparse/morph_compact.comp@SM_INT32=int32
     methods/sparse/morph_accumulate.comp@SM_INT32=int32
+    methods/sparse/morph_accumulate_packed.comp@SM_INT32=int32
     methods/sparse/morph_finalize.comp@SM_INT32=int32
     methods/sparse/mesh_fused.vert@SM_INT32=int32
     methods/sparse/morph_compact.comp@SM_BASIC=basic

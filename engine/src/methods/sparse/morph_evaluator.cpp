@@ -22,6 +22,8 @@
 #include "morph_accumulate.comp.basic.spv.h"
 #include "morph_accumulate.comp.int32.spv.h"
 #include "morph_accumulate.comp.spv.h"
+#include "morph_accumulate_packed.comp.int32.spv.h"
+#include "morph_accumulate_packed.comp.spv.h"
 #include "morph_compact.comp.basic.spv.h"
 #include "morph_compact.comp.int32.spv.h"
 #include "morph_compact.comp.spv.h"
@@ -70,7 +72,13 @@ std::span<const std::uint32_t> compactModule(SparseKernels k) {
          : k == SparseKernels::Int32 ? std::span<const std::uint32_t>(k_morph_compact_comp_int32_spv)
                                      : std::span<const std::uint32_t>(k_morph_compact_comp_spv);
 }
-std::span<const std::uint32_t> accumulateModule(SparseKernels k) {
+// With the packed records' decoder only where some member is packed: a module that carries it
+// ran SwiftShader's plain records 1.7x slower, unused (accumulate_pass.glsl).
+std::span<const std::uint32_t> accumulateModule(SparseKernels k, bool packed) {
+  if (packed) {
+    return k == SparseKernels::Int32 ? std::span<const std::uint32_t>(k_morph_accumulate_packed_comp_int32_spv)
+                                     : std::span<const std::uint32_t>(k_morph_accumulate_packed_comp_spv);
+  }
   return k == SparseKernels::Basic ? std::span<const std::uint32_t>(k_morph_accumulate_comp_basic_spv)
          : k == SparseKernels::Int32 ? std::span<const std::uint32_t>(k_morph_accumulate_comp_int32_spv)
                                      : std::span<const std::uint32_t>(k_morph_accumulate_comp_spv);
@@ -149,8 +157,8 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   const double denseAbove = options.denseAbove >= 0.0 ? options.denseAbove : detail::defaultDenseAbove(deviceType);
   detail::EncodedDeltas encoded = encodeRecords(mesh, segmentBytes, denseAbove);
   if (texelBytes < segmentBytes && encoded.segments.size() == 1 && encoded.segments[0].size() * 4 > texelBytes) {
-    try {  // one view's worth in several segments, where that fits the bindings (the faster reads on CPUs)
-      encoded = encodeRecords(mesh, texelBytes, denseAbove);
+    try {  // one view's worth in several segments, where that fits the bindings, the same encoding
+      encoded = detail::encodeDeltas(mesh, texelBytes, SM_MAX_SEGMENTS, denseAbove, encoded.packed);
     } catch (const Error&) {
     }
   }
@@ -273,7 +281,7 @@ vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool 
   const std::uint32_t run = std::clamp<std::uint32_t>(SM_PACKED_BATCH / subgroup, 1, 16);
   // The packed decoder's runs are sized for the stated subgroup: ask for it (and whole subgroups)
   // where the device can be (Intel may otherwise compile 8 or 16 wide where it states 32).
-  return createComputePipeline(device, pipelineLayout.get(), accumulateModule(kernels), tangents, false,
+  return createComputePipeline(device, pipelineLayout.get(), accumulateModule(kernels, packed), tangents, false,
                                storageRecords, denseRows, packed, run, computeSubgroupSize(device, SM_ACCUMULATE_WG_SIZE));
 }
 
