@@ -215,6 +215,15 @@ const std::vector<std::string> kJsonFields = {
     "dropped_targets", "copy_shader_ms", "memcpy_ms", "device", "driver", "dense_targets", "sparse_targets",
     "dense_row_bytes", "sparse_record_bytes", "bytes_per_stored_delta", "stored_deltas"};
 
+// dense-attribute binds every target where they fit the device's slots, else the active ones,
+// else the largest |w| of them (and says how many did not fit).
+void expectDenseAttributeBinding(const nlohmann::json& rec) {
+  const int slots = int(denseAttributeSlots(gpuContext().device())), targets = rec.at("targets").get<int>();
+  const int active = rec.at("active").get<int>();
+  EXPECT_EQ(rec.at("dropped_targets").get<int>(), targets > slots ? std::max(active - slots, 0) : 0);
+  EXPECT_EQ(rec.at("bound_targets").get<int>(), targets <= slots ? targets : std::min(active, slots));
+}
+
 TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
   REQUIRE_MORPHBENCH();
   TempDir dir;
@@ -269,13 +278,7 @@ TEST(Morphbench, EveryMethodAgreesWithTheReferenceAndTheJsonHasEveryField) {
       EXPECT_LE(rec.at("max_position_error").get<double>(), rec.at("position_bound").get<double>() * 1.001 + 1e-6);
       EXPECT_GT(rec.at("bytes").get<double>(), 0.0) << method;
     }
-    if (method == "dense-attribute") {
-      const int slots = int(denseAttributeSlots(gpuContext().device())), targets = rec.at("targets").get<int>();
-      // Every target where they fit the slots, else the active ones, else the largest |w| of them.
-      const int active = rec.at("active").get<int>();
-      EXPECT_EQ(rec.at("dropped_targets").get<int>(), targets > slots ? std::max(active - slots, 0) : 0);
-      EXPECT_EQ(rec.at("bound_targets").get<int>(), targets <= slots ? targets : std::min(active, slots));
-    }
+    if (method == "dense-attribute") expectDenseAttributeBinding(rec);
     if (method == "sparse") EXPECT_GT(rec.at("morph_batched_ms").get<double>(), 0.0);
     // The sparse methods say how they stored the targets (every one moves vertices here), and
     // the bytes per stored delta are their rows' and records' bytes over the workload's deltas.
