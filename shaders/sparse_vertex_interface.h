@@ -24,7 +24,8 @@ using vec4 = glm::vec4;
 // Descriptor bindings of the method's set (set 1 of the renderer's pipeline; set 0 of the pose pass).
 #define SM_SV_BINDING_VERTICES 0  // usamplerBuffer R32G32B32A32_UINT: per vertex [offset, mask words...], whole texels
 #define SM_SV_BINDING_RECORDS 1   // usamplerBuffer R32G32B32A32_UINT: a record a texel (two with tangents);
-                                  // past maxTexelBufferElements a storage buffer (SM_SV_STORAGE_RECORDS builds)
+                                  // it and the table past maxTexelBufferElements: storage buffers
+                                  // (the SM_SV_STORAGE_RECORDS builds)
 #define SM_SV_BINDING_ACTIVE 2    // usamplerBuffer R32_UINT: the frame's active mask words past SM_SV_UNIFORM_WORDS
 #define SM_SV_BINDING_SCALES 3    // samplerBuffer R32G32B32A32_SFLOAT: per target weight x (position, normal, tangent) step
 #define SM_SV_BINDING_PARAMS 4    // uniform SparseVertexParams

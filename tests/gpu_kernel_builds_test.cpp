@@ -194,7 +194,8 @@ TEST_F(GpuTest, TheDefaultMethodIsTheFirstTheDeviceTakes) {
 }
 
 // sparse-vertex past maxTexelBufferElements (SwiftShader's 65,536, the spec's minimum): the
-// records are read from a storage binding of the same buffer; the same vertices as through the view.
+// records and the table are read from storage bindings of the same buffers; the same vertices as
+// through the views.
 TEST_F(GpuTest, SparseVertexReadsRecordsPastATexelViewFromStorage) {
   const MorphMesh mesh = makeProceduralMesh({.vertices = 6000, .targets = 40, .density = 0.05, .densityMax = 0.5, .seed = 67});
   const auto weights = makeRandomWeights(40, 12, 69, -1.0f, 2.0f);
@@ -202,17 +203,21 @@ TEST_F(GpuTest, SparseVertexReadsRecordsPastATexelViewFromStorage) {
   const auto viewed = createMorph("sparse-vertex", {mesh, plain});
   viewed->setWeights(weights);
   const std::vector<MorphVertex> expected = viewed->readBack();
-  DeviceInfo small = describeDevice(context().device());
-  small.properties.limits.maxTexelBufferElements = 8192;  // the table fits (6,000 texels), the records do not
-  GpuDevice limited = context().device();
-  limited.info = &small;
-  const GpuMesh gpu(limited, mesh);
-  const auto stored = createMorph("sparse-vertex", {mesh, gpu});
-  stored->setWeights(weights);
-  const std::vector<MorphVertex> got = stored->readBack();
-  expectWithinBound(mesh, weights, got, "storage records");
-  ASSERT_EQ(got.size(), expected.size());
-  EXPECT_EQ(std::memcmp(got.data(), expected.data(), got.size() * sizeof(MorphVertex)), 0) << "the same vertices";
+  // 8,192: the table fits (6,000 texels), the records do not; 4,096: neither.
+  for (const std::uint32_t texels : {8192u, 4096u}) {
+    SCOPED_TRACE(std::to_string(texels) + " texels a view");
+    DeviceInfo small = describeDevice(context().device());
+    small.properties.limits.maxTexelBufferElements = texels;
+    GpuDevice limited = context().device();
+    limited.info = &small;
+    const GpuMesh gpu(limited, mesh);
+    const auto stored = createMorph("sparse-vertex", {mesh, gpu});
+    stored->setWeights(weights);
+    const std::vector<MorphVertex> got = stored->readBack();
+    expectWithinBound(mesh, weights, got, "storage records");
+    ASSERT_EQ(got.size(), expected.size());
+    EXPECT_EQ(std::memcmp(got.data(), expected.data(), got.size() * sizeof(MorphVertex)), 0) << "the same vertices";
+  }
 }
 
 }  // namespace

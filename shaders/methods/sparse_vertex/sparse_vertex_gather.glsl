@@ -3,14 +3,17 @@
 // includer defines SM_SV_SET, the set the method's bindings are in.
 #include "sparse_vertex_interface.h"
 
-layout(set = SM_SV_SET, binding = SM_SV_BINDING_VERTICES) uniform usamplerBuffer svVertices;
 #ifdef SM_SV_STORAGE_RECORDS
-// Records past maxTexelBufferElements (65,536 on SwiftShader and in the spec's minimum): the same
-// binding as a storage buffer (this module's own build, shaders/CMakeLists.txt).
+// A table or records past maxTexelBufferElements (65,536 on SwiftShader and in the spec's
+// minimum): the same bindings as storage buffers (this module's own build, shaders/CMakeLists.txt).
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_VERTICES, std430) readonly buffer SvVertices { uvec4 svVertexTexels[]; };
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_RECORDS, std430) readonly buffer SvRecords { uvec4 svRecordTexels[]; };
+uvec4 sm_sv_vertex_texel(uint i) { return svVertexTexels[i]; }
 uvec4 sm_sv_record_texel(uint i) { return svRecordTexels[i]; }
 #else
+layout(set = SM_SV_SET, binding = SM_SV_BINDING_VERTICES) uniform usamplerBuffer svVertices;
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_RECORDS) uniform usamplerBuffer svRecords;
+uvec4 sm_sv_vertex_texel(uint i) { return texelFetch(svVertices, int(i)); }
 uvec4 sm_sv_record_texel(uint i) { return texelFetch(svRecords, int(i)); }
 #endif
 layout(set = SM_SV_SET, binding = SM_SV_BINDING_ACTIVE) uniform usamplerBuffer svActive;
@@ -49,7 +52,7 @@ vec2 sm_sv_halves(uint word) {  // the two signed 16-bit halves, low first
 }
 
 // The first texel of vertex v's row, fetched (the pose pass; the vertex stage gets it as an input).
-uvec4 sm_sv_first(uint v) { return texelFetch(svVertices, int(v * ((svParams.maskWords + 4u) / 4u))); }
+uvec4 sm_sv_first(uint v) { return sm_sv_vertex_texel(v * ((svParams.maskWords + 4u) / 4u)); }
 
 // Record `record`, scaled by `s` (its target's weight x steps), added.
 void sm_sv_add_scaled(uint record, vec4 s, inout vec3 dp, inout vec3 dn, inout vec3 dt) {
@@ -142,7 +145,7 @@ if (!SM_SV_IS_WIDE) {
   const uint row = v * ((words + 4u) / 4u) * 4u;  // in words
   for (uint w = 0u; w < words; ++w) {
     const uint word = row + 1u + w;
-    const uint mask = texelFetch(svVertices, int(word >> 2u))[word & 3u];
+    const uint mask = sm_sv_vertex_texel(word >> 2u)[word & 3u];
     uint bits = mask;  // mapped: every target that moves the vertex
     if (!SM_SV_IS_MAPPED) {
       bits &= w < uint(SM_SV_UNIFORM_WORDS) ? svParams.activeWords[w / 4u][w % 4u] : texelFetch(svActive, int(w)).x;

@@ -15,12 +15,27 @@ namespace {
 
 constexpr VkShaderStageFlags kStages = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_COMPUTE_BIT;
 
-void checkTexels(const SparseVertexMesh& m, std::uint64_t texels, const char* what) {
-  const VkPhysicalDeviceProperties props = describeDevice(m.base.device()).properties;
-  if (texels > props.limits.maxTexelBufferElements) {
-    throw Error(m.name + ": the sparse-vertex " + what + " needs " + std::to_string(texels) +
-                " texels; the device's maxTexelBufferElements is " + std::to_string(props.limits.maxTexelBufferElements) +
-                " on '" + props.deviceName + "'");
+// Texels as the shaders read them: the table's rows in 16-byte texels (a wide row's mask words
+// too, sparse_vertex_gather.glsl), a record a texel (two with tangents). Past one texel view
+// (maxTexelBufferElements: 65,536 on SwiftShader and in the spec's minimum) both are read from
+// the same buffers bound as storage, which the storage range bounds then.
+void planBindings(SparseVertexMesh& m, std::uint64_t tableBytes, std::uint64_t recordBytes) {
+  const DeviceInfo info = describeDevice(m.base.device());
+  const VkPhysicalDeviceLimits& limits = info.properties.limits;
+  m.storageRecords = std::max(tableBytes, recordBytes) / 16 > limits.maxTexelBufferElements;
+  if (!m.storageRecords) return;
+  const std::string where = " on '" + std::string(info.properties.deviceName) + "'";
+  // The pose pass then binds its four storage buffers, the table and the records.
+  if (limits.maxPerStageDescriptorStorageBuffers < SM_SV_POSE_BINDING_COUNT + 2) {
+    throw Error(m.name + ": the sparse-vertex table and records need " + std::to_string(std::max(tableBytes, recordBytes) / 16) +
+                " texels, past the device's maxTexelBufferElements (" + std::to_string(limits.maxTexelBufferElements) +
+                "), and two storage bindings then, beside the pose pass's " + std::to_string(SM_SV_POSE_BINDING_COUNT) +
+                "; the device allows " + std::to_string(limits.maxPerStageDescriptorStorageBuffers) + " a stage" + where);
+  }
+  if (std::max(tableBytes, recordBytes) > limits.maxStorageBufferRange) {
+    throw Error(m.name + ": the sparse-vertex " + (tableBytes > recordBytes ? "table needs " : "records and dense rows need ") +
+                std::to_string(std::max(tableBytes, recordBytes)) + " bytes in one binding; the device's maxStorageBufferRange is " +
+                std::to_string(limits.maxStorageBufferRange) + where);
   }
 }
 
@@ -29,7 +44,8 @@ void createPipelines(SparseVertexMesh& m) {
   VkDescriptorSetLayoutBinding bindings[SM_SV_BINDING_COUNT];
   for (std::uint32_t b = 0; b < SM_SV_BINDING_COUNT; ++b) {
     const VkDescriptorType type = b == SM_SV_BINDING_PARAMS                        ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
-                                  : b == SM_SV_BINDING_RECORDS && m.storageRecords ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                  : (b == SM_SV_BINDING_RECORDS || b == SM_SV_BINDING_VERTICES) && m.storageRecords
+                                      ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
                                                                                    : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     bindings[b] = {b, type, 1, kStages, nullptr};
   }
@@ -103,27 +119,9 @@ std::shared_ptr<SparseVertexMesh> buildSparseVertexMesh(const MethodSetup& s, do
   m->targetCount = mesh.targetCount();
   m->maskWords = std::max<std::uint32_t>((m->targetCount + 31) / 32, 1);
   m->recordTexels = mesh.tangents.empty() ? 1 : 2;
-  // Texels as the shaders read them: the table's rows in 16-byte texels (a wide row's mask
-  // words too, sparse_vertex_gather.glsl), a record a texel (two with tangents).
-  checkTexels(*m, std::uint64_t(m->vertexCount) * detail::rowWords(m->maskWords) / 4, "vertex table");
   detail::SparseVertexData e = detail::encodeSparseVertex(mesh, denseAbove, SM_SV_MAX_DENSE);
-  // Records past one texel view (maxTexelBufferElements: 65,536 on SwiftShader and in the spec's
-  // minimum) are read from the same buffer bound as storage; the storage range bounds them then.
-  const VkPhysicalDeviceLimits& limits = describeDevice(s.gpu.device()).properties.limits;
-  const std::uint64_t recordBytes = (e.sparseRecords + e.denseEntries) * m->recordTexels * 16;
-  m->storageRecords = recordBytes / 16 > limits.maxTexelBufferElements;
-  // Then the pose pass binds its four storage buffers and the records.
-  if (m->storageRecords && limits.maxPerStageDescriptorStorageBuffers < SM_SV_POSE_BINDING_COUNT + 1) {
-    throw Error(m->name + ": the sparse-vertex records need " + std::to_string(recordBytes / 16) +
-                " texels, past the device's maxTexelBufferElements (" + std::to_string(limits.maxTexelBufferElements) +
-                "), and a storage binding then, beside the pose pass's " + std::to_string(SM_SV_POSE_BINDING_COUNT) +
-                "; the device allows " + std::to_string(limits.maxPerStageDescriptorStorageBuffers) + " a stage");
-  }
-  if (recordBytes > limits.maxStorageBufferRange) {
-    throw Error(m->name + ": the sparse-vertex records and dense rows need " + std::to_string(recordBytes) +
-                " bytes in one binding; the device's maxStorageBufferRange is " +
-                std::to_string(limits.maxStorageBufferRange) + " on '" + describeDevice(s.gpu.device()).properties.deviceName + "'");
-  }
+  planBindings(*m, std::uint64_t(m->vertexCount) * detail::rowWords(m->maskWords) * 4,
+               (e.sparseRecords + e.denseEntries) * m->recordTexels * 16);
   m->steps = std::move(e.steps);
   m->stored = std::move(e.stored);
   m->dense = std::move(e.dense);
@@ -133,7 +131,8 @@ std::shared_ptr<SparseVertexMesh> buildSparseVertexMesh(const MethodSetup& s, do
   const GpuDevice& device = s.gpu.device();
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   m->table = vk::GpuBuffer(device, std::max<std::size_t>(e.table.size(), 4) * 4,
-                           usage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
+                           usage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT,
+                           vk::MemoryUse::DeviceLocal,
                            m->name + " sparse-vertex table");
   if (!e.table.empty()) m->table.upload(std::as_bytes(std::span(e.table)));
   // The vertex stage reads each row's first texel as a vertex input: the vertex input stage
@@ -156,8 +155,10 @@ std::shared_ptr<SparseVertexMesh> buildSparseVertexMesh(const MethodSetup& s, do
   m->stepBuffer = vk::GpuBuffer(device, steps.size() * sizeof(glm::vec4), usage, vk::MemoryUse::DeviceLocal,
                                 m->name + " sparse-vertex steps");
   m->stepBuffer.upload(std::as_bytes(std::span(steps)));
-  m->tableView = vk::createBufferView(device, m->table, VK_FORMAT_R32G32B32A32_UINT);
-  if (!m->storageRecords) m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT);
+  if (!m->storageRecords) {
+    m->tableView = vk::createBufferView(device, m->table, VK_FORMAT_R32G32B32A32_UINT);
+    m->recordView = vk::createBufferView(device, m->recordBuffer, VK_FORMAT_R32G32B32A32_UINT);
+  }
   m->stepView = vk::createBufferView(device, m->stepBuffer, VK_FORMAT_R32G32B32A32_SFLOAT);
   splitTriangles(*m, mesh, e.moves);
   createPipelines(*m);

@@ -42,7 +42,7 @@ struct SparseVertexMesh {
   VkBuffer vertexData = VK_NULL_HANDLE;  // the first texels as a vertex buffer (the table itself for one-texel rows)
   vk::BufferView tableView;
   vk::BufferView recordView;
-  bool storageRecords = false;  // more records than one texel view holds: read as storage
+  bool storageRecords = false;  // a table or records past one texel view: both read as storage
   StillTriangles split;  // the triangles no record moves, drawn without the gather
   TriangleGroups groups;  // host weights: the triangles the frame's active targets leave still, per frame
   vk::BufferView stepView;

@@ -263,22 +263,26 @@ class SparseVertexMorph final : public MeshMorph {
 
   void writeSet() {
     const GpuDevice& device = mesh_->base.device();
-    const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, SM_SV_BINDING_COUNT - 2},
+    const VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, SM_SV_BINDING_COUNT - 3},
                                            {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1},
                                            {mesh_->storageRecords ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-                                                                  : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 1}};
+                                                                  : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 2}};
     set_ = vk::allocateSingleSet(device.device, mesh_->setLayout.get(), sizes);
     const VkBufferView table = mesh_->tableView.get(), records = mesh_->recordView.get();
     const VkBufferView active = activeView_.get(), scales = scalesView_.get();
     const VkBufferView weights = weightsView_.get(), steps = mesh_->stepView.get();
     const VkDescriptorBufferInfo params{params_.get(), 0, VK_WHOLE_SIZE};
     const VkDescriptorBufferInfo recordStorage{mesh_->recordBuffer.get(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo tableStorage{mesh_->table.get(), 0, VK_WHOLE_SIZE};
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    const vk::DescriptorWrite tableWrite =
+        mesh_->storageRecords ? vk::DescriptorWrite{SM_SV_BINDING_VERTICES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&tableStorage, 1}}
+                              : vk::DescriptorWrite{SM_SV_BINDING_VERTICES, texel, {}, nullptr, {&table, 1}};
     const vk::DescriptorWrite recordWrite =
         mesh_->storageRecords ? vk::DescriptorWrite{SM_SV_BINDING_RECORDS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&recordStorage, 1}}
                               : vk::DescriptorWrite{SM_SV_BINDING_RECORDS, texel, {}, nullptr, {&records, 1}};
     const vk::DescriptorWrite writes[SM_SV_BINDING_COUNT] = {
-        {SM_SV_BINDING_VERTICES, texel, {}, nullptr, {&table, 1}},
+        tableWrite,
         recordWrite,
         {SM_SV_BINDING_ACTIVE, texel, {}, nullptr, {&active, 1}},
         {SM_SV_BINDING_SCALES, texel, {}, nullptr, {&scales, 1}},
