@@ -10,5 +10,5 @@ bash "$root/scripts/setup.sh"
 SPARSEMORPH_BUILD_DIR=$build SPARSEMORPH_PRESET=asan bash "$root/scripts/build.sh"
 # The profile and SwiftShader runs repeat suites the plain run covers under the sanitizers already
 # (another device's limits, not other host code), and SwiftShader's own allocations are no leaks
-# of ours: left to the Release run, which keeps CI within its time.
-ctest --test-dir "$build" --output-on-failure --timeout 900 -j "$(nproc)" -LE 'profiles|swiftshader'
+# of ours (TwoDrivers runs a tool there too): left to the Release run, which keeps CI within its time.
+ctest --test-dir "$build" --output-on-failure --timeout 900 -j "$(nproc)" -LE 'profiles|swiftshader' -E '^TwoDrivers\.'

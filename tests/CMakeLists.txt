@@ -192,13 +192,23 @@ foreach(profile vulkan-minimum nvidia-like amd-like intel-like apple-like mobile
 endforeach()
 # SwiftShader, Chromium's Vulkan driver (docs/devices.md): a second conformant driver, with no
 # 64-bit integers, 4-wide subgroups, 256-byte alignments and the spec's minimum texel count. The
-# sparse methods' suites run on it under validation (label `swiftshader`, ctest -L swiftshader);
+# GPU suite and the Python tests run on it under validation (label `swiftshader`, ctest -L swiftshader);
 # absent where Chromium is not installed.
-set(SPARSEMORPH_SWIFTSHADER_SUITES "Workloads/*:GpuTest.EverySparseBuild*:GpuTest.TheSparseBuildsBatchAlike:GpuTest.TheFusedPathDrawsEveryBuildAlike:GpuTest.ABatchOfTwoSparseBuildsIsRefused:GpuTest.TheDefaultMethod*:GpuTest.SparseVertex*:GpuTest.AllWeightsZero*:GpuTest.EveryBatchMember*:GpuTest.PackedRecordsGiveThePlainRecordsSumsBitForBit:GpuTest.PackedMembersBatch*:GpuTest.EveryMethodMatches*:GpuTest.DenseComputeAndCpuMatchTheReference")
+# The whole GPU suite (the goldens and the tools' tests in it) but the longest runs that measure
+# rather than check (the cost model's calibration, morphbench's runs) and the two-driver test,
+# which the plain run already makes on both: about 4 minutes there.
+set(SPARSEMORPH_SWIFTSHADER_SUITES "*:-GpuTest.TheCostModelIsCalibratedOnceAndCached:Morphbench.*:GpuTest.DeltaSetLargerThanOneStorageBufferBinding:TwoDrivers.*")
 if(EXISTS "${SPARSEMORPH_SWIFTSHADER_ICD}")
   add_test(NAME swiftshader_sparse COMMAND gpu_tests --gtest_filter=${SPARSEMORPH_SWIFTSHADER_SUITES})
   set_tests_properties(swiftshader_sparse PROPERTIES TIMEOUT 900 LABELS "gpu;swiftshader" ENVIRONMENT
     "${SPARSEMORPH_TEST_ENVIRONMENT};VK_ICD_FILENAMES=${SPARSEMORPH_SWIFTSHADER_ICD};SPARSEMORPH_DEVICE=swiftshader;SPARSEMORPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/swiftshader-cache")
+  # The Python module's tests there too: its default method, renders against morphrender's bytes.
+  if(TARGET sparsemorph_python)
+    add_test(NAME swiftshader_python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                             ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(swiftshader_python PROPERTIES TIMEOUT 900 LABELS "gpu;swiftshader" ENVIRONMENT
+      "VK_ICD_FILENAMES=${SPARSEMORPH_SWIFTSHADER_ICD};SPARSEMORPH_DEVICE=swiftshader;SPARSEMORPH_VALIDATION=1;PYTHONPATH=${SPARSEMORPH_PYTHON_DIR};SPARSEMORPH_MORPHRENDER=$<TARGET_FILE:morphrender>;SPARSEMORPH_SOURCE_DIR=${PROJECT_SOURCE_DIR};SPARSEMORPH_GLTF_SAMPLES=${PROJECT_SOURCE_DIR}/../shared/gltf-samples${_morphbench_for_python};SPARSEMORPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/swiftshader-cache")
+  endif()
 endif()
 # docs/ci.md's run-time package list against what the tools and the module link.
 set(_runtime_binaries $<TARGET_FILE:morphrender>)

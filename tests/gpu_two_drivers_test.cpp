@@ -23,8 +23,10 @@ const std::string kSwiftShader = SPARSEMORPH_SWIFTSHADER_ICD;
 
 // morphrender on one driver: lavapipe (the system's drivers) or SwiftShader (its ICD alone).
 CommandResult onDriver(bool swiftshader, const std::string& args) {
+  // lavapipe from the system's drivers, whatever this process was given (the suite also runs
+  // with SwiftShader's ICD alone).
   const std::string env = swiftshader ? "VK_ICD_FILENAMES='" + kSwiftShader + "' SPARSEMORPH_DEVICE=swiftshader "
-                                      : "SPARSEMORPH_DEVICE=llvmpipe ";
+                                      : "env -u VK_ICD_FILENAMES -u VK_DRIVER_FILES SPARSEMORPH_DEVICE=llvmpipe ";
   return runCommand("cd '" + kRoot.string() + "' && " + env + "'" + kMorphrender + "' assets/head/head.glb " + args +
                     " --validation 2>&1");
 }
@@ -42,6 +44,9 @@ TEST(TwoDrivers, PoseTheHeadBitForBitAndDrawItWithinTheEdgeTolerance) {
     const std::string name = swiftshader ? "swiftshader" : "lavapipe";
     const CommandResult r = onDriver(swiftshader, pose + " --export-obj '" + (dir.path() / (name + ".obj")).string() +
                                                       "' --out '" + (dir.path() / (name + ".png")).string() + "'");
+    if (r.exitCode == 2 && r.output.find("no Vulkan device's name contains") != std::string::npos) {
+      GTEST_SKIP() << "no " << name << " here: " << r.output;
+    }
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_THAT(r.output, ::testing::HasSubstr(swiftshader ? "SwiftShader" : "llvmpipe"));
   }
