@@ -174,11 +174,10 @@ class SparseMorph final : public MeshMorph {
     accumulatorOffset_ = batch_->accumulatorOffset(member_);
   }
 
-  // Vulkan requires vertex-buffer support of the 96-bit formats; checked all the same.
+  // Vulkan requires vertex-buffer support of the 96-bit formats; checked all the same (through
+  // the profile seam: a profile with the mandatory formats only says what the spec requires).
   void requireVertexFormat(VkFormat format) const {
-    VkFormatProperties props{};
-    vkGetPhysicalDeviceFormatProperties(device_.physicalDevice, format, &props);
-    if (!(props.bufferFeatures & VK_FORMAT_FEATURE_VERTEX_BUFFER_BIT)) {
+    if (!(formatProperties(device_, format).bufferFeatures & VK_FORMAT_FEATURE_VERTEX_BUFFER_BIT)) {
       throw Error("sparse: the fused vertex stage reads the accumulator as R32G32B32_SINT attributes, which the "
                   "device does not offer for vertex buffers; use sparse:path=finalized");
     }
