@@ -5,7 +5,8 @@
 # creates an INTERFACE target <name> whose include directory holds <file-name>.spv.h per source,
 # each defining `k_<stem>_<stage>_spv` (for example morph_compact.comp -> k_morph_compact_comp_spv).
 # A source written `<file>@<NAME>=<VALUE>` is compiled with -D<NAME>=<VALUE> into
-# <file-name>.<VALUE>.spv.h, symbol `k_<stem>_<stage>_<VALUE>_spv` (one module per variant).
+# <file-name>.<VALUE>.spv.h, symbol `k_<stem>_<stage>_<VALUE>_spv` (one module per variant);
+# `<file>@<A>=<X>@<B>=<Y>` defines both, into <file-name>.<X>.<Y>.spv.h (`k_..._<X>_<Y>_spv`).
 function(sparsemorph_embed_shaders)
   cmake_parse_arguments(ARG "" "TARGET;OUTPUT_DIR" "INCLUDE_DIRS;SOURCES" ${ARGN})
   set(headers)
@@ -17,10 +18,16 @@ function(sparsemorph_embed_shaders)
     set(define_flags)
     set(suffix "")
     set(src "${entry}")
-    if(entry MATCHES "^([^@]+)@([A-Za-z_][A-Za-z0-9_]*)=([A-Za-z0-9_]+)$")
+    if(entry MATCHES "^([^@]+)((@[A-Za-z_][A-Za-z0-9_]*=[A-Za-z0-9_]+)+)$")
       set(src "${CMAKE_MATCH_1}")
-      set(define_flags "-D${CMAKE_MATCH_2}=${CMAKE_MATCH_3}")
-      set(suffix ".${CMAKE_MATCH_3}")
+      string(REGEX MATCHALL "@[A-Za-z_][A-Za-z0-9_]*=[A-Za-z0-9_]+" pairs "${CMAKE_MATCH_2}")
+      foreach(pair IN LISTS pairs)
+        string(REGEX MATCH "^@([A-Za-z_][A-Za-z0-9_]*)=([A-Za-z0-9_]+)$" unused "${pair}")
+        list(APPEND define_flags "-D${CMAKE_MATCH_1}=${CMAKE_MATCH_2}")
+        string(APPEND suffix ".${CMAKE_MATCH_2}")
+      endforeach()
+    elseif(entry MATCHES "@")
+      message(FATAL_ERROR "shader variant '${entry}': write <file>@<NAME>=<VALUE>[@<NAME>=<VALUE>...]")
     endif()
     get_filename_component(src_abs "${src}" ABSOLUTE)
     get_filename_component(name "${src}" NAME)

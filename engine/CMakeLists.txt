@@ -21,6 +21,7 @@ add_library(sparsemorph_core
   src/methods/sparse/morph_batch_readback.cpp
   src/methods/sparse/morph_evaluator.cpp
   src/methods/sparse/morph_interface_checks.cpp
+  src/methods/sparse/pass_layouts.cpp
   src/methods/sparse/sparse_method.cpp
   src/methods/sparse_vertex/sparse_vertex_encoding.cpp
   src/methods/sparse_vertex/sparse_vertex_mesh.cpp

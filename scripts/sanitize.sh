@@ -11,4 +11,7 @@ SPARSEMORPH_BUILD_DIR=$build SPARSEMORPH_PRESET=asan bash "$root/scripts/build.s
 # The profile and SwiftShader runs repeat suites the plain run covers under the sanitizers already
 # (another device's limits, not other host code), and SwiftShader's own allocations are no leaks
 # of ours (TwoDrivers runs a tool there too): left to the Release run, which keeps CI within its time.
-ctest --test-dir "$build" --output-on-failure --timeout 900 -j "$(nproc)" -LE 'profiles|swiftshader' -E '^TwoDrivers\.'
+# python_pip_install builds its own uninstrumented module with pip (as the README's pass already
+# did: 280 s of a core here for nothing the sanitizers see).
+ctest --test-dir "$build" --output-on-failure --timeout 900 -j "$(nproc)" -LE 'profiles|swiftshader' \
+  -E '^TwoDrivers\.|^python_pip_install$'

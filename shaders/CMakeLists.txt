@@ -35,9 +35,24 @@ sparsemorph_embed_shaders(
     methods/sparse/mesh_fused.vert@SM_INT32=int32
     methods/sparse/morph_compact.comp@SM_BASIC=basic
     methods/sparse/morph_accumulate.comp@SM_BASIC=basic
+    # accumulate reading the storage segments (records past one texel view), finalize with
+    # tangents and skin: each module declares only what it binds (accumulate_pass.glsl)
+    methods/sparse/morph_accumulate.comp@SM_STORAGE_RECORDS=storage
+    methods/sparse/morph_accumulate_packed.comp@SM_STORAGE_RECORDS=storage
+    methods/sparse/morph_accumulate.comp@SM_INT32=int32@SM_STORAGE_RECORDS=storage
+    methods/sparse/morph_accumulate_packed.comp@SM_INT32=int32@SM_STORAGE_RECORDS=storage
+    methods/sparse/morph_accumulate.comp@SM_BASIC=basic@SM_STORAGE_RECORDS=storage
+    methods/sparse/morph_accumulate.comp@SM_STORAGE_RECORDS=storage@SM_ONE_SEGMENT=one
+    methods/sparse/morph_accumulate_packed.comp@SM_STORAGE_RECORDS=storage@SM_ONE_SEGMENT=one
+    methods/sparse/morph_accumulate.comp@SM_INT32=int32@SM_STORAGE_RECORDS=storage@SM_ONE_SEGMENT=one
+    methods/sparse/morph_accumulate_packed.comp@SM_INT32=int32@SM_STORAGE_RECORDS=storage@SM_ONE_SEGMENT=one
+    methods/sparse/morph_accumulate.comp@SM_BASIC=basic@SM_STORAGE_RECORDS=storage@SM_ONE_SEGMENT=one
+    methods/sparse/morph_finalize.comp@SM_FINALIZE_FULL=full
+    methods/sparse/morph_finalize.comp@SM_INT32=int32@SM_FINALIZE_FULL=full
     mesh_vertices.vert
     mesh.frag
     methods/dense_compute/dense_compute.comp
+    methods/dense_compute/dense_compute.comp@SM_DENSE_FEW=few
     copy_probe.comp
     methods/sparse_vertex/mesh_sparse_vertex.vert
     methods/sparse_vertex/sparse_vertex_pose.comp

@@ -28,6 +28,7 @@ using vec4 = glm::vec4;
 #define SM_DENSE_BINDING_OUTPUT 2  // vec2[3 * vertexCount]: MorphVertex
 #define SM_DENSE_BINDING_DELTAS 3  // uvec4 records[], an array of SM_DENSE_MAX_SEGMENTS bindings, whole targets each
 #define SM_DENSE_MAX_SEGMENTS 8
+#define SM_DENSE_FEW_SEGMENTS 2  // the build for 4 storage buffers a stage (dense_compute.comp, SM_DENSE_FEW)
 #define SM_DENSE_MAX_ACTIVE 1024   // entries the host may list per evaluation (16 KiB uniform block)
 
 // dense-attribute: target slots bound as vertex attribute pairs after position, normal and uv,

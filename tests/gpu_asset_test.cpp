@@ -57,8 +57,9 @@ TEST_F(GpuTest, EverySamplePrimitiveMatchesTheReference) {
       const auto weights = resolveMeshWeights(asset, request);
       for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
         for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
-          MorphEvaluator evaluator(context().device(), prim.geometry);
-          MorphInstance instance = evaluator.createInstance();
+          std::unique_ptr<MorphEvaluator> made;  // a tangent mesh past a profile's 4 storage buffers: refused by name
+          SKIP_IF_THE_PROFILE_REFUSES(made = std::make_unique<MorphEvaluator>(context().device(), prim.geometry));
+          MorphInstance instance = made->createInstance();
           instance.setWeights(weights[m]);
           evaluate(instance);
           expectMatchesReference(prim.geometry, instance, weights[m]);

@@ -43,6 +43,7 @@ TEST_F(GpuTest, EveryBatchMemberEqualsItsInstanceBitForBit) {
   const Meshes m;
   // Spill: at most 3 workgroups per dispatch row, so the batch's dispatch takes several rows.
   const MorphEvaluator plain(context().device(), m.plain, {.maxWorkgroupsX = 3});
+  SKIP_IF_THE_PROFILE_REFUSES(MorphEvaluator(context().device(), m.tangents));  // finalize's 7 storage buffers
   const MorphEvaluator tangents(context().device(), m.tangents);
   const MorphEvaluator still(context().device(), m.still);
   const std::vector<const MorphEvaluator*> members = {&plain, &tangents, &plain, &still, &plain};
@@ -96,6 +97,7 @@ TEST_F(GpuTest, BatchRecordsInOneViewOrInStorageSegmentsGiveTheSameBits) {
   SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const Meshes m;
   const MorphEvaluator plain(context().device(), m.plain);
+  SKIP_IF_THE_PROFILE_REFUSES(MorphEvaluator(context().device(), m.tangents));  // finalize's 7 storage buffers
   const VkDeviceSize tight = 128 << 10;  // holds each mesh's records, not both
   const MorphEvaluator tangents(context().device(), m.tangents, {.maxSegmentBytes = tight});
   const MorphEvaluator roomy(context().device(), m.tangents);

@@ -38,7 +38,9 @@ TEST_P(RandomMeshes, MatchReferenceWithinStatedPrecision) {
   const MorphMesh mesh = makeProceduralMesh(
       {.vertices = w.vertices, .targets = w.targets, .density = w.density, .seed = w.vertices + w.targets});
   const auto weights = makeRandomWeights(w.targets, w.active, w.vertices * 31 + w.active, w.minWeight, w.maxWeight);
-  MorphEvaluator evaluator(context().device(), mesh);
+  std::unique_ptr<MorphEvaluator> made;  // a mesh past the profile's limits is refused by name
+  SKIP_IF_THE_PROFILE_REFUSES(made = std::make_unique<MorphEvaluator>(context().device(), mesh));
+  MorphEvaluator& evaluator = *made;
   MorphInstance instance = evaluator.createInstance();
   instance.setWeights(weights);
   evaluate(instance);
@@ -48,8 +50,9 @@ TEST_P(RandomMeshes, MatchReferenceWithinStatedPrecision) {
   for (SparseKernels k : {SparseKernels::Int64, SparseKernels::Int32, SparseKernels::Basic}) {
     if (!missingOnThisDevice(evaluatorFeatures(k)).empty() || k == evaluator.memory().kernels) continue;
     SCOPED_TRACE(sparseKernelsName(k));
-    MorphEvaluator other(context().device(), mesh, {.kernels = k});
-    MorphInstance b = other.createInstance();
+    std::unique_ptr<MorphEvaluator> other;
+    SKIP_IF_THE_PROFILE_REFUSES(other = std::make_unique<MorphEvaluator>(context().device(), mesh, EvaluatorOptions{.kernels = k}));
+    MorphInstance b = other->createInstance();
     expectSameSums(mesh, instance, b, weights);
   }
 }

@@ -97,6 +97,12 @@ TEST_F(GpuTest, EveryMethodMatchesTheReferenceOrIsRefusedByName) {
                 mesh->name.c_str(), listed(o.ran).c_str(), listed(o.refused).c_str());
     EXPECT_THAT(o.ran, ::testing::Contains("cpu")) << "every device draws a morph";
     if (deviceProfile().empty()) EXPECT_TRUE(o.refused.empty()) << listed(o.refused);
+    // Every profile is a conformant device: both sparse methods and the dense baselines run these
+    // meshes within the spec's minimum limits (4 storage buffers a stage, 65,536 texels), and
+    // each matched the reference in runEveryMethod.
+    for (const std::string m : {"sparse", "sparse-vertex", "dense-compute", "dense-attribute"}) {
+      EXPECT_THAT(o.ran, ::testing::Contains(AnyOf(m, ::testing::StartsWith(m + " (")))) << listed(o.refused);
+    }
   }
 }
 
@@ -110,7 +116,7 @@ TEST_F(GpuTest, AutoNeverPicksAMethodTheDeviceRefuses) {
   model.methods["cpu"] = {0.5, 1e-3, 0.0, 0.0};
   const MethodOptions options{.costModel = &model};
   const std::string picked = resolveMorphMethod("auto", std::vector<MethodSetup>{{mesh, gpu, options}});
-  EXPECT_TRUE(missingOnThisDevice(morphMethod(picked).needs).empty()) << picked;
+  EXPECT_TRUE(missingOnThisDevice(morphMethod(picked).needs, morphMethod(picked).storageBuffersPerStage).empty()) << picked;
   EXPECT_EQ(picked, missingOnThisDevice(evaluatorFeatures()).empty() ? "sparse" : "cpu");
 }
 
@@ -170,7 +176,7 @@ TEST_F(GpuTest, ACrowdStaysFarBelowTheAllocationCount) {
   std::vector<float> pose(mesh.targetCount(), 0.0f);
   pose[17] = 1.0f;
   for (const MethodInfo& m : morphMethods()) {
-    if (!missingOnThisDevice(m.needs).empty()) continue;
+    if (!missingOnThisDevice(m.needs, m.storageBuffersPerStage).empty()) continue;
     DeviceMemoryBudget budget(8ull << 30);
     GpuDevice counted = context().device();
     counted.budget = &budget;

@@ -45,15 +45,15 @@ Context& gpuContext() {
   return *slot;
 }
 
-std::string missingOnThisDevice(const DeviceFeatures& needs) {
+std::string missingOnThisDevice(const DeviceFeatures& needs, std::uint32_t storageBuffersPerStage) {
   std::string out;
   for (const std::string& m : missingFeatures(gpuContext().device(), needs)) out += (out.empty() ? "" : ", ") + m;
-  // The methods that bind delta segments (sparse: 21 storage buffers a stage, the dense
-  // baselines 10) also need that many; the spec's minimum (and the Android baseline) is 4.
+  // The dense baselines bind 10 storage buffers a stage; the spec's minimum (and the Android
+  // baseline) is 4, which sparse fits (a mesh that needs more is refused by name when made).
   const std::uint32_t stage = describeDevice(gpuContext().device()).properties.limits.maxPerStageDescriptorStorageBuffers;
-  if (needs.storageBufferArrayDynamicIndexing && stage < 21) {
-    out += (out.empty() ? "" : ", ") + std::string("21 storage buffers a stage (maxPerStageDescriptorStorageBuffers ") +
-           std::to_string(stage) + ")";
+  if (stage < storageBuffersPerStage) {
+    out += (out.empty() ? "" : ", ") + std::to_string(storageBuffersPerStage) +
+           " storage buffers a stage (maxPerStageDescriptorStorageBuffers " + std::to_string(stage) + ")";
   }
   return out;
 }

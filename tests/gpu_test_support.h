@@ -48,8 +48,9 @@ void expectWithinBound(const MorphMesh& mesh, std::span<const float> weights, co
 
 // Under a device profile (SPARSEMORPH_DEVICE_PROFILE, the ctest label `profiles`) the device may
 // lack what a test's method needs: the method is then refused by name, and the test skips with
-// that refusal. Empty: the device has it all.
-std::string missingOnThisDevice(const DeviceFeatures& needs);
+// that refusal. Empty: the device has it all. `storageBuffersPerStage`: a method's
+// MethodInfo::storageBuffersPerStage, the least it binds a stage.
+std::string missingOnThisDevice(const DeviceFeatures& needs, std::uint32_t storageBuffersPerStage = 0);
 #define SKIP_UNLESS_DEVICE_HAS(needs)                                              \
   do {                                                                             \
     const std::string missing_ = ::sparsemorph::test::missingOnThisDevice(needs);  \

@@ -242,9 +242,20 @@ TrialMeasure measureTrial(const GpuDevice& device, std::span<const MethodSetup> 
   OffscreenRenderer renderer(device, options.render);
   std::vector<std::vector<std::unique_ptr<MeshMorph>>> morphs;
   std::vector<RoundCandidate> candidates;
+  // The model prices methods, not meshes: a candidate the device refuses for these meshes (a
+  // limit, named in the Error) is left out of the trial; the floor is never refused.
+  std::vector<std::string> kept;
   for (const std::string& name : names) {
+    std::vector<std::unique_ptr<MeshMorph>> made;
+    try {
+      made = createMorphs(name, setups);
+    } catch (const Error&) {
+      if (kept.empty()) throw;
+      continue;
+    }
+    kept.push_back(name);
     RoundCandidate& c = candidates.emplace_back();
-    for (auto& morph : morphs.emplace_back(createMorphs(name, setups))) c.morphs.push_back(morph.get());
+    for (auto& morph : morphs.emplace_back(std::move(made))) c.morphs.push_back(morph.get());
     for (std::size_t i = 0; i < c.morphs.size(); ++i) c.items.push_back(in.item(i, c.morphs[i]));
   }
   // Each candidate's frames by the host's clock (setting the weights, recording, submitting,
@@ -261,7 +272,7 @@ TrialMeasure measureTrial(const GpuDevice& device, std::span<const MethodSetup> 
       const std::vector<double> mine = frames(samples[k]);
       std::vector<double> added;
       for (std::size_t r = 0; r < mine.size(); ++r) added.push_back(mine[r] - floor[r]);
-      measured.emplace_back(median(added), names[k]);
+      measured.emplace_back(median(added), kept[k]);
     }
     std::stable_sort(measured.begin(), measured.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     return measured;
@@ -275,7 +286,7 @@ TrialMeasure measureTrial(const GpuDevice& device, std::span<const MethodSetup> 
     TrialMeasure t{ranked(samples), {}, true, true, int(samples[0].rounds.size())};
     if (t.ranked.size() < 2) return t;
     const auto framesOf = [&](const std::string& name) {
-      return frames(samples[std::size_t(std::find(names.begin(), names.end(), name) - names.begin())]);
+      return frames(samples[std::size_t(std::find(kept.begin(), kept.end(), name) - kept.begin())]);
     };
     t.gap = pairedDifference(framesOf(t.ranked[0].second), framesOf(t.ranked[1].second));
     t.apart = t.gap.median > options.apartErrors * t.gap.error;

@@ -33,6 +33,10 @@ constexpr RequiredFormat kRequired[] = {
     {VK_FORMAT_R32G32B32A32_UINT, kSampled | kColor | kStorage, kVertex | kTexel},
     {VK_FORMAT_R32G32B32A32_SFLOAT, kSampled | kColor | kStorage, kVertex | kTexel},
     {VK_FORMAT_R32G32B32_SFLOAT, 0, kVertex},
+    // The three-component 32-bit formats are required as vertex buffers only, SINT (the sparse
+    // fused path's accumulator in the 32-bit builds) as SFLOAT is.
+    {VK_FORMAT_R32G32B32_SINT, 0, kVertex},
+    {VK_FORMAT_R32G32B32_UINT, 0, kVertex},
     {VK_FORMAT_R32G32_SFLOAT, kSampled | kColor | kStorage, kVertex | kTexel},
     {VK_FORMAT_R32_SFLOAT, kSampled | kColor | kStorage, kVertex | kTexel},
     {VK_FORMAT_R32_UINT, kSampled | kColor | kStorage, kVertex | kTexel},

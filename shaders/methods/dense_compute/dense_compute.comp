@@ -12,7 +12,13 @@ layout(local_size_x = SM_DENSE_WG_SIZE) in;
 layout(set = 0, binding = SM_DENSE_BINDING_BASE, std430) readonly buffer Base { vec2 base[]; };
 layout(set = 0, binding = SM_DENSE_BINDING_ACTIVE, std140) uniform Active { DenseActiveList activeList; };
 layout(set = 0, binding = SM_DENSE_BINDING_OUTPUT, std430) writeonly buffer Output { vec2 outputs[]; };
+// The segments' array: SM_DENSE_MAX_SEGMENTS bindings, or SM_DENSE_FEW_SEGMENTS in the build for
+// devices that allow fewer storage buffers a stage (with base and output: 4, the spec's minimum).
+#ifdef SM_DENSE_FEW
+layout(set = 0, binding = SM_DENSE_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_DENSE_FEW_SEGMENTS];
+#else
 layout(set = 0, binding = SM_DENSE_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_DENSE_MAX_SEGMENTS];
+#endif
 layout(push_constant) uniform Push { DenseParams params; };
 
 void morphVertex(uint v) {

@@ -14,24 +14,37 @@ layout(local_size_x = SM_ACCUMULATE_WG_SIZE) in;
 layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
 
 layout(set = 0, binding = SM_BINDING_ACTIVE, std430) readonly buffer Active { ActiveTarget activeTargets[]; };
-layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState batch; };  // slot 0
+// Slot 0 as a uniform block (std140 lays MorphState's scalars out as compact's std430 writes):
+// one storage buffer fewer, so that the pass fits the spec's minimum of 4 a stage.
+layout(set = 0, binding = SM_BINDING_STATE, std140) uniform State { MorphState batch; };
 #define SM_ACCUM_QUALIFIER
 #include "accumulator_words.glsl"
 layout(set = 0, binding = SM_BINDING_RANGES, std430) readonly buffer Ranges {
   uint rangesHeader[SM_RANGES_HEADER_BYTES / 4];  // compact's allocation counter
   WorkRange ranges[];
 };
-layout(constant_id = SM_SPEC_STORAGE_RECORDS) const bool kStorageRecords = false;
 layout(constant_id = SM_SPEC_DENSE_ROWS) const bool kDenseRows = false;
 #ifdef SM_PACKED_DECODER
 layout(constant_id = SM_SPEC_PACKED_RECORDS) const bool kPacked = false;
 #else
 const bool kPacked = false;  // no packed member: the decoder is not in this module at all
 #endif
+// The storage builds (SM_STORAGE_RECORDS) read the records from the storage-buffer segments, the
+// others from one texel view: each module declares only the bindings it reads, so that a texel
+// build's layout holds 3 storage buffers (the spec's minimum allows 4 a stage) where the
+// segments' array alone counts SM_MAX_SEGMENTS. llvmpipe reads a texel buffer with vector loads
+// and a storage buffer lane by lane, a branch per lane (Mesa gallivm); the whole pass measured
+// faster with texel records (morphbench, RESULTS.md). lavapipe offers no dynamic indexing of
+// texel-buffer arrays, so records spread over several segments are read as storage buffers.
+// SM_ONE_SEGMENT: the storage build of a batch whose records are one segment (past one texel
+// view, within one storage binding): 4 storage buffers, the spec's minimum.
+#if defined(SM_STORAGE_RECORDS) && defined(SM_ONE_SEGMENT)
+layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[1];
+#elif defined(SM_STORAGE_RECORDS)
 layout(set = 0, binding = SM_BINDING_DELTAS, std430) readonly buffer Deltas { uvec4 records[]; } deltas[SM_MAX_SEGMENTS];
-// llvmpipe reads a texel buffer with vector loads and a storage buffer lane by lane, a branch per
-// lane (Mesa gallivm); the whole pass measured faster with texel records (morphbench, RESULTS.md).
+#else
 layout(set = 0, binding = SM_BINDING_DELTA_TEXELS) uniform usamplerBuffer deltaTexels;
+#endif
 layout(push_constant) uniform Push { CompactParams params; };
 
 // Rounds to the nearest step; roundEven is exactly defined, so every device rounds alike. A step
@@ -42,8 +55,13 @@ int toSteps(int q, float factor) { return int(roundEven(float(q) * factor)); }
 // Record `index` of a segment; the texel view holds the batch's records with no segments
 // (its target table's firstDelta counts from the view's start).
 uvec4 loadRecord(uint segment, uint index) {
-  if (kStorageRecords) return deltas[segment].records[index];
+#if defined(SM_STORAGE_RECORDS) && defined(SM_ONE_SEGMENT)
+  return deltas[0].records[index];
+#elif defined(SM_STORAGE_RECORDS)
+  return deltas[segment].records[index];
+#else
   return texelFetch(deltaTexels, int(index));
+#endif
 }
 
 // The step counts of record r (position, normal; tangent from its second texel t) for a factor.

@@ -29,10 +29,13 @@ layout(local_size_x_id = SM_SPEC_COMPACT_WG_SIZE) in;
 layout(constant_id = SM_SPEC_DENSE_ROWS) const bool kDenseRows = false;
 
 layout(set = 0, binding = SM_BINDING_WEIGHTS, std430) readonly buffer Weights { float weights[]; };
-layout(set = 0, binding = SM_BINDING_TARGETS, std430) readonly buffer Targets { TargetInfo targets[]; };
 layout(set = 0, binding = SM_BINDING_ACTIVE, std430) writeonly buffer Active { ActiveTarget activeTargets[]; };
 layout(set = 0, binding = SM_BINDING_STATE, std430) writeonly buffer State { MorphStateSlot slots[]; };
-layout(set = 0, binding = SM_BINDING_MEMBERS, std430) readonly buffer Members { BatchMember members[]; };
+// The two tables the host wrote, read as R32G32B32A32_UINT texels (a TargetInfo is 3, a
+// BatchMember 2: morph_interface_checks.cpp): with weights, active list, state and ranges the pass
+// binds 4 storage buffers, the spec's minimum maxPerStageDescriptorStorageBuffers.
+layout(set = 0, binding = SM_BINDING_TARGETS) uniform usamplerBuffer targetTexels;
+layout(set = 0, binding = SM_BINDING_MEMBERS) uniform usamplerBuffer memberTexels;
 layout(set = 0, binding = SM_BINDING_RANGES, std430) buffer Ranges {
 #ifdef SM_INT32
   uint allocated;  // (ranges << params.workgroupBits) | workgroups; zero between evaluations
@@ -45,6 +48,17 @@ layout(set = 0, binding = SM_BINDING_RANGES, std430) buffer Ranges {
 };
 layout(push_constant) uniform Push { CompactParams params; };
 
+TargetInfo loadTarget(uint i) {
+  const uvec4 a = texelFetch(targetTexels, int(3u * i)), b = texelFetch(targetTexels, int(3u * i + 1u));
+  const uvec4 c = texelFetch(targetTexels, int(3u * i + 2u));
+  return TargetInfo(a.x, a.y, a.z, a.w, uintBitsToFloat(b.x), uintBitsToFloat(b.y), uintBitsToFloat(b.z),
+                    uintBitsToFloat(b.w), uintBitsToFloat(c.x), uintBitsToFloat(c.y), c.z, c.w);
+}
+BatchMember loadMember(uint i) {
+  const uvec4 a = texelFetch(memberTexels, int(2u * i)), b = texelFetch(memberTexels, int(2u * i + 1u));
+  return BatchMember(a.x, a.y, a.z, a.w, b.x, b.y, uintBitsToFloat(b.z), b.w);
+}
+
 // Per-subgroup partial results, used only where the workgroup holds more than one subgroup.
 shared vec4 sPartial[SM_COMPACT_MAX_WG_SIZE];
 shared uvec4 sCounts[SM_COMPACT_MAX_WG_SIZE];
@@ -53,7 +67,7 @@ shared uvec2 sRange[SM_COMPACT_MAX_WG_SIZE];
 // Non-finite weights never activate a target (the host API refuses them; this guards raw writes).
 bool activeWeight(BatchMember m, uint t, out float w) {
   w = weights[m.weightBase + t];
-  return !isnan(w) && !isinf(w) && abs(w) > m.threshold && targets[m.targetBase + t].deltaCount > 0u;
+  return !isnan(w) && !isinf(w) && abs(w) > m.threshold && loadTarget(m.targetBase + t).deltaCount > 0u;
 }
 
 // What the accumulate pass dispatches for this many workgroups; beyond maxComputeWorkGroupCount[0]
@@ -200,7 +214,7 @@ bool productAtMost(uint a, uint b, uint c, uint d) {
 void main() {
   const uint lid = gl_LocalInvocationID.x;
   const uint size = gl_WorkGroupSize.x;
-  const BatchMember member = members[gl_WorkGroupID.x];
+  const BatchMember member = loadMember(gl_WorkGroupID.x);
   const uint n = member.targetCount;
 
   // Phase 1: bounds of the accumulated sums, active counts, active delta count and the span of
@@ -211,7 +225,7 @@ void main() {
   for (uint t = lid; t < n; t += size) {
     float w;
     if (activeWeight(member, t, w)) {
-      const TargetInfo info = targets[member.targetBase + t];
+      const TargetInfo info = loadTarget(member.targetBase + t);
       largest.xyz = max(largest.xyz, boundTerms(w, info));
       const bool dense = kDenseRows && info.dense != 0u;
       counts += uvec4(dense ? 0u : 1u, dense ? 1u : 0u, info.deltaCount, dense ? info.deltaCount : 0u);
@@ -228,7 +242,7 @@ void main() {
   uvec4 q = uvec4(0u);
   for (uint t = lid; t < n; t += size) {
     float w;
-    if (activeWeight(member, t, w)) q.xyz += uvec3(ceil(ldexp(boundTerms(w, targets[member.targetBase + t]), bits - e)));
+    if (activeWeight(member, t, w)) q.xyz += uvec3(ceil(ldexp(boundTerms(w, loadTarget(member.targetBase + t)), bits - e)));
   }
   q = workgroupAdd(q);
   const vec3 bounds = ldexp(vec3(q.xyz), e - bits);
@@ -258,13 +272,13 @@ void main() {
     const uint t = chunk + lid;
     float w = 0.0;
     const bool isActive = t < n && activeWeight(member, t, w);
-    const bool isDense = densePass && isActive && targets[member.targetBase + t].dense != 0u;
+    const bool isDense = densePass && isActive && loadTarget(member.targetBase + t).dense != 0u;
     const bool isSparse = isActive && !isDense;
-    const uint groups = isSparse ? (targets[member.targetBase + t].deltaCount + SM_DELTAS_PER_WORKGROUP - 1u) / SM_DELTAS_PER_WORKGROUP : 0u;
+    const uint groups = isSparse ? (loadTarget(member.targetBase + t).deltaCount + SM_DELTAS_PER_WORKGROUP - 1u) / SM_DELTAS_PER_WORKGROUP : 0u;
     uvec2 total;
     const uvec2 scan = workgroupInclusiveScan(uvec2((isSparse ? 1u : 0u) | (isDense ? 0x10000u : 0u), groups), total);
     if (isActive) {
-      TargetInfo info = targets[member.targetBase + t];
+      TargetInfo info = loadTarget(member.targetBase + t);
       ActiveTarget entry;
       entry.segment = info.segment;
       entry.firstDelta = info.firstDelta;

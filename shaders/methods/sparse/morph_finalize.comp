@@ -3,28 +3,39 @@
 // normal) that any pipeline can bind. The only pass that walks every vertex; renderers that add
 // the accumulator in their vertex shader skip it. For a skinned mesh it then skins (glTF: the
 // morph first, then the skin), so the buffer holds what is drawn, ready for any later pass.
-// Built 64-bit and 32-bit (sparse_variant.glsl: the accumulator's two forms, the same values).
+// Built 64-bit and 32-bit (sparse_variant.glsl: the accumulator's two forms, the same values),
+// each plain and full (SM_FINALIZE_FULL: tangents and skin).
 #extension GL_GOOGLE_include_directive : require
 #include "sparse_variant.glsl"
 #include "morph_interface.h"
 #include "morph_decode.glsl"
 
 layout(local_size_x = SM_FINALIZE_WG_SIZE) in;
-layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
-layout(constant_id = SM_SPEC_SKINNED) const bool kSkinned = false;
 
-#define SM_SKIN_SET 0
-#define SM_SKIN_BINDING_INFLUENCES SM_BINDING_INFLUENCES
-#define SM_SKIN_BINDING_JOINTS SM_BINDING_JOINTS
-#include "skin_blend.glsl"
-
-layout(set = 0, binding = SM_BINDING_STATE, std430) readonly buffer State { MorphState state; };
+// The member's state as a uniform block (std140 lays MorphState's scalars out as compact's std430
+// writes): the plain build binds 3 storage buffers, within the spec's minimum of 4 a stage.
+layout(set = 0, binding = SM_BINDING_STATE, std140) uniform State { MorphState state; };
 #define SM_ACCUM_QUALIFIER readonly
 #include "accumulator_words.glsl"
 layout(set = 0, binding = SM_BINDING_BASE, std430) readonly buffer Base { float base[]; };
 layout(set = 0, binding = SM_BINDING_OUTPUT, std430) writeonly buffer Output { float outputs[]; };
+
+// The full build (SM_FINALIZE_FULL) adds tangents and the skin, each on a specialization constant;
+// the plain build declares neither, so that its layout leaves their four storage buffers out (a
+// module's every declared binding must be in its pipeline layout, even one a constant disables).
+#ifdef SM_FINALIZE_FULL
+layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
+layout(constant_id = SM_SPEC_SKINNED) const bool kSkinned = false;
+#define SM_SKIN_SET 0
+#define SM_SKIN_BINDING_INFLUENCES SM_BINDING_INFLUENCES
+#define SM_SKIN_BINDING_JOINTS SM_BINDING_JOINTS
+#include "skin_blend.glsl"
 layout(set = 0, binding = SM_BINDING_BASE_TANGENTS, std430) readonly buffer BaseTangents { vec4 baseTangents[]; };
 layout(set = 0, binding = SM_BINDING_OUTPUT_TANGENTS, std430) writeonly buffer OutputTangents { vec4 outputTangents[]; };
+#else
+const bool kTangents = false;
+const bool kSkinned = false;
+#endif
 layout(push_constant) uniform Push { FinalizeParams params; };
 
 void finalizeVertex(uint v) {
@@ -34,18 +45,21 @@ void finalizeVertex(uint v) {
   // Untouched vertices keep their base values bit for bit (all weights zero: output == base).
   position = sm_morph_position(position, accumSteps(stride * v), state.positionUnit);
   normal = sm_morph_direction(normal, accumSteps(stride * v + 1u), state.normalUnit);
+#ifdef SM_FINALIZE_FULL
   mat4 m = mat4(1.0);
   const bool skinned = kSkinned && params.skin != 0u && sm_skin_matrix(v, m);
   if (skinned) {
     position = (m * vec4(position, 1.0)).xyz;
     normal = sm_skin_normal(m, normal);
   }
+#endif
   outputs[6u * v + 0u] = position.x;
   outputs[6u * v + 1u] = position.y;
   outputs[6u * v + 2u] = position.z;
   outputs[6u * v + 3u] = normal.x;
   outputs[6u * v + 4u] = normal.y;
   outputs[6u * v + 5u] = normal.z;
+#ifdef SM_FINALIZE_FULL
   if (kTangents) {
     // Tangent xyz is morphed and renormalized like the normal (then skinned by the matrix); w
     // (handedness) is kept.
@@ -54,6 +68,7 @@ void finalizeVertex(uint v) {
     if (skinned) tangent.xyz = sm_skin_tangent(m, tangent.xyz);
     outputTangents[v] = tangent;
   }
+#endif
 }
 
 void main() {

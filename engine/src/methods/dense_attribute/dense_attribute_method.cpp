@@ -184,6 +184,7 @@ MethodInfo denseAttributeMethod() {
           .summary = "dense deltas as vertex attributes, summed in the vertex shader (the classic way)",
           .create = [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<DenseAttributeMorph>(s); },
           .needs = denseFeatures(),  // its read-back runs the dense compute pass
+          .storageBuffersPerStage = 2 + SM_DENSE_FEW_SEGMENTS,  // its compute pass at the least (dense_morph.cpp)
           .cost = {.role = AutoRole::Candidate,
                    .terms = {true, false, true, true},
                    .slotsPerVertex = boundSlots,

@@ -1,4 +1,5 @@
 // The `dense-compute` method: dense per-target records, a compute pass over every vertex.
+#include "dense_interface.h"
 #include "sparsemorph/methods/dense_compute/dense_morph.h"
 #include "vulkan/gpu_buffer.h"
 
@@ -41,6 +42,7 @@ MethodInfo denseComputeMethod() {
           .summary = "dense per-target deltas, one compute pass over every vertex",
           .create = [](const MethodSetup& s) -> std::unique_ptr<MeshMorph> { return std::make_unique<DenseComputeMorph>(s); },
           .needs = denseFeatures(),
+          .storageBuffersPerStage = 2 + SM_DENSE_FEW_SEGMENTS,  // its compute pass at the least (dense_morph.cpp)
           .cost = {.role = AutoRole::Candidate,
                    .terms = {true, false, true, true},
                    // one record per vertex and active target

@@ -16,6 +16,7 @@
 #include "vulkan/vk_objects.h"
 #include "morph/weights_check.h"
 
+#include "dense_compute.comp.few.spv.h"
 #include "dense_compute.comp.spv.h"
 
 namespace sparsemorph {
@@ -28,6 +29,7 @@ struct DenseLayout {
   std::uint64_t recordsPerTarget = 0;  // = vertex count
   std::uint32_t targetsPerSegment = 0;
   std::uint32_t segments = 0;
+  std::uint32_t bindings = SM_DENSE_MAX_SEGMENTS;  // the segments' array in the pipeline layout
   std::uint64_t bytes = 0;
   std::string refusal;  // empty: fits
 };
@@ -50,10 +52,12 @@ DenseLayout planDense(const GpuDevice& device, const MorphMesh& mesh) {
                   "); the dense baselines cannot run this workload";
     return out;
   }
-  // The compute pass binds the base, the output and SM_DENSE_MAX_SEGMENTS delta segments.
-  const std::uint32_t bindings = 2 + SM_DENSE_MAX_SEGMENTS;
+  // The compute pass binds the base, the output and SM_DENSE_MAX_SEGMENTS delta segments, or
+  // SM_DENSE_FEW_SEGMENTS where the device allows fewer storage buffers a stage.
   const std::uint32_t allowed =
       std::min(props.limits.maxPerStageDescriptorStorageBuffers, props.limits.maxDescriptorSetStorageBuffers);
+  out.bindings = allowed >= 2 + SM_DENSE_MAX_SEGMENTS ? SM_DENSE_MAX_SEGMENTS : SM_DENSE_FEW_SEGMENTS;
+  const std::uint32_t bindings = 2 + out.bindings;
   if (allowed < bindings) {
     out.refusal = name + ": the dense baselines (dense-compute, dense-attribute) bind " + std::to_string(bindings) +
                   " storage buffers in their compute pass; the device allows " + std::to_string(allowed) +
@@ -63,9 +67,14 @@ DenseLayout planDense(const GpuDevice& device, const MorphMesh& mesh) {
   }
   out.targetsPerSegment = static_cast<std::uint32_t>(perSegment);
   out.segments = static_cast<std::uint32_t>((targets + perSegment - 1) / perSegment);
-  if (out.segments > SM_DENSE_MAX_SEGMENTS) {
-    out.refusal = what + ", more than " + std::to_string(SM_DENSE_MAX_SEGMENTS) + " storage-buffer bindings of " +
-                  util::formatBytes(range) + " hold; the dense baselines cannot run this workload";
+  if (out.segments > out.bindings) {
+    out.refusal = what + ", more than " + std::to_string(out.bindings) + " storage-buffer bindings of " +
+                  util::formatBytes(range) + " hold" +
+                  (out.bindings < SM_DENSE_MAX_SEGMENTS ? " (the device allows " + std::to_string(allowed) +
+                                                              " storage buffers a stage: the base, the output and " +
+                                                              std::to_string(out.bindings) + " segments)"
+                                                        : std::string()) +
+                  "; the dense baselines cannot run this workload";
   }
   return out;
 }
@@ -183,13 +192,16 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
       {SM_DENSE_BINDING_BASE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
       {SM_DENSE_BINDING_ACTIVE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
       {SM_DENSE_BINDING_OUTPUT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
-      {SM_DENSE_BINDING_DELTAS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, SM_DENSE_MAX_SEGMENTS, VK_SHADER_STAGE_COMPUTE_BIT,
+      {SM_DENSE_BINDING_DELTAS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, d.plan.bindings, VK_SHADER_STAGE_COMPUTE_BIT,
        nullptr}};
   d.setLayout = vk::createDescriptorSetLayout(device.device, bindings);
   d.layout = vk::createPipelineLayout(device.device, d.setLayout.get(),
                                       {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::DenseParams)});
-  d.pipeline = vk::createComputePipeline(device, d.layout.get(), k_dense_compute_comp_spv);
-  const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + SM_DENSE_MAX_SEGMENTS},
+  const bool few = d.plan.bindings == SM_DENSE_FEW_SEGMENTS;
+  d.pipeline = vk::createComputePipeline(device, d.layout.get(),
+                                         few ? std::span<const std::uint32_t>(k_dense_compute_comp_few_spv)
+                                             : std::span<const std::uint32_t>(k_dense_compute_comp_spv));
+  const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2 + d.plan.bindings},
                                          {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1}};
   vk::SingleDescriptorSet single = vk::allocateSingleSet(device.device, d.setLayout.get(), sizes);
   d.pool = std::move(single.pool);
@@ -198,14 +210,14 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
   infos[0] = {d.base->baseVertexBuffer(), 0, VK_WHOLE_SIZE};
   infos[1] = {d.active.get(), 0, VK_WHOLE_SIZE};
   infos[2] = {d.output.get(), 0, VK_WHOLE_SIZE};
-  for (std::uint32_t i = 0; i < SM_DENSE_MAX_SEGMENTS; ++i) {  // unused array elements repeat segment 0
+  for (std::uint32_t i = 0; i < d.plan.bindings; ++i) {  // unused array elements repeat segment 0
     infos[3 + i] = {d.segments[i < d.segments.size() ? i : 0].get(), 0, VK_WHOLE_SIZE};
   }
   const vk::DescriptorWrite writes[4] = {
       {SM_DENSE_BINDING_BASE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[0], 1}},
       {SM_DENSE_BINDING_ACTIVE, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, {&infos[1], 1}},
       {SM_DENSE_BINDING_OUTPUT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[2], 1}},
-      {SM_DENSE_BINDING_DELTAS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[3], SM_DENSE_MAX_SEGMENTS}}};
+      {SM_DENSE_BINDING_DELTAS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[3], d.plan.bindings}}};
   vk::writeDescriptors(device, d.set, writes);
 }
 

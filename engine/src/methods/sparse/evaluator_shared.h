@@ -2,10 +2,12 @@
 // What a MorphEvaluator shares with every batch that evaluates its mesh (morph_evaluator.cpp,
 // morph_batch.cpp): the uploaded deltas, the target table and the pipelines.
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "methods/sparse/pass_layouts.h"
 #include "morph/delta_encoding.h"
 #include "morph_interface.h"
 #include "sparsemorph/methods/sparse/morph_evaluator.h"
@@ -39,14 +41,19 @@ struct MorphEvaluator::Shared {
   vk::GpuBuffer placeholder;   // 16 bytes bound where the mesh has no tangents or no skin
   std::vector<vk::GpuBuffer> segments;  // at least one (a dummy when the mesh has no deltas)
   vk::BufferView firstSegmentTexels;    // segments[0] as R32G32B32A32_UINT texels, one a record (two with tangents; packed: uvec4 of the streams)
-  vk::DescriptorSetLayout setLayout;
-  vk::PipelineLayout pipelineLayout;
+  vk::BufferView targetTexels;         // the target table as R32G32B32A32_UINT texels (compact reads it)
+  std::array<PassLayout, kSparsePassKinds> layouts;  // one per kind of pass (pass_layouts.h)
   vk::Pipeline compact;     // lists dense rows apart where the mesh has them
   // Reads texels where the mesh has one segment, else the storage segments; with the dense pass
   // where the mesh has rows.
   vk::Pipeline accumulate;
   vk::Pipeline finalize;
 
+  const PassLayout& layout(SparsePass pass) const { return layouts[static_cast<std::size_t>(pass)]; }
+  // Finalize without the tangent and skin bindings where the mesh has neither.
+  SparsePass finalizePass() const { return tangents || skinned() ? SparsePass::FinalizeFull : SparsePass::FinalizePlain; }
+  // How its own accumulate reads the records (pass_layouts.h).
+  SparsePass accumulatePass() const { return accumulatePassFor(!texelRecords, segments.size()); }
   std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }
   std::uint32_t accumulatorStride() const { return tangents ? 3u : 2u; }
   // Bytes of one sum (accumulator_words.glsl): a uint64, or three uint32 in the 32-bit builds.
@@ -58,24 +65,21 @@ struct MorphEvaluator::Shared {
   explicit Shared(GpuMesh mesh) : base(std::move(mesh)) {}
   void checkDevice(const MorphMesh& mesh);
   void upload(const MorphMesh& mesh);
+  detail::EncodedDeltas planRecords(const MorphMesh& mesh);
   detail::EncodedDeltas encodeRecords(const MorphMesh& mesh, VkDeviceSize segmentBytes, double denseAbove) const;
   void bindBase();
   void createPipelines();
   // The compact pass; `denseRows`: it lists dense rows apart (some member has them).
   vk::Pipeline createCompact(bool denseRows) const;
-  // The accumulate pass; `storageRecords`: it reads the storage-buffer segments, not the texel
-  // view; `denseRows`: with the dense pass (some member has dense rows); `packed`: with the
-  // packed records' decoder (some member has them).
-  vk::Pipeline createAccumulate(bool storageRecords, bool denseRows, bool packed) const;
+  // The accumulate pass; `records`: how it reads them (accumulatePassFor); `denseRows`: with the
+  // dense pass (some member has dense rows); `packed`: with the packed records' decoder (some
+  // member has them).
+  vk::Pipeline createAccumulate(SparsePass records, bool denseRows, bool packed) const;
   // The records span several segments, or one larger than a texel view: `accumulate` reads storage.
   bool recordsSpanSegments() const { return !texelRecords; }
   bool texelRecords = true;     // one segment within one texel view (firstSegmentTexels reads it)
   VkDeviceSize texelBytes = 0;  // the most bytes one texel view holds (a batch's merged copy too)
 };
-
-// Storage-buffer descriptors of the evaluator's set layout (the delta array counts SM_MAX_SEGMENTS);
-// the one other descriptor is the texel view of the records.
-constexpr std::uint32_t kEvaluatorStorageBindings = SM_BINDING_COUNT - 2 + SM_MAX_SEGMENTS;
 
 // A batch member's region of a shared buffer: a multiple of the state slot, which is at least
 // every device's offset alignment (morph_batch.cpp lays them out, batch_rule.cpp plans by them).

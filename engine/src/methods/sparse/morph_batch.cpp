@@ -100,8 +100,6 @@ bool MorphBatch::skinned(std::uint32_t m) const { return impl_->member(m).joints
 void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const {
   const Impl& d = *impl_;
   if (options.finalize) d.requireOutput();
-  const MorphEvaluator::Shared& first = *d.meshes[0];
-  const VkPipelineLayout layout = first.pipelineLayout.get();
 
   // Whoever used the batch's buffers before must be done before they are overwritten, and no one
   // else: the previous evaluation (its fill and compute writes), the draws that read its results
@@ -116,17 +114,20 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
                         VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   vkCmdFillBuffer(cmd, d.accumulator.get(), 0, VK_WHOLE_SIZE, 0);
 
-  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &d.batchSet, 0, nullptr);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.compactLayout, 0, 1, &d.compactSet, 0, nullptr);
   const gpu::CompactParams params{d.size(), d.maxGroupsX, rangeWorkgroupBits(d.size()), 0};
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.compact);
-  vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof params, &params);
+  vkCmdPushConstants(cmd, d.compactLayout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof params, &params);
   vkCmdDispatch(cmd, d.size(), 1, 1);
 
   detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                         VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
                         VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                        VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+                        VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_UNIFORM_READ_BIT | VK_ACCESS_SHADER_READ_BIT |
+                            VK_ACCESS_SHADER_WRITE_BIT);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.accumulate);
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, d.accumulateLayout, 0, 1, &d.accumulateSet, 0, nullptr);
+  vkCmdPushConstants(cmd, d.accumulateLayout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof params, &params);
   vkCmdDispatchIndirect(cmd, d.state.get(), 0);
 
   if (options.finalize) {
@@ -134,7 +135,7 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
                           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     for (const Impl::Member& m : d.members) {
       const MorphEvaluator::Shared& mesh = *d.meshes[m.mesh];
-      const VkPipelineLayout own = mesh.pipelineLayout.get();
+      const VkPipelineLayout own = mesh.layout(mesh.finalizePass()).pipeline.get();
       const gpu::FinalizeParams finalizeParams{mesh.vertexCount, options.skin && m.jointsSet ? 1u : 0u, 0, 0};
       vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh.finalize.get());
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, own, 0, 1, &m.set, 0, nullptr);

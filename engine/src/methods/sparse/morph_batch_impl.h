@@ -35,10 +35,15 @@ struct MorphBatch::Impl {
   bool finalizedOutput = true;  // BatchOptions
   vk::GpuBuffer weights, memberTable, targetTable, active, state, ranges, accumulator, output, outputTangents;
   vk::GpuBuffer joints;  // host-visible: each skinned member's joint region (a placeholder without any)
+  vk::BufferView memberTexels, ownTargetTexels;  // the tables as compact reads them (texels)
   vk::DescriptorPool pool;
-  VkDescriptorSet batchSet = VK_NULL_HANDLE;
-  // The tangent-capable accumulate where some member has tangents (the pipelines share one
-  // layout); without tangents its specialization compiles that path out.
+  // Each pass's set (pass_layouts.h): compact and accumulate over the whole buffers, finalize one
+  // per member (its regions), each with the layout of the pipeline that reads it.
+  VkDescriptorSet compactSet = VK_NULL_HANDLE, accumulateSet = VK_NULL_HANDLE;
+  VkPipelineLayout compactLayout = VK_NULL_HANDLE, accumulateLayout = VK_NULL_HANDLE;
+  // The tangent-capable accumulate where some member has tangents; without tangents its
+  // specialization compiles that path out.
+  const MorphEvaluator::Shared* accumulateMesh = nullptr;  // whose layouts and pipelines it uses
   VkPipeline accumulate = VK_NULL_HANDLE;
   vk::Pipeline ownAccumulate;  // where that mesh's own pipeline reads the records the other way
   VkPipeline compact = VK_NULL_HANDLE;  // the first mesh's, or one that lists dense rows apart where another has them
@@ -46,6 +51,8 @@ struct MorphBatch::Impl {
   // Where accumulate reads the records: one texel view (the one mesh's single segment, or a copy
   // of every mesh's records in one buffer) or, past what one view holds, the storage segments.
   bool storageRecords = false;
+  std::uint32_t segmentsUsed = 0;  // the delta array's segments over every mesh
+  SparsePass recordsPass() const { return accumulatePassFor(storageRecords, segmentsUsed); }
   VkBufferView recordTexels = VK_NULL_HANDLE;
   vk::GpuBuffer mergedRecords;
   vk::BufferView mergedTexels;
@@ -69,16 +76,25 @@ struct MorphBatch::Impl {
     layOut(perMember);
     planRecords();
     allocate();
+    choosePipelines();
     writeSets();
+  }
+
+  void choosePipelines() {
     const auto withTangents = std::find_if(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->tangents; });
     const MorphEvaluator::Shared& chosen = withTangents != meshes.end() ? **withTangents : *meshes[0];
+    const SparsePass records = recordsPass();
+    requirePassFits(limits(), records, "morph batch of " + std::to_string(meshes.size()) + " meshes (split it into several batches)");
+    accumulateMesh = &chosen;
+    accumulateLayout = chosen.layout(records).pipeline.get();
+    compactLayout = meshes[0]->layout(SparsePass::Compact).pipeline.get();
     const bool dense = std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->memory.denseTargets > 0; });
     const bool packed = std::any_of(meshes.begin(), meshes.end(), [](const Mesh& m) { return m->memory.packed; });
-    if (chosen.recordsSpanSegments() == storageRecords && (chosen.memory.denseTargets > 0) == dense &&
+    if (chosen.accumulatePass() == records && (chosen.memory.denseTargets > 0) == dense &&
         chosen.memory.packed == packed) {
       accumulate = chosen.accumulate.get();
     } else {
-      ownAccumulate = chosen.createAccumulate(storageRecords, dense, packed);
+      ownAccumulate = chosen.createAccumulate(records, dense, packed);
       accumulate = ownAccumulate.get();
     }
     if ((meshes[0]->memory.denseTargets > 0) != dense) ownCompact = meshes[0]->createCompact(dense);
@@ -136,7 +152,6 @@ struct MorphBatch::Impl {
   void layOut(const std::vector<Mesh>& perMember) {
     std::vector<std::uint32_t> targetBase, segmentBase;
     std::vector<gpu::TargetInfo> table;
-    std::uint32_t segmentsUsed = 0;
     const bool single = perMember.size() == 1;
     std::uint32_t weightBase = 0, stateSlot = single ? 0 : 1;
     VkDeviceSize accum = 0, out = 0, tan = 0, joint = 0;
@@ -219,8 +234,12 @@ struct MorphBatch::Impl {
     std::memset(weights.mapped(), 0, weights.size());
     std::vector<gpu::BatchMember> table;
     for (const Member& m : members) table.push_back(m.gpu);
-    memberTable = upload(std::as_bytes(std::span(table)), name + " member table");
-    if (!ownTable.empty()) targetTable = upload(std::as_bytes(std::span(ownTable)), name + " target table");
+    memberTable = upload(std::as_bytes(std::span(table)), name + " member table", VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+    memberTexels = vk::createBufferView(device, memberTable, VK_FORMAT_R32G32B32A32_UINT);
+    if (!ownTable.empty()) {
+      targetTable = upload(std::as_bytes(std::span(ownTable)), name + " target table", VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+      ownTargetTexels = vk::createBufferView(device, targetTable, VK_FORMAT_R32G32B32A32_UINT);
+    }
     active = vk::GpuBuffer(device, totalTargets * sizeof(gpu::ActiveTarget), storage, vk::MemoryUse::DeviceLocal,
                            name + " active-target list");
     // Uniform usage too: the renderer's vertex shader reads a member's units as a uniform block,
@@ -250,50 +269,60 @@ struct MorphBatch::Impl {
     }
   }
 
-  vk::GpuBuffer upload(std::span<const std::byte> bytes, const std::string& label) const {
+  vk::GpuBuffer upload(std::span<const std::byte> bytes, const std::string& label, VkBufferUsageFlags more = 0) const {
     vk::GpuBuffer b(device, std::max<VkDeviceSize>(bytes.size(), 16),
-                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, vk::MemoryUse::DeviceLocal,
+                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | more, vk::MemoryUse::DeviceLocal,
                     label);
     b.upload(bytes, meshes[0]->options.uploadThroughStaging);
     return b;
   }
 
-  // The batch's set (compact, accumulate: whole buffers) and one per member (finalize: its regions).
+  // The compact and accumulate sets (whole buffers; accumulate reads state slot 0) and one
+  // finalize set per member (its regions).
   void writeSets() {
-    const auto sets = static_cast<std::uint32_t>(size() + 1);
-    const VkDescriptorPoolSize poolSizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, sets * kEvaluatorStorageBindings},
-                                               {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, sets}};
-    pool = vk::createDescriptorPool(device.device, sets, poolSizes);
-    batchSet = vk::allocateSet(device.device, pool.get(), meshes[0]->setLayout.get());
-    const VkBuffer table = ownTable.empty() ? meshes[0]->targetTable.get() : targetTable.get();
-    const Member& first = members[0];
-    std::vector<VkDescriptorBufferInfo> deltas;
+    const SparsePass accumulatePass = recordsPass();
+    std::vector<VkDescriptorPoolSize> sizes;
+    addPoolSizes(sizes, SparsePass::Compact, 1);
+    addPoolSizes(sizes, accumulatePass, 1);
+    for (const Member& m : members) addPoolSizes(sizes, meshes[m.mesh]->finalizePass(), 1);
+    pool = vk::createDescriptorPool(device.device, size() + 2, sizes);
+    constexpr VkDeviceSize whole = VK_WHOLE_SIZE;
+    PassResources batch;
+    batch.buffers[SM_BINDING_WEIGHTS] = {weights.get(), 0, whole};
+    batch.buffers[SM_BINDING_ACTIVE] = {active.get(), 0, whole};
+    batch.buffers[SM_BINDING_STATE] = {state.get(), 0, whole};
+    batch.buffers[SM_BINDING_RANGES] = {ranges.get(), 0, whole};
+    batch.buffers[SM_BINDING_ACCUM] = {accumulator.get(), 0, whole};
+    batch.texels[SM_BINDING_TARGETS] = ownTable.empty() ? meshes[0]->targetTexels.get() : ownTargetTexels.get();
+    batch.texels[SM_BINDING_MEMBERS] = memberTexels.get();
+    compactSet = vk::allocateSet(device.device, pool.get(), meshes[0]->layout(SparsePass::Compact).set.get());
+    writePassSet(device, compactSet, SparsePass::Compact, batch);
+
+    batch.buffers[SM_BINDING_STATE] = {state.get(), 0, SM_STATE_SLOT_BYTES};  // a uniform: slot 0 alone
+    batch.texels[SM_BINDING_DELTA_TEXELS] = recordTexels;
     for (const auto& mesh : meshes) {
       if (mesh->memory.storedDeltas == 0) continue;
-      for (const auto& s : mesh->segments) deltas.push_back({s.get(), 0, VK_WHOLE_SIZE});
+      for (const auto& s : mesh->segments) batch.segments.push_back({s.get(), 0, whole});
     }
-    write(batchSet, {{weights.get(), 0, VK_WHOLE_SIZE}, {table, 0, VK_WHOLE_SIZE}, {active.get(), 0, VK_WHOLE_SIZE},
-                     {state.get(), 0, VK_WHOLE_SIZE}, {accumulator.get(), 0, VK_WHOLE_SIZE},
-                     {meshes[0]->baseVertices, 0, VK_WHOLE_SIZE},
-                     outputInfo(first),
-                     {meshes[0]->baseTangents, 0, VK_WHOLE_SIZE}, {outputTangents.get(), 0, VK_WHOLE_SIZE},
-                     {memberTable.get(), 0, VK_WHOLE_SIZE}, {ranges.get(), 0, VK_WHOLE_SIZE},
-                     {meshes[0]->influences, 0, VK_WHOLE_SIZE}, jointInfo(first)},
-          deltas, recordTexels);
+    if (batch.segments.empty()) batch.segments.push_back({meshes[0]->segments[0].get(), 0, whole});
+    accumulateSet = vk::allocateSet(device.device, pool.get(), accumulateMesh->layout(accumulatePass).set.get());
+    writePassSet(device, accumulateSet, accumulatePass, batch);
+
     for (Member& m : members) {
       const MorphEvaluator::Shared& mesh = *meshes[m.mesh];
-      m.set = vk::allocateSet(device.device, pool.get(), mesh.setLayout.get());
-      const VkDescriptorBufferInfo tangents =
+      PassResources own;
+      own.buffers[SM_BINDING_STATE] = {state.get(), m.stateOffset, SM_STATE_SLOT_BYTES};
+      own.buffers[SM_BINDING_ACCUM] = {accumulator.get(), m.accumOffset, m.accumBytes};
+      own.buffers[SM_BINDING_BASE] = {mesh.baseVertices, 0, whole};
+      own.buffers[SM_BINDING_OUTPUT] = outputInfo(m);
+      own.buffers[SM_BINDING_BASE_TANGENTS] = {mesh.baseTangents, 0, whole};
+      own.buffers[SM_BINDING_OUTPUT_TANGENTS] =
           m.tangentBytes ? VkDescriptorBufferInfo{outputTangents.get(), m.tangentOffset, m.tangentBytes}
-                         : VkDescriptorBufferInfo{outputTangents.get(), 0, VK_WHOLE_SIZE};
-      std::vector<VkDescriptorBufferInfo> own;
-      for (const auto& s : mesh.segments) own.push_back({s.get(), 0, VK_WHOLE_SIZE});
-      write(m.set, {{weights.get(), 0, VK_WHOLE_SIZE}, {table, 0, VK_WHOLE_SIZE}, {active.get(), 0, VK_WHOLE_SIZE},
-                    {state.get(), m.stateOffset, SM_STATE_SLOT_BYTES}, {accumulator.get(), m.accumOffset, m.accumBytes},
-                    {mesh.baseVertices, 0, VK_WHOLE_SIZE}, outputInfo(m),
-                    {mesh.baseTangents, 0, VK_WHOLE_SIZE}, tangents, {memberTable.get(), 0, VK_WHOLE_SIZE},
-                    {ranges.get(), 0, VK_WHOLE_SIZE}, {mesh.influences, 0, VK_WHOLE_SIZE}, jointInfo(m)},
-            own, mesh.firstSegmentTexels.get());
+                         : VkDescriptorBufferInfo{outputTangents.get(), 0, whole};
+      own.buffers[SM_BINDING_INFLUENCES] = {mesh.influences, 0, whole};
+      own.buffers[SM_BINDING_JOINTS] = jointInfo(m);
+      m.set = vk::allocateSet(device.device, pool.get(), mesh.layout(mesh.finalizePass()).set.get());
+      writePassSet(device, m.set, mesh.finalizePass(), own);
     }
   }
 
@@ -309,24 +338,6 @@ struct MorphBatch::Impl {
   VkDescriptorBufferInfo jointInfo(const Member& m) const {
     return m.jointBytes ? VkDescriptorBufferInfo{joints.get(), m.jointOffset, m.jointBytes}
                         : VkDescriptorBufferInfo{joints.get(), 0, VK_WHOLE_SIZE};
-  }
-
-  // The single bindings in binding order (morph_interface.h), then the delta array (its unused
-  // slots repeat the first segment: every descriptor of the array must be valid), then the texels.
-  void write(VkDescriptorSet set, std::vector<VkDescriptorBufferInfo> infos,
-             const std::vector<VkDescriptorBufferInfo>& deltas, VkBufferView texels) const {
-    static_assert(SM_BINDING_DELTAS == SM_BINDING_COUNT - 2 && SM_BINDING_JOINTS == SM_BINDING_DELTAS - 1 &&
-                  SM_BINDING_DELTA_TEXELS == SM_BINDING_COUNT - 1);
-    if (infos.size() != SM_BINDING_DELTAS) throw Error("morph batch: descriptor list out of step with morph_interface.h");
-    const VkDescriptorBufferInfo fallback{meshes[0]->segments[0].get(), 0, VK_WHOLE_SIZE};
-    for (std::uint32_t s = 0; s < SM_MAX_SEGMENTS; ++s) infos.push_back(s < deltas.size() ? deltas[s] : fallback);
-    std::vector<vk::DescriptorWrite> writes;
-    for (std::uint32_t b = 0; b < SM_BINDING_DELTA_TEXELS; ++b) {
-      const std::size_t count = b == SM_BINDING_DELTAS ? SM_MAX_SEGMENTS : 1;
-      writes.push_back({b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, std::span(infos).subspan(b, count)});
-    }
-    writes.push_back({SM_BINDING_DELTA_TEXELS, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, {}, nullptr, {&texels, 1}});
-    vk::writeDescriptors(device, set, writes);
   }
 
   std::uint32_t size() const { return static_cast<std::uint32_t>(members.size()); }

@@ -29,28 +29,35 @@
 #include "morph_compact.comp.spv.h"
 #include "morph_finalize.comp.int32.spv.h"
 #include "morph_finalize.comp.spv.h"
+#include "morph_accumulate.comp.basic.storage.spv.h"
+#include "morph_accumulate.comp.int32.storage.spv.h"
+#include "morph_accumulate.comp.storage.spv.h"
+#include "morph_accumulate_packed.comp.int32.storage.spv.h"
+#include "morph_accumulate_packed.comp.storage.spv.h"
+#include "morph_finalize.comp.full.spv.h"
+#include "morph_accumulate.comp.basic.storage.one.spv.h"
+#include "morph_accumulate.comp.int32.storage.one.spv.h"
+#include "morph_accumulate.comp.storage.one.spv.h"
+#include "morph_accumulate_packed.comp.int32.storage.one.spv.h"
+#include "morph_accumulate_packed.comp.storage.one.spv.h"
+#include "morph_finalize.comp.int32.full.spv.h"
 
 namespace sparsemorph {
 namespace {
 
-constexpr std::uint32_t kStorageBindings = kEvaluatorStorageBindings;
-
-// Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED, SM_SPEC_STORAGE_RECORDS,
-// SM_SPEC_DENSE_ROWS, SM_SPEC_PACKED_RECORDS and SM_SPEC_PACKED_RUN (shaders that do not declare
-// one ignore it).
+// Specialization constants SM_SPEC_TANGENTS, SM_SPEC_SKINNED, SM_SPEC_DENSE_ROWS,
+// SM_SPEC_PACKED_RECORDS and SM_SPEC_PACKED_RUN (shaders that do not declare one ignore it).
 vk::Pipeline createComputePipeline(const GpuDevice& device, VkPipelineLayout layout, std::span<const std::uint32_t> spirv,
-                                   bool tangents, bool skinned = false, bool storageRecords = false,
-                                   bool denseRows = false, bool packed = false, std::uint32_t packedRun = 1,
-                                   const ComputeSubgroupSize& subgroups = {}) {
-  const std::uint32_t values[6] = {tangents, skinned, storageRecords, denseRows, packed, packedRun};
+                                   bool tangents, bool skinned = false, bool denseRows = false, bool packed = false,
+                                   std::uint32_t packedRun = 1, const ComputeSubgroupSize& subgroups = {}) {
+  const std::uint32_t values[5] = {tangents, skinned, denseRows, packed, packedRun};
   constexpr std::uint32_t b = sizeof(std::uint32_t);  // a VkBool32 or a uint
-  const VkSpecializationMapEntry entries[6] = {{SM_SPEC_TANGENTS, 0, b},
+  const VkSpecializationMapEntry entries[5] = {{SM_SPEC_TANGENTS, 0, b},
                                                {SM_SPEC_SKINNED, b, b},
-                                               {SM_SPEC_STORAGE_RECORDS, 2 * b, b},
-                                               {SM_SPEC_DENSE_ROWS, 3 * b, b},
-                                               {SM_SPEC_PACKED_RECORDS, 4 * b, b},
-                                               {SM_SPEC_PACKED_RUN, 5 * b, b}};
-  const VkSpecializationInfo specialization{6, entries, sizeof values, values};
+                                               {SM_SPEC_DENSE_ROWS, 2 * b, b},
+                                               {SM_SPEC_PACKED_RECORDS, 3 * b, b},
+                                               {SM_SPEC_PACKED_RUN, 4 * b, b}};
+  const VkSpecializationInfo specialization{5, entries, sizeof values, values};
   return vk::createComputePipeline(device, layout, spirv, &specialization, subgroups);
 }
 
@@ -73,19 +80,35 @@ std::span<const std::uint32_t> compactModule(SparseKernels k) {
                                      : std::span<const std::uint32_t>(k_morph_compact_comp_spv);
 }
 // With the packed records' decoder only where some member is packed: a module that carries it
-// ran SwiftShader's plain records 1.7x slower, unused (accumulate_pass.glsl).
-std::span<const std::uint32_t> accumulateModule(SparseKernels k, bool packed) {
-  if (packed) {
-    return k == SparseKernels::Int32 ? std::span<const std::uint32_t>(k_morph_accumulate_packed_comp_int32_spv)
-                                     : std::span<const std::uint32_t>(k_morph_accumulate_packed_comp_spv);
+// ran SwiftShader's plain records 1.7x slower, unused (accumulate_pass.glsl). `records`: the
+// build that reads one texel view, the storage segments, or one storage segment (declaring only that).
+std::span<const std::uint32_t> accumulateModule(SparseKernels k, bool packed, SparsePass records) {
+  using Module = std::span<const std::uint32_t>;
+  const bool one = records == SparsePass::AccumulateOneSegment, storage = records == SparsePass::AccumulateStorage;
+  const auto pick = [&](Module texels, Module segments, Module single) { return one ? single : storage ? segments : texels; };
+  if (packed && k == SparseKernels::Int32) {
+    return pick(k_morph_accumulate_packed_comp_int32_spv, k_morph_accumulate_packed_comp_int32_storage_spv,
+                k_morph_accumulate_packed_comp_int32_storage_one_spv);
   }
-  return k == SparseKernels::Basic ? std::span<const std::uint32_t>(k_morph_accumulate_comp_basic_spv)
-         : k == SparseKernels::Int32 ? std::span<const std::uint32_t>(k_morph_accumulate_comp_int32_spv)
-                                     : std::span<const std::uint32_t>(k_morph_accumulate_comp_spv);
+  if (packed) {
+    return pick(k_morph_accumulate_packed_comp_spv, k_morph_accumulate_packed_comp_storage_spv,
+                k_morph_accumulate_packed_comp_storage_one_spv);
+  }
+  if (k == SparseKernels::Basic) {
+    return pick(k_morph_accumulate_comp_basic_spv, k_morph_accumulate_comp_basic_storage_spv,
+                k_morph_accumulate_comp_basic_storage_one_spv);
+  }
+  if (k == SparseKernels::Int32) {
+    return pick(k_morph_accumulate_comp_int32_spv, k_morph_accumulate_comp_int32_storage_spv,
+                k_morph_accumulate_comp_int32_storage_one_spv);
+  }
+  return pick(k_morph_accumulate_comp_spv, k_morph_accumulate_comp_storage_spv, k_morph_accumulate_comp_storage_one_spv);
 }
-std::span<const std::uint32_t> finalizeModule(SparseKernels k) {
-  return k == SparseKernels::Int64 ? std::span<const std::uint32_t>(k_morph_finalize_comp_spv)
-                                   : std::span<const std::uint32_t>(k_morph_finalize_comp_int32_spv);
+// `full`: the build with the tangent and skin bindings.
+std::span<const std::uint32_t> finalizeModule(SparseKernels k, bool full) {
+  using Module = std::span<const std::uint32_t>;
+  if (k == SparseKernels::Int64) return full ? Module(k_morph_finalize_comp_full_spv) : Module(k_morph_finalize_comp_spv);
+  return full ? Module(k_morph_finalize_comp_int32_full_spv) : Module(k_morph_finalize_comp_int32_spv);
 }
 
 template <typename T>
@@ -103,12 +126,7 @@ void MorphEvaluator::Shared::checkDevice(const MorphMesh& mesh) {
   kernels = options.kernels == SparseKernels::DeviceDefault ? defaultSparseKernels(device) : options.kernels;
   requireFeatures(device, evaluatorFeatures(kernels),
                   where + ": the sparse evaluator's " + sparseKernelsName(kernels) + " build");
-  if (limits.maxPerStageDescriptorStorageBuffers < kStorageBindings ||
-      limits.maxDescriptorSetStorageBuffers < kStorageBindings) {
-    throw Error(where + ": the sparse evaluator binds " + std::to_string(kStorageBindings) +
-                " storage buffers, the device allows " + std::to_string(limits.maxPerStageDescriptorStorageBuffers) +
-                " per stage");
-  }
+  requirePassFits(limits, SparsePass::Compact, where);  // the passes that depend on the mesh: createPipelines
   // The largest per-vertex binding is the finalized output (24 bytes a vertex).
   const std::uint64_t perVertex = std::uint64_t(mesh.vertexCount()) * sizeof(MorphVertex);
   if (perVertex > limits.maxStorageBufferRange) {
@@ -143,7 +161,8 @@ detail::EncodedDeltas MorphEvaluator::Shared::encodeRecords(const MorphMesh& mes
   }
 }
 
-void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
+// The records' encoding and segments, and whether accumulate reads them from one texel view.
+detail::EncodedDeltas MorphEvaluator::Shared::planRecords(const MorphMesh& mesh) {
   // A segment is a storage-buffer binding and one allocation (maxMemoryAllocationSize: 2 GiB on an
   // RX 5700, 1 GiB on SwiftShader). Records that fit one texel view (maxTexelBufferElements: 2^27
   // on lavapipe, 65,536 on SwiftShader and in the spec's minimum) are one segment read as texels;
@@ -152,11 +171,13 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   if (options.maxSegmentBytes) segmentBytes = std::min(segmentBytes, options.maxSegmentBytes);
   segmentBytes -= segmentBytes % 32;
   if (segmentBytes < 32) throw Error(name + ": maxSegmentBytes must be at least 32");
+  memory.segmentLimit = segmentBytes;
   texelBytes = std::min<VkDeviceSize>(segmentBytes, VkDeviceSize(limits.maxTexelBufferElements) * 16);
   texelBytes -= texelBytes % 32;
   const double denseAbove = options.denseAbove >= 0.0 ? options.denseAbove : detail::defaultDenseAbove(deviceType);
   detail::EncodedDeltas encoded = encodeRecords(mesh, segmentBytes, denseAbove);
-  if (texelBytes < segmentBytes && encoded.segments.size() == 1 && encoded.segments[0].size() * 4 > texelBytes) {
+  if (texelBytes < segmentBytes && encoded.segments.size() == 1 && encoded.segments[0].size() * 4 > texelBytes &&
+      passFits(limits, SparsePass::AccumulateStorage)) {
     try {  // one view's worth in several segments, where that fits the bindings, the same encoding
       encoded = detail::encodeDeltas(mesh, texelBytes, SM_MAX_SEGMENTS, denseAbove, encoded.packed);
     } catch (const Error&) {
@@ -164,7 +185,21 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   }
   texelRecords = encoded.segments.size() <= 1 &&
                  (encoded.segments.empty() || encoded.segments[0].size() * 4 <= texelBytes);
+  // Where the device cannot bind the storage segments (4 storage buffers a stage), plain records
+  // past one view are packed into it where they fit (the same sums, half the bytes or less).
+  if (!texelRecords && !encoded.packed && !passFits(limits, accumulatePassFor(true, encoded.segments.size())) &&
+      options.records == RecordEncoding::DeviceDefault && mesh.tangents.empty() && kernels != SparseKernels::Basic) {
+    try {
+      detail::EncodedDeltas packed = detail::encodeDeltas(mesh, texelBytes, 1, denseAbove, true);
+      if (packed.segments.size() == 1) encoded = std::move(packed), texelRecords = true;
+    } catch (const Error&) {
+    }
+  }
+  return encoded;
+}
 
+void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
+  const detail::EncodedDeltas encoded = planRecords(mesh);
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   // Texel reads, and copies into a batch's merged records (morph_batch.cpp).
   const VkBufferUsageFlags records =
@@ -174,9 +209,10 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   table = encoded.targets;
   std::vector<gpu::TargetInfo> uploaded = table;
   if (uploaded.empty()) uploaded.emplace_back();  // no zero-sized bindings
-  targetTable = vk::GpuBuffer(device, uploaded.size() * sizeof(gpu::TargetInfo), storage, vk::MemoryUse::DeviceLocal,
-                              name + " target table");
+  targetTable = vk::GpuBuffer(device, uploaded.size() * sizeof(gpu::TargetInfo), storage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
+                              vk::MemoryUse::DeviceLocal, name + " target table");
   targetTable.upload(bytesOf(uploaded), staging);
+  targetTexels = vk::createBufferView(device, targetTable, VK_FORMAT_R32G32B32A32_UINT);
 
   for (std::size_t s = 0; s < encoded.segments.size(); ++s) {
     const auto& words = encoded.segments[s];
@@ -205,7 +241,6 @@ void MorphEvaluator::Shared::upload(const MorphMesh& mesh) {
   memory.packed = encoded.packed;
   memory.denseBytes = encoded.denseBytes;
   memory.sparseBytes = encoded.sparseBytes;
-  memory.segmentLimit = segmentBytes;
   memory.kernels = kernels;
   // The most accumulate workgroups one member can take (every target active, dense rows through
   // the sparse workgroups or the dense pass, whichever is more): the 32-bit range counter's bound.
@@ -237,22 +272,16 @@ void MorphEvaluator::Shared::bindBase() {
 }
 
 void MorphEvaluator::Shared::createPipelines() {
-  std::vector<VkDescriptorSetLayoutBinding> bindings;
-  for (std::uint32_t b = 0; b < SM_BINDING_COUNT; ++b) {
-    const VkDescriptorType type =
-        b == SM_BINDING_DELTA_TEXELS ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    bindings.push_back({b, type, b == SM_BINDING_DELTAS ? std::uint32_t(SM_MAX_SEGMENTS) : 1u,
-                        VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
-  }
-  setLayout = vk::createDescriptorSetLayout(device.device, bindings);
-  const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(gpu::CompactParams)};
-  static_assert(sizeof(gpu::CompactParams) == sizeof(gpu::FinalizeParams));
-  pipelineLayout = vk::createPipelineLayout(device.device, setLayout.get(), push);
-  const VkPipelineLayout rawLayout = pipelineLayout.get();
+  const std::string where = name + " on '" + describeDevice(device).properties.deviceName + "'";
+  requirePassFits(limits, accumulatePass(), where);
+  requirePassFits(limits, finalizePass(), where);
+  for (std::size_t p = 0; p < kSparsePassKinds; ++p) layouts[p] = createPassLayout(device.device, SparsePass(p));
 
   compact = createCompact(memory.denseTargets > 0);
-  accumulate = createAccumulate(recordsSpanSegments(), memory.denseTargets > 0, memory.packed);
-  finalize = createComputePipeline(device, rawLayout, finalizeModule(kernels), tangents, skinned());
+  accumulate = createAccumulate(accumulatePass(), memory.denseTargets > 0, memory.packed);
+  const SparsePass final = finalizePass();
+  finalize = createComputePipeline(device, layout(final).pipeline.get(),
+                                   finalizeModule(kernels, final == SparsePass::FinalizeFull), tangents, skinned());
 }
 
 vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
@@ -270,10 +299,10 @@ vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {
   const VkSpecializationInfo spec{2, entries, sizeof values, values};
   // The size its scans are written for, in whole subgroups, where the device can be asked.
   const ComputeSubgroupSize subgroups = kernels == SparseKernels::Basic ? ComputeSubgroupSize{} : computeSubgroupSize(device, width);
-  return vk::createComputePipeline(device, pipelineLayout.get(), compactModule(kernels), &spec, subgroups);
+  return vk::createComputePipeline(device, layout(SparsePass::Compact).pipeline.get(), compactModule(kernels), &spec, subgroups);
 }
 
-vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool denseRows, bool packed) const {
+vk::Pipeline MorphEvaluator::Shared::createAccumulate(SparsePass records, bool denseRows, bool packed) const {
   // A packed batch's run per invocation: 64 entries over the subgroup (packed_records.glsl), by
   // the size the device states (through its profile: a subgroup that runs fewer invocations than
   // stated decodes the rest of its runs in chunks, which the profiles' runs on lavapipe exercise).
@@ -281,8 +310,8 @@ vk::Pipeline MorphEvaluator::Shared::createAccumulate(bool storageRecords, bool 
   const std::uint32_t run = std::clamp<std::uint32_t>(SM_PACKED_BATCH / subgroup, 1, 16);
   // The packed decoder's runs are sized for the stated subgroup: ask for it (and whole subgroups)
   // where the device can be (Intel may otherwise compile 8 or 16 wide where it states 32).
-  return createComputePipeline(device, pipelineLayout.get(), accumulateModule(kernels, packed), tangents, false,
-                               storageRecords, denseRows, packed, run, computeSubgroupSize(device, SM_ACCUMULATE_WG_SIZE));
+  return createComputePipeline(device, layout(records).pipeline.get(), accumulateModule(kernels, packed, records), tangents, false, denseRows, packed, run,
+                               computeSubgroupSize(device, SM_ACCUMULATE_WG_SIZE));
 }
 
 // A MorphInstance is a batch of one: its state slot 0 is both the batch's dispatch and its own.

@@ -7,6 +7,7 @@
 
 #include "mesh_fused.vert.int32.spv.h"
 #include "mesh_fused.vert.spv.h"
+#include "methods/sparse/pass_layouts.h"
 #include "morph_interface.h"
 #include "render_interface.h"
 #include "sparsemorph/error.h"
@@ -277,7 +278,9 @@ MethodInfo sparseMethod() {
           .create = createSparse,
           .createGroup = createSparseGroup,
           .needs = evaluatorFeatures(),
-          .storageBuffersPerStage = SM_BINDING_COUNT - 2 + SM_MAX_SEGMENTS,  // kEvaluatorStorageBindings
+          // The least a mesh needs (pass_layouts.h); one whose records pass a texel view, or with
+          // tangents or a skin, needs more, refused by name when it is made.
+          .storageBuffersPerStage = fewestSparseStorageBuffers(),
           .cost = {.role = AutoRole::Candidate, .terms = {true, true, true, false}, .idleIsFree = true},
           .settings = kSettings};
 }
