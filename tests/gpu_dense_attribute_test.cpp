@@ -123,6 +123,29 @@ TEST_F(GpuTest, DenseAttributeKeepsTheLargestWeightsAndSaysHowManyDidNotFit) {
   EXPECT_EQ(findMorphMethod("magic"), nullptr);
 }
 
+// The packed layout takes one attribute a slot, the classic two: on a device with few vertex
+// attributes (16 in the spec's minimum: 6 classic slots, 12 packed) the packed one binds more.
+TEST_F(GpuTest, DenseAttributePackedLayoutBindsTheSlotsItsAttributesLeave) {
+  const VkPhysicalDeviceLimits& limits = context().info().properties.limits;
+  const auto leave = [&](std::uint32_t per) {
+    return std::min<std::uint32_t>({kDenseAttributeSlots, (limits.maxVertexInputAttributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / per,
+                                    limits.maxVertexInputBindings - SM_DENSE_ATTRIBUTE_FIRST_BINDING});
+  };
+  EXPECT_EQ(denseAttributeSlots(context().device(), 2), leave(2));
+  EXPECT_EQ(denseAttributeSlots(context().device(), 1), leave(1));
+  const MorphMesh mesh = makeProceduralMesh({.vertices = 800, .targets = 16, .density = 0.2, .seed = 3});
+  const GpuMesh gpu(context().device(), mesh);
+  for (const char* layout : {"classic", "packed"}) {
+    SCOPED_TRACE(layout);
+    const MethodOptions options{.settings = {{"dense-attribute", {{"layout", layout}}}}};
+    std::unique_ptr<MeshMorph> morph;
+    SKIP_IF_THE_PROFILE_REFUSES(morph = createMorph("dense-attribute", {mesh, gpu, options}));
+    morph->setWeights(std::vector<float>(16, 0.5f));
+    context().submitAndWait([&](VkCommandBuffer cmd) { morph->record(cmd); });
+    EXPECT_EQ(morph->report().slotLimit, leave(std::string(layout) == "packed" ? 1 : 2));
+  }
+}
+
 TEST_F(GpuTest, DenseStorageBeyondItsBindingsIsRefusedUpFront) {
   // 70 targets x 1M vertices x 16 bytes = 1.12 GB: more than 8 bindings of 128 MiB on lavapipe.
   const VkDeviceSize range = context().properties().limits.maxStorageBufferRange;

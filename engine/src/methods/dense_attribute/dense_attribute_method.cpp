@@ -69,7 +69,7 @@ class DenseAttributeMorph final : public MeshMorph {
         binding_(bindingOf(s.settings(kName))),
         layout_(layoutOf(s.settings(kName))),
         targets_(s.mesh.targetCount()),
-        dense_(s.gpu, s.mesh, DenseOptions{binding_}) {
+        dense_(s.gpu, s.mesh, DenseOptions{binding_, layout_ == AttributeLayout::Packed ? 1u : 2u}) {
     const VkDescriptorSetLayoutBinding binding{SM_DENSE_SET_SLOT_WEIGHTS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                                                VK_SHADER_STAGE_VERTEX_BIT, nullptr};
     setLayout_ = vk::createDescriptorSetLayout(device_.device, {&binding, 1});

@@ -175,7 +175,7 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
   if (!d.plan.refusal.empty()) throw Error(d.plan.refusal);
   const VkPhysicalDeviceProperties props = describeDevice(device).properties;
   d.maxGroupsX = props.limits.maxComputeWorkGroupCount[0];
-  d.slotLimit = denseAttributeSlots(device);
+  d.slotLimit = denseAttributeSlots(device, options.attributesPerSlot);
 
   d.uploadRecords(device, mesh);
 
@@ -298,12 +298,13 @@ std::uint32_t DenseMorphTargets::attributeSlotLimit() const { return impl_->slot
 
 // Two attributes and one binding per slot after position, normal, uv (and the fused path's
 // accumulator): 14 on lavapipe's 32 attributes, 6 on SwiftShader's and the spec's minimum 16.
-std::uint32_t denseAttributeSlots(const GpuDevice& device) {
+std::uint32_t denseAttributeSlots(const GpuDevice& device, std::uint32_t attributesPerSlot) {
   const VkPhysicalDeviceLimits limits = describeDevice(device).properties.limits;
   const std::uint32_t attributes = limits.maxVertexInputAttributes, bindings = limits.maxVertexInputBindings;
+  const std::uint32_t per = std::max<std::uint32_t>(attributesPerSlot, 1);
   return std::min<std::uint32_t>(
       {SM_DENSE_ATTRIBUTE_SLOTS,
-       attributes > SM_DENSE_ATTRIBUTE_FIRST_LOCATION ? (attributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / 2 : 0u,
+       attributes > SM_DENSE_ATTRIBUTE_FIRST_LOCATION ? (attributes - SM_DENSE_ATTRIBUTE_FIRST_LOCATION) / per : 0u,
        bindings > SM_DENSE_ATTRIBUTE_FIRST_BINDING ? bindings - SM_DENSE_ATTRIBUTE_FIRST_BINDING : 0u});
 }
 std::uint32_t DenseMorphTargets::vertexCount() const { return impl_->vertexCount; }

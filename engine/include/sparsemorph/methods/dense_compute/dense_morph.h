@@ -62,6 +62,9 @@ struct AttributeSlot {
 
 struct DenseOptions {
   AttributeBinding binding = AttributeBinding::AllTargets;
+  // Vertex attributes a bound slot takes: 2 (two snorm16 vec4, the classic layout) or 1 (one
+  // uvec4, the packed layout), which binds more slots where the device has few attributes.
+  std::uint32_t attributesPerSlot = 2;
 };
 
 class DenseMorphTargets {
@@ -108,7 +111,8 @@ class DenseMorphTargets {
 };
 
 // The dense-attribute slots `device`'s vertex attributes and bindings leave (at most
-// kDenseAttributeSlots): what every DenseMorphTargets on it binds at most.
-std::uint32_t denseAttributeSlots(const GpuDevice& device);
+// kDenseAttributeSlots) at `attributesPerSlot` attributes a slot (DenseOptions): what a
+// DenseMorphTargets on it binds at most.
+std::uint32_t denseAttributeSlots(const GpuDevice& device, std::uint32_t attributesPerSlot = 2);
 
 }  // namespace sparsemorph
