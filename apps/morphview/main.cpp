@@ -18,7 +18,8 @@ void usage(std::FILE* out) {
   std::fputs(
       "usage: morphview ASSET [options]     (.gltf, .glb, or an OBJ base with --targets DIR)\n"
       "  --targets DIR         OBJ target set: one OBJ per target beside the base\n"
-      "  --method NAME         sparse (default), dense-compute, dense-attribute, cpu, none, or auto\n"
+      "  --method NAME         default (the first exact method the device takes), sparse, sparse-vertex,\n"
+      "                        dense-compute, dense-attribute, cpu, none, or auto\n"
       "  --weight NAME=V --weight-index I=V --time T --animation NAME   the starting pose\n"
       "  --size WxH (1280x720)  --camera YAW,PITCH[,DISTANCE[,FOV]]  --no-vsync  --hide-ui\n"
       "  --frames N            run N frames, then exit (default: until the window closes)\n"

@@ -174,6 +174,8 @@ App::Model::Model(const sm::GpuDevice& device, sm::MorphAsset loaded, const std:
   scene.method = method;
   scene.typicalWeights = state.weights();  // what auto weighs
   for (std::uint32_t f = 0; f < kFramesInFlight; ++f) scenes.push_back(std::make_unique<sm::PosedScene>(device, asset, scene));
+  method = scenes[0]->method();  // `default` named: the method it draws with
+  for (const std::string& why : scenes[0]->refusedMethods()) std::fprintf(stderr, "morphview: refused: %s\n", why.c_str());
   frame();
 }
 
@@ -293,8 +295,8 @@ void App::setMethod(const std::string& method) {
   for (std::uint32_t f = 0; f < kFramesInFlight; ++f) {
     scenes.push_back(std::make_unique<sm::PosedScene>(gpu_->device(), model_->asset, scene));
   }
+  model_->method = scenes[0]->method();  // `default`: the method it drew with; the heat map keeps its own sparse scenes
   model_->scenes = std::move(scenes);
-  model_->method = method;  // the heat map keeps its own sparse scenes
 }
 
 std::uint64_t App::activeDeltas() const {

@@ -35,7 +35,7 @@ struct ViewerOptions {
   sparsemorph::PoseRequest pose;
   sparsemorph::RenderSettings render;  // width/height: the window's; camera, shading
   sparsemorph::ContextOptions context;
-  std::string method = "sparse";
+  std::string method = std::string(sparsemorph::kDefaultMethod);  // the first exact method the device takes
   bool vsync = true;
   bool showUi = true;
   std::uint32_t frames = 0;  // 0: until the window closes (or the script ends)
