@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "fault_injection.h"
+#include "vulkan/gpu_buffer.h"
 #include "gpu_test_support.h"
 
 namespace sparsemorph::test {
@@ -81,6 +82,34 @@ TEST_F(GpuTest, ASceneLargerThanItsDeviceBudgetIsRefusedNamingTheBuffer) {
   }
   PosedScene fits(context().device(), asset, {.method = "sparse", .deviceBytes = 16 << 20});
   EXPECT_FALSE(fits.drawItems().empty());
+}
+
+// The device's allocation count is kept on every device (GpuDevice::allocations), not only under
+// a profile: one past maxMemoryAllocationCount is an Error naming the limit and the buffer, before
+// vkAllocateMemory (which need not report it), and each allocation is given back with its memory.
+TEST_F(GpuTest, AnAllocationPastTheDevicesCountIsRefusedByName) {
+  ASSERT_NE(context().device().allocations, nullptr) << "the context counts its device's allocations";
+  const std::uint32_t before = context().device().allocations->live.load();
+  {
+    const vk::GpuBuffer held(context().device(), 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal, "held");
+    EXPECT_EQ(context().device().allocations->live.load(), before + 1);
+  }
+  EXPECT_EQ(context().device().allocations->live.load(), before);
+  DeviceAllocations counted;
+  GpuDevice device = context().device();
+  device.allocations = &counted;
+  const auto make = [&] {
+    return vk::GpuBuffer(device, 256, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::DeviceLocal, "the counted probe");
+  };
+  {
+    const vk::GpuBuffer one = make(), two = make();
+    EXPECT_EQ(counted.live.load(), 2u);
+  }
+  EXPECT_EQ(counted.live.load(), 0u);
+  counted.live = context().info().properties.limits.maxMemoryAllocationCount;
+  EXPECT_THAT([&] { make(); }, ::testing::ThrowsMessage<Error>(::testing::AllOf(
+                                   HasSubstr("maxMemoryAllocationCount"), HasSubstr("the counted probe"))));
+  counted.live = 0;
 }
 
 }  // namespace

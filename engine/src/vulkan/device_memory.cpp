@@ -127,6 +127,12 @@ MemoryAllocation allocateMemory(const GpuDevice& device, const VkMemoryRequireme
                 std::to_string(info.properties.limits.maxMemoryAllocationCount) + ") of " + deviceLabel(info) +
                 " reached");
   }
+  const std::uint32_t countLimit = info.properties.limits.maxMemoryAllocationCount;
+  if (device.allocations && device.allocations->live.load() >= countLimit) {
+    throw Error("cannot allocate " + what + ": the device's maxMemoryAllocationCount (" + std::to_string(countLimit) +
+                ") is reached (" + std::to_string(device.allocations->live.load()) + " allocations live on " +
+                deviceLabel(info) + ")");
+  }
   MemoryAllocation out;
   out.charge = BudgetCharge(device.budget, req.size, label);
   std::string tried;
@@ -150,6 +156,7 @@ MemoryAllocation allocateMemory(const GpuDevice& device, const VkMemoryRequireme
     }
     VK_CHECK(result);
     out.memory = DeviceMemory(device.device, memory);
+    out.count = AllocationCount(device.allocations);
     if (info.usage) out.profile = ProfileCharge(info.usage, heap, req.size);
     out.flags = info.memory.memoryTypes[type].propertyFlags;
     out.size = req.size;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "sparsemorph/vulkan/device_info.h"
 #include "sparsemorph/vulkan/gpu_device.h"
@@ -55,8 +56,32 @@ class ProfileCharge {
   std::uint64_t bytes_ = 0;
 };
 
+// One of the device's counted allocations (GpuDevice::allocations), given back when the memory goes.
+class AllocationCount {
+ public:
+  AllocationCount() = default;
+  explicit AllocationCount(DeviceAllocations* allocations) : allocations_(allocations) {
+    if (allocations_) allocations_->live += 1;
+  }
+  ~AllocationCount() {
+    if (allocations_) allocations_->live -= 1;
+  }
+  AllocationCount(AllocationCount&& other) noexcept : allocations_(std::exchange(other.allocations_, nullptr)) {}
+  AllocationCount& operator=(AllocationCount&& other) noexcept {
+    if (this != &other) {
+      if (allocations_) allocations_->live -= 1;
+      allocations_ = std::exchange(other.allocations_, nullptr);
+    }
+    return *this;
+  }
+
+ private:
+  DeviceAllocations* allocations_ = nullptr;
+};
+
 struct MemoryAllocation {
   BudgetCharge charge;    // released after the memory (members go in reverse order)
+  AllocationCount count;
   ProfileCharge profile;
   DeviceMemory memory;
   VkMemoryPropertyFlags flags = 0;  // of the type as presented

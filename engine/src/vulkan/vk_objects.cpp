@@ -125,8 +125,8 @@ BufferView createBufferView(const GpuDevice& device, const GpuBuffer& buffer, Vk
 }
 
 namespace {
-void checkBufferInfo(const GpuDevice& device, VkDescriptorType type, const VkDescriptorBufferInfo& b) {
-  const VkPhysicalDeviceLimits& limits = device.info->properties.limits;
+void checkBufferInfo(const GpuDevice& device, const VkPhysicalDeviceLimits& limits, VkDescriptorType type,
+                     const VkDescriptorBufferInfo& b) {
   const bool uniform = type == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER || type == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
   checkAlignment(device, "vkUpdateDescriptorSets", b.offset,
                  uniform ? limits.minUniformBufferOffsetAlignment : limits.minStorageBufferOffsetAlignment,
@@ -139,13 +139,21 @@ void checkBufferInfo(const GpuDevice& device, VkDescriptorType type, const VkDes
 }
 }  // namespace
 
+VkDescriptorBufferInfo wholeRange(const GpuBuffer& buffer, VkDeviceSize offset) {
+  if (offset > buffer.size()) throw Error("a descriptor at offset " + std::to_string(offset) + " past its buffer");
+  return {buffer.get(), offset, buffer.size() - offset};
+}
+
 void writeDescriptors(const GpuDevice& device, VkDescriptorSet set, std::span<const DescriptorWrite> writes) {
   std::vector<VkWriteDescriptorSet> out;
   out.reserve(writes.size());
+  // Checked on every device (the device as its profile presents it, else as it is), before the
+  // call: the validation layer may be off, and a driver need not refuse a range past its limit.
+  VkPhysicalDeviceProperties own{};
+  if (!device.info) vkGetPhysicalDeviceProperties(device.physicalDevice, &own);
+  const VkPhysicalDeviceLimits& limits = device.info ? device.info->properties.limits : own.limits;
   for (const DescriptorWrite& w : writes) {
-    if (device.info) {
-      for (const VkDescriptorBufferInfo& b : w.buffers) checkBufferInfo(device, w.type, b);
-    }
+    for (const VkDescriptorBufferInfo& b : w.buffers) checkBufferInfo(device, limits, w.type, b);
     VkWriteDescriptorSet v{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     v.dstSet = set;
     v.dstBinding = w.binding;

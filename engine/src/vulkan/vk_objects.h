@@ -49,8 +49,12 @@ struct DescriptorWrite {
   const VkDescriptorImageInfo* image = nullptr;
   std::span<const VkBufferView> texels;
 };
-// Under a device profile each buffer's offset and range are checked against its alignment and
-// range limits first (the validation layer checks only the real device's).
+// Each buffer's offset and range are checked against the device's alignment and range limits
+// first (as its profile presents it, where it has one: the validation layer checks only the real
+// device's), an Error naming limit and value. A VK_WHOLE_SIZE range cannot be checked (the size
+// of a VkBuffer is not queryable): bind a GpuBuffer whole with wholeRange().
 void writeDescriptors(const GpuDevice& device, VkDescriptorSet set, std::span<const DescriptorWrite> writes);
+// `buffer` from `offset` to its end as an explicit range, which writeDescriptors checks.
+VkDescriptorBufferInfo wholeRange(const GpuBuffer& buffer, VkDeviceSize offset = 0);
 
 }  // namespace sparsemorph::vk

@@ -72,6 +72,7 @@ struct Context::Impl {
   VkInstance instance = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
   GpuDevice device{};
+  DeviceAllocations allocations;  // GpuDevice::allocations: every allocation on the device, counted
   DeviceInfo info;  // the device as presented (GpuDevice::info points here under a profile)
   VkPhysicalDeviceProperties& properties = info.properties;
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
@@ -391,6 +392,7 @@ struct Context::Impl {
     createInfo.ppEnabledExtensionNames = extensions.data();
     VK_CHECK(vkCreateDevice(physical, &createInfo, nullptr, &device.device));
     device.physicalDevice = physical;
+    device.allocations = &allocations;
     device.enabled = enabledFeatures(physical, createInfo);
     if (!info.profile.empty()) {
       device.info = &info;

@@ -4,6 +4,7 @@
 // Layer `vulkan/` owns every Vulkan object the library creates (one RAII owner per kind, in
 // engine/src/vulkan/vk_handles.h), buffer and image memory, uploads and read-backs, and the
 // headless Context (context.h). It uses nothing of the library above it.
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -32,6 +33,13 @@ struct DeviceFeatures {
   bool computeFullSubgroups = false;
 };
 
+// The memory allocations a device holds now, counted against maxMemoryAllocationCount before
+// each vkAllocateMemory (a driver need not report passing it: past it is undefined). Context keeps
+// one for its device; an engine may point GpuDevice::allocations at its own.
+struct DeviceAllocations {
+  std::atomic<std::uint32_t> live{0};
+};
+
 // What the library needs from a device it does not own. An engine passes its own handles; the
 // queue is used only for one-time uploads and for the blocking read-back helpers, never per frame.
 struct GpuDevice {
@@ -42,6 +50,9 @@ struct GpuDevice {
   // Optional: every buffer and image made through this device is counted against it (and must
   // not outlive it). Null: only the device's own limits apply.
   DeviceMemoryBudget* budget = nullptr;
+  // Optional: the device's allocations, counted (and refused past maxMemoryAllocationCount with an
+  // Error naming it). Null: only a driver that reports VK_ERROR_TOO_MANY_OBJECTS refuses them.
+  DeviceAllocations* allocations = nullptr;
   // The features the VkDevice was created with (enabledFeatures() reads them from the create
   // info), checked before a method or the renderer makes a pipeline that uses one. Unset: what
   // the physical device supports is assumed enabled. Context sets it.

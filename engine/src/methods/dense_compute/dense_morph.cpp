@@ -208,10 +208,10 @@ DenseMorphTargets::DenseMorphTargets(const GpuMesh& base, const MorphMesh& mesh,
   d.set = single.set;
   VkDescriptorBufferInfo infos[3 + SM_DENSE_MAX_SEGMENTS];
   infos[0] = {d.base->baseVertexBuffer(), 0, VK_WHOLE_SIZE};
-  infos[1] = {d.active.get(), 0, VK_WHOLE_SIZE};
-  infos[2] = {d.output.get(), 0, VK_WHOLE_SIZE};
+  infos[1] = vk::wholeRange(d.active);
+  infos[2] = vk::wholeRange(d.output);
   for (std::uint32_t i = 0; i < d.plan.bindings; ++i) {  // unused array elements repeat segment 0
-    infos[3 + i] = {d.segments[i < d.segments.size() ? i : 0].get(), 0, VK_WHOLE_SIZE};
+    infos[3 + i] = vk::wholeRange(d.segments[i < d.segments.size() ? i : 0]);
   }
   const vk::DescriptorWrite writes[4] = {
       {SM_DENSE_BINDING_BASE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[0], 1}},

@@ -288,11 +288,11 @@ struct MorphBatch::Impl {
     pool = vk::createDescriptorPool(device.device, size() + 2, sizes);
     constexpr VkDeviceSize whole = VK_WHOLE_SIZE;
     PassResources batch;
-    batch.buffers[SM_BINDING_WEIGHTS] = {weights.get(), 0, whole};
-    batch.buffers[SM_BINDING_ACTIVE] = {active.get(), 0, whole};
-    batch.buffers[SM_BINDING_STATE] = {state.get(), 0, whole};
-    batch.buffers[SM_BINDING_RANGES] = {ranges.get(), 0, whole};
-    batch.buffers[SM_BINDING_ACCUM] = {accumulator.get(), 0, whole};
+    batch.buffers[SM_BINDING_WEIGHTS] = vk::wholeRange(weights);
+    batch.buffers[SM_BINDING_ACTIVE] = vk::wholeRange(active);
+    batch.buffers[SM_BINDING_STATE] = vk::wholeRange(state);
+    batch.buffers[SM_BINDING_RANGES] = vk::wholeRange(ranges);
+    batch.buffers[SM_BINDING_ACCUM] = vk::wholeRange(accumulator);
     batch.texels[SM_BINDING_TARGETS] = ownTable.empty() ? meshes[0]->targetTexels.get() : ownTargetTexels.get();
     batch.texels[SM_BINDING_MEMBERS] = memberTexels.get();
     compactSet = vk::allocateSet(device.device, pool.get(), meshes[0]->layout(SparsePass::Compact).set.get());
@@ -302,9 +302,9 @@ struct MorphBatch::Impl {
     batch.texels[SM_BINDING_DELTA_TEXELS] = recordTexels;
     for (const auto& mesh : meshes) {
       if (mesh->memory.storedDeltas == 0) continue;
-      for (const auto& s : mesh->segments) batch.segments.push_back({s.get(), 0, whole});
+      for (const auto& s : mesh->segments) batch.segments.push_back(vk::wholeRange(s));
     }
-    if (batch.segments.empty()) batch.segments.push_back({meshes[0]->segments[0].get(), 0, whole});
+    if (batch.segments.empty()) batch.segments.push_back(vk::wholeRange(meshes[0]->segments[0]));
     accumulateSet = vk::allocateSet(device.device, pool.get(), accumulateMesh->layout(accumulatePass).set.get());
     writePassSet(device, accumulateSet, accumulatePass, batch);
 
@@ -318,7 +318,7 @@ struct MorphBatch::Impl {
       own.buffers[SM_BINDING_BASE_TANGENTS] = {mesh.baseTangents, 0, whole};
       own.buffers[SM_BINDING_OUTPUT_TANGENTS] =
           m.tangentBytes ? VkDescriptorBufferInfo{outputTangents.get(), m.tangentOffset, m.tangentBytes}
-                         : VkDescriptorBufferInfo{outputTangents.get(), 0, whole};
+                         : vk::wholeRange(outputTangents);
       own.buffers[SM_BINDING_INFLUENCES] = {mesh.influences, 0, whole};
       own.buffers[SM_BINDING_JOINTS] = jointInfo(m);
       m.set = vk::allocateSet(device.device, pool.get(), mesh.layout(mesh.finalizePass()).set.get());
@@ -329,7 +329,7 @@ struct MorphBatch::Impl {
   // A member's finalized vertices, or the 16-byte placeholder of a batch without (never written).
   VkDescriptorBufferInfo outputInfo(const Member& m) const {
     return m.outputBytes ? VkDescriptorBufferInfo{output.get(), m.outputOffset, m.outputBytes}
-                         : VkDescriptorBufferInfo{output.get(), 0, VK_WHOLE_SIZE};
+                         : vk::wholeRange(output);
   }
   void requireOutput() const {
     if (!finalizedOutput) throw Error("morph batch: made without finalized output (BatchOptions::finalizedOutput)");
@@ -337,7 +337,7 @@ struct MorphBatch::Impl {
 
   VkDescriptorBufferInfo jointInfo(const Member& m) const {
     return m.jointBytes ? VkDescriptorBufferInfo{joints.get(), m.jointOffset, m.jointBytes}
-                        : VkDescriptorBufferInfo{joints.get(), 0, VK_WHOLE_SIZE};
+                        : vk::wholeRange(joints);
   }
 
   std::uint32_t size() const { return static_cast<std::uint32_t>(members.size()); }

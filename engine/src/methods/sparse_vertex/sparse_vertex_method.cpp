@@ -271,9 +271,9 @@ class SparseVertexMorph final : public MeshMorph {
     const VkBufferView table = mesh_->tableView.get(), records = mesh_->recordView.get();
     const VkBufferView active = activeView_.get(), scales = scalesView_.get();
     const VkBufferView weights = weightsView_.get(), steps = mesh_->stepView.get();
-    const VkDescriptorBufferInfo params{params_.get(), 0, VK_WHOLE_SIZE};
-    const VkDescriptorBufferInfo recordStorage{mesh_->recordBuffer.get(), 0, VK_WHOLE_SIZE};
-    const VkDescriptorBufferInfo tableStorage{mesh_->table.get(), 0, VK_WHOLE_SIZE};
+    const VkDescriptorBufferInfo params = vk::wholeRange(params_);
+    const VkDescriptorBufferInfo recordStorage = vk::wholeRange(mesh_->recordBuffer);
+    const VkDescriptorBufferInfo tableStorage = vk::wholeRange(mesh_->table);
     const VkDescriptorType texel = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     const vk::DescriptorWrite tableWrite =
         mesh_->storageRecords ? vk::DescriptorWrite{SM_SV_BINDING_VERTICES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&tableStorage, 1}}
@@ -307,9 +307,9 @@ class SparseVertexMorph final : public MeshMorph {
     poseSet_ = vk::allocateSingleSet(device.device, mesh_->poseLayout.get(), {&size, 1});
     const VkDescriptorBufferInfo infos[SM_SV_POSE_BINDING_COUNT] = {
         {mesh_->base.baseVertexBuffer(), 0, VK_WHOLE_SIZE},
-        {output_.get(), 0, VK_WHOLE_SIZE},
+        vk::wholeRange(output_),
         {tangents ? mesh_->base.baseTangentBuffer() : tangentsOut_.get(), 0, VK_WHOLE_SIZE},
-        {tangentsOut_.get(), 0, VK_WHOLE_SIZE}};
+        vk::wholeRange(tangentsOut_)};
     vk::DescriptorWrite writes[SM_SV_POSE_BINDING_COUNT];
     for (std::uint32_t b = 0; b < SM_SV_POSE_BINDING_COUNT; ++b) writes[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[b], 1}};
     vk::writeDescriptors(device, poseSet_.set, writes);
