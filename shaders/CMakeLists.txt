@@ -49,6 +49,8 @@ sparsemorph_embed_shaders(
     methods/sparse/morph_accumulate.comp@SM_BASIC=basic@SM_STORAGE_RECORDS=storage@SM_ONE_SEGMENT=one
     methods/sparse/morph_finalize.comp@SM_FINALIZE_FULL=full
     methods/sparse/morph_finalize.comp@SM_INT32=int32@SM_FINALIZE_FULL=full
+    methods/sparse/morph_finalize.comp@SM_FINALIZE_TANGENTS=tangents
+    methods/sparse/morph_finalize.comp@SM_INT32=int32@SM_FINALIZE_TANGENTS=tangents
     mesh_vertices.vert
     mesh.frag
     methods/dense_compute/dense_compute.comp

@@ -57,7 +57,7 @@ TEST_F(GpuTest, EverySamplePrimitiveMatchesTheReference) {
       const auto weights = resolveMeshWeights(asset, request);
       for (std::size_t m = 0; m < asset.meshes.size(); ++m) {
         for (const AssetPrimitive& prim : asset.meshes[m].primitives) {
-          std::unique_ptr<MorphEvaluator> made;  // a tangent mesh past a profile's 4 storage buffers: refused by name
+          std::unique_ptr<MorphEvaluator> made;  // a skinned mesh past a profile's 4 storage buffers: refused by name
           SKIP_IF_THE_PROFILE_REFUSES(made = std::make_unique<MorphEvaluator>(context().device(), prim.geometry));
           MorphInstance instance = made->createInstance();
           instance.setWeights(weights[m]);

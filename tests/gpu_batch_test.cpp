@@ -43,7 +43,6 @@ TEST_F(GpuTest, EveryBatchMemberEqualsItsInstanceBitForBit) {
   const Meshes m;
   // Spill: at most 3 workgroups per dispatch row, so the batch's dispatch takes several rows.
   const MorphEvaluator plain(context().device(), m.plain, {.maxWorkgroupsX = 3});
-  SKIP_IF_THE_PROFILE_REFUSES(MorphEvaluator(context().device(), m.tangents));  // finalize's 7 storage buffers
   const MorphEvaluator tangents(context().device(), m.tangents);
   const MorphEvaluator still(context().device(), m.still);
   const std::vector<const MorphEvaluator*> members = {&plain, &tangents, &plain, &still, &plain};
@@ -97,7 +96,6 @@ TEST_F(GpuTest, BatchRecordsInOneViewOrInStorageSegmentsGiveTheSameBits) {
   SKIP_UNLESS_DEVICE_HAS(evaluatorFeatures());
   const Meshes m;
   const MorphEvaluator plain(context().device(), m.plain);
-  SKIP_IF_THE_PROFILE_REFUSES(MorphEvaluator(context().device(), m.tangents));  // finalize's 7 storage buffers
   const VkDeviceSize tight = 128 << 10;  // holds each mesh's records, not both
   const MorphEvaluator tangents(context().device(), m.tangents, {.maxSegmentBytes = tight});
   const MorphEvaluator roomy(context().device(), m.tangents);
@@ -105,7 +103,10 @@ TEST_F(GpuTest, BatchRecordsInOneViewOrInStorageSegmentsGiveTheSameBits) {
   const VkDeviceSize both = (plain.memory().deltaBytes + 31) / 32 * 32 + tangents.memory().deltaBytes;
   ASSERT_GT(both, tight);
   const std::vector<const MorphEvaluator*> split = {&plain, &tangents}, merged = {&plain, &roomy};
-  MorphBatch a(context().device(), split), b(context().device(), merged);
+  std::unique_ptr<MorphBatch> split2;  // two segments: the 8-segment array's 11 storage buffers, refused under 4
+  SKIP_IF_THE_PROFILE_REFUSES(split2 = std::make_unique<MorphBatch>(context().device(), split));
+  MorphBatch& a = *split2;
+  MorphBatch b(context().device(), merged);
   EXPECT_EQ(b.deviceBytes() - a.deviceBytes(), both) << "the merged copy";
   const auto w0 = makeRandomWeights(12, 6, 1, -1.5f, 2.0f), w1 = makeRandomWeights(7, 5, 2, -1.0f, 1.5f);
   for (MorphBatch* batch : {&a, &b}) {

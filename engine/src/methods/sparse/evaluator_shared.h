@@ -47,11 +47,18 @@ struct MorphEvaluator::Shared {
   // Reads texels where the mesh has one segment, else the storage segments; with the dense pass
   // where the mesh has rows.
   vk::Pipeline accumulate;
-  vk::Pipeline finalize;
+  vk::Pipeline finalize;          // finalizePasses()[0]
+  vk::Pipeline finalizeTangents;  // finalizePasses()[1], where there is one
 
   const PassLayout& layout(SparsePass pass) const { return layouts[static_cast<std::size_t>(pass)]; }
-  // Finalize without the tangent and skin bindings where the mesh has neither.
-  SparsePass finalizePass() const { return tangents || skinned() ? SparsePass::FinalizeFull : SparsePass::FinalizePlain; }
+  // The finalize passes in order: plain where the mesh has neither tangents nor skin, else full;
+  // a tangent mesh without skin on a device that cannot bind the full pass's 7 storage buffers
+  // runs plain, then the tangents alone (3 each; the same arithmetic, the same bits).
+  std::vector<SparsePass> finalizePasses() const {
+    if (!tangents && !skinned()) return {SparsePass::FinalizePlain};
+    if (!skinned() && !passFits(limits, SparsePass::FinalizeFull)) return {SparsePass::FinalizePlain, SparsePass::FinalizeTangents};
+    return {SparsePass::FinalizeFull};
+  }
   // How its own accumulate reads the records (pass_layouts.h).
   SparsePass accumulatePass() const { return accumulatePassFor(!texelRecords, segments.size()); }
   std::uint32_t targetCount() const { return static_cast<std::uint32_t>(targetNames.size()); }

@@ -135,14 +135,17 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
                           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     for (const Impl::Member& m : d.members) {
       const MorphEvaluator::Shared& mesh = *d.meshes[m.mesh];
-      const VkPipelineLayout own = mesh.layout(mesh.finalizePass()).pipeline.get();
+      const std::vector<SparsePass> passes = mesh.finalizePasses();  // disjoint outputs: no barrier between
       const gpu::FinalizeParams finalizeParams{mesh.vertexCount, options.skin && m.jointsSet ? 1u : 0u, 0, 0};
-      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, mesh.finalize.get());
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, own, 0, 1, &m.set, 0, nullptr);
-      vkCmdPushConstants(cmd, own, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof finalizeParams, &finalizeParams);
       const std::uint32_t groups = std::clamp<std::uint32_t>((mesh.vertexCount + SM_FINALIZE_WG_SIZE - 1) / SM_FINALIZE_WG_SIZE,
                                                              1, mesh.limits.maxComputeWorkGroupCount[0]);
-      vkCmdDispatch(cmd, groups, 1, 1);
+      for (std::size_t p = 0; p < passes.size(); ++p) {
+        const VkPipelineLayout own = mesh.layout(passes[p]).pipeline.get();
+        vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p == 0 ? mesh.finalize.get() : mesh.finalizeTangents.get());
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, own, 0, 1, p == 0 ? &m.set : &m.tangentSet, 0, nullptr);
+        vkCmdPushConstants(cmd, own, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof finalizeParams, &finalizeParams);
+        vkCmdDispatch(cmd, groups, 1, 1);
+      }
     }
   }
   detail::memoryBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, options.dstStageMask,

@@ -23,7 +23,8 @@ struct MorphBatch::Impl {
     VkDeviceSize accumOffset = 0, accumBytes = 0, stateOffset = 0, outputOffset = 0, outputBytes = 0;
     VkDeviceSize tangentOffset = 0, tangentBytes = 0;
     VkDeviceSize jointOffset = 0, jointBytes = 0;  // skinned meshes: SkinHeader + matrices
-    VkDescriptorSet set = VK_NULL_HANDLE;  // the finalize pass's view of this member
+    VkDescriptorSet set = VK_NULL_HANDLE;         // the finalize pass's view of this member
+    VkDescriptorSet tangentSet = VK_NULL_HANDLE;  // the tangents' own finalize pass, where its mesh has one
     bool idle = true;                      // the weights start zeroed
     bool jointsSet = false;                // setJointMatrices was called: finalize skins
   };
@@ -284,8 +285,10 @@ struct MorphBatch::Impl {
     std::vector<VkDescriptorPoolSize> sizes;
     addPoolSizes(sizes, SparsePass::Compact, 1);
     addPoolSizes(sizes, accumulatePass, 1);
-    for (const Member& m : members) addPoolSizes(sizes, meshes[m.mesh]->finalizePass(), 1);
-    pool = vk::createDescriptorPool(device.device, size() + 2, sizes);
+    for (const Member& m : members) {
+      for (SparsePass pass : meshes[m.mesh]->finalizePasses()) addPoolSizes(sizes, pass, 1);
+    }
+    pool = vk::createDescriptorPool(device.device, 2 * size() + 2, sizes);
     constexpr VkDeviceSize whole = VK_WHOLE_SIZE;
     PassResources batch;
     batch.buffers[SM_BINDING_WEIGHTS] = vk::wholeRange(weights);
@@ -321,8 +324,13 @@ struct MorphBatch::Impl {
                          : vk::wholeRange(outputTangents);
       own.buffers[SM_BINDING_INFLUENCES] = {mesh.influences, 0, whole};
       own.buffers[SM_BINDING_JOINTS] = jointInfo(m);
-      m.set = vk::allocateSet(device.device, pool.get(), mesh.layout(mesh.finalizePass()).set.get());
-      writePassSet(device, m.set, mesh.finalizePass(), own);
+      const std::vector<SparsePass> passes = mesh.finalizePasses();
+      m.set = vk::allocateSet(device.device, pool.get(), mesh.layout(passes[0]).set.get());
+      writePassSet(device, m.set, passes[0], own);
+      if (passes.size() > 1) {
+        m.tangentSet = vk::allocateSet(device.device, pool.get(), mesh.layout(passes[1]).set.get());
+        writePassSet(device, m.tangentSet, passes[1], own);
+      }
     }
   }
 

@@ -35,6 +35,8 @@
 #include "morph_accumulate_packed.comp.int32.storage.spv.h"
 #include "morph_accumulate_packed.comp.storage.spv.h"
 #include "morph_finalize.comp.full.spv.h"
+#include "morph_finalize.comp.int32.tangents.spv.h"
+#include "morph_finalize.comp.tangents.spv.h"
 #include "morph_accumulate.comp.basic.storage.one.spv.h"
 #include "morph_accumulate.comp.int32.storage.one.spv.h"
 #include "morph_accumulate.comp.storage.one.spv.h"
@@ -104,11 +106,15 @@ std::span<const std::uint32_t> accumulateModule(SparseKernels k, bool packed, Sp
   }
   return pick(k_morph_accumulate_comp_spv, k_morph_accumulate_comp_storage_spv, k_morph_accumulate_comp_storage_one_spv);
 }
-// `full`: the build with the tangent and skin bindings.
-std::span<const std::uint32_t> finalizeModule(SparseKernels k, bool full) {
+// The build of each finalize pass (morph_finalize.comp).
+std::span<const std::uint32_t> finalizeModule(SparseKernels k, SparsePass pass) {
   using Module = std::span<const std::uint32_t>;
-  if (k == SparseKernels::Int64) return full ? Module(k_morph_finalize_comp_full_spv) : Module(k_morph_finalize_comp_spv);
-  return full ? Module(k_morph_finalize_comp_int32_full_spv) : Module(k_morph_finalize_comp_int32_spv);
+  const bool wide = k == SparseKernels::Int64;
+  if (pass == SparsePass::FinalizeFull) return wide ? Module(k_morph_finalize_comp_full_spv) : Module(k_morph_finalize_comp_int32_full_spv);
+  if (pass == SparsePass::FinalizeTangents) {
+    return wide ? Module(k_morph_finalize_comp_tangents_spv) : Module(k_morph_finalize_comp_int32_tangents_spv);
+  }
+  return wide ? Module(k_morph_finalize_comp_spv) : Module(k_morph_finalize_comp_int32_spv);
 }
 
 template <typename T>
@@ -274,14 +280,18 @@ void MorphEvaluator::Shared::bindBase() {
 void MorphEvaluator::Shared::createPipelines() {
   const std::string where = name + " on '" + describeDevice(device).properties.deviceName + "'";
   requirePassFits(limits, accumulatePass(), where);
-  requirePassFits(limits, finalizePass(), where);
+  const std::vector<SparsePass> finals = finalizePasses();
+  for (SparsePass pass : finals) requirePassFits(limits, pass, where);
   for (std::size_t p = 0; p < kSparsePassKinds; ++p) layouts[p] = createPassLayout(device.device, SparsePass(p));
 
   compact = createCompact(memory.denseTargets > 0);
   accumulate = createAccumulate(accumulatePass(), memory.denseTargets > 0, memory.packed);
-  const SparsePass final = finalizePass();
-  finalize = createComputePipeline(device, layout(final).pipeline.get(),
-                                   finalizeModule(kernels, final == SparsePass::FinalizeFull), tangents, skinned());
+  finalize = createComputePipeline(device, layout(finals[0]).pipeline.get(), finalizeModule(kernels, finals[0]),
+                                   tangents, skinned());
+  if (finals.size() > 1) {
+    finalizeTangents = createComputePipeline(device, layout(finals[1]).pipeline.get(), finalizeModule(kernels, finals[1]),
+                                             tangents, false);
+  }
 }
 
 vk::Pipeline MorphEvaluator::Shared::createCompact(bool denseRows) const {

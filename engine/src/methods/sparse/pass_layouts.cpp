@@ -32,6 +32,9 @@ constexpr PassBinding kFinalizeFull[] = {{SM_BINDING_STATE, kUniform},          
                                          {SM_BINDING_BASE_TANGENTS, kStorage},  {SM_BINDING_OUTPUT_TANGENTS, kStorage},
                                          {SM_BINDING_INFLUENCES, kStorage},     {SM_BINDING_JOINTS, kStorage}};
 
+constexpr PassBinding kFinalizeTangents[] = {{SM_BINDING_STATE, kUniform}, {SM_BINDING_ACCUM, kStorage},
+                                             {SM_BINDING_BASE_TANGENTS, kStorage}, {SM_BINDING_OUTPUT_TANGENTS, kStorage}};
+
 }  // namespace
 
 std::span<const PassBinding> passBindings(SparsePass pass) {
@@ -42,6 +45,7 @@ std::span<const PassBinding> passBindings(SparsePass pass) {
     case SparsePass::AccumulateOneSegment: return kAccumulateOneSegment;
     case SparsePass::FinalizePlain: return kFinalizePlain;
     case SparsePass::FinalizeFull: return kFinalizeFull;
+    case SparsePass::FinalizeTangents: return kFinalizeTangents;
   }
   throw Error("sparse evaluator: unknown pass");
 }
@@ -62,6 +66,7 @@ std::string passName(SparsePass pass) {
     case SparsePass::AccumulateOneSegment: return "accumulate pass (its records pass one texel view: one storage segment)";
     case SparsePass::FinalizePlain: return "finalize pass";
     case SparsePass::FinalizeFull: return "finalize pass (with tangents or skin)";
+    case SparsePass::FinalizeTangents: return "finalize pass of the tangents";
   }
   return "pass";
 }

@@ -25,8 +25,9 @@ enum class SparsePass : std::uint8_t {
   AccumulateOneSegment,  // the same with one storage segment (4 storage buffers)
   FinalizePlain,      // accumulator, base, output; state as a uniform
   FinalizeFull,       // the same with base and output tangents, skin influences and joints
+  FinalizeTangents,   // accumulator, base and output tangents (after FinalizePlain, no skin)
 };
-inline constexpr std::size_t kSparsePassKinds = 6;
+inline constexpr std::size_t kSparsePassKinds = 7;
 
 struct PassBinding {
   std::uint32_t binding = 0;
