@@ -51,6 +51,10 @@ sparsemorph_embed_shaders(
     methods/sparse/morph_finalize.comp@SM_INT32=int32@SM_FINALIZE_FULL=full
     methods/sparse/morph_finalize.comp@SM_FINALIZE_TANGENTS=tangents
     methods/sparse/morph_finalize.comp@SM_INT32=int32@SM_FINALIZE_TANGENTS=tangents
+    methods/sparse/morph_finalize.comp@SM_FINALIZE_SKIN=skin
+    methods/sparse/morph_finalize.comp@SM_INT32=int32@SM_FINALIZE_SKIN=skin
+    methods/sparse/morph_finalize.comp@SM_FINALIZE_TANGENTS=tangents@SM_FINALIZE_SKIN=skin
+    methods/sparse/morph_finalize.comp@SM_INT32=int32@SM_FINALIZE_TANGENTS=tangents@SM_FINALIZE_SKIN=skin
     mesh_vertices.vert
     mesh.frag
     methods/dense_compute/dense_compute.comp

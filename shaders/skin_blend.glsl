@@ -6,10 +6,19 @@
 layout(set = SM_SKIN_SET, binding = SM_SKIN_BINDING_INFLUENCES, std430) readonly buffer SkinInfluences {
   uvec2 influence[];
 };
+#ifdef SM_SKIN_UNIFORM_JOINTS
+// The joints as a uniform block (std140 lays a SkinHeader and mat4s out as std430 does), for a
+// pass that must leave the storage buffers to others: at most SM_UNIFORM_JOINTS of them.
+layout(set = SM_SKIN_SET, binding = SM_SKIN_BINDING_JOINTS, std140) uniform SkinJoints {
+  SkinHeader skinHeader;
+  mat4 joint[SM_UNIFORM_JOINTS];
+};
+#else
 layout(set = SM_SKIN_SET, binding = SM_SKIN_BINDING_JOINTS, std430) readonly buffer SkinJoints {
   SkinHeader skinHeader;
   mat4 joint[];
 };
+#endif
 
 // The blended matrix of vertex v. False when no influence with a weight names one of the joints:
 // the vertex is left where it is, as the host does (scene/skinning.h).

@@ -14,6 +14,10 @@ namespace sparsemorph::gpu {
 using uint = std::uint32_t;
 #endif
 
+// Joints a uniform block of the spec's minimum maxUniformBufferRange (16 KiB) holds after its
+// SkinHeader: (16384 - 16) / 64.
+#define SM_UNIFORM_JOINTS 255
+
 struct SkinHeader {
   uint influences;  // per vertex
   uint jointCount;

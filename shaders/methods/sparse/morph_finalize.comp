@@ -8,8 +8,10 @@
 // must be in its pipeline layout, even one a constant disables; pass_layouts.h):
 //   plain                 positions and normals: 3 storage buffers (the spec's minimum allows 4)
 //   SM_FINALIZE_FULL      with tangents and the skin, each on a specialization constant: 7
-//   SM_FINALIZE_TANGENTS  the tangents alone, after the plain build, for a tangent mesh without
-//                         skin on a device that binds fewer than 7: 3 (the same arithmetic)
+//   SM_FINALIZE_TANGENTS  the tangents alone, after the plain build, for a tangent mesh on a
+//                         device that binds fewer than 7: 3 (the same arithmetic)
+//   SM_FINALIZE_SKIN      with either of the two above: the skin too, its joints a uniform block
+//                         (at most SM_UNIFORM_JOINTS): 4 storage buffers
 #extension GL_GOOGLE_include_directive : require
 #include "sparse_variant.glsl"
 #include "morph_interface.h"
@@ -28,7 +30,11 @@ layout(constant_id = SM_SPEC_TANGENTS) const bool kTangents = false;
 layout(set = 0, binding = SM_BINDING_BASE, std430) readonly buffer Base { float base[]; };
 layout(set = 0, binding = SM_BINDING_OUTPUT, std430) writeonly buffer Output { float outputs[]; };
 #endif
-#ifdef SM_FINALIZE_FULL
+#if defined(SM_FINALIZE_FULL) || defined(SM_FINALIZE_SKIN)
+#define SM_HAS_SKIN 1
+#ifdef SM_FINALIZE_SKIN
+#define SM_SKIN_UNIFORM_JOINTS 1
+#endif
 layout(constant_id = SM_SPEC_SKINNED) const bool kSkinned = false;
 #define SM_SKIN_SET 0
 #define SM_SKIN_BINDING_INFLUENCES SM_BINDING_INFLUENCES
@@ -48,7 +54,14 @@ vec4 morphedTangent(uint v) {
 layout(push_constant) uniform Push { FinalizeParams params; };
 
 #ifdef SM_FINALIZE_TANGENTS
-void finalizeVertex(uint v) { outputTangents[v] = morphedTangent(v); }
+void finalizeVertex(uint v) {
+  vec4 tangent = morphedTangent(v);
+#ifdef SM_HAS_SKIN
+  mat4 m = mat4(1.0);
+  if (kSkinned && params.skin != 0u && sm_skin_matrix(v, m)) tangent.xyz = sm_skin_tangent(m, tangent.xyz);
+#endif
+  outputTangents[v] = tangent;
+}
 #else
 void finalizeVertex(uint v) {
   vec3 position = vec3(base[6u * v + 0u], base[6u * v + 1u], base[6u * v + 2u]);
@@ -57,7 +70,7 @@ void finalizeVertex(uint v) {
   // Untouched vertices keep their base values bit for bit (all weights zero: output == base).
   position = sm_morph_position(position, accumSteps(stride * v), state.positionUnit);
   normal = sm_morph_direction(normal, accumSteps(stride * v + 1u), state.normalUnit);
-#ifdef SM_FINALIZE_FULL
+#ifdef SM_HAS_SKIN
   mat4 m = mat4(1.0);
   const bool skinned = kSkinned && params.skin != 0u && sm_skin_matrix(v, m);
   if (skinned) {

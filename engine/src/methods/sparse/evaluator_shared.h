@@ -10,6 +10,7 @@
 #include "methods/sparse/pass_layouts.h"
 #include "morph/delta_encoding.h"
 #include "morph_interface.h"
+#include "skin_interface.h"
 #include "sparsemorph/methods/sparse/morph_evaluator.h"
 #include "vulkan/gpu_buffer.h"
 #include "vulkan/vk_objects.h"
@@ -51,13 +52,17 @@ struct MorphEvaluator::Shared {
   vk::Pipeline finalizeTangents;  // finalizePasses()[1], where there is one
 
   const PassLayout& layout(SparsePass pass) const { return layouts[static_cast<std::size_t>(pass)]; }
-  // The finalize passes in order: plain where the mesh has neither tangents nor skin, else full;
-  // a tangent mesh without skin on a device that cannot bind the full pass's 7 storage buffers
-  // runs plain, then the tangents alone (3 each; the same arithmetic, the same bits).
+  // The finalize passes in order: plain where the mesh has neither tangents nor skin, else full.
+  // On a device that cannot bind the full pass's 7 storage buffers: positions and normals, then
+  // the tangents alone (3 each), skinned with the joints as a uniform block (4 each) where they
+  // fit one (SM_UNIFORM_JOINTS, maxUniformBufferRange); the same arithmetic, the same bits.
   std::vector<SparsePass> finalizePasses() const {
     if (!tangents && !skinned()) return {SparsePass::FinalizePlain};
-    if (!skinned() && !passFits(limits, SparsePass::FinalizeFull)) return {SparsePass::FinalizePlain, SparsePass::FinalizeTangents};
-    return {SparsePass::FinalizeFull};
+    if (passFits(limits, SparsePass::FinalizeFull)) return {SparsePass::FinalizeFull};
+    if (!skinned()) return {SparsePass::FinalizePlain, SparsePass::FinalizeTangents};
+    if (skinJoints > SM_UNIFORM_JOINTS || jointBytes() > limits.maxUniformBufferRange) return {SparsePass::FinalizeFull};
+    if (!tangents) return {SparsePass::FinalizeSkinned};
+    return {SparsePass::FinalizeSkinned, SparsePass::FinalizeTangentsSkinned};
   }
   // How its own accumulate reads the records (pass_layouts.h).
   SparsePass accumulatePass() const { return accumulatePassFor(!texelRecords, segments.size()); }

@@ -261,7 +261,8 @@ struct MorphBatch::Impl {
                                    storage | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vk::MemoryUse::DeviceLocal,
                                    name + " finalized tangents");
     joints = vk::GpuBuffer(device, std::max<VkDeviceSize>(last.jointOffset + last.jointBytes, 16),
-                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, vk::MemoryUse::PerFrame, name + " joint matrices");
+                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, vk::MemoryUse::PerFrame,
+                           name + " joint matrices");  // a uniform where finalize reads it so (pass_layouts.h)
     if (!joints.hostVisible()) throw Error(name + ": the device offers no host-visible memory for joint matrices");
     std::memset(joints.mapped(), 0, joints.size());
     for (const Member& m : members) {  // jointCount 0: nothing is skinned until joints are set

@@ -37,6 +37,10 @@
 #include "morph_finalize.comp.full.spv.h"
 #include "morph_finalize.comp.int32.tangents.spv.h"
 #include "morph_finalize.comp.tangents.spv.h"
+#include "morph_finalize.comp.int32.skin.spv.h"
+#include "morph_finalize.comp.int32.tangents.skin.spv.h"
+#include "morph_finalize.comp.skin.spv.h"
+#include "morph_finalize.comp.tangents.skin.spv.h"
 #include "morph_accumulate.comp.basic.storage.one.spv.h"
 #include "morph_accumulate.comp.int32.storage.one.spv.h"
 #include "morph_accumulate.comp.storage.one.spv.h"
@@ -113,6 +117,10 @@ std::span<const std::uint32_t> finalizeModule(SparseKernels k, SparsePass pass) 
   if (pass == SparsePass::FinalizeFull) return wide ? Module(k_morph_finalize_comp_full_spv) : Module(k_morph_finalize_comp_int32_full_spv);
   if (pass == SparsePass::FinalizeTangents) {
     return wide ? Module(k_morph_finalize_comp_tangents_spv) : Module(k_morph_finalize_comp_int32_tangents_spv);
+  }
+  if (pass == SparsePass::FinalizeSkinned) return wide ? Module(k_morph_finalize_comp_skin_spv) : Module(k_morph_finalize_comp_int32_skin_spv);
+  if (pass == SparsePass::FinalizeTangentsSkinned) {
+    return wide ? Module(k_morph_finalize_comp_tangents_skin_spv) : Module(k_morph_finalize_comp_int32_tangents_skin_spv);
   }
   return wide ? Module(k_morph_finalize_comp_spv) : Module(k_morph_finalize_comp_int32_spv);
 }
@@ -290,7 +298,7 @@ void MorphEvaluator::Shared::createPipelines() {
                                    tangents, skinned());
   if (finals.size() > 1) {
     finalizeTangents = createComputePipeline(device, layout(finals[1]).pipeline.get(), finalizeModule(kernels, finals[1]),
-                                             tangents, false);
+                                             tangents, skinned());
   }
 }
 

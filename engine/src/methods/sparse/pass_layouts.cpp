@@ -35,6 +35,13 @@ constexpr PassBinding kFinalizeFull[] = {{SM_BINDING_STATE, kUniform},          
 constexpr PassBinding kFinalizeTangents[] = {{SM_BINDING_STATE, kUniform}, {SM_BINDING_ACCUM, kStorage},
                                              {SM_BINDING_BASE_TANGENTS, kStorage}, {SM_BINDING_OUTPUT_TANGENTS, kStorage}};
 
+constexpr PassBinding kFinalizeSkinned[] = {{SM_BINDING_STATE, kUniform},      {SM_BINDING_ACCUM, kStorage},
+                                            {SM_BINDING_BASE, kStorage},       {SM_BINDING_OUTPUT, kStorage},
+                                            {SM_BINDING_INFLUENCES, kStorage}, {SM_BINDING_JOINTS, kUniform}};
+constexpr PassBinding kFinalizeTangentsSkinned[] = {
+    {SM_BINDING_STATE, kUniform},      {SM_BINDING_ACCUM, kStorage},  {SM_BINDING_BASE_TANGENTS, kStorage},
+    {SM_BINDING_OUTPUT_TANGENTS, kStorage}, {SM_BINDING_INFLUENCES, kStorage}, {SM_BINDING_JOINTS, kUniform}};
+
 }  // namespace
 
 std::span<const PassBinding> passBindings(SparsePass pass) {
@@ -46,6 +53,8 @@ std::span<const PassBinding> passBindings(SparsePass pass) {
     case SparsePass::FinalizePlain: return kFinalizePlain;
     case SparsePass::FinalizeFull: return kFinalizeFull;
     case SparsePass::FinalizeTangents: return kFinalizeTangents;
+    case SparsePass::FinalizeSkinned: return kFinalizeSkinned;
+    case SparsePass::FinalizeTangentsSkinned: return kFinalizeTangentsSkinned;
   }
   throw Error("sparse evaluator: unknown pass");
 }
@@ -67,6 +76,8 @@ std::string passName(SparsePass pass) {
     case SparsePass::FinalizePlain: return "finalize pass";
     case SparsePass::FinalizeFull: return "finalize pass (with tangents or skin)";
     case SparsePass::FinalizeTangents: return "finalize pass of the tangents";
+    case SparsePass::FinalizeSkinned: return "finalize pass (skinned, its joints a uniform block)";
+    case SparsePass::FinalizeTangentsSkinned: return "finalize pass of the tangents (skinned, its joints a uniform block)";
   }
   return "pass";
 }

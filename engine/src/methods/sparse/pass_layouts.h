@@ -25,9 +25,11 @@ enum class SparsePass : std::uint8_t {
   AccumulateOneSegment,  // the same with one storage segment (4 storage buffers)
   FinalizePlain,      // accumulator, base, output; state as a uniform
   FinalizeFull,       // the same with base and output tangents, skin influences and joints
-  FinalizeTangents,   // accumulator, base and output tangents (after FinalizePlain, no skin)
+  FinalizeTangents,   // accumulator, base and output tangents (after FinalizePlain)
+  FinalizeSkinned,    // FinalizePlain's and the skin influences; the joints as a uniform
+  FinalizeTangentsSkinned,  // FinalizeTangents' and the skin's, as FinalizeSkinned (after it)
 };
-inline constexpr std::size_t kSparsePassKinds = 7;
+inline constexpr std::size_t kSparsePassKinds = 9;
 
 struct PassBinding {
   std::uint32_t binding = 0;
