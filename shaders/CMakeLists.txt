@@ -65,6 +65,7 @@ sparsemorph_embed_shaders(
     # records past one texel view, read from a storage buffer
     methods/sparse_vertex/mesh_sparse_vertex.vert@SM_SV_STORAGE_RECORDS=storage
     methods/sparse_vertex/sparse_vertex_pose.comp@SM_SV_STORAGE_RECORDS=storage
+    methods/sparse_vertex/sparse_vertex_pose.comp@SM_SV_STORAGE_RECORDS=storage@SM_SV_NO_TANGENTS=plain
     ${dense_attribute_variants})
 
 # One header listing the dense-attribute modules by slot count, for the method.

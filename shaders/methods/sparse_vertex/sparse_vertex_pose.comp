@@ -8,8 +8,13 @@
 layout(local_size_x = SM_SV_POSE_WG_SIZE) in;
 layout(set = 1, binding = SM_SV_POSE_BINDING_BASE, std430) readonly buffer Base { float base[]; };
 layout(set = 1, binding = SM_SV_POSE_BINDING_OUTPUT, std430) writeonly buffer Output { float posed[]; };
+// SM_SV_NO_TANGENTS: the storage build of a mesh without tangents declares neither tangent
+// binding, so that with the table and the records the pass binds 4 storage buffers (the spec's
+// minimum; every binding a module declares must be in its layout).
+#ifndef SM_SV_NO_TANGENTS
 layout(set = 1, binding = SM_SV_POSE_BINDING_TANGENTS, std430) readonly buffer Tangents { vec4 tangents[]; };
 layout(set = 1, binding = SM_SV_POSE_BINDING_TANGENTS_OUT, std430) writeonly buffer TangentsOut { vec4 posedTangents[]; };
+#endif
 
 void pose(uint v) {
   vec3 dp, dn, dt;
@@ -21,7 +26,9 @@ void pose(uint v) {
     posed[6 * v + 3 + c] = normal[c];
   }
   // A specialization constant, not a macro: `#if` would read it as 0 and never write them.
+#ifndef SM_SV_NO_TANGENTS
   if (SM_SV_IS_TANGENTS) posedTangents[v] = vec4(sm_sv_direction(tangents[v].xyz, dt), tangents[v].w);
+#endif
 }
 
 // A grid-stride loop: the dispatch is clamped to maxComputeWorkGroupCount[0] (65535 on many

@@ -8,6 +8,7 @@
 #include "vulkan/vk_check.h"
 
 #include "sparse_vertex_pose.comp.spv.h"
+#include "sparse_vertex_pose.comp.storage.plain.spv.h"
 #include "sparse_vertex_pose.comp.storage.spv.h"
 
 namespace sparsemorph::sparse_vertex {
@@ -25,11 +26,11 @@ void planBindings(SparseVertexMesh& m, std::uint64_t tableBytes, std::uint64_t r
   m.storageRecords = std::max(tableBytes, recordBytes) / 16 > limits.maxTexelBufferElements;
   if (!m.storageRecords) return;
   const std::string where = " on '" + std::string(info.properties.deviceName) + "'";
-  // The pose pass then binds its four storage buffers, the table and the records.
-  if (limits.maxPerStageDescriptorStorageBuffers < SM_SV_POSE_BINDING_COUNT + 2) {
+  // The pose pass then binds its own storage buffers (2, or 4 with tangents), the table and the records.
+  if (limits.maxPerStageDescriptorStorageBuffers < m.poseBindings() + 2) {
     throw Error(m.name + ": the sparse-vertex table and records need " + std::to_string(std::max(tableBytes, recordBytes) / 16) +
                 " texels, past the device's maxTexelBufferElements (" + std::to_string(limits.maxTexelBufferElements) +
-                "), and two storage bindings then, beside the pose pass's " + std::to_string(SM_SV_POSE_BINDING_COUNT) +
+                "), and two storage bindings then, beside the pose pass's " + std::to_string(m.poseBindings()) +
                 "; the device allows " + std::to_string(limits.maxPerStageDescriptorStorageBuffers) + " a stage" + where);
   }
   if (std::max(tableBytes, recordBytes) > limits.maxStorageBufferRange) {
@@ -54,7 +55,7 @@ void createPipelines(SparseVertexMesh& m) {
   for (std::uint32_t b = 0; b < SM_SV_POSE_BINDING_COUNT; ++b) {
     pose[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   }
-  m.poseLayout = vk::createDescriptorSetLayout(device, pose);
+  m.poseLayout = vk::createDescriptorSetLayout(device, std::span(pose, m.poseBindings()));
   const VkDescriptorSetLayout sets[2] = {m.setLayout.get(), m.poseLayout.get()};
   VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   info.setLayoutCount = 2;
@@ -68,9 +69,10 @@ void createPipelines(SparseVertexMesh& m) {
     const std::int32_t values[2] = {constants[0].second, constants[1].second};
     const VkSpecializationMapEntry entries[2] = {{constants[0].first, 0, 4}, {constants[1].first, 4, 4}};
     const VkSpecializationInfo spec{2, entries, sizeof values, values};
-    const std::span<const std::uint32_t> module = m.storageRecords
-                                                      ? std::span<const std::uint32_t>(k_sparse_vertex_pose_comp_storage_spv)
-                                                      : std::span<const std::uint32_t>(k_sparse_vertex_pose_comp_spv);
+    using Module = std::span<const std::uint32_t>;
+    const Module module = !m.storageRecords                       ? Module(k_sparse_vertex_pose_comp_spv)
+                          : m.poseBindings() < SM_SV_POSE_BINDING_COUNT ? Module(k_sparse_vertex_pose_comp_storage_plain_spv)
+                                                                        : Module(k_sparse_vertex_pose_comp_storage_spv);
     m.pose[mapped] = vk::createComputePipeline(m.base.device(), m.posePipelineLayout.get(), module, &spec);
   }
 }

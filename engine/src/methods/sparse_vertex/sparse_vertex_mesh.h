@@ -43,6 +43,9 @@ struct SparseVertexMesh {
   vk::BufferView tableView;
   vk::BufferView recordView;
   bool storageRecords = false;  // a table or records past one texel view: both read as storage
+  // The pose pass's own bindings: base and output, and the tangents' two where the mesh has
+  // tangents or reads texels (SM_SV_NO_TANGENTS: with table and records, 4 storage buffers).
+  std::uint32_t poseBindings() const { return storageRecords && !base.hasTangents() ? 2u : std::uint32_t(SM_SV_POSE_BINDING_COUNT); }
   StillTriangles split;  // the triangles no record moves, drawn without the gather
   TriangleGroups groups;  // host weights: the triangles the frame's active targets leave still, per frame
   vk::BufferView stepView;

@@ -303,7 +303,7 @@ class SparseVertexMorph final : public MeshMorph {
     const bool tangents = mesh_->base.hasTangents();
     tangentsOut_ = vk::GpuBuffer(device, tangents ? std::uint64_t(mesh_->vertexCount) * 16 : 16, usage,
                                  vk::MemoryUse::DeviceLocal, name + " sparse-vertex posed tangents");
-    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, SM_SV_POSE_BINDING_COUNT};
+    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, mesh_->poseBindings()};
     poseSet_ = vk::allocateSingleSet(device.device, mesh_->poseLayout.get(), {&size, 1});
     const VkDescriptorBufferInfo infos[SM_SV_POSE_BINDING_COUNT] = {
         {mesh_->base.baseVertexBuffer(), 0, VK_WHOLE_SIZE},
@@ -312,7 +312,7 @@ class SparseVertexMorph final : public MeshMorph {
         vk::wholeRange(tangentsOut_)};
     vk::DescriptorWrite writes[SM_SV_POSE_BINDING_COUNT];
     for (std::uint32_t b = 0; b < SM_SV_POSE_BINDING_COUNT; ++b) writes[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&infos[b], 1}};
-    vk::writeDescriptors(device, poseSet_.set, writes);
+    vk::writeDescriptors(device, poseSet_.set, std::span(writes, mesh_->poseBindings()));
   }
 
   void recordPose(VkCommandBuffer cmd, VkPipelineStageFlags dstStage, VkAccessFlags dstAccess) const {
