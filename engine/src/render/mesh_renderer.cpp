@@ -276,7 +276,7 @@ struct MeshRenderer::Impl {
           {SM_RENDER_SET_TEXTURE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, {}, &image},
           {SM_RENDER_SET_INFLUENCES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&influence, 1}},
           {SM_RENDER_SET_JOINTS, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, {&joints, 1}}};
-      vk::writeDescriptors(device, draws[i].set, writes);
+      vk::writeDescriptors(device, limits, draws[i].set, writes);  // every frame: the limits read once
     }
   }
 

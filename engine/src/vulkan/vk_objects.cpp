@@ -145,13 +145,17 @@ VkDescriptorBufferInfo wholeRange(const GpuBuffer& buffer, VkDeviceSize offset) 
 }
 
 void writeDescriptors(const GpuDevice& device, VkDescriptorSet set, std::span<const DescriptorWrite> writes) {
-  std::vector<VkWriteDescriptorSet> out;
-  out.reserve(writes.size());
-  // Checked on every device (the device as its profile presents it, else as it is), before the
-  // call: the validation layer may be off, and a driver need not refuse a range past its limit.
   VkPhysicalDeviceProperties own{};
   if (!device.info) vkGetPhysicalDeviceProperties(device.physicalDevice, &own);
-  const VkPhysicalDeviceLimits& limits = device.info ? device.info->properties.limits : own.limits;
+  writeDescriptors(device, device.info ? device.info->properties.limits : own.limits, set, writes);
+}
+
+void writeDescriptors(const GpuDevice& device, const VkPhysicalDeviceLimits& limits, VkDescriptorSet set,
+                      std::span<const DescriptorWrite> writes) {
+  // Checked on every device (the device as its profile presents it, else as it is), before the
+  // call: the validation layer may be off, and a driver need not refuse a range past its limit.
+  std::vector<VkWriteDescriptorSet> out;
+  out.reserve(writes.size());
   for (const DescriptorWrite& w : writes) {
     for (const VkDescriptorBufferInfo& b : w.buffers) checkBufferInfo(device, limits, w.type, b);
     VkWriteDescriptorSet v{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};

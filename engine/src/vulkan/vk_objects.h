@@ -54,6 +54,9 @@ struct DescriptorWrite {
 // device's), an Error naming limit and value. A VK_WHOLE_SIZE range cannot be checked (the size
 // of a VkBuffer is not queryable): bind a GpuBuffer whole with wholeRange().
 void writeDescriptors(const GpuDevice& device, VkDescriptorSet set, std::span<const DescriptorWrite> writes);
+// The same against limits the caller read once (describeDevice): for writes made every frame.
+void writeDescriptors(const GpuDevice& device, const VkPhysicalDeviceLimits& limits, VkDescriptorSet set,
+                      std::span<const DescriptorWrite> writes);
 // `buffer` from `offset` to its end as an explicit range, which writeDescriptors checks.
 VkDescriptorBufferInfo wholeRange(const GpuBuffer& buffer, VkDeviceSize offset = 0);
 
