@@ -79,8 +79,9 @@ void usage(FILE* to) {
       "at a point (world space). Yaw 0 looks at the model's front (+Z in glTF, -Z for a VRM 0.x avatar).\n",
       to);
   std::fprintf(to,
-               "METHOD: %s (default sparse), or auto: the cheapest for the pose on this device, from a cost\n"
-               "model measured once per device and cached (SPARSEMORPH_CACHE_DIR, else ~/.cache/sparsemorph)\n",
+               "METHOD: %s, default (the default: the first of sparse, sparse-vertex, dense-compute, cpu the device\n"
+               "takes), or auto: the cheapest for the pose on this device, from a cost model measured once per\n"
+               "device and cached (SPARSEMORPH_CACHE_DIR, else ~/.cache/sparsemorph)\n",
                sparsemorph::morphMethodNames(", ").c_str());
 }
 
