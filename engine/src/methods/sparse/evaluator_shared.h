@@ -48,15 +48,16 @@ struct MorphEvaluator::Shared {
   // Reads texels where the mesh has one segment, else the storage segments; with the dense pass
   // where the mesh has rows.
   vk::Pipeline accumulate;
-  vk::Pipeline finalize;          // finalizePasses()[0]
-  vk::Pipeline finalizeTangents;  // finalizePasses()[1], where there is one
+  std::vector<SparsePass> finalizePasses;  // planFinalizePasses(), made once (record() reads it every frame)
+  vk::Pipeline finalize;          // finalizePasses[0]
+  vk::Pipeline finalizeTangents;  // finalizePasses[1], where there is one
 
   const PassLayout& layout(SparsePass pass) const { return layouts[static_cast<std::size_t>(pass)]; }
   // The finalize passes in order: plain where the mesh has neither tangents nor skin, else full.
   // On a device that cannot bind the full pass's 7 storage buffers: positions and normals, then
   // the tangents alone (3 each), skinned with the joints as a uniform block (4 each) where they
   // fit one (SM_UNIFORM_JOINTS, maxUniformBufferRange); the same arithmetic, the same bits.
-  std::vector<SparsePass> finalizePasses() const {
+  std::vector<SparsePass> planFinalizePasses() const {
     if (!tangents && !skinned()) return {SparsePass::FinalizePlain};
     if (passFits(limits, SparsePass::FinalizeFull)) return {SparsePass::FinalizeFull};
     if (!skinned()) return {SparsePass::FinalizePlain, SparsePass::FinalizeTangents};

@@ -135,7 +135,7 @@ void MorphBatch::record(VkCommandBuffer cmd, const RecordOptions& options) const
                           VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
     for (const Impl::Member& m : d.members) {
       const MorphEvaluator::Shared& mesh = *d.meshes[m.mesh];
-      const std::vector<SparsePass> passes = mesh.finalizePasses();  // disjoint outputs: no barrier between
+      const std::vector<SparsePass>& passes = mesh.finalizePasses;  // disjoint outputs: no barrier between
       const gpu::FinalizeParams finalizeParams{mesh.vertexCount, options.skin && m.jointsSet ? 1u : 0u, 0, 0};
       const std::uint32_t groups = std::clamp<std::uint32_t>((mesh.vertexCount + SM_FINALIZE_WG_SIZE - 1) / SM_FINALIZE_WG_SIZE,
                                                              1, mesh.limits.maxComputeWorkGroupCount[0]);

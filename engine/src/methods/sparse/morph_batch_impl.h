@@ -287,7 +287,7 @@ struct MorphBatch::Impl {
     addPoolSizes(sizes, SparsePass::Compact, 1);
     addPoolSizes(sizes, accumulatePass, 1);
     for (const Member& m : members) {
-      for (SparsePass pass : meshes[m.mesh]->finalizePasses()) addPoolSizes(sizes, pass, 1);
+      for (SparsePass pass : meshes[m.mesh]->finalizePasses) addPoolSizes(sizes, pass, 1);
     }
     pool = vk::createDescriptorPool(device.device, 2 * size() + 2, sizes);
     constexpr VkDeviceSize whole = VK_WHOLE_SIZE;
@@ -325,7 +325,7 @@ struct MorphBatch::Impl {
                          : vk::wholeRange(outputTangents);
       own.buffers[SM_BINDING_INFLUENCES] = {mesh.influences, 0, whole};
       own.buffers[SM_BINDING_JOINTS] = jointInfo(m);
-      const std::vector<SparsePass> passes = mesh.finalizePasses();
+      const std::vector<SparsePass>& passes = mesh.finalizePasses;
       m.set = vk::allocateSet(device.device, pool.get(), mesh.layout(passes[0]).set.get());
       writePassSet(device, m.set, passes[0], own);
       if (passes.size() > 1) {

@@ -288,7 +288,8 @@ void MorphEvaluator::Shared::bindBase() {
 void MorphEvaluator::Shared::createPipelines() {
   const std::string where = name + " on '" + describeDevice(device).properties.deviceName + "'";
   requirePassFits(limits, accumulatePass(), where);
-  const std::vector<SparsePass> finals = finalizePasses();
+  finalizePasses = planFinalizePasses();
+  const std::vector<SparsePass>& finals = finalizePasses;
   for (SparsePass pass : finals) requirePassFits(limits, pass, where);
   for (std::size_t p = 0; p < kSparsePassKinds; ++p) layouts[p] = createPassLayout(device.device, SparsePass(p));
 
